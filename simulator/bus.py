@@ -1,0 +1,106 @@
+"""The flightloop bus: Eclipse Zenoh sessions, key expressions and node presence.
+
+Every node opens its session with :func:`open_session`. Nodes run in Zenoh *peer* mode with
+multicast scouting off, so nothing leaves the machine unless asked: the first node to start
+listens on the bus endpoint (loopback by default), later nodes connect to it, and peers retry in
+the background until it appears. Nodes of one run meet under ``flightloop/<run>/<topic>``.
+
+Each node announces itself with a liveliness token ``flightloop/<run>/@node/<name>``; a node that
+must not start before another (the sim waiting for its recorder) calls :func:`wait_for_nodes`.
+A node declares its subscribers before its token, so seeing the token means its subscribers are in
+place.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from collections.abc import Iterable
+
+import zenoh
+
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+"""Where the first node listens and the others connect: Zenoh's default port, on loopback only."""
+
+DEFAULT_RUN = "live"
+
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+_ENDPOINT = re.compile(r"^(tcp|udp|quic|tls)/.+:\d{1,5}$")
+
+
+class BusError(Exception):
+    """The bus could not be opened or used (bad endpoint, run name, or a node that never came)."""
+
+
+def check_run_name(run: str) -> str:
+    """Return ``run`` if it is a valid run name (letters, digits, ``_``, ``-``), else raise BusError."""
+    if not _RUN_NAME.match(run):
+        raise BusError(f"bad run name {run!r}: use 1-64 letters, digits, '_' or '-'")
+    return run
+
+
+def key(run: str, topic: str) -> str:
+    """The key expression of a topic of a run: ``flightloop/<run>/<topic>``."""
+    return f"flightloop/{run}/{topic}"
+
+
+def node_key(run: str, node: str) -> str:
+    """The liveliness key by which a node of a run announces itself."""
+    return f"flightloop/{run}/@node/{node}"
+
+
+def _config(listen: Iterable[str], connect: Iterable[str]) -> zenoh.Config:
+    config = zenoh.Config()
+    config.insert_json5("mode", '"peer"')
+    config.insert_json5("scouting/multicast/enabled", "false")
+    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    return config
+
+
+def open_session(endpoint: str = DEFAULT_ENDPOINT) -> zenoh.Session:
+    """Open a peer session on the bus at ``endpoint`` (e.g. ``tcp/127.0.0.1:7447``).
+
+    Listens on the endpoint if it is free (this node is the first of the bus), otherwise connects to
+    the node that listens there. Raises BusError for a malformed endpoint.
+    """
+    if not _ENDPOINT.match(endpoint):
+        raise BusError(f"bad bus endpoint {endpoint!r}: expected e.g. {DEFAULT_ENDPOINT}")
+    try:
+        return zenoh.open(_config(listen=[endpoint], connect=[]))
+    except zenoh.ZError as listen_error:
+        if "in use" not in str(listen_error).lower():
+            raise BusError(f"cannot listen on bus endpoint {endpoint}: {listen_error}") from None
+    try:
+        return zenoh.open(_config(listen=[], connect=[endpoint]))
+    except zenoh.ZError as error:
+        raise BusError(f"cannot connect to bus endpoint {endpoint}: {error}") from None
+
+
+def announce(session: zenoh.Session, run: str, node: str) -> zenoh.LivelinessToken:
+    """Declare this node present on the run; keep the returned token alive as long as the node runs."""
+    return session.liveliness().declare_token(node_key(run, node))
+
+
+def nodes_present(session: zenoh.Session, run: str) -> set[str]:
+    """Names of the nodes of ``run`` whose liveliness tokens are visible now."""
+    replies = session.liveliness().get(node_key(run, "*"), timeout=1.0)
+    names = set()
+    for reply in replies:
+        if reply.ok is not None:
+            names.add(str(reply.ok.key_expr).rsplit("/", 1)[-1])
+    return names
+
+
+def wait_for_nodes(session: zenoh.Session, run: str, nodes: Iterable[str], timeout_s: float) -> None:
+    """Block until every named node of ``run`` is present; raise BusError naming the missing ones."""
+    wanted = set(nodes)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        missing = wanted - nodes_present(session, run)
+        if not missing:
+            return
+        if time.monotonic() > deadline:
+            raise BusError(f"node(s) {', '.join(sorted(missing))} did not join run {run!r} in {timeout_s} s")
+        time.sleep(0.05)

@@ -1,0 +1,186 @@
+"""Every message on the flightloop bus, defined once.
+
+Each message is a ``msgspec.Struct``. The JSON bytes that go on the bus are the bytes that go into
+the MCAP log; the JSON Schema written into the log (and anything the web page needs) is generated
+from these classes by :func:`json_schema`, never written by hand.
+
+Conventions (see DESIGN.md): SI units; local-level NED and body FRD frames; attitude as the unit
+quaternion (w, x, y, z) that rotates body-frame vectors into NED, ``v_ned = R(q) v_body``; Euler
+angles (roll phi, pitch theta, yaw psi; z-y-x order) are derived, for display. Sim time is an integer
+count of nanoseconds, ``t_ns = tick * dt_ns`` exactly; ``seq`` counts messages per topic from 0.
+
+Messages received from the bus are validated on decode (types, lengths, ranges; JSON has no NaN),
+so a malformed message raises :class:`msgspec.ValidationError` or :class:`msgspec.DecodeError`
+naming the bad field, and is never half-applied.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Final, Literal, TypeVar
+
+import msgspec
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+UnitInterval = Annotated[float, msgspec.Meta(ge=0.0, le=1.0)]
+Normalised = Annotated[float, msgspec.Meta(ge=-1.0, le=1.0)]
+
+
+class Message(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Base of every bus message: sim time and a per-topic sequence number."""
+
+    t_ns: Annotated[int, msgspec.Meta(ge=0, description="sim time, ns (tick * dt_ns)")]
+    seq: Annotated[int, msgspec.Meta(ge=0, description="per-topic sequence number")]
+
+
+class Controls(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Effector positions applied to the airframe.
+
+    Surface signs follow the textbook convention: positive elevator is trailing edge down (nose-down
+    moment), positive aileron rolls left (right aileron trailing edge down), positive rudder is
+    trailing edge left (nose-left moment).
+    """
+
+    elevator_rad: float
+    aileron_rad: float
+    rudder_rad: float
+    throttle: Annotated[float, msgspec.Meta(ge=0.0, le=1.0, description="power lever, 0..1")]
+
+
+class State(Message, frozen=True):
+    """The airframe's state and air data at one tick (flat Earth, NED origin at the runway)."""
+
+    aircraft: str
+    position_ned_m: Vec3
+    h_msl_m: float
+    v_ned_mps: Vec3
+    v_body_mps: Vec3
+    q_body_to_ned: Quat
+    euler_rad: Vec3
+    omega_body_radps: Vec3
+    specific_force_body_mps2: Vec3
+    alpha_rad: float
+    beta_rad: float
+    tas_mps: float
+    mach: float
+    qbar_pa: float
+    controls: Controls
+
+
+class PilotInput(Message, frozen=True):
+    """A pilot's inceptors, sent to the sim (human in the browser, scripted or synthetic pilot).
+
+    Normalised deflections add to the trim: +1 stick_pitch is full aft stick (nose up), +1 stick_roll
+    is full right stick (roll right), +1 pedal is full right pedal (nose right). ``throttle`` is the
+    absolute power lever position; ``None`` keeps the trim throttle. ``t_ns`` is the sender's clock.
+    """
+
+    stick_pitch: Normalised = 0.0
+    stick_roll: Normalised = 0.0
+    pedal: Normalised = 0.0
+    throttle: UnitInterval | None = None
+    source: Annotated[str, msgspec.Meta(max_length=64)] = "unknown"
+
+
+class LoopStats(Message, frozen=True):
+    """The fixed-rate loop's figures over the window since the previous LoopStats message.
+
+    ``lateness`` is how far after its deadline a tick started (the loop's jitter); an ``overrun`` is a
+    tick that ended after the next tick's deadline; a ``slip`` is a stall longer than the catch-up
+    budget, after which the schedule is re-anchored and the lost wall time counted (sim time stays
+    exact). ``realtime_factor`` is sim time over wall time in the window.
+    """
+
+    mode: Literal["realtime", "fast"]
+    rate_hz: float
+    ticks: int
+    window_ticks: int
+    step_mean_us: float
+    step_max_us: float
+    physics_mean_us: float
+    lateness_mean_us: float
+    lateness_max_us: float
+    overruns: int
+    overruns_total: int
+    slips_total: int
+    slipped_s_total: float
+    realtime_factor: float
+    rejected_messages_total: int
+
+
+class RunInfo(Message, frozen=True):
+    """What a run is: published once by the sim when the run starts, before its first State."""
+
+    aircraft: str
+    rate_hz: float
+    dt_ns: int
+    mode: Literal["realtime", "fast"]
+    seed: int
+    version: str
+    start_wall_ns: Annotated[int, msgspec.Meta(description="wall clock (Unix time, ns) at tick 0")]
+    trim_altitude_m: float
+    trim_tas_mps: float
+
+
+class Event(Message, frozen=True):
+    """Something that happened: a run started or ended, a node joined, a bad message, a crash."""
+
+    kind: str
+    text: str = ""
+
+
+TOPICS: Final[dict[str, type[Message]]] = {
+    "state": State,
+    "loop": LoopStats,
+    "pilot": PilotInput,
+    "events": Event,
+    "run": RunInfo,
+}
+"""Topic name (last part of ``flightloop/<run>/<topic>``) -> its message class."""
+
+RUN_STARTED: Final = "run_started"
+"""``Event.kind`` published right after RunInfo."""
+RUN_ENDED: Final = "run_ended"
+"""``Event.kind`` of the last message a sim publishes for a run."""
+
+M = TypeVar("M")
+
+_encoder = msgspec.json.Encoder()
+_decoders: dict[type, msgspec.json.Decoder] = {}
+
+
+class Stamp(msgspec.Struct):
+    """Just the time and sequence fields of any message (cheap partial decode)."""
+
+    t_ns: int
+    seq: int
+
+
+def encode(message: msgspec.Struct) -> bytes:
+    """Encode a message to its JSON bytes (the bytes used on the bus and in the log)."""
+    return _encoder.encode(message)
+
+
+def decode(data: bytes | bytearray | memoryview, message_type: type[M]) -> M:
+    """Decode and validate JSON bytes as ``message_type``; raises msgspec errors naming the field."""
+    decoder = _decoders.get(message_type)
+    if decoder is None:
+        decoder = _decoders[message_type] = msgspec.json.Decoder(message_type)
+    return decoder.decode(data)
+
+
+def stamp_of(data: bytes | bytearray | memoryview) -> Stamp:
+    """Read ``t_ns`` and ``seq`` of any encoded message without decoding the rest."""
+    return decode(data, Stamp)
+
+
+def json_schema(message_type: type[msgspec.Struct]) -> dict[str, Any]:
+    """JSON Schema (draft 2020-12) of a message, self-contained, with the message itself at the top."""
+    schema = msgspec.json.schema(message_type)
+    definitions = schema.pop("$defs", {})
+    top = dict(definitions.pop(message_type.__name__))
+    if definitions:
+        top["$defs"] = definitions
+    top["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    return top
