@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import re
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import zenoh
 
@@ -93,14 +93,26 @@ def nodes_present(session: zenoh.Session, run: str) -> set[str]:
     return names
 
 
-def wait_for_nodes(session: zenoh.Session, run: str, nodes: Iterable[str], timeout_s: float) -> None:
-    """Block until every named node of ``run`` is present; raise BusError naming the missing ones."""
+def wait_for_nodes(
+    session: zenoh.Session,
+    run: str,
+    nodes: Iterable[str],
+    timeout_s: float,
+    give_up: Callable[[], str | None] = lambda: None,
+) -> None:
+    """Block until every named node of ``run`` is present; raise BusError naming the missing ones.
+
+    ``give_up`` is polled while waiting; a non-empty string it returns aborts the wait with that reason.
+    """
     wanted = set(nodes)
     deadline = time.monotonic() + timeout_s
     while True:
         missing = wanted - nodes_present(session, run)
         if not missing:
             return
+        reason = give_up()
+        if reason:
+            raise BusError(reason)
         if time.monotonic() > deadline:
             raise BusError(f"node(s) {', '.join(sorted(missing))} did not join run {run!r} in {timeout_s} s")
         time.sleep(0.05)

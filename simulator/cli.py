@@ -1,0 +1,144 @@
+"""The ``flightloop`` command line.
+
+``flightloop fly``     fly (sim here; viewer and recorder as child processes)
+``flightloop view``    the browser view node alone
+``flightloop record``  the MCAP recorder node alone
+
+Options are SI (m, m/s, Hz, s). A bad option or input ends with a one-line error and exit code 2,
+never a traceback (set FLIGHTLOOP_DEBUG=1 to see one).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Callable, Sequence
+
+from simulator.bus import DEFAULT_ENDPOINT, DEFAULT_RUN, BusError, check_run_name
+from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
+
+
+def _positive_seconds(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
+    return value
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+        tick_period_ns(value)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error) if "outside" in str(error) else f"not a rate: {text}")
+    return value
+
+
+def _port(text: str) -> int:
+    value = int(text)
+    if not 0 < value < 65536:
+        raise argparse.ArgumentTypeError(f"port {value} is outside 1-65535")
+    return value
+
+
+def _run_name(text: str) -> str:
+    try:
+        return check_run_name(text)
+    except BusError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, not {text}")
+    return value
+
+
+def _add_bus_arguments(parser: argparse.ArgumentParser) -> None:
+    bus = parser.add_argument_group("bus")
+    bus.add_argument("--bus", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
+                     help=f"Zenoh endpoint the nodes meet on (default {DEFAULT_ENDPOINT}, loopback only)")
+    bus.add_argument("--run", default=DEFAULT_RUN, type=_run_name,
+                     help=f"run name: topics are flightloop/<run>/... (default {DEFAULT_RUN})")
+
+
+def _add_fly(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("fly", help="fly an aircraft (sim + browser view + optional MCAP recorder)",
+                            description="Fly a trimmed aircraft. Options are SI: m, m/s, Hz, s.")
+    parser.add_argument("--aircraft", default="navion", help="aircraft from the library (default navion)")
+    parser.add_argument("--rate", type=_rate, default=500.0,
+                        help=f"loop rate in Hz, {MIN_RATE_HZ:g}-{MAX_RATE_HZ:g} (default 500)")
+    parser.add_argument("--duration", type=_positive_seconds, default=None,
+                        help="sim seconds to fly (default: until Ctrl-C)")
+    parser.add_argument("--headless", action="store_true", help="no browser view")
+    parser.add_argument("--fast", action="store_true", help="as fast as possible instead of real time")
+    parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP file")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random source (default 0)")
+    parser.add_argument("--altitude", type=_finite, default=None, metavar="M",
+                        help="trim altitude above sea level, m (default: the aircraft's)")
+    parser.add_argument("--speed", type=_finite, default=None, metavar="MPS",
+                        help="trim true airspeed, m/s (default: the aircraft's)")
+    parser.add_argument("--host", default="127.0.0.1", help="viewer address (default 127.0.0.1)")
+    parser.add_argument("--port", type=_port, default=8080, help="viewer port (default 8080)")
+    _add_bus_arguments(parser)
+    parser.set_defaults(func=_run_fly)
+
+
+def _run_fly(args: argparse.Namespace) -> int:
+    from simulator.fly import fly
+
+    return fly(args)
+
+
+NODES = {
+    "view": ("web.viewer", "the browser 3D view and readouts of a run (viser)"),
+    "record": ("recordings.recorder", "record every bus message of a run to MCAP"),
+}
+"""Node commands: module (providing ``add_arguments(parser)`` and ``run(args) -> int``) and help."""
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``flightloop`` argument parser; only the node module of ``command`` is imported."""
+    import importlib
+
+    parser = argparse.ArgumentParser(prog="flightloop", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_fly(sub)
+    for name, (module, help_text) in NODES.items():
+        node_parser = sub.add_parser(name, help=help_text, description=help_text)
+        if name == command:
+            node = importlib.import_module(module)
+            node.add_arguments(node_parser)
+            _add_bus_arguments(node_parser)
+            node_parser.set_defaults(func=node.run)
+    return parser
+
+
+def _user_errors() -> tuple[type[BaseException], ...]:
+    from simulator.fly import FlyError
+
+    return (BusError, FlyError, ValueError, OSError)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``flightloop`` console script; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((word for word in argv if not word.startswith("-")), None)
+    args = build_parser(command).parse_args(argv)
+    func: Callable[[argparse.Namespace], int] = args.func
+    try:
+        return func(args)
+    except _user_errors() as error:
+        if os.environ.get("FLIGHTLOOP_DEBUG"):
+            raise
+        print(f"flightloop: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

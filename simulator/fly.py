@@ -1,0 +1,156 @@
+"""``flightloop fly``: the sim in this process, the viewer and the recorder as child processes.
+
+Order of a flight: load and trim the aircraft (errors end here, before anything starts), open the
+bus, start the recorder (``--record``) and the viewer (unless ``--headless``), wait until both have
+joined the run, fly, publish the run's end, let the recorder finish its file, stop the viewer.
+
+The children run in their own process group, so a Ctrl-C at the terminal reaches only this process,
+which then stops them in order (the recorder closes its file after the last message). They are also
+told by the kernel to stop if this process dies (Linux ``PR_SET_PDEATHSIG``). A child that dies
+mid-flight is reported and the flight goes on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Sequence
+from pathlib import Path
+
+from simulator.bus import open_session, wait_for_nodes
+from simulator.sim_node import RunSummary, SimConfig, SimNode
+
+JOIN_TIMEOUT_S = 30.0
+RECORDER_FINISH_TIMEOUT_S = 30.0
+CHILD_STOP_TIMEOUT_S = 5.0
+
+
+class FlyError(Exception):
+    """A flight could not start (bad option, unwritable path, a node that did not come up)."""
+
+
+def check_record_path(path: str) -> Path:
+    """Return ``path`` if an MCAP file can be written there, else raise FlyError saying why."""
+    target = Path(path)
+    if target.is_dir():
+        raise FlyError(f"cannot record to {path}: it is a directory")
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise FlyError(f"cannot record to {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
+        raise FlyError(f"cannot record to {path}: permission denied")
+    return target
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+class Child:
+    """A node started by ``fly`` as ``python -m simulator.cli <command> ...``."""
+
+    def __init__(self, name: str, cli_args: Sequence[str]) -> None:
+        self.name = name
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "simulator.cli", *cli_args],
+            start_new_session=True,
+            preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
+        )
+
+    def exited(self) -> int | None:
+        """The exit code if the node has stopped, else None."""
+        return self.process.poll()
+
+    def stop(self, wait_s: float) -> int:
+        """Wait up to ``wait_s`` for the node to exit by itself, then SIGTERM it, then SIGKILL it."""
+        for action in (None, self.process.terminate, self.process.kill):
+            if action is not None:
+                action()
+            try:
+                return self.process.wait(timeout=wait_s if action is None else CHILD_STOP_TIMEOUT_S)
+            except subprocess.TimeoutExpired:
+                continue
+        return self.process.wait()
+
+
+def _config_from_args(args: argparse.Namespace) -> SimConfig:
+    return SimConfig(
+        aircraft=args.aircraft,
+        rate_hz=args.rate,
+        mode="fast" if args.fast else "realtime",
+        duration_s=args.duration,
+        seed=args.seed,
+        run=args.run,
+        altitude_m=args.altitude,
+        tas_mps=args.speed,
+    )
+
+
+def _print_summary(summary: RunSummary) -> None:
+    factor = summary.sim_time_s / summary.wall_time_s if summary.wall_time_s > 0 else float("inf")
+    print(
+        f"flightloop: {summary.end_reason}: {summary.ticks} ticks, {summary.sim_time_s:.3f} s sim time in "
+        f"{summary.wall_time_s:.3f} s wall ({factor:.1f}x real time), {summary.overruns} overruns, "
+        f"{summary.slips} slips, {summary.rejected_messages} rejected messages",
+        flush=True,
+    )
+
+
+def fly(args: argparse.Namespace) -> int:
+    """Run a flight as the command line asked; returns the process exit code."""
+    config = _config_from_args(args)
+    record_path = check_record_path(args.record) if args.record else None
+    session = open_session(args.bus)
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
+    children: dict[str, Child] = {}
+    recorder_code = 0
+    try:
+        node = SimNode(config, session)
+        common = ["--bus", args.bus, "--run", args.run]
+        if record_path is not None:
+            children["recorder"] = Child("recorder", ["record", *common, "--out", str(record_path)])
+        if not args.headless:
+            children["viewer"] = Child("viewer", ["view", *common, "--host", args.host, "--port", str(args.port)])
+
+        def give_up() -> str | None:
+            if stop.is_set():
+                return "stopped before the flight started"
+            for child in children.values():
+                if (code := child.exited()) is not None:
+                    return f"the {child.name} exited (code {code}) before joining the run"
+            return None
+
+        wait_for_nodes(session, args.run, children, JOIN_TIMEOUT_S, give_up)
+        mode = "as fast as possible" if config.mode == "fast" else "in real time"
+        print(f"flightloop: flying {config.aircraft} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops", flush=True)
+        summary = node.run(stop)
+        _print_summary(summary)
+        for name in ("recorder", "viewer"):
+            if name in children:
+                died_early = children[name].exited()
+                if died_early is not None and died_early != 0:
+                    print(f"flightloop: warning: the {name} died during the flight (code {died_early})")
+        if "recorder" in children:
+            recorder_code = children.pop("recorder").stop(RECORDER_FINISH_TIMEOUT_S)
+            if recorder_code == 0:
+                print(f"flightloop: recorded {record_path}", flush=True)
+        node.close()
+    finally:
+        for child in children.values():
+            child.stop(0.0)
+        session.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if recorder_code != 0:
+        raise FlyError(f"the recorder failed (code {recorder_code}); {record_path} may be incomplete")
+    return 0

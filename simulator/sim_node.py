@@ -1,0 +1,244 @@
+"""The sim node: one fixed-rate loop that flies the airframe and publishes it on the bus.
+
+Per tick, in this order: take the latest valid pilot input, form the controls, publish the state the
+tick starts from (with the controls it applies), step the airframe by RK4. Every ``1/stats_rate_hz``
+the loop publishes its own figures (LoopStats). The state published at tick k has ``t_ns = k * dt_ns``.
+
+Publishing policy: in real time the state publisher drops rather than waits when a subscriber cannot
+keep up (the loop never waits on a consumer; the recorder counts any gap from ``seq``); in fast mode
+it blocks, so a fast run is as fast as its slowest subscriber and loses nothing.
+
+Pilot input arrives on ``flightloop/<run>/pilot`` (:class:`~simulator.messages.PilotInput`); it is
+validated on arrival, a bad message is counted, reported as an ``Event`` and dropped. Without pilot
+input the controls stay at trim.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from typing import Literal
+
+import msgspec
+import zenoh
+
+from simulator import airframe, messages
+from simulator.aircraft import FixedWingModel, load_aircraft
+from simulator.bus import DEFAULT_RUN, key
+from simulator.loop import Pacer, tick_period_ns
+from simulator.messages import Controls, Event, LoopStats, PilotInput, RunInfo, State
+from simulator.trim import TrimResult, trim_straight_level
+
+BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
+
+
+def flightloop_version() -> str:
+    """The installed flightloop version, or ``"unknown"`` when running from a bare source tree."""
+    try:
+        return version("flightloop")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """What to fly and how. Altitude (m) and true airspeed (m/s) default to the aircraft's trim."""
+
+    aircraft: str = "navion"
+    rate_hz: float = 500.0
+    mode: Literal["realtime", "fast"] = "realtime"
+    duration_s: float | None = None
+    seed: int = 0
+    run: str = DEFAULT_RUN
+    altitude_m: float | None = None
+    tas_mps: float | None = None
+    stats_rate_hz: float = 10.0
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """How a run went, for the command line."""
+
+    ticks: int
+    sim_time_s: float
+    wall_time_s: float
+    end_reason: str
+    overruns: int
+    slips: int
+    rejected_messages: int
+
+
+class PilotInbox:
+    """Holds the latest valid pilot input received from the bus; counts and remembers rejects."""
+
+    def __init__(self) -> None:
+        self.latest: PilotInput | None = None
+        self.rejected = 0
+        self.last_error = ""
+
+    def on_sample(self, sample: zenoh.Sample) -> None:
+        """Zenoh callback: validate and keep the input, or count the reject (never raises)."""
+        try:
+            self.latest = messages.decode(sample.payload.to_bytes(), PilotInput)
+        except (msgspec.ValidationError, msgspec.DecodeError) as error:
+            self.rejected += 1
+            self.last_error = f"bad pilot input on {sample.key_expr}: {error}"
+
+
+def controls_from_pilot(model: FixedWingModel, trim: Controls, pilot: PilotInput | None) -> Controls:
+    """Controls for a pilot input: normalised stick and pedal deflections added to the trim.
+
+    Aft stick (+stick_pitch) gives trailing-edge-up elevator (negative), right stick negative aileron,
+    right pedal negative rudder; full deflection is the surface limit. The airframe clamps the sum.
+    """
+    if pilot is None:
+        return trim
+    return Controls(
+        elevator_rad=trim.elevator_rad - pilot.stick_pitch * model.elevator_limit_rad,
+        aileron_rad=trim.aileron_rad - pilot.stick_roll * model.aileron_limit_rad,
+        rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_limit_rad,
+        throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
+    )
+
+
+def state_message(
+    model: FixedWingModel, x: tuple[float, ...], controls: Controls, tick: int, dt_ns: int
+) -> State:
+    """The State message of airframe state ``x`` at ``tick`` with the ``controls`` applied."""
+    out = airframe.outputs(model, x, controls)
+    return State(
+        t_ns=tick * dt_ns,
+        seq=tick,
+        aircraft=model.name,
+        position_ned_m=out.position_ned_m,
+        h_msl_m=out.h_m,
+        v_ned_mps=out.v_ned_mps,
+        v_body_mps=out.v_body_mps,
+        q_body_to_ned=out.q_body_to_ned,
+        euler_rad=out.euler_rad,
+        omega_body_radps=out.omega_body_radps,
+        specific_force_body_mps2=out.specific_force_body_mps2,
+        alpha_rad=out.alpha_rad,
+        beta_rad=out.beta_rad,
+        tas_mps=out.tas_mps,
+        mach=out.mach,
+        qbar_pa=out.qbar_pa,
+        controls=controls,
+    )
+
+
+class SimNode:
+    """The airframe, its trim and its publishers on one run of the bus."""
+
+    def __init__(self, config: SimConfig, session: zenoh.Session) -> None:
+        self.config = config
+        self.model = load_aircraft(config.aircraft)
+        self.dt_ns = tick_period_ns(config.rate_hz)
+        altitude = self.model.trim_altitude_m if config.altitude_m is None else config.altitude_m
+        tas = self.model.trim_tas_mps if config.tas_mps is None else config.tas_mps
+        self.trim: TrimResult = trim_straight_level(self.model, altitude, tas)
+        self.inbox = PilotInbox()
+        run = config.run
+        congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
+        self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
+        self._loop_pub = session.declare_publisher(key(run, "loop"))
+        lossless = zenoh.CongestionControl.BLOCK
+        self._event_pub = session.declare_publisher(key(run, "events"), congestion_control=lossless)
+        self._run_pub = session.declare_publisher(key(run, "run"), congestion_control=lossless)
+        self._pilot_sub = session.declare_subscriber(key(run, "pilot"), self.inbox.on_sample)
+        self._event_seq = 0
+        self._loop_seq = 0
+
+    def _event(self, tick: int, kind: str, text: str = "") -> None:
+        event = Event(t_ns=tick * self.dt_ns, seq=self._event_seq, kind=kind, text=text)
+        self._event_pub.put(messages.encode(event))
+        self._event_seq += 1
+
+    def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:
+        figures = pacer.window_summary(tick)
+        stats = LoopStats(
+            t_ns=tick * self.dt_ns,
+            seq=self._loop_seq,
+            mode=self.config.mode,
+            rate_hz=1e9 / self.dt_ns,
+            ticks=tick,
+            rejected_messages_total=self.inbox.rejected,
+            **figures,
+        )
+        self._loop_pub.put(messages.encode(stats))
+        self._loop_seq += 1
+
+    def run(self, stop: threading.Event) -> RunSummary:
+        """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
+        config, model, dt_ns = self.config, self.model, self.dt_ns
+        dt_s = dt_ns * 1e-9
+        last_tick = None if config.duration_s is None else round(config.duration_s * 1e9 / dt_ns)
+        stats_every = max(1, round(1e9 / config.stats_rate_hz / dt_ns))
+        x, trim_controls = self.trim.state, self.trim.controls
+        start_wall_ns = time.time_ns()
+        info = RunInfo(
+            t_ns=0, seq=0, aircraft=model.name, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
+            seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
+            trim_altitude_m=-self.trim.state[2], trim_tas_mps=math.hypot(*self.trim.state[3:6]),
+        )  # fmt: skip
+        self._run_pub.put(messages.encode(info))
+        self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")
+        pacer = Pacer(dt_ns=dt_ns, mode=config.mode)
+        frozen_reason = ""
+        reported_rejects = 0
+        next_reject_report = 0.0
+        end_reason = "stopped"
+        tick = 0
+        pacer.start()
+        wall_start = time.perf_counter()
+        while True:
+            if last_tick is not None and tick >= last_tick:
+                end_reason = f"flew {config.duration_s:g} s"
+                break
+            if stop.is_set():
+                end_reason = "stopped on request"
+                break
+            pacer.begin(tick)
+            physics_start = time.perf_counter_ns()
+            controls = controls_from_pilot(model, trim_controls, self.inbox.latest)
+            state = state_message(model, x, controls, tick, dt_ns)
+            if not frozen_reason:
+                x_next = airframe.step(model, x, controls, dt_s)
+                if not airframe.is_finite(x_next):
+                    frozen_reason = "airframe state became non-finite; holding the last finite state"
+                elif x_next[2] > 0.0:
+                    frozen_reason = "ground contact (no landing gear yet); holding the aircraft"
+                else:
+                    x = x_next
+                if frozen_reason:
+                    self._event(tick, "airframe_frozen", frozen_reason)
+            physics_ns = time.perf_counter_ns() - physics_start
+            self._state_pub.put(messages.encode(state))
+            pacer.end(physics_ns)
+            tick += 1
+            if tick % stats_every == 0:
+                self._publish_loop_stats(pacer, tick)
+                if self.inbox.rejected != reported_rejects and time.monotonic() >= next_reject_report:
+                    reported_rejects = self.inbox.rejected
+                    next_reject_report = time.monotonic() + BAD_MESSAGE_REPORT_INTERVAL_S
+                    self._event(tick, "bad_message", f"{reported_rejects} rejected: {self.inbox.last_error}")
+        wall = time.perf_counter() - wall_start
+        self._publish_loop_stats(pacer, tick)
+        self._event(tick, messages.RUN_ENDED, end_reason)
+        return RunSummary(
+            ticks=tick,
+            sim_time_s=tick * dt_s,
+            wall_time_s=wall,
+            end_reason=end_reason,
+            overruns=pacer.figures.overruns_total,
+            slips=pacer.figures.slips_total,
+            rejected_messages=self.inbox.rejected,
+        )
+
+    def close(self) -> None:
+        """Undeclare the node's publishers and subscriber."""
+        for entity in (self._pilot_sub, self._state_pub, self._loop_pub, self._event_pub, self._run_pub):
+            entity.undeclare()
