@@ -32,7 +32,8 @@ def _rate(text: str) -> float:
         value = float(text)
         tick_period_ns(value)
     except ValueError as error:
-        raise argparse.ArgumentTypeError(str(error) if "outside" in str(error) else f"not a rate: {text}")
+        reason = str(error) if "outside" in str(error) else f"not a rate: {text}"
+        raise argparse.ArgumentTypeError(reason) from None
     return value
 
 
@@ -75,7 +76,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
                         help="sim seconds to fly (default: until Ctrl-C)")
     parser.add_argument("--headless", action="store_true", help="no browser view")
     parser.add_argument("--fast", action="store_true", help="as fast as possible instead of real time")
-    parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP file")
+    parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random source (default 0)")
     parser.add_argument("--altitude", type=_finite, default=None, metavar="M",
                         help="trim altitude above sea level, m (default: the aircraft's)")

@@ -120,7 +120,8 @@ def fly(args: argparse.Namespace) -> int:
         if record_path is not None:
             children["recorder"] = Child("recorder", ["record", *common, "--out", str(record_path)])
         if not args.headless:
-            children["viewer"] = Child("viewer", ["view", *common, "--host", args.host, "--port", str(args.port)])
+            viewer_args = ["view", *common, "--host", args.host, "--port", str(args.port)]
+            children["viewer"] = Child("viewer", viewer_args)
 
         def give_up() -> str | None:
             if stop.is_set():
@@ -132,7 +133,7 @@ def fly(args: argparse.Namespace) -> int:
 
         wait_for_nodes(session, args.run, children, JOIN_TIMEOUT_S, give_up)
         mode = "as fast as possible" if config.mode == "fast" else "in real time"
-        print(f"flightloop: flying {config.aircraft} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops", flush=True)
+        print(f"flightloop: flying {config.aircraft} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops")
         summary = node.run(stop)
         _print_summary(summary)
         for name in ("recorder", "viewer"):
