@@ -1,0 +1,486 @@
+"""The MCAP recorder node: every message of a run, byte for byte, into one MCAP file.
+
+The node subscribes to ``flightloop/<run>/**`` *before* it announces itself (liveliness token
+``flightloop/<run>/@node/recorder``), so a sim that waits for the recorder's token loses nothing.
+
+Each topic key becomes one MCAP channel (message encoding ``json``) whose schema is the JSON Schema
+generated from :data:`simulator.messages.TOPICS` (schema encoding ``jsonschema``, schema name = the
+message class name); a topic not in ``TOPICS`` is still recorded, on a schema-less channel, and
+counted. Per message: ``log_time`` = the message's sim time ``t_ns`` (ns), ``publish_time`` = wall
+time at reception (Unix time, ns), ``sequence`` = the message's ``seq`` (mod 2**32), data = exactly
+the payload bytes received. A payload that is not JSON or has no valid ``t_ns``/``seq`` is recorded
+too, with ``log_time`` = the last good sim time, and counted as malformed.
+
+Threads: Zenoh's callback only stamps the wall time, copies the payload and appends it to an
+unbounded FIFO; one writer thread owns the (not thread-safe) MCAP writer, so chunk compression
+never stalls Zenoh's receive thread. A jump in ``seq`` on a topic counts the missing messages as
+lost, and the writer publishes a rate-limited ``Event(kind="recorder_lost")`` on the run's
+``events`` topic.
+
+The recorder closes the file (a valid MCAP with summary and indexes) and exits when it has recorded
+the run's ``RUN_ENDED`` event, on SIGINT/SIGTERM, or after ``--duration`` seconds of wall time.
+Exit codes: 0 closed normally, 1 bus or write failure, 2 unwritable output path or bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import queue
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import metadata as importlib_metadata
+from typing import IO, Any, Final
+
+import msgspec
+from mcap.writer import CompressionType, Writer
+
+from simulator import bus
+from simulator.messages import (
+    RUN_ENDED,
+    TOPICS,
+    Event,
+    RunInfo,
+    decode,
+    encode,
+    json_schema,
+    stamp_of,
+)
+
+RECORDER_VERSION: Final = "0.1.0"
+"""Version of the recorder's file layout (channels, metadata names), written into every file."""
+
+NODE_NAME: Final = "recorder"
+"""The name under which the recorder announces itself on the run."""
+
+LOST_EVENT_KIND: Final = "recorder_lost"
+"""``Event.kind`` the recorder publishes when it sees a gap in a topic's ``seq``."""
+
+LOST_EVENT_MIN_INTERVAL_S: Final = 1.0
+"""At most one ``recorder_lost`` event per this many seconds of wall time; gaps in between add up."""
+
+METADATA_START: Final = "flightloop"
+METADATA_RUN_INFO: Final = "run_info"
+METADATA_STATS: Final = "recorder_stats"
+
+CHUNK_SIZE_BYTES: Final = 1 << 20
+"""Uncompressed size at which the MCAP writer closes a chunk (zstd-compressed)."""
+
+_MAX_U64: Final = (1 << 64) - 1
+
+
+def _package_version() -> str:
+    try:
+        return importlib_metadata.version("flightloop")
+    except importlib_metadata.PackageNotFoundError:
+        return "unknown"
+
+
+@dataclass
+class TopicStats:
+    """What the recorder has seen on one topic key (counts of messages)."""
+
+    written: int = 0
+    lost: int = 0
+    """Messages missing according to jumps in ``seq``."""
+    malformed: int = 0
+    """Payloads recorded without a valid ``t_ns``/``seq`` (not JSON, fields missing or bad)."""
+    out_of_order: int = 0
+    """Messages whose ``seq`` was not above the previous one (duplicate, reorder, or a restart)."""
+    last_seq: int | None = None
+    last_t_ns: int | None = None
+
+
+class McapRecorder:
+    """Writes bus messages into an open MCAP stream. Not thread-safe: call it from one thread.
+
+    ``stream`` is a binary file opened for writing; the recorder does not close it.
+    """
+
+    def __init__(self, stream: IO[bytes], run: str, bus_endpoint: str = "", out_path: str = "") -> None:
+        self.run = run
+        self.events_key = bus.key(run, "events")
+        self.run_key = bus.key(run, "run")
+        self._prefix = bus.key(run, "")
+        self._writer = Writer(stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD)
+        self._writer.start(profile="", library=f"flightloop-recorder {RECORDER_VERSION}")
+        self._schema_ids: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self.stats: dict[str, TopicStats] = {}
+        self.unknown_topics: set[str] = set()
+        self.run_info: dict[str, str] | None = None
+        self.run_ended = False
+        self.last_t_ns = 0
+        """Latest good sim time seen on any topic, ns."""
+        self.pending_lost = 0
+        """Lost messages seen since the last :meth:`take_pending_lost`."""
+        self.start_wall_ns = time.time_ns()
+        self._closed = False
+        self._writer.add_metadata(
+            METADATA_START,
+            {
+                "recorder_version": RECORDER_VERSION,
+                "flightloop_version": _package_version(),
+                "run": run,
+                "bus": bus_endpoint,
+                "out": out_path,
+                "start_wall_ns": str(self.start_wall_ns),
+                "log_time": "sim time t_ns, ns",
+                "publish_time": "wall time at reception, Unix ns",
+            },
+        )
+
+    def _channel_for(self, topic_key: str) -> tuple[int, TopicStats]:
+        channel_id = self._channels.get(topic_key)
+        if channel_id is not None:
+            return channel_id, self.stats[topic_key]
+        topic = topic_key[len(self._prefix) :] if topic_key.startswith(self._prefix) else topic_key
+        message_type = TOPICS.get(topic)
+        if message_type is None:
+            schema_id = 0
+            self.unknown_topics.add(topic_key)
+        else:
+            name = message_type.__name__
+            schema_id = self._schema_ids.get(name, 0)
+            if not schema_id:
+                data = json.dumps(json_schema(message_type), sort_keys=True).encode()
+                schema_id = self._writer.register_schema(name=name, encoding="jsonschema", data=data)
+                self._schema_ids[name] = schema_id
+        channel_id = self._writer.register_channel(
+            topic=topic_key, message_encoding="json", schema_id=schema_id
+        )
+        self._channels[topic_key] = channel_id
+        stats = self.stats[topic_key] = TopicStats()
+        return channel_id, stats
+
+    def write(self, topic_key: str, payload: bytes, publish_time_ns: int) -> None:
+        """Record one message received on ``topic_key`` at wall time ``publish_time_ns`` (Unix ns)."""
+        channel_id, stats = self._channel_for(topic_key)
+        try:
+            stamp = stamp_of(payload)
+            t_ns, seq = stamp.t_ns, stamp.seq
+            if not (0 <= t_ns <= _MAX_U64 and seq >= 0):
+                raise ValueError("t_ns or seq out of range")
+        except (msgspec.DecodeError, msgspec.ValidationError, ValueError):
+            stats.malformed += 1
+            log_time = stats.last_t_ns if stats.last_t_ns is not None else self.last_t_ns
+            self._writer.add_message(channel_id, log_time, payload, publish_time_ns, 0)
+            stats.written += 1
+            return
+        self._writer.add_message(channel_id, t_ns, payload, publish_time_ns, seq & 0xFFFFFFFF)
+        stats.written += 1
+        stats.last_t_ns = t_ns
+        if t_ns > self.last_t_ns:
+            self.last_t_ns = t_ns
+        track_seq = True
+        if topic_key == self.events_key:
+            track_seq = self._on_event(payload)
+        elif topic_key == self.run_key:
+            self._on_run_info(payload)
+        if track_seq:
+            if stats.last_seq is not None:
+                expected = stats.last_seq + 1
+                if seq > expected:
+                    stats.lost += seq - expected
+                    self.pending_lost += seq - expected
+                elif seq < expected:
+                    stats.out_of_order += 1
+            stats.last_seq = seq
+
+    def _on_event(self, payload: bytes) -> bool:
+        """Handle an event; return whether its ``seq`` belongs to the sim's sequence."""
+        try:
+            event = decode(payload, Event)
+        except (msgspec.DecodeError, msgspec.ValidationError):
+            return True
+        if event.kind == RUN_ENDED:
+            self.run_ended = True
+        # Our own loss reports carry the recorder's sequence, not the sim's: keep them out.
+        return event.kind != LOST_EVENT_KIND
+
+    def _on_run_info(self, payload: bytes) -> None:
+        try:
+            info = decode(payload, RunInfo)
+        except (msgspec.DecodeError, msgspec.ValidationError):
+            return
+        self.run_info = {name: str(value) for name, value in msgspec.structs.asdict(info).items()}
+
+    def take_pending_lost(self) -> int:
+        """Return the lost-message count not yet reported, and reset it."""
+        lost, self.pending_lost = self.pending_lost, 0
+        return lost
+
+    @property
+    def written_total(self) -> int:
+        return sum(s.written for s in self.stats.values())
+
+    @property
+    def lost_total(self) -> int:
+        return sum(s.lost for s in self.stats.values())
+
+    @property
+    def malformed_total(self) -> int:
+        return sum(s.malformed for s in self.stats.values())
+
+    def summary_record(self) -> dict[str, str]:
+        """The ``recorder_stats`` metadata: totals, then ``<topic key>.<count>`` per topic."""
+        record = {
+            "written_total": str(self.written_total),
+            "lost_total": str(self.lost_total),
+            "malformed_total": str(self.malformed_total),
+            "unknown_topics": ",".join(sorted(self.unknown_topics)),
+            "run_ended": str(self.run_ended).lower(),
+            "stop_wall_ns": str(time.time_ns()),
+        }
+        for topic_key, stats in sorted(self.stats.items()):
+            for field in ("written", "lost", "malformed", "out_of_order"):
+                record[f"{topic_key}.{field}"] = str(getattr(stats, field))
+        return record
+
+    def report_lines(self) -> list[str]:
+        """Human-readable per-topic counts, one line per topic, then a total line."""
+        lines = [
+            f"recorder: {key}: {s.written} written, {s.lost} lost, {s.malformed} malformed"
+            + (f", {s.out_of_order} out of order" if s.out_of_order else "")
+            + (" (unknown topic)" if key in self.unknown_topics else "")
+            for key, s in sorted(self.stats.items())
+        ]
+        lines.append(
+            f"recorder: total {self.written_total} written, {self.lost_total} lost, "
+            f"{self.malformed_total} malformed"
+        )
+        return lines
+
+    def close(self) -> None:
+        """Write the closing metadata, the summary and the footer. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        if self.run_info is not None:
+            self._writer.add_metadata(METADATA_RUN_INFO, self.run_info)
+        self._writer.add_metadata(METADATA_STATS, self.summary_record())
+        self._writer.finish()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the recorder's own options (``--out``, ``--duration``) to ``parser``.
+
+    The CLI adds ``--bus`` (endpoint) and ``--run`` (run name) itself.
+    """
+    parser.add_argument("--out", required=True, metavar="PATH", help="MCAP file to write (overwritten)")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="stop after this much wall time, s (default: until the run ends or a signal)",
+    )
+    parser.add_argument(
+        "--write-in-callback",
+        action="store_true",
+        help=argparse.SUPPRESS,  # benchmark only: write in Zenoh's callback under a lock
+    )
+
+
+_STOP: Final = None
+
+
+def _err(text: str) -> None:
+    print(f"recorder: {text}", file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the recorder node until the run ends, a signal, or ``args.duration``; return the exit code.
+
+    ``args`` carries ``bus`` (endpoint), ``run`` (run name), ``out`` (path) and optionally
+    ``duration`` (wall time, s).
+    """
+    out: str = args.out
+    duration: float | None = getattr(args, "duration", None)
+    in_callback: bool = bool(getattr(args, "write_in_callback", False))
+    try:
+        run_name = bus.check_run_name(args.run)
+    except bus.BusError as error:
+        _err(str(error))
+        return 2
+    if duration is not None and not duration > 0:
+        _err(f"--duration must be > 0 s, got {duration}")
+        return 2
+    try:
+        stream = open(out, "wb")  # closed in the finally below
+    except OSError as error:
+        _err(f"cannot write {out}: {error.strerror or error}")
+        return 2
+
+    try:
+        return _record(stream, out, args.bus, run_name, duration, in_callback)
+    finally:
+        stream.close()
+
+
+def _record(
+    stream: IO[bytes], out: str, endpoint: str, run_name: str, duration: float | None, in_callback: bool
+) -> int:
+    try:
+        recorder = McapRecorder(stream, run_name, bus_endpoint=endpoint, out_path=out)
+    except OSError as error:
+        _err(f"cannot write {out}: {error.strerror or error}")
+        return 2
+    try:
+        session = bus.open_session(endpoint)
+    except bus.BusError as error:
+        _err(str(error))
+        recorder.close()
+        return 1
+
+    stop = threading.Event()
+    reason: list[str] = []
+    failure: list[BaseException] = []
+
+    def request_stop(why: str) -> None:
+        if not stop.is_set():
+            reason.append(why)
+            stop.set()
+
+    lost_publisher = session.declare_publisher(bus.key(run_name, "events"))
+    lost_state: dict[str, Any] = {"last_wall": -float("inf"), "seq": 0, "pending": 0}
+
+    def report_lost(force: bool = False) -> None:
+        lost_state["pending"] += recorder.take_pending_lost()
+        now = time.monotonic()
+        if not lost_state["pending"] or (
+            not force and now - lost_state["last_wall"] < LOST_EVENT_MIN_INTERVAL_S
+        ):
+            return
+        lost, lost_state["pending"] = lost_state["pending"], 0
+        lost_state["last_wall"] = now
+        text = f"recorder saw {lost} message(s) missing (seq gaps); {recorder.lost_total} lost in total"
+        _err(text)
+        event = Event(t_ns=recorder.last_t_ns, seq=lost_state["seq"], kind=LOST_EVENT_KIND, text=text)
+        lost_state["seq"] += 1
+        try:
+            lost_publisher.put(encode(event))
+        except Exception as error:  # the bus going away must not lose the file
+            _err(f"cannot publish {LOST_EVENT_KIND} event: {error}")
+
+    fifo: queue.SimpleQueue[tuple[str, bytes, int] | None] = queue.SimpleQueue()
+    lock = threading.Lock()
+    peak_backlog = [0]
+
+    def write_one(topic_key: str, payload: bytes, publish_time_ns: int) -> None:
+        recorder.write(topic_key, payload, publish_time_ns)
+        if recorder.run_ended:
+            request_stop("run ended")
+
+    callback: Callable[[Any], None]
+    if in_callback:
+
+        def callback(sample: Any) -> None:
+            received = time.time_ns()
+            with lock:
+                if failure:
+                    return
+                try:
+                    write_one(str(sample.key_expr), sample.payload.to_bytes(), received)
+                except Exception as error:
+                    failure.append(error)
+                    request_stop("write failure")
+
+    else:
+
+        def callback(sample: Any) -> None:
+            fifo.put((str(sample.key_expr), sample.payload.to_bytes(), time.time_ns()))
+
+    def writer_loop() -> None:
+        while True:
+            try:
+                item = fifo.get(timeout=0.2)
+            except queue.Empty:
+                report_lost()
+                continue
+            if item is _STOP:
+                return
+            if failure:
+                continue
+            try:
+                write_one(*item)
+            except Exception as error:
+                failure.append(error)
+                request_stop("write failure")
+                continue
+            if recorder.pending_lost:
+                report_lost()
+            backlog = fifo.qsize()
+            if backlog > peak_backlog[0]:
+                peak_backlog[0] = backlog
+
+    writer_thread = threading.Thread(target=writer_loop, name="recorder-writer", daemon=True)
+    writer_thread.start()
+
+    previous_handlers: dict[int, Any] = {}
+    with contextlib.suppress(ValueError):  # not in the main thread: no signal handlers
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous_handlers[signum] = signal.signal(
+                signum, lambda number, _frame: request_stop(signal.Signals(number).name)
+            )
+
+    subscriber = session.declare_subscriber(bus.key(run_name, "**"), callback)
+    token = bus.announce(session, run_name, NODE_NAME)
+    print(f"recorder: writing {out}", flush=True)
+
+    deadline = None if duration is None else time.monotonic() + duration
+    try:
+        while not stop.is_set():
+            timeout = 0.2 if deadline is None else min(0.2, deadline - time.monotonic())
+            if timeout <= 0:
+                request_stop(f"duration {duration} s")
+                break
+            stop.wait(timeout)
+    finally:
+        subscriber.undeclare()
+        fifo.put(_STOP)
+        writer_thread.join()
+        if not in_callback:
+            with contextlib.suppress(Exception):
+                report_lost(force=True)
+        try:
+            with lock:
+                recorder.close()
+        except Exception as error:
+            failure.append(error)
+        for signum, handler in previous_handlers.items():
+            signal.signal(signum, handler)
+        with contextlib.suppress(Exception):
+            token.undeclare()
+        with contextlib.suppress(Exception):
+            session.close()
+    for line in recorder.report_lines():
+        print(line, file=sys.stderr)
+    if not in_callback:
+        _err(f"peak writer backlog {peak_backlog[0]} message(s)")
+    if failure:
+        error = failure[0]
+        detail = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+        _err(f"failed writing {out}: {detail}")
+    else:
+        _err(f"closed {out} ({', '.join(reason) or 'stopped'})")
+    sys.stderr.flush()
+    return 1 if failure else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry point: ``python -m recordings.recorder --bus ... --run ... --out x.mcap``."""
+    parser = argparse.ArgumentParser(prog="python -m recordings.recorder", description=__doc__.split("\n")[0])
+    parser.add_argument("--bus", default=bus.DEFAULT_ENDPOINT, help="Zenoh endpoint of the bus")
+    parser.add_argument("--run", default=bus.DEFAULT_RUN, help="run name")
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
