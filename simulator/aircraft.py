@@ -1,0 +1,209 @@
+"""Fixed-wing aircraft models: an immutable data record, loaded from a TOML aircraft file.
+
+An aircraft file (``simulator/data/aircraft/<name>.toml``, read with :mod:`tomllib`) has the sections
+``[mass]``, ``[geometry]``, ``[aero]``, ``[propulsion]``, ``[limits]`` and an optional ``[trim]``;
+every key states its unit in its name (``mass_kg``, ``wing_area_m2``, ``cl_alpha_per_rad``; ``_nd``
+marks a nondimensional number). The keys are the field names of :class:`FixedWingModel`.
+
+Aerodynamic coefficient names: ``cl_`` lift, ``cd_`` drag, ``cy_`` side force, ``cm_`` pitching
+moment, ``croll_`` rolling moment (the textbook's Cl), ``cn_`` yawing moment. Rate derivatives are
+with respect to the nondimensional rates q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from simulator.rigid_body import MassProperties, Matrix3, inertia_tensor
+
+_SECTIONS: dict[str, tuple[str, ...]] = {
+    "mass": ("mass_kg", "ixx_kgm2", "iyy_kgm2", "izz_kgm2", "ixy_kgm2", "ixz_kgm2", "iyz_kgm2"),
+    "geometry": ("wing_area_m2", "span_m", "chord_m"),
+    "aero": (
+        "cl0_nd", "cl_alpha_per_rad", "cl_qhat_nd", "cl_de_per_rad",
+        "cd_p_nd", "cd_k_nd",
+        "cm0_nd", "cm_alpha_per_rad", "cm_qhat_nd", "cm_alphadothat_nd", "cm_de_per_rad",
+        "cy_beta_per_rad", "cy_da_per_rad", "cy_dr_per_rad",
+        "croll_beta_per_rad", "croll_phat_nd", "croll_rhat_nd", "croll_da_per_rad", "croll_dr_per_rad",
+        "cn_beta_per_rad", "cn_phat_nd", "cn_rhat_nd", "cn_da_per_rad", "cn_dr_per_rad",
+    ),
+    "propulsion": ("max_power_w", "prop_efficiency_nd", "static_speed_mps"),
+    "limits": ("elevator_max_rad", "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad"),
+    "trim": ("trim_altitude_m", "trim_tas_mps"),
+}  # fmt: skip
+_OPTIONAL: dict[str, float] = {
+    "ixy_kgm2": 0.0,
+    "ixz_kgm2": 0.0,
+    "iyz_kgm2": 0.0,
+    "trim_altitude_m": 1000.0,
+    "trim_tas_mps": 53.6,
+}
+_POSITIVE = frozenset(
+    {
+        "mass_kg", "ixx_kgm2", "iyy_kgm2", "izz_kgm2", "wing_area_m2", "span_m", "chord_m",
+        "max_power_w", "prop_efficiency_nd", "static_speed_mps", "elevator_max_rad",
+        "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad", "trim_tas_mps",
+    }
+)  # fmt: skip
+
+
+class UnknownAircraftError(ValueError):
+    """No aircraft file of that name; the message lists the available ones."""
+
+
+@dataclass(frozen=True)
+class FixedWingModel:
+    """A fixed-wing aircraft as a derivative model about a reference condition (SI, body FRD).
+
+    Body axes are the stability axes of the reference condition. Mass and inertia about the CG
+    (products of inertia as ``∫ x z dm``); reference geometry; nondimensional aerodynamic derivatives
+    (per rad for angles, per unit nondimensional rate); control limits (symmetric, rad); propeller
+    (see :mod:`simulator.airframe` for the equations); default trim condition.
+    """
+
+    key: str
+    name: str
+    mass_kg: float
+    ixx_kgm2: float
+    iyy_kgm2: float
+    izz_kgm2: float
+    ixy_kgm2: float
+    ixz_kgm2: float
+    iyz_kgm2: float
+    wing_area_m2: float
+    span_m: float
+    chord_m: float
+    cl0_nd: float
+    cl_alpha_per_rad: float
+    cl_qhat_nd: float
+    cl_de_per_rad: float
+    cd_p_nd: float
+    cd_k_nd: float
+    cm0_nd: float
+    cm_alpha_per_rad: float
+    cm_qhat_nd: float
+    cm_alphadothat_nd: float
+    cm_de_per_rad: float
+    cy_beta_per_rad: float
+    cy_da_per_rad: float
+    cy_dr_per_rad: float
+    croll_beta_per_rad: float
+    croll_phat_nd: float
+    croll_rhat_nd: float
+    croll_da_per_rad: float
+    croll_dr_per_rad: float
+    cn_beta_per_rad: float
+    cn_phat_nd: float
+    cn_rhat_nd: float
+    cn_da_per_rad: float
+    cn_dr_per_rad: float
+    max_power_w: float
+    prop_efficiency_nd: float
+    static_speed_mps: float
+    elevator_max_rad: float
+    aileron_max_rad: float
+    rudder_max_rad: float
+    alpha_stall_rad: float
+    trim_altitude_m: float = 1000.0
+    trim_tas_mps: float = 53.6
+    mass_properties: MassProperties = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass_properties", MassProperties(self.mass_kg, self.inertia_kgm2))
+
+    @property
+    def inertia_kgm2(self) -> Matrix3:
+        """Inertia tensor about the CG, body axes, kg·m² (off-diagonal terms are −Ixy, −Ixz, −Iyz)."""
+        return inertia_tensor(
+            self.ixx_kgm2, self.iyy_kgm2, self.izz_kgm2, self.ixy_kgm2, self.ixz_kgm2, self.iyz_kgm2
+        )
+
+
+def _aircraft_dir() -> Any:
+    return resources.files("simulator").joinpath("data").joinpath("aircraft")
+
+
+def available_aircraft() -> list[str]:
+    """Names of the aircraft files shipped as package data, sorted (e.g. ``["navion"]``)."""
+    return sorted(
+        entry.name[: -len(".toml")]
+        for entry in _aircraft_dir().iterdir()
+        if entry.name.endswith(".toml") and entry.is_file()
+    )
+
+
+def load_aircraft(name: str) -> FixedWingModel:
+    """Load a shipped aircraft by name (file stem, case-insensitive).
+
+    Raises UnknownAircraftError (a ValueError) listing the available names, or ValueError naming the
+    file and the key when the file is malformed.
+    """
+    names = available_aircraft()
+    key = name.strip().lower()
+    if key not in names:
+        raise UnknownAircraftError(
+            f"unknown aircraft {name!r}; available: {', '.join(names) if names else '(none)'}"
+        )
+    resource = _aircraft_dir().joinpath(f"{key}.toml")
+    return parse_aircraft(resource.read_text(encoding="utf-8"), source=f"{key}.toml", key=key)
+
+
+def load_aircraft_file(path: str | Path) -> FixedWingModel:
+    """Load an aircraft from a TOML file anywhere on disk (same format and errors as the shipped ones)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise ValueError(f"cannot read aircraft file {str(path)!r}: {error}") from error
+    return parse_aircraft(text, source=str(path), key=path.stem)
+
+
+def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> FixedWingModel:
+    """Build a :class:`FixedWingModel` from the text of an aircraft file; ``source`` names it in errors."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"aircraft file {source!r} is not valid TOML: {error}") from error
+    values: dict[str, float] = {}
+    for section, keys in _SECTIONS.items():
+        table = data.get(section, {})
+        if not isinstance(table, dict):
+            raise ValueError(f"aircraft file {source!r}: [{section}] must be a table")
+        unknown = sorted(set(table) - set(keys))
+        if unknown:
+            raise ValueError(
+                f"aircraft file {source!r}: unknown key(s) {', '.join(f'{section}.{k}' for k in unknown)}"
+            )
+        for k in keys:
+            if k not in table:
+                if k in _OPTIONAL:
+                    values[k] = _OPTIONAL[k]
+                    continue
+                raise ValueError(f"aircraft file {source!r}: missing key {section}.{k}")
+            raw = table[k]
+            if isinstance(raw, bool) or not isinstance(raw, int | float):
+                raise ValueError(f"aircraft file {source!r}: key {section}.{k} must be a number, got {raw!r}")
+            value = float(raw)
+            if not math.isfinite(value) or (k in _POSITIVE and value <= 0.0):
+                raise ValueError(
+                    f"aircraft file {source!r}: key {section}.{k} = {raw!r} is out of range "
+                    f"({'must be positive' if k in _POSITIVE else 'must be finite'})"
+                )
+            values[k] = value
+    unknown_top = sorted(set(data) - set(_SECTIONS) - {"name"})
+    if unknown_top:
+        raise ValueError(f"aircraft file {source!r}: unknown key(s) {', '.join(unknown_top)}")
+    display = data.get("name", key)
+    if not isinstance(display, str):
+        raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
+    known = {f.name for f in fields(FixedWingModel) if f.init}
+    assert known == set(values) | {"key", "name"}, "aircraft schema and FixedWingModel disagree"
+    try:
+        return FixedWingModel(key=key, name=display, **values)
+    except ValueError as error:
+        raise ValueError(f"aircraft file {source!r}: [mass] {error}") from error

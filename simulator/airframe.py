@@ -1,0 +1,199 @@
+"""The airframe: atmosphere + aircraft model + rigid body, as pure functions of (model, state, controls).
+
+State: the 13-tuple of :mod:`simulator.rigid_body` (NED position m, body velocity m/s, quaternion
+body→NED, body rates rad/s). Controls: :class:`simulator.messages.Controls`, clamped here to the
+model's limits (surfaces ± their limit, throttle 0..1).
+
+Forces (derivative model about the reference condition, see ``data/aircraft/*.toml``)::
+
+    V = |(u, v, w)|, α = atan2(w, u), β = asin(v / V), q̄ = ½ ρ V², ρ from the 1976 atmosphere at h = −d
+    CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
+    CD = CDp + K CL²                               drag  q̄ S CD along −(u, v, w)/V
+    CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
+    T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
+    Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
+    Cl = Clβ β + Clp p̂ + Clr r̂ + Clδa δa + Clδr δr  L = q̄ S b Cl   (Cn likewise, N = q̄ S b Cn)
+
+with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). The model has no CLα̇, so α̇ enters only
+the pitching moment: the translational accelerations are computed first, α̇ = (u ẇ − w u̇)/(u² + w²)
+follows exactly from them, then the moments (no algebraic loop, no lag). The derivative evaluation is
+written with plain floats and :mod:`math` for speed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from simulator.aircraft import FixedWingModel
+from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.messages import Controls
+from simulator.rigid_body import (
+    State,
+    Vec3,
+    assemble_derivatives,
+    quat_to_euler,
+    rk4_step,
+    rotate_body_to_ned,
+    translational_acceleration,
+)
+
+_V_MIN_MPS = 1e-3
+"""Airspeed floor for the nondimensional rates and the drag direction (avoids 0/0 at rest), m/s."""
+
+
+class AirframeOutputs(NamedTuple):
+    """What the airframe reports at one state (SI; frames in the names)."""
+
+    position_ned_m: Vec3
+    h_m: float
+    v_ned_mps: Vec3
+    v_body_mps: Vec3
+    q_body_to_ned: tuple[float, float, float, float]
+    euler_rad: Vec3
+    omega_body_radps: Vec3
+    specific_force_body_mps2: Vec3
+    alpha_rad: float
+    beta_rad: float
+    tas_mps: float
+    mach: float
+    qbar_pa: float
+
+
+def _params(model: FixedWingModel) -> tuple:
+    """The model's numbers packed in a flat tuple for the hot path (cached on the model instance)."""
+    cached = model.__dict__.get("_airframe_params")
+    if cached is not None:
+        return cached
+    m = model
+    packed = (
+        1.0 / m.mass_kg, m.wing_area_m2, m.span_m, m.chord_m,
+        m.cl0_nd, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
+        m.cm0_nd, m.cm_alpha_per_rad, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
+        m.cy_beta_per_rad, m.cy_da_per_rad, m.cy_dr_per_rad,
+        m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
+        m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
+        m.prop_efficiency_nd * m.max_power_w / 0.883, m.static_speed_mps**2,
+        m.mass_properties,
+    )  # fmt: skip
+    object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
+    return packed
+
+
+def clamp_controls(model: FixedWingModel, controls: Controls) -> tuple[float, float, float, float]:
+    """(elevator, aileron, rudder, throttle) limited to the model's surface limits and 0..1."""
+    de_max, da_max, dr_max = model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad
+    return (
+        min(max(controls.elevator_rad, -de_max), de_max),
+        min(max(controls.aileron_rad, -da_max), da_max),
+        min(max(controls.rudder_rad, -dr_max), dr_max),
+        min(max(controls.throttle, 0.0), 1.0),
+    )
+
+
+def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> tuple:
+    """Body forces (aero + thrust, N), moments without the α̇ term (N·m) and air data."""
+    (
+        _inv_m, S, b, c,
+        cl0, cla, clq, clde, cdp, cdk,
+        cm0, cma, cmq, _cmad, cmde,
+        cyb, cyda, cydr,
+        crb, crp, crr, crda, crdr,
+        cnb, cnp, cnr, cnda, cndr,
+        thrust_k, vs2, _props,
+    ) = P  # fmt: skip
+    u, v, w = x[3], x[4], x[5]
+    p, q, r = x[10], x[11], x[12]
+    atm = isa(-x[2])
+    rho = atm.density_kgm3
+    vxz2 = u * u + w * w
+    vt2 = vxz2 + v * v
+    vt = math.sqrt(vt2)
+    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
+    vxz = math.sqrt(vxz2)
+    if vxz > 0.0:
+        sin_a, cos_a = w / vxz, u / vxz
+    else:
+        sin_a, cos_a = 0.0, 1.0
+    alpha = math.atan2(w, u)
+    sb = v / vs
+    beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
+    qbar = 0.5 * rho * vt2
+    qs = qbar * S
+    half_v = 0.5 / vs
+    qhat = q * c * half_v
+    phat = p * b * half_v
+    rhat = r * b * half_v
+    cl = cl0 + cla * alpha + clq * qhat + clde * de
+    cd = cdp + cdk * cl * cl
+    cy = cyb * beta + cyda * da + cydr * dr
+    thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(vt2 + vs2)
+    drag_k = qs * cd / vs
+    fx = qs * cl * sin_a - drag_k * u + thrust
+    fy = qs * cy - drag_k * v
+    fz = -qs * cl * cos_a - drag_k * w
+    qsb = qs * b
+    mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)
+    my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de)
+    mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)
+    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps
+
+
+def _derivatives(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> State:
+    fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, x, de, da, dr, thr)
+    inv_m, props = P[0], P[-1]
+    du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
+    u, w = x[3], x[5]
+    vxz2 = u * u + w * w
+    if vxz2 > 0.0:
+        alpha_dot = (u * dw - w * du) / vxz2
+        c = P[3]
+        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
+        my += qbar * P[1] * c * P[13] * alpha_dot * c * 0.5 / vs
+    return assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
+
+
+def derivatives(model: FixedWingModel, x: State, controls: Controls) -> State:
+    """The 13 state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits).
+
+    Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range or is NaN.
+    """
+    de, da, dr, thr = clamp_controls(model, controls)
+    return _derivatives(_params(model), x, de, da, dr, thr)
+
+
+def step(model: FixedWingModel, x: State, controls: Controls, dt_s: float) -> State:
+    """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step)."""
+    de, da, dr, thr = clamp_controls(model, controls)
+    P = _params(model)
+    return rk4_step(lambda s: _derivatives(P, s, de, da, dr, thr), x, dt_s)
+
+
+def outputs(model: FixedWingModel, x: State, controls: Controls) -> AirframeOutputs:
+    """Kinematics and air data at state ``x``; specific force = (aero + thrust force)/mass, body axes."""
+    de, da, dr, thr = clamp_controls(model, controls)
+    P = _params(model)
+    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = _forces(P, x, de, da, dr, thr)
+    q = (x[6], x[7], x[8], x[9])
+    v_body = (x[3], x[4], x[5])
+    inv_m = P[0]
+    return AirframeOutputs(
+        position_ned_m=(x[0], x[1], x[2]),
+        h_m=-x[2],
+        v_ned_mps=rotate_body_to_ned(q, v_body),
+        v_body_mps=v_body,
+        q_body_to_ned=q,
+        euler_rad=quat_to_euler(q),
+        omega_body_radps=(x[10], x[11], x[12]),
+        specific_force_body_mps2=(fx * inv_m, fy * inv_m, fz * inv_m),
+        alpha_rad=alpha,
+        beta_rad=beta,
+        tas_mps=vt,
+        mach=vt / a,
+        qbar_pa=qbar,
+    )
+
+
+def is_finite(x: State) -> bool:
+    """True if every component of the state is a finite number (no NaN, no ±inf)."""
+    return all(math.isfinite(value) for value in x)

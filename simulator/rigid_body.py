@@ -1,0 +1,280 @@
+"""Quaternion helpers and the 6-DOF rigid-body equations over a flat, non-rotating Earth.
+
+State vector (13 plain floats, a tuple), SI units::
+
+    index  0  1  2 | 3  4  5 | 6   7   8   9  | 10 11 12
+           n  e  d | u  v  w | qw  qx  qy  qz | p  q  r
+
+``n, e, d`` position in the local NED frame (m, ``d = -altitude``); ``u, v, w`` velocity of the CG
+relative to the NED frame, in body axes FRD (m/s); ``qw..qz`` the unit quaternion, scalar first,
+rotating body vectors into NED (``v_ned = R(q) v_body``); ``p, q, r`` body angular rates (rad/s).
+
+Gravity is constant, ``g0 = 9.80665 m/s²`` along +d. Body-axis force equations
+``m (v̇ + ω × v) = F + m R(q)ᵀ g``; Euler's equations ``I ω̇ + ω × (I ω) = M`` with the full inertia
+tensor; quaternion kinematics ``q̇ = ½ q ⊗ (0, ω)``.
+
+Everything here is written with plain floats and :mod:`math` (no small numpy arrays): these
+functions run several times per step of a 500 Hz real-time loop.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Final
+
+G0_MPS2: Final = 9.80665
+"""Standard gravity, m/s² (along +d in NED)."""
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+Matrix3 = tuple[Vec3, Vec3, Vec3]
+State = tuple[float, ...]
+"""The 13-element state tuple (see the module docstring)."""
+
+N_STATES: Final = 13
+IDX_POS: Final = slice(0, 3)
+IDX_VEL: Final = slice(3, 6)
+IDX_QUAT: Final = slice(6, 10)
+IDX_OMEGA: Final = slice(10, 13)
+
+
+# --------------------------------------------------------------------------------------------------
+# Quaternions
+# --------------------------------------------------------------------------------------------------
+
+
+def quat_normalize(q: Quat) -> Quat:
+    """The unit quaternion along ``q``; raises ValueError for a zero or non-finite quaternion."""
+    w, x, y, z = q
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not (n > 0.0 and math.isfinite(n)):
+        raise ValueError(f"cannot normalise quaternion {q!r} (norm {n!r})")
+    return (w / n, x / n, y / n, z / n)
+
+
+def quat_multiply(a: Quat, b: Quat) -> Quat:
+    """Hamilton product ``a ⊗ b`` (scalar first)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def quat_conjugate(q: Quat) -> Quat:
+    """Conjugate (the inverse of a unit quaternion)."""
+    return (q[0], -q[1], -q[2], -q[3])
+
+
+def quat_to_dcm(q: Quat) -> Matrix3:
+    """Rotation matrix ``R(q)`` (rows) with ``v_ned = R v_body``, for a unit quaternion."""
+    w, x, y, z = q
+    return (
+        (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+        (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+        (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)),
+    )
+
+
+def rotate_body_to_ned(q: Quat, v: Vec3) -> Vec3:
+    """``R(q) v``: a body-axis vector expressed in NED (``q`` a unit quaternion body→NED)."""
+    w, x, y, z = q
+    a, b, c = v
+    return (
+        (1.0 - 2.0 * (y * y + z * z)) * a + 2.0 * (x * y - w * z) * b + 2.0 * (x * z + w * y) * c,
+        2.0 * (x * y + w * z) * a + (1.0 - 2.0 * (x * x + z * z)) * b + 2.0 * (y * z - w * x) * c,
+        2.0 * (x * z - w * y) * a + 2.0 * (y * z + w * x) * b + (1.0 - 2.0 * (x * x + y * y)) * c,
+    )
+
+
+def rotate_ned_to_body(q: Quat, v: Vec3) -> Vec3:
+    """``R(q)ᵀ v``: an NED vector expressed in body axes."""
+    w, x, y, z = q
+    a, b, c = v
+    return (
+        (1.0 - 2.0 * (y * y + z * z)) * a + 2.0 * (x * y + w * z) * b + 2.0 * (x * z - w * y) * c,
+        2.0 * (x * y - w * z) * a + (1.0 - 2.0 * (x * x + z * z)) * b + 2.0 * (y * z + w * x) * c,
+        2.0 * (x * z + w * y) * a + 2.0 * (y * z - w * x) * b + (1.0 - 2.0 * (x * x + y * y)) * c,
+    )
+
+
+def quat_to_euler(q: Quat) -> Vec3:
+    """Euler angles (roll φ, pitch θ, yaw ψ), rad, z-y-x order, of a unit quaternion body→NED.
+
+    φ and ψ in (-π, π], θ in [-π/2, π/2]. At θ = ±π/2 (gimbal lock) the split between φ and ψ is
+    arbitrary; the returned pair still reproduces the attitude.
+    """
+    w, x, y, z = q
+    s = 2.0 * (w * y - x * z)
+    if s >= 1.0:
+        s = 1.0
+    elif s <= -1.0:
+        s = -1.0
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(s)
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return (roll, pitch, yaw)
+
+
+def euler_to_quat(roll: float, pitch: float, yaw: float) -> Quat:
+    """Unit quaternion body→NED of z-y-x Euler angles (rad): yaw ψ, then pitch θ, then roll φ."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Mass properties and the equations of motion
+# --------------------------------------------------------------------------------------------------
+
+
+def inertia_tensor(
+    ixx: float, iyy: float, izz: float, ixy: float = 0.0, ixz: float = 0.0, iyz: float = 0.0
+) -> Matrix3:
+    """Inertia tensor (kg·m², body axes) from moments and products of inertia.
+
+    Products are defined as ``Ixz = ∫ x z dm`` (the textbook sign), so they enter the tensor negated.
+    """
+    return ((ixx, -ixy, -ixz), (-ixy, iyy, -iyz), (-ixz, -iyz, izz))
+
+
+def _invert3(m: Matrix3) -> Matrix3:
+    (a, b, c), (d, e, f), (g, h, i) = m
+    c00, c01, c02 = e * i - f * h, c * h - b * i, b * f - c * e
+    det = a * c00 + b * (f * g - d * i) + c * (d * h - e * g)
+    if not (abs(det) > 0.0 and math.isfinite(det)):
+        raise ValueError(f"inertia tensor {m!r} is singular")
+    k = 1.0 / det
+    return (
+        (c00 * k, c01 * k, c02 * k),
+        ((f * g - d * i) * k, (a * i - c * g) * k, (c * d - a * f) * k),
+        ((d * h - e * g) * k, (b * g - a * h) * k, (a * e - b * d) * k),
+    )
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Mass (kg) and inertia tensor about the CG in body axes (kg·m²); the inverse is precomputed.
+
+    Raises ValueError for a non-positive mass, a non-symmetric, singular or non-positive-definite
+    tensor.
+    """
+
+    mass_kg: float
+    inertia_kgm2: Matrix3
+    inertia_inverse: Matrix3 = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not (self.mass_kg > 0.0 and math.isfinite(self.mass_kg)):
+            raise ValueError(f"mass must be positive and finite, got {self.mass_kg!r} kg")
+        m = tuple(tuple(float(v) for v in row) for row in self.inertia_kgm2)
+        if len(m) != 3 or any(len(row) != 3 for row in m):
+            raise ValueError("inertia tensor must be 3 x 3")
+        for i in range(3):
+            for j in range(i):
+                if m[i][j] != m[j][i]:
+                    raise ValueError(f"inertia tensor is not symmetric: {m!r}")
+        (a, b, c), (_, e, f), (_, _, i) = m
+        minors = (a, a * e - b * b, a * (e * i - f * f) - b * (b * i - f * c) + c * (b * f - e * c))
+        if not all(v > 0.0 for v in minors):
+            raise ValueError(f"inertia tensor is not positive definite: {m!r}")
+        object.__setattr__(self, "inertia_kgm2", m)
+        object.__setattr__(self, "inertia_inverse", _invert3(m))
+
+
+def translational_acceleration(inv_mass: float, x: State, fx: float, fy: float, fz: float) -> Vec3:
+    """Body-axis velocity rates (u̇, v̇, ẇ), m/s², for body force (fx, fy, fz) N excluding gravity.
+
+    ``v̇ = F/m + R(q)ᵀ g − ω × v``; ``inv_mass`` is 1/m (1/kg).
+    """
+    u, v, w = x[3], x[4], x[5]
+    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+    p, q, r = x[10], x[11], x[12]
+    return (
+        fx * inv_mass + G0_MPS2 * 2.0 * (qx * qz - qw * qy) - (q * w - r * v),
+        fy * inv_mass + G0_MPS2 * 2.0 * (qy * qz + qw * qx) - (r * u - p * w),
+        fz * inv_mass + G0_MPS2 * (1.0 - 2.0 * (qx * qx + qy * qy)) - (p * v - q * u),
+    )
+
+
+def assemble_derivatives(
+    props: MassProperties,
+    x: State,
+    du: float,
+    dv: float,
+    dw: float,
+    mx: float,
+    my: float,
+    mz: float,
+) -> State:
+    """The 13 state rates from the velocity rates (m/s²) and the body moment (mx, my, mz), N·m.
+
+    Adds the position rates ``R(q) v``, the quaternion rates ``½ q ⊗ (0, ω)`` and the angular
+    accelerations ``I⁻¹ (M − ω × I ω)``.
+    """
+    u, v, w = x[3], x[4], x[5]
+    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+    p, q, r = x[10], x[11], x[12]
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = props.inertia_kgm2
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = props.inertia_inverse
+    hx = i00 * p + i01 * q + i02 * r
+    hy = i10 * p + i11 * q + i12 * r
+    hz = i20 * p + i21 * q + i22 * r
+    tx = mx - (q * hz - r * hy)
+    ty = my - (r * hx - p * hz)
+    tz = mz - (p * hy - q * hx)
+    return (
+        (1.0 - 2.0 * (qy * qy + qz * qz)) * u + 2.0 * (qx * qy - qw * qz) * v + 2.0 * (qx * qz + qw * qy) * w,
+        2.0 * (qx * qy + qw * qz) * u + (1.0 - 2.0 * (qx * qx + qz * qz)) * v + 2.0 * (qy * qz - qw * qx) * w,
+        2.0 * (qx * qz - qw * qy) * u + 2.0 * (qy * qz + qw * qx) * v + (1.0 - 2.0 * (qx * qx + qy * qy)) * w,
+        du,
+        dv,
+        dw,
+        0.5 * (-qx * p - qy * q - qz * r),
+        0.5 * (qw * p + qy * r - qz * q),
+        0.5 * (qw * q + qz * p - qx * r),
+        0.5 * (qw * r + qx * q - qy * p),
+        j00 * tx + j01 * ty + j02 * tz,
+        j10 * tx + j11 * ty + j12 * tz,
+        j20 * tx + j21 * ty + j22 * tz,
+    )
+
+
+def derivatives(props: MassProperties, x: State, force_body_n: Vec3, moment_body_nm: Vec3) -> State:
+    """The 13 state rates of a rigid body under a body force (N, excluding gravity) and moment (N·m).
+
+    Forces and moments are in body axes about the CG; gravity g0 along +d is added here.
+    """
+    du, dv, dw = translational_acceleration(1.0 / props.mass_kg, x, *force_body_n)
+    return assemble_derivatives(props, x, du, dv, dw, *moment_body_nm)
+
+
+def rk4_step(derivative_fn: Callable[[State], State], x: State, dt: float) -> State:
+    """One classical fixed-step RK4 step of ``ẋ = derivative_fn(x)`` over ``dt`` seconds.
+
+    The quaternion (indices 6–9) is renormalised after the step. ``x`` must be the 13-state tuple.
+    """
+    h2 = 0.5 * dt
+    k1 = derivative_fn(x)
+    k2 = derivative_fn(tuple([a + h2 * b for a, b in zip(x, k1, strict=True)]))
+    k3 = derivative_fn(tuple([a + h2 * b for a, b in zip(x, k2, strict=True)]))
+    k4 = derivative_fn(tuple([a + dt * b for a, b in zip(x, k3, strict=True)]))
+    h6 = dt / 6.0
+    y = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)]
+    qw, qx, qy, qz = y[6], y[7], y[8], y[9]
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    if n > 0.0:
+        k = 1.0 / n
+        y[6], y[7], y[8], y[9] = qw * k, qx * k, qy * k, qz * k
+    return tuple(y)
