@@ -1,0 +1,459 @@
+"""The viewer node: a viser 3D view of a run, fed from the Zenoh bus (``flightloop view``).
+
+It subscribes to ``flightloop/<run>/state`` (:class:`~simulator.messages.State`) and
+``flightloop/<run>/loop`` (:class:`~simulator.messages.LoopStats`), keeping only the *latest* sample
+of each (a Zenoh ring channel of depth 1: the sim may publish at 2 kHz, the view draws at ~30 Hz,
+and nothing in Zenoh's threads waits on us). A paced loop in the main thread decodes the latest
+samples and updates the browser: the aeroplane's pose, a flight-path trail, a chase camera and the
+readouts.
+
+Frames: the viser world is NED (see :mod:`web.scene`); the aeroplane mesh is in body FRD and takes
+``q_body_to_ned`` as its orientation. Readouts show SI and the usual display units (kt, ft, deg).
+
+Bad messages (anything that does not decode and validate as its topic's type, or carries an unusable
+quaternion) are counted, shown, and dropped. If the sim stops the status line says for how long; a
+sim that comes back (a new run under the same name, sim time restarting) clears the trail.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import math
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import msgspec
+import numpy as np
+import viser
+import zenoh
+
+from simulator import bus
+from simulator.messages import LoopStats, State, decode
+from web import scene
+from web.aeroplane_mesh import aeroplane_parts
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 8080
+DEFAULT_FPS = 30.0
+
+KNOTS_PER_MPS = 3600.0 / 1852.0
+FEET_PER_M = 1.0 / 0.3048
+
+STALE_AFTER_S = 1.0
+"""Wall time without a new State after which the status says "no data for N s"."""
+
+TRAIL_PERIOD_S = 0.25
+"""Wall time between trail redraws (the trail is a whole new line-segments node each time)."""
+TRAIL_SPACING_S = 0.2
+"""Sim time between stored trail points."""
+TRAIL_POINTS = 1500
+"""Trail length, points (5 min of flight at TRAIL_SPACING_S)."""
+
+READOUT_PERIOD_S = 0.1
+"""Wall time between readout redraws."""
+
+GROUND_SIZE_M = 20_000.0
+CAMERA_FAR_M = 60_000.0
+CAMERA_NEAR_M = 0.5
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the viewer's own options (--host, --port, --fps) to ``parser``."""
+    parser.add_argument(
+        "--host",
+        default=DEFAULT_HOST,
+        help=f"address the web server listens on (default {DEFAULT_HOST}: this machine only)",
+    )
+    parser.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help=f"web server port (default {DEFAULT_PORT})"
+    )
+    parser.add_argument(
+        "--fps",
+        type=float,
+        default=DEFAULT_FPS,
+        help=f"scene updates per second sent to browsers, 1..60 (default {DEFAULT_FPS:g})",
+    )
+
+
+@dataclass
+class _BadMessages:
+    """Messages that did not decode, per topic, and the last error."""
+
+    counts: dict[str, int] = field(default_factory=lambda: collections.defaultdict(int))
+    last: str = ""
+
+    def add(self, topic: str, error: Exception) -> None:
+        self.counts[topic] += 1
+        self.last = f"{topic}: {error}"[:160]
+
+    @property
+    def total(self) -> int:
+        return sum(self.counts.values())
+
+
+def _state_problem(state: State) -> str | None:
+    """Why a decoded State cannot be drawn, or None if it can."""
+    try:
+        scene.normalised_quaternion(state.q_body_to_ned)
+        scene.scene_position(state.position_ned_m)
+    except ValueError as error:
+        return str(error)
+    return None
+
+
+def _fmt(value: float, spec: str) -> str:
+    return format(value, spec) if math.isfinite(value) else "—"
+
+
+def flight_readout(state: State) -> str:
+    """Markdown table of a State's figures, in SI and display units."""
+    roll, pitch, _ = (math.degrees(a) for a in state.euler_rad)
+    heading = math.degrees(scene.heading_rad(state.q_body_to_ned)) % 360.0
+    altitude = -state.position_ned_m[2]
+    rows = [
+        ("sim time", f"{state.t_ns / 1e9:.2f} s"),
+        ("airspeed", f"{_fmt(state.tas_mps, '.1f')} m/s · {_fmt(state.tas_mps * KNOTS_PER_MPS, '.0f')} kt"),
+        ("altitude", f"{_fmt(altitude, '.1f')} m · {_fmt(altitude * FEET_PER_M, '.0f')} ft"),
+        ("roll", f"{_fmt(roll, '.1f')}°"),
+        ("pitch", f"{_fmt(pitch, '.1f')}°"),
+        ("heading", f"{_fmt(heading, '05.1f')}°"),
+        ("alpha", f"{_fmt(math.degrees(state.alpha_rad), '.2f')}°"),
+        ("beta", f"{_fmt(math.degrees(state.beta_rad), '.2f')}°"),
+        ("Mach", f"{_fmt(state.mach, '.3f')}"),
+        ("aircraft", state.aircraft or "—"),
+    ]
+    return _table(rows)
+
+
+def loop_readout(stats: LoopStats | None) -> str:
+    """Markdown table of the loop's figures (or a note that none arrived yet)."""
+    if stats is None:
+        return "loop: no statistics yet"
+    rows = [
+        ("loop rate", f"{stats.rate_hz:.0f} Hz ({stats.mode})"),
+        ("step mean / max", f"{stats.step_mean_us:.0f} / {stats.step_max_us:.0f} µs"),
+        ("lateness mean / max", f"{stats.lateness_mean_us:.0f} / {stats.lateness_max_us:.0f} µs"),
+        ("overruns", f"{stats.overruns} (total {stats.overruns_total})"),
+        ("slips", f"{stats.slips_total} ({stats.slipped_s_total:.2f} s lost)"),
+        ("realtime factor", f"{stats.realtime_factor:.3f}"),
+        ("rejected (sim)", f"{stats.rejected_messages_total}"),
+    ]
+    return _table(rows)
+
+
+def _table(rows: list[tuple[str, str]]) -> str:
+    lines = ["| | |", "|:--|--:|"]
+    lines += [f"| {name} | {value} |" for name, value in rows]
+    return "\n".join(lines)
+
+
+class Viewer:
+    """The viewer node: one bus session, one viser server, and the scene they drive.
+
+    Call :meth:`serve` (blocks until ``stop`` is set) and then :meth:`close`.
+    """
+
+    def __init__(self, session: zenoh.Session, run: str, host: str, port: int, fps: float) -> None:
+        self.run_name = run
+        self.period_s = 1.0 / min(max(fps, 1.0), 60.0)
+        self._session = session
+        self._state_sub = session.declare_subscriber(bus.key(run, "state"), zenoh.handlers.RingChannel(1))
+        self._loop_sub = session.declare_subscriber(bus.key(run, "loop"), zenoh.handlers.RingChannel(1))
+        self._token = bus.announce(session, run, "viewer")
+
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.server.gui.set_panel_label(f"flightloop · {run}")
+        self._build_scene()
+        self._build_gui()
+
+        self.state: State | None = None
+        self.loop_stats: LoopStats | None = None
+        self.bad = _BadMessages()
+        self.states_seen = 0
+        self.restarts = 0
+        self._last_state_wall: float | None = None
+        self._trail: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=TRAIL_POINTS)
+        self._trail_last_t_ns = -(10**18)
+        self._trail_dirty = False
+        self._next_trail_draw = 0.0
+        self._next_readout = 0.0
+        self._pose_dirty = False
+        self._new_clients: set[int] = set()
+        self._tick_times: collections.deque[float] = collections.deque(maxlen=120)
+        self.server.on_client_connect(self._on_client_connect)
+
+    # -- scene and GUI ------------------------------------------------------------------------
+
+    def _build_scene(self) -> None:
+        s = self.server.scene
+        s.set_up_direction(scene.UP_DIRECTION)
+        s.add_grid(
+            "/ground",
+            width=GROUND_SIZE_M,
+            height=GROUND_SIZE_M,
+            plane="xy",
+            cell_size=50.0,
+            section_size=500.0,
+            cell_color=(150, 170, 140),
+            section_color=(90, 110, 85),
+            plane_color=(205, 220, 190),
+            plane_opacity=1.0,
+            fade_distance=GROUND_SIZE_M,
+            fade_from="camera",
+            shadow_opacity=0.0,
+        )
+        # A runway at the NED origin, 800 m x 30 m along north, just above the ground to avoid z-fighting.
+        s.add_box(
+            "/runway",
+            dimensions=(800.0, 30.0, 0.05),
+            color=(70, 70, 75),
+            position=(0.0, 0.0, -0.05),
+            cast_shadow=False,
+        )
+        self.aircraft = s.add_frame("/aircraft", show_axes=False)
+        for part in aeroplane_parts():
+            s.add_mesh_simple(
+                f"/aircraft/{part.name}",
+                vertices=part.vertices,
+                faces=part.faces,
+                color=part.color,
+                flat_shading=True,
+                side="double",
+            )
+        self.aircraft.visible = False
+        self._trail_handle: Any = None
+        initial = self.server.initial_camera
+        initial.up = scene.UP_VECTOR
+        initial.far = CAMERA_FAR_M
+        initial.near = CAMERA_NEAR_M
+        initial.position = (-60.0, -40.0, -40.0)
+        initial.look_at = (0.0, 0.0, 0.0)
+
+    def _build_gui(self) -> None:
+        g = self.server.gui
+        self.status_md = g.add_markdown(f"**waiting for sim on {self.run_name}**")
+        self.follow = g.add_checkbox("chase camera", initial_value=True)
+        self.show_trail = g.add_checkbox("flight path", initial_value=True)
+        with g.add_folder("flight"):
+            self.flight_md = g.add_markdown("no state yet")
+        with g.add_folder("loop"):
+            self.loop_md = g.add_markdown(loop_readout(None))
+        with g.add_folder("viewer", expand_by_default=False):
+            self.viewer_md = g.add_markdown("")
+        self.show_trail.on_update(lambda _: self._on_trail_toggle())
+
+    def _on_trail_toggle(self) -> None:
+        if self._trail_handle is not None:
+            self._trail_handle.visible = self.show_trail.value
+
+    def _on_client_connect(self, client: viser.ClientHandle) -> None:
+        # Runs in viser's thread pool; the main loop sets the camera once the client reported it.
+        self._new_clients.add(client.client_id)
+
+    # -- the loop -----------------------------------------------------------------------------
+
+    def serve(self, stop: threading.Event) -> None:
+        """Run the paced update loop until ``stop`` is set (deadline-based, never catches up)."""
+        deadline = time.monotonic()
+        while not stop.is_set():
+            self.tick(time.monotonic())
+            deadline += self.period_s
+            now = time.monotonic()
+            if deadline < now:
+                deadline = now
+            stop.wait(deadline - now)
+
+    def tick(self, now: float) -> None:
+        """One update: take the latest samples, then redraw what changed."""
+        self._tick_times.append(now)
+        self._take_state(now)
+        self._take_loop_stats()
+        with self.server.atomic():
+            if self._pose_dirty and self.state is not None:
+                self._draw_pose(self.state)
+            self._drive_cameras()
+        if self._trail_dirty and now >= self._next_trail_draw:
+            self._draw_trail()
+            self._next_trail_draw = now + TRAIL_PERIOD_S
+        if now >= self._next_readout:
+            self._draw_readouts(now)
+            self._next_readout = now + READOUT_PERIOD_S
+        self._pose_dirty = False
+
+    def _take_state(self, now: float) -> None:
+        sample = self._state_sub.try_recv()
+        if sample is None:
+            return
+        try:
+            state = decode(sample.payload.to_bytes(), State)
+        except (msgspec.ValidationError, msgspec.DecodeError) as error:
+            self.bad.add("state", error)
+            return
+        problem = _state_problem(state)
+        if problem is not None:
+            self.bad.add("state", ValueError(problem))
+            return
+        previous = self.state
+        if previous is not None and (state.t_ns < previous.t_ns or state.seq < previous.seq):
+            # The sim restarted (or a new one took the run name): start a new flight path.
+            self.restarts += 1
+            self._trail.clear()
+            self._trail_last_t_ns = -(10**18)
+        self.state = state
+        self.states_seen += 1
+        self._last_state_wall = now
+        self._pose_dirty = True
+        if state.t_ns - self._trail_last_t_ns >= TRAIL_SPACING_S * 1e9:
+            self._trail.append(state.position_ned_m)
+            self._trail_last_t_ns = state.t_ns
+            self._trail_dirty = True
+
+    def _take_loop_stats(self) -> None:
+        sample = self._loop_sub.try_recv()
+        if sample is None:
+            return
+        try:
+            self.loop_stats = decode(sample.payload.to_bytes(), LoopStats)
+        except (msgspec.ValidationError, msgspec.DecodeError) as error:
+            self.bad.add("loop", error)
+
+    def _draw_pose(self, state: State) -> None:
+        self.aircraft.position = scene.scene_position(state.position_ned_m)
+        self.aircraft.wxyz = scene.normalised_quaternion(state.q_body_to_ned)
+        if not self.aircraft.visible:
+            self.aircraft.visible = True
+
+    def _drive_cameras(self) -> None:
+        state = self.state
+        for client_id, client in self.server.get_clients().items():
+            camera = client.camera
+            if camera.update_timestamp == 0.0:
+                continue  # the browser has not reported its camera yet
+            if client_id in self._new_clients:
+                self._new_clients.discard(client_id)
+                camera.up_direction = scene.UP_VECTOR
+                camera.far = CAMERA_FAR_M
+                camera.near = CAMERA_NEAR_M
+            if state is None or not self.follow.value or not self._pose_dirty:
+                continue
+            eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned)
+            with client.atomic():
+                camera.position = eye
+                camera.look_at = target
+
+    def _draw_trail(self) -> None:
+        self._trail_dirty = False
+        points = list(self._trail)
+        if self.state is not None:
+            points.append(self.state.position_ned_m)
+        if len(points) < 2:
+            return
+        p = np.asarray(points, dtype=np.float32)
+        segments = np.stack([p[:-1], p[1:]], axis=1)
+        self._trail_handle = self.server.scene.add_line_segments(
+            "/trail",
+            points=segments,
+            colors=(230, 120, 20),
+            thickness=2.5,
+            thickness_units="screen",
+            visible=self.show_trail.value,
+        )
+
+    def _draw_readouts(self, now: float) -> None:
+        if self.state is None or self._last_state_wall is None:
+            status = f"**waiting for sim on {self.run_name}**"
+        else:
+            age = now - self._last_state_wall
+            if age > STALE_AFTER_S:
+                status = f"**no data for {age:.0f} s** on {self.run_name}"
+            else:
+                status = f"**live** · run {self.run_name}"
+        if self.bad.total:
+            status += f"  \nbad messages: {self.bad.total} (last: {self.bad.last})"
+        self._set_md(self.status_md, status)
+        if self.state is not None:
+            self._set_md(self.flight_md, flight_readout(self.state))
+        self._set_md(self.loop_md, loop_readout(self.loop_stats))
+        self._set_md(
+            self.viewer_md,
+            _table(
+                [
+                    ("view rate", f"{self.update_rate_hz():.1f} Hz"),
+                    ("states drawn", f"{self.states_seen}"),
+                    ("sim restarts", f"{self.restarts}"),
+                    ("browsers", f"{len(self.server.get_clients())}"),
+                ]
+            ),
+        )
+
+    @staticmethod
+    def _set_md(handle: Any, content: str) -> None:
+        if handle.content != content:
+            handle.content = content
+
+    def update_rate_hz(self) -> float:
+        """Updates per second over the last ~120 ticks."""
+        if len(self._tick_times) < 2:
+            return 0.0
+        span = self._tick_times[-1] - self._tick_times[0]
+        return (len(self._tick_times) - 1) / span if span > 0 else 0.0
+
+    def close(self) -> None:
+        """Stop the web server and leave the bus (undeclare token and subscribers)."""
+        try:
+            self.server.stop()
+        finally:
+            for entity in (self._token, self._state_sub, self._loop_sub):
+                try:
+                    entity.undeclare()
+                except zenoh.ZError:
+                    pass
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the viewer node until SIGINT or SIGTERM; returns the process exit code.
+
+    ``args`` carries ``bus`` (endpoint), ``run`` (run name) and this module's options.
+    """
+    try:
+        bus.check_run_name(args.run)
+        session = bus.open_session(args.bus)
+    except bus.BusError as error:
+        print(f"viewer: {error}", file=sys.stderr, flush=True)
+        return 2
+    stop = threading.Event()
+    previous_handlers: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous_handlers[signum] = signal.signal(signum, lambda *_: stop.set())
+    viewer = None
+    try:
+        viewer = Viewer(session, args.run, args.host, args.port, getattr(args, "fps", DEFAULT_FPS))
+        print(f"viewer: http://{args.host}:{viewer.server.get_port()}", flush=True)
+        viewer.serve(stop)
+    finally:
+        if viewer is not None:
+            viewer.close()
+        session.close()
+        for signum, handler in previous_handlers.items():
+            signal.signal(signum, handler)
+    print("viewer: stopped", flush=True)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry point: ``python -m web.viewer --bus ... --run ... --port ...``."""
+    parser = argparse.ArgumentParser(prog="python -m web.viewer", description=__doc__.splitlines()[0])
+    parser.add_argument("--bus", default=bus.DEFAULT_ENDPOINT, help="Zenoh bus endpoint")
+    parser.add_argument("--run", default=bus.DEFAULT_RUN, help="run name")
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
