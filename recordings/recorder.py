@@ -350,23 +350,26 @@ def _record(
     lost_publisher = session.declare_publisher(bus.key(run_name, "events"))
     lost_state: dict[str, Any] = {"last_wall": -float("inf"), "seq": 0, "pending": 0}
 
-    def report_lost(force: bool = False) -> None:
+    def report_lost(force: bool = False) -> bytes | None:
+        """Publish a loss event if due (or ``force``); return the bytes published, if any."""
         lost_state["pending"] += recorder.take_pending_lost()
         now = time.monotonic()
         if not lost_state["pending"] or (
             not force and now - lost_state["last_wall"] < LOST_EVENT_MIN_INTERVAL_S
         ):
-            return
+            return None
         lost, lost_state["pending"] = lost_state["pending"], 0
         lost_state["last_wall"] = now
         text = f"recorder saw {lost} message(s) missing (seq gaps); {recorder.lost_total} lost in total"
         _err(text)
         event = Event(t_ns=recorder.last_t_ns, seq=lost_state["seq"], kind=LOST_EVENT_KIND, text=text)
         lost_state["seq"] += 1
+        payload = encode(event)
         try:
-            lost_publisher.put(encode(event))
+            lost_publisher.put(payload)
         except Exception as error:  # the bus going away must not lose the file
             _err(f"cannot publish {LOST_EVENT_KIND} event: {error}")
+        return payload
 
     fifo: queue.SimpleQueue[tuple[str, bytes, int] | None] = queue.SimpleQueue()
     lock = threading.Lock()
@@ -441,15 +444,20 @@ def _record(
                 request_stop(f"duration {duration} s")
                 break
             stop.wait(timeout)
+            if in_callback and recorder.pending_lost:
+                with lock:
+                    report_lost()
     finally:
         subscriber.undeclare()
         fifo.put(_STOP)
         writer_thread.join()
-        if not in_callback:
-            with contextlib.suppress(Exception):
-                report_lost(force=True)
         try:
             with lock:
+                # Losses not yet reported: publish them, and (the subscriber being gone) record the
+                # published event directly, so the log holds every loss report that went out.
+                final_report = report_lost(force=True) if not failure else None
+                if final_report is not None:
+                    recorder.write(recorder.events_key, final_report, time.time_ns())
                 recorder.close()
         except Exception as error:
             failure.append(error)

@@ -1,0 +1,104 @@
+"""Fixtures for the recorder tests: real Zenoh sessions on loopback, a real recorder subprocess."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+import zenoh
+
+from simulator import bus
+from simulator.messages import Controls, State
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture
+def endpoint() -> str:
+    """A bus endpoint on a free loopback port."""
+    return f"tcp/127.0.0.1:{_free_port()}"
+
+
+@pytest.fixture
+def session(endpoint: str) -> Iterator[zenoh.Session]:
+    """The test's own bus session; it listens on the endpoint (first node of the bus)."""
+    opened = bus.open_session(endpoint)
+    yield opened
+    opened.close()
+
+
+@pytest.fixture
+def start_recorder(endpoint: str) -> Iterator[Callable[..., subprocess.Popen[str]]]:
+    """Start ``python -m recordings.recorder`` as a subprocess; killed at teardown if still running."""
+    started: list[subprocess.Popen[str]] = []
+
+    def start(out: Path | str, run: str = "test", *extra: str) -> subprocess.Popen[str]:
+        env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+        process = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "recordings.recorder",
+                "--bus",
+                endpoint,
+                "--run",
+                run,
+                "--out",
+                str(out),
+                *extra,
+            ],
+            cwd=REPO,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        started.append(process)
+        return process
+
+    yield start
+    for process in started:
+        if process.poll() is None:
+            process.send_signal(signal.SIGKILL)
+            process.communicate(timeout=10)
+
+
+def make_state(i: int, dt_ns: int = 1_000_000) -> State:
+    """A plausible State at tick ``i`` (values vary with i so payloads differ)."""
+    x = float(i)
+    return State(
+        t_ns=i * dt_ns,
+        seq=i,
+        aircraft="c172",
+        position_ned_m=(50.0 * x * 1e-3, 0.1 * x, -1000.0),
+        h_msl_m=1000.0 + 1e-3 * x,
+        v_ned_mps=(50.0, 0.0, -0.01 * (i % 7)),
+        v_body_mps=(49.9, 0.1, 2.0),
+        q_body_to_ned=(1.0, 0.0, 0.0, 0.0),
+        euler_rad=(0.0, 0.04, 0.0),
+        omega_body_radps=(0.0, 1e-4 * (i % 13), 0.0),
+        specific_force_body_mps2=(0.2, 0.0, -9.81),
+        alpha_rad=0.04,
+        beta_rad=0.0,
+        tas_mps=50.0,
+        mach=0.15,
+        qbar_pa=1400.0,
+        controls=Controls(elevator_rad=-0.02, aileron_rad=0.0, rudder_rad=0.0, throttle=0.6),
+    )
+
+
+@pytest.fixture
+def state_factory() -> Callable[..., State]:
+    return make_state
