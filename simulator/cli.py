@@ -82,6 +82,8 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
                         help="trim altitude above sea level, m (default: the aircraft's)")
     parser.add_argument("--speed", type=_finite, default=None, metavar="MPS",
                         help="trim true airspeed, m/s (default: the aircraft's)")
+    parser.add_argument("--wait-for", default="", metavar="NODES",
+                        help="comma-separated names of other nodes of the run to wait for before flying")
     parser.add_argument("--host", default="127.0.0.1", help="viewer address (default 127.0.0.1)")
     parser.add_argument("--port", type=_port, default=8080, help="viewer port (default 8080)")
     _add_bus_arguments(parser)
@@ -126,6 +128,7 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``flightloop`` console script; returns the exit code."""
+    sys.stdout.reconfigure(line_buffering=True)  # progress lines reach pipes and logs at once
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((word for word in argv if not word.startswith("-")), None)
     args = build_parser(command).parse_args(argv)

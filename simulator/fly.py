@@ -131,7 +131,8 @@ def fly(args: argparse.Namespace) -> int:
                     return f"the {child.name} exited (code {code}) before joining the run"
             return None
 
-        wait_for_nodes(session, args.run, children, JOIN_TIMEOUT_S, give_up)
+        external = [name.strip() for name in args.wait_for.split(",") if name.strip()]
+        wait_for_nodes(session, args.run, [*children, *external], JOIN_TIMEOUT_S, give_up)
         mode = "as fast as possible" if config.mode == "fast" else "in real time"
         print(f"flightloop: flying {config.aircraft} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops")
         summary = node.run(stop)

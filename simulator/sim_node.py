@@ -97,9 +97,9 @@ def controls_from_pilot(model: FixedWingModel, trim: Controls, pilot: PilotInput
     if pilot is None:
         return trim
     return Controls(
-        elevator_rad=trim.elevator_rad - pilot.stick_pitch * model.elevator_limit_rad,
-        aileron_rad=trim.aileron_rad - pilot.stick_roll * model.aileron_limit_rad,
-        rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_limit_rad,
+        elevator_rad=trim.elevator_rad - pilot.stick_pitch * model.elevator_max_rad,
+        aileron_rad=trim.aileron_rad - pilot.stick_roll * model.aileron_max_rad,
+        rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_max_rad,
         throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
     )
 
@@ -137,9 +137,7 @@ class SimNode:
         self.config = config
         self.model = load_aircraft(config.aircraft)
         self.dt_ns = tick_period_ns(config.rate_hz)
-        altitude = self.model.trim_altitude_m if config.altitude_m is None else config.altitude_m
-        tas = self.model.trim_tas_mps if config.tas_mps is None else config.tas_mps
-        self.trim: TrimResult = trim_straight_level(self.model, altitude, tas)
+        self.trim: TrimResult = trim_straight_level(self.model, config.altitude_m, config.tas_mps)
         self.inbox = PilotInbox()
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP

@@ -1,0 +1,45 @@
+"""A bus node for tests: collects the seq and t_ns of every State of a run until the run ends.
+
+``python -m tests.helpers.state_probe ENDPOINT RUN`` joins the run as node ``probe`` and, after the
+sim's ``run_ended`` event (or 60 s), prints one JSON line: ``{"seq": [...], "t_ns": [...]}``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import threading
+
+from simulator import bus, messages
+
+
+def main(endpoint: str, run: str) -> None:
+    session = bus.open_session(endpoint)
+    seqs: list[int] = []
+    times: list[int] = []
+    ended = threading.Event()
+
+    def on_state(sample) -> None:
+        stamp = messages.stamp_of(sample.payload.to_bytes())
+        seqs.append(stamp.seq)
+        times.append(stamp.t_ns)
+
+    def on_event(sample) -> None:
+        if messages.decode(sample.payload.to_bytes(), messages.Event).kind == messages.RUN_ENDED:
+            ended.set()
+
+    subscribers = [
+        session.declare_subscriber(bus.key(run, "state"), on_state),
+        session.declare_subscriber(bus.key(run, "events"), on_event),
+    ]
+    token = bus.announce(session, run, "probe")
+    ended.wait(60.0)
+    print(json.dumps({"seq": seqs, "t_ns": times, "ended": ended.is_set()}), flush=True)
+    token.undeclare()
+    for subscriber in subscribers:
+        subscriber.undeclare()
+    session.close()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

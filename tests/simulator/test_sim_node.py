@@ -1,0 +1,92 @@
+"""The sim node on a real bus: pilot input reaches the controls; bad input is counted and dropped."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import zenoh
+
+from simulator import bus, messages
+from simulator.messages import Event, LoopStats, PilotInput, State
+from simulator.sim_node import SimConfig, SimNode
+
+
+class Collector:
+    """Latest messages of a run, decoded, as a test subscriber sees them."""
+
+    def __init__(self, session: zenoh.Session, run: str) -> None:
+        self.states: list[State] = []
+        self.loop: list[LoopStats] = []
+        self.events: list[Event] = []
+        self._subs = [
+            session.declare_subscriber(bus.key(run, "state"), self._append(self.states, State)),
+            session.declare_subscriber(bus.key(run, "loop"), self._append(self.loop, LoopStats)),
+            session.declare_subscriber(bus.key(run, "events"), self._append(self.events, Event)),
+        ]
+
+    @staticmethod
+    def _append(target: list, kind: type):
+        return lambda sample: target.append(messages.decode(sample.payload.to_bytes(), kind))
+
+
+def fly_in_thread(
+    session: zenoh.Session, config: SimConfig
+) -> tuple[SimNode, threading.Event, threading.Thread]:
+    node = SimNode(config, session)
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
+    thread.start()
+    return node, stop, thread
+
+
+def wait_until(condition, timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh.Session) -> None:
+    run = "pilot-test"
+    collector = Collector(session, run)
+    node, stop, thread = fly_in_thread(session, SimConfig(run=run, mode="realtime"))
+    pilot = session.declare_publisher(bus.key(run, "pilot"))
+    try:
+        assert wait_until(lambda: len(collector.states) > 50)
+        trim = collector.states[-1].controls
+        pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_pitch=0.5, throttle=0.9, source="test")))
+        assert wait_until(lambda: collector.states[-1].controls.throttle == 0.9)
+        flown = collector.states[-1].controls
+        assert flown.elevator_rad < trim.elevator_rad  # aft stick: trailing edge up
+        assert flown.aileron_rad == trim.aileron_rad
+        # Malformed JSON, an out-of-range stick and a NaN are each counted, reported and dropped.
+        for bad in (b"{not json", b'{"t_ns":0,"seq":1,"stick_pitch":3.0}', b'{"t_ns":0,"seq":2,"pedal":NaN}'):
+            pilot.put(bad)
+        assert wait_until(lambda: collector.loop and collector.loop[-1].rejected_messages_total == 3)
+        assert wait_until(lambda: any(e.kind == "bad_message" for e in collector.events))
+        assert collector.states[-1].controls.throttle == 0.9  # the last good input still holds
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+    assert collector.events[-1].kind == messages.RUN_ENDED
+
+
+def test_without_pilot_input_the_sim_holds_trim(session: zenoh.Session) -> None:
+    run = "trim-test"
+    collector = Collector(session, run)
+    node, _stop, thread = fly_in_thread(session, SimConfig(run=run, mode="fast", duration_s=20.0))
+    thread.join(60)
+    assert not thread.is_alive()
+    assert wait_until(lambda: collector.events and collector.events[-1].kind == messages.RUN_ENDED)
+    node.close()
+    first, last = collector.states[0], collector.states[-1]
+    assert len(collector.states) == 10_000
+    assert first.controls == last.controls
+    assert abs(last.h_msl_m - first.h_msl_m) < 1.0
+    assert abs(last.tas_mps - first.tas_mps) < 0.1
+    assert abs(last.euler_rad[0]) < 1e-6  # wings stay level
+    assert abs(last.euler_rad[1] - first.euler_rad[1]) < 1e-3
