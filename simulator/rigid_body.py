@@ -110,13 +110,16 @@ def quat_to_euler(q: Quat) -> Vec3:
     arbitrary; the returned pair still reproduces the attitude.
     """
     w, x, y, z = q
-    s = 2.0 * (w * y - x * z)
-    if s >= 1.0:
-        s = 1.0
-    elif s <= -1.0:
-        s = -1.0
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = math.asin(s)
+    r21 = 2.0 * (y * z + w * x)  # sin φ cos θ
+    r22 = 1.0 - 2.0 * (x * x + y * y)  # cos φ cos θ
+    cos_pitch = math.hypot(r21, r22)
+    pitch = math.atan2(2.0 * (w * y - x * z), cos_pitch)  # well conditioned, unlike asin near ±π/2
+    if cos_pitch < 1e-8:
+        # Gimbal lock: the formulas below would be atan2 of rounding noise. Put all of the rotation
+        # about the vertical into yaw (roll = 0); exact at θ = ±π/2, error < 1e-8 rad near it.
+        yaw = 2.0 * math.atan2(z, w)
+        return (0.0, pitch, math.atan2(math.sin(yaw), math.cos(yaw)))
+    roll = math.atan2(r21, r22)
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return (roll, pitch, yaw)
 
