@@ -26,7 +26,7 @@ import math
 from typing import NamedTuple
 
 from simulator.aircraft import FixedWingModel
-from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.atmosphere import RHO0_KGPM3, Atmosphere, isa
 from simulator.messages import Controls
 from simulator.rigid_body import (
     State,
@@ -40,6 +40,9 @@ from simulator.rigid_body import (
 
 _V_MIN_MPS = 1e-3
 """Airspeed floor for the nondimensional rates and the drag direction (avoids 0/0 at rest), m/s."""
+
+
+_NAN_ATMOSPHERE = Atmosphere(math.nan, math.nan, math.nan, math.nan)
 
 
 class AirframeOutputs(NamedTuple):
@@ -104,7 +107,8 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
     ) = P  # fmt: skip
     u, v, w = x[3], x[4], x[5]
     p, q, r = x[10], x[11], x[12]
-    atm = isa(-x[2])
+    h = -x[2]
+    atm = isa(h) if h == h else _NAN_ATMOSPHERE  # NaN altitude propagates (see is_finite), not raises
     rho = atm.density_kgm3
     vxz2 = u * u + w * w
     vt2 = vxz2 + v * v
@@ -156,7 +160,9 @@ def _derivatives(P: tuple, x: State, de: float, da: float, dr: float, thr: float
 def derivatives(model: FixedWingModel, x: State, controls: Controls) -> State:
     """The 13 state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits).
 
-    Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range or is NaN.
+    Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range (-5 km to 86 km). A
+    non-finite state (NaN anywhere, including the altitude) gives non-finite rates instead of an
+    exception, so that a diverged run can be detected with :func:`is_finite`.
     """
     de, da, dr, thr = clamp_controls(model, controls)
     return _derivatives(_params(model), x, de, da, dr, thr)
