@@ -1,0 +1,180 @@
+"""Test harness for the web tests: free ports, a live State stream on a real bus, the viewer process.
+
+The State stream stands in for the sim until the real loop exists: an aircraft flying a right-hand
+climbing circle, published from a thread over a real Zenoh session at ~100 Hz.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import socket
+import subprocess
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import zenoh
+
+from simulator import bus
+from simulator.messages import Controls, LoopStats, State, encode
+from web.scene import quaternion_from_euler, rotation_matrix
+
+REPO = Path(__file__).resolve().parents[2]
+ARTIFACTS = REPO / "tests" / "artifacts"
+G = 9.80665
+
+
+def free_port() -> int:
+    """A TCP port on loopback that is free right now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A right-hand climbing circle starting at the NED origin's north-east, heading north."""
+
+    radius_m: float = 300.0
+    tas_mps: float = 60.0
+    climb_mps: float = 3.0
+    start_altitude_m: float = 300.0
+
+    def state(self, t_s: float, seq: int) -> State:
+        """The State at sim time ``t_s``."""
+        omega = self.tas_mps / self.radius_m
+        psi = omega * t_s
+        phi = math.atan(self.tas_mps * omega / G)
+        gamma = math.asin(self.climb_mps / self.tas_mps)
+        q = quaternion_from_euler(phi, gamma, psi)
+        position = (
+            self.radius_m * math.sin(psi),
+            self.radius_m * (1.0 - math.cos(psi)),
+            -(self.start_altitude_m + self.climb_mps * t_s),
+        )
+        v_ned = (
+            self.tas_mps * math.cos(gamma) * math.cos(psi),
+            self.tas_mps * math.cos(gamma) * math.sin(psi),
+            -self.climb_mps,
+        )
+        v_body = tuple(float(c) for c in rotation_matrix(q).T @ v_ned)
+        return State(
+            t_ns=round(t_s * 1e9),
+            seq=seq,
+            aircraft="test-circle",
+            position_ned_m=position,
+            h_msl_m=-position[2],
+            v_ned_mps=v_ned,
+            v_body_mps=v_body,  # type: ignore[arg-type]
+            q_body_to_ned=tuple(float(c) for c in q),  # type: ignore[arg-type]
+            euler_rad=(phi, gamma, math.atan2(math.sin(psi), math.cos(psi))),
+            omega_body_radps=(0.0, 0.0, omega),
+            specific_force_body_mps2=(0.0, 0.0, -G / math.cos(phi)),
+            alpha_rad=math.radians(4.0),
+            beta_rad=0.0,
+            tas_mps=self.tas_mps,
+            mach=self.tas_mps / 340.3,
+            qbar_pa=0.5 * 1.225 * self.tas_mps**2,
+            controls=Controls(elevator_rad=-0.05, aileron_rad=0.0, rudder_rad=0.0, throttle=0.6),
+        )
+
+
+@dataclass
+class StateStream:
+    """Publishes Circle States (and LoopStats at 2 Hz) on ``flightloop/<run>/state`` from a thread."""
+
+    endpoint: str
+    run: str
+    rate_hz: float = 100.0
+    path: Circle = field(default_factory=Circle)
+    published: queue.SimpleQueue[State] = field(default_factory=queue.SimpleQueue)
+    last: State | None = None
+    _stop: threading.Event = field(default_factory=threading.Event)
+    _thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        """Open a session on the bus and start publishing from sim time 0."""
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._publish, name="state-stream", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop publishing and close the session."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+
+    def publish_raw(self, topic: str, payload: bytes) -> None:
+        """Put arbitrary bytes on a topic (for bad-message tests), from a short-lived session."""
+        session = bus.open_session(self.endpoint)
+        try:
+            publisher = session.declare_publisher(bus.key(self.run, topic))
+            _wait_for_subscriber(publisher)
+            for _ in range(20):
+                publisher.put(payload)
+                time.sleep(0.02)
+        finally:
+            session.close()
+
+    def _publish(self) -> None:
+        session = bus.open_session(self.endpoint)
+        try:
+            state_pub = session.declare_publisher(bus.key(self.run, "state"))
+            loop_pub = session.declare_publisher(bus.key(self.run, "loop"))
+            _wait_for_subscriber(state_pub)
+            dt = 1.0 / self.rate_hz
+            start = time.monotonic()
+            tick = 0
+            while not self._stop.is_set():
+                state = self.path.state(tick * dt, tick)
+                state_pub.put(encode(state))
+                self.last = state
+                if tick % max(1, round(self.rate_hz / 2)) == 0:
+                    loop_pub.put(encode(_loop_stats(tick, self.rate_hz)))
+                tick += 1
+                delay = start + tick * dt - time.monotonic()
+                if delay > 0:
+                    self._stop.wait(delay)
+        finally:
+            session.close()
+
+
+def _wait_for_subscriber(publisher: zenoh.Publisher, timeout_s: float = 10.0) -> None:
+    """Block until the publisher has a matching subscriber (the viewer), so nothing is lost."""
+    deadline = time.monotonic() + timeout_s
+    while not publisher.matching_status.matching and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
+def _loop_stats(tick: int, rate_hz: float) -> LoopStats:
+    return LoopStats(
+        t_ns=round(tick / rate_hz * 1e9),
+        seq=tick,
+        mode="realtime",
+        rate_hz=rate_hz,
+        ticks=tick,
+        window_ticks=round(rate_hz / 2),
+        step_mean_us=42.0,
+        step_max_us=180.0,
+        physics_mean_us=30.0,
+        lateness_mean_us=55.0,
+        lateness_max_us=400.0,
+        overruns=0,
+        overruns_total=1,
+        slips_total=0,
+        slipped_s_total=0.0,
+        realtime_factor=1.0,
+        rejected_messages_total=0,
+    )
+
+
+@dataclass
+class ViewerProcess:
+    """A running ``python -m web.viewer`` and the URL it printed."""
+
+    process: subprocess.Popen[str]
+    url: str
+    run: str
