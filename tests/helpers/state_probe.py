@@ -19,25 +19,24 @@ def main(endpoint: str, run: str) -> None:
     times: list[int] = []
     ended = threading.Event()
 
-    def on_state(sample) -> None:
-        stamp = messages.stamp_of(sample.payload.to_bytes())
-        seqs.append(stamp.seq)
-        times.append(stamp.t_ns)
-
-    def on_event(sample) -> None:
-        if messages.decode(sample.payload.to_bytes(), messages.Event).kind == messages.RUN_ENDED:
+    def on_sample(sample) -> None:
+        # One subscriber for the whole run: Zenoh runs each subscriber's callbacks on a thread of
+        # its own, so only one subscriber sees the sim's messages in the order they were published.
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        payload = sample.payload.to_bytes()
+        if topic == "state":
+            stamp = messages.stamp_of(payload)
+            seqs.append(stamp.seq)
+            times.append(stamp.t_ns)
+        elif topic == "events" and messages.decode(payload, messages.Event).kind == messages.RUN_ENDED:
             ended.set()
 
-    subscribers = [
-        session.declare_subscriber(bus.key(run, "state"), on_state),
-        session.declare_subscriber(bus.key(run, "events"), on_event),
-    ]
+    subscriber = session.declare_subscriber(bus.key(run, "**"), on_sample)
     token = bus.announce(session, run, "probe")
     ended.wait(60.0)
     print(json.dumps({"seq": seqs, "t_ns": times, "ended": ended.is_set()}), flush=True)
     token.undeclare()
-    for subscriber in subscribers:
-        subscriber.undeclare()
+    subscriber.undeclare()
     session.close()
 
 
