@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import queue
+import shutil
 import subprocess
 import sys
 import threading
@@ -11,7 +12,9 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from viewer_harness import REPO, StateStream, ViewerProcess, free_port
+from viewer_harness import CHROMIUM, CHROMIUM_ARGS, REPO, VIEWPORT, StateStream, ViewerProcess
+
+from tests.helpers import free_port
 
 
 @pytest.fixture
@@ -77,3 +80,20 @@ def state_stream(viewer_process: ViewerProcess, bus_endpoint: str) -> Iterator[S
         yield stream
     finally:
         stream.stop()
+
+
+@pytest.fixture
+def page() -> Iterator[object]:
+    """A Chromium page (headless, software WebGL); skipped without chromium unless CI is set."""
+    executable = shutil.which("chromium") or (str(CHROMIUM) if CHROMIUM.exists() else None)
+    if executable is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed (/usr/bin/chromium) and CI is set")
+        pytest.skip("chromium is not installed (/usr/bin/chromium): apt-get install chromium")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            yield browser.new_page(viewport=VIEWPORT)
+        finally:
+            browser.close()

@@ -6,16 +6,20 @@ climbing circle, published from a thread over a real Zenoh session at ~100 Hz.
 
 from __future__ import annotations
 
+import io
 import math
 import queue
-import socket
+import re
 import subprocess
 import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+import pytest
 import zenoh
+from PIL import Image
 
 from simulator import bus
 from simulator.messages import Controls, LoopStats, State, encode
@@ -24,13 +28,6 @@ from web.scene import quaternion_from_euler, rotation_matrix
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "tests" / "artifacts"
 G = 9.80665
-
-
-def free_port() -> int:
-    """A TCP port on loopback that is free right now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @dataclass(frozen=True)
@@ -178,3 +175,63 @@ class ViewerProcess:
     process: subprocess.Popen[str]
     url: str
     run: str
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+VIEWPORT = {"width": 1280, "height": 800}
+SCENE_CLIP = {"x": 0, "y": 0, "width": 900, "height": 800}
+"""The part of the page that is only the 3D canvas (the GUI panel sits on the right)."""
+HIDE_NOTIFICATIONS = ".mantine-Notifications-root { display: none !important; }"
+
+
+def readouts(page: object) -> dict[str, float]:
+    """Sim time (s), altitude (m), airspeed (m/s) and loop rate (Hz), read at one moment."""
+    text = page.inner_text("body")  # type: ignore[attr-defined]
+    units = {"sim time": "s", "altitude": "m", "airspeed": "m/s", "loop rate": "Hz"}
+    return {name: number(text, name, unit) for name, unit in units.items()}
+
+
+def number(text: str, name: str, unit: str) -> float:
+    """The number after a readout's name in the page text, e.g. ``sim time  12.34 s``."""
+    match = re.search(rf"{re.escape(name)}\s+(-?[0-9.]+)\s*{re.escape(unit)}", text)
+    assert match, f"no {name!r} readout on the page; page text: {text[:600]!r}"
+    return float(match.group(1))
+
+
+def scene_pixels(page: object, path: Path) -> np.ndarray:
+    png = page.screenshot(clip=SCENE_CLIP)  # type: ignore[attr-defined]
+    path.write_bytes(png)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def wait_until_in_step(page: object, stream: StateStream, timeout_s: float = 20.0) -> float:
+    """Wait until the page's sim time is within 0.5 s of the stream; return how long that took.
+
+    Right after loading, software WebGL (SwiftShader) blocks the page for a few seconds while it
+    compiles shaders; the page then catches up on the queued updates.
+    """
+    start = time.monotonic()
+    while True:
+        published = stream.last
+        shown = readouts(page)["sim time"]
+        if published is not None and abs(published.t_ns / 1e9 - shown) < 0.5:
+            return time.monotonic() - start
+        if time.monotonic() - start > timeout_s:
+            pytest.fail(f"page sim time {shown} s never caught up with the stream ({published})")
+        time.sleep(0.2)
+
+
+def open_viewer(page: object, viewer: ViewerProcess) -> None:
+    page.goto(viewer.url)  # type: ignore[attr-defined]
+    page.add_style_tag(content=HIDE_NOTIFICATIONS)  # type: ignore[attr-defined]
