@@ -350,8 +350,11 @@ def _record(
     lost_publisher = session.declare_publisher(bus.key(run_name, "events"))
     lost_state: dict[str, Any] = {"last_wall": -float("inf"), "seq": 0, "pending": 0}
 
-    def report_lost(force: bool = False) -> bytes | None:
-        """Publish a loss event if due (or ``force``); return the bytes published, if any."""
+    def due_lost_event(force: bool = False) -> bytes | None:
+        """The encoded loss event if one is due (rate-limited, or ``force``), else None.
+
+        Touches the recorder: the caller holds ``lock`` in write-in-callback mode.
+        """
         lost_state["pending"] += recorder.take_pending_lost()
         now = time.monotonic()
         if not lost_state["pending"] or (
@@ -364,12 +367,19 @@ def _record(
         _err(text)
         event = Event(t_ns=recorder.last_t_ns, seq=lost_state["seq"], kind=LOST_EVENT_KIND, text=text)
         lost_state["seq"] += 1
-        payload = encode(event)
+        return encode(event)
+
+    def publish_lost(payload: bytes) -> None:
+        """Publish a loss event. Never with ``lock`` held: Zenoh delivers it to our own callback."""
         try:
             lost_publisher.put(payload)
         except Exception as error:  # the bus going away must not lose the file
             _err(f"cannot publish {LOST_EVENT_KIND} event: {error}")
-        return payload
+
+    def report_lost() -> None:
+        payload = due_lost_event()
+        if payload is not None:
+            publish_lost(payload)
 
     fifo: queue.SimpleQueue[tuple[str, bytes, int] | None] = queue.SimpleQueue()
     lock = threading.Lock()
@@ -446,18 +456,23 @@ def _record(
             stop.wait(timeout)
             if in_callback and recorder.pending_lost:
                 with lock:
-                    report_lost()
+                    payload = due_lost_event()
+                if payload is not None:
+                    publish_lost(payload)
     finally:
         subscriber.undeclare()
         fifo.put(_STOP)
         writer_thread.join()
         try:
             with lock:
-                # Losses not yet reported: publish them, and (the subscriber being gone) record the
+                final_report = due_lost_event(force=True) if not failure else None
+            if final_report is not None:
+                # Losses not yet reported: publish them and, the subscriber being gone, record the
                 # published event directly, so the log holds every loss report that went out.
-                final_report = report_lost(force=True) if not failure else None
-                if final_report is not None:
+                publish_lost(final_report)
+                with lock:
                     recorder.write(recorder.events_key, final_report, time.time_ns())
+            with lock:
                 recorder.close()
         except Exception as error:
             failure.append(error)
