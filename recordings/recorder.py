@@ -32,7 +32,6 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from typing import IO, Any, Final
@@ -280,18 +279,107 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SECONDS",
         help="stop after this much wall time, s (default: until the run ends or a signal)",
     )
-    parser.add_argument(
-        "--write-in-callback",
-        action="store_true",
-        help=argparse.SUPPRESS,  # benchmark only: write in Zenoh's callback under a lock
-    )
-
-
-_STOP: Final = None
 
 
 def _err(text: str) -> None:
     print(f"recorder: {text}", file=sys.stderr, flush=True)
+
+
+class RecorderNode:
+    """The recorder on the bus: Zenoh's callback queues, one writer thread owns the McapRecorder.
+
+    The callback only stamps the wall time and queues the payload (an unbounded FIFO), so chunk
+    compression never stalls Zenoh's receive thread. Loss reports are published by the writer
+    thread, rate-limited; at close any report still pending is published and recorded too.
+    """
+
+    def __init__(self, recorder: McapRecorder, session: Any, run: str) -> None:
+        self.recorder = recorder
+        self.stop = threading.Event()
+        self.reasons: list[str] = []
+        self.failure: BaseException | None = None
+        self.peak_backlog = 0
+        self._fifo: queue.SimpleQueue[tuple[str, bytes, int] | None] = queue.SimpleQueue()
+        self._lost_publisher = session.declare_publisher(bus.key(run, "events"))
+        self._lost_seq = 0
+        self._lost_unreported = 0
+        self._last_report = -float("inf")
+        self._writer = threading.Thread(target=self._write_loop, name="recorder-writer", daemon=True)
+        self._writer.start()
+        self._subscriber = session.declare_subscriber(bus.key(run, "**"), self._on_sample)
+
+    def request_stop(self, why: str) -> None:
+        """Ask the node to close the file and stop, noting why."""
+        if not self.stop.is_set():
+            self.reasons.append(why)
+            self.stop.set()
+
+    def _on_sample(self, sample: Any) -> None:
+        self._fifo.put((str(sample.key_expr), sample.payload.to_bytes(), time.time_ns()))
+
+    def _write_loop(self) -> None:
+        while True:
+            try:
+                item = self._fifo.get(timeout=0.2)
+            except queue.Empty:
+                self._report_lost()
+                continue
+            if item is None:
+                return
+            if self.failure is not None:
+                continue
+            try:
+                self.recorder.write(*item)
+            except Exception as error:  # a full disk, a closed stream: keep the cause, stop cleanly
+                self.failure = error
+                self.request_stop("write failure")
+                continue
+            if self.recorder.run_ended:
+                self.request_stop("run ended")
+            if self.recorder.pending_lost:
+                self._report_lost()
+            self.peak_backlog = max(self.peak_backlog, self._fifo.qsize())
+
+    def _loss_event(self, force: bool) -> bytes | None:
+        """The encoded loss event when one is due (at most one per interval, unless ``force``)."""
+        self._lost_unreported += self.recorder.take_pending_lost()
+        now = time.monotonic()
+        if not self._lost_unreported or (not force and now - self._last_report < LOST_EVENT_MIN_INTERVAL_S):
+            return None
+        lost, self._lost_unreported = self._lost_unreported, 0
+        self._last_report = now
+        text = f"recorder saw {lost} message(s) missing (seq gaps); {self.recorder.lost_total} lost in total"
+        _err(text)
+        event = Event(t_ns=self.recorder.last_t_ns, seq=self._lost_seq, kind=LOST_EVENT_KIND, text=text)
+        self._lost_seq += 1
+        return encode(event)
+
+    def _publish(self, payload: bytes) -> None:
+        try:
+            self._lost_publisher.put(payload)
+        except Exception as error:  # the bus going away must not lose the file
+            _err(f"cannot publish {LOST_EVENT_KIND} event: {error}")
+
+    def _report_lost(self) -> None:
+        payload = self._loss_event(force=False)
+        if payload is not None:
+            self._publish(payload)
+
+    def close(self) -> None:
+        """Stop receiving, write what is queued, record the last loss report, close the file."""
+        self._subscriber.undeclare()
+        self._fifo.put(None)
+        self._writer.join()
+        try:
+            final_report = self._loss_event(force=True) if self.failure is None else None
+            if final_report is not None:
+                # The subscriber is gone: record the published report directly, so the log holds
+                # every loss report that went out.
+                self._publish(final_report)
+                self.recorder.write(self.recorder.events_key, final_report, time.time_ns())
+            self.recorder.close()
+        except Exception as error:
+            self.failure = self.failure or error
 
 
 def run(args: argparse.Namespace) -> int:
@@ -302,7 +390,6 @@ def run(args: argparse.Namespace) -> int:
     """
     out: str = args.out
     duration: float | None = getattr(args, "duration", None)
-    in_callback: bool = bool(getattr(args, "write_in_callback", False))
     try:
         run_name = bus.check_run_name(args.run)
     except bus.BusError as error:
@@ -316,16 +403,13 @@ def run(args: argparse.Namespace) -> int:
     except OSError as error:
         _err(f"cannot write {out}: {error.strerror or error}")
         return 2
-
     try:
-        return _record(stream, out, args.bus, run_name, duration, in_callback)
+        return _record(stream, out, args.bus, run_name, duration)
     finally:
         stream.close()
 
 
-def _record(
-    stream: IO[bytes], out: str, endpoint: str, run_name: str, duration: float | None, in_callback: bool
-) -> int:
+def _record(stream: IO[bytes], out: str, endpoint: str, run_name: str, duration: float | None) -> int:
     try:
         recorder = McapRecorder(stream, run_name, bus_endpoint=endpoint, out_path=out)
     except OSError as error:
@@ -337,145 +421,20 @@ def _record(
         _err(str(error))
         recorder.close()
         return 1
-
-    stop = threading.Event()
-    reason: list[str] = []
-    failure: list[BaseException] = []
-
-    def request_stop(why: str) -> None:
-        if not stop.is_set():
-            reason.append(why)
-            stop.set()
-
-    lost_publisher = session.declare_publisher(bus.key(run_name, "events"))
-    lost_state: dict[str, Any] = {"last_wall": -float("inf"), "seq": 0, "pending": 0}
-
-    def due_lost_event(force: bool = False) -> bytes | None:
-        """The encoded loss event if one is due (rate-limited, or ``force``), else None.
-
-        Touches the recorder: the caller holds ``lock`` in write-in-callback mode.
-        """
-        lost_state["pending"] += recorder.take_pending_lost()
-        now = time.monotonic()
-        if not lost_state["pending"] or (
-            not force and now - lost_state["last_wall"] < LOST_EVENT_MIN_INTERVAL_S
-        ):
-            return None
-        lost, lost_state["pending"] = lost_state["pending"], 0
-        lost_state["last_wall"] = now
-        text = f"recorder saw {lost} message(s) missing (seq gaps); {recorder.lost_total} lost in total"
-        _err(text)
-        event = Event(t_ns=recorder.last_t_ns, seq=lost_state["seq"], kind=LOST_EVENT_KIND, text=text)
-        lost_state["seq"] += 1
-        return encode(event)
-
-    def publish_lost(payload: bytes) -> None:
-        """Publish a loss event. Never with ``lock`` held: Zenoh delivers it to our own callback."""
-        try:
-            lost_publisher.put(payload)
-        except Exception as error:  # the bus going away must not lose the file
-            _err(f"cannot publish {LOST_EVENT_KIND} event: {error}")
-
-    def report_lost() -> None:
-        payload = due_lost_event()
-        if payload is not None:
-            publish_lost(payload)
-
-    fifo: queue.SimpleQueue[tuple[str, bytes, int] | None] = queue.SimpleQueue()
-    lock = threading.Lock()
-    peak_backlog = [0]
-
-    def write_one(topic_key: str, payload: bytes, publish_time_ns: int) -> None:
-        recorder.write(topic_key, payload, publish_time_ns)
-        if recorder.run_ended:
-            request_stop("run ended")
-
-    callback: Callable[[Any], None]
-    if in_callback:
-
-        def callback(sample: Any) -> None:
-            received = time.time_ns()
-            with lock:
-                if failure:
-                    return
-                try:
-                    write_one(str(sample.key_expr), sample.payload.to_bytes(), received)
-                except Exception as error:
-                    failure.append(error)
-                    request_stop("write failure")
-
-    else:
-
-        def callback(sample: Any) -> None:
-            fifo.put((str(sample.key_expr), sample.payload.to_bytes(), time.time_ns()))
-
-    def writer_loop() -> None:
-        while True:
-            try:
-                item = fifo.get(timeout=0.2)
-            except queue.Empty:
-                report_lost()
-                continue
-            if item is _STOP:
-                return
-            if failure:
-                continue
-            try:
-                write_one(*item)
-            except Exception as error:
-                failure.append(error)
-                request_stop("write failure")
-                continue
-            if recorder.pending_lost:
-                report_lost()
-            backlog = fifo.qsize()
-            if backlog > peak_backlog[0]:
-                peak_backlog[0] = backlog
-
-    writer_thread = threading.Thread(target=writer_loop, name="recorder-writer", daemon=True)
-    writer_thread.start()
-
+    node = RecorderNode(recorder, session, run_name)
     previous_handlers: dict[int, Any] = {}
     with contextlib.suppress(ValueError):  # not in the main thread: no signal handlers
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous_handlers[signum] = signal.signal(
-                signum, lambda number, _frame: request_stop(signal.Signals(number).name)
+                signum, lambda number, _frame: node.request_stop(signal.Signals(number).name)
             )
-
-    subscriber = session.declare_subscriber(bus.key(run_name, "**"), callback)
-    token = bus.announce(session, run_name, NODE_NAME)
+    token = bus.announce(session, run_name, NODE_NAME)  # after the subscriber: see the module doc
     print(f"recorder: writing {out}", flush=True)
-
-    deadline = None if duration is None else time.monotonic() + duration
     try:
-        while not stop.is_set():
-            timeout = 0.2 if deadline is None else min(0.2, deadline - time.monotonic())
-            if timeout <= 0:
-                request_stop(f"duration {duration} s")
-                break
-            stop.wait(timeout)
-            if in_callback and recorder.pending_lost:
-                with lock:
-                    payload = due_lost_event()
-                if payload is not None:
-                    publish_lost(payload)
+        if not node.stop.wait(duration):
+            node.request_stop(f"duration {duration} s")
     finally:
-        subscriber.undeclare()
-        fifo.put(_STOP)
-        writer_thread.join()
-        try:
-            with lock:
-                final_report = due_lost_event(force=True) if not failure else None
-            if final_report is not None:
-                # Losses not yet reported: publish them and, the subscriber being gone, record the
-                # published event directly, so the log holds every loss report that went out.
-                publish_lost(final_report)
-                with lock:
-                    recorder.write(recorder.events_key, final_report, time.time_ns())
-            with lock:
-                recorder.close()
-        except Exception as error:
-            failure.append(error)
+        node.close()
         for signum, handler in previous_handlers.items():
             signal.signal(signum, handler)
         with contextlib.suppress(Exception):
@@ -484,26 +443,11 @@ def _record(
             session.close()
     for line in recorder.report_lines():
         print(line, file=sys.stderr)
-    if not in_callback:
-        _err(f"peak writer backlog {peak_backlog[0]} message(s)")
-    if failure:
-        error = failure[0]
+    _err(f"peak writer backlog {node.peak_backlog} message(s)")
+    if node.failure is not None:
+        error = node.failure
         detail = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
         _err(f"failed writing {out}: {detail}")
-    else:
-        _err(f"closed {out} ({', '.join(reason) or 'stopped'})")
-    sys.stderr.flush()
-    return 1 if failure else 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point: ``python -m recordings.recorder --bus ... --run ... --out x.mcap``."""
-    parser = argparse.ArgumentParser(prog="python -m recordings.recorder", description=__doc__.split("\n")[0])
-    parser.add_argument("--bus", default=bus.DEFAULT_ENDPOINT, help="Zenoh endpoint of the bus")
-    parser.add_argument("--run", default=bus.DEFAULT_RUN, help="run name")
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+        return 1
+    _err(f"closed {out} ({', '.join(node.reasons) or 'stopped'})")
+    return 0

@@ -60,30 +60,60 @@ def _finite(text: str) -> float:
 
 def _add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     bus = parser.add_argument_group("bus")
-    bus.add_argument("--bus", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
-                     help=f"Zenoh endpoint the nodes meet on (default {DEFAULT_ENDPOINT}, loopback only)")
-    bus.add_argument("--run", default=DEFAULT_RUN, type=_run_name,
-                     help=f"run name: topics are flightloop/<run>/... (default {DEFAULT_RUN})")
+    bus.add_argument(
+        "--bus",
+        default=DEFAULT_ENDPOINT,
+        metavar="ENDPOINT",
+        help=f"Zenoh endpoint the nodes meet on (default {DEFAULT_ENDPOINT}, loopback only)",
+    )
+    bus.add_argument(
+        "--run",
+        default=DEFAULT_RUN,
+        type=_run_name,
+        help=f"run name: topics are flightloop/<run>/... (default {DEFAULT_RUN})",
+    )
 
 
 def _add_fly(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("fly", help="fly an aircraft (sim + browser view + optional MCAP recorder)",
-                            description="Fly a trimmed aircraft. Options are SI: m, m/s, Hz, s.")
+    parser = sub.add_parser(
+        "fly",
+        help="fly an aircraft (sim + browser view + optional MCAP recorder)",
+        description="Fly a trimmed aircraft. Options are SI: m, m/s, Hz, s.",
+    )
     parser.add_argument("--aircraft", default="navion", help="aircraft from the library (default navion)")
-    parser.add_argument("--rate", type=_rate, default=500.0,
-                        help=f"loop rate in Hz, {MIN_RATE_HZ:g}-{MAX_RATE_HZ:g} (default 500)")
-    parser.add_argument("--duration", type=_positive_seconds, default=None,
-                        help="sim seconds to fly (default: until Ctrl-C)")
+    parser.add_argument(
+        "--rate",
+        type=_rate,
+        default=500.0,
+        help=f"loop rate in Hz, {MIN_RATE_HZ:g}-{MAX_RATE_HZ:g} (default 500)",
+    )
+    parser.add_argument(
+        "--duration", type=_positive_seconds, default=None, help="sim seconds to fly (default: until Ctrl-C)"
+    )
     parser.add_argument("--headless", action="store_true", help="no browser view")
     parser.add_argument("--fast", action="store_true", help="as fast as possible instead of real time")
     parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random source (default 0)")
-    parser.add_argument("--altitude", type=_finite, default=None, metavar="M",
-                        help="trim altitude above sea level, m (default: the aircraft's)")
-    parser.add_argument("--speed", type=_finite, default=None, metavar="MPS",
-                        help="trim true airspeed, m/s (default: the aircraft's)")
-    parser.add_argument("--wait-for", default="", metavar="NODES",
-                        help="comma-separated names of other nodes of the run to wait for before flying")
+    parser.add_argument(
+        "--altitude",
+        type=_finite,
+        default=None,
+        metavar="M",
+        help="trim altitude above sea level, m (default: the aircraft's)",
+    )
+    parser.add_argument(
+        "--speed",
+        type=_finite,
+        default=None,
+        metavar="MPS",
+        help="trim true airspeed, m/s (default: the aircraft's)",
+    )
+    parser.add_argument(
+        "--wait-for",
+        default="",
+        metavar="NODES",
+        help="comma-separated names of other nodes of the run to wait for before flying",
+    )
     parser.add_argument("--host", default="127.0.0.1", help="viewer address (default 127.0.0.1)")
     parser.add_argument("--port", type=_port, default=8080, help="viewer port (default 8080)")
     _add_bus_arguments(parser)

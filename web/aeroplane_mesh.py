@@ -49,9 +49,7 @@ def _hull(name: str, points: npt.ArrayLike, color: tuple[int, int, int]) -> Part
 def _ring(x: float, radius_y: float, radius_z: float, z_centre: float = 0.0, n: int = 16) -> np.ndarray:
     """An elliptic cross-section of the fuselage at body station ``x`` (m)."""
     angle = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-    return np.column_stack(
-        [np.full(n, x), radius_y * np.cos(angle), z_centre + radius_z * np.sin(angle)]
-    )
+    return np.column_stack([np.full(n, x), radius_y * np.cos(angle), z_centre + radius_z * np.sin(angle)])
 
 
 def _slab(outline_xy: list[tuple[float, float]], z: float, thickness: float) -> np.ndarray:
@@ -91,9 +89,7 @@ def aeroplane_parts() -> list[Part]:
         _ring(-4.8, 0.12, 0.15, z_centre=-0.2),
     ]
     fuselage = _hull("fuselage", np.vstack(fuselage_stations), white)
-    spinner = _hull(
-        "spinner", np.vstack([_ring(NOSE_X_M - 0.4, 0.3, 0.3), [[NOSE_X_M, 0.0, 0.0]]]), red
-    )
+    spinner = _hull("spinner", np.vstack([_ring(NOSE_X_M - 0.4, 0.3, 0.3), [[NOSE_X_M, 0.0, 0.0]]]), red)
     canopy = _hull(
         "canopy",
         np.vstack([_ring(x, 0.45, 0.35, z_centre=-0.55) for x in (1.6, 0.8, -0.2)]),

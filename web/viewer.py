@@ -444,16 +444,3 @@ def run(args: argparse.Namespace) -> int:
             signal.signal(signum, handler)
     print("viewer: stopped", flush=True)
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point: ``python -m web.viewer --bus ... --run ... --port ...``."""
-    parser = argparse.ArgumentParser(prog="python -m web.viewer", description=__doc__.splitlines()[0])
-    parser.add_argument("--bus", default=bus.DEFAULT_ENDPOINT, help="Zenoh bus endpoint")
-    parser.add_argument("--run", default=bus.DEFAULT_RUN, help="run name")
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -2,65 +2,26 @@
 
 from __future__ import annotations
 
-import os
 import signal
-import socket
 import subprocess
-import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-import zenoh
 
-from simulator import bus
 from simulator.messages import Controls, State
-
-REPO = Path(__file__).resolve().parents[2]
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-@pytest.fixture
-def endpoint() -> str:
-    """A bus endpoint on a free loopback port."""
-    return f"tcp/127.0.0.1:{_free_port()}"
-
-
-@pytest.fixture
-def session(endpoint: str) -> Iterator[zenoh.Session]:
-    """The test's own bus session; it listens on the endpoint (first node of the bus)."""
-    opened = bus.open_session(endpoint)
-    yield opened
-    opened.close()
+from tests.helpers import FLIGHTLOOP, REPO
 
 
 @pytest.fixture
 def start_recorder(endpoint: str) -> Iterator[Callable[..., subprocess.Popen[str]]]:
-    """Start ``python -m recordings.recorder`` as a subprocess; killed at teardown if still running."""
+    """Start ``flightloop record`` as a subprocess; killed at teardown if still running."""
     started: list[subprocess.Popen[str]] = []
 
     def start(out: Path | str, run: str = "test", *extra: str) -> subprocess.Popen[str]:
-        env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
         process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "recordings.recorder",
-                "--bus",
-                endpoint,
-                "--run",
-                run,
-                "--out",
-                str(out),
-                *extra,
-            ],
+            [*FLIGHTLOOP, "record", "--bus", endpoint, "--run", run, "--out", str(out), *extra],
             cwd=REPO,
-            env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,

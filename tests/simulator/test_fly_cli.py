@@ -18,8 +18,9 @@ STEP_NS = 2_000_000  # 500 Hz
 
 
 def fly(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([*FLIGHTLOOP, "fly", *args], cwd=REPO, capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [*FLIGHTLOOP, "fly", *args], cwd=REPO, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def read_log(path: Path) -> dict[str, list[tuple[int, bytes]]]:
@@ -77,8 +78,13 @@ def test_sixty_second_fast_headless_flight_leaves_30000_states_on_exact_ticks(
 
 def test_sigterm_stops_fly_cleanly_with_a_valid_mcap(tmp_path: Path, endpoint: str) -> None:
     out = tmp_path / "rt.mcap"
-    process = subprocess.Popen([*FLIGHTLOOP, "fly", "--headless", "--record", str(out), "--bus", endpoint],
-                               cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [*FLIGHTLOOP, "fly", "--headless", "--record", str(out), "--bus", endpoint],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 60
         assert process.stdout is not None
@@ -105,13 +111,26 @@ def test_a_subscriber_in_another_process_receives_every_state_in_order(endpoint:
     run = f"probe-{mode}"
     probe = subprocess.Popen(
         [*FLIGHTLOOP[:1], "-m", "tests.helpers.state_probe", endpoint, run],
-        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         duration = "2" if mode == "realtime" else "20"
         extra = ["--fast"] if mode == "fast" else []
-        result = fly("--headless", *extra, "--duration", duration, "--bus", endpoint, "--run", run,
-                     "--wait-for", "probe")
+        result = fly(
+            "--headless",
+            *extra,
+            "--duration",
+            duration,
+            "--bus",
+            endpoint,
+            "--run",
+            run,
+            "--wait-for",
+            "probe",
+        )
         assert result.returncode == 0, result.stderr
         stdout, stderr = probe.communicate(timeout=60)
     finally:

@@ -6,7 +6,6 @@ import os
 import queue
 import shutil
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -14,23 +13,17 @@ from collections.abc import Iterator
 import pytest
 from viewer_harness import CHROMIUM, CHROMIUM_ARGS, REPO, VIEWPORT, StateStream, ViewerProcess
 
-from tests.helpers import free_port
+from tests.helpers import FLIGHTLOOP, free_port
 
 
 @pytest.fixture
-def bus_endpoint() -> str:
-    """A fresh loopback bus endpoint for one test."""
-    return f"tcp/127.0.0.1:{free_port()}"
-
-
-@pytest.fixture
-def viewer_process(bus_endpoint: str) -> Iterator[ViewerProcess]:
+def viewer_process(endpoint: str) -> Iterator[ViewerProcess]:
     """Start the viewer node on the test's bus; always terminated (then killed) in teardown."""
     run = "webtest"
     port = free_port()
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     process = subprocess.Popen(
-        [sys.executable, "-m", "web.viewer", "--bus", bus_endpoint, "--run", run, "--port", str(port)],
+        [*FLIGHTLOOP, "view", "--bus", endpoint, "--run", run, "--port", str(port)],
         cwd=REPO,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -72,9 +65,9 @@ def viewer_process(bus_endpoint: str) -> Iterator[ViewerProcess]:
 
 
 @pytest.fixture
-def state_stream(viewer_process: ViewerProcess, bus_endpoint: str) -> Iterator[StateStream]:
+def state_stream(viewer_process: ViewerProcess, endpoint: str) -> Iterator[StateStream]:
     """A live ~100 Hz State stream on the viewer's bus and run; stopped in teardown."""
-    stream = StateStream(endpoint=bus_endpoint, run=viewer_process.run)
+    stream = StateStream(endpoint=endpoint, run=viewer_process.run)
     stream.start()
     try:
         yield stream

@@ -28,7 +28,10 @@ def start_fly(endpoint: str) -> tuple[subprocess.Popen[str], str]:
     """Start ``flightloop fly`` (sim + viewer, real time); return it and the viewer's URL."""
     process = subprocess.Popen(
         [*FLIGHTLOOP, "fly", "--bus", endpoint, "--run", RUN, "--port", str(free_port())],
-        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
     lines: queue.SimpleQueue[str] = queue.SimpleQueue()
     threading.Thread(target=lambda: [lines.put(line) for line in process.stdout], daemon=True).start()

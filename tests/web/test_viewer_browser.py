@@ -22,6 +22,7 @@ from viewer_harness import (
 
 pytestmark = pytest.mark.browser
 
+
 def test_viewer_follows_live_stream(
     viewer_process: ViewerProcess, state_stream: StateStream, page: object
 ) -> None:

@@ -1,4 +1,4 @@
-"""Throughput of the recorder node (a figure to read, not a test): ``python tests/recordings/bench_...``.
+"""Throughput of the recorder node (a figure to read, not a test): ``python bench/bench_recorder.py``.
 
 Publishes pre-encoded State messages from this process with congestion control BLOCK (or DROP), either as fast
 as possible or paced at ``--rate`` msg/s, for ``--seconds``; then RUN_ENDED. Reads the file back and
@@ -6,9 +6,8 @@ prints: messages sent / recorded / lost, the publish rate, the recorder's recept
 last publish_time in the file), its end-to-end rate (first reception to file closed) and the peak
 backlog of its writer FIFO.
 
-    .venv/bin/python tests/recordings/bench_recorder_throughput.py --seconds 4
-    .venv/bin/python tests/recordings/bench_recorder_throughput.py --seconds 4 --rate 10000
-    .venv/bin/python tests/recordings/bench_recorder_throughput.py --seconds 4 --write-in-callback
+    .venv/bin/python bench/bench_recorder.py --seconds 4
+    .venv/bin/python bench/bench_recorder.py --seconds 4 --rate 10000 --drop
 """
 
 from __future__ import annotations
@@ -25,24 +24,27 @@ from pathlib import Path
 
 import zenoh
 
-REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from recordings.reader import read_messages, read_summary
+from simulator import bus
+from simulator.aircraft import load_aircraft
+from simulator.messages import RUN_ENDED, Event, encode
+from simulator.sim_node import state_message
+from simulator.trim import trim_straight_level
 
-from conftest import make_state  # noqa: E402
+FLIGHTLOOP = [sys.executable, "-m", "simulator.cli"]
 
-from recordings.reader import read_messages, read_summary  # noqa: E402
-from simulator import bus  # noqa: E402
-from simulator.messages import RUN_ENDED, Event, encode  # noqa: E402
+
+def state_payload() -> bytes:
+    """A real State payload: the trimmed Navion at tick 0 (t_ns and seq are patched per message)."""
+    model = load_aircraft("navion")
+    trim = trim_straight_level(model)
+    return encode(state_message(model, trim.state, trim.controls, 0, 2_000_000))
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=4.0, help="publishing time, s")
     parser.add_argument("--rate", type=float, default=0.0, help="paced rate, msg/s (0: as fast as possible)")
-    parser.add_argument(
-        "--write-in-callback", action="store_true", help="recorder writes in Zenoh's callback"
-    )
     parser.add_argument("--drop", action="store_true", help="publish with congestion control DROP")
     args = parser.parse_args()
 
@@ -52,17 +54,14 @@ def main() -> int:
     run = "bench"
     out = Path(tempfile.mkdtemp()) / "bench.mcap"
     session = bus.open_session(endpoint)
-    extra = ["--write-in-callback"] if args.write_in_callback else []
-    env = dict(os.environ, PYTHONPATH=str(REPO))
     recorder = subprocess.Popen(
-        [sys.executable, "-m", "recordings.recorder", "--bus", endpoint, "--run", run, "--out", str(out),
-         *extra],
-        cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [*FLIGHTLOOP, "record", "--bus", endpoint, "--run", run, "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     bus.wait_for_nodes(session, run, ["recorder"], timeout_s=20)
 
     control = zenoh.CongestionControl.DROP if args.drop else zenoh.CongestionControl.BLOCK
-    pool = [encode(make_state(i)) for i in range(1000)]  # payload bytes ~ len(pool[0])
+    template = state_payload()
     publisher = session.declare_publisher(bus.key(run, "state"), congestion_control=control)
     sent = 0
     start = time.perf_counter()
@@ -74,9 +73,8 @@ def main() -> int:
             target = start + sent * period
             while time.perf_counter() < target:
                 pass
-        # t_ns and seq must be this message's; patch them into a pooled payload (same size class).
-        payload = pool[sent % len(pool)]
-        payload = b'{"t_ns":%d,"seq":%d,' % (sent * 1000, sent) + payload[payload.index(b'"aircraft"') :]
+        # t_ns and seq must be this message's: patch them into the template payload.
+        payload = b'{"t_ns":%d,"seq":%d,' % (sent * 1000, sent) + template[template.index(b'"aircraft"') :]
         publisher.put(payload)
         sent += 1
         if sent % 256 == 0:
@@ -102,8 +100,7 @@ def main() -> int:
     receive_s = (times[-1] - times[0]) / 1e9 if len(times) > 1 else float("nan")
     closed_s = (int(summary.metadata["recorder_stats"]["stop_wall_ns"]) - times[0]) / 1e9
     backlog = re.search(r"peak writer backlog (\d+)", err)
-    mode = "write in callback" if args.write_in_callback else "FIFO + writer thread"
-    print(f"mode: {mode}; publisher {control}; payload ~{len(pool[0])} B; cores: {os.cpu_count()}")
+    print(f"publisher {control}; payload ~{len(template)} B; cores: {os.cpu_count()}")
     print(f"recorder exit code {recorder.returncode}")
     print(f"sent {sent} in {publish_s:.2f} s = {sent / publish_s:,.0f} msg/s (publisher)")
     print(f"recorded {recorded}, lost {sent - recorded}, recorder lost_total "
