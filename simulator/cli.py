@@ -15,9 +15,17 @@ import math
 import os
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from simulator.bus import DEFAULT_ENDPOINT, DEFAULT_RUN, BusError, check_run_name
 from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line: ``flightloop fly: error: ... (see --help)``."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _positive_seconds(text: str) -> float:
@@ -137,7 +145,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The ``flightloop`` argument parser; only the node module of ``command`` is imported."""
     import importlib
 
-    parser = argparse.ArgumentParser(prog="flightloop", description=__doc__.split("\n\n")[0])
+    parser = _Parser(prog="flightloop", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_fly(sub)
     for name, (module, help_text) in NODES.items():

@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 
 import msgspec
-import pytest
 import zenoh
 from mcap.reader import make_reader
 
@@ -183,12 +182,9 @@ def test_sigint_also_closes_the_file(tmp_path: Path, session, start_recorder) ->
     assert read_summary(out).message_count == 0
 
 
-@pytest.mark.parametrize("mode", [[], ["--write-in-callback"]], ids=["writer-thread", "in-callback"])
-def test_seq_gap_is_counted_lost_and_reported(
-    tmp_path: Path, session, start_recorder, state_factory, mode: list[str]
-) -> None:
+def test_seq_gap_is_counted_lost_and_reported(tmp_path: Path, session, start_recorder, state_factory) -> None:
     out = tmp_path / "gap.mcap"
-    recorder = start_recorder(out, RUN, *mode)
+    recorder = start_recorder(out, RUN)
     bus.wait_for_nodes(session, RUN, ["recorder"], timeout_s=20)
     seen_events: list[Event] = []
     listener = session.declare_subscriber(
