@@ -86,10 +86,11 @@ class PilotInput(Message, frozen=True):
 class LoopStats(Message, frozen=True):
     """The fixed-rate loop's figures over the window since the previous LoopStats message.
 
-    ``lateness`` is how far after its deadline a tick started (the loop's jitter); an ``overrun`` is a
-    tick that ended after the next tick's deadline; a ``slip`` is a stall longer than the catch-up
-    budget, after which the schedule is re-anchored and the lost wall time counted (sim time stays
-    exact). ``realtime_factor`` is sim time over wall time in the window.
+    ``step`` is a tick's whole work (controls, state message, airframe step, publishing); ``physics``
+    the airframe step alone. ``lateness`` is how far after its deadline a tick started (the loop's
+    jitter); an ``overrun`` is a tick that ended after the next tick's deadline; a ``slip`` is a stall
+    longer than the catch-up budget, after which the schedule is re-anchored and the lost wall time
+    counted (sim time stays exact). ``realtime_factor`` is sim time over wall time in the window.
     """
 
     mode: Literal["realtime", "fast"]

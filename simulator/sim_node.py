@@ -200,9 +200,9 @@ class SimNode:
                 end_reason = "stopped on request"
                 break
             pacer.begin(tick)
-            physics_start = time.perf_counter_ns()
             controls = controls_from_pilot(model, trim_controls, self.inbox.latest)
             state = state_message(model, x, controls, tick, dt_ns)
+            physics_start = time.perf_counter_ns()
             if not frozen_reason:
                 x_next = airframe.step(model, x, controls, dt_s)
                 if not airframe.is_finite(x_next):
