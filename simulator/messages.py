@@ -113,7 +113,7 @@ class LoopStats(Message, frozen=True):
 class RunInfo(Message, frozen=True):
     """What a run is: published once by the sim when the run starts, before its first State."""
 
-    aircraft: str
+    aircraft: Annotated[str, msgspec.Meta(description="aircraft key in the library, e.g. navion")]
     rate_hz: float
     dt_ns: int
     mode: Literal["realtime", "fast"]

@@ -112,7 +112,7 @@ def state_message(
     return State(
         t_ns=tick * dt_ns,
         seq=tick,
-        aircraft=model.name,
+        aircraft=model.key,
         position_ned_m=out.position_ned_m,
         h_msl_m=out.h_m,
         v_ned_mps=out.v_ned_mps,
@@ -178,7 +178,7 @@ class SimNode:
         x, trim_controls = self.trim.state, self.trim.controls
         start_wall_ns = time.time_ns()
         info = RunInfo(
-            t_ns=0, seq=0, aircraft=model.name, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
+            t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
             seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
             trim_altitude_m=-self.trim.state[2], trim_tas_mps=math.hypot(*self.trim.state[3:6]),
         )  # fmt: skip
