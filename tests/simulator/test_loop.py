@@ -23,8 +23,8 @@ def test_rates_outside_50_to_2000_hz_are_refused(rate: float) -> None:
 
 
 def _run(pacer: Pacer, ticks: int, stall_at: int | None = None, stall_s: float = 0.0) -> float:
+    start = time.perf_counter()  # before the anchor, so elapsed >= the schedule exactly
     pacer.start()
-    start = time.perf_counter()
     for tick in range(ticks):
         pacer.begin(tick)
         if tick == stall_at:
