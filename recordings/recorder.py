@@ -27,6 +27,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
+import os
 import queue
 import signal
 import sys
@@ -39,6 +41,8 @@ from typing import IO, Any, Final
 import msgspec
 from mcap.writer import CompressionType, Writer
 
+from recordings import attachments, foxglove
+from recordings.rotation import PartFiles
 from simulator import bus
 from simulator.messages import (
     RUN_ENDED,
@@ -70,6 +74,12 @@ METADATA_STATS: Final = "recorder_stats"
 CHUNK_SIZE_BYTES: Final = 1 << 20
 """Uncompressed size at which the MCAP writer closes a chunk (zstd-compressed)."""
 
+POLL_INTERVAL_S: Final = 0.1
+"""How often the idle writer thread checks the open chunk's age and pending loss reports."""
+
+CHUNK_INTERVAL_S: Final = 0.5
+"""Wall time after which an open chunk is closed and flushed to the OS, whatever its size."""
+
 _MAX_U64: Final = (1 << 64) - 1
 
 
@@ -98,41 +108,132 @@ class TopicStats:
 class McapRecorder:
     """Writes bus messages into an open MCAP stream. Not thread-safe: call it from one thread.
 
-    ``stream`` is a binary file opened for writing; the recorder does not close it.
+    ``stream`` is a binary file opened for writing; the recorder does not close it. Crash safety: a
+    chunk is closed and handed to the OS (``flush``) when it reaches :data:`CHUNK_SIZE_BYTES` or
+    when its first message is ``chunk_interval_s`` of wall time old, whichever comes first (checked
+    on every write and by :meth:`poll`), so a killed process leaves every chunk older than that in
+    the file (no ``fsync``: the OS writes its page cache even if the process dies; only a power cut
+    can lose more). :meth:`rotate` closes the file and carries on in a new one.
+
+    ``foxglove`` adds the derived channels of :mod:`recordings.foxglove` (the aircraft's pose) for
+    every State.
     """
 
-    def __init__(self, stream: IO[bytes], run: str, bus_endpoint: str = "", out_path: str = "") -> None:
+    def __init__(
+        self,
+        stream: IO[bytes],
+        run: str,
+        bus_endpoint: str = "",
+        out_path: str = "",
+        chunk_interval_s: float = CHUNK_INTERVAL_S,
+        foxglove: bool = True,
+    ) -> None:
         self.run = run
         self.events_key = bus.key(run, "events")
         self.run_key = bus.key(run, "run")
+        self.state_key = bus.key(run, "state")
         self._prefix = bus.key(run, "")
-        self._writer = Writer(stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD)
-        self._writer.start(profile="", library=f"flightloop-recorder {RECORDER_VERSION}")
-        self._schema_ids: dict[str, int] = {}
-        self._channels: dict[str, int] = {}
+        self._bus_endpoint = bus_endpoint
+        self._chunk_interval_s = chunk_interval_s
+        self._foxglove = foxglove
         self.stats: dict[str, TopicStats] = {}
         self.unknown_topics: set[str] = set()
         self.run_info: dict[str, str] | None = None
+        self._run_info_raw: dict[str, Any] | None = None
         self.run_ended = False
         self.last_t_ns = 0
         """Latest good sim time seen on any topic, ns."""
         self.pending_lost = 0
         """Lost messages seen since the last :meth:`take_pending_lost`."""
+        self.derived_failures = 0
+        """States from which no Foxglove pose could be derived."""
         self.start_wall_ns = time.time_ns()
+        self.part = 0
+        """Index of the file being written (0, 1, ... as :meth:`rotate` is called)."""
         self._closed = False
+        self._start_file(stream, out_path)
+
+    def _start_file(self, stream: IO[bytes], out_path: str) -> None:
+        self._stream = stream
+        self._writer = Writer(stream, chunk_size=CHUNK_SIZE_BYTES, compression=CompressionType.ZSTD)
+        self._writer.start(profile="", library=f"flightloop-recorder {RECORDER_VERSION}")
+        self._schema_ids: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._chunk_opened: float | None = None
+        self.part_started = time.monotonic()
         self._writer.add_metadata(
             METADATA_START,
             {
                 "recorder_version": RECORDER_VERSION,
                 "flightloop_version": _package_version(),
-                "run": run,
-                "bus": bus_endpoint,
+                "run": self.run,
+                "bus": self._bus_endpoint,
                 "out": out_path,
+                "part": str(self.part),
                 "start_wall_ns": str(self.start_wall_ns),
+                "part_start_wall_ns": str(time.time_ns()),
+                "chunk_interval_s": str(self._chunk_interval_s),
                 "log_time": "sim time t_ns, ns",
                 "publish_time": "wall time at reception, Unix ns",
             },
         )
+        self._stream.flush()
+        if self._run_info_raw is not None:
+            self._write_run_info()
+
+    @property
+    def stream(self) -> IO[bytes]:
+        """The file being written now."""
+        return self._stream
+
+    @property
+    def bytes_written(self) -> int:
+        """Bytes in the current file so far (chunks not yet closed excluded)."""
+        return self._stream.tell()
+
+    def rotate(self, stream: IO[bytes], out_path: str = "") -> None:
+        """Finish the current file (valid, with summary) and carry on writing into ``stream``."""
+        self._finish_file()
+        self.part += 1
+        self._start_file(stream, out_path)
+
+    def poll(self) -> None:
+        """Close the open chunk if it is ``chunk_interval_s`` old (call at least every ~0.1 s)."""
+        if self._chunk_opened is not None and time.monotonic() - self._chunk_opened >= self._chunk_interval_s:
+            self._writer.flush()
+            self._chunk_opened = None
+
+    def _add(self, channel_id: int, log_time: int, payload: bytes, publish_time: int, sequence: int) -> None:
+        if self._chunk_opened is None:
+            self._chunk_opened = time.monotonic()
+        self._writer.add_message(channel_id, log_time, payload, publish_time, sequence)
+
+    def _register(self, topic_key: str, name: str | None, schema: dict[str, Any] | None) -> int:
+        schema_id = 0
+        if name is not None and schema is not None:
+            schema_id = self._schema_ids.get(name, 0)
+            if not schema_id:
+                data = json.dumps(schema, sort_keys=True).encode()
+                schema_id = self._writer.register_schema(name=name, encoding="jsonschema", data=data)
+                self._schema_ids[name] = schema_id
+        channel_id = self._writer.register_channel(
+            topic=topic_key, message_encoding="json", schema_id=schema_id
+        )
+        self._channels[topic_key] = channel_id
+        return channel_id
+
+    def _write_derived(self, payload: bytes, t_ns: int, publish_time_ns: int, seq: int) -> None:
+        try:
+            derived = foxglove.pose_messages(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError, ValueError):
+            self.derived_failures += 1
+            return
+        for topic, data in derived.items():
+            channel_id = self._channels.get(topic)
+            if channel_id is None:
+                schema_name, struct = foxglove.SCHEMAS[topic]
+                channel_id = self._register(topic, schema_name, foxglove.json_schema(struct))
+            self._add(channel_id, t_ns, data, publish_time_ns, seq)
 
     def _channel_for(self, topic_key: str) -> tuple[int, TopicStats]:
         channel_id = self._channels.get(topic_key)
@@ -141,20 +242,11 @@ class McapRecorder:
         topic = topic_key[len(self._prefix) :] if topic_key.startswith(self._prefix) else topic_key
         message_type = TOPICS.get(topic)
         if message_type is None:
-            schema_id = 0
             self.unknown_topics.add(topic_key)
+            channel_id = self._register(topic_key, None, None)
         else:
-            name = message_type.__name__
-            schema_id = self._schema_ids.get(name, 0)
-            if not schema_id:
-                data = json.dumps(json_schema(message_type), sort_keys=True).encode()
-                schema_id = self._writer.register_schema(name=name, encoding="jsonschema", data=data)
-                self._schema_ids[name] = schema_id
-        channel_id = self._writer.register_channel(
-            topic=topic_key, message_encoding="json", schema_id=schema_id
-        )
-        self._channels[topic_key] = channel_id
-        stats = self.stats[topic_key] = TopicStats()
+            channel_id = self._register(topic_key, message_type.__name__, json_schema(message_type))
+        stats = self.stats.setdefault(topic_key, TopicStats())
         return channel_id, stats
 
     def write(self, topic_key: str, payload: bytes, publish_time_ns: int) -> None:
@@ -168,10 +260,11 @@ class McapRecorder:
         except (msgspec.DecodeError, msgspec.ValidationError, ValueError):
             stats.malformed += 1
             log_time = stats.last_t_ns if stats.last_t_ns is not None else self.last_t_ns
-            self._writer.add_message(channel_id, log_time, payload, publish_time_ns, 0)
+            self._add(channel_id, log_time, payload, publish_time_ns, 0)
             stats.written += 1
+            self.poll()
             return
-        self._writer.add_message(channel_id, t_ns, payload, publish_time_ns, seq & 0xFFFFFFFF)
+        self._add(channel_id, t_ns, payload, publish_time_ns, seq & 0xFFFFFFFF)
         stats.written += 1
         stats.last_t_ns = t_ns
         if t_ns > self.last_t_ns:
@@ -181,6 +274,8 @@ class McapRecorder:
             track_seq = self._on_event(payload)
         elif topic_key == self.run_key:
             self._on_run_info(payload)
+        elif topic_key == self.state_key and self._foxglove:
+            self._write_derived(payload, t_ns, publish_time_ns, seq & 0xFFFFFFFF)
         if track_seq:
             if stats.last_seq is not None:
                 expected = stats.last_seq + 1
@@ -190,6 +285,7 @@ class McapRecorder:
                 elif seq < expected:
                     stats.out_of_order += 1
             stats.last_seq = seq
+        self.poll()
 
     def _on_event(self, payload: bytes) -> bool:
         """Handle an event; return whether its ``seq`` belongs to the sim's sequence."""
@@ -203,11 +299,25 @@ class McapRecorder:
         return event.kind != LOST_EVENT_KIND
 
     def _on_run_info(self, payload: bytes) -> None:
+        """Keep the run's description and write it, with the run's files, into the file at once."""
         try:
-            info = decode(payload, RunInfo)
+            decode(payload, RunInfo)
+            raw = msgspec.json.decode(payload)
         except (msgspec.DecodeError, msgspec.ValidationError):
             return
-        self.run_info = {name: str(value) for name, value in msgspec.structs.asdict(info).items()}
+        self._run_info_raw = raw
+        self.run_info = {name: str(value) for name, value in raw.items()}
+        self._write_run_info()
+
+    def _write_run_info(self) -> None:
+        assert self._run_info_raw is not None and self.run_info is not None
+        found, notes = attachments.run_attachments(self._run_info_raw)
+        self._writer.add_metadata(METADATA_RUN_INFO, {**self.run_info, **notes})
+        for attachment in found:
+            self._writer.add_attachment(
+                time.time_ns(), self.last_t_ns, attachment.name, attachment.media_type, attachment.data
+            )
+        self._stream.flush()
 
     def take_pending_lost(self) -> int:
         """Return the lost-message count not yet reported, and reset it."""
@@ -234,6 +344,8 @@ class McapRecorder:
             "malformed_total": str(self.malformed_total),
             "unknown_topics": ",".join(sorted(self.unknown_topics)),
             "run_ended": str(self.run_ended).lower(),
+            "foxglove_failures": str(self.derived_failures),
+            "parts": str(self.part + 1),
             "stop_wall_ns": str(time.time_ns()),
         }
         for topic_key, stats in sorted(self.stats.items()):
@@ -255,19 +367,23 @@ class McapRecorder:
         )
         return lines
 
+    def _finish_file(self) -> None:
+        self._writer.add_metadata(METADATA_STATS, self.summary_record())
+        self._writer.finish()
+        self._stream.flush()
+        with contextlib.suppress(OSError, ValueError, AttributeError):  # not a real file: nothing to sync
+            os.fsync(self._stream.fileno())
+
     def close(self) -> None:
-        """Write the closing metadata, the summary and the footer. Idempotent."""
+        """Write the closing metadata, the summary and the footer, and fsync the file. Idempotent."""
         if self._closed:
             return
         self._closed = True
-        if self.run_info is not None:
-            self._writer.add_metadata(METADATA_RUN_INFO, self.run_info)
-        self._writer.add_metadata(METADATA_STATS, self.summary_record())
-        self._writer.finish()
+        self._finish_file()
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the recorder's own options (``--out``, ``--duration``) to ``parser``.
+    """Add the recorder's own options (``--out``, ``--duration``, splitting, Foxglove) to ``parser``.
 
     The CLI adds ``--bus`` (endpoint) and ``--run`` (run name) itself.
     """
@@ -278,6 +394,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="SECONDS",
         help="stop after this much wall time, s (default: until the run ends or a signal)",
+    )
+    parser.add_argument(
+        "--split-size", type=float, default=None, metavar="MB", help="start a new file every MB (10^6 bytes)"
+    )
+    parser.add_argument(
+        "--split-time", type=float, default=None, metavar="S", help="start a new file every S s of wall time"
+    )
+    parser.add_argument(
+        "--no-foxglove", action="store_true", help="do not derive the Foxglove pose channels from State"
     )
 
 
@@ -293,8 +418,11 @@ class RecorderNode:
     thread, rate-limited; at close any report still pending is published and recorded too.
     """
 
-    def __init__(self, recorder: McapRecorder, session: Any, run: str) -> None:
+    def __init__(
+        self, recorder: McapRecorder, session: Any, run: str, parts: PartFiles | None = None
+    ) -> None:
         self.recorder = recorder
+        self.parts = parts or PartFiles(out="")
         self.stop = threading.Event()
         self.reasons: list[str] = []
         self.failure: BaseException | None = None
@@ -320,16 +448,21 @@ class RecorderNode:
     def _write_loop(self) -> None:
         while True:
             try:
-                item = self._fifo.get(timeout=0.2)
+                item = self._fifo.get(timeout=POLL_INTERVAL_S)
             except queue.Empty:
-                self._report_lost()
-                continue
+                item = ()
             if item is None:
                 return
             if self.failure is not None:
                 continue
             try:
-                self.recorder.write(*item)
+                if item:
+                    self.recorder.write(*item)
+                else:
+                    self.recorder.poll()
+                    self._report_lost()
+                    continue
+                self._maybe_rotate()
             except Exception as error:  # a full disk, a closed stream: keep the cause, stop cleanly
                 self.failure = error
                 self.request_stop("write failure")
@@ -339,6 +472,17 @@ class RecorderNode:
             if self.recorder.pending_lost:
                 self._report_lost()
             self.peak_backlog = max(self.peak_backlog, self._fifo.qsize())
+
+    def _maybe_rotate(self) -> None:
+        recorder = self.recorder
+        if not self.parts.splitting:
+            return
+        if self.parts.due(recorder.bytes_written, time.monotonic() - recorder.part_started):
+            old = recorder.stream
+            index = recorder.part + 1
+            recorder.rotate(self.parts.open(index), self.parts.path(index))
+            old.close()
+            print(f"recorder: writing {self.parts.path(index)}", flush=True)
 
     def _loss_event(self, force: bool) -> bytes | None:
         """The encoded loss event when one is due (at most one per interval, unless ``force``)."""
@@ -386,42 +530,61 @@ def run(args: argparse.Namespace) -> int:
     """Run the recorder node until the run ends, a signal, or ``args.duration``; return the exit code.
 
     ``args`` carries ``bus`` (endpoint), ``run`` (run name), ``out`` (path) and optionally
-    ``duration`` (wall time, s).
+    ``duration`` (wall time, s), ``split_size`` (MB), ``split_time`` (s) and ``no_foxglove``.
     """
-    out: str = args.out
     duration: float | None = getattr(args, "duration", None)
+    split_size: float | None = getattr(args, "split_size", None)
+    split_time: float | None = getattr(args, "split_time", None)
     try:
         run_name = bus.check_run_name(args.run)
     except bus.BusError as error:
         _err(str(error))
         return 2
-    if duration is not None and not duration > 0:
-        _err(f"--duration must be > 0 s, got {duration}")
-        return 2
+    for option, value in (
+        ("--duration", duration),
+        ("--split-size", split_size),
+        ("--split-time", split_time),
+    ):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            _err(f"{option} must be a positive number, got {value}")
+            return 2
+    size_bytes = None if split_size is None else max(1, round(split_size * 1e6))
+    parts = PartFiles(args.out, size_bytes, split_time)
+    out = parts.path(0)
     try:
-        stream = open(out, "wb")  # closed in the finally below
+        stream = parts.open(0)
     except OSError as error:
         _err(f"cannot write {out}: {error.strerror or error}")
         return 2
     try:
-        return _record(stream, out, args.bus, run_name, duration)
-    finally:
+        recorder = McapRecorder(
+            stream,
+            run_name,
+            bus_endpoint=args.bus,
+            out_path=out,
+            foxglove=not getattr(args, "no_foxglove", False),
+        )
+    except OSError as error:
         stream.close()
-
-
-def _record(stream: IO[bytes], out: str, endpoint: str, run_name: str, duration: float | None) -> int:
-    try:
-        recorder = McapRecorder(stream, run_name, bus_endpoint=endpoint, out_path=out)
-    except OSError as error:
         _err(f"cannot write {out}: {error.strerror or error}")
         return 2
+    try:
+        return _record(recorder, parts, args.bus, run_name, duration)
+    finally:
+        recorder.stream.close()
+
+
+def _record(
+    recorder: McapRecorder, parts: PartFiles, endpoint: str, run_name: str, duration: float | None
+) -> int:
+    out = parts.path(0)
     try:
         session = bus.open_session(endpoint)
     except bus.BusError as error:
         _err(str(error))
         recorder.close()
         return 1
-    node = RecorderNode(recorder, session, run_name)
+    node = RecorderNode(recorder, session, run_name, parts)
     previous_handlers: dict[int, Any] = {}
     with contextlib.suppress(ValueError):  # not in the main thread: no signal handlers
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -447,7 +610,8 @@ def _record(stream: IO[bytes], out: str, endpoint: str, run_name: str, duration:
     if node.failure is not None:
         error = node.failure
         detail = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-        _err(f"failed writing {out}: {detail}")
+        _err(f"failed writing {recorder.stream.name if hasattr(recorder.stream, 'name') else out}: {detail}")
         return 1
-    _err(f"closed {out} ({', '.join(node.reasons) or 'stopped'})")
+    closed = out if recorder.part == 0 else f"{out} .. {parts.path(recorder.part)}"
+    _err(f"closed {closed} ({', '.join(node.reasons) or 'stopped'})")
     return 0

@@ -84,7 +84,13 @@ def test_records_every_message_byte_exact_and_exits_after_run_ended(
         assert summary is not None and summary.statistics is not None
         assert summary.chunk_indexes, "file must be chunked"
         assert all(index.compression == "zstd" for index in summary.chunk_indexes)
-        topics = {channel.topic: channel for channel in summary.channels.values()}
+        everything = {channel.topic: channel for channel in summary.channels.values()}
+        # The Foxglove pose channels derived from State, beside the bus topics.
+        derived = {
+            t: summary.schemas[c.schema_id].name for t, c in everything.items() if t.startswith("foxglove/")
+        }
+        assert derived == {"foxglove/tf": "foxglove.FrameTransform", "foxglove/pose": "foxglove.PoseInFrame"}
+        topics = {t: c for t, c in everything.items() if t not in derived}
         assert set(topics) == {bus.key(RUN, t) for t in ("run", "state", "events")}
         for topic, channel in topics.items():
             assert channel.message_encoding == "json"
@@ -130,6 +136,8 @@ def test_records_every_message_byte_exact_and_exits_after_run_ended(
         bus.key(RUN, "run"): 1,
         bus.key(RUN, "state"): n,
         bus.key(RUN, "events"): 2,
+        "foxglove/tf": n,
+        "foxglove/pose": n,
     }
 
 
@@ -167,7 +175,8 @@ def test_sigterm_mid_stream_leaves_a_valid_mcap(
     count = summary.counts()[bus.key(RUN, "state")]
     assert 0 < count <= sent[0]
     assert summary.metadata["recorder_stats"]["run_ended"] == "false"
-    log_times = [log_time for _t, log_time, _p, _d in read_messages(out, log_time_order=False)]
+    state_key = bus.key(RUN, "state")
+    log_times = [log for t, log, _p, _d in read_messages(out, log_time_order=False) if t == state_key]
     assert log_times == [i * 1_000_000 for i in range(count)]
 
 
@@ -277,7 +286,12 @@ def test_other_runs_are_not_recorded(tmp_path: Path, session, start_recorder, st
     _publisher(session, "events").put(encode(Event(t_ns=0, seq=0, kind=RUN_ENDED)))
     code, _out, stderr = _finish(recorder)
     assert code == 0, stderr
-    assert set(read_summary(out).counts()) == {bus.key(RUN, "state"), bus.key(RUN, "events")}
+    assert set(read_summary(out).counts()) == {
+        bus.key(RUN, "state"),
+        bus.key(RUN, "events"),
+        "foxglove/tf",
+        "foxglove/pose",
+    }
 
 
 def test_unwritable_path_exits_2_with_one_line(tmp_path: Path, start_recorder) -> None:

@@ -19,7 +19,7 @@ def _write_recording(path: Path, state_factory, n: int = 3000) -> list[bytes]:
     """Write a real recording (several zstd chunks) with the recorder's writer, without a bus."""
     payloads = [encode(state_factory(i)) for i in range(n)]
     with open(path, "wb") as stream:
-        recorder = McapRecorder(stream, RUN)
+        recorder = McapRecorder(stream, RUN, foxglove=False)
         for i, payload in enumerate(payloads):
             recorder.write(bus.key(RUN, "state"), payload, 1_000 + i)
         recorder.write(bus.key(RUN, "events"), encode(Event(t_ns=n * 1_000_000, seq=0, kind=RUN_ENDED)), 0)
