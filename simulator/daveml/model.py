@@ -1,0 +1,492 @@
+"""A DAVE-ML ``DAVEfunc`` file: parsed once, compiled once into generated Python, evaluated fast.
+
+What is read: ``fileHeader`` (name), ``variableDef`` (varID, name, units, initialValue, minValue,
+maxValue, isInput/isOutput/isState/isStateDeriv, MathML ``calculation``), ``breakpointDef``,
+``griddedTableDef`` and ``ungriddedTableDef`` (inline in a ``functionDefn`` or at top level and
+referenced by ``griddedTableRef``/``ungriddedTableRef``), ``function`` (``independentVarRef`` with
+min/max/extrapolate/interpolate, ``dependentVarRef``; or the simple ``independentVarPts``/
+``dependentVarPts`` form) and ``checkData`` static shots.
+
+A variable is computed by its calculation or by the function whose dependentVarRef names it; every
+other variable is an input whose default is its initialValue (0 when none). minValue/maxValue
+clamp a variable wherever it is set. The calculations are ordered by their dependencies
+(topological sort; a cycle is an error) and :meth:`DaveMLModel.compile` emits one Python function
+that runs just the calculations the requested outputs need, as straight-line code over local
+variables, with table look-ups as closures (see :mod:`simulator.daveml.tables`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from simulator.daveml import tables
+from simulator.daveml.errors import DaveMLError
+from simulator.daveml.mathml import HELPERS, MathMLError, local, to_python
+
+_SPLIT = re.compile(r"[\s,]+")
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One ``variableDef`` (units as the file declares them)."""
+
+    var_id: str
+    name: str
+    units: str
+    initial_value: float | None
+    minimum: float | None
+    maximum: float | None
+    is_input: bool
+    is_output: bool
+    is_state: bool
+    description: str
+
+
+@dataclass(frozen=True)
+class CheckSignal:
+    """An expected value of a variable in a check case; ``tolerance`` None where the file gives none."""
+
+    var_id: str
+    value: float
+    tolerance: float | None
+
+
+@dataclass(frozen=True)
+class CheckCase:
+    """A ``staticShot``: inputs (varID → value), expected outputs and internal values."""
+
+    name: str
+    inputs: Mapping[str, float]
+    outputs: tuple[CheckSignal, ...]
+    internal_values: tuple[CheckSignal, ...]
+
+
+@dataclass(frozen=True)
+class _Node:
+    """How one computed variable gets its value: Python expression over variables and tables."""
+
+    expression: str
+    reads: tuple[str, ...]
+
+
+def _describe(element: ET.Element) -> str:
+    tag = local(element.tag)
+    for key in ("varID", "gtID", "utID", "bpID", "name"):
+        if element.get(key) is not None:
+            return f"<{tag} {key}={element.get(key)!r}>"
+    return f"<{tag}>"
+
+
+def _float(text: str | None, source: str, element: ET.Element, what: str) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError as error:
+        raise DaveMLError(source, _describe(element), f"{what} {text!r} is not a number") from error
+
+
+def _numbers(text: str | None, source: str, element: ET.Element) -> list[float]:
+    items = [item for item in _SPLIT.split(text or "") if item]
+    try:
+        return [float(item) for item in items]
+    except ValueError as error:
+        raise DaveMLError(source, _describe(element), f"not a list of numbers: {error}") from error
+
+
+class DaveMLModel:
+    """A parsed and checked DAVE-ML model. Immutable after construction."""
+
+    def __init__(self, root: ET.Element, source: str) -> None:
+        self.source = source
+        if local(root.tag) != "DAVEfunc":
+            raise DaveMLError(source, f"<{local(root.tag)}>", "root element must be <DAVEfunc>")
+        header = self._find(root, "fileHeader")
+        self.name: str = header.get("name", "") if header is not None else ""
+        self.variables: dict[str, Variable] = {}
+        for element in self._iter(root, "variableDef"):
+            variable = self._variable(element)
+            if variable.var_id in self.variables:
+                raise DaveMLError(source, _describe(element), "duplicate varID")
+            self.variables[variable.var_id] = variable
+        self._breakpoints = self._breakpoint_sets(root)
+        self._tables: dict[str, object] = {}  # table name in the generated code -> callable
+        self._nodes: dict[str, _Node] = {}
+        top_gridded = {e.get("gtID"): e for e in self._iter(root, "griddedTableDef")}
+        top_ungridded = {e.get("utID"): e for e in self._iter(root, "ungriddedTableDef")}
+        for element in root:
+            if local(element.tag) == "variableDef":
+                self._calculation(element)
+            elif local(element.tag) == "function":
+                self._function(element, top_gridded, top_ungridded)
+        self._order = self._topological_order()
+        self.inputs: tuple[str, ...] = tuple(v for v in self.variables if v not in self._nodes)
+        """varIDs not computed by the file (defaults: their initialValue, else 0)."""
+        self.outputs: tuple[str, ...] = tuple(v.var_id for v in self.variables.values() if v.is_output)
+        self.check_cases: tuple[CheckCase, ...] = self._check_cases(root)
+        self._compiled: dict[tuple[tuple[str, ...], tuple[str, ...]], Callable[..., tuple[float, ...]]] = {}
+
+    # ---------------------------------------------------------------------------------------------
+    # parsing
+    # ---------------------------------------------------------------------------------------------
+
+    @staticmethod
+    def _iter(parent: ET.Element, tag: str) -> Iterable[ET.Element]:
+        return (child for child in parent if local(child.tag) == tag)
+
+    @staticmethod
+    def _find(parent: ET.Element, tag: str) -> ET.Element | None:
+        return next((child for child in parent if local(child.tag) == tag), None)
+
+    def _variable(self, element: ET.Element) -> Variable:
+        var_id = element.get("varID")
+        if not var_id:
+            raise DaveMLError(self.source, _describe(element), "missing varID attribute")
+        flags = {local(child.tag) for child in element}
+        description = self._find(element, "description")
+        return Variable(
+            var_id=var_id,
+            name=element.get("name", var_id),
+            units=element.get("units", ""),
+            initial_value=_float(element.get("initialValue"), self.source, element, "initialValue"),
+            minimum=_float(element.get("minValue"), self.source, element, "minValue"),
+            maximum=_float(element.get("maxValue"), self.source, element, "maxValue"),
+            is_input="isInput" in flags,
+            is_output="isOutput" in flags,
+            is_state="isState" in flags,
+            description=" ".join((description.text or "").split()) if description is not None else "",
+        )
+
+    def _breakpoint_sets(self, root: ET.Element) -> dict[str, list[float]]:
+        sets: dict[str, list[float]] = {}
+        for element in self._iter(root, "breakpointDef"):
+            bp_id = element.get("bpID")
+            if not bp_id:
+                raise DaveMLError(self.source, _describe(element), "missing bpID attribute")
+            values_element = self._find(element, "bpVals")
+            values = _numbers(values_element.text if values_element is not None else "", self.source, element)
+            problem = tables.check_breakpoints(values)
+            if problem:
+                raise DaveMLError(self.source, _describe(element), problem)
+            sets[bp_id] = values
+        return sets
+
+    def _local_name(self, var_id: str) -> str:
+        return f"v_{list(self.variables).index(var_id)}"
+
+    def _check_var(self, var_id: str, element: ET.Element, role: str) -> None:
+        if var_id not in self.variables:
+            raise DaveMLError(self.source, _describe(element), f"{role} refers to undefined varID {var_id!r}")
+
+    def _define(self, var_id: str, node: _Node, element: ET.Element) -> None:
+        if var_id in self._nodes:
+            raise DaveMLError(self.source, _describe(element), f"varID {var_id!r} is computed twice")
+        self._nodes[var_id] = node
+
+    def _calculation(self, element: ET.Element) -> None:
+        calculation = self._find(element, "calculation")
+        if calculation is None:
+            return
+        math_element = self._find(calculation, "math")
+        children = list(math_element) if math_element is not None else []
+        if len(children) != 1:
+            raise DaveMLError(
+                self.source, _describe(element), "<calculation> needs one <math> with one child"
+            )
+        var_id = element.get("varID", "")
+        names: dict[str, str] = {}
+
+        def name_of(ref: str) -> str:
+            self._check_var(ref, element, "<ci>")
+            names[ref] = self._local_name(ref)
+            return names[ref]
+
+        try:
+            expression, reads = to_python(children[0], name_of)
+        except MathMLError as error:
+            raise DaveMLError(self.source, f"{_describe(element)} {error.element}", str(error)) from error
+        self._define(var_id, _Node(expression, tuple(sorted(reads))), element)
+
+    def _axes(
+        self, function: ET.Element, refs: list[ET.Element], bps: Sequence[Sequence[float]] | None
+    ) -> list:
+        axes = []
+        for k, ref in enumerate(refs):
+            extrapolate = ref.get("extrapolate", "neither")
+            interpolation = ref.get("interpolate", "linear")
+            if extrapolate not in tables.EXTRAPOLATIONS:
+                raise DaveMLError(self.source, _describe(function), f"unknown extrapolate {extrapolate!r}")
+            if interpolation not in tables.INTERPOLATIONS:
+                raise DaveMLError(
+                    self.source, _describe(function), f"unsupported interpolate {interpolation!r}"
+                )
+            axes.append(
+                tables.make_axis(
+                    bps[k] if bps is not None else None,
+                    _float(ref.get("min"), self.source, function, "min"),
+                    _float(ref.get("max"), self.source, function, "max"),
+                    extrapolate,
+                    interpolation,
+                )
+            )
+        return axes
+
+    def _function(self, element: ET.Element, top_gridded: dict, top_ungridded: dict) -> None:
+        where = _describe(element)
+        dependent = self._find(element, "dependentVarRef")
+        simple_in = self._find(element, "independentVarPts")
+        simple_out = self._find(element, "dependentVarPts")
+        if simple_in is not None and simple_out is not None:
+            inputs = [simple_in.get("varID", "")]
+            output = simple_out.get("varID", "")
+            bp = _numbers(simple_in.text, self.source, element)
+            values = _numbers(simple_out.text, self.source, element)
+            problem = tables.check_breakpoints(bp)
+            if problem or len(bp) != len(values):
+                raise DaveMLError(
+                    self.source, where, problem or f"{len(bp)} breakpoints but {len(values)} values"
+                )
+            axes = self._axes(element, [simple_in], [bp])
+            table = tables.gridded([bp], values, axes)
+        else:
+            if dependent is None:
+                raise DaveMLError(self.source, where, "missing <dependentVarRef>")
+            output = dependent.get("varID", "")
+            refs = list(self._iter(element, "independentVarRef"))
+            inputs = [ref.get("varID", "") for ref in refs]
+            definition = self._find(element, "functionDefn")
+            if definition is None or not list(definition):
+                raise DaveMLError(self.source, where, "missing <functionDefn>")
+            table = self._table(element, definition[0], refs, top_gridded, top_ungridded)
+        for var_id in [*inputs, output]:
+            self._check_var(var_id, element, "function")
+        name = f"_t{len(self._tables)}"
+        self._tables[name] = table
+        args = ", ".join(self._local_name(v) for v in inputs)
+        self._define(output, _Node(f"{name}({args})", tuple(inputs)), element)
+
+    def _table(
+        self, function: ET.Element, spec: ET.Element, refs: list, top_gridded: dict, top_ungridded: dict
+    ) -> Callable:
+        tag = local(spec.tag)
+        if tag == "griddedTableRef":
+            spec = top_gridded.get(spec.get("gtID"))
+            if spec is None:
+                raise DaveMLError(self.source, _describe(function), "griddedTableRef to an undefined gtID")
+            tag = "griddedTableDef"
+        elif tag == "ungriddedTableRef":
+            spec = top_ungridded.get(spec.get("utID"))
+            if spec is None:
+                raise DaveMLError(self.source, _describe(function), "ungriddedTableRef to an undefined utID")
+            tag = "ungriddedTableDef"
+        where = f"{_describe(function)} {_describe(spec)}"
+        if tag == "griddedTableDef":
+            bp_refs = self._find(spec, "breakpointRefs")
+            bp_ids = [ref.get("bpID") for ref in self._iter(bp_refs, "bpRef")] if bp_refs is not None else []
+            missing = [b for b in bp_ids if b not in self._breakpoints]
+            if missing:
+                raise DaveMLError(self.source, where, f"bpRef to undefined bpID {missing[0]!r}")
+            if len(bp_ids) != len(refs):
+                raise DaveMLError(
+                    self.source, where, f"{len(bp_ids)} breakpoint sets but {len(refs)} independentVarRefs"
+                )
+            bps = [self._breakpoints[b] for b in bp_ids]
+            data_element = self._find(spec, "dataTable")
+            data = _numbers(data_element.text if data_element is not None else "", self.source, spec)
+            size = math.prod(len(bp) for bp in bps)
+            if len(data) != size:
+                raise DaveMLError(
+                    self.source,
+                    where,
+                    f"table size mismatch: {len(data)} values for breakpoints "
+                    f"{' x '.join(str(len(bp)) for bp in bps)} = {size}",
+                )
+            return tables.gridded(bps, data, self._axes(function, refs, bps))
+        if tag == "ungriddedTableDef":
+            rows = [_numbers(p.text, self.source, spec) for p in self._iter(spec, "dataPoint")]
+            if not rows or any(len(row) != len(refs) + 1 for row in rows):
+                raise DaveMLError(
+                    self.source,
+                    where,
+                    f"every <dataPoint> needs {len(refs)} independent values and one result",
+                )
+            try:
+                return tables.ungridded(
+                    [row[:-1] for row in rows], [row[-1] for row in rows], self._axes(function, refs, None)
+                )
+            except ValueError as error:
+                raise DaveMLError(self.source, where, str(error)) from error
+        raise DaveMLError(self.source, where, "unsupported function definition")
+
+    def _topological_order(self) -> list[str]:
+        order: list[str] = []
+        state: dict[str, int] = {}  # 1 visiting, 2 done
+
+        def visit(var_id: str, path: list[str]) -> None:
+            if state.get(var_id) == 2 or var_id not in self._nodes:
+                return
+            if state.get(var_id) == 1:
+                cycle = " -> ".join([*path[path.index(var_id) :], var_id])
+                raise DaveMLError(
+                    self.source, f"<variableDef varID={var_id!r}>", f"circular definition {cycle}"
+                )
+            state[var_id] = 1
+            for ref in self._nodes[var_id].reads:
+                visit(ref, [*path, var_id])
+            state[var_id] = 2
+            order.append(var_id)
+
+        for var_id in self._nodes:
+            visit(var_id, [])
+        return order
+
+    def _resolve(self, signal: ET.Element, case: ET.Element) -> str:
+        var_id_element = self._find(signal, "varID")
+        if var_id_element is not None:
+            key = (var_id_element.text or "").strip()
+            if key in self.variables:
+                return key
+        else:
+            name_element = self._find(signal, "signalName")
+            key = (name_element.text or "").strip() if name_element is not None else ""
+            matches = [v.var_id for v in self.variables.values() if v.name == key]
+            if len(matches) == 1:
+                return matches[0]
+            if key in self.variables:
+                return key
+        raise DaveMLError(self.source, f"{_describe(case)} <signal>", f"no variable named {key!r}")
+
+    def _signals(self, parent: ET.Element | None, case: ET.Element) -> tuple[CheckSignal, ...]:
+        if parent is None:
+            return ()
+        signals = []
+        for signal in self._iter(parent, "signal"):
+            value_element = self._find(signal, "signalValue")
+            value = _float(
+                value_element.text if value_element is not None else None, self.source, case, "value"
+            )
+            if value is None:
+                raise DaveMLError(self.source, f"{_describe(case)} <signal>", "missing <signalValue>")
+            tol_element = self._find(signal, "tol")
+            tol = _float(tol_element.text if tol_element is not None else None, self.source, case, "tol")
+            signals.append(CheckSignal(self._resolve(signal, case), value, tol))
+        return tuple(signals)
+
+    def _check_cases(self, root: ET.Element) -> tuple[CheckCase, ...]:
+        check = self._find(root, "checkData")
+        if check is None:
+            return ()
+        cases = []
+        for case in self._iter(check, "staticShot"):
+            inputs = {s.var_id: s.value for s in self._signals(self._find(case, "checkInputs"), case)}
+            cases.append(
+                CheckCase(
+                    name=case.get("name", f"case {len(cases) + 1}"),
+                    inputs=inputs,
+                    outputs=self._signals(self._find(case, "checkOutputs"), case),
+                    internal_values=self._signals(self._find(case, "internalValues"), case),
+                )
+            )
+        return tuple(cases)
+
+    # ---------------------------------------------------------------------------------------------
+    # evaluation
+    # ---------------------------------------------------------------------------------------------
+
+    def _clamped(self, var_id: str, expression: str) -> str:
+        variable = self.variables[var_id]
+        if variable.minimum is not None:
+            expression = f"max({expression}, {variable.minimum!r})"
+        if variable.maximum is not None:
+            expression = f"min({expression}, {variable.maximum!r})"
+        return expression
+
+    def default(self, var_id: str) -> float:
+        """The value an input has when not given: its initialValue, else 0."""
+        initial = self.variables[var_id].initial_value
+        return 0.0 if initial is None else initial
+
+    def compile(self, inputs: Sequence[str], outputs: Sequence[str]) -> Callable[..., tuple[float, ...]]:
+        """A function ``f(*input_values) -> tuple(output_values)`` (file units), compiled once.
+
+        ``inputs`` are varIDs set by the caller, positionally; any other input variable keeps its
+        default. Only the calculations ``outputs`` depend on are run. Raises KeyError for an
+        unknown varID and ValueError for an input that the file computes.
+        """
+        key = (tuple(inputs), tuple(outputs))
+        compiled = self._compiled.get(key)
+        if compiled is not None:
+            return compiled
+        for var_id in [*inputs, *outputs]:
+            if var_id not in self.variables:
+                raise KeyError(f"{self.source}: no variable {var_id!r}")
+        computed_inputs = [v for v in inputs if v in self._nodes]
+        if computed_inputs:
+            raise ValueError(f"{self.source}: {computed_inputs[0]!r} is computed by the file, not an input")
+        needed: set[str] = set()
+        stack = list(outputs)
+        while stack:
+            var_id = stack.pop()
+            if var_id in needed:
+                continue
+            needed.add(var_id)
+            if var_id in self._nodes:
+                stack.extend(self._nodes[var_id].reads)
+        lines = [f"def _compiled({', '.join(f'a{k}' for k in range(len(inputs)))}):"]
+        given = {var_id: f"a{k}" for k, var_id in enumerate(inputs)}
+        for var_id in self.inputs:
+            if var_id in needed:
+                value = given.get(var_id, repr(self.default(var_id)))
+                lines.append(f"    {self._local_name(var_id)} = {self._clamped(var_id, value)}")
+        for var_id in self._order:
+            if var_id in needed:
+                expression = self._clamped(var_id, self._nodes[var_id].expression)
+                lines.append(f"    {self._local_name(var_id)} = {expression}")
+        names = [self._local_name(v) for v in outputs]
+        lines.append(f"    return ({', '.join(names)}{',' if len(names) == 1 else ''})")
+        namespace: dict[str, object] = {**HELPERS, **self._tables}
+        exec(compile("\n".join(lines), f"<daveml {self.source}>", "exec"), namespace)
+        compiled = namespace["_compiled"]
+        self._compiled[key] = compiled  # type: ignore[assignment]
+        return compiled  # type: ignore[return-value]
+
+    def evaluate(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
+        """Every variable (varID → value, file units) for the given inputs (others at defaults)."""
+        values = dict(values or {})
+        unknown = [v for v in values if v not in self.variables]
+        if unknown:
+            raise KeyError(f"{self.source}: no variable {unknown[0]!r}")
+        names = tuple(values)
+        everything = tuple(self.variables)
+        result = self.compile(names, everything)(*(float(values[n]) for n in names))
+        return {var_id: float(value) for var_id, value in zip(everything, result, strict=True)}
+
+
+def parse_daveml(text: str | bytes, source: str = "<string>") -> DaveMLModel:
+    """A model from the text of a DAVE-ML file; ``source`` names it in errors."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as error:
+        raise DaveMLError(source, "XML", f"not well-formed XML ({error})") from error
+    return DaveMLModel(root, source)
+
+
+def load_daveml(path: str | Path) -> DaveMLModel:
+    """A model from a DAVE-ML file: a path, or the name of a file shipped in ``simulator/data/daveml``."""
+    candidate = Path(path)
+    if not candidate.exists() and candidate.parent == Path("."):
+        from importlib import resources
+
+        resource = resources.files("simulator").joinpath("data").joinpath("daveml").joinpath(str(path))
+        if resource.is_file():
+            return parse_daveml(resource.read_bytes(), source=str(path))
+    try:
+        data = candidate.read_bytes()
+    except OSError as error:
+        raise DaveMLError(str(path), "file", f"cannot read: {error.strerror or error}") from error
+    return parse_daveml(data, source=str(path))
