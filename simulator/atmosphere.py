@@ -7,11 +7,24 @@ in each layer (power law where the lapse rate is non-zero, exponential where it 
 pressures are computed once, at import, from the sea-level values. The small molecular-weight
 correction above 80 km is not applied (molecular temperature is used throughout; the 1976 standard's
 kinetic temperature differs from it by < 0.04 % at 86 km).
+
+**Non-standard days.** ``isa(h_m, delta_t_k)`` adds a uniform temperature offset ΔT to every layer
+(ISA+ΔT) and keeps the sea-level pressure at p0; pressure then follows the hydrostatic equation of the
+warmer (or colder) column, so at a given altitude above sea level the pressure of a hot day is higher
+than standard. This is JSBSim's convention for ``atmosphere/delta-T`` (the tests hold the two
+against each other). Pressure altitude, the altitude at which the *standard* day has that pressure,
+then differs from the geometric altitude.
+
+**Airspeeds.** Equivalent airspeed ``EAS = TAS √(ρ/ρ0)``; calibrated airspeed is the speed that gives,
+at sea-level standard conditions, the impact pressure ``qc = p_t − p`` that the pitot tube sees:
+isentropic (Saint-Venant) below Mach 1, the Rayleigh pitot formula (normal shock ahead of the probe)
+above it. Each function has its inverse.
 """
 
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Final, NamedTuple
 
 R0_M: Final = 6_356_766.0
@@ -45,9 +58,9 @@ _LAPSE_K_PER_M: Final = (-0.0065, 0.0, 0.0010, 0.0028, 0.0, -0.0028, -0.0020)
 _GMR: Final = G0_MPS2 / R_AIR  # g0 M0 / R*, K/m'
 
 
-def _layer_bases() -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Base temperature (K) and pressure (Pa) of every layer, integrated up from sea level."""
-    temps = [T0_K]
+def _layer_bases(delta_t_k: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Base temperature (K) and pressure (Pa) of every layer of ISA+ΔT, integrated up from sea level."""
+    temps = [T0_K + delta_t_k]
     pressures = [P0_PA]
     for i in range(len(_BASES_H_M) - 1):
         t_b, p_b, lapse = temps[i], pressures[i], _LAPSE_K_PER_M[i]
@@ -62,9 +75,29 @@ def _layer_bases() -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(temps), tuple(pressures)
 
 
-_BASE_T_K, _BASE_P_PA = _layer_bases()
-_LAYERS: Final = tuple(zip(_BASES_H_M, _BASE_T_K, _BASE_P_PA, _LAPSE_K_PER_M, strict=True))
+Layers = tuple[tuple[float, float, float, float], ...]
 """(base geopotential altitude m', base temperature K, base pressure Pa, lapse K/m') per layer."""
+
+
+def _layers(delta_t_k: float) -> Layers:
+    temps, pressures = _layer_bases(delta_t_k)
+    return tuple(zip(_BASES_H_M, temps, pressures, _LAPSE_K_PER_M, strict=True))
+
+
+_LAYERS: Final = _layers(0.0)
+_T_MIN_STANDARD_K: Final = _LAYERS[-1][1] + _LAYERS[-1][3] * (84_852.0 - _LAYERS[-1][0])
+"""Lowest temperature of the standard atmosphere over its range (at its top, 84 852 m'), K."""
+
+
+@lru_cache(maxsize=32)
+def _offset_layers(delta_t_k: float) -> Layers:
+    """Layers of ISA+ΔT (computed once per distinct offset)."""
+    if not (math.isfinite(delta_t_k) and _T_MIN_STANDARD_K + delta_t_k > 0.0):
+        raise ValueError(
+            f"temperature offset delta_t_k = {delta_t_k!r} K is not finite or makes the temperature "
+            f"non-positive (it must be above {-_T_MIN_STANDARD_K:.3f} K)"
+        )
+    return _layers(delta_t_k)
 
 
 class Atmosphere(NamedTuple):
@@ -81,11 +114,13 @@ def geopotential_altitude_m(h_m: float) -> float:
     return R0_M * h_m / (R0_M + h_m)
 
 
-def isa(h_m: float) -> Atmosphere:
+def isa(h_m: float, delta_t_k: float = 0.0) -> Atmosphere:
     """U.S. Standard Atmosphere 1976 at geometric altitude ``h_m`` (m above mean sea level).
 
-    Valid from -5 km to 86 km geometric; below sea level the first layer is extrapolated (as ISA
-    does). Raises ValueError for NaN or an altitude outside that range.
+    ``delta_t_k`` is the non-standard day's temperature offset, K (ISA+ΔT: see the module docstring
+    for the pressure convention). Valid from -5 km to 86 km geometric; below sea level the first
+    layer is extrapolated (as ISA does). Raises ValueError for NaN or an altitude outside that range,
+    and for an offset that is not finite or makes the temperature non-positive.
     """
     if not (H_MIN_M <= h_m <= H_MAX_M):  # also catches NaN
         raise ValueError(
@@ -93,8 +128,9 @@ def isa(h_m: float) -> Atmosphere:
             f"[{H_MIN_M:.0f} m, {H_MAX_M:.0f} m] (geometric)"
         )
     hp = R0_M * h_m / (R0_M + h_m)
-    layer = _LAYERS[0]
-    for candidate in _LAYERS:
+    layers = _LAYERS if delta_t_k == 0.0 else _offset_layers(delta_t_k)
+    layer = layers[0]
+    for candidate in layers:
         if hp >= candidate[0]:
             layer = candidate
         else:
@@ -107,3 +143,85 @@ def isa(h_m: float) -> Atmosphere:
         t = t_b + lapse * (hp - h_b)
         p = p_b * (t_b / t) ** (_GMR / lapse)
     return Atmosphere(t, p, p / (R_AIR * t), math.sqrt(GAMMA * R_AIR * t))
+
+
+# --------------------------------------------------------------------------------------------------
+# Airspeeds
+# --------------------------------------------------------------------------------------------------
+
+A0_MPS: Final = math.sqrt(GAMMA * R_AIR * T0_K)
+"""Sea-level standard speed of sound, m/s (≈ 340.294)."""
+_RAYLEIGH_K: Final = 7.2**3.5 / 6.0
+"""Rayleigh pitot constant for γ = 1.4: p_t2/p = K M⁷ / (7 M² − 1)^2.5 (K ≈ 166.9216)."""
+
+
+_SONIC_PITOT_RATIO: Final = (1.0 + 0.5 * (GAMMA - 1.0)) ** (GAMMA / (GAMMA - 1.0))
+"""p_t/p at Mach 1 (≈ 1.8929): the isentropic and Rayleigh formulas meet here."""
+
+
+def _check_speed(name: str, value: float) -> None:
+    if not (value >= 0.0 and math.isfinite(value)):
+        raise ValueError(f"{name} must be a finite, non-negative number, got {value!r}")
+
+
+def impact_pressure_pa(mach: float, pressure_pa: float) -> float:
+    """Impact pressure ``qc = p_t − p`` (Pa) of a pitot tube at Mach ``mach`` in static pressure
+    ``pressure_pa``: isentropic below Mach 1, Rayleigh pitot formula (normal shock) from Mach 1 up."""
+    _check_speed("mach", mach)
+    m2 = mach * mach
+    g = GAMMA
+    if mach < 1.0:  # (1 + 0.2 M²)^3.5 − 1, without the cancellation at low speed
+        return pressure_pa * math.expm1(g / (g - 1.0) * math.log1p(0.5 * (g - 1.0) * m2))
+    shock = ((g + 1.0) ** 2 * m2 / (4.0 * g * m2 - 2.0 * (g - 1.0))) ** (g / (g - 1.0))
+    return pressure_pa * (shock * (1.0 - g + 2.0 * g * m2) / (g + 1.0) - 1.0)
+
+
+def mach_from_impact_pressure(qc_pa: float, pressure_pa: float) -> float:
+    """Mach number whose pitot impact pressure in static pressure ``pressure_pa`` is ``qc_pa`` (Pa).
+
+    The inverse of :func:`impact_pressure_pa`: closed form below Mach 1; above it, the fixed-point
+    iteration ``M = 0.881284 √((qc/p + 1)(1 − 1/(7M²))^2.5)`` of the Rayleigh formula, to 1e-13.
+    """
+    _check_speed("impact pressure qc_pa", qc_pa)
+    excess = qc_pa / pressure_pa
+    if excess < _SONIC_PITOT_RATIO - 1.0:
+        return math.sqrt(2.0 / (GAMMA - 1.0) * math.expm1((GAMMA - 1.0) / GAMMA * math.log1p(excess)))
+    ratio = excess + 1.0
+    k = math.sqrt(7.0**2.5 / _RAYLEIGH_K)  # 0.881284
+    mach = 1.0
+    for _ in range(100):
+        previous = mach
+        mach = k * math.sqrt(ratio * (1.0 - 1.0 / (7.0 * mach * mach)) ** 2.5)
+        if abs(mach - previous) < 1e-13:
+            break
+    return mach
+
+
+def equivalent_airspeed_mps(tas_mps: float, density_kgm3: float) -> float:
+    """Equivalent airspeed ``TAS √(ρ/ρ0)``, m/s, of true airspeed ``tas_mps`` in air of that density."""
+    _check_speed("true airspeed tas_mps", tas_mps)
+    return tas_mps * math.sqrt(density_kgm3 / RHO0_KGPM3)
+
+
+def true_airspeed_from_equivalent_mps(eas_mps: float, density_kgm3: float) -> float:
+    """True airspeed, m/s, of equivalent airspeed ``eas_mps`` in air of density ``density_kgm3``."""
+    _check_speed("equivalent airspeed eas_mps", eas_mps)
+    return eas_mps * math.sqrt(RHO0_KGPM3 / density_kgm3)
+
+
+def calibrated_airspeed_mps(tas_mps: float, atm: Atmosphere) -> float:
+    """Calibrated airspeed, m/s, of true airspeed ``tas_mps`` in the static air ``atm``.
+
+    The impact pressure at the flight Mach number, re-read as a speed at sea-level standard
+    conditions (p0, a0): subsonic and supersonic (Rayleigh) branches on both sides.
+    """
+    _check_speed("true airspeed tas_mps", tas_mps)
+    qc = impact_pressure_pa(tas_mps / atm.speed_of_sound_mps, atm.pressure_pa)
+    return A0_MPS * mach_from_impact_pressure(qc, P0_PA)
+
+
+def true_airspeed_from_calibrated_mps(cas_mps: float, atm: Atmosphere) -> float:
+    """True airspeed, m/s, of calibrated airspeed ``cas_mps`` in the static air ``atm``."""
+    _check_speed("calibrated airspeed cas_mps", cas_mps)
+    qc = impact_pressure_pa(cas_mps / A0_MPS, P0_PA)
+    return atm.speed_of_sound_mps * mach_from_impact_pressure(qc, atm.pressure_pa)
