@@ -1,7 +1,8 @@
 """Minimal reader of flightloop MCAP recordings.
 
 :func:`read_messages` yields every message as ``(topic, log_time_ns, publish_time_ns, payload)``;
-:func:`read_summary` returns message counts per channel and the metadata records. Any file that is
+:func:`read_summary` returns message counts per channel and the metadata records;
+:func:`read_attachments` the attached files. Any file that is
 missing, truncated, corrupt or not MCAP raises :class:`RecordingError` naming the file.
 """
 
@@ -66,7 +67,9 @@ def _check_file(path: str | os.PathLike[str]) -> str:
     if head != MCAP_MAGIC:
         raise RecordingError(f"{name}: not an MCAP file (bad magic)")
     if size < 2 * len(MCAP_MAGIC) or tail != MCAP_MAGIC:
-        raise RecordingError(f"{name}: truncated MCAP file (no closing magic; was the recorder killed?)")
+        raise RecordingError(
+            f"{name}: truncated MCAP file (no closing magic; recorder killed? see flightloop log recover)"
+        )
     return name
 
 
@@ -87,6 +90,17 @@ def read_messages(
     except RecordingError:
         raise
     except Exception as error:  # the mcap library raises many kinds on corrupt data
+        raise RecordingError(f"{name}: corrupt MCAP file: {type(error).__name__}: {error}") from error
+
+
+def read_attachments(path: str | os.PathLike[str]) -> list[tuple[str, str, bytes]]:
+    """``(name, media_type, data)`` of every attachment of a recording; RecordingError names a bad file."""
+    name = _check_file(path)
+    try:
+        with open(name, "rb") as stream:
+            reader = make_reader(stream, validate_crcs=True)
+            return [(a.name, a.media_type, bytes(a.data)) for a in reader.iter_attachments()]
+    except Exception as error:
         raise RecordingError(f"{name}: corrupt MCAP file: {type(error).__name__}: {error}") from error
 
 

@@ -3,6 +3,8 @@
 ``flightloop fly``     fly (sim here; viewer and recorder as child processes)
 ``flightloop view``    the browser view node alone
 ``flightloop record``  the MCAP recorder node alone
+``flightloop replay``  publish a recorded run on the bus
+``flightloop log``     inspect, export and recover recordings
 
 Options are SI (m, m/s, Hz, s). A bad option or input ends with a one-line error and exit code 2,
 never a traceback (set FLIGHTLOOP_DEBUG=1 to see one).
@@ -137,8 +139,12 @@ def _run_fly(args: argparse.Namespace) -> int:
 NODES = {
     "view": ("web.viewer", "the browser 3D view and readouts of a run (viser)"),
     "record": ("recordings.recorder", "record every bus message of a run to MCAP"),
+    "replay": ("recordings.replay", "publish a recorded run on the bus, with its timing, pause and seek"),
 }
 """Node commands: module (providing ``add_arguments(parser)`` and ``run(args) -> int``) and help."""
+
+TOOLS = {"log": ("recordings.log_command", "inspect, export (CSV) and recover MCAP logs")}
+"""Commands that are not nodes (no bus options); same module convention as NODES."""
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -148,12 +154,13 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser = _Parser(prog="flightloop", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_fly(sub)
-    for name, (module, help_text) in NODES.items():
+    for name, (module, help_text) in {**NODES, **TOOLS}.items():
         node_parser = sub.add_parser(name, help=help_text, description=help_text)
         if name == command:
             node = importlib.import_module(module)
             node.add_arguments(node_parser)
-            _add_bus_arguments(node_parser)
+            if name in NODES:
+                _add_bus_arguments(node_parser)
             node_parser.set_defaults(func=node.run)
     return parser
 

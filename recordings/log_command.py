@@ -1,0 +1,90 @@
+"""``flightloop log``: look into, export and recover recordings.
+
+``flightloop log info LOG``              what a log holds: run, topics, counts, losses, attachments
+``flightloop log export LOG DIR``        one CSV per topic (:mod:`recordings.export`)
+``flightloop log recover DAMAGED OUT``   a valid MCAP from a damaged one (:mod:`recordings.recover`)
+
+A bad, truncated or foreign file ends with a one-line error naming it and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+from recordings.reader import RecordingError, read_attachments, read_summary
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``info``, ``export`` and ``recover`` sub-commands to ``parser``."""
+    sub = parser.add_subparsers(dest="log_command", required=True, metavar="SUBCOMMAND")
+    info = sub.add_parser("info", help="what a log holds", description="What a log holds.")
+    info.add_argument("log", metavar="LOG")
+    export = sub.add_parser("export", help="one CSV per topic", description="Export a log to CSV.")
+    export.add_argument("log", metavar="LOG")
+    export.add_argument("directory", metavar="DIR")
+    recover = sub.add_parser(
+        "recover", help="a valid MCAP from a damaged one", description="Recover a damaged or cut-off log."
+    )
+    recover.add_argument("damaged", metavar="DAMAGED.mcap")
+    recover.add_argument("out", metavar="OUT.mcap")
+
+
+def info_lines(path: str) -> list[str]:
+    """The lines ``flightloop log info`` prints."""
+    summary = read_summary(path)
+    duration_s = (summary.end_log_time_ns - summary.start_log_time_ns) * 1e-9
+    lines = [
+        f"{path}: {os.path.getsize(path) / 1e6:.2f} MB, {summary.message_count} messages, "
+        f"sim time {summary.start_log_time_ns * 1e-9:.3f} .. {summary.end_log_time_ns * 1e-9:.3f} s "
+        f"({duration_s:.3f} s)"
+    ]
+    run_info = summary.metadata.get("run_info")
+    if run_info:
+        lines.append("run: " + ", ".join(f"{k}={v}" for k, v in run_info.items() if k not in ("t_ns", "seq")))
+    elif "flightloop" not in summary.metadata:
+        lines.append("not a flightloop recording (no 'flightloop' metadata)")
+    for topic, channel in sorted(summary.channels.items()):
+        rate = channel.message_count / duration_s if duration_s > 0 else 0.0
+        lines.append(
+            f"  {topic}: {channel.message_count} ({rate:.1f}/s), "
+            f"{channel.schema_name or 'no schema'} [{channel.message_encoding}]"
+        )
+    stats = summary.metadata.get("recorder_stats")
+    if stats:
+        lines.append(
+            f"recorder: {stats.get('written_total')} written, {stats.get('lost_total')} lost, "
+            f"{stats.get('malformed_total')} malformed, run ended: {stats.get('run_ended')}"
+        )
+    if "recovery" in summary.metadata:
+        recovery = summary.metadata["recovery"]
+        lines.append(f"recovered from {recovery['source']}: stopped at {recovery['stopped_at']}")
+    for name, media_type, data in read_attachments(path):
+        lines.append(f"attachment: {name} ({media_type}, {len(data)} B)")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a ``flightloop log`` sub-command; RecordingError (a ValueError) is the CLI's one-line error."""
+    if args.log_command == "info":
+        print("\n".join(info_lines(args.log)))
+    elif args.log_command == "export":
+        from recordings.dataset import load
+        from recordings.export import export_csv
+
+        try:
+            files = export_csv(load(args.log), args.directory)
+        except OSError as error:
+            raise RecordingError(f"{args.directory}: cannot write: {error.strerror or error}") from None
+        print(f"wrote {len(files)} CSV file(s) to {args.directory}: {', '.join(f.name for f in files)}")
+    else:
+        from recordings.recover import recover
+
+        report = recover(args.damaged, args.out)
+        state = "was complete" if report.complete else f"was cut off ({report.stopped_at})"
+        print(
+            f"recovered {report.messages} messages in {report.chunks_kept} chunk(s) up to sim time "
+            f"{report.end_log_time_ns * 1e-9:.3f} s into {report.out}; {args.damaged} {state}; "
+            f"{report.chunks_corrupt} corrupt chunk(s), {report.bytes_unreadable} B unreadable"
+        )
+    return 0
