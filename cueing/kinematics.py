@@ -1,0 +1,128 @@
+"""Stewart-platform kinematics: inverse (leg lengths, leg speeds), forward (Newton–Raphson), Jacobian.
+
+Leg i vector l_i = p + R b_i − a_i (REFERENCES: platform joint b_i in the moving frame, base joint a_i in
+the fixed frame); length ‖l_i‖. Pose = ``[x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad]`` relative to
+neutral (see :mod:`cueing.platform`); R = Rz(yaw) Ry(pitch) Rx(roll), moving→base.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cueing.platform import PlatformGeometry
+
+Array = NDArray[np.float64]
+
+
+def rotation_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> Array:
+    """ZYX Euler rotation matrix, moving (body) frame → base frame."""
+    cr, sr = np.cos(roll_rad), np.sin(roll_rad)
+    cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
+    cy, sy = np.cos(yaw_rad), np.sin(yaw_rad)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def euler_rate_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> Array:
+    """E with ω_base = E · [roll_rate, pitch_rate, yaw_rate] for ZYX Euler angles."""
+    del roll_rad
+    cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
+    cy, sy = np.cos(yaw_rad), np.sin(yaw_rad)
+    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
+
+
+def leg_vectors(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
+    """The six leg vectors l_i (6, 3), m, base joint → platform joint, in the base frame."""
+    q = np.asarray(pose, dtype=float)
+    R = rotation_matrix(q[3], q[4], q[5])
+    return q[:3] + geometry.platform_joints_m @ R.T - geometry.base_joints_m
+
+
+def inverse_kinematics(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
+    """Leg lengths (6,), m, of a pose."""
+    return np.linalg.norm(leg_vectors(geometry, pose), axis=1)
+
+
+def jacobian(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
+    """∂(leg lengths)/∂(pose) (6, 6): leg speeds = J · pose rates (m/s and Euler rates in rad/s)."""
+    q = np.asarray(pose, dtype=float)
+    R = rotation_matrix(q[3], q[4], q[5])
+    legs = leg_vectors(geometry, q)
+    units = legs / np.linalg.norm(legs, axis=1)[:, None]
+    arms = geometry.platform_joints_m @ R.T
+    angular = np.cross(arms, units) @ euler_rate_matrix(q[3], q[4], q[5])
+    return np.hstack([units, angular])
+
+
+def twist_jacobian(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
+    """∂(leg lengths) per (linear velocity, angular velocity in the base frame) (6, 6)."""
+    q = np.asarray(pose, dtype=float)
+    R = rotation_matrix(q[3], q[4], q[5])
+    legs = leg_vectors(geometry, q)
+    units = legs / np.linalg.norm(legs, axis=1)[:, None]
+    return np.hstack([units, np.cross(geometry.platform_joints_m @ R.T, units)])
+
+
+def condition_number(geometry: PlatformGeometry, pose: ArrayLike) -> float:
+    """2-norm condition number of the twist Jacobian; grows without bound near a singularity.
+
+    The angular columns are scaled by the platform joint radius so that both halves are in metres.
+    """
+    J = twist_jacobian(geometry, pose)
+    radius = float(np.mean(np.linalg.norm(geometry.platform_joints_m[:, :2], axis=1)))
+    J[:, 3:] /= radius
+    return float(np.linalg.cond(J))
+
+
+def leg_speeds(geometry: PlatformGeometry, pose: ArrayLike, pose_rate: ArrayLike) -> Array:
+    """Leg speeds (6,), m/s, of a pose moving at ``pose_rate`` (m/s and Euler rates, rad/s)."""
+    return jacobian(geometry, pose) @ np.asarray(pose_rate, dtype=float)
+
+
+def forward_kinematics(
+    geometry: PlatformGeometry,
+    leg_lengths_m: ArrayLike,
+    initial_pose: ArrayLike | None = None,
+    tolerance_m: float = 1e-10,
+    max_iterations: int = 20,
+) -> Array:
+    """The pose whose legs have ``leg_lengths_m``: Newton–Raphson from ``initial_pose`` (the last pose).
+
+    Raises ValueError if it does not converge to ``tolerance_m`` (max leg-length residual) in
+    ``max_iterations`` (unreachable lengths, or a start too far away / across a singularity).
+    """
+    target = np.asarray(leg_lengths_m, dtype=float)
+    q = np.zeros(6) if initial_pose is None else np.array(initial_pose, dtype=float)
+    for _ in range(max_iterations):
+        residual = inverse_kinematics(geometry, q) - target
+        if np.max(np.abs(residual)) <= tolerance_m:
+            return q
+        q = q - np.linalg.solve(jacobian(geometry, q), residual)
+    residual = inverse_kinematics(geometry, q) - target
+    if np.max(np.abs(residual)) <= tolerance_m:
+        return q
+    raise ValueError(
+        f"forward kinematics of {geometry.name!r}: no convergence in {max_iterations} iterations "
+        f"(leg-length residual {np.max(np.abs(residual)):.3g} m)"
+    )
+
+
+def pose_in_envelope(geometry: PlatformGeometry, pose: ArrayLike) -> bool:
+    """True if every pose axis is within the envelope and every leg within its stroke."""
+    q = np.asarray(pose, dtype=float)
+    env = geometry.envelope
+    if not (np.all(np.isfinite(q)) and np.all(q >= env.pose_min) and np.all(q <= env.pose_max)):
+        return False
+    return legs_in_stroke(geometry, inverse_kinematics(geometry, q))
+
+
+def legs_in_stroke(geometry: PlatformGeometry, leg_lengths_m: ArrayLike) -> bool:
+    """True if every leg length is within [leg_length_min_m, leg_length_max_m]."""
+    lengths = np.asarray(leg_lengths_m, dtype=float)
+    return bool(np.all(lengths >= geometry.leg_length_min_m) and np.all(lengths <= geometry.leg_length_max_m))
