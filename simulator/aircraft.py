@@ -1,4 +1,10 @@
-"""Fixed-wing aircraft models: an immutable data record, loaded from a TOML aircraft file.
+"""Aircraft models: immutable data records, loaded from TOML aircraft files.
+
+Two kinds of file, told apart by their sections: a derivative model (below, :class:`FixedWingModel`)
+and a DAVE-ML aircraft (a ``[daveml]`` section, :class:`simulator.daveml.aircraft.DaveMLAircraft`;
+see :func:`parse_daveml_aircraft` for its keys). Both give the airframe, trim and sim node the same
+surface: ``key``, ``name``, ``mass_properties``, ``elevator_max_rad``/``aileron_max_rad``/
+``rudder_max_rad``, ``alpha_stall_rad``, ``trim_altitude_m``/``trim_tas_mps``.
 
 An aircraft file (``simulator/data/aircraft/<name>.toml``, read with :mod:`tomllib`) has the sections
 ``[mass]``, ``[geometry]``, ``[aero]``, ``[propulsion]``, ``[limits]`` and an optional ``[trim]``;
@@ -19,6 +25,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from simulator.actuators import Actuator
+from simulator.daveml import DaveMLError, load_daveml
+from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.rigid_body import MassProperties, Matrix3, inertia_tensor
 
 _SECTIONS: dict[str, tuple[str, ...]] = {
@@ -124,6 +133,10 @@ class FixedWingModel:
         )
 
 
+AircraftModel = FixedWingModel | DaveMLAircraft
+"""Any aircraft the airframe can fly."""
+
+
 def _aircraft_dir() -> Any:
     return resources.files("simulator").joinpath("data").joinpath("aircraft")
 
@@ -137,7 +150,7 @@ def available_aircraft() -> list[str]:
     )
 
 
-def load_aircraft(name: str) -> FixedWingModel:
+def load_aircraft(name: str) -> AircraftModel:
     """Load a shipped aircraft by name (file stem, case-insensitive).
 
     Raises UnknownAircraftError (a ValueError) listing the available names, or ValueError naming the
@@ -153,7 +166,7 @@ def load_aircraft(name: str) -> FixedWingModel:
     return parse_aircraft(resource.read_text(encoding="utf-8"), source=f"{key}.toml", key=key)
 
 
-def load_aircraft_file(path: str | Path) -> FixedWingModel:
+def load_aircraft_file(path: str | Path) -> AircraftModel:
     """Load an aircraft from a TOML file anywhere on disk (same format and errors as the shipped ones)."""
     path = Path(path)
     try:
@@ -163,12 +176,14 @@ def load_aircraft_file(path: str | Path) -> FixedWingModel:
     return parse_aircraft(text, source=str(path), key=path.stem)
 
 
-def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> FixedWingModel:
-    """Build a :class:`FixedWingModel` from the text of an aircraft file; ``source`` names it in errors."""
+def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> AircraftModel:
+    """Build an aircraft model from the text of an aircraft file; ``source`` names it in errors."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"aircraft file {source!r} is not valid TOML: {error}") from error
+    if "daveml" in data:
+        return parse_daveml_aircraft(data, source, key)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
         table = data.get(section, {})
@@ -207,3 +222,94 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
         return FixedWingModel(key=key, name=display, **values)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [mass] {error}") from error
+
+
+_DAVEML_SECTIONS: dict[str, tuple[str, ...]] = {
+    "daveml": ("aero", "propulsion", "inertia", "cg_percent_mac"),
+    "actuators": tuple(
+        f"{surface}_{item}"
+        for surface in ("elevator", "aileron", "rudder")
+        for item in ("max_rad", "rate_max_radps", "time_constant_s")
+    ),
+    "limits": ("alpha_stall_rad",),
+    "trim": ("trim_altitude_m", "trim_tas_mps"),
+}
+
+
+def _section_numbers(data: dict, section: str, keys: tuple[str, ...], source: str) -> dict[str, Any]:
+    table = data.get(section)
+    if not isinstance(table, dict):
+        raise ValueError(f"aircraft file {source!r}: missing table [{section}]")
+    unknown = sorted(set(table) - set(keys))
+    if unknown:
+        raise ValueError(
+            f"aircraft file {source!r}: unknown key(s) {', '.join(f'{section}.{k}' for k in unknown)}"
+        )
+    values: dict[str, Any] = {}
+    for k in keys:
+        if k not in table:
+            raise ValueError(f"aircraft file {source!r}: missing key {section}.{k}")
+        raw = table[k]
+        if section == "daveml" and k != "cg_percent_mac":
+            if not isinstance(raw, str):
+                raise ValueError(
+                    f"aircraft file {source!r}: key {section}.{k} must be a file name, got {raw!r}"
+                )
+            values[k] = raw
+            continue
+        if isinstance(raw, bool) or not isinstance(raw, int | float) or not math.isfinite(raw) or raw <= 0:
+            raise ValueError(
+                f"aircraft file {source!r}: key {section}.{k} must be a positive number, got {raw!r}"
+            )
+        values[k] = float(raw)
+    return values
+
+
+def parse_daveml_aircraft(data: dict, source: str, key: str) -> DaveMLAircraft:
+    """A :class:`DaveMLAircraft` from a parsed aircraft file with these sections (SI keys)::
+
+    name = "..."
+    [daveml]     aero, propulsion, inertia = DAVE-ML file names (shipped in data/daveml/, or paths);
+                 cg_percent_mac = CG position, % of the mean aerodynamic chord
+    [actuators]  <surface>_max_rad, <surface>_rate_max_radps, <surface>_time_constant_s for
+                 elevator, aileron, rudder (first-order actuators)
+    [limits]     alpha_stall_rad (trim refuses more)
+    [trim]       trim_altitude_m, trim_tas_mps
+    """
+    unknown_top = sorted(set(data) - set(_DAVEML_SECTIONS) - {"name"})
+    if unknown_top:
+        raise ValueError(f"aircraft file {source!r}: unknown key(s) {', '.join(unknown_top)}")
+    v: dict[str, Any] = {}
+    for section, keys in _DAVEML_SECTIONS.items():
+        v.update(_section_numbers(data, section, keys, source))
+    display = data.get("name", key)
+    if not isinstance(display, str):
+        raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
+    try:
+        files = {role: load_daveml(v[role]) for role in ("aero", "propulsion", "inertia")}
+    except DaveMLError as error:
+        raise ValueError(f"aircraft file {source!r}: {error}") from error
+
+    def actuator(surface: str) -> Actuator:
+        return Actuator(
+            max_rad=v[f"{surface}_max_rad"],
+            rate_max_radps=v[f"{surface}_rate_max_radps"],
+            order=1,
+            time_constant_s=v[f"{surface}_time_constant_s"],
+        )
+
+    try:
+        return DaveMLAircraft(
+            key=key,
+            name=display,
+            **files,
+            cg_percent_mac=v["cg_percent_mac"],
+            elevator=actuator("elevator"),
+            aileron=actuator("aileron"),
+            rudder=actuator("rudder"),
+            alpha_stall_rad=v["alpha_stall_rad"],
+            trim_altitude_m=v["trim_altitude_m"],
+            trim_tas_mps=v["trim_tas_mps"],
+        )
+    except KeyError as error:
+        raise ValueError(f"aircraft file {source!r}: a DAVE-ML file lacks the variable {error}") from error

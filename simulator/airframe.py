@@ -1,10 +1,16 @@
 """The airframe: atmosphere + aircraft model + rigid body, as pure functions of (model, state, controls).
 
 State: the 13-tuple of :mod:`simulator.rigid_body` (NED position m, body velocity m/s, quaternion
-body→NED, body rates rad/s). Controls: :class:`simulator.messages.Controls`, clamped here to the
-model's limits (surfaces ± their limit, throttle 0..1).
+body→NED, body rates rad/s), followed by the model's own states, if any (``n_states(model)`` in all:
+13 for a derivative model, whose surfaces and engine follow their commands at once; 17 for a DAVE-ML
+aircraft: + elevator, aileron, rudder positions, rad, + engine power state, %, see
+:mod:`simulator.daveml.aircraft`). Controls: :class:`simulator.messages.Controls`, clamped here to the
+model's limits (surfaces ± their limit, throttle 0..1); with actuators they are the commands.
 
-Forces (derivative model about the reference condition, see ``data/aircraft/*.toml``)::
+Every kind of model gives two functions of (state, δe, δa, δr, throttle): the state rates, and the
+forces and air data (see :func:`dynamics`); everything here is written once over those.
+
+Forces of the derivative model (about the reference condition, see ``data/aircraft/*.toml``)::
 
     V = |(u, v, w)|, α = atan2(w, u), β = asin(v / V), q̄ = ½ ρ V², ρ from the 1976 atmosphere at h = −d
     CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
@@ -23,9 +29,11 @@ written with plain floats and :mod:`math` for speed.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 from typing import NamedTuple
 
-from simulator.aircraft import FixedWingModel
+from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, isa
 from simulator.messages import Controls
 from simulator.rigid_body import (
@@ -83,7 +91,7 @@ def _params(model: FixedWingModel) -> tuple:
     return packed
 
 
-def clamp_controls(model: FixedWingModel, controls: Controls) -> tuple[float, float, float, float]:
+def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, float, float, float]:
     """(elevator, aileron, rudder, throttle) limited to the model's surface limits and 0..1."""
     de_max, da_max, dr_max = model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad
     return (
@@ -157,7 +165,36 @@ def _derivatives(P: tuple, x: State, de: float, da: float, dr: float, thr: float
     return assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
 
 
-def derivatives(model: FixedWingModel, x: State, controls: Controls) -> State:
+class Dynamics(NamedTuple):
+    """A model's physics as plain functions of (state, δe rad, δa rad, δr rad, throttle)."""
+
+    rates: Callable[..., State]
+    """All state rates (SI)."""
+    forces: Callable[..., tuple]
+    """(fx, fy, fz N body, mx, my, mz N·m, α rad, β rad, V m/s, q̄ Pa, speed of sound m/s)."""
+    n_states: int
+
+
+def dynamics(model: AircraftModel) -> Dynamics:
+    """The model's :class:`Dynamics` (built once per model instance)."""
+    cached = model.__dict__.get("_dynamics")
+    if cached is not None:
+        return cached
+    if isinstance(model, FixedWingModel):
+        P = _params(model)
+        result = Dynamics(partial(_derivatives, P), partial(_forces, P), 13)
+    else:
+        result = Dynamics(model.rates, model.forces, model.n_states)
+    object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
+    return result
+
+
+def n_states(model: AircraftModel) -> int:
+    """Length of the model's state tuple (13 rigid-body states + the model's own)."""
+    return dynamics(model).n_states
+
+
+def derivatives(model: AircraftModel, x: State, controls: Controls) -> State:
     """The 13 state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits).
 
     Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range (-5 km to 86 km). A
@@ -165,24 +202,23 @@ def derivatives(model: FixedWingModel, x: State, controls: Controls) -> State:
     exception, so that a diverged run can be detected with :func:`is_finite`.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    return _derivatives(_params(model), x, de, da, dr, thr)
+    return dynamics(model).rates(x, de, da, dr, thr)
 
 
-def step(model: FixedWingModel, x: State, controls: Controls, dt_s: float) -> State:
+def step(model: AircraftModel, x: State, controls: Controls, dt_s: float) -> State:
     """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step)."""
     de, da, dr, thr = clamp_controls(model, controls)
-    P = _params(model)
-    return rk4_step(lambda s: _derivatives(P, s, de, da, dr, thr), x, dt_s)
+    rates = dynamics(model).rates
+    return rk4_step(lambda s: rates(s, de, da, dr, thr), x, dt_s)
 
 
-def outputs(model: FixedWingModel, x: State, controls: Controls) -> AirframeOutputs:
+def outputs(model: AircraftModel, x: State, controls: Controls) -> AirframeOutputs:
     """Kinematics and air data at state ``x``; specific force = (aero + thrust force)/mass, body axes."""
     de, da, dr, thr = clamp_controls(model, controls)
-    P = _params(model)
-    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = _forces(P, x, de, da, dr, thr)
+    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces(x, de, da, dr, thr)
     q = (x[6], x[7], x[8], x[9])
     v_body = (x[3], x[4], x[5])
-    inv_m = P[0]
+    inv_m = 1.0 / model.mass_properties.mass_kg
     return AirframeOutputs(
         position_ned_m=(x[0], x[1], x[2]),
         h_m=-x[2],

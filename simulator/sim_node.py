@@ -26,7 +26,7 @@ import msgspec
 import zenoh
 
 from simulator import airframe, messages
-from simulator.aircraft import FixedWingModel, load_aircraft
+from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.bus import DEFAULT_RUN, key
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import Controls, Event, LoopStats, PilotInput, RunInfo, State
@@ -88,7 +88,7 @@ class PilotInbox:
             self.last_error = f"bad pilot input on {sample.key_expr}: {error}"
 
 
-def controls_from_pilot(model: FixedWingModel, trim: Controls, pilot: PilotInput | None) -> Controls:
+def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput | None) -> Controls:
     """Controls for a pilot input: normalised stick and pedal deflections added to the trim.
 
     Aft stick (+stick_pitch) gives trailing-edge-up elevator (negative), right stick negative aileron,
@@ -105,7 +105,7 @@ def controls_from_pilot(model: FixedWingModel, trim: Controls, pilot: PilotInput
 
 
 def state_message(
-    model: FixedWingModel, x: tuple[float, ...], controls: Controls, tick: int, dt_ns: int
+    model: AircraftModel, x: tuple[float, ...], controls: Controls, tick: int, dt_ns: int
 ) -> State:
     """The State message of airframe state ``x`` at ``tick`` with the ``controls`` applied."""
     out = airframe.outputs(model, x, controls)

@@ -4,6 +4,8 @@
 airframe's state rates are zero in level flight (flight-path angle 0, so pitch θ = α) heading north.
 The solver (scipy ``least_squares``, Levenberg–Marquardt) works on the unclamped controls; the
 solution is then checked against the model's limits, so an impossible trim says which limit it hit.
+A model with its own states (actuators, engine) has them at rest on the trim commands
+(``model.equilibrium_extra``), so their rates are zero by construction.
 """
 
 from __future__ import annotations
@@ -15,8 +17,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import least_squares
 
-from simulator.aircraft import FixedWingModel
-from simulator.airframe import _derivatives, _params, clamp_controls
+from simulator.aircraft import AircraftModel, FixedWingModel
+from simulator.airframe import clamp_controls, dynamics
 from simulator.messages import Controls
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat
 
@@ -44,7 +46,7 @@ class TrimError(ValueError):
 
 @dataclass(frozen=True)
 class TrimResult:
-    """A trimmed flight condition: the 13-state, the controls, and how well it was met."""
+    """A trimmed flight condition: the full state (13 + the model's own), the controls, the residual."""
 
     state: State
     controls: Controls
@@ -56,7 +58,7 @@ class TrimResult:
     """Number of residual evaluations the solver used."""
 
 
-def default_trim_condition(model: FixedWingModel) -> TrimCondition:
+def default_trim_condition(model: AircraftModel) -> TrimCondition:
     """The aircraft file's trim condition (``trim_altitude_m``, ``trim_tas_mps``)."""
     return TrimCondition(model.trim_altitude_m, model.trim_tas_mps)
 
@@ -73,8 +75,31 @@ def _residual_max(rates: State) -> tuple[float, str]:
     return abs(rates[worst]), _STATE_NAMES[worst]
 
 
+def _extra_states(model: AircraftModel, de: float, thr: float) -> tuple[float, ...]:
+    if isinstance(model, FixedWingModel):
+        return ()
+    de, _, _, thr = clamp_controls(
+        model, Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
+    )
+    return model.equilibrium_extra(de, 0.0, 0.0, thr)
+
+
+def _initial_guess(model: AircraftModel, h: float, v: float) -> tuple[float, float, float]:
+    """(α, δe, throttle): from the linear lift and moment equations for a derivative model."""
+    if not isinstance(model, FixedWingModel):
+        return model.trim_guess(h, v)
+    from simulator.atmosphere import isa  # local: isa validates the altitude with a clear message
+
+    qbar = 0.5 * isa(h).density_kgm3 * v * v
+    cl_needed = model.mass_kg * G0_MPS2 / (qbar * model.wing_area_m2)
+    alpha0 = (cl_needed - model.cl0_nd) / model.cl_alpha_per_rad
+    alpha0 = max(min(alpha0, 0.5), -0.5)
+    de0 = -(model.cm0_nd + model.cm_alpha_per_rad * alpha0) / model.cm_de_per_rad
+    return alpha0, de0, 0.5
+
+
 def trim_straight_level(
-    model: FixedWingModel, altitude_m: float | None = None, tas_mps: float | None = None
+    model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None
 ) -> TrimResult:
     """Trim ``model`` for straight, wings-level, constant-altitude flight heading north.
 
@@ -88,26 +113,25 @@ def trim_straight_level(
     v = default.tas_mps if tas_mps is None else float(tas_mps)
     if not (v > 0.0 and math.isfinite(v)):
         raise TrimError(f"true airspeed must be positive and finite, got {v!r} m/s")
-    P = _params(model)
+    state_rates = dynamics(model).rates
+
+    def full_state(alpha: float, de: float, thr: float) -> State:
+        return level_state(h, v, alpha) + _extra_states(model, de, thr)
 
     def rates(z: np.ndarray) -> State:
         alpha, de, thr = float(z[0]), float(z[1]), float(z[2])
-        return _derivatives(P, level_state(h, v, alpha), de, 0.0, 0.0, thr)
+        return state_rates(full_state(alpha, de, thr), de, 0.0, 0.0, thr)
 
     def residual(z: np.ndarray) -> list[float]:
         r = rates(z)
         return [r[3], r[5], r[11]]
 
-    # Initial guess from the linear lift and moment equations.
     from simulator.atmosphere import isa  # local: isa validates the altitude with a clear message
 
-    qbar = 0.5 * isa(h).density_kgm3 * v * v
-    cl_needed = model.mass_kg * G0_MPS2 / (qbar * model.wing_area_m2)
-    alpha0 = (cl_needed - model.cl0_nd) / model.cl_alpha_per_rad
-    alpha0 = max(min(alpha0, 0.5), -0.5)
-    de0 = -(model.cm0_nd + model.cm_alpha_per_rad * alpha0) / model.cm_de_per_rad
+    isa(h)
+    alpha0, de0, thr0 = _initial_guess(model, h, v)
     solution = least_squares(
-        residual, np.array([alpha0, de0, 0.5]), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+        residual, np.array([alpha0, de0, thr0]), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
         x_scale=np.array([0.1, 0.1, 0.5]),
     )  # fmt: skip
     alpha, de, thr = (float(value) for value in solution.x)
@@ -130,7 +154,7 @@ def trim_straight_level(
             model, Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
         )
         alpha_c = min(alpha, model.alpha_stall_rad)
-        limited = _derivatives(P, level_state(h, v, alpha_c), de_c, 0.0, 0.0, thr_c)
+        limited = state_rates(full_state(alpha_c, de_c, thr_c), de_c, 0.0, 0.0, thr_c)
         value, name = _residual_max(limited)
         raise TrimError(
             f"cannot trim {where}: {'; '.join(limits_hit)}; at the limit, residual {name} stays "
@@ -143,7 +167,7 @@ def trim_straight_level(
         )
     controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
     return TrimResult(
-        state=level_state(h, v, alpha),
+        state=full_state(alpha, de, thr),
         controls=controls,
         residual_max=worst,
         alpha_rad=alpha,

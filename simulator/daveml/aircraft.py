@@ -1,0 +1,168 @@
+"""An aircraft flown from DAVE-ML aero, propulsion and inertia files (the F-16 as NASA ships it).
+
+The files keep their imperial units and degrees; everything is converted here, once per evaluation,
+to SI at the edge (ft → m, slug → kg, lbf → N, deg → rad). Aero: body-axis coefficients
+(``cx cy cz cl cm cn``) about the moment reference centre from true airspeed (ft/s), α, β (deg),
+body rates (rad/s) and the surface positions (deg). Moments are moved to the CG with the inertia
+file's CG position (``DXCG, DYCG, DZCG``, ft, from ``vrsPositionOfCM`` in % MAC): M_cg = M_mrc + r × F
+with r = −(DXCG, DYCG, DZCG) (MRC relative to CG, body FRD). Propulsion: thrust tables in power
+lever angle (%), altitude (ft) and Mach, evaluated at the engine's power state (see
+:mod:`simulator.propulsion`; the throttle 0–1 commands PLA = 100 × throttle, the gearing of
+``F16_control.dml``). No engine angular momentum (the files give none).
+
+State layout (17 floats): the 13 rigid-body states of :mod:`simulator.rigid_body`, then the
+elevator, aileron and rudder positions (rad; first-order actuators, :mod:`simulator.actuators`),
+then the engine power state (percent).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from simulator.actuators import Actuator
+from simulator.atmosphere import isa
+from simulator.daveml.model import DaveMLModel
+from simulator.propulsion import power_rate
+from simulator.rigid_body import (
+    MassProperties,
+    State,
+    assemble_derivatives,
+    inertia_tensor,
+    translational_acceleration,
+)
+
+FT_M = 0.3048
+SLUG_KG = 14.59390294
+LBF_N = 4.4482216152605
+SLUGFT2_KGM2 = SLUG_KG * FT_M * FT_M
+DEG = math.pi / 180.0
+_V_MIN_MPS = 1e-3
+
+AERO_INPUTS = ("vt", "alpha", "beta", "p", "q", "r", "el", "ail", "rdr")
+AERO_OUTPUTS = ("cx", "cy", "cz", "cl", "cm", "cn")
+PROP_INPUTS = ("PWR", "ALT", "RMACH")
+PROP_OUTPUTS = ("FEX", "FEY", "FEZ", "TEL", "TEM", "TEN")
+N_STATES = 17
+
+
+@dataclass(frozen=True)
+class DaveMLAircraft:
+    """An aircraft whose aero, propulsion and mass come from DAVE-ML models (SI at this interface)."""
+
+    key: str
+    name: str
+    aero: DaveMLModel = field(repr=False, compare=False)
+    propulsion: DaveMLModel = field(repr=False, compare=False)
+    inertia: DaveMLModel = field(repr=False, compare=False)
+    cg_percent_mac: float
+    elevator: Actuator
+    aileron: Actuator
+    rudder: Actuator
+    alpha_stall_rad: float
+    trim_altitude_m: float
+    trim_tas_mps: float
+    mass_properties: MassProperties = field(init=False, repr=False, compare=False)
+    n_states: int = field(init=False, default=N_STATES)
+
+    def __post_init__(self) -> None:
+        i = self.inertia.evaluate({"CG_PCT_MAC": self.cg_percent_mac})
+        inertia = inertia_tensor(
+            *(i[k] * SLUGFT2_KGM2 for k in ("XIXX", "XIYY", "XIZZ", "XIXY", "XIZX", "XIYZ"))
+        )
+        object.__setattr__(self, "mass_properties", MassProperties(i["XMASS"] * SLUG_KG, inertia))
+        object.__setattr__(self, "_cg_m", (i["DXCG"] * FT_M, i["DYCG"] * FT_M, i["DZCG"] * FT_M))
+        a = self.aero.evaluate()
+        geometry = (a["sref"] * FT_M * FT_M, a["bspan"] * FT_M, a["cbar"] * FT_M)
+        object.__setattr__(self, "_geometry", geometry)
+        object.__setattr__(self, "_aero_fn", self.aero.compile(AERO_INPUTS, AERO_OUTPUTS))
+        object.__setattr__(self, "_prop_fn", self.propulsion.compile(PROP_INPUTS, PROP_OUTPUTS))
+
+    @property
+    def mass_kg(self) -> float:
+        return self.mass_properties.mass_kg
+
+    @property
+    def wing_area_m2(self) -> float:
+        return self._geometry[0]  # type: ignore[attr-defined]
+
+    @property
+    def elevator_max_rad(self) -> float:
+        return self.elevator.max_rad
+
+    @property
+    def aileron_max_rad(self) -> float:
+        return self.aileron.max_rad
+
+    @property
+    def rudder_max_rad(self) -> float:
+        return self.rudder.max_rad
+
+    def equilibrium_extra(self, de: float, da: float, dr: float, throttle: float) -> tuple[float, ...]:
+        """Actuator and engine states at rest on these commands (for trim)."""
+        return (
+            *self.elevator.equilibrium(de),
+            *self.aileron.equilibrium(da),
+            *self.rudder.equilibrium(dr),
+            100.0 * throttle,
+        )
+
+    def trim_guess(self, altitude_m: float, tas_mps: float) -> tuple[float, float, float]:
+        """(α rad, δe rad, throttle) to start the trim solver from."""
+        return 3.0 * DEG, -3.0 * DEG, 0.2
+
+    def forces(self, x: State, de: float, da: float, dr: float, throttle: float) -> tuple:
+        """(fx, fy, fz N, mx, my, mz N·m about the CG, α, β rad, V m/s, q̄ Pa, a m/s); commands unused
+        except through the state (the surfaces are at their actuator positions)."""
+        u, v, w = x[3], x[4], x[5]
+        h = -x[2]
+        if h != h:
+            return (math.nan,) * 11
+        atm = isa(h)
+        vt2 = u * u + v * v + w * w
+        vt = math.sqrt(vt2)
+        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
+        alpha = math.atan2(w, u)
+        sb = v / vs
+        beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
+        cx, cy, cz, cl, cm, cn = self._aero_fn(  # type: ignore[attr-defined]
+            vt / FT_M, alpha / DEG, beta / DEG, x[10], x[11], x[12], x[13] / DEG, x[14] / DEG, x[15] / DEG
+        )
+        a_sound = atm.speed_of_sound_mps
+        tx, ty, tz, tl, tm, tn = self._prop_fn(x[16], h / FT_M, vt / a_sound)  # type: ignore[attr-defined]
+        qbar = 0.5 * atm.density_kgm3 * vt2
+        s, b, c = self._geometry  # type: ignore[attr-defined]
+        qs = qbar * s
+        ax, ay, az = qs * cx, qs * cy, qs * cz
+        dx, dy, dz = self._cg_m  # type: ignore[attr-defined]
+        # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero
+        mx = qs * b * cl + (-dy * az + dz * ay)
+        my = qs * c * cm + (-dz * ax + dx * az)
+        mz = qs * b * cn + (-dx * ay + dy * ax)
+        ft_lbf_nm = FT_M * LBF_N
+        return (
+            ax + tx * LBF_N,
+            ay + ty * LBF_N,
+            az + tz * LBF_N,
+            mx + tl * ft_lbf_nm,
+            my + tm * ft_lbf_nm,
+            mz + tn * ft_lbf_nm,
+            alpha,
+            beta,
+            vt,
+            qbar,
+            a_sound,
+        )
+
+    def rates(self, x: State, de: float, da: float, dr: float, throttle: float) -> State:
+        """All 17 state rates (SI; power state in percent/s) under these surface and throttle commands."""
+        fx, fy, fz, mx, my, mz = self.forces(x, de, da, dr, throttle)[:6]
+        du, dv, dw = translational_acceleration(1.0 / self.mass_properties.mass_kg, x, fx, fy, fz)
+        rigid = assemble_derivatives(self.mass_properties, x, du, dv, dw, mx, my, mz)
+        return (
+            *rigid,
+            *self.elevator.rates((x[13],), de),
+            *self.aileron.rates((x[14],), da),
+            *self.rudder.rates((x[15],), dr),
+            power_rate(x[16], 100.0 * throttle),
+        )
