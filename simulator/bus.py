@@ -2,8 +2,9 @@
 
 Every node opens its session with :func:`open_session`. Nodes run in Zenoh *peer* mode with
 multicast scouting off, so nothing leaves the machine unless asked: the first node to start
-listens on the bus endpoint (loopback by default), later nodes connect to it, and peers retry in
-the background until it appears. Nodes of one run meet under ``flightloop/<run>/<topic>``.
+listens on the bus endpoint (loopback by default), later nodes connect to it (peers retry in the
+background until it appears) and each listens on an ephemeral port of its own, through which
+gossip scouting links every pair of nodes. Nodes of one run meet under ``flightloop/<run>/<topic>``.
 
 Each node announces itself with a liveliness token ``flightloop/<run>/@node/<name>``; a node that
 must not start before another (the sim waiting for its recorder) calls :func:`wait_for_nodes`.
@@ -26,7 +27,7 @@ DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 DEFAULT_RUN = "live"
 
 _RUN_NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
-_ENDPOINT = re.compile(r"^(tcp|udp|quic|tls)/.+:\d{1,5}$")
+_ENDPOINT = re.compile(r"^(tcp|udp|quic|tls)/[^/]+:\d{1,5}$")
 
 
 class BusError(Exception):
@@ -59,11 +60,25 @@ def _config(listen: Iterable[str], connect: Iterable[str]) -> zenoh.Config:
     return config
 
 
+def _own_listener(endpoint: str) -> str:
+    """Where a connecting node listens, so that peers can link to it directly: an ephemeral port
+    on loopback for a loopback bus, on every interface for a bus the user put on a network.
+
+    Zenoh peers do not forward for each other: without its own listener a node that connects to the
+    first node would hear that node only, and never a third one (a cockpit's pilot input, say).
+    """
+    protocol, address = endpoint.split("/", 1)
+    host = address.rsplit(":", 1)[0]
+    local = host in ("localhost", "[::1]") or host.startswith("127.")
+    return f"{protocol}/{host if local else '0.0.0.0'}:0"
+
+
 def open_session(endpoint: str = DEFAULT_ENDPOINT) -> zenoh.Session:
     """Open a peer session on the bus at ``endpoint`` (e.g. ``tcp/127.0.0.1:7447``).
 
     Listens on the endpoint if it is free (this node is the first of the bus), otherwise connects to
-    the node that listens there. Raises BusError for a malformed endpoint.
+    the node that listens there, and listens on an ephemeral port of its own so that gossip links
+    every pair of nodes directly. Raises BusError for a malformed endpoint.
     """
     if not _ENDPOINT.match(endpoint):
         raise BusError(f"bad bus endpoint {endpoint!r}: expected e.g. {DEFAULT_ENDPOINT}")
@@ -73,7 +88,7 @@ def open_session(endpoint: str = DEFAULT_ENDPOINT) -> zenoh.Session:
         if "in use" not in str(listen_error).lower():
             raise BusError(f"cannot listen on bus endpoint {endpoint}: {listen_error}") from None
     try:
-        return zenoh.open(_config(listen=[], connect=[endpoint]))
+        return zenoh.open(_config(listen=[_own_listener(endpoint)], connect=[endpoint]))
     except zenoh.ZError as error:
         raise BusError(f"cannot connect to bus endpoint {endpoint}: {error}") from None
 
