@@ -36,6 +36,7 @@ from simulator import bus
 from simulator.messages import LoopStats, State, decode
 from web import scene
 from web.aeroplane_mesh import aeroplane_parts
+from web.cockpit import CockpitServer
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
@@ -63,7 +64,7 @@ CAMERA_NEAR_M = 0.5
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the viewer's own options (--host, --port, --fps) to ``parser``."""
+    """Add the viewer's own options (--host, --port, --cockpit-port, --fps) to ``parser``."""
     parser.add_argument(
         "--host",
         default=DEFAULT_HOST,
@@ -71,6 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--port", type=int, default=DEFAULT_PORT, help=f"web server port (default {DEFAULT_PORT})"
+    )
+    parser.add_argument(
+        "--cockpit-port",
+        type=int,
+        default=None,
+        help="port of the cockpit page (PFD and pilot input; default: --port + 1)",
     )
     parser.add_argument(
         "--fps",
@@ -431,12 +438,24 @@ def run(args: argparse.Namespace) -> int:
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous_handlers[signum] = signal.signal(signum, lambda *_: stop.set())
-    viewer = None
+    viewer = cockpit = None
     try:
         viewer = Viewer(session, args.run, args.host, args.port, getattr(args, "fps", DEFAULT_FPS))
-        print(f"viewer: http://{args.host}:{viewer.server.get_port()}", flush=True)
+        view_url = f"http://{args.host}:{viewer.server.get_port()}"
+        print(f"viewer: {view_url}", flush=True)
+        cockpit_port = getattr(args, "cockpit_port", None)
+        cockpit_port = viewer.server.get_port() + 1 if cockpit_port is None else cockpit_port
+        cockpit = CockpitServer(session, args.run, args.host, cockpit_port, view_url)
+        try:
+            cockpit.start()
+        except OSError as error:
+            print(f"viewer: {error}", file=sys.stderr, flush=True)
+            return 2
+        print(f"cockpit: {cockpit.url}", flush=True)
         viewer.serve(stop)
     finally:
+        if cockpit is not None:
+            cockpit.close()
         if viewer is not None:
             viewer.close()
         session.close()

@@ -6,55 +6,34 @@ attitude readout and the 3D view follow. Screenshots go to tests/artifacts/.
 
 from __future__ import annotations
 
-import queue
-import signal
-import subprocess
-import threading
 import time
 
 import numpy as np
 import pytest
-from viewer_harness import ARTIFACTS, ViewerProcess, number, open_viewer, readouts, scene_pixels
+from viewer_harness import (
+    ARTIFACTS,
+    ViewerProcess,
+    number,
+    open_viewer,
+    readouts,
+    scene_pixels,
+    start_fly,
+    stop_fly,
+)
 
 from simulator import bus, messages
 from simulator.messages import PilotInput
-from tests.helpers import FLIGHTLOOP, REPO, free_port
 
 pytestmark = pytest.mark.browser
 RUN = "e2e"
 
 
-def start_fly(endpoint: str) -> tuple[subprocess.Popen[str], str]:
-    """Start ``flightloop fly`` (sim + viewer, real time); return it and the viewer's URL."""
-    process = subprocess.Popen(
-        [*FLIGHTLOOP, "fly", "--bus", endpoint, "--run", RUN, "--port", str(free_port())],
-        cwd=REPO,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    lines: queue.SimpleQueue[str] = queue.SimpleQueue()
-    threading.Thread(target=lambda: [lines.put(line) for line in process.stdout], daemon=True).start()
-    deadline = time.monotonic() + 30
-    seen = []
-    while time.monotonic() < deadline and process.poll() is None:
-        try:
-            line = lines.get(timeout=0.5)
-        except queue.Empty:
-            continue
-        seen.append(line)
-        if line.startswith("viewer: http://"):
-            return process, line.split(" ", 1)[1].strip()
-    process.kill()
-    pytest.fail(f"fly did not start its viewer; output: {''.join(seen)!r}")
-
-
 def test_the_browser_shows_the_sim_flying_and_following_the_pilot(page: object, endpoint: str) -> None:
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    process, url = start_fly(endpoint)
+    process, urls = start_fly(endpoint, RUN)
     pilot_session = bus.open_session(endpoint)
     try:
-        open_viewer(page, ViewerProcess(process=process, url=url, run=RUN))
+        open_viewer(page, ViewerProcess(process=process, url=urls["viewer"], run=RUN))
         page.get_by_text(f"live · run {RUN}").wait_for(timeout=30_000)  # type: ignore[attr-defined]
         time.sleep(5.0)  # software WebGL stalls the page for a few seconds after loading
         first = readouts(page)
@@ -76,10 +55,5 @@ def test_the_browser_shows_the_sim_flying_and_following_the_pilot(page: object, 
         assert changed > 0.01, f"the 3D view barely changed as the aircraft rolled ({changed:.2%} of pixels)"
     finally:
         pilot_session.close()
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(timeout=30)
-        finally:
-            if process.poll() is None:
-                process.kill()
-    assert process.returncode == 0
+        code = stop_fly(process)
+    assert code == 0

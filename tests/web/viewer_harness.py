@@ -10,6 +10,7 @@ import io
 import math
 import queue
 import re
+import signal
 import subprocess
 import threading
 import time
@@ -23,9 +24,9 @@ from PIL import Image
 
 from simulator import bus
 from simulator.messages import Controls, LoopStats, State, encode
+from tests.helpers import FLIGHTLOOP, REPO, free_port
 from web.scene import quaternion_from_euler, rotation_matrix
 
-REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "tests" / "artifacts"
 G = 9.80665
 
@@ -235,3 +236,42 @@ def wait_until_in_step(page: object, stream: StateStream, timeout_s: float = 20.
 def open_viewer(page: object, viewer: ViewerProcess) -> None:
     page.goto(viewer.url)  # type: ignore[attr-defined]
     page.add_style_tag(content=HIDE_NOTIFICATIONS)  # type: ignore[attr-defined]
+
+
+def start_fly(endpoint: str, run: str) -> tuple[subprocess.Popen[str], dict[str, str]]:
+    """Start ``flightloop fly`` (sim + viewer, real time); return it and its URLs by name.
+
+    The names are those the viewer prints, ``viewer`` (the 3D view) and ``cockpit`` (the PFD page).
+    """
+    process = subprocess.Popen(
+        [*FLIGHTLOOP, "fly", "--bus", endpoint, "--run", run, "--port", str(free_port())],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    lines: queue.SimpleQueue[str] = queue.SimpleQueue()
+    threading.Thread(target=lambda: [lines.put(line) for line in process.stdout], daemon=True).start()
+    deadline = time.monotonic() + 30
+    seen, urls = [], {}
+    while time.monotonic() < deadline and process.poll() is None and len(urls) < 2:
+        try:
+            line = lines.get(timeout=0.5)
+        except queue.Empty:
+            continue
+        seen.append(line)
+        for name in ("viewer", "cockpit"):
+            if line.startswith(f"{name}: http://"):
+                urls[name] = line.split(" ", 1)[1].strip()
+    if len(urls) < 2:
+        process.kill()
+        pytest.fail(f"fly did not start its viewer and cockpit; output: {''.join(seen)!r}")
+    return process, urls
+
+
+def stop_fly(process: subprocess.Popen[str]) -> int:
+    """SIGTERM a fly process and return its exit code (killed if it does not stop in 30 s)."""
+    process.send_signal(signal.SIGTERM)
+    try:
+        return process.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+        return -9

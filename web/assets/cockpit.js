@@ -1,0 +1,322 @@
+// flightloop cockpit page: primary flight display from the sim's State, and pilot input to the sim.
+// Messages arrive from /ws as {"topic": "state"|"loop"|"error", "msg": ...}; State fields are SI
+// (m, m/s, rad, Pa; NED / body FRD) and converted to display units here, once.
+"use strict";
+
+const KT_PER_MPS = 3600 / 1852;
+const FT_PER_M = 1 / 0.3048;
+const DEG = 180 / Math.PI;
+const G0 = 9.80665;
+const RHO0 = 1.225;
+const INPUT_HZ = 50;        // pilot input frames per second sent to the sim
+const KEY_RATE = 1.5;       // keyboard axis travel while a key is held, full deflections per second
+const KEY_RETURN = 3.0;     // travel back to centre after release, per second
+const THROTTLE_RATE = 0.3;  // throttle travel while a throttle key or trigger is held, per second
+
+const el = (id) => document.getElementById(id);
+const fmt = (x, digits) => (Number.isFinite(x) ? x.toFixed(digits) : "–");
+const clamp = (x, lo, hi) => Math.min(hi, Math.max(lo, x));
+
+let state = null;
+let loop = null;
+let socket = null;
+let lastStateWall = 0;
+let drawn = [];
+
+// ---- connection ---------------------------------------------------------------------------
+
+function connect() {
+  socket = new WebSocket(`ws://${location.host}/ws`);
+  socket.onmessage = (event) => {
+    const frame = JSON.parse(event.data);
+    if (frame.topic === "state") { state = frame.msg; lastStateWall = performance.now(); }
+    else if (frame.topic === "loop") { loop = frame.msg; }
+    else if (frame.topic === "error") { el("error").textContent = frame.msg; }
+  };
+  socket.onclose = () => { setStatus("down", "disconnected from the viewer; retrying…"); setTimeout(connect, 1000); };
+}
+
+function setStatus(kind, text) {
+  const status = el("status");
+  status.className = kind;
+  status.textContent = text;
+}
+
+// ?view=off leaves the 3D view out (a slow machine without a GPU renders it in software, which
+// starves this page's timers).
+const showView = new URLSearchParams(location.search).get("view") !== "off";
+fetch("/config.json").then((r) => r.json()).then((config) => {
+  if (showView) el("view").src = config.view_url;
+  else el("view").remove();
+  document.title = `flightloop cockpit · ${config.run}`;
+  window.flightloopRun = config.run;
+});
+connect();
+
+// ---- pilot input --------------------------------------------------------------------------
+
+const keys = new Set();
+const axes = { pitch: 0, roll: 0, pedal: 0 };
+let throttle = null;  // null: the sim keeps its trim throttle until the pilot moves the throttle
+let inputSeq = 0;
+let inputSource = "none";
+const sendTimes = [];
+
+window.addEventListener("keydown", (event) => {
+  if (["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "KeyZ", "KeyX"].includes(event.code)) {
+    keys.add(event.code);
+    event.preventDefault();
+  }
+});
+window.addEventListener("keyup", (event) => keys.delete(event.code));
+window.addEventListener("blur", () => keys.clear());
+
+function keyAxis(negative, positive, current, dt) {
+  const target = (keys.has(positive) ? 1 : 0) - (keys.has(negative) ? 1 : 0);
+  const rate = target === 0 ? KEY_RETURN : KEY_RATE;
+  const step = rate * dt;
+  return Math.abs(target - current) <= step ? target : current + Math.sign(target - current) * step;
+}
+
+function gamepad() {
+  const pads = navigator.getGamepads ? navigator.getGamepads() : [];
+  for (const pad of pads) if (pad && pad.connected) return pad;
+  return null;
+}
+
+function buttonValue(pad, index) {
+  const button = pad.buttons[index];
+  return button ? (typeof button === "object" ? button.value : button) : 0;
+}
+
+function appliedThrottle() {
+  return state ? state.controls.throttle : 0;
+}
+
+function readInputs(dt) {
+  axes.pitch = keyAxis("ArrowUp", "ArrowDown", axes.pitch, dt);
+  axes.roll = keyAxis("ArrowLeft", "ArrowRight", axes.roll, dt);
+  axes.pedal = keyAxis("KeyZ", "KeyX", axes.pedal, dt);
+  let throttleDelta = ((keys.has("PageUp") ? 1 : 0) - (keys.has("PageDown") ? 1 : 0)) * THROTTLE_RATE * dt;
+  let pitch = axes.pitch, roll = axes.roll, pedal = axes.pedal;
+  // Silent until the pilot first touches a control; from then on the page flies the aircraft.
+  let source = keys.size || inputSource !== "none" ? "keyboard" : "none";
+  const pad = gamepad();
+  if (pad) {
+    // Standard mapping: left stick x/y (pulling back is +y: nose up), right stick x, triggers throttle.
+    roll += pad.axes[0] || 0;
+    pitch += pad.axes[1] || 0;
+    pedal += pad.axes[2] || 0;
+    throttleDelta += (buttonValue(pad, 7) - buttonValue(pad, 6)) * THROTTLE_RATE * dt;
+    source = "gamepad";
+  }
+  if (throttleDelta !== 0) throttle = clamp((throttle === null ? appliedThrottle() : throttle) + throttleDelta, 0, 1);
+  return { pitch: clamp(pitch, -1, 1), roll: clamp(roll, -1, 1), pedal: clamp(pedal, -1, 1), source };
+}
+
+// Polled at twice the send rate and sent when a period is due, so timer jitter costs no frames.
+let lastInputWall = performance.now();
+let nextSendWall = lastInputWall;
+setInterval(() => {
+  const now = performance.now();
+  if (now < nextSendWall) return;
+  nextSendWall = Math.max(nextSendWall + 1000 / INPUT_HZ, now - 1000 / INPUT_HZ);
+  const input = readInputs((now - lastInputWall) / 1000);
+  lastInputWall = now;
+  if (input.source !== "none") inputSource = input.source;
+  if (!socket || socket.readyState !== WebSocket.OPEN || inputSource === "none") return;
+  const message = {
+    t_ns: Math.round((performance.timeOrigin + now) * 1e6),
+    seq: inputSeq++,
+    stick_pitch: input.pitch,
+    stick_roll: input.roll,
+    pedal: input.pedal,
+    throttle: throttle,
+    source: `browser-${inputSource}`,
+  };
+  socket.send(JSON.stringify(message));
+  sendTimes.push(now);
+  while (sendTimes.length && now - sendTimes[0] > 1000) sendTimes.shift();
+  el("input_source").textContent = inputSource;
+  el("inputs_sent").textContent = inputSeq;
+  el("input_rate_hz").textContent = `${sendTimes.length} Hz`;
+  el("sent_pitch").textContent = fmt(input.pitch, 2);
+  el("sent_roll").textContent = fmt(input.roll, 2);
+  el("sent_pedal").textContent = fmt(input.pedal, 2);
+  el("sent_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
+}, 500 / INPUT_HZ);
+
+// ---- display ------------------------------------------------------------------------------
+
+function derived(s) {
+  const [phi, theta, psi] = s.euler_rad;
+  return {
+    eas_kt: Math.sqrt((2 * s.qbar_pa) / RHO0) * KT_PER_MPS,
+    tas_kt: s.tas_mps * KT_PER_MPS,
+    alt_ft: s.h_msl_m * FT_PER_M,
+    vs_fpm: -s.v_ned_mps[2] * FT_PER_M * 60,
+    heading_deg: ((psi * DEG) % 360 + 360) % 360,
+    roll_deg: phi * DEG,
+    pitch_deg: theta * DEG,
+    nz_g: -s.specific_force_body_mps2[2] / G0,
+    alpha_deg: s.alpha_rad * DEG,
+    beta_deg: s.beta_rad * DEG,
+  };
+}
+
+function updateReadouts(s, d) {
+  el("sim_time").textContent = `${fmt(s.t_ns / 1e9, 2)} s`;
+  el("eas_kt").textContent = `${fmt(d.eas_kt, 1)} kt`;
+  el("tas_kt").textContent = `${fmt(d.tas_kt, 1)} kt`;
+  el("alt_ft").textContent = `${fmt(d.alt_ft, 0)} ft`;
+  el("vs_fpm").textContent = `${fmt(d.vs_fpm, 0)} fpm`;
+  el("heading_deg").textContent = `${fmt(d.heading_deg, 1)}°`;
+  el("roll_deg").textContent = `${fmt(d.roll_deg, 1)}°`;
+  el("pitch_deg").textContent = `${fmt(d.pitch_deg, 1)}°`;
+  el("nz_g").textContent = `${fmt(d.nz_g, 2)} g`;
+  el("alpha_deg").textContent = `${fmt(d.alpha_deg, 2)}°`;
+  el("beta_deg").textContent = `${fmt(d.beta_deg, 2)}°`;
+  el("mach").textContent = fmt(s.mach, 3);
+  el("elevator_deg").textContent = `${fmt(s.controls.elevator_rad * DEG, 2)}°`;
+  el("aileron_deg").textContent = `${fmt(s.controls.aileron_rad * DEG, 2)}°`;
+  el("rudder_deg").textContent = `${fmt(s.controls.rudder_rad * DEG, 2)}°`;
+  el("throttle").textContent = fmt(s.controls.throttle, 2);
+  if (loop) {
+    el("loop_rate").textContent = `${fmt(loop.rate_hz, 0)} Hz (${loop.mode})`;
+    el("loop_step").textContent = `${fmt(loop.step_mean_us, 0)} / ${fmt(loop.step_max_us, 0)} µs`;
+    el("loop_lateness").textContent = `${fmt(loop.lateness_mean_us, 0)} / ${fmt(loop.lateness_max_us, 0)} µs`;
+    el("loop_overruns").textContent = `${loop.overruns} (total ${loop.overruns_total})`;
+    el("loop_factor").textContent = fmt(loop.realtime_factor, 3);
+  }
+}
+
+// The PFD: attitude indicator in the middle, speed tape left, altitude tape right, heading below,
+// vertical speed at the right edge. Pitch scale: PX_PER_DEG pixels per degree.
+const canvas = el("pfd");
+const ctx = canvas.getContext("2d");
+const W = canvas.width, H = canvas.height;
+const CX = W / 2, CY = 175, ADI_R = 135, PX_PER_DEG = 5;
+
+function drawAttitude(d) {
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(CX - ADI_R, CY - ADI_R, 2 * ADI_R, 2 * ADI_R);
+  ctx.clip();
+  ctx.translate(CX, CY);
+  ctx.rotate(-d.roll_deg / DEG);
+  ctx.translate(0, d.pitch_deg * PX_PER_DEG);
+  ctx.fillStyle = "#2f7fd6"; ctx.fillRect(-600, -1200, 1200, 1200);
+  ctx.fillStyle = "#8a5a2b"; ctx.fillRect(-600, 0, 1200, 1200);
+  ctx.strokeStyle = "#fff"; ctx.fillStyle = "#fff"; ctx.lineWidth = 2;
+  ctx.beginPath(); ctx.moveTo(-600, 0); ctx.lineTo(600, 0); ctx.stroke();
+  ctx.font = "12px system-ui"; ctx.textAlign = "left"; ctx.textBaseline = "middle";
+  for (let p = -80; p <= 80; p += 5) {
+    if (p === 0) continue;
+    const y = -p * PX_PER_DEG, half = p % 10 === 0 ? 40 : 20;
+    ctx.beginPath(); ctx.moveTo(-half, y); ctx.lineTo(half, y); ctx.stroke();
+    if (p % 10 === 0) { ctx.fillText(String(p), half + 5, y); ctx.fillText(String(p), -half - 22, y); }
+  }
+  ctx.restore();
+  // Aircraft symbol and roll pointer (fixed to the display).
+  ctx.strokeStyle = "#ffd21f"; ctx.lineWidth = 4;
+  ctx.beginPath(); ctx.moveTo(CX - 70, CY); ctx.lineTo(CX - 25, CY); ctx.lineTo(CX - 25, CY + 10); ctx.stroke();
+  ctx.beginPath(); ctx.moveTo(CX + 70, CY); ctx.lineTo(CX + 25, CY); ctx.lineTo(CX + 25, CY + 10); ctx.stroke();
+  ctx.fillStyle = "#ffd21f"; ctx.fillRect(CX - 3, CY - 3, 6, 6);
+  ctx.save();
+  ctx.translate(CX, CY); ctx.strokeStyle = "#fff"; ctx.lineWidth = 2;
+  for (const mark of [-60, -45, -30, -20, -10, 0, 10, 20, 30, 45, 60]) {
+    ctx.save(); ctx.rotate(mark / DEG);
+    ctx.beginPath(); ctx.moveTo(0, -ADI_R + 2); ctx.lineTo(0, -ADI_R + (mark % 30 === 0 ? 16 : 9)); ctx.stroke();
+    ctx.restore();
+  }
+  ctx.rotate(-d.roll_deg / DEG);
+  ctx.fillStyle = "#fff";
+  ctx.beginPath(); ctx.moveTo(0, -ADI_R + 18); ctx.lineTo(-7, -ADI_R + 30); ctx.lineTo(7, -ADI_R + 30); ctx.fill();
+  ctx.restore();
+}
+
+function drawTape(x, width, value, step, labelEvery, unit, align) {
+  const top = CY - ADI_R, height = 2 * ADI_R, pxPerUnit = 40 / step;
+  ctx.save();
+  ctx.fillStyle = "#222a33"; ctx.fillRect(x, top, width, height);
+  ctx.beginPath(); ctx.rect(x, top, width, height); ctx.clip();
+  ctx.strokeStyle = "#fff"; ctx.fillStyle = "#fff"; ctx.lineWidth = 1.5; ctx.font = "13px system-ui";
+  ctx.textBaseline = "middle"; ctx.textAlign = align;
+  const first = Math.floor((value - height / 2 / pxPerUnit) / step) * step;
+  for (let v = first; v <= value + height / 2 / pxPerUnit; v += step) {
+    const y = CY - (v - value) * pxPerUnit;
+    const tickX = align === "right" ? x + width : x;
+    ctx.beginPath(); ctx.moveTo(tickX, y); ctx.lineTo(tickX + (align === "right" ? -10 : 10), y); ctx.stroke();
+    if (Math.round(v / step) % labelEvery === 0) ctx.fillText(String(Math.round(v)), align === "right" ? x + width - 14 : x + 14, y);
+  }
+  ctx.restore();
+  ctx.fillStyle = "#000"; ctx.strokeStyle = "#ffd21f"; ctx.lineWidth = 2;
+  ctx.fillRect(x, CY - 14, width, 28); ctx.strokeRect(x, CY - 14, width, 28);
+  ctx.fillStyle = "#fff"; ctx.font = "bold 15px system-ui"; ctx.textAlign = "center";
+  ctx.fillText(`${Math.round(value)}`, x + width / 2, CY);
+  ctx.font = "11px system-ui"; ctx.fillStyle = "#8a96a6"; ctx.fillText(unit, x + width / 2, CY - ADI_R - 9);
+}
+
+function drawHeading(d) {
+  const y = CY + ADI_R + 12, width = 2 * ADI_R, pxPerDeg = 4;
+  ctx.save();
+  ctx.fillStyle = "#222a33"; ctx.fillRect(CX - ADI_R, y, width, 34);
+  ctx.beginPath(); ctx.rect(CX - ADI_R, y, width, 34); ctx.clip();
+  ctx.strokeStyle = "#fff"; ctx.fillStyle = "#fff"; ctx.font = "12px system-ui"; ctx.textAlign = "center";
+  for (let h = Math.floor(d.heading_deg / 5) * 5 - 40; h <= d.heading_deg + 40; h += 5) {
+    const x = CX + (h - d.heading_deg) * pxPerDeg;
+    ctx.beginPath(); ctx.moveTo(x, y); ctx.lineTo(x, y + (h % 10 === 0 ? 10 : 5)); ctx.stroke();
+    if (h % 30 === 0) ctx.fillText(String(((h % 360) + 360) % 360 / 10).padStart(2, "0"), x, y + 22);
+  }
+  ctx.restore();
+  ctx.fillStyle = "#ffd21f";
+  ctx.beginPath(); ctx.moveTo(CX, y + 2); ctx.lineTo(CX - 6, y - 8); ctx.lineTo(CX + 6, y - 8); ctx.fill();
+}
+
+function drawVerticalSpeed(d) {
+  const x = W - 36, scale = ADI_R / 2000;  // ±2000 fpm full scale
+  ctx.fillStyle = "#222a33"; ctx.fillRect(x, CY - ADI_R, 30, 2 * ADI_R);
+  ctx.strokeStyle = "#fff"; ctx.lineWidth = 1;
+  for (const v of [-2000, -1000, -500, 0, 500, 1000, 2000]) {
+    const y = CY - v * scale;
+    ctx.beginPath(); ctx.moveTo(x, y); ctx.lineTo(x + 8, y); ctx.stroke();
+  }
+  const y = CY - clamp(d.vs_fpm, -2000, 2000) * scale;
+  ctx.strokeStyle = "#6fdc8c"; ctx.lineWidth = 3;
+  ctx.beginPath(); ctx.moveTo(x + 30, CY); ctx.lineTo(x + 4, y); ctx.stroke();
+  ctx.fillStyle = "#fff"; ctx.font = "11px system-ui"; ctx.textAlign = "center";
+  ctx.fillText(`${Math.round(d.vs_fpm / 10) * 10}`, x + 15, CY + ADI_R + 12);
+}
+
+function drawFooter(s, d) {
+  ctx.fillStyle = "#d8dee6"; ctx.font = "13px system-ui"; ctx.textAlign = "left"; ctx.textBaseline = "middle";
+  ctx.fillText(`G ${fmt(d.nz_g, 2)}   α ${fmt(d.alpha_deg, 1)}°   β ${fmt(d.beta_deg, 1)}°   M ${fmt(s.mach, 3)}`,
+               10, H - 14);
+  ctx.textAlign = "right";
+  ctx.fillText(`${s.aircraft}   t ${fmt(s.t_ns / 1e9, 1)} s`, W - 10, H - 14);
+}
+
+function draw() {
+  const now = performance.now();
+  if (state) {
+    const age = (now - lastStateWall) / 1000;
+    if (age > 1) setStatus("stale", `no data for ${age.toFixed(0)} s`);
+    else setStatus("live", `live · run ${window.flightloopRun || ""}`);
+    const d = derived(state);
+    ctx.clearRect(0, 0, W, H);
+    drawAttitude(d);
+    drawTape(CX - ADI_R - 80, 70, d.eas_kt, 5, 2, "EAS kt", "right");
+    drawTape(CX + ADI_R + 10, 80, d.alt_ft, 100, 5, "ALT ft", "left");
+    drawVerticalSpeed(d);
+    drawHeading(d);
+    drawFooter(state, d);
+    updateReadouts(state, d);
+    drawn.push(now);
+    while (drawn.length && now - drawn[0] > 1000) drawn.shift();
+    el("page_hz").textContent = `${drawn.length} Hz`;
+  } else if (socket && socket.readyState === WebSocket.OPEN) {
+    setStatus("stale", "waiting for the sim…");
+  }
+  requestAnimationFrame(draw);
+}
+requestAnimationFrame(draw);

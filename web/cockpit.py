@@ -1,0 +1,182 @@
+"""The cockpit page: primary flight display and pilot input in the browser, over one WebSocket.
+
+A small HTTP + WebSocket server (the ``websockets`` library, which viser already depends on) that runs
+beside the viser 3D view in the viewer process, on its own port and its own thread:
+
+* ``GET /`` serves ``web/assets/cockpit.html`` (PFD drawn on a canvas, readouts, the 3D view in a frame,
+  keyboard and Gamepad-API input); ``GET /config.json`` tells the page its run and the 3D view's URL.
+* ``/ws`` pushes the latest ``state`` and ``loop`` messages of the run (the bus bytes, unchanged) to each
+  page at ``push_hz``, latest sample only, so a slow or stalled browser only slows its own socket.
+* Each text frame the page sends is a :class:`~simulator.messages.PilotInput` in JSON. It is validated
+  like any bus message; a valid one is published, byte for byte, on ``flightloop/<run>/pilot``; a bad
+  one is refused with ``{"topic": "error", ...}`` naming the field, and counted.
+
+Listens on loopback unless told otherwise, like every flightloop server.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import threading
+from collections.abc import Callable
+from http import HTTPStatus
+from importlib import resources
+
+import msgspec
+import zenoh
+from websockets.asyncio.server import ServerConnection, serve
+from websockets.datastructures import Headers
+from websockets.exceptions import ConnectionClosed
+from websockets.http11 import Request, Response
+
+from simulator import bus, messages
+from simulator.messages import PilotInput
+
+PUSH_HZ = 30.0
+"""How often the page gets the latest state, Hz (the sim may run at 2 kHz; a display needs ~30 Hz)."""
+
+_ASSETS = {
+    "/": ("cockpit.html", "text/html; charset=utf-8"),
+    "/cockpit.js": ("cockpit.js", "text/javascript; charset=utf-8"),
+}
+
+
+def _asset(name: str) -> bytes:
+    return resources.files("web").joinpath("assets", name).read_bytes()
+
+
+def envelope(topic: str, payload: bytes) -> str:
+    """The WebSocket frame for a bus message: ``{"topic": ..., "msg": <the message's JSON>}``."""
+    return f'{{"topic":"{topic}","msg":{payload.decode()}}}'
+
+
+class CockpitServer:
+    """Serves the cockpit page of one run; start with :meth:`start`, stop with :meth:`close`."""
+
+    def __init__(
+        self, session: zenoh.Session, run: str, host: str, port: int, view_url: str, push_hz: float = PUSH_HZ
+    ) -> None:
+        self.run = run
+        self.host = host
+        self.port = port
+        self.view_url = view_url
+        self.period_s = 1.0 / push_hz
+        self.inputs_published = 0
+        self.inputs_refused = 0
+        self.clients = 0
+        self._latest: dict[str, bytes] = {}
+        self._subscribers = [
+            session.declare_subscriber(bus.key(run, topic), self._keep_latest(topic))
+            for topic in ("state", "loop")
+        ]
+        self._pilot = session.declare_publisher(bus.key(run, "pilot"))
+        self._loop = asyncio.new_event_loop()
+        self._ready = threading.Event()
+        self._stopped: asyncio.Event | None = None
+        self._thread = threading.Thread(target=self._serve_forever, name="cockpit", daemon=True)
+        self._error: BaseException | None = None
+
+    def _keep_latest(self, topic: str) -> Callable[[zenoh.Sample], None]:
+        def on_sample(sample: zenoh.Sample) -> None:
+            self._latest[topic] = sample.payload.to_bytes()
+
+        return on_sample
+
+    # -- HTTP ----------------------------------------------------------------------------------
+
+    def _http(self, connection: ServerConnection, request: Request) -> Response | None:
+        path = request.path.split("?", 1)[0]
+        if path == "/ws":
+            return None  # the WebSocket handshake goes on
+        if path == "/config.json":
+            body = json.dumps({"run": self.run, "view_url": self.view_url}).encode()
+            return _response(HTTPStatus.OK, "application/json", body)
+        if path in _ASSETS:
+            name, content_type = _ASSETS[path]
+            return _response(HTTPStatus.OK, content_type, _asset(name))
+        return _response(
+            HTTPStatus.NOT_FOUND, "text/plain; charset=utf-8", f"no such page: {path}\n".encode()
+        )
+
+    # -- WebSocket -----------------------------------------------------------------------------
+
+    async def _push(self, connection: ServerConnection) -> None:
+        sent: dict[str, bytes] = {}
+        while True:
+            for topic, payload in list(self._latest.items()):
+                if sent.get(topic) is not payload:
+                    await connection.send(envelope(topic, payload))
+                    sent[topic] = payload
+            await asyncio.sleep(self.period_s)
+
+    async def _receive(self, connection: ServerConnection) -> None:
+        async for frame in connection:
+            data = frame.encode() if isinstance(frame, str) else frame
+            try:
+                messages.decode(data, PilotInput)
+            except (msgspec.ValidationError, msgspec.DecodeError) as error:
+                self.inputs_refused += 1
+                await connection.send(json.dumps({"topic": "error", "msg": f"pilot input refused: {error}"}))
+                continue
+            self._pilot.put(data)
+            self.inputs_published += 1
+
+    async def _handle(self, connection: ServerConnection) -> None:
+        self.clients += 1
+        tasks = [asyncio.create_task(self._push(connection)), asyncio.create_task(self._receive(connection))]
+        try:
+            await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+        except ConnectionClosed:
+            pass
+        finally:
+            for task in tasks:
+                task.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
+            self.clients -= 1
+
+    # -- life cycle ----------------------------------------------------------------------------
+
+    def _serve_forever(self) -> None:
+        asyncio.set_event_loop(self._loop)
+        try:
+            self._loop.run_until_complete(self._main())
+        except BaseException as error:  # reported by start(); the viewer goes on without a cockpit
+            self._error = error
+            self._ready.set()
+
+    async def _main(self) -> None:
+        self._stopped = asyncio.Event()
+        async with serve(self._handle, self.host, self.port, process_request=self._http) as server:
+            self.port = server.sockets[0].getsockname()[1]
+            self._ready.set()
+            await self._stopped.wait()
+
+    def start(self, timeout_s: float = 10.0) -> None:
+        """Start serving; raises OSError (e.g. the port is taken) if the server cannot listen."""
+        self._thread.start()
+        if not self._ready.wait(timeout_s):
+            raise OSError(f"cockpit server did not start on {self.host}:{self.port} in {timeout_s} s")
+        if self._error is not None:
+            raise OSError(f"cockpit server cannot listen on {self.host}:{self.port}: {self._error}")
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        return f"http://{self.host}:{self.port}/"
+
+    def close(self) -> None:
+        """Stop serving and undeclare the bus entities."""
+        if self._stopped is not None and self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._stopped.set)
+            self._thread.join(5.0)
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
+        self._pilot.undeclare()
+
+
+def _response(status: HTTPStatus, content_type: str, body: bytes) -> Response:
+    headers = Headers(
+        {"Content-Type": content_type, "Content-Length": str(len(body)), "Cache-Control": "no-store"}
+    )
+    return Response(status.value, status.phrase, headers, body)
