@@ -1,13 +1,17 @@
-"""Benchmark: our airframe RK4 step (trimmed Navion, dt = 2 ms) against JSBSim's c172p ``run()``.
+"""Benchmark: our airframe RK4 step against JSBSim ``run()``, Navion vs c172p and F-16 vs f16.
 
-Run from the repo root: ``.venv/bin/python bench/bench_airframe.py [--steps 20000] [--repeats 3]``.
-Prints the median µs per step of each (median over the repeats of the mean per repeat), the ratio
-ours/JSBSim, and the real-time margin of our step at 500 Hz. Both are measured in the same run.
+Run from the repo root: ``.venv/bin/python bench/bench_airframe.py [--steps 20000] [--repeats 3]
+[--profile]``. Prints, for each pair measured in the same run, the median µs per step (median over
+the repeats of the mean per repeat), the ratio ours/JSBSim per step and per simulated second (our
+dt 2 ms, JSBSim's default 1/120 s), and the real-time margin at 500 Hz. ``--profile`` adds a
+cProfile of the F-16 step (top functions by own time).
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 import statistics
 import sys
 import time
@@ -19,31 +23,35 @@ from simulator.aircraft import load_aircraft
 from simulator.airframe import step
 from simulator.trim import trim_straight_level
 
+DT_S = 0.002
 
-def bench_ours(steps: int, repeats: int) -> list[float]:
-    """µs per ``airframe.step`` for each repeat (trimmed Navion at its default trim, dt = 2 ms)."""
-    model = load_aircraft("navion")
+
+def bench_ours(name: str, steps: int, repeats: int) -> list[float]:
+    """µs per ``airframe.step`` for each repeat (trimmed at the aircraft's default trim, dt = 2 ms)."""
+    model = load_aircraft(name)
     trim = trim_straight_level(model)
     per_step = []
     for _ in range(repeats):
         x = trim.state
         start = time.perf_counter()
         for _ in range(steps):
-            x = step(model, x, trim.controls, 0.002)
+            x = step(model, x, trim.controls, DT_S)
         per_step.append((time.perf_counter() - start) / steps * 1e6)
     return per_step
 
 
-def bench_jsbsim(steps: int, repeats: int) -> tuple[list[float], float]:
-    """µs per JSBSim c172p ``run()`` for each repeat, and JSBSim's dt (s)."""
+def bench_jsbsim(
+    name: str, altitude_ft: float, kcas: float, steps: int, repeats: int
+) -> tuple[list[float], float]:
+    """µs per JSBSim ``run()`` of the package's own aircraft ``name`` for each repeat, and its dt (s)."""
     import jsbsim
 
     fdm = jsbsim.FGFDMExec(None)  # the package's own aircraft data
     fdm.set_debug_level(0)
-    if not fdm.load_model("c172p"):
-        raise RuntimeError("JSBSim could not load c172p")
-    fdm["ic/h-sl-ft"] = 1000.0 / 0.3048
-    fdm["ic/vc-kts"] = 100.0
+    if not fdm.load_model(name):
+        raise RuntimeError(f"JSBSim could not load {name}")
+    fdm["ic/h-sl-ft"] = altitude_ft
+    fdm["ic/vc-kts"] = kcas
     fdm["ic/gamma-deg"] = 0.0
     fdm["ic/psi-true-deg"] = 0.0
     fdm.run_ic()
@@ -58,24 +66,45 @@ def bench_jsbsim(steps: int, repeats: int) -> tuple[list[float], float]:
     return per_step, fdm.get_delta_t()
 
 
+def report(label: str, ours: list[float], theirs: list[float], jsbsim_label: str, jsbsim_dt: float) -> None:
+    ours_us, theirs_us = statistics.median(ours), statistics.median(theirs)
+    budget_us = 1e6 * DT_S
+    print(f"{label:<44} {ours_us:8.2f} µs/step  (repeats: {', '.join(f'{v:.2f}' for v in ours)})")
+    print(f"{jsbsim_label + f' (dt {jsbsim_dt * 1e3:.3f} ms)':<44} {theirs_us:8.2f} µs/step  "
+          f"(repeats: {', '.join(f'{v:.2f}' for v in theirs)})")  # fmt: skip
+    ours_per_s, theirs_per_s = ours_us / DT_S / 1e3, theirs_us / jsbsim_dt / 1e3
+    print(f"  ratio ours/JSBSim: {ours_us / theirs_us:.2f} per step; per simulated second "
+          f"{ours_per_s:.2f} ms vs {theirs_per_s:.2f} ms ({ours_per_s / theirs_per_s:.1f}x)")  # fmt: skip
+    print(f"  real-time margin at 500 Hz: {ours_us:.1f} of {budget_us:.0f} µs "
+          f"({100.0 * ours_us / budget_us:.1f} %), {budget_us / ours_us:.0f}x headroom")  # fmt: skip
+
+
+def profile_f16(steps: int) -> None:
+    model = load_aircraft("f16")
+    trim = trim_straight_level(model)
+    x = trim.state
+    profiler = cProfile.Profile()
+    profiler.enable()
+    for _ in range(steps):
+        x = step(model, x, trim.controls, DT_S)
+    profiler.disable()
+    pstats.Stats(profiler).sort_stats("tottime").print_stats(12)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--profile", action="store_true", help="also cProfile the F-16 step")
     args = parser.parse_args()
-    ours = bench_ours(args.steps, args.repeats)
-    theirs, jsbsim_dt = bench_jsbsim(args.steps, args.repeats)
-    ours_us, theirs_us = statistics.median(ours), statistics.median(theirs)
-    budget_us = 1e6 / 500.0
-    print(f"flightloop airframe.step (Navion, RK4, dt 2 ms): {ours_us:7.2f} µs/step  "
-          f"(repeats: {', '.join(f'{v:.2f}' for v in ours)})")  # fmt: skip
-    print(f"JSBSim c172p run() (dt {jsbsim_dt * 1e3:.3f} ms):          {theirs_us:7.2f} µs/step  "
-          f"(repeats: {', '.join(f'{v:.2f}' for v in theirs)})")  # fmt: skip
-    print(f"ratio ours/JSBSim: {ours_us / theirs_us:.2f} per step; per simulated second "
-          f"{ours_us * 500 / 1e3:.2f} ms vs {theirs_us / jsbsim_dt / 1e3:.2f} ms "
-          f"({ours_us * 500 * jsbsim_dt / theirs_us:.1f}x, the step sizes differ)")  # fmt: skip
-    print(f"real-time margin at 500 Hz: step uses {ours_us:.1f} of {budget_us:.0f} µs "
-          f"({100.0 * ours_us / budget_us:.1f} %), {budget_us / ours_us:.0f}x headroom")  # fmt: skip
+    navion = bench_ours("navion", args.steps, args.repeats)
+    c172p, dt1 = bench_jsbsim("c172p", 1000.0 / 0.3048, 100.0, args.steps, args.repeats)
+    f16 = bench_ours("f16", args.steps, args.repeats)
+    jsb_f16, dt2 = bench_jsbsim("f16", 10_000.0, 287.8, args.steps, args.repeats)
+    report("flightloop Navion step (RK4, dt 2 ms)", navion, c172p, "JSBSim c172p run()", dt1)
+    report("flightloop F-16 DAVE-ML step (RK4, dt 2 ms)", f16, jsb_f16, "JSBSim f16 run()", dt2)
+    if args.profile:
+        profile_f16(args.steps // 4)
 
 
 if __name__ == "__main__":
