@@ -8,6 +8,12 @@ backlog of its writer FIFO.
 
     .venv/bin/python bench/bench_recorder.py --seconds 4
     .venv/bin/python bench/bench_recorder.py --seconds 4 --rate 10000 --drop
+
+``--fly-cpu`` instead measures the recorder's CPU from /proc over 10 s of a real-time
+``flightloop fly --headless --rate 1000 --record`` (all topics, Foxglove channels on), beside the sim
+process's own CPU in the same window:
+
+    .venv/bin/python bench/bench_recorder.py --fly-cpu
 """
 
 from __future__ import annotations
@@ -41,12 +47,49 @@ def state_payload() -> bytes:
     return encode(state_message(model, trim.state, trim.controls, 0, 2_000_000))
 
 
+def _cpu_s(pid: int) -> float:
+    """User + system CPU time of a process so far, s (from /proc/<pid>/stat)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def fly_cpu(window_s: float = 10.0) -> int:
+    """Recorder CPU while a real-time 1 kHz flight is recorded; prints the figures."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{probe.getsockname()[1]}"
+    out = Path(tempfile.mkdtemp()) / "fly.mcap"
+    fly = subprocess.Popen(
+        [*FLIGHTLOOP, "fly", "--headless", "--rate", "1000", "--duration", str(window_s + 4),
+         "--record", str(out), "--bus", endpoint],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    time.sleep(3.0)  # started, trimmed, recorder joined
+    children = Path(f"/proc/{fly.pid}/task/{fly.pid}/children").read_text().split()
+    recorder = int(children[0])
+    before = (_cpu_s(recorder), _cpu_s(fly.pid), time.perf_counter())
+    time.sleep(window_s)
+    after = (_cpu_s(recorder), _cpu_s(fly.pid), time.perf_counter())
+    fly.communicate(timeout=120)
+    wall = after[2] - before[2]
+    summary = read_summary(out)
+    stats = summary.metadata["recorder_stats"]
+    print(f"fly exit {fly.returncode}; {summary.message_count} messages ({out.stat().st_size / 1e6:.1f} MB)")
+    print(f"recorder CPU over {wall:.1f} s: {(after[0] - before[0]) / wall * 100:.1f} % of one core; "
+          f"sim process: {(after[1] - before[1]) / wall * 100:.1f} %")  # fmt: skip
+    print(f"recorder: {stats['written_total']} written, {stats['lost_total']} lost")
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=4.0, help="publishing time, s")
     parser.add_argument("--rate", type=float, default=0.0, help="paced rate, msg/s (0: as fast as possible)")
     parser.add_argument("--drop", action="store_true", help="publish with congestion control DROP")
+    parser.add_argument("--fly-cpu", action="store_true", help="recorder CPU during a 1 kHz real-time flight")
     args = parser.parse_args()
+    if args.fly_cpu:
+        return fly_cpu()
 
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
