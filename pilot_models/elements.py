@@ -1,0 +1,82 @@
+"""Controlled elements of a tracking task: K, K/s, K/s² or any SISO LTI system, at the loop rate.
+
+An element is immutable (its continuous model, its zero-order-hold discretisation and the number of
+free integrators near crossover that the pilot models adapt to); its state is a small array. The output
+is sampled before the new input is applied: y[k] = C x[k] + D u[k-1], so an element with direct
+feedthrough (a pure gain) passes its input on one sample later (10 ms at 100 Hz); elements without
+feedthrough are exact at the sample instants.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from pilot_models.lti import DiscreteLTI, as_state_space, continuous_response, discretise
+
+
+@dataclass(frozen=True)
+class ControlledElement:
+    """A controlled element: continuous model, its discretisation at ``dt_s``, and a name."""
+
+    name: str
+    continuous: signal.StateSpace
+    discrete: DiscreteLTI
+    integrators: int
+    """Free integrators of the element near crossover (0 for K, 1 for K/s, 2 for K/s²)."""
+
+    @property
+    def dt_s(self) -> float:
+        """Loop time step (s)."""
+        return self.discrete.dt_s
+
+    def initial_state(self) -> np.ndarray:
+        """Element state [x..., last input] at rest."""
+        return np.zeros(self.discrete.order + 1)
+
+    def output(self, state: np.ndarray) -> float:
+        """y[k] = C x[k] + D u[k-1]."""
+        return self.discrete.output(state[:-1], float(state[-1]))
+
+    def step(self, state: np.ndarray, u: float) -> np.ndarray:
+        """The state after holding the input ``u`` for one time step (a new array)."""
+        return np.append(self.discrete.advance(state[:-1], u), u)
+
+    def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """Hc(jω) of the continuous element."""
+        return continuous_response(self.continuous, omega_rad_s)
+
+
+def integrators_near_crossover(
+    system: signal.StateSpace, band_rad_s: tuple[float, float] = (2.0, 5.0)
+) -> int:
+    """Number of free integrators the element looks like in the crossover band: the slope of |H| there
+    in units of −20 dB/decade, rounded and clipped to 0..2 (the cases the crossover rules cover)."""
+    h = np.abs(continuous_response(system, np.asarray(band_rad_s)))
+    slope = np.log10(h[1] / h[0]) / np.log10(band_rad_s[1] / band_rad_s[0])
+    return int(np.clip(round(-slope), 0, 2))
+
+
+def from_lti(
+    system: signal.lti | signal.StateSpace | tuple, dt_s: float, name: str = "element"
+) -> ControlledElement:
+    """A controlled element from any continuous SISO system (``lti``, ``(num, den)`` or ``(A, B, C, D)``)."""
+    ss = as_state_space(system)
+    return ControlledElement(name, ss, discretise(ss, dt_s), integrators_near_crossover(ss))
+
+
+def gain(k: float, dt_s: float) -> ControlledElement:
+    """Yc = K."""
+    return from_lti(([k], [1.0]), dt_s, f"{k:g}")
+
+
+def integrator(k: float, dt_s: float) -> ControlledElement:
+    """Yc = K/s."""
+    return from_lti(([k], [1.0, 0.0]), dt_s, f"{k:g}/s")
+
+
+def double_integrator(k: float, dt_s: float) -> ControlledElement:
+    """Yc = K/s²."""
+    return from_lti(([k], [1.0, 0.0, 0.0]), dt_s, f"{k:g}/s^2")

@@ -1,0 +1,93 @@
+"""Discrete-time single-input single-output linear systems at a fixed loop rate.
+
+The one building block under the controlled elements and the linear parts of the pilot models: a
+continuous transfer function or state-space model, discretised once (zero-order hold by default) at the
+loop's time step, then stepped sample by sample. Frequency responses are available both for the
+continuous system and for its discretisation (the latter is what a simulated run really contains).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+
+@dataclass(frozen=True)
+class DiscreteLTI:
+    """x[k+1] = a x[k] + b u[k],  y[k] = c x[k] + d u[k]; time step ``dt_s`` (s)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: float
+    dt_s: float
+
+    @property
+    def order(self) -> int:
+        """Number of states."""
+        return self.a.shape[0]
+
+    def initial_state(self) -> np.ndarray:
+        """The zero state (a fresh, writable array)."""
+        return np.zeros(self.order)
+
+    def output(self, x: np.ndarray, u: float) -> float:
+        """y[k] for state x[k] and input u[k]."""
+        return float(self.c @ x) + self.d * u if self.order else self.d * u
+
+    def advance(self, x: np.ndarray, u: float) -> np.ndarray:
+        """x[k+1] from x[k] and u[k] (a new array)."""
+        return self.a @ x + self.b * u if self.order else x
+
+    def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """H(e^{jωdt}) of the discretised system at the angular frequencies ``omega_rad_s``."""
+        z = np.exp(1j * np.asarray(omega_rad_s, dtype=float) * self.dt_s)
+        if not self.order:
+            return np.full(z.shape, self.d, dtype=complex)
+        eye = np.eye(self.order)
+        return np.array([self.c @ np.linalg.solve(zk * eye - self.a, self.b) + self.d for zk in z])
+
+
+def as_state_space(system: signal.lti | signal.StateSpace | tuple) -> signal.StateSpace:
+    """A continuous SISO state-space model from an ``lti``, a ``(num, den)`` or an ``(A, B, C, D)`` tuple."""
+    if isinstance(system, tuple):
+        system = signal.lti(*system)
+    ss = system.to_ss() if not isinstance(system, signal.StateSpace) else system
+    if ss.A.shape == (1, 1) and not ss.B.any() and not ss.C.any():  # scipy's dummy state of a pure gain
+        ss = signal.StateSpace(
+            np.zeros((0, 0)), np.zeros((0, ss.B.shape[1])), np.zeros((ss.C.shape[0], 0)), ss.D
+        )
+    if ss.B.shape[1] != 1 or ss.C.shape[0] != 1:
+        raise ValueError(
+            f"expected a single-input single-output system, got {ss.B.shape[1]} inputs and "
+            f"{ss.C.shape[0]} outputs"
+        )
+    return ss
+
+
+def discretise(
+    system: signal.lti | signal.StateSpace | tuple, dt_s: float, method: str = "zoh"
+) -> DiscreteLTI:
+    """Discretise a continuous SISO system at the time step ``dt_s`` (s) with ``method`` (scipy's names)."""
+    if not dt_s > 0:
+        raise ValueError(f"time step must be positive, got {dt_s} s")
+    ss = as_state_space(system)
+    if ss.A.shape[0] == 0:
+        return DiscreteLTI(np.zeros((0, 0)), np.zeros(0), np.zeros(0), float(np.squeeze(ss.D)), dt_s)
+    ad, bd, cd, dd, _ = signal.cont2discrete((ss.A, ss.B, ss.C, ss.D), dt_s, method=method)
+    return DiscreteLTI(np.asarray(ad), np.asarray(bd)[:, 0], np.asarray(cd)[0], float(dd[0, 0]), dt_s)
+
+
+def continuous_response(
+    system: signal.lti | signal.StateSpace | tuple, omega_rad_s: np.ndarray
+) -> np.ndarray:
+    """H(jω) of a continuous SISO system."""
+    ss = as_state_space(system)
+    s = 1j * np.asarray(omega_rad_s, dtype=float)
+    d = complex(np.squeeze(ss.D))
+    if ss.A.shape[0] == 0:
+        return np.full(s.shape, d)
+    eye = np.eye(ss.A.shape[0])
+    return np.array([(ss.C @ np.linalg.solve(sk * eye - ss.A, ss.B))[0, 0] + d for sk in s])

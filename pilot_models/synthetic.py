@@ -1,0 +1,473 @@
+"""Synthetic human-pilot models for compensatory tracking, stepped at the loop rate.
+
+Every model is an immutable parameter record with ``initial_state(dt_s, seed)`` (a small mutable state:
+delay line, filter states, its own seeded noise generator) and ``step(state, displayed_error, dt_s) ->
+control``. Each has an exact time delay (a delay line of round(τ/dt) samples; ``delay_samples`` says how
+many), neuromuscular dynamics and a seeded remnant. The factory functions adapt the parameters to the
+controlled element the way each model prescribes; nothing is fitted to an identification result.
+
+* ``crossover_model`` (McRuer & Jex 1967; McRuer & Krendel 1974): equalisation by the verbal rules
+  (lag for K, pure gain for K/s, lead for K/s²) with a first-order neuromuscular lag; gain and pure delay
+  set so that Yp·Yc = ωc e^(−jωτe)/(jω) holds at ωc, with ωc and τe from ``CROSSOVER_RULES``.
+* ``precision_model``: the same equalisation and crossover law, with the neuromuscular dynamics written
+  out: first-order lag TN and the neuromuscular mode (ωN, ζN).
+* ``structural_model`` (Hess 1980/1997 structure): error gain Ke → central delay τ0 → neuromuscular
+  ωn²/(s²+2ζωn s+ωn²); the control is fed back through a proprioceptive path Y_PF = Kf/(s+a), which
+  turns the forward path into Ke·(s+a)/(s+a+Kf·G): a lead for K/s², a lag for K, nothing for K/s. That
+  parametrisation of Y_PF and its placement rule are ours (Hess gives element-dependent forms; not
+  re-read); Ke is set for the crossover frequency of the crossover rules, as Hess sets it for a chosen ωc.
+* ``optimal_control_model`` (Kleinman, Baron & Levison 1970): internal model of the element and the
+  forcing functions (each modelled as white noise through 1/(0.8s+1)²), observed error and error rate
+  with observation noise, delay, steady-state Kalman filter, predictor over the delay, LQR on the error
+  with a control-rate weight chosen to give the neuromotor lag TN, motor noise.
+
+Remnant of the linear models is perception noise added to the displayed error: white noise through a
+first-order low-pass (``remnant_bandwidth_rad_s``), with standard deviation ``remnant_std`` in displayed
+error units. The OCM's remnant is its observation and motor noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import linalg, signal
+
+from pilot_models.elements import ControlledElement
+from pilot_models.lti import DiscreteLTI, continuous_response, discretise
+
+CROSSOVER_RULES: dict[int, tuple[float, float]] = {0: (4.3, 0.28), 1: (4.0, 0.27), 2: (2.75, 0.45)}
+"""Crossover frequency ωc (rad/s) and effective delay τe (s) by free integrators of the element (K, K/s,
+K/s²): McRuer's adjustment rules (ωc falls and τe grows as the element needs more pilot lead), values
+inside the ranges of REFERENCES.md [recalled figures: McRuer & Jex 1967; McRuer & Krendel 1974]."""
+
+
+def delay_samples(delay_s: float, dt_s: float) -> int:
+    """Samples of a delay line for ``delay_s`` at ``dt_s`` (the delay is exactly that many samples)."""
+    if delay_s < 0 or dt_s <= 0:
+        raise ValueError(f"delay must be ≥ 0 and time step > 0, got {delay_s} s and {dt_s} s")
+    return round(delay_s / dt_s)
+
+
+@dataclass
+class _Remnant:
+    """First-order low-pass white noise with stationary standard deviation ``std``."""
+
+    std: float
+    pole: float
+    rng: np.random.Generator
+    value: float = 0.0
+
+    def next(self) -> float:
+        current = self.value
+        self.value = (
+            self.pole * self.value + np.sqrt(1 - self.pole**2) * self.std * self.rng.standard_normal()
+        )
+        return current
+
+
+def _remnant(std: float, bandwidth_rad_s: float, dt_s: float, seed: int) -> _Remnant:
+    rng = np.random.default_rng(seed)
+    start = std * rng.standard_normal()
+    return _Remnant(std, float(np.exp(-bandwidth_rad_s * dt_s)), rng, start)
+
+
+@dataclass
+class _DelayLine:
+    """Ring buffer: ``push`` returns the value pushed ``len(buffer)`` calls earlier (0 at first)."""
+
+    buffer: np.ndarray
+    index: int = 0
+
+    def push(self, value: float) -> float:
+        if not len(self.buffer):
+            return value
+        out = self.buffer[self.index]
+        self.buffer[self.index] = value
+        self.index = (self.index + 1) % len(self.buffer)
+        return float(out)
+
+
+def _check_dt(expected_s: float, dt_s: float) -> None:
+    if dt_s != expected_s:
+        raise ValueError(f"pilot state was made for dt = {expected_s} s, stepped with {dt_s} s")
+
+
+def _neuromuscular_mode(omega_rad_s: float, zeta: float) -> tuple[np.ndarray, np.ndarray]:
+    return np.array([omega_rad_s**2]), np.array([1.0, 2 * zeta * omega_rad_s, omega_rad_s**2])
+
+
+# --- linear pilots: gain · delay · equalisation (crossover and precision models) -----------------------
+
+
+@dataclass
+class LinearPilotState:
+    """Mutable state of a ``LinearPilot``."""
+
+    dt_s: float
+    delay: _DelayLine
+    filter: DiscreteLTI
+    x: np.ndarray
+    remnant: _Remnant
+
+
+@dataclass(frozen=True)
+class LinearPilot:
+    """Yp(s) = gain · e^(−delay_s·s) · num(s)/den(s), driven by displayed error + remnant."""
+
+    name: str
+    gain: float
+    delay_s: float
+    num: tuple[float, ...]
+    den: tuple[float, ...]
+    remnant_std: float = 0.0
+    remnant_bandwidth_rad_s: float = 10.0
+
+    def initial_state(self, dt_s: float, seed: int = 0) -> LinearPilotState:
+        """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the remnant."""
+        filt = discretise((list(self.num), list(self.den)), dt_s)
+        line = _DelayLine(np.zeros(delay_samples(self.delay_s, dt_s)))
+        return LinearPilotState(
+            dt_s,
+            line,
+            filt,
+            filt.initial_state(),
+            _remnant(self.remnant_std, self.remnant_bandwidth_rad_s, dt_s, seed),
+        )
+
+    def step(self, state: LinearPilotState, displayed_error: float, dt_s: float) -> float:
+        """The control for this sample; advances ``state`` in place."""
+        _check_dt(state.dt_s, dt_s)
+        w = state.delay.push(self.gain * (displayed_error + state.remnant.next()))
+        u = state.filter.output(state.x, w)
+        state.x = state.filter.advance(state.x, w)
+        return u
+
+    def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """Hp(jω) of the continuous model."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        return (
+            self.gain
+            * np.exp(-1j * w * self.delay_s)
+            * continuous_response((list(self.num), list(self.den)), w)
+        )
+
+    def discrete_frequency_response(self, omega_rad_s: np.ndarray, dt_s: float) -> np.ndarray:
+        """Hp(e^{jωdt}) of what ``step`` computes at ``dt_s``: gain, the delay line and the ZOH filter."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        d = delay_samples(self.delay_s, dt_s)
+        filt = discretise((list(self.num), list(self.den)), dt_s)
+        return self.gain * np.exp(-1j * w * d * dt_s) * filt.frequency_response(w)
+
+
+def _equalisation(integrators: int, omega_c: float) -> tuple[np.ndarray, np.ndarray]:
+    """McRuer's equalisation rule: the pilot's lead or lag makes Yp·Yc look like an integrator around
+    crossover; the lag (K) or lead (K/s²) corner sits a decade below ωc."""
+    corner = 10.0 / omega_c
+    return {
+        0: (np.array([1.0]), np.array([corner, 1.0])),
+        1: (np.array([1.0]), np.array([1.0])),
+        2: (np.array([corner, 1.0]), np.array([1.0])),
+    }[integrators]
+
+
+def _meet_crossover_law(
+    name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray, remnant_std: float
+) -> LinearPilot:
+    """Gain and pure delay so that Yp·Yc = ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
+    omega_c, tau_e = CROSSOVER_RULES[element.integrators]
+    w = np.array([omega_c])
+    h = (continuous_response((list(num), list(den)), w) * element.frequency_response(w))[0]
+    delay = tau_e + (np.angle(h) + np.pi / 2) / omega_c
+    if delay < 0:
+        raise ValueError(
+            f"{name}: element {element.name} leaves no room for a pure delay (τ = {delay:.3f} s)"
+        )
+    return LinearPilot(
+        name, float(omega_c / (omega_c * abs(h))), float(delay), tuple(num), tuple(den), remnant_std
+    )
+
+
+def crossover_model(
+    element: ControlledElement, remnant_std: float = 0.0, neuromuscular_lag_s: float = 0.1
+) -> LinearPilot:
+    """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law."""
+    num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0])
+    den = np.polymul(den, [neuromuscular_lag_s, 1.0])
+    return _meet_crossover_law("crossover model", element, num, den, remnant_std)
+
+
+def precision_model(
+    element: ControlledElement,
+    remnant_std: float = 0.0,
+    neuromuscular_lag_s: float = 0.1,
+    neuromuscular_omega_rad_s: float = 12.0,
+    neuromuscular_zeta: float = 0.25,
+) -> LinearPilot:
+    """McRuer's precision model Kp e^(−τs)(TL s+1)/((TI s+1)(TN s+1)) × neuromuscular mode."""
+    num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0])
+    nm_num, nm_den = _neuromuscular_mode(neuromuscular_omega_rad_s, neuromuscular_zeta)
+    num = np.polymul(num, nm_num)
+    den = np.polymul(np.polymul(den, [neuromuscular_lag_s, 1.0]), nm_den)
+    return _meet_crossover_law("precision model", element, num, den, remnant_std)
+
+
+# --- Hess structural model ------------------------------------------------------------------------------
+
+
+@dataclass
+class StructuralPilotState:
+    """Mutable state of a ``StructuralPilot``."""
+
+    dt_s: float
+    delay: _DelayLine
+    neuromuscular: DiscreteLTI
+    x_nm: np.ndarray
+    proprioceptive: DiscreteLTI
+    x_pf: np.ndarray
+    remnant: _Remnant
+
+
+@dataclass(frozen=True)
+class StructuralPilot:
+    """Hess's structural model: Ke, delay τ0, neuromuscular mode, proprioceptive feedback Kf/(s+a)."""
+
+    error_gain: float
+    delay_s: float
+    feedback_gain: float
+    feedback_pole_rad_s: float
+    neuromuscular_omega_rad_s: float = 10.0
+    neuromuscular_zeta: float = 0.707
+    remnant_std: float = 0.0
+    remnant_bandwidth_rad_s: float = 10.0
+
+    def initial_state(self, dt_s: float, seed: int = 0) -> StructuralPilotState:
+        """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the remnant."""
+        nm = discretise(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), dt_s)
+        pf = discretise(([self.feedback_gain], [1.0, self.feedback_pole_rad_s]), dt_s)
+        return StructuralPilotState(
+            dt_s,
+            _DelayLine(np.zeros(delay_samples(self.delay_s, dt_s))),
+            nm,
+            nm.initial_state(),
+            pf,
+            pf.initial_state(),
+            _remnant(self.remnant_std, self.remnant_bandwidth_rad_s, dt_s, seed),
+        )
+
+    def step(self, state: StructuralPilotState, displayed_error: float, dt_s: float) -> float:
+        """The control for this sample; advances ``state`` in place."""
+        _check_dt(state.dt_s, dt_s)
+        feedback = state.proprioceptive.output(state.x_pf, 0.0)
+        w = state.delay.push(self.error_gain * (displayed_error + state.remnant.next()) - feedback)
+        u = state.neuromuscular.output(state.x_nm, w)
+        state.x_nm = state.neuromuscular.advance(state.x_nm, w)
+        state.x_pf = state.proprioceptive.advance(state.x_pf, u)
+        return u
+
+    def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """Hp(jω) = Ke·G/(1 + G·Y_PF), G = e^(−jωτ0)·neuromuscular (continuous)."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        g = np.exp(-1j * w * self.delay_s) * continuous_response(
+            _neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w
+        )
+        return self.error_gain * g / (1 + g * self.feedback_gain / (1j * w + self.feedback_pole_rad_s))
+
+
+def structural_model(
+    element: ControlledElement, remnant_std: float = 0.0, delay_s: float = 0.15
+) -> StructuralPilot:
+    """Hess's structural model for ``element``. Proprioceptive rule (ours, see module doc): for K/s² a lead
+    with its zero at ωc/4 and its pole at 1.5 ωc; for K a lag with its zero at 4 ωc and pole at ωc/4; for
+    K/s no feedback. Ke then sets |Yp·Yc(jωc)| = 1 at the crossover rules' ωc."""
+    omega_c = CROSSOVER_RULES[element.integrators][0]
+    zero, pole = {0: (4 * omega_c, omega_c / 4), 1: (1.0, 1.0), 2: (omega_c / 4, 1.5 * omega_c)}[
+        element.integrators
+    ]
+    unit = StructuralPilot(1.0, delay_s, pole - zero, zero, remnant_std=remnant_std)
+    h = unit.frequency_response(np.array([omega_c]))[0] * element.frequency_response(np.array([omega_c]))[0]
+    return StructuralPilot(float(1 / abs(h)), delay_s, pole - zero, zero, remnant_std=remnant_std)
+
+
+# --- Kleinman–Baron–Levison optimal-control model ------------------------------------------------------
+
+
+@dataclass
+class OptimalControlPilotState:
+    """Mutable state of an ``OptimalControlPilot``."""
+
+    dt_s: float
+    observations: np.ndarray
+    rates: np.ndarray
+    index: int
+    z_predicted: np.ndarray
+    previous_error: float | None
+    u: float
+    rng: np.random.Generator
+
+
+@dataclass(frozen=True)
+class OptimalControlPilot:
+    """KBL optimal-control model, designed for one time step ``dt_s``; see ``optimal_control_model``."""
+
+    dt_s: float
+    delay_steps: int
+    phi: np.ndarray
+    gamma: np.ndarray
+    c_obs: np.ndarray
+    d_obs: np.ndarray
+    kalman_gain: np.ndarray
+    lqr_gain: np.ndarray
+    phi_delay: np.ndarray
+    predictor: np.ndarray
+    observation_noise_std: np.ndarray
+    motor_noise_std: float
+    neuromotor_lag_s: float
+    noise: bool = True
+    name: str = field(default="optimal control model")
+
+    def initial_state(self, dt_s: float, seed: int = 0) -> OptimalControlPilotState:
+        """Fresh state at rest; ``dt_s`` must be the design time step; ``seed`` seeds the noises."""
+        _check_dt(self.dt_s, dt_s)
+        return OptimalControlPilotState(
+            dt_s,
+            np.zeros((self.delay_steps, 2)),
+            np.zeros(self.delay_steps),
+            0,
+            np.zeros(self.phi.shape[0]),
+            None,
+            0.0,
+            np.random.default_rng(seed),
+        )
+
+    def step(self, state: OptimalControlPilotState, displayed_error: float, dt_s: float) -> float:
+        """The control for this sample; advances ``state`` in place."""
+        _check_dt(state.dt_s, dt_s)
+        prev = displayed_error if state.previous_error is None else state.previous_error
+        obs = np.array([displayed_error, (displayed_error - prev) / dt_s])
+        state.previous_error = displayed_error
+        if self.noise:
+            obs = obs + self.observation_noise_std * state.rng.standard_normal(2)
+        i = state.index
+        seen, rate_then = state.observations[i].copy(), state.rates[i]
+        state.observations[i] = obs
+        z = state.z_predicted
+        z_filtered = z + self.kalman_gain @ (seen - self.c_obs @ z - self.d_obs * rate_then)
+        state.z_predicted = self.phi @ z_filtered + self.gamma * rate_then
+        history = np.roll(state.rates, -i)  # rates from k-d to k-1
+        z_now = self.phi_delay @ z_filtered + self.predictor @ history
+        rate = float(-self.lqr_gain @ z_now)
+        if self.noise:
+            rate += self.motor_noise_std * state.rng.standard_normal()
+        state.rates[i] = rate
+        state.index = (i + 1) % self.delay_steps
+        u = state.u
+        state.u = u + dt_s * rate
+        return u
+
+
+def _shaping_filter(time_constant_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    ss = signal.tf2ss([1.0], np.polymul([time_constant_s, 1.0], [time_constant_s, 1.0]))
+    return ss[0], ss[1][:, 0], ss[2][0]
+
+
+def optimal_control_model(
+    element: ControlledElement,
+    disturbance_std: float = 1.0,
+    target_std: float = 0.0,
+    delay_s: float = 0.2,
+    neuromotor_lag_s: float = 0.1,
+    observation_noise_db: float = -20.0,
+    motor_noise_db: float = -25.0,
+    forcing_time_constant_s: float = 0.8,
+    noise: bool = True,
+) -> OptimalControlPilot:
+    """KBL's model for ``element`` at the element's time step, with the forcing statistics the pilot has
+    learnt (disturbance at the element input, target on the error; standard deviations in their units).
+
+    The control-rate weight is found by bisection so that the LQR's gain on the control gives the
+    neuromotor lag TN = 1/l_u; observation noise intensity is 10^(dB/10)·π·σ² of each observed signal and
+    motor noise 10^(dB/10)·π·σu², with the variances from the closed loop, iterated to a fixed point (the
+    variance iteration leaves the delay out: an approximation that only sets the noise levels).
+    """
+    dt = element.dt_s
+    steps = delay_samples(delay_s, dt)
+    if steps < 1:
+        raise ValueError(f"optimal control model needs a delay of at least one sample, got {delay_s} s")
+    el = element.continuous
+    ne = el.A.shape[0]
+    af, bf, cf = _shaping_filter(forcing_time_constant_s)
+    forcings = [s for s in (("disturbance", disturbance_std), ("target", target_std)) if s[1] > 0]
+    if not forcings:
+        raise ValueError("optimal control model needs a disturbance or target forcing with std > 0")
+    nz = ne + 1 + 2 * len(forcings)
+    a = np.zeros((nz, nz))
+    a[:ne, :ne] = el.A
+    a[:ne, ne] = el.B[:, 0]
+    ce = np.zeros(nz)
+    ce[:ne] = -el.C[0]
+    ce[ne] = -el.D[0, 0]
+    g = np.zeros((nz, len(forcings) + 1))
+    intensities = []
+    for j, (kind, std) in enumerate(forcings):
+        sl = slice(ne + 1 + 2 * j, ne + 3 + 2 * j)
+        a[sl, sl] = af
+        g[sl, j] = bf
+        intensities.append(4 * forcing_time_constant_s * std**2)
+        if kind == "disturbance":
+            a[:ne, sl] = np.outer(el.B[:, 0], cf)
+            ce[sl] = -el.D[0, 0] * cf
+        else:
+            ce[sl] = cf
+    b = np.zeros(nz)
+    b[ne] = 1.0
+    g[ne, -1] = 1.0
+    c_obs = np.vstack([ce, ce @ a])
+    d_obs = np.array([0.0, ce @ b])
+    phi, gamma, *_ = signal.cont2discrete((a, b[:, None], np.eye(nz), np.zeros((nz, 1))), dt)
+    gamma = gamma[:, 0]
+
+    def lqr(weight: float) -> np.ndarray:
+        p = linalg.solve_discrete_are(phi, gamma[:, None], np.outer(ce, ce) * dt, np.array([[weight * dt]]))
+        return (gamma @ p @ phi) / (weight * dt + gamma @ p @ gamma)
+
+    lo, hi = -8.0, 4.0  # log10 of the control-rate weight: smaller weight, faster control, smaller TN
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if 1 / lqr(10**mid)[ne] > neuromotor_lag_s else (mid, hi)
+    lqr_gain = lqr(10 ** ((lo + hi) / 2))
+
+    forcing_var = sum(std**2 for _, std in forcings)
+    var_obs = np.array([forcing_var, forcing_var])
+    var_u = forcing_var
+    for _ in range(10):
+        v_obs = 10 ** (observation_noise_db / 10) * np.pi * var_obs
+        v_motor = 10 ** (motor_noise_db / 10) * np.pi * var_u / neuromotor_lag_s**2
+        q = g @ np.diag([*intensities, v_motor]) @ g.T * dt
+        r = np.diag(v_obs / dt)
+        p = linalg.solve_discrete_are(phi.T, c_obs.T, q, r)
+        kalman = p @ c_obs.T @ np.linalg.inv(c_obs @ p @ c_obs.T + r)
+        p_filtered = (np.eye(nz) - kalman @ c_obs) @ p
+        closed = phi - np.outer(gamma, lqr_gain)
+        bl = np.outer(gamma, lqr_gain)
+        x = linalg.solve_discrete_lyapunov(closed, bl @ p_filtered @ bl.T + q)
+        var_obs = np.maximum(np.array([c_obs[0] @ x @ c_obs[0], c_obs[1] @ x @ c_obs[1]]), 1e-12)
+        var_u = max(x[ne, ne], 1e-12)
+    powers = [np.linalg.matrix_power(phi, m) for m in range(steps + 1)]
+    predictor = np.column_stack([powers[steps - 1 - i] @ gamma for i in range(steps)])
+    return OptimalControlPilot(
+        dt,
+        steps,
+        phi,
+        gamma,
+        c_obs,
+        d_obs,
+        kalman,
+        lqr_gain,
+        powers[steps],
+        predictor,
+        np.sqrt(v_obs / dt),
+        float(np.sqrt(v_motor / dt)),
+        1 / lqr_gain[ne],
+        noise,
+    )
