@@ -1,0 +1,316 @@
+"""Handling-qualities criteria on a pitch-attitude transfer function θ/δ, and PIO detection.
+
+Every criterion takes the aircraft's pitch attitude per pilot pitch command as an ``lti`` or ``(num,
+den)``, with the positive sense (a nose-up command gives nose-up attitude: negate θ/δe for a
+trailing-edge-down-positive elevator), and an optional pure time delay ``delay_s`` (s) added exactly in
+the frequency response. Figures and boundaries are those of REFERENCES.md (package README):
+
+* Neal–Smith (AFFDL-TR-70-74): pilot Kp e^(−0.3s)(Tp1 s+1)/(Tp2 s+1) closing the attitude loop; the
+  lead/lag is centred on ωBW (1/√(Tp1 Tp2) = ωBW, our choice to make the three unknowns two), the
+  compensation gives −90° closed-loop phase at ωBW and the gain exactly 3 dB of droop up to ωBW. Level
+  from the digitised boundaries (linearly extrapolated beyond their ends).
+* Bandwidth and phase delay (MIL-STD-1797A definitions): ωBW = min(ω at −135°, ω where the gain is
+  6 dB above the gain at ω180); τp = −(Φ(2ω180) + 180°)/(57.3·2ω180); without a −180° crossing (no
+  delay, second-order short period) τp = 0 and ωBW is the phase bandwidth.
+* Smith–Geddes: S = slope of |θ/δ| in dB/octave between 1 and 6 rad/s, ωc = 6 + 0.24 S, phase there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, signal
+
+from pilot_models.lti import continuous_response
+
+COOPER_HARPER_BY_LEVEL = {1: (1.0, 3.5), 2: (3.5, 6.5), 3: (6.5, 9.0)}
+"""Cooper–Harper rating range of each Level (NASA TN D-5153)."""
+
+NEAL_SMITH_LEVEL_1 = ((-30.0, -5.0), (-15.0, 3.0), (30.0, 3.0), (45.0, 2.0), (90.0, -17.0))
+"""Level 1/2 boundary (pilot compensation deg, resonant peak dB), NASA's digitisation [secondary]."""
+NEAL_SMITH_LEVEL_2 = ((-30.0, 12.19), (90.0, 5.44))
+"""Level 2/3 boundary (pilot compensation deg, resonant peak dB) [secondary]."""
+SMITH_GEDDES_CH = ((-240.0, 9.2), (-180.0, 8.0), (-140.0, 3.7), (-80.0, 2.5))
+"""Average Cooper–Harper rating against the phase at the Smith–Geddes frequency [secondary]."""
+
+PitchTF = signal.lti | tuple
+
+
+def _response(pitch: PitchTF, delay_s: float, omega: np.ndarray) -> np.ndarray:
+    system = signal.lti(*pitch) if isinstance(pitch, tuple) else pitch
+    return continuous_response(system, omega) * np.exp(-1j * omega * delay_s)
+
+
+def _interp_extrapolated(x: float, points: tuple[tuple[float, float], ...]) -> float:
+    xs, ys = np.array(points).T
+    if x < xs[0]:
+        return float(ys[0] + (x - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0]))
+    if x > xs[-1]:
+        return float(ys[-1] + (x - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]))
+    return float(np.interp(x, xs, ys))
+
+
+def _unwrapped_phase_deg(h: np.ndarray) -> np.ndarray:
+    return np.degrees(np.unwrap(np.angle(h)))
+
+
+def _first_crossing(omega: np.ndarray, y: np.ndarray, level: float) -> float | None:
+    """First ω (log-interpolated) where y falls through ``level``."""
+    idx = np.nonzero((y[:-1] >= level) & (y[1:] < level))[0]
+    if not len(idx):
+        return None
+    i = idx[0]
+    frac = (y[i] - level) / (y[i] - y[i + 1])
+    return float(np.exp(np.log(omega[i]) + frac * np.log(omega[i + 1] / omega[i])))
+
+
+@dataclass(frozen=True)
+class NealSmith:
+    """Neal–Smith result: pilot Kp, Tp1, Tp2 (s), compensation phase (deg), peak and droop (dB), Level."""
+
+    gain: float
+    lead_s: float
+    lag_s: float
+    compensation_deg: float
+    resonant_peak_db: float
+    droop_db: float
+    level: int
+
+    @property
+    def cooper_harper(self) -> tuple[float, float]:
+        """Cooper–Harper range of the Level."""
+        return COOPER_HARPER_BY_LEVEL[self.level]
+
+
+def neal_smith_level(compensation_deg: float, resonant_peak_db: float) -> int:
+    """Level of a point on the Neal–Smith chart."""
+    if (
+        resonant_peak_db <= _interp_extrapolated(compensation_deg, NEAL_SMITH_LEVEL_1)
+        and -30 <= compensation_deg
+    ):
+        return 1
+    return 2 if resonant_peak_db <= _interp_extrapolated(compensation_deg, NEAL_SMITH_LEVEL_2) else 3
+
+
+def neal_smith(pitch: PitchTF, delay_s: float = 0.0, bandwidth_rad_s: float = 3.5) -> NealSmith:
+    """Neal–Smith criterion at the bandwidth ``bandwidth_rad_s`` (3.5 rad/s: fighters, Category A).
+
+    The pilot's lead/lag is centred on ωBW (1/√(Tp1 Tp2) = ωBW); for each gain Kp the compensation phase
+    is solved for −90° closed-loop phase at ωBW, and Kp for exactly 3 dB of droop below ωBW."""
+    omega = np.logspace(-2, np.log10(20 * bandwidth_rad_s), 1500)
+    omega = np.sort(np.append(omega, bandwidth_rad_s))
+    at_bw = int(np.searchsorted(omega, bandwidth_rad_s))
+    aircraft = _response(pitch, delay_s, omega) * np.exp(-0.3j * omega)
+
+    def closed(gain: float, compensation: float) -> np.ndarray:
+        ratio = np.tan((compensation + np.pi / 2) / 2)
+        s = 1j * omega / bandwidth_rad_s
+        open_loop = gain * (ratio * s + 1) / (s / ratio + 1) * aircraft
+        return open_loop / (1 + open_loop)
+
+    def compensation_for(gain: float) -> float:
+        def phase_error(c: float) -> float:
+            return float(np.angle(closed(gain, c)[at_bw] * 1j))
+
+        lo, hi = np.radians(-89.0), np.radians(89.0)
+        if phase_error(lo) * phase_error(hi) > 0:
+            raise ValueError(
+                f"Neal–Smith: no lead/lag gives −90° closed-loop phase at {bandwidth_rad_s} rad/s"
+            )
+        return optimize.brentq(phase_error, lo, hi, xtol=1e-10)
+
+    def droop_error(log_gain: float) -> float:
+        try:
+            t = closed(10**log_gain, compensation_for(10**log_gain))
+        except ValueError:
+            return np.nan
+        return float(20 * np.log10(np.abs(t[: at_bw + 1])).min() + 3.0)
+
+    grid = np.linspace(-3.0, 3.0, 61)
+    errors = np.array([droop_error(g) for g in grid])
+    change = np.nonzero(np.isfinite(errors[:-1]) & np.isfinite(errors[1:]) & (errors[:-1] * errors[1:] <= 0))[
+        0
+    ]
+    if not len(change):
+        raise ValueError(f"Neal–Smith: no pilot gain gives −90° and 3 dB droop up to {bandwidth_rad_s} rad/s")
+    log_gain = optimize.brentq(droop_error, grid[change[0]], grid[change[0] + 1], xtol=1e-10)
+    gain = 10**log_gain
+    phase = compensation_for(gain)
+    ratio = np.tan((phase + np.pi / 2) / 2)
+    closed_db = 20 * np.log10(np.abs(closed(gain, phase)))
+    peak = float(closed_db.max())
+    comp_deg = float(np.degrees(phase))
+    return NealSmith(
+        float(gain),
+        float(ratio / bandwidth_rad_s),
+        float(1 / (ratio * bandwidth_rad_s)),
+        comp_deg,
+        peak,
+        float(-closed_db[: at_bw + 1].min()),
+        neal_smith_level(comp_deg, peak),
+    )
+
+
+@dataclass(frozen=True)
+class Bandwidth:
+    """Bandwidth criterion: ωBW (rad/s), which limit set it, ω180 (rad/s or None), τp (s), Level."""
+
+    bandwidth_rad_s: float
+    limited_by: str
+    omega_180_rad_s: float | None
+    phase_delay_s: float
+    level: int
+
+    @property
+    def cooper_harper(self) -> tuple[float, float]:
+        """Cooper–Harper range of the Level."""
+        return COOPER_HARPER_BY_LEVEL[self.level]
+
+
+def bandwidth(
+    pitch: PitchTF,
+    delay_s: float = 0.0,
+    bandwidth_limits_rad_s: tuple[float, float] = (2.5, 1.5),
+    phase_delay_limits_s: tuple[float, float] = (0.12, 0.20),
+) -> Bandwidth:
+    """MIL-STD-1797A bandwidth and phase delay. Level 1 needs ωBW ≥ limits[0] and τp ≤ limits[0], Level 2
+    the second values. Default ωBW limits 2.5/1.5 rad/s (Category C) are recalled, not in REFERENCES.md;
+    the τp limits are REFERENCES.md's 0.12/0.20 s."""
+    omega = np.logspace(-2, 2.5, 4000)
+    h = _response(pitch, delay_s, omega)
+    phase = _unwrapped_phase_deg(h)
+    gain_db = 20 * np.log10(np.abs(h))
+    w135 = _first_crossing(omega, phase, -135.0)
+    w180 = _first_crossing(omega, phase, -180.0)
+    candidates = {}
+    if w135 is not None:
+        candidates["phase"] = w135
+    tau_p = 0.0
+    if w180 is not None:
+        g180 = float(np.interp(np.log(w180), np.log(omega), gain_db))
+        w_gain = _first_crossing(omega, gain_db, g180 + 6.0)
+        if w_gain is not None:
+            candidates["gain"] = w_gain
+        phase_2w = float(np.interp(np.log(2 * w180), np.log(omega), phase))
+        tau_p = -(phase_2w + 180.0) / (57.3 * 2 * w180)
+    if not candidates:
+        raise ValueError("bandwidth: the pitch response never reaches −135° of phase below 300 rad/s")
+    limited_by = min(candidates, key=candidates.get)
+    w_bw = candidates[limited_by]
+    level = 3
+    for lvl, (w_min, tau_max) in (
+        (2, (bandwidth_limits_rad_s[1], phase_delay_limits_s[1])),
+        (1, (bandwidth_limits_rad_s[0], phase_delay_limits_s[0])),
+    ):
+        if w_bw >= w_min and tau_p <= tau_max:
+            level = lvl
+    return Bandwidth(w_bw, limited_by, w180, float(tau_p), level)
+
+
+@dataclass(frozen=True)
+class SmithGeddes:
+    """Smith–Geddes: slope S (dB/octave), criterion frequency (rad/s), phase there (deg), Level, CH."""
+
+    slope_db_per_octave: float
+    criterion_frequency_rad_s: float
+    phase_deg: float
+    level: int
+    average_cooper_harper: float
+
+    @property
+    def cooper_harper(self) -> tuple[float, float]:
+        """Cooper–Harper range of the Level."""
+        return COOPER_HARPER_BY_LEVEL[self.level]
+
+
+def smith_geddes(
+    pitch: PitchTF, delay_s: float = 0.0, level_limits_deg: tuple[float, float] = (-130.0, -165.0)
+) -> SmithGeddes:
+    """Smith–Geddes PIO criterion. Level 1 if the phase at ωc is above ``level_limits_deg[0]``, Level 2
+    above ``[1]``: REFERENCES.md gives −123…−130° and −148…−165°; the defaults take the lenient ends."""
+    ends = np.array([1.0, 6.0])
+    gains = 20 * np.log10(np.abs(_response(pitch, delay_s, ends)))
+    slope = float((gains[1] - gains[0]) / np.log2(6.0))
+    omega_c = 6.0 + 0.24 * slope
+    if omega_c <= 0:
+        raise ValueError(f"Smith–Geddes: slope {slope:.1f} dB/octave gives no positive criterion frequency")
+    omega = np.logspace(-2, np.log10(max(omega_c, 6.0) * 1.01), 2000)
+    phase = float(
+        np.interp(np.log(omega_c), np.log(omega), _unwrapped_phase_deg(_response(pitch, delay_s, omega)))
+    )
+    level = 1 if phase >= level_limits_deg[0] else 2 if phase >= level_limits_deg[1] else 3
+    ch = float(np.interp(phase, *np.array(SMITH_GEDDES_CH).T))
+    return SmithGeddes(slope, omega_c, phase, level, ch)
+
+
+@dataclass(frozen=True)
+class PioDetection:
+    """Result of PIO detection: category ("I", "II" or None), frequency (rad/s), phase (deg), amplitude."""
+
+    category: str | None
+    frequency_rad_s: float
+    phase_deg: float
+    amplitude: float
+    sustained_s: float
+
+    @property
+    def detected(self) -> bool:
+        """True if a PIO was found."""
+        return self.category is not None
+
+
+def detect_pio(
+    dt_s: float,
+    pilot_input: np.ndarray,
+    response: np.ndarray,
+    rate_limited: np.ndarray | None = None,
+    amplitude_threshold: float = np.radians(2.0),
+    window_s: float = 6.0,
+    min_duration_s: float = 6.0,
+    phase_tolerance_deg: float = 40.0,
+    band_rad_s: tuple[float, float] = (1.0, 12.0),
+    dominance: float = 0.5,
+) -> PioDetection:
+    """PIO in time histories: in windows of ``window_s`` (stepping by a quarter window) the response's
+    dominant frequency in ``band_rad_s`` must carry ≥ ``dominance`` of the band's power, an amplitude
+    ≥ ``amplitude_threshold`` (response units, e.g. rad) and a phase of response behind input within
+    ``phase_tolerance_deg`` of 180°; held over ≥ ``min_duration_s`` this is a PIO, category II if the
+    actuator rate limit was active over ≥ 10 % of it, category I otherwise."""
+    x = np.asarray(pilot_input, dtype=float)
+    y = np.asarray(response, dtype=float)
+    limited = np.zeros(len(y), bool) if rate_limited is None else np.asarray(rate_limited, bool)
+    n = round(window_s / dt_s)
+    if len(x) != len(y) or len(limited) != len(y):
+        raise ValueError("pilot input, response and rate-limit flags must have the same length")
+    hop = max(n // 4, 1)
+    freqs = np.fft.rfftfreq(n, dt_s) * 2 * np.pi
+    band = (freqs >= band_rad_s[0]) & (freqs <= band_rad_s[1])
+    window = np.hanning(n)
+    run_start, best = None, PioDetection(None, 0.0, 0.0, 0.0, 0.0)
+    hits = []
+    for start in range(0, len(y) - n + 1, hop):
+        seg_x = x[start : start + n] - x[start : start + n].mean()
+        seg_y = y[start : start + n] - y[start : start + n].mean()
+        fy, fx = np.fft.rfft(seg_y * window), np.fft.rfft(seg_x * window)
+        power = np.abs(fy[band]) ** 2
+        k = np.argmax(power)
+        amplitude = 2 * np.abs(fy[band][k]) / window.sum()
+        lag = np.degrees(np.angle(fy[band][k] / fx[band][k])) if abs(fx[band][k]) > 0 else 0.0
+        ok = (
+            power[k] >= dominance * power.sum()
+            and amplitude >= amplitude_threshold
+            and abs(abs(lag) - 180.0) <= phase_tolerance_deg
+        )
+        hits.append((ok, start, float(freqs[band][k]), float(lag), float(amplitude)))
+    for ok, start, w, lag, amp in hits:
+        if ok and run_start is None:
+            run_start = start
+        if not ok:
+            run_start = None
+            continue
+        duration = (start + n - run_start) * dt_s
+        if duration >= min_duration_s and duration > best.sustained_s:
+            share = limited[run_start : start + n].mean()
+            best = PioDetection("II" if share >= 0.1 else "I", w, lag, amp, duration)
+    return best
