@@ -12,8 +12,8 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
-from recordings import foxglove
-from recordings.dataset import load, unit_of
+from recordings import foxglove, load
+from recordings.dataset import unit_of
 from recordings.export import export_csv
 from recordings.reader import RecordingError
 from recordings.recorder import McapRecorder

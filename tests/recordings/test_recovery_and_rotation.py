@@ -22,10 +22,11 @@ STATE = bus.key(RUN, "state")
 
 
 def _publish_paced(
-    session: zenoh.Session, state_factory, seconds: float, rate_hz: float = 1000.0
+    session: zenoh.Session, run: str, state_factory, seconds: float, rate_hz: float = 1000.0
 ) -> list[bytes]:
-    """Publish States in real time at ``rate_hz`` (t_ns = the wall time since the first one)."""
-    publisher = session.declare_publisher(STATE, congestion_control=zenoh.CongestionControl.BLOCK)
+    """Publish States of ``run`` in real time at ``rate_hz`` (t_ns = the wall time since the first one)."""
+    state_key = bus.key(run, "state")
+    publisher = session.declare_publisher(state_key, congestion_control=zenoh.CongestionControl.BLOCK)
     dt_ns = round(1e9 / rate_hz)
     sent = []
     start = time.perf_counter()
@@ -52,22 +53,23 @@ def test_sigkill_then_recover_loses_at_most_one_second(
     losses = []
     for attempt in range(3):
         out = tmp_path / f"killed{attempt}.mcap"
-        recorder = start_recorder(out, RUN)
-        bus.wait_for_nodes(session, RUN, ["recorder"], timeout_s=20)
-        sent = _publish_paced(session, state_factory, seconds=1.6 + 0.3 * attempt)
+        run = f"{RUN}{attempt}"  # a run of its own: the killed recorder's token may linger a while
+        recorder = start_recorder(out, run)
+        bus.wait_for_nodes(session, run, ["recorder"], timeout_s=20)
+        sent = _publish_paced(session, run, state_factory, seconds=1.6 + 0.3 * attempt)
         recorder.send_signal(signal.SIGKILL)
         recorder.communicate(timeout=10)
         with pytest.raises(RecordingError, match="truncated"):
             read_summary(out)
         report = recover(out, tmp_path / f"recovered{attempt}.mcap")
         assert not report.complete
-        kept = [d for t, _l, _p, d in read_messages(report.out, log_time_order=False) if t == STATE]
+        kept = [d for t, _l, _p, d in read_messages(report.out, False) if t == bus.key(run, "state")]
         assert kept == sent[: len(kept)], "recovery must keep an exact prefix, byte for byte"
         loss_s = (len(sent) - len(kept)) / 1000.0
         losses.append(loss_s)
         assert loss_s <= 1.0
         meta = read_summary(report.out).metadata
-        assert meta["flightloop"]["run"] == RUN and meta["recovery"]["messages"] == str(report.messages)
+        assert meta["flightloop"]["run"] == run and meta["recovery"]["messages"] == str(report.messages)
     print(f"SIGKILL losses at 1 kHz: {', '.join(f'{s:.3f} s' for s in losses)}; worst {max(losses):.3f} s")
 
 
