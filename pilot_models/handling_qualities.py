@@ -266,10 +266,10 @@ def detect_pio(
     response: np.ndarray,
     rate_limited: np.ndarray | None = None,
     amplitude_threshold: float = np.radians(2.0),
-    window_s: float = 6.0,
-    min_duration_s: float = 6.0,
+    window_s: float = 8.0,
+    min_duration_s: float = 8.0,
     phase_tolerance_deg: float = 40.0,
-    band_rad_s: tuple[float, float] = (1.0, 12.0),
+    band_rad_s: tuple[float, float] = (1.5, 12.0),
     dominance: float = 0.5,
 ) -> PioDetection:
     """PIO in time histories: in windows of ``window_s`` (stepping by a quarter window) the response's

@@ -1,0 +1,87 @@
+"""Handling-qualities criteria on the Navion's short period, good and degraded, and PIO detection."""
+
+import numpy as np
+import pytest
+
+from pilot_models import elements, forcing, handling_qualities, synthetic, tracking
+from tests.pilot_models import navion
+
+DELAY = navion.DEGRADED_DELAY_S
+
+
+def test_the_navion_short_period_is_the_one_in_the_references() -> None:
+    poles = np.roots(navion.GOOD[1])
+    assert sorted(poles.imag)[-1] == pytest.approx(2.60, abs=0.01)
+    assert min(poles.real) == pytest.approx(-2.49, abs=0.01)
+
+
+def test_neal_smith_degraded_is_worse() -> None:
+    """ωBW = 2.5 rad/s (the Navion is a light aeroplane; 3.5 is the fighter default)."""
+    good = handling_qualities.neal_smith(navion.GOOD, bandwidth_rad_s=2.5)
+    bad = handling_qualities.neal_smith(navion.DEGRADED, DELAY, bandwidth_rad_s=2.5)
+    assert good.droop_db == pytest.approx(3.0, abs=1e-6)
+    assert good.level == 1 and bad.level == 3
+    assert bad.resonant_peak_db > good.resonant_peak_db + 6
+    assert good.cooper_harper == (1.0, 3.5)
+
+
+def test_neal_smith_meets_its_own_conditions() -> None:
+    r = handling_qualities.neal_smith(navion.GOOD, bandwidth_rad_s=2.5)
+    s = 2.5j
+    tf = np.polyval(navion.GOOD[0], s) / np.polyval(navion.GOOD[1], s)
+    open_loop = r.gain * np.exp(-0.3 * s) * (r.lead_s * s + 1) / (r.lag_s * s + 1) * tf
+    assert np.degrees(np.angle(open_loop / (1 + open_loop))) == pytest.approx(-90.0, abs=1e-4)
+    assert r.lead_s * r.lag_s == pytest.approx(1 / 2.5**2)
+
+
+def test_bandwidth_and_phase_delay_degraded_is_worse() -> None:
+    good = handling_qualities.bandwidth(navion.GOOD)
+    bad = handling_qualities.bandwidth(navion.DEGRADED, DELAY)
+    assert good.phase_delay_s == 0.0 and good.omega_180_rad_s is None
+    assert good.level == 1 and bad.level == 3
+    # τp of a pure delay added to a response that tends to −180° is close to that delay
+    assert bad.phase_delay_s == pytest.approx(DELAY, abs=0.02)
+
+
+def test_smith_geddes_degraded_is_worse() -> None:
+    good = handling_qualities.smith_geddes(navion.GOOD)
+    bad = handling_qualities.smith_geddes(navion.DEGRADED, DELAY)
+    assert bad.level > good.level
+    assert bad.average_cooper_harper > good.average_cooper_harper
+    # slope of K/s is −6.02 dB/octave, so ωc = 6 − 0.24·6.02
+    k_over_s = handling_qualities.smith_geddes(([1.0], [1.0, 0.0]))
+    assert k_over_s.slope_db_per_octave == pytest.approx(-20 * np.log10(2), rel=1e-9)
+    assert k_over_s.phase_deg == pytest.approx(-90.0, abs=1e-6)
+
+
+DT = 0.01
+T_S = 20.48
+SMALL = forcing.sum_of_sines((3, 6, 12, 19, 26, 36, 51, 69, 86, 113), 1, std=0.01, measurement_time_s=T_S)
+
+
+def _gain_pilot_on_degraded(rate_limit: float | None) -> tracking.TrackingRun:
+    pilot = synthetic.LinearPilot("high-gain pilot", 1.0, 0.2, (1.0,), (1.0,))
+    element = elements.from_lti(navion.DEGRADED, DT)
+    return tracking.run_compensatory(pilot, element, None, SMALL, rate_limit_per_s=rate_limit)
+
+
+def test_pio_category_one_and_two_are_found() -> None:
+    """A high-gain pilot (gain 1, 0.2 s delay) on the degraded Navion with a 0.5/s actuator rate limit
+    settles into a limit cycle: category II; the same oscillation without rate-limit flags: category I."""
+    limited = _gain_pilot_on_degraded(0.5)
+    found = handling_qualities.detect_pio(DT, limited.control, limited.output, limited.rate_limited)
+    assert found.category == "II"
+    assert 2.0 < found.frequency_rad_s < 5.0
+    assert abs(abs(found.phase_deg) - 180) < 40
+    assert handling_qualities.detect_pio(DT, limited.control, limited.output).category == "I"
+
+
+def test_no_pio_in_a_benign_tracking_run() -> None:
+    element = elements.double_integrator(3.0, DT)
+    pilot = synthetic.precision_model(element)
+    forcing_deg = forcing.sum_of_sines(
+        (3, 6, 12, 19, 26, 36, 51, 69, 86, 113), 1, std=0.2, measurement_time_s=T_S
+    )
+    run = tracking.run_compensatory(pilot, element, None, forcing_deg)
+    assert np.max(np.abs(run.output)) > np.radians(2.0)  # large enough to pass the amplitude test
+    assert not handling_qualities.detect_pio(DT, run.control, run.output, run.rate_limited).detected

@@ -1,0 +1,117 @@
+"""Identification from simulated runs, and the crossover law of the synthetic pilots shown by it.
+
+Runs are 40.96 s (4096 samples at 100 Hz) with forcing at integer multiples of 2π/40.96 so the tests
+stay short; bench/bench_pilot_models.py uses the full 81.92 s.
+"""
+
+import numpy as np
+import pytest
+
+from pilot_models import elements, forcing, identification, synthetic, tracking
+
+DT = 0.01
+T_S = 40.96
+DISTURBANCE = forcing.sum_of_sines((3, 6, 12, 19, 26, 36, 51, 69, 86, 113), seed=1, measurement_time_s=T_S)
+TARGET = forcing.sum_of_sines((2, 7, 14, 21, 27, 37, 52, 70, 97, 115), seed=2, measurement_time_s=T_S)
+KNOWN = synthetic.LinearPilot("known", 2.0, 0.12, (0.5, 1.0), (0.1, 1.0))
+
+
+def _identify(
+    run: tracking.TrackingRun, target=None, disturbance=DISTURBANCE
+) -> identification.Identification:
+    return identification.identify_compensatory(
+        run.error, run.control, run.element_input, run.output, target, disturbance
+    )
+
+
+def test_identification_recovers_a_known_linear_pilot_exactly_without_noise() -> None:
+    element = elements.integrator(1.0, DT)
+    run = tracking.run_compensatory(KNOWN, element, TARGET, DISTURBANCE, run_in_s=20.0)
+    ident = _identify(run, TARGET, DISTURBANCE)
+    expected = KNOWN.discrete_frequency_response(ident.pilot.omega_rad_s, DT)
+    np.testing.assert_allclose(ident.pilot.values, expected, rtol=1e-6)
+    # open loop = pilot × element as discretised (ZOH integrator: exact at the samples)
+    hol = expected * element.discrete.frequency_response(ident.open_loop.omega_rad_s)
+    np.testing.assert_allclose(ident.open_loop.values, hol, rtol=1e-6)
+
+
+def test_identification_with_remnant_is_within_tolerance() -> None:
+    """Remnant of 0.005 (error units, 10 rad/s wide; ≈1 % of the error's std): within 5 % in magnitude
+    and 3° in phase at the disturbance frequencies below 4.5 rad/s. Near and above crossover the loop
+    suppresses the forced error, so the remnant's share of E grows (34 % error at 5.5 rad/s with a
+    remnant of 0.02): identification there needs longer or averaged runs."""
+    noisy = synthetic.LinearPilot("known", 2.0, 0.12, (0.5, 1.0), (0.1, 1.0), remnant_std=0.005)
+    run = tracking.run_compensatory(noisy, elements.integrator(1.0, DT), None, DISTURBANCE, seed=5)
+    ident = _identify(run)
+    low = ident.pilot.omega_rad_s < 4.5
+    expected = KNOWN.discrete_frequency_response(ident.pilot.omega_rad_s, DT)[low]
+    ratio = ident.pilot.values[low] / expected
+    assert np.max(np.abs(np.abs(ratio) - 1)) < 0.05
+    assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 3.0
+    assert np.max(np.abs(np.abs(ratio) - 1)) > 1e-4  # the remnant is really there
+
+
+def test_crossover_of_an_analytic_open_loop() -> None:
+    w = np.linspace(0.5, 10, 40)
+    hol = identification.FrequencyResponse(w, 3.0 * np.exp(-1j * w * 0.25) / (1j * w))
+    figures = identification.crossover(hol)
+    assert figures.omega_c_rad_s == pytest.approx(3.0, rel=2e-3)
+    assert figures.tau_e_s == pytest.approx(0.25, rel=1e-9)
+    assert figures.phase_margin_deg == pytest.approx(90 - np.degrees(3.0 * 0.25), abs=0.2)
+
+
+# ωc (rad/s) and τe (s) ranges of REFERENCES.md by element (K, K/s, K/s²); τe "≈ 0.3" for K read ±0.05.
+RANGES = {0: ((4.0, 6.0), (0.25, 0.35)), 1: ((3.5, 5.0), (0.20, 0.35)), 2: ((2.0, 3.5), (0.40, 0.50))}
+ELEMENTS = [elements.gain(2.0, DT), elements.integrator(1.5, DT), elements.double_integrator(3.0, DT)]
+
+
+@pytest.mark.parametrize("model", [synthetic.crossover_model, synthetic.precision_model])
+@pytest.mark.parametrize("element", ELEMENTS, ids=lambda e: e.name)
+def test_linear_pilot_models_reproduce_the_crossover_law(model, element) -> None:
+    pilot = model(element, remnant_std=0.02)
+    run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=11)
+    figures = identification.crossover(_identify(run).open_loop)
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[element.integrators]
+    assert w_lo <= figures.omega_c_rad_s <= w_hi
+    assert t_lo <= figures.tau_e_s <= t_hi
+    assert figures.phase_margin_deg > 5.0
+
+
+def test_structural_model_on_k_over_s_reproduces_the_crossover_law() -> None:
+    """Only K/s is held to the ranges: on K and K/s² our proprioceptive-feedback rule gives τe and phase
+    margins outside them (see the bench table)."""
+    element = ELEMENTS[1]
+    run = tracking.run_compensatory(
+        synthetic.structural_model(element, 0.02), element, None, DISTURBANCE, seed=3
+    )
+    figures = identification.crossover(_identify(run).open_loop)
+    assert 3.5 <= figures.omega_c_rad_s <= 5.0
+    assert 0.20 <= figures.tau_e_s <= 0.35
+
+
+def test_optimal_control_model_closes_a_stable_loop_with_its_design_lag() -> None:
+    element = ELEMENTS[1]
+    pilot = synthetic.optimal_control_model(element, disturbance_std=1.0)
+    assert pilot.neuromotor_lag_s == pytest.approx(0.1, rel=1e-3)
+    run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=3)
+    figures = identification.crossover(_identify(run).open_loop)
+    assert figures.phase_margin_deg > 0
+    assert np.std(run.error) < 0.5 * np.std(run.disturbance)
+
+
+def test_same_seed_same_run_bit_for_bit() -> None:
+    element = ELEMENTS[2]
+    runs = [
+        tracking.run_compensatory(
+            synthetic.precision_model(element, 0.05), element, None, DISTURBANCE, seed=s
+        )
+        for s in (9, 9, 10)
+    ]
+    np.testing.assert_array_equal(runs[0].control, runs[1].control)
+    assert not np.array_equal(runs[0].control, runs[2].control)
+
+
+def test_a_pilot_state_refuses_another_time_step() -> None:
+    state = KNOWN.initial_state(0.01)
+    with pytest.raises(ValueError, match="dt"):
+        KNOWN.step(state, 0.0, 0.02)
