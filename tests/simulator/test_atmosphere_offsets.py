@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from simulator.atmosphere import (
     A0_MPS,
     P0_PA,
+    RHO0_KGPM3,
     calibrated_airspeed_mps,
     equivalent_airspeed_mps,
     impact_pressure_pa,
@@ -145,7 +146,7 @@ def test_airspeed_inverses_round_trip(h_m: float, tas_mps: float, delta_t_k: flo
     assert true_airspeed_from_calibrated_mps(cas, atm) == pytest.approx(tas_mps, rel=1e-9, abs=1e-9)
     eas = equivalent_airspeed_mps(tas_mps, atm.density_kgm3)
     assert true_airspeed_from_equivalent_mps(eas, atm.density_kgm3) == pytest.approx(tas_mps, rel=1e-12)
-    if h_m > 100.0 and tas_mps > 1.0:  # thinner air than sea level: indicated speeds read low
+    if atm.density_kgm3 < 0.99 * RHO0_KGPM3 and tas_mps > 1.0:  # thinner air: indicated speeds read low
         assert eas < tas_mps
         assert cas < tas_mps
 
