@@ -91,14 +91,11 @@ def frequency_response(num: ArrayLike, den: ArrayLike, omega_radps: ArrayLike) -
 
 
 def perception_gain(num: ArrayLike, den: ArrayLike) -> float:
-    """Mid-band gain used to put perceived signals back into stimulus units.
+    """Mid-band (peak) gain |H(jω)| over 0.01–100 rad/s, to put perceived signals in stimulus units.
 
-    Canals: 1 (|ω̂/ω| between 1/τL and 1/τS). Otoliths: the DC gain K.
+    Canals: ≈ 1 (between 1/τL and 1/τS). Otoliths: ≈ K·τa/τL ≈ 0.99 (above 1/τL), K = 0.4 at DC.
     """
-    num = np.asarray(num, dtype=float)
-    if abs(num[-1]) > 0.0:
-        return float(num[-1] / np.asarray(den, dtype=float)[-1])
-    return float(np.max(np.abs(frequency_response(num, den, np.logspace(-2, 2, 401)))))
+    return float(np.max(np.abs(frequency_response(num, den, np.logspace(-2, 2, 801)))))
 
 
 @dataclass(frozen=True)
