@@ -7,10 +7,10 @@ deadline based: the message with sim time ``t`` is due at ``anchor_wall + (t - a
 the anchor being set at the start and again at every resume, seek and speed change, so there is no
 drift. ``--fast`` publishes as fast as possible (congestion control BLOCK, so nothing is dropped).
 
-Run control: queryables ``flightloop/<run>/cmd/{pause,resume,status,seek,speed}``
-(:mod:`recordings.commands`). ``--loop`` starts again at the end; ``--start S`` begins at sim time S
-(s from the first message); ``--paused`` waits for a ``resume``; ``--wait-for`` waits for named
-nodes (e.g. ``recorder``) before the first message. The whole recording is held in memory.
+Run control: queryables ``flightloop/<run>/cmd/{pause,resume,status,seek,speed}`` (requests and
+replies in :mod:`simulator.messages`, ``COMMANDS``). ``--loop`` starts again at the end; ``--start S``
+begins at sim time S (s from the first message); ``--paused`` waits for a ``resume``; ``--wait-for``
+waits for named nodes (e.g. ``recorder``) before the first message. The whole recording is held in memory.
 """
 
 from __future__ import annotations
@@ -27,13 +27,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Final
 
-import msgspec
 import zenoh
 
-from recordings import commands
-from recordings.commands import CommandReply, SeekRequest, SpeedRequest
 from recordings.reader import RecordingError, read_messages, read_summary
 from simulator import bus
+from simulator.messages import CommandReply
 
 NODE_NAME: Final = "replay"
 SPIN_S: Final = 0.0005
@@ -255,26 +253,15 @@ def _err(text: str) -> None:
     print(f"replay: {text}", file=sys.stderr, flush=True)
 
 
-def _handler(player: Player, name: str) -> Callable[[Any], None]:
-    request_type = commands.COMMANDS[name]
-
-    def answer(query: Any) -> None:
-        try:
-            payload = query.payload.to_bytes() if query.payload is not None else b""
-            if request_type is None:
-                reply = {"pause": player.pause, "resume": player.resume, "status": player.status}[name]()
-            else:
-                request = msgspec.json.decode(payload, type=request_type)
-                if isinstance(request, SeekRequest):
-                    reply = player.seek(request.t_s)
-                else:
-                    assert isinstance(request, SpeedRequest)
-                    reply = player.set_speed(request.speed)
-        except (msgspec.DecodeError, msgspec.ValidationError, ValueError) as error:
-            reply = CommandReply(ok=False, error=f"{name}: {error}")
-        query.reply(query.key_expr, msgspec.json.encode(reply))
-
-    return answer
+def _command_handlers(player: Player) -> dict[str, bus.CommandHandler]:
+    """The run-control commands a replay answers (see ``simulator.messages.COMMANDS``)."""
+    return {
+        "pause": lambda _request: player.pause(),
+        "resume": lambda _request: player.resume(),
+        "status": lambda _request: player.status(),
+        "seek": lambda request: player.seek(request.t_s),
+        "speed": lambda request: player.set_speed(request.speed),
+    }
 
 
 def run(args: argparse.Namespace) -> int:
@@ -302,10 +289,7 @@ def run(args: argparse.Namespace) -> int:
     control = zenoh.CongestionControl.BLOCK
     for topic in sorted(set(recorded.topics)):
         publishers[topic] = session.declare_publisher(bus.key(args.run, topic), congestion_control=control)
-    queryables = [
-        session.declare_queryable(bus.key(args.run, f"cmd/{name}"), _handler(player, name))
-        for name in commands.COMMANDS
-    ]
+    queryables = bus.serve_commands(session, args.run, _command_handlers(player))
     token = bus.announce(session, args.run, NODE_NAME)
     previous = {sig: signal.signal(sig, lambda *_: player.stop()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:

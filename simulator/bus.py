@@ -19,7 +19,10 @@ import re
 import time
 from collections.abc import Callable, Iterable
 
+import msgspec
 import zenoh
+
+from simulator.messages import COMMANDS, CommandReply
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 """Where the first node listens and the others connect: Zenoh's default port, on loopback only."""
@@ -131,3 +134,56 @@ def wait_for_nodes(
         if time.monotonic() > deadline:
             raise BusError(f"node(s) {', '.join(sorted(missing))} did not join run {run!r} in {timeout_s} s")
         time.sleep(0.05)
+
+
+CommandHandler = Callable[[msgspec.Struct | None], CommandReply]
+"""Answers one run-control command: takes the validated request (None for commands without one)."""
+
+
+def command_key(run: str, name: str) -> str:
+    """The key expression of a run-control command: ``flightloop/<run>/cmd/<name>``."""
+    return key(run, f"cmd/{name}")
+
+
+def serve_commands(
+    session: zenoh.Session, run: str, handlers: dict[str, CommandHandler]
+) -> list[zenoh.Queryable]:
+    """Answer the run-control commands in ``handlers`` (names from ``messages.COMMANDS``) on ``run``.
+
+    Each query's payload is validated as the command's request type; a bad request, or a ValueError
+    from the handler, is answered ``{"ok": false, "error": ...}`` naming the command and the problem.
+    Keep the returned queryables alive as long as the node answers.
+    """
+
+    def answer(name: str) -> Callable[[zenoh.Query], None]:
+        request_type = COMMANDS[name]
+
+        def on_query(query: zenoh.Query) -> None:
+            try:
+                payload = query.payload.to_bytes() if query.payload is not None else b""
+                request = None if request_type is None else msgspec.json.decode(payload, type=request_type)
+                reply = handlers[name](request)
+            except (msgspec.DecodeError, msgspec.ValidationError, ValueError) as error:
+                reply = CommandReply(ok=False, error=f"{name}: {error}")
+            query.reply(query.key_expr, msgspec.json.encode(reply))
+
+        return on_query
+
+    return [session.declare_queryable(command_key(run, name), answer(name)) for name in handlers]
+
+
+def send_command(
+    session: zenoh.Session,
+    run: str,
+    name: str,
+    request: msgspec.Struct | None = None,
+    timeout_s: float = 5.0,
+) -> CommandReply:
+    """Send a run-control command and return the reply; raise BusError if no node answers it."""
+    if name not in COMMANDS:
+        raise BusError(f"unknown command {name!r}; commands: {', '.join(COMMANDS)}")
+    payload = None if request is None else msgspec.json.encode(request)
+    for reply in session.get(command_key(run, name), payload=payload, timeout=timeout_s):
+        if reply.ok is not None:
+            return msgspec.json.decode(reply.ok.payload.to_bytes(), type=CommandReply)
+    raise BusError(f"no node of run {run!r} answered {name!r} within {timeout_s:g} s")

@@ -91,6 +91,7 @@ class LoopStats(Message, frozen=True):
     jitter); an ``overrun`` is a tick that ended after the next tick's deadline; a ``slip`` is a stall
     longer than the catch-up budget, after which the schedule is re-anchored and the lost wall time
     counted (sim time stays exact). ``realtime_factor`` is sim time over wall time in the window.
+    ``paused``: the run is paused (no ticks; these figures go on at their wall-time rate).
     """
 
     mode: Literal["realtime", "fast"]
@@ -108,6 +109,7 @@ class LoopStats(Message, frozen=True):
     slipped_s_total: float
     realtime_factor: float
     rejected_messages_total: int
+    paused: bool = False
 
 
 class RunInfo(Message, frozen=True):
@@ -139,6 +141,45 @@ TOPICS: Final[dict[str, type[Message]]] = {
     "run": RunInfo,
 }
 """Topic name (last part of ``flightloop/<run>/<topic>``) -> its message class."""
+
+
+class SeekRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: jump to a sim time of a recording (s from its first message)."""
+
+    t_s: Annotated[float, msgspec.Meta(ge=0.0, description="sim time to seek to, s")]
+
+
+class SpeedRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: run at ``speed`` times real time."""
+
+    speed: Annotated[float, msgspec.Meta(gt=0.0, le=1e6, description="x real time")]
+
+
+class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
+    """The answer to every run-control command: success and the node's state after it, or the error.
+
+    ``t_s`` is the node's sim time (the sim) or the time of the next message (a replay), s.
+    """
+
+    ok: bool
+    error: str | None = None
+    t_s: float | None = None
+    speed: float | None = None
+    paused: bool | None = None
+    finished: bool | None = None
+
+
+COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
+    "pause": None,
+    "resume": None,
+    "status": None,
+    "reset": None,
+    "seek": SeekRequest,
+    "speed": SpeedRequest,
+}
+"""Run-control commands, answered as Zenoh queryables ``flightloop/<run>/cmd/<name>``: name -> the
+request type (None: no payload). A node answers the commands that make sense for it: the sim pause,
+resume, status and reset; a replay pause, resume, status, seek and speed."""
 
 RUN_STARTED: Final = "run_started"
 """``Event.kind`` published right after RunInfo."""

@@ -27,9 +27,9 @@ import zenoh
 
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
-from simulator.bus import DEFAULT_RUN, key
+from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.loop import Pacer, tick_period_ns
-from simulator.messages import Controls, Event, LoopStats, PilotInput, RunInfo, State
+from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.trim import TrimResult, trim_straight_level
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
@@ -130,8 +130,52 @@ def state_message(
     )
 
 
+class RunControl:
+    """Run-control commands from the bus (pause, resume, status, reset), applied by the loop.
+
+    The queryable callbacks run in Zenoh's threads and only set flags; the loop acts on them at the
+    start of its next tick, so the airframe is only ever touched by the loop's thread.
+    """
+
+    def __init__(self, dt_ns: int) -> None:
+        self.dt_ns = dt_ns
+        self.paused = False
+        self.reset_requested = False
+        self.tick = 0
+        """The loop's current tick, kept up to date by the loop for status replies."""
+
+    def _status(self) -> CommandReply:
+        return CommandReply(ok=True, t_s=self.tick * self.dt_ns / 1e9, paused=self.paused)
+
+    def _pause(self) -> CommandReply:
+        self.paused = True
+        return self._status()
+
+    def _resume(self) -> CommandReply:
+        self.paused = False
+        return self._status()
+
+    def _reset(self) -> CommandReply:
+        self.reset_requested = True
+        return self._status()
+
+    def handlers(self) -> dict[str, CommandHandler]:
+        """The commands the sim answers, for :func:`simulator.bus.serve_commands`."""
+        return {
+            "pause": lambda _request: self._pause(),
+            "resume": lambda _request: self._resume(),
+            "status": lambda _request: self._status(),
+            "reset": lambda _request: self._reset(),
+        }
+
+
 class SimNode:
-    """The airframe, its trim and its publishers on one run of the bus."""
+    """The airframe, its trim and its publishers on one run of the bus.
+
+    While paused, sim time stands still: no State is published, LoopStats go on at their wall-time
+    rate with ``paused`` set. A reset puts the airframe back at its trim and forgets the pilot's last
+    input; sim time goes on counting (logs never go back in time) and an Event says when it happened.
+    """
 
     def __init__(self, config: SimConfig, session: zenoh.Session) -> None:
         self.config = config
@@ -147,6 +191,8 @@ class SimNode:
         self._event_pub = session.declare_publisher(key(run, "events"), congestion_control=lossless)
         self._run_pub = session.declare_publisher(key(run, "run"), congestion_control=lossless)
         self._pilot_sub = session.declare_subscriber(key(run, "pilot"), self.inbox.on_sample)
+        self.control = RunControl(self.dt_ns)
+        self._commands = serve_commands(session, run, self.control.handlers())
         self._event_seq = 0
         self._loop_seq = 0
 
@@ -164,10 +210,20 @@ class SimNode:
             rate_hz=1e9 / self.dt_ns,
             ticks=tick,
             rejected_messages_total=self.inbox.rejected,
+            paused=self.control.paused,
             **figures,
         )
         self._loop_pub.put(messages.encode(stats))
         self._loop_seq += 1
+
+    def _wait_paused(self, stop: threading.Event, pacer: Pacer, tick: int, stats_every: int) -> None:
+        """Sit out a pause: LoopStats at their wall-time rate until resumed or stopped; then re-anchor."""
+        self._event(tick, "paused")
+        period_s = stats_every * self.dt_ns / 1e9
+        while self.control.paused and not stop.wait(period_s):
+            self._publish_loop_stats(pacer, tick)
+        pacer.start(tick)
+        self._event(tick, "resumed")
 
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
@@ -199,6 +255,13 @@ class SimNode:
             if stop.is_set():
                 end_reason = "stopped on request"
                 break
+            if self.control.reset_requested:
+                self.control.reset_requested = False
+                x, frozen_reason, self.inbox.latest = self.trim.state, "", None
+                self._event(tick, "reset", "airframe back at its trim; pilot input forgotten")
+            if self.control.paused:
+                self._wait_paused(stop, pacer, tick, stats_every)
+                continue
             pacer.begin(tick)
             controls = controls_from_pilot(model, trim_controls, self.inbox.latest)
             state = state_message(model, x, controls, tick, dt_ns)
@@ -217,6 +280,7 @@ class SimNode:
             self._state_pub.put(messages.encode(state))
             pacer.end(physics_ns)
             tick += 1
+            self.control.tick = tick
             if tick % stats_every == 0:
                 self._publish_loop_stats(pacer, tick)
                 if self.inbox.rejected != reported_rejects and time.monotonic() >= next_reject_report:
@@ -240,3 +304,5 @@ class SimNode:
         """Undeclare the node's publishers and subscriber."""
         for entity in (self._pilot_sub, self._state_pub, self._loop_pub, self._event_pub, self._run_pub):
             entity.undeclare()
+        for queryable in self._commands:
+            queryable.undeclare()

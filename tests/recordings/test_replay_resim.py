@@ -11,12 +11,11 @@ import msgspec
 import pytest
 import zenoh
 
-from recordings.commands import CommandReply
 from recordings.reader import read_messages
 from recordings.replay import Player, load_recorded
 from recordings.resim import resimulate
 from simulator import bus
-from simulator.messages import PilotInput, State, decode, encode
+from simulator.messages import CommandReply, PilotInput, State, decode, encode
 from tests.helpers import FLIGHTLOOP, REPO
 
 

@@ -1,0 +1,91 @@
+"""Run control of the sim over the bus: pause, resume, status, reset, and the errors."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+import zenoh
+
+from simulator import bus, messages
+from simulator.messages import Event, PilotInput, State
+from simulator.sim_node import SimConfig, SimNode
+
+RUN = "control"
+
+
+def wait_until(condition, timeout_s: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+@pytest.fixture
+def flying(session: zenoh.Session):
+    """A real-time sim on the test's bus, its States and Events as a subscriber sees them."""
+    states: list[State] = []
+    events: list[Event] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic == "state":
+            states.append(messages.decode(sample.payload.to_bytes(), State))
+        elif topic == "events":
+            events.append(messages.decode(sample.payload.to_bytes(), Event))
+
+    subscriber = session.declare_subscriber(bus.key(RUN, "**"), on_sample)
+    node = SimNode(SimConfig(run=RUN), session)
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
+    thread.start()
+    assert wait_until(lambda: len(states) > 20)
+    yield states, events
+    stop.set()
+    thread.join(10)
+    node.close()
+    subscriber.undeclare()
+
+
+def test_pause_stops_sim_time_and_resume_goes_on_from_the_next_tick(session, flying) -> None:
+    states, events = flying
+    paused = bus.send_command(session, RUN, "pause")
+    assert paused.ok and paused.paused
+    time.sleep(0.1)
+    count = len(states)
+    time.sleep(0.5)
+    assert len(states) == count  # no ticks while paused
+    status = bus.send_command(session, RUN, "status")
+    assert status.paused and status.t_s == pytest.approx(states[-1].t_ns / 1e9 + 0.002)
+    assert not bus.send_command(session, RUN, "resume").paused
+    assert wait_until(lambda: len(states) > count + 50)
+    assert [s.seq for s in states] == list(range(len(states)))  # nothing skipped, nothing repeated
+    assert [e.kind for e in events if e.kind in ("paused", "resumed")] == ["paused", "resumed"]
+
+
+def test_reset_puts_the_aircraft_back_at_its_trim_and_forgets_the_pilot(session, flying) -> None:
+    states, events = flying
+    pilot = session.declare_publisher(bus.key(RUN, "pilot"))
+    pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_roll=0.5, source="test")))
+    assert wait_until(lambda: abs(states[-1].euler_rad[0]) > 0.2)  # banked
+    trim_controls = states[0].controls
+    assert bus.send_command(session, RUN, "reset").ok
+    assert wait_until(lambda: any(e.kind == "reset" for e in events))
+    reset_t = next(e.t_ns for e in events if e.kind == "reset")
+    after = next(s for s in states if s.t_ns == reset_t)
+    assert after.position_ned_m == states[0].position_ned_m
+    assert after.euler_rad == states[0].euler_rad and after.controls == trim_controls
+    assert after.t_ns > states[0].t_ns  # sim time goes on
+
+
+def test_commands_nobody_answers_and_unknown_commands_are_clear_errors(session, flying) -> None:
+    with pytest.raises(bus.BusError, match="no node of run 'control' answered 'seek'"):
+        bus.send_command(session, RUN, "seek", messages.SeekRequest(t_s=1.0), timeout_s=0.5)
+    with pytest.raises(bus.BusError, match="unknown command 'explode'"):
+        bus.send_command(session, RUN, "explode")
+    # A malformed request to a command that takes none is still answered (the payload is ignored).
+    replies = list(session.get(bus.command_key(RUN, "status"), payload=b"garbage", timeout=5))
+    assert messages.decode(replies[0].ok.payload.to_bytes(), messages.CommandReply).ok
