@@ -10,6 +10,12 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
 * Each text frame the page sends is a :class:`~simulator.messages.PilotInput` in JSON. It is validated
   like any bus message; a valid one is published, byte for byte, on ``flightloop/<run>/pilot``; a bad
   one is refused with ``{"topic": "error", ...}`` naming the field, and counted.
+* A frame ``{"command": name, "request": {...} | null, "id": n}`` is a run-control command
+  (:data:`~simulator.messages.COMMANDS`: pause, resume, status, reset; seek, speed for a replay). It is
+  sent with :func:`simulator.bus.send_command` from a worker thread (a slow or absent node never holds
+  up the event loop), and the answer comes back as ``{"topic": "reply", "msg": {"id", "command", "ok",
+  "error", ...the CommandReply's fields}}``; an unknown command, a bad request or no node answering is
+  an ``ok: false`` reply whose ``error`` says so.
 
 Listens on loopback unless told otherwise, like every flightloop server.
 """
@@ -31,10 +37,13 @@ from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Request, Response
 
 from simulator import bus, messages
-from simulator.messages import PilotInput
+from simulator.messages import COMMANDS, CommandReply, PilotInput
 
 PUSH_HZ = 30.0
 """How often the page gets the latest state, Hz (the sim may run at 2 kHz; a display needs ~30 Hz)."""
+
+COMMAND_TIMEOUT_S = 2.0
+"""How long a run-control command waits for a node's answer before the page is told nobody answered."""
 
 _ASSETS = {
     "/": ("cockpit.html", "text/html; charset=utf-8"),
@@ -46,6 +55,45 @@ def _asset(name: str) -> bytes:
     return resources.files("web").joinpath("assets", name).read_bytes()
 
 
+class CommandFrame(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """A run-control command from the page (page protocol, not a bus message)."""
+
+    command: str
+    request: dict[str, object] | None = None
+    id: int = 0
+
+
+class _FrameKind(msgspec.Struct):
+    """Just enough of a page frame to tell a command from a pilot input."""
+
+    command: object = None
+
+
+_frame_kind = msgspec.json.Decoder(_FrameKind)
+
+
+def run_command(session: zenoh.Session, run: str, frame: CommandFrame, timeout_s: float) -> dict[str, object]:
+    """Send one page command on the bus and return the page's reply (blocking; call from a worker).
+
+    Every failure (unknown command, request that does not validate, no node answering) is an
+    ``ok: false`` reply naming the command and the problem, never an exception. Fields the node left
+    out (None) are left out of the reply.
+    """
+    head: dict[str, object] = {"id": frame.id, "command": frame.command}
+    try:
+        if frame.command not in COMMANDS:
+            raise bus.BusError(f"unknown command {frame.command!r}; commands: {', '.join(COMMANDS)}")
+        request_type = COMMANDS[frame.command]
+        if request_type is None and frame.request:
+            raise ValueError(f"{frame.command} takes no request, got {frame.request!r}")
+        request = None if request_type is None else msgspec.convert(frame.request or {}, request_type)
+        reply = bus.send_command(session, run, frame.command, request, timeout_s=timeout_s)
+    except (bus.BusError, msgspec.ValidationError, ValueError) as error:
+        reply = CommandReply(ok=False, error=f"{frame.command}: {error}")
+    fields = {name: value for name, value in msgspec.structs.asdict(reply).items() if value is not None}
+    return {**head, **fields}
+
+
 def envelope(topic: str, payload: bytes) -> str:
     """The WebSocket frame for a bus message: ``{"topic": ..., "msg": <the message's JSON>}``."""
     return f'{{"topic":"{topic}","msg":{payload.decode()}}}'
@@ -55,9 +103,19 @@ class CockpitServer:
     """Serves the cockpit page of one run; start with :meth:`start`, stop with :meth:`close`."""
 
     def __init__(
-        self, session: zenoh.Session, run: str, host: str, port: int, view_url: str, push_hz: float = PUSH_HZ
+        self,
+        session: zenoh.Session,
+        run: str,
+        host: str,
+        port: int,
+        view_url: str,
+        push_hz: float = PUSH_HZ,
+        command_timeout_s: float = COMMAND_TIMEOUT_S,
     ) -> None:
         self.run = run
+        self.command_timeout_s = command_timeout_s
+        self.commands_sent = 0
+        self._session = session
         self.host = host
         self.port = port
         self.view_url = view_url
@@ -110,9 +168,34 @@ class CockpitServer:
                     sent[topic] = payload
             await asyncio.sleep(self.period_s)
 
+    async def _command(self, connection: ServerConnection, data: bytes) -> None:
+        try:
+            frame = msgspec.json.decode(data, type=CommandFrame)
+        except msgspec.ValidationError as error:
+            reply: dict[str, object] = {"ok": False, "command": None, "error": f"command refused: {error}"}
+        else:
+            self.commands_sent += 1
+            reply = await asyncio.get_running_loop().run_in_executor(
+                None, run_command, self._session, self.run, frame, self.command_timeout_s
+            )
+        try:
+            await connection.send(json.dumps({"topic": "reply", "msg": reply}))
+        except ConnectionClosed:
+            pass
+
     async def _receive(self, connection: ServerConnection) -> None:
+        pending: set[asyncio.Task[None]] = set()
         async for frame in connection:
             data = frame.encode() if isinstance(frame, str) else frame
+            try:
+                is_command = _frame_kind.decode(data).command is not None
+            except (msgspec.ValidationError, msgspec.DecodeError):
+                is_command = False
+            if is_command:
+                task = asyncio.create_task(self._command(connection, data))
+                pending.add(task)
+                task.add_done_callback(pending.discard)
+                continue
             try:
                 messages.decode(data, PilotInput)
             except (msgspec.ValidationError, msgspec.DecodeError) as error:

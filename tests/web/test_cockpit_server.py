@@ -69,3 +69,41 @@ def test_a_taken_port_is_a_clear_error(session: zenoh.Session, cockpit: CockpitS
     with pytest.raises(OSError, match=f"cannot listen on 127.0.0.1:{cockpit.port}"):
         second.start()
     second.close()
+
+
+def _ask(socket, frame: dict) -> dict:
+    socket.send(json.dumps(frame))
+    while True:
+        reply = json.loads(socket.recv(timeout=10))
+        if reply["topic"] == "reply":
+            return reply["msg"]
+
+
+def test_commands_from_the_page_reach_the_node_and_every_failure_is_a_clear_reply(
+    cockpit: CockpitServer, session: zenoh.Session
+) -> None:
+    asked: list[object] = []
+
+    def speed(request: object) -> messages.CommandReply:
+        asked.append(request)
+        return messages.CommandReply(ok=True, t_s=1.5, speed=request.speed, paused=False)  # type: ignore[attr-defined]
+
+    queryables = bus.serve_commands(session, RUN, {"speed": speed})
+    try:
+        with connect(cockpit.url.replace("http", "ws") + "ws") as socket:
+            ok = _ask(socket, {"command": "speed", "request": {"speed": 2.5}, "id": 7})
+            assert ok == {"id": 7, "command": "speed", "ok": True, "t_s": 1.5, "speed": 2.5, "paused": False}
+            assert asked == [messages.SpeedRequest(speed=2.5)]
+            bad = _ask(socket, {"command": "speed", "request": {"speed": -1}, "id": 8})
+            assert not bad["ok"] and "speed" in bad["error"] and "$.speed" in bad["error"]
+            unknown = _ask(socket, {"command": "autopilot", "id": 9})
+            assert not unknown["ok"] and "unknown command 'autopilot'" in unknown["error"]
+            nobody = _ask(socket, {"command": "pause", "id": 10})
+            assert nobody == {"id": 10, "command": "pause", "ok": False, "error": nobody["error"]}
+            assert f"no node of run {RUN!r} answered 'pause'" in nobody["error"]
+            malformed = _ask(socket, {"command": 5})
+            assert not malformed["ok"] and "command refused" in malformed["error"]
+    finally:
+        for queryable in queryables:
+            queryable.undeclare()
+    assert len(asked) == 1  # the bad request never reached the node

@@ -29,9 +29,13 @@ function connect() {
   socket = new WebSocket(`ws://${location.host}/ws`);
   socket.onmessage = (event) => {
     const frame = JSON.parse(event.data);
-    if (frame.topic === "state") { state = frame.msg; lastStateWall = performance.now(); }
+    if (frame.topic === "state") {
+      state = frame.msg; lastStateWall = performance.now();
+      timelineEnd = Math.max(timelineEnd, state.t_ns / 1e9);
+    }
     else if (frame.topic === "loop") { loop = frame.msg; }
     else if (frame.topic === "error") { el("error").textContent = frame.msg; }
+    else if (frame.topic === "reply") { onReply(frame.msg); }
   };
   socket.onclose = () => { setStatus("down", "disconnected from the viewer; retrying…"); setTimeout(connect, 1000); };
 }
@@ -52,6 +56,74 @@ fetch("/config.json").then((r) => r.json()).then((config) => {
   window.flightloopRun = config.run;
 });
 connect();
+
+// ---- run control --------------------------------------------------------------------------
+// Commands go to the viewer's server as {"command", "request", "id"}; it asks the run's node on the
+// bus and answers {"topic": "reply", "msg": {"id", "command", "ok", "error", "t_s", "paused", ...}}.
+// A status poll once a second tells a live sim (no "finished" field) from a replay.
+
+let commandId = 0;
+let statusPending = false;
+let node = null;          // null: nobody answered yet; "sim" or "replay"
+let nodePaused = false;
+let timelineEnd = 0;      // the latest run time seen, s (the replay does not say how long the log is)
+let scrubbing = false;
+
+function sendCommand(command, request = null) {
+  if (!socket || socket.readyState !== WebSocket.OPEN) { showReply({ command, ok: false, error: "not connected" }); return; }
+  commandId += 1;
+  socket.send(JSON.stringify({ command, request, id: commandId }));
+  return commandId;
+}
+window.flightloopCommand = sendCommand;
+
+function showReply(reply) {
+  const out = el("command_reply");
+  out.className = reply.ok ? "" : "failed";
+  out.textContent = reply.ok
+    ? `${reply.command}: ok · t ${fmt(reply.t_s, 2)} s${reply.paused ? " · paused" : ""}${reply.speed ? ` · ×${reply.speed}` : ""}`
+    : `${reply.command || "command"} failed: ${reply.error}`;
+}
+
+function onReply(reply) {
+  if (reply.command === "status") {
+    statusPending = false;
+    if (!reply.ok) { node = null; el("run_node").textContent = "none answering"; return; }
+  } else {
+    showReply(reply);
+  }
+  if (!reply.ok) return;
+  if (reply.finished !== undefined || reply.speed !== undefined) node = "replay";
+  else if (reply.command === "status" || node === null) node = node || "sim";
+  if (reply.paused !== undefined) nodePaused = reply.paused;
+  if (reply.t_s !== undefined) {
+    timelineEnd = Math.max(timelineEnd, reply.t_s);
+    el("run_t").textContent = `${fmt(reply.t_s, 2)} s`;
+  }
+  el("run_node").textContent = node + (nodePaused ? " (paused)" : "") + (reply.finished ? " (finished)" : "");
+  el("replay").className = node === "replay" ? "shown" : "";
+  el("replay_play").textContent = nodePaused ? "play" : "pause";
+  if (reply.speed !== undefined) el("replay_speed").value = String(reply.speed);
+  if (node === "replay" && !scrubbing && reply.t_s !== undefined) {
+    el("timeline").max = String(Math.max(timelineEnd, 1));
+    el("timeline").value = String(reply.t_s);
+    el("timeline_t").textContent = `${fmt(reply.t_s, 2)} s`;
+  }
+}
+
+setInterval(() => {
+  if (statusPending || !socket || socket.readyState !== WebSocket.OPEN) return;
+  statusPending = true;
+  sendCommand("status");
+}, 1000);
+
+el("cmd_pause").onclick = () => sendCommand("pause");
+el("cmd_resume").onclick = () => sendCommand("resume");
+el("cmd_reset").onclick = () => sendCommand("reset");
+el("replay_play").onclick = () => sendCommand(nodePaused ? "resume" : "pause");
+el("replay_speed").onchange = () => sendCommand("speed", { speed: Number(el("replay_speed").value) });
+el("timeline").oninput = () => { scrubbing = true; el("timeline_t").textContent = `${fmt(Number(el("timeline").value), 2)} s`; };
+el("timeline").onchange = () => { scrubbing = false; sendCommand("seek", { t_s: Number(el("timeline").value) }); };
 
 // ---- pilot input --------------------------------------------------------------------------
 
@@ -300,7 +372,8 @@ function draw() {
   const now = performance.now();
   if (state) {
     const age = (now - lastStateWall) / 1000;
-    if (age > 1) setStatus("stale", `no data for ${age.toFixed(0)} s`);
+    if (age > 1 && (nodePaused || (loop && loop.paused))) setStatus("stale", `paused · run ${window.flightloopRun || ""}`);
+    else if (age > 1) setStatus("stale", `no data for ${age.toFixed(0)} s`);
     else setStatus("live", `live · run ${window.flightloopRun || ""}`);
     const d = derived(state);
     ctx.clearRect(0, 0, W, H);
