@@ -1,17 +1,35 @@
-"""Trim: the controls and attitude for steady straight, wings-level flight.
+"""Trim: the controls, attitude and rates of steady (or, for a pull-up, instantaneously steady) flight.
 
-:func:`trim_straight_level` solves for angle of attack α, elevator δe and throttle so that the
-airframe's state rates are zero in level flight (flight-path angle 0, so pitch θ = α) heading north.
-The solver (scipy ``least_squares``, Levenberg–Marquardt) works on the unclamped controls; the
-solution is then checked against the model's limits, so an impossible trim says which limit it hit.
-A model with its own states (actuators, engine) has them at rest on the trim commands
-(``model.equilibrium_extra``), so their rates are zero by construction.
+:func:`trim` solves one :class:`FlightCondition` for any library aircraft, through the airframe's own
+nonlinear equations (``simulator.airframe.dynamics``), so analysis and simulation never disagree:
+
+* straight and level (the default; :func:`trim_straight_level` is this case),
+* steady climb or descent at a flight-path angle γ (``gamma_rad``; see :func:`gamma_from_vertical_speed`),
+* steady coordinated turn (β = 0) at a turn rate ω about the vertical (``turn_rate_radps``) or at a bank
+  angle (``bank_rad``), level or climbing,
+* steady-heading sideslip at a sideslip angle β (``sideslip_rad``): bank, aileron and rudder balance it,
+* symmetric pull-up at a body pitch rate (``pitch_rate_radps``), wings level: the instant at which the
+  forces and moments balance while the flight path curves up (θ̇ = q ≠ 0, so only the accelerations are
+  zero, not the attitude rates).
+
+Heading is north (ψ = 0) at the trim instant. Unknowns, always the same nine: α, β, φ, θ, δe, δa, δr,
+throttle and the turn rate ω. Equations: the six body accelerations u̇ v̇ ẇ ṗ q̇ ṙ = 0, the flight path
+(ḣ = V sin γ), and two that fix what the condition names (β, and ω or φ). The body rates are
+ω (−sin θ, sin φ cos θ, cos φ cos θ) + (0, q_pull-up, 0). A model with its own states (actuators, engine)
+has them at rest on the trim commands (``model.equilibrium_extra``), so their rates are zero by
+construction. The solver (scipy ``least_squares``, Levenberg–Marquardt) works on unclamped controls;
+the solution is then checked against the model's limits, so an impossible trim says which limit it
+hit (a surface at its stop, throttle outside 0..1, α beyond the stall or the data) and which residual
+stays large at that limit.
+
+Not here: trim on the ground (the airframe has no landing gear yet) and on the round rotating Earth
+(the airframe flies a flat Earth; :mod:`simulator.earth` is not wired to it).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -23,10 +41,10 @@ from simulator.messages import Controls
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat
 
 RESIDUAL_TOLERANCE = 1e-6
-"""Largest accepted |state rate| at trim (SI: m/s², rad/s², 1/s), position rates excluded."""
+"""Largest accepted trim residual (SI: m/s², rad/s², 1/s; flight-path error in m/s)."""
 
-_STATE_NAMES = ("n_dot", "e_dot", "d_dot", "u_dot", "v_dot", "w_dot",
-                "qw_dot", "qx_dot", "qy_dot", "qz_dot", "p_dot", "q_dot", "r_dot")  # fmt: skip
+_RESIDUAL_NAMES = ("u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot", "h_dot error", "beta error")
+_RATE_INDEX = (3, 4, 5, 10, 11, 12)
 
 
 class TrimCondition(NamedTuple):
@@ -45,17 +63,80 @@ class TrimError(ValueError):
 
 
 @dataclass(frozen=True)
+class FlightCondition:
+    """What to trim for (SI). Give at most one of ``turn_rate_radps`` and ``bank_rad``; a turn is
+    coordinated (β = 0), so it excludes ``sideslip_rad``; a pull-up is wings level and straight."""
+
+    altitude_m: float
+    tas_mps: float
+    gamma_rad: float = 0.0
+    """Flight-path angle, rad (positive climbing)."""
+    turn_rate_radps: float | None = None
+    """Rate of turn about the vertical, rad/s (positive to the right)."""
+    bank_rad: float | None = None
+    """Bank angle of a coordinated turn, rad (positive right wing down)."""
+    sideslip_rad: float = 0.0
+    """Sideslip angle β of a steady-heading sideslip, rad (positive wind from the right)."""
+    pitch_rate_radps: float = 0.0
+    """Body pitch rate of a symmetric pull-up, rad/s."""
+
+    def __post_init__(self) -> None:
+        for name in ("altitude_m", "tas_mps", "gamma_rad", "sideslip_rad", "pitch_rate_radps"):
+            if not math.isfinite(getattr(self, name)):
+                raise TrimError(f"{name} must be finite, got {getattr(self, name)!r}")
+        if not self.tas_mps > 0.0:
+            raise TrimError(f"true airspeed must be positive and finite, got {self.tas_mps!r} m/s")
+        if abs(self.gamma_rad) >= 0.5 * math.pi:
+            raise TrimError(f"flight-path angle {self.gamma_rad!r} rad must be within ±π/2")
+        if self.turn_rate_radps is not None and self.bank_rad is not None:
+            raise TrimError("give a turn rate or a bank angle, not both")
+        turning = self.turn_rate_radps is not None or self.bank_rad is not None
+        if self.bank_rad is not None and not abs(self.bank_rad) < 0.5 * math.pi:
+            raise TrimError(f"bank angle {self.bank_rad!r} rad must be within ±π/2")
+        if turning and self.sideslip_rad != 0.0:
+            raise TrimError("a turn is coordinated (sideslip 0): give a turn or a sideslip, not both")
+        if self.pitch_rate_radps != 0.0 and (turning or self.sideslip_rad != 0.0):
+            raise TrimError("a pull-up is symmetric: no turn or sideslip with a pitch rate")
+
+    @property
+    def kind(self) -> str:
+        """'level', 'climb', 'turn', 'sideslip' or 'pull-up'."""
+        if self.pitch_rate_radps != 0.0:
+            return "pull-up"
+        if self.turn_rate_radps is not None or self.bank_rad is not None:
+            return "turn"
+        if self.sideslip_rad != 0.0:
+            return "sideslip"
+        return "level" if self.gamma_rad == 0.0 else "climb"
+
+
+@dataclass(frozen=True)
 class TrimResult:
     """A trimmed flight condition: the full state (13 + the model's own), the controls, the residual."""
 
     state: State
     controls: Controls
     residual_max: float
-    """max |state rate| over all components except the position rates (SI units)."""
+    """max |residual| (SI): body accelerations, the model's own state rates, the flight-path error."""
     alpha_rad: float
     theta_rad: float
     iterations: int
     """Number of residual evaluations the solver used."""
+    condition: FlightCondition | None = field(default=None, compare=False)
+    beta_rad: float = 0.0
+    phi_rad: float = 0.0
+    turn_rate_radps: float = 0.0
+    load_factor: float = 1.0
+    """Normal load factor n = −(aero + thrust force along body z)/(m g)."""
+
+
+def gamma_from_vertical_speed(tas_mps: float, vertical_speed_mps: float) -> float:
+    """Flight-path angle γ (rad) of a climb (+) or descent (−) at ``vertical_speed_mps`` and TAS."""
+    if not abs(vertical_speed_mps) < tas_mps:
+        raise TrimError(
+            f"vertical speed {vertical_speed_mps:g} m/s must be below the airspeed {tas_mps:g} m/s"
+        )
+    return math.asin(vertical_speed_mps / tas_mps)
 
 
 def default_trim_condition(model: AircraftModel) -> TrimCondition:
@@ -65,37 +146,182 @@ def default_trim_condition(model: AircraftModel) -> TrimCondition:
 
 def level_state(altitude_m: float, tas_mps: float, alpha_rad: float) -> State:
     """13-state of wings-level flight heading north at ``altitude_m`` with θ = α (level flight path)."""
-    q = euler_to_quat(0.0, alpha_rad, 0.0)
-    return (0.0, 0.0, -altitude_m, tas_mps * math.cos(alpha_rad), 0.0, tas_mps * math.sin(alpha_rad),
-            *q, 0.0, 0.0, 0.0)  # fmt: skip
+    return flight_state(altitude_m, tas_mps, alpha_rad, 0.0, 0.0, alpha_rad, (0.0, 0.0, 0.0))
 
 
-def _residual_max(rates: State) -> tuple[float, str]:
-    worst = max(range(3, 13), key=lambda i: abs(rates[i]))
-    return abs(rates[worst]), _STATE_NAMES[worst]
+def flight_state(
+    altitude_m: float,
+    tas_mps: float,
+    alpha_rad: float,
+    beta_rad: float,
+    phi_rad: float,
+    theta_rad: float,
+    omega_body_radps: tuple[float, float, float],
+) -> State:
+    """13-state heading north (ψ = 0) at the origin from air data, attitude and body rates (SI)."""
+    ca, sa, cb, sb = math.cos(alpha_rad), math.sin(alpha_rad), math.cos(beta_rad), math.sin(beta_rad)
+    q = euler_to_quat(phi_rad, theta_rad, 0.0)
+    return (0.0, 0.0, -altitude_m, tas_mps * ca * cb, tas_mps * sb, tas_mps * sa * cb, *q, *omega_body_radps)
 
 
-def _extra_states(model: AircraftModel, de: float, thr: float) -> tuple[float, ...]:
+def _extra_states(model: AircraftModel, de: float, da: float, dr: float, thr: float) -> tuple[float, ...]:
     if isinstance(model, FixedWingModel):
         return ()
-    de, _, _, thr = clamp_controls(
-        model, Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
+    de, da, dr, thr = clamp_controls(
+        model, Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr)
     )
-    return model.equilibrium_extra(de, 0.0, 0.0, thr)
+    return model.equilibrium_extra(de, da, dr, thr)
 
 
-def _initial_guess(model: AircraftModel, h: float, v: float) -> tuple[float, float, float]:
+def _initial_guess(
+    model: AircraftModel, h: float, v: float, load_factor: float
+) -> tuple[float, float, float]:
     """(α, δe, throttle): from the linear lift and moment equations for a derivative model."""
     if not isinstance(model, FixedWingModel):
         return model.trim_guess(h, v)
     from simulator.atmosphere import isa  # local: isa validates the altitude with a clear message
 
     qbar = 0.5 * isa(h).density_kgm3 * v * v
-    cl_needed = model.mass_kg * G0_MPS2 / (qbar * model.wing_area_m2)
+    cl_needed = load_factor * model.mass_kg * G0_MPS2 / (qbar * model.wing_area_m2)
     alpha0 = (cl_needed - model.cl0_nd) / model.cl_alpha_per_rad
     alpha0 = max(min(alpha0, 0.5), -0.5)
     de0 = -(model.cm0_nd + model.cm_alpha_per_rad * alpha0) / model.cm_de_per_rad
     return alpha0, de0, 0.5
+
+
+def _describe(c: FlightCondition) -> str:
+    parts = [f"h = {c.altitude_m:g} m", f"TAS = {c.tas_mps:g} m/s"]
+    if c.gamma_rad:
+        parts.append(f"gamma = {c.gamma_rad:g} rad")
+    if c.turn_rate_radps is not None:
+        parts.append(f"turn rate = {c.turn_rate_radps:g} rad/s")
+    if c.bank_rad is not None:
+        parts.append(f"bank = {c.bank_rad:g} rad")
+    if c.sideslip_rad:
+        parts.append(f"sideslip = {c.sideslip_rad:g} rad")
+    if c.pitch_rate_radps:
+        parts.append(f"pitch rate = {c.pitch_rate_radps:g} rad/s")
+    return f"{c.kind} at " + ", ".join(parts)
+
+
+class _Problem:
+    """The trim equations of one model and condition, as functions of the nine unknowns."""
+
+    def __init__(self, model: AircraftModel, condition: FlightCondition) -> None:
+        self.model, self.c = model, condition
+        self.rates_fn = dynamics(model).rates
+
+    def state_and_controls(self, z: np.ndarray) -> tuple[State, tuple[float, float, float, float]]:
+        alpha, beta, phi, theta, de, da, dr, thr, omega = (float(v) for v in z)
+        st, ct = math.sin(theta), math.cos(theta)
+        q = omega * math.sin(phi) * ct + self.c.pitch_rate_radps
+        rates = (-omega * st, q, omega * math.cos(phi) * ct)
+        x = flight_state(self.c.altitude_m, self.c.tas_mps, alpha, beta, phi, theta, rates)
+        return x + _extra_states(self.model, de, da, dr, thr), (de, da, dr, thr)
+
+    def residuals(self, z: np.ndarray, x: State | None = None, u: tuple | None = None) -> list[float]:
+        """u̇ v̇ ẇ ṗ q̇ ṙ, ḣ error, β error, then ω or φ error, then the model's own state rates."""
+        if x is None:
+            x, u = self.state_and_controls(z)
+        r = self.rates_fn(x, *u)
+        c = self.c
+        last = z[2] - c.bank_rad if c.bank_rad is not None else z[8] - (c.turn_rate_radps or 0.0)
+        return [
+            *(r[i] for i in _RATE_INDEX),
+            -r[2] - c.tas_mps * math.sin(c.gamma_rad),
+            z[1] - c.sideslip_rad,
+            last,
+            *r[13:],
+        ]
+
+
+def _worst(residuals: list[float]) -> tuple[float, str]:
+    names = (*_RESIDUAL_NAMES, "bank/turn-rate error", *(f"state {13 + i} rate" for i in range(99)))
+    i = max(range(len(residuals)), key=lambda k: abs(residuals[k]))
+    return abs(residuals[i]), names[i]
+
+
+def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
+    """Trim ``model`` at ``condition`` (see the module docstring for what is solved and held).
+
+    Raises TrimError naming the limit that was hit (stall angle of attack, a surface at its stop,
+    throttle above 1 or below 0) and the residual that stays large there, or naming the residual when
+    the solver does not converge below :data:`RESIDUAL_TOLERANCE`. Raises ValueError (the
+    atmosphere's) for an altitude outside the standard atmosphere.
+    """
+    from simulator.atmosphere import isa  # local: isa validates the altitude with a clear message
+
+    c = condition
+    isa(c.altitude_m)
+    problem = _Problem(model, c)
+    if c.bank_rad is not None:
+        phi0 = c.bank_rad
+        omega0 = G0_MPS2 * math.tan(phi0) / c.tas_mps
+    else:
+        omega0 = c.turn_rate_radps or 0.0
+        phi0 = math.atan(omega0 * c.tas_mps / G0_MPS2)
+    n0 = 1.0 / math.cos(phi0) + c.tas_mps * c.pitch_rate_radps / G0_MPS2
+    alpha0, de0, thr0 = _initial_guess(model, c.altitude_m, c.tas_mps, n0)
+    z0 = np.array([alpha0, c.sideslip_rad, phi0, alpha0 + c.gamma_rad, de0, 0.0, 0.0, thr0, omega0])
+    n_eq = 9
+
+    solution = least_squares(
+        lambda z: problem.residuals(z)[:n_eq], z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+        x_scale=np.array([0.1, 0.1, 0.3, 0.1, 0.1, 0.1, 0.1, 0.5, 0.1]),
+    )  # fmt: skip
+    z = solution.x
+    alpha, beta, phi, theta, de, da, dr, thr, omega = (float(v) for v in z)
+    x, u = problem.state_and_controls(z)
+    worst, worst_name = _worst(problem.residuals(z, x, u))
+    where = _describe(c)
+
+    limits_hit = []
+    if alpha > model.alpha_stall_rad:
+        limits_hit.append(
+            f"speed below stall: alpha {alpha:.4f} rad exceeds the stall limit {model.alpha_stall_rad:g} rad"
+        )
+    for name, value, limit in (
+        ("elevator", de, model.elevator_max_rad),
+        ("aileron", da, model.aileron_max_rad),
+        ("rudder", dr, model.rudder_max_rad),
+    ):
+        if abs(value) > limit:
+            limits_hit.append(f"{name} at its stop: {value:.4f} rad needed, limit ±{limit:g} rad")
+    if thr > 1.0:
+        limits_hit.append(f"throttle would exceed 1 ({thr:.4f} needed)")
+    if thr < 0.0:
+        limits_hit.append(f"throttle would be below 0 ({thr:.4f} needed)")
+    if limits_hit:
+        de_c, da_c, dr_c, thr_c = clamp_controls(
+            model, Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr)
+        )
+        z_c = np.array([min(alpha, model.alpha_stall_rad), beta, phi, theta, de_c, da_c, dr_c, thr_c, omega])
+        limited = problem.residuals(z_c)
+        value, name = _worst(limited)
+        signed = limited[[abs(v) for v in limited].index(value)]
+        raise TrimError(
+            f"cannot trim {where}: {'; '.join(limits_hit)}; at the limit, residual {name} stays "
+            f"{signed:+.4g} (|{value:.3g}| > {RESIDUAL_TOLERANCE:g})"
+        )
+    if not worst < RESIDUAL_TOLERANCE:
+        raise TrimError(
+            f"cannot trim {where}: solver stopped ({solution.message}) with residual {worst_name} "
+            f"= {worst:.3g} > {RESIDUAL_TOLERANCE:g}"
+        )
+    fz = dynamics(model).forces(x, *u)[2]
+    return TrimResult(
+        state=x,
+        controls=Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr),
+        residual_max=worst,
+        alpha_rad=alpha,
+        theta_rad=theta,
+        iterations=int(solution.nfev),
+        condition=c,
+        beta_rad=beta,
+        phi_rad=phi,
+        turn_rate_radps=omega,
+        load_factor=-fz / (model.mass_kg * G0_MPS2),
+    )
 
 
 def trim_straight_level(
@@ -104,73 +330,25 @@ def trim_straight_level(
     """Trim ``model`` for straight, wings-level, constant-altitude flight heading north.
 
     ``altitude_m`` (geometric, m) and ``tas_mps`` (true airspeed, m/s) default to the aircraft
-    file's trim condition. Raises TrimError naming the limit that was hit (stall angle of attack,
-    elevator stop, throttle above 1 or below 0) and the residual that stays large, or naming the
-    residual when the solver does not converge below :data:`RESIDUAL_TOLERANCE`.
+    file's trim condition. Errors as :func:`trim`.
     """
     default = default_trim_condition(model)
     h = default.altitude_m if altitude_m is None else float(altitude_m)
     v = default.tas_mps if tas_mps is None else float(tas_mps)
-    if not (v > 0.0 and math.isfinite(v)):
-        raise TrimError(f"true airspeed must be positive and finite, got {v!r} m/s")
-    state_rates = dynamics(model).rates
+    return trim(model, FlightCondition(h, v))
 
-    def full_state(alpha: float, de: float, thr: float) -> State:
-        return level_state(h, v, alpha) + _extra_states(model, de, thr)
 
-    def rates(z: np.ndarray) -> State:
-        alpha, de, thr = float(z[0]), float(z[1]), float(z[2])
-        return state_rates(full_state(alpha, de, thr), de, 0.0, 0.0, thr)
-
-    def residual(z: np.ndarray) -> list[float]:
-        r = rates(z)
-        return [r[3], r[5], r[11]]
-
-    from simulator.atmosphere import isa  # local: isa validates the altitude with a clear message
-
-    isa(h)
-    alpha0, de0, thr0 = _initial_guess(model, h, v)
-    solution = least_squares(
-        residual, np.array([alpha0, de0, thr0]), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-        x_scale=np.array([0.1, 0.1, 0.5]),
-    )  # fmt: skip
-    alpha, de, thr = (float(value) for value in solution.x)
-    worst, worst_name = _residual_max(rates(solution.x))
-    where = f"at h = {h:g} m, TAS = {v:g} m/s"
-
-    limits_hit = []
-    if alpha > model.alpha_stall_rad:
-        limits_hit.append(
-            f"speed below stall: alpha {alpha:.4f} rad exceeds the stall limit {model.alpha_stall_rad:g} rad"
-        )
-    if abs(de) > model.elevator_max_rad:
-        limits_hit.append(f"elevator at its stop: {de:.4f} rad needed, limit ±{model.elevator_max_rad:g} rad")
-    if thr > 1.0:
-        limits_hit.append(f"throttle would exceed 1 ({thr:.4f} needed)")
-    if thr < 0.0:
-        limits_hit.append(f"throttle would be below 0 ({thr:.4f} needed)")
-    if limits_hit:
-        de_c, _, _, thr_c = clamp_controls(
-            model, Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
-        )
-        alpha_c = min(alpha, model.alpha_stall_rad)
-        limited = state_rates(full_state(alpha_c, de_c, thr_c), de_c, 0.0, 0.0, thr_c)
-        value, name = _residual_max(limited)
-        raise TrimError(
-            f"cannot trim {where}: {'; '.join(limits_hit)}; at the limit, residual {name} stays "
-            f"{limited[_STATE_NAMES.index(name)]:+.4g} (|{value:.3g}| > {RESIDUAL_TOLERANCE:g})"
-        )
-    if not worst < RESIDUAL_TOLERANCE:
-        raise TrimError(
-            f"cannot trim {where}: solver stopped ({solution.message}) with residual {worst_name} "
-            f"= {worst:.3g} > {RESIDUAL_TOLERANCE:g}"
-        )
-    controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=thr)
-    return TrimResult(
-        state=full_state(alpha, de, thr),
-        controls=controls,
-        residual_max=worst,
-        alpha_rad=alpha,
-        theta_rad=alpha,
-        iterations=int(solution.nfev),
-    )
+__all__ = [
+    "DEFAULT_TRIM",
+    "RESIDUAL_TOLERANCE",
+    "FlightCondition",
+    "TrimCondition",
+    "TrimError",
+    "TrimResult",
+    "default_trim_condition",
+    "flight_state",
+    "gamma_from_vertical_speed",
+    "level_state",
+    "trim",
+    "trim_straight_level",
+]
