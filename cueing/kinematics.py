@@ -94,8 +94,8 @@ def forward_kinematics(
 ) -> Array:
     """The pose whose legs have ``leg_lengths_m``: Newton–Raphson from ``initial_pose`` (the last pose).
 
-    Raises ValueError if it does not converge to ``tolerance_m`` (max leg-length residual) in
-    ``max_iterations`` (unreachable lengths, or a start too far away / across a singularity).
+    Raises ValueError at a singular Jacobian, or without convergence to ``tolerance_m`` (largest
+    leg-length residual) in ``max_iterations`` (unreachable lengths, or a start too far away).
     """
     target = np.asarray(leg_lengths_m, dtype=float)
     q = np.zeros(6) if initial_pose is None else np.array(initial_pose, dtype=float)
@@ -103,7 +103,12 @@ def forward_kinematics(
         residual = inverse_kinematics(geometry, q) - target
         if np.max(np.abs(residual)) <= tolerance_m:
             return q
-        q = q - np.linalg.solve(jacobian(geometry, q), residual)
+        try:
+            q = q - np.linalg.solve(jacobian(geometry, q), residual)
+        except np.linalg.LinAlgError:
+            raise ValueError(
+                f"forward kinematics of {geometry.name!r}: singular Jacobian at {np.round(q, 4).tolist()}"
+            ) from None
     residual = inverse_kinematics(geometry, q) - target
     if np.max(np.abs(residual)) <= tolerance_m:
         return q

@@ -96,7 +96,7 @@ def turbulence(dt_s: float = 0.01, seed: int = 0, duration_s: float = 30.0) -> M
     Standard deviations: specific force 0.3 / 0.5 / 1.0 m/s² (x, y, z), rates 3 / 2 / 1 deg/s.
     """
     rng = np.random.default_rng(seed)
-    n = int(round(duration_s / dt_s))
+    n = round(duration_s / dt_s)
     sigma = np.array([0.3, 0.5, 1.0, *np.radians([3.0, 2.0, 1.0])])
     tau_s = 0.5
     a = np.exp(-dt_s / tau_s)

@@ -59,13 +59,17 @@ def false_cues(perceived_reference: ArrayLike, perceived_actual: ArrayLike, thre
 
 
 def delay_s(reference: ArrayLike, actual: ArrayLike, dt_s: float, max_lag_s: float = 1.0) -> float:
-    """Lag (s, ≥ 0 when ``actual`` trails) maximising the cross-correlation of two 1-D signals."""
-    a = np.asarray(reference, dtype=float) - np.mean(reference)
-    b = np.asarray(actual, dtype=float) - np.mean(actual)
-    max_lag = int(round(max_lag_s / dt_s))
+    """Lag (s, > 0 when ``actual`` trails) maximising the correlation of two 1-D signals over their
+    overlap (Pearson per lag, so shorter overlaps at long lags are not penalised)."""
+    a = np.asarray(reference, dtype=float)
+    b = np.asarray(actual, dtype=float)
+    max_lag = min(round(max_lag_s / dt_s), len(a) // 2)
     lags = np.arange(-max_lag, max_lag + 1)
     n = len(a)
-    scores = [np.dot(a[max(0, -lag) : n - max(0, lag)], b[max(0, lag) : n - max(0, -lag)]) for lag in lags]
+    scores = [
+        correlation(a[max(0, -lag) : n - max(0, lag), None], b[max(0, lag) : n - max(0, -lag), None])[0]
+        for lag in lags
+    ]
     return float(lags[int(np.argmax(scores))] * dt_s)
 
 

@@ -12,13 +12,18 @@ specific force there); the specific force includes gravity (at rest it is (0, 0,
 :class:`cueing.safety.SafetyStage` before it reaches the legs.
 """
 
-from cueing.washout.base import PoseCommand, WashoutAlgorithm, head_specific_force
+from cueing.washout.base import NeutralWashout, PoseCommand, WashoutAlgorithm, head_specific_force
 from cueing.washout.classical import ClassicalParameters, ClassicalWashout
 from cueing.washout.mpc import MpcParameters, MpcWashout
 from cueing.washout.optimal import OptimalParameters, OptimalWashout
 
-ALGORITHMS = {"classical": ClassicalWashout, "optimal": OptimalWashout, "mpc": MpcWashout}
-"""The algorithms by name, each constructible with default parameters."""
+ALGORITHMS = {
+    "classical": ClassicalWashout,
+    "optimal": OptimalWashout,
+    "mpc": MpcWashout,
+    "neutral": NeutralWashout,
+}
+"""The algorithms by name, constructible with default parameters ("neutral": no motion, the reference)."""
 
 
 def make_algorithm(name: str) -> WashoutAlgorithm:
@@ -35,6 +40,7 @@ __all__ = [
     "ClassicalWashout",
     "MpcParameters",
     "MpcWashout",
+    "NeutralWashout",
     "OptimalParameters",
     "OptimalWashout",
     "PoseCommand",

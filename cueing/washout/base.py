@@ -57,6 +57,28 @@ class WashoutAlgorithm(Protocol):
         ...
 
 
+class NeutralWashout:
+    """No motion: the platform holds neutral. The reference every cueing algorithm should beat."""
+
+    name = "neutral"
+
+    def initial_state(self) -> None:
+        """No state."""
+        return None
+
+    def step(
+        self,
+        state: None,
+        specific_force_head_body_mps2: ArrayLike,
+        omega_head_body_radps: ArrayLike,
+        dt_s: float,
+    ) -> PoseCommand:
+        """The neutral pose, at rest."""
+        check_inputs(specific_force_head_body_mps2, omega_head_body_radps, dt_s)
+        zero = np.zeros(3)
+        return PoseCommand(zero, zero, zero, zero, zero, zero)
+
+
 def head_specific_force(
     specific_force_cg_body_mps2: ArrayLike,
     omega_body_radps: ArrayLike,

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from scipy.linalg import block_diag
 
 from cueing.platform import GRAVITY_MPS2
+from cueing.washout.base import PoseCommand
 from pilot_models.vestibular import (
     CANALS,
     canal_transfer_function,
@@ -52,6 +53,11 @@ class Channel:
     Fe: Array
     position_index: int | None
     angle_index: int | None
+
+    @property
+    def axes(self) -> list[int]:
+        """The platform pose axes this channel drives (translation first), also its input order."""
+        return [a for a in (self.translational_axis, self.rotational_axis) if a is not None]
 
     @property
     def platform_indices(self) -> list[int]:
@@ -117,6 +123,33 @@ def make_channel(name: str, translational_axis: int | None, rotational_axis: int
     return Channel(
         name, translational_axis, rotational_axis, A, B, E, Ce, De, Fe, position_index, angle_index
     )
+
+
+class PoseAssembler:
+    """Collects the channels' platform states and inputs of one step into a :class:`PoseCommand`."""
+
+    def __init__(self) -> None:
+        self.pose = np.zeros(6)
+        self.rates = np.zeros(6)
+        self.accelerations = np.zeros(3)
+
+    def add(self, channel: Channel, z: Array, u: Array) -> None:
+        """Take the channel's position, velocity and angle from its state z and acceleration/rate from u."""
+        if channel.position_index is not None:
+            axis = channel.translational_axis
+            self.pose[axis] = z[channel.position_index]
+            self.rates[axis] = z[channel.position_index + 1]
+            self.accelerations[axis] = u[0]
+        if channel.angle_index is not None:
+            axis = channel.rotational_axis
+            self.pose[axis] = z[channel.angle_index]
+            self.rates[axis] = u[-1]
+
+    def command(self, previous_euler_rate_radps: Array, dt_s: float) -> PoseCommand:
+        """The pose command; Euler accelerations by differencing the rates over the step."""
+        euler_acceleration = (self.rates[3:] - previous_euler_rate_radps) / dt_s
+        pose, rates = self.pose, self.rates
+        return PoseCommand(pose[:3], rates[:3], self.accelerations, pose[3:], rates[3:], euler_acceleration)
 
 
 def standard_channels() -> tuple[Channel, ...]:

@@ -150,7 +150,7 @@ class ClassicalWashout:
         Ad, Bd = state.filters.at(dt_s)
         state.x = Ad @ state.x + Bd @ u
         y = self.system.C @ state.x + self.system.D @ u
-        # outputs: x,v,a of surge/sway/heave (9), tilt low-pass f_x, f_y (2), angle and rate of roll/pitch/yaw (6)
+        # outputs: x, v, a of surge/sway/heave (9); tilt low-pass f_x, f_y (2); angle, rate per rotation (6)
         position, velocity, acceleration = y[0:9:3], y[1:9:3], y[2:9:3]
         f_low = y[9:11]
         angle_hp, rate_hp = y[11:17:2], y[12:17:2]

@@ -30,7 +30,7 @@ from cueing.washout.base import (
     PoseCommand,
     check_inputs,
 )
-from cueing.washout.channels import Channel, standard_channels
+from cueing.washout.channels import Channel, PoseAssembler, standard_channels
 
 Array = NDArray[np.float64]
 
@@ -46,7 +46,9 @@ class MpcParameters:
     horizon_steps: int = 12
     block_s: float = 0.15
     perceived_force_weight: float = 1.0
-    perceived_rate_weight: float = 10.0
+    perceived_rate_weight: float = 100.0
+    """Per (rad/s)² of perceived rotation error; 10× the optimal washout's: at 10 the MPC tilts at the
+    platform's 20 deg/s rate limit to make sustained specific force, at 100 at ≈ 7 deg/s."""
     position_weight: float = 2.0
     velocity_weight: float = 0.5
     angle_weight: float = 0.5
@@ -300,15 +302,12 @@ class MpcWashout:
         """Solve every channel's QP and advance the platform by ``dt_s``; ``state`` is updated in place."""
         f, w = check_inputs(specific_force_head_body_mps2, omega_head_body_radps, dt_s)
         stimulus = np.concatenate([f - GRAVITY_BODY_AT_REST_MPS2, w])
-        pose = np.zeros(6)
-        rates = np.zeros(6)
-        accelerations = np.zeros(3)
+        assembler = PoseAssembler()
         state.problems = []
         for k, predictor in enumerate(self.predictors):
             channel = predictor.channel
             m = channel.B.shape[1]
-            axes = [a for a in (channel.translational_axis, channel.rotational_axis) if a is not None]
-            inputs = stimulus[axes]
+            inputs = stimulus[channel.axes]
             qp = self.quadratic_program(predictor, state.z[k], inputs)
             state.problems.append(qp)
             shifted = np.concatenate([state.plans[k][m:], state.plans[k][-m:]])
@@ -320,17 +319,7 @@ class MpcWashout:
             u = plan[:m]
             Ad, BEd = state.caches[k].at(dt_s)
             state.z[k] = Ad @ state.z[k] + BEd @ np.concatenate([u, inputs])
-            z = state.z[k]
-            if channel.position_index is not None:
-                axis = channel.translational_axis
-                pose[axis], rates[axis], accelerations[axis] = (
-                    z[channel.position_index],
-                    z[channel.position_index + 1],
-                    u[0],
-                )
-            if channel.angle_index is not None:
-                axis = channel.rotational_axis
-                pose[axis], rates[axis] = z[channel.angle_index], u[-1]
-        euler_acceleration = (rates[3:] - state.euler_rate_radps) / dt_s
-        state.euler_rate_radps = rates[3:]
-        return PoseCommand(pose[:3], rates[:3], accelerations, pose[3:], rates[3:], euler_acceleration)
+            assembler.add(channel, state.z[k], u)
+        command = assembler.command(state.euler_rate_radps, dt_s)
+        state.euler_rate_radps = command.euler_rate_radps
+        return command

@@ -25,7 +25,7 @@ from cueing.washout.base import (
     PoseCommand,
     check_inputs,
 )
-from cueing.washout.channels import Channel, standard_channels
+from cueing.washout.channels import Channel, PoseAssembler, standard_channels
 
 Array = NDArray[np.float64]
 
@@ -140,27 +140,14 @@ class OptimalWashout:
         """One step of every channel's washout filter; ``state`` is advanced in place."""
         f, w = check_inputs(specific_force_head_body_mps2, omega_head_body_radps, dt_s)
         stimulus = np.concatenate([f - GRAVITY_BODY_AT_REST_MPS2, w])
-        pose = np.zeros(6)
-        rates = np.zeros(6)
-        accelerations = np.zeros(3)
+        assembler = PoseAssembler()
         for k, filt in enumerate(self.filters):
             channel = filt.channel
-            axes = [a for a in (channel.translational_axis, channel.rotational_axis) if a is not None]
-            inputs = stimulus[axes]
+            inputs = stimulus[channel.axes]
             Ad, Bd = state.caches[k].at(dt_s)
             state.z[k] = Ad @ state.z[k] + Bd @ inputs
             u = filt.system.C @ state.z[k] + filt.system.D @ inputs
-            z = state.z[k]
-            if channel.position_index is not None:
-                axis = channel.translational_axis
-                pose[axis], rates[axis], accelerations[axis] = (
-                    z[channel.position_index],
-                    z[channel.position_index + 1],
-                    u[0],
-                )
-            if channel.angle_index is not None:
-                axis = channel.rotational_axis
-                pose[axis], rates[axis] = z[channel.angle_index], u[-1]
-        euler_acceleration = (rates[3:] - state.euler_rate_radps) / dt_s
-        state.euler_rate_radps = rates[3:]
-        return PoseCommand(pose[:3], rates[:3], accelerations, pose[3:], rates[3:], euler_acceleration)
+            assembler.add(channel, state.z[k], u)
+        command = assembler.command(state.euler_rate_radps, dt_s)
+        state.euler_rate_radps = command.euler_rate_radps
+        return command
