@@ -35,7 +35,9 @@ from typing import NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, isa
+from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.messages import Controls
+from simulator.propulsion import power_rate
 from simulator.rigid_body import (
     State,
     Vec3,
@@ -51,6 +53,60 @@ _V_MIN_MPS = 1e-3
 
 
 _NAN_ATMOSPHERE = Atmosphere(math.nan, math.nan, math.nan, math.nan)
+
+
+class AirMotion(NamedTuple):
+    """The air's motion at the aircraft during one tick (held constant over the tick's RK4 stages).
+
+    ``wind_ned_mps``: the mean wind, the air's velocity over the ground in NED (m/s), e.g. from
+    :meth:`simulator.wind.WindField.velocity_ned_mps`; ``gust_body_mps`` and ``gust_body_radps``: the
+    turbulence's gust velocity (m/s) and angular velocity (rad/s) in body axes, e.g. a
+    :class:`simulator.turbulence.Gust`. The aerodynamics see the air-relative velocity
+    ``v_body − R_nbᵀ w_ned − gust`` and the air-relative rates ``ω − gust rates``.
+    """
+
+    wind_ned_mps: Vec3 = (0.0, 0.0, 0.0)
+    gust_body_mps: Vec3 = (0.0, 0.0, 0.0)
+    gust_body_radps: Vec3 = (0.0, 0.0, 0.0)
+
+    @classmethod
+    def from_gust(cls, wind_ned_mps: Vec3, gust: tuple[float, ...]) -> AirMotion:
+        """From a wind (NED, m/s) and a 6-tuple gust (u, v, w m/s, p, q, r rad/s, body axes)."""
+        return cls(wind_ned_mps, (gust[0], gust[1], gust[2]), (gust[3], gust[4], gust[5]))
+
+
+CALM = AirMotion()
+"""Still air: the airframe's default."""
+
+
+def air_relative_state(x: State, air: AirMotion) -> State:
+    """``x`` with its body velocity and rates replaced by those relative to the air (same length).
+
+    The wind is rotated into body axes with the state's own attitude, so each RK4 stage sees it at
+    the stage's attitude.
+    """
+    (wn, we, wd), (gu, gv, gw), (gp, gq, gr) = air
+    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+    # R_nbᵀ w: the wind in body axes (rotate_ned_to_body, written out for speed)
+    wu = (
+        (1.0 - 2.0 * (qy * qy + qz * qz)) * wn
+        + 2.0 * (qx * qy + qw * qz) * we
+        + 2.0 * (qx * qz - qw * qy) * wd
+    )
+    wv = (
+        2.0 * (qx * qy - qw * qz) * wn
+        + (1.0 - 2.0 * (qx * qx + qz * qz)) * we
+        + 2.0 * (qy * qz + qw * qx) * wd
+    )
+    ww = (
+        2.0 * (qx * qz + qw * qy) * wn
+        + 2.0 * (qy * qz - qw * qx) * we
+        + (1.0 - 2.0 * (qx * qx + qy * qy)) * wd
+    )
+    return (
+        x[0], x[1], x[2], x[3] - wu - gu, x[4] - wv - gv, x[5] - ww - gw,
+        qw, qx, qy, qz, x[10] - gp, x[11] - gq, x[12] - gr, *x[13:],
+    )  # fmt: skip
 
 
 class AirframeOutputs(NamedTuple):
@@ -151,11 +207,22 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
     return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps
 
 
-def _derivatives(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> State:
-    fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, x, de, da, dr, thr)
+def _forces_in_air(
+    P: tuple, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+) -> tuple:
+    return _forces(P, x if air is None else air_relative_state(x, air), de, da, dr, thr)
+
+
+def _derivatives(
+    P: tuple, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+) -> State:
+    xa = x if air is None else air_relative_state(x, air)
+    fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, xa, de, da, dr, thr)
     inv_m, props = P[0], P[-1]
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
-    u, w = x[3], x[5]
+    # α̇ of the air-relative velocity, with the air's motion held over the tick (the rotation of the
+    # wind into body axes, −ω × R_nbᵀw, is neglected in α̇ only)
+    u, w = xa[3], xa[5]
     vxz2 = u * u + w * w
     if vxz2 > 0.0:
         alpha_dot = (u * dw - w * du) / vxz2
@@ -166,12 +233,14 @@ def _derivatives(P: tuple, x: State, de: float, da: float, dr: float, thr: float
 
 
 class Dynamics(NamedTuple):
-    """A model's physics as plain functions of (state, δe rad, δa rad, δr rad, throttle)."""
+    """A model's physics as plain functions of (state, δe rad, δa rad, δr rad, throttle, air=None);
+    ``air`` is an :class:`AirMotion` (None: still air)."""
 
     rates: Callable[..., State]
     """All state rates (SI)."""
     forces: Callable[..., tuple]
-    """(fx, fy, fz N body, mx, my, mz N·m, α rad, β rad, V m/s, q̄ Pa, speed of sound m/s)."""
+    """(fx, fy, fz N body, mx, my, mz N·m, α rad, β rad, V m/s, q̄ Pa, speed of sound m/s); α, β and
+    V relative to the air."""
     n_states: int
 
 
@@ -182,11 +251,34 @@ def dynamics(model: AircraftModel) -> Dynamics:
         return cached
     if isinstance(model, FixedWingModel):
         P = _params(model)
-        result = Dynamics(partial(_derivatives, P), partial(_forces, P), 13)
+        result = Dynamics(partial(_derivatives, P), partial(_forces_in_air, P), 13)
     else:
-        result = Dynamics(model.rates, model.forces, model.n_states)
+        result = Dynamics(partial(_daveml_rates, model), partial(_daveml_forces, model), model.n_states)
     object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
     return result
+
+
+def _daveml_forces(
+    model: DaveMLAircraft, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+) -> tuple:
+    return model.forces(x if air is None else air_relative_state(x, air), de, da, dr, thr)
+
+
+def _daveml_rates(
+    model: DaveMLAircraft, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+) -> State:
+    if air is None:
+        return model.rates(x, de, da, dr, thr)
+    # as DaveMLAircraft.rates, with the forces of the air-relative state and the body's own kinematics
+    fx, fy, fz, mx, my, mz = model.forces(air_relative_state(x, air), de, da, dr, thr)[:6]
+    du, dv, dw = translational_acceleration(1.0 / model.mass_properties.mass_kg, x, fx, fy, fz)
+    return (
+        *assemble_derivatives(model.mass_properties, x, du, dv, dw, mx, my, mz),
+        *model.elevator.rates((x[13],), de),
+        *model.aileron.rates((x[14],), da),
+        *model.rudder.rates((x[15],), dr),
+        power_rate(x[16], 100.0 * thr),
+    )
 
 
 def n_states(model: AircraftModel) -> int:
@@ -194,28 +286,38 @@ def n_states(model: AircraftModel) -> int:
     return dynamics(model).n_states
 
 
-def derivatives(model: AircraftModel, x: State, controls: Controls) -> State:
-    """The 13 state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits).
+def derivatives(model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None) -> State:
+    """The state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits), in
+    the air's motion ``air`` (default: still air).
 
     Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range (-5 km to 86 km). A
     non-finite state (NaN anywhere, including the altitude) gives non-finite rates instead of an
     exception, so that a diverged run can be detected with :func:`is_finite`.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    return dynamics(model).rates(x, de, da, dr, thr)
+    return dynamics(model).rates(x, de, da, dr, thr, air)
 
 
-def step(model: AircraftModel, x: State, controls: Controls, dt_s: float) -> State:
-    """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step)."""
+def step(
+    model: AircraftModel, x: State, controls: Controls, dt_s: float, air: AirMotion | None = None
+) -> State:
+    """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step), in the
+    air's motion ``air`` held over the step (default: still air)."""
     de, da, dr, thr = clamp_controls(model, controls)
     rates = dynamics(model).rates
-    return rk4_step(lambda s: rates(s, de, da, dr, thr), x, dt_s)
+    return rk4_step(lambda s: rates(s, de, da, dr, thr, air), x, dt_s)
 
 
-def outputs(model: AircraftModel, x: State, controls: Controls) -> AirframeOutputs:
-    """Kinematics and air data at state ``x``; specific force = (aero + thrust force)/mass, body axes."""
+def outputs(
+    model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None
+) -> AirframeOutputs:
+    """Kinematics and air data at state ``x``; specific force = (aero + thrust force)/mass, body axes.
+
+    α, β, true airspeed, Mach and q̄ are relative to the air (``air``, default still air); the
+    velocities are relative to the ground.
+    """
     de, da, dr, thr = clamp_controls(model, controls)
-    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces(x, de, da, dr, thr)
+    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces(x, de, da, dr, thr, air)
     q = (x[6], x[7], x[8], x[9])
     v_body = (x[3], x[4], x[5])
     inv_m = 1.0 / model.mass_properties.mass_kg
@@ -234,6 +336,11 @@ def outputs(model: AircraftModel, x: State, controls: Controls) -> AirframeOutpu
         mach=vt / a,
         qbar_pa=qbar,
     )
+
+
+def wingspan_m(model: AircraftModel) -> float:
+    """The model's reference wingspan, m (for the turbulence rate terms)."""
+    return model.span_m if isinstance(model, FixedWingModel) else model._geometry[1]  # type: ignore[attr-defined]
 
 
 def is_finite(x: State) -> bool:

@@ -84,6 +84,17 @@ def _add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _wind(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(part) for part in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"wind must be three finite numbers N,E,D in m/s, got {text!r}")
+    return values  # type: ignore[return-value]
+
+
 def _add_fly(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "fly",
@@ -117,6 +128,19 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="MPS",
         help="trim true airspeed, m/s (default: the aircraft's)",
+    )
+    parser.add_argument(
+        "--wind",
+        type=_wind,
+        default=(0.0, 0.0, 0.0),
+        metavar="N,E,D",
+        help="steady wind, the air's velocity (north, east, down), m/s (default 0,0,0)",
+    )
+    parser.add_argument(
+        "--turbulence",
+        choices=("none", "light", "moderate", "severe"),
+        default="none",
+        help="Dryden turbulence per MIL-F-8785C, seeded by --seed (default none)",
     )
     parser.add_argument(
         "--wait-for",

@@ -92,6 +92,8 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         run=args.run,
         altitude_m=args.altitude,
         tas_mps=args.speed,
+        wind_ned_mps=args.wind,
+        turbulence=args.turbulence,
     )
 
 

@@ -31,6 +31,8 @@ from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.trim import TrimResult, trim_straight_level
+from simulator.turbulence import Turbulence, TurbulenceConfig
+from simulator.wind import SteadyWind, WindField
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
 
@@ -56,6 +58,11 @@ class SimConfig:
     altitude_m: float | None = None
     tas_mps: float | None = None
     stats_rate_hz: float = 10.0
+    wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Steady wind, the air's velocity over the ground (north, east, down), m/s."""
+    turbulence: Literal["none", "light", "moderate", "severe"] = "none"
+    """MIL-F-8785C severity of continuous turbulence, seeded from ``seed``."""
+    turbulence_model: Literal["dryden", "von_karman"] = "dryden"
 
 
 @dataclass(frozen=True)
@@ -105,10 +112,16 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
 
 
 def state_message(
-    model: AircraftModel, x: tuple[float, ...], controls: Controls, tick: int, dt_ns: int
+    model: AircraftModel,
+    x: tuple[float, ...],
+    controls: Controls,
+    tick: int,
+    dt_ns: int,
+    air: airframe.AirMotion | None = None,
 ) -> State:
-    """The State message of airframe state ``x`` at ``tick`` with the ``controls`` applied."""
-    out = airframe.outputs(model, x, controls)
+    """The State message of airframe state ``x`` at ``tick`` with the ``controls`` applied, in the
+    air's motion ``air`` (air data relative to the air)."""
+    out = airframe.outputs(model, x, controls, air)
     return State(
         t_ns=tick * dt_ns,
         seq=tick,
@@ -183,6 +196,20 @@ class SimNode:
         self.dt_ns = tick_period_ns(config.rate_hz)
         self.trim: TrimResult = trim_straight_level(self.model, config.altitude_m, config.tas_mps)
         self.inbox = PilotInbox()
+        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)),))
+        self.turbulence = (
+            None
+            if config.turbulence == "none"
+            else Turbulence(
+                TurbulenceConfig(
+                    wingspan_m=airframe.wingspan_m(self.model),
+                    dt_s=self.dt_ns * 1e-9,
+                    model=config.turbulence_model,
+                    severity=config.turbulence,
+                ),
+                seed=config.seed,
+            )
+        )
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
         self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
@@ -225,6 +252,15 @@ class SimNode:
         pacer.start(tick)
         self._event(tick, "resumed")
 
+    def _air(self, t_s: float, x: tuple[float, ...], tas_mps: float) -> airframe.AirMotion:
+        """The air's motion this tick (once per tick, in this order): the wind at the height, then the
+        turbulence stepped at the height and the last tick's airspeed. Flat Earth: ground at d = 0."""
+        h_agl_m = -x[2]
+        wind = self.wind.velocity_ned_mps(t_s, h_agl_m)
+        if self.turbulence is None:
+            return airframe.AirMotion(wind)
+        return airframe.AirMotion.from_gust(wind, self.turbulence.step(h_agl_m, tas_mps))
+
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
         config, model, dt_ns = self.config, self.model, self.dt_ns
@@ -246,6 +282,7 @@ class SimNode:
         next_reject_report = 0.0
         end_reason = "stopped"
         tick = 0
+        tas_mps = math.hypot(*x[3:6])
         pacer.start()
         wall_start = time.perf_counter()
         while True:
@@ -264,10 +301,14 @@ class SimNode:
                 continue
             pacer.begin(tick)
             controls = controls_from_pilot(model, trim_controls, self.inbox.latest)
-            state = state_message(model, x, controls, tick, dt_ns)
-            physics_start = time.perf_counter_ns()
+            air_start = time.perf_counter_ns()
+            air = self._air(tick * dt_s, x, tas_mps)
+            air_ns = time.perf_counter_ns() - air_start
+            state = state_message(model, x, controls, tick, dt_ns, air)
+            tas_mps = state.tas_mps
+            physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:
-                x_next = airframe.step(model, x, controls, dt_s)
+                x_next = airframe.step(model, x, controls, dt_s, air)
                 if not airframe.is_finite(x_next):
                     frozen_reason = "airframe state became non-finite; holding the last finite state"
                 elif x_next[2] > 0.0:
