@@ -5,8 +5,9 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
 
 * ``GET /`` serves ``web/assets/cockpit.html`` (PFD drawn on a canvas, readouts, the 3D view in a frame,
   keyboard and Gamepad-API input); ``GET /config.json`` tells the page its run and the 3D view's URL.
-* ``/ws`` pushes the latest ``state`` and ``loop`` messages of the run (the bus bytes, unchanged) to each
-  page at ``push_hz``, latest sample only, so a slow or stalled browser only slows its own socket.
+* ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
+  unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
+  its own socket.
 * Each text frame the page sends is a :class:`~simulator.messages.PilotInput` in JSON. It is validated
   like any bus message; a valid one is published, byte for byte, on ``flightloop/<run>/pilot``; a bad
   one is refused with ``{"topic": "error", ...}`` naming the field, and counted.
@@ -126,7 +127,7 @@ class CockpitServer:
         self._latest: dict[str, bytes] = {}
         self._subscribers = [
             session.declare_subscriber(bus.key(run, topic), self._keep_latest(topic))
-            for topic in ("state", "loop")
+            for topic in ("state", "loop", "events")
         ]
         self._pilot = session.declare_publisher(bus.key(run, "pilot"))
         self._loop = asyncio.new_event_loop()

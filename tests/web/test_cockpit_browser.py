@@ -4,15 +4,12 @@ and a gamepad (injected through the page's Gamepad API) fly it. Screenshots go t
 
 from __future__ import annotations
 
-import re
 import time
 
 import pytest
-import zenoh
-from viewer_harness import ARTIFACTS, start_fly, stop_fly
+from viewer_harness import ARTIFACTS, BusWatch, shown, start_fly, stop_fly, wait_for
 
-from simulator import bus, messages
-from simulator.messages import PilotInput, State
+from simulator import bus
 
 pytestmark = pytest.mark.browser
 RUN = "cockpit"
@@ -24,39 +21,6 @@ navigator.getGamepads = () => [window.__pad];
 """
 
 
-class BusWatch:
-    """The latest State and every PilotInput of the run, as another node on the bus sees them."""
-
-    def __init__(self, session: zenoh.Session) -> None:
-        self.state: State | None = None
-        self.inputs: list[tuple[float, PilotInput]] = []
-        self._subscriber = session.declare_subscriber(bus.key(RUN, "**"), self._on_sample)
-
-    def _on_sample(self, sample: zenoh.Sample) -> None:
-        topic = str(sample.key_expr).rsplit("/", 1)[-1]
-        if topic == "state":
-            self.state = messages.decode(sample.payload.to_bytes(), State)
-        elif topic == "pilot":
-            self.inputs.append((time.monotonic(), messages.decode(sample.payload.to_bytes(), PilotInput)))
-
-
-def shown(page: object, element: str) -> float:
-    """The number shown in a readout of the page (e.g. ``alt_ft`` shows ``3281 ft``)."""
-    text = page.inner_text(f"#{element}")  # type: ignore[attr-defined]
-    match = re.search(r"-?\d+(\.\d+)?", text)
-    assert match, f"#{element} shows {text!r}"
-    return float(match.group())
-
-
-def wait_for(condition, timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 @pytest.mark.parametrize("view", ["off", "on"])
 def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
     page: object, endpoint: str, view: str
@@ -64,7 +28,7 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     process, urls = start_fly(endpoint, RUN)
     session = bus.open_session(endpoint)
-    watch = BusWatch(session)
+    watch = BusWatch(session, RUN)
     try:
         page.add_init_script(FAKE_GAMEPAD)  # type: ignore[attr-defined]
         page.goto(urls["cockpit"] + "?view=" + view)  # type: ignore[attr-defined]

@@ -14,6 +14,7 @@ import signal
 import subprocess
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,8 +23,8 @@ import pytest
 import zenoh
 from PIL import Image
 
-from simulator import bus
-from simulator.messages import Controls, LoopStats, State, encode
+from simulator import bus, messages
+from simulator.messages import Controls, LoopStats, PilotInput, State, encode
 from tests.helpers import FLIGHTLOOP, REPO, free_port
 from web.scene import quaternion_from_euler, rotation_matrix
 
@@ -243,10 +244,14 @@ def start_fly(endpoint: str, run: str) -> tuple[subprocess.Popen[str], dict[str,
 
     The names are those the viewer prints, ``viewer`` (the 3D view) and ``cockpit`` (the PFD page).
     """
+    return start_with_urls(["fly", "--bus", endpoint, "--run", run, "--port", str(free_port())])
+
+
+def start_with_urls(arguments: list[str]) -> tuple[subprocess.Popen[str], dict[str, str]]:
+    """Start ``flightloop <arguments>`` (fly or view); wait for the viewer and cockpit URLs it prints."""
     process = subprocess.Popen(
-        [*FLIGHTLOOP, "fly", "--bus", endpoint, "--run", run, "--port", str(free_port())],
-        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )  # fmt: skip
+        [*FLIGHTLOOP, *arguments], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
     lines: queue.SimpleQueue[str] = queue.SimpleQueue()
     threading.Thread(target=lambda: [lines.put(line) for line in process.stdout], daemon=True).start()
     deadline = time.monotonic() + 30
@@ -262,12 +267,12 @@ def start_fly(endpoint: str, run: str) -> tuple[subprocess.Popen[str], dict[str,
                 urls[name] = line.split(" ", 1)[1].strip()
     if len(urls) < 2:
         process.kill()
-        pytest.fail(f"fly did not start its viewer and cockpit; output: {''.join(seen)!r}")
+        pytest.fail(f"{arguments[0]} did not start its viewer and cockpit; output: {''.join(seen)!r}")
     return process, urls
 
 
 def stop_fly(process: subprocess.Popen[str]) -> int:
-    """SIGTERM a fly process and return its exit code (killed if it does not stop in 30 s)."""
+    """SIGTERM a fly (or view) process and return its exit code (killed if it does not stop in 30 s)."""
     process.send_signal(signal.SIGTERM)
     try:
         return process.wait(timeout=30)
@@ -275,3 +280,37 @@ def stop_fly(process: subprocess.Popen[str]) -> int:
         process.kill()
         process.wait()
         return -9
+
+
+class BusWatch:
+    """The latest State and every PilotInput of the run, as another node on the bus sees them."""
+
+    def __init__(self, session: zenoh.Session, run: str) -> None:
+        self.state: State | None = None
+        self.inputs: list[tuple[float, PilotInput]] = []
+        self._subscriber = session.declare_subscriber(bus.key(run, "**"), self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic == "state":
+            self.state = messages.decode(sample.payload.to_bytes(), State)
+        elif topic == "pilot":
+            self.inputs.append((time.monotonic(), messages.decode(sample.payload.to_bytes(), PilotInput)))
+
+
+def shown(page: object, element: str) -> float:
+    """The number shown in a readout of the page (e.g. ``alt_ft`` shows ``3281 ft``)."""
+    text = page.inner_text(f"#{element}")  # type: ignore[attr-defined]
+    match = re.search(r"-?\d+(\.\d+)?", text)
+    assert match, f"#{element} shows {text!r}"
+    return float(match.group())
+
+
+def wait_for(condition: Callable[[], object], timeout_s: float = 10.0) -> bool:
+    """Poll ``condition`` every 50 ms until it is true (True) or ``timeout_s`` passed (False)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return False

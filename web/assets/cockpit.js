@@ -1,5 +1,5 @@
 // flightloop cockpit page: primary flight display from the sim's State, and pilot input to the sim.
-// Messages arrive from /ws as {"topic": "state"|"loop"|"error", "msg": ...}; State fields are SI
+// Messages arrive from /ws as {"topic": "state"|"loop"|"events"|"error"|"reply", "msg": ...}; State fields are SI
 // (m, m/s, rad, Pa; NED / body FRD) and converted to display units here, once.
 "use strict";
 
@@ -34,6 +34,9 @@ function connect() {
       timelineEnd = Math.max(timelineEnd, state.t_ns / 1e9);
     }
     else if (frame.topic === "loop") { loop = frame.msg; }
+    else if (frame.topic === "events") {
+      el("last_event").textContent = `${frame.msg.kind}${frame.msg.text ? ": " + frame.msg.text : ""} (t ${fmt(frame.msg.t_ns / 1e9, 2)} s)`;
+    }
     else if (frame.topic === "error") { el("error").textContent = frame.msg; }
     else if (frame.topic === "reply") { onReply(frame.msg); }
   };
