@@ -60,7 +60,8 @@ def false_cues(perceived_reference: ArrayLike, perceived_actual: ArrayLike, thre
 
 def delay_s(reference: ArrayLike, actual: ArrayLike, dt_s: float, max_lag_s: float = 1.0) -> float:
     """Lag (s, > 0 when ``actual`` trails) maximising the correlation of two 1-D signals over their
-    overlap (Pearson per lag, so shorter overlaps at long lags are not penalised)."""
+    overlap (Pearson per lag, so shorter overlaps at long lags are not penalised); NaN when no lag
+    correlates positively (e.g. a platform that does not move)."""
     a = np.asarray(reference, dtype=float)
     b = np.asarray(actual, dtype=float)
     max_lag = min(round(max_lag_s / dt_s), len(a) // 2)
@@ -70,7 +71,8 @@ def delay_s(reference: ArrayLike, actual: ArrayLike, dt_s: float, max_lag_s: flo
         correlation(a[max(0, -lag) : n - max(0, lag), None], b[max(0, lag) : n - max(0, -lag), None])[0]
         for lag in lags
     ]
-    return float(lags[int(np.argmax(scores))] * dt_s)
+    best = int(np.argmax(scores))
+    return float(lags[best] * dt_s) if scores[best] > 0.0 else float("nan")
 
 
 def workspace_use(leg_lengths_m: ArrayLike, geometry: PlatformGeometry) -> float:

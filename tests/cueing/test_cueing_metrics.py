@@ -25,6 +25,7 @@ def test_error_correlation_and_delay_of_known_signals() -> None:
     late = np.sin(t - 0.23)
     assert delay_s(np.sin(t), late, 0.01) == pytest.approx(0.23)
     assert delay_s(np.sin(t), np.sin(t + 0.1), 0.01) == pytest.approx(-0.1)
+    assert np.isnan(delay_s(np.sin(t), np.zeros_like(t), 0.01))
 
 
 def test_false_cues_count_wrong_sign_motion_above_threshold() -> None:
