@@ -1,0 +1,233 @@
+"""Scripted pilots: a timeline of control inputs, each started by a trigger, evaluated tick by tick.
+
+A :class:`Script` is immutable data: a tuple of :class:`ControlInput` (a shape on one control axis,
+with amplitude and timing) and the :class:`Trigger` that starts each. What changes while a script runs
+is a :class:`ScriptState` (the time each input was started, ``None`` until its trigger fires). One pure
+function advances both::
+
+    state = initial_state(script)
+    state, out = scripted_input(script, state, Conditions(t_s, altitude_change_m, airspeed_mps))
+
+``out`` (:class:`ScriptedInput`) holds normalised stick and pedal deflections (−1..1, added to the trim
+by the sim, +stick_pitch is aft stick) and a throttle change from trim (``None`` while no throttle input
+has started). Inputs on the same axis add; the sum is clipped to −1..1.
+
+Shapes (τ = time since the input started, A = amplitude, w = ``width_s``, T = ``duration_s``):
+
+* ``step``: A for τ ≥ 0 (held for T if given, else to the end of the run).
+* ``pulse``: A for 0 ≤ τ < w.
+* ``doublet``: +A for w, then −A for w.
+* ``3-2-1-1``: +A for 3w, −A for 2w, +A for w, −A for w (7w in all).
+* ``ramp``: A·τ/T up to τ = T, then A held.
+* ``sweep``: A·sin φ(τ) for τ < T, the frequency rising linearly from ``omega_start_rad_s`` to
+  ``omega_end_rad_s`` (φ = ω0 τ + (ω1 − ω0) τ²/(2T)).
+* ``sum-of-sines``: A·Σ aᵢ sin(ωᵢ τ + φᵢ) for τ < T (``omegas_rad_s``, ``amplitudes``, ``phases_rad``).
+
+Triggers (the first time the condition holds, plus ``delay_s``): ``time`` (sim time ≥ value, s),
+``altitude_change_above`` / ``altitude_change_below`` (altitude minus the altitude at the start of the
+run, m), ``airspeed_above`` / ``airspeed_below`` (true airspeed, m/s), ``after`` (the named input of the
+script has ended, or the name is in ``Conditions.events``). Inputs are resolved in order each tick, so an
+input started by a later one starts one tick after its trigger fires.
+
+The file format (TOML) that ``simulator.pilot_script`` loads is described in ``pilot_models/README.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+AXES = ("stick_pitch", "stick_roll", "pedal", "throttle")
+"""Control axes a script drives: normalised stick and pedal, and throttle (change from trim, 0..1 scale)."""
+
+SHAPES = ("step", "pulse", "doublet", "3-2-1-1", "ramp", "sweep", "sum-of-sines")
+"""Input shapes, see the module docstring."""
+
+EDGE_TOLERANCE = 1e-9
+"""Tolerance (in input widths) on segment edges: sim time k·dt lands on an edge only up to rounding."""
+
+TriggerKind = Literal[
+    "time", "altitude_change_above", "altitude_change_below", "airspeed_above", "airspeed_below", "after"
+]
+TRIGGER_KINDS: tuple[str, ...] = TriggerKind.__args__
+
+
+@dataclass(frozen=True)
+class Trigger:
+    """Starts an input ``delay_s`` seconds after ``kind`` first holds for ``value`` (s, m, m/s or a name)."""
+
+    kind: TriggerKind = "time"
+    value: float | str = 0.0
+    delay_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class ControlInput:
+    """One shape on one axis; lengths in s, frequencies in rad/s, amplitude in normalised units."""
+
+    axis: str
+    shape: str
+    amplitude: float
+    start: Trigger = field(default_factory=Trigger)
+    width_s: float = 1.0
+    duration_s: float | None = None
+    omega_start_rad_s: float = 0.0
+    omega_end_rad_s: float = 0.0
+    omegas_rad_s: tuple[float, ...] = ()
+    amplitudes: tuple[float, ...] = ()
+    phases_rad: tuple[float, ...] = ()
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if self.axis not in AXES:
+            raise ValueError(f"axis {self.axis!r} is not one of {', '.join(AXES)}")
+        if self.shape not in SHAPES:
+            raise ValueError(f"shape {self.shape!r} is not one of {', '.join(SHAPES)}")
+        if not self.width_s > 0:
+            raise ValueError(f"width_s must be > 0 s, got {self.width_s}")
+        needs_duration = self.shape in ("ramp", "sweep", "sum-of-sines")
+        if self.duration_s is None and needs_duration:
+            raise ValueError(f"shape {self.shape!r} needs duration_s")
+        if self.duration_s is not None and not self.duration_s > 0:
+            raise ValueError(f"duration_s must be > 0 s, got {self.duration_s}")
+        if self.shape == "sum-of-sines" and not (
+            len(self.omegas_rad_s) == len(self.amplitudes) == len(self.phases_rad) > 0
+        ):
+            raise ValueError("sum-of-sines needs omegas_rad_s, amplitudes and phases_rad of one length ≥ 1")
+
+    @property
+    def length_s(self) -> float:
+        """How long the input lasts once started (s); ``inf`` for a step without a duration."""
+        if self.shape == "pulse":
+            return self.width_s
+        if self.shape == "doublet":
+            return 2 * self.width_s
+        if self.shape == "3-2-1-1":
+            return 7 * self.width_s
+        if self.shape in ("sweep", "sum-of-sines") or (self.shape == "step" and self.duration_s):
+            return float(self.duration_s)
+        return math.inf  # step without duration, ramp (held at its end value)
+
+    def ended(self, tau_s: float) -> bool:
+        """True once the input is over, ``tau_s`` seconds after it started (never for an endless input)."""
+        return tau_s / self.width_s + EDGE_TOLERANCE >= self.length_s / self.width_s
+
+    def value(self, tau_s: float) -> float:
+        """The input ``tau_s`` seconds after it started (0 before it starts and after it ends).
+
+        Segment edges are found in units of ``width_s`` with a 1e-9 tolerance, so a sample that falls on
+        an edge up to rounding (t = k·dt) belongs to the segment that starts there.
+        """
+        widths = tau_s / self.width_s + EDGE_TOLERANCE
+        if widths < 0 or self.ended(tau_s):
+            return 0.0
+        a = self.amplitude
+        if self.shape in ("step", "pulse"):
+            return a
+        if self.shape == "doublet":
+            return a if widths < 1 else -a
+        if self.shape == "3-2-1-1":
+            return a * (1.0, 1.0, 1.0, -1.0, -1.0, 1.0, -1.0)[int(widths)]
+        if self.shape == "ramp":
+            return a * min(tau_s / self.duration_s, 1.0)
+        if self.shape == "sweep":
+            w0, w1, length = self.omega_start_rad_s, self.omega_end_rad_s, self.duration_s
+            return a * math.sin(w0 * tau_s + (w1 - w0) * tau_s**2 / (2 * length))
+        return a * sum(
+            ai * math.sin(wi * tau_s + pi)
+            for wi, ai, pi in zip(self.omegas_rad_s, self.amplitudes, self.phases_rad, strict=True)
+        )
+
+
+@dataclass(frozen=True)
+class Script:
+    """A scripted pilot: its inputs in file order, and a name for the logs."""
+
+    inputs: tuple[ControlInput, ...]
+    name: str = "script"
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """What triggers look at: sim time (s), altitude change since the start (m), true airspeed (m/s)."""
+
+    t_s: float
+    altitude_change_m: float = 0.0
+    airspeed_mps: float = 0.0
+    events: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True)
+class ScriptState:
+    """When each input of the script started (sim time, s), ``None`` while its trigger has not fired."""
+
+    start_times_s: tuple[float | None, ...]
+
+
+@dataclass(frozen=True)
+class ScriptedInput:
+    """The script's controls: normalised deflections added to trim, throttle change (None: untouched)."""
+
+    stick_pitch: float = 0.0
+    stick_roll: float = 0.0
+    pedal: float = 0.0
+    throttle_delta: float | None = None
+
+
+def initial_state(script: Script) -> ScriptState:
+    """No input started yet."""
+    return ScriptState((None,) * len(script.inputs))
+
+
+def _fired(trigger: Trigger, conditions: Conditions, ended: set[str]) -> bool:
+    kind, value = trigger.kind, trigger.value
+    if kind == "after":
+        return value in ended or value in conditions.events
+    return {
+        "time": conditions.t_s >= value,
+        "altitude_change_above": conditions.altitude_change_m > value,
+        "altitude_change_below": conditions.altitude_change_m < value,
+        "airspeed_above": conditions.airspeed_mps > value,
+        "airspeed_below": conditions.airspeed_mps < value,
+    }[kind]
+
+
+def _clip(value: float) -> float:
+    return min(1.0, max(-1.0, value))
+
+
+def scripted_input(
+    script: Script, state: ScriptState, conditions: Conditions
+) -> tuple[ScriptState, ScriptedInput]:
+    """Fire the triggers that hold at ``conditions`` and return the new state and the controls at its time.
+
+    An input whose trigger fires now starts at ``conditions.t_s + delay_s`` (time triggers at their
+    value + delay, so a time-triggered input does not depend on the tick it is noticed at).
+    """
+    t = conditions.t_s
+    starts = list(state.start_times_s)
+    ended: set[str] = set()
+    totals = dict.fromkeys(AXES, 0.0)
+    throttle_active = False
+    for i, item in enumerate(script.inputs):
+        if starts[i] is None and _fired(item.start, conditions, ended):
+            base = float(item.start.value) if item.start.kind == "time" else t
+            starts[i] = base + item.start.delay_s
+        start = starts[i]
+        if start is None:
+            continue
+        tau = t - start
+        if item.name and item.ended(tau):
+            ended.add(item.name)
+        if tau >= 0:
+            totals[item.axis] += item.value(tau)
+            throttle_active |= item.axis == "throttle"
+    out = ScriptedInput(
+        _clip(totals["stick_pitch"]),
+        _clip(totals["stick_roll"]),
+        _clip(totals["pedal"]),
+        totals["throttle"] if throttle_active else None,
+    )
+    new_state = state if tuple(starts) == state.start_times_s else replace(state, start_times_s=tuple(starts))
+    return new_state, out

@@ -1,0 +1,71 @@
+"""The sim's pilot source for ``fly --pilot``: a script's inputs plus its synthetic pilot, tick by tick.
+
+:class:`ScriptedPilotSource` turns a :class:`~simulator.pilot_script.PilotPlan` into a
+:class:`~simulator.messages.PilotInput` for each tick, from the tick's sim time and the State published
+on the previous tick (``None`` on the first tick: the trim). The scripted inputs
+(:func:`pilot_models.scripted.scripted_input`) and the synthetic pilot's stick add on their axis; the
+sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1.
+Everything is a function of the tick and the states before it, so the same script and seed give the
+same run bit for bit.
+"""
+
+from __future__ import annotations
+
+from pilot_models import scripted
+from simulator.aircraft import AircraftModel
+from simulator.messages import PilotInput, State
+from simulator.pilot_script import PilotPlan, load_pilot_script
+from simulator.synthetic_pilot import ControlsFor, SyntheticPilot
+from simulator.trim import TrimResult
+
+
+class ScriptedPilotSource:
+    """The pilot input of a script (and its ``[pilot]`` task) for each tick of a run."""
+
+    def __init__(
+        self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
+        seed: int,
+    ) -> None:  # fmt: skip
+        self.plan, self.dt_s = plan, dt_s
+        self.trim_altitude_m = -trim.state[2]
+        self.trim_throttle = trim.controls.throttle
+        self.synthetic = (
+            None if plan.task is None else SyntheticPilot(plan.task, model, trim, controls_for, dt_s, seed)
+        )
+        self.source_name = f"script:{plan.script.name}"[:64]
+        self.reset()
+
+    def reset(self) -> None:
+        """Start the script's triggers and the synthetic pilot afresh (after a reset of the run)."""
+        self.state = scripted.initial_state(self.plan.script)
+        if self.synthetic is not None:
+            self.synthetic.reset()
+
+    def pilot_input(self, t_s: float, last_state: State | None) -> PilotInput:
+        """The pilot input for the tick at sim time ``t_s`` (s), seeing ``last_state`` (previous tick's)."""
+        conditions = scripted.Conditions(
+            t_s,
+            0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
+            0.0 if last_state is None else last_state.tas_mps,
+        )
+        self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
+        sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
+        if self.synthetic is not None:
+            sticks[self.synthetic.axis] += self.synthetic.stick(t_s, last_state)
+        throttle = None
+        if out.throttle_delta is not None:
+            throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))
+        clipped = {axis: min(1.0, max(-1.0, value)) for axis, value in sticks.items()}
+        return PilotInput(t_ns=round(t_s * 1e9), seq=0, throttle=throttle, source=self.source_name, **clipped)
+
+
+def pilot_source(
+    name_or_path: str,
+    model: AircraftModel,
+    trim: TrimResult,
+    controls_for: ControlsFor,
+    dt_s: float,
+    seed: int,
+) -> ScriptedPilotSource:
+    """Load the script ``name_or_path`` (path or shipped name) and make its pilot source."""
+    return ScriptedPilotSource(load_pilot_script(name_or_path), model, trim, controls_for, dt_s, seed)

@@ -1,0 +1,133 @@
+"""Synthetic pilots in the loop: a ``pilot_models`` pilot model closing a loop on the sim's State.
+
+Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.PilotTask`):
+
+* ``pitch-hold``: displayed error θ_target − θ (rad) → stick_pitch.
+* ``bank-hold``: φ_target − φ (rad) → stick_roll.
+* ``altitude-hold``: an outer altitude loop over the pitch-hold loop: θ_target = θ_trim +
+  K_h·(h_target − h), limited to ±``PITCH_COMMAND_LIMIT_RAD``. The outer loop follows McRuer's
+  multi-loop rule (outer crossover well below the inner one): h/θ ≈ V/s near its crossover, so the pure
+  gain K_h = ω_outer / V with ω_outer = ωc_inner / ``OUTER_LOOP_SEPARATION`` gives the crossover law
+  there.
+
+The pilot model's parameters follow its own adjustment rules (``pilot_models.synthetic``) for the
+controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
+run's trim. ``simulator/linearise.py`` did not exist when this was written, so the element comes from
+:func:`attitude_element`: the Jacobian of one RK4 step of the airframe at trim (central differences),
+turned back into a continuous system exactly (matrix logarithm of the zero-order-hold pair).
+
+Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
+previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from scipy import linalg
+
+from pilot_models import elements, synthetic
+from pilot_models.elements import ControlledElement
+from simulator import airframe
+from simulator.aircraft import AircraftModel
+from simulator.messages import Controls, PilotInput, State
+from simulator.pilot_script import PilotTask
+from simulator.rigid_body import quat_to_euler
+from simulator.trim import TrimResult
+
+PITCH_COMMAND_LIMIT_RAD = math.radians(10.0)
+"""Largest pitch-attitude change from trim the altitude loop asks of the pitch loop."""
+
+OUTER_LOOP_SEPARATION = 8.0
+"""Inner (attitude) crossover over outer (altitude) crossover frequency."""
+
+ATTITUDE_AXES = {
+    "pitch-hold": ("stick_pitch", 1),
+    "bank-hold": ("stick_roll", 0),
+    "altitude-hold": ("stick_pitch", 1),
+}
+"""Task → (stick axis, index of the attitude angle in (φ, θ, ψ))."""
+
+ControlsFor = Callable[[PilotInput], Controls]
+
+
+def attitude_element(
+    model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float
+) -> ControlledElement:
+    """The controlled element Euler angle ``angle`` (0 φ, 1 θ) over the normalised stick ``axis``, about
+    ``trim``: the airframe's RK4 step linearised by central differences, converted to continuous time by
+    the matrix logarithm of [[A_d, B_d], [0, 1]] (exact for a zero-order hold)."""
+    x0 = np.asarray(trim.state, dtype=float)
+    n = x0.size
+
+    def step(x: np.ndarray, u: float) -> np.ndarray:
+        return np.asarray(airframe.step(model, tuple(x), controls_for(PilotInput(**{axis: u})), dt_s))
+
+    def angle_of(x: np.ndarray) -> float:
+        return quat_to_euler(tuple(x[6:10]))[angle]
+
+    ad, c = np.zeros((n, n)), np.zeros(n)
+    for i in range(n):
+        h = 1e-6 * max(1.0, abs(x0[i]))
+        dx = np.zeros(n)
+        dx[i] = h
+        ad[:, i] = (step(x0 + dx, 0.0) - step(x0 - dx, 0.0)) / (2 * h)
+        c[i] = (angle_of(x0 + dx) - angle_of(x0 - dx)) / (2 * h)
+    du = 1e-4
+    bd = (step(x0, du) - step(x0, -du)) / (2 * du)
+    augmented = np.zeros((n + 1, n + 1))
+    augmented[:n, :n], augmented[:n, n], augmented[n, n] = ad, bd, 1.0
+    log = np.real(linalg.logm(augmented)) / dt_s
+    return elements.from_lti((log[:n, :n], log[:n, n : n + 1], c[None, :], np.zeros((1, 1))), dt_s, axis)
+
+
+def pilot_model(name: str, element: ControlledElement, remnant: float) -> synthetic.LinearPilot:
+    """The pilot model ``name`` adjusted to ``element`` by its own rules."""
+    makers = {
+        "crossover": synthetic.crossover_model,
+        "precision": synthetic.precision_model,
+        "structural": synthetic.structural_model,
+    }
+    return makers[name](element, remnant)
+
+
+class SyntheticPilot:
+    """A pilot model flying a task on the sim: ``stick(t_s, state)`` gives its stick deflection."""
+
+    def __init__(
+        self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
+        seed: int,
+    ) -> None:  # fmt: skip
+        self.task, self.dt_s, self.seed = task, dt_s, seed
+        self.axis, self.angle = ATTITUDE_AXES[task.task]
+        self.element = attitude_element(model, trim, controls_for, self.axis, self.angle, dt_s)
+        self.model = pilot_model(task.model, self.element, task.remnant)
+        self.trim_angle_rad = quat_to_euler(tuple(trim.state[6:10]))[self.angle]
+        self.trim_altitude_m = -trim.state[2]
+        omega_inner = synthetic.CROSSOVER_RULES[self.element.integrators][0]
+        self.altitude_gain_rad_per_m = omega_inner / OUTER_LOOP_SEPARATION / math.hypot(*trim.state[3:6])
+        self.reset()
+
+    def reset(self) -> None:
+        """The pilot at rest (fresh delay line, filters and remnant generator)."""
+        self.state = self.model.initial_state(self.dt_s, self.seed)
+
+    def target_angle_rad(self, t_s: float, state: State | None) -> float:
+        """The attitude the pilot is holding at ``t_s`` (rad)."""
+        stepped = t_s >= self.task.at_s
+        if self.task.task != "altitude-hold":
+            return self.trim_angle_rad + (self.task.target if stepped else 0.0)
+        h = self.trim_altitude_m if state is None else state.h_msl_m
+        error_m = self.trim_altitude_m + (self.task.target if stepped else 0.0) - h
+        command = self.altitude_gain_rad_per_m * error_m
+        return self.trim_angle_rad + max(-PITCH_COMMAND_LIMIT_RAD, min(PITCH_COMMAND_LIMIT_RAD, command))
+
+    def stick(self, t_s: float, state: State | None) -> float:
+        """The pilot's stick on its axis for this tick (normalised, −1..1), from the last State seen."""
+        angle = self.trim_angle_rad if state is None else state.euler_rad[self.angle]
+        error = self.target_angle_rad(t_s, state) - angle
+        if self.angle == 0:
+            error = math.remainder(error, 2 * math.pi)
+        return max(-1.0, min(1.0, self.model.step(self.state, error, self.dt_s)))

@@ -1,0 +1,112 @@
+"""Pilot scripts: the loader's errors, the shipped scripts, and ``fly --pilot`` bit for bit."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from recordings.reader import read_messages
+from simulator import messages
+from simulator.aircraft import load_aircraft
+from simulator.pilot_script import PilotScriptError, load_pilot_script, shipped_scripts
+from tests.helpers import FLIGHTLOOP, REPO
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    return path
+
+
+def test_every_shipped_script_loads() -> None:
+    names = shipped_scripts()
+    assert {"3-2-1-1", "pitch-doublet", "bank-to-bank", "level-turn", "climb-level-off", "pitch-hold"} <= set(
+        names
+    )
+    for name in names:
+        plan = load_pilot_script(name)
+        assert plan.script.inputs or plan.task is not None
+
+
+GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
+
+
+@pytest.mark.parametrize(
+    ("text", "complaint"),
+    [
+        ('[[input]]\naxis = "stick_pitch"\nshape = = 3\n', "not valid TOML: Invalid value (at line 3"),
+        (f"[[input]]\n{GOOD_INPUT}\n[[input]]\n" + GOOD_INPUT.replace("stick_pitch", "flaps"),
+         "line 7: [input[1]] axis: 'flaps' is not one of stick_pitch"),
+        (f"[[input]]\n{GOOD_INPUT}width_s = -1\n", "line 5: [input[0]] width_s: must be > 0, not -1"),
+        (f"[[input]]\n{GOOD_INPUT}amplitud = 3\n", "line 5: [input[0]] amplitud: unknown key 'amplitud'"),
+        (f"[[input]]\n{GOOD_INPUT}at_s = 1\nafter = \"x\"\n", "line 6: [input[0]] after: give one trigger"),
+        (f"[[input]]\n{GOOD_INPUT}after = \"nobody\"\n", "line 5: [input[0]] after: 'nobody' names no input"),
+        (f"[[input]]\n{GOOD_INPUT}at_s = \"soon\"\n", "line 5: [input[0]] at_s: must be a finite number"),
+        ('[[input]]\naxis = "pedal"\nshape = "ramp"\namplitude = 0.1\n',
+         "line 1: [input[0]]: shape 'ramp' needs"),
+        ('[[input]]\naxis = "pedal"\namplitude = 0.1\n', "line 1: [input[0]]: missing key 'shape'"),
+        ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_m = 3\n',
+         "line 4: [pilot] target_m: task"),
+        ('[pilot]\nmodel = "guru"\ntask = "pitch-hold"\n', "line 2: [pilot] model: 'guru' is not one of"),
+        ('name = "empty"\n', "nothing to fly"),
+    ],
+)  # fmt: skip
+def test_bad_script_errors_name_file_line_key_and_value(tmp_path: Path, text: str, complaint: str) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(PilotScriptError) as error:
+        load_pilot_script(str(path))
+    assert str(error.value).startswith(f"pilot script {path}")
+    assert complaint in str(error.value)
+
+
+def test_unknown_script_name_lists_the_shipped_ones() -> None:
+    with pytest.raises(PilotScriptError, match=r"no shipped script of that name .*3-2-1-1"):
+        load_pilot_script("barrel-roll")
+
+
+def fly(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [*FLIGHTLOOP, "fly", "--headless", "--fast", *args],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def test_bad_script_on_the_command_line_is_one_line_error(tmp_path: Path, endpoint: str) -> None:
+    path = write(tmp_path, f"[[input]]\n{GOOD_INPUT}width_s = 0\n")
+    result = fly("--duration", "1", "--pilot", str(path), "--bus", endpoint)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        f"flightloop: error: pilot script {path}, line 5: [input[0]] width_s: must be > 0, not 0"
+    ]
+
+
+def states(path: Path) -> list[bytes]:
+    return [payload for topic, _, _, payload in read_messages(path) if topic.endswith("/state")]
+
+
+def test_scripted_3211_flies_the_same_log_bit_for_bit(tmp_path: Path, endpoint: str) -> None:
+    logs = []
+    for name in ("a.mcap", "b.mcap"):
+        result = fly(
+            "--duration", "20", "--pilot", "3-2-1-1", "--record", str(tmp_path / name), "--bus", endpoint
+        )
+        assert result.returncode == 0, result.stderr
+        logs.append(states(tmp_path / name))
+    assert len(logs[0]) == 10_000
+    assert logs[0] == logs[1]
+    # The elevator follows the script: trim, then 3-2-1-1 of 0.1 x elevator limit, unit width 0.4 s from 2 s.
+    decoded = [messages.decode(payload, messages.State) for payload in logs[0]]
+    elevator = np.array([s.controls.elevator_rad for s in decoded])
+    trim, limit = elevator[0], load_aircraft("navion").elevator_max_rad
+    stick = np.round((trim - elevator) / (0.1 * limit), 9)
+    edges = np.flatnonzero(np.diff(stick)) + 1
+    runs = [(float(part[0]), len(part)) for part in np.split(stick, edges)]
+    assert runs == [(0.0, 1000), (1.0, 600), (-1.0, 400), (1.0, 200), (-1.0, 200), (0.0, 10_000 - 2400)]
+    theta = np.array([s.euler_rad[1] for s in decoded])
+    assert np.ptp(theta[1000:2400]) > np.radians(2.0)  # the aircraft answered the input
