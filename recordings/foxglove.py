@@ -25,6 +25,8 @@ from typing import Any, Final
 
 import msgspec
 
+from simulator.rigid_body import quat_multiply
+
 WORLD_FRAME: Final = "world"
 AIRCRAFT_FRAME: Final = "aircraft"
 TF_TOPIC: Final = "foxglove/tf"
@@ -95,20 +97,6 @@ def json_schema(struct: type[msgspec.Struct]) -> dict[str, Any]:
     if definitions:
         top["$defs"] = definitions
     return top
-
-
-def quat_multiply(
-    a: tuple[float, float, float, float], b: tuple[float, float, float, float]
-) -> tuple[float, float, float, float]:
-    """Hamilton product ``a * b`` of scalar-first quaternions."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    )
 
 
 _encoder = msgspec.json.Encoder()
