@@ -143,6 +143,13 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         help="Dryden turbulence per MIL-F-8785C, seeded by --seed (default none)",
     )
     parser.add_argument(
+        "--pilot",
+        default=None,
+        metavar="SCRIPT",
+        help="pilot script flying the run: a TOML path or a shipped name (simulator/data/scripts/), "
+        "e.g. 3-2-1-1, pitch-hold; a human on the bus overrides it beyond 5%% stick",
+    )
+    parser.add_argument(
         "--wait-for",
         default="",
         metavar="NODES",
@@ -167,7 +174,11 @@ NODES = {
 }
 """Node commands: module (providing ``add_arguments(parser)`` and ``run(args) -> int``) and help."""
 
-TOOLS = {"log": ("recordings.log_command", "inspect, export (CSV) and recover MCAP logs")}
+TOOLS = {
+    "log": ("recordings.log_command", "inspect, export (CSV) and recover MCAP logs"),
+    "trim": ("simulator.trim_command", "trim an aircraft (level, climb, turn, sideslip, pull-up, ground)"),
+    "modes": ("simulator.modes_command", "linearise about a trim: modes, derivatives, transfer functions"),
+}
 """Commands that are not nodes (no bus options); same module convention as NODES."""
 
 

@@ -284,7 +284,9 @@ def stability_derivatives(model: AircraftModel, trim: TrimResult) -> dict[str, D
     (derivative models only; the DAVE-ML aircraft have none). Nondimensional forms: velocity
     derivatives × m V/(q̄ S) or × I V/(q̄ S ℓ) (w → α, v → β: ``Cz_alpha``, ``Cl_beta``), rate derivatives
     × 2 m V/(q̄ S ℓ) or × 2 I V/(q̄ S ℓ²) (``Cm_qhat``), control derivatives × m/(q̄ S) or × I/(q̄ S ℓ)
-    (``Cm_de``), with ℓ = c̄ for pitch and b for roll and yaw (b also for Y in p, r).
+    (``Cm_de``), with ℓ = c̄ for pitch and b for roll and yaw (b also for Y in p, r). For a model whose
+    surfaces and engine are states (DAVE-ML), the control derivatives are with respect to the surface
+    positions and to the throttle through the engine power state at rest (100 % per unit throttle).
     """
     forces = dynamics(model).forces
     ca, sa = math.cos(trim.alpha_rad), math.sin(trim.alpha_rad)
@@ -296,10 +298,19 @@ def stability_derivatives(model: AircraftModel, trim: TrimResult) -> dict[str, D
     inertia = rot.T @ np.array(model.mass_properties.inertia_kgm2) @ rot
     scale = np.array([1.0 / model.mass_kg] * 3 + [1.0 / inertia[k, k] for k in range(3)])
 
+    own = [name for name, _, _ in model_states(model)]
+    # where a surface or the engine is a state of the model, its command acts through that state
+    # (the engine power state at rest is 100 % x throttle, see DaveMLAircraft.equilibrium_extra)
+    gains = (("elevator_position", 1.0), ("aileron_position", 1.0), ("rudder_position", 1.0),
+             ("engine_power", 100.0))  # fmt: skip
+    through_state = [(k, 13 + own.index(name), gain) for k, (name, gain) in enumerate(gains) if name in own]
+
     def f(z: np.ndarray, controls: np.ndarray) -> np.ndarray:
         x = list(trim.state)
         x[3:6] = rot @ z[0:3]
         x[10:13] = rot @ z[3:6]
+        for k, index, gain in through_state:
+            x[index] = gain * float(controls[k])
         out = forces(tuple(x), *(float(v) for v in controls))
         fs = rot.T @ np.array(out[0:3])
         ms = rot.T @ np.array(out[3:6])
