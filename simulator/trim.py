@@ -295,8 +295,13 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
         de_c, da_c, dr_c, thr_c = clamp_controls(
             model, Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr)
         )
-        z_c = np.array([min(alpha, model.alpha_stall_rad), beta, phi, theta, de_c, da_c, dr_c, thr_c, omega])
-        limited = problem.residuals(z_c)
+        # at the limit, the condition as asked (β, ω or φ) and the physical equations' residuals
+        beta_c, omega_c = c.sideslip_rad, omega if c.turn_rate_radps is None else c.turn_rate_radps
+        phi_c = phi if c.bank_rad is None else c.bank_rad
+        z_c = np.array(
+            [min(alpha, model.alpha_stall_rad), beta_c, phi_c, theta, de_c, da_c, dr_c, thr_c, omega_c]
+        )
+        limited = problem.residuals(z_c)[:7]
         value, name = _worst(limited)
         signed = limited[[abs(v) for v in limited].index(value)]
         raise TrimError(

@@ -1,18 +1,32 @@
-"""Trim, trimmed flight, and the Navion's modes against Nelson's published eigenvalues."""
+"""Trim: level trims of the Navion, every kind of trim on both aircraft checked on the nonlinear equations,
+trimmed flight held by the simulation, the F-16 against Stevens & Lewis and across its envelope, errors.
+
+(The Navion's modes against Nelson are in test_modes.py.)"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
-import numpy as np
 import pytest
 
 from simulator.aircraft import load_aircraft
 from simulator.airframe import derivatives, outputs, step
-from simulator.rigid_body import euler_to_quat
-from simulator.trim import DEFAULT_TRIM, TrimError, trim_straight_level
+from simulator.atmosphere import isa
+from simulator.rigid_body import G0_MPS2, quat_to_euler
+from simulator.trim import (
+    DEFAULT_TRIM,
+    FlightCondition,
+    TrimError,
+    gamma_from_vertical_speed,
+    trim,
+    trim_straight_level,
+)
 
 NAVION = load_aircraft("navion")
+F16 = load_aircraft("f16")
+F16_H_M = 10_013 * 0.3048  # the DAVE-ML F-16's verification condition: 10,013 ft, Mach 0.52, CG 25 % MAC
+F16_TAS_MPS = 0.52 * isa(F16_H_M).speed_of_sound_mps
 U0_MPS = 176 * 0.3048  # Nelson's reference condition: sea level, 176 ft/s
 
 
@@ -69,93 +83,158 @@ def test_impossible_trims_name_the_limit() -> None:
 
 
 # ------------------------------------------------------------------------------------------------
-# Modes: numerical linearisation about the reference trim
+# Every kind of trim, on both aircraft, checked on the nonlinear equations
+# ------------------------------------------------------------------------------------------------
+
+CASES = {
+    "level": {},
+    "climb": {"gamma_rad": 0.03},
+    "descent": {"gamma_rad": -0.05},
+    "turn rate": {"turn_rate_radps": 0.08},
+    "bank": {"bank_rad": -0.5},
+    "climbing turn": {"bank_rad": 0.4, "gamma_rad": 0.02},
+    "sideslip": {"sideslip_rad": 0.04},
+    "pull-up": {"pitch_rate_radps": 0.05},
+}
+AIRCRAFT = {"navion": (NAVION, 1000.0, 53.6), "f16": (F16, F16_H_M, F16_TAS_MPS)}
+
+
+def euler_rates(x: tuple) -> tuple[float, float, float]:
+    phi, theta, _ = quat_to_euler(x[6:10])
+    p, q, r = x[10], x[11], x[12]
+    s = q * math.sin(phi) + r * math.cos(phi)
+    return p + s * math.tan(theta), q * math.cos(phi) - r * math.sin(phi), s / math.cos(theta)
+
+
+@pytest.mark.parametrize("aircraft", AIRCRAFT)
+@pytest.mark.parametrize("case", CASES)
+def test_trims_satisfy_the_nonlinear_equations(aircraft: str, case: str) -> None:
+    """u̇ v̇ ẇ ṗ q̇ ṙ and the model's own state rates < 1e-6 (SI) through airframe.derivatives, the
+    flight path at γ, and each condition's own figure: turn rate, bank, sideslip, pitch rate."""
+    model, h, v = AIRCRAFT[aircraft]
+    c = FlightCondition(h, v, **CASES[case])
+    result = trim(model, c)
+    x = result.state
+    rates = derivatives(model, x, result.controls)
+    assert max(abs(rates[i]) for i in (3, 4, 5, 10, 11, 12)) < 1e-6
+    assert max((abs(r) for r in rates[13:]), default=0.0) < 1e-6
+    assert -rates[2] == pytest.approx(v * math.sin(c.gamma_rad), abs=1e-6)
+    assert result.residual_max < 1e-6
+    out = outputs(model, x, result.controls)
+    assert out.tas_mps == pytest.approx(v, rel=1e-12)
+    assert out.beta_rad == pytest.approx(c.sideslip_rad, abs=1e-9)
+    phi_dot, theta_dot, psi_dot = euler_rates(x)
+    assert abs(phi_dot) < 1e-9
+    assert theta_dot == pytest.approx(c.pitch_rate_radps, abs=1e-9)  # pull-up: θ̇ = q, wings level
+    assert psi_dot == pytest.approx(c.turn_rate_radps or result.turn_rate_radps, abs=1e-9)
+    if c.bank_rad is not None:
+        assert out.euler_rad[0] == pytest.approx(c.bank_rad, abs=1e-9)
+    if c.pitch_rate_radps:  # ẇ = 0 with p = 0: n = cos θ + q u / g, exactly
+        assert result.load_factor == pytest.approx(
+            math.cos(result.theta_rad) + c.pitch_rate_radps * x[3] / G0_MPS2, rel=1e-6
+        )
+
+
+@pytest.mark.parametrize("aircraft", AIRCRAFT)
+def test_coordinated_turn_is_flown_by_the_simulation(aircraft: str) -> None:
+    """20 s of RK4 flight from a 30° banked turn trim: heading turns at the trim rate, bank, pitch and
+    altitude hold (the airframe's RK4 at 100 Hz; the remaining drift is the slow modes excited by the
+    integration error, far below what a pilot sees)."""
+    model, h, v = AIRCRAFT[aircraft]
+    result = trim(model, FlightCondition(h, v, bank_rad=math.radians(30.0)))
+    x = result.state
+    for _ in range(2000):
+        x = step(model, x, result.controls, 0.01)
+    phi, theta, psi = quat_to_euler(x[6:10])
+    turned = 20.0 * result.turn_rate_radps
+    assert math.atan2(math.sin(psi - turned), math.cos(psi - turned)) == pytest.approx(0.0, abs=1e-4)
+    assert phi == pytest.approx(math.radians(30.0), abs=1e-4)
+    assert theta == pytest.approx(result.theta_rad, abs=1e-4)
+    assert -x[2] == pytest.approx(h, abs=0.05)
+    # a level turn: tan φ = ω V / g holds for zero lateral specific force; coordination here is β = 0,
+    # and the rudder's and ailerons' side force (CYδr, CYδa) tilts the resultant a little: 2 %
+    assert math.tan(math.radians(30.0)) == pytest.approx(result.turn_rate_radps * v / G0_MPS2, rel=0.02)
+    assert result.load_factor == pytest.approx(1.0 / math.cos(math.radians(30.0)), rel=0.01)
+
+
+def test_vertical_speed_gives_the_flight_path_angle() -> None:
+    gamma = gamma_from_vertical_speed(53.6, -2.5)
+    assert math.sin(gamma) * 53.6 == pytest.approx(-2.5)
+    result = trim(NAVION, FlightCondition(1000.0, 53.6, gamma_rad=gamma))
+    assert -derivatives(NAVION, result.state, result.controls)[2] == pytest.approx(-2.5, abs=1e-6)
+    with pytest.raises(TrimError, match="vertical speed"):
+        gamma_from_vertical_speed(53.6, 60.0)
+
+
+def test_bad_conditions_name_the_problem() -> None:
+    with pytest.raises(TrimError, match="not both"):
+        FlightCondition(1000.0, 50.0, turn_rate_radps=0.1, bank_rad=0.2)
+    with pytest.raises(TrimError, match="coordinated"):
+        FlightCondition(1000.0, 50.0, bank_rad=0.2, sideslip_rad=0.1)
+    with pytest.raises(TrimError, match="symmetric"):
+        FlightCondition(1000.0, 50.0, pitch_rate_radps=0.1, bank_rad=0.2)
+    with pytest.raises(TrimError, match="gamma_rad must be finite"):
+        FlightCondition(1000.0, 50.0, gamma_rad=math.nan)
+    with pytest.raises(TrimError, match="bank angle"):
+        FlightCondition(1000.0, 50.0, bank_rad=2.0)
+
+
+def test_impossible_lateral_trims_name_the_surface() -> None:
+    with pytest.raises(TrimError, match=r"sideslip at .*rudder at its stop.*residual .+ stays"):
+        trim(NAVION, FlightCondition(1000.0, 53.6, sideslip_rad=0.5))
+    with pytest.raises(TrimError, match=r"turn at .*(throttle would exceed 1|stall)"):
+        trim(NAVION, FlightCondition(1000.0, 53.6, bank_rad=1.3))
+
+
+# ------------------------------------------------------------------------------------------------
+# F-16
 # ------------------------------------------------------------------------------------------------
 
 
-def linearise(result, altitude_m: float) -> np.ndarray:
-    """A (9 x 9) for z = (u, v, w, p, q, r, φ, θ, ψ), altitude held, by central differences."""
-
-    def f(z: np.ndarray) -> np.ndarray:
-        u, v, w, p, q, r, phi, theta, psi = (float(c) for c in z)
-        x = (0.0, 0.0, -altitude_m, u, v, w, *euler_to_quat(phi, theta, psi), p, q, r)
-        d = derivatives(NAVION, x, result.controls)
-        s = q * math.sin(phi) + r * math.cos(phi)
-        euler_rates = (p + s * math.tan(theta), q * math.cos(phi) - r * math.sin(phi), s / math.cos(theta))
-        return np.array([d[3], d[4], d[5], d[10], d[11], d[12], *euler_rates])
-
-    x0 = result.state
-    z0 = np.array([x0[3], x0[4], x0[5], 0.0, 0.0, 0.0, 0.0, result.theta_rad, 0.0])
-    a = np.zeros((9, 9))
-    for j in range(9):
-        h = 1e-5 * max(1.0, abs(z0[j]))
-        e = np.zeros(9)
-        e[j] = h
-        a[:, j] = (f(z0 + e) - f(z0 - e)) / (2.0 * h)
-    return a
+def test_f16_at_stevens_and_lewis_trim() -> None:
+    """Stevens & Lewis, *Aircraft Control and Simulation*, 2nd ed., Table 3.6-3 [recalled; not in
+    REFERENCES.md]: sea level, 502 ft/s, CG 35 % MAC: α 2.1104°, δe −0.7588°, thtl 0.1385, i.e. a power
+    lever angle of 64.94 × 0.1385 = 8.994 % (their throttle gearing below military power), our throttle
+    0.08994. Measured: α 2.1167°, δe −0.7586°, throttle 0.090. Tolerance 0.5 %: the remaining α
+    difference (0.3 %) is the atmosphere and g (Stevens & Lewis: their own sea-level density and
+    g = 32.17 ft/s²; ours: the 1976 atmosphere and g0 = 9.80665 m/s²)."""
+    model = dataclasses.replace(F16, cg_percent_mac=35.0)
+    result = trim(model, FlightCondition(0.0, 502 * 0.3048))
+    assert math.degrees(result.alpha_rad) == pytest.approx(2.1104, rel=0.005)
+    assert math.degrees(result.controls.elevator_rad) == pytest.approx(-0.7588, rel=0.005)
+    assert result.controls.throttle == pytest.approx(0.6494 * 0.1385, rel=0.005)
 
 
-LON = [0, 2, 4, 7]  # u, w, q, θ
-LAT = [1, 3, 5, 6]  # v, p, r, φ (ψ only integrates r: a zero eigenvalue)
+def test_f16_at_its_verification_condition() -> None:
+    """10,013 ft, Mach 0.52, CG 25 % MAC: measured α 2.735°, δe −3.284°, throttle 0.1377 (PLA 13.8 %).
+    No published trim at this CG is in REFERENCES.md; what is checked is the trim itself, and that the
+    forward CG (25 % vs 35 %) needs more nose-up elevator and more α at this speed than at 35 %."""
+    result = trim(F16, FlightCondition(F16_H_M, F16_TAS_MPS))
+    assert result.residual_max < 1e-6
+    assert math.degrees(result.alpha_rad) == pytest.approx(2.735, abs=0.01)
+    assert math.degrees(result.controls.elevator_rad) == pytest.approx(-3.284, abs=0.01)
+    assert 0.13 < result.controls.throttle < 0.15
+    aft = trim(dataclasses.replace(F16, cg_percent_mac=35.0), FlightCondition(F16_H_M, F16_TAS_MPS))
+    assert aft.controls.elevator_rad > result.controls.elevator_rad
 
 
-@pytest.fixture(scope="module")
-def reference_jacobian() -> np.ndarray:
-    return linearise(trim_straight_level(NAVION, 0.0, U0_MPS), 0.0)
+ENVELOPE = [(0.0, 0.2), (0.0, 0.5), (0.0, 0.9), (3000.0, 0.3), (3000.0, 0.7), (6000.0, 0.3),
+            (6000.0, 0.8), (9000.0, 0.4), (9000.0, 0.9), (12000.0, 0.6), (12000.0, 0.9)]  # fmt: skip
 
 
-def pair(eigenvalues, fast: bool):
-    complex_ones = sorted((v for v in eigenvalues if v.imag > 1e-9), key=abs)
-    value = complex_ones[-1] if fast else complex_ones[0]
-    return abs(value), -value.real / abs(value)
+@pytest.mark.parametrize(("altitude_m", "mach"), ENVELOPE)
+def test_f16_trims_across_its_envelope(altitude_m: float, mach: float) -> None:
+    result = trim(F16, FlightCondition(altitude_m, mach * isa(altitude_m).speed_of_sound_mps))
+    assert result.residual_max < 1e-6
+    assert 0.0 <= result.controls.throttle <= 1.0
+    assert -math.radians(5.0) < result.alpha_rad < math.radians(30.0)
 
 
-def test_longitudinal_modes(reference_jacobian: np.ndarray) -> None:
-    """Nelson: short period −2.49 ± 2.60j (ωn 3.60, ζ 0.69); phugoid −0.017 ± 0.213j (ωn 0.214, ζ 0.080).
-
-    Measured here: short period ωn 3.573, ζ 0.699; phugoid ωn 0.2146, ζ 0.128. The short period and
-    the phugoid frequency are within 1 % of Nelson. The phugoid damping is not: Nelson's linear model
-    takes Xu = −2 CD0 q̄S/(m u0) = −0.045 1/s (thrust independent of speed), whereas our propeller
-    delivers constant power, T ∝ 1/sqrt(V² + Vs²), which adds −T0 u0/((u0² + Vs²) m) ≈ −0.021 1/s to
-    Xu. That is checked directly below, and with Nelson's Xu put back into our Jacobian the phugoid
-    damping comes back to Nelson's within 10 %.
-    """
-    a = reference_jacobian[np.ix_(LON, LON)]
-    wn, zeta = pair(np.linalg.eigvals(a), fast=True)
-    assert wn == pytest.approx(3.60, rel=0.10) and zeta == pytest.approx(0.69, rel=0.10)
-    assert wn == pytest.approx(3.60, rel=0.02) and zeta == pytest.approx(0.69, rel=0.02)  # what we get
-    wn, zeta = pair(np.linalg.eigvals(a), fast=False)
-    assert wn == pytest.approx(0.214, rel=0.02)
-    assert 0.10 < zeta < 0.15  # Nelson 0.080; the difference is the thrust-speed term, see below
-
-    rho0 = 1.225
-    qs = 0.5 * rho0 * U0_MPS**2 * NAVION.wing_area_m2
-    cd = NAVION.cd_p_nd + NAVION.cd_k_nd * NAVION.cl0_nd**2
-    xu_nelson = -2.0 * cd * qs / (NAVION.mass_kg * U0_MPS)
-    t0 = cd * qs  # thrust = drag in trim
-    xu_thrust = -t0 * U0_MPS / ((U0_MPS**2 + NAVION.static_speed_mps**2) * NAVION.mass_kg)
-    assert a[0, 0] == pytest.approx(xu_nelson + xu_thrust, rel=0.03)
-    assert xu_nelson == pytest.approx(-0.045, rel=0.02)
-    a_nelson_xu = a.copy()
-    a_nelson_xu[0, 0] = xu_nelson
-    wn, zeta = pair(np.linalg.eigvals(a_nelson_xu), fast=False)
-    assert wn == pytest.approx(0.214, rel=0.05) and zeta == pytest.approx(0.080, rel=0.10)
-
-
-def test_lateral_modes(reference_jacobian: np.ndarray) -> None:
-    """Nelson: roll −8.43; Dutch roll −0.49 ± 2.34j (ωn 2.39, ζ 0.21); spiral −0.0088 (1/s).
-
-    Measured here: roll −8.433; Dutch roll ωn 2.400, ζ 0.207; spiral −0.00832. The spiral root is the
-    small difference of two products (Lβ Nr − Lr Nβ against gravity); 10 % is the honest tolerance.
-    """
-    eigenvalues = np.linalg.eigvals(reference_jacobian[np.ix_(LAT, LAT)])
-    real = sorted(v.real for v in eigenvalues if abs(v.imag) < 1e-9)
-    assert len(real) == 2
-    roll, spiral = real
-    assert roll == pytest.approx(-8.43, rel=0.10)
-    assert roll == pytest.approx(-8.43, rel=0.01)  # what we get
-    assert spiral == pytest.approx(-0.0088, rel=0.10)
-    assert spiral < 0.0  # stable spiral, as Nelson's
-    wn, zeta = pair(eigenvalues, fast=True)
-    assert wn == pytest.approx(2.39, rel=0.10) and zeta == pytest.approx(0.21, rel=0.10)
-    assert wn == pytest.approx(2.39, rel=0.02) and zeta == pytest.approx(0.21, rel=0.03)  # what we get
+@pytest.mark.parametrize(
+    ("altitude_m", "mach", "limit"),
+    [(6000.0, 0.2, "elevator at its stop"), (9000.0, 0.3, "throttle would exceed 1"),
+     (12000.0, 0.5, "throttle would exceed 1")],
+)  # fmt: skip
+def test_f16_outside_its_envelope_names_the_limit(altitude_m: float, mach: float, limit: str) -> None:
+    with pytest.raises(TrimError, match=rf"{limit}.*residual .+ stays"):
+        trim(F16, FlightCondition(altitude_m, mach * isa(altitude_m).speed_of_sound_mps))
