@@ -28,6 +28,8 @@ from typing import Any
 from simulator.actuators import Actuator
 from simulator.daveml import DaveMLError, load_daveml
 from simulator.daveml.aircraft import DaveMLAircraft
+from simulator.gear import GearLeg, LandingGear
+from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import MassProperties, Matrix3, inertia_tensor
 
 _SECTIONS: dict[str, tuple[str, ...]] = {
@@ -120,6 +122,10 @@ class FixedWingModel:
     alpha_stall_rad: float
     trim_altitude_m: float = 1000.0
     trim_tas_mps: float = 53.6
+    propeller: FixedPitchPropeller | None = None
+    """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
+    ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""
+    gear: LandingGear | None = None
     mass_properties: MassProperties = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -184,6 +190,16 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
         raise ValueError(f"aircraft file {source!r} is not valid TOML: {error}") from error
     if "daveml" in data:
         return parse_daveml_aircraft(data, source, key)
+    propeller = None
+    if "propeller" in data:
+        if "propulsion" in data:
+            raise ValueError(
+                f"aircraft file {source!r}: give either [propulsion] (simple thrust law) or "
+                "[propeller], not both"
+            )
+        propeller = _parse_propeller(data.pop("propeller"), source)
+        data["propulsion"] = {"max_power_w": propeller.rated_power_w}
+    gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
         table = data.get(section, {})
@@ -196,6 +212,9 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
             )
         for k in keys:
             if k not in table:
+                if propeller is not None and k in ("prop_efficiency_nd", "static_speed_mps"):
+                    values[k] = math.nan
+                    continue
                 if k in _OPTIONAL:
                     values[k] = _OPTIONAL[k]
                     continue
@@ -217,11 +236,108 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
     if not isinstance(display, str):
         raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
     known = {f.name for f in fields(FixedWingModel) if f.init}
-    assert known == set(values) | {"key", "name"}, "aircraft schema and FixedWingModel disagree"
+    assert known == set(values) | {"key", "name", "propeller", "gear"}, "aircraft schema and model disagree"
     try:
-        return FixedWingModel(key=key, name=display, **values)
+        return FixedWingModel(key=key, name=display, **values, propeller=propeller, gear=gear)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [mass] {error}") from error
+
+
+_PROPELLER_NUMBERS = ("diameter_m", "rated_power_w", "rated_speed_rpm", "thrust_offset_z_m")
+_PROPELLER_TABLES = ("advance_ratio_nd", "thrust_coefficient_nd", "power_coefficient_nd")
+_GEAR_KEYS = (
+    "x_m", "y_m", "z_m", "stiffness_npm", "damping_nspm", "rolling_friction_nd", "braking_friction_nd",
+    "side_friction_nd", "steer_max_rad",
+)  # fmt: skip
+
+
+def _number(table: dict, where: str, k: str, source: str) -> float:
+    if k not in table:
+        raise ValueError(f"aircraft file {source!r}: missing key {where}.{k}")
+    raw = table[k]
+    if isinstance(raw, bool) or not isinstance(raw, int | float) or not math.isfinite(raw):
+        raise ValueError(f"aircraft file {source!r}: key {where}.{k} must be a finite number, got {raw!r}")
+    return float(raw)
+
+
+def _table_of(data: Any, where: str, keys: tuple[str, ...], source: str) -> dict:
+    if not isinstance(data, dict):
+        raise ValueError(f"aircraft file {source!r}: [{where}] must be a table")
+    unknown = sorted(set(data) - set(keys))
+    if unknown:
+        raise ValueError(
+            f"aircraft file {source!r}: unknown key(s) {', '.join(f'{where}.{k}' for k in unknown)}"
+        )
+    return data
+
+
+def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
+    """[propeller]: diameter_m, rated_power_w (sea level), rated_speed_rpm (at rated power),
+    thrust_offset_z_m (thrust line below the CG) and the tables advance_ratio_nd, thrust_coefficient_nd,
+    power_coefficient_nd (arrays of the same length)."""
+    table = _table_of(data, "propeller", _PROPELLER_NUMBERS + _PROPELLER_TABLES, source)
+    n = {k: _number(table, "propeller", k, source) for k in _PROPELLER_NUMBERS}
+    arrays = {}
+    for k in _PROPELLER_TABLES:
+        raw = table.get(k)
+        if not isinstance(raw, list) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in raw
+        ):
+            raise ValueError(f"aircraft file {source!r}: key propeller.{k} must be an array of numbers")
+        arrays[k] = tuple(float(v) for v in raw)
+    try:
+        return FixedPitchPropeller(
+            diameter_m=n["diameter_m"],
+            rated_power_w=n["rated_power_w"],
+            rated_rps=n["rated_speed_rpm"] / 60.0,
+            thrust_offset_z_m=n["thrust_offset_z_m"],
+            **arrays,
+        )
+    except ValueError as error:
+        raise ValueError(f"aircraft file {source!r}: [propeller] {error}") from error
+
+
+def _parse_gear(legs: Any, structure: Any, ground: Any, source: str) -> LandingGear | None:
+    """[gear.<leg>] tables (keys :data:`_GEAR_KEYS`: contact point in body axes about the CG, m;
+    strut stiffness N/m and damping N·s/m; friction coefficients; steering authority rad),
+    [structure.<point>] tables (x_m, y_m, z_m: points that must not touch the ground) and
+    [ground] max_sink_rate_mps (optional)."""
+    if legs is None:
+        if structure or ground:
+            raise ValueError(f"aircraft file {source!r}: [structure] and [ground] need [gear]")
+        return None
+    legs = _table_of(legs, "gear", tuple(legs) if isinstance(legs, dict) else (), source)
+    built = []
+    for name, leg in legs.items():
+        where = f"gear.{name}"
+        leg = _table_of(leg, where, _GEAR_KEYS, source)
+        v = {k: _number(leg, where, k, source) for k in _GEAR_KEYS}
+        try:
+            built.append(
+                GearLeg(
+                    name=name,
+                    position_body_m=(v["x_m"], v["y_m"], v["z_m"]),
+                    **{k: v[k] for k in _GEAR_KEYS[3:]},
+                )
+            )
+        except ValueError as error:
+            raise ValueError(f"aircraft file {source!r}: [{where}] {error}") from error
+    if not built:
+        raise ValueError(f"aircraft file {source!r}: [gear] has no legs")
+    structure = _table_of(
+        structure, "structure", tuple(structure) if isinstance(structure, dict) else (), source
+    )
+    points = []
+    for name, point in structure.items():
+        point = _table_of(point, f"structure.{name}", ("x_m", "y_m", "z_m"), source)
+        points.append(
+            (name, tuple(_number(point, f"structure.{name}", k, source) for k in ("x_m", "y_m", "z_m")))
+        )
+    ground = _table_of(ground, "ground", ("max_sink_rate_mps",), source)
+    sink = _number(ground, "ground", "max_sink_rate_mps", source) if ground else 3.0
+    if sink <= 0.0:
+        raise ValueError(f"aircraft file {source!r}: key ground.max_sink_rate_mps must be positive")
+    return LandingGear(legs=tuple(built), structure_body_m=tuple(points), max_sink_rate_mps=sink)
 
 
 _DAVEML_SECTIONS: dict[str, tuple[str, ...]] = {

@@ -36,6 +36,7 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, isa
 from simulator.daveml.aircraft import DaveMLAircraft
+from simulator.gear import LandingGear, gear_forces
 from simulator.messages import Controls
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
@@ -51,6 +52,9 @@ from simulator.rigid_body import (
 _V_MIN_MPS = 1e-3
 """Airspeed floor for the nondimensional rates and the drag direction (avoids 0/0 at rest), m/s."""
 
+
+_GEAR_REACH_M = 20.0
+"""Above this height (m) the gear is not evaluated (no aircraft's wheels hang lower below its CG)."""
 
 _NAN_ATMOSPHERE = Atmosphere(math.nan, math.nan, math.nan, math.nan)
 
@@ -141,6 +145,7 @@ def _params(model: FixedWingModel) -> tuple:
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         m.prop_efficiency_nd * m.max_power_w / 0.883, m.static_speed_mps**2,
+        m.propeller, m.gear, 1.0 / m.rudder_max_rad,
         m.mass_properties,
     )  # fmt: skip
     object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
@@ -167,7 +172,7 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
         cyb, cyda, cydr,
         crb, crp, crr, crda, crdr,
         cnb, cnp, cnr, cnda, cndr,
-        thrust_k, vs2, _props,
+        thrust_k, vs2, prop, _gear, _inv_dr_max, _props,
     ) = P  # fmt: skip
     u, v, w = x[3], x[4], x[5]
     p, q, r = x[10], x[11], x[12]
@@ -195,14 +200,19 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
     cl = cl0 + cla * alpha + clq * qhat + clde * de
     cd = cdp + cdk * cl * cl
     cy = cyb * beta + cyda * da + cydr * dr
-    thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(vt2 + vs2)
+    if prop is None:
+        thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(vt2 + vs2)
+        thrust_my = 0.0
+    else:
+        thrust = prop.operating_point(thr, rho, u)[1]
+        thrust_my = prop.thrust_offset_z_m * thrust
     drag_k = qs * cd / vs
     fx = qs * cl * sin_a - drag_k * u + thrust
     fy = qs * cy - drag_k * v
     fz = -qs * cl * cos_a - drag_k * w
     qsb = qs * b
     mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)
-    my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de)
+    my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my
     mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)
     return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps
 
@@ -214,11 +224,21 @@ def _forces_in_air(
 
 
 def _derivatives(
-    P: tuple, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+    P: tuple,
+    x: State,
+    de: float,
+    da: float,
+    dr: float,
+    thr: float,
+    air: AirMotion | None = None,
+    brake: float = 0.0,
 ) -> State:
     xa = x if air is None else air_relative_state(x, air)
     fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, xa, de, da, dr, thr)
-    inv_m, props = P[0], P[-1]
+    inv_m, gear, props = P[0], P[-3], P[-1]
+    if gear is not None and x[2] > -_GEAR_REACH_M:
+        gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr * P[-2], brake)
+        fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
     # α̇ of the air-relative velocity, with the air's motion held over the tick (the rotation of the
     # wind into body axes, −ω × R_nbᵀw, is neglected in α̇ only)
@@ -265,8 +285,16 @@ def _daveml_forces(
 
 
 def _daveml_rates(
-    model: DaveMLAircraft, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+    model: DaveMLAircraft,
+    x: State,
+    de: float,
+    da: float,
+    dr: float,
+    thr: float,
+    air: AirMotion | None = None,
+    brake: float = 0.0,
 ) -> State:
+    """The DAVE-ML aircraft's rates (it has no landing gear: ``brake`` is unused)."""
     if air is None:
         return model.rates(x, de, da, dr, thr)
     # as DaveMLAircraft.rates, with the forces of the air-relative state and the body's own kinematics
@@ -286,38 +314,58 @@ def n_states(model: AircraftModel) -> int:
     return dynamics(model).n_states
 
 
-def derivatives(model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None) -> State:
+def derivatives(
+    model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None, brake: float = 0.0
+) -> State:
     """The state rates (SI) of the airframe at state ``x`` under ``controls`` (clamped to limits), in
-    the air's motion ``air`` (default: still air).
+    the air's motion ``air`` (default: still air), with wheel brakes ``brake`` 0..1 (gear only).
 
     Raises ValueError if the altitude ``-x[2]`` leaves the atmosphere's range (-5 km to 86 km). A
     non-finite state (NaN anywhere, including the altitude) gives non-finite rates instead of an
     exception, so that a diverged run can be detected with :func:`is_finite`.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    return dynamics(model).rates(x, de, da, dr, thr, air)
+    return dynamics(model).rates(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
 
 
 def step(
-    model: AircraftModel, x: State, controls: Controls, dt_s: float, air: AirMotion | None = None
+    model: AircraftModel,
+    x: State,
+    controls: Controls,
+    dt_s: float,
+    air: AirMotion | None = None,
+    brake: float = 0.0,
 ) -> State:
     """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step), in the
-    air's motion ``air`` held over the step (default: still air)."""
+    air's motion ``air`` held over the step (default: still air), wheel brakes ``brake`` 0..1."""
     de, da, dr, thr = clamp_controls(model, controls)
     rates = dynamics(model).rates
-    return rk4_step(lambda s: rates(s, de, da, dr, thr, air), x, dt_s)
+    if brake == 0.0:
+        return rk4_step(lambda s: rates(s, de, da, dr, thr, air), x, dt_s)
+    brake = min(max(brake, 0.0), 1.0)
+    return rk4_step(lambda s: rates(s, de, da, dr, thr, air, brake), x, dt_s)
+
+
+def landing_gear(model: AircraftModel) -> LandingGear | None:
+    """The model's landing gear, or None (DAVE-ML aircraft have none yet)."""
+    return model.gear if isinstance(model, FixedWingModel) else None
 
 
 def outputs(
-    model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None
+    model: AircraftModel, x: State, controls: Controls, air: AirMotion | None = None, brake: float = 0.0
 ) -> AirframeOutputs:
-    """Kinematics and air data at state ``x``; specific force = (aero + thrust force)/mass, body axes.
+    """Kinematics and air data at state ``x``; specific force = (aero + thrust + gear force)/mass,
+    body axes.
 
     α, β, true airspeed, Mach and q̄ are relative to the air (``air``, default still air); the
     velocities are relative to the ground.
     """
     de, da, dr, thr = clamp_controls(model, controls)
     fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces(x, de, da, dr, thr, air)
+    gear = landing_gear(model)
+    if gear is not None:
+        gx, gy, gz = gear_forces(gear, x, dr / model.rudder_max_rad, min(max(brake, 0.0), 1.0))[:3]
+        fx, fy, fz = fx + gx, fy + gy, fz + gz
     q = (x[6], x[7], x[8], x[9])
     v_body = (x[3], x[4], x[5])
     inv_m = 1.0 / model.mass_properties.mass_kg

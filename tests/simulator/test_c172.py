@@ -1,0 +1,137 @@
+"""The Cessna 172P (native TOML, data from JSBSim's c172p) with its piston engine and fixed-pitch
+propeller: power balance, trim against JSBSim's own trim of c172p, a headless flight."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+
+import pytest
+from helpers import FLIGHTLOOP, REPO
+
+from simulator import airframe
+from simulator.aircraft import load_aircraft, parse_aircraft
+from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.propulsion import _interp, gagg_ferrar_lapse
+from simulator.trim import trim_straight_level
+
+C172 = load_aircraft("c172")
+PROP = C172.propeller
+
+
+@pytest.mark.parametrize("throttle", [0.05, 0.3, 0.7, 1.0])
+@pytest.mark.parametrize("v_mps", [0.0, 5.0, 30.0, 55.0, 70.0])
+def test_engine_power_equals_propeller_power(throttle: float, v_mps: float) -> None:
+    """At the operating point the engine's shaft power equals CP(J) ρ n³ D⁵ (exact up to rounding,
+    unless the propeller is held at its windmilling J), and the thrust is CT(J) ρ n² D⁴."""
+    rho = isa(1000.0).density_kgm3
+    n, thrust = PROP.operating_point(throttle, rho, v_mps)
+    d = PROP.diameter_m
+    j = v_mps / (n * d)
+    engine_w = throttle * PROP.rated_power_w * gagg_ferrar_lapse(rho / RHO0_KGPM3) * n / PROP.rated_rps
+    absorbed_w = _interp(PROP.advance_ratio_nd, PROP.power_coefficient_nd, j) * rho * n**3 * d**5
+    if j < PROP.windmill_advance_ratio_nd - 1e-12:
+        assert absorbed_w == pytest.approx(engine_w, rel=1e-9)
+    else:
+        assert absorbed_w >= engine_w  # held at J_max: the engine cannot keep up with the airspeed
+    assert thrust == pytest.approx(
+        _interp(PROP.advance_ratio_nd, PROP.thrust_coefficient_nd, j) * rho * n * n * d**4
+    )
+
+
+def test_propeller_static_figures_and_lapse() -> None:
+    """Full throttle at rest at sea level: the 160 hp engine turns the 75 in propeller at about
+    2170 rpm (a C172P's static rpm is 2300–2420 by its handbook; our constant-torque engine gives
+    less) and gives about 1.5 kN; at 3000 m thrust falls with the Gagg–Ferrar power lapse."""
+    n0, t0 = PROP.operating_point(1.0, isa(0.0).density_kgm3, 0.0)
+    assert 2000.0 < n0 * 60.0 < 2400.0
+    assert 1300.0 < t0 < 1800.0
+    rho3 = isa(3000.0).density_kgm3
+    _n3, t3 = PROP.operating_point(1.0, rho3, 0.0)
+    # static: n² ∝ lapse/ρ, T ∝ ρ n² ∝ lapse
+    assert t3 / t0 == pytest.approx(gagg_ferrar_lapse(rho3 / RHO0_KGPM3), rel=1e-9)
+    assert PROP.operating_point(0.0, 1.2, 40.0) == (0.0, 0.0)
+    # a fixed-pitch propeller speeds up with airspeed (it unloads), and never returns more thrust
+    # power than the shaft gives it
+    points = [(v, *PROP.operating_point(1.0, 1.2, v)) for v in (10.0, 20.0, 40.0, 60.0)]
+    assert [n for _v, n, _t in points] == sorted(n for _v, n, _t in points)
+    for v, n, t in points:
+        shaft_w = PROP.rated_power_w * gagg_ferrar_lapse(1.2 / RHO0_KGPM3) * n / PROP.rated_rps
+        assert 0.0 < t * v < 0.9 * shaft_w
+
+
+def test_c172_trim_matches_jsbsim_c172p() -> None:
+    """Our trim against JSBSim's ``do_simple_trim`` of its c172p (same data, same loading) at
+    1000 m. Tolerances: α 0.3°, elevator 1.5°, throttle 0.08, rpm 5 %: our model linearises
+    JSBSim's lift and drag tables and leaves out CLα̇, CYp, CYr, propeller wash on the elevator and the
+    point masses' own inertia, and its engine is a constant-torque law instead of JSBSim's
+    manifold-pressure piston model."""
+    jsbsim = pytest.importorskip("jsbsim")
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    for v in (40.0, 50.0, 60.0):
+        fdm["ic/h-sl-ft"] = 1000.0 / 0.3048
+        fdm["ic/vt-fps"] = v / 0.3048
+        fdm["ic/gamma-deg"] = 0.0
+        fdm["ic/psi-true-deg"] = 0.0
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm["fcs/mixture-cmd-norm"] = 1.0
+        fdm["simulation/do_simple_trim"] = 1
+        ours = trim_straight_level(C172, 1000.0, v)
+        n_rps = PROP.operating_point(ours.controls.throttle, isa(1000.0).density_kgm3, ours.state[3])[0]
+        assert math.degrees(ours.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.3)
+        assert math.degrees(ours.controls.elevator_rad) == pytest.approx(
+            math.degrees(fdm["fcs/elevator-pos-rad"]), abs=1.5
+        )
+        assert ours.controls.throttle == pytest.approx(fdm["fcs/throttle-cmd-norm"], abs=0.08)
+        assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.05)
+
+
+def test_c172_holds_its_trim_for_a_minute() -> None:
+    """Trimmed at 1000 m, 50 m/s and left alone for 60 s (RK4, 2 ms) the aircraft stays within 0.5 m
+    and 0.05 m/s of its trim (the trim residual is < 1e-6; modes are all stable)."""
+    trim = trim_straight_level(C172)
+    x = trim.state
+    for _ in range(30_000):
+        x = airframe.step(C172, x, trim.controls, 0.002)
+    assert -x[2] == pytest.approx(1000.0, abs=0.5)
+    assert math.hypot(*x[3:6]) == pytest.approx(50.0, abs=0.05)
+
+
+def test_c172_flies_headless(endpoint: str) -> None:
+    done = subprocess.run(
+        [*FLIGHTLOOP, "fly", "--aircraft", "c172", "--headless", "--fast", "--duration", "2", "--rate", "100",
+         "--bus", endpoint],
+        cwd=REPO, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "flew 2 s: 200 ticks" in done.stdout
+
+
+def _c172_text() -> str:
+    return (REPO / "simulator" / "data" / "aircraft" / "c172.toml").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("diameter_m = 1.905", "diameter_m = -1.905", "[propeller] propeller diameter_m must be positive"),
+        ("rated_speed_rpm = 2700.0\n", "", "missing key propeller.rated_speed_rpm"),
+        ("advance_ratio_nd = [0.0, 0.1,", "advance_ratio_nd = [0.0, 0.0,", "must start at 0 and increase"),
+        ("advance_ratio_nd = [", "advance_ratio_nd = ['x', ", "propeller.advance_ratio_nd must be an array"),
+        ("[propeller]", "[propulsion]\nmax_power_w = 1.0\n[propeller]", "either [propulsion]"),
+        ("stiffness_npm = 26269.0", "stiffness_npm = -1.0", "[gear.nose] gear leg 'nose': stiffness_npm"),
+        ("steer_max_rad = 0.174533", "steer = 0.174533", "unknown key(s) gear.nose.steer"),
+        ("[structure.tail_skid]\nx_m", "[structure.tail_skid]\nxx_m", "structure.tail_skid"),
+        ("max_sink_rate_mps = 3.0", "max_sink_rate_mps = 'fast'", "ground.max_sink_rate_mps must be"),
+    ],
+)
+def test_malformed_c172_sections_name_file_and_key(old: str, new: str, message: str) -> None:
+    text = _c172_text()
+    assert old in text
+    with pytest.raises(ValueError) as error:
+        parse_aircraft(text.replace(old, new, 1), source="bad.toml", key="bad")
+    assert "bad.toml" in str(error.value)
+    assert message in str(error.value)
