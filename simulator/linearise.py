@@ -137,8 +137,9 @@ class LinearModel:
         return names.index(name)
 
 
-class _Coordinates:
-    """Maps between the linearisation coordinates z and the airframe's state tuple."""
+class Coordinates:
+    """Maps between the linearisation coordinates z (states of :func:`linearise`, ``axes``) and the
+    airframe's state tuple, about ``trim`` (whose α fixes the stability axes)."""
 
     def __init__(self, model: AircraftModel, trim: TrimResult, axes: str) -> None:
         if axes not in ("body", "stability"):
@@ -232,7 +233,7 @@ def linearise(model: AircraftModel, trim: TrimResult, axes: str = "body") -> Lin
 
     ``axes`` is ``"body"`` or ``"stability"`` (see the module docstring for the states of each).
     """
-    coords = _Coordinates(model, trim, axes)
+    coords = Coordinates(model, trim, axes)
     head = BODY_STATES if axes == "body" else STABILITY_STATES
     own = model_states(model)
     channels = ("lon", "lat", "lon", "lat", "lon", "lat", "lat", "lon", "", "")

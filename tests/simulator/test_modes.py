@@ -1,0 +1,172 @@
+"""Modes: the Navion against Nelson, naming and figures on known systems, approximations, the F-16."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from simulator.aircraft import load_aircraft
+from simulator.atmosphere import isa
+from simulator.linearise import LinearModel, linearise, stability_derivatives
+from simulator.modes import approximations, mode, modes
+from simulator.trim import FlightCondition, trim, trim_straight_level
+
+NAVION = load_aircraft("navion")
+U0_MPS = 176 * 0.3048  # Nelson's reference condition: sea level, 176 ft/s
+
+
+@pytest.fixture(scope="module")
+def navion() -> LinearModel:
+    return linearise(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS), "stability")
+
+
+def test_navion_longitudinal_modes_against_nelson(navion: LinearModel) -> None:
+    """Nelson: short period −2.49 ± 2.60j (ωn 3.60, ζ 0.69); phugoid −0.017 ± 0.213j (ωn 0.214, ζ 0.080).
+
+    Measured (decoupled set): short period ωn 3.573, ζ 0.699; phugoid ωn 0.2146, ζ 0.128. Tolerance 5 %
+    (the issue's) on frequency and damping, met by all but the phugoid damping. That one differs for a
+    stated reason: Nelson's Xu = −2 CD0 q̄S/(m u0) = −0.045 1/s takes thrust independent of speed,
+    whereas our propeller delivers constant power, T ∝ 1/sqrt(V² + Vs²), which adds
+    −T0 u0/((u0² + Vs²) m) ≈ −0.021 1/s to Xu (checked in test_linearise.py). With Nelson's Xu put into
+    our A the phugoid damping is Nelson's within 5 %.
+    """
+    lon = navion.longitudinal()
+    sp, ph = mode(modes(lon), "short period"), mode(modes(lon), "phugoid")
+    assert sp.natural_frequency_radps == pytest.approx(3.60, rel=0.05)
+    assert sp.damping_ratio == pytest.approx(0.69, rel=0.05)
+    assert ph.natural_frequency_radps == pytest.approx(0.214, rel=0.05)
+    assert 0.12 < ph.damping_ratio < 0.135  # the constant-power propeller, see above
+
+    i = {name: k for k, name in enumerate(lon.states)}
+    xu = stability_derivatives(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS))["Xu"].value
+    qs = 0.5 * isa(0.0).density_kgm3 * U0_MPS**2 * NAVION.wing_area_m2
+    cd = NAVION.cd_p_nd + NAVION.cd_k_nd * NAVION.cl0_nd**2
+    xu_nelson = -2.0 * cd * qs / (NAVION.mass_kg * U0_MPS)
+    a = lon.a.copy()
+    a[i["V"], i["V"]] += xu_nelson - xu  # V̇ row in stability axes: V̇ = Xu ΔV + ...
+    nelson_xu = LinearModel(a, lon.b, lon.c, lon.d, *[getattr(lon, f) for f in (
+        "states", "state_units", "inputs", "input_units", "outputs", "output_units", "x0", "u0", "y0", "axes",
+        "state_channels")])  # fmt: skip
+    ph = mode(modes(nelson_xu), "phugoid")
+    assert ph.natural_frequency_radps == pytest.approx(0.214, rel=0.05)
+    assert ph.damping_ratio == pytest.approx(0.080, rel=0.05)
+
+
+def test_navion_lateral_modes_against_nelson(navion: LinearModel) -> None:
+    """Nelson: roll −8.43; Dutch roll −0.49 ± 2.34j (ωn 2.39, ζ 0.21); spiral −0.0088 (1/s).
+
+    Measured: roll −8.433; Dutch roll ωn 2.400, ζ 0.207; spiral −0.00832. 5 % on the roll and the Dutch
+    roll; the spiral root is the small difference of two products (Lβ Nr − Lr Nβ, 2.3 out of 12 1/s³
+    here), so a 1 % difference in Nβ (ours 4.546 vs Nelson's 4.495, the drag term of the side force)
+    moves it by 6 %: 10 % is the honest tolerance there (measured 5.4 %).
+    """
+    lat = modes(navion.lateral())
+    assert mode(lat, "roll subsidence").eigenvalue.real == pytest.approx(-8.43, rel=0.05)
+    dutch = mode(lat, "Dutch roll")
+    assert dutch.natural_frequency_radps == pytest.approx(2.39, rel=0.05)
+    assert dutch.damping_ratio == pytest.approx(0.21, rel=0.05)
+    spiral = mode(lat, "spiral")
+    assert spiral.eigenvalue.real == pytest.approx(-0.0088, rel=0.10)
+    assert spiral.time_to_half_s == pytest.approx(math.log(2) / 0.0088, rel=0.10)
+
+
+def test_full_model_names_every_mode_and_matches_the_decoupled_sets(navion: LinearModel) -> None:
+    full = modes(navion)
+    names = [m.name for m in full]
+    assert names == [
+        "short period",
+        "phugoid",
+        "height",
+        "roll subsidence",
+        "Dutch roll",
+        "spiral",
+        "heading",
+    ]
+    for decoupled in (modes(navion.longitudinal()), modes(navion.lateral())):
+        for m in decoupled:  # the phugoid couples with the height mode in the full set: 1 %
+            assert mode(full, m.name).eigenvalue == pytest.approx(m.eigenvalue, rel=0.01)
+    assert mode(full, "heading").natural_frequency_radps < 1e-9
+
+
+def test_mode_figures_and_shapes_on_a_known_system() -> None:
+    """A = diag-blocks with λ = −0.5 ± 2j (lon: α, q) and +0.1 (lat: φ, unstable): the figures by hand."""
+    a = np.zeros((3, 3))
+    a[0, 0], a[0, 1], a[1, 0], a[1, 1] = -0.5, 1.0, -4.0, -0.5  # α̇ = −0.5α + q, q̇ = −4α − 0.5q
+    a[2, 2] = 0.1
+    lin = LinearModel(a, np.zeros((3, 1)), np.eye(3), np.zeros((3, 1)), ("alpha", "q", "phi"),
+                      ("rad", "rad/s", "rad"), ("elevator",), ("rad",), ("V", "alpha", "q"),
+                      ("m/s", "rad", "rad/s"), np.zeros(3), np.zeros(1), np.array([50.0, 0.0, 0.0]),
+                      "stability", ("lon", "lon", "lat"))  # fmt: skip
+    found = modes(lin)
+    osc = next(m for m in found if m.oscillatory)
+    assert osc.eigenvalue == pytest.approx(complex(-0.5, 2.0))
+    assert osc.natural_frequency_radps == pytest.approx(math.hypot(0.5, 2.0))
+    assert osc.damping_ratio == pytest.approx(0.5 / math.hypot(0.5, 2.0))
+    assert osc.period_s == pytest.approx(math.pi)
+    assert osc.time_to_half_s == pytest.approx(math.log(2) / 0.5) and osc.time_to_double_s is None
+    # shape: α : q/|λ| with q = (λ + 0.5) α = 2j α; normalised so the largest is 1 at phase 0
+    assert abs(osc.shape["alpha"]) == pytest.approx(1.0)
+    assert abs(osc.shape["q"]) == pytest.approx(2.0 / math.hypot(0.5, 2.0))
+    assert abs(osc.shape["phi"]) < 1e-12
+    unstable = next(m for m in found if not m.oscillatory)
+    assert unstable.time_to_double_s == pytest.approx(math.log(2) / 0.1) and unstable.time_to_half_s is None
+    assert unstable.damping_ratio == pytest.approx(-1.0)
+    with pytest.raises(ValueError, match="no 'spiral' mode"):
+        mode(found, "spiral")
+
+
+def test_approximations_beside_the_exact_modes(navion: LinearModel) -> None:
+    """Navion: short period (α, q block) within 1 % of exact, roll (Lp) 1 %, spiral 15 % (measured 11 %),
+    Dutch roll (β, r block) ωn 10 % (measured 9 %, the roll coupling it leaves out), phugoid Lanchester
+    ωn = √2 g/u0 within 25 % (it ignores the thrust and the α change, measured 21 %)."""
+    exact = {m.name: m for m in modes(navion)}
+    approx = approximations(navion)
+    assert approx["short period"].eigenvalue == pytest.approx(exact["short period"].eigenvalue, rel=0.01)
+    assert approx["roll subsidence"].eigenvalue == pytest.approx(
+        exact["roll subsidence"].eigenvalue, rel=0.01
+    )
+    assert approx["spiral"].eigenvalue.real == pytest.approx(exact["spiral"].eigenvalue.real, rel=0.15)
+    dutch = approx["Dutch roll"].natural_frequency_radps
+    assert dutch == pytest.approx(exact["Dutch roll"].natural_frequency_radps, rel=0.10)
+    lanchester = math.sqrt(2.0) * 9.80665 / U0_MPS
+    assert approx["phugoid"].natural_frequency_radps == pytest.approx(lanchester, rel=0.01)
+    phugoid = exact["phugoid"].natural_frequency_radps
+    assert approx["phugoid"].natural_frequency_radps == pytest.approx(phugoid, rel=0.25)
+    with pytest.raises(ValueError, match="stability-axis"):
+        approximations(linearise(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS), "body"))
+
+
+def test_f16_modes_at_its_verification_condition() -> None:
+    """10,013 ft, Mach 0.52, CG 25 % MAC. Measured (full model): short period −1.122 ± 2.214j (ωn 2.48,
+    ζ 0.45), phugoid ωn 0.081 ζ 0.077, roll −2.93, Dutch roll ωn 3.30 ζ 0.117, spiral −0.010 (stable),
+    actuators at −1/τ = −20.2 1/s and the engine lag at −1 1/s (Stevens & Lewis' power-state time
+    constant at low power). No published modes at this condition are in REFERENCES.md, so the checks
+    are what must hold: every mode is there and named, the own-state modes are exactly the data."""
+    h = 10_013 * 0.3048
+    f16 = load_aircraft("f16")
+    result = trim(f16, FlightCondition(h, 0.52 * isa(h).speed_of_sound_mps))
+    full = modes(linearise(f16, result, "stability"))
+    names = [m.name for m in full]
+    for name in (
+        "short period",
+        "phugoid",
+        "height",
+        "roll subsidence",
+        "Dutch roll",
+        "spiral",
+        "heading",
+        "elevator_position lag",
+        "aileron_position lag",
+        "rudder_position lag",
+        "engine_power lag",
+    ):
+        assert name in names  # fmt: skip
+    for surface in ("elevator", "aileron", "rudder"):
+        assert mode(full, f"{surface}_position lag").eigenvalue == pytest.approx(-20.2, rel=1e-6)
+    sp = mode(full, "short period")
+    assert sp.natural_frequency_radps == pytest.approx(2.48, rel=0.01)
+    assert sp.damping_ratio == pytest.approx(0.452, rel=0.01)
+    assert mode(full, "Dutch roll").damping_ratio == pytest.approx(0.117, rel=0.01)
+    assert all(m.eigenvalue.real < 1e-9 for m in full)  # stable at 25 % MAC
