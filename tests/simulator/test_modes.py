@@ -78,10 +78,10 @@ def test_full_model_names_every_mode_and_matches_the_decoupled_sets(navion: Line
     assert names == [
         "short period",
         "phugoid",
-        "height",
         "roll subsidence",
         "Dutch roll",
         "spiral",
+        "height",
         "heading",
     ]
     for decoupled in (modes(navion.longitudinal()), modes(navion.lateral())):
