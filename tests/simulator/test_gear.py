@@ -1,0 +1,227 @@
+"""Landing gear: drop onto the runway, rest, braking, steering, take-off roll, crash rules.
+
+The aircraft run on their own (airframe.step, RK4 at 2 ms) on the flat runway d = 0; the gear data
+are the C172's (JSBSim c172p contacts) and the Navion's (assumed, scaled from the C172).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+import uuid
+from functools import cache
+
+import pytest
+import zenoh
+
+from simulator import airframe, bus, messages
+from simulator.aircraft import FixedWingModel, load_aircraft
+from simulator.atmosphere import isa
+from simulator.gear import crash_reason, gear_forces, point_height_m
+from simulator.messages import Controls
+from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler
+from simulator.sim_node import SimConfig, SimNode
+
+DT_S = 0.002
+IDLE = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
+DROP_M = 0.5
+
+
+def _wheel_heights(model: FixedWingModel, x: State) -> list[float]:
+    return [point_height_m(x, leg.position_body_m) for leg in model.gear.legs]
+
+
+def _released(model: FixedWingModel) -> State:
+    """At rest, level, the lowest wheel DROP_M above the runway."""
+    lowest = max(leg.position_body_m[2] for leg in model.gear.legs)
+    return (0.0, 0.0, -(lowest + DROP_M), 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def _fly(
+    model: FixedWingModel, x: State, controls: Controls, seconds: float, brake: float = 0.0
+) -> list[State]:
+    states = [x]
+    for _ in range(round(seconds / DT_S)):
+        x = airframe.step(model, x, controls, DT_S, brake=brake)
+        states.append(x)
+    return states
+
+
+@cache
+def _at_rest(name: str) -> State:
+    model = load_aircraft(name)
+    return _fly(model, _released(model), IDLE, 5.0)[-1]
+
+
+@pytest.mark.parametrize("name", ["c172", "navion"])
+def test_released_half_a_metre_above_the_runway_settles_without_bouncing(name: str) -> None:
+    """Dropped from 0.5 m (touchdown at √(2 g 0.5) ≈ 3.1 m/s, about the FAR 23 design sink rate):
+    after the first touchdown some wheel stays on the ground (no bounce into the air), after the
+    deepest compression the CG never comes back up more than 2 cm above where it comes to rest, and
+    within 1.5 s of the touchdown it
+    is within 5 mm of rest and sinking or rising slower than 1 cm/s. The struts are overdamped
+    (ζ ≈ 2 on the mains) as in JSBSim's c172p, so a rebound would be a bug."""
+    model = load_aircraft(name)
+    states = _fly(model, _released(model), IDLE, 5.0)
+    touchdown = next(i for i, x in enumerate(states) if min(_wheel_heights(model, x)) < 0.0)
+    rest_h = -states[-1][2]
+    after = states[touchdown:]
+    assert all(min(_wheel_heights(model, x)) < 0.0 for x in after)
+    deepest = min(range(len(after)), key=lambda i: -after[i][2])
+    assert max(-x[2] for x in after[deepest:]) - rest_h < 0.02
+    settled = after[round(1.5 / DT_S)]
+    assert abs(-settled[2] - rest_h) < 0.005
+    assert abs(airframe.outputs(model, settled, IDLE).v_ned_mps[2]) < 0.01
+    assert crash_reason(model.gear, states[touchdown - 1], states[touchdown], DT_S) == ""
+
+
+@pytest.mark.parametrize("name", ["c172", "navion"])
+def test_sits_at_rest_on_level_ground(name: str) -> None:
+    """At rest the gear carries the weight (vertical forces sum to m g within 0.1 %), the nose wheel
+    its share by the horizontal lever arms at the attitude it sits at (within 0.5 %), and 20 s later
+    nothing has moved (1 mm, 1 mm/s)."""
+    model = load_aircraft(name)
+    x0 = _at_rest(name)
+    fx, _fy, fz = gear_forces(model.gear, x0, 0.0, 0.0)[:3]
+    theta = quat_to_euler(x0[6:10])[1]
+    assert fx * math.sin(theta) - fz * math.cos(theta) == pytest.approx(model.mass_kg * G0_MPS2, rel=1e-3)
+    (xn, _, zn), (xm, _, zm) = model.gear.legs[0].position_body_m, model.gear.legs[1].position_body_m
+    nose = xn * math.cos(theta) + zn * math.sin(theta)
+    main = xm * math.cos(theta) + zm * math.sin(theta)
+    nose_only = gear_forces(type(model.gear)(legs=model.gear.legs[:1]), x0, 0.0, 0.0)[2]
+    assert nose_only / fz == pytest.approx(-main / (nose - main), rel=5e-3)
+    x1 = _fly(model, x0, IDLE, 20.0)[-1]
+    assert math.dist(x0[:3], x1[:3]) < 1e-3
+    assert max(abs(v) for v in x1[3:6]) < 1e-3
+
+
+def _rolling(name: str, speed_mps: float) -> State:
+    x = list(_at_rest(name))
+    theta = quat_to_euler(tuple(x[6:10]))[1]
+    x[3], x[5] = speed_mps * math.cos(theta), speed_mps * math.sin(theta)
+    return tuple(x)
+
+
+def _stopping_distance_m(
+    model: FixedWingModel, x: State, brake: float, limit_s: float
+) -> tuple[float, float]:
+    for tick, state in enumerate(_fly(model, x, IDLE, limit_s, brake=brake)):
+        if math.hypot(state[3], state[5]) < 0.1:
+            return state[0], tick * DT_S
+    return math.inf, math.inf
+
+
+def test_brakes_stop_the_c172_as_friction_predicts() -> None:
+    """From 15 m/s on the runway, idle, full brakes: it stops within 10 % of the distance friction
+    predicts, v²/(2 a) with a = g (μ_brake N_main + μ_roll N_nose)/W and the main wheels' load
+    N_main = W l_nose/(l_nose + l_main + μ_brake h) (braking below the CG, h above the ground, moves
+    load to the nose wheel); the rest is aerodynamic lift and drag. Without brakes it rolls more
+    than five times as far."""
+    model = load_aircraft("c172")
+    legs = model.gear.legs
+    x0 = _rolling("c172", 15.0)
+    l_nose, l_main = legs[0].position_body_m[0], -legs[1].position_body_m[0]
+    h = -x0[2]
+    mu_b, mu_r = legs[1].braking_friction_nd, legs[0].rolling_friction_nd
+    main_share = l_nose / (l_nose + l_main + mu_b * h)
+    decel = G0_MPS2 * (mu_b * main_share + mu_r * (1.0 - main_share))
+    v0 = 15.0
+    expected = v0 * v0 / (2.0 * decel)
+    braked, t_braked = _stopping_distance_m(model, _rolling("c172", v0), 1.0, 20.0)
+    assert braked == pytest.approx(expected, rel=0.1)
+    rolled = _fly(model, _rolling("c172", v0), IDLE, t_braked)[-1][0]
+    free, _ = _stopping_distance_m(model, _rolling("c172", v0), 0.0, 120.0)
+    assert free > 5.0 * braked
+    assert rolled > braked
+
+
+def test_pedals_steer_the_nose_wheel() -> None:
+    """Taxiing at 5 m/s, positive rudder (left pedal, trailing edge left) turns the C172 left, and
+    the turn radius is near the wheelbase over tan(steer angle) (within 25 %: the tyres slip)."""
+    model = load_aircraft("c172")
+    left = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=model.rudder_max_rad, throttle=0.25)
+    x = _fly(model, _rolling("c172", 5.0), left, 6.0)[-1]
+    yaw_rate = x[12]
+    assert yaw_rate < 0.0
+    speed = math.hypot(*x[3:6])
+    wheelbase = model.gear.legs[0].position_body_m[0] - model.gear.legs[1].position_body_m[0]
+    radius = speed / abs(yaw_rate)
+    assert radius == pytest.approx(wheelbase / math.tan(model.gear.legs[0].steer_max_rad), rel=0.25)
+
+
+def test_take_off_roll_lifts_off_near_the_expected_speed() -> None:
+    """Full throttle from rest; at 26 m/s (50 KIAS) the pilot rotates, holding a 10° pitch
+    attitude (elevator = 3 (θ − 10°) + q). The C172 lifts off (all wheels clear) at the speed where
+    lift carries the weight, √(2 (W − T sin θ)/(ρ S CL)) at its lift-off α and elevator (within 3 %:
+    the q̂ lift and the α̇ moment are not in that balance), between 27 and 34 m/s (the C172P handbook
+    rotates at 55 KIAS = 28 m/s, recalled), never strikes its tail skid, and leaves the ground within
+    500 m."""
+    model = load_aircraft("c172")
+    x = _at_rest("c172")
+    tail = dict(model.gear.structure_body_m)["tail_skid"]
+    lowest_tail = math.inf
+    for _ in range(round(60.0 / DT_S)):
+        theta = quat_to_euler(x[6:10])[1]
+        rotate = math.hypot(*x[3:6]) > 26.0
+        de = min(max(3.0 * (theta - math.radians(10.0)) + x[11], -0.4), 0.4) if rotate else 0.0
+        controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=1.0)
+        x = airframe.step(model, x, controls, DT_S)
+        lowest_tail = min(lowest_tail, point_height_m(x, tail))
+        if min(_wheel_heights(model, x)) > 0.0:
+            break
+    else:
+        pytest.fail("no lift-off within 60 s")
+    out = airframe.outputs(model, x, controls)
+    rho = isa(-x[2]).density_kgm3
+    thrust = model.propeller.operating_point(1.0, rho, x[3])[1]
+    cl = model.cl0_nd + model.cl_alpha_per_rad * out.alpha_rad + model.cl_de_per_rad * de
+    theta = out.euler_rad[1]
+    expected = math.sqrt(
+        2.0 * (model.mass_kg * G0_MPS2 - thrust * math.sin(theta)) / (rho * model.wing_area_m2 * cl)
+    )
+    assert out.tas_mps == pytest.approx(expected, rel=0.03)
+    assert 27.0 < out.tas_mps < 34.0
+    assert lowest_tail > 0.0
+    assert x[0] < 500.0
+
+
+def test_crash_rules() -> None:
+    """No gear: the CG below the runway is a crash. With gear: a wingtip below it, or a touchdown
+    sinking faster than the limit; a touchdown below the limit is not."""
+    c172 = load_aircraft("c172")
+    gear = c172.gear
+    level = (0.0, 0.0, -10.0, 50.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert crash_reason(None, level, (*level[:2], 0.1, *level[3:]), DT_S).startswith("ground contact")
+    assert crash_reason(gear, level, level, DT_S) == ""
+    banked = (0.0, 0.0, -2.0, 50.0, 0.0, 0.0, *euler_to_quat(math.radians(40.0), 0.0, 0.0), 0.0, 0.0, 0.0)
+    assert "right_wingtip struck the ground" in crash_reason(gear, banked, banked, DT_S)
+    wheels_at = -max(leg.position_body_m[2] for leg in gear.legs)
+    above, below = (0.0, 0.0, wheels_at - 0.001, *level[3:]), (0.0, 0.0, wheels_at + 0.001, *level[3:])
+    fast_dt = 0.002 / (gear.max_sink_rate_mps * 1.1)  # sink slightly faster than the limit
+    assert "touchdown on nose" in crash_reason(gear, above, below, fast_dt)
+    assert crash_reason(gear, above, below, 0.002 / (gear.max_sink_rate_mps * 0.9)) == ""
+
+
+def test_sim_node_freezes_a_crash_with_an_event(session: zenoh.Session) -> None:
+    """Through the sim node on a real bus: the C172 trimmed at 30 m and pushed over by full forward
+    stick hits the runway far beyond its sink-rate limit; the node freezes it with an Event."""
+    run = f"crash-{uuid.uuid4().hex[:8]}"
+    events: list[messages.Event] = []
+    sub = session.declare_subscriber(
+        bus.key(run, "events"), lambda s: events.append(messages.decode(s.payload.to_bytes(), messages.Event))
+    )
+    config = SimConfig(aircraft="c172", run=run, mode="fast", duration_s=15.0, rate_hz=200.0, altitude_m=30.0)
+    node = SimNode(config, session)
+    push = messages.PilotInput(t_ns=0, seq=0, stick_pitch=-1.0, source="test")
+    session.put(bus.key(run, "pilot"), messages.encode(push))
+    deadline = time.monotonic() + 5.0
+    while node.inbox.latest is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    node.run(threading.Event())
+    node.close()
+    sub.undeclare()
+    frozen = [e for e in events if e.kind == "airframe_frozen"]
+    assert len(frozen) == 1
+    assert frozen[0].text.startswith("crash:")
+    assert "sink rate" in frozen[0].text or "struck the ground" in frozen[0].text
