@@ -22,8 +22,12 @@ the solution is then checked against the model's limits, so an impossible trim s
 hit (a surface at its stop, throttle outside 0..1, α beyond the stall or the data) and which residual
 stays large at that limit.
 
-Not here: trim on the ground (the airframe has no landing gear yet) and on the round rotating Earth
-(the airframe flies a flat Earth; :mod:`simulator.earth` is not wired to it).
+An in-flight trim whose wheels would touch the ground (the runway plane is h = 0, see
+:mod:`simulator.gear`) is refused with the leg named. :func:`trim_on_ground` finds the aircraft at rest
+on its gear: height and attitude where the struts carry the weight.
+
+Not here: trim on the round rotating Earth (the airframe flies a flat Earth; :mod:`simulator.earth`
+is not wired to it).
 """
 
 from __future__ import annotations
@@ -36,9 +40,10 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from simulator.aircraft import AircraftModel, FixedWingModel
-from simulator.airframe import clamp_controls, dynamics
+from simulator.airframe import clamp_controls, dynamics, landing_gear
+from simulator.gear import gear_forces
 from simulator.messages import Controls
-from simulator.rigid_body import G0_MPS2, State, euler_to_quat
+from simulator.rigid_body import G0_MPS2, State, euler_to_quat, rotate_body_to_ned
 
 RESIDUAL_TOLERANCE = 1e-6
 """Largest accepted trim residual (SI: m/s², rad/s², 1/s; flight-path error in m/s)."""
@@ -265,6 +270,7 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
     z0 = np.array([alpha0, c.sideslip_rad, phi0, alpha0 + c.gamma_rad, de0, 0.0, 0.0, thr0, omega0])
     n_eq = 9
 
+    _refuse_ground_contact(model, problem.state_and_controls(z0)[0], _describe(c))
     solution = least_squares(
         lambda z: problem.residuals(z)[:n_eq], z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
         x_scale=np.array([0.1, 0.1, 0.3, 0.1, 0.1, 0.1, 0.1, 0.5, 0.1]),
@@ -275,6 +281,7 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
     worst, worst_name = _worst(problem.residuals(z, x, u))
     where = _describe(c)
 
+    _refuse_ground_contact(model, x, where)
     limits_hit = []
     if alpha > model.alpha_stall_rad:
         limits_hit.append(
@@ -329,6 +336,82 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
     )
 
 
+def _refuse_ground_contact(model: AircraftModel, x: State, where: str) -> None:
+    touching = _legs_in_contact(model, x)
+    if touching:
+        raise TrimError(
+            f"cannot trim {where} in flight: the landing gear ({', '.join(touching)}) would be in the "
+            f"ground (the runway is at h = 0 m); trim higher, or on the ground (trim_on_ground)"
+        )
+
+
+def _legs_in_contact(model: AircraftModel, x: State) -> list[str]:
+    gear = landing_gear(model)
+    if gear is None:
+        return []
+    q = (x[6], x[7], x[8], x[9])
+    return [leg.name for leg in gear.legs if x[2] + rotate_body_to_ned(q, leg.position_body_m)[2] > 0.0]
+
+
+_GROUND_ATTITUDE_RAD = 0.5
+"""Pitch and roll bound of the ground-trim search, rad (a wheeled aircraft rests within it)."""
+
+
+def trim_on_ground(model: AircraftModel) -> TrimResult:
+    """``model`` at rest on its landing gear on the level runway (h = 0), engine idle (throttle 0),
+    surfaces neutral, brakes off, heading north: the CG height and the pitch and roll at which the
+    struts carry the weight (ẇ = ṗ = q̇ = 0; u̇, v̇, ṙ are zero at rest on level ground with no thrust,
+    and are checked). ``alpha_rad`` is 0 (no airspeed); ``load_factor`` is the gear's share of the
+    weight along body z (cos θ cos φ when it carries it all).
+    Raises TrimError for an aircraft without gear or when no rest attitude is found.
+    """
+    gear = landing_gear(model)
+    if gear is None:
+        raise TrimError(f"aircraft {model.key} has no landing gear: it cannot be trimmed on the ground")
+    rates_fn = dynamics(model).rates
+    controls = (0.0, 0.0, 0.0, 0.0)
+
+    def state(z: np.ndarray) -> State:
+        d, phi, theta = (float(v) for v in z)
+        x = (0.0, 0.0, d, 0.0, 0.0, 0.0, *euler_to_quat(phi, theta, 0.0), 0.0, 0.0, 0.0)
+        return x + _extra_states(model, *controls)
+
+    def residuals(z: np.ndarray) -> list[float]:
+        r = rates_fn(state(z), *controls)
+        return [r[5], r[10], r[11]]
+
+    lowest = max(leg.position_body_m[2] for leg in gear.legs)
+    squash = model.mass_kg * G0_MPS2 / sum(leg.stiffness_npm for leg in gear.legs)  # static compression
+    solution = least_squares(
+        residuals, np.array([-lowest + squash, 0.0, 0.0]), method="trf", xtol=1e-15, ftol=1e-15,
+        gtol=1e-15, x_scale=np.array([0.1, 0.01, 0.01]),
+        bounds=([-lowest - 1.0, -_GROUND_ATTITUDE_RAD, -_GROUND_ATTITUDE_RAD],
+                [-lowest + 1.0, _GROUND_ATTITUDE_RAD, _GROUND_ATTITUDE_RAD]),
+    )  # fmt: skip
+    x = state(solution.x)
+    r = rates_fn(x, *controls)
+    all_residuals = [r[i] for i in _RATE_INDEX]
+    worst = max(abs(v) for v in all_residuals)
+    if not worst < RESIDUAL_TOLERANCE or not _legs_in_contact(model, x):
+        name = _RESIDUAL_NAMES[[abs(v) for v in all_residuals].index(worst)]
+        raise TrimError(
+            f"cannot trim {model.key} on the ground: solver stopped ({solution.message}) with residual "
+            f"{name} = {worst:.3g} > {RESIDUAL_TOLERANCE:g}"
+        )
+    gear_fz = gear_forces(gear, x, 0.0, 0.0)[2]
+    _, phi, theta = (float(v) for v in solution.x)
+    return TrimResult(
+        state=x,
+        controls=Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0),
+        residual_max=worst,
+        alpha_rad=0.0,
+        theta_rad=theta,
+        iterations=int(solution.nfev),
+        phi_rad=phi,
+        load_factor=-gear_fz / (model.mass_kg * G0_MPS2),
+    )
+
+
 def trim_straight_level(
     model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None
 ) -> TrimResult:
@@ -355,5 +438,6 @@ __all__ = [
     "gamma_from_vertical_speed",
     "level_state",
     "trim",
+    "trim_on_ground",
     "trim_straight_level",
 ]

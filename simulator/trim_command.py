@@ -12,7 +12,7 @@ import json
 import math
 
 from simulator.aircraft import AircraftModel, load_aircraft
-from simulator.trim import FlightCondition, TrimResult, gamma_from_vertical_speed, trim
+from simulator.trim import FlightCondition, TrimResult, gamma_from_vertical_speed, trim, trim_on_ground
 
 
 def _finite(text: str) -> float:
@@ -87,6 +87,13 @@ def add_condition_arguments(parser: argparse.ArgumentParser) -> None:
         help="symmetric pull-up at this body pitch rate, rad/s",
     )
     parser.add_argument("--json", action="store_true", help="JSON: every figure with its unit")  # fmt: skip
+
+
+def add_ground_argument(parser: argparse.ArgumentParser) -> None:
+    """``--ground``: at rest on the landing gear instead of in flight."""
+    parser.add_argument("--ground", action="store_true",
+                        help="at rest on the landing gear on the runway (h = 0), engine idle; "
+                        "the flight-condition options do not apply")  # fmt: skip
 
 
 def model_and_condition(args: argparse.Namespace) -> tuple[AircraftModel, FlightCondition]:
@@ -176,13 +183,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``flightloop trim``."""
     parser.description = (
         "Trim an aircraft of the library: straight and level, climb or descent, coordinated turn, "
-        "steady-heading sideslip or symmetric pull-up. Options are SI: m, m/s (true airspeed), rad, rad/s."
+        "steady-heading sideslip, symmetric pull-up, or at rest on the ground. Options are SI: m, m/s (true "
+        "airspeed), rad, rad/s."
     )
     add_condition_arguments(parser)
+    add_ground_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Trim and print a table (or JSON with ``--json``); errors are ValueErrors (one line, exit 2)."""
+    if args.ground:
+        model = load_aircraft(args.aircraft)
+        result = trim_on_ground(model)
+        rows = [("height_cg", -result.state[2], "m"), ("phi", result.phi_rad, "rad"),
+                ("theta", result.theta_rad, "rad"), ("gear_load", result.load_factor, "g"),
+                ("residual_max", result.residual_max, "SI"),
+                ("iterations", float(result.iterations), "1")]  # fmt: skip
+        if args.json:
+            figures = {name: figure(value, unit) for name, value, unit in rows}
+            print(
+                json.dumps(
+                    {"aircraft": model.key, "condition": {"kind": "ground"}, "trim": figures}, indent=2
+                )
+            )
+        else:
+            print(f"{model.name} ({model.key}), at rest on the ground (runway h = 0 m), engine idle")
+            print("\n".join(table(rows)))
+        return 0
     model, condition = model_and_condition(args)
     result = trim(model, condition)
     if args.json:

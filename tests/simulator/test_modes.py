@@ -15,11 +15,12 @@ from simulator.trim import FlightCondition, trim, trim_straight_level
 
 NAVION = load_aircraft("navion")
 U0_MPS = 176 * 0.3048  # Nelson's reference condition: sea level, 176 ft/s
+SEA_LEVEL_M = 10.0  # Nelson's "sea level", with the wheels clear of the runway (h = 0): ρ 0.1 % below ρ0
 
 
 @pytest.fixture(scope="module")
 def navion() -> LinearModel:
-    return linearise(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS), "stability")
+    return linearise(NAVION, trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS), "stability")
 
 
 def test_navion_longitudinal_modes_against_nelson(navion: LinearModel) -> None:
@@ -40,8 +41,8 @@ def test_navion_longitudinal_modes_against_nelson(navion: LinearModel) -> None:
     assert 0.12 < ph.damping_ratio < 0.135  # the constant-power propeller, see above
 
     i = {name: k for k, name in enumerate(lon.states)}
-    xu = stability_derivatives(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS))["Xu"].value
-    qs = 0.5 * isa(0.0).density_kgm3 * U0_MPS**2 * NAVION.wing_area_m2
+    xu = stability_derivatives(NAVION, trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS))["Xu"].value
+    qs = 0.5 * isa(SEA_LEVEL_M).density_kgm3 * U0_MPS**2 * NAVION.wing_area_m2
     cd = NAVION.cd_p_nd + NAVION.cd_k_nd * NAVION.cl0_nd**2
     xu_nelson = -2.0 * cd * qs / (NAVION.mass_kg * U0_MPS)
     a = lon.a.copy()
@@ -135,7 +136,7 @@ def test_approximations_beside_the_exact_modes(navion: LinearModel) -> None:
     phugoid = exact["phugoid"].natural_frequency_radps
     assert approx["phugoid"].natural_frequency_radps == pytest.approx(phugoid, rel=0.25)
     with pytest.raises(ValueError, match="stability-axis"):
-        approximations(linearise(NAVION, trim_straight_level(NAVION, 0.0, U0_MPS), "body"))
+        approximations(linearise(NAVION, trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS), "body"))
 
 
 def test_f16_modes_at_its_verification_condition() -> None:

@@ -20,6 +20,7 @@ from simulator.trim import (
     TrimError,
     gamma_from_vertical_speed,
     trim,
+    trim_on_ground,
     trim_straight_level,
 )
 
@@ -28,10 +29,12 @@ F16 = load_aircraft("f16")
 F16_H_M = 10_013 * 0.3048  # the DAVE-ML F-16's verification condition: 10,013 ft, Mach 0.52, CG 25 % MAC
 F16_TAS_MPS = 0.52 * isa(F16_H_M).speed_of_sound_mps
 U0_MPS = 176 * 0.3048  # Nelson's reference condition: sea level, 176 ft/s
+SEA_LEVEL_M = 10.0  # Nelson's "sea level", with the wheels clear of the runway (h = 0): ρ 0.1 % below ρ0
 
 
 @pytest.mark.parametrize(
-    ("altitude_m", "tas_mps"), [(0.0, U0_MPS), (1000.0, 53.6), (0.0, 35.0), (2000.0, 45.0), (500.0, 62.0)]
+    ("altitude_m", "tas_mps"),
+    [(SEA_LEVEL_M, U0_MPS), (1000.0, 53.6), (SEA_LEVEL_M, 35.0), (2000.0, 45.0), (500.0, 62.0)],
 )
 def test_trim_residual_is_small(altitude_m: float, tas_mps: float) -> None:
     result = trim_straight_level(NAVION, altitude_m, tas_mps)
@@ -54,7 +57,7 @@ def test_defaults() -> None:
 
 def test_reference_condition_trims_at_zero_alpha_and_elevator() -> None:
     """At Nelson's reference the lift needed is W/(q̄S) = 0.406 vs CL0 = 0.41: α ≈ −0.001 rad."""
-    result = trim_straight_level(NAVION, 0.0, U0_MPS)
+    result = trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS)
     assert abs(result.alpha_rad) < 0.002
     assert abs(result.controls.elevator_rad) < 0.002
 
@@ -73,11 +76,11 @@ def test_trimmed_flight_holds_for_60_s() -> None:
 
 def test_impossible_trims_name_the_limit() -> None:
     with pytest.raises(TrimError, match=r"throttle would exceed 1.*residual u_dot stays"):
-        trim_straight_level(NAVION, 0.0, 80.0)
+        trim_straight_level(NAVION, SEA_LEVEL_M, 80.0)
     with pytest.raises(TrimError, match=r"speed below stall.*alpha"):
-        trim_straight_level(NAVION, 0.0, 22.0)
+        trim_straight_level(NAVION, SEA_LEVEL_M, 22.0)
     with pytest.raises(TrimError, match="positive"):
-        trim_straight_level(NAVION, 0.0, 0.0)
+        trim_straight_level(NAVION, SEA_LEVEL_M, 0.0)
     with pytest.raises(ValueError, match="outside the standard atmosphere"):
         trim_straight_level(NAVION, 90_000.0, 50.0)
 
@@ -96,7 +99,12 @@ CASES = {
     "sideslip": {"sideslip_rad": 0.04},
     "pull-up": {"pitch_rate_radps": 0.05},
 }
-AIRCRAFT = {"navion": (NAVION, 1000.0, 53.6), "f16": (F16, F16_H_M, F16_TAS_MPS)}
+C172 = load_aircraft("c172")
+AIRCRAFT = {
+    "navion": (NAVION, 1000.0, 53.6),
+    "f16": (F16, F16_H_M, F16_TAS_MPS),
+    "c172": (C172, 1000.0, 50.0),
+}
 
 
 def euler_rates(x: tuple) -> tuple[float, float, float]:
@@ -152,8 +160,9 @@ def test_coordinated_turn_is_flown_by_the_simulation(aircraft: str) -> None:
     assert theta == pytest.approx(result.theta_rad, abs=1e-4)
     assert -x[2] == pytest.approx(h, abs=0.05)
     # a level turn: tan φ = ω V / g holds for zero lateral specific force; coordination here is β = 0,
-    # and the rudder's and ailerons' side force (CYδr, CYδa) tilts the resultant a little: 2 %
-    assert math.tan(math.radians(30.0)) == pytest.approx(result.turn_rate_radps * v / G0_MPS2, rel=0.02)
+    # and the surfaces' and propeller's side forces tilt the resultant a little: measured 1.0 % (Navion),
+    # 2.3 % (C172), 0.1 % (F-16); 3 %
+    assert math.tan(math.radians(30.0)) == pytest.approx(result.turn_rate_radps * v / G0_MPS2, rel=0.03)
     assert result.load_factor == pytest.approx(1.0 / math.cos(math.radians(30.0)), rel=0.01)
 
 
@@ -238,3 +247,34 @@ def test_f16_trims_across_its_envelope(altitude_m: float, mach: float) -> None:
 def test_f16_outside_its_envelope_names_the_limit(altitude_m: float, mach: float, limit: str) -> None:
     with pytest.raises(TrimError, match=rf"{limit}.*residual .+ stays"):
         trim(F16, FlightCondition(altitude_m, mach * isa(altitude_m).speed_of_sound_mps))
+
+
+# ------------------------------------------------------------------------------------------------
+# On the ground
+# ------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("model", [NAVION, C172], ids=["navion", "c172"])
+def test_ground_trim_rests_on_the_gear(model) -> None:
+    """At rest on the runway: every rate of the nonlinear equations < 1e-6, all wheels in contact, the
+    gear carrying the weight (body-z share cos θ cos φ to 1e-6), and 5 s of simulation stay put."""
+    result = trim_on_ground(model)
+    x = result.state
+    rates = derivatives(model, x, result.controls)
+    assert max(abs(v) for v in rates) < 1e-6
+    assert result.load_factor == pytest.approx(
+        math.cos(result.theta_rad) * math.cos(result.phi_rad), rel=1e-6
+    )
+    assert abs(result.phi_rad) < 1e-9  # a symmetric gear
+    for _ in range(500):
+        x = step(model, x, result.controls, 0.01)
+    assert max(abs(a - b) for a, b in zip(x[:3], result.state[:3], strict=True)) < 1e-6
+
+
+def test_in_flight_trim_with_the_wheels_in_the_runway_is_refused() -> None:
+    with pytest.raises(
+        TrimError, match=r"landing gear \(nose, left_main, right_main\) would be in the ground"
+    ):
+        trim_straight_level(NAVION, 0.0, U0_MPS)
+    with pytest.raises(TrimError, match="f16 has no landing gear"):
+        trim_on_ground(F16)
