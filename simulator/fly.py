@@ -94,6 +94,7 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         tas_mps=args.speed,
         wind_ned_mps=args.wind,
         turbulence=args.turbulence,
+        pilot=args.pilot,
     )
 
 

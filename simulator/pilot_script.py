@@ -35,7 +35,7 @@ INPUT_KEYS = {"name", "axis", "shape", *INPUT_NUMBERS, *INPUT_LISTS, *TRIGGER_KE
 
 PILOT_MODELS = ("crossover", "precision", "structural", "ocm")
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold")
-PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant"}
+PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level"}
 
 
 class PilotScriptError(ValueError):
@@ -49,6 +49,8 @@ class PilotTask:
     ``target`` is the change from trim the pilot is asked to hold from ``at_s`` on (rad for pitch and
     bank attitude, m for altitude); before ``at_s`` it holds the trim. ``remnant`` is the standard
     deviation of the pilot's remnant in displayed-error units (rad, or rad of the inner pitch loop).
+    ``wings_level``: the pilot also holds the trim bank angle with a second loop of the same model on
+    φ → stick_roll (for the pitch and altitude tasks, so that turbulence does not roll the aircraft away).
     """
 
     model: str
@@ -56,6 +58,7 @@ class PilotTask:
     target: float
     at_s: float = 0.0
     remnant: float = 0.0
+    wings_level: bool = False
 
 
 @dataclass(frozen=True)
@@ -216,7 +219,12 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     if at_s < 0 or remnant < 0:
         key = "at_s" if at_s < 0 else "remnant"
         raise reader.fail(key, f"must be ≥ 0, not {reader.data[key]!r}")
-    return PilotTask(model, task, target, at_s, remnant)
+    wings_level = reader.data.get("wings_level", False)
+    if not isinstance(wings_level, bool):
+        raise reader.fail("wings_level", f"must be true or false, not {wings_level!r}")
+    if wings_level and task == "bank-hold":
+        raise reader.fail("wings_level", "the bank-hold task already flies the roll axis")
+    return PilotTask(model, task, target, at_s, remnant, wings_level)
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

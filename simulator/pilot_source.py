@@ -3,13 +3,15 @@
 :class:`ScriptedPilotSource` turns a :class:`~simulator.pilot_script.PilotPlan` into a
 :class:`~simulator.messages.PilotInput` for each tick, from the tick's sim time and the State published
 on the previous tick (``None`` on the first tick: the trim). The scripted inputs
-(:func:`pilot_models.scripted.scripted_input`) and the synthetic pilot's stick add on their axis; the
+(:func:`pilot_models.scripted.scripted_input`) and the synthetic pilots' sticks add on their axis; the
 sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1.
 Everything is a function of the tick and the states before it, so the same script and seed give the
 same run bit for bit.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 from pilot_models import scripted
 from simulator.aircraft import AircraftModel
@@ -29,8 +31,11 @@ class ScriptedPilotSource:
         self.plan, self.dt_s = plan, dt_s
         self.trim_altitude_m = -trim.state[2]
         self.trim_throttle = trim.controls.throttle
-        self.synthetic = (
-            None if plan.task is None else SyntheticPilot(plan.task, model, trim, controls_for, dt_s, seed)
+        tasks = [] if plan.task is None else [plan.task]
+        if plan.task is not None and plan.task.wings_level:
+            tasks.append(replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False))
+        self.synthetic = tuple(
+            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i) for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
         self.reset()
@@ -38,8 +43,8 @@ class ScriptedPilotSource:
     def reset(self) -> None:
         """Start the script's triggers and the synthetic pilot afresh (after a reset of the run)."""
         self.state = scripted.initial_state(self.plan.script)
-        if self.synthetic is not None:
-            self.synthetic.reset()
+        for pilot in self.synthetic:
+            pilot.reset()
 
     def pilot_input(self, t_s: float, last_state: State | None) -> PilotInput:
         """The pilot input for the tick at sim time ``t_s`` (s), seeing ``last_state`` (previous tick's)."""
@@ -50,8 +55,8 @@ class ScriptedPilotSource:
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
-        if self.synthetic is not None:
-            sticks[self.synthetic.axis] += self.synthetic.stick(t_s, last_state)
+        for pilot in self.synthetic:
+            sticks[pilot.axis] += pilot.stick(t_s, last_state)
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))

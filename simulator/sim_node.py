@@ -11,6 +11,12 @@ it blocks, so a fast run is as fast as its slowest subscriber and loses nothing.
 Pilot input arrives on ``flightloop/<run>/pilot`` (:class:`~simulator.messages.PilotInput`); it is
 validated on arrival, a bad message is counted, reported as an ``Event`` and dropped. Without pilot
 input the controls stay at trim.
+
+A pilot script (``SimConfig.pilot``, see :mod:`simulator.pilot_source`) is the pilot source of the loop:
+each tick its input is computed from the tick's sim time and the State published on the previous tick,
+inside the loop, so a fast run is the same bit for bit. Bus pilot input then takes over only while a
+human holds a stick or pedal axis beyond ``HUMAN_OVERRIDE_DEFLECTION`` (the script's input resumes, where
+its timeline has got to, when the human lets go).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass
+from functools import partial
 from importlib.metadata import PackageNotFoundError, version
 from typing import Literal
 
@@ -28,7 +35,6 @@ import zenoh
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
-from simulator.gear import crash_reason
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.trim import TrimResult, trim_straight_level
@@ -36,6 +42,8 @@ from simulator.turbulence import Turbulence, TurbulenceConfig
 from simulator.wind import SteadyWind, WindField
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
+HUMAN_OVERRIDE_DEFLECTION = 0.05
+"""|stick_pitch|, |stick_roll| or |pedal| of bus input beyond which a human overrides a pilot script."""
 
 
 def flightloop_version() -> str:
@@ -59,6 +67,8 @@ class SimConfig:
     altitude_m: float | None = None
     tas_mps: float | None = None
     stats_rate_hz: float = 10.0
+    pilot: str | None = None
+    """Pilot script (path or shipped name, ``simulator/data/scripts/``) flying the run; None: bus only."""
     wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """Steady wind, the air's velocity over the ground (north, east, down), m/s."""
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
@@ -197,6 +207,13 @@ class SimNode:
         self.dt_ns = tick_period_ns(config.rate_hz)
         self.trim: TrimResult = trim_straight_level(self.model, config.altitude_m, config.tas_mps)
         self.inbox = PilotInbox()
+        self.pilot_source = None
+        if config.pilot is not None:
+            from simulator.pilot_source import pilot_source
+
+            to_controls = partial(controls_from_pilot, self.model, self.trim.controls)
+            dt_s, seed = self.dt_ns * 1e-9, config.seed
+            self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
         self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)),))
         self.turbulence = (
             None
@@ -228,6 +245,16 @@ class SimNode:
         event = Event(t_ns=tick * self.dt_ns, seq=self._event_seq, kind=kind, text=text)
         self._event_pub.put(messages.encode(event))
         self._event_seq += 1
+
+    def _pilot_input(self, tick: int, last_state: State | None) -> PilotInput | None:
+        """The tick's pilot input: the script's, unless a human on the bus deflects an axis beyond
+        ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script."""
+        human = self.inbox.latest
+        axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
+        deflection = max(map(abs, axes))
+        if self.pilot_source is None or deflection > HUMAN_OVERRIDE_DEFLECTION:
+            return human
+        return self.pilot_source.pilot_input(tick * self.dt_ns * 1e-9, last_state)
 
     def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:
         figures = pacer.window_summary(tick)
@@ -283,8 +310,8 @@ class SimNode:
         next_reject_report = 0.0
         end_reason = "stopped"
         tick = 0
+        state = None
         tas_mps = math.hypot(*x[3:6])
-        gear = airframe.landing_gear(model)
         pacer.start()
         wall_start = time.perf_counter()
         while True:
@@ -296,13 +323,15 @@ class SimNode:
                 break
             if self.control.reset_requested:
                 self.control.reset_requested = False
-                x, frozen_reason, self.inbox.latest = self.trim.state, "", None
+                x, frozen_reason, self.inbox.latest, state = self.trim.state, "", None, None
+                if self.pilot_source is not None:
+                    self.pilot_source.reset()
                 self._event(tick, "reset", "airframe back at its trim; pilot input forgotten")
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
             pacer.begin(tick)
-            controls = controls_from_pilot(model, trim_controls, self.inbox.latest)
+            controls = controls_from_pilot(model, trim_controls, self._pilot_input(tick, state))
             air_start = time.perf_counter_ns()
             air = self._air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
@@ -313,8 +342,8 @@ class SimNode:
                 x_next = airframe.step(model, x, controls, dt_s, air)
                 if not airframe.is_finite(x_next):
                     frozen_reason = "airframe state became non-finite; holding the last finite state"
-                elif reason := crash_reason(gear, x, x_next, dt_s):
-                    frozen_reason = reason
+                elif x_next[2] > 0.0:
+                    frozen_reason = "ground contact (no landing gear yet); holding the aircraft"
                 else:
                     x = x_next
                 if frozen_reason:

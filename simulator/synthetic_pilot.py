@@ -40,6 +40,12 @@ from simulator.trim import TrimResult
 PITCH_COMMAND_LIMIT_RAD = math.radians(10.0)
 """Largest pitch-attitude change from trim the altitude loop asks of the pitch loop."""
 
+TRIM_TIME_S = 5.0
+"""Time constant (s) of the pilot's retrimming: the trim moves at stick/TRIM_TIME_S until the pilot's own
+stick is back at zero. An integral action with its zero at 0.2 rad/s, a decade below the crossover
+frequencies (2.75-4.3 rad/s), so it costs the loop about 4 degrees of phase at crossover; ours, not part
+of the pilot models (which, like the references, describe the pilot around crossover only)."""
+
 OUTER_LOOP_SEPARATION = 8.0
 """Inner (attitude) crossover over outer (altitude) crossover frequency."""
 
@@ -63,7 +69,9 @@ def attitude_element(
     n = x0.size
 
     def step(x: np.ndarray, u: float) -> np.ndarray:
-        return np.asarray(airframe.step(model, tuple(x), controls_for(PilotInput(**{axis: u})), dt_s))
+        return np.asarray(
+            airframe.step(model, tuple(x), controls_for(PilotInput(t_ns=0, seq=0, **{axis: u})), dt_s)
+        )
 
     def angle_of(x: np.ndarray) -> float:
         return quat_to_euler(tuple(x[6:10]))[angle]
@@ -113,6 +121,7 @@ class SyntheticPilot:
     def reset(self) -> None:
         """The pilot at rest (fresh delay line, filters and remnant generator)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
+        self.trim_stick = 0.0
 
     def target_angle_rad(self, t_s: float, state: State | None) -> float:
         """The attitude the pilot is holding at ``t_s`` (rad)."""
@@ -130,4 +139,6 @@ class SyntheticPilot:
         error = self.target_angle_rad(t_s, state) - angle
         if self.angle == 0:
             error = math.remainder(error, 2 * math.pi)
-        return max(-1.0, min(1.0, self.model.step(self.state, error, self.dt_s)))
+        stick = self.model.step(self.state, error, self.dt_s)
+        self.trim_stick += stick * self.dt_s / TRIM_TIME_S
+        return max(-1.0, min(1.0, stick + self.trim_stick))

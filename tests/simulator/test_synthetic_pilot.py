@@ -1,0 +1,131 @@
+"""Synthetic pilots in the loop: a crossover-model pilot flies the sim node (in this process, on a real bus
+session; ``fly --pilot`` itself is tested in test_pilot_script) and holds pitch, bank and altitude.
+
+Figures asserted, and why these bounds: after a 5 deg pitch step the crossover model's loop (phase margin
+about 90 - ωc·τe·57.3 = 28 deg for K/s, 19 deg for K/s², by its own rules) overshoots and rings, and the
+pilot retrims with a 5 s time constant; "holds" is taken as the handling-qualities practice of staying
+within ±1 deg of the target (a Cooper-Harper "adequate" tracking band for attitude tasks is of that
+order). Settling time is the last time the error leaves that band.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zenoh
+
+from simulator import bus, messages
+from simulator.sim_node import SimConfig, SimNode
+
+RATE_HZ = 500
+STEP_AT_S = 2.0
+
+
+def fly_script(
+    tmp_path: Path, session: zenoh.Session, aircraft: str, script: str, **config: object
+) -> list[messages.State]:
+    """Fly ``script`` for 30 s in fast mode in this process; the States a subscriber on the bus got."""
+    path = tmp_path / "script.toml"
+    path.write_text(script)
+    got: list[messages.State] = []
+    subscriber = session.declare_subscriber(
+        bus.key("pilot-test", "state"),
+        lambda sample: got.append(messages.decode(sample.payload.to_bytes(), messages.State)),
+    )
+    sim = SimConfig(
+        aircraft=aircraft,
+        rate_hz=RATE_HZ,
+        mode="fast",
+        duration_s=30.0,
+        run="pilot-test",
+        pilot=str(path),
+        **config,
+    )
+    node = SimNode(sim, session)
+    summary = node.run(threading.Event())
+    node.close()
+    deadline = time.monotonic() + 10.0
+    while len(got) < summary.ticks and time.monotonic() < deadline:
+        time.sleep(0.01)
+    subscriber.undeclare()
+    assert [s.seq for s in got] == list(range(summary.ticks))
+    return got
+
+
+def figures(t_s: np.ndarray, error: np.ndarray, band: float) -> tuple[float, float, float]:
+    """Settling time after the step (s), mean and RMS error over 15-30 s."""
+    outside = np.flatnonzero(np.abs(error) > band)
+    settling = t_s[outside[-1]] - STEP_AT_S if len(outside) else 0.0
+    late = t_s >= 15.0
+    return float(settling), float(np.mean(error[late])), float(np.sqrt(np.mean(error[late] ** 2)))
+
+
+def pitch_hold(wings_level: bool) -> str:
+    return (
+        f'[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 5.0\nat_s = {STEP_AT_S}\n'
+        f"wings_level = {str(wings_level).lower()}\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("aircraft", "band_deg", "max_settling_s"), [("navion", 1.0, 4.0), ("f16", 1.5, 15.0)]
+)
+def test_crossover_pilot_holds_pitch_after_a_5_degree_step(
+    tmp_path: Path, session: zenoh.Session, aircraft: str, band_deg: float, max_settling_s: float
+) -> None:
+    """The F-16's pitch loop is a K/s² one near crossover (its short period is there): the model's rules give
+    it τe = 0.45 s and about 19 deg of phase margin, so it rings at ~3 rad/s for several seconds; its band
+    is ±1.5 deg."""
+    states = fly_script(tmp_path, session, aircraft, pitch_hold(False))
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    theta = np.degrees([s.euler_rad[1] for s in states])
+    error = theta - (theta[0] + 5.0)
+    settling, mean, rms = figures(t, error, band_deg)
+    print(f"{aircraft} calm: settling (±{band_deg:g} deg) {settling:.2f} s,", end=" ")
+    print(f"mean error {mean:+.3f} deg, rms {rms:.3f} deg")
+    assert settling < max_settling_s
+    assert abs(mean) < 0.5
+    assert np.all(theta[t < STEP_AT_S] == theta[0])  # trim held exactly before the step
+
+
+@pytest.mark.parametrize("aircraft", ["navion", "f16"])
+def test_crossover_pilot_holds_pitch_in_moderate_turbulence(
+    tmp_path: Path, session: zenoh.Session, aircraft: str
+) -> None:
+    states = fly_script(tmp_path, session, aircraft, pitch_hold(True), turbulence="moderate", seed=7)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    theta = np.degrees([s.euler_rad[1] for s in states])
+    phi = np.degrees([s.euler_rad[0] for s in states])
+    _, mean, rms = figures(t, theta - (theta[0] + 5.0), 1.0)
+    _, _, rms_phi = figures(t, phi, 1.0)
+    print(f"{aircraft} moderate turbulence: pitch error mean {mean:+.3f} deg, rms {rms:.3f} deg;", end=" ")
+    print(f"bank rms {rms_phi:.2f} deg")
+    assert rms < 1.5
+    assert abs(mean) < 0.75
+    assert rms_phi < 15.0
+
+
+def test_crossover_pilot_holds_bank_angle(tmp_path: Path, session: zenoh.Session) -> None:
+    script = f'[pilot]\nmodel = "crossover"\ntask = "bank-hold"\ntarget_deg = 20.0\nat_s = {STEP_AT_S}\n'
+    states = fly_script(tmp_path, session, "navion", script)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    phi = np.degrees([s.euler_rad[0] for s in states])
+    settling, mean, rms = figures(t, phi - 20.0, 1.0)
+    print(f"navion bank 20 deg: settling {settling:.2f} s, mean error {mean:+.3f} deg, rms {rms:.3f} deg")
+    assert settling < 5.0 and abs(mean) < 0.5
+
+
+def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: zenoh.Session) -> None:
+    script = f'[pilot]\nmodel = "crossover"\ntask = "altitude-hold"\ntarget_m = 30.0\nat_s = {STEP_AT_S}\n'
+    states = fly_script(tmp_path, session, "navion", script)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    h = np.array([s.h_msl_m for s in states])
+    settling, mean, rms = figures(t, h - (h[0] + 30.0), 3.0)
+    print(
+        f"navion altitude +30 m: settling (±3 m) {settling:.2f} s, mean error {mean:+.2f} m, rms {rms:.2f} m"
+    )
+    assert settling < 15.0 and abs(mean) < 2.0
