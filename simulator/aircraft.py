@@ -11,6 +11,20 @@ An aircraft file (``simulator/data/aircraft/<name>.toml``, read with :mod:`tomll
 every key states its unit in its name (``mass_kg``, ``wing_area_m2``, ``cl_alpha_per_rad``; ``_nd``
 marks a nondimensional number). The keys are the field names of :class:`FixedWingModel`.
 
+Optional sections of a derivative model:
+
+* ``[propeller]`` (instead of ``[propulsion]``): a piston engine and fixed-pitch propeller,
+  :class:`simulator.propulsion.FixedPitchPropeller`: ``diameter_m``, ``rated_power_w`` (sea level),
+  ``rated_speed_rpm`` (at rated power), ``thrust_offset_z_m`` (thrust line below the CG) and the
+  arrays ``advance_ratio_nd`` (from 0, increasing), ``thrust_coefficient_nd``,
+  ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)).
+* ``[gear.<leg>]``, one table per wheel (:class:`simulator.gear.GearLeg`): ``x_m``, ``y_m``, ``z_m``
+  (contact point, body axes about the CG), ``stiffness_npm``, ``damping_nspm``,
+  ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd``, ``steer_max_rad``.
+* ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
+  (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
+  need ``[gear]``.
+
 Aerodynamic coefficient names: ``cl_`` lift, ``cd_`` drag, ``cy_`` side force, ``cm_`` pitching
 moment, ``croll_`` rolling moment (the textbook's Cl), ``cn_`` yawing moment. Rate derivatives are
 with respect to the nondimensional rates q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V).

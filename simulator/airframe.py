@@ -20,10 +20,21 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
     Cl = Clβ β + Clp p̂ + Clr r̂ + Clδa δa + Clδr δr  L = q̄ S b Cl   (Cn likewise, N = q̄ S b Cn)
 
-with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). The model has no CLα̇, so α̇ enters only
-the pitching moment: the translational accelerations are computed first, α̇ = (u ẇ − w u̇)/(u² + w²)
-follows exactly from them, then the moments (no algebraic loop, no lag). The derivative evaluation is
-written with plain floats and :mod:`math` for speed.
+with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). An aircraft with a ``[propeller]``
+takes its thrust from :class:`simulator.propulsion.FixedPitchPropeller` instead (V along the body x
+axis, plus the moment of a thrust line below the CG). An aircraft with landing gear adds the wheel
+forces of :func:`simulator.gear.gear_forces` (steering from the rudder, brakes from ``brake``) to the
+rates and to the specific force, when within ``_GEAR_REACH_M`` of the ground.
+
+**The air's motion** (:class:`AirMotion`, optional everywhere, still air by default): the forces and
+air data are those of the state relative to the air (:func:`air_relative_state`: velocity minus
+wind and gust, rates minus gust rates); the kinematics and the gear use the state itself. The sim
+node computes the AirMotion once per tick (wind then turbulence) and holds it over the RK4 stages.
+
+The model has no CLα̇, so α̇ enters only the pitching moment: the translational accelerations are
+computed first, α̇ = (u ẇ − w u̇)/(u² + w²) follows exactly from them (with the air-relative u, w),
+then the moments (no algebraic loop, no lag). The derivative evaluation is written with plain floats
+and :mod:`math` for speed.
 """
 
 from __future__ import annotations
