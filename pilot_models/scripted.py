@@ -29,7 +29,8 @@ run, m), ``airspeed_above`` / ``airspeed_below`` (true airspeed, m/s), ``after``
 script has ended, or the name is in ``Conditions.events``). Inputs are resolved in order each tick, so an
 input started by a later one starts one tick after its trigger fires.
 
-The file format (TOML) that ``simulator.pilot_script`` loads is described in ``pilot_models/README.md``.
+The file format (TOML) that ``simulator.pilot_script`` loads is described in
+``simulator/data/scripts/README.md``.
 """
 
 from __future__ import annotations

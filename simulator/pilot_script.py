@@ -1,7 +1,7 @@
 """Load a pilot script (TOML): scripted inputs and an optional synthetic pilot, for ``fly --pilot``.
 
-The format is described in ``pilot_models/README.md``; shipped scripts are in ``simulator/data/scripts/``
-and can be named without their path or suffix (``--pilot 3-2-1-1``). Every error is a
+The format is described in ``simulator/data/scripts/README.md``, where the shipped scripts are; they
+can be named without their path or suffix (``--pilot 3-2-1-1``). Every error is a
 :class:`PilotScriptError` naming the file, the line (tomllib's for syntax errors, found in the text for
 the others), the table and key, and the bad value.
 """
@@ -33,7 +33,10 @@ INPUT_NUMBERS = ("amplitude", "width_s", "duration_s", "omega_start_rad_s", "ome
 INPUT_LISTS = ("omegas_rad_s", "amplitudes", "phases_rad")
 INPUT_KEYS = {"name", "axis", "shape", *INPUT_NUMBERS, *INPUT_LISTS, *TRIGGER_KEYS}
 
-PILOT_MODELS = ("crossover", "precision", "structural", "ocm")
+PILOT_MODELS = ("crossover", "precision", "structural")
+"""Pilot models that fly in the loop. Not the OCM: it builds its Kalman filter and LQR on the element's
+state model, and the airframe's linearisation has unobservable and uncontrollable states (position,
+heading) that need a minimal realisation first."""
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold")
 PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level"}
 

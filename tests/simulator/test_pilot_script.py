@@ -1,17 +1,22 @@
-"""Pilot scripts: the loader's errors, the shipped scripts, and ``fly --pilot`` bit for bit."""
+"""Pilot scripts: the loader's errors, the shipped scripts, ``fly --pilot`` bit for bit, human override."""
 
 from __future__ import annotations
 
 import subprocess
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+import zenoh
 
 from recordings.reader import read_messages
-from simulator import messages
+from simulator import bus, messages
 from simulator.aircraft import load_aircraft
+from simulator.messages import PilotInput, State
 from simulator.pilot_script import PilotScriptError, load_pilot_script, shipped_scripts
+from simulator.sim_node import HUMAN_OVERRIDE_DEFLECTION, SimConfig, SimNode
 from tests.helpers import FLIGHTLOOP, REPO
 
 
@@ -110,3 +115,44 @@ def test_scripted_3211_flies_the_same_log_bit_for_bit(tmp_path: Path, endpoint: 
     assert runs == [(0.0, 1000), (1.0, 600), (-1.0, 400), (1.0, 200), (-1.0, 200), (0.0, 10_000 - 2400)]
     theta = np.array([s.euler_rad[1] for s in decoded])
     assert np.ptp(theta[1000:2400]) > np.radians(2.0)  # the aircraft answered the input
+
+
+def test_a_human_on_the_bus_overrides_the_script_beyond_the_threshold(
+    tmp_path: Path, session: zenoh.Session
+) -> None:
+    path = write(tmp_path, '[[input]]\naxis = "stick_pitch"\nshape = "step"\namplitude = 0.2\n')
+    run = "override-test"
+    states: list[State] = []
+    sub = session.declare_subscriber(
+        bus.key(run, "state"), lambda s: states.append(messages.decode(s.payload.to_bytes(), State))
+    )
+    pilot = session.declare_publisher(bus.key(run, "pilot"))
+    node = SimNode(SimConfig(run=run, mode="realtime", pilot=str(path)), session)
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
+    thread.start()
+    model, trim = node.model, node.trim.controls
+    scripted_elevator = trim.elevator_rad - 0.2 * model.elevator_max_rad
+
+    def wait_for(condition) -> bool:
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline:
+            if states and condition(states[-1].controls):
+                return True
+            time.sleep(0.01)
+        return False
+
+    try:
+        assert wait_for(lambda c: c.elevator_rad == scripted_elevator and c.aileron_rad == trim.aileron_rad)
+        pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_roll=0.5, source="human")))
+        assert wait_for(lambda c: c.aileron_rad == trim.aileron_rad - 0.5 * model.aileron_max_rad)
+        assert states[-1].controls.elevator_rad == trim.elevator_rad  # the human's whole input, not a sum
+        small = HUMAN_OVERRIDE_DEFLECTION / 2
+        pilot.put(messages.encode(PilotInput(t_ns=0, seq=1, stick_roll=small, source="human")))
+        assert wait_for(lambda c: c.elevator_rad == scripted_elevator and c.aileron_rad == trim.aileron_rad)
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+        sub.undeclare()
+        pilot.undeclare()
