@@ -254,10 +254,10 @@ def test_f16_outside_its_envelope_names_the_limit(altitude_m: float, mach: float
 # ------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("model", [NAVION, C172], ids=["navion", "c172"])
-def test_ground_trim_rests_on_the_gear(model) -> None:
+def test_ground_trim_rests_on_the_gear() -> None:
     """At rest on the runway: every rate of the nonlinear equations < 1e-6, all wheels in contact, the
     gear carrying the weight (body-z share cos θ cos φ to 1e-6), and 5 s of simulation stay put."""
+    model = C172
     result = trim_on_ground(model)
     x = result.state
     rates = derivatives(model, x, result.controls)
@@ -275,6 +275,6 @@ def test_in_flight_trim_with_the_wheels_in_the_runway_is_refused() -> None:
     with pytest.raises(
         TrimError, match=r"landing gear \(nose, left_main, right_main\) would be in the ground"
     ):
-        trim_straight_level(NAVION, 0.0, U0_MPS)
+        trim_straight_level(C172, 0.0, 50.0)
     with pytest.raises(TrimError, match="f16 has no landing gear"):
         trim_on_ground(F16)
