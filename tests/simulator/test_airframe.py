@@ -83,7 +83,8 @@ def test_non_finite_state_is_detectable() -> None:
 
 
 def test_at_rest_is_finite() -> None:
-    x = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    """Zero airspeed, 100 m up (clear of the runway, where the landing gear would hold it)."""
+    x = (0.0, 0.0, -100.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     d = derivatives(NAVION, x, controls(throttle=1.0))
     assert is_finite(d)
     assert d[5] == pytest.approx(9.80665)
