@@ -1,0 +1,85 @@
+"""Our C172 modes against JSBSim's FGLinearization of its c172p, the aircraft whose data ours is built
+from (simulator/data/aircraft/c172.toml). The F-16s are different data (ours: NASA's DAVE-ML; JSBSim's
+f16: its own tables), so they are not compared."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from simulator.aircraft import load_aircraft
+from simulator.linearise import linearise
+from simulator.modes import mode, modes
+from simulator.trim import trim_straight_level
+
+SLUGFT2_KGM2 = 1.35581795
+H_M, V_MPS = 1000.0, 50.0
+
+
+def jsbsim_c172p_at(h_m: float, v_mps: float):
+    """JSBSim's c172p trimmed (``do_simple_trim``) at h, TAS and its FGLinearization about that trim."""
+    jsbsim = pytest.importorskip("jsbsim")
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    fdm["ic/h-sl-ft"] = h_m / 0.3048
+    fdm["ic/vt-fps"] = v_mps / 0.3048
+    fdm["ic/gamma-deg"] = 0.0
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"] = 1.0
+    fdm["simulation/do_simple_trim"] = 1
+    return fdm, jsbsim.FGLinearization(fdm)
+
+
+def _pairs(values: np.ndarray) -> list[complex]:
+    return sorted((complex(v) for v in values if v.imag > 1e-6), key=abs)
+
+
+def test_c172_modes_against_jsbsim_fglinearization() -> None:
+    """1000 m, 50 m/s. JSBSim's c172p counts the point masses' inertia (fuel tanks at ±112 in in the
+    wings, the pilot): its Ixx is 1524 slug·ft², not the file's bare 948 (Izz 2526 vs 1967, Iyy 1384 vs
+    1346). Our c172.toml has the bare figures, which makes our roll subsidence −10.1 1/s against
+    JSBSim's −6.39; with JSBSim's effective inertia put into our model (as here) it is −6.31.
+
+    Then, measured (ours vs JSBSim): short period ωn 6.34 vs 6.50, ζ 0.633 vs 0.615; Dutch roll ωn 2.247
+    vs 2.278, ζ 0.199 vs 0.191; roll −6.31 vs −6.39; phugoid ωn 0.238 vs 0.259, ζ 0.093 vs 0.101;
+    spiral −0.011 vs −0.019. Tolerances, and why they differ: 5 % on the short period, the roll and the
+    Dutch-roll frequency, 10 % on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables
+    and leaves out CLα̇, CYp, CYr, propeller wash; the trim α differs by 0.06°); 15 % on the phugoid
+    (the speed derivatives: our constant-torque engine and instantaneous propeller against JSBSim's
+    piston model with an rpm state); the spiral only in sign and within a factor 2 (the small
+    difference Lβ Nr − Lr Nβ, and the CYr and Clr(α) ours leaves out)."""
+    fdm, lin = jsbsim_c172p_at(H_M, V_MPS)
+    names = list(lin.x_names)
+    a = np.array(lin.system_matrix)
+    lon = [names.index(n) for n in ("Vt", "Alpha", "Theta", "Q", "Rpm0")]
+    lat = [names.index(n) for n in ("Beta", "Phi", "P", "R")]
+    j_phugoid, j_short = _pairs(np.linalg.eigvals(a[np.ix_(lon, lon)]))
+    lat_values = np.linalg.eigvals(a[np.ix_(lat, lat)])
+    (j_dutch,) = _pairs(lat_values)
+    j_roll, j_spiral = sorted((v.real for v in lat_values if abs(v.imag) < 1e-9), key=abs)[::-1]
+
+    inertia = {
+        f"{axis}_kgm2": fdm[f"inertia/{axis[:3]}-slugs_ft2"] * SLUGFT2_KGM2 for axis in ("ixx", "iyy", "izz")
+    }
+    c172 = dataclasses.replace(load_aircraft("c172"), **inertia)
+    ours = modes(linearise(c172, trim_straight_level(c172, H_M, V_MPS), "stability"))
+
+    def close(name: str, theirs: complex, rel_wn: float, rel_zeta: float) -> None:
+        m = mode(ours, name)
+        assert m.natural_frequency_radps == pytest.approx(abs(theirs), rel=rel_wn), name
+        assert m.damping_ratio == pytest.approx(-theirs.real / abs(theirs), rel=rel_zeta), name
+
+    close("short period", j_short, 0.05, 0.05)
+    close("Dutch roll", j_dutch, 0.05, 0.10)
+    close("phugoid", j_phugoid, 0.15, 0.15)
+    assert mode(ours, "roll subsidence").eigenvalue.real == pytest.approx(j_roll, rel=0.05)
+    spiral = mode(ours, "spiral").eigenvalue.real
+    assert spiral < 0.0 and j_spiral < 0.0 and 0.5 < spiral / j_spiral < 2.0
+    # and the bare inertia of c172.toml is what moves the roll mode
+    bare = modes(linearise(load_aircraft("c172"), trim_straight_level(load_aircraft("c172"), H_M, V_MPS)))
+    assert mode(bare, "roll subsidence").eigenvalue.real < 1.4 * j_roll
