@@ -1,5 +1,5 @@
-"""Motion cueing: Stewart-platform geometry and kinematics, washout algorithms, cueing metrics.
+"""Motion cueing: Stewart-platform geometry and kinematics, the safety stage, washout algorithms, metrics.
 
-A plain numerical library (arrays in, arrays out; no I/O, no bus, no knowledge of the airframe).
-Its content arrives with the motion-cueing issue; the walking skeleton flies without a platform.
+A plain numerical library (arrays in, arrays out; no I/O, no bus, no knowledge of the airframe); see
+``cueing/README.md`` for the modules and the provenance of the platform preset.
 """
