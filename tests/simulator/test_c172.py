@@ -125,7 +125,7 @@ def _c172_text() -> str:
         ("stiffness_npm = 26269.0", "stiffness_npm = -1.0", "[gear.nose] gear leg 'nose': stiffness_npm"),
         ("steer_max_rad = 0.174533", "steer = 0.174533", "unknown key(s) gear.nose.steer"),
         ("[structure.tail_skid]\nx_m", "[structure.tail_skid]\nxx_m", "structure.tail_skid"),
-        ("max_sink_rate_mps = 3.0", "max_sink_rate_mps = 'fast'", "ground.max_sink_rate_mps must be"),
+        ("max_sink_rate_mps = 4.0", "max_sink_rate_mps = 'fast'", "ground.max_sink_rate_mps must be"),
     ],
 )
 def test_malformed_c172_sections_name_file_and_key(old: str, new: str, message: str) -> None:
