@@ -7,11 +7,11 @@ condensed QP over ``horizon_steps`` blocks of ``block_s`` seconds (input held wi
     s.t. |position|, |velocity|, |angle| ≤ their limits at every block, |u| ≤ acceleration / rate limits,
 
 assuming the aircraft input stays at its present value over the horizon. The first block's input is
-applied for the step. The QP is solved with scipy's SLSQP (``solver="slsqp"``, the default: scipy only),
-warm-started from the last plan shifted by one block, or with OSQP (``solver="osqp"``, if the ``osqp``
-package is installed; the Hessian and constraint matrix are constant, so it is set up once per channel
-and only the gradient and bounds are updated each step). If the solver fails, the shifted last plan is
-used (and counted). The limits are per axis (a linear model cannot see the legs);
+applied for the step. The QP is solved with OSQP (``solver="osqp"``, the default: the Hessian and
+constraint matrix are constant, so it is set up once per channel and only the gradient and bounds are
+updated each step; ~20x faster than SLSQP here, see bench/bench_cueing.py) or with scipy's SLSQP
+(``solver="slsqp"``), warm-started from the last plan shifted by one block. If the solver fails, the
+shifted last plan is used (and counted). The limits are per axis (a linear model cannot see the legs);
 :class:`cueing.safety.SafetyStage` still guards the actuators.
 """
 
@@ -62,7 +62,7 @@ class MpcParameters:
     """|velocity| (m/s) and |Euler rate| (rad/s) limits."""
     acceleration_limit_mps2: Array = field(default_factory=lambda: _vector([4.0, 4.0, 3.5]))
     solver_max_iterations: int = 50
-    solver: str = "slsqp"
+    solver: str = "osqp"
     """"slsqp" (scipy) or "osqp" (needs the osqp package)."""
 
     def __post_init__(self) -> None:
@@ -156,7 +156,7 @@ class OsqpSolver:
         else:
             self.problem.update(q=qp.g, l=lower, u=upper)
         self.problem.warm_start(x=start)
-        result = self.problem.solve()
+        result = self.problem.solve(raise_error=False)  # a failed solve falls back, it must not raise
         return result.x, result.info.status == "solved"
 
 
