@@ -26,8 +26,12 @@ An in-flight trim whose wheels would touch the ground (the runway plane is h = 0
 :mod:`simulator.gear`) is refused with the leg named. :func:`trim_on_ground` finds the aircraft at rest
 on its gear: height and attitude where the struts carry the weight.
 
-Not here: trim on the round rotating Earth (the airframe flies a flat Earth; :mod:`simulator.earth`
-is not wired to it).
+On the round rotating Earth (WGS-84, J2 gravity, :mod:`simulator.earth`), :func:`trim_round_earth`
+trims straight and level flight heading north along the meridian: the airframe's forces with
+:func:`simulator.earth.derivatives_ecef`, the body turning with the local level (Earth rate +
+transport rate), so the Earth-relative NED velocity and the body rates are constant. Only that
+condition is there (the other kinds are flat-Earth only), and the airframe itself still flies the
+flat Earth, so a round-Earth trim is for analysis, not for starting a flight.
 """
 
 from __future__ import annotations
@@ -412,6 +416,114 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     )
 
 
+@dataclass(frozen=True)
+class RoundEarthTrim:
+    """Straight and level flight heading north on the rotating WGS-84 Earth (SI)."""
+
+    state_ecef: State
+    """Round-Earth state (:mod:`simulator.earth`): ECEF position, Earth-relative velocity, body→ECEF
+    quaternion, body rates relative to inertial space; then the model's own states."""
+    controls: Controls
+    alpha_rad: float
+    theta_rad: float
+    phi_rad: float
+    """The bank that balances the Coriolis force (2 Ω V sin(lat) to the right when flying north)."""
+    load_factor: float
+    """Aero + thrust force along −body z over m g0."""
+    residual_max: float
+    """max |rate| of the Earth-relative NED velocity (m/s²), of the body rates (rad/s²), of the
+    model's own states, and |vertical speed| (m/s)."""
+    iterations: int
+
+
+def _transport_radps(lat_rad: float, h_m: float, v_ned_mps: tuple[float, float, float]) -> tuple:
+    """Angular velocity of local-level NED relative to inertial space, in NED (rad/s): Earth rate +
+    transport rate over the WGS-84 ellipsoid (meridian radius M, prime-vertical radius N)."""
+    from simulator.earth import A_M, E2, OMEGA_E_RADPS
+
+    s = math.sin(lat_rad)
+    w = 1.0 - E2 * s * s
+    n_radius = A_M / math.sqrt(w)
+    m_radius = A_M * (1.0 - E2) / w**1.5
+    vn, ve, _ = v_ned_mps
+    return (
+        OMEGA_E_RADPS * math.cos(lat_rad) + ve / (n_radius + h_m),
+        -vn / (m_radius + h_m),
+        -OMEGA_E_RADPS * s - ve * math.tan(lat_rad) / (n_radius + h_m),
+    )
+
+
+def trim_round_earth(
+    model: AircraftModel, lat_rad: float, lon_rad: float, altitude_m: float, tas_mps: float
+) -> RoundEarthTrim:
+    """Trim ``model`` for straight and level flight heading north at a geodetic position on the
+    rotating Earth, in still air (true airspeed = Earth-relative speed), β = 0. Unknowns α, θ, φ, δe,
+    δa, δr, throttle; equations: the rates of the Earth-relative NED velocity (3), of the body rates
+    (3) and the vertical speed, all zero. Errors as :func:`trim` (limits checked the same way)."""
+    from simulator import earth
+    from simulator.atmosphere import isa
+    from simulator.rigid_body import rotate_ned_to_body
+
+    isa(altitude_m)
+    if not (tas_mps > 0.0 and math.isfinite(tas_mps)):
+        raise TrimError(f"true airspeed must be positive and finite, got {tas_mps!r} m/s")
+    if not abs(lat_rad) < 0.5 * math.pi - 1e-6:
+        raise TrimError(f"latitude {lat_rad!r} rad: a trim heading north needs |lat| < π/2")
+    forces_fn = dynamics(model).forces
+    rates_fn = dynamics(model).rates
+    props = model.mass_properties
+    omega_ie_ned = (earth.OMEGA_E_RADPS * math.cos(lat_rad), 0.0, -earth.OMEGA_E_RADPS * math.sin(lat_rad))
+
+    def build(z: np.ndarray) -> tuple[State, State, tuple]:
+        alpha, phi, theta, de, da, dr, thr = (float(v) for v in z)
+        q_bn = euler_to_quat(phi, theta, 0.0)
+        v_body = (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha))
+        v_ned = rotate_body_to_ned(q_bn, v_body)
+        omega_ib = rotate_ned_to_body(q_bn, _transport_radps(lat_rad, altitude_m, v_ned))
+        omega_eb = [a - b for a, b in zip(omega_ib, rotate_ned_to_body(q_bn, omega_ie_ned), strict=True)]
+        extra = _extra_states(model, de, da, dr, thr)
+        flat = (0.0, 0.0, -altitude_m, *v_body, *q_bn, *omega_eb, *extra)  # the air sees Earth-relative rates
+        x = earth.initial_state(lat_rad, lon_rad, altitude_m, v_ned, q_bn, omega_ib) + extra
+        return x, flat, (de, da, dr, thr)
+
+    def residuals(z: np.ndarray) -> list[float]:
+        x, flat, u = build(z)
+        out = forces_fn(flat, *u)
+        d = earth.derivatives_ecef(props, x[:13], out[0:3], out[3:6])
+        h = 1e-3  # s: the NED velocity's rate by a central difference along the motion
+        ahead = earth.velocity_ned(tuple(a + h * b for a, b in zip(x[:13], d, strict=True)))
+        behind = earth.velocity_ned(tuple(a - h * b for a, b in zip(x[:13], d, strict=True)))
+        v_dot = [(a - b) / (2.0 * h) for a, b in zip(ahead, behind, strict=True)]
+        return [*v_dot, *d[10:13], earth.velocity_ned(x[:13])[2], *rates_fn(flat, *u)[13:]]
+
+    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps))
+    c = flat_trim.controls
+    z0 = np.array([flat_trim.alpha_rad, 0.0, flat_trim.theta_rad, c.elevator_rad, 0.0, 0.0, c.throttle])
+    solution = least_squares(
+        lambda z: residuals(z)[:7], z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+        x_scale=np.array([0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5]),
+    )  # fmt: skip
+    alpha, phi, theta, de, da, dr, thr = (float(v) for v in solution.x)
+    final = residuals(solution.x)
+    worst = max(abs(v) for v in final)
+    where = f"on the round Earth at lat {lat_rad:g} rad, h = {altitude_m:g} m, TAS = {tas_mps:g} m/s"
+    limits = [f"{name} at its stop ({value:.4f} rad)" for name, value, limit in (
+        ("elevator", de, model.elevator_max_rad), ("aileron", da, model.aileron_max_rad),
+        ("rudder", dr, model.rudder_max_rad)) if abs(value) > limit]  # fmt: skip
+    if not 0.0 <= thr <= 1.0:
+        limits.append(f"throttle outside 0..1 ({thr:.4f} needed)")
+    if limits or not worst < RESIDUAL_TOLERANCE:
+        raise TrimError(f"cannot trim {where}: {'; '.join(limits) or 'solver stopped'}; residual {worst:.3g}")
+    x, flat, u = build(solution.x)
+    fz = forces_fn(flat, *u)[2]
+    return RoundEarthTrim(
+        state_ecef=x,
+        controls=Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr),
+        alpha_rad=alpha, theta_rad=theta, phi_rad=phi, load_factor=-fz / (model.mass_kg * G0_MPS2),
+        residual_max=worst, iterations=int(solution.nfev),
+    )  # fmt: skip
+
+
 def trim_straight_level(
     model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None
 ) -> TrimResult:
@@ -430,6 +542,7 @@ __all__ = [
     "DEFAULT_TRIM",
     "RESIDUAL_TOLERANCE",
     "FlightCondition",
+    "RoundEarthTrim",
     "TrimCondition",
     "TrimError",
     "TrimResult",
@@ -439,5 +552,6 @@ __all__ = [
     "level_state",
     "trim",
     "trim_on_ground",
+    "trim_round_earth",
     "trim_straight_level",
 ]

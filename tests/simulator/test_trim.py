@@ -278,3 +278,35 @@ def test_in_flight_trim_with_the_wheels_in_the_runway_is_refused() -> None:
         trim_straight_level(C172, 0.0, 50.0)
     with pytest.raises(TrimError, match="f16 has no landing gear"):
         trim_on_ground(F16)
+
+
+# ------------------------------------------------------------------------------------------------
+# Round rotating Earth
+# ------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("aircraft", ["navion", "f16"])
+def test_round_earth_trim_balances_gravity_curvature_and_coriolis(aircraft: str) -> None:
+    """Level flight north at 45° N on WGS-84: the equations' residual < 1e-6; against the flat-Earth
+    trim, the load factor scales by (g(lat, h) − V²/(M + h))/g0 (local gravity with the centrifugal
+    term, less the curvature of the path over the meridian radius M) to 2e-5 (the thrust and drag
+    components along the slightly different θ), and the aircraft banks left by 2 Ω V sin(lat)/g to hold
+    the Coriolis force (to the right when flying north), to 1 %."""
+    from simulator import earth
+    from simulator.trim import trim_round_earth
+
+    model, _, _ = AIRCRAFT[aircraft]
+    h, v, lat = model.trim_altitude_m, model.trim_tas_mps, math.radians(45.0)
+    result = trim_round_earth(model, lat, 0.2, h, v)
+    assert result.residual_max < 1e-6
+    flat = trim_straight_level(model)
+    g = earth.gravity_ned(lat, 0.2, h)[2]
+    s2 = math.sin(lat) ** 2
+    meridian_m = earth.A_M * (1.0 - earth.E2) / (1.0 - earth.E2 * s2) ** 1.5
+    expected = (g - v * v / (meridian_m + h)) / G0_MPS2
+    assert result.load_factor / flat.load_factor == pytest.approx(expected, rel=2e-5)
+    assert result.phi_rad == pytest.approx(-2.0 * earth.OMEGA_E_RADPS * v * math.sin(lat) / g, rel=0.01)
+    vn, ve, vd = earth.velocity_ned(result.state_ecef[:13])
+    assert math.hypot(vn, ve, vd) == pytest.approx(v, rel=1e-12) and abs(vd) < 1e-9
+    # heading north (ψ = 0), banked with β = 0: the track is off north by the body w tilted by φ
+    assert ve == pytest.approx(-v * math.sin(result.alpha_rad) * math.sin(result.phi_rad), abs=1e-9)
