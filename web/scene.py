@@ -114,3 +114,39 @@ def chase_camera(
     eye = p - distance_m * forward + height_m * up
     target = p + look_ahead_m * forward
     return eye, target
+
+
+PILOT_EYE_BODY_M: Final = (1.7, 0.0, -1.0)
+"""The pilot's eye in body FRD, m, on the mesh of ``web.aeroplane_mesh``: at the front of the canopy,
+just above its top (so the canopy's own faces do not fill the view), 1.7 m ahead of the CG."""
+
+
+def cockpit_camera(
+    position_ned_m: npt.ArrayLike,
+    q_body_to_ned: npt.ArrayLike,
+    eye_body_m: npt.ArrayLike = PILOT_EYE_BODY_M,
+    look_m: float = 1000.0,
+) -> tuple[Array, Array]:
+    """Eye and look-at point (viser world = NED) of the pilot's view, looking along the body x axis.
+
+    The eye is ``eye_body_m`` (body FRD) from the CG. The camera's up stays the world's up (viser's
+    browser camera does not take a roll reliably, see the viewer), so the view pitches and turns with
+    the nose but does not bank: a horizon-stabilised head.
+    """
+    rotation = rotation_matrix(q_body_to_ned)
+    eye = scene_position(position_ned_m) + rotation @ np.asarray(eye_body_m, dtype=np.float64)
+    return eye, eye + look_m * rotation[:, 0]
+
+
+def orbit_camera(
+    position_ned_m: npt.ArrayLike, eye_m: npt.ArrayLike, target_m: npt.ArrayLike
+) -> tuple[Array, Array]:
+    """Eye and look-at point of an orbit camera carried along with the aircraft.
+
+    The user drags the camera around its look-at point in the browser; this keeps the eye's offset
+    from that point (``eye_m - target_m``, as the browser last reported them) and moves the look-at
+    point to the aircraft, so the view orbits the aircraft wherever it flies.
+    """
+    p = scene_position(position_ned_m)
+    offset = np.asarray(eye_m, dtype=np.float64) - np.asarray(target_m, dtype=np.float64)
+    return p + offset, p

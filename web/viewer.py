@@ -4,11 +4,24 @@ It subscribes to ``flightloop/<run>/state`` (:class:`~simulator.messages.State`)
 ``flightloop/<run>/loop`` (:class:`~simulator.messages.LoopStats`), keeping only the *latest* sample
 of each (a Zenoh ring channel of depth 1: the sim may publish at 2 kHz, the view draws at ~30 Hz,
 and nothing in Zenoh's threads waits on us). A paced loop in the main thread decodes the latest
-samples and updates the browser: the aeroplane's pose, a flight-path trail, a chase camera and the
-readouts.
+samples and updates the browser: the aeroplane's pose and control surfaces, a flight-path trail, the
+sky and ground around it, each browser's camera and the readouts.
 
 Frames: the viser world is NED (see :mod:`web.scene`); the aeroplane mesh is in body FRD and takes
-``q_body_to_ned`` as its orientation. Readouts show SI and the usual display units (kt, ft, deg).
+``q_body_to_ned`` as its orientation, scaled to the library aircraft's span (``State.aircraft``; an
+unknown key is drawn at the mesh's own size, and the status line says so). Readouts show SI and the
+usual display units (kt, ft, deg).
+
+Cameras: every browser has its own camera-mode dropdown (a per-client GUI element): ``chase`` (behind
+and above, level with the horizon), ``cockpit`` (the pilot's eye, looking along the body x axis),
+``orbit`` (the user drags the camera round the aircraft, which it follows) and ``free`` (the viewer
+leaves the camera alone). The cockpit view does not bank: viser's browser camera (camera-controls)
+did not render a roll set through ``up_direction`` faithfully (tried with viser 1.1.1: a static bank
+drew a level horizon; re-sent every tick in a turn, the view banked but was pitched ~18° off), so its
+up stays the world's up and the bank is read on the cockpit page's attitude indicator.
+
+The motion platform is not drawn yet: its view (base, top plate, legs from the cueing output) belongs
+beside the aircraft under its own scene node once the sim publishes the platform topic.
 
 Bad messages (anything that does not decode and validate as its topic's type, or carries an unusable
 quaternion) are counted, shown, and dropped. If the sim stops the status line says for how long; a
@@ -34,8 +47,8 @@ import zenoh
 
 from simulator import bus
 from simulator.messages import LoopStats, State, decode
-from web import scene
-from web.aeroplane_mesh import aeroplane_parts
+from web import backdrop, scene
+from web.aeroplane_mesh import Part, aeroplane_parts, mesh_scale, surface_rotation
 from web.cockpit import CockpitServer
 
 DEFAULT_HOST = "127.0.0.1"
@@ -61,6 +74,11 @@ READOUT_PERIOD_S = 0.1
 GROUND_SIZE_M = 20_000.0
 CAMERA_FAR_M = 60_000.0
 CAMERA_NEAR_M = 0.5
+BACKDROP_STEP_M = 100.0
+"""Horizontal distance the aircraft flies before the sky and ground disc are moved under it again."""
+
+CAMERA_MODES = ("chase", "cockpit", "orbit", "free")
+"""Camera modes of the per-browser dropdown (the first is the default)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -193,6 +211,7 @@ class Viewer:
         self._new_clients: set[int] = set()
         self._tick_times: collections.deque[float] = collections.deque(maxlen=120)
         self.server.on_client_connect(self._on_client_connect)
+        self.server.on_client_disconnect(self._on_client_disconnect)
 
     # -- scene and GUI ------------------------------------------------------------------------
 
@@ -222,17 +241,23 @@ class Viewer:
             position=(0.0, 0.0, -0.05),
             cast_shadow=False,
         )
-        self.aircraft = s.add_frame("/aircraft", show_axes=False)
-        for part in aeroplane_parts():
+        self.backdrop = s.add_frame("/backdrop", show_axes=False)
+        self._backdrop_at = np.zeros(2)
+        for part in (*backdrop.sky(), backdrop.ground()):
             s.add_mesh_simple(
-                f"/aircraft/{part.name}",
+                f"/backdrop/{part.name}",
                 vertices=part.vertices,
                 faces=part.faces,
                 color=part.color,
-                flat_shading=True,
                 side="double",
+                material="toon3",
+                cast_shadow=False,
+                receive_shadow=False,
+                position=(0.0, 0.0, 1.0) if part.name == "ground_disc" else (0.0, 0.0, 0.0),
             )
-        self.aircraft.visible = False
+        self.aircraft_key: str | None = None
+        self.aircraft_note: str | None = None
+        self._build_aircraft(1.0)
         self._trail_handle: Any = None
         initial = self.server.initial_camera
         initial.up = scene.UP_VECTOR
@@ -241,10 +266,28 @@ class Viewer:
         initial.position = (-60.0, -40.0, -40.0)
         initial.look_at = (0.0, 0.0, 0.0)
 
+    def _build_aircraft(self, scale: float) -> None:
+        """(Re)build the aeroplane at ``scale``: a frame of fixed parts and a hinge frame per surface."""
+        s = self.server.scene
+        self.aircraft = s.add_frame("/aircraft", show_axes=False, scale=scale, visible=False)
+        self._surfaces: list[tuple[Part, Any]] = []
+        for part in aeroplane_parts():
+            path, vertices = f"/aircraft/{part.name}", part.vertices
+            if part.hinge is not None:
+                hinge_frame = s.add_frame(
+                    f"/aircraft/{part.name}", show_axes=False, position=part.hinge.origin_m
+                )
+                self._surfaces.append((part, hinge_frame))
+                path, vertices = f"{path}/mesh", vertices - np.asarray(part.hinge.origin_m, dtype=np.float32)
+            s.add_mesh_simple(
+                path, vertices=vertices, faces=part.faces, color=part.color, flat_shading=True, side="double"
+            )
+
     def _build_gui(self) -> None:
         g = self.server.gui
         self.status_md = g.add_markdown(f"**waiting for sim on {self.run_name}**")
-        self.follow = g.add_checkbox("chase camera", initial_value=True)
+        self._camera_modes: dict[int, Any] = {}
+        self._applied_modes: dict[int, str] = {}
         self.show_trail = g.add_checkbox("flight path", initial_value=True)
         with g.add_folder("flight"):
             self.flight_md = g.add_markdown("no state yet")
@@ -260,7 +303,19 @@ class Viewer:
 
     def _on_client_connect(self, client: viser.ClientHandle) -> None:
         # Runs in viser's thread pool; the main loop sets the camera once the client reported it.
+        self._camera_modes[client.client_id] = client.gui.add_dropdown(
+            "camera", CAMERA_MODES, initial_value=CAMERA_MODES[0], order=-1.0
+        )
         self._new_clients.add(client.client_id)
+
+    def _on_client_disconnect(self, client: viser.ClientHandle) -> None:
+        self._camera_modes.pop(client.client_id, None)
+        self._applied_modes.pop(client.client_id, None)
+
+    def camera_mode(self, client_id: int) -> str:
+        """The camera mode a browser chose (``chase`` until its dropdown exists)."""
+        handle = self._camera_modes.get(client_id)
+        return CAMERA_MODES[0] if handle is None else str(handle.value)
 
     # -- the loop -----------------------------------------------------------------------------
 
@@ -305,6 +360,10 @@ class Viewer:
         if problem is not None:
             self.bad.add("state", ValueError(problem))
             return
+        if state.aircraft != self.aircraft_key:
+            self.aircraft_key = state.aircraft
+            scale, self.aircraft_note = mesh_scale(state.aircraft)
+            self._build_aircraft(scale)
         previous = self.state
         if previous is not None and (state.t_ns < previous.t_ns or state.seq < previous.seq):
             # The sim restarted (or a new one took the run name): start a new flight path.
@@ -330,25 +389,46 @@ class Viewer:
             self.bad.add("loop", error)
 
     def _draw_pose(self, state: State) -> None:
-        self.aircraft.position = scene.scene_position(state.position_ned_m)
+        position = scene.scene_position(state.position_ned_m)
+        self.aircraft.position = position
         self.aircraft.wxyz = scene.normalised_quaternion(state.q_body_to_ned)
+        for part, hinge_frame in self._surfaces:
+            assert part.hinge is not None
+            deflection_rad = getattr(state.controls, part.hinge.control)
+            if math.isfinite(deflection_rad):
+                hinge_frame.wxyz = surface_rotation(part.hinge, deflection_rad)
         if not self.aircraft.visible:
             self.aircraft.visible = True
+        if np.hypot(*(position[:2] - self._backdrop_at)) > BACKDROP_STEP_M:
+            self._backdrop_at = position[:2].copy()
+            self.backdrop.position = (position[0], position[1], 0.0)
 
     def _drive_cameras(self) -> None:
         state = self.state
+        scale = mesh_scale(self.aircraft_key)[0] if self.aircraft_key is not None else 1.0
         for client_id, client in self.server.get_clients().items():
             camera = client.camera
             if camera.update_timestamp == 0.0:
                 continue  # the browser has not reported its camera yet
-            if client_id in self._new_clients:
+            mode = self.camera_mode(client_id)
+            entering = self._applied_modes.get(client_id) != mode
+            if client_id in self._new_clients or entering:
                 self._new_clients.discard(client_id)
                 camera.up_direction = scene.UP_VECTOR
                 camera.far = CAMERA_FAR_M
                 camera.near = CAMERA_NEAR_M
-            if state is None or not self.follow.value or not self._pose_dirty:
+            if state is None or mode == "free" or not (self._pose_dirty or entering):
+                self._applied_modes[client_id] = mode
                 continue
-            eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned)
+            self._applied_modes[client_id] = mode
+            if mode == "cockpit":
+                eye, target = scene.cockpit_camera(
+                    state.position_ned_m, state.q_body_to_ned, np.asarray(scene.PILOT_EYE_BODY_M) * scale
+                )
+            elif mode == "orbit" and not entering:
+                eye, target = scene.orbit_camera(state.position_ned_m, camera.position, camera.look_at)
+            else:  # chase, and where an orbit starts
+                eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned)
             with client.atomic():
                 camera.position = eye
                 camera.look_at = target
@@ -380,6 +460,8 @@ class Viewer:
                 status = f"**no data for {age:.0f} s** on {self.run_name}"
             else:
                 status = f"**live** · run {self.run_name}"
+        if self.aircraft_note:
+            status += f"  \n{self.aircraft_note}"
         if self.bad.total:
             status += f"  \nbad messages: {self.bad.total} (last: {self.bad.last})"
         self._set_md(self.status_md, status)
@@ -394,6 +476,7 @@ class Viewer:
                     ("states drawn", f"{self.states_seen}"),
                     ("sim restarts", f"{self.restarts}"),
                     ("browsers", f"{len(self.server.get_clients())}"),
+                    ("cameras", " ".join(sorted(self.camera_mode(c) for c in self.server.get_clients()))),
                 ]
             ),
         )

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from web import scene
-from web.aeroplane_mesh import NOSE_X_M, SPAN_M, aeroplane_mesh, aeroplane_parts
+from web.aeroplane_mesh import NOSE_X_M, SPAN_M, aeroplane_mesh, aeroplane_parts, surface_rotation
 
 CG = np.array([100.0, -50.0, -300.0])  # 300 m up (NED z down)
 
@@ -106,3 +106,53 @@ def test_chase_camera_is_behind_and_above() -> None:
         assert (eye - CG) @ forward == pytest.approx(-30.0)  # behind
         assert eye[2] == pytest.approx(CG[2] - 8.0)  # above (NED z down)
         assert (target - CG) @ forward > 0.0  # looking ahead of the aircraft
+
+
+def test_cockpit_camera_looks_along_the_nose_from_the_pilots_eye() -> None:
+    q = scene.quaternion_from_euler(math.radians(30.0), math.radians(10.0), math.radians(90.0))
+    eye, target = scene.cockpit_camera(CG, q, eye_body_m=(1.0, 0.0, -0.75))
+    nose = scene.body_points_to_scene([[NOSE_X_M, 0.0, 0.0]], CG, q)[0]
+    view = (target - eye) / np.linalg.norm(target - eye)
+    assert view == pytest.approx((nose - CG) / np.linalg.norm(nose - CG))  # along body x
+    assert view[1] > 0.9 and view[2] == pytest.approx(-math.sin(math.radians(10.0)))  # east, 10° nose up
+    assert eye == pytest.approx(scene.body_points_to_scene([[1.0, 0.0, -0.75]], CG, q)[0])
+
+
+def test_orbit_camera_keeps_the_users_offset_and_follows_the_aircraft() -> None:
+    eye, target = scene.orbit_camera(CG, eye_m=(10.0, 20.0, -5.0), target_m=(0.0, 0.0, 0.0))
+    assert target == pytest.approx(CG)
+    assert eye - target == pytest.approx((10.0, 20.0, -5.0))
+
+
+def _turned_trailing_edge(part_name: str, deflection_rad: float) -> np.ndarray:
+    """Where a control surface's rearmost vertex goes when it is turned by ``deflection_rad`` (body FRD)."""
+    part = next(p for p in aeroplane_parts() if p.name == part_name)
+    assert part.hinge is not None
+    v = part.vertices.astype(np.float64)
+    trailing = v[np.argmin(v[:, 0])]
+    origin = np.asarray(part.hinge.origin_m)
+    turned = scene.rotation_matrix(surface_rotation(part.hinge, deflection_rad)) @ (trailing - origin)
+    return turned + origin - trailing
+
+
+@pytest.mark.parametrize(
+    ("part_name", "axis", "sign"),
+    [
+        ("elevator", 2, +1.0),  # positive elevator: trailing edge down (+z)
+        ("aileron_right", 2, +1.0),  # positive aileron: right trailing edge down
+        ("aileron_left", 2, -1.0),  # ... and left trailing edge up
+        ("rudder", 1, -1.0),  # positive rudder: trailing edge left (−y)
+    ],
+)
+def test_control_surfaces_turn_with_the_textbook_signs(part_name: str, axis: int, sign: float) -> None:
+    moved = _turned_trailing_edge(part_name, math.radians(20.0))
+    assert sign * moved[axis] > 0.05
+    assert _turned_trailing_edge(part_name, 0.0) == pytest.approx(np.zeros(3), abs=1e-6)
+
+
+def test_every_control_surface_is_hinged_to_a_control_field() -> None:
+    from simulator.messages import Controls
+
+    hinged = {p.name: p.hinge.control for p in aeroplane_parts() if p.hinge is not None}
+    assert set(hinged) == {"elevator", "aileron_left", "aileron_right", "rudder"}
+    assert set(hinged.values()) <= set(Controls.__struct_fields__)

@@ -314,3 +314,29 @@ def wait_for(condition: Callable[[], object], timeout_s: float = 10.0) -> bool:
             return True
         time.sleep(0.05)
     return False
+
+
+def choose_camera(page: object, mode: str) -> None:
+    """Pick a camera mode in the viewer page's own dropdown (a viser per-client GUI element)."""
+    page.get_by_role("combobox", name="camera", exact=True).click()  # type: ignore[attr-defined]
+    page.get_by_role("option", name=mode, exact=True).click()  # type: ignore[attr-defined]
+
+
+def horizon_line(pixels: np.ndarray) -> tuple[float, float]:
+    """The sky/ground boundary in a screenshot: its angle (deg, counter-clockwise positive) and its row
+    (px from the top) at the viewport's centre column.
+
+    Per column, the horizon is the first pixel from the top that is ground-coloured (greener than
+    blue; the sky is bluer than green); a line is fitted through those rows, refitted without the
+    columns more than 8 px off (the aircraft, the grid's dark lines).
+    """
+    ground = pixels[..., 1] > pixels[..., 2] + 6
+    columns = np.flatnonzero(ground.any(axis=0))
+    assert len(columns) > pixels.shape[1] // 3, "no horizon in the picture"
+    rows = ground[:, columns].argmax(axis=0).astype(float)
+    keep = np.ones(len(columns), dtype=bool)
+    for _ in range(3):
+        slope, offset = np.polyfit(columns[keep], rows[keep], 1)
+        keep = np.abs(rows - (slope * columns + offset)) < 8.0
+    centre_column = VIEWPORT["width"] / 2
+    return float(np.degrees(np.arctan(-slope))), float(slope * centre_column + offset)
