@@ -1,6 +1,6 @@
 """Run control from the cockpit page in Chromium: the buttons pause, resume and reset a live sim; a
-command nobody answers shows its error; against a replay the page plays, pauses, changes speed and
-seeks with the timeline. Screenshots go to tests/artifacts/.
+command nobody answers shows its error; the live plot follows a chosen State field; against a replay
+the page plays, pauses, changes speed and seeks with the timeline. Screenshots go to tests/artifacts/.
 """
 
 from __future__ import annotations
@@ -75,6 +75,20 @@ def test_pause_resume_reset_from_the_page_and_an_unanswered_command_shows_its_er
         page.evaluate("window.flightloopCommand('autopilot')")  # type: ignore[attr-defined]
         assert wait_for(lambda: "unknown command 'autopilot'" in reply_text(page)), reply_text(page)
         page.screenshot(path=str(ARTIFACTS / "run_control_2_error.png"))  # type: ignore[attr-defined]
+
+        # The live plot: any numeric State field, from a list made from the State the page receives.
+        options = page.eval_on_selector_all("#plot_field option", "os => os.map(o => o.value)")  # type: ignore[attr-defined]
+        assert {"h_msl_m", "position_ned_m[0]", "controls.elevator_rad", "omega_body_radps[2]"} <= set(
+            options
+        )
+        page.select_option("#plot_field", "position_ned_m[0]")  # type: ignore[attr-defined]
+        time.sleep(2.0)
+        points = page.evaluate("window.flightloopPlot.points")  # type: ignore[attr-defined]
+        assert len(points) > 20 and points[-1][1] > points[0][1] + 50.0  # flying north at ~54 m/s
+        assert abs(points[-1][1] - watch.state.position_ned_m[0]) < 20.0
+        assert page.inner_text("#plot_range").startswith("min ")  # type: ignore[attr-defined]
+        page.locator("#plot").scroll_into_view_if_needed()  # type: ignore[attr-defined]
+        page.screenshot(path=str(ARTIFACTS / "cockpit_plot.png"))  # type: ignore[attr-defined]
     finally:
         session.close()
         code = stop_fly(process)

@@ -31,6 +31,7 @@ function connect() {
     const frame = JSON.parse(event.data);
     if (frame.topic === "state") {
       state = frame.msg; lastStateWall = performance.now();
+      onStateForPlot(state);
       timelineEnd = Math.max(timelineEnd, state.t_ns / 1e9);
     }
     else if (frame.topic === "loop") { loop = frame.msg; }
@@ -221,6 +222,60 @@ setInterval(() => {
   el("sent_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
 }, 500 / INPUT_HZ);
 
+// ---- live plot ----------------------------------------------------------------------------
+// Any numeric field of the State, chosen from a list made from the State itself (vectors give one
+// entry per component, nested messages their dotted names), over the last PLOT_SPAN_S of sim time.
+
+const PLOT_SPAN_S = 20;
+const plot = { field: null, points: [] };  // points: [t_s, value]
+window.flightloopPlot = plot;
+
+function numericFields(message, prefix = "", out = {}) {
+  for (const [name, value] of Object.entries(message)) {
+    if (typeof value === "number") out[prefix + name] = value;
+    else if (Array.isArray(value)) value.forEach((v, i) => { if (typeof v === "number") out[`${prefix}${name}[${i}]`] = v; });
+    else if (value && typeof value === "object") numericFields(value, `${prefix}${name}.`, out);
+  }
+  return out;
+}
+
+function onStateForPlot(s) {
+  const fields = numericFields(s);
+  const select = el("plot_field");
+  const names = Object.keys(fields).filter((n) => n !== "t_ns" && n !== "seq");
+  if (select.options.length !== names.length) {
+    select.replaceChildren(...names.map((n) => new Option(n, n)));
+    select.value = plot.field && names.includes(plot.field) ? plot.field : "h_msl_m";
+    plot.field = select.value;
+  }
+  const t = s.t_ns / 1e9;
+  if (plot.points.length && t < plot.points[plot.points.length - 1][0]) plot.points = [];  // restart or seek
+  plot.points.push([t, fields[plot.field]]);
+  while (plot.points.length && t - plot.points[0][0] > PLOT_SPAN_S) plot.points.shift();
+}
+
+el("plot_field").onchange = () => { plot.field = el("plot_field").value; plot.points = []; };
+
+function drawPlot() {
+  const c = el("plot"), g = c.getContext("2d"), w = c.width, h = c.height, pad = 6;
+  g.fillStyle = "#000"; g.fillRect(0, 0, w, h);
+  const pts = plot.points;
+  if (pts.length < 2) return;
+  let lo = Infinity, hi = -Infinity;
+  for (const [, v] of pts) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
+  const t1 = pts[pts.length - 1][0], t0 = t1 - PLOT_SPAN_S;
+  const x = (t) => pad + ((t - t0) / PLOT_SPAN_S) * (w - 2 * pad);
+  const y = (v) => h - pad - ((v - lo) / (hi - lo)) * (h - 2 * pad);
+  g.strokeStyle = "#2a313a"; g.lineWidth = 1;
+  for (let k = 0; k <= 4; k++) { g.beginPath(); g.moveTo(pad, pad + k * (h - 2 * pad) / 4); g.lineTo(w - pad, pad + k * (h - 2 * pad) / 4); g.stroke(); }
+  g.strokeStyle = "#6fdc8c"; g.lineWidth = 2; g.beginPath();
+  pts.forEach(([t, v], i) => (i ? g.lineTo(x(t), y(v)) : g.moveTo(x(t), y(v))));
+  g.stroke();
+  el("plot_value").textContent = fmt(pts[pts.length - 1][1], 4);
+  el("plot_range").textContent = `min ${fmt(lo, 4)} · max ${fmt(hi, 4)} · last ${PLOT_SPAN_S} s (SI units)`;
+}
+
 // ---- display ------------------------------------------------------------------------------
 
 function derived(s) {
@@ -387,6 +442,7 @@ function draw() {
     drawHeading(d);
     drawFooter(state, d);
     updateReadouts(state, d);
+    drawPlot();
     drawn.push(now);
     while (drawn.length && now - drawn[0] > 1000) drawn.shift();
     el("page_hz").textContent = `${drawn.length} Hz`;
