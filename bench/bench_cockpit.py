@@ -1,17 +1,24 @@
 """Benchmark: the cockpit page's input-to-sim latency and update rates, in headless Chromium.
 
-Run: ``.venv/bin/python bench/bench_cockpit.py [--presses 20] [--view on|off]`` (needs Debian chromium).
-It starts ``flightloop fly`` (sim at 500 Hz + viewer + cockpit), opens the cockpit page, and presses
-the pull key ``--presses`` times. Latency is from the key press (Playwright's ``keyboard.down``) to the
-first State on the bus whose elevator has moved: it includes the page's 50 Hz send period, the
-WebSocket, the cockpit server, Zenoh, one sim tick and the State's way back over Zenoh. Also printed:
-the page's own input and display rates as it reports them. With ``--view on`` the 3D view renders
-in the same page; this machine has no GPU, so Chromium renders it in software.
+Run: ``.venv/bin/python bench/bench_cockpit.py [--presses 20] [--view on|off] [--window 10]`` (needs
+Debian chromium). It starts ``flightloop fly`` (sim at 500 Hz + viewer + cockpit), opens the cockpit
+page, and presses the pull key ``--presses`` times. Latency is from the key press (Playwright's
+``keyboard.down``) to the first State on the bus whose elevator has moved: it includes the page's
+50 Hz send period, the WebSocket, the cockpit server, Zenoh, one sim tick and the State's way back over
+Zenoh. Also printed: the page's own input and display rates as it reports them. With ``--view on``
+the 3D view renders in the same page; this machine has no GPU, so Chromium renders it in software.
+
+Then, over ``--window`` s each, with the page still open: the viewer process's CPU (from
+``/proc/<pid>/stat``, user + system, % of one core) and the sim's loop figures from its LoopStats, first
+as is and then with two stalled clients added (a cockpit WebSocket and a viser WebSocket that connect
+and never read): the sim's realtime factor and overruns, the viewer's CPU and resident memory, and
+whether the open page still updates, side by side.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shutil
 import signal
@@ -23,6 +30,7 @@ import threading
 import time
 
 from playwright.sync_api import sync_playwright
+from websockets.sync.client import connect
 
 from simulator import bus, messages
 from simulator.messages import State
@@ -61,10 +69,80 @@ class ElevatorWatch:
         self._last = elevator
 
 
+class LoopWatch:
+    """Every LoopStats of the run, with the wall time it arrived."""
+
+    def __init__(self, session, run: str) -> None:
+        self.stats: list[tuple[float, messages.LoopStats]] = []
+        self._subscriber = session.declare_subscriber(bus.key(run, "loop"), self._on_stats)
+
+    def _on_stats(self, sample) -> None:
+        self.stats.append((time.monotonic(), messages.decode(sample.payload.to_bytes(), messages.LoopStats)))
+
+    def since(self, start: float) -> list[messages.LoopStats]:
+        return [s for t, s in self.stats if t >= start]
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU time of a process so far, s."""
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def rss_mb(pid: int) -> float:
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def viewer_pid(parent: int) -> int:
+    """The viewer child of the fly process (``... simulator.cli view ...``)."""
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = open(f"/proc/{entry}/stat").read().rsplit(")", 1)[1].split()
+                cmdline = open(f"/proc/{entry}/cmdline").read().split("\0")
+            except OSError:
+                continue
+            if int(stat[1]) == parent and "view" in cmdline:
+                return int(entry)
+    raise RuntimeError("no viewer process under the fly process")
+
+
+def stalled_socket(host: str, port: int) -> socket.socket:
+    """A TCP connection with a tiny receive buffer, for a client that never reads."""
+    sock = socket.socket()
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    sock.connect((host, port))
+    return sock
+
+
+def measure(page, pid: int, loops: LoopWatch, window_s: float) -> dict[str, float]:
+    """Viewer CPU and memory, sim loop figures and page updates over ``window_s``."""
+    start, cpu0 = time.monotonic(), cpu_s(pid)
+    t0 = float(page.inner_text("#sim_time").split()[0])
+    time.sleep(window_s)
+    wall = time.monotonic() - start
+    cpu = (cpu_s(pid) - cpu0) / wall * 100
+    stats = loops.since(start)
+    t1 = float(page.inner_text("#sim_time").split()[0])
+    return {
+        "viewer CPU %": cpu,
+        "viewer RSS MB": rss_mb(pid),
+        "sim realtime factor": statistics.mean(s.realtime_factor for s in stats),
+        "sim overruns": float(sum(s.overruns for s in stats)),
+        "sim lateness max us": max(s.lateness_max_us for s in stats),
+        "page sim-time advance s": t1 - t0,
+        "page display Hz": float(re.search(r"\d+", page.inner_text("#page_hz")).group()),
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--presses", type=int, default=20)
     parser.add_argument("--view", choices=["on", "off"], default="off")
+    parser.add_argument("--window", type=float, default=10.0, help="seconds per CPU / stall window")
     args = parser.parse_args()
     chromium = shutil.which("chromium")
     if chromium is None:
@@ -78,6 +156,8 @@ def main() -> None:
             break
     session = bus.open_session(endpoint)
     watch = ElevatorWatch(session, run)
+    loops = LoopWatch(session, run)
+    viewer = viewer_pid(fly.pid)
     latencies = []
     try:
         with sync_playwright() as playwright:
@@ -94,6 +174,17 @@ def main() -> None:
                 if watch.changed.wait(5.0):
                     latencies.append((watch.changed_at - pressed) * 1e3)
             rates = {name: page.inner_text(f"#{name}") for name in ("input_rate_hz", "page_hz")}
+            page.keyboard.up("ArrowDown")
+            normal = measure(page, viewer, loops, args.window)
+            cockpit_port = int(url.rsplit(":", 1)[1].strip("/"))
+            stalled = [
+                connect(f"ws://127.0.0.1:{cockpit_port}/ws", sock=stalled_socket("127.0.0.1", cockpit_port)),
+                connect(f"ws://127.0.0.1:{port}", sock=stalled_socket("127.0.0.1", port),
+                        subprotocols=["viser-v" + viser_version()]),
+            ]  # fmt: skip
+            with_stalled = measure(page, viewer, loops, args.window)
+            for client in stalled:
+                client.socket.close()
             browser.close()
     finally:
         session.close()
@@ -106,6 +197,18 @@ def main() -> None:
           f"max {latencies[-1]:.1f} ms")  # fmt: skip
     numbers = {name: re.search(r"\d+", text).group() for name, text in rates.items()}
     print(f"page input rate {numbers['input_rate_hz']} Hz (sent), display {numbers['page_hz']} Hz")
+    print(f"{'over ' + format(args.window, 'g') + ' s, sim at 500 Hz, one page open':44s} {'as is':>10s} "
+          f"{'+2 stalled':>12s} {'ratio':>7s}")  # fmt: skip
+    for name, value in normal.items():
+        other = with_stalled[name]
+        ratio = other / value if value else float("nan")
+        print(f"{name:44s} {value:10.3f} {other:12.3f} {ratio:7.2f}")
+
+
+def viser_version() -> str:
+    import viser
+
+    return viser.__version__
 
 
 if __name__ == "__main__":

@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import array
+import fcntl
 import json
+import socket
+import termios
 import threading
+import time
 import urllib.error
 import urllib.request
 
 import pytest
 import zenoh
+from viewer_harness import Circle
 from websockets.sync.client import connect
 
 from simulator import bus, messages
@@ -107,3 +113,48 @@ def test_commands_from_the_page_reach_the_node_and_every_failure_is_a_clear_repl
         for queryable in queryables:
             queryable.undeclare()
     assert len(asked) == 1  # the bad request never reached the node
+
+
+def test_a_client_that_never_reads_holds_up_neither_the_other_pages_nor_commands(
+    session: zenoh.Session,
+) -> None:
+    """A stalled browser fills its own socket and its own push task waits; the other page still gets
+    the latest State, and its commands are still answered. The stalled client has a 4 KiB receive
+    buffer, and States go out at 500 Hz, so its socket is full within a second or two."""
+    server = CockpitServer(session, RUN, "127.0.0.1", free_port(), view_url="", push_hz=500.0)
+    server.start()
+    stalled_sock = socket.socket()
+    stalled_sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    stalled_sock.connect(("127.0.0.1", server.port))
+    connect(f"ws://127.0.0.1:{server.port}/ws", sock=stalled_sock)  # and never read from again
+    publisher = session.declare_publisher(bus.key(RUN, "state"))
+    circle = Circle()
+    try:
+        with connect(server.url.replace("http", "ws") + "ws") as page:
+            seen = []
+            for seq in range(2500):  # 5 s at 500 Hz
+                publisher.put(messages.encode(circle.state(seq / 500.0, seq)))
+                time.sleep(0.002)
+                while True:
+                    try:
+                        frame = json.loads(page.recv(timeout=0))
+                    except TimeoutError:
+                        break
+                    if frame["topic"] == "state":
+                        seen.append(frame["msg"]["seq"])
+            waiting = array.array("i", [0])
+            fcntl.ioctl(stalled_sock, termios.FIONREAD, waiting)
+            assert waiting[0] > 2000  # the stalled client's buffer filled up: it really is stalled
+            assert len(seen) > 500 and seen == sorted(seen)  # the page kept up all along
+            deadline = time.monotonic() + 5
+            while seen[-1] != 2499 and time.monotonic() < deadline:
+                frame = json.loads(page.recv(timeout=5))
+                if frame["topic"] == "state":
+                    seen.append(frame["msg"]["seq"])
+            assert seen[-1] == 2499  # and has the last State
+            reply = _ask(page, {"command": "status", "id": 1})  # commands still go through
+            assert reply["command"] == "status" and "no node" in reply["error"]
+    finally:
+        publisher.undeclare()
+        stalled_sock.close()
+        server.close()
