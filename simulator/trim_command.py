@@ -12,7 +12,14 @@ import json
 import math
 
 from simulator.aircraft import AircraftModel, load_aircraft
-from simulator.trim import FlightCondition, TrimResult, gamma_from_vertical_speed, trim, trim_on_ground
+from simulator.trim import (
+    FlightCondition,
+    TrimResult,
+    gamma_from_vertical_speed,
+    trim,
+    trim_on_ground,
+    trim_round_earth,
+)
 
 
 def _finite(text: str) -> float:
@@ -90,10 +97,23 @@ def add_condition_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def add_ground_argument(parser: argparse.ArgumentParser) -> None:
-    """``--ground``: at rest on the landing gear instead of in flight."""
-    parser.add_argument("--ground", action="store_true",
-                        help="at rest on the landing gear on the runway (h = 0), engine idle; "
-                        "the flight-condition options do not apply")  # fmt: skip
+    """``--ground`` (at rest on the landing gear) and ``--lat``/``--lon`` (the round Earth)."""
+    parser.add_argument(
+        "--ground",
+        action="store_true",
+        help="at rest on the landing gear on the runway (h = 0), engine idle; "
+        "the flight-condition options do not apply",
+    )
+    parser.add_argument(
+        "--lat",
+        type=_finite,
+        default=None,
+        metavar="RAD",
+        help="trim straight and level heading north on the rotating WGS-84 Earth at this "
+        "geodetic latitude, rad (--alt, --speed apply; no climb, turn or sideslip)",
+    )
+    parser.add_argument("--lon", type=_finite, default=0.0, metavar="RAD",
+                        help="longitude with --lat, rad (default 0)")  # fmt: skip
 
 
 def model_and_condition(args: argparse.Namespace) -> tuple[AircraftModel, FlightCondition]:
@@ -179,6 +199,26 @@ def table(rows: list[tuple[str, float, str]]) -> list[str]:
     return lines
 
 
+def _round_earth(model: AircraftModel, condition: FlightCondition, args: argparse.Namespace) -> int:
+    r = trim_round_earth(model, args.lat, args.lon, condition.altitude_m, condition.tas_mps)
+    c = r.controls
+    rows = [("alpha", r.alpha_rad, "rad"), ("phi", r.phi_rad, "rad"), ("theta", r.theta_rad, "rad"),
+            ("elevator", c.elevator_rad, "rad"), ("aileron", c.aileron_rad, "rad"),
+            ("rudder", c.rudder_rad, "rad"), ("throttle", c.throttle, "1"),
+            ("load_factor", r.load_factor, "g"), ("residual_max", r.residual_max, "SI"),
+            ("iterations", float(r.iterations), "1")]  # fmt: skip
+    place = {"lat": figure(args.lat, "rad"), "lon": figure(args.lon, "rad")}
+    if args.json:
+        figures = {name: figure(value, unit) for name, value, unit in rows}
+        print(json.dumps({"aircraft": model.key, "condition": {**condition_figures(condition), **place,
+                          "earth": "WGS-84 rotating"}, "trim": figures}, indent=2))  # fmt: skip
+    else:
+        print(_condition_line(model, condition) + f", round rotating Earth at lat {args.lat:g} rad, "
+              f"lon {args.lon:g} rad, heading north")  # fmt: skip
+        print("\n".join(table(rows)))
+    return 0
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``flightloop trim``."""
     parser.description = (
@@ -211,6 +251,10 @@ def run(args: argparse.Namespace) -> int:
             print("\n".join(table(rows)))
         return 0
     model, condition = model_and_condition(args)
+    if args.lat is not None:
+        if condition.kind != "level":
+            raise ValueError("--lat trims straight and level flight only (no climb, turn, sideslip, pull-up)")
+        return _round_earth(model, condition, args)
     result = trim(model, condition)
     if args.json:
         print(json.dumps({

@@ -58,6 +58,14 @@ def test_trim_table_and_other_conditions(capsys: pytest.CaptureFixture) -> None:
     assert code == 0, err
     g = json.loads(out)
     assert g["condition"] == {"kind": "ground"} and g["trim"]["height_cg"]["unit"] == "m"
+    code, out, err = in_process(capsys, "trim", "navion", "--lat", "0.8", "--lon", "0.1", "--json")
+    assert code == 0, err
+    r = json.loads(out)
+    assert (
+        r["condition"]["lat"] == {"value": 0.8, "unit": "rad"}
+        and r["condition"]["earth"] == "WGS-84 rotating"
+    )
+    assert r["trim"]["phi"]["value"] < 0.0 and r["trim"]["residual_max"]["value"] < 1e-6  # Coriolis bank
 
 
 def test_modes_json_has_every_mode_derivative_and_matrix() -> None:
@@ -113,7 +121,8 @@ def test_modes_table_of_the_f16(capsys: pytest.CaptureFixture) -> None:
      (["trim", "f16", "--ground"], "no landing gear"),
      (["modes", "navion", "--tf", "theta"], "expected OUTPUT/INPUT"),
      (["modes", "navion", "--tf", "x/elevator"], "no output named 'x'"),
-     (["modes", "navion", "--bank", "0.2", "--sideslip", "0.1"], "coordinated")],
+     (["modes", "navion", "--bank", "0.2", "--sideslip", "0.1"], "coordinated"),
+     (["trim", "navion", "--lat", "0.8", "--gamma", "0.1"], "straight and level flight only")],
 )  # fmt: skip
 def test_bad_input_is_one_line_and_exit_2(
     capsys: pytest.CaptureFixture, args: list[str], message: str
