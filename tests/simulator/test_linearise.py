@@ -152,7 +152,8 @@ def test_linear_response_matches_the_nonlinear_simulation(
     that channel over its peak |nonlinear| is within the tolerance. The difference is the second-order
     (nonlinear) part of the response, so it scales with the amplitude (checked for the F-16 elevator
     below). Measured: Navion elevator 0.57° → V 2.9 %, h 2 %, α, q, θ < 0.5 %; ailerons and rudder
-    < 0.1 %; F-16 elevator 0.11° → V 5.3 %, h 1.5 %, others < 0.2 %; F-16 ailerons and rudder < 0.5 %."""
+    < 0.1 %; F-16 elevator 0.11° → V 5.5 %, h 1.5 %, others < 0.2 %; F-16 ailerons and rudder
+    (0.29°) < 0.2 %."""
     model = NAVION if aircraft == "navion" else F16
     result = NAVION_TRIM if aircraft == "navion" else trim_straight_level(F16)
     lin, linear, nonlinear = _responses(model, result, input_index, amplitude)
