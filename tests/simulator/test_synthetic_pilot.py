@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 import zenoh
 
+from pilot_models import forcing, identification
 from simulator import bus, messages
+from simulator.aircraft import load_aircraft
 from simulator.sim_node import SimConfig, SimNode
 
 RATE_HZ = 500
@@ -26,9 +28,15 @@ STEP_AT_S = 2.0
 
 
 def fly_script(
-    tmp_path: Path, session: zenoh.Session, aircraft: str, script: str, **config: object
+    tmp_path: Path,
+    session: zenoh.Session,
+    aircraft: str,
+    script: str,
+    duration_s: float = 30.0,
+    rate_hz: float = RATE_HZ,
+    **config: object,
 ) -> list[messages.State]:
-    """Fly ``script`` for 30 s in fast mode in this process; the States a subscriber on the bus got."""
+    """Fly ``script`` for ``duration_s`` (sim s), fast, in this process; the States a bus subscriber got."""
     path = tmp_path / "script.toml"
     path.write_text(script)
     got: list[messages.State] = []
@@ -38,9 +46,9 @@ def fly_script(
     )
     sim = SimConfig(
         aircraft=aircraft,
-        rate_hz=RATE_HZ,
+        rate_hz=rate_hz,
         mode="fast",
-        duration_s=30.0,
+        duration_s=duration_s,
         run="pilot-test",
         pilot=str(path),
         **config,
@@ -129,3 +137,49 @@ def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: z
         f"navion altitude +30 m: settling (±3 m) {settling:.2f} s, mean error {mean:+.2f} m, rms {rms:.2f} m"
     )
     assert settling < 15.0 and abs(mean) < 2.0
+
+
+MEASUREMENT_RUN_IN_S = 5.0
+IDENTIFICATION_RATE_HZ = 100  # the rate the forcing functions are designed for (8192 samples in 81.92 s)
+
+
+@pytest.mark.parametrize(("aircraft", "omega_c_range", "tau_e_range"), [("navion", (3.5, 5.0), (0.2, 0.35))])
+def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
+    tmp_path: Path, session: zenoh.Session, aircraft: str, omega_c_range: tuple, tau_e_range: tuple
+) -> None:
+    """A sum-of-sines disturbance on the stick (TU Delft multiples, 0.03 stick std) while the pilot holds the
+    trim attitude; Hp and the open loop identified at the forcing frequencies over one measurement time
+    after a 5 s run-in. Ranges: REFERENCES.md for the element the aircraft is near crossover (the Navion's
+    θ/stick is K/s-like there: K/s → ωc 3.5-5 rad/s, τe 0.2-0.35 s).
+
+    Not the F-16: its θ/stick is classed K/s² (slope over 2-5 rad/s, through its short period), and the
+    lead the rule gives (zero at 0.275 rad/s) flattens the loop so |Yp·Yc| touches 1 only near 2.8 rad/s
+    (0.98 identified, 0.979 from the models at the nearest forcing frequency): no crossover to identify."""
+    fd = forcing.disturbance_forcing(seed=1, std=0.03)
+    omegas, amplitudes, phases = (
+        [float(x) for x in values] for values in (fd.omega_rad_s, fd.amplitudes, fd.phases_rad)
+    )
+    script = (
+        '[[input]]\naxis = "stick_pitch"\nshape = "sum-of-sines"\namplitude = 1.0\nduration_s = 100.0\n'
+        f"omegas_rad_s = {omegas}\namplitudes = {amplitudes}\nphases_rad = {phases}\n\n"
+        '[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 0.0\n'
+    )
+    duration = MEASUREMENT_RUN_IN_S + fd.measurement_time_s
+    states = fly_script(
+        tmp_path, session, aircraft, script, duration_s=duration, rate_hz=IDENTIFICATION_RATE_HZ
+    )
+    limit = load_aircraft(aircraft).elevator_max_rad
+    k0 = round(MEASUREMENT_RUN_IN_S * IDENTIFICATION_RATE_HZ)
+    window = states[k0:]
+    assert len(window) == round(fd.measurement_time_s * IDENTIFICATION_RATE_HZ)
+    t = np.array([s.t_ns for s in window]) * 1e-9
+    theta = np.array([s.euler_rad[1] for s in window]) - states[0].euler_rad[1]
+    stick = (states[0].controls.elevator_rad - np.array([s.controls.elevator_rad for s in window])) / limit
+    ident = identification.identify_compensatory(-theta, stick - fd(t), stick, theta, disturbance=fd)
+    figures = identification.crossover(ident.open_loop)
+    print(
+        f"{aircraft} in the loop: ωc {figures.omega_c_rad_s:.2f} rad/s,",
+        f"PM {figures.phase_margin_deg:.1f} deg, τe {figures.tau_e_s:.3f} s",
+    )
+    assert omega_c_range[0] <= figures.omega_c_rad_s <= omega_c_range[1]
+    assert tau_e_range[0] <= figures.tau_e_s <= tau_e_range[1]
