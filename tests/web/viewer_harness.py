@@ -322,9 +322,9 @@ def choose_camera(page: object, mode: str) -> None:
     page.get_by_role("option", name=mode, exact=True).click()  # type: ignore[attr-defined]
 
 
-def horizon_line(pixels: np.ndarray) -> tuple[float, float]:
+def horizon_line(pixels: np.ndarray, centre_column: float) -> tuple[float, float]:
     """The sky/ground boundary in a screenshot: its angle (deg, counter-clockwise positive) and its row
-    (px from the top) at the viewport's centre column.
+    (px from the top) at ``centre_column`` (the viewport's centre, which may lie outside the picture).
 
     Per column, the horizon is the first pixel from the top that is ground-coloured (greener than
     blue; the sky is bluer than green); a line is fitted through those rows, refitted without the
@@ -338,5 +338,4 @@ def horizon_line(pixels: np.ndarray) -> tuple[float, float]:
     for _ in range(3):
         slope, offset = np.polyfit(columns[keep], rows[keep], 1)
         keep = np.abs(rows - (slope * columns + offset)) < 8.0
-    centre_column = VIEWPORT["width"] / 2
     return float(np.degrees(np.arctan(-slope))), float(slope * centre_column + offset)
