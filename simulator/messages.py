@@ -110,6 +110,11 @@ class LoopStats(Message, frozen=True):
     realtime_factor: float
     rejected_messages_total: int
     paused: bool = False
+    cueing_mean_us: float = 0.0
+    """Mean wall time of a cueing step (washout + safety stage + kinematics + publishing) in the
+    window, µs; 0 without a motion platform. Included in ``step``, not in ``physics``."""
+    cueing_max_us: float = 0.0
+    """Longest cueing step in the window (the MPC's worst-case solve shows here), µs."""
 
 
 class RunInfo(Message, frozen=True):
@@ -133,12 +138,81 @@ class Event(Message, frozen=True):
     text: str = ""
 
 
+Vec6 = tuple[float, float, float, float, float, float]
+CueingMode = Literal["running", "stopping", "fault"]
+
+
+class PlatformCommand(Message, frozen=True):
+    """What the sim's cueing stage sends the motion platform, after the safety stage (topic ``platform``).
+
+    Platform frame (NED-like, fixed to the base: x forward, y right, z down), pose relative to neutral,
+    ZYX Euler angles. ``leg_lengths_m`` are the six actuator lengths (joint to joint) the safety stage
+    lets through, inside the stroke, speed and acceleration limits; ``position_m``/``euler_rad`` their
+    pose by forward kinematics. ``requested_*`` is the washout algorithm's own command (None when it
+    failed this step). ``limited``: the safety stage changed the request this step; ``mode`` "stopping"
+    or "fault" means the platform is returning to neutral (``fault_reason`` says why).
+    """
+
+    algorithm: str
+    platform: str
+    period_ns: Annotated[int, msgspec.Meta(gt=0, description="cueing period (time between commands), ns")]
+    position_m: Vec3
+    euler_rad: Vec3
+    leg_lengths_m: Vec6
+    leg_speeds_mps: Vec6
+    requested_position_m: Vec3 | None
+    requested_euler_rad: Vec3 | None
+    mode: CueingMode
+    limited: bool
+    limit_hits_total: Annotated[int, msgspec.Meta(ge=0)]
+    fault_reason: str = ""
+
+
+class CueingState(Message, frozen=True):
+    """The motion the cueing stage works from and what the platform gives (topic ``cueing``).
+
+    Aircraft: specific force (gravity included; (0, 0, -g) at rest) and angular rate at the pilot's
+    head, body FRD. Platform: the same at its motion reference point, platform axes, from its last
+    three achieved poses (backward differences: they trail the platform by one cueing period).
+    """
+
+    algorithm: str
+    head_from_cg_body_m: Vec3
+    specific_force_head_body_mps2: Vec3
+    omega_head_body_radps: Vec3
+    platform_specific_force_mps2: Vec3
+    platform_omega_radps: Vec3
+
+
+class PlatformAchieved(Message, frozen=True):
+    """What the platform driver's actuators actually do (topic ``platform_achieved``).
+
+    ``leg_lengths_m``/``leg_speeds_mps``: the actuators' achieved lengths and speeds (simulated servos,
+    or hardware feedback); ``position_m``/``euler_rad`` their pose by forward kinematics (platform
+    frame, relative to neutral). ``command_seq``: the last PlatformCommand taken (-1: none yet);
+    ``mode`` "tracking", or "neutral" while returning to / holding neutral (``reason`` says why).
+    """
+
+    platform: str
+    simulated: bool
+    position_m: Vec3
+    euler_rad: Vec3
+    leg_lengths_m: Vec6
+    leg_speeds_mps: Vec6
+    command_seq: Annotated[int, msgspec.Meta(ge=-1)]
+    mode: Literal["tracking", "neutral"]
+    reason: str = ""
+
+
 TOPICS: Final[dict[str, type[Message]]] = {
     "state": State,
     "loop": LoopStats,
     "pilot": PilotInput,
     "events": Event,
     "run": RunInfo,
+    "platform": PlatformCommand,
+    "cueing": CueingState,
+    "platform_achieved": PlatformAchieved,
 }
 """Topic name (last part of ``flightloop/<run>/<topic>``) -> its message class."""
 
@@ -155,6 +229,12 @@ class SpeedRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     speed: Annotated[float, msgspec.Meta(gt=0.0, le=1e6, description="x real time")]
 
 
+class CueingRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: switch the motion-cueing algorithm live (classical, optimal, mpc, neutral)."""
+
+    algorithm: Annotated[str, msgspec.Meta(max_length=32, description="washout algorithm name")]
+
+
 class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The answer to every run-control command: success and the node's state after it, or the error.
 
@@ -167,6 +247,8 @@ class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     speed: float | None = None
     paused: bool | None = None
     finished: bool | None = None
+    algorithm: str | None = None
+    """The cueing algorithm in use after the command (the sim with a motion platform)."""
 
 
 COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
@@ -176,10 +258,12 @@ COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
     "reset": None,
     "seek": SeekRequest,
     "speed": SpeedRequest,
+    "cueing": CueingRequest,
 }
 """Run-control commands, answered as Zenoh queryables ``flightloop/<run>/cmd/<name>``: name -> the
 request type (None: no payload). A node answers the commands that make sense for it: the sim pause,
-resume, status and reset; a replay pause, resume, status, seek and speed."""
+resume, status and reset (and cueing, with a motion platform); a replay pause, resume, status, seek
+and speed."""
 
 RUN_STARTED: Final = "run_started"
 """``Event.kind`` published right after RunInfo."""

@@ -1,8 +1,10 @@
 """The sim node: one fixed-rate loop that flies the airframe and publishes it on the bus.
 
 Per tick, in this order: take the latest valid pilot input, form the controls, publish the state the
-tick starts from (with the controls it applies), step the airframe by RK4. Every ``1/stats_rate_hz``
-the loop publishes its own figures (LoopStats). The state published at tick k has ``t_ns = k * dt_ns``.
+tick starts from (with the controls it applies), step the airframe by RK4; with a motion platform,
+every N ticks the cueing stage (:mod:`simulator.cueing_stage`) drives it from the published State.
+Every ``1/stats_rate_hz`` the loop publishes its own figures (LoopStats). The state published at tick
+k has ``t_ns = k * dt_ns``.
 
 Publishing policy: in real time the state publisher drops rather than waits when a subscriber cannot
 keep up (the loop never waits on a consumer; the recorder counts any gap from ``seq``); in fast mode
@@ -35,6 +37,7 @@ import zenoh
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
+from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.trim import TrimResult, trim_straight_level
@@ -74,6 +77,12 @@ class SimConfig:
     turbulence: Literal["none", "light", "moderate", "severe"] = "none"
     """MIL-F-8785C severity of continuous turbulence, seeded from ``seed``."""
     turbulence_model: Literal["dryden", "von_karman"] = "dryden"
+    cueing: str = "none"
+    """Motion-cueing algorithm of the platform (classical, optimal, mpc, neutral); "none": no platform."""
+    platform: str = "moog"
+    """Motion platform preset (:func:`simulator.cueing_stage.platform_geometry`)."""
+    cueing_rate_hz: float = 60.0
+    """Cueing (platform command) rate, Hz; run every round(rate_hz / cueing_rate_hz) ticks."""
 
 
 @dataclass(frozen=True)
@@ -237,7 +246,13 @@ class SimNode:
         self._run_pub = session.declare_publisher(key(run, "run"), congestion_control=lossless)
         self._pilot_sub = session.declare_subscriber(key(run, "pilot"), self.inbox.on_sample)
         self.control = RunControl(self.dt_ns)
-        self._commands = serve_commands(session, run, self.control.handlers())
+        self.cueing = None
+        if config.cueing != "none":
+            every = cueing_every_ticks(self.dt_ns, config.cueing_rate_hz)
+            stage_args = (config.cueing, config.platform, self.dt_ns, every, session, run, self._event)
+            self.cueing = CueingStage(*stage_args)
+        handlers = {**self.control.handlers(), "cueing": cueing_handler(self.cueing)}
+        self._commands = serve_commands(session, run, handlers)
         self._event_seq = 0
         self._loop_seq = 0
 
@@ -267,6 +282,7 @@ class SimNode:
             rejected_messages_total=self.inbox.rejected,
             paused=self.control.paused,
             **figures,
+            **(self.cueing.window_figures() if self.cueing is not None else {}),
         )
         self._loop_pub.put(messages.encode(stats))
         self._loop_seq += 1
@@ -350,6 +366,8 @@ class SimNode:
                     self._event(tick, "airframe_frozen", frozen_reason)
             physics_ns = time.perf_counter_ns() - physics_start
             self._state_pub.put(messages.encode(state))
+            if self.cueing is not None:
+                self.cueing.on_tick(tick, state)
             pacer.end(physics_ns)
             tick += 1
             self.control.tick = tick
@@ -378,3 +396,5 @@ class SimNode:
             entity.undeclare()
         for queryable in self._commands:
             queryable.undeclare()
+        if self.cueing is not None:
+            self.cueing.close()
