@@ -5,6 +5,8 @@
 ``flightloop record``  the MCAP recorder node alone
 ``flightloop replay``  publish a recorded run on the bus
 ``flightloop log``     inspect, export and recover recordings
+``flightloop platform`` the motion-platform driver node
+``flightloop cueing``  motion-cueing experiments (``cueing compare``)
 
 Options are SI (m, m/s, Hz, s). A bad option or input ends with a one-line error and exit code 2,
 never a traceback (set FLIGHTLOOP_DEBUG=1 to see one).
@@ -150,6 +152,16 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         "e.g. 3-2-1-1, pitch-hold; a human on the bus overrides it beyond 5%% stick",
     )
     parser.add_argument(
+        "--cueing",
+        choices=("none", "classical", "optimal", "mpc", "neutral"),
+        default="none",
+        help="motion-cueing algorithm driving the motion platform (topic platform; default none: no "
+        "platform); switch live with the run-control command cueing",
+    )
+    parser.add_argument(
+        "--platform", default="moog", help="motion platform preset (default moog: a Moog 6DOF2000E-class)"
+    )
+    parser.add_argument(
         "--wait-for",
         default="",
         metavar="NODES",
@@ -171,6 +183,7 @@ NODES = {
     "view": ("web.viewer", "the browser 3D view and readouts of a run (viser)"),
     "record": ("recordings.recorder", "record every bus message of a run to MCAP"),
     "replay": ("recordings.replay", "publish a recorded run on the bus, with its timing, pause and seek"),
+    "platform": ("simulator.platform_node", "motion-platform driver: commands to UDP, simulated servos"),
 }
 """Node commands: module (providing ``add_arguments(parser)`` and ``run(args) -> int``) and help."""
 
@@ -178,6 +191,7 @@ TOOLS = {
     "log": ("recordings.log_command", "inspect, export (CSV) and recover MCAP logs"),
     "trim": ("simulator.trim_command", "trim an aircraft (level, climb, turn, sideslip, pull-up, ground)"),
     "modes": ("simulator.modes_command", "linearise about a trim: modes, derivatives, transfer functions"),
+    "cueing": ("simulator.cueing_command", "motion cueing: compare washout algorithms on a flight"),
 }
 """Commands that are not nodes (no bus options); same module convention as NODES."""
 

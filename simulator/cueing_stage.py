@@ -55,7 +55,11 @@ PLATFORM_ALIASES = {"moog": "moog_6dof2000e"}
 
 def platform_geometry(name: str) -> PlatformGeometry:
     """The platform preset ``name`` (a preset of :mod:`cueing.platform` or an alias such as ``moog``)."""
-    return load_platform(PLATFORM_ALIASES.get(name, name))
+    try:
+        return load_platform(PLATFORM_ALIASES.get(name, name))
+    except ValueError:
+        known = ", ".join(f"{alias} ({preset})" for alias, preset in PLATFORM_ALIASES.items())
+        raise ValueError(f"unknown platform {name!r}; known: {known}") from None
 
 
 def make_washout(name: str) -> WashoutAlgorithm:

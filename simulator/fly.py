@@ -95,6 +95,8 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         wind_ned_mps=args.wind,
         turbulence=args.turbulence,
         pilot=args.pilot,
+        cueing=args.cueing,
+        platform=args.platform,
     )
 
 
