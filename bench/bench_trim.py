@@ -115,7 +115,7 @@ def main() -> None:
         if ours_name in ours:
             o, t = ours[ours_name], theirs[jsb_name]
             print(f"  {ours_name} vs {jsb_name}: trim {o['trim level'] / t['trim']:.2f}x, "
-                  f"linearisation {o['linearise'] / t['linearise']:.3f}x")  # fmt: skip
+                  f"linearisation {o['linearise'] / t['linearise']:.2g}x")  # fmt: skip
     worst_trim = max(max(f["trim level"], f["trim turn 30 deg"]) for f in ours.values())
     worst_lin = max(f["linearise"] for f in ours.values())
     print(f"targets: slowest trim {worst_trim:.2f} ms (< 50 ms), slowest linearisation {worst_lin:.2f} ms "
