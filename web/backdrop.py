@@ -7,12 +7,13 @@ Seen from height h, the disc's edge at radius R is atan(h / R) below the true ho
 1000 m for the default 40 km.
 
 The dome is a stack of bands from the horizon to the zenith, each one colour (haze at the horizon,
-deeper blue above), drawn from the inside. Frames: NED, m; "up" is −z.
+deeper blue above), unlit (emissive), drawn from both sides. Frames: NED, m; "up" is −z.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import trimesh
 
 from web.aeroplane_mesh import Part
 
@@ -71,3 +72,24 @@ def ground(radius_m: float = RADIUS_M) -> Part:
     i = np.arange(n)
     faces = np.column_stack([np.zeros(n, dtype=int), 1 + i, 1 + (i + 1) % n]).astype(np.uint32)
     return Part(name="ground_disc", vertices=vertices, faces=faces, color=GROUND_RGB)
+
+
+def _linear(srgb_8bit: int) -> float:
+    """An sRGB colour component (0..255) as linear light (glTF colour factors are linear)."""
+    c = srgb_8bit / 255.0
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+
+def unlit_mesh(part: Part) -> trimesh.Trimesh:
+    """``part`` as a mesh that glows in its own colour whatever the lights (black base, emissive colour,
+    both sides), so the sky does not darken where the scene's lights do not reach it."""
+    material = trimesh.visual.material.PBRMaterial(
+        baseColorFactor=[0, 0, 0, 255],
+        emissiveFactor=[_linear(c) for c in part.color],
+        metallicFactor=0.0,
+        roughnessFactor=1.0,
+        doubleSided=True,
+    )
+    mesh = trimesh.Trimesh(vertices=part.vertices, faces=part.faces, process=False)
+    mesh.visual = trimesh.visual.TextureVisuals(material=material)
+    return mesh

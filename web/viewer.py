@@ -243,18 +243,21 @@ class Viewer:
         )
         self.backdrop = s.add_frame("/backdrop", show_axes=False)
         self._backdrop_at = np.zeros(2)
-        for part in (*backdrop.sky(), backdrop.ground()):
-            s.add_mesh_simple(
-                f"/backdrop/{part.name}",
-                vertices=part.vertices,
-                faces=part.faces,
-                color=part.color,
-                side="double",
-                material="toon3",
-                cast_shadow=False,
-                receive_shadow=False,
-                position=(0.0, 0.0, 1.0) if part.name == "ground_disc" else (0.0, 0.0, 0.0),
+        for part in backdrop.sky():
+            s.add_mesh_trimesh(
+                f"/backdrop/{part.name}", backdrop.unlit_mesh(part), cast_shadow=False, receive_shadow=False
             )
+        ground = backdrop.ground()
+        s.add_mesh_simple(
+            f"/backdrop/{ground.name}",
+            vertices=ground.vertices,
+            faces=ground.faces,
+            color=ground.color,
+            side="double",
+            cast_shadow=False,
+            receive_shadow=False,
+            position=(0.0, 0.0, 1.0),  # 1 m below the grid, so the grid is drawn over it
+        )
         self.aircraft_key: str | None = None
         self.aircraft_note: str | None = None
         self._build_aircraft(1.0)
