@@ -1,0 +1,288 @@
+"""``flightloop cueing compare``: washout algorithms side by side on the same motion.
+
+::
+
+    flightloop cueing compare [--log FLIGHT.mcap | --scenario FILE] --algorithms classical,optimal,mpc
+                              --platform moog [--rate HZ] [--json] [--report DIR]
+
+The motion: without ``--log``, the standard manoeuvre set (:func:`cueing.manoeuvres.standard_manoeuvres`:
+take-off roll, pitch doublet, coordinated turn, turbulence); with ``--log``, the recorded States' specific
+force and angular rate at the CG, resampled to ``--rate`` and moved to the pilot's head
+(:data:`simulator.cueing_stage.DEFAULT_HEAD_FROM_CG_BODY_M`, ω̇ by central differences). ``--scenario``
+is refused: flightloop has no scenario files yet.
+
+Each algorithm (built as in the sim, :func:`simulator.cueing_stage.make_washout`) runs through the safety
+stage onto the platform (:func:`cueing.experiment.run_cueing`) and is scored
+(:func:`cueing.metrics.score`). The table: RMS error of specific force and angular rate, raw and
+perceived (vestibular models), the correlation on the aircraft's most excited axis, false cues, workspace
+use, limit hits, delay, ``envelope_violations`` (legs outside stroke/speed/acceleration after the safety
+stage: must be 0) and the wall time per step. ``--json`` prints every score per axis instead.
+
+``--report DIR`` writes ``scores.json``, ``table.txt``, one CSV of time histories per manoeuvre and
+algorithm (aircraft vs platform vs perceived, legs) and one SVG per manoeuvre (drawn here: matplotlib is
+not a dependency) of the most excited specific-force and angular-rate axes, aircraft vs each platform,
+raw and perceived, with each algorithm's workspace use.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cueing.experiment import CueingRun, run_cueing
+from cueing.manoeuvres import MotionHistory, standard_manoeuvres
+from cueing.metrics import CueingScores, score
+from cueing.platform import PlatformGeometry
+from cueing.washout import head_specific_force
+from pilot_models.vestibular import perceived_angular_rate, perceived_specific_force
+from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, make_washout, platform_geometry
+
+AXES = ("x", "y", "z")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``cueing compare`` and its options."""
+    sub = parser.add_subparsers(dest="cueing_command", required=True, metavar="SUBCOMMAND")
+    compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
+    source = compare.add_mutually_exclusive_group()
+    source.add_argument("--log", metavar="FLIGHT.mcap", help="the motion of a recorded flight's States")
+    source.add_argument("--scenario", metavar="FILE", help="a scenario file (not available yet)")
+    compare.add_argument(
+        "--algorithms",
+        default="classical,optimal,mpc",
+        help="comma-separated (default classical,optimal,mpc)",
+    )
+    compare.add_argument("--platform", default="moog", help="platform preset (default moog)")
+    compare.add_argument(
+        "--rate", type=float, default=60.0, help="cueing rate, Hz (default 60, the Moog host)"
+    )
+    compare.add_argument("--json", action="store_true", help="print every score as JSON")
+    compare.add_argument(
+        "--report", metavar="DIR", help="write scores, CSV time histories and SVG plots here"
+    )
+
+
+def history_from_log(path: str, rate_hz: float) -> MotionHistory:
+    """The motion at the pilot's head of a recording's States, resampled to ``rate_hz``."""
+    from recordings import dataset
+
+    states = dataset.load(path)["state"]
+    if len(states) < 3:
+        raise ValueError(f"{path}: {len(states)} States; a cueing comparison needs at least 3")
+    t = np.arange(states.t_s[0], states.t_s[-1], 1.0 / rate_hz)
+
+    def resampled(field: str) -> np.ndarray:
+        return np.column_stack([np.interp(t, states.t_s, states[f"{field}.{axis}"]) for axis in AXES])
+
+    omega = resampled("omega_body_radps")
+    omega_dot = np.gradient(omega, 1.0 / rate_hz, axis=0)
+    f_cg = resampled("specific_force_body_mps2")
+    f_head = head_specific_force(f_cg, omega, omega_dot, DEFAULT_HEAD_FROM_CG_BODY_M)
+    return MotionHistory(Path(path).stem, 1.0 / rate_hz, f_head, omega)
+
+
+def _histories(args: argparse.Namespace) -> list[MotionHistory]:
+    if args.scenario is not None:
+        raise ValueError(
+            f"--scenario {args.scenario}: flightloop has no scenario files yet; use --log FLIGHT.mcap, "
+            "or neither for the standard manoeuvre set"
+        )
+    if args.log is not None:
+        return [history_from_log(args.log, args.rate)]
+    return standard_manoeuvres(1.0 / args.rate)
+
+
+def _algorithm_names(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise ValueError("--algorithms: name at least one algorithm")
+    for name in names:
+        make_washout(name)  # ValueError naming the known ones
+    return names
+
+
+def _main_axis(signal: np.ndarray) -> int:
+    return int(np.argmax(np.std(signal, axis=0)))
+
+
+def _row(history: MotionHistory, scores: CueingScores, step_us: float) -> dict:
+    f_axis = _main_axis(history.specific_force_body_mps2)
+    w_axis = _main_axis(history.omega_body_radps)
+    return {
+        "manoeuvre": scores.manoeuvre,
+        "algorithm": scores.algorithm,
+        "rms_f_mps2": float(np.linalg.norm(scores.rms_specific_force_error_mps2)),
+        "perceived_rms_f_mps2": scores.perceived_specific_force_error_mps2,
+        "rms_omega_radps": float(np.linalg.norm(scores.rms_angular_rate_error_radps)),
+        "perceived_rms_omega_radps": scores.perceived_angular_rate_error_radps,
+        f"corr_f_{AXES[f_axis]}": float(scores.correlation_specific_force[f_axis]),
+        f"corr_omega_{AXES[w_axis]}": float(scores.correlation_angular_rate[w_axis]),
+        "false_cues": int(scores.false_cues_specific_force.sum() + scores.false_cues_angular_rate.sum()),
+        "workspace_use": scores.workspace_use,
+        "limit_hits": scores.limit_hits,
+        "delay_s": scores.delay_s,
+        "envelope_violations": scores.envelope_violations,
+        "step_us": step_us,
+    }
+
+
+def _table(rows: list[dict]) -> str:
+    header = (
+        f"{'manoeuvre':17s} {'algorithm':9s} {'f rms':>6s} {'f perc':>6s} {'w rms':>6s} {'w perc':>6s} "
+        f"{'corr f':>9s} {'corr w':>9s} {'false':>5s} {'work':>5s} {'hits':>5s} {'delay':>6s} {'viol':>4s} "
+        f"{'step':>7s}"
+    )
+    units = (
+        f"{'':27s} {'m/s²':>6s} {'m/s²':>6s} {'rad/s':>6s} {'rad/s':>6s} {'':>9s} {'':>9s} {'cues':>5s} "
+        f"{'%':>5s} {'':>5s} {'s':>6s} {'':>4s} {'µs':>7s}"
+    )
+    lines = [header, units]
+    for r in rows:
+        corr_f = next((k, v) for k, v in r.items() if k.startswith("corr_f_"))
+        corr_w = next((k, v) for k, v in r.items() if k.startswith("corr_omega_"))
+        lines.append(
+            f"{r['manoeuvre']:17s} {r['algorithm']:9s} {r['rms_f_mps2']:6.3f} "
+            f"{r['perceived_rms_f_mps2']:6.3f} {r['rms_omega_radps']:6.4f} "
+            f"{r['perceived_rms_omega_radps']:6.4f} "
+            f"{corr_f[0][7:]:>2s}{corr_f[1]:+7.3f} {corr_w[0][11:]:>2s}{corr_w[1]:+7.3f} "
+            f"{r['false_cues']:5d} {100 * r['workspace_use']:5.1f} {r['limit_hits']:5d} {r['delay_s']:6.3f} "
+            f"{r['envelope_violations']:4d} {r['step_us']:7.0f}"
+        )
+    return "\n".join(lines)
+
+
+def _time_history_csv(path: Path, history: MotionHistory, run: CueingRun) -> None:
+    dt = history.dt_s
+    f_a, w_a = history.specific_force_body_mps2, history.omega_body_radps
+    f_p, w_p = run.platform_specific_force_mps2, run.platform_omega_radps
+    blocks = {
+        "aircraft_f_{}_mps2": f_a,
+        "platform_f_{}_mps2": f_p,
+        "perceived_aircraft_f_{}_mps2": perceived_specific_force(f_a, dt),
+        "perceived_platform_f_{}_mps2": perceived_specific_force(f_p, dt),
+        "aircraft_omega_{}_radps": w_a,
+        "platform_omega_{}_radps": w_p,
+        "perceived_aircraft_omega_{}_radps": perceived_angular_rate(w_a, dt),
+        "perceived_platform_omega_{}_radps": perceived_angular_rate(w_p, dt),
+    }
+    names = ["t_s"] + [name.format(axis) for name in blocks for axis in AXES]
+    names += [f"leg_{i + 1}_m" for i in range(6)]
+    data = np.column_stack([history.time_s, *blocks.values(), run.leg_lengths_m])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
+
+
+COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e")
+
+
+def _polyline(
+    t: np.ndarray, y: np.ndarray, box: tuple[float, float, float, float], limits, style: str
+) -> str:
+    x0, y0, width, height = box
+    low, high = limits
+    xs = x0 + width * (t - t[0]) / max(t[-1] - t[0], 1e-9)
+    ys = y0 + height * (1.0 - (y - low) / max(high - low, 1e-12))
+    step = max(1, len(t) // 800)
+    points = " ".join(f"{a:.1f},{b:.1f}" for a, b in zip(xs[::step], ys[::step], strict=True))
+    return f'<polyline fill="none" {style} points="{points}"/>'
+
+
+def _svg(history: MotionHistory, runs: list[CueingRun], workspace: list[float]) -> str:
+    """Four panels (raw and perceived, specific force and angular rate on the most excited axes)."""
+    dt, t = history.dt_s, history.time_s
+    f_a, w_a = history.specific_force_body_mps2, history.omega_body_radps
+    f_p = [r.platform_specific_force_mps2 for r in runs]
+    w_p = [r.platform_omega_radps for r in runs]
+    fi, wi = _main_axis(f_a), _main_axis(w_a)
+    panels = [
+        (f"specific force {AXES[fi]}, m/s²", f_a[:, fi], [f[:, fi] for f in f_p]),
+        (
+            f"perceived specific force {AXES[fi]}",
+            perceived_specific_force(f_a, dt)[:, fi],
+            [perceived_specific_force(f, dt)[:, fi] for f in f_p],
+        ),
+        (f"angular rate {AXES[wi]}, rad/s", w_a[:, wi], [w[:, wi] for w in w_p]),
+        (
+            f"perceived angular rate {AXES[wi]}",
+            perceived_angular_rate(w_a, dt)[:, wi],
+            [perceived_angular_rate(w, dt)[:, wi] for w in w_p],
+        ),
+    ]
+    width, panel_h, left = 900, 170, 70
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{60 + 4 * (panel_h + 30)}" '
+        'font-family="sans-serif" font-size="12">',
+        f'<text x="{left}" y="20" font-size="14">{history.name}: aircraft (black) vs platform, '
+        f"{t[-1] + dt:.1f} s</text>",
+    ]
+    legend = ", ".join(
+        f'<tspan fill="{COLOURS[i % len(COLOURS)]}">{r.algorithm} (workspace {100 * w:.0f} %)</tspan>'
+        for i, (r, w) in enumerate(zip(runs, workspace, strict=True))
+    )
+    parts.append(f'<text x="{left}" y="38">{legend}</text>')
+    for k, (title, aircraft, platforms) in enumerate(panels):
+        top = 50 + k * (panel_h + 30)
+        box = (left, top + 14, width - left - 20, panel_h - 14)
+        values = np.concatenate([aircraft, *platforms])
+        low, high = float(np.min(values)), float(np.max(values))
+        pad = 0.05 * max(high - low, 1e-6)
+        limits = (low - pad, high + pad)
+        parts.append(f'<text x="{left}" y="{top + 10}">{title}</text>')
+        parts.append(
+            f'<rect x="{box[0]}" y="{box[1]}" width="{box[2]}" height="{box[3]}" fill="none" stroke="#ccc"/>'
+        )
+        parts.append(f'<text x="5" y="{box[1] + 10}">{limits[1]:.3g}</text>')
+        parts.append(f'<text x="5" y="{box[1] + box[3]}">{limits[0]:.3g}</text>')
+        parts.append(_polyline(t, aircraft, box, limits, 'stroke="black" stroke-width="1.5"'))
+        for i, platform in enumerate(platforms):
+            parts.append(_polyline(t, platform, box, limits, f'stroke="{COLOURS[i % len(COLOURS)]}"'))
+    parts.append("</svg>")
+    return "\n".join(parts)
+
+
+def compare(args: argparse.Namespace) -> int:
+    """Run, score, print and (``--report``) write the comparison; returns the exit code."""
+    if not (np.isfinite(args.rate) and 1.0 <= args.rate <= 1000.0):
+        raise ValueError(f"--rate {args.rate}: must be 1-1000 Hz")
+    geometry: PlatformGeometry = platform_geometry(args.platform)
+    names = _algorithm_names(args.algorithms)
+    report = Path(args.report) if args.report else None
+    if report is not None:
+        report.mkdir(parents=True, exist_ok=True)
+    histories = _histories(args)
+    rows, details = [], []
+    for history in histories:
+        runs, workspace = [], []
+        for name in names:
+            start = time.perf_counter()
+            run = run_cueing(history, make_washout(name), geometry)
+            step_us = (time.perf_counter() - start) / len(history.time_s) * 1e6
+            scores = score(history, run, geometry)
+            rows.append(_row(history, scores, step_us))
+            details.append({**scores.as_dict(), "step_us": step_us})
+            runs.append(run)
+            workspace.append(scores.workspace_use)
+            if report is not None:
+                _time_history_csv(report / f"{history.name}_{name}.csv", history, run)
+        if report is not None:
+            (report / f"{history.name}.svg").write_text(_svg(history, runs, workspace))
+    table = _table(rows)
+    if args.json:
+        print(json.dumps({"platform": geometry.name, "rate_hz": args.rate, "runs": details}, indent=1))
+    else:
+        print(f"platform {geometry.name}, cueing at {args.rate:g} Hz")
+        print(table)
+    if report is not None:
+        (report / "table.txt").write_text(table + "\n")
+        (report / "scores.json").write_text(json.dumps(details, indent=1))
+        if not args.json:
+            print(f"report written to {report}/ (table.txt, scores.json, CSV time histories, SVG plots)")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Entry point of ``flightloop cueing``."""
+    return compare(args)
