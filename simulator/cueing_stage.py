@@ -98,7 +98,8 @@ class CueingStage:
     """Washout + safety stage for one run, publishing on ``platform`` and ``cueing`` (module doc).
 
     ``event(tick, kind, text)`` publishes an Event (the sim node's). :meth:`on_tick` runs in the loop's
-    thread; :meth:`handle_request` (the ``cueing`` command) in Zenoh's.
+    thread; :meth:`handle_request` (the ``cueing`` command) in Zenoh's. ``lossless``: publishers block
+    rather than drop (the sim's fast mode, like its State publisher).
     """
 
     def __init__(
@@ -111,6 +112,7 @@ class CueingStage:
         run: str,
         event: Callable[[int, str, str], None],
         head_from_cg_body_m: tuple[float, float, float] = DEFAULT_HEAD_FROM_CG_BODY_M,
+        lossless: bool = False,
     ) -> None:
         self.geometry = platform_geometry(platform)
         self.safety = SafetyStage(self.geometry)
@@ -129,8 +131,9 @@ class CueingStage:
         self._poses = [np.zeros(6)] * 3
         self._seq = 0
         self._window_ns: list[int] = []
-        self._platform_pub = session.declare_publisher(key(run, "platform"))
-        self._cueing_pub = session.declare_publisher(key(run, "cueing"))
+        congestion = zenoh.CongestionControl.BLOCK if lossless else zenoh.CongestionControl.DROP
+        self._platform_pub = session.declare_publisher(key(run, "platform"), congestion_control=congestion)
+        self._cueing_pub = session.declare_publisher(key(run, "cueing"), congestion_control=congestion)
 
     @property
     def algorithm(self) -> str:

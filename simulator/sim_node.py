@@ -250,7 +250,7 @@ class SimNode:
         if config.cueing != "none":
             every = cueing_every_ticks(self.dt_ns, config.cueing_rate_hz)
             stage_args = (config.cueing, config.platform, self.dt_ns, every, session, run, self._event)
-            self.cueing = CueingStage(*stage_args)
+            self.cueing = CueingStage(*stage_args, lossless=config.mode == "fast")
         handlers = {**self.control.handlers(), "cueing": cueing_handler(self.cueing)}
         self._commands = serve_commands(session, run, handlers)
         self._event_seq = 0
