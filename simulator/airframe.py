@@ -264,15 +264,19 @@ def _derivatives(
 
 
 class Dynamics(NamedTuple):
-    """A model's physics as plain functions of (state, δe rad, δa rad, δr rad, throttle, air=None);
-    ``air`` is an :class:`AirMotion` (None: still air)."""
+    """A model's physics as plain functions of (state, δe rad, δa rad, δr rad, throttle) in still air
+    (``rates``, ``forces``), and of (state, δe, δa, δr, throttle, air, brake) in the air's motion
+    ``air`` (an :class:`AirMotion` or None) with wheel brakes ``brake`` 0..1 (``rates_in_air``,
+    ``forces_in_air``; ``forces_in_air`` takes no brake: the gear is not in ``forces``)."""
 
     rates: Callable[..., State]
     """All state rates (SI)."""
     forces: Callable[..., tuple]
-    """(fx, fy, fz N body, mx, my, mz N·m, α rad, β rad, V m/s, q̄ Pa, speed of sound m/s); α, β and
-    V relative to the air."""
+    """(fx, fy, fz N body, mx, my, mz N·m, α rad, β rad, V m/s, q̄ Pa, speed of sound m/s): aero and
+    thrust; α, β and V relative to the air."""
     n_states: int
+    rates_in_air: Callable[..., State]
+    forces_in_air: Callable[..., tuple]
 
 
 def dynamics(model: AircraftModel) -> Dynamics:
@@ -282,9 +286,11 @@ def dynamics(model: AircraftModel) -> Dynamics:
         return cached
     if isinstance(model, FixedWingModel):
         P = _params(model)
-        result = Dynamics(partial(_derivatives, P), partial(_forces_in_air, P), 13)
+        rates, forces = partial(_derivatives, P), partial(_forces_in_air, P)
+        result = Dynamics(rates, partial(_forces, P), 13, rates, forces)
     else:
-        result = Dynamics(partial(_daveml_rates, model), partial(_daveml_forces, model), model.n_states)
+        air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
+        result = Dynamics(model.rates, model.forces, model.n_states, air_rates, air_forces)
     object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
     return result
 
@@ -336,7 +342,9 @@ def derivatives(
     exception, so that a diverged run can be detected with :func:`is_finite`.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    return dynamics(model).rates(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
+    if air is None and brake == 0.0:
+        return dynamics(model).rates(x, de, da, dr, thr)
+    return dynamics(model).rates_in_air(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
 
 
 def step(
@@ -350,11 +358,12 @@ def step(
     """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step), in the
     air's motion ``air`` held over the step (default: still air), wheel brakes ``brake`` 0..1."""
     de, da, dr, thr = clamp_controls(model, controls)
-    rates = dynamics(model).rates
-    if brake == 0.0:
-        return rk4_step(lambda s: rates(s, de, da, dr, thr, air), x, dt_s)
+    if air is None and brake == 0.0:
+        rates = dynamics(model).rates
+        return rk4_step(lambda s: rates(s, de, da, dr, thr), x, dt_s)
+    rates_in_air = dynamics(model).rates_in_air
     brake = min(max(brake, 0.0), 1.0)
-    return rk4_step(lambda s: rates(s, de, da, dr, thr, air, brake), x, dt_s)
+    return rk4_step(lambda s: rates_in_air(s, de, da, dr, thr, air, brake), x, dt_s)
 
 
 def landing_gear(model: AircraftModel) -> LandingGear | None:
@@ -372,7 +381,9 @@ def outputs(
     velocities are relative to the ground.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces(x, de, da, dr, thr, air)
+    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces_in_air(
+        x, de, da, dr, thr, air
+    )
     gear = landing_gear(model)
     if gear is not None:
         gx, gy, gz = gear_forces(gear, x, dr / model.rudder_max_rad, min(max(brake, 0.0), 1.0))[:3]
