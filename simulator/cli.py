@@ -136,7 +136,8 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         type=_wind,
         default=(0.0, 0.0, 0.0),
         metavar="N,E,D",
-        help="steady wind, the air's velocity (north, east, down), m/s (default 0,0,0)",
+        help="steady wind, the air's velocity (north, east, down), m/s (default 0,0,0); "
+        "write --wind=-5,0,0 when it starts with a minus",
     )
     parser.add_argument(
         "--turbulence",

@@ -4,12 +4,16 @@ MIL-F-8785C turbulence through the sim node on a real bus)."""
 from __future__ import annotations
 
 import math
+import subprocess
 import threading
 import uuid
+from pathlib import Path
 
 import pytest
 import zenoh
+from helpers import FLIGHTLOOP, REPO
 
+from recordings.reader import read_messages
 from simulator import airframe, bus, messages
 from simulator.aircraft import load_aircraft
 from simulator.airframe import AirMotion
@@ -103,3 +107,44 @@ def test_moderate_turbulence_is_repeatable_and_seeded(session: zenoh.Session) ->
     spread = max(alpha) - min(alpha)
     assert spread > 0.01  # moderate turbulence at 1000 m: σw ≈ 2.7 m/s on V ≈ 54 m/s, α moves by degrees
     assert max(abs(s.alpha_rad - calm[0].alpha_rad) for s in calm) < 1e-6
+
+
+def _fly_logged(tmp_path: Path, endpoint: str, *extra: str) -> list[State]:
+    out = tmp_path / f"wind-{uuid.uuid4().hex[:8]}.mcap"
+    args = [
+        "--headless",
+        "--fast",
+        "--duration",
+        "2",
+        "--rate",
+        "100",
+        "--bus",
+        endpoint,
+        "--record",
+        str(out),
+    ]
+    done = subprocess.run(
+        [*FLIGHTLOOP, "fly", *args, *extra], cwd=REPO, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    return [
+        messages.decode(data, State) for topic, _t, _p, data in read_messages(out) if topic.endswith("/state")
+    ]
+
+
+def test_fly_command_takes_wind_and_turbulence(tmp_path: Path, endpoint: str) -> None:
+    """``flightloop fly --wind N,E,D --turbulence SEVERITY`` reaches the sim: a 10 m/s wind from the
+    north adds 10 m/s to the logged airspeed of the still-air trim (exactly, at the first tick), light
+    turbulence moves it; a malformed wind is a one-line error with exit code 2."""
+    windy = _fly_logged(tmp_path, endpoint, "--wind=-10,0,0")
+    assert len(windy) == 200
+    assert windy[0].tas_mps == pytest.approx(math.hypot(*TRIM.state[3:6]) + 10.0, abs=1e-9)
+    gusty = _fly_logged(tmp_path, endpoint, "--wind=-10,0,0", "--turbulence", "light")
+    assert abs(gusty[0].tas_mps - windy[0].tas_mps) > 1e-6
+    bad = subprocess.run(
+        [*FLIGHTLOOP, "fly", "--headless", "--fast", "--duration", "1", "--wind", "10,0"],
+        cwd=REPO, capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert bad.returncode == 2
+    assert "wind must be three finite numbers" in bad.stderr
+    assert "Traceback" not in bad.stderr
