@@ -274,6 +274,7 @@ class Viewer:
         s = self.server.scene
         self.aircraft = s.add_frame("/aircraft", show_axes=False, scale=scale, visible=False)
         self._surfaces: list[tuple[Part, Any]] = []
+        self._deflections_rad: dict[int, float] = {}
         for part in aeroplane_parts():
             path, vertices = f"/aircraft/{part.name}", part.vertices
             if part.hinge is not None:
@@ -395,11 +396,12 @@ class Viewer:
         position = scene.scene_position(state.position_ned_m)
         self.aircraft.position = position
         self.aircraft.wxyz = scene.normalised_quaternion(state.q_body_to_ned)
-        for part, hinge_frame in self._surfaces:
+        for index, (part, hinge_frame) in enumerate(self._surfaces):
             assert part.hinge is not None
             deflection_rad = getattr(state.controls, part.hinge.control)
-            if math.isfinite(deflection_rad):
-                hinge_frame.wxyz = surface_rotation(part.hinge, deflection_rad)
+            if math.isfinite(deflection_rad) and deflection_rad != self._deflections_rad.get(index):
+                hinge_frame.wxyz = surface_rotation(part.hinge, deflection_rad)  # only when it moved
+                self._deflections_rad[index] = deflection_rad
         if not self.aircraft.visible:
             self.aircraft.visible = True
         if np.hypot(*(position[:2] - self._backdrop_at)) > BACKDROP_STEP_M:

@@ -14,6 +14,7 @@ from viewer_harness import (
     ARTIFACTS,
     StateStream,
     ViewerProcess,
+    choose_camera,
     open_viewer,
     readouts,
     scene_pixels,
@@ -61,8 +62,8 @@ def test_viewer_follows_live_stream(
     red = (shot2[..., 0] > 150) & (shot2[..., 1] < 80) & (shot2[..., 2] < 80)
     assert blue.sum() > 200 and red.sum() > 20, "aeroplane not visible in the chase view"
 
-    # Chase camera off: the camera stays put and the aircraft flies on across the view.
-    page.get_by_text("chase camera").click()  # type: ignore[attr-defined]
+    # Free camera: the camera stays put and the aircraft flies on across the view.
+    choose_camera(page, "free")
     time.sleep(1.5)
     scene_pixels(page, ARTIFACTS / "viewer_3_free_camera.png")
 
@@ -83,5 +84,5 @@ def test_viewer_survives_bad_messages_and_sim_restart(
     state_stream.start()  # the sim comes back: sim time starts again from 0
     page.get_by_text("live · run webtest").wait_for(timeout=20_000)  # type: ignore[attr-defined]
     time.sleep(0.5)
-    assert readouts(page)["sim time"] < 5.0
+    assert readouts(page)["sim time"] < 5.0, page.inner_text("body")  # type: ignore[attr-defined]
     assert viewer_process.process.poll() is None
