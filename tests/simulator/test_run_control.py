@@ -75,6 +75,7 @@ def test_reset_puts_the_aircraft_back_at_its_trim_and_forgets_the_pilot(session,
     assert bus.send_command(session, RUN, "reset").ok
     assert wait_until(lambda: any(e.kind == "reset" for e in events))
     reset_t = next(e.t_ns for e in events if e.kind == "reset")
+    assert wait_until(lambda: states[-1].t_ns >= reset_t)  # the event goes out before that tick's State
     after = next(s for s in states if s.t_ns == reset_t)
     assert after.position_ned_m == states[0].position_ned_m
     assert after.euler_rad == states[0].euler_rad and after.controls == trim_controls

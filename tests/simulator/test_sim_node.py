@@ -13,21 +13,32 @@ from simulator.sim_node import SimConfig, SimNode
 
 
 class Collector:
-    """Latest messages of a run, decoded, as a test subscriber sees them."""
+    """Every State, LoopStats and Event of a run, decoded, as a test subscriber sees them.
+
+    One subscriber for the whole run: Zenoh runs each subscriber's callbacks on a thread of its own,
+    so only one subscriber sees the sim's messages in the order they were published.
+    """
 
     def __init__(self, session: zenoh.Session, run: str) -> None:
         self.states: list[State] = []
         self.loop: list[LoopStats] = []
         self.events: list[Event] = []
-        self._subs = [
-            session.declare_subscriber(bus.key(run, "state"), self._append(self.states, State)),
-            session.declare_subscriber(bus.key(run, "loop"), self._append(self.loop, LoopStats)),
-            session.declare_subscriber(bus.key(run, "events"), self._append(self.events, Event)),
-        ]
+        self._lists = {
+            "state": (self.states, State),
+            "loop": (self.loop, LoopStats),
+            "events": (self.events, Event),
+        }
+        self._subscriber = session.declare_subscriber(bus.key(run, "**"), self._on_sample)
 
-    @staticmethod
-    def _append(target: list, kind: type):
-        return lambda sample: target.append(messages.decode(sample.payload.to_bytes(), kind))
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic in self._lists:
+            target, kind = self._lists[topic]
+            target.append(messages.decode(sample.payload.to_bytes(), kind))
+
+    def ended(self) -> bool:
+        """Whether the run's last message (the run_ended event) has arrived."""
+        return bool(self.events) and self.events[-1].kind == messages.RUN_ENDED
 
 
 def fly_in_thread(
@@ -72,7 +83,7 @@ def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh
         stop.set()
         thread.join(10)
         node.close()
-    assert collector.events[-1].kind == messages.RUN_ENDED
+    assert wait_until(collector.ended)
 
 
 def test_without_pilot_input_the_sim_holds_trim(session: zenoh.Session) -> None:
@@ -81,7 +92,7 @@ def test_without_pilot_input_the_sim_holds_trim(session: zenoh.Session) -> None:
     node, _stop, thread = fly_in_thread(session, SimConfig(run=run, mode="fast", duration_s=20.0))
     thread.join(60)
     assert not thread.is_alive()
-    assert wait_until(lambda: collector.events and collector.events[-1].kind == messages.RUN_ENDED)
+    assert wait_until(collector.ended)
     node.close()
     first, last = collector.states[0], collector.states[-1]
     assert len(collector.states) == 10_000
