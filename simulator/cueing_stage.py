@@ -135,12 +135,6 @@ class CueingStage:
         self._platform_pub = session.declare_publisher(key(run, "platform"), congestion_control=congestion)
         self._cueing_pub = session.declare_publisher(key(run, "cueing"), congestion_control=congestion)
 
-    @property
-    def algorithm(self) -> str:
-        """Name of the algorithm in use (the one being faded in during a switch)."""
-        pending = self._pending
-        return (pending or self.current).algorithm.name
-
     def handle_request(self, request: CueingRequest | None) -> CommandReply:
         """The ``cueing`` command: build the requested algorithm; the loop switches to it smoothly."""
         assert request is not None  # serve_commands validates the payload as a CueingRequest
