@@ -18,6 +18,7 @@ from viewer_harness import (
     open_viewer,
     readouts,
     scene_pixels,
+    wait_for,
     wait_until_in_step,
 )
 
@@ -73,6 +74,10 @@ def test_viewer_survives_bad_messages_and_sim_restart(
 ) -> None:
     open_viewer(page, viewer_process)
     page.get_by_text("live · run webtest").wait_for(timeout=20_000)  # type: ignore[attr-defined]
+    # Jump the stream to sim time 1000 s, so that a restart from 0 is unmistakable on a slow page.
+    state_stream.stop()
+    state_stream.start(t0_s=1000.0)
+    assert wait_for(lambda: readouts(page)["sim time"] >= 1000.0, timeout_s=30)
 
     state_stream.stop()
     state_stream.publish_raw("state", b"{not json")
@@ -82,7 +87,6 @@ def test_viewer_survives_bad_messages_and_sim_restart(
     assert viewer_process.process.poll() is None, "viewer died on bad messages"
 
     state_stream.start()  # the sim comes back: sim time starts again from 0
-    page.get_by_text("live · run webtest").wait_for(timeout=20_000)  # type: ignore[attr-defined]
-    time.sleep(0.5)
-    assert readouts(page)["sim time"] < 5.0, page.inner_text("body")  # type: ignore[attr-defined]
+    page.get_by_text("live · run webtest").wait_for(timeout=30_000)  # type: ignore[attr-defined]
+    assert wait_for(lambda: readouts(page)["sim time"] < 500.0, timeout_s=30), page.inner_text("body")  # type: ignore[attr-defined]
     assert viewer_process.process.poll() is None

@@ -92,9 +92,11 @@ class StateStream:
     last: State | None = None
     _stop: threading.Event = field(default_factory=threading.Event)
     _thread: threading.Thread | None = None
+    _t0_s: float = 0.0
 
-    def start(self) -> None:
-        """Open a session on the bus and start publishing from sim time 0."""
+    def start(self, t0_s: float = 0.0) -> None:
+        """Open a session on the bus and start publishing from sim time ``t0_s`` (a new run from 0)."""
+        self._t0_s = t0_s
         self._stop.clear()
         self._thread = threading.Thread(target=self._publish, name="state-stream", daemon=True)
         self._thread.start()
@@ -128,7 +130,7 @@ class StateStream:
             start = time.monotonic()
             tick = 0
             while not self._stop.is_set():
-                state = self.path.state(tick * dt, tick)
+                state = self.path.state(self._t0_s + tick * dt, tick)
                 state_pub.put(encode(state))
                 self.last = state
                 if tick % max(1, round(self.rate_hz / 2)) == 0:
