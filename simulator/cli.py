@@ -1,12 +1,13 @@
-"""The ``flightloop`` command line.
+"""flightloop: a real-time, pilot-in-the-loop flight simulator (the ``flightloop`` command line).
 
-``flightloop fly``     fly (sim here; viewer and recorder as child processes)
-``flightloop view``    the browser view node alone
-``flightloop record``  the MCAP recorder node alone
-``flightloop replay``  publish a recorded run on the bus
-``flightloop log``     inspect, export and recover recordings
+``flightloop fly``      fly (sim here; viewer, cockpit and recorder as child processes)
+``flightloop view``     the browser 3D view and cockpit page of a run
+``flightloop record``   the MCAP recorder node alone
+``flightloop replay``   publish a recorded run on the bus
+``flightloop log``      inspect, export and recover recordings
+``flightloop trim``     trim an aircraft; ``flightloop modes``: linearise, modes, transfer functions
 ``flightloop platform`` the motion-platform driver node
-``flightloop cueing``  motion-cueing experiments (``cueing compare``)
+``flightloop cueing``   motion-cueing experiments (``cueing compare``)
 
 Options are SI (m, m/s, Hz, s). A bad option or input ends with a one-line error and exit code 2,
 never a traceback (set FLIGHTLOOP_DEBUG=1 to see one).
@@ -103,7 +104,9 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         help="fly an aircraft (sim + browser view + optional MCAP recorder)",
         description="Fly a trimmed aircraft. Options are SI: m, m/s, Hz, s.",
     )
-    parser.add_argument("--aircraft", default="navion", help="aircraft from the library (default navion)")
+    parser.add_argument(
+        "--aircraft", default="navion", help="aircraft from the library: navion (default), c172, f16"
+    )
     parser.add_argument(
         "--rate",
         type=_rate,
