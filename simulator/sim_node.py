@@ -38,6 +38,7 @@ from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
+from simulator.gear import crash_reason
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.trim import TrimResult, trim_straight_level
@@ -328,6 +329,7 @@ class SimNode:
         tick = 0
         state = None
         tas_mps = math.hypot(*x[3:6])
+        gear = airframe.landing_gear(model)
         pacer.start()
         wall_start = time.perf_counter()
         while True:
@@ -358,8 +360,8 @@ class SimNode:
                 x_next = airframe.step(model, x, controls, dt_s, air)
                 if not airframe.is_finite(x_next):
                     frozen_reason = "airframe state became non-finite; holding the last finite state"
-                elif x_next[2] > 0.0:
-                    frozen_reason = "ground contact (no landing gear yet); holding the aircraft"
+                elif reason := crash_reason(gear, x, x_next, dt_s):
+                    frozen_reason = reason
                 else:
                     x = x_next
                 if frozen_reason:
