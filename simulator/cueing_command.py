@@ -11,7 +11,7 @@ force and angular rate at the CG, resampled to ``--rate`` and moved to the pilot
 (:data:`simulator.cueing_stage.DEFAULT_HEAD_FROM_CG_BODY_M`, ω̇ by central differences). ``--scenario``
 is refused: flightloop has no scenario files yet.
 
-Each algorithm (built as in the sim, :func:`simulator.cueing_stage.make_washout`) runs through the safety
+Each algorithm (built as in the sim, :func:`cueing.washout.make_algorithm`) runs through the safety
 stage onto the platform (:func:`cueing.experiment.run_cueing`) and is scored
 (:func:`cueing.metrics.score`). The table: RMS error of specific force and angular rate, raw and
 perceived (vestibular models), the correlation on the aircraft's most excited axis, false cues, workspace
@@ -37,9 +37,9 @@ from cueing.experiment import CueingRun, run_cueing
 from cueing.manoeuvres import MotionHistory, standard_manoeuvres
 from cueing.metrics import CueingScores, score
 from cueing.platform import PlatformGeometry
-from cueing.washout import head_specific_force
+from cueing.washout import head_specific_force, make_algorithm
 from pilot_models.vestibular import perceived_angular_rate, perceived_specific_force
-from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, make_washout, platform_geometry
+from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, platform_geometry
 
 AXES = ("x", "y", "z")
 
@@ -101,7 +101,7 @@ def _algorithm_names(text: str) -> list[str]:
     if not names:
         raise ValueError("--algorithms: name at least one algorithm")
     for name in names:
-        make_washout(name)  # ValueError naming the known ones
+        make_algorithm(name)  # ValueError naming the known ones
     return names
 
 
@@ -258,7 +258,7 @@ def compare(args: argparse.Namespace) -> int:
         runs, workspace = [], []
         for name in names:
             start = time.perf_counter()
-            run = run_cueing(history, make_washout(name), geometry)
+            run = run_cueing(history, make_algorithm(name), geometry)
             step_us = (time.perf_counter() - start) / len(history.time_s) * 1e6
             scores = score(history, run, geometry)
             rows.append(_row(history, scores, step_us))

@@ -26,7 +26,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from importlib.util import find_spec
 from typing import Any
 
 import numpy as np
@@ -36,7 +35,7 @@ from cueing.kinematics import euler_rate_matrix, rotation_matrix
 from cueing.manoeuvres import G_NED
 from cueing.platform import PlatformGeometry, load_platform
 from cueing.safety import FAULT, SafetyStage, SafetyState
-from cueing.washout import ALGORITHMS, MpcParameters, MpcWashout, WashoutAlgorithm, head_specific_force
+from cueing.washout import WashoutAlgorithm, head_specific_force, make_algorithm
 from simulator import messages
 from simulator.bus import key
 from simulator.messages import CommandReply, CueingRequest, CueingState, PlatformCommand, State
@@ -60,19 +59,6 @@ def platform_geometry(name: str) -> PlatformGeometry:
     except ValueError:
         known = ", ".join(f"{alias} ({preset})" for alias, preset in PLATFORM_ALIASES.items())
         raise ValueError(f"unknown platform {name!r}; known: {known}") from None
-
-
-def make_washout(name: str) -> WashoutAlgorithm:
-    """The washout algorithm ``name`` for a real-time loop; ValueError naming the known ones.
-
-    The MPC uses OSQP when the ``osqp`` package is installed (a few ms per step against SLSQP's
-    hundreds, see bench/bench_cueing.py), else scipy's SLSQP.
-    """
-    if name not in ALGORITHMS:
-        raise ValueError(f"unknown cueing algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
-    if name == "mpc" and find_spec("osqp") is not None:
-        return MpcWashout(MpcParameters(solver="osqp"))
-    return ALGORITHMS[name]()
 
 
 def cueing_every_ticks(dt_ns: int, cueing_rate_hz: float) -> int:
@@ -117,7 +103,7 @@ class CueingStage:
         self.geometry = platform_geometry(platform)
         self.safety = SafetyStage(self.geometry)
         self.safety_state: SafetyState = self.safety.initial_state()
-        washout = make_washout(algorithm)
+        washout = make_algorithm(algorithm)
         self.current = _Running(washout, washout.initial_state())
         self.fading: _Running | None = None
         self.fade_s = 0.0
@@ -138,7 +124,7 @@ class CueingStage:
     def handle_request(self, request: CueingRequest | None) -> CommandReply:
         """The ``cueing`` command: build the requested algorithm; the loop switches to it smoothly."""
         assert request is not None  # serve_commands validates the payload as a CueingRequest
-        washout = make_washout(request.algorithm)  # ValueError: answered as an error by serve_commands
+        washout = make_algorithm(request.algorithm)  # ValueError: answered as an error by serve_commands
         self._pending = _Running(washout, washout.initial_state())
         return CommandReply(ok=True, algorithm=washout.name)
 
