@@ -4,8 +4,6 @@ f16: its own tables), so they are not compared."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -41,9 +39,9 @@ def _pairs(values: np.ndarray) -> list[complex]:
 
 def test_c172_modes_against_jsbsim_fglinearization() -> None:
     """1000 m, 50 m/s. JSBSim's c172p counts the point masses' inertia (fuel tanks at ±112 in in the
-    wings, the pilot): its Ixx is 1524 slug·ft², not the file's bare 948 (Izz 2526 vs 1967, Iyy 1384 vs
-    1346). Our c172.toml has the bare figures, which makes our roll subsidence −10.1 1/s against
-    JSBSim's −6.39; with JSBSim's effective inertia put into our model (as here) it is −6.31.
+    wings, the pilot): its Ixx is 1524 slug·ft², not its file's bare 948 (Izz 2526 vs 1967, Iyy 1384 vs
+    1346). Our c172.toml carries that loaded inertia (checked here to 0.1 %); with the bare figures our
+    roll subsidence was −10.1 1/s against JSBSim's −6.39; with the loaded ones it is −6.30.
 
     Then, measured (ours vs JSBSim): short period ωn 6.34 vs 6.50, ζ 0.633 vs 0.615; Dutch roll ωn 2.247
     vs 2.278, ζ 0.199 vs 0.191; roll −6.31 vs −6.39; phugoid ωn 0.238 vs 0.259, ζ 0.093 vs 0.101;
@@ -63,10 +61,11 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     (j_dutch,) = _pairs(lat_values)
     j_roll, j_spiral = sorted((v.real for v in lat_values if abs(v.imag) < 1e-9), key=abs)[::-1]
 
-    inertia = {
-        f"{axis}_kgm2": fdm[f"inertia/{axis[:3]}-slugs_ft2"] * SLUGFT2_KGM2 for axis in ("ixx", "iyy", "izz")
-    }
-    c172 = dataclasses.replace(load_aircraft("c172"), **inertia)
+    # Our file carries JSBSim's loaded inertia (its point masses included): the same data.
+    for axis in ("ixx", "iyy", "izz"):
+        theirs = fdm[f"inertia/{axis}-slugs_ft2"] * SLUGFT2_KGM2
+        assert getattr(load_aircraft("c172"), f"{axis}_kgm2") == pytest.approx(theirs, rel=1e-3), axis
+    c172 = load_aircraft("c172")
     ours = modes(linearise(c172, trim_straight_level(c172, H_M, V_MPS), "stability"))
 
     def close(name: str, theirs: complex, rel_wn: float, rel_zeta: float) -> None:
@@ -80,6 +79,3 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     assert mode(ours, "roll subsidence").eigenvalue.real == pytest.approx(j_roll, rel=0.05)
     spiral = mode(ours, "spiral").eigenvalue.real
     assert spiral < 0.0 and j_spiral < 0.0 and 0.5 < spiral / j_spiral < 2.0
-    # and the bare inertia of c172.toml is what moves the roll mode
-    bare = modes(linearise(load_aircraft("c172"), trim_straight_level(load_aircraft("c172"), H_M, V_MPS)))
-    assert mode(bare, "roll subsidence").eigenvalue.real < 1.4 * j_roll
