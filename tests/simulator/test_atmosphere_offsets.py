@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 
+import jsbsim
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -34,8 +35,6 @@ from simulator.atmosphere import (
     true_airspeed_from_calibrated_mps,
     true_airspeed_from_equivalent_mps,
 )
-
-jsbsim = pytest.importorskip("jsbsim")
 
 FT_M = 0.3048
 PSF_PA = 4.4482216152605 / FT_M**2

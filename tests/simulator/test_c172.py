@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import subprocess
 
+import jsbsim
 import pytest
 from helpers import FLIGHTLOOP, REPO
 
@@ -66,7 +67,6 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
     JSBSim's lift and drag tables and leaves out CLα̇, CYp, CYr, propeller wash on the elevator and the
     point masses' own inertia, and its engine is a constant-torque law instead of JSBSim's
     manifold-pressure piston model."""
-    jsbsim = pytest.importorskip("jsbsim")
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
     assert fdm.load_model("c172p")

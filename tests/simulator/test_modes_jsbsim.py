@@ -4,6 +4,7 @@ f16: its own tables), so they are not compared."""
 
 from __future__ import annotations
 
+import jsbsim
 import numpy as np
 import pytest
 
@@ -18,7 +19,6 @@ H_M, V_MPS = 1000.0, 50.0
 
 def jsbsim_c172p_at(h_m: float, v_mps: float):
     """JSBSim's c172p trimmed (``do_simple_trim``) at h, TAS and its FGLinearization about that trim."""
-    jsbsim = pytest.importorskip("jsbsim")
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
     assert fdm.load_model("c172p")
