@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -25,6 +24,7 @@ from simulator.messages import (
     State,
 )
 from simulator.sim_node import SimConfig, SimNode
+from tests.helpers import wait_until
 
 RUN = "cueing"
 
@@ -51,15 +51,6 @@ class Topics:
 
     def close(self) -> None:
         self._sub.undeclare()
-
-
-def wait_until(condition, timeout_s: float = 20.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 def legs_of(commands: list[PlatformCommand]) -> np.ndarray:

@@ -20,7 +20,7 @@ from cueing.platform import moog_6dof2000e
 from simulator import bus, messages
 from simulator.messages import PlatformAchieved, PlatformCommand
 from simulator.platform_node import FLAG_NEUTRAL, FLAG_SIMULATED, PACKET, PACKET_MAGIC
-from tests.helpers import FLIGHTLOOP
+from tests.helpers import FLIGHTLOOP, wait_until
 
 RUN = "motion"
 RATE_HZ = 50.0
@@ -71,15 +71,6 @@ class Packets:
         self._stop.set()
         self._thread.join(2)
         self.socket.close()
-
-
-def wait_until(condition, timeout_s: float = 20.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 @pytest.fixture

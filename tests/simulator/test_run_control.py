@@ -11,17 +11,9 @@ import zenoh
 from simulator import bus, messages
 from simulator.messages import Event, PilotInput, State
 from simulator.sim_node import SimConfig, SimNode
+from tests.helpers import wait_until
 
 RUN = "control"
-
-
-def wait_until(condition, timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 @pytest.fixture

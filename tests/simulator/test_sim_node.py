@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import zenoh
 
 from simulator import bus, messages
 from simulator.messages import Event, LoopStats, PilotInput, State
 from simulator.sim_node import SimConfig, SimNode
+from tests.helpers import wait_until
 
 
 class Collector:
@@ -49,15 +49,6 @@ def fly_in_thread(
     thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
     thread.start()
     return node, stop, thread
-
-
-def wait_until(condition, timeout: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh.Session) -> None:

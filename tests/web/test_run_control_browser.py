@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-from viewer_harness import ARTIFACTS, BusWatch, shown, start_fly, start_with_urls, stop_fly, wait_for
+from viewer_harness import ARTIFACTS, BusWatch, shown, start_fly, start_with_urls, stop_fly
 
 from simulator import bus
-from tests.helpers import FLIGHTLOOP, REPO, free_port
+from tests.helpers import FLIGHTLOOP, REPO, free_port, wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -31,7 +31,7 @@ def sim_time_s(page: object) -> float:
 def click_and_wait_reply(page: object, button: str, expected: str) -> str:
     page.evaluate("document.getElementById('command_reply').textContent = ''")  # type: ignore[attr-defined]
     page.click(f"#{button}")  # type: ignore[attr-defined]
-    assert wait_for(lambda: expected in reply_text(page)), reply_text(page)
+    assert wait_until(lambda: expected in reply_text(page)), reply_text(page)
     return reply_text(page)
 
 
@@ -46,8 +46,8 @@ def test_pause_resume_reset_from_the_page_and_an_unanswered_command_shows_its_er
     try:
         page.goto(urls["cockpit"] + "?view=off")  # type: ignore[attr-defined]
         page.get_by_text(f"live · run {run}").wait_for(timeout=30_000)  # type: ignore[attr-defined]
-        assert wait_for(lambda: page.inner_text("#run_node") == "sim")  # type: ignore[attr-defined]
-        assert wait_for(lambda: shown(page, "sim_time") > 1.0)
+        assert wait_until(lambda: page.inner_text("#run_node") == "sim")  # type: ignore[attr-defined]
+        assert wait_until(lambda: shown(page, "sim_time") > 1.0)
 
         click_and_wait_reply(page, "cmd_pause", "pause: ok")
         assert "paused" in reply_text(page)
@@ -55,25 +55,25 @@ def test_pause_resume_reset_from_the_page_and_an_unanswered_command_shows_its_er
         page_t, bus_t = shown(page, "sim_time"), watch.state.t_ns
         time.sleep(1.5)
         assert shown(page, "sim_time") == page_t and watch.state.t_ns == bus_t  # stopped, on both
-        assert wait_for(lambda: "paused" in page.inner_text("#status"))  # type: ignore[attr-defined]
+        assert wait_until(lambda: "paused" in page.inner_text("#status"))  # type: ignore[attr-defined]
         page.screenshot(path=str(ARTIFACTS / "run_control_1_paused.png"))  # type: ignore[attr-defined]
 
         click_and_wait_reply(page, "cmd_resume", "resume: ok")
-        assert wait_for(lambda: shown(page, "sim_time") > page_t + 1.0)
+        assert wait_until(lambda: shown(page, "sim_time") > page_t + 1.0)
         assert watch.state.t_ns > bus_t
 
         # Reset puts the airframe back at its trim point (sim time runs on): north of the start again.
         north_m = watch.state.position_ned_m[0]
         assert north_m > 100.0
         click_and_wait_reply(page, "cmd_reset", "reset: ok")
-        assert wait_for(lambda: watch.state.position_ned_m[0] < north_m - 80.0)
-        assert wait_for(lambda: "reset: airframe back at its trim" in page.inner_text("#last_event"))  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.state.position_ned_m[0] < north_m - 80.0)
+        assert wait_until(lambda: "reset: airframe back at its trim" in page.inner_text("#last_event"))  # type: ignore[attr-defined]
 
         page.evaluate("window.flightloopCommand('seek', {t_s: 1.0})")  # type: ignore[attr-defined]
-        assert wait_for(lambda: "seek failed" in reply_text(page)), reply_text(page)
+        assert wait_until(lambda: "seek failed" in reply_text(page)), reply_text(page)
         assert f"no node of run '{run}' answered 'seek'" in reply_text(page)
         page.evaluate("window.flightloopCommand('autopilot')")  # type: ignore[attr-defined]
-        assert wait_for(lambda: "unknown command 'autopilot'" in reply_text(page)), reply_text(page)
+        assert wait_until(lambda: "unknown command 'autopilot'" in reply_text(page)), reply_text(page)
         page.screenshot(path=str(ARTIFACTS / "run_control_2_error.png"))  # type: ignore[attr-defined]
 
         # The live plot: any numeric State field, from a list made from the State the page receives.
@@ -119,18 +119,18 @@ def test_the_page_plays_pauses_speeds_and_seeks_a_replay(
     )  # fmt: skip
     try:
         page.goto(urls["cockpit"] + "?view=off")  # type: ignore[attr-defined]
-        assert wait_for(lambda: page.is_visible("#replay"), 30)  # type: ignore[attr-defined]
+        assert wait_until(lambda: page.is_visible("#replay"), 30)  # type: ignore[attr-defined]
         assert page.inner_text("#run_node") == "replay (paused)"  # type: ignore[attr-defined]
         assert page.inner_text("#replay_play") == "play"  # type: ignore[attr-defined]
 
         page.select_option("#replay_speed", "2")  # type: ignore[attr-defined]
-        assert wait_for(lambda: "speed: ok" in reply_text(page) and "×2" in reply_text(page)), reply_text(
+        assert wait_until(lambda: "speed: ok" in reply_text(page) and "×2" in reply_text(page)), reply_text(
             page
         )
         click_and_wait_reply(page, "replay_play", "resume: ok")
-        assert wait_for(lambda: sim_time_s(page) > 3.0)  # 5 s of flight at x2
+        assert wait_until(lambda: sim_time_s(page) > 3.0)  # 5 s of flight at x2
         click_and_wait_reply(page, "replay_play", "pause: ok")
-        assert wait_for(lambda: page.inner_text("#replay_play") == "play")  # type: ignore[attr-defined]
+        assert wait_until(lambda: page.inner_text("#replay_play") == "play")  # type: ignore[attr-defined]
         late = shown(page, "sim_time")
         page.screenshot(path=str(ARTIFACTS / "replay_1_paused.png"))  # type: ignore[attr-defined]
 
@@ -139,14 +139,14 @@ def test_the_page_plays_pauses_speeds_and_seeks_a_replay(
             "const t = document.getElementById('timeline'); t.value = '1';"
             "t.dispatchEvent(new Event('input')); t.dispatchEvent(new Event('change'));"
         )
-        assert wait_for(lambda: "seek: ok · t 1.00 s" in reply_text(page)), reply_text(page)
+        assert wait_until(lambda: "seek: ok · t 1.00 s" in reply_text(page)), reply_text(page)
         click_and_wait_reply(page, "replay_play", "resume: ok")
-        assert wait_for(lambda: shown(page, "sim_time") < late - 1.0)
+        assert wait_until(lambda: shown(page, "sim_time") < late - 1.0)
         click_and_wait_reply(page, "replay_play", "pause: ok")
         page.screenshot(path=str(ARTIFACTS / "replay_2_seeked.png"))  # type: ignore[attr-defined]
 
         page.evaluate("window.flightloopCommand('seek', {t_s: 99})")  # type: ignore[attr-defined]
-        assert wait_for(
+        assert wait_until(
             lambda: "seek failed" in reply_text(page) and "outside the recording" in reply_text(page)
         )
     finally:

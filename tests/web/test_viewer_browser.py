@@ -18,9 +18,10 @@ from viewer_harness import (
     open_viewer,
     readouts,
     scene_pixels,
-    wait_for,
     wait_until_in_step,
 )
+
+from tests.helpers import wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -77,7 +78,7 @@ def test_viewer_survives_bad_messages_and_sim_restart(
     # Jump the stream to sim time 1000 s, so that a restart from 0 is unmistakable on a slow page.
     state_stream.stop()
     state_stream.start(t0_s=1000.0)
-    assert wait_for(lambda: readouts(page)["sim time"] >= 1000.0, timeout_s=30)
+    assert wait_until(lambda: readouts(page)["sim time"] >= 1000.0, timeout_s=30)
 
     state_stream.stop()
     state_stream.publish_raw("state", b"{not json")
@@ -88,5 +89,5 @@ def test_viewer_survives_bad_messages_and_sim_restart(
 
     state_stream.start()  # the sim comes back: sim time starts again from 0
     page.get_by_text("live · run webtest").wait_for(timeout=30_000)  # type: ignore[attr-defined]
-    assert wait_for(lambda: readouts(page)["sim time"] < 500.0, timeout_s=30), page.inner_text("body")  # type: ignore[attr-defined]
+    assert wait_until(lambda: readouts(page)["sim time"] < 500.0, timeout_s=30), page.inner_text("body")  # type: ignore[attr-defined]
     assert viewer_process.process.poll() is None

@@ -14,7 +14,6 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -306,16 +305,6 @@ def shown(page: object, element: str) -> float:
     match = re.search(r"-?\d+(\.\d+)?", text)
     assert match, f"#{element} shows {text!r}"
     return float(match.group())
-
-
-def wait_for(condition: Callable[[], object], timeout_s: float = 10.0) -> bool:
-    """Poll ``condition`` every 50 ms until it is true (True) or ``timeout_s`` passed (False)."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def choose_camera(page: object, mode: str) -> None:
