@@ -116,9 +116,10 @@ def chase_camera(
     return eye, target
 
 
-PILOT_EYE_BODY_M: Final = (1.7, 0.0, -1.0)
-"""The pilot's eye in body FRD, m, on the mesh of ``web.aeroplane_mesh``: at the front of the canopy,
-just above its top (so the canopy's own faces do not fill the view), 1.7 m ahead of the CG."""
+PILOT_EYE_BODY_M: Final = (3.7, 0.0, -0.3)
+"""The cockpit camera's eye in body FRD, m, on the mesh of ``web.aeroplane_mesh``: 0.5 m ahead of its
+nose (x = 3.2 m). The camera keeps the world's up (it does not bank), so an eye on the canopy would
+see the banked canopy's own faces fill the view; ahead of the nose nothing of the aircraft is in it."""
 
 
 def cockpit_camera(
