@@ -198,7 +198,8 @@ def _initial_guess(
     return alpha0, de0, 0.5
 
 
-def _describe(c: FlightCondition) -> str:
+def describe_condition(c: FlightCondition) -> str:
+    """The condition in words and SI units, e.g. ``level at h = 1000 m, TAS = 53.6 m/s``."""
     parts = [f"h = {c.altitude_m:g} m", f"TAS = {c.tas_mps:g} m/s"]
     if c.gamma_rad:
         parts.append(f"gamma = {c.gamma_rad:g} rad")
@@ -274,7 +275,7 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
     z0 = np.array([alpha0, c.sideslip_rad, phi0, alpha0 + c.gamma_rad, de0, 0.0, 0.0, thr0, omega0])
     n_eq = 9
 
-    _refuse_ground_contact(model, problem.state_and_controls(z0)[0], _describe(c))
+    _refuse_ground_contact(model, problem.state_and_controls(z0)[0], describe_condition(c))
     solution = least_squares(
         lambda z: problem.residuals(z)[:n_eq], z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
         x_scale=np.array([0.1, 0.1, 0.3, 0.1, 0.1, 0.1, 0.1, 0.5, 0.1]),
@@ -283,7 +284,7 @@ def trim(model: AircraftModel, condition: FlightCondition) -> TrimResult:
     alpha, beta, phi, theta, de, da, dr, thr, omega = (float(v) for v in z)
     x, u = problem.state_and_controls(z)
     worst, worst_name = _worst(problem.residuals(z, x, u))
-    where = _describe(c)
+    where = describe_condition(c)
 
     _refuse_ground_contact(model, x, where)
     limits_hit = []

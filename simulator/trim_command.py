@@ -15,6 +15,7 @@ from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.trim import (
     FlightCondition,
     TrimResult,
+    describe_condition,
     gamma_from_vertical_speed,
     trim,
     trim_on_ground,
@@ -175,17 +176,7 @@ def trim_rows(result: TrimResult) -> list[tuple[str, float, str]]:
 
 
 def _condition_line(model: AircraftModel, condition: FlightCondition) -> str:
-    c = condition
-    parts = [f"h {c.altitude_m:g} m", f"TAS {c.tas_mps:g} m/s", f"gamma {c.gamma_rad:g} rad"]
-    if c.turn_rate_radps is not None:
-        parts.append(f"turn rate {c.turn_rate_radps:g} rad/s")
-    if c.bank_rad is not None:
-        parts.append(f"bank {c.bank_rad:g} rad")
-    if c.sideslip_rad:
-        parts.append(f"sideslip {c.sideslip_rad:g} rad")
-    if c.pitch_rate_radps:
-        parts.append(f"pitch rate {c.pitch_rate_radps:g} rad/s")
-    return f"{model.name} ({model.key}), {c.kind}: " + ", ".join(parts)
+    return f"{model.name} ({model.key}): {describe_condition(condition)}"
 
 
 def table(rows: list[tuple[str, float, str]]) -> list[str]:
