@@ -204,6 +204,22 @@ class PlatformAchieved(Message, frozen=True):
     reason: str = ""
 
 
+class AutopilotStatus(Message, frozen=True):
+    """The autopilot's engaged modes and their targets, published when they change and at 2 Hz.
+
+    Mode names and target names are those of :mod:`simulator.autopilot` (targets in SI: ``altitude_m``,
+    ``vertical_speed_mps``, ``heading_rad``, ``bank_rad``, ``pitch_rad``, ``cas_mps``, ...). ``law`` says
+    which control laws fly: ``"flightloop"`` (designed from the aircraft's linearisation) or the
+    aircraft's own (``"f16_daveml"``). ``reason`` says why the last change happened (a command, a pilot
+    override, a capture).
+    """
+
+    engaged: tuple[str, ...]
+    targets: dict[str, float]
+    law: str = "flightloop"
+    reason: str = ""
+
+
 TOPICS: Final[dict[str, type[Message]]] = {
     "state": State,
     "loop": LoopStats,
@@ -213,6 +229,7 @@ TOPICS: Final[dict[str, type[Message]]] = {
     "platform": PlatformCommand,
     "cueing": CueingState,
     "platform_achieved": PlatformAchieved,
+    "autopilot": AutopilotStatus,
 }
 """Topic name (last part of ``flightloop/<run>/<topic>``) -> its message class."""
 
@@ -235,6 +252,20 @@ class CueingRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     algorithm: Annotated[str, msgspec.Meta(max_length=32, description="washout algorithm name")]
 
 
+class AutopilotRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: engage or disengage autopilot modes and set their targets, all or nothing.
+
+    ``disengage`` is applied first (``"all"`` drops every mode), then ``engage``, then ``targets``
+    (SI units, names as in :class:`AutopilotStatus`). A mode engaged without a target holds the value
+    the aircraft has when it engages. An unknown mode, an unknown target or one out of its allowed range
+    refuses the whole request, and the reply says which and the range.
+    """
+
+    engage: tuple[Annotated[str, msgspec.Meta(max_length=32)], ...] = ()
+    disengage: tuple[Annotated[str, msgspec.Meta(max_length=32)], ...] = ()
+    targets: dict[Annotated[str, msgspec.Meta(max_length=32)], float] = {}
+
+
 class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The answer to every run-control command: success and the node's state after it, or the error.
 
@@ -249,6 +280,8 @@ class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     finished: bool | None = None
     algorithm: str | None = None
     """The cueing algorithm in use after the command (the sim with a motion platform)."""
+    autopilot: AutopilotStatus | None = None
+    """The autopilot's modes and targets after an ``autopilot`` command."""
 
 
 COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
@@ -259,6 +292,7 @@ COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
     "seek": SeekRequest,
     "speed": SpeedRequest,
     "cueing": CueingRequest,
+    "autopilot": AutopilotRequest,
 }
 """Run-control commands, answered as Zenoh queryables ``flightloop/<run>/cmd/<name>``: name -> the
 request type (None: no payload). A node answers the commands that make sense for it: the sim pause,
