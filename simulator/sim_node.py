@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 from importlib.metadata import PackageNotFoundError, version
 from typing import Literal
@@ -41,6 +41,7 @@ from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handl
 from simulator.gear import crash_reason
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
+from simulator.runway import Runway
 from simulator.trim import TrimResult, trim_straight_level
 from simulator.turbulence import Turbulence, TurbulenceConfig
 from simulator.wind import SteadyWind, WindField
@@ -84,6 +85,12 @@ class SimConfig:
     """Motion platform preset (:func:`simulator.cueing_stage.platform_geometry`)."""
     cueing_rate_hz: float = 60.0
     """Cueing (platform command) rate, Hz; run every round(rate_hz / cueing_rate_hz) ticks."""
+    autopilot: tuple[messages.AutopilotRequest, ...] = ()
+    """Autopilot requests applied, in order, at the start of the run (and again on reset)."""
+    autopilot_law: str = "flightloop"
+    """The control law the autopilot flies: "flightloop" (designed from the model) or the aircraft's own."""
+    runway: Runway = field(default_factory=Runway)
+    """The runway of the run (ground, view, approach autopilot)."""
 
 
 @dataclass(frozen=True)
