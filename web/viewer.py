@@ -20,8 +20,13 @@ did not render a roll set through ``up_direction`` faithfully (tried with viser 
 drew a level horizon; re-sent every tick in a turn, the view banked but was pitched ~18° off), so its
 up stays the world's up and the bank is read on the cockpit page's attitude indicator.
 
-The motion platform is not drawn yet: its view (base, top plate, legs from the cueing output) belongs
-beside the aircraft under its own scene node once the sim publishes the platform topic.
+The motion platform (:mod:`web.platform_view`) appears beside the aircraft once platform messages
+arrive: ``flightloop/<run>/platform_achieved`` (:class:`~simulator.messages.PlatformAchieved`, what a
+platform driver's actuators do) while it is fresh, else ``flightloop/<run>/platform``
+(:class:`~simulator.messages.PlatformCommand`, the sim's safety-limited command): base, top plate at the
+reported pose, and six legs coloured by the stroke they use. ``flightloop/<run>/cueing``
+(:class:`~simulator.messages.CueingState`) gives the readouts of the motion the pilot should feel
+against what the platform gives.
 
 Bad messages (anything that does not decode and validate as its topic's type, or carries an unusable
 quaternion) are counted, shown, and dropped. If the sim stops the status line says for how long; a
@@ -45,10 +50,11 @@ import numpy as np
 import viser
 import zenoh
 
+from cueing.platform import PlatformGeometry
 from simulator import bus
-from simulator.messages import LoopStats, State, decode
-from web import backdrop, scene
-from web.aeroplane_mesh import Part, aeroplane_parts, mesh_scale, surface_rotation
+from simulator.messages import CueingState, LoopStats, PlatformAchieved, PlatformCommand, State, decode
+from web import backdrop, platform_view, scene
+from web.aeroplane_mesh import SPAN_M, Part, aeroplane_parts, mesh_scale, surface_rotation
 from web.cockpit import CockpitServer
 
 DEFAULT_HOST = "127.0.0.1"
@@ -60,6 +66,9 @@ FEET_PER_M = 1.0 / 0.3048
 
 STALE_AFTER_S = 1.0
 """Wall time without a new State after which the status says "no data for N s"."""
+
+ACHIEVED_FRESH_S = 0.5
+"""Wall time a PlatformAchieved is preferred over the sim's PlatformCommand after it arrived."""
 
 TRAIL_PERIOD_S = 0.25
 """Wall time between trail redraws (the trail is a whole new line-segments node each time)."""
@@ -189,6 +198,10 @@ class Viewer:
         self._session = session
         self._state_sub = session.declare_subscriber(bus.key(run, "state"), zenoh.handlers.RingChannel(1))
         self._loop_sub = session.declare_subscriber(bus.key(run, "loop"), zenoh.handlers.RingChannel(1))
+        self._platform_subs = {
+            topic: session.declare_subscriber(bus.key(run, topic), zenoh.handlers.RingChannel(1))
+            for topic in ("platform", "platform_achieved", "cueing")
+        }
         self._token = bus.announce(session, run, "viewer")
 
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
@@ -198,6 +211,14 @@ class Viewer:
 
         self.state: State | None = None
         self.loop_stats: LoopStats | None = None
+        self.platform_command: PlatformCommand | None = None
+        self.platform_achieved: PlatformAchieved | None = None
+        self.cueing_state: CueingState | None = None
+        self._achieved_wall = -math.inf
+        self._platform_dirty = False
+        self._platform_name: str | None = None
+        self.platform_geometry: PlatformGeometry | None = None
+        self.platform_note: str | None = None
         self.bad = _BadMessages()
         self.states_seen = 0
         self.restarts = 0
@@ -272,6 +293,7 @@ class Viewer:
     def _build_aircraft(self, scale: float) -> None:
         """(Re)build the aeroplane at ``scale``: a frame of fixed parts and a hinge frame per surface."""
         s = self.server.scene
+        self.aircraft_span_m = scale * SPAN_M
         self.aircraft = s.add_frame("/aircraft", show_axes=False, scale=scale, visible=False)
         self._surfaces: list[tuple[Part, Any]] = []
         self._deflections_rad: dict[int, float] = {}
@@ -287,6 +309,37 @@ class Viewer:
                 path, vertices=vertices, faces=part.faces, color=part.color, flat_shading=True, side="double"
             )
 
+    def _build_platform(self, name: str) -> None:
+        """(Re)build the motion platform ``name`` (a preset of :mod:`cueing.platform`), hidden until drawn."""
+        self._platform_name = name
+        try:
+            self.platform_geometry = platform_view.geometry(name)
+        except ValueError as error:
+            self.platform_note = f"motion platform not drawn: {error}"
+            self.platform_geometry = None
+            return
+        self.platform_note = None
+        s = self.server.scene
+        g = self.platform_geometry
+        self.platform = s.add_frame(
+            "/platform", show_axes=False, scale=platform_view.DISPLAY_SCALE, visible=False
+        )
+        self.platform_top = s.add_frame("/platform/top", show_axes=False)
+        for path, part in (
+            ("/platform/base", platform_view.base_plate(g)),
+            ("/platform/top/plate", platform_view.top_plate(g)),
+        ):
+            s.add_mesh_simple(
+                path, vertices=part.vertices, faces=part.faces, color=part.color, flat_shading=True
+            )
+        self.platform_legs = s.add_line_segments(
+            "/platform/legs",
+            points=platform_view.leg_segments(g, np.zeros(6)),
+            colors=np.repeat(platform_view.stroke_colours(np.zeros(6))[:, None, :], 2, axis=1),
+            thickness=platform_view.LEG_THICKNESS_M,
+            thickness_units="world",
+        )
+
     def _build_gui(self) -> None:
         g = self.server.gui
         self.status_md = g.add_markdown(f"**waiting for sim on {self.run_name}**")
@@ -297,6 +350,8 @@ class Viewer:
             self.flight_md = g.add_markdown("no state yet")
         with g.add_folder("loop"):
             self.loop_md = g.add_markdown(loop_readout(None))
+        with g.add_folder("motion platform"):
+            self.platform_md = g.add_markdown("no platform messages")
         with g.add_folder("viewer", expand_by_default=False):
             self.viewer_md = g.add_markdown("")
         self.show_trail.on_update(lambda _: self._on_trail_toggle())
@@ -339,9 +394,12 @@ class Viewer:
         self._tick_times.append(now)
         self._take_state(now)
         self._take_loop_stats()
+        self._take_platform(now)
         with self.server.atomic():
             if self._pose_dirty and self.state is not None:
                 self._draw_pose(self.state)
+            if (self._platform_dirty or self._pose_dirty) and self.state is not None:
+                self._draw_platform(now, self.state)
             self._drive_cameras()
         if self._trail_dirty and now >= self._next_trail_draw:
             self._draw_trail()
@@ -391,6 +449,57 @@ class Viewer:
             self.loop_stats = decode(sample.payload.to_bytes(), LoopStats)
         except (msgspec.ValidationError, msgspec.DecodeError) as error:
             self.bad.add("loop", error)
+
+    def _take_platform(self, now: float) -> None:
+        """The latest platform command, achieved pose and cueing state, each validated like a State."""
+        for topic, message_type in (
+            ("platform", PlatformCommand),
+            ("platform_achieved", PlatformAchieved),
+            ("cueing", CueingState),
+        ):
+            sample = self._platform_subs[topic].try_recv()
+            if sample is None:
+                continue
+            try:
+                message = decode(sample.payload.to_bytes(), message_type)
+            except (msgspec.ValidationError, msgspec.DecodeError) as error:
+                self.bad.add(topic, error)
+                continue
+            if topic == "platform":
+                self.platform_command = message
+            elif topic == "platform_achieved":
+                self.platform_achieved = message
+                self._achieved_wall = now
+            else:
+                self.cueing_state = message
+            self._platform_dirty = self._platform_dirty or topic != "cueing"
+
+    def platform_pose(self, now: float) -> PlatformCommand | PlatformAchieved | None:
+        """The platform message drawn: the driver's achieved pose while fresh, else the sim's command."""
+        if self.platform_achieved is not None and now - self._achieved_wall <= ACHIEVED_FRESH_S:
+            return self.platform_achieved
+        return self.platform_command
+
+    def _draw_platform(self, now: float, state: State) -> None:
+        message = self.platform_pose(now)
+        self._platform_dirty = False
+        if message is None:
+            return
+        if message.platform != self._platform_name:
+            self._build_platform(message.platform)
+        if self.platform_geometry is None:
+            return
+        where = platform_view.placement(state.position_ned_m, state.q_body_to_ned, self.aircraft_span_m)
+        self.platform.position = where.position_m
+        self.platform.wxyz = where.wxyz
+        pose = np.array([*message.position_m, *message.euler_rad])
+        self.platform_top.position = pose[:3]
+        self.platform_top.wxyz = scene.quaternion_from_euler(*pose[3:])
+        used = platform_view.stroke_used(self.platform_geometry, message.leg_lengths_m)
+        self.platform_legs.points = platform_view.leg_segments(self.platform_geometry, pose)
+        self.platform_legs.colors = np.repeat(platform_view.stroke_colours(used)[:, None, :], 2, axis=1)
+        if not self.platform.visible:
+            self.platform.visible = True
 
     def _draw_pose(self, state: State) -> None:
         position = scene.scene_position(state.position_ned_m)
@@ -473,6 +582,7 @@ class Viewer:
         if self.state is not None:
             self._set_md(self.flight_md, flight_readout(self.state))
         self._set_md(self.loop_md, loop_readout(self.loop_stats))
+        self._set_md(self.platform_md, self.platform_readout(now))
         self._set_md(
             self.viewer_md,
             _table(
@@ -485,6 +595,32 @@ class Viewer:
                 ]
             ),
         )
+
+    def platform_readout(self, now: float) -> str:
+        """Markdown of the platform drawn (source, pose, stroke per leg) and of the cueing state."""
+        message = self.platform_pose(now)
+        if message is None:
+            return self.platform_note or "no platform messages"
+        if isinstance(message, PlatformAchieved):
+            source = f"achieved ({'simulated servos' if message.simulated else 'hardware'}, {message.mode})"
+        else:
+            source = f"commanded ({message.algorithm}, {message.mode}, {message.limit_hits_total} limit hits)"
+        rows = [("platform", message.platform), ("drawn", source)]
+        if self.platform_geometry is not None:
+            used = platform_view.stroke_used(self.platform_geometry, message.leg_lengths_m)
+            rows.append(("stroke used", " ".join(f"{100 * u:.0f}%" for u in used)))
+        x, y, z = (100.0 * c for c in message.position_m)
+        roll, pitch, yaw = (math.degrees(a) for a in message.euler_rad)
+        rows.append(("surge sway heave", f"{x:.1f} {y:.1f} {z:.1f} cm"))
+        rows.append(("roll pitch yaw", f"{roll:.2f} {pitch:.2f} {yaw:.2f}°"))
+        cue = self.cueing_state
+        if cue is not None:
+            pilot = " ".join(f"{c:.2f}" for c in cue.specific_force_head_body_mps2)
+            felt = " ".join(f"{c:.2f}" for c in cue.platform_specific_force_mps2)
+            rows.append(("f pilot / platform", f"{pilot} / {felt} m/s²"))
+        if self.platform_note:
+            rows.append(("note", self.platform_note))
+        return _table(rows)
 
     @staticmethod
     def _set_md(handle: Any, content: str) -> None:
@@ -503,7 +639,7 @@ class Viewer:
         try:
             self.server.stop()
         finally:
-            for entity in (self._token, self._state_sub, self._loop_sub):
+            for entity in (self._token, self._state_sub, self._loop_sub, *self._platform_subs.values()):
                 try:
                     entity.undeclare()
                 except zenoh.ZError:
