@@ -5,10 +5,9 @@ den)``, with the positive sense (a nose-up command gives nose-up attitude: negat
 trailing-edge-down-positive elevator), and an optional pure time delay ``delay_s`` (s) added exactly in
 the frequency response. Figures and boundaries are those of REFERENCES.md (package README):
 
-* Neal–Smith (AFFDL-TR-70-74): pilot Kp e^(−0.3s)(Tp1 s+1)/(Tp2 s+1) closing the attitude loop; the
-  lead/lag is centred on ωBW (1/√(Tp1 Tp2) = ωBW, our choice to make the three unknowns two), the
-  compensation gives −90° closed-loop phase at ωBW and the gain exactly 3 dB of droop up to ωBW. Level
-  from the digitised boundaries (linearly extrapolated beyond their ends).
+* Neal–Smith (AFFDL-TR-70-74): pilot Kp e^(−0.3s)(Tp1 s+1)/(Tp2 s+1) closing the attitude loop with
+  −90° closed-loop phase at ωBW, at most 3 dB of droop up to ωBW, a stable loop and the least resonant
+  peak; Level from the digitised boundaries (linearly extrapolated beyond their ends).
 * Bandwidth and phase delay (MIL-STD-1797A definitions): ωBW = min(ω at −135°, ω where the gain is
   6 dB above the gain at ω180); τp = −(Φ(2ω180) + 180°)/(57.3·2ω180); without a −180° crossing (no
   delay, second-order short period) τp = 0 and ωBW is the phase bandwidth.
@@ -37,9 +36,40 @@ SMITH_GEDDES_CH = ((-240.0, 9.2), (-180.0, 8.0), (-140.0, 3.7), (-80.0, 2.5))
 PitchTF = signal.lti | tuple
 
 
+def _system(pitch: PitchTF) -> signal.lti:
+    return signal.lti(*pitch) if isinstance(pitch, tuple) else pitch
+
+
 def _response(pitch: PitchTF, delay_s: float, omega: np.ndarray) -> np.ndarray:
-    system = signal.lti(*pitch) if isinstance(pitch, tuple) else pitch
-    return continuous_response(system, omega) * np.exp(-1j * omega * delay_s)
+    return continuous_response(_system(pitch), omega) * np.exp(-1j * omega * delay_s)
+
+
+def _phase_deg(pitch: PitchTF, delay_s: float, omega: np.ndarray) -> np.ndarray:
+    """Unwrapped phase (deg) of the response on the increasing grid ``omega``, on the branch that ends at
+    −90° × (poles − zeros) at high frequency (where a rational response with positive leading
+    coefficients must end), minus ω·delay. Unwrapping from the low end instead depends on the sign of
+    the static gain (a phugoid or a spiral mode puts it at 0° or ±180°)."""
+    system = _system(pitch).to_tf()
+    tail = np.logspace(np.log10(omega[-1]), np.log10(omega[-1]) + 4, 400)[1:]
+    phase = np.unwrap(np.angle(continuous_response(system, np.concatenate([omega, tail]))))
+    relative_degree = len(np.trim_zeros(system.den, "f")) - len(np.trim_zeros(system.num, "f"))
+    turns = np.round((phase[-1] + relative_degree * np.pi / 2) / (2 * np.pi))
+    return np.degrees(phase[: len(omega)] - 2 * np.pi * turns - omega * delay_s)
+
+
+def _poles(pitch: PitchTF) -> tuple[int, int]:
+    """(free integrators, right-half-plane poles) of a transfer function."""
+    poles = np.asarray(_system(pitch).poles, dtype=complex)
+    tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
+    return int(np.sum(np.abs(poles) < tiny)), int(np.sum((poles.real > tiny) & (np.abs(poles) >= tiny)))
+
+
+def _closed_loop_unstable_poles(open_loop: np.ndarray, integrators: int, unstable_open: int) -> int:
+    """Nyquist: right-half-plane poles of L/(1+L) from L(jω) on a grid from ε (where the integrators
+    dominate) to where |L| ≪ 1: Z = P − (2Δ − kπ)/2π, Δ the change of arg(1+L) along the grid, P the
+    open loop's unstable poles, k its integrators (the indentation around s = 0 turns arg L by −kπ)."""
+    delta = float(np.diff(np.unwrap(np.angle(1 + open_loop))).sum())
+    return round(unstable_open - (2 * delta - integrators * np.pi) / (2 * np.pi))
 
 
 def _interp_extrapolated(x: float, points: tuple[tuple[float, float], ...]) -> float:
@@ -49,10 +79,6 @@ def _interp_extrapolated(x: float, points: tuple[tuple[float, float], ...]) -> f
     if x > xs[-1]:
         return float(ys[-1] + (x - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]))
     return float(np.interp(x, xs, ys))
-
-
-def _unwrapped_phase_deg(h: np.ndarray) -> np.ndarray:
-    return np.degrees(np.unwrap(np.angle(h)))
 
 
 def _first_crossing(omega: np.ndarray, y: np.ndarray, level: float) -> float | None:
@@ -93,63 +119,79 @@ def neal_smith_level(compensation_deg: float, resonant_peak_db: float) -> int:
     return 2 if resonant_peak_db <= _interp_extrapolated(compensation_deg, NEAL_SMITH_LEVEL_2) else 3
 
 
+PILOT_DELAY_S = 0.3
+"""Neal–Smith pilot's time delay (s), AFFDL-TR-70-74."""
+
+
 def neal_smith(pitch: PitchTF, delay_s: float = 0.0, bandwidth_rad_s: float = 3.5) -> NealSmith:
-    """Neal–Smith criterion at the bandwidth ``bandwidth_rad_s`` (3.5 rad/s: fighters, Category A).
+    """Neal–Smith criterion at the bandwidth ``bandwidth_rad_s`` (rad/s; 3.5: fighters, Category A).
 
-    The pilot's lead/lag is centred on ωBW (1/√(Tp1 Tp2) = ωBW); for each gain Kp the compensation phase
-    is solved for −90° closed-loop phase at ωBW, and Kp for exactly 3 dB of droop below ωBW."""
-    omega = np.logspace(-2, np.log10(20 * bandwidth_rad_s), 1500)
-    omega = np.sort(np.append(omega, bandwidth_rad_s))
+    The pilot Kp e^(−0.3s)(Tp1 s+1)/(Tp2 s+1) gives −90° closed-loop phase at ωBW (for each Tp1, Tp2
+    that fixes Kp: the open loop must lie on the −90° locus L = −jt/(1+jt) there), keeps the droop, the
+    largest fall of |θ/θc| below 0 dB up to ωBW, within 3 dB, closes a stable loop (Nyquist, delays
+    exact) and, of all such lead/lags, gives the least resonant peak max|θ/θc| (the pilot's objective in
+    MIL-STD-1797A's account of the criterion [recalled]). Search: a grid over log10 Tp1, log10 Tp2 in
+    [−2, 1] (Tp in s), then Nelder–Mead from the best point inside that box. The compensation is the
+    lead/lag's phase at ωBW. ValueError if no lead/lag meets the three conditions."""
+    if not bandwidth_rad_s > 0 or not delay_s >= 0:
+        raise ValueError(f"Neal–Smith: bandwidth must be > 0 and delay ≥ 0, got {bandwidth_rad_s}, {delay_s}")
+    omega = np.sort(np.append(np.logspace(-3, np.log10(100 * bandwidth_rad_s), 3000), bandwidth_rad_s))
     at_bw = int(np.searchsorted(omega, bandwidth_rad_s))
-    aircraft = _response(pitch, delay_s, omega) * np.exp(-0.3j * omega)
+    aircraft = _response(pitch, delay_s + PILOT_DELAY_S, omega)
+    integrators, unstable = _poles(pitch)
+    s = 1j * omega
 
-    def closed(gain: float, compensation: float) -> np.ndarray:
-        ratio = np.tan((compensation + np.pi / 2) / 2)
-        s = 1j * omega / bandwidth_rad_s
-        open_loop = gain * (ratio * s + 1) / (s / ratio + 1) * aircraft
-        return open_loop / (1 + open_loop)
+    def design(log_lead_lag: np.ndarray) -> tuple[float, np.ndarray] | None:
+        lead, lag = 10.0 ** np.asarray(log_lead_lag)
+        shape = (lead * s + 1) / (lag * s + 1) * aircraft
+        excess = -np.pi / 2 - np.angle(shape[at_bw])  # a = −90° − ∠L(ωBW), must lie in (0, 90°)
+        if not 0 < excess < np.pi / 2:
+            return None
+        open_loop = np.sin(excess) / abs(shape[at_bw]) * shape
+        if abs(open_loop[-1]) > 0.5 or _closed_loop_unstable_poles(open_loop, integrators, unstable):
+            return None
+        return float(np.sin(excess) / abs(shape[at_bw])), open_loop / (1 + open_loop)
 
-    def compensation_for(gain: float) -> float:
-        def phase_error(c: float) -> float:
-            return float(np.angle(closed(gain, c)[at_bw] * 1j))
+    def cost(log_lead_lag: np.ndarray) -> float:
+        found = design(log_lead_lag) if np.all(np.abs(np.asarray(log_lead_lag) + 0.5) <= 1.5) else None
+        if found is None:
+            return np.inf
+        closed_db = 20 * np.log10(np.abs(found[1]))
+        return float(closed_db.max() + 100 * max(0.0, -closed_db[: at_bw + 1].min() - 3.0))
 
-        lo, hi = np.radians(-89.0), np.radians(89.0)
-        if phase_error(lo) * phase_error(hi) > 0:
-            raise ValueError(
-                f"Neal–Smith: no lead/lag gives −90° closed-loop phase at {bandwidth_rad_s} rad/s"
-            )
-        return optimize.brentq(phase_error, lo, hi, xtol=1e-10)
-
-    def droop_error(log_gain: float) -> float:
-        try:
-            t = closed(10**log_gain, compensation_for(10**log_gain))
-        except ValueError:
-            return np.nan
-        return float(20 * np.log10(np.abs(t[: at_bw + 1])).min() + 3.0)
-
-    grid = np.linspace(-3.0, 3.0, 61)
-    errors = np.array([droop_error(g) for g in grid])
-    change = np.nonzero(np.isfinite(errors[:-1]) & np.isfinite(errors[1:]) & (errors[:-1] * errors[1:] <= 0))[
-        0
+    grid = [np.array([a, b]) for a in np.linspace(-2, 1, 31) for b in np.linspace(-2, 1, 31)]
+    costs = np.array([cost(x) for x in grid])
+    feasible = [
+        k for k in np.argsort(costs) if np.isfinite(costs[k]) and -_min_db(design(grid[k]), at_bw) <= 3.0
     ]
-    if not len(change):
-        raise ValueError(f"Neal–Smith: no pilot gain gives −90° and 3 dB droop up to {bandwidth_rad_s} rad/s")
-    log_gain = optimize.brentq(droop_error, grid[change[0]], grid[change[0] + 1], xtol=1e-10)
-    gain = 10**log_gain
-    phase = compensation_for(gain)
-    ratio = np.tan((phase + np.pi / 2) / 2)
-    closed_db = 20 * np.log10(np.abs(closed(gain, phase)))
-    peak = float(closed_db.max())
-    comp_deg = float(np.degrees(phase))
-    return NealSmith(
-        float(gain),
-        float(ratio / bandwidth_rad_s),
-        float(1 / (ratio * bandwidth_rad_s)),
-        comp_deg,
-        peak,
-        float(-closed_db[: at_bw + 1].min()),
-        neal_smith_level(comp_deg, peak),
+    if not feasible:
+        raise ValueError(
+            f"Neal–Smith: no pilot lead/lag gives −90° at {bandwidth_rad_s} rad/s with ≤ 3 dB droop "
+            "and a stable loop"
+        )
+    best = optimize.minimize(
+        cost, grid[feasible[0]], method="Nelder-Mead", options={"xatol": 1e-5, "fatol": 1e-6}
     )
+    x = (
+        best.x
+        if best.fun <= costs[feasible[0]] and -_min_db(design(best.x), at_bw) <= 3.0 + 1e-3
+        else (grid[feasible[0]])
+    )
+    gain, closed = design(x)
+    lead, lag = 10.0**x
+    closed_db = 20 * np.log10(np.abs(closed))
+    w = bandwidth_rad_s
+    comp_deg = float(np.degrees(np.arctan(w * lead) - np.arctan(w * lag)))
+    peak = float(closed_db.max())
+    return NealSmith(
+        gain, float(lead), float(lag), comp_deg, peak, float(-closed_db[: at_bw + 1].min()),
+        neal_smith_level(comp_deg, peak),
+    )  # fmt: skip
+
+
+def _min_db(found: tuple[float, np.ndarray] | None, at_bw: int) -> float:
+    """Lowest closed-loop gain (dB) up to ωBW of a Neal–Smith design (−inf if none)."""
+    return -np.inf if found is None else float(20 * np.log10(np.abs(found[1][: at_bw + 1])).min())
 
 
 @dataclass(frozen=True)
@@ -179,7 +221,7 @@ def bandwidth(
     the τp limits are REFERENCES.md's 0.12/0.20 s."""
     omega = np.logspace(-2, 2.5, 4000)
     h = _response(pitch, delay_s, omega)
-    phase = _unwrapped_phase_deg(h)
+    phase = _phase_deg(pitch, delay_s, omega)
     gain_db = 20 * np.log10(np.abs(h))
     w135 = _first_crossing(omega, phase, -135.0)
     w180 = _first_crossing(omega, phase, -180.0)
@@ -236,9 +278,7 @@ def smith_geddes(
     if omega_c <= 0:
         raise ValueError(f"Smith–Geddes: slope {slope:.1f} dB/octave gives no positive criterion frequency")
     omega = np.logspace(-2, np.log10(max(omega_c, 6.0) * 1.01), 2000)
-    phase = float(
-        np.interp(np.log(omega_c), np.log(omega), _unwrapped_phase_deg(_response(pitch, delay_s, omega)))
-    )
+    phase = float(np.interp(np.log(omega_c), np.log(omega), _phase_deg(pitch, delay_s, omega)))
     level = 1 if phase >= level_limits_deg[0] else 2 if phase >= level_limits_deg[1] else 3
     ch = float(np.interp(phase, *np.array(SMITH_GEDDES_CH).T))
     return SmithGeddes(slope, omega_c, phase, level, ch)

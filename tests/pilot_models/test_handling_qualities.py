@@ -19,7 +19,7 @@ def test_neal_smith_degraded_is_worse() -> None:
     """ωBW = 2.5 rad/s (the Navion is a light aeroplane; 3.5 is the fighter default)."""
     good = handling_qualities.neal_smith(navion.GOOD, bandwidth_rad_s=2.5)
     bad = handling_qualities.neal_smith(navion.DEGRADED, DELAY, bandwidth_rad_s=2.5)
-    assert good.droop_db == pytest.approx(3.0, abs=1e-6)
+    assert good.droop_db == pytest.approx(3.0, abs=1e-3)  # the pilot uses all the droop allowed
     assert good.level == 1 and bad.level == 3
     assert bad.resonant_peak_db > good.resonant_peak_db + 6
     assert good.cooper_harper == (1.0, 3.5)
@@ -31,7 +31,10 @@ def test_neal_smith_meets_its_own_conditions() -> None:
     tf = np.polyval(navion.GOOD[0], s) / np.polyval(navion.GOOD[1], s)
     open_loop = r.gain * np.exp(-0.3 * s) * (r.lead_s * s + 1) / (r.lag_s * s + 1) * tf
     assert np.degrees(np.angle(open_loop / (1 + open_loop))) == pytest.approx(-90.0, abs=1e-4)
-    assert r.lead_s * r.lag_s == pytest.approx(1 / 2.5**2)
+    assert np.degrees(np.angle((r.lead_s * s + 1) / (r.lag_s * s + 1))) == pytest.approx(r.compensation_deg)
+    # the least peak over all lead/lags is below that of the centred one (1/√(Tp1 Tp2) = ωBW), the earlier
+    # rule: 5.97 dB at 3.5 rad/s
+    assert handling_qualities.neal_smith(navion.GOOD, bandwidth_rad_s=3.5).resonant_peak_db < 5.97
 
 
 def test_bandwidth_and_phase_delay_degraded_is_worse() -> None:
