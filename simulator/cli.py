@@ -1,6 +1,7 @@
 """flightloop: a real-time, pilot-in-the-loop flight simulator (the ``flightloop`` command line).
 
 ``flightloop fly``      fly (sim here; viewer, cockpit and recorder as child processes)
+``flightloop run``      fly a scenario file headless (``fly --headless --scenario``)
 ``flightloop view``     the browser 3D view and cockpit page of a run
 ``flightloop record``   the MCAP recorder node alone
 ``flightloop replay``   publish a recorded run on the bus
@@ -98,6 +99,21 @@ def _wind(text: str) -> tuple[float, float, float]:
     return values  # type: ignore[return-value]
 
 
+SCENARIO_FIXES = (
+    "aircraft",
+    "rate",
+    "altitude",
+    "speed",
+    "wind",
+    "turbulence",
+    "pilot",
+    "cueing",
+    "platform",
+)
+"""``fly`` options a scenario sets: given with ``--scenario`` they are an error (``--fast``, ``--duration``
+and ``--seed`` override the scenario's)."""
+
+
 def _add_fly(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "fly",
@@ -119,7 +135,9 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--headless", action="store_true", help="no browser view")
     parser.add_argument("--fast", action="store_true", help="as fast as possible instead of real time")
     parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every random source (default 0)")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="seed of every random source (default 0, or the scenario's)"
+    )
     parser.add_argument(
         "--altitude",
         type=_finite,
@@ -173,8 +191,51 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--host", default="127.0.0.1", help="viewer address (default 127.0.0.1)")
     parser.add_argument("--port", type=_port, default=8080, help="viewer port (default 8080)")
+    parser.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="fly a scenario (a TOML path or a shipped name, simulator/data/scenarios/); it sets the "
+        "aircraft, start, wind, pilot, ...; --fast, --duration and --seed override it",
+    )
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_fly)
+    parser.set_defaults(flight_defaults={name: parser.get_default(name) for name in SCENARIO_FIXES})
+
+
+def _add_run(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "run",
+        help="fly a scenario headless (what fly --headless --scenario does)",
+        description="Fly a scenario file headless: `flightloop fly --headless --scenario SCENARIO`. "
+        "Options are SI: s.",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario TOML path or shipped name")
+    parser.add_argument(
+        "--fast", action="store_true", help="as fast as possible (default: the scenario's mode)"
+    )
+    parser.add_argument("--record", metavar="PATH", help="record every bus message of the run to this MCAP")
+    parser.add_argument(
+        "--duration",
+        type=_positive_seconds,
+        default=None,
+        help="sim seconds to fly (default: the scenario's)",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=None, help="seed of every random source (default: the scenario's)"
+    )
+    _add_bus_arguments(parser)
+    parser.set_defaults(func=_run_scenario)
+
+
+def _run_scenario(args: argparse.Namespace) -> int:
+    """``run``: the ``fly`` command line of a headless scenario flight, then fly it."""
+    fly_args = ["fly", "--headless", "--scenario", args.scenario, "--bus", args.bus, "--run", args.run]
+    fly_args += ["--fast"] * args.fast + ["--record", args.record] * bool(args.record)
+    fly_args += ["--duration", repr(args.duration)] * (args.duration is not None)
+    fly_args += ["--seed", str(args.seed)] * (args.seed is not None)
+    fly_parsed = build_parser("fly").parse_args(fly_args)
+    return fly_parsed.func(fly_parsed)
 
 
 def _run_fly(args: argparse.Namespace) -> int:
@@ -207,6 +268,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser = _Parser(prog="flightloop", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_fly(sub)
+    _add_run(sub)
     for name, (module, help_text) in {**NODES, **TOOLS}.items():
         node_parser = sub.add_parser(name, help=help_text, description=help_text)
         if name == command:

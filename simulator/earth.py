@@ -60,6 +60,7 @@ _M_RATIO: Final = 0.00344978650684
 """ω² a² b / GM (TR8350.2 Table 3.3)."""
 G0_MPS2: Final = 9.80665
 """Standard gravity, m/s² (the flat-Earth constant)."""
+Vec2 = tuple[float, float]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -145,6 +146,44 @@ def ecef_from_local_ned_m(r_ned_m: Vec3, origin_geodetic: Vec3) -> Vec3:
     o = geodetic_to_ecef(*origin_geodetic)
     d = ned_to_ecef(lat0, lon0, r_ned_m)
     return (o[0] + d[0], o[1] + d[1], o[2] + d[2])
+
+
+def radii_of_curvature_m(lat_rad: float) -> tuple[float, float]:
+    """WGS-84 radii of curvature (m) at a geodetic latitude: meridian M and prime vertical N."""
+    w = 1.0 - E2 * math.sin(lat_rad) ** 2
+    return A_M * (1.0 - E2) / w**1.5, A_M / math.sqrt(w)
+
+
+def flat_earth_deg_per_m(origin_lat_deg: float) -> tuple[float, float]:
+    """Degrees of latitude per metre north and of longitude per metre east at the flat-Earth origin's
+    latitude: ``1/M`` and ``1/(N cos lat)`` (rad/m) in degrees, the radii at the origin on the
+    ellipsoid. Raises ValueError at or beyond the poles (|lat| ≥ 89.9°: no east scale there)."""
+    if not abs(origin_lat_deg) < 89.9:
+        raise ValueError(f"flat-Earth origin latitude {origin_lat_deg!r} deg must be within ±89.9")
+    lat = math.radians(origin_lat_deg)
+    m, n = radii_of_curvature_m(lat)
+    return math.degrees(1.0 / m), math.degrees(1.0 / (n * math.cos(lat)))
+
+
+def flat_earth_geodetic_deg(north_m: float, east_m: float, origin_lat_lon_deg: tuple[float, float]) -> Vec2:
+    """(latitude, longitude) in degrees of a point ``north_m``, ``east_m`` from the flat-Earth origin.
+
+    The flat-Earth mapping (as MATLAB's ``flat2lla``): the local north and east distances are arcs
+    along the meridian and the parallel of the origin, ``Δlat = n/M``, ``Δlon = e/(N cos lat0)``; the
+    height is the flat Earth's own (−d). Longitude wrapped to [−180, 180). A local approximation, for a
+    flight area of tens of kilometres around the origin (the scale factors are the origin's).
+    """
+    k_north, k_east = flat_earth_deg_per_m(origin_lat_lon_deg[0])
+    lon = origin_lat_lon_deg[1] + east_m * k_east
+    return origin_lat_lon_deg[0] + north_m * k_north, (lon + 180.0) % 360.0 - 180.0
+
+
+def flat_earth_ned_m(lat_deg: float, lon_deg: float, origin_lat_lon_deg: tuple[float, float]) -> Vec2:
+    """(north, east) in metres of a latitude and longitude (deg) from the flat-Earth origin: the
+    inverse of :func:`flat_earth_geodetic_deg` (the longitude difference taken the short way round)."""
+    k_north, k_east = flat_earth_deg_per_m(origin_lat_lon_deg[0])
+    dlon = (lon_deg - origin_lat_lon_deg[1] + 180.0) % 360.0 - 180.0
+    return (lat_deg - origin_lat_lon_deg[0]) / k_north, dlon / k_east
 
 
 # --------------------------------------------------------------------------------------------------

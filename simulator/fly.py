@@ -20,6 +20,7 @@ import subprocess
 import sys
 import threading
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from simulator.bus import open_session, wait_for_nodes
@@ -82,13 +83,34 @@ class Child:
         return self.process.wait()
 
 
+def _scenario_config(args: argparse.Namespace) -> SimConfig:
+    """The scenario's SimConfig with the run name and the --fast, --duration and --seed of ``args``;
+    FlyError for an option the scenario sets (``args.flight_defaults``: those options' defaults)."""
+    from simulator.scenario import load_scenario
+
+    defaults = getattr(args, "flight_defaults", {})
+    given = [f"--{name}" for name, default in defaults.items() if getattr(args, name) != default]
+    if given:
+        raise FlyError(f"{', '.join(given)}: set by the scenario {args.scenario}; edit the scenario instead")
+    config = load_scenario(args.scenario).config
+    return replace(
+        config,
+        run=args.run,
+        mode="fast" if args.fast else config.mode,
+        duration_s=config.duration_s if args.duration is None else args.duration,
+        seed=config.seed if args.seed is None else args.seed,
+    )
+
+
 def _config_from_args(args: argparse.Namespace) -> SimConfig:
+    if getattr(args, "scenario", None):
+        return _scenario_config(args)
     return SimConfig(
         aircraft=args.aircraft,
         rate_hz=args.rate,
         mode="fast" if args.fast else "realtime",
         duration_s=args.duration,
-        seed=args.seed,
+        seed=0 if args.seed is None else args.seed,
         run=args.run,
         altitude_m=args.altitude,
         tas_mps=args.speed,

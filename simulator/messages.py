@@ -129,6 +129,7 @@ class RunInfo(Message, frozen=True):
     start_wall_ns: Annotated[int, msgspec.Meta(description="wall clock (Unix time, ns) at tick 0")]
     trim_altitude_m: float
     trim_tas_mps: float
+    scenario: Annotated[str, msgspec.Meta(description="scenario file of the run (path; empty: none)")] = ""
 
 
 class Event(Message, frozen=True):

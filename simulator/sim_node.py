@@ -44,7 +44,7 @@ from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotIn
 from simulator.runway import Runway
 from simulator.trim import TrimResult, trim_straight_level
 from simulator.turbulence import Turbulence, TurbulenceConfig
-from simulator.wind import SteadyWind, WindField
+from simulator.wind import SteadyWind, WindComponent, WindField
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
 HUMAN_OVERRIDE_DEFLECTION = 0.05
@@ -91,6 +91,17 @@ class SimConfig:
     """The control law the autopilot flies: "flightloop" (designed from the model) or the aircraft's own."""
     runway: Runway = field(default_factory=Runway)
     """The runway of the run (ground, view, approach autopilot)."""
+    wind: tuple[WindComponent, ...] = ()
+    """More wind (shear profiles, 1 − cos gusts: :mod:`simulator.wind`), added to ``wind_ned_mps``."""
+    start: TrimResult | None = None
+    """Airframe state and controls of tick 0 and of every reset (a scenario's, :mod:`simulator.scenario`);
+    None: trimmed straight and level at ``altitude_m`` and ``tas_mps``, heading north over the origin."""
+    origin_lat_lon_deg: tuple[float, float] = (0.0, 0.0)
+    """Geodetic latitude and longitude (deg) of the flat-Earth NED origin (on the ground, h = 0 m)."""
+    scenario: str = ""
+    """The scenario file the run comes from ("": none); in RunInfo, so the recorder attaches it."""
+    autopilot_schedule: tuple[tuple[float, messages.AutopilotRequest], ...] = ()
+    """Autopilot requests applied when sim time reaches their time (s), in order, after ``autopilot``."""
 
 
 @dataclass(frozen=True)
@@ -222,7 +233,9 @@ class SimNode:
         self.config = config
         self.model = load_aircraft(config.aircraft)
         self.dt_ns = tick_period_ns(config.rate_hz)
-        self.trim: TrimResult = trim_straight_level(self.model, config.altitude_m, config.tas_mps)
+        self.trim: TrimResult = config.start or trim_straight_level(
+            self.model, config.altitude_m, config.tas_mps
+        )
         self.inbox = PilotInbox()
         self.pilot_source = None
         if config.pilot is not None:
@@ -231,7 +244,7 @@ class SimNode:
             to_controls = partial(controls_from_pilot, self.model, self.trim.controls)
             dt_s, seed = self.dt_ns * 1e-9, config.seed
             self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
-        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)),))
+        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
         self.turbulence = (
             None
             if config.turbulence == "none"
@@ -325,6 +338,7 @@ class SimNode:
             t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
             seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
             trim_altitude_m=-self.trim.state[2], trim_tas_mps=math.hypot(*self.trim.state[3:6]),
+            scenario=config.scenario,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")
