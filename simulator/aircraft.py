@@ -11,6 +11,10 @@ An aircraft file (``simulator/data/aircraft/<name>.toml``, read with :mod:`tomll
 every key states its unit in its name (``mass_kg``, ``wing_area_m2``, ``cl_alpha_per_rad``; ``_nd``
 marks a nondimensional number). The keys are the field names of :class:`FixedWingModel`.
 
+``[propulsion]`` is the simple thrust law along body x through the CG: constant power
+(``max_power_w``, ``prop_efficiency_nd``, ``static_speed_mps``) or constant thrust (``max_thrust_n``
+alone), each with the Gagg–Ferrar density lapse (see :mod:`simulator.airframe`).
+
 Optional sections of a derivative model:
 
 * ``[propeller]`` (instead of ``[propulsion]``): a piston engine and fixed-pitch propeller,
@@ -57,7 +61,7 @@ _SECTIONS: dict[str, tuple[str, ...]] = {
         "croll_beta_per_rad", "croll_phat_nd", "croll_rhat_nd", "croll_da_per_rad", "croll_dr_per_rad",
         "cn_beta_per_rad", "cn_phat_nd", "cn_rhat_nd", "cn_da_per_rad", "cn_dr_per_rad",
     ),
-    "propulsion": ("max_power_w", "prop_efficiency_nd", "static_speed_mps"),
+    "propulsion": ("max_power_w", "prop_efficiency_nd", "static_speed_mps", "max_thrust_n"),
     "limits": ("elevator_max_rad", "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad"),
     "trim": ("trim_altitude_m", "trim_tas_mps"),
 }  # fmt: skip
@@ -67,12 +71,15 @@ _OPTIONAL: dict[str, float] = {
     "iyz_kgm2": 0.0,
     "trim_altitude_m": 1000.0,
     "trim_tas_mps": 53.6,
+    "max_thrust_n": math.nan,
 }
+_POWER_LAW_KEYS = ("max_power_w", "prop_efficiency_nd", "static_speed_mps")
+"""The constant-power thrust law's keys; ``max_thrust_n`` (the constant-thrust law) replaces them."""
 _POSITIVE = frozenset(
     {
         "mass_kg", "ixx_kgm2", "iyy_kgm2", "izz_kgm2", "wing_area_m2", "span_m", "chord_m",
         "max_power_w", "prop_efficiency_nd", "static_speed_mps", "elevator_max_rad",
-        "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad", "trim_tas_mps",
+        "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad", "trim_tas_mps", "max_thrust_n",
     }
 )  # fmt: skip
 
@@ -136,6 +143,8 @@ class FixedWingModel:
     alpha_stall_rad: float
     trim_altitude_m: float = 1000.0
     trim_tas_mps: float = 53.6
+    max_thrust_n: float = math.nan
+    """Sea-level full-throttle thrust of the constant-thrust law, N; NaN: the constant-power law."""
     propeller: FixedPitchPropeller | None = None
     """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
     ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""
@@ -213,6 +222,13 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
             )
         propeller = _parse_propeller(data.pop("propeller"), source)
         data["propulsion"] = {"max_power_w": propeller.rated_power_w}
+    propulsion = data.get("propulsion")
+    constant_thrust = isinstance(propulsion, dict) and "max_thrust_n" in propulsion
+    if constant_thrust and any(k in propulsion for k in _POWER_LAW_KEYS):
+        raise ValueError(
+            f"aircraft file {source!r}: [propulsion] gives either max_thrust_n (constant thrust) or "
+            f"{', '.join(_POWER_LAW_KEYS)} (constant power), not both"
+        )
     gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
@@ -226,7 +242,8 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
             )
         for k in keys:
             if k not in table:
-                if propeller is not None and k in ("prop_efficiency_nd", "static_speed_mps"):
+                propeller_replaces = propeller is not None and k in ("prop_efficiency_nd", "static_speed_mps")
+                if propeller_replaces or (constant_thrust and k in _POWER_LAW_KEYS):
                     values[k] = math.nan
                     continue
                 if k in _OPTIONAL:

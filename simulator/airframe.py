@@ -17,6 +17,7 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     CD = CDp + K CL²                               drag  q̄ S CD along −(u, v, w)/V
     CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
+         (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
     Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
     Cl = Clβ β + Clp p̂ + Clr r̂ + Clδa δa + Clδr δr  L = q̄ S b Cl   (Cn likewise, N = q̄ S b Cn)
 
@@ -155,12 +156,20 @@ def _params(model: FixedWingModel) -> tuple:
         m.cy_beta_per_rad, m.cy_da_per_rad, m.cy_dr_per_rad,
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
-        m.prop_efficiency_nd * m.max_power_w / 0.883, m.static_speed_mps**2,
+        *_thrust_law(m),
         m.propeller, m.gear, 1.0 / m.rudder_max_rad,
         m.mass_properties,
     )  # fmt: skip
     object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
     return packed
+
+
+def _thrust_law(m: FixedWingModel) -> tuple[float, float, float]:
+    """(k, c, Vs²) of the simple thrust law T = throttle k (σ − 0.117) / sqrt(c V² + Vs²): constant power
+    (k = η_p P_max/0.883, c = 1) or, when the model gives ``max_thrust_n``, constant thrust (c = 0)."""
+    if math.isfinite(m.max_thrust_n):
+        return m.max_thrust_n / 0.883, 0.0, 1.0
+    return m.prop_efficiency_nd * m.max_power_w / 0.883, 1.0, m.static_speed_mps**2
 
 
 def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, float, float, float]:
@@ -183,7 +192,7 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
         cyb, cyda, cydr,
         crb, crp, crr, crda, crdr,
         cnb, cnp, cnr, cnda, cndr,
-        thrust_k, vs2, prop, _gear, _inv_dr_max, _props,
+        thrust_k, thrust_c, vs2, prop, _gear, _inv_dr_max, _props,
     ) = P  # fmt: skip
     u, v, w = x[3], x[4], x[5]
     p, q, r = x[10], x[11], x[12]
@@ -212,7 +221,7 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
     cd = cdp + cdk * cl * cl
     cy = cyb * beta + cyda * da + cydr * dr
     if prop is None:
-        thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(vt2 + vs2)
+        thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)
         thrust_my = 0.0
     else:
         thrust = prop.operating_point(thr, rho, u)[1]

@@ -15,6 +15,9 @@ from simulator.aircraft import (
     load_aircraft_file,
     parse_aircraft,
 )
+from simulator.airframe import derivatives
+from simulator.messages import Controls
+from simulator.trim import level_state
 
 
 def navion_text() -> str:
@@ -76,3 +79,27 @@ def test_optional_keys_default() -> None:
     model = parse_aircraft(text)
     assert model.ixz_kgm2 == 0.0
     assert model.trim_tas_mps == 53.6
+
+
+def test_thrust_laws_constant_thrust_or_constant_power() -> None:
+    """The Navion's thrust does not change with speed; the constant-power law (the other choice) gives
+    T = η P / sqrt(V² + Vs²); giving keys of both laws is refused."""
+    constant_thrust = load_aircraft("navion")
+    power_text = navion_text().replace(
+        "max_thrust_n = 2240.0", "max_power_w = 150000.0\nprop_efficiency_nd = 0.8\nstatic_speed_mps = 15.0"
+    )
+    constant_power = parse_aircraft(power_text, source="power.toml")
+    full = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=1.0)
+    idle = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
+
+    def thrust_n(model: FixedWingModel, tas_mps: float) -> float:  # from u̇ at zero α, full minus idle
+        x = level_state(500.0, tas_mps, 0.0)
+        return (derivatives(model, x, full)[3] - derivatives(model, x, idle)[3]) * model.mass_kg
+
+    lapse = (0.9529 - 0.117) / 0.883  # σ at 500 m (US 1976: ρ 1.1673 / 1.225)
+    assert thrust_n(constant_thrust, 30.0) == pytest.approx(2240.0 * lapse, rel=1e-3)
+    assert thrust_n(constant_thrust, 70.0) == pytest.approx(thrust_n(constant_thrust, 30.0), rel=1e-12)
+    expected = 0.8 * 150e3 * lapse / (70.0**2 + 15.0**2) ** 0.5
+    assert thrust_n(constant_power, 70.0) == pytest.approx(expected, rel=1e-3)
+    with pytest.raises(ValueError, match=r"either max_thrust_n \(constant thrust\) or max_power_w"):
+        parse_aircraft(power_text.replace("[propulsion]", "[propulsion]\nmax_thrust_n = 1.0"), source="x")

@@ -27,7 +27,7 @@ NAVION_TRIM = trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS)
 def test_navion_dimensional_derivatives_against_nelson() -> None:
     """Nelson App. B (REFERENCES.md), converted to SI. Tolerance 3 %: Nelson's figures are rounded to
     2-4 digits and his reference trim is at α = 0 where ours is at −0.05° (W/(q̄S) = 0.406 vs CL0 0.41).
-    Xu and Yv differ by the model's form and are checked against that form below."""
+    Yv differs by the model's form and is checked against that form below, Xu against both."""
     d = {k: v.value for k, v in stability_derivatives(NAVION, NAVION_TRIM).items()}
     nelson = {
         "Zu": -0.369, "Zw": -2.02, "Xw": 0.036, "Mw": -0.05 / FT, "Mwdot": -0.0051 / FT, "Mq": -2.05,
@@ -36,11 +36,11 @@ def test_navion_dimensional_derivatives_against_nelson() -> None:
     }  # fmt: skip
     for name, value in nelson.items():
         assert d[name] == pytest.approx(value, rel=0.03), name
-    # Xu: Nelson's −2 CD0 q̄S/(m u0) plus our constant-power propeller's −T0 u0/((u0² + Vs²) m)
+    # Xu: Nelson's −2 CD0 q̄S/(m u0) (the Navion's thrust does not change with speed) and his −0.045
     qs = 0.5 * isa(SEA_LEVEL_M).density_kgm3 * U0_MPS**2 * NAVION.wing_area_m2
     cd = NAVION.cd_p_nd + NAVION.cd_k_nd * NAVION.cl0_nd**2
-    xu_thrust = -cd * qs * U0_MPS / ((U0_MPS**2 + NAVION.static_speed_mps**2) * NAVION.mass_kg)
-    assert d["Xu"] == pytest.approx(-2.0 * cd * qs / (NAVION.mass_kg * U0_MPS) + xu_thrust, rel=0.03)
+    assert d["Xu"] == pytest.approx(-2.0 * cd * qs / (NAVION.mass_kg * U0_MPS), rel=0.01)
+    assert d["Xu"] == pytest.approx(-0.045, rel=0.03)
     # Yv: the drag acts along −V, so the side force per β is (CYβ − CD) q̄S (Nelson: CYβ alone)
     assert d["Yv"] * U0_MPS == pytest.approx((NAVION.cy_beta_per_rad - cd) * qs / NAVION.mass_kg, rel=0.01)
 

@@ -9,7 +9,7 @@ import pytest
 
 from simulator.aircraft import load_aircraft
 from simulator.atmosphere import isa
-from simulator.linearise import LinearModel, linearise, stability_derivatives
+from simulator.linearise import LinearModel, linearise
 from simulator.modes import approximations, mode, modes
 from simulator.trim import FlightCondition, trim, trim_straight_level
 
@@ -26,42 +26,41 @@ def navion() -> LinearModel:
 def test_navion_longitudinal_modes_against_nelson(navion: LinearModel) -> None:
     """Nelson: short period −2.49 ± 2.60j (ωn 3.60, ζ 0.69); phugoid −0.017 ± 0.213j (ωn 0.214, ζ 0.080).
 
-    Measured (decoupled set): short period ωn 3.573, ζ 0.699; phugoid ωn 0.2146, ζ 0.128. Tolerance 5 %
-    (the issue's) on frequency and damping, met by all but the phugoid damping. That one differs for a
-    stated reason: Nelson's Xu = −2 CD0 q̄S/(m u0) = −0.045 1/s takes thrust independent of speed,
-    whereas our propeller delivers constant power, T ∝ 1/sqrt(V² + Vs²), which adds
-    −T0 u0/((u0² + Vs²) m) ≈ −0.021 1/s to Xu (checked in test_linearise.py). With Nelson's Xu put into
-    our A the phugoid damping is Nelson's within 5 %.
+    Tolerance 5 % (the issue's) on frequency and damping. The phugoid damping holds it because the
+    Navion's thrust does not change with speed, as Nelson's Xu = −2 CD0 q̄S/(m u0) = −0.045 1/s assumes
+    (navion.toml); a constant-power propeller would add −T0/(m u0) ≈ −0.021 1/s and give ζ 0.128.
     """
     lon = navion.longitudinal()
     sp, ph = mode(modes(lon), "short period"), mode(modes(lon), "phugoid")
     assert sp.natural_frequency_radps == pytest.approx(3.60, rel=0.05)
     assert sp.damping_ratio == pytest.approx(0.69, rel=0.05)
     assert ph.natural_frequency_radps == pytest.approx(0.214, rel=0.05)
-    assert 0.12 < ph.damping_ratio < 0.135  # the constant-power propeller, see above
-
-    i = {name: k for k, name in enumerate(lon.states)}
-    xu = stability_derivatives(NAVION, trim_straight_level(NAVION, SEA_LEVEL_M, U0_MPS))["Xu"].value
-    qs = 0.5 * isa(SEA_LEVEL_M).density_kgm3 * U0_MPS**2 * NAVION.wing_area_m2
-    cd = NAVION.cd_p_nd + NAVION.cd_k_nd * NAVION.cl0_nd**2
-    xu_nelson = -2.0 * cd * qs / (NAVION.mass_kg * U0_MPS)
-    a = lon.a.copy()
-    a[i["V"], i["V"]] += xu_nelson - xu  # V̇ row in stability axes: V̇ = Xu ΔV + ...
-    nelson_xu = LinearModel(a, lon.b, lon.c, lon.d, *[getattr(lon, f) for f in (
-        "states", "state_units", "inputs", "input_units", "outputs", "output_units", "x0", "u0", "y0", "axes",
-        "state_channels")])  # fmt: skip
-    ph = mode(modes(nelson_xu), "phugoid")
-    assert ph.natural_frequency_radps == pytest.approx(0.214, rel=0.05)
     assert ph.damping_ratio == pytest.approx(0.080, rel=0.05)
+
+
+def _nelson_spiral_from_cn_beta() -> float:
+    """The spiral root of Nelson's dimensional lateral matrix (imperial units, his App. B figures) with
+    Nβ recomputed from his Cnβ = 0.071 (sea level, ρ 0.0023769 slug/ft³, u0 176 ft/s), 1/s."""
+    u0, g = 176.0, 32.174
+    n_beta = 0.5 * 0.0023769 * u0**2 * 184.0 * 33.4 / 3530.0 * 0.071
+    a = np.array([
+        [-45.72 / u0, 0.0, -1.0, g / u0],
+        [-15.982, -8.402, 2.193, 0.0],
+        [n_beta, -0.3498, -0.7605, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+    ])  # fmt: skip
+    return min(np.linalg.eigvals(a).real, key=abs)
 
 
 def test_navion_lateral_modes_against_nelson(navion: LinearModel) -> None:
     """Nelson: roll −8.43; Dutch roll −0.49 ± 2.34j (ωn 2.39, ζ 0.21); spiral −0.0088 (1/s).
 
-    Measured: roll −8.433; Dutch roll ωn 2.400, ζ 0.207; spiral −0.00832. 5 % on the roll and the Dutch
-    roll; the spiral root is the small difference of two products (Lβ Nr − Lr Nβ, 2.3 out of 12 1/s³
-    here), so a 1 % difference in Nβ (ours 4.546 vs Nelson's 4.495, the drag term of the side force)
-    moves it by 6 %: 10 % is the honest tolerance there (measured 5.4 %).
+    5 % on the roll and the Dutch roll. The spiral root is the small difference of two products
+    (Lβ Nr − Lr Nβ, 2.2 out of 12 1/s³), so it shows Nelson's rounding: his Nβ = 4.495 1/s² is not his
+    Cnβ q̄Sb/Iz = 0.071 · 226 238 / 3530 = 4.550; his own dimensional lateral matrix gives −0.00874
+    with 4.495 (his printed −0.0088) and −0.00820 with 4.550. Ours must match the latter, re-derived
+    from his nondimensional data, within 3 % (the α and drag terms our model adds), and the printed
+    value within 10 %.
     """
     lat = modes(navion.lateral())
     assert mode(lat, "roll subsidence").eigenvalue.real == pytest.approx(-8.43, rel=0.05)
@@ -69,6 +68,7 @@ def test_navion_lateral_modes_against_nelson(navion: LinearModel) -> None:
     assert dutch.natural_frequency_radps == pytest.approx(2.39, rel=0.05)
     assert dutch.damping_ratio == pytest.approx(0.21, rel=0.05)
     spiral = mode(lat, "spiral")
+    assert spiral.eigenvalue.real == pytest.approx(_nelson_spiral_from_cn_beta(), rel=0.03)
     assert spiral.eigenvalue.real == pytest.approx(-0.0088, rel=0.10)
     assert spiral.time_to_half_s == pytest.approx(math.log(2) / 0.0088, rel=0.10)
 
