@@ -267,6 +267,14 @@ class AutopilotRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     targets: dict[Annotated[str, msgspec.Meta(max_length=32)], float] = {}
 
 
+class TurbulenceRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: switch the continuous turbulence (MIL-F-8785C severity) live; ``model`` None keeps
+    the run's (dryden or von_karman)."""
+
+    severity: Literal["none", "light", "moderate", "severe"]
+    model: Literal["dryden", "von_karman"] | None = None
+
+
 class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The answer to every run-control command: success and the node's state after it, or the error.
 
@@ -283,6 +291,8 @@ class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The cueing algorithm in use after the command (the sim with a motion platform)."""
     autopilot: AutopilotStatus | None = None
     """The autopilot's modes and targets after an ``autopilot`` command."""
+    turbulence: str | None = None
+    """The turbulence severity the sim switches to after a ``turbulence`` command."""
 
 
 COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
@@ -294,11 +304,12 @@ COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
     "speed": SpeedRequest,
     "cueing": CueingRequest,
     "autopilot": AutopilotRequest,
+    "turbulence": TurbulenceRequest,
 }
 """Run-control commands, answered as Zenoh queryables ``flightloop/<run>/cmd/<name>``: name -> the
 request type (None: no payload). A node answers the commands that make sense for it: the sim pause,
-resume, status and reset (and cueing, with a motion platform); a replay pause, resume, status, seek
-and speed."""
+resume, status, reset and turbulence (and cueing, with a motion platform); a replay pause, resume,
+status, seek and speed."""
 
 RUN_STARTED: Final = "run_started"
 """``Event.kind`` published right after RunInfo."""

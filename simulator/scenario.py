@@ -39,7 +39,7 @@ from simulator.atmosphere import (
 from simulator.loop import tick_period_ns
 from simulator.messages import AutopilotRequest, Controls
 from simulator.pilot_script import PilotScriptError, _Locator, load_pilot_script, resolve_script
-from simulator.rigid_body import euler_to_quat, quat_multiply, rotate_body_to_ned, rotate_ned_to_body
+from simulator.rigid_body import euler_to_quat, quat_multiply, rotate_ned_to_body
 from simulator.runway import Runway
 from simulator.sim_node import SimConfig
 from simulator.trim import (
@@ -68,7 +68,7 @@ TOP_KEYS = {
     "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing",
 }  # fmt: skip
 TRIM_KEYS = {
-    "tas_mps", "cas_mps", "eas_mps", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
+    "tas_mps", "cas_mps", "eas_mps", "mach", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
     "sideslip_deg", "pitch_rate_deg_s", "heading_deg", "on_ground",
 }  # fmt: skip
 STATE_KEYS = {"v_body_mps", "v_ned_mps", "euler_deg", "omega_body_deg_s", "controls"}
@@ -281,12 +281,14 @@ def _position(initial: _Table | None, origin: tuple[float, float], default_alt_m
 
 
 def _tas(trim_table: _Table, altitude_m: float, default_tas_mps: float) -> float:
-    key = trim_table.only_one("tas_mps", "cas_mps", "eas_mps")
+    key = trim_table.only_one("tas_mps", "cas_mps", "eas_mps", "mach")
     if key is None:
         return default_tas_mps
     speed = trim_table.number(key, positive=True)
     try:
         atm = isa(altitude_m)
+        if key == "mach":
+            return speed * atm.speed_of_sound_mps
         if key == "cas_mps":
             return true_airspeed_from_calibrated_mps(speed, atm)
         if key == "eas_mps":

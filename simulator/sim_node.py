@@ -43,7 +43,7 @@ from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.runway import Runway
 from simulator.trim import TrimResult, trim_straight_level
-from simulator.turbulence import Turbulence, TurbulenceConfig
+from simulator.turbulence_command import TurbulenceSwitch
 from simulator.wind import SteadyWind, WindComponent, WindField
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
@@ -245,19 +245,10 @@ class SimNode:
             dt_s, seed = self.dt_ns * 1e-9, config.seed
             self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
         self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
-        self.turbulence = (
-            None
-            if config.turbulence == "none"
-            else Turbulence(
-                TurbulenceConfig(
-                    wingspan_m=airframe.wingspan_m(self.model),
-                    dt_s=self.dt_ns * 1e-9,
-                    model=config.turbulence_model,
-                    severity=config.turbulence,
-                ),
-                seed=config.seed,
-            )
-        )
+        self.turbulence = TurbulenceSwitch(
+            airframe.wingspan_m(self.model), self.dt_ns * 1e-9, config.turbulence, config.turbulence_model,
+            config.seed,
+        )  # fmt: skip
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
         self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
@@ -272,7 +263,11 @@ class SimNode:
             every = cueing_every_ticks(self.dt_ns, config.cueing_rate_hz)
             stage_args = (config.cueing, config.platform, self.dt_ns, every, session, run, self._event)
             self.cueing = CueingStage(*stage_args, lossless=config.mode == "fast")
-        handlers = {**self.control.handlers(), "cueing": cueing_handler(self.cueing)}
+        handlers = {
+            **self.control.handlers(),
+            "cueing": cueing_handler(self.cueing),
+            "turbulence": self.turbulence.handler(),
+        }
         self._commands = serve_commands(session, run, handlers)
         self._event_seq = 0
         self._loop_seq = 0
@@ -322,9 +317,10 @@ class SimNode:
         turbulence stepped at the height and the last tick's airspeed. Flat Earth: ground at d = 0."""
         h_agl_m = -x[2]
         wind = self.wind.velocity_ned_mps(t_s, h_agl_m)
-        if self.turbulence is None:
+        generator = self.turbulence.generator
+        if generator is None:
             return airframe.AirMotion(wind)
-        return airframe.AirMotion.from_gust(wind, self.turbulence.step(h_agl_m, tas_mps))
+        return airframe.AirMotion.from_gust(wind, generator.step(h_agl_m, tas_mps))
 
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
@@ -369,6 +365,8 @@ class SimNode:
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
+            if (switched := self.turbulence.apply(tick)) is not None:
+                self._event(tick, "turbulence", switched)
             pacer.begin(tick)
             controls = controls_from_pilot(model, trim_controls, self._pilot_input(tick, state))
             air_start = time.perf_counter_ns()
