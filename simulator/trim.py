@@ -419,7 +419,7 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
 
 @dataclass(frozen=True)
 class RoundEarthTrim:
-    """Straight and level flight heading north on the rotating WGS-84 Earth (SI)."""
+    """Straight flight, level or at a constant flight-path angle, on the rotating WGS-84 Earth (SI)."""
 
     state_ecef: State
     """Round-Earth state (:mod:`simulator.earth`): ECEF position, Earth-relative velocity, body→ECEF
@@ -428,12 +428,12 @@ class RoundEarthTrim:
     alpha_rad: float
     theta_rad: float
     phi_rad: float
-    """The bank that balances the Coriolis force (2 Ω V sin(lat) to the right when flying north)."""
+    """The bank that balances the Coriolis force (2 Ω V sin(lat) to the right in the northern hemisphere)."""
     load_factor: float
     """Aero + thrust force along −body z over m g0."""
     residual_max: float
     """max |rate| of the Earth-relative NED velocity (m/s²), of the body rates (rad/s²), of the
-    model's own states, and |vertical speed| (m/s)."""
+    model's own states, and |vertical speed − V sin γ| (m/s)."""
     iterations: int
 
 
@@ -455,12 +455,20 @@ def _transport_radps(lat_rad: float, h_m: float, v_ned_mps: tuple[float, float, 
 
 
 def trim_round_earth(
-    model: AircraftModel, lat_rad: float, lon_rad: float, altitude_m: float, tas_mps: float
+    model: AircraftModel,
+    lat_rad: float,
+    lon_rad: float,
+    altitude_m: float,
+    tas_mps: float,
+    heading_rad: float = 0.0,
+    gamma_rad: float = 0.0,
 ) -> RoundEarthTrim:
-    """Trim ``model`` for straight and level flight heading north at a geodetic position on the
-    rotating Earth, in still air (true airspeed = Earth-relative speed), β = 0. Unknowns α, θ, φ, δe,
-    δa, δr, throttle; equations: the rates of the Earth-relative NED velocity (3), of the body rates
-    (3) and the vertical speed, all zero. Errors as :func:`trim` (limits checked the same way)."""
+    """Trim ``model`` for straight flight at a geodetic position on the rotating Earth, in still air
+    (true airspeed = Earth-relative speed), β = 0: level, or climbing at the flight-path angle
+    ``gamma_rad`` (rad, positive up), with the body yawed to ``heading_rad`` (true heading, rad). Unknowns
+    α, θ, φ, δe, δa, δr, throttle; equations: the rates of the Earth-relative NED velocity (3) and of
+    the body rates (3), all zero, and the vertical speed equal to V sin γ. (A steady climb is steady at
+    the instant: air density and gravity change as the height does.) Errors as :func:`trim`."""
     from simulator import earth
     from simulator.atmosphere import isa
     from simulator.rigid_body import rotate_ned_to_body
@@ -469,7 +477,12 @@ def trim_round_earth(
     if not (tas_mps > 0.0 and math.isfinite(tas_mps)):
         raise TrimError(f"true airspeed must be positive and finite, got {tas_mps!r} m/s")
     if not abs(lat_rad) < 0.5 * math.pi - 1e-6:
-        raise TrimError(f"latitude {lat_rad!r} rad: a trim heading north needs |lat| < π/2")
+        raise TrimError(
+            f"latitude {lat_rad!r} rad: a trim needs |lat| < π/2 (local north undefined at a pole)"
+        )
+    for name, value in (("heading_rad", heading_rad), ("gamma_rad", gamma_rad)):
+        if not math.isfinite(value):
+            raise TrimError(f"{name} must be finite, got {value!r}")
     forces_fn = dynamics(model).forces
     rates_fn = dynamics(model).rates
     props = model.mass_properties
@@ -477,7 +490,7 @@ def trim_round_earth(
 
     def build(z: np.ndarray) -> tuple[State, State, tuple]:
         alpha, phi, theta, de, da, dr, thr = (float(v) for v in z)
-        q_bn = euler_to_quat(phi, theta, 0.0)
+        q_bn = euler_to_quat(phi, theta, heading_rad)
         v_body = (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha))
         v_ned = rotate_body_to_ned(q_bn, v_body)
         omega_ib = rotate_ned_to_body(q_bn, _transport_radps(lat_rad, altitude_m, v_ned))
@@ -495,9 +508,10 @@ def trim_round_earth(
         ahead = earth.velocity_ned(tuple(a + h * b for a, b in zip(x[:13], d, strict=True)))
         behind = earth.velocity_ned(tuple(a - h * b for a, b in zip(x[:13], d, strict=True)))
         v_dot = [(a - b) / (2.0 * h) for a, b in zip(ahead, behind, strict=True)]
-        return [*v_dot, *d[10:13], earth.velocity_ned(x[:13])[2], *rates_fn(flat, *u)[13:]]
+        climb_error = earth.velocity_ned(x[:13])[2] + tas_mps * math.sin(gamma_rad)
+        return [*v_dot, *d[10:13], climb_error, *rates_fn(flat, *u)[13:]]
 
-    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps))
+    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps, gamma_rad=gamma_rad))
     c = flat_trim.controls
     z0 = np.array([flat_trim.alpha_rad, 0.0, flat_trim.theta_rad, c.elevator_rad, 0.0, 0.0, c.throttle])
     solution = least_squares(
@@ -507,7 +521,10 @@ def trim_round_earth(
     alpha, phi, theta, de, da, dr, thr = (float(v) for v in solution.x)
     final = residuals(solution.x)
     worst = max(abs(v) for v in final)
-    where = f"on the round Earth at lat {lat_rad:g} rad, h = {altitude_m:g} m, TAS = {tas_mps:g} m/s"
+    where = (
+        f"on the round Earth at lat {lat_rad:g} rad, h = {altitude_m:g} m, TAS = {tas_mps:g} m/s, "
+        f"heading {heading_rad:g} rad, gamma {gamma_rad:g} rad"
+    )
     limits = [f"{name} at its stop ({value:.4f} rad)" for name, value, limit in (
         ("elevator", de, model.elevator_max_rad), ("aileron", da, model.aileron_max_rad),
         ("rudder", dr, model.rudder_max_rad)) if abs(value) > limit]  # fmt: skip

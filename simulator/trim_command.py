@@ -110,11 +110,14 @@ def add_ground_argument(parser: argparse.ArgumentParser) -> None:
         type=_finite,
         default=None,
         metavar="RAD",
-        help="trim straight and level heading north on the rotating WGS-84 Earth at this "
-        "geodetic latitude, rad (--alt, --speed apply; no climb, turn or sideslip)",
+        help="trim straight flight on the rotating WGS-84 Earth at this geodetic latitude, rad "
+        "(--alt, --speed, --gamma/--vertical-speed apply; no turn, sideslip or pull-up)",
     )
-    parser.add_argument("--lon", type=_finite, default=0.0, metavar="RAD",
-                        help="longitude with --lat, rad (default 0)")  # fmt: skip
+    parser.add_argument(
+        "--lon", type=_finite, default=0.0, metavar="RAD", help="longitude with --lat, rad (default 0)"
+    )
+    parser.add_argument("--heading", type=_finite, default=0.0, metavar="RAD",
+                        help="true heading with --lat, rad (default 0: north)")  # fmt: skip
 
 
 def model_and_condition(args: argparse.Namespace) -> tuple[AircraftModel, FlightCondition]:
@@ -191,21 +194,27 @@ def table(rows: list[tuple[str, float, str]]) -> list[str]:
 
 
 def _round_earth(model: AircraftModel, condition: FlightCondition, args: argparse.Namespace) -> int:
-    r = trim_round_earth(model, args.lat, args.lon, condition.altitude_m, condition.tas_mps)
+    r = trim_round_earth(
+        model, args.lat, args.lon, condition.altitude_m, condition.tas_mps, args.heading, condition.gamma_rad
+    )
     c = r.controls
     rows = [("alpha", r.alpha_rad, "rad"), ("phi", r.phi_rad, "rad"), ("theta", r.theta_rad, "rad"),
             ("elevator", c.elevator_rad, "rad"), ("aileron", c.aileron_rad, "rad"),
             ("rudder", c.rudder_rad, "rad"), ("throttle", c.throttle, "1"),
             ("load_factor", r.load_factor, "g"), ("residual_max", r.residual_max, "SI"),
             ("iterations", float(r.iterations), "1")]  # fmt: skip
-    place = {"lat": figure(args.lat, "rad"), "lon": figure(args.lon, "rad")}
+    place = {
+        "lat": figure(args.lat, "rad"),
+        "lon": figure(args.lon, "rad"),
+        "heading": figure(args.heading, "rad"),
+    }
     if args.json:
         figures = {name: figure(value, unit) for name, value, unit in rows}
         print(json.dumps({"aircraft": model.key, "condition": {**condition_figures(condition), **place,
                           "earth": "WGS-84 rotating"}, "trim": figures}, indent=2))  # fmt: skip
     else:
         print(_condition_line(model, condition) + f", round rotating Earth at lat {args.lat:g} rad, "
-              f"lon {args.lon:g} rad, heading north")  # fmt: skip
+              f"lon {args.lon:g} rad, heading {args.heading:g} rad")  # fmt: skip
         print("\n".join(table(rows)))
     return 0
 
@@ -243,8 +252,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     model, condition = model_and_condition(args)
     if args.lat is not None:
-        if condition.kind != "level":
-            raise ValueError("--lat trims straight and level flight only (no climb, turn, sideslip, pull-up)")
+        if condition.kind not in ("level", "climb"):
+            raise ValueError(
+                "--lat trims straight flight only, level or climbing (no turn, sideslip, pull-up)"
+            )
         return _round_earth(model, condition, args)
     result = trim(model, condition)
     if args.json:

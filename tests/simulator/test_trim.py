@@ -312,3 +312,34 @@ def test_round_earth_trim_balances_gravity_curvature_and_coriolis(aircraft: str)
     assert math.hypot(vn, ve, vd) == pytest.approx(v, rel=1e-12) and abs(vd) < 1e-9
     # heading north (ψ = 0), banked with β = 0: the track is off north by the body w tilted by φ
     assert ve == pytest.approx(-v * math.sin(result.alpha_rad) * math.sin(result.phi_rad), abs=1e-9)
+
+
+def test_round_earth_trim_climbs_on_any_heading() -> None:
+    """A 2° climb heading east at 30° S on WGS-84: the equations' residual < 1e-6, the Earth-relative
+    velocity has the trim's speed, heading (to the bank's track offset, 0.1°) and climb angle (1e-9 m/s on
+    the vertical speed). It banks right (positive) against two sideways needs, to 1 %: the Coriolis
+    force, which points left in the southern hemisphere (2 Ω V |sin lat|), and the turn towards the pole
+    that holding a heading of east along a parallel is (the parallel's geodesic curvature, V² |tan lat| /
+    (N + h) with N the prime-vertical radius; 6 % of the bank here). A heading or climb angle that is
+    not finite is refused by name."""
+    from simulator import earth
+    from simulator.trim import trim_round_earth
+
+    model = AIRCRAFT["navion"][0]
+    h, v, lat, gamma, heading = 1000.0, 55.0, math.radians(-30.0), math.radians(2.0), 0.5 * math.pi
+    result = trim_round_earth(model, lat, 0.3, h, v, heading, gamma)
+    assert result.residual_max < 1e-6
+    vn, ve, vd = earth.velocity_ned(result.state_ecef[:13])
+    assert math.hypot(vn, ve, vd) == pytest.approx(v, rel=1e-12)
+    assert vd == pytest.approx(-v * math.sin(gamma), abs=1e-9)
+    assert math.degrees(math.atan2(ve, vn)) == pytest.approx(90.0, abs=0.1)
+    g = earth.gravity_ned(lat, 0.3, h)[2]
+    prime_vertical_m = earth.A_M / math.sqrt(1.0 - earth.E2 * math.sin(lat) ** 2)
+    sideways = 2.0 * earth.OMEGA_E_RADPS * v * abs(math.sin(lat)) + v * v * abs(math.tan(lat)) / (
+        prime_vertical_m + h
+    )
+    assert result.phi_rad == pytest.approx(sideways / g, rel=0.01)
+    flat = trim(model, FlightCondition(h, v, gamma_rad=gamma))
+    assert result.controls.throttle == pytest.approx(flat.controls.throttle, rel=0.01)
+    with pytest.raises(TrimError, match="heading_rad must be finite"):
+        trim_round_earth(model, lat, 0.3, h, v, math.nan)
