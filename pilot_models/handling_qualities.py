@@ -30,6 +30,13 @@ NEAL_SMITH_LEVEL_1 = ((-30.0, -5.0), (-15.0, 3.0), (30.0, 3.0), (45.0, 2.0), (90
 """Level 1/2 boundary (pilot compensation deg, resonant peak dB), NASA's digitisation [secondary]."""
 NEAL_SMITH_LEVEL_2 = ((-30.0, 12.19), (90.0, 5.44))
 """Level 2/3 boundary (pilot compensation deg, resonant peak dB) [secondary]."""
+BANDWIDTH_LIMITS_RAD_S = (2.5, 1.5)
+"""Least pitch bandwidth (rad/s) for Level 1 and Level 2, Category C [recalled, not in REFERENCES.md]."""
+PHASE_DELAY_LIMITS_S = (0.12, 0.20)
+"""Largest phase delay (s) for Level 1 and Level 2 (REFERENCES.md) [recalled]."""
+SMITH_GEDDES_LEVEL_LIMITS_DEG = (-130.0, -165.0)
+"""Least phase at the Smith–Geddes frequency for Level 1 and 2: the lenient ends of REFERENCES.md's
+−123…−130° and −148…−165° [secondary]."""
 SMITH_GEDDES_CH = ((-240.0, 9.2), (-180.0, 8.0), (-140.0, 3.7), (-80.0, 2.5))
 """Average Cooper–Harper rating against the phase at the Smith–Geddes frequency [secondary]."""
 
@@ -109,14 +116,18 @@ class NealSmith:
         return COOPER_HARPER_BY_LEVEL[self.level]
 
 
+def neal_smith_boundary(level: int, compensation_deg: float) -> float:
+    """Resonant peak (dB) on the boundary between ``level`` and ``level`` + 1 (1 or 2) at a compensation
+    (deg); the digitised boundaries, linearly extrapolated beyond their ends. Level 1 also needs a
+    compensation ≥ −30°."""
+    return _interp_extrapolated(compensation_deg, {1: NEAL_SMITH_LEVEL_1, 2: NEAL_SMITH_LEVEL_2}[level])
+
+
 def neal_smith_level(compensation_deg: float, resonant_peak_db: float) -> int:
     """Level of a point on the Neal–Smith chart."""
-    if (
-        resonant_peak_db <= _interp_extrapolated(compensation_deg, NEAL_SMITH_LEVEL_1)
-        and -30 <= compensation_deg
-    ):
+    if resonant_peak_db <= neal_smith_boundary(1, compensation_deg) and -30 <= compensation_deg:
         return 1
-    return 2 if resonant_peak_db <= _interp_extrapolated(compensation_deg, NEAL_SMITH_LEVEL_2) else 3
+    return 2 if resonant_peak_db <= neal_smith_boundary(2, compensation_deg) else 3
 
 
 PILOT_DELAY_S = 0.3
@@ -213,8 +224,8 @@ class Bandwidth:
 def bandwidth(
     pitch: PitchTF,
     delay_s: float = 0.0,
-    bandwidth_limits_rad_s: tuple[float, float] = (2.5, 1.5),
-    phase_delay_limits_s: tuple[float, float] = (0.12, 0.20),
+    bandwidth_limits_rad_s: tuple[float, float] = BANDWIDTH_LIMITS_RAD_S,
+    phase_delay_limits_s: tuple[float, float] = PHASE_DELAY_LIMITS_S,
 ) -> Bandwidth:
     """MIL-STD-1797A bandwidth and phase delay. Level 1 needs ωBW ≥ limits[0] and τp ≤ limits[0], Level 2
     the second values. Default ωBW limits 2.5/1.5 rad/s (Category C) are recalled, not in REFERENCES.md;
@@ -267,7 +278,9 @@ class SmithGeddes:
 
 
 def smith_geddes(
-    pitch: PitchTF, delay_s: float = 0.0, level_limits_deg: tuple[float, float] = (-130.0, -165.0)
+    pitch: PitchTF,
+    delay_s: float = 0.0,
+    level_limits_deg: tuple[float, float] = SMITH_GEDDES_LEVEL_LIMITS_DEG,
 ) -> SmithGeddes:
     """Smith–Geddes PIO criterion. Level 1 if the phase at ωc is above ``level_limits_deg[0]``, Level 2
     above ``[1]``: REFERENCES.md gives −123…−130° and −148…−165°; the defaults take the lenient ends."""

@@ -257,6 +257,7 @@ TOOLS = {
     "trim": ("simulator.trim_command", "trim an aircraft (level, climb, turn, sideslip, pull-up, ground)"),
     "modes": ("simulator.modes_command", "linearise about a trim: modes, derivatives, transfer functions"),
     "cueing": ("simulator.cueing_command", "motion cueing: compare washout algorithms on a flight"),
+    "hq": ("simulator.hq_command", "handling qualities at a trim: Neal–Smith, bandwidth, Smith–Geddes"),
 }
 """Commands that are not nodes (no bus options); same module convention as NODES."""
 

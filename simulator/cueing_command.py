@@ -19,9 +19,9 @@ use, limit hits, delay, ``envelope_violations`` (legs outside stroke/speed/accel
 stage: must be 0) and the wall time per step. ``--json`` prints every score per axis instead.
 
 ``--report DIR`` writes ``scores.json``, ``table.txt``, one CSV of time histories per manoeuvre and
-algorithm (aircraft vs platform vs perceived, legs) and one SVG per manoeuvre (drawn here: matplotlib is
-not a dependency) of the most excited specific-force and angular-rate axes, aircraft vs each platform,
-raw and perceived, with each algorithm's workspace use.
+algorithm (aircraft vs platform vs perceived, legs) and one SVG per manoeuvre (drawn with
+:mod:`simulator.svg_plot`: matplotlib is not a dependency) of the most excited specific-force and
+angular-rate axes, aircraft vs each platform, raw and perceived, with each algorithm's workspace use.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from cueing.platform import PlatformGeometry
 from cueing.washout import head_specific_force, make_algorithm
 from pilot_models.vestibular import perceived_angular_rate, perceived_specific_force
 from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, platform_geometry
+from simulator.svg_plot import COLOURS, Frame, document
 
 AXES = ("x", "y", "z")
 
@@ -175,21 +176,6 @@ def _time_history_csv(path: Path, history: MotionHistory, run: CueingRun) -> Non
     np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
 
 
-COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e")
-
-
-def _polyline(
-    t: np.ndarray, y: np.ndarray, box: tuple[float, float, float, float], limits, style: str
-) -> str:
-    x0, y0, width, height = box
-    low, high = limits
-    xs = x0 + width * (t - t[0]) / max(t[-1] - t[0], 1e-9)
-    ys = y0 + height * (1.0 - (y - low) / max(high - low, 1e-12))
-    step = max(1, len(t) // 800)
-    points = " ".join(f"{a:.1f},{b:.1f}" for a, b in zip(xs[::step], ys[::step], strict=True))
-    return f'<polyline fill="none" {style} points="{points}"/>'
-
-
 def _svg(history: MotionHistory, runs: list[CueingRun], workspace: list[float]) -> str:
     """Four panels (raw and perceived, specific force and angular rate on the most excited axes)."""
     dt, t = history.dt_s, history.time_s
@@ -212,35 +198,26 @@ def _svg(history: MotionHistory, runs: list[CueingRun], workspace: list[float]) 
         ),
     ]
     width, panel_h, left = 900, 170, 70
-    parts = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{60 + 4 * (panel_h + 30)}" '
-        'font-family="sans-serif" font-size="12">',
-        f'<text x="{left}" y="20" font-size="14">{history.name}: aircraft (black) vs platform, '
-        f"{t[-1] + dt:.1f} s</text>",
-    ]
+    title = f"{history.name}: aircraft (black) vs platform, {t[-1] + dt:.1f} s"
     legend = ", ".join(
         f'<tspan fill="{COLOURS[i % len(COLOURS)]}">{r.algorithm} (workspace {100 * w:.0f} %)</tspan>'
         for i, (r, w) in enumerate(zip(runs, workspace, strict=True))
     )
-    parts.append(f'<text x="{left}" y="38">{legend}</text>')
-    for k, (title, aircraft, platforms) in enumerate(panels):
+    parts = [f'<text x="{left}" y="38">{legend}</text>']
+    for k, (title_k, aircraft, platforms) in enumerate(panels):
         top = 50 + k * (panel_h + 30)
-        box = (left, top + 14, width - left - 20, panel_h - 14)
         values = np.concatenate([aircraft, *platforms])
         low, high = float(np.min(values)), float(np.max(values))
         pad = 0.05 * max(high - low, 1e-6)
-        limits = (low - pad, high + pad)
-        parts.append(f'<text x="{left}" y="{top + 10}">{title}</text>')
-        parts.append(
-            f'<rect x="{box[0]}" y="{box[1]}" width="{box[2]}" height="{box[3]}" fill="none" stroke="#ccc"/>'
-        )
-        parts.append(f'<text x="5" y="{box[1] + 10}">{limits[1]:.3g}</text>')
-        parts.append(f'<text x="5" y="{box[1] + box[3]}">{limits[0]:.3g}</text>')
-        parts.append(_polyline(t, aircraft, box, limits, 'stroke="black" stroke-width="1.5"'))
+        frame = Frame(left, top + 14, width - left - 20, panel_h - 14, (t[0], t[-1]), (low - pad, high + pad))
+        parts.append(f'<text x="{left}" y="{top + 10}">{title_k}</text>')
+        parts.append(frame.border())
+        parts.append(f'<text x="5" y="{frame.y0 + 10}">{high + pad:.3g}</text>')
+        parts.append(f'<text x="5" y="{frame.y0 + frame.height}">{low - pad:.3g}</text>')
+        parts.append(frame.polyline(t, aircraft, 'stroke="black" stroke-width="1.5"'))
         for i, platform in enumerate(platforms):
-            parts.append(_polyline(t, platform, box, limits, f'stroke="{COLOURS[i % len(COLOURS)]}"'))
-    parts.append("</svg>")
-    return "\n".join(parts)
+            parts.append(frame.polyline(t, platform, f'stroke="{COLOURS[i % len(COLOURS)]}"'))
+    return document(width, 60 + 4 * (panel_h + 30), parts, title)
 
 
 def compare(args: argparse.Namespace) -> int:
