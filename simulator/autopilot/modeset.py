@@ -1,10 +1,10 @@
 """Modes, their targets and the all-or-nothing request rule, for a law whose modes are few and simple.
 
 A law declares its modes as :class:`ModeSpec` (a description, its targets with their allowed SI
-ranges, and an exclusion group: engaging a mode drops the engaged mode of the same group). A
-:class:`ModeSet` checks an :class:`~simulator.messages.AutopilotRequest` against them and gives the
-outcome, or raises :class:`~simulator.autopilot.law.AutopilotError` naming what it refuses, before
-anything changes.
+ranges — a target may belong to several modes — and an exclusion group: engaging a mode drops the
+engaged mode of the same group). A :class:`ModeSet` checks an
+:class:`~simulator.messages.AutopilotRequest` against them and gives the outcome, or raises
+:class:`~simulator.autopilot.law.AutopilotError` naming what it refuses, before anything changes.
 """
 
 from __future__ import annotations
@@ -71,15 +71,15 @@ class ModeSet:
         for name in request.engage:
             now -= {m for m in now if self.specs[m].group == self.specs[name].group}
         now |= set(request.engage)
-        owners = {t: m for m, spec in self.specs.items() for t in spec.targets}
         for target, value in request.targets.items():
-            if target not in owners:
-                raise AutopilotError(
-                    f"unknown target {target!r}; the targets are {', '.join(sorted(owners))}"
-                )
-            if owners[target] not in now:
-                raise AutopilotError(f"target {target!r} needs mode {owners[target]!r} engaged")
-            low, high = self.specs[owners[target]].targets[target]
+            owners = [m for m, spec in self.specs.items() if target in spec.targets]
+            if not owners:
+                known = sorted({t for spec in self.specs.values() for t in spec.targets})
+                raise AutopilotError(f"unknown target {target!r}; the targets are {', '.join(known)}")
+            active = [m for m in owners if m in now]
+            if not active:
+                raise AutopilotError(f"target {target!r} needs mode {' or '.join(map(repr, owners))} engaged")
+            low, high = self.specs[active[0]].targets[target]
             if not (math.isfinite(value) and low <= value <= high):
                 raise AutopilotError(
                     f"target {target} = {value!r} is out of range: allowed {low:g} to {high:g} (SI)"
