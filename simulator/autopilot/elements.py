@@ -15,6 +15,7 @@ unit; rates in output unit per second.
 
 from __future__ import annotations
 
+import itertools
 import math
 from bisect import bisect_right
 from collections.abc import Mapping, Sequence
@@ -261,7 +262,7 @@ class GainSchedule:
         points = [float(b) for b in breakpoints]
         if not points or any(not math.isfinite(b) for b in points):
             raise ValueError("a gain schedule needs at least one finite breakpoint")
-        if any(b >= c for b, c in zip(points, points[1:], strict=False)):
+        if any(b >= c for b, c in itertools.pairwise(points)):
             raise ValueError(f"breakpoints must increase strictly, got {points}")
         for name, values in gains.items():
             if len(values) != len(points):
