@@ -462,13 +462,18 @@ def trim_round_earth(
     tas_mps: float,
     heading_rad: float = 0.0,
     gamma_rad: float = 0.0,
+    turn_rate_radps: float = 0.0,
 ) -> RoundEarthTrim:
     """Trim ``model`` for straight flight at a geodetic position on the rotating Earth, in still air
     (true airspeed = Earth-relative speed), β = 0: level, or climbing at the flight-path angle
     ``gamma_rad`` (rad, positive up), with the body yawed to ``heading_rad`` (true heading, rad). Unknowns
     α, θ, φ, δe, δa, δr, throttle; equations: the rates of the Earth-relative NED velocity (3) and of
-    the body rates (3), all zero, and the vertical speed equal to V sin γ. (A steady climb is steady at
-    the instant: air density and gravity change as the height does.) Errors as :func:`trim`."""
+    the body rates relative to inertial space (3) equal to those of the steady motion, and the vertical
+    speed equal to V sin γ. With ``turn_rate_radps`` (rad/s, positive right) the motion is a coordinated
+    turn: the heading, the NED velocity and the body turn about local down at that rate (the NED
+    velocity's rate is then ψ̇ × v, and the body rates' that of the turning trajectory, by central
+    differences along it). (A steady climb is steady at the instant: density and gravity change with
+    height.) Errors as :func:`trim`."""
     from simulator import earth
     from simulator.atmosphere import isa
     from simulator.rigid_body import rotate_ned_to_body
@@ -480,7 +485,11 @@ def trim_round_earth(
         raise TrimError(
             f"latitude {lat_rad!r} rad: a trim needs |lat| < π/2 (local north undefined at a pole)"
         )
-    for name, value in (("heading_rad", heading_rad), ("gamma_rad", gamma_rad)):
+    for name, value in (
+        ("heading_rad", heading_rad),
+        ("gamma_rad", gamma_rad),
+        ("turn_rate_radps", turn_rate_radps),
+    ):
         if not math.isfinite(value):
             raise TrimError(f"{name} must be finite, got {value!r}")
     forces_fn = dynamics(model).forces
@@ -488,12 +497,21 @@ def trim_round_earth(
     props = model.mass_properties
     omega_ie_ned = (earth.OMEGA_E_RADPS * math.cos(lat_rad), 0.0, -earth.OMEGA_E_RADPS * math.sin(lat_rad))
 
+    def body_rates(phi: float, theta: float, alpha: float, t_s: float) -> tuple[tuple, tuple, tuple]:
+        """(ω_ib in body axes, q body→NED, NED velocity) t_s into the steady motion (t_s is a central-
+        difference step: latitude and height move at their rates at t = 0)."""
+        psi = heading_rad + turn_rate_radps * t_s
+        q_bn = euler_to_quat(phi, theta, psi)
+        v_ned = rotate_body_to_ned(q_bn, (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha)))
+        lat = lat_rad - _transport_radps(lat_rad, altitude_m, v_ned)[1] * t_s  # φ̇ = vn / (M + h)
+        omega_ln = _transport_radps(lat, altitude_m - v_ned[2] * t_s, v_ned)
+        omega_in = (omega_ln[0], omega_ln[1], omega_ln[2] + turn_rate_radps)  # + the turn about local down
+        return rotate_ned_to_body(q_bn, omega_in), q_bn, v_ned
+
     def build(z: np.ndarray) -> tuple[State, State, tuple]:
         alpha, phi, theta, de, da, dr, thr = (float(v) for v in z)
-        q_bn = euler_to_quat(phi, theta, heading_rad)
+        omega_ib, q_bn, v_ned = body_rates(phi, theta, alpha, 0.0)
         v_body = (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha))
-        v_ned = rotate_body_to_ned(q_bn, v_body)
-        omega_ib = rotate_ned_to_body(q_bn, _transport_radps(lat_rad, altitude_m, v_ned))
         omega_eb = [a - b for a, b in zip(omega_ib, rotate_ned_to_body(q_bn, omega_ie_ned), strict=True)]
         extra = _extra_states(model, de, da, dr, thr)
         flat = (0.0, 0.0, -altitude_m, *v_body, *q_bn, *omega_eb, *extra)  # the air sees Earth-relative rates
@@ -508,12 +526,23 @@ def trim_round_earth(
         ahead = earth.velocity_ned(tuple(a + h * b for a, b in zip(x[:13], d, strict=True)))
         behind = earth.velocity_ned(tuple(a - h * b for a, b in zip(x[:13], d, strict=True)))
         v_dot = [(a - b) / (2.0 * h) for a, b in zip(ahead, behind, strict=True)]
-        climb_error = earth.velocity_ned(x[:13])[2] + tas_mps * math.sin(gamma_rad)
-        return [*v_dot, *d[10:13], climb_error, *rates_fn(flat, *u)[13:]]
+        vn, ve, vd = earth.velocity_ned(x[:13])
+        v_dot_steady = (-turn_rate_radps * ve, turn_rate_radps * vn, 0.0)
+        alpha, phi, theta = (float(v) for v in z[:3])
+        omega_ahead, omega_behind = (body_rates(phi, theta, alpha, t)[0] for t in (h, -h))
+        omega_dot_steady = [(a - b) / (2.0 * h) for a, b in zip(omega_ahead, omega_behind, strict=True)]
+        return [
+            *(a - b for a, b in zip(v_dot, v_dot_steady, strict=True)),
+            *(a - b for a, b in zip(d[10:13], omega_dot_steady, strict=True)),
+            vd + tas_mps * math.sin(gamma_rad),
+            *rates_fn(flat, *u)[13:],
+        ]
 
-    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps, gamma_rad=gamma_rad))
+    turn = turn_rate_radps if turn_rate_radps != 0.0 else None
+    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps, gamma_rad=gamma_rad, turn_rate_radps=turn))
     c = flat_trim.controls
-    z0 = np.array([flat_trim.alpha_rad, 0.0, flat_trim.theta_rad, c.elevator_rad, 0.0, 0.0, c.throttle])
+    z0 = np.array([flat_trim.alpha_rad, flat_trim.phi_rad, flat_trim.theta_rad, c.elevator_rad, c.aileron_rad,
+                   c.rudder_rad, c.throttle])  # fmt: skip
     solution = least_squares(
         lambda z: residuals(z)[:7], z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
         x_scale=np.array([0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5]),
@@ -523,7 +552,7 @@ def trim_round_earth(
     worst = max(abs(v) for v in final)
     where = (
         f"on the round Earth at lat {lat_rad:g} rad, h = {altitude_m:g} m, TAS = {tas_mps:g} m/s, "
-        f"heading {heading_rad:g} rad, gamma {gamma_rad:g} rad"
+        f"heading {heading_rad:g} rad, gamma {gamma_rad:g} rad, turn rate {turn_rate_radps:g} rad/s"
     )
     limits = [f"{name} at its stop ({value:.4f} rad)" for name, value, limit in (
         ("elevator", de, model.elevator_max_rad), ("aileron", da, model.aileron_max_rad),

@@ -343,3 +343,20 @@ def test_round_earth_trim_climbs_on_any_heading() -> None:
     assert result.controls.throttle == pytest.approx(flat.controls.throttle, rel=0.01)
     with pytest.raises(TrimError, match="heading_rad must be finite"):
         trim_round_earth(model, lat, 0.3, h, v, math.nan)
+
+
+def test_round_earth_coordinated_turn() -> None:
+    """A coordinated turn at 0.05 rad/s (2.9 deg/s) at 40° N on WGS-84: residuals (which include the NED
+    velocity turning as ψ̇ × v and the body rates following the turning trajectory) < 1e-6; bank and load
+    factor within 0.05° and 0.2 % of the flat-Earth turn (the Earth's rate, 7.3e-5 rad/s, and the local
+    gravity are the differences: measured 0.013° and 0.11 %)."""
+    from simulator import earth
+    from simulator.trim import trim_round_earth
+
+    model, turn_rate = AIRCRAFT["navion"][0], 0.05
+    result = trim_round_earth(model, math.radians(40.0), 0.1, 1000.0, 55.0, 0.3, 0.0, turn_rate)
+    flat = trim(model, FlightCondition(1000.0, 55.0, turn_rate_radps=turn_rate))
+    assert result.residual_max < 1e-6
+    assert math.degrees(result.phi_rad) == pytest.approx(math.degrees(flat.phi_rad), abs=0.05)
+    assert result.load_factor == pytest.approx(flat.load_factor, rel=2e-3)
+    assert abs(earth.velocity_ned(result.state_ecef[:13])[2]) < 1e-9
