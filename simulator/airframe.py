@@ -46,11 +46,11 @@ from functools import partial
 from typing import NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
-from simulator.atmosphere import RHO0_KGPM3, Atmosphere, isa
+from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import LandingGear, gear_forces
 from simulator.messages import Controls
-from simulator.propulsion import power_rate
+from simulator.propulsion import FixedPitchPropeller, power_rate
 from simulator.rigid_body import (
     State,
     Vec3,
@@ -141,6 +141,16 @@ class AirframeOutputs(NamedTuple):
     tas_mps: float
     mach: float
     qbar_pa: float
+    eas_mps: float
+    cas_mps: float
+    force_aero_body_n: Vec3
+    """Aerodynamic force, body axes, N (thrust and gear excluded)."""
+    moment_aero_body_nm: Vec3
+    """Aerodynamic moment about the CG, body axes, N·m (with the Cmα̇ damping term)."""
+    force_propulsion_body_n: Vec3
+    """Engine (propeller) force, body axes, N."""
+    moment_propulsion_body_nm: Vec3
+    """Engine moment about the CG (thrust line offset), body axes, N·m."""
 
 
 def _params(model: FixedWingModel) -> tuple:
@@ -183,6 +193,36 @@ def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, flo
     )
 
 
+_THRUST_PARAMS = slice(28, 32)
+"""Where ``_params`` keeps (thrust_k, thrust_c, Vs², propeller): the arguments of ``_thrust``."""
+
+
+def _thrust(
+    thrust_k: float, thrust_c: float, vs2: float, prop: FixedPitchPropeller | None, thr: float, rho: float,
+    u: float, vt2: float,
+) -> tuple[float, float]:  # fmt: skip
+    """The derivative model's thrust along body x (N) and its pitching moment (N·m): the simple thrust
+    law (``_thrust_law``'s k, c, Vs²) or the propeller, at density ``rho`` and air-relative u, V²."""
+    if prop is None:
+        return thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2), 0.0
+    thrust = prop.operating_point(thr, rho, u)[1]
+    return thrust, prop.thrust_offset_z_m * thrust
+
+
+def _alpha_dot_moment(P: tuple, xa: State, du: float, dw: float, vt: float, qbar: float) -> float:
+    """The pitching moment of the Cmα̇ term (N·m) at the air-relative state ``xa`` with the body
+    accelerations u̇, ẇ (the air's motion held over the tick: the rotation of the wind into body axes,
+    −ω × R_nbᵀw, is neglected in α̇ only)."""
+    u, w = xa[3], xa[5]
+    vxz2 = u * u + w * w
+    if not vxz2 > 0.0:
+        return 0.0
+    alpha_dot = (u * dw - w * du) / vxz2
+    c = P[3]
+    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
+    return qbar * P[1] * c * P[13] * alpha_dot * c * 0.5 / vs
+
+
 def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> tuple:
     """Body forces (aero + thrust, N), moments without the α̇ term (N·m) and air data."""
     (
@@ -220,12 +260,7 @@ def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> 
     cl = cl0 + cla * alpha + clq * qhat + clde * de
     cd = cdp + cdk * cl * cl
     cy = cyb * beta + cyda * da + cydr * dr
-    if prop is None:
-        thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)
-        thrust_my = 0.0
-    else:
-        thrust = prop.operating_point(thr, rho, u)[1]
-        thrust_my = prop.thrust_offset_z_m * thrust
+    thrust, thrust_my = _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2)
     drag_k = qs * cd / vs
     fx = qs * cl * sin_a - drag_k * u + thrust
     fy = qs * cy - drag_k * v
@@ -260,15 +295,7 @@ def _derivatives(
         gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr * P[-2], brake)
         fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
-    # α̇ of the air-relative velocity, with the air's motion held over the tick (the rotation of the
-    # wind into body axes, −ω × R_nbᵀw, is neglected in α̇ only)
-    u, w = xa[3], xa[5]
-    vxz2 = u * u + w * w
-    if vxz2 > 0.0:
-        alpha_dot = (u * dw - w * du) / vxz2
-        c = P[3]
-        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
-        my += qbar * P[1] * c * P[13] * alpha_dot * c * 0.5 / vs
+    my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)
     return assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
 
 
@@ -390,16 +417,27 @@ def outputs(
     velocities are relative to the ground.
     """
     de, da, dr, thr = clamp_controls(model, controls)
-    fx, fy, fz, _mx, _my, _mz, alpha, beta, vt, qbar, a = dynamics(model).forces_in_air(
-        x, de, da, dr, thr, air
-    )
+    xa = x if air is None else air_relative_state(x, air)
+    fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a = dynamics(model).forces(xa, de, da, dr, thr)
+    h = -x[2]
+    atm = isa(h) if h == h else _NAN_ATMOSPHERE
+    if isinstance(model, FixedWingModel):
+        P = _params(model)
+        thrust, thrust_my = _thrust(*P[_THRUST_PARAMS], thr, atm.density_kgm3, xa[3], vt * vt)
+        engine = (thrust, 0.0, 0.0, 0.0, thrust_my, 0.0)
+    else:
+        engine = model.propulsion_forces(xa, vt / a)
+    aero = (fx - engine[0], fy - engine[1], fz - engine[2], mx - engine[3], my - engine[4], mz - engine[5])
     gear = landing_gear(model)
     if gear is not None:
         gx, gy, gz = gear_forces(gear, x, dr / model.rudder_max_rad, min(max(brake, 0.0), 1.0))[:3]
         fx, fy, fz = fx + gx, fy + gy, fz + gz
+    inv_m = 1.0 / model.mass_properties.mass_kg
+    if isinstance(model, FixedWingModel):
+        du, _dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
+        aero = (*aero[:4], aero[4] + _alpha_dot_moment(P, xa, du, dw, vt, qbar), aero[5])
     q = (x[6], x[7], x[8], x[9])
     v_body = (x[3], x[4], x[5])
-    inv_m = 1.0 / model.mass_properties.mass_kg
     return AirframeOutputs(
         position_ned_m=(x[0], x[1], x[2]),
         h_m=-x[2],
@@ -414,6 +452,12 @@ def outputs(
         tas_mps=vt,
         mach=vt / a,
         qbar_pa=qbar,
+        eas_mps=math.sqrt(2.0 * qbar / RHO0_KGPM3),
+        cas_mps=calibrated_airspeed_mps(vt, atm) if h == h else math.nan,
+        force_aero_body_n=aero[0:3],
+        moment_aero_body_nm=aero[3:6],
+        force_propulsion_body_n=engine[0:3],
+        moment_propulsion_body_nm=engine[3:6],
     )
 
 

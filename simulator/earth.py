@@ -20,6 +20,7 @@ body axes (rad/s), as verification cases report them. Euler angles relative to l
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Final, Literal
 
@@ -154,6 +155,7 @@ def radii_of_curvature_m(lat_rad: float) -> tuple[float, float]:
     return A_M * (1.0 - E2) / w**1.5, A_M / math.sqrt(w)
 
 
+@functools.lru_cache(maxsize=16)
 def flat_earth_deg_per_m(origin_lat_deg: float) -> tuple[float, float]:
     """Degrees of latitude per metre north and of longitude per metre east at the flat-Earth origin's
     latitude: ``1/M`` and ``1/(N cos lat)`` (rad/m) in degrees, the radii at the origin on the

@@ -49,10 +49,22 @@ class Controls(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 
 
 class State(Message, frozen=True):
-    """The airframe's state and air data at one tick (flat Earth, NED origin at the runway)."""
+    """The airframe's state, air data and forces at one tick (flat Earth, NED origin on the ground).
+
+    Position: local NED of the run's origin and geodetic latitude and longitude (deg; on flat Earth
+    from the origin's by :func:`simulator.earth.flat_earth_geodetic_deg`); ``h_msl_m`` is the height
+    above mean sea level (the ground is at 0). Velocities are relative to the Earth; Euler angles
+    relative to local level; ``omega_body_radps`` are the body rates relative to inertial space (on
+    the flat, non-rotating Earth these equal the rates relative to the Earth). Air data (α, β, TAS,
+    EAS, CAS, Mach, q̄) are relative to the air (wind and turbulence included). Forces and moments are
+    body axes about the CG: aerodynamic and propulsive apart; ``specific_force_body_mps2`` is their sum
+    with the landing gear's, over the mass.
+    """
 
     aircraft: str
     position_ned_m: Vec3
+    lat_deg: Annotated[float, msgspec.Meta(description="geodetic latitude, deg")]
+    lon_deg: Annotated[float, msgspec.Meta(description="geodetic longitude, deg (east positive)")]
     h_msl_m: float
     v_ned_mps: Vec3
     v_body_mps: Vec3
@@ -60,9 +72,15 @@ class State(Message, frozen=True):
     euler_rad: Vec3
     omega_body_radps: Vec3
     specific_force_body_mps2: Vec3
+    force_aero_body_n: Vec3
+    moment_aero_body_nm: Vec3
+    force_propulsion_body_n: Vec3
+    moment_propulsion_body_nm: Vec3
     alpha_rad: float
     beta_rad: float
     tas_mps: float
+    eas_mps: float
+    cas_mps: float
     mach: float
     qbar_pa: float
     controls: Controls

@@ -38,6 +38,7 @@ from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
+from simulator.earth import flat_earth_geodetic_deg
 from simulator.gear import crash_reason
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
@@ -157,15 +158,20 @@ def state_message(
     tick: int,
     dt_ns: int,
     air: airframe.AirMotion | None = None,
+    origin_lat_lon_deg: tuple[float, float] = (0.0, 0.0),
 ) -> State:
     """The State message of airframe state ``x`` at ``tick`` with the ``controls`` applied, in the
-    air's motion ``air`` (air data relative to the air)."""
+    air's motion ``air`` (air data relative to the air), over the flat-Earth origin at
+    ``origin_lat_lon_deg`` (geodetic latitude and longitude, deg)."""
     out = airframe.outputs(model, x, controls, air)
+    lat_deg, lon_deg = flat_earth_geodetic_deg(x[0], x[1], origin_lat_lon_deg)
     return State(
         t_ns=tick * dt_ns,
         seq=tick,
         aircraft=model.key,
         position_ned_m=out.position_ned_m,
+        lat_deg=lat_deg,
+        lon_deg=lon_deg,
         h_msl_m=out.h_m,
         v_ned_mps=out.v_ned_mps,
         v_body_mps=out.v_body_mps,
@@ -173,9 +179,15 @@ def state_message(
         euler_rad=out.euler_rad,
         omega_body_radps=out.omega_body_radps,
         specific_force_body_mps2=out.specific_force_body_mps2,
+        force_aero_body_n=out.force_aero_body_n,
+        moment_aero_body_nm=out.moment_aero_body_nm,
+        force_propulsion_body_n=out.force_propulsion_body_n,
+        moment_propulsion_body_nm=out.moment_propulsion_body_nm,
         alpha_rad=out.alpha_rad,
         beta_rad=out.beta_rad,
         tas_mps=out.tas_mps,
+        eas_mps=out.eas_mps,
+        cas_mps=out.cas_mps,
         mach=out.mach,
         qbar_pa=out.qbar_pa,
         controls=controls,
@@ -361,7 +373,7 @@ class SimNode:
                 x, frozen_reason, self.inbox.latest, state = self.trim.state, "", None, None
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
-                self._event(tick, "reset", "airframe back at its trim; pilot input forgotten")
+                self._event(tick, "reset", "airframe back at its start; pilot input forgotten")
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
@@ -372,7 +384,7 @@ class SimNode:
             air_start = time.perf_counter_ns()
             air = self._air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
-            state = state_message(model, x, controls, tick, dt_ns, air)
+            state = state_message(model, x, controls, tick, dt_ns, air, config.origin_lat_lon_deg)
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:

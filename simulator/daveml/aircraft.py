@@ -129,7 +129,7 @@ class DaveMLAircraft:
             vt / FT_M, alpha / DEG, beta / DEG, x[10], x[11], x[12], x[13] / DEG, x[14] / DEG, x[15] / DEG
         )
         a_sound = atm.speed_of_sound_mps
-        tx, ty, tz, tl, tm, tn = self._prop_fn(x[16], h / FT_M, vt / a_sound)  # type: ignore[attr-defined]
+        tx, ty, tz, tl, tm, tn = self.propulsion_forces(x, vt / a_sound)
         qbar = 0.5 * atm.density_kgm3 * vt2
         s, b, c = self._geometry  # type: ignore[attr-defined]
         qs = qbar * s
@@ -139,20 +139,26 @@ class DaveMLAircraft:
         mx = qs * b * cl + (-dy * az + dz * ay)
         my = qs * c * cm + (-dz * ax + dx * az)
         mz = qs * b * cn + (-dx * ay + dy * ax)
-        ft_lbf_nm = FT_M * LBF_N
         return (
-            ax + tx * LBF_N,
-            ay + ty * LBF_N,
-            az + tz * LBF_N,
-            mx + tl * ft_lbf_nm,
-            my + tm * ft_lbf_nm,
-            mz + tn * ft_lbf_nm,
+            ax + tx,
+            ay + ty,
+            az + tz,
+            mx + tl,
+            my + tm,
+            mz + tn,
             alpha,
             beta,
             vt,
             qbar,
             a_sound,
         )
+
+    def propulsion_forces(self, x: State, mach: float) -> tuple[float, float, float, float, float, float]:
+        """The engine's force (N) and moment about the CG (N·m), body axes, at the power state ``x[16]``
+        (percent), the altitude ``-x[2]`` and ``mach``."""
+        tx, ty, tz, tl, tm, tn = self._prop_fn(x[16], -x[2] / FT_M, mach)  # type: ignore[attr-defined]
+        ft_lbf_nm = FT_M * LBF_N
+        return tx * LBF_N, ty * LBF_N, tz * LBF_N, tl * ft_lbf_nm, tm * ft_lbf_nm, tn * ft_lbf_nm
 
     def rates(self, x: State, de: float, da: float, dr: float, throttle: float) -> State:
         """All 17 state rates (SI; power state in percent/s) under these surface and throttle commands."""

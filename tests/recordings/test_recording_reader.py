@@ -76,12 +76,22 @@ def test_truncated_file(tmp_path: Path, state_factory, keep: float) -> None:
     _expect_error(path, "truncated")
 
 
+def _middle_of_a_chunk(data: bytes) -> int:
+    """The offset of the middle of the first Chunk record (opcode 0x06) from a third of the file on."""
+    position = 8  # after the magic; each record is opcode (1 byte), length (8 bytes), body
+    while True:
+        opcode, length = data[position], int.from_bytes(data[position + 1 : position + 9], "little")
+        if opcode == 0x06 and position >= len(data) // 3:
+            return position + 9 + length // 2
+        position += 9 + length
+
+
 def test_corrupt_chunk(tmp_path: Path, state_factory) -> None:
     """Bytes flipped inside a compressed chunk: the CRC or the decompressor catches it."""
     path = tmp_path / "corrupt.mcap"
     _write_recording(path, state_factory)
     data = bytearray(path.read_bytes())
-    middle = len(data) // 3
+    middle = _middle_of_a_chunk(data)
     data[middle : middle + 64] = bytes(b ^ 0x5A for b in data[middle : middle + 64])
     path.write_bytes(bytes(data))
     with pytest.raises(RecordingError, match="corrupt") as info:
