@@ -4,7 +4,8 @@ Frames. The platform's own frame (:mod:`cueing.platform`) is NED-like and fixed 
 y right, z down, origin at the upper platform's motion reference point in its neutral pose; a pose is
 ``[x, y, z m, roll, pitch, yaw rad]`` relative to neutral (ZYX Euler, moving → base). The viewer puts
 that frame beside the aircraft, turned to the aircraft's heading (so the platform's forward is the
-aircraft's), scaled by :data:`DISPLAY_SCALE` so a 2.4 m wide platform reads next to a 10 m span. The
+aircraft's), drawn :data:`DISPLAY_SCALE` times its true size so a 2.4 m wide platform reads next to a
+10 m span (the meshes and segments here are in drawn metres: true metres × DISPLAY_SCALE). The
 legs are drawn from the geometry's joints (``cueing.kinematics.leg_vectors``) at the pose the message
 reports (the safety stage's or the servos' achieved pose), and coloured by the stroke each leg uses
 (its message length against its stroke limits): green at neutral, yellow at half stroke, red at a limit.
@@ -31,9 +32,9 @@ from web.scene import heading_rad
 DISPLAY_SCALE = 3.0
 """Drawn size over true size (the aircraft is drawn at true size)."""
 PLATE_THICKNESS_M = 0.06
-"""Thickness of the drawn base and top plates, m (true size)."""
-LEG_THICKNESS_M = 0.25
-"""Drawn thickness of a leg, m in the world (line thickness is not scaled with the platform)."""
+"""Thickness of the base and top plates, m (true size)."""
+LEG_THICKNESS_M = 0.07 * DISPLAY_SCALE
+"""Drawn thickness of a leg, m in the world (a line's thickness is not scaled with its parent)."""
 SIDE_GAP_M = 5.0
 """Distance from the aircraft's wing tip to the platform's centre, m, at the aircraft's height."""
 
@@ -74,19 +75,25 @@ def stroke_colours(used: npt.ArrayLike) -> npt.NDArray[np.uint8]:
 
 
 def leg_segments(geometry: PlatformGeometry, pose: npt.ArrayLike) -> npt.NDArray[np.float32]:
-    """The legs (6, 2, 3) as base joint → platform joint, platform frame, m (true size)."""
+    """The legs (6, 2, 3) as base joint → platform joint, platform frame, drawn m."""
     start = geometry.base_joints_m
-    return np.stack([start, start + leg_vectors(geometry, pose)], axis=1).astype(np.float32)
+    segments = np.stack([start, start + leg_vectors(geometry, pose)], axis=1)
+    return (DISPLAY_SCALE * segments).astype(np.float32)
+
+
+def top_position(pose: npt.ArrayLike) -> Array:
+    """Where the top plate's frame sits for a pose, platform frame, drawn m."""
+    return DISPLAY_SCALE * np.asarray(pose, dtype=np.float64)[:3]
 
 
 def _plate(name: str, joints_m: npt.ArrayLike, z_m: float, color: tuple[int, int, int]) -> Part:
-    """A plate through six joints, as the hull of their circle's hexagon, thickness about ``z_m``."""
+    """A plate through six joints (true m), as the hull of their hexagon about ``z_m``, drawn m."""
     joints = np.asarray(joints_m, dtype=np.float64)
     outline = joints[:, :2] * 1.08  # a little beyond the joints, so the legs end on the plate
     points = np.vstack(
         [np.column_stack([outline, np.full(6, z_m + dz)]) for dz in (-PLATE_THICKNESS_M, PLATE_THICKNESS_M)]
     )
-    mesh = trimesh.convex.convex_hull(points)
+    mesh = trimesh.convex.convex_hull(DISPLAY_SCALE * points)
     return Part(name, mesh.vertices.astype(np.float32), mesh.faces.astype(np.uint32), color)
 
 

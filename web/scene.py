@@ -100,39 +100,34 @@ def chase_camera(
     distance_m: float = 28.0,
     height_m: float = 7.0,
     look_ahead_m: float = 6.0,
+    scale: float = 1.0,
 ) -> tuple[Array, Array]:
     """Eye and look-at points (viser world = NED, m) of a camera behind and above the aircraft.
 
     The camera follows the heading only (not roll or pitch), so the horizon stays level: it sits
-    ``distance_m`` behind the CG along the horizontal heading, ``height_m`` above it, and looks at a
-    point ``look_ahead_m`` ahead of the CG.
+    ``scale * distance_m`` behind the CG along the horizontal heading, ``scale * height_m`` above it,
+    and looks at a point ``scale * look_ahead_m`` ahead of the CG (the same view of a larger aircraft).
     """
     p = scene_position(position_ned_m)
     psi = heading_rad(q_body_to_ned)
     forward = np.array([np.cos(psi), np.sin(psi), 0.0])
     up = np.asarray(UP_VECTOR)
-    eye = p - distance_m * forward + height_m * up
-    target = p + look_ahead_m * forward
+    eye = p - scale * distance_m * forward + scale * height_m * up
+    target = p + scale * look_ahead_m * forward
     return eye, target
-
-
-PILOT_EYE_BODY_M: Final = (3.7, 0.0, -0.3)
-"""The cockpit camera's eye in body FRD, m, on the mesh of ``web.aeroplane_mesh``: 0.5 m ahead of its
-nose (x = 3.2 m). The camera keeps the world's up (it does not bank), so an eye on the canopy would
-see the banked canopy's own faces fill the view; ahead of the nose nothing of the aircraft is in it."""
 
 
 def cockpit_camera(
     position_ned_m: npt.ArrayLike,
     q_body_to_ned: npt.ArrayLike,
-    eye_body_m: npt.ArrayLike = PILOT_EYE_BODY_M,
+    eye_body_m: npt.ArrayLike,
     look_m: float = 1000.0,
 ) -> tuple[Array, Array]:
     """Eye and look-at point (viser world = NED) of the pilot's view, looking along the body x axis.
 
-    The eye is ``eye_body_m`` (body FRD) from the CG. The camera's up stays the world's up (viser's
-    browser camera does not take a roll reliably, see the viewer), so the view pitches and turns with
-    the nose but does not bank: a horizon-stabilised head.
+    The eye is ``eye_body_m`` (body FRD) from the CG (the mesh's ``AircraftMesh.pilot_eye_m``). The
+    camera's up stays the world's up (viser's browser camera does not take a roll reliably, see the
+    viewer), so the view pitches and turns with the nose but does not bank: a horizon-stabilised head.
     """
     rotation = rotation_matrix(q_body_to_ned)
     eye = scene_position(position_ned_m) + rotation @ np.asarray(eye_body_m, dtype=np.float64)

@@ -8,9 +8,11 @@ samples and updates the browser: the aeroplane's pose and control surfaces, a fl
 sky and ground around it, each browser's camera and the readouts.
 
 Frames: the viser world is NED (see :mod:`web.scene`); the aeroplane mesh is in body FRD and takes
-``q_body_to_ned`` as its orientation, scaled to the library aircraft's span (``State.aircraft``; an
-unknown key is drawn at the mesh's own size, and the status line says so). Readouts show SI and the
-usual display units (kt, ft, deg).
+``q_body_to_ned`` as its orientation. The mesh is the aircraft's own class (:mod:`web.aeroplane_mesh`:
+light single or jet fighter) at its true size, picked by ``State.aircraft`` (the library key, as in
+``RunInfo.aircraft``; State carries it, so a view that joins a running flight gets it too). An unknown
+key is drawn as a generic light single, and the status line says so. Readouts show SI and the usual
+display units (kt, ft, deg).
 
 Cameras: every browser has its own camera-mode dropdown (a per-client GUI element): ``chase`` (behind
 and above, level with the horizon), ``cockpit`` (the pilot's eye, looking along the body x axis),
@@ -54,7 +56,7 @@ from cueing.platform import PlatformGeometry
 from simulator import bus
 from simulator.messages import CueingState, LoopStats, PlatformAchieved, PlatformCommand, State, decode
 from web import backdrop, platform_view, scene
-from web.aeroplane_mesh import SPAN_M, Part, aeroplane_parts, mesh_scale, surface_rotation
+from web.aeroplane_mesh import AircraftMesh, Part, aircraft_mesh, surface_rotation
 from web.cockpit import CockpitServer
 
 DEFAULT_HOST = "127.0.0.1"
@@ -85,6 +87,10 @@ CAMERA_FAR_M = 60_000.0
 CAMERA_NEAR_M = 0.5
 BACKDROP_STEP_M = 100.0
 """Horizontal distance the aircraft flies before the sky and ground disc are moved under it again."""
+
+CHASE_LENGTH_M = 8.15
+"""The chase camera keeps its distance for an aircraft up to this long, m; a longer one (the F-16) is
+followed from further back, in proportion to its length."""
 
 CAMERA_MODES = ("chase", "cockpit", "orbit", "free")
 """Camera modes of the per-browser dropdown (the first is the default)."""
@@ -281,7 +287,8 @@ class Viewer:
         )
         self.aircraft_key: str | None = None
         self.aircraft_note: str | None = None
-        self._build_aircraft(1.0)
+        self.aircraft: Any = None
+        self._build_aircraft(aircraft_mesh(None)[0])
         self._trail_handle: Any = None
         initial = self.server.initial_camera
         initial.up = scene.UP_VECTOR
@@ -290,14 +297,17 @@ class Viewer:
         initial.position = (-60.0, -40.0, -40.0)
         initial.look_at = (0.0, 0.0, 0.0)
 
-    def _build_aircraft(self, scale: float) -> None:
-        """(Re)build the aeroplane at ``scale``: a frame of fixed parts and a hinge frame per surface."""
+    def _build_aircraft(self, mesh: AircraftMesh) -> None:
+        """(Re)build the aeroplane: a frame of fixed parts and a hinge frame per control surface."""
         s = self.server.scene
-        self.aircraft_span_m = scale * SPAN_M
-        self.aircraft = s.add_frame("/aircraft", show_axes=False, scale=scale, visible=False)
+        if self.aircraft is not None:
+            self.aircraft.remove()  # the new mesh's parts need not have the old one's names
+        self.aircraft_mesh = mesh
+        self.aircraft_span_m = mesh.span_m
+        self.aircraft = s.add_frame("/aircraft", show_axes=False, visible=False)
         self._surfaces: list[tuple[Part, Any]] = []
         self._deflections_rad: dict[int, float] = {}
-        for part in aeroplane_parts():
+        for part in mesh.parts:
             path, vertices = f"/aircraft/{part.name}", part.vertices
             if part.hinge is not None:
                 hinge_frame = s.add_frame(
@@ -321,9 +331,7 @@ class Viewer:
         self.platform_note = None
         s = self.server.scene
         g = self.platform_geometry
-        self.platform = s.add_frame(
-            "/platform", show_axes=False, scale=platform_view.DISPLAY_SCALE, visible=False
-        )
+        self.platform = s.add_frame("/platform", show_axes=False, visible=False)
         self.platform_top = s.add_frame("/platform/top", show_axes=False)
         for path, part in (
             ("/platform/base", platform_view.base_plate(g)),
@@ -424,8 +432,8 @@ class Viewer:
             return
         if state.aircraft != self.aircraft_key:
             self.aircraft_key = state.aircraft
-            scale, self.aircraft_note = mesh_scale(state.aircraft)
-            self._build_aircraft(scale)
+            mesh, self.aircraft_note = aircraft_mesh(state.aircraft)
+            self._build_aircraft(mesh)
         previous = self.state
         if previous is not None and (state.t_ns < previous.t_ns or state.seq < previous.seq):
             # The sim restarted (or a new one took the run name): start a new flight path.
@@ -493,7 +501,7 @@ class Viewer:
         self.platform.position = where.position_m
         self.platform.wxyz = where.wxyz
         pose = np.array([*message.position_m, *message.euler_rad])
-        self.platform_top.position = pose[:3]
+        self.platform_top.position = platform_view.top_position(pose)
         self.platform_top.wxyz = scene.quaternion_from_euler(*pose[3:])
         used = platform_view.stroke_used(self.platform_geometry, message.leg_lengths_m)
         self.platform_legs.points = platform_view.leg_segments(self.platform_geometry, pose)
@@ -519,7 +527,8 @@ class Viewer:
 
     def _drive_cameras(self) -> None:
         state = self.state
-        scale = mesh_scale(self.aircraft_key)[0] if self.aircraft_key is not None else 1.0
+        mesh = self.aircraft_mesh
+        chase_scale = max(1.0, mesh.length_m / CHASE_LENGTH_M)
         for client_id, client in self.server.get_clients().items():
             camera = client.camera
             if camera.update_timestamp == 0.0:
@@ -537,12 +546,12 @@ class Viewer:
             self._applied_modes[client_id] = mode
             if mode == "cockpit":
                 eye, target = scene.cockpit_camera(
-                    state.position_ned_m, state.q_body_to_ned, np.asarray(scene.PILOT_EYE_BODY_M) * scale
+                    state.position_ned_m, state.q_body_to_ned, mesh.pilot_eye_m
                 )
             elif mode == "orbit" and not entering:
                 eye, target = scene.orbit_camera(state.position_ned_m, camera.position, camera.look_at)
             else:  # chase, and where an orbit starts
-                eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned)
+                eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned, scale=chase_scale)
             with client.atomic():
                 camera.position = eye
                 camera.look_at = target
@@ -609,6 +618,9 @@ class Viewer:
         if self.platform_geometry is not None:
             used = platform_view.stroke_used(self.platform_geometry, message.leg_lengths_m)
             rows.append(("stroke used", " ".join(f"{100 * u:.0f}%" for u in used)))
+            segments = np.asarray(self.platform_legs.points, dtype=np.float64)  # what the scene holds
+            drawn = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1) / platform_view.DISPLAY_SCALE
+            rows.append(("legs drawn", " ".join(f"{length:.3f}" for length in drawn) + " m"))
         x, y, z = (100.0 * c for c in message.position_m)
         roll, pitch, yaw = (math.degrees(a) for a in message.euler_rad)
         rows.append(("surge sway heave", f"{x:.1f} {y:.1f} {z:.1f} cm"))
