@@ -48,7 +48,7 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.gear import LandingGear, gear_forces
+from simulator.gear import LandingGear, gear_forces, point_height_m
 from simulator.messages import Controls
 from simulator.propulsion import FixedPitchPropeller, power_rate
 from simulator.rigid_body import (
@@ -396,10 +396,40 @@ def step(
     de, da, dr, thr = clamp_controls(model, controls)
     if air is None and brake == 0.0:
         rates = dynamics(model).rates
-        return rk4_step(lambda s: rates(s, de, da, dr, thr), x, dt_s)
-    rates_in_air = dynamics(model).rates_in_air
-    brake = min(max(brake, 0.0), 1.0)
-    return rk4_step(lambda s: rates_in_air(s, de, da, dr, thr, air, brake), x, dt_s)
+        f = lambda s: rates(s, de, da, dr, thr)  # noqa: E731
+    else:
+        rates_in_air = dynamics(model).rates_in_air
+        brake = min(max(brake, 0.0), 1.0)
+        f = lambda s: rates_in_air(s, de, da, dr, thr, air, brake)  # noqa: E731
+    substeps = _gear_substeps(model, x, dt_s)
+    if substeps == 1:
+        return rk4_step(f, x, dt_s)
+    h = dt_s / substeps
+    for _ in range(substeps):
+        x = rk4_step(f, x, h)
+    return x
+
+
+GEAR_STEP_MAX_S = 0.0025
+"""Longest RK4 step with a wheel on the ground, s. The tyres' friction ramp (full friction at
+``gear.V_SLIP_MPS`` of slip) is stiff: the side force of the C172's mains on their 1.35 m lever about
+the CG damps roll at ~175 1/s, coupled with the sideslip and yaw; RK4 at 100 Hz is unstable on it
+(the aircraft at rest creeps in a growing limit cycle, measured); at 200 Hz it rests to 1e-16 m/s. Near the ground, a step
+longer than this is split into equal substeps (the real-time default, 500 Hz, is not)."""
+GEAR_SUBSTEP_HEIGHT_M = 0.5
+"""The lowest wheel nearer the ground than this plus the distance the aircraft can fall in a step
+(|V| dt) substeps (m)."""
+
+
+def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
+    """How many RK4 substeps a step of ``dt_s`` takes: 1, or ⌈dt/``GEAR_STEP_MAX_S``⌉ near the ground."""
+    gear = landing_gear(model)
+    if gear is None or dt_s <= GEAR_STEP_MAX_S:
+        return 1
+    reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt_s
+    if min(point_height_m(x, leg.position_body_m) for leg in gear.legs) > reach:
+        return 1
+    return math.ceil(dt_s / GEAR_STEP_MAX_S - 1e-9)
 
 
 def landing_gear(model: AircraftModel) -> LandingGear | None:

@@ -96,6 +96,23 @@ def test_sits_at_rest_on_level_ground(name: str) -> None:
     assert max(abs(v) for v in x1[3:6]) < 1e-3
 
 
+@pytest.mark.parametrize("name", ["c172", "navion"])
+@pytest.mark.parametrize("rate_hz", [50, 100])
+def test_rests_at_low_loop_rates(name: str, rate_hz: int) -> None:
+    """At 50 and 100 Hz a step near the ground is split into RK4 substeps of at most
+    ``GEAR_STEP_MAX_S``: without them the tyres' stiff friction ramp made the C172 creep sideways in a
+    growing limit cycle (7 mm/s after 20 s at 100 Hz, 6 cm/s at 50 Hz; the Navion 7 cm/s at 50 Hz).
+    With them, 20 s at rest moves nothing (1e-9 m/s), and a step in the air is one RK4 step still."""
+    model, dt_s = load_aircraft(name), 1.0 / rate_hz
+    x = _at_rest(name)
+    for _ in range(20 * rate_hz):
+        x = airframe.step(model, x, IDLE, dt_s)
+    assert max(abs(v) for v in (*x[3:6], *x[10:13])) < 1e-9
+    assert airframe._gear_substeps(model, x, dt_s) == math.ceil(dt_s / airframe.GEAR_STEP_MAX_S - 1e-9)
+    aloft = (0.0, 0.0, -100.0, 50.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert airframe._gear_substeps(model, aloft, dt_s) == 1
+
+
 def _rolling(name: str, speed_mps: float) -> State:
     x = list(_at_rest(name))
     theta = quat_to_euler(tuple(x[6:10]))[1]
