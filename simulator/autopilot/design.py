@@ -10,7 +10,7 @@ loop               law (signs: see below)                      how its gain is c
 =================  ==========================================  ============================================
 pitch damper       δe += k_q q                                 root locus: short-period ζ = 0.75
 pitch attitude     δe += k_θ (1 + ω_θ/s)(θ − θ_c)              crossover 0.4 ω_sp (closed damper), ω_θ = ωc/5
-vertical speed     θ_c = k_vs (1 + ω_vs/s)(ḣ_c − ḣ)             crossover ωc_θ/3, ω_vs = ωc/5
+vertical speed     θ_c = k_vs (1 + ω_vs/s)(ḣ_c − ḣ) + ḣ_c/V     crossover ωc_θ/3, ω_vs = ωc/5
 altitude           ḣ_c = k_h (h_c − h), limited to the v/s      crossover ωc_vs/3
                    select (acquire), then hold
 auto-throttle      δt = k_v (1 + ω_v/s)(CAS_c − CAS)           crossover 0.25 rad/s, ω_v = ωc/4
@@ -47,6 +47,7 @@ The gains are scheduled over dynamic pressure (:class:`simulator.autopilot.eleme
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -72,7 +73,7 @@ _PM_DESIGN_DEG = 50.0
 _GM_DESIGN_DB = 8.0
 _PM_INNER_DEG = 47.0
 _GM_INNER_DB = 7.0
-_OMEGA = np.logspace(-3.0, 2.7, 700)
+_OMEGA = np.logspace(-3.0, 2.7, 400)
 """Frequency grid of the margin computations, rad/s."""
 
 PLANT_OUTPUTS = ("cas", "alpha", "beta", "p", "q", "r", "phi", "theta", "psi", "h", "h_dot", "y")
@@ -118,7 +119,7 @@ APPROACH = (
 """The approach configuration, checked on a 3 deg descent at the slowest design point."""
 
 GAIN_UNITS = {
-    "k_q": "rad/(rad/s)", "k_theta": "rad/rad", "wi_theta": "rad/s", "k_vs": "rad/(m/s)",
+    "k_q": "rad/(rad/s)", "k_theta": "rad/rad", "wi_theta": "rad/s", "k_vs": "rad/(m/s)", "k_ff": "rad/(m/s)",
     "wi_vs": "rad/s", "k_h": "(m/s)/m", "k_v": "1/(m/s)", "wi_v": "rad/s", "k_p": "rad/(rad/s)",
     "k_phi": "rad/rad", "wi_phi": "rad/s", "k_psi": "rad/rad", "k_r": "rad/(rad/s)",
     "k_beta": "rad/rad", "wi_beta": "rad/s", "k_y": "rad/m", "wi_y": "rad/s",
@@ -147,8 +148,11 @@ def blocks(g: dict[str, float]) -> dict[str, Block]:
     return {
         "pitch_damper": Block("elevator_q", (("q", 1.0),), (g["k_q"],)),
         "pitch": Block(
-            "elevator_theta", (("theta", 1.0), ("theta_cmd", -1.0)), *_pi(g["k_theta"], g["wi_theta"])
+            "elevator_theta",
+            (("theta", 1.0), ("theta_cmd", -1.0), ("theta_ff", -1.0)),
+            *_pi(g["k_theta"], g["wi_theta"]),
         ),
+        "vertical_speed_ff": Block("theta_ff", (("h_dot_cmd", 1.0), ("h_dot_cmd_gs", 1.0)), (g["k_ff"],)),
         "vertical_speed": Block(
             "theta_cmd",
             (("h_dot_cmd", 1.0), ("h_dot_cmd_gs", 1.0), ("h_dot", -1.0)),
@@ -165,6 +169,14 @@ def blocks(g: dict[str, float]) -> dict[str, Block]:
         "course": Block("psi_cmd", (("y", -1.0),), *_pi(g["k_y"], g["wi_y"])),
         "localiser": Block("psi_cmd_loc", (("y", -1.0),), *_pi(g["k_y"], g["wi_y"])),
     }  # fmt: skip
+
+
+def chosen(g: dict[str, float], names: Sequence[str]) -> dict[str, Block]:
+    """The blocks of the loops ``names`` with gains ``g``; the vertical-speed loop brings its
+    feedforward θ_ff = k_ff ḣ_c (k_ff = 1/V: the pitch change of a flight-path change at constant α)."""
+    every = blocks(g)
+    extra = ("vertical_speed_ff",) if "vertical_speed" in names else ()
+    return {n: every[n] for n in (*names, *extra)}
 
 
 _SURFACE = {
@@ -231,7 +243,8 @@ class StateSpace:
     d: np.ndarray
 
     def response(self, omega_radps: np.ndarray) -> np.ndarray:
-        """Frequency response of the SISO system at ``omega_radps`` (complex)."""
+        """Frequency response of the SISO system at ``omega_radps`` (complex), by a linear solve at
+        each frequency (exact for a defective A, e.g. the repeated integrators of ψ and y)."""
         n = self.a.shape[0]
         if n == 0:
             return np.full(omega_radps.shape, complex(self.d[0, 0]))
@@ -377,15 +390,20 @@ class Design:
 
     def schedule(self) -> GainSchedule:
         """The gains over dynamic pressure (Pa)."""
-        names = list(self.points[0].gains)
-        return GainSchedule(
-            "qbar_pa", [p.qbar_pa for p in self.points], {n: [p.gains[n] for p in self.points] for n in names}
-        )
+        return gain_schedule(self.points)
 
     @property
     def ok(self) -> bool:
         """Every loop meets its margins and every closed loop is stable."""
         return self.stable and all(loop.margins.ok for loop in self.loops)
+
+
+def gain_schedule(points: Sequence[DesignPoint]) -> GainSchedule:
+    """Every gain of ``points`` (by increasing q̄) scheduled over dynamic pressure, Pa."""
+    names = list(points[0].gains)
+    return GainSchedule(
+        "qbar_pa", [p.qbar_pa for p in points], {n: [p.gains[n] for p in points] for n in names}
+    )
 
 
 def _mode_root(poles: np.ndarray, near: complex) -> complex:
@@ -399,7 +417,7 @@ def _damping(root: complex) -> float:
 def _design_ok(plant: Plant, loops: dict[str, Block], new: str) -> bool:
     """The new loop has PM ≥ 50 deg and GM ≥ 8 dB, the loops inside it keep PM ≥ 47 deg, GM ≥ 7 dB."""
     closed = ClosedLoop(plant, loops)
-    for name in loops:
+    for name in (n for n in loops if n in LOOPS):
         m = margins(closed.broken_at(LOOPS[name]))
         pm, gm = (_PM_DESIGN_DEG, _GM_DESIGN_DB) if name == new else (_PM_INNER_DEG, _GM_INNER_DB)
         if m.phase_margin_deg < pm or m.gain_margin_db < gm:
@@ -413,11 +431,11 @@ def design_point(model: AircraftModel, trim_result: TrimResult) -> DesignPoint:
     lin = linearise(model, trim_result, "stability")
     v0 = math.hypot(*trim_result.state[3:6])
     g: dict[str, float] = dict.fromkeys(GAIN_UNITS, 0.0)
+    g["k_ff"] = 1.0 / v0
     targets: dict[str, float] = {}
 
     def loops(*names: str) -> dict[str, Block]:
-        all_blocks = blocks(g)
-        return {n: all_blocks[n] for n in names}
+        return chosen(g, names)
 
     def root_locus(loop: str, gain: str, start: complex, reached, k_max: float, *inner: str) -> complex:
         """Set ``gain`` to the smallest value on a log sweep (1e-3 .. k_max) at which the mode starting
@@ -531,9 +549,7 @@ def check(points: Sequence[DesignPoint], model: AircraftModel) -> tuple[list[Loo
         pass
     for point, trim_result, name, config in cases:
         plant = Plant.of(model, trim_result)
-        all_blocks = blocks(point.gains)
-        chosen = {n: all_blocks[n] for n in config}
-        closed = ClosedLoop(plant, chosen)
+        closed = ClosedLoop(plant, chosen(point.gains, config))
         if np.max(closed.eigenvalues().real) > 1e-6:
             stable = False
         where = f"{name} at {point.tas_mps:.1f} m/s"
@@ -550,10 +566,25 @@ def _score(m: Margins) -> float:
     return min(m.gain_margin_db / GM_REQUIRED_DB, m.phase_margin_deg / PM_REQUIRED_DEG)
 
 
+@functools.lru_cache(maxsize=16)
+def _gains_cached(
+    model: AircraftModel, altitude_m: float | None, tas_mps: float | None
+) -> tuple[DesignPoint, ...]:
+    points = (design_point(model, t) for t in design_points(model, altitude_m, tas_mps))
+    return tuple(sorted(points, key=lambda p: p.qbar_pa))
+
+
+def design_gains(
+    model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None
+) -> tuple[DesignPoint, ...]:
+    """The design points (gains at each, by increasing q̄) around ``tas_mps`` at ``altitude_m``
+    (defaults: the aircraft file's trim). Cached per model and condition: designing takes seconds."""
+    return _gains_cached(model, altitude_m, tas_mps)
+
+
 def design(model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None) -> Design:
     """Design the autopilot for ``model`` over its design points and check every loop's margins."""
-    points = tuple(design_point(model, t) for t in design_points(model, altitude_m, tas_mps))
-    points = tuple(sorted(points, key=lambda p: p.qbar_pa))
+    points = design_gains(model, altitude_m, tas_mps)
     reports, stable = check(points, model)
     return Design(model.key, points, tuple(reports), stable)
 
@@ -572,7 +603,9 @@ __all__ = [
     "StateSpace",
     "blocks",
     "design",
+    "design_gains",
     "design_point",
     "design_points",
+    "gain_schedule",
     "margins",
 ]
