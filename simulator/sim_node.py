@@ -1,7 +1,9 @@
 """The sim node: one fixed-rate loop that flies the airframe and publishes it on the bus.
 
-Per tick, in this order: take the latest valid pilot input, form the controls, publish the state the
-tick starts from (with the controls it applies), step the airframe by RK4; with a motion platform,
+Per tick, in this order: take the latest valid pilot input, form the controls, let the autopilot
+stage (:mod:`simulator.autopilot.stage`, once any autopilot request came) fly its modes from the tick's
+State, publish the state the tick starts from (with the controls it applies), step the airframe by
+RK4; with a motion platform,
 every N ticks the cueing stage (:mod:`simulator.cueing_stage`) drives it from the published State.
 Every ``1/stats_rate_hz`` the loop publishes its own figures (LoopStats). The state published at tick
 k has ``t_ns = k * dt_ns``.
@@ -36,6 +38,7 @@ import zenoh
 
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel, load_aircraft
+from simulator.autopilot.stage import AutopilotStage
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
@@ -44,6 +47,7 @@ from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
 from simulator.runway import Runway
 from simulator.trim import TrimResult, trim_straight_level
+from simulator.turbulence import gust_to_body
 from simulator.turbulence_command import TurbulenceSwitch
 from simulator.wind import SteadyWind, WindComponent, WindField
 
@@ -275,8 +279,15 @@ class SimNode:
             every = cueing_every_ticks(self.dt_ns, config.cueing_rate_hz)
             stage_args = (config.cueing, config.platform, self.dt_ns, every, session, run, self._event)
             self.cueing = CueingStage(*stage_args, lossless=config.mode == "fast")
+        self.autopilot = AutopilotStage(
+            config.autopilot_law, self.model, self.trim, self.dt_ns, config.runway, session, run, self._event,
+            lossless=config.mode == "fast",
+        )  # fmt: skip
+        self.autopilot.queue(config.autopilot, "configuration")  # builds the law (its design) now if any
+        self.autopilot.schedule(config.autopilot_schedule)
         handlers = {
             **self.control.handlers(),
+            "autopilot": self.autopilot.handle_request,
             "cueing": cueing_handler(self.cueing),
             "turbulence": self.turbulence.handler(),
         }
@@ -326,13 +337,15 @@ class SimNode:
 
     def _air(self, t_s: float, x: tuple[float, ...], tas_mps: float) -> airframe.AirMotion:
         """The air's motion this tick (once per tick, in this order): the wind at the height, then the
-        turbulence stepped at the height and the last tick's airspeed. Flat Earth: ground at d = 0."""
+        turbulence stepped at the height and the last tick's airspeed, turned into body axes from the
+        specification's (mean-wind axes near the ground). Flat Earth: ground at d = 0."""
         h_agl_m = -x[2]
         wind = self.wind.velocity_ned_mps(t_s, h_agl_m)
         generator = self.turbulence.generator
         if generator is None:
             return airframe.AirMotion(wind)
-        return airframe.AirMotion.from_gust(wind, generator.step(h_agl_m, tas_mps))
+        gust = gust_to_body(generator.step(h_agl_m, tas_mps), h_agl_m, x[6:10], wind)
+        return airframe.AirMotion.from_gust(wind, gust)
 
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
@@ -374,17 +387,25 @@ class SimNode:
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
                 self._event(tick, "reset", "airframe back at its start; pilot input forgotten")
+                self.autopilot.reset(tick)
+                self.autopilot.queue(config.autopilot, "configuration, after a reset")
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
             if (switched := self.turbulence.apply(tick)) is not None:
                 self._event(tick, "turbulence", switched)
             pacer.begin(tick)
-            controls = controls_from_pilot(model, trim_controls, self._pilot_input(tick, state))
+            pilot_input = self._pilot_input(tick, state)
+            controls = controls_from_pilot(model, trim_controls, pilot_input)
             air_start = time.perf_counter_ns()
             air = self._air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
             state = state_message(model, x, controls, tick, dt_ns, air, config.origin_lat_lon_deg)
+            if self.autopilot.law is not None:  # the autopilot flies from the tick's State
+                flown = self.autopilot.on_tick(tick, state, pilot_input, controls)
+                if flown is not controls:
+                    controls = flown
+                    state = state_message(model, x, controls, tick, dt_ns, air, config.origin_lat_lon_deg)
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:
@@ -431,3 +452,4 @@ class SimNode:
             queryable.undeclare()
         if self.cueing is not None:
             self.cueing.close()
+        self.autopilot.close()

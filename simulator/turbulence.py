@@ -25,9 +25,11 @@ same noise as w and v). The continuous filters are discretised exactly for white
 series has the continuous process's covariance at the sample instants; only aliasing near the Nyquist
 frequency differs from the spectra above.
 
-**Axes and signs.** u, v, w are gust velocities of the air (m/s) in body axes (MIL-F-8785C's
-convention above 2000 ft; below 1000 ft the specification aligns u with the mean wind and w with the
-vertical, which this module leaves to the caller). p, q, r are the air's angular velocity (rad/s):
+**Axes and signs.** The generator's u, v, w are gust velocities of the air (m/s) in the
+specification's axes: body axes above 2000 ft; below 1000 ft u along the mean wind, v horizontal to
+its right, w down; in between, :func:`gust_to_body` blends the two linearly in height, as the MathWorks
+blocks do [secondary]. :func:`gust_to_body` turns them into the body axes the airframe takes (calm air:
+u along the aircraft's horizontal heading). p, q, r are the air's angular velocity (rad/s, body axes):
 p = ∂w/∂y, q = −∂w/∂x, r = ∂v/∂x, so the aerodynamic velocity and rates are the body's minus the
 gust's. (MIL-F-8785C writes its q and r gust terms as +∂w/∂x and −∂v/∂x; the spectra are the same.)
 
@@ -60,6 +62,8 @@ from typing import Final, Literal, NamedTuple
 
 import numpy as np
 import scipy.linalg
+
+from simulator.rigid_body import rotate_ned_to_body
 
 Model = Literal["dryden", "von_karman"]
 Severity = Literal["light", "moderate", "severe"]
@@ -98,7 +102,8 @@ class Scales(NamedTuple):
 
 
 class Gust(NamedTuple):
-    """Gust velocities of the air in body axes (m/s) and the air's angular velocity (rad/s)."""
+    """Gust velocities of the air (m/s; the generator's in the specification's axes, see the module
+    docstring, :func:`gust_to_body` in body axes) and the air's angular velocity (rad/s, body axes)."""
 
     u_mps: float
     v_mps: float
@@ -106,6 +111,46 @@ class Gust(NamedTuple):
     p_radps: float
     q_radps: float
     r_radps: float
+
+
+LOW_ALTITUDE_FT: Final = 1000.0
+"""At and below this height the turbulence velocities are in mean-wind axes (MIL-F-8785C)."""
+HIGH_ALTITUDE_FT: Final = 2000.0
+"""At and above this height they are in body axes."""
+CALM_WIND_MPS: Final = 0.1
+"""Below this mean wind speed, the mean-wind axes take the aircraft's heading for the wind's direction."""
+
+
+def gust_to_body(
+    gust: Gust,
+    h_agl_m: float,
+    q_body_to_ned: tuple[float, float, float, float],
+    wind_ned_mps: tuple[float, float, float],
+) -> Gust:
+    """The generator's gust with its velocities in body axes (m/s), at height above ground ``h_agl_m``
+    (m), for the aircraft's attitude (unit quaternion body→NED, scalar first) and the mean wind (NED,
+    m/s). Below 1000 ft the gust's (u, v, w) are along (mean wind, horizontal right of it, down) and are
+    rotated into the body; above 2000 ft they are body axes already; in between, linear in height.
+    The rates are body axes at every height."""
+    blend = (h_agl_m / FT_M - LOW_ALTITUDE_FT) / (HIGH_ALTITUDE_FT - LOW_ALTITUDE_FT)
+    if blend >= 1.0:
+        return gust
+    wn, we = wind_ned_mps[0], wind_ned_mps[1]
+    speed = math.hypot(wn, we)
+    if speed < CALM_WIND_MPS:  # no mean wind: its axes along the aircraft's heading
+        qw, qx, qy, qz = q_body_to_ned
+        wn, we = 1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy + qw * qz)  # body x in NED, horizontal
+        speed = math.hypot(wn, we)
+        if speed < 1e-9:  # nose straight up or down: any horizontal direction will do
+            wn, we, speed = 1.0, 0.0, 1.0
+    cn, ce = wn / speed, we / speed
+    u, v, w = gust.u_mps, gust.v_mps, gust.w_mps
+    low = rotate_ned_to_body(q_body_to_ned, (u * cn - v * ce, u * ce + v * cn, w))
+    b = max(blend, 0.0)
+    return Gust(
+        (1.0 - b) * low[0] + b * u, (1.0 - b) * low[1] + b * v, (1.0 - b) * low[2] + b * w,
+        gust.p_radps, gust.q_radps, gust.r_radps,
+    )  # fmt: skip
 
 
 def _low_altitude(h_ft: float, severity: Severity) -> Scales:
@@ -125,12 +170,12 @@ def _high_altitude(h_ft: float, model: Model, severity: Severity) -> Scales:
 def scales(h_m: float, model: Model, severity: Severity) -> Scales:
     """Intensities and scale lengths of MIL-F-8785C at height ``h_m`` above ground (see the module)."""
     h_ft = max(h_m / FT_M, MIN_HEIGHT_FT)
-    if h_ft <= 1000.0:
+    if h_ft <= LOW_ALTITUDE_FT:
         return _low_altitude(h_ft, severity)
-    if h_ft >= 2000.0:
+    if h_ft >= HIGH_ALTITUDE_FT:
         return _high_altitude(h_ft, model, severity)
-    low, high = _low_altitude(1000.0, severity), _high_altitude(2000.0, model, severity)
-    f = (h_ft - 1000.0) / 1000.0
+    low, high = _low_altitude(LOW_ALTITUDE_FT, severity), _high_altitude(HIGH_ALTITUDE_FT, model, severity)
+    f = (h_ft - LOW_ALTITUDE_FT) / (HIGH_ALTITUDE_FT - LOW_ALTITUDE_FT)
     return Scales(*(a + f * (b - a) for a, b in zip(low, high, strict=True)))
 
 

@@ -23,7 +23,17 @@ import pytest
 from scipy import signal
 
 from simulator import turbulence
-from simulator.turbulence import FT_M, KT_MPS, Turbulence, TurbulenceConfig, scales, spectrum
+from simulator.rigid_body import euler_to_quat, rotate_ned_to_body
+from simulator.turbulence import (
+    FT_M,
+    KT_MPS,
+    Gust,
+    Turbulence,
+    TurbulenceConfig,
+    gust_to_body,
+    scales,
+    spectrum,
+)
 
 H_M, V_MPS, B_M, DT_S = 100.0, 50.0, 10.0, 0.02
 COMPONENTS = "uvwpqr"
@@ -143,3 +153,23 @@ def test_bad_configuration_and_inputs() -> None:
         spectrum("dryden", "x", np.ones(1), scales(100.0, "dryden", "light"), 50.0, 10.0)
     # At rest on the ground the generator still runs (airspeed held at 1 m/s).
     assert all(math.isfinite(v) for v in gen.step(0.0, 0.0))
+
+
+def test_gust_axes_mean_wind_below_1000_ft_body_above_2000_ft() -> None:
+    """Heading north, pitched up 10°, in a wind blowing towards the west (from the east): at 500 ft the
+    gust's u (along the mean wind) is the air moving west, i.e. to the aircraft's left (−y body), its v
+    (right of the wind: north) lies along the body x, pitched, and w (down) along body z, pitched; at
+    3000 ft the gust is body axes unchanged; at 1500 ft halfway between; the rates never change. In calm
+    air the mean-wind axes follow the heading (here: body x horizontal)."""
+    q = euler_to_quat(0.0, math.radians(10.0), 0.0)
+    gust = Gust(1.0, 2.0, 3.0, 0.1, 0.2, 0.3)
+    west_wind = (0.0, -10.0, 0.0)
+    low = gust_to_body(gust, 500 * FT_M, q, west_wind)
+    expected = rotate_ned_to_body(q, (2.0, -1.0, 3.0))  # u west, v north, w down
+    assert low[:3] == pytest.approx(expected, abs=1e-12)
+    assert low[3:] == gust[3:]
+    assert gust_to_body(gust, 3000 * FT_M, q, west_wind) == gust
+    mid = gust_to_body(gust, 1500 * FT_M, q, west_wind)
+    assert mid[:3] == pytest.approx([(a + b) / 2 for a, b in zip(expected, gust[:3], strict=True)], abs=1e-12)
+    calm = gust_to_body(gust, 500 * FT_M, q, (0.0, 0.0, 0.0))
+    assert calm[:3] == pytest.approx(rotate_ned_to_body(q, (1.0, 2.0, 3.0)), abs=1e-12)
