@@ -12,7 +12,9 @@ other variable is an input whose default is its initialValue (0 when none). minV
 clamp a variable wherever it is set. The calculations are ordered by their dependencies
 (topological sort; a cycle is an error) and :meth:`DaveMLModel.compile` emits one Python function
 that runs just the calculations the requested outputs need, as straight-line code over local
-variables, with table look-ups as closures (see :mod:`simulator.daveml.tables`).
+variables. Linear gridded tables are interpolated inline: each breakpoint set is located once per
+input and clip interval, and the tables over the same located axes share one cell fetch (see
+:mod:`simulator.daveml.tables`); other tables are closures.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+from bisect import bisect_right
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,10 +71,12 @@ class CheckCase:
 
 @dataclass(frozen=True)
 class _Node:
-    """How one computed variable gets its value: Python expression over variables and tables."""
+    """How one computed variable gets its value: a Python expression over variables and table
+    closures, or (``grid`` set, ``expression`` empty) a linear grid over the variables ``reads``."""
 
     expression: str
     reads: tuple[str, ...]
+    grid: tables.LinearGrid | None = None
 
 
 def _describe(element: ET.Element) -> str:
@@ -252,7 +257,7 @@ class DaveMLModel:
                     self.source, where, problem or f"{len(bp)} breakpoints but {len(values)} values"
                 )
             axes = self._axes(element, [simple_in], [bp])
-            table = tables.gridded([bp], values, axes)
+            table = tables.linear_grid([bp], values, axes) or tables.gridded([bp], values, axes)
         else:
             if dependent is None:
                 raise DaveMLError(self.source, where, "missing <dependentVarRef>")
@@ -265,6 +270,9 @@ class DaveMLModel:
             table = self._table(element, definition[0], refs, top_gridded, top_ungridded)
         for var_id in [*inputs, output]:
             self._check_var(var_id, element, "function")
+        if isinstance(table, tables.LinearGrid):
+            self._define(output, _Node("", tuple(inputs), table), element)
+            return
         name = f"_t{len(self._tables)}"
         self._tables[name] = table
         args = ", ".join(self._local_name(v) for v in inputs)
@@ -272,7 +280,7 @@ class DaveMLModel:
 
     def _table(
         self, function: ET.Element, spec: ET.Element, refs: list, top_gridded: dict, top_ungridded: dict
-    ) -> Callable:
+    ) -> tables.LinearGrid | Callable:
         tag = local(spec.tag)
         if tag == "griddedTableRef":
             spec = top_gridded.get(spec.get("gtID"))
@@ -306,7 +314,8 @@ class DaveMLModel:
                     f"table size mismatch: {len(data)} values for breakpoints "
                     f"{' x '.join(str(len(bp)) for bp in bps)} = {size}",
                 )
-            return tables.gridded(bps, data, self._axes(function, refs, bps))
+            axes = self._axes(function, refs, bps)
+            return tables.linear_grid(bps, data, axes) or tables.gridded(bps, data, axes)
         if tag == "ungriddedTableDef":
             rows = [_numbers(p.text, self.source, spec) for p in self._iter(spec, "dataPoint")]
             if not rows or any(len(row) != len(refs) + 1 for row in rows):
@@ -315,12 +324,19 @@ class DaveMLModel:
                     where,
                     f"every <dataPoint> needs {len(refs)} independent values and one result",
                 )
+            points, values, axes = (
+                [row[:-1] for row in rows],
+                [row[-1] for row in rows],
+                self._axes(function, refs, None),
+            )
+            if len(refs) > 1:
+                return tables.ungridded(points, values, axes)
             try:
-                return tables.ungridded(
-                    [row[:-1] for row in rows], [row[-1] for row in rows], self._axes(function, refs, None)
-                )
+                bp, values = tables.sorted_points(points, values)
             except ValueError as error:
                 raise DaveMLError(self.source, where, str(error)) from error
+            grid = tables.linear_grid([bp], values, axes)
+            return grid if grid is not None else tables.gridded([bp], values, axes)
         raise DaveMLError(self.source, where, "unsupported function definition")
 
     def _topological_order(self) -> list[str]:
@@ -443,13 +459,18 @@ class DaveMLModel:
             if var_id in needed:
                 value = given.get(var_id, repr(self.default(var_id)))
                 lines.append(f"    {self._local_name(var_id)} = {self._clamped(var_id, value)}")
-        for var_id in self._order:
-            if var_id in needed:
-                expression = self._clamped(var_id, self._nodes[var_id].expression)
-                lines.append(f"    {self._local_name(var_id)} = {expression}")
+        order = [v for v in self._order if v in needed]
+        grids = _GridCode({v: self._nodes[v] for v in order if self._nodes[v].grid}, self._local_name)
+        for var_id in order:
+            node = self._nodes[var_id]
+            expression = node.expression
+            if node.grid is not None:
+                statements, expression = grids.source(var_id)
+                lines.extend(f"    {line}" for line in statements)
+            lines.append(f"    {self._local_name(var_id)} = {self._clamped(var_id, expression)}")
         names = [self._local_name(v) for v in outputs]
         lines.append(f"    return ({', '.join(names)}{',' if len(names) == 1 else ''})")
-        namespace: dict[str, object] = {**HELPERS, **self._tables}
+        namespace: dict[str, object] = {**HELPERS, **self._tables, **grids.namespace}
         exec(compile("\n".join(lines), f"<daveml {self.source}>", "exec"), namespace)
         compiled = namespace["_compiled"]
         self._compiled[key] = compiled  # type: ignore[assignment]
@@ -465,6 +486,81 @@ class DaveMLModel:
         everything = tuple(self.variables)
         result = self.compile(names, everything)(*(float(values[n]) for n in names))
         return {var_id: float(value) for var_id, value in zip(everything, result, strict=True)}
+
+
+class _GridCode:
+    """The linear-grid look-ups of one generated function.
+
+    ``nodes`` (output varID → node with a grid, in the order the code computes them) are grouped by
+    their located axes (breakpoints, input, clip interval): each axis is located once, before the
+    first table that needs it, and each group's cell is fetched once, as one tuple holding every
+    member's numbers. :attr:`namespace` holds the data the code refers to.
+    """
+
+    def __init__(self, nodes: Mapping[str, _Node], local_name: Callable[[str], str]) -> None:
+        self.namespace: dict[str, object] = {"_bisect": bisect_right}
+        self._local_name = local_name
+        self._nodes = nodes
+        self._axes: dict[tuple, tuple[str, str]] = {}  # axis key -> (index, weight) local names
+        self._emitted: set[tuple] = set()
+        groups: dict[tuple, list[str]] = {}
+        for var_id, node in nodes.items():
+            groups.setdefault(self._group_key(node), []).append(var_id)
+        self._coefficients: dict[str, list[str]] = {}  # output varID -> names of its cell's numbers
+        self._group_of: dict[str, tuple[tuple, str]] = {}  # output varID -> (group key, fetch statement)
+        self._temporaries = 0
+        for g, (key, members) in enumerate(groups.items()):
+            names: list[str] = []
+            for var_id in members:
+                size = len(nodes[var_id].grid.cells[0])  # type: ignore[union-attr]
+                self._coefficients[var_id] = [f"_c{g}_{len(names) + m}" for m in range(size)]
+                names += self._coefficients[var_id]
+            cells = zip(*(nodes[v].grid.cells for v in members), strict=True)  # type: ignore[union-attr]
+            self.namespace[f"_g{g}"] = tuple(sum(cell, ()) for cell in cells)
+            fetch = f"{', '.join(names)}, = _g{g}[{{}}]"
+            for var_id in members:
+                self._group_of[var_id] = (key, fetch)
+
+    @staticmethod
+    def _group_key(node: _Node) -> tuple:
+        grid = node.grid
+        assert grid is not None
+        return tuple(
+            (bp, var_id, axis.low, axis.high)
+            for bp, var_id, axis in zip(grid.breakpoints, node.reads, grid.axes, strict=True)
+        )
+
+    def _temporary(self) -> str:
+        self._temporaries += 1
+        return f"_a{self._temporaries}"
+
+    def source(self, var_id: str) -> tuple[list[str], str]:
+        """(statements to run first, expression) of the value of the grid that computes ``var_id``."""
+        key, fetch = self._group_of[var_id]
+        grid = self._nodes[var_id].grid
+        assert grid is not None
+        lines = []
+        for axis_key, axis, segments in zip(key, grid.axes, grid.segments, strict=True):
+            if axis_key not in self._axes:
+                a = len(self._axes)
+                self._axes[axis_key] = (f"_i{a}", f"_w{a}")
+                self.namespace[f"_p{a}"], self.namespace[f"_s{a}"] = list(axis_key[0]), segments
+                names = (f"_p{a}", f"_s{a}", *self._axes[axis_key])
+                lines.append(tables.locate_source(self._local_name(axis_key[1]), axis, axis_key[0], names))
+        if key not in self._emitted:
+            self._emitted.add(key)
+            index, stride = [], 1
+            for axis_key in reversed(key):
+                index.append(
+                    self._axes[axis_key][0] if stride == 1 else f"{stride} * {self._axes[axis_key][0]}"
+                )
+                stride *= len(axis_key[0]) - 1
+            lines.append(fetch.format(" + ".join(reversed(index))))
+        weights = [self._axes[axis_key][1] for axis_key in key]
+        statements, expression = tables.interpolation_source(
+            self._coefficients[var_id], weights, self._temporary
+        )
+        return lines + statements, expression
 
 
 def parse_daveml(text: str | bytes, source: str = "<string>") -> DaveMLModel:

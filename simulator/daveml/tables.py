@@ -1,8 +1,13 @@
-"""Table look-up closures for DAVE-ML functions: gridded (multilinear) and ungridded tables.
+"""Gridded and ungridded DAVE-ML tables: inline code for linear grids, closures for the rest.
 
-Every factory returns a plain Python callable of the independent variables. Gridded tables are
-flat lists in row-major order (the last breakpoint set varies fastest, as DAVE-ML stores them) and
-are searched with :func:`bisect.bisect_right`; no numpy is touched per call.
+A gridded table whose every axis interpolates linearly over two or more breakpoints becomes a
+:class:`LinearGrid`, which :meth:`simulator.daveml.model.DaveMLModel.compile` writes into the
+generated code: each (breakpoint set, input, clip interval) is located once per evaluation
+(:func:`locate_source`, :func:`bisect.bisect_right`), and every table over the same located axes reads
+its cell's precomputed values and differences from one shared tuple (:func:`interpolation_source`).
+The arithmetic is the same, operation for operation, as interpolating from the raw data. Any other
+table is a plain Python callable of the independent variables (:func:`gridded`, :func:`ungridded`).
+Gridded data are row-major (the last breakpoint set varies fastest, as DAVE-ML stores them).
 
 Each independent variable carries an :class:`Axis`: its breakpoints, the interval it is clipped to
 before the look-up (the ``min``/``max`` attributes; when ``extrapolate`` does not allow a side, that
@@ -67,18 +72,96 @@ def _locate(bp: Sequence[float], x: float, mode: str) -> tuple[int, float]:
     return i, 1.0 if t >= 0.5 else 0.0  # discrete: nearest breakpoint
 
 
+@dataclass(frozen=True)
+class LinearGrid:
+    """A gridded table, linear along every axis, laid out for inline interpolation.
+
+    ``segments[k]`` holds, per segment of axis k, its lower breakpoint and width. ``cells[m]`` holds,
+    for the m-th cell (segment indices row-major), the value at the cell's lower end of the last axis
+    and the difference to its upper end, for each corner of the other axes (row-major, lower first):
+    ``(v, dv, v', dv', ...)``, ``2**n`` numbers for n axes.
+    """
+
+    breakpoints: tuple[tuple[float, ...], ...]
+    axes: tuple[Axis, ...]
+    segments: tuple[tuple[tuple[float, float], ...], ...]
+    cells: tuple[tuple[float, ...], ...]
+
+
+def linear_grid(
+    breakpoints: Sequence[Sequence[float]], data: Sequence[float], axes: Sequence[Axis]
+) -> LinearGrid | None:
+    """The :class:`LinearGrid` of row-major ``data``, or None unless every axis is linear with two or
+    more breakpoints (those tables are :func:`gridded` closures)."""
+    bps = tuple(tuple(map(float, bp)) for bp in breakpoints)
+    if any(a.interpolation != "linear" for a in axes) or any(len(bp) < 2 for bp in bps):
+        return None
+    values = list(map(float, data))
+    strides = [math.prod(len(bp) for bp in bps[k + 1 :]) for k in range(len(bps))]
+    corners = list(itertools.product((0, 1), repeat=len(bps) - 1))
+    cells = []
+    for cell in itertools.product(*(range(len(bp) - 1) for bp in bps)):
+        coefficients: list[float] = []
+        for corner in corners:
+            base = sum((i + c) * stride for i, c, stride in zip(cell, corner, strides, strict=False))
+            base += cell[-1]
+            coefficients += (values[base], values[base + 1] - values[base])
+        cells.append(tuple(coefficients))
+    segments = tuple(tuple((b0, b1 - b0) for b0, b1 in itertools.pairwise(bp)) for bp in bps)
+    return LinearGrid(bps, tuple(axes), segments, tuple(cells))
+
+
+def locate_source(x: str, axis: Axis, breakpoints: Sequence[float], names: tuple[str, str, str, str]) -> str:
+    """Python statements (one line) locating the input named ``x`` on an axis of ``breakpoints``
+    clipped to ``axis``. ``names`` = (breakpoint list, its :attr:`LinearGrid.segments`, segment index,
+    weight): the list names are looked up in the generated code's namespace (with ``_bisect`` =
+    :func:`bisect.bisect_right`); the index and weight (of the segment's upper breakpoint) are set."""
+    bp, segments, i, t = names
+    clipped = x
+    if axis.high < math.inf:
+        clipped = f"{axis.high!r} if {x} > {axis.high!r} else {x}"
+    if axis.low > -math.inf:
+        clipped = f"{axis.low!r} if {x} < {axis.low!r} else ({clipped})"
+    last = len(breakpoints) - 2
+    # bisect gives -1 below the first breakpoint (when extrapolating), and n - 1 from the last one up
+    # and for NaN (whose weight is then NaN)
+    index = f"({last} if {i} > {last} else {i})"
+    if not axis.low >= breakpoints[0]:
+        index = f"0 if {i} < 0 else {index}"
+    return (
+        f"_x = {clipped}; {i} = _bisect({bp}, _x) - 1; {i} = {index}; "
+        f"_b, _h = {segments}[{i}]; {t} = (_x - _b) / _h"
+    )
+
+
+def interpolation_source(
+    coefficients: Sequence[str], weights: Sequence[str], temporary: Callable[[], str]
+) -> tuple[list[str], str]:
+    """(statements, expression) interpolating a :class:`LinearGrid` cell whose numbers are named
+    ``coefficients`` at the axes' ``weights``; ``temporary()`` gives a fresh local name.
+
+    Along the last axis ``v + t dv``, then pairwise ``a + t (b - a)`` axis by axis towards the first:
+    the arithmetic of :func:`gridded` for one and two axes, exactly."""
+    last = weights[-1]
+    values = [f"{v} + {last} * {dv}" for v, dv in zip(coefficients[::2], coefficients[1::2], strict=True)]
+    lines: list[str] = []
+    for weight in reversed(weights[:-1]):
+        names = []
+        for value in values:
+            names.append(temporary())
+            lines.append(f"{names[-1]} = {value}")
+        values = [f"{a} + {weight} * ({b} - {a})" for a, b in zip(names[::2], names[1::2], strict=True)]
+    return lines, values[0]
+
+
 def gridded(breakpoints: Sequence[Sequence[float]], data: Sequence[float], axes: Sequence[Axis]) -> Callable:
-    """Callable ``f(x1, ..., xn)`` interpolating the row-major ``data`` over ``breakpoints``."""
+    """Callable ``f(x1, ..., xn)`` interpolating the row-major ``data`` over ``breakpoints`` with each
+    axis's own interpolation (linear tables are better compiled from :func:`linear_grid`)."""
     bps = [list(map(float, bp)) for bp in breakpoints]
     values = list(map(float, data))
     lows = [a.low for a in axes]
     highs = [a.high for a in axes]
     modes = [a.interpolation for a in axes]
-    linear = all(m == "linear" for m in modes) and all(len(bp) > 1 for bp in bps)
-    if linear and len(bps) == 1:
-        return _linear_1d(bps[0], values, lows[0], highs[0])
-    if linear and len(bps) == 2:
-        return _linear_2d(bps[0], bps[1], values, lows, highs)
     strides = [1] * len(bps)
     for k in range(len(bps) - 2, -1, -1):
         strides[k] = strides[k + 1] * len(bps[k + 1])
@@ -111,55 +194,22 @@ def gridded(breakpoints: Sequence[Sequence[float]], data: Sequence[float], axes:
     return table
 
 
-def _linear_1d(bp: list[float], v: list[float], low: float, high: float) -> Callable[[float], float]:
-    last = len(bp) - 2
-
-    def table(x: float) -> float:
-        x = low if x < low else (high if x > high else x)
-        i = bisect_right(bp, x) - 1
-        i = 0 if i < 0 else (last if i > last else i)
-        b0 = bp[i]
-        v0 = v[i]
-        return v0 + (x - b0) / (bp[i + 1] - b0) * (v[i + 1] - v0)
-
-    return table
-
-
-def _linear_2d(
-    bp1: list[float], bp2: list[float], v: list[float], lows: list[float], highs: list[float]
-) -> Callable[[float, float], float]:
-    last1, last2, n2 = len(bp1) - 2, len(bp2) - 2, len(bp2)
-    low1, low2, high1, high2 = lows[0], lows[1], highs[0], highs[1]
-
-    def table(x: float, y: float) -> float:
-        x = low1 if x < low1 else (high1 if x > high1 else x)
-        y = low2 if y < low2 else (high2 if y > high2 else y)
-        i = bisect_right(bp1, x) - 1
-        i = 0 if i < 0 else (last1 if i > last1 else i)
-        j = bisect_right(bp2, y) - 1
-        j = 0 if j < 0 else (last2 if j > last2 else j)
-        b = bp1[i]
-        t = (x - b) / (bp1[i + 1] - b)
-        b = bp2[j]
-        s = (y - b) / (bp2[j + 1] - b)
-        k = i * n2 + j
-        a0 = v[k] + s * (v[k + 1] - v[k])
-        k += n2
-        a1 = v[k] + s * (v[k + 1] - v[k])
-        return a0 + t * (a1 - a0)
-
-    return table
+def sorted_points(
+    points: Sequence[Sequence[float]], values: Sequence[float]
+) -> tuple[list[float], list[float]]:
+    """(breakpoints, values) of a one-dimensional ungridded table, in increasing order; ValueError
+    for a repeated independent value."""
+    order = sorted(range(len(values)), key=lambda k: points[k][0])
+    bp = [float(points[k][0]) for k in order]
+    if any(b1 <= b0 for b0, b1 in itertools.pairwise(bp)):
+        raise ValueError("repeated independent value in a one-dimensional ungridded table")
+    return bp, [float(values[k]) for k in order]
 
 
 def ungridded(points: Sequence[Sequence[float]], values: Sequence[float], axes: Sequence[Axis]) -> Callable:
-    """Callable over scattered points: piecewise linear in 1-D; in n-D linear on the Delaunay
-    triangulation of the points, and the nearest point's value outside their convex hull."""
-    if len(axes) == 1:
-        order = sorted(range(len(values)), key=lambda k: points[k][0])
-        bp = [float(points[k][0]) for k in order]
-        if any(b1 <= b0 for b0, b1 in itertools.pairwise(bp)):
-            raise ValueError("repeated independent value in a one-dimensional ungridded table")
-        return _linear_1d(bp, [float(values[k]) for k in order], axes[0].low, axes[0].high)
+    """Callable over scattered points in two or more dimensions: linear on the Delaunay triangulation
+    of the points, and the nearest point's value outside their convex hull (one dimension is a
+    :func:`linear_grid` over :func:`sorted_points`)."""
     import numpy as np  # only at build time
     from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
 
