@@ -440,12 +440,10 @@ class RoundEarthTrim:
 def _transport_radps(lat_rad: float, h_m: float, v_ned_mps: tuple[float, float, float]) -> tuple:
     """Angular velocity of local-level NED relative to inertial space, in NED (rad/s): Earth rate +
     transport rate over the WGS-84 ellipsoid (meridian radius M, prime-vertical radius N)."""
-    from simulator.earth import A_M, E2, OMEGA_E_RADPS
+    from simulator.earth import OMEGA_E_RADPS, radii_of_curvature_m
 
     s = math.sin(lat_rad)
-    w = 1.0 - E2 * s * s
-    n_radius = A_M / math.sqrt(w)
-    m_radius = A_M * (1.0 - E2) / w**1.5
+    m_radius, n_radius = radii_of_curvature_m(lat_rad)
     vn, ve, _ = v_ned_mps
     return (
         OMEGA_E_RADPS * math.cos(lat_rad) + ve / (n_radius + h_m),
