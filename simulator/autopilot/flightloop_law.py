@@ -22,8 +22,13 @@ Modes (one per axis group; engaging a mode of a group drops the other of that gr
   :class:`simulator.runway.Runway`, so the loop gain does not grow as the runway nears.
 
 A mode engaged without a target holds the value the aircraft has when it engages. Every element starts
-where the surface (or command) is at engagement, so nothing jumps. Targets out of their range are
-refused with the range (:class:`~simulator.autopilot.law.AutopilotError`), via
+where its surface (or command) is at engagement, its integral holding the difference, so a mode
+engaged at the present value moves nothing and a new target moves the surface by the loop's
+proportional part, no more; a mode changing within an axis (vertical speed to altitude, altitude to
+glide slope) keeps the inner loops' states. The course and localiser loops start their integral at
+zero (the intercept follows from the deviation; the bank command is rate limited).
+
+Targets out of their range are refused with the range (:class:`~simulator.autopilot.law.AutopilotError`), via
 :class:`~simulator.autopilot.modeset.ModeSet`; cas_mps is limited to the design points' range, altitude
 to ±3000 m of the design altitude.
 
@@ -41,7 +46,7 @@ from simulator.autopilot.elements import PID, RateLimiter, Washout, clamp
 from simulator.autopilot.modeset import ModeSet, ModeSpec
 from simulator.messages import AutopilotRequest, Controls, State
 from simulator.runway import Runway
-from simulator.trim import TrimResult
+from simulator.trim import TrimError, TrimResult
 
 INTERCEPT_MAX_RAD = math.radians(30.0)
 """Largest intercept angle of the course and localiser loops, rad."""
@@ -68,7 +73,8 @@ def wrap_pi(angle_rad: float) -> float:
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _mode_set(model: AircraftModel, trim: TrimResult, cas_range: tuple[float, float]) -> ModeSet:
+def _mode_set(trim: TrimResult, cas_range: tuple[float, float]) -> ModeSet:
+    """The modes and their target ranges around the design trim ``trim``."""
     v0 = math.hypot(*trim.state[3:6])
     h0 = -trim.state[2]
     vs_max = VS_MAX_PER_TAS * v0
@@ -108,20 +114,25 @@ def _mode_set(model: AircraftModel, trim: TrimResult, cas_range: tuple[float, fl
 class FlightloopLaw:
     """The "flightloop" control law for one aircraft, loop step ``dt_s`` (s), runway ``runway``.
 
-    ``trim`` is the run's trim: the design points are spread around its airspeed at its altitude.
+    ``trim`` is the run's start: the design points are spread around its airspeed at its altitude (or
+    around the aircraft file's trim when none trims there, e.g. a start on the ground).
     """
 
     name = "flightloop"
 
     def __init__(self, model: AircraftModel, trim: TrimResult, dt_s: float, runway: Runway) -> None:
-        points = design_gains(model, -trim.state[2], math.hypot(*trim.state[3:6]))
+        try:
+            points = design_gains(model, -trim.state[2], math.hypot(*trim.state[3:6]))
+        except TrimError:  # the run starts where no design point trims (on the ground): the file's
+            points = design_gains(model)
         self.schedule = gain_schedule(points)
+        centre = points[len(points) // 2].trim
         self.model = model
         self.runway = runway
         self.dt_s = dt_s
         cas_range = (min(p.cas_mps for p in points), max(p.cas_mps for p in points))
-        self.modeset = _mode_set(model, trim, cas_range)
-        v0 = math.hypot(*trim.state[3:6])
+        self.modeset = _mode_set(centre, cas_range)
+        v0 = math.hypot(*centre.state[3:6])
         self.vs_max = VS_MAX_PER_TAS * v0
         self.vs_select_default = VS_SELECT_PER_TAS * v0
         de, da = model.elevator_max_rad, model.aileron_max_rad
@@ -327,34 +338,23 @@ class FlightloopLaw:
         if pitch is not None and (pitch != old_pitch or pitch in new):
             theta_cmd = theta if old_pitch is None else self._theta_cmd
             if old_pitch is None:
-                self.theta_pid.set_gains(g["k_theta"], g["k_theta"] * g["wi_theta"], 0.0)
-                self.theta_pid.reset(controls.elevator_rad - g["k_q"] * q, theta - theta_cmd)
-            if pitch != "pitch_hold":
-                self.vs_pid.set_gains(g["k_vs"], g["k_vs"] * g["wi_vs"], 0.0)
-                h_dot_cmd = self._h_dot_cmd(pitch, state, g)
-                self.vs_pid.reset(theta_cmd - g["k_ff"] * h_dot_cmd, h_dot_cmd + state.v_ned_mps[2])
+                self.theta_pid.reset(controls.elevator_rad - g["k_q"] * q, 0.0)
+            if pitch != "pitch_hold" and old_pitch in (None, "pitch_hold"):
+                # θ_c stays where it is for ḣ_c = ḣ: the vertical-speed loop's integral takes the rest
+                self.vs_pid.reset(theta_cmd + g["k_ff"] * state.v_ned_mps[2], 0.0)
             self._theta_cmd = theta_cmd
         roll = next(self._roll_flying(), None)
         if roll is not None and old_roll is None:
-            self.roll_pid.set_gains(g["k_phi"], g["k_phi"] * g["wi_phi"], 0.0)
             self.roll_pid.reset(controls.aileron_rad - g["k_p"] * p, 0.0)
             self.bank_rate.reset(state.euler_rad[0])
         if roll in ("course", "localiser") and (roll != old_roll or roll in new):
-            self._reset_course(roll, state, g)
+            self.course_pid.reset(0.0, 0.0)  # the intercept starts from the deviation alone
         if "yaw_damper" in new:
             self.washout.reset(0.0, r)
         if "turn_coordination" in new:
-            self.beta_pid.set_gains(g["k_beta"], g["k_beta"] * g["wi_beta"], 0.0)
-            self.beta_pid.reset(0.0, -state.beta_rad)
+            self.beta_pid.reset(0.0, 0.0)
         if "cas_hold" in new:
-            self.cas_pid.set_gains(g["k_v"], g["k_v"] * g["wi_v"], 0.0)
-            self.cas_pid.reset(controls.throttle, targets["cas_mps"] - _cas(state))
-
-    def _reset_course(self, mode: str, state: State, g: dict[str, float]) -> None:
-        """Start the course loop commanding the present heading (bumpless), within the intercept."""
-        course, across = self._course_line(mode, state)
-        self.course_pid.set_gains(g["k_y"], g["k_y"] * g["wi_y"], 0.0)
-        self.course_pid.reset(wrap_pi(state.euler_rad[2] - course), -across)
+            self.cas_pid.reset(controls.throttle, 0.0)
 
     def _h_dot_cmd(self, mode: str, state: State, g: dict[str, float]) -> float:
         """The vertical speed the pitch mode asks for, m/s (+ up); altitude captures happen here."""
@@ -400,8 +400,6 @@ class FlightloopLaw:
             self._engaged = tuple(m for m in self._engaged if m not in PITCH_MODES[:3])
             self._targets.pop("altitude_m", None)
             self._targets.pop("pitch_rad", None)
-            h_dot_cmd = self._h_dot_cmd("glide_slope", state, g)
-            self.vs_pid.reset(self._theta_cmd - g["k_ff"] * h_dot_cmd, h_dot_cmd + state.v_ned_mps[2])
             self.notices.append(f"glide slope captured {deviation:+.1f} m from it")
 
     def _check_localiser_capture(self, state: State, g: dict[str, float]) -> None:
@@ -413,7 +411,7 @@ class FlightloopLaw:
             self._engaged = tuple(m for m in self._engaged if m not in ROLL_MODES[:3])
             for name in ("heading_rad", "bank_rad", "course_rad", "course_north_m", "course_east_m"):
                 self._targets.pop(name, None)
-            self._reset_course("localiser", state, g)
+            self.course_pid.reset(0.0, 0.0)
             self.notices.append(f"localiser captured {across:+.1f} m from the centre line")
 
 

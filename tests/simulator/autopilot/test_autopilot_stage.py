@@ -1,0 +1,82 @@
+"""The autopilot through a real SimNode on a real Zenoh bus: the ``autopilot`` command, the status
+topic, out-of-range refusals, pilot override, and an unknown law."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import pytest
+import zenoh
+
+from simulator import bus, messages
+from simulator.messages import AutopilotRequest, AutopilotStatus, Event, PilotInput, State
+from simulator.sim_node import SimConfig, SimNode
+from tests.helpers import wait_until
+
+RUN = "autopilot"
+
+
+def test_autopilot_command_status_refusal_and_pilot_override(session: zenoh.Session) -> None:
+    states: list[State] = []
+    events: list[Event] = []
+    statuses: list[AutopilotStatus] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        data = sample.payload.to_bytes()
+        if topic == "state":
+            states.append(messages.decode(data, State))
+        elif topic == "events":
+            events.append(messages.decode(data, Event))
+        elif topic == "autopilot":
+            statuses.append(messages.decode(data, AutopilotStatus))
+
+    subscriber = session.declare_subscriber(bus.key(RUN, "**"), on_sample)
+    node = SimNode(SimConfig(run=RUN, rate_hz=100.0), session)
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
+    thread.start()
+    try:
+        assert wait_until(lambda: len(states) > 10)
+        h0 = states[-1].h_msl_m
+        engage = AutopilotRequest(
+            engage=("altitude_hold", "heading_hold"), targets={"altitude_m": h0 + 30.0, "heading_rad": 0.1}
+        )
+        reply = bus.send_command(session, RUN, "autopilot", engage, timeout_s=30.0)  # the first builds the law
+        assert reply.ok, reply.error
+        assert reply.autopilot is not None and reply.autopilot.law == "flightloop"
+        assert set(reply.autopilot.engaged) >= {"altitude_acquire", "heading_hold", "yaw_damper"}
+        assert reply.autopilot.targets["altitude_m"] == pytest.approx(h0 + 30.0)
+        assert wait_until(lambda: states[-1].h_msl_m > h0 + 3.0 and states[-1].euler_rad[0] > 0.02)
+        assert any("heading_hold" in s.engaged for s in statuses)  # published on the topic
+
+        far = AutopilotRequest(targets={"altitude_m": 1e6})
+        refused = bus.send_command(session, RUN, "autopilot", far, timeout_s=10.0)
+        assert not refused.ok
+        assert "altitude_m" in refused.error and "allowed" in refused.error
+        unknown = bus.send_command(session, RUN, "autopilot", AutopilotRequest(engage=("warp",)), timeout_s=10.0)
+        assert not unknown.ok and "unknown mode 'warp'" in unknown.error
+        kept = bus.send_command(session, RUN, "autopilot", AutopilotRequest(), timeout_s=10.0)
+        assert kept.autopilot.targets["altitude_m"] == pytest.approx(h0 + 30.0)  # nothing of them applied
+
+        pilot = session.declare_publisher(bus.key(RUN, "pilot"))
+        pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_pitch=0.3, source="test")))
+        assert wait_until(lambda: any(e.kind == "autopilot_disconnect" for e in events))
+        disconnect = next(e for e in events if e.kind == "autopilot_disconnect")
+        assert "pitch axis" in disconnect.text and "altitude" in disconnect.text
+        after = bus.send_command(session, RUN, "autopilot", AutopilotRequest(), timeout_s=10.0).autopilot
+        assert "heading_hold" in after.engaged  # the roll axis flies on
+        assert not {"altitude_acquire", "altitude_hold"} & set(after.engaged)
+        pilot.undeclare()
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+        subscriber.undeclare()
+    assert math.isfinite(states[-1].h_msl_m)
+
+
+def test_an_unknown_law_is_a_clear_error(session: zenoh.Session) -> None:
+    with pytest.raises(ValueError, match="unknown autopilot law 'hal9000'; the laws are .*flightloop"):
+        SimNode(SimConfig(run=RUN, autopilot_law="hal9000"), session)
