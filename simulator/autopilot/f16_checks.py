@@ -2,23 +2,27 @@
 check cases, flown by the ``f16_daveml`` law on the nonlinear airframe, with their step-response figures.
 
 The condition is the design point of ``F16_control.dml``: 10,013 ft (3052 m), Mach 0.525, wings level,
-heading north, CG 25 % MAC, on :func:`simulator.autopilot.f16_reference.checkcase_f16`. The autopilot
+heading north, CG 25 % MAC, on aircraft ``f16_checkcase`` (the check cases' surfaces). The autopilot
 is engaged at t = 0 holding the trim; each manoeuvre then commands, at its time: +100 ft of altitude
 (t = 5 s), −5 KEAS (t = 5 s; the issue gives no time for it, we take the altitude step's), +15° of
 heading (t = 15 s), the capture of a course line 2000 ft to the right of the flight path (t = 20 s).
-Plain loop: State message of the tick → law → ``airframe.step`` (RK4), still air.
+Flown with :func:`simulator.autopilot.simulate.fly` (State message of the tick → law → ``airframe.step``,
+RK4), hands off, in still air unless turbulence is asked for.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from simulator import airframe
+import numpy as np
+
 from simulator.aircraft import AircraftModel
 from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.autopilot import simulate
 from simulator.autopilot.f16_reference import F16DaveMLLaw
+from simulator.autopilot.law import ControlLaw
 from simulator.daveml.aircraft import FT_M
 from simulator.messages import AutopilotRequest, State
 from simulator.sim_node import state_message
@@ -34,20 +38,21 @@ def verification_trim(model: AircraftModel) -> TrimResult:
     return trim(model, FlightCondition(ALTITUDE_M, MACH * isa(ALTITUDE_M).speed_of_sound_mps))
 
 
-@dataclass
+@dataclass(frozen=True)
 class History:
-    """Time histories of a flight (one sample per tick, before the tick's step)."""
+    """Time histories of a flight (one sample per tick, before the tick's step), in the check cases'
+    units."""
 
-    t_s: list[float] = field(default_factory=list)
-    altitude_ft: list[float] = field(default_factory=list)
-    keas: list[float] = field(default_factory=list)
-    heading_deg: list[float] = field(default_factory=list)
-    cross_track_ft: list[float] = field(default_factory=list)
+    t_s: np.ndarray
+    altitude_ft: np.ndarray
+    keas: np.ndarray
+    heading_deg: np.ndarray
+    cross_track_ft: np.ndarray
     """Distance to the right of the initial track line through the start point, ft."""
-    bank_deg: list[float] = field(default_factory=list)
-    throttle: list[float] = field(default_factory=list)
+    bank_deg: np.ndarray
+    throttle: np.ndarray
 
-    def signal(self, name: str) -> list[float]:
+    def signal(self, name: str) -> np.ndarray:
         """One of the histories by field name."""
         return getattr(self, name)
 
@@ -116,50 +121,56 @@ def fly(
     dt_s: float,
     duration_s: float,
     events: Sequence[tuple[float, Manoeuvre]] = (),
+    turbulence: str | None = None,
+    seed: int = 0,
 ) -> History:
-    """Fly ``model`` from ``trimmed`` for ``duration_s`` with ``law``'s autopilot engaged at t = 0
-    holding the trim; each event's manoeuvre is requested at the first tick at or after its time."""
+    """Fly ``model`` from ``trimmed`` for ``duration_s`` (hands off: the pilot at the trim) with
+    ``law``'s autopilot engaged at t = 0 holding the trim; each event's manoeuvre is requested at the
+    first tick at or after its time. ``turbulence``, ``seed``: as :func:`simulator.autopilot.simulate.fly`."""
     dt_ns = round(dt_s * 1e9)
-    x, controls = trimmed.state, trimmed.controls
-    start = state_message(model, x, controls, 0, dt_ns)
+    start = state_message(model, trimmed.state, trimmed.controls, 0, dt_ns)
     law.disengage_all("new flight")
     law.request(AutopilotRequest(engage=("autopilot",)), start)
     pending = sorted(((round(t / dt_s), m) for t, m in events), key=lambda e: e[0])
-    course = start.euler_rad[2]
-    north0, east0 = start.position_ned_m[0], start.position_ned_m[1]
-    history = History()
-    for tick in range(round(duration_s / dt_s)):
-        state = state_message(model, x, controls, tick, dt_ns)
+
+    def command(tick: int, state: State, flown: ControlLaw) -> None:
         while pending and pending[0][0] <= tick:
-            law.request(pending.pop(0)[1].request(state, start), state)
-        controls = law.update(state, trimmed.controls)
-        x = airframe.step(model, x, controls, dt_s)
-        dn, de = state.position_ned_m[0] - north0, state.position_ned_m[1] - east0
-        history.t_s.append(tick * dt_s)
-        history.altitude_ft.append(state.h_msl_m / FT_M)
-        history.keas.append(math.sqrt(2.0 * state.qbar_pa / RHO0_KGPM3) / KT_MPS)
-        history.heading_deg.append(math.degrees(state.euler_rad[2]))
-        history.cross_track_ft.append((de * math.cos(course) - dn * math.sin(course)) / FT_M)
-        history.bank_deg.append(math.degrees(state.euler_rad[0]))
-        history.throttle.append(controls.throttle)
-    return history
+            flown.request(pending.pop(0)[1].request(state, start), state)
+
+    flight = simulate.fly(
+        model, trimmed.state, law, trimmed.controls, dt_s, duration_s, command, turbulence, seed
+    )
+    course = start.euler_rad[2]
+    position = np.array([x[:2] for x in flight.states]) - np.array(start.position_ned_m[:2])
+    density = np.array([isa(h).density_kgm3 for h in flight.h_m])
+    return History(
+        t_s=flight.t_s,
+        altitude_ft=flight.h_m / FT_M,
+        keas=flight.tas_mps * np.sqrt(density / RHO0_KGPM3) / KT_MPS,
+        heading_deg=np.degrees(flight.euler_rad[:, 2]),
+        cross_track_ft=(position[:, 1] * math.cos(course) - position[:, 0] * math.sin(course)) / FT_M,
+        bank_deg=np.degrees(flight.euler_rad[:, 0]),
+        throttle=flight.controls[:, 3],
+    )
 
 
 def step_figures(history: History, manoeuvre: Manoeuvre) -> StepFigures:
     """Overshoot, settling time and final error of ``manoeuvre`` in ``history``."""
     t, y = history.t_s, history.signal(manoeuvre.signal)
-    k0 = next(k for k, tk in enumerate(t) if tk >= manoeuvre.t_command_s - 1e-9)
-    target = y[k0] + manoeuvre.step
+    k0 = int(np.searchsorted(t, manoeuvre.t_command_s - 1e-9))
+    target = float(y[k0] + manoeuvre.step)
     direction = 1.0 if manoeuvre.step > 0.0 else -1.0
-    overshoot = max(0.0, max(direction * (v - target) for v in y[k0:]))
-    settled = len(t)
-    while settled > k0 and abs(y[settled - 1] - target) <= manoeuvre.band:
-        settled -= 1
-    settling = math.inf if settled == len(t) else t[min(settled, len(t) - 1)] - t[k0]
+    outside = np.flatnonzero(np.abs(y[k0:] - target) > manoeuvre.band)
+    if outside.size == 0:
+        settling = 0.0
+    elif k0 + outside[-1] == len(t) - 1:
+        settling = math.inf  # outside the band at the end
+    else:
+        settling = float(t[k0 + outside[-1] + 1] - t[k0])
     return StepFigures(
         target=target,
-        final_error=y[-1] - target,
-        overshoot=overshoot,
+        final_error=float(y[-1] - target),
+        overshoot=max(0.0, float(np.max(direction * (y[k0:] - target)))),
         settling_time_s=settling,
-        max_bank_deg=max(abs(b) for b in history.bank_deg),
+        max_bank_deg=float(np.max(np.abs(history.bank_deg))),
     )

@@ -41,9 +41,10 @@ that follow their commands: the DAVE-ML F-16 has no actuator model (there is no 
 limits 60-120 °/s) the closed loop is unstable whatever the loop rate (measured: SAS alone, a 0.01 rad/s
 roll-rate disturbance grows to a ±60° bank oscillation within 5 s; with the lag alone the boundary is
 τ ≈ 0.025 s; a 10 rad/s rate limit alone makes a limit cycle of ±8° of bank in a turn). So the law
-flies the F-16 as NASA's check cases do: :func:`checkcase_f16` gives the F-16 with surfaces that follow
-the commands (a 5 ms first-order lag, no rate limit: as close to none as RK4 integrates at 100 Hz), and
-the law refuses an F-16 whose surfaces lag more than :data:`MAX_TIME_CONSTANT_S` or are rate limited.
+flies the F-16 as NASA's check cases do: aircraft ``f16_checkcase`` is the F-16 with surfaces that
+follow the commands (a 5 ms first-order lag, a rate limit that never binds: as close to none as RK4
+integrates at 100 Hz), and the law refuses an F-16 whose surfaces lag more than
+:data:`MAX_TIME_CONSTANT_S` or whose rate limit can bind.
 The engine keeps its Stevens & Lewis power lag (the autopilot flies well with it). The loop must run
 at 100 Hz or faster (:data:`MAX_DT_S`).
 
@@ -55,8 +56,8 @@ the present altitude, speed and track.
 
 from __future__ import annotations
 
-import dataclasses
 import math
+from typing import ClassVar
 
 from simulator.actuators import Actuator
 from simulator.aircraft import AircraftModel
@@ -98,7 +99,7 @@ CIRCLE_RADIUS_M = 3.0 * 6076.12 * FT_M
 MODES = {
     "sas": "LQR stability augmentation about the trim (stick and throttle from ΔKEAS, Δα, q, Δθ; "
     "lateral stick and pedal from φ, β, p, r); the pilot flies through it",
-    "autopilot": "three-axis autopilot (forces the SAS on, ignores the pilot): holds altitude_m "
+    "autopilot": "three-axis autopilot (engages the SAS, ignores the pilot): holds altitude_m "
     "(pitch command ±5°), eas_mps (KEAS) and heading_rad (track angle ψ + β, bank command ±30°)",
     "course": "the autopilot tracks a course line: course_rad through (course_north_m, "
     "course_east_m), intercept −0.01 °/ft of lateral offset, ±30° (engages the autopilot)",
@@ -107,9 +108,10 @@ MODES = {
 }
 _ORDER = tuple(MODES)
 _LATERAL = ("course", "circle")
+_AUTOPILOT_MODES = ("autopilot", *_LATERAL)
 
-CHECKCASE_TIME_CONSTANT_S = 0.005
-"""Surface lag of :func:`checkcase_f16`, s (RK4 integrates it stably for steps below 13.9 ms)."""
+CHECKCASE_AIRCRAFT = "f16_checkcase"
+"""The library F-16 with the check cases' surfaces (``data/aircraft/f16_checkcase.toml``)."""
 MAX_TIME_CONSTANT_S = 0.01
 """The slowest surface lag the law is flown on, s (unstable beyond about 0.025 s, see the module)."""
 MAX_DT_S = 0.01
@@ -145,18 +147,13 @@ def is_f16(model: AircraftModel) -> bool:
     return isinstance(model, DaveMLAircraft) and model.aero.name.startswith("F-16")
 
 
-def checkcase_f16(model: AircraftModel) -> DaveMLAircraft:
-    """The F-16 ``model`` with surfaces that follow their commands, as in NASA's check cases: first-order
-    actuators of :data:`CHECKCASE_TIME_CONSTANT_S`, no rate limit, the same travel (the file's gearing,
-    ±25°, ±21.5°, ±30°). Everything else (aero, engine and its lag, mass) is the model's."""
-    if not is_f16(model):
-        raise ValueError(f"checkcase_f16 needs the F-16, got aircraft {getattr(model, 'key', model)!r}")
-    assert isinstance(model, DaveMLAircraft)
-    fast = {
-        name: Actuator(getattr(model, name).max_rad, math.inf, 1, CHECKCASE_TIME_CONSTANT_S)
-        for name in ("elevator", "aileron", "rudder")
-    }
-    return dataclasses.replace(model, **fast)
+def navigator_position_deg(north_m: float, east_m: float) -> tuple[float, float]:
+    """(latitude, longitude) deg for F16_gnc.dml's equator/date-line navigator of a point ``north_m``,
+    ``east_m`` from the circle's centre: the inverse of the file's own conversion to feet
+    (``ownshipN_ft = lat deg_to_ft``, ``ownshipE_ft = (lon ∓ 180) deg_to_ft cos(lat)``)."""
+    lat_deg = north_m / FT_M / DEG_TO_FT
+    east_of_date_line = east_m / FT_M / (DEG_TO_FT * math.cos(math.radians(lat_deg)))
+    return lat_deg, east_of_date_line - 180.0 if east_of_date_line >= 0.0 else east_of_date_line + 180.0
 
 
 def _surfaces_problem(model: DaveMLAircraft) -> str:
@@ -164,13 +161,14 @@ def _surfaces_problem(model: DaveMLAircraft) -> str:
     for name in ("elevator", "aileron", "rudder"):
         actuator: Actuator = getattr(model, name)
         lag = actuator.time_constant_s  # a DAVE-ML aircraft's actuators are first order
-        if lag > MAX_TIME_CONSTANT_S or math.isfinite(actuator.rate_max_radps):
+        never_binds = 2.0 * actuator.max_rad / lag if lag > 0.0 else 0.0  # full travel in one lag
+        if lag > MAX_TIME_CONSTANT_S or actuator.rate_max_radps < never_binds:
             return (
                 f"its {name} actuator (time constant {lag:g} s, rate limit "
                 f"{math.degrees(actuator.rate_max_radps):g} deg/s) is too slow for the file's gains, "
-                f"which were designed for surfaces that follow their commands (lag <= "
-                f"{MAX_TIME_CONSTANT_S:g} s, no rate limit; the closed loop is unstable otherwise): fly "
-                "simulator.autopilot.f16_reference.checkcase_f16(model), the F-16 of NASA's check cases"
+                f"which were designed for surfaces that follow their commands (time constant <= "
+                f"{MAX_TIME_CONSTANT_S:g} s and a rate limit that never binds; the closed loop is "
+                f"unstable otherwise): fly aircraft {CHECKCASE_AIRCRAFT!r}, the F-16 of NASA's check cases"
             )
     return ""
 
@@ -183,6 +181,13 @@ class F16DaveMLLaw:
     """
 
     name = NAME
+    axes: ClassVar[dict[str, tuple[str, ...]]] = {
+        "pitch": _AUTOPILOT_MODES,
+        "roll": _AUTOPILOT_MODES,
+        "yaw": _AUTOPILOT_MODES,
+    }
+    """Modes a pilot's input on each axis overrides (the stage's pilot override): the file's autopilot
+    ignores the pilot on every axis, so any axis drops it; the SAS stays, the pilot flies through it."""
 
     def __init__(self, model: AircraftModel, trim: TrimResult) -> None:
         if not is_f16(model):
@@ -218,7 +223,7 @@ class F16DaveMLLaw:
 
     def engaged(self) -> tuple[str, ...]:
         """The engaged modes, in :data:`MODES` order (the SAS is on whenever the autopilot is)."""
-        on = {"sas": self._sas or self._ap, "autopilot": self._ap, self._lateral: bool(self._lateral)}
+        on = {"sas": self._sas, "autopilot": self._ap, self._lateral: bool(self._lateral)}
         return tuple(mode for mode in _ORDER if on.get(mode))
 
     def targets(self) -> dict[str, float]:
@@ -259,7 +264,7 @@ class F16DaveMLLaw:
         if "sas" in engage:
             sas = True
         if not ap and ("autopilot" in engage or lateral_engage):
-            ap, targets = True, self._hold(state)
+            ap, sas, targets = True, True, self._hold(state)
         if lateral_engage:
             lateral = lateral_engage[0]
         if ap:
@@ -335,9 +340,7 @@ class F16DaveMLLaw:
         lateral = self._lateral
         north, east = state.position_ned_m[0], state.position_ned_m[1]
         if lateral == "circle":
-            lat_deg = (north - t["circle_north_m"]) / FT_M / DEG_TO_FT
-            east_of_date_line = (east - t["circle_east_m"]) / FT_M / (DEG_TO_FT * math.cos(lat_deg * DEG))
-            lon_deg = east_of_date_line - 180.0 if east_of_date_line >= 0.0 else east_of_date_line + 180.0
+            lat_deg, lon_deg = navigator_position_deg(north - t["circle_north_m"], east - t["circle_east_m"])
             el, ail, rdr, pwr = self._gnc(*common, 0.0, lat_deg, lon_deg)
         else:
             if lateral == "course":
