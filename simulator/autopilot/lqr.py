@@ -30,7 +30,8 @@ engine lags — and is evaluated discretely on the unit circle.
 
 References start at the state at engagement and move to their targets through first-order filters
 (:data:`REFERENCE_TIME_CONSTANTS_S`), so engagement is bumpless; at a bank the rate references are
-those of the coordinated turn. Integrators stop while a surface or the throttle is at its limit.
+those of the coordinated turn, and α's follows the schedule's trim α as q̄ changes. Integrators stop
+while a surface or the throttle is at its limit.
 """
 
 from __future__ import annotations
@@ -71,14 +72,15 @@ class BrysonWeights:
     """Bryson's rule: the largest acceptable excursion of each state and input (SI).
 
     Q = diag(1/x_max²), R = diag(1/u_max²). Integrated states ξ (of a tracked y) weigh
-    1/(y_max · ``integral_time_s``)²: an error of y_max held for that long counts as much as y_max.
+    1/(y_max · ``integral_time_s``)²: an error of y_max held for that long counts as much as y_max;
+    the integral of q is an attitude and weighs 1/``attitude_rad``² (see :meth:`integral_max`).
     """
 
     airspeed_fraction: float = 0.05
     """V: this fraction of the design point's true airspeed."""
     alpha_rad: float = math.radians(2.0)
     beta_rad: float = math.radians(2.0)
-    rate_radps: float = math.radians(10.0)
+    rate_radps: float = math.radians(20.0)
     """p, q, r."""
     attitude_rad: float = math.radians(5.0)
     """θ, φ."""
@@ -95,6 +97,13 @@ class BrysonWeights:
         if name not in by_name:
             raise ValueError(f"no Bryson weight for state {name!r}; weighted: {', '.join(by_name)}")
         return by_name[name]
+
+    def integral_max(self, name: str, tas_mps: float) -> float:
+        """ξ_max of the integral of state ``name``'s error: the attitude excursion for q (∫q is θ),
+        else x_max × ``integral_time_s``."""
+        if name == "q":
+            return self.attitude_rad
+        return self.state_max(name, tas_mps) * self.integral_time_s
 
     def input_max(self, name: str, model: AircraftModel) -> float:
         """u_max of input ``name`` (rad for surfaces, 0..1 for throttle)."""
@@ -135,7 +144,8 @@ class LoopMargin:
 
     input: str
     gain_reduction_db: float
-    """How far the loop gain may drop before instability, dB (inf: to zero)."""
+    """How far the loop gain may drop before instability, dB (inf: to zero). 60 dB means "60 dB or
+    more", where the loop opened completely is unstable (or neutral, through an integrator)."""
     gain_increase_db: float
     """How far it may rise, dB (inf: beyond ±60 dB)."""
     phase_deg: float
@@ -167,6 +177,11 @@ class Design:
     """With the hold of the law's step and the model's actuator and engine states (discrete)."""
     open_loop: LinearModel = field(repr=False)
     """The rigid-body set the design started from (no integrators)."""
+    feedforward: np.ndarray
+    """W = [K, −F] the law applies as Δu = −W [x − x_ref; ξ; Δy]: F = K_x N_x + N_u maps a change Δy of
+    the integrated outputs' references to the inputs of the new steady state (N_x, N_u solve
+    A x + B u = 0 with y = Δy), N_x counted for the states with no reference of their own (α);
+    W = K for a design without integrators."""
 
     @property
     def closed_loop_eigenvalues(self) -> np.ndarray:
@@ -217,7 +232,7 @@ def design(
         rigid = replace(rigid, a=a_eff, b=b_eff)
     a, b = _augment(rigid, spec.integrals)
     x_max = [weights.state_max(s, tas) for s in spec.states]
-    x_max += [weights.state_max(s, tas) * weights.integral_time_s for s in spec.integrals]
+    x_max += [weights.integral_max(s, tas) for s in spec.integrals]
     q = np.diag(1.0 / np.square(x_max))
     r = np.diag([1.0 / weights.input_max(u, model) ** 2 for u in spec.inputs])
     k = lqr_gain(a, b, q, r)
@@ -225,13 +240,37 @@ def design(
     a_full, b_full = _augment(plant, spec.integrals)
     k_full = np.hstack([k[:, :n], np.zeros((len(spec.inputs), len(extra))), k[:, n:]])
     implemented = input_margins(a_full, b_full, k_full, spec.inputs, dt_s)
-    return Design(name, spec, k, a, b, q, r, margins, implemented, rigid)
+    return Design(name, spec, k, a, b, q, r, margins, implemented, rigid, _runtime_gain(rigid, spec, k))
 
 
 _OWN_STATES = {"elevator": ("elevator_position", "elevator_rate"),
                "aileron": ("aileron_position", "aileron_rate"),
                "rudder": ("rudder_position", "rudder_rate"), "throttle": ("engine_power",)}  # fmt: skip
 """The model's own states (:func:`simulator.linearise.model_states`) each input acts through."""
+
+
+_OWN_REFERENCE = frozenset({"p_s", "q", "r_s", "beta"})
+"""States whose reference the law sets itself (coordinated-turn rates, β = 0), not by N_x."""
+
+
+def _runtime_gain(rigid: LinearModel, spec: DesignSpec, k: np.ndarray) -> np.ndarray:
+    """W = [K, −F] (see :attr:`Design.feedforward`)."""
+    if not spec.integrals:
+        return k
+    n = len(spec.states)
+    free = [i for i, s in enumerate(spec.states) if s not in spec.integrals]
+    fixed = [spec.states.index(y) for y in spec.integrals]
+    # unknowns: the free states and the inputs; A_free x_free + B u = −A_fixed Δy
+    lhs = np.hstack([rigid.a[:, free], rigid.b])
+    solution = np.linalg.lstsq(lhs, -rigid.a[:, fixed], rcond=None)[0]
+    nx = np.zeros((n, len(fixed)))
+    nx[free] = solution[: len(free)]
+    nu = solution[len(free) :]
+    for i, state in enumerate(spec.states):
+        if state in _OWN_REFERENCE or state in spec.integrals:
+            nx[i] = 0.0
+    f = k[:, :n] @ nx + nu
+    return np.hstack([k, -f])
 
 
 def _discrete(a: np.ndarray, b: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -414,8 +453,14 @@ def _mode_dict(name: str | None, value: complex) -> dict[str, Any]:
 
 
 def _margin_dict(m: LoopMargin) -> dict[str, Any]:
-    return {"input": m.input, "gain_reduction_db": m.gain_reduction_db,
-            "gain_increase_db": m.gain_increase_db, "phase_deg": m.phase_deg,
+    """The margins as JSON-ready numbers: None where a margin is unbounded (no crossover, or a gain
+    change of any size in that direction keeps the loop stable)."""
+
+    def bounded(value: float | None) -> float | None:
+        return None if value is None or math.isinf(value) else value
+
+    return {"input": m.input, "gain_reduction_db": bounded(m.gain_reduction_db),
+            "gain_increase_db": bounded(m.gain_increase_db), "phase_deg": bounded(m.phase_deg),
             "crossover_radps": m.crossover_radps}  # fmt: skip
 
 
@@ -430,8 +475,8 @@ def design_report(
     states, inputs, integrals, gain matrix K (rows: inputs; columns: states then integrals), the
     open- and closed-loop modes (name or None, eigenvalue [re, im] 1/s, ωn rad/s, ζ) and the margins
     of the loop at each input, as designed (continuous) and as implemented at ``dt_s`` (s) with the
-    model's actuators and engine (gain reduction / increase dB, phase deg, crossover rad/s; inf where
-    unbounded)."""
+    model's actuators and engine (gain reduction / increase dB, phase deg, crossover rad/s; None where
+    unbounded; see :class:`LoopMargin` for the 60 dB cap)."""
     schedule = design_schedule(model, trim_result, dt_s, weights)
     points = []
     for point in schedule:
@@ -486,26 +531,55 @@ _REF_KIND = {"V": "airspeed", "alpha": "air", "beta": "air", "p_s": "rate", "q":
 
 
 class _Scheduled:
-    """One design's gains over the schedule, interpolated linearly in q̄ (held at the ends)."""
+    """One design's gains over the schedule, interpolated linearly in q̄ (held at the ends); the
+    interpolation is redone only when q̄ has moved by more than :data:`_RESCHEDULE` (relative)."""
 
     def __init__(self, schedule: list[SchedulePoint], name: str) -> None:
         self.qbar = [p.qbar_pa for p in schedule]
-        self.gains = [p.designs[name].gain for p in schedule]
+        self.gains = [p.designs[name].feedforward for p in schedule]
+        self.alpha = [p.trim.alpha_rad for p in schedule]
         self.spec = DESIGNS[name]
+        self._at = math.nan
+        self._gain = self.gains[0]
+        self._alpha = self.alpha[0]
 
     def gain(self, qbar: float) -> np.ndarray:
+        """W (see :attr:`Design.feedforward`) at dynamic pressure ``qbar`` (Pa)."""
+        self._update(qbar)
+        return self._gain
+
+    def alpha_rad(self, qbar: float) -> float:
+        """The trim α of the design points at ``qbar`` (Pa), interpolated in 1/q̄: the stability axes
+        the gains work in, and level flight's α there."""
+        self._update(qbar)
+        return self._alpha
+
+    def _update(self, qbar: float) -> None:
+        if abs(qbar - self._at) <= _RESCHEDULE * self._at:
+            return
         qs = self.qbar
-        if qbar <= qs[0]:
-            return self.gains[0]
+        self._at = qbar
+        if qbar <= qs[0] or len(qs) == 1:
+            self._gain, self._alpha = self.gains[0], self.alpha[0]
+            return
         for i in range(1, len(qs)):
             if qbar <= qs[i]:
                 w = (qbar - qs[i - 1]) / (qs[i] - qs[i - 1])
-                return self.gains[i - 1] + w * (self.gains[i] - self.gains[i - 1])
-        return self.gains[-1]
+                self._gain = self.gains[i - 1] + w * (self.gains[i] - self.gains[i - 1])
+                # α of level flight goes as 1/q̄ (the lift coefficient it needs)
+                v = (1.0 / qbar - 1.0 / qs[i - 1]) / (1.0 / qs[i] - 1.0 / qs[i - 1])
+                self._alpha = self.alpha[i - 1] + v * (self.alpha[i] - self.alpha[i - 1])
+                return
+        self._gain, self._alpha = self.gains[-1], self.alpha[-1]
+
+
+_RESCHEDULE = 0.002
+"""Relative change of q̄ that re-interpolates the scheduled gains."""
 
 
 class LqrLaw:
-    """The LQR stability-augmentation law (see the module docstring), flown at step ``dt_s``."""
+    """The LQR stability-augmentation law (see the module docstring), flown at step ``dt_s`` (s),
+    designed about ``trim_result`` (or flying a ``schedule`` of :func:`design_schedule` made before)."""
 
     name = "lqr"
 
@@ -516,13 +590,15 @@ class LqrLaw:
         dt_s: float,
         weights: BrysonWeights = DEFAULT_WEIGHTS,
         speed_factors: tuple[float, ...] = SCHEDULE_SPEED_FACTORS,
+        schedule: list[SchedulePoint] | None = None,
     ) -> None:
         self.model = model
         self.trim = trim_result
         self.dt_s = dt_s
-        self.schedule = design_schedule(model, trim_result, dt_s, weights, speed_factors)
+        if schedule is None:
+            schedule = design_schedule(model, trim_result, dt_s, weights, speed_factors)
+        self.schedule = schedule
         self._gains = {name: _Scheduled(self.schedule, name) for name in DESIGNS}
-        self._alpha0 = ([p.qbar_pa for p in self.schedule], [p.trim.alpha_rad for p in self.schedule])
         speeds = [p.tas_mps for p in self.schedule]
         specs = dict(_MODES)
         att = specs["attitude_hold"]
@@ -583,7 +659,8 @@ class LqrLaw:
             if not self._saturated:
                 for s in spec.integrals:
                     self._integrals[s] += self.dt_s * (values[s] - self._refs[s].y)
-            vector = np.array(error + [self._integrals[s] for s in spec.integrals])
+            shift = [self._refs[s].y - self._engaged_values[s] for s in spec.integrals]
+            vector = np.array(error + [self._integrals[s] for s in spec.integrals] + shift)
             du = scheduled.gain(state.qbar_pa) @ vector
             for name, delta in zip(spec.inputs, du.tolist(), strict=True):
                 low, high = self._limits[name]
@@ -599,7 +676,7 @@ class LqrLaw:
     # -- internals -------------------------------------------------------------------------------
 
     def _alpha_axes(self, qbar: float) -> float:
-        return float(np.interp(qbar, *self._alpha0))
+        return self._gains["lon_sas"].alpha_rad(qbar)
 
     def _measure(self, state: State) -> dict[str, float]:
         a0 = self._alpha_axes(state.qbar_pa)
@@ -623,6 +700,7 @@ class LqrLaw:
                       "throttle": c.throttle}  # fmt: skip
         self._saturated = False
         self._engaged_values = values
+        self._engaged_qbar = state.qbar_pa
         if mode == "pitch_rate_command":
             self._targets = {"pitch_rate_radps": 0.0}
         elif mode == "attitude_hold":
@@ -635,6 +713,8 @@ class LqrLaw:
         held = self._engaged_values
         goals = dict(held)
         goals["beta"] = 0.0
+        # α of level flight at the present q̄ (the design trims'), from where it was at engagement
+        goals["alpha"] = held["alpha"] + self._alpha_axes(qbar) - self._alpha_axes(self._engaged_qbar)
         if self._mode == "attitude_hold":
             goals["theta"] = self._targets["pitch_rad"]
             goals["phi"] = self._targets["bank_rad"]

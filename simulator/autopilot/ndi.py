@@ -17,8 +17,8 @@ body FRD, Euler angles z-y-x):
   the Euler kinematics with r_cmd.
 * **Flight path** (instead of pitch). γ̇_des = γ̇_ref + ω_γ (γ_ref − γ) → the lift it needs,
   L = m (V γ̇_des + g cos γ)/cos φ → α_des = α + (L − L(α))/L_α with the model's lift and its slope by
-  central differences → q_cmd = q_w + ω_α (α_des − α), q_w = (L − m g cos γ cos φ)/(m V) the rate of
-  the wind axes.
+  central differences → q_cmd = q_w + ω_α (α_des − α) + α̇_ff, q_w = (L − m g cos γ cos φ)/(m V) the
+  rate of the wind axes, α̇_ff = m V γ̈_ref/(L_α cos φ) the α rate the reference's path needs.
 * **Airspeed** (optional). V̇_des = ω_V (V_ref − V) → throttle from the force along the velocity and
   its slope in throttle (central differences; through the engine state at rest for a DAVE-ML engine).
 
@@ -52,7 +52,10 @@ from simulator.runway import Runway
 from simulator.trim import TrimResult
 
 _FD_RAD = 1e-3
-"""Central-difference step of the surfaces and of α, rad (throttle: the same, as a fraction)."""
+"""Central-difference step of the surfaces and of α, rad."""
+_THROTTLE_STEP = 0.05
+"""Central-difference step of the throttle, centred at least two steps inside 0..1 (an engine at idle
+gives no slope below it)."""
 
 
 @dataclass(frozen=True)
@@ -161,12 +164,12 @@ class NdiLaw:
         self._forces = dynamics(model).forces
         self._daveml = not isinstance(model, FixedWingModel)
         props = model.mass_properties
-        self._inertia = np.array(props.inertia_kgm2)
-        self._inertia_inv = np.array(props.inertia_inverse)
+        self._inertia = props.inertia_kgm2
+        self._inertia_inv = props.inertia_inverse
         self._mass = props.mass_kg
-        self._limits = np.array([model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad])
+        self._limits = (model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad)
         c = trim_result.controls
-        self._trim_surfaces = np.array([c.elevator_rad, c.aileron_rad, c.rudder_rad])
+        self._trim_surfaces = [c.elevator_rad, c.aileron_rad, c.rudder_rad]
         self._modes = ModeSet(_MODES)
         self._engaged: tuple[str, ...] = ()
         self._targets: dict[str, float] = {}
@@ -177,11 +180,13 @@ class NdiLaw:
         )
         self._speed = FirstOrderLowPass(1.0 / bandwidths.airspeed_radps, dt_s)
         self._tick = 0
-        self._b_inv: np.ndarray | None = None
+        self._b_inv: list[list[float]] | None = None
+        self._b_scaled = np.eye(3)
         self._effectiveness = np.eye(3)
+        self._bias = [[0.0] * 3 for _ in range(3)]
         self._lift_slope = 0.0
         self._thrust_slope = 0.0
-        self._surfaces = self._trim_surfaces.copy()
+        self._surfaces = list(self._trim_surfaces)
         self._engine = 100.0 * c.throttle
         self._throttle = c.throttle
 
@@ -234,28 +239,29 @@ class NdiLaw:
         if self._b_inv is None or self._tick % self.bw.jacobian_every_ticks == 0:
             self._linearise(x)
         self._tick += 1
+        forces = self._with(x, self._surfaces)
         path = next((m for m in self._engaged if m in ("attitude", "flight_path")), None)
         elevator, aileron, rudder = pilot.elevator_rad, pilot.aileron_rad, pilot.rudder_rad
         if path is not None:
-            elevator, aileron, rudder = self._surfaces_for(state, x, path)
+            elevator, aileron, rudder = self._surfaces_for(state, x, forces, path)
         throttle = pilot.throttle
         if "airspeed" in self._engaged:
-            throttle = self._throttle_for(state, x)
+            throttle = self._throttle_for(state, forces)
         out = Controls(elevator_rad=elevator, aileron_rad=aileron, rudder_rad=rudder, throttle=throttle)
         self._track(out)
         return out
 
     # -- the loops ---------------------------------------------------------------------------------
 
-    def _surfaces_for(self, state: State, x: tuple[float, ...], path: str) -> tuple[float, float, float]:
+    def _surfaces_for(
+        self, state: State, x: tuple[float, ...], out: tuple, path: str
+    ) -> tuple[float, float, float]:
         bw, g = self.bw, G0_MPS2
         phi, theta, _psi = state.euler_rad
         p, q, r = state.omega_body_radps
         v, alpha, beta = state.tas_mps, state.alpha_rad, state.beta_rad
         u_air, w_air = x[3], x[5]
-        out = self._with(x, self._surfaces)
         fx, fy, fz = out[0], out[1], out[2]
-        moments = np.array(out[3:6])
         # sideslip: r for β̇ = −ω_β β
         r_cmd = (
             fy / self._mass + g * math.cos(theta) * math.sin(phi) + p * w_air + bw.sideslip_radps * v * beta
@@ -280,43 +286,61 @@ class NdiLaw:
             alpha_des = alpha + (needed - lift) / self._lift_slope
             alpha_des = clamp(alpha_des, -0.2, 0.8 * min(self.model.alpha_stall_rad, 0.4))
             q_wind = (lift - self._mass * g * math.cos(gamma) * math.cos(phi)) / (self._mass * v)
-            q_cmd = q_wind + bw.alpha_radps * (alpha_des - alpha)
+            alpha_dot_ff = self._mass * v * self._path.x_ddot / (self._lift_slope * math.cos(phi))
+            q_cmd = q_wind + bw.alpha_radps * (alpha_des - alpha) + alpha_dot_ff
         p_cmd = phi_dot - (q_cmd * math.sin(phi) + r_cmd * math.cos(phi)) * math.tan(theta)
-        omega = np.array([p, q, r])
-        wanted = bw.rate_radps * (np.array([p_cmd, q_cmd, r_cmd]) - omega) + np.array([p_ff, q_ff, 0.0])
-        # ω̇ now, from the (scaled) model's moments at the surfaces' present positions
-        model_moments = moments + (self.effectiveness_scale - 1.0) * self._effectiveness @ (
-            self._surfaces - self._trim_surfaces
+        # ω̇ now, from the (scaled) model's moments at the surfaces' present positions (plain floats)
+        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inertia
+        hx, hy, hz = i00 * p + i01 * q + i02 * r, i10 * p + i11 * q + i12 * r, i20 * p + i21 * q + i22 * r
+        offset = [a - b for a, b in zip(self._surfaces, self._trim_surfaces, strict=True)]
+        torque = [
+            out[3 + i] + sum(e * d for e, d in zip(self._bias[i], offset, strict=True)) - gyro
+            for i, gyro in enumerate((q * hz - r * hy, r * hx - p * hz, p * hy - q * hx))
+        ]
+        wanted = (
+            bw.rate_radps * (p_cmd - p) + p_ff,
+            bw.rate_radps * (q_cmd - q) + q_ff,
+            bw.rate_radps * (r_cmd - r),
         )
-        omega_dot = self._inertia_inv @ (model_moments - np.cross(omega, self._inertia @ omega))
-        return self._allocate(wanted - omega_dot)
+        accel = [
+            w - sum(j * t for j, t in zip(row, torque, strict=True))
+            for w, row in zip(wanted, self._inertia_inv, strict=True)
+        ]
+        return self._allocate(accel)
 
-    def _allocate(self, accel: np.ndarray) -> tuple[float, float, float]:
+    def _allocate(self, accel: list[float]) -> tuple[float, float, float]:
         """Surfaces giving the angular-acceleration change ``accel`` (rad/s²) from where they are, within
         their limits: a surface that would pass its stop is held there, the others re-solve."""
         assert self._b_inv is not None
+        limits = self._limits
+        d = [
+            s + sum(k * a for k, a in zip(row, accel, strict=True))
+            for s, row in zip(self._surfaces, self._b_inv, strict=True)
+        ]
+        if all(abs(v) <= m for v, m in zip(d, limits, strict=True)):
+            return d[0], d[1], d[2]
         b = self._b_scaled
-        delta = self._surfaces + self._b_inv @ accel
+        delta = np.array(d)
+        surfaces = np.array(self._surfaces)
         free = [0, 1, 2]
         for _ in range(3):
-            over = [i for i in free if abs(delta[i]) > self._limits[i]]
+            over = [i for i in free if abs(delta[i]) > limits[i]]
             if not over:
                 break
             for i in over:
-                delta[i] = math.copysign(self._limits[i], delta[i])
+                delta[i] = math.copysign(limits[i], delta[i])
                 free.remove(i)
             if not free:
                 break
             fixed = [i for i in range(3) if i not in free]
-            rest = accel - b[:, fixed] @ (delta[fixed] - self._surfaces[fixed])
-            delta[free] = self._surfaces[free] + np.linalg.lstsq(b[:, free], rest, rcond=None)[0]
-        np.clip(delta, -self._limits, self._limits, out=delta)
-        return float(delta[0]), float(delta[1]), float(delta[2])
+            rest = np.array(accel) - b[:, fixed] @ (delta[fixed] - surfaces[fixed])
+            delta[free] = surfaces[free] + np.linalg.lstsq(b[:, free], rest, rcond=None)[0]
+        return tuple(clamp(float(v), -m, m) for v, m in zip(delta, limits, strict=True))  # type: ignore[return-value]
 
-    def _throttle_for(self, state: State, x: tuple[float, ...]) -> float:
+    def _throttle_for(self, state: State, forces: tuple) -> float:
         gamma = _flight_path(state)
         alpha, beta = state.alpha_rad, state.beta_rad
-        fx, fy, fz = self._with(x, self._surfaces)[:3]
+        fx, fy, fz = forces[:3]
         along = (
             fx * math.cos(alpha) * math.cos(beta)
             + fy * math.sin(beta)
@@ -335,7 +359,7 @@ class NdiLaw:
 
     def _start(self, state: State) -> None:
         c = state.controls
-        self._surfaces = np.array([c.elevator_rad, c.aileron_rad, c.rudder_rad])
+        self._surfaces = [c.elevator_rad, c.aileron_rad, c.rudder_rad]
         self._throttle = c.throttle
         self._engine = 100.0 * c.throttle
         self._b_inv = None
@@ -348,10 +372,10 @@ class NdiLaw:
         if self._daveml:
             m = self.model
             for i, actuator in enumerate((m.elevator, m.aileron, m.rudder)):  # type: ignore[union-attr]
-                self._surfaces[i] = _actuator_step(actuator, float(self._surfaces[i]), commands[i], dt)
+                self._surfaces[i] = _actuator_step(actuator, self._surfaces[i], commands[i], dt)
             self._engine += dt * power_rate(self._engine, 100.0 * controls.throttle)
         else:
-            self._surfaces = np.clip(np.array(commands), -self._limits, self._limits)
+            self._surfaces = [clamp(c, -m, m) for c, m in zip(commands, self._limits, strict=True)]
         self._throttle = controls.throttle
 
     def _airframe_state(self, state: State, alpha_shift: float = 0.0) -> tuple[float, ...]:
@@ -365,30 +389,31 @@ class NdiLaw:
         )
         x = (*state.position_ned_m, *body, *state.q_body_to_ned, *state.omega_body_radps)
         if self._daveml:
-            x = (*x, *self._surfaces.tolist(), self._engine)
+            x = (*x, *self._surfaces, self._engine)
         return x
 
-    def _with(self, x: tuple[float, ...], surfaces: np.ndarray, throttle: float | None = None) -> tuple:
+    def _with(self, x: tuple[float, ...], surfaces: list[float], throttle: float | None = None) -> tuple:
         """The model's forces at ``x`` with these surfaces and throttle (None: the present one; a
         DAVE-ML engine then at rest on the throttle given)."""
         if self._daveml:
             engine = x[16] if throttle is None else 100.0 * throttle
-            x = (*x[:13], *surfaces.tolist(), engine)
-        return self._forces(x, *surfaces.tolist(), self._throttle if throttle is None else throttle)
+            x = (*x[:13], *surfaces, engine)
+        return self._forces(x, *surfaces, self._throttle if throttle is None else throttle)
 
     def _linearise(self, x: tuple[float, ...]) -> None:
         """Control effectiveness ∂M/∂δ, its inverse in angular-acceleration units, the lift slope and
         the slope of the force along the path in throttle, by central differences at ``x``."""
         columns = []
         for i in range(3):
-            step = np.zeros(3)
-            step[i] = _FD_RAD
-            plus = self._with(x, self._surfaces + step)
-            minus = self._with(x, self._surfaces - step)
-            columns.append((np.array(plus[3:6]) - np.array(minus[3:6])) / (2.0 * _FD_RAD))
-        self._effectiveness = np.column_stack(columns)
-        self._b_scaled = self._inertia_inv @ (self.effectiveness_scale * self._effectiveness)
-        self._b_inv = np.linalg.inv(self._b_scaled)
+            plus, minus = list(self._surfaces), list(self._surfaces)
+            plus[i] += _FD_RAD
+            minus[i] -= _FD_RAD
+            high, low = self._with(x, plus)[3:6], self._with(x, minus)[3:6]
+            columns.append([(a - b) / (2.0 * _FD_RAD) for a, b in zip(high, low, strict=True)])
+        self._effectiveness = np.array(columns).T
+        self._bias = ((self.effectiveness_scale - 1.0) * self._effectiveness).tolist()
+        self._b_scaled = np.array(self._inertia_inv) @ (self.effectiveness_scale * self._effectiveness)
+        self._b_inv = np.linalg.inv(self._b_scaled).tolist()
         alpha = math.atan2(x[5], x[3])
         lifts = []
         for sign in (1.0, -1.0):
@@ -398,10 +423,11 @@ class NdiLaw:
             lifts.append(f[0] * math.sin(a) - f[2] * math.cos(a))
         self._lift_slope = max((lifts[0] - lifts[1]) / (2.0 * _FD_RAD), 1e-6)
         thrusts = []
+        centre = clamp(self._throttle, 2.0 * _THROTTLE_STEP, 1.0 - 2.0 * _THROTTLE_STEP)
         for sign in (1.0, -1.0):
-            f = self._with(x, self._surfaces, self._throttle + sign * _FD_RAD)
+            f = self._with(x, self._surfaces, centre + sign * _THROTTLE_STEP)
             thrusts.append(f[0] * math.cos(alpha) + f[2] * math.sin(alpha))
-        self._thrust_slope = (thrusts[0] - thrusts[1]) / (2.0 * _FD_RAD)
+        self._thrust_slope = (thrusts[0] - thrusts[1]) / (2.0 * _THROTTLE_STEP)
 
 
 def _rotate_alpha(x: tuple[float, ...], shift: float) -> tuple[float, ...]:
@@ -446,7 +472,7 @@ def design_report(model: AircraftModel, trim_result: TrimResult, dt_s: float = 0
         "bandwidths_radps": {k: getattr(bw, k) for k in bw.__dataclass_fields__ if k.endswith("_radps")},
         "reference_damping": bw.reference_damping,
         "jacobian_every_ticks": bw.jacobian_every_ticks,
-        "effectiveness_radps2_per_rad": (law._inertia_inv @ law._effectiveness).tolist(),
+        "effectiveness_radps2_per_rad": (np.array(law._inertia_inv) @ law._effectiveness).tolist(),
         "lift_slope_n_per_rad": law._lift_slope,
         "thrust_slope_n": law._thrust_slope,
         "limits": {
