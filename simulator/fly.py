@@ -1,8 +1,9 @@
 """``flightloop fly``: the sim in this process, the viewer and the recorder as child processes.
 
-Order of a flight: load and trim the aircraft (errors end here, before anything starts), open the
-bus, start the recorder (``--record``) and the viewer (unless ``--headless``), wait until both have
-joined the run, fly, publish the run's end, let the recorder finish its file, stop the viewer.
+Order of a flight: load and trim the aircraft, or load a scenario and solve its start (errors end
+here, before anything starts), open the bus, start the recorder (``--record``) and the viewer (unless
+``--headless``), wait until both have joined the run, fly, publish the run's end, let the recorder
+finish its file, stop the viewer.
 
 The children run in their own process group, so a Ctrl-C at the terminal reaches only this process,
 which then stops them in order (the recorder closes its file after the last message). They are also
@@ -161,7 +162,8 @@ def fly(args: argparse.Namespace) -> int:
         external = [name.strip() for name in args.wait_for.split(",") if name.strip()]
         wait_for_nodes(session, args.run, [*children, *external], JOIN_TIMEOUT_S, give_up)
         mode = "as fast as possible" if config.mode == "fast" else "in real time"
-        print(f"flightloop: flying {config.aircraft} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops")
+        what = config.aircraft if not config.scenario else f"{Path(config.scenario).stem} ({config.aircraft})"
+        print(f"flightloop: flying {what} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops")
         summary = node.run(stop)
         _print_summary(summary)
         for name in ("recorder", "viewer"):
