@@ -28,6 +28,7 @@ error units. The OCM's remnant is its observation and motor noise.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -220,6 +221,8 @@ class StructuralPilotState:
     """Mutable state of a ``StructuralPilot``."""
 
     dt_s: float
+    lag: DiscreteLTI
+    x_lag: np.ndarray
     delay: _DelayLine
     neuromuscular: DiscreteLTI
     x_nm: np.ndarray
@@ -230,7 +233,8 @@ class StructuralPilotState:
 
 @dataclass(frozen=True)
 class StructuralPilot:
-    """Hess's structural model: Ke, delay τ0, neuromuscular mode, proprioceptive feedback Kf/(s+a)."""
+    """Hess's structural model: Ke/(TI s+1), delay τ0, neuromuscular mode, proprioceptive feedback
+    Kf/(s+a) from the control back to the input of the delay (TI = 0: a pure error gain)."""
 
     error_gain: float
     delay_s: float
@@ -240,13 +244,20 @@ class StructuralPilot:
     neuromuscular_zeta: float = 0.707
     remnant_std: float = 0.0
     remnant_bandwidth_rad_s: float = 10.0
+    error_lag_s: float = 0.0
+
+    def _lag(self) -> tuple[list[float], list[float]]:
+        return [self.error_gain], [self.error_lag_s, 1.0] if self.error_lag_s > 0 else [1.0]
 
     def initial_state(self, dt_s: float, seed: int = 0) -> StructuralPilotState:
         """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the remnant."""
+        lag = discretise(self._lag(), dt_s)
         nm = discretise(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), dt_s)
         pf = discretise(([self.feedback_gain], [1.0, self.feedback_pole_rad_s]), dt_s)
         return StructuralPilotState(
             dt_s,
+            lag,
+            lag.initial_state(),
             _DelayLine(np.zeros(delay_samples(self.delay_s, dt_s))),
             nm,
             nm.initial_state(),
@@ -258,35 +269,55 @@ class StructuralPilot:
     def step(self, state: StructuralPilotState, displayed_error: float, dt_s: float) -> float:
         """The control for this sample; advances ``state`` in place."""
         _check_dt(state.dt_s, dt_s)
+        perceived = displayed_error + state.remnant.next()
+        command = state.lag.output(state.x_lag, perceived)
+        state.x_lag = state.lag.advance(state.x_lag, perceived)
         feedback = state.proprioceptive.output(state.x_pf, 0.0)
-        w = state.delay.push(self.error_gain * (displayed_error + state.remnant.next()) - feedback)
+        w = state.delay.push(command - feedback)
         u = state.neuromuscular.output(state.x_nm, w)
         state.x_nm = state.neuromuscular.advance(state.x_nm, w)
         state.x_pf = state.proprioceptive.advance(state.x_pf, u)
         return u
 
     def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
-        """Hp(jω) = Ke·G/(1 + G·Y_PF), G = e^(−jωτ0)·neuromuscular (continuous)."""
+        """Hp(jω) = Ke/(TI jω+1)·G/(1 + G·Y_PF), G = e^(−jωτ0)·neuromuscular (continuous)."""
         w = np.asarray(omega_rad_s, dtype=float)
         g = np.exp(-1j * w * self.delay_s) * continuous_response(
             _neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w
         )
-        return self.error_gain * g / (1 + g * self.feedback_gain / (1j * w + self.feedback_pole_rad_s))
+        lag = continuous_response(self._lag(), w)
+        return lag * g / (1 + g * self.feedback_gain / (1j * w + self.feedback_pole_rad_s))
+
+
+HESS_CROSSOVER_RAD_S = 2.0
+"""Crossover frequency (rad/s) the structural model aims at on K/s²: Hess's outer-loop crossover
+(REFERENCES.md [recalled]), inside the crossover law's 2–3.5 rad/s."""
 
 
 def structural_model(
     element: ControlledElement, remnant_std: float = 0.0, delay_s: float = 0.15
 ) -> StructuralPilot:
-    """Hess's structural model for ``element``. Proprioceptive rule (ours, see module doc): for K/s² a lead
-    with its zero at ωc/4 and its pole at 1.5 ωc; for K a lag with its zero at 4 ωc and pole at ωc/4; for
-    K/s no feedback. Ke then sets |Yp·Yc(jωc)| = 1 at the crossover rules' ωc."""
-    omega_c = CROSSOVER_RULES[element.integrators][0]
-    zero, pole = {0: (4 * omega_c, omega_c / 4), 1: (1.0, 1.0), 2: (omega_c / 4, 1.5 * omega_c)}[
-        element.integrators
-    ]
-    unit = StructuralPilot(1.0, delay_s, pole - zero, zero, remnant_std=remnant_std)
+    """Hess's structural model for ``element`` (τ0 = ``delay_s``, neuromuscular 10 rad/s, ζ 0.707).
+
+    Equalisation by McRuer's rule, corner a decade below crossover (as the crossover model): for K/s² a
+    lead made by the proprioceptive loop, zero at ωc/10 and pole at 1.75 ωc, with ωc = 2 rad/s
+    (``HESS_CROSSOVER_RAD_S``; at the crossover rules' 2.75 rad/s no such lead leaves both a stable loop
+    and τe below 0.5 s with τ0 = 0.15 s: the inner loop's gain Kf/a and the delay in it limit the lead);
+    for K/s nothing; for K a lag TI = 10/ωc on the error path (a proprioceptive lag, the positive
+    feedback Kf/(s+a) with Kf < 0, cannot make it: through the delay the inner loop turns into 1 − G,
+    which leads by ≈ 50° at ωc, and the identified τe on K falls to 0.13 s). ωc of K and K/s from
+    ``CROSSOVER_RULES``; Ke then sets |Yp·Yc(jωc)| = 1. The effective delay and phase margin are not
+    set: they come out of τ0, the neuromuscular mode and the equalisation."""
+    k = element.integrators
+    omega_c = HESS_CROSSOVER_RAD_S if k == 2 else CROSSOVER_RULES[k][0]
+    lag_s, zero, pole = {
+        0: (10 / omega_c, 1.0, 1.0),
+        1: (0.0, 1.0, 1.0),
+        2: (0.0, omega_c / 10, 1.75 * omega_c),
+    }[k]
+    unit = StructuralPilot(1.0, delay_s, pole - zero, zero, remnant_std=remnant_std, error_lag_s=lag_s)
     h = unit.frequency_response(np.array([omega_c]))[0] * element.frequency_response(np.array([omega_c]))[0]
-    return StructuralPilot(float(1 / abs(h)), delay_s, pole - zero, zero, remnant_std=remnant_std)
+    return dataclasses.replace(unit, error_gain=float(1 / abs(h)))
 
 
 # --- Kleinman–Baron–Levison optimal-control model ------------------------------------------------------
@@ -356,10 +387,10 @@ class OptimalControlPilot:
         state.z_predicted = self.phi @ z_filtered + self.gamma * rate_then
         history = np.roll(state.rates, -i)  # rates from k-d to k-1
         z_now = self.phi_delay @ z_filtered + self.predictor @ history
-        rate = float(-self.lqr_gain @ z_now)
-        if self.noise:
-            rate += self.motor_noise_std * state.rng.standard_normal()
-        state.rates[i] = rate
+        commanded = float(-self.lqr_gain @ z_now)
+        # the pilot knows the rate commanded, not its motor noise (a process noise of the Kalman filter)
+        state.rates[i] = commanded
+        rate = commanded + (self.motor_noise_std * state.rng.standard_normal() if self.noise else 0.0)
         state.index = (i + 1) % self.delay_steps
         u = state.u
         state.u = u + dt_s * rate

@@ -77,16 +77,18 @@ def test_linear_pilot_models_reproduce_the_crossover_law(model, element) -> None
     assert figures.phase_margin_deg > 5.0
 
 
-def test_structural_model_on_k_over_s_reproduces_the_crossover_law() -> None:
-    """Only K/s is held to the ranges: on K and K/s² our proprioceptive-feedback rule gives τe and phase
-    margins outside them (see the bench table)."""
-    element = ELEMENTS[1]
+@pytest.mark.parametrize("element", ELEMENTS, ids=lambda e: e.name)
+def test_structural_model_reproduces_the_crossover_law(element) -> None:
+    """Ke is set for ωc (4.3, 4.0 and Hess's 2 rad/s); the phase margin and τe come out of τ0 = 0.15 s, the
+    neuromuscular mode and the equalisation, and are read from the identified open loop."""
     run = tracking.run_compensatory(
         synthetic.structural_model(element, 0.02), element, None, DISTURBANCE, seed=3
     )
     figures = identification.crossover(_identify(run).open_loop)
-    assert 3.5 <= figures.omega_c_rad_s <= 5.0
-    assert 0.20 <= figures.tau_e_s <= 0.35
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[element.integrators]
+    assert w_lo <= figures.omega_c_rad_s <= w_hi
+    assert t_lo <= figures.tau_e_s <= t_hi
+    assert figures.phase_margin_deg > 10.0
 
 
 def test_optimal_control_model_closes_a_stable_loop_with_its_design_lag() -> None:
