@@ -69,16 +69,16 @@ class Manoeuvre:
     step: float
     band: float
 
-    def request(self, state: State, start: State) -> AutopilotRequest:
-        """The autopilot request that makes this manoeuvre from ``state`` (``start``: the flight's first
-        State, whose track defines the cross track)."""
+    def request(self, start: State) -> AutopilotRequest:
+        """The autopilot request that makes this manoeuvre: ``step`` from the flight's first State
+        ``start`` (the trim), a course line ``step`` to the right of its track through its position."""
         if self.signal == "altitude_ft":
-            return AutopilotRequest(targets={"altitude_m": state.h_msl_m + self.step * FT_M})
+            return AutopilotRequest(targets={"altitude_m": start.h_msl_m + self.step * FT_M})
         if self.signal == "keas":
-            eas = math.sqrt(2.0 * state.qbar_pa / RHO0_KGPM3)
+            eas = math.sqrt(2.0 * start.qbar_pa / RHO0_KGPM3)
             return AutopilotRequest(targets={"eas_mps": eas + self.step * KT_MPS})
         if self.signal == "heading_deg":
-            return AutopilotRequest(targets={"heading_rad": state.euler_rad[2] + math.radians(self.step)})
+            return AutopilotRequest(targets={"heading_rad": start.euler_rad[2] + math.radians(self.step)})
         course = start.euler_rad[2]
         right = self.step * FT_M
         north, east = start.position_ned_m[0], start.position_ned_m[1]
@@ -123,10 +123,12 @@ def fly(
     events: Sequence[tuple[float, Manoeuvre]] = (),
     turbulence: str | None = None,
     seed: int = 0,
+    x0: tuple[float, ...] | None = None,
 ) -> History:
-    """Fly ``model`` from ``trimmed`` for ``duration_s`` (hands off: the pilot at the trim) with
-    ``law``'s autopilot engaged at t = 0 holding the trim; each event's manoeuvre is requested at the
-    first tick at or after its time. ``turbulence``, ``seed``: as :func:`simulator.autopilot.simulate.fly`."""
+    """Fly ``model`` for ``duration_s`` (hands off: the pilot at the trim) with ``law``'s autopilot
+    engaged at t = 0 holding the trim ``trimmed``, from the airframe state ``x0`` (default: the trim's);
+    each event's manoeuvre is requested at the first tick at or after its time. ``turbulence``,
+    ``seed``: as :func:`simulator.autopilot.simulate.fly`."""
     dt_ns = round(dt_s * 1e9)
     start = state_message(model, trimmed.state, trimmed.controls, 0, dt_ns)
     law.disengage_all("new flight")
@@ -135,13 +137,12 @@ def fly(
 
     def command(tick: int, state: State, flown: ControlLaw) -> None:
         while pending and pending[0][0] <= tick:
-            flown.request(pending.pop(0)[1].request(state, start), state)
+            flown.request(pending.pop(0)[1].request(start), state)
 
-    flight = simulate.fly(
-        model, trimmed.state, law, trimmed.controls, dt_s, duration_s, command, turbulence, seed
-    )
+    x = trimmed.state if x0 is None else x0
+    flight = simulate.fly(model, x, law, trimmed.controls, dt_s, duration_s, command, turbulence, seed)
     course = start.euler_rad[2]
-    position = np.array([x[:2] for x in flight.states]) - np.array(start.position_ned_m[:2])
+    position = np.array([state[:2] for state in flight.states]) - np.array(start.position_ned_m[:2])
     density = np.array([isa(h).density_kgm3 for h in flight.h_m])
     return History(
         t_s=flight.t_s,

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 
 import pytest
+import zenoh
 
-from simulator import airframe
+from simulator import airframe, bus, messages
 from simulator.aircraft import load_aircraft
 from simulator.atmosphere import RHO0_KGPM3
 from simulator.autopilot import simulate
@@ -26,11 +28,12 @@ from simulator.autopilot.f16_reference import (
 )
 from simulator.autopilot.law import AutopilotError
 from simulator.daveml import load_daveml
-from simulator.messages import AutopilotRequest, Controls, State
+from simulator.messages import AutopilotRequest, AutopilotStatus, Controls, State
 from simulator.rigid_body import euler_to_quat
 from simulator.runway import Runway
-from simulator.sim_node import state_message
+from simulator.sim_node import SimConfig, SimNode, state_message
 from simulator.turbulence import KT_MPS
+from tests.helpers import wait_until
 
 F16 = load_aircraft("f16")
 MODEL = load_aircraft("f16_checkcase")
@@ -332,8 +335,9 @@ def test_engaging_holds_the_present_values() -> None:
     assert law.targets()["course_rad"] == pytest.approx(0.0)
     law.request(AutopilotRequest(disengage=("course",)), start)
     assert law.engaged() == ("sas", "autopilot") and law.targets()["heading_rad"] == pytest.approx(0.0)
-    law.request(AutopilotRequest(disengage=("autopilot",), engage=("sas",)), start)
-    assert law.engaged() == ("sas",) and law.targets() == {}
+    law.request(AutopilotRequest(disengage=("autopilot",)), start)  # as a pilot override does
+    assert law.engaged() == ("sas",) and law.targets() == {}  # the SAS the autopilot engaged stays
+    assert law.axes["pitch"] == law.axes["roll"] == law.axes["yaw"] == ("autopilot", "course", "circle")
     law.disengage_all("pilot override")
     assert law.engaged() == ()
 
@@ -372,3 +376,45 @@ def test_the_autopilot_keeps_its_sas() -> None:
     assert law.engaged() == ("sas", "autopilot")
     law.request(AutopilotRequest(disengage=("all",)), message())
     assert law.engaged() == ()
+
+
+# ------------------------------------------------------------------------------------------------
+# through the sim node, on a real Zenoh bus
+# ------------------------------------------------------------------------------------------------
+
+
+def test_the_sim_flies_it_from_its_registry(session: zenoh.Session) -> None:
+    """A fast run of f16_checkcase at 100 Hz with the law from the stage's registry: the autopilot
+    engaged at the start, +100 ft at 5 s; 20 s in, the State is within 1 ft of it (measured 0.4 ft)
+    and the status names the law. The Stevens & Lewis F-16 is refused when the law is built."""
+    run = "f16-reference"
+    states: list[State] = []
+    statuses: list[AutopilotStatus] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic == "state":
+            states.append(messages.decode(sample.payload.to_bytes(), State))
+        elif topic == "autopilot":
+            statuses.append(messages.decode(sample.payload.to_bytes(), AutopilotStatus))
+
+    subscriber = session.declare_subscriber(bus.key(run, "**"), on_sample)
+    h0 = TRIM.state[2] * -1.0
+    config = SimConfig(
+        run=run, aircraft="f16_checkcase", rate_hz=100.0, mode="fast", duration_s=20.0,
+        altitude_m=h0, tas_mps=message().tas_mps, autopilot_law=NAME,
+        autopilot=(AutopilotRequest(engage=("autopilot",)),),
+        autopilot_schedule=((5.0, AutopilotRequest(targets={"altitude_m": h0 + 100.0 * FT})),),
+    )  # fmt: skip
+    node = SimNode(config, session)
+    try:
+        summary = node.run(threading.Event())
+    finally:
+        node.close()
+    assert wait_until(lambda: len(states) >= summary.ticks)
+    subscriber.undeclare()
+    assert abs(states[-1].h_msl_m - (h0 + 100.0 * FT)) < 1.0 * FT
+    assert statuses and all(s.law == NAME for s in statuses)
+    assert ("sas", "autopilot") == statuses[-1].engaged
+    with pytest.raises(AutopilotError, match="too slow for the file's gains"):
+        SimNode(dataclasses.replace(config, aircraft="f16", run="f16-refused"), session)
