@@ -3,7 +3,8 @@
 Time-scale separated loops, each inverting the model's own equations about the current state (SI,
 body FRD, Euler angles z-y-x):
 
-* **Inner (body rates).** Desired angular accelerations ω̇_des = ω_rate (ω_cmd − ω) + ω̇_ff are
+* **Inner (body rates).** Desired angular accelerations ω̇_des = ω_rate e + k_i ∫e + ω̇_ff
+  (e = ω_cmd − ω; the integral stops while a surface is at its stop) are
   turned into surface deflections by inverting the moment equations I ω̇ = M(x, δ) − ω × I ω with the
   model's own moments: M at the surfaces' present positions from ``airframe.dynamics(model).forces``
   every tick, the control effectiveness ∂M/∂δ (3 × 3) by central differences of the same function
@@ -18,7 +19,7 @@ body FRD, Euler angles z-y-x):
 * **Flight path** (instead of pitch). γ̇_des = γ̇_ref + ω_γ (γ_ref − γ) → the lift it needs,
   L = m (V γ̇_des + g cos γ)/cos φ → α_des = α + (L − L(α))/L_α with the model's lift and its slope by
   central differences → q_cmd = q_w + ω_α (α_des − α) + α̇_ff, q_w = (L − m g cos γ cos φ)/(m V) the
-  rate of the wind axes, α̇_ff = m V γ̈_ref/(L_α cos φ) the α rate the reference's path needs.
+  rate of the wind axes, α̇_ff = (d/dt of that lift along the γ and bank references)/L_α.
 * **Airspeed** (optional). V̇_des = ω_V (V_ref − V) → throttle from the force along the velocity and
   its slope in throttle (central differences; through the engine state at rest for a DAVE-ML engine).
 
@@ -64,7 +65,10 @@ class NdiBandwidths:
     update interval. The loops are separated by about a factor of three in bandwidth."""
 
     rate_radps: float = 6.0
-    """Inner loops p, q, r: first order."""
+    """Inner loops p, q, r: proportional gain (first order without the integral)."""
+    rate_integral_per_s2: float = 4.5
+    """Integral gain of the inner loops: with ``rate_radps`` the error dynamics s² + 6 s + 4.5 (roots
+    −5.1 and −0.88 1/s); it removes what the model gets wrong about the moments."""
     attitude_radps: float = 2.0
     """Error gain of the bank and pitch loops."""
     sideslip_radps: float = 2.0
@@ -180,6 +184,8 @@ class NdiLaw:
         )
         self._speed = FirstOrderLowPass(1.0 / bandwidths.airspeed_radps, dt_s)
         self._tick = 0
+        self._rate_integral = [0.0, 0.0, 0.0]
+        self._saturated = False
         self._b_inv: list[list[float]] | None = None
         self._b_scaled = np.eye(3)
         self._effectiveness = np.eye(3)
@@ -204,6 +210,13 @@ class NdiLaw:
     def disengage_all(self, reason: str) -> None:
         self._engaged = ()
         self._targets = {}
+
+    def reference(self) -> dict[str, float]:
+        """Where the reference models are now (the desired response to the targets, SI) for the
+        engaged modes' targets: ``bank_rad``, ``pitch_rad`` or ``flight_path_rad``, ``tas_mps``."""
+        now = {"bank_rad": self._bank.x, "pitch_rad": self._pitch.x, "flight_path_rad": self._path.x,
+               "tas_mps": self._speed.y}  # fmt: skip
+        return {name: now[name] for name in self._targets}
 
     def request(self, request: AutopilotRequest, state: State) -> None:
         outcome = self._modes.plan(request, self._engaged)
@@ -286,7 +299,13 @@ class NdiLaw:
             alpha_des = alpha + (needed - lift) / self._lift_slope
             alpha_des = clamp(alpha_des, -0.2, 0.8 * min(self.model.alpha_stall_rad, 0.4))
             q_wind = (lift - self._mass * g * math.cos(gamma) * math.cos(phi)) / (self._mass * v)
-            alpha_dot_ff = self._mass * v * self._path.x_ddot / (self._lift_slope * math.cos(phi))
+            # the α rate the references need: d/dt of m (V γ̇ + g cos γ)/cos φ over L_α
+            bank, bank_rate = self._bank.x, self._bank.x_dot
+            lift_rate = self._mass * (
+                v * self._path.x_ddot / math.cos(bank)
+                + (v * gamma_dot + g * math.cos(gamma)) * math.sin(bank) * bank_rate / math.cos(bank) ** 2
+            )
+            alpha_dot_ff = lift_rate / self._lift_slope
             q_cmd = q_wind + bw.alpha_radps * (alpha_des - alpha) + alpha_dot_ff
         p_cmd = phi_dot - (q_cmd * math.sin(phi) + r_cmd * math.cos(phi)) * math.tan(theta)
         # ω̇ now, from the (scaled) model's moments at the surfaces' present positions (plain floats)
@@ -297,10 +316,17 @@ class NdiLaw:
             out[3 + i] + sum(e * d for e, d in zip(self._bias[i], offset, strict=True)) - gyro
             for i, gyro in enumerate((q * hz - r * hy, r * hx - p * hz, p * hy - q * hx))
         ]
+        errors = (p_cmd - p, q_cmd - q, r_cmd - r)
+        if not self._saturated:
+            self._rate_integral = [
+                i + self.dt_s * e for i, e in zip(self._rate_integral, errors, strict=True)
+            ]
+        ki = bw.rate_integral_per_s2
+        integral = self._rate_integral
         wanted = (
-            bw.rate_radps * (p_cmd - p) + p_ff,
-            bw.rate_radps * (q_cmd - q) + q_ff,
-            bw.rate_radps * (r_cmd - r),
+            bw.rate_radps * errors[0] + ki * integral[0] + p_ff,
+            bw.rate_radps * errors[1] + ki * integral[1] + q_ff,
+            bw.rate_radps * errors[2] + ki * integral[2],
         )
         accel = [
             w - sum(j * t for j, t in zip(row, torque, strict=True))
@@ -317,7 +343,8 @@ class NdiLaw:
             s + sum(k * a for k, a in zip(row, accel, strict=True))
             for s, row in zip(self._surfaces, self._b_inv, strict=True)
         ]
-        if all(abs(v) <= m for v, m in zip(d, limits, strict=True)):
+        self._saturated = not all(abs(v) <= m for v, m in zip(d, limits, strict=True))
+        if not self._saturated:
             return d[0], d[1], d[2]
         b = self._b_scaled
         delta = np.array(d)
@@ -364,6 +391,8 @@ class NdiLaw:
         self._engine = 100.0 * c.throttle
         self._b_inv = None
         self._tick = 0
+        self._rate_integral = [0.0, 0.0, 0.0]
+        self._saturated = False
 
     def _track(self, controls: Controls) -> None:
         """Advance the law's estimate of the surfaces (and engine) under the controls sent this tick."""
