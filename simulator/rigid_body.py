@@ -266,18 +266,46 @@ def derivatives(props: MassProperties, x: State, force_body_n: Vec3, moment_body
 def rk4_step(derivative_fn: Callable[[State], State], x: State, dt: float) -> State:
     """One classical fixed-step RK4 step of ``ẋ = derivative_fn(x)`` over ``dt`` seconds.
 
-    The quaternion (indices 6–9) is renormalised after the step. ``x`` must be the 13-state tuple.
+    The quaternion (indices 6–9) is renormalised after the step. ``x`` is a state tuple of 13 or
+    more floats (an aircraft's own states follow the rigid body's); ValueError for fewer than 10.
     """
-    h2 = 0.5 * dt
-    k1 = derivative_fn(x)
-    k2 = derivative_fn(tuple([a + h2 * b for a, b in zip(x, k1, strict=True)]))
-    k3 = derivative_fn(tuple([a + h2 * b for a, b in zip(x, k2, strict=True)]))
-    k4 = derivative_fn(tuple([a + dt * b for a, b in zip(x, k3, strict=True)]))
-    h6 = dt / 6.0
-    y = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)]
-    qw, qx, qy, qz = y[6], y[7], y[8], y[9]
-    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    if n > 0.0:
-        k = 1.0 / n
-        y[6], y[7], y[8], y[9] = qw * k, qx * k, qy * k, qz * k
-    return tuple(y)
+    step = _RK4_STEPS.get(len(x))
+    if step is None:
+        step = _RK4_STEPS[len(x)] = _compile_rk4(len(x))
+    return step(derivative_fn, x, dt)
+
+
+_RK4_STEPS: dict[int, Callable[[Callable[[State], State], State, float], State]] = {}
+"""RK4 steps by state length: straight-line Python over unpacked locals, twice as fast as loops over
+``zip`` for the 13–17 states of a step; the arithmetic is the same, element for element."""
+
+
+def _compile_rk4(n: int) -> Callable[[Callable[[State], State], State, float], State]:
+    if n < 10:
+        raise ValueError(f"rk4_step needs a state with the quaternion at indices 6-9, got {n} elements")
+
+    def names(prefix: str) -> str:
+        return ", ".join(f"{prefix}{k}" for k in range(n))
+
+    def stage(h: str, rates: str) -> str:
+        return ", ".join(f"x{k} + {h} * {rates}{k}" for k in range(n))
+
+    lines = [
+        "def _rk4(derivative_fn, x, dt):",
+        "    h2 = 0.5 * dt",
+        f"    {names('x')}, = x",
+        f"    {names('a')}, = derivative_fn(x)",
+        f"    {names('b')}, = derivative_fn(({stage('h2', 'a')},))",
+        f"    {names('c')}, = derivative_fn(({stage('h2', 'b')},))",
+        f"    {names('d')}, = derivative_fn(({stage('dt', 'c')},))",
+        "    h6 = dt / 6.0",
+        *(f"    y{k} = x{k} + h6 * (a{k} + 2.0 * (b{k} + c{k}) + d{k})" for k in range(n)),
+        "    norm = math.sqrt(y6 * y6 + y7 * y7 + y8 * y8 + y9 * y9)",
+        "    if norm > 0.0:",
+        "        k = 1.0 / norm",
+        "        y6, y7, y8, y9 = y6 * k, y7 * k, y8 * k, y9 * k",
+        f"    return ({names('y')},)",
+    ]
+    namespace: dict[str, object] = {"math": math}
+    exec(compile("\n".join(lines), f"<rk4_step of {n} states>", "exec"), namespace)
+    return namespace["_rk4"]  # type: ignore[return-value]
