@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -582,6 +582,11 @@ class LqrLaw:
     designed about ``trim_result`` (or flying a ``schedule`` of :func:`design_schedule` made before)."""
 
     name = "lqr"
+    axes: ClassVar[dict[str, tuple[str, ...]]] = {
+        "pitch": ("attitude_hold",), "roll": ("attitude_hold",), "yaw": ("attitude_hold",)
+    }  # fmt: skip
+    """Modes a pilot's input on each axis disconnects (the stage's override): ``attitude_hold`` flies
+    without the pilot; the SAS and the pitch-rate command take the pilot's inputs and stay."""
 
     def __init__(
         self,

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -150,6 +150,11 @@ class NdiLaw:
     """The NDI law (see the module docstring), flown at step ``dt_s``."""
 
     name = "ndi"
+    axes: ClassVar[dict[str, tuple[str, ...]]] = {
+        "pitch": ("attitude", "flight_path"), "roll": ("attitude", "flight_path"),
+        "yaw": ("attitude", "flight_path"),
+    }  # fmt: skip
+    """Modes a pilot's input on each axis disconnects (the stage's override); ``airspeed`` stays."""
 
     def __init__(
         self,

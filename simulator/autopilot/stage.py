@@ -42,6 +42,8 @@ from simulator.trim import TrimResult
 LAWS: dict[str, str] = {
     "flightloop": "simulator.autopilot.flightloop_law:make_law",
     "f16_daveml": "simulator.autopilot.f16_reference:make_f16_daveml",
+    "lqr": "simulator.autopilot.lqr:make_law",
+    "ndi": "simulator.autopilot.ndi:make_law",
 }
 """Law name -> ``"module:function"`` of its factory ``(model, trim, dt_s, runway) -> ControlLaw``."""
 

@@ -16,8 +16,10 @@ from simulator.aircraft import load_aircraft
 from simulator.autopilot import lqr
 from simulator.autopilot.law import AutopilotError
 from simulator.autopilot.simulate import fly
+from simulator.autopilot.stage import law_factory
 from simulator.messages import AutopilotRequest, Controls
 from simulator.modes import mode, modes
+from simulator.runway import Runway
 from simulator.sim_node import state_message
 from simulator.trim import trim_straight_level
 
@@ -215,6 +217,13 @@ def test_requests_are_all_or_nothing_and_engagement_is_bumpless() -> None:
     assert law.engaged() == ("lqr_sas",)
     law.disengage_all("pilot override")
     assert law.engaged() == () and law.update(state, trim.controls) == trim.controls
+
+
+def test_the_stage_builds_it_from_its_registry() -> None:
+    model, trim, _ = _setup("navion")
+    law = law_factory("lqr")(model, trim, DT, Runway())
+    assert law.name == "lqr" and set(law.modes()) == {"lqr_sas", "pitch_rate_command", "attitude_hold"}
+    assert law.axes["roll"] == ("attitude_hold",)  # the SAS stays when the pilot flies through it
 
 
 @pytest.mark.parametrize("key", AIRCRAFT)
