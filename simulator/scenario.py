@@ -473,6 +473,18 @@ def _autopilot(tables: list[_Table]) -> tuple[tuple[float, AutopilotRequest], ..
     return tuple(requests)
 
 
+def _law(top: _Table) -> str:
+    """The autopilot law's name, one registered in :data:`simulator.autopilot.stage.LAWS`."""
+    from simulator.autopilot.stage import LAWS
+
+    law = top.text("autopilot_law", "flightloop")
+    if law not in LAWS:
+        raise top.fail(
+            "autopilot_law", f"unknown autopilot law {law!r}; the laws are {', '.join(sorted(LAWS))}"
+        )
+    return law
+
+
 def _runway(table: _Table | None) -> Runway:
     default = Runway()
     if table is None:
@@ -592,7 +604,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         pilot=_pilot(top, path), wind=wind, turbulence=severity, turbulence_model=turbulence_model,
         autopilot=tuple(r for at, r in requests if at == 0.0),
         autopilot_schedule=tuple((at, r) for at, r in requests if at > 0.0),
-        autopilot_law=top.text("autopilot_law", "flightloop"), runway=_runway(top.sub("runway")),
+        autopilot_law=_law(top), runway=_runway(top.sub("runway")),
         start=start, origin_lat_lon_deg=origin, scenario=str(path), **_cueing(top.sub("cueing")),
     )  # fmt: skip
     return Scenario(

@@ -6,9 +6,11 @@ from __future__ import annotations
 import itertools
 import math
 import threading
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 
+import msgspec
 import pytest
 import zenoh
 
@@ -18,6 +20,7 @@ from simulator.earth import G0_MPS2
 from simulator.messages import Event, State
 from simulator.scenario import ScenarioError, load_scenario, shipped_scenarios
 from simulator.sim_node import SimNode
+from tests.helpers import free_port
 
 CRUISE = """
 aircraft = "navion"
@@ -35,6 +38,10 @@ MALFORMED = [
     ('aircraft = "navion"\nduration_s = "long"\n', ["line 2", "duration_s", "must be a finite number"]),
     ('aircraft = "navion"\nseed = -1\n', ["seed", "non-negative integer"]),
     ('aircraft = "navion"\nrate_hz = 10\n', ["rate_hz", "outside 50-2000 Hz"]),
+    (
+        'aircraft = "navion"\nautopilot_law = "hal9000"\n',
+        ["autopilot_law", "unknown autopilot law 'hal9000'"],
+    ),
     ('aircraft = "navion"\nmode = "slow"\n', ["mode", "'slow' is not one of realtime, fast"]),
     ('aircraft = "navion"\nearth = "wgs84"\n', ["earth", "not supported yet for flying; trim/analysis only"]),
     ('aircraft = "navion"\n[initial\n', ["not valid TOML", "line 2"]),
@@ -200,26 +207,39 @@ class Flight:
                 self.done.set()
 
 
+@pytest.fixture(scope="module")
+def flights() -> Iterator[dict[str, Flight]]:
+    """Every shipped scenario flown for 2 s, once for the tests of this module, on a bus of their own."""
+    session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+    try:
+        yield {name: Flight(session, name, 2.0, f"scenario-{name}") for name in shipped_scenarios()}
+    finally:
+        session.close()
+
+
 @pytest.mark.parametrize("name", shipped_scenarios())
 def test_each_shipped_scenario_loads_starts_where_it_says_and_flies(
-    session: zenoh.Session, name: str
+    flights: dict[str, Flight], name: str
 ) -> None:
-    flight = Flight(session, name, 2.0, f"scenario-{name}")
+    flight = flights[name]
     start = flight.scenario.config.start
     first = flight.states[0]
     assert first.position_ned_m == tuple(start.state[0:3])
     assert first.q_body_to_ned == tuple(start.state[6:10])
-    assert first.controls == start.controls
+    # the controls of tick 0 are the start's (an autopilot engaging there is bumpless)
+    assert msgspec.structs.astuple(first.controls) == pytest.approx(
+        msgspec.structs.astuple(start.controls), abs=1e-12
+    )
     assert len(flight.states) == 1000 and flight.summary.end_reason == "flew 2 s"
     assert not [e for e in flight.events if e.kind == "airframe_frozen"], flight.events
     assert all(math.isfinite(s.h_msl_m) and s.h_msl_m > -1.0 for s in flight.states)
 
 
-def test_the_c172_waits_on_the_runway_and_the_f16_holds_its_verification_condition(session) -> None:
-    ground = Flight(session, "c172-takeoff", 2.0, "ground")
+def test_the_c172_waits_on_the_runway_and_the_f16_holds_its_verification_condition(flights) -> None:
+    ground = flights["c172-takeoff"]
     assert max(math.hypot(*s.v_ned_mps) for s in ground.states) < 0.01  # at rest on its gear
     assert math.degrees(ground.states[-1].euler_rad[2]) % 360.0 == pytest.approx(340.0, abs=0.01)
-    f16 = Flight(session, "f16-verification", 2.0, "f16")
+    f16 = flights["f16-verification"]
     assert f16.states[0].h_msl_m == 3051.96
     assert f16.states[0].mach == pytest.approx(0.525, abs=1e-9)
     assert f16.states[-1].h_msl_m == pytest.approx(3051.96, abs=0.5)  # trimmed: it stays there
