@@ -324,37 +324,56 @@ def detect_pio(
     phase_tolerance_deg: float = 40.0,
     band_rad_s: tuple[float, float] = (1.5, 12.0),
     dominance: float = 0.5,
+    aircraft: PitchTF | None = None,
+    aircraft_input: np.ndarray | None = None,
+    loop_phase_tolerance_deg: float = 20.0,
 ) -> PioDetection:
     """PIO in time histories: in windows of ``window_s`` (stepping by a quarter window) the response's
     dominant frequency in ``band_rad_s`` must carry ≥ ``dominance`` of the band's power, an amplitude
     ≥ ``amplitude_threshold`` (response units, e.g. rad) and a phase of response behind input within
     ``phase_tolerance_deg`` of 180°; held over ≥ ``min_duration_s`` this is a PIO, category II if the
-    actuator rate limit was active over ≥ 10 % of it, category I otherwise."""
+    actuator rate limit was active over ≥ 10 % of it, category I otherwise.
+
+    Those tests alone cannot tell a PIO from a pilot rejecting a disturbance (turbulence): with the
+    pilot closing the loop, u = −Yp·y either way, so y lags u by 180° − ∠Yp, near 180° wherever the
+    pilot is nearly a gain. Given the ``aircraft``'s response to its input (θ/δ or φ/δ, an ``lti`` or
+    ``(num, den)``, positive sense) and what it received (``aircraft_input``: the surface command after
+    the actuator's limits; the pilot input if not given), the window must also show the loop at neutral
+    stability: R = Yc(jω)·A(jω)/Y(jω) equals −Yp·Yc, so ∠R = 180° + ∠(Yp·Yc) is the loop's phase margin
+    at that frequency: 0 in a PIO (Yp·Yc = −1), 45–90° for a pilot rejecting a disturbance below
+    crossover (the crossover model on the Navion). ``loop_phase_tolerance_deg`` is the largest |∠R|
+    (deg) taken as a PIO."""
     x = np.asarray(pilot_input, dtype=float)
     y = np.asarray(response, dtype=float)
+    a = x if aircraft_input is None else np.asarray(aircraft_input, dtype=float)
     limited = np.zeros(len(y), bool) if rate_limited is None else np.asarray(rate_limited, bool)
     n = round(window_s / dt_s)
-    if len(x) != len(y) or len(limited) != len(y):
-        raise ValueError("pilot input, response and rate-limit flags must have the same length")
+    if len(x) != len(y) or len(limited) != len(y) or len(a) != len(y):
+        raise ValueError(
+            "pilot input, aircraft input, response and rate-limit flags must have the same length"
+        )
     hop = max(n // 4, 1)
     freqs = np.fft.rfftfreq(n, dt_s) * 2 * np.pi
     band = (freqs >= band_rad_s[0]) & (freqs <= band_rad_s[1])
+    plant = None if aircraft is None else _response(aircraft, 0.0, freqs[band])
     window = np.hanning(n)
     run_start, best = None, PioDetection(None, 0.0, 0.0, 0.0, 0.0)
     hits = []
     for start in range(0, len(y) - n + 1, hop):
-        seg_x = x[start : start + n] - x[start : start + n].mean()
-        seg_y = y[start : start + n] - y[start : start + n].mean()
-        fy, fx = np.fft.rfft(seg_y * window), np.fft.rfft(seg_x * window)
-        power = np.abs(fy[band]) ** 2
+        seg_x, seg_y, seg_a = (s[start : start + n] - s[start : start + n].mean() for s in (x, y, a))
+        fy, fx = np.fft.rfft(seg_y * window)[band], np.fft.rfft(seg_x * window)[band]
+        power = np.abs(fy) ** 2
         k = np.argmax(power)
-        amplitude = 2 * np.abs(fy[band][k]) / window.sum()
-        lag = np.degrees(np.angle(fy[band][k] / fx[band][k])) if abs(fx[band][k]) > 0 else 0.0
+        amplitude = 2 * np.abs(fy[k]) / window.sum()
+        lag = np.degrees(np.angle(fy[k] / fx[k])) if abs(fx[k]) > 0 else 0.0
         ok = (
             power[k] >= dominance * power.sum()
             and amplitude >= amplitude_threshold
             and abs(abs(lag) - 180.0) <= phase_tolerance_deg
         )
+        if ok and plant is not None:
+            ratio = plant[k] * np.fft.rfft(seg_a * window)[band][k] / fy[k]
+            ok = abs(np.degrees(np.angle(ratio))) <= loop_phase_tolerance_deg
         hits.append((ok, start, float(freqs[band][k]), float(lag), float(amplitude)))
     for ok, start, w, lag, amp in hits:
         if ok and run_start is None:

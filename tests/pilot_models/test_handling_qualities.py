@@ -70,21 +70,62 @@ def _gain_pilot_on_degraded(rate_limit: float | None) -> tracking.TrackingRun:
 
 def test_pio_category_one_and_two_are_found() -> None:
     """A high-gain pilot (gain 1, 0.2 s delay) on the degraded Navion with a 0.5/s actuator rate limit
-    settles into a limit cycle: category II; the same oscillation without rate-limit flags: category I."""
+    settles into a limit cycle: category II; the same oscillation without rate-limit flags: category I.
+    With the aircraft's response given, its input is the rate-limited surface command."""
     limited = _gain_pilot_on_degraded(0.5)
     found = handling_qualities.detect_pio(DT, limited.control, limited.output, limited.rate_limited)
     assert found.category == "II"
     assert 2.0 < found.frequency_rad_s < 5.0
     assert abs(abs(found.phase_deg) - 180) < 40
     assert handling_qualities.detect_pio(DT, limited.control, limited.output).category == "I"
+    with_aircraft = handling_qualities.detect_pio(
+        DT, limited.control, limited.output, limited.rate_limited, aircraft=navion.DEGRADED,
+        aircraft_input=limited.element_input,
+    )  # fmt: skip
+    assert with_aircraft.category == "II"
+
+
+def test_a_divergent_pilot_aircraft_loop_is_a_category_one_pio() -> None:
+    """Without the rate limit the same loop is unstable: its oscillation grows at 3.9 rad/s with θ lagging
+    the stick by 132° only (the other 45° of the loop's 180° are the pilot's 0.2 s delay there), which the
+    default ±40° about 180° misses: a limit of the phase rule; at ±50° it is found, and R ≈ 1 passes."""
+    run = _gain_pilot_on_degraded(None)
+    assert not handling_qualities.detect_pio(DT, run.control, run.output).detected
+    found = handling_qualities.detect_pio(
+        DT, run.control, run.output, phase_tolerance_deg=50.0, aircraft=navion.DEGRADED
+    )
+    assert found.category == "I"
+    assert 3.5 < found.frequency_rad_s < 4.5
+
+
+def _crossover_pilot_rejecting(disturbance: forcing.SumOfSines) -> tracking.TrackingRun:
+    element = elements.from_lti(navion.GOOD, DT)
+    return tracking.run_compensatory(synthetic.crossover_model(element), element, None, disturbance)
+
+
+# the test's disturbance set, and a broadband one (every bin from 3 to 150: 0.9–46 rad/s, like turbulence)
+LINES = forcing.sum_of_sines((3, 6, 12, 19, 26, 36, 51, 69, 86, 113), 1, std=0.2, measurement_time_s=T_S)
+BROADBAND = forcing.sum_of_sines(tuple(range(3, 151)), 4, std=0.2, measurement_time_s=T_S, phase_trials=20)
+
+
+@pytest.mark.parametrize("disturbance", [LINES, BROADBAND], ids=["sum of sines", "broadband"])
+def test_no_pio_while_rejecting_a_disturbance_once_the_detector_knows_the_aircraft(disturbance) -> None:
+    """The crossover model on the good Navion, disturbance at the elevator: the response oscillates near
+    the forcing's strong lines or the closed loop's resonance, y lags u by ≈ 170°, and the detector
+    without the aircraft calls it a PIO; with the aircraft's θ/δe it finds the loop's phase margin there
+    (45–90°) and does not."""
+    run = _crossover_pilot_rejecting(disturbance)
+    assert np.max(np.abs(run.output)) > np.radians(4.0)  # large enough to pass the amplitude test
+    assert handling_qualities.detect_pio(DT, run.control, run.output).detected
+    found = handling_qualities.detect_pio(DT, run.control, run.output, aircraft=navion.GOOD)
+    assert not found.detected
 
 
 def test_no_pio_in_a_benign_target_tracking_run() -> None:
-    """The crossover model following a target with the good Navion. (With disturbance forcing at the
-    element input the detector is fooled: the pilot's control opposes the forcing, 180° from the
-    response at the forcing's strongest low-frequency line; see the report.)"""
+    """The crossover model following a target with the good Navion."""
     element = elements.from_lti(navion.GOOD, DT)
     target = forcing.sum_of_sines((2, 7, 14, 21, 27, 37, 52, 70, 97, 115), 2, std=0.1, measurement_time_s=T_S)
     run = tracking.run_compensatory(synthetic.crossover_model(element), element, target, None)
     assert np.max(np.abs(run.output)) > np.radians(2.0)  # large enough to pass the amplitude test
-    assert not handling_qualities.detect_pio(DT, run.control, run.output, run.rate_limited).detected
+    for aircraft in (None, navion.GOOD):
+        assert not handling_qualities.detect_pio(DT, run.control, run.output, aircraft=aircraft).detected
