@@ -75,8 +75,7 @@ class Manoeuvre:
         if self.signal == "altitude_ft":
             return AutopilotRequest(targets={"altitude_m": start.h_msl_m + self.step * FT_M})
         if self.signal == "keas":
-            eas = math.sqrt(2.0 * start.qbar_pa / RHO0_KGPM3)
-            return AutopilotRequest(targets={"eas_mps": eas + self.step * KT_MPS})
+            return AutopilotRequest(targets={"eas_mps": start.eas_mps + self.step * KT_MPS})
         if self.signal == "heading_deg":
             return AutopilotRequest(targets={"heading_rad": start.euler_rad[2] + math.radians(self.step)})
         course = start.euler_rad[2]

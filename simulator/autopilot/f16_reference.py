@@ -18,7 +18,7 @@ polar navigator needs a position near the pole on a round Earth, which a flat-Ea
 it is not offered.
 
 **Units at the edge** (State SI → the files' units, once per tick): altitude ft (``altMsl`` =
-``h_msl_m``), equivalent airspeed kt (``Vequiv`` = √(2 q̄/ρ0), KEAS as the file says), α, β, φ, θ, ψ
+``h_msl_m``), equivalent airspeed kt (``Vequiv`` = ``eas_mps``, KEAS as the file says), α, β, φ, θ, ψ
 deg, body rates rad/s. Outputs: elevator, aileron and rudder deg (the aero file's ``el`` +TED, ``ail``
 +left roll, ``rdr`` +TEL: the same signs as :class:`simulator.messages.Controls`, so only deg → rad)
 and the power lever angle ``PWR`` % (throttle = PWR/100, the F-16 airframe's gearing).
@@ -62,7 +62,6 @@ from typing import ClassVar
 from simulator.actuators import Actuator
 from simulator.aircraft import AircraftModel
 from simulator.airframe import outputs
-from simulator.atmosphere import RHO0_KGPM3
 from simulator.autopilot.law import AutopilotError
 from simulator.daveml import load_daveml
 from simulator.daveml.aircraft import DEG, FT_M, DaveMLAircraft
@@ -120,13 +119,8 @@ check-case surfaces' lag needs it)."""
 
 _POSITION_LIMIT_M = 1.0e7
 TARGET_RANGES: dict[str, tuple[str, float, float, str]] = {
-    "altitude_m": ("autopilot", 0.0, 15_240.0, "m (0-50,000 ft, the engine tables' range)"),
-    "eas_mps": (
-        "autopilot",
-        100.0,
-        220.0,
-        "m/s EAS (194-428 KEAS, about the design 148 m/s)",
-    ),
+    "altitude_m": ("autopilot", 500.0, 9000.0, "m (captured exactly from 10,013 ft, measured)"),
+    "eas_mps": ("autopilot", 120.0, 200.0, "m/s EAS (233-389 KEAS; the design is 148 m/s)"),
     "heading_rad": ("autopilot", -2.0 * math.pi, 2.0 * math.pi, "rad true track"),
     "course_rad": ("course", -2.0 * math.pi, 2.0 * math.pi, "rad true"),
     "course_north_m": ("course", -_POSITION_LIMIT_M, _POSITION_LIMIT_M, "m NED"),
@@ -134,7 +128,10 @@ TARGET_RANGES: dict[str, tuple[str, float, float, str]] = {
     "circle_north_m": ("circle", -_POSITION_LIMIT_M, _POSITION_LIMIT_M, "m NED"),
     "circle_east_m": ("circle", -_POSITION_LIMIT_M, _POSITION_LIMIT_M, "m NED"),
 }
-"""Target → (the mode it belongs to, lowest, highest, unit and why)."""
+"""Target → (the mode it belongs to, lowest, highest, unit and why). Measured from the design point
+(100 Hz): altitude commands of 500 m and 9000 m are captured exactly (the climb at the ±5° pitch
+limit); the file's proportional loops hold a speed command with a standing altitude error (−14 m at
+120 m/s EAS, +12 m at 200 m/s; −15 m at 100 m/s and still sinking after 180 s, so not offered)."""
 
 
 def _wrap_pi(angle_rad: float) -> float:
@@ -204,10 +201,11 @@ class F16DaveMLLaw:
         c = trim.controls
         alpha_deg, theta_deg = math.degrees(trim.alpha_rad), math.degrees(trim.theta_rad)
         x = trim.state
-        keas = math.sqrt(2.0 * outputs(model, x, c).qbar_pa / RHO0_KGPM3) / KT_MPS
+        keas = outputs(model, x, c).eas_mps / KT_MPS
         self._trim_stick = c.elevator_rad / DEG / ELEVATOR_GEARING_DEG
         self._trim_throttle = c.throttle
-        self._design = (alpha_deg, theta_deg, keas)
+        self.design_point = (alpha_deg, theta_deg, keas)
+        """The LQR's reference, the trim's: (``trimmedAlpha``, ``trimmedTheta`` deg, ``trimmedKEAS`` kt)."""
         self._sas = False
         self._ap = False
         self._lateral = ""  # "", "course" or "circle"
@@ -297,8 +295,7 @@ class F16DaveMLLaw:
         return _wrap_pi(state.euler_rad[2] + state.beta_rad)
 
     def _hold(self, state: State) -> dict[str, float]:
-        eas = math.sqrt(2.0 * state.qbar_pa / RHO0_KGPM3)
-        return {"altitude_m": state.h_msl_m, "eas_mps": eas, "heading_rad": self._track_rad(state)}
+        return {"altitude_m": state.h_msl_m, "eas_mps": state.eas_mps, "heading_rad": self._track_rad(state)}
 
     def _hold_lateral(self, lateral: str, state: State) -> dict[str, float]:
         north, east = state.position_ned_m[0], state.position_ned_m[1]
@@ -333,9 +330,9 @@ class F16DaveMLLaw:
             pilot.throttle - throttle_trim, stick - stick_trim, lat_stick, pedal,
             1.0 if self._sas else 0.0, 1.0 if ap else 0.0,
             keas_cmd, alt_cmd_ft, state.h_msl_m / FT_M,
-            math.sqrt(2.0 * state.qbar_pa / RHO0_KGPM3) / KT_MPS,
+            state.eas_mps / KT_MPS,
             state.alpha_rad / DEG, state.beta_rad / DEG, phi / DEG, theta / DEG, psi / DEG,
-            *state.omega_body_radps, throttle_trim, stick_trim, *self._design,
+            *state.omega_body_radps, throttle_trim, stick_trim, *self.design_point,
         )  # fmt: skip
         lateral = self._lateral
         north, east = state.position_ned_m[0], state.position_ned_m[1]

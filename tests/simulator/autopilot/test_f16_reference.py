@@ -16,7 +16,6 @@ import zenoh
 
 from simulator import airframe, bus, messages
 from simulator.aircraft import load_aircraft
-from simulator.atmosphere import RHO0_KGPM3
 from simulator.autopilot import simulate
 from simulator.autopilot.f16_checks import MANOEUVRES, Manoeuvre, fly, step_figures, verification_trim
 from simulator.autopilot.f16_reference import (
@@ -52,7 +51,7 @@ def message(x: tuple[float, ...] = TRIM.state, controls: Controls = TRIM.control
 
 
 def keas(state: State) -> float:
-    return math.sqrt(2.0 * state.qbar_pa / RHO0_KGPM3) / KT_MPS
+    return state.eas_mps / KT_MPS
 
 
 # ------------------------------------------------------------------------------------------------
@@ -65,7 +64,7 @@ def test_trim_is_the_files_design_point() -> None:
     2.65381°, designEquivalentAirspeed 287.809 kt, longStkTrim 0.129638, throttleTrim 0.139019).
     Tolerances as in test_f16.py: the file's trim used Jackson's atmosphere and gravity, ours the 1976
     atmosphere and g0 (measured α 2.6553°, 287.94 KEAS, stick 0.12967, throttle 0.13899)."""
-    alpha_deg, theta_deg, keas_design = new_law()._design
+    alpha_deg, theta_deg, keas_design = new_law().design_point
     assert alpha_deg == pytest.approx(2.653813535191715, abs=0.01)
     assert theta_deg == pytest.approx(alpha_deg)  # level
     assert keas_design == pytest.approx(287.8088596053291, abs=0.2)
@@ -352,9 +351,9 @@ def test_engaging_holds_the_present_values() -> None:
         (AutopilotRequest(disengage=("yaw",)), "unknown mode 'yaw'"),
         (AutopilotRequest(engage=("autopilot",), targets={"mach": 0.5}), "unknown target 'mach'"),
         (AutopilotRequest(targets={"altitude_m": 3000.0}), "'altitude_m' needs the autopilot mode engaged"),
-        (AutopilotRequest(engage=("autopilot",), targets={"altitude_m": 20_000.0}), r"outside 0\.\.15240 m"),
+        (AutopilotRequest(engage=("autopilot",), targets={"altitude_m": 20_000.0}), r"outside 500\.\.9000 m"),
         (AutopilotRequest(engage=("autopilot",), targets={"eas_mps": math.nan}), r"eas_mps = nan is outside"),
-        (AutopilotRequest(engage=("autopilot",), targets={"eas_mps": 50.0}), r"outside 100\.\.220 m/s"),
+        (AutopilotRequest(engage=("autopilot",), targets={"eas_mps": 50.0}), r"outside 120\.\.200 m/s"),
         (AutopilotRequest(engage=("course",), targets={"heading_rad": 0.1}), "needs the autopilot without"),
         (AutopilotRequest(engage=("course", "circle")), "engage one of them"),
         (AutopilotRequest(engage=("autopilot",), targets={"circle_east_m": 0.0}), "needs the circle mode"),
