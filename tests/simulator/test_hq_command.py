@@ -10,13 +10,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import zenoh
 
+from pilot_models.handling_qualities import detect_pio
 from simulator.aircraft import load_aircraft
-from simulator.hq_command import scale_short_period_damping, short_term_pitch
+from simulator.hq_command import responses, scale_short_period_damping, short_term_pitch
 from simulator.linearise import linearise
 from simulator.modes import mode, modes
 from simulator.trim import FlightCondition, trim
 from tests.helpers import FLIGHTLOOP
+from tests.simulator.test_synthetic_pilot import fly_script, pitch_hold
 
 
 def flightloop(*args: str) -> subprocess.CompletedProcess:
@@ -166,3 +169,23 @@ def test_bad_input_is_one_line_and_exit_code_2() -> None:
         result = flightloop("hq", *args)
         assert result.returncode == 2, (args, result.stderr)
         assert result.stderr.count("\n") == 1 and text in result.stderr, result.stderr
+
+
+def test_no_pio_on_a_real_flight_in_severe_turbulence(tmp_path: Path, session: zenoh.Session) -> None:
+    """The crossover pilot holding 5° of pitch on the Navion in severe turbulence (the sim, 100 Hz, 40 s).
+    θ oscillates by about 1° near the loop's crossover (3.9 rad/s) lagging the stick by ≈ 150°: with the
+    amplitude threshold at 0.5° the detector without the aircraft calls it a PIO; given the Navion's
+    short-term θ/δ from ``flightloop hq``'s responses it sees the loop's phase margin there and does not."""
+    states = fly_script(tmp_path, session, "navion", pitch_hold(True), duration_s=40.0, rate_hz=100,
+                        turbulence="severe", seed=7)  # fmt: skip
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    keep = t > 5.0
+    stick = -np.array([s.controls.elevator_rad for s in states])[keep]  # pitch command = −δe
+    theta = np.array([s.euler_rad[1] for s in states])[keep]
+    model = load_aircraft("navion")
+    result = trim(model, FlightCondition(altitude_m=model.trim_altitude_m, tas_mps=model.trim_tas_mps))
+    pitch = responses(linearise(model, result, "stability")).pitch
+    threshold = np.radians(0.5)
+    blind = detect_pio(0.01, stick, theta, amplitude_threshold=threshold)
+    assert blind.detected and 2.0 < blind.frequency_rad_s < 6.0
+    assert not detect_pio(0.01, stick, theta, amplitude_threshold=threshold, aircraft=pitch).detected
