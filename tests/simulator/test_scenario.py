@@ -263,3 +263,22 @@ def test_a_trimmed_turn_holds_its_bank_height_and_turn_rate(session: zenoh.Sessi
     rate = turned / (states[-1].t_ns - states[0].t_ns) * 1e9
     assert turned > 2.0  # a third of a turn
     assert rate == pytest.approx(start.turn_rate_radps, rel=1e-4)
+
+
+def test_a_pilot_script_is_found_beside_the_scenario_or_by_its_shipped_name(tmp_path: Path) -> None:
+    (tmp_path / "mine.toml").write_text('[[input]]\naxis = "stick_pitch"\nshape = "step"\namplitude = 0.1\n')
+    beside = tmp_path / "beside.toml"
+    beside.write_text(CRUISE.replace('aircraft = "navion"', 'aircraft = "navion"\npilot = "mine.toml"'))
+    assert load_scenario(str(beside)).config.pilot == str(tmp_path / "mine.toml")
+    shipped = tmp_path / "shipped.toml"
+    shipped.write_text(CRUISE.replace('aircraft = "navion"', 'aircraft = "navion"\npilot = "3-2-1-1"'))
+    assert load_scenario(str(shipped)).config.pilot == "3-2-1-1"
+    (tmp_path / "broken.toml").write_text(
+        '[[input]]\naxis = "stick_pitch"\nshape = "wiggle"\namplitude = 0.1\n'
+    )
+    broken = tmp_path / "uses-broken.toml"
+    broken.write_text(CRUISE.replace('aircraft = "navion"', 'aircraft = "navion"\npilot = "broken.toml"'))
+    with pytest.raises(
+        ScenarioError, match=r"uses-broken\.toml, line 3: pilot: pilot script .*broken\.toml.*wiggle"
+    ):
+        load_scenario(str(broken))
