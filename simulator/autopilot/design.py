@@ -16,7 +16,7 @@ altitude           ḣ_c = k_h (h_c − h), limited to the v/s      crossover ω
 auto-throttle      δt = k_v (1 + ω_v/s)(CAS_c − CAS)           crossover 0.25 rad/s, ω_v = ωc/4
 roll damper        δa += k_p p                                 root locus: roll subsidence 1.3 × its own
 roll attitude      δa += k_φ (1 + ω_φ/s)(φ − φ_c)              crossover min(0.3 λ_roll, 2) rad/s, ω_φ = ωc/5
-heading            φ_c = k_ψ (ψ_c − ψ), |φ_c| ≤ bank limit     crossover ωc_φ/4
+heading            φ_c = k_ψ (ψ_c − ψ), |φ_c| ≤ bank limit     crossover ωc_φ/5
 yaw damper         δr += k_r τs/(τs + 1) r, τ = 2 s            root locus: Dutch-roll ζ = 0.4
 sideslip           δr −= k_β (1 + ω_β/s) β                     crossover 0.3 ω_dr, ω_β = ωc/5
 course/localiser   ψ_c = χ_c − k_y (1 + ω_y/s) y               crossover ωc_ψ/4, ω_y = ωc/5
@@ -71,9 +71,11 @@ APPROACH_GAMMA_RAD = math.radians(-3.0)
 
 _PM_DESIGN_DEG = 50.0
 _GM_DESIGN_DB = 8.0
+_PM_DAMPER_DEG = 60.0
+"""A damper's own PM at its design: room for the loops closed around it later."""
 _PM_INNER_DEG = 47.0
 _GM_INNER_DB = 7.0
-_OMEGA = np.logspace(-3.0, 2.7, 400)
+_OMEGA = np.logspace(-3.0, 2.7, 300)
 """Frequency grid of the margin computations, rad/s."""
 
 PLANT_OUTPUTS = ("cas", "alpha", "beta", "p", "q", "r", "phi", "theta", "psi", "h", "h_dot", "y")
@@ -414,12 +416,13 @@ def _damping(root: complex) -> float:
     return -root.real / abs(root) if abs(root) > 0.0 else 1.0
 
 
-def _design_ok(plant: Plant, loops: dict[str, Block], new: str) -> bool:
-    """The new loop has PM ≥ 50 deg and GM ≥ 8 dB, the loops inside it keep PM ≥ 47 deg, GM ≥ 7 dB."""
+def _design_ok(plant: Plant, loops: dict[str, Block], new: str, pm_new_deg: float = _PM_DESIGN_DEG) -> bool:
+    """The new loop has PM ≥ ``pm_new_deg`` and GM ≥ 8 dB, the loops inside it keep PM ≥ 47 deg and
+    GM ≥ 7 dB."""
     closed = ClosedLoop(plant, loops)
     for name in (n for n in loops if n in LOOPS):
         m = margins(closed.broken_at(LOOPS[name]))
-        pm, gm = (_PM_DESIGN_DEG, _GM_DESIGN_DB) if name == new else (_PM_INNER_DEG, _GM_INNER_DB)
+        pm, gm = (pm_new_deg, _GM_DESIGN_DB) if name == new else (_PM_INNER_DEG, _GM_INNER_DB)
         if m.phase_margin_deg < pm or m.gain_margin_db < gm:
             return False
     return True
@@ -455,12 +458,13 @@ def design_point(model: AircraftModel, trim_result: TrimResult) -> DesignPoint:
                 break
         good, bad = -1, len(roots) - 1
         g[gain] = float(sweep[bad])
-        if _design_ok(plant, loops(*inner, loop), loop):
+        if _design_ok(plant, loops(*inner, loop), loop, _PM_DAMPER_DEG):
             return roots[bad]
         while bad - good > 1:
             mid = (good + bad) // 2
             g[gain] = float(sweep[mid])
-            good, bad = (mid, bad) if _design_ok(plant, loops(*inner, loop), loop) else (good, mid)
+            ok = _design_ok(plant, loops(*inner, loop), loop, _PM_DAMPER_DEG)
+            good, bad = (mid, bad) if ok else (good, mid)
         g[gain] = float(sweep[good]) if good >= 0 else 0.0
         return roots[good] if good >= 0 else start
 
@@ -502,7 +506,7 @@ def design_point(model: AircraftModel, trim_result: TrimResult) -> DesignPoint:
         "roll", "k_phi", "wi_phi", 5.0, min(0.3 * abs(roll_closed), 2.0), "roll_damper", "yaw_damper"
     )
     lat = ("roll_damper", "roll", "yaw_damper")
-    wc_psi = crossover("heading", "k_psi", None, 1.0, wc_phi / 4.0, *lat)
+    wc_psi = crossover("heading", "k_psi", None, 1.0, wc_phi / 5.0, *lat)
     crossover("sideslip", "k_beta", "wi_beta", 5.0, 0.3 * abs(dutch), *lat, "heading")
     crossover("course", "k_y", "wi_y", 5.0, wc_psi / 4.0, *lat, "heading", "sideslip", *lon)
     atm = isa(-trim_result.state[2])

@@ -217,22 +217,26 @@ class PID:
         self.integral = 0.0
         self.derivative = 0.0
         self.last_error = 0.0
+        self.last_proportional = 0.0
         self.limited = False
 
     def set_gains(self, kp: float, ki: float, kd: float) -> None:
         """New gains from the next update on (the integral term is kept: no bump)."""
         self.kp, self.ki, self.kd = kp, ki, kd
 
-    def update(self, error: float) -> float:
-        """The limited output for this tick's ``error``."""
+    def update(self, error: float, proportional_error: float | None = None) -> float:
+        """The limited output for this tick's ``error``. ``proportional_error``: what the proportional
+        and derivative terms act on instead (setpoint weighting, e.g. ``y − b r`` with the integral on
+        ``y − r``: the same loop gain, less overshoot to a command), default ``error``."""
+        pe = error if proportional_error is None else proportional_error
         dt = self.dt_s
         c = 2.0 * self.tau_d_s
         # filtered derivative s/(τ s + 1), Tustin: d_k = ((c − dt) d_{k−1} + 2 (e_k − e_{k−1}))/(c + dt)
-        self.derivative = ((c - dt) * self.derivative + 2.0 * (error - self.last_error)) / (c + dt)
+        self.derivative = ((c - dt) * self.derivative + 2.0 * (pe - self.last_proportional)) / (c + dt)
+        self.last_proportional = pe
         increment = 0.5 * self.ki * dt * (error + self.last_error)
         self.last_error = error
-        proportional_derivative = self.kp * error + self.kd * self.derivative
-        unlimited = proportional_derivative + self.integral + increment
+        unlimited = self.kp * pe + self.kd * self.derivative + self.integral + increment
         output = clamp(unlimited, self.out_min, self.out_max)
         self.limited = output != unlimited
         if self.anti_windup == "clamp":
@@ -242,11 +246,14 @@ class PID:
             self.integral += increment + self.kt * dt * (output - unlimited)
         return output
 
-    def reset(self, output: float = 0.0, error: float = 0.0) -> None:
-        """Start so that this ``error`` gives ``output`` (the integral term takes the difference)."""
+    def reset(self, output: float = 0.0, error: float = 0.0, proportional_error: float | None = None) -> None:
+        """Start so that this ``error`` (and ``proportional_error``, default ``error``) gives ``output``
+        (the integral term takes the difference)."""
+        pe = error if proportional_error is None else proportional_error
         self.last_error = error
+        self.last_proportional = pe
         self.derivative = 0.0
-        self.integral = clamp(output, self.out_min, self.out_max) - self.kp * error
+        self.integral = clamp(output, self.out_min, self.out_max) - self.kp * pe
         self.limited = False
 
 

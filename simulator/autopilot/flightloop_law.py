@@ -51,6 +51,9 @@ from simulator.trim import TrimError, TrimResult
 INTERCEPT_MAX_RAD = math.radians(30.0)
 """Largest intercept angle of the course and localiser loops, rad."""
 BANK_LIMIT_DEFAULT_RAD = math.radians(25.0)
+ROLL_SETPOINT_WEIGHT = 0.5
+"""The roll loop's proportional term acts on φ − 0.5 φ_c (its integral on φ − φ_c): the loop gain and
+margins are those designed, the bank overshoots its command (and so the bank limit) less."""
 ROLL_COMMAND_RATE_RADPS = math.radians(5.0)
 """Bank-angle commands move at most this fast (a comfortable roll-in, and no roll-loop overshoot of the
 bank limit from a step command), rad/s."""
@@ -251,7 +254,7 @@ class FlightloopLaw:
                 phi_cmd = clamp(g["k_psi"] * wrap_pi(psi_cmd - psi), -limit, limit)
             phi_cmd = self.bank_rate.update(phi_cmd)
             self.roll_pid.set_gains(g["k_phi"], g["k_phi"] * g["wi_phi"], 0.0)
-            aileron = self.roll_pid.update(phi - phi_cmd) + g["k_p"] * p
+            aileron = self.roll_pid.update(phi - phi_cmd, phi - ROLL_SETPOINT_WEIGHT * phi_cmd) + g["k_p"] * p
         elif "roll_damper" in engaged:
             aileron += g["k_p"] * p
         self._check_localiser_capture(state, g)
@@ -345,7 +348,8 @@ class FlightloopLaw:
             self._theta_cmd = theta_cmd
         roll = next(self._roll_flying(), None)
         if roll is not None and old_roll is None:
-            self.roll_pid.reset(controls.aileron_rad - g["k_p"] * p, 0.0)
+            phi = state.euler_rad[0]
+            self.roll_pid.reset(controls.aileron_rad - g["k_p"] * p, 0.0, (1.0 - ROLL_SETPOINT_WEIGHT) * phi)
             self.bank_rate.reset(state.euler_rad[0])
         if roll in ("course", "localiser") and (roll != old_roll or roll in new):
             self.course_pid.reset(0.0, 0.0)  # the intercept starts from the deviation alone

@@ -43,7 +43,9 @@ def test_autopilot_command_status_refusal_and_pilot_override(session: zenoh.Sess
         engage = AutopilotRequest(
             engage=("altitude_hold", "heading_hold"), targets={"altitude_m": h0 + 30.0, "heading_rad": 0.1}
         )
-        reply = bus.send_command(session, RUN, "autopilot", engage, timeout_s=30.0)  # the first builds the law
+        reply = bus.send_command(
+            session, RUN, "autopilot", engage, timeout_s=30.0
+        )  # the first builds the law
         assert reply.ok, reply.error
         assert reply.autopilot is not None and reply.autopilot.law == "flightloop"
         assert set(reply.autopilot.engaged) >= {"altitude_acquire", "heading_hold", "yaw_damper"}
@@ -55,7 +57,9 @@ def test_autopilot_command_status_refusal_and_pilot_override(session: zenoh.Sess
         refused = bus.send_command(session, RUN, "autopilot", far, timeout_s=10.0)
         assert not refused.ok
         assert "altitude_m" in refused.error and "allowed" in refused.error
-        unknown = bus.send_command(session, RUN, "autopilot", AutopilotRequest(engage=("warp",)), timeout_s=10.0)
+        unknown = bus.send_command(
+            session, RUN, "autopilot", AutopilotRequest(engage=("warp",)), timeout_s=10.0
+        )
         assert not unknown.ok and "unknown mode 'warp'" in unknown.error
         kept = bus.send_command(session, RUN, "autopilot", AutopilotRequest(), timeout_s=10.0)
         assert kept.autopilot.targets["altitude_m"] == pytest.approx(h0 + 30.0)  # nothing of them applied
@@ -78,5 +82,5 @@ def test_autopilot_command_status_refusal_and_pilot_override(session: zenoh.Sess
 
 
 def test_an_unknown_law_is_a_clear_error(session: zenoh.Session) -> None:
-    with pytest.raises(ValueError, match="unknown autopilot law 'hal9000'; the laws are .*flightloop"):
+    with pytest.raises(ValueError, match=r"unknown autopilot law 'hal9000'; the laws are .*flightloop"):
         SimNode(SimConfig(run=RUN, autopilot_law="hal9000"), session)
