@@ -37,6 +37,7 @@ while a surface or the throttle is at its limit.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
@@ -320,31 +321,27 @@ def input_margins(
     return tuple(result)
 
 
-def _gain_limit(stable_at, down: bool) -> float:
-    """The gain multiplier nearest 1 (below if ``down``) at which the loop goes unstable: 0.0 or inf
-    when it never does within ±60 dB (bisection on a log scale to 0.01 dB)."""
+def _gain_limit(stable_at: Callable[[float], bool], down: bool) -> float:
+    """The gain multiplier nearest 1 (below it if ``down``) at which the loop goes unstable, walking
+    out in 3 dB steps to ±60 dB and then bisecting (to 0.001 dB). Nothing found within ±60 dB: inf
+    upwards; downwards 0.0 if the loop is stable opened completely, else the 60 dB bound itself."""
     if not stable_at(1.0):
         return 1.0
-    bound = 1.0 / _GAIN_LIMIT if down else _GAIN_LIMIT
-    if stable_at(0.0 if down else bound) and (not down or stable_at(bound)):
-        return 0.0 if down else math.inf
-    good, bad = 0.0, math.log10(bound)
-    # walk out in 3 dB steps to the first unstable gain, then bisect
     step = -0.15 if down else 0.15
-    g = 0.0
-    while (g > bad) if down else (g < bad):
-        g += step
-        if not stable_at(10.0**g):
-            bad = g
-            break
-        good = g
-    for _ in range(12):
-        mid = 0.5 * (good + bad)
-        if stable_at(10.0**mid):
-            good = mid
-        else:
-            bad = mid
-    return 10.0**bad
+    end = -math.log10(_GAIN_LIMIT) if down else math.log10(_GAIN_LIMIT)
+    good = 0.0
+    while abs(good) < abs(end) - 1e-12:
+        trial = good + step
+        if not stable_at(10.0**trial):
+            bad = trial
+            for _ in range(12):
+                mid = 0.5 * (good + bad)
+                good, bad = (mid, bad) if stable_at(10.0**mid) else (good, mid)
+            return 10.0**bad
+        good = trial
+    if not down:
+        return math.inf
+    return 0.0 if stable_at(0.0) else 1.0 / _GAIN_LIMIT
 
 
 def _phase_margin(

@@ -200,6 +200,7 @@ class NdiLaw:
         self._surfaces = list(self._trim_surfaces)
         self._engine = 100.0 * c.throttle
         self._throttle = c.throttle
+        self._tracking = False
 
     # -- ControlLaw ------------------------------------------------------------------------------
 
@@ -390,10 +391,11 @@ class NdiLaw:
     # -- the law's model of the aircraft -----------------------------------------------------------
 
     def _start(self, state: State) -> None:
-        c = state.controls
-        self._surfaces = [c.elevator_rad, c.aileron_rad, c.rudder_rad]
-        self._throttle = c.throttle
-        self._engine = 100.0 * c.throttle
+        if not self._tracking:  # built mid-flight and never stepped: the surfaces at rest on the controls
+            c = state.controls
+            self._surfaces = [c.elevator_rad, c.aileron_rad, c.rudder_rad]
+            self._throttle = c.throttle
+            self._engine = 100.0 * c.throttle
         self._b_inv = None
         self._tick = 0
         self._rate_integral = [0.0, 0.0, 0.0]
@@ -401,6 +403,7 @@ class NdiLaw:
 
     def _track(self, controls: Controls) -> None:
         """Advance the law's estimate of the surfaces (and engine) under the controls sent this tick."""
+        self._tracking = True
         dt = self.dt_s
         commands = (controls.elevator_rad, controls.aileron_rad, controls.rudder_rad)
         if self._daveml:
