@@ -256,6 +256,7 @@ TOOLS = {
     "log": ("recordings.log_command", "inspect, export (CSV) and recover MCAP logs"),
     "trim": ("simulator.trim_command", "trim an aircraft (level, climb, turn, sideslip, pull-up, ground)"),
     "modes": ("simulator.modes_command", "linearise about a trim: modes, derivatives, transfer functions"),
+    "design": ("simulator.design_command", "design the autopilot from the linearisation: gains and margins"),
     "cueing": ("simulator.cueing_command", "motion cueing: compare washout algorithms on a flight"),
     "hq": ("simulator.hq_command", "handling qualities at a trim: Neal–Smith, bandwidth, Smith–Geddes"),
 }

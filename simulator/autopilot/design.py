@@ -583,11 +583,21 @@ def design_gains(
 ) -> tuple[DesignPoint, ...]:
     """The design points (gains at each, by increasing q̄) around ``tas_mps`` at ``altitude_m``
     (defaults: the aircraft file's trim). Cached per model and condition: designing takes seconds."""
-    return _gains_cached(model, altitude_m, tas_mps)
+    h = model.trim_altitude_m if altitude_m is None else float(altitude_m)
+    v = model.trim_tas_mps if tas_mps is None else float(tas_mps)
+    return _gains_cached(model, h, v)
 
 
 def design(model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None) -> Design:
-    """Design the autopilot for ``model`` over its design points and check every loop's margins."""
+    """Design the autopilot for ``model`` over its design points and check every loop's margins
+    (cached like :func:`design_gains`)."""
+    h = model.trim_altitude_m if altitude_m is None else float(altitude_m)
+    v = model.trim_tas_mps if tas_mps is None else float(tas_mps)
+    return _design_cached(model, h, v)
+
+
+@functools.lru_cache(maxsize=16)
+def _design_cached(model: AircraftModel, altitude_m: float, tas_mps: float) -> Design:
     points = design_gains(model, altitude_m, tas_mps)
     reports, stable = check(points, model)
     return Design(model.key, points, tuple(reports), stable)

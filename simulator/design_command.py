@@ -1,0 +1,115 @@
+"""``flightloop design AIRCRAFT``: design our autopilot from the aircraft's linearisation and print the
+gains at each design point and every loop's crossover, gain and phase margin.
+
+``--alt`` (m) and ``--speed`` (m/s true airspeed) move the design: points at 0.8, 1.0 and 1.25 times the
+speed at that altitude (:mod:`simulator.autopilot.design`); the other flight-condition options of
+``flightloop trim`` are refused (the design trims straight and level flight). ``--json`` prints every
+figure as ``{"value": ..., "unit": ...}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from simulator.autopilot.design import (
+    GAIN_UNITS,
+    GM_REQUIRED_DB,
+    LOOPS,
+    PM_REQUIRED_DEG,
+    Design,
+    design,
+)
+from simulator.trim_command import add_condition_arguments, figure, model_and_condition
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``flightloop design``."""
+    parser.description = (
+        "Design the flightloop autopilot from an aircraft's own linearisation (root locus for the dampers, "
+        "crossover frequencies for the other loops, scheduled over dynamic pressure) and print the gains "
+        "and every loop's crossover, gain and phase margin. Options are SI: m, m/s (true airspeed)."
+    )
+    add_condition_arguments(parser)
+
+
+def _json_number(value: float) -> float | str:
+    """JSON has no inf/NaN: those are written as strings."""
+    return value if math.isfinite(value) else str(value)
+
+
+def _as_json(result: Design, name: str) -> dict:
+    return {
+        "aircraft": result.aircraft,
+        "name": name,
+        "requirements": {
+            "gain_margin": figure(GM_REQUIRED_DB, "dB"),
+            "phase_margin": figure(PM_REQUIRED_DEG, "deg"),
+        },
+        "stable": result.stable,
+        "ok": result.ok,
+        "points": [
+            {
+                "altitude": figure(p.altitude_m, "m"),
+                "tas": figure(p.tas_mps, "m/s"),
+                "cas": figure(p.cas_mps, "m/s"),
+                "qbar": figure(p.qbar_pa, "Pa"),
+                "gains": {k: figure(v, GAIN_UNITS[k]) for k, v in p.gains.items()},
+                "targets": {
+                    k: figure(v, "rad/s" if k.endswith("_radps") else "1") for k, v in p.targets.items()
+                },
+            }
+            for p in result.points
+        ],
+        "loops": [
+            {
+                "name": loop.name,
+                "broken_at": LOOPS[loop.name],
+                "crossover": {"value": _json_number(loop.margins.crossover_radps), "unit": "rad/s"},
+                "gain_margin": {"value": _json_number(loop.margins.gain_margin_db), "unit": "dB"},
+                "phase_margin": {"value": _json_number(loop.margins.phase_margin_deg), "unit": "deg"},
+                "ok": loop.margins.ok,
+                "worst_case": loop.configuration,
+            }
+            for loop in result.loops
+        ],
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    """Design, print; errors are ValueErrors (one line, exit 2)."""
+    model, condition = model_and_condition(args)
+    if condition.kind != "level":
+        raise ValueError(
+            f"design trims straight and level flight: --alt and --speed only, not a {condition.kind}"
+        )
+    result = design(model, condition.altitude_m, condition.tas_mps)
+    if args.json:
+        print(json.dumps(_as_json(result, model.name), indent=1))
+        return 0
+    points = result.points
+    print(
+        f"{model.name} ({model.key}): flightloop autopilot designed at {len(points)} trims, "
+        f"h {points[0].altitude_m:g} m; closed loops {'stable' if result.stable else 'NOT STABLE'}"
+    )
+    print(
+        f"\nGains (scheduled over qbar){'':22s}"
+        + "".join(f"{p.tas_mps:>10.1f}" for p in points)
+        + "  TAS m/s"
+    )
+    print(f"  {'':47s}" + "".join(f"{p.qbar_pa:>10.0f}" for p in points) + "  qbar Pa")
+    for name, unit in GAIN_UNITS.items():
+        print(f"  {name:<10s} {unit:<36s}" + "".join(f"{p.gains[name]:>10.4g}" for p in points))
+    print(
+        f"\nLoops: worst case over the configurations and points (GM >= {GM_REQUIRED_DB:g} dB, "
+        f"PM >= {PM_REQUIRED_DEG:g} deg)"
+    )
+    print(f"  {'loop':<16s}{'broken at':<15s}{'wc rad/s':>9s}{'GM dB':>8s}{'PM deg':>8s}  ok  worst case")
+    for loop in result.loops:
+        m = loop.margins
+        print(
+            f"  {loop.name:<16s}{LOOPS[loop.name]:<15s}{m.crossover_radps:>9.3f}{m.gain_margin_db:>8.1f}"
+            f"{m.phase_margin_deg:>8.1f}  {'yes' if m.ok else 'NO '} {loop.configuration}"
+        )
+    return 0
