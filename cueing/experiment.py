@@ -21,7 +21,8 @@ from cueing.washout.base import WashoutAlgorithm
 
 Array = NDArray[np.float64]
 LIMIT_ROUNDING = 1e-9
-"""Tolerance of the envelope-violation count: float rounding (m, and relative on speed, acceleration)."""
+"""Tolerance of the envelope-violation count: float rounding (m, and relative on speed); 1e-6 relative on
+acceleration and jerk, which difference the rounding of the lengths two and three times."""
 
 
 @dataclass(frozen=True)
@@ -100,13 +101,16 @@ def platform_motion(poses: Array, dt_s: float) -> tuple[Array, Array]:
 
 
 def envelope_violations(leg_lengths_m: Array, geometry: PlatformGeometry, dt_s: float) -> int:
-    """Samples at which any leg is outside its stroke, speed or acceleration limit (from rest before)."""
-    legs = np.vstack([np.full((2, 6), geometry.neutral_leg_length_m), leg_lengths_m])
+    """Samples at which any leg is outside its stroke, speed, acceleration or jerk limit (from rest
+    before), the rates being the finite differences of the lengths."""
+    legs = np.vstack([np.full((3, 6), geometry.neutral_leg_length_m), leg_lengths_m])
     speed = np.diff(legs, axis=0) / dt_s
     accel = np.diff(speed, axis=0) / dt_s
-    bad = (legs[2:] < geometry.leg_length_min_m - LIMIT_ROUNDING) | (
-        legs[2:] > geometry.leg_length_max_m + LIMIT_ROUNDING
+    jerk = np.diff(accel, axis=0) / dt_s
+    bad = (legs[3:] < geometry.leg_length_min_m - LIMIT_ROUNDING) | (
+        legs[3:] > geometry.leg_length_max_m + LIMIT_ROUNDING
     )
-    bad |= np.abs(speed[1:]) > geometry.leg_speed_max_mps * (1.0 + LIMIT_ROUNDING)
-    bad |= np.abs(accel) > geometry.leg_acceleration_max_mps2 * (1.0 + 1e-6)
-    return int(np.count_nonzero(np.any(bad | ~np.isfinite(legs[2:]), axis=1)))
+    bad |= np.abs(speed[2:]) > geometry.leg_speed_max_mps * (1.0 + LIMIT_ROUNDING)
+    bad |= np.abs(accel[1:]) > geometry.leg_acceleration_max_mps2 * (1.0 + 1e-6)
+    bad |= np.abs(jerk) > geometry.leg_jerk_max_mps3 * (1.0 + 1e-6)
+    return int(np.count_nonzero(np.any(bad | ~np.isfinite(legs[3:]), axis=1)))

@@ -16,7 +16,13 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-LEG_LIMIT_FIELDS = ("leg_length_min_m", "leg_length_max_m", "leg_speed_max_mps", "leg_acceleration_max_mps2")
+LEG_LIMIT_FIELDS = (
+    "leg_length_min_m",
+    "leg_length_max_m",
+    "leg_speed_max_mps",
+    "leg_acceleration_max_mps2",
+    "leg_jerk_max_mps3",
+)
 POSE_NAMES = ("x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad")
 GRAVITY_MPS2 = 9.80665
 
@@ -48,7 +54,7 @@ class PlatformGeometry:
 
     ``base_joints_m`` (6, 3): lower joints in the base frame; ``platform_joints_m`` (6, 3): upper
     joints in the moving frame, relative to the motion reference point. Leg i joins base joint i to
-    platform joint i. Leg limits are on length (m), speed (m/s) and acceleration (m/s²).
+    platform joint i. Leg limits are on length (m), speed (m/s), acceleration (m/s²) and jerk (m/s³).
     """
 
     name: str
@@ -59,6 +65,7 @@ class PlatformGeometry:
     leg_speed_max_mps: float
     leg_acceleration_max_mps2: float
     envelope: PoseEnvelope
+    leg_jerk_max_mps3: float
     neutral_leg_length_m: float = field(init=False)
 
     def __post_init__(self) -> None:
@@ -100,6 +107,7 @@ def symmetric_hexapod(
     neutral_height_m: float,
     envelope: PoseEnvelope,
     margin: float = 0.02,
+    acceleration_onset_s: float = 0.05,
 ) -> PlatformGeometry:
     """A symmetric 6-3 style hexapod whose leg limits are sized to reach ``envelope``.
 
@@ -107,7 +115,8 @@ def symmetric_hexapod(
     The stroke covers every single-axis extreme of the envelope (each axis alone, the others at
     neutral), the leg speed limit covers every single-axis rate limit at neutral, and the leg
     acceleration limit every single-axis acceleration limit at neutral, each with ``margin`` (fraction)
-    added. Combined extremes then exceed the stroke, as on real platforms.
+    added. Combined extremes then exceed the stroke, as on real platforms. The leg jerk limit lets a
+    leg go from rest to its full acceleration in ``acceleration_onset_s`` (s).
     """
     from cueing.kinematics import inverse_kinematics, jacobian
 
@@ -115,12 +124,16 @@ def symmetric_hexapod(
     top = hexapod_joints(platform_radius_m, platform_half_angle_rad, np.radians(60.0), 0.0)
     top = np.roll(top, 1, axis=0)
     neutral = float(np.linalg.norm(top[0] - base[0]))
-    provisional = PlatformGeometry(name, base, top, 0.5 * neutral, 2.0 * neutral, 1.0, 1.0, envelope)
+    provisional = PlatformGeometry(name, base, top, 0.5 * neutral, 2.0 * neutral, 1.0, 1.0, envelope, 1.0)
     extremes = [*np.diag(envelope.pose_min), *np.diag(envelope.pose_max)]
     lengths = np.array([inverse_kinematics(provisional, pose) for pose in extremes])
     J = jacobian(provisional, np.zeros(6))
     speed = np.max(np.abs(J) * envelope.rate_max[None, :])
     accel = np.max(np.abs(J) * envelope.acceleration_max[None, :])
+    if not (np.isfinite(acceleration_onset_s) and acceleration_onset_s > 0.0):
+        raise ValueError(
+            f"platform {name!r}: acceleration_onset_s must be positive, not {acceleration_onset_s}"
+        )
     return PlatformGeometry(
         name=name,
         base_joints_m=base,
@@ -130,6 +143,7 @@ def symmetric_hexapod(
         leg_speed_max_mps=float(speed * (1.0 + margin)),
         leg_acceleration_max_mps2=float(accel * (1.0 + margin)),
         envelope=envelope,
+        leg_jerk_max_mps3=float(accel * (1.0 + margin) / acceleration_onset_s),
     )
 
 
@@ -147,6 +161,10 @@ MOOG_6DOF2000E_ENVELOPE = PoseEnvelope(
 −0.5 g…+0.7 g; the symmetric 0.5 g (the smaller) is used."""
 
 
+MOOG_ACCELERATION_ONSET_S = 0.05
+"""ASSUMED (no published figure): time for a Moog-class leg to reach its full acceleration from rest, s."""
+
+
 def moog_6dof2000e() -> PlatformGeometry:
     """A Moog 6DOF2000E-class platform.
 
@@ -155,6 +173,11 @@ def moog_6dof2000e() -> PlatformGeometry:
     in pairs ±8° apart, 1.0 m neutral height (joint plane to joint plane), sized by
     :func:`symmetric_hexapod` so that every quoted single-axis extreme, rate and acceleration is just
     reachable (2 % margin). Its workspace therefore reproduces the quoted envelope, axis by axis.
+
+    Leg jerk: ASSUMED, not published. Moog quotes no jerk limit (nor does the project's REFERENCES);
+    the preset lets a leg reach its full acceleration from rest in :data:`MOOG_ACCELERATION_ONSET_S`
+    = 50 ms, the rise time of a stiff electric actuator's position loop of ≈ 6 Hz bandwidth (the
+    servo model of :mod:`simulator.platform_node`), i.e. 5.41 m/s² / 0.05 s ≈ 108 m/s³.
     """
     return symmetric_hexapod(
         name="moog_6dof2000e",
@@ -164,6 +187,7 @@ def moog_6dof2000e() -> PlatformGeometry:
         platform_half_angle_rad=np.radians(8.0),
         neutral_height_m=1.0,
         envelope=MOOG_6DOF2000E_ENVELOPE,
+        acceleration_onset_s=MOOG_ACCELERATION_ONSET_S,
     )
 
 

@@ -74,7 +74,15 @@ def test_forward_kinematics_reports_unreachable_lengths() -> None:
 def test_bad_geometry_and_unknown_preset_are_named() -> None:
     with pytest.raises(ValueError, match="base_joints_m"):
         PlatformGeometry(
-            "bad", np.zeros((5, 3)), GEOMETRY.platform_joints_m, 1.0, 2.0, 1.0, 1.0, MOOG_6DOF2000E_ENVELOPE
+            "bad",
+            np.zeros((5, 3)),
+            GEOMETRY.platform_joints_m,
+            1.0,
+            2.0,
+            1.0,
+            1.0,
+            MOOG_6DOF2000E_ENVELOPE,
+            1.0,
         )
     with pytest.raises(ValueError, match="leg_speed_max_mps"):
         PlatformGeometry(
@@ -86,6 +94,19 @@ def test_bad_geometry_and_unknown_preset_are_named() -> None:
             -1.0,
             1.0,
             MOOG_6DOF2000E_ENVELOPE,
+            1.0,
+        )
+    with pytest.raises(ValueError, match="leg_jerk_max_mps3"):
+        PlatformGeometry(
+            "bad",
+            GEOMETRY.base_joints_m,
+            GEOMETRY.platform_joints_m,
+            1.0,
+            2.0,
+            1.0,
+            1.0,
+            MOOG_6DOF2000E_ENVELOPE,
+            0.0,
         )
     with pytest.raises(ValueError, match="moog_6dof2000e"):
         load_platform("stewart_9000")
