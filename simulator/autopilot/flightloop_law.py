@@ -50,6 +50,9 @@ from simulator.trim import TrimError, TrimResult
 
 INTERCEPT_MAX_RAD = math.radians(30.0)
 """Largest intercept angle of the course and localiser loops, rad."""
+COURSE_INTEGRATE_RAD = math.radians(3.0)
+"""The course and localiser loops integrate the deviation only once their proportional term asks for
+less than this intercept: an intercept from afar then does not wind the integral up (no overshoot)."""
 BANK_LIMIT_DEFAULT_RAD = math.radians(25.0)
 ROLL_SETPOINT_WEIGHT = 0.5
 """The roll loop's proportional term acts on φ − 0.5 φ_c (its integral on φ − φ_c): the loop gain and
@@ -248,7 +251,8 @@ class FlightloopLaw:
                 psi_cmd = t.get("heading_rad", psi)
                 if roll_mode in ("course", "localiser"):
                     course, across = self._course_line(roll_mode, state)
-                    self.course_pid.set_gains(g["k_y"], g["k_y"] * g["wi_y"], 0.0)
+                    near = g["k_y"] * abs(across) < COURSE_INTEGRATE_RAD  # integrate on the line only
+                    self.course_pid.set_gains(g["k_y"], g["k_y"] * g["wi_y"] if near else 0.0, 0.0)
                     psi_cmd = course + self.course_pid.update(-across)
                 limit = t.get("bank_limit_rad", BANK_LIMIT_DEFAULT_RAD)
                 phi_cmd = clamp(g["k_psi"] * wrap_pi(psi_cmd - psi), -limit, limit)

@@ -175,3 +175,68 @@ def test_out_of_range_unknown_and_orphan_targets_are_refused_naming_the_range() 
     law.request(AutopilotRequest(disengage=("all",)), state)
     assert law.engaged() == ()
     assert law.update(state, result.controls) == result.controls  # nothing engaged: the pilot flies
+
+
+def _approach(
+    aircraft: str, runway: Runway, engage: tuple[str, ...], targets: dict[str, float], end_s: float
+):
+    """Fly the law with ``engage`` (and ``targets``) from the trim; sample (t, engaged, along, across m,
+    height above the glide slope m) every 10 ticks."""
+    model = load_aircraft(aircraft)
+    result = trim_straight_level(model)
+    dt = 1.0 / RATE_HZ[aircraft]
+    law = FlightloopLaw(model, result, dt, runway)
+    rows = []
+
+    def event(tick, state, law) -> None:
+        if tick == 0:
+            law.request(AutopilotRequest(engage=engage, targets=targets), state)
+        if tick % 10 == 0:
+            along, across = runway.along_across_m(state.position_ned_m)
+            height = runway.threshold_ned_m[2] - state.position_ned_m[2]
+            rows.append(
+                (
+                    tick * dt,
+                    law.engaged(),
+                    along,
+                    across,
+                    height - runway.glide_slope_height_m(state.position_ned_m),
+                )
+            )
+
+    fly(model, result.state, law, result.controls, dt, end_s, event)
+    return rows, law.notices
+
+
+@pytest.mark.parametrize("aircraft", ["navion", "c172"])
+def test_ils_approach_captures_and_tracks_localiser_and_glide_slope(aircraft: str) -> None:
+    """300 m right of the centre line, 30 m below the glide slope, 6 km out: both arm, capture, track."""
+    model = load_aircraft(aircraft)
+    h0 = model.trim_altitude_m
+    aim_m = 330.0 / math.tan(math.radians(3.0))  # the glide slope 330 m above the threshold here
+    runway = Runway(threshold_ned_m=(aim_m - 300.0, -300.0, -(h0 - 300.0)), heading_rad=0.0)
+    rows, notices = _approach(aircraft, runway, ("localiser", "glide_slope", "cas_hold"), {}, 90.0)
+    assert {"localiser_armed", "glide_slope_armed", "heading_hold", "altitude_acquire"} <= set(rows[0][1])
+    assert any(n.startswith("glide slope captured") for n in notices)
+    assert any(n.startswith("localiser captured") for n in notices)
+    t = np.array([r[0] for r in rows])
+    across = np.array([r[3] for r in rows])
+    above = np.array([r[4] for r in rows])
+    assert "glide_slope" in rows[-1][1] and "localiser" in rows[-1][1]
+    assert np.abs(above[t > 30.0]).max() < 2.0
+    assert across[0] == pytest.approx(300.0)
+    assert across.min() > -15.0  # overshoot of a 300 m intercept from the right
+    assert np.abs(across[t > 60.0]).max() < 5.0
+
+
+@pytest.mark.parametrize("aircraft", ["c172", "f16"])
+def test_course_capture_from_a_lateral_offset(aircraft: str) -> None:
+    """A course line north, 300 m to the right: intercept within 30 deg, then track."""
+    line = Runway(threshold_ned_m=(0.0, 300.0, 0.0), heading_rad=0.0)
+    targets = {"course_rad": 0.0, "course_north_m": 0.0, "course_east_m": 300.0}
+    rows, _ = _approach(aircraft, line, ("course", "altitude_hold"), targets, 100.0)
+    t = np.array([r[0] for r in rows])
+    across = np.array([r[3] for r in rows])
+    assert across[0] == pytest.approx(-300.0)
+    assert across.max() < 45.0  # the F-16 at 172 m/s overshoots 36 m, the C172 none
+    assert np.abs(across[t > 80.0]).max() < 10.0
