@@ -8,27 +8,39 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
 * ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
-* Each text frame the page sends is a :class:`~simulator.messages.PilotInput` in JSON. It is validated
-  like any bus message; a valid one is published, byte for byte, on ``flightloop/<run>/pilot``; a bad
-  one is refused with ``{"topic": "error", ...}`` naming the field, and counted.
+* The page sends the devices' **raw** axes, ``{"raw": {"t_ns", "seq", "pitch", "roll", "pedal",
+  "throttle", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input mapping
+  (:class:`InputMapping`: dead zone, expo and trim per axis, :mod:`pilot_models.input_mapping`) into a
+  :class:`~simulator.messages.PilotInput` and publishes it on ``flightloop/<run>/pilot``. The page's
+  trim buttons send ``{"trim": {"axis", "direction"}}``, its settings ``{"mapping": {"axis",
+  "dead_zone", "expo"}}``; every page is sent the mapping (``{"topic": "mapping"}``) when it connects and
+  whenever it changes, and the last PilotInput published (``{"topic": "pilot"}``), so what the sim is
+  sent stays visible. A frame that is already a PilotInput is validated and published byte for byte
+  (for other pilots' tools). A bad frame is refused with ``{"topic": "error", ...}`` naming the field,
+  and counted.
 * A frame ``{"command": name, "request": {...} | null, "id": n}`` is a run-control command
-  (:data:`~simulator.messages.COMMANDS`: pause, resume, status, reset; seek, speed for a replay). It is
+  (:data:`~simulator.messages.COMMANDS`: pause, resume, status, reset, cueing, autopilot, ...; seek,
+  speed for a replay). It is
   sent with :func:`simulator.bus.send_command` from a worker thread (a slow or absent node never holds
   up the event loop), and the answer comes back as ``{"topic": "reply", "msg": {"id", "command", "ok",
   "error", ...the CommandReply's fields}}``; an unknown command, a bad request or no node answering is
   an ``ok: false`` reply whose ``error`` says so.
 
-Listens on loopback unless told otherwise, like every flightloop server.
+Listens on loopback unless told otherwise, like every flightloop server. ``web`` imports the plain
+numerical library ``pilot_models`` for the mapping (one implementation of dead zone, expo and trim for
+every input path), beside ``simulator``.
 """
 
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import json
 import threading
 from collections.abc import Callable
 from http import HTTPStatus
 from importlib import resources
+from typing import Annotated, Literal
 
 import msgspec
 import zenoh
@@ -37,14 +49,22 @@ from websockets.datastructures import Headers
 from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Request, Response
 
+from pilot_models.input_mapping import AxisMapping, axis_to_control, trim_button
 from simulator import bus, messages
-from simulator.messages import COMMANDS, CommandReply, PilotInput
+from simulator.messages import COMMANDS, CommandReply, Normalised, PilotInput, UnitInterval
 
 PUSH_HZ = 30.0
 """How often the page gets the latest state, Hz (the sim may run at 2 kHz; a display needs ~30 Hz)."""
 
+PUSHED_TOPICS = ("state", "loop", "events", "autopilot", "cueing")
+"""The run's topics each page is sent (latest sample only): the PFD's, the autopilot's modes and targets,
+and the cueing state (which algorithm drives the platform)."""
+
 COMMAND_TIMEOUT_S = 2.0
 """How long a run-control command waits for a node's answer before the page is told nobody answered."""
+SLOW_COMMANDS_TIMEOUT_S = {"autopilot": 30.0}
+"""Commands that may take longer: the sim designs the autopilot's law on the first ``autopilot`` command
+(a few seconds; more on a loaded machine)."""
 
 _ASSETS = {
     "/": ("cockpit.html", "text/html; charset=utf-8"),
@@ -64,10 +84,103 @@ class CommandFrame(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     id: int = 0
 
 
+class RawInput(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """The page's devices as read, before the mapping (page protocol): axes in [−1, 1] with the signs of
+    :class:`~simulator.messages.PilotInput` (+ is aft stick, right stick, right pedal); ``throttle`` the
+    absolute lever (None: keep the trim throttle); ``t_ns`` the page's clock, ns."""
+
+    t_ns: Annotated[int, msgspec.Meta(ge=0)]
+    seq: Annotated[int, msgspec.Meta(ge=0)]
+    pitch: Normalised = 0.0
+    roll: Normalised = 0.0
+    pedal: Normalised = 0.0
+    throttle: UnitInterval | None = None
+    source: Annotated[str, msgspec.Meta(max_length=64)] = "browser"
+
+
+Axis = Literal["pitch", "roll", "pedal"]
+AXES: tuple[Axis, ...] = ("pitch", "roll", "pedal")
+"""The mapped axes, and the PilotInput field each becomes (below)."""
+_FIELD = {"pitch": "stick_pitch", "roll": "stick_roll", "pedal": "pedal"}
+
+
+class TrimPress(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """One press of a trim button: +1 trims the axis positive (pitch: nose up), −1 negative."""
+
+    axis: Axis
+    direction: Literal[-1, 1]
+
+
+class MappingChange(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """New dead zone and/or expo of one axis (fractions of full deflection; None: unchanged)."""
+
+    axis: Axis
+    dead_zone: float | None = None
+    expo: float | None = None
+
+
+class InputMapping:
+    """The browser pilot's mapping: an :class:`~pilot_models.input_mapping.AxisMapping` and a trim per
+    axis (dimensionless, fractions of full deflection). Shared by every page of this cockpit: it is
+    the pilot's, not the browser tab's. Used from the server's event loop only."""
+
+    def __init__(self) -> None:
+        self.axes: dict[str, AxisMapping] = {axis: AxisMapping() for axis in AXES}
+        self.trims: dict[str, float] = {axis: 0.0 for axis in AXES}
+
+    def pilot_input(self, raw: RawInput) -> PilotInput:
+        """The PilotInput the sim is sent for these raw axes: dead zone, expo, then + trim, clipped."""
+        controls = {
+            _FIELD[axis]: axis_to_control(self.axes[axis], getattr(raw, axis), self.trims[axis])
+            for axis in AXES
+        }
+        return PilotInput(t_ns=raw.t_ns, seq=raw.seq, throttle=raw.throttle, source=raw.source, **controls)
+
+    def trim(self, press: TrimPress) -> None:
+        """Move an axis's trim by its ``trim_step``, within its ``trim_limit``."""
+        self.trims[press.axis] = trim_button(self.axes[press.axis], self.trims[press.axis], press.direction)
+
+    def change(self, change: MappingChange) -> None:
+        """Set an axis's dead zone / expo; ValueError naming the field and its range if out of it."""
+        fields = {
+            name: getattr(change, name) for name in ("dead_zone", "expo") if getattr(change, name) is not None
+        }
+        self.axes[change.axis] = dataclasses.replace(self.axes[change.axis], **fields)
+
+    def describe(self) -> dict[str, dict[str, float]]:
+        """Per axis: dead zone, expo, trim, trim step and limit (what the page shows)."""
+        return {
+            axis: {
+                "dead_zone": m.dead_zone,
+                "expo": m.expo,
+                "trim": self.trims[axis],
+                "trim_step": m.trim_step,
+                "trim_limit": m.trim_limit,
+            }
+            for axis, m in self.axes.items()
+        }
+
+
 class _FrameKind(msgspec.Struct):
-    """Just enough of a page frame to tell a command from a pilot input."""
+    """Just enough of a page frame to tell what it is (a command, raw axes, a trim press, a mapping
+    change; none of them: a PilotInput)."""
 
     command: object = None
+    raw: object = None
+    trim: object = None
+    mapping: object = None
+
+
+class _RawFrame(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    raw: RawInput
+
+
+class _TrimFrame(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    trim: TrimPress
+
+
+class _MappingFrame(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    mapping: MappingChange
 
 
 _frame_kind = msgspec.json.Decoder(_FrameKind)
@@ -123,11 +236,12 @@ class CockpitServer:
         self.period_s = 1.0 / push_hz
         self.inputs_published = 0
         self.inputs_refused = 0
+        self.mapping = InputMapping()
         self.clients = 0
-        self._latest: dict[str, bytes] = {}
+        self._latest: dict[str, bytes] = {"mapping": json.dumps(self.mapping.describe()).encode()}
         self._subscribers = [
             session.declare_subscriber(bus.key(run, topic), self._keep_latest(topic))
-            for topic in ("state", "loop", "events")
+            for topic in PUSHED_TOPICS
         ]
         self._pilot = session.declare_publisher(bus.key(run, "pilot"))
         self._loop = asyncio.new_event_loop()
@@ -176,8 +290,9 @@ class CockpitServer:
             reply: dict[str, object] = {"ok": False, "command": None, "error": f"command refused: {error}"}
         else:
             self.commands_sent += 1
+            timeout_s = max(self.command_timeout_s, SLOW_COMMANDS_TIMEOUT_S.get(frame.command, 0.0))
             reply = await asyncio.get_running_loop().run_in_executor(
-                None, run_command, self._session, self.run, frame, self.command_timeout_s
+                None, run_command, self._session, self.run, frame, timeout_s
             )
         try:
             await connection.send(json.dumps({"topic": "reply", "msg": reply}))
@@ -189,22 +304,44 @@ class CockpitServer:
         async for frame in connection:
             data = frame.encode() if isinstance(frame, str) else frame
             try:
-                is_command = _frame_kind.decode(data).command is not None
+                kind = _frame_kind.decode(data)
             except (msgspec.ValidationError, msgspec.DecodeError):
-                is_command = False
-            if is_command:
+                kind = _FrameKind()
+            if kind.command is not None:
                 task = asyncio.create_task(self._command(connection, data))
                 pending.add(task)
                 task.add_done_callback(pending.discard)
                 continue
             try:
-                messages.decode(data, PilotInput)
-            except (msgspec.ValidationError, msgspec.DecodeError) as error:
+                if kind.raw is not None:
+                    raw = msgspec.json.decode(data, type=_RawFrame).raw
+                    self._publish(messages.encode(self.mapping.pilot_input(raw)))
+                elif kind.trim is not None:
+                    self.mapping.trim(msgspec.json.decode(data, type=_TrimFrame).trim)
+                    self._mapping_changed()
+                elif kind.mapping is not None:
+                    self.mapping.change(msgspec.json.decode(data, type=_MappingFrame).mapping)
+                    self._mapping_changed()
+                else:
+                    messages.decode(data, PilotInput)
+                    self._publish(data)
+            except (msgspec.ValidationError, msgspec.DecodeError, ValueError) as error:
                 self.inputs_refused += 1
-                await connection.send(json.dumps({"topic": "error", "msg": f"pilot input refused: {error}"}))
-                continue
-            self._pilot.put(data)
-            self.inputs_published += 1
+                what = (
+                    "mapping refused"
+                    if kind.trim is not None or kind.mapping is not None
+                    else "pilot input refused"
+                )
+                await connection.send(json.dumps({"topic": "error", "msg": f"{what}: {error}"}))
+
+    def _publish(self, data: bytes) -> None:
+        """Put a PilotInput on the bus and show it to the pages as what the sim is sent."""
+        self._pilot.put(data)
+        self._latest["pilot"] = data
+        self.inputs_published += 1
+
+    def _mapping_changed(self) -> None:
+        self._latest["mapping"] = json.dumps(self.mapping.describe()).encode()
 
     async def _handle(self, connection: ServerConnection) -> None:
         self.clients += 1

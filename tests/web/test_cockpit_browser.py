@@ -1,12 +1,15 @@
 """The cockpit page in Chromium against ``flightloop fly``: the PFD shows the sim, and the keyboard
-and a gamepad (injected through the page's Gamepad API) fly it. Screenshots go to tests/artifacts/.
+and a gamepad (injected through the page's Gamepad API) fly it through the pilot's input mapping (dead
+zone, trim) set on the page; the autopilot-disconnect button sends its command. Screenshots go to
+tests/artifacts/.
 """
 
 from __future__ import annotations
 
 import pytest
-from viewer_harness import ARTIFACTS, BusWatch, shown, start_fly, stop_fly
+from viewer_harness import ARTIFACTS, BusWatch, shown, shown_now, start_fly, stop_fly
 
+from pilot_models.input_mapping import AxisMapping, shape_axis
 from simulator import bus
 from tests.helpers import wait_until
 
@@ -43,7 +46,7 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
         page.keyboard.down("ArrowDown")  # type: ignore[attr-defined]
         assert wait_until(lambda: watch.state.controls.elevator_rad < trim.elevator_rad - 0.1)
         # The page shows what it sent and what the sim applied (a busy page may lag the bus a little).
-        assert wait_until(lambda: shown(page, "sent_pitch") > 0.9)
+        assert wait_until(lambda: shown_now(page, "sent_pitch") > 0.9)  # as the server echoes it
         assert wait_until(lambda: shown(page, "elevator_deg") < (trim.elevator_rad - 0.1) * 57.3)
         page.screenshot(path=str(ARTIFACTS / f"cockpit_view_{view}_2_pulling.png"))  # type: ignore[attr-defined]
         page.keyboard.up("ArrowDown")  # type: ignore[attr-defined]
@@ -59,12 +62,36 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
         page.evaluate("window.__pad.connected = true; window.__pad.axes[0] = 0.6")  # type: ignore[attr-defined]
         assert wait_until(lambda: watch.state.controls.aileron_rad < trim.aileron_rad - 0.1)
         assert watch.inputs[-1][1].source == "browser-gamepad"
-        assert watch.inputs[-1][1].stick_roll == pytest.approx(0.6)
+        mapped = shape_axis(AxisMapping(), 0.6)  # through the default 5 % dead zone: 0.579
+        assert watch.inputs[-1][1].stick_roll == pytest.approx(mapped)
+        assert wait_until(
+            lambda: shown(page, "raw_roll") == 0.6 and abs(shown(page, "sent_roll") - mapped) < 1e-3
+        )
         assert wait_until(lambda: shown(page, "roll_deg") > 10.0)  # and the PFD shows the bank
         # Right trigger opens the throttle from the sim's trim value.
         page.evaluate("window.__pad.buttons[7] = {pressed: true, value: 1}")  # type: ignore[attr-defined]
         assert wait_until(lambda: watch.state.controls.throttle > trim.throttle + 0.1)
         page.screenshot(path=str(ARTIFACTS / f"cockpit_view_{view}_3_gamepad_roll.png"))  # type: ignore[attr-defined]
+
+        # The mapping is the page's to set: a 0.7 dead zone on roll swallows the 0.6 stick.
+        page.fill("#dead_zone_roll", "0.7")  # type: ignore[attr-defined]
+        page.dispatch_event("#dead_zone_roll", "change")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.inputs[-1][1].stick_roll == 0.0)
+        # Pitch trim, 0.01 a press: three presses of End (nose up), then the d-pad's down held (it repeats
+        # every 250 ms while held, so it trims at least once more).
+        page.evaluate("document.activeElement.blur()")  # type: ignore[attr-defined]  # keys fly again
+        for _ in range(3):
+            page.keyboard.press("End")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.inputs[-1][1].stick_pitch == pytest.approx(0.03))
+        page.evaluate("window.__pad.buttons[13] = {pressed: true, value: 1}")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.inputs[-1][1].stick_pitch > 0.035)
+        page.evaluate("window.__pad.buttons[13] = {pressed: false, value: 0}")  # type: ignore[attr-defined]
+        assert wait_until(lambda: shown(page, "trim_pitch") == round(watch.inputs[-1][1].stick_pitch, 2))
+        # Autopilot disconnect: the command goes to the sim and its answer shows.
+        page.click("#ap_disconnect")  # type: ignore[attr-defined]
+        reply = lambda: page.inner_text("#command_reply")  # type: ignore[attr-defined]  # noqa: E731
+        assert wait_until(lambda: reply().startswith("autopilot")), (reply(), page.inner_text("#error"))  # type: ignore[attr-defined]
+        page.screenshot(path=str(ARTIFACTS / f"cockpit_view_{view}_4_mapping.png"))  # type: ignore[attr-defined]
     finally:
         session.close()
         code = stop_fly(process)

@@ -1,10 +1,12 @@
-"""The cockpit server without a browser: pages, config, and pilot input validated before the bus."""
+"""The cockpit server without a browser: pages, config, pilot input validated before the bus, the input
+mapping (dead zone, expo, trim) applied to the page's raw axes, and run-control commands."""
 
 from __future__ import annotations
 
 import array
 import fcntl
 import json
+import queue
 import socket
 import termios
 import threading
@@ -19,7 +21,7 @@ from websockets.sync.client import connect
 
 from simulator import bus, messages
 from simulator.messages import PilotInput
-from tests.helpers import free_port
+from tests.helpers import free_port, wait_until
 from web.cockpit import CockpitServer
 
 RUN = "cockpit-server"
@@ -60,9 +62,9 @@ def test_valid_input_reaches_the_bus_byte_for_byte_and_bad_input_is_refused(
         replies = []
         for bad in BAD_INPUTS:
             socket.send(bad)
-            replies.append(json.loads(socket.recv(timeout=5)))
-        assert all(r["topic"] == "error" and "pilot input refused" in r["msg"] for r in replies)
-        assert "$.stick_pitch" in replies[0]["msg"]  # the error names the field
+            replies.append(_next(socket, "error"))
+        assert all("pilot input refused" in r for r in replies)
+        assert "$.stick_pitch" in replies[0]  # the error names the field
         socket.send(good.decode())
         assert arrived.wait(5)
     subscriber.undeclare()
@@ -102,8 +104,8 @@ def test_commands_from_the_page_reach_the_node_and_every_failure_is_a_clear_repl
             assert asked == [messages.SpeedRequest(speed=2.5)]
             bad = _ask(socket, {"command": "speed", "request": {"speed": -1}, "id": 8})
             assert not bad["ok"] and "speed" in bad["error"] and "$.speed" in bad["error"]
-            unknown = _ask(socket, {"command": "autopilot", "id": 9})
-            assert not unknown["ok"] and "unknown command 'autopilot'" in unknown["error"]
+            unknown = _ask(socket, {"command": "warp", "id": 9})
+            assert not unknown["ok"] and "unknown command 'warp'" in unknown["error"]
             nobody = _ask(socket, {"command": "pause", "id": 10})
             assert nobody == {"id": 10, "command": "pause", "ok": False, "error": nobody["error"]}
             assert f"no node of run {RUN!r} answered 'pause'" in nobody["error"]
@@ -158,3 +160,62 @@ def test_a_client_that_never_reads_holds_up_neither_the_other_pages_nor_commands
         publisher.undeclare()
         stalled_sock.close()
         server.close()
+
+
+def _next(socket, topic: str) -> dict:
+    """The next frame of ``topic`` the page is sent (others skipped)."""
+    while True:
+        frame = json.loads(socket.recv(timeout=10))
+        if frame["topic"] == topic:
+            return frame["msg"]
+
+
+def test_raw_axes_are_mapped_dead_zone_expo_and_trim_before_the_bus(
+    cockpit: CockpitServer, session: zenoh.Session
+) -> None:
+    """The page sends raw axes; the sim is sent them through the pilot's mapping. Figures by hand from
+    pilot_models.input_mapping's definition: dead zone d rescales |r| > d to (|r| − d)/(1 − d); expo e
+    gives (1 − e)·x + e·x³; the trim adds, and the sum is clipped to ±1."""
+    published: queue.SimpleQueue[PilotInput] = queue.SimpleQueue()
+    subscriber = session.declare_subscriber(
+        bus.key(RUN, "pilot"), lambda s: published.put(messages.decode(s.payload.to_bytes(), PilotInput))
+    )
+
+    def sent(socket, seq: int, **raw: float) -> PilotInput:
+        socket.send(json.dumps({"raw": {"t_ns": 5, "seq": seq, "source": "browser-test", **raw}}))
+        return published.get(timeout=5)
+
+    try:
+        with connect(cockpit.url.replace("http", "ws") + "ws") as socket:
+            mapping = _next(socket, "mapping")  # sent on connecting: the defaults
+            assert mapping["pitch"] == {"dead_zone": 0.05, "expo": 0.0, "trim": 0.0, "trim_step": 0.01,
+                                        "trim_limit": 0.5}  # fmt: skip
+            inside = sent(socket, 0, pitch=0.04, roll=-0.049, pedal=0.05)
+            assert (inside.stick_pitch, inside.stick_roll, inside.pedal) == (0.0, 0.0, 0.0)
+            assert inside.source == "browser-test" and inside.throttle is None and inside.seq == 0
+            assert sent(socket, 1, roll=0.525).stick_roll == pytest.approx(0.5)  # (0.525 − 0.05) / 0.95
+            echoed = _next(socket, "pilot")  # the page is shown what the sim was sent
+            assert echoed["seq"] in (0, 1)
+
+            socket.send(json.dumps({"mapping": {"axis": "roll", "expo": 0.5}}))
+            assert _next(socket, "mapping")["roll"]["expo"] == 0.5
+            assert sent(socket, 2, roll=0.525).stick_roll == pytest.approx(0.5 * 0.5 + 0.5 * 0.125)
+            assert sent(socket, 3, roll=-1.0).stick_roll == pytest.approx(-1.0)  # same full deflection
+
+            for _ in range(3):  # three presses of pitch trim nose up
+                socket.send(json.dumps({"trim": {"axis": "pitch", "direction": 1}}))
+            assert wait_until(lambda: cockpit.mapping.trims["pitch"] == pytest.approx(0.03))
+            assert sent(socket, 4).stick_pitch == pytest.approx(0.03)  # stick centred: the trim alone
+            assert sent(socket, 5, pitch=1.0, throttle=0.7).stick_pitch == 1.0  # clipped
+            assert published.empty()
+
+            socket.send(json.dumps({"mapping": {"axis": "pitch", "dead_zone": 1.5}}))
+            error = _next(socket, "error")
+            assert "mapping refused" in error and "dead_zone must be within [0.0, 0.99], got 1.5" in error
+            socket.send(json.dumps({"trim": {"axis": "yaw", "direction": 1}}))
+            assert "$.trim.axis" in _next(socket, "error")
+            socket.send(json.dumps({"raw": {"t_ns": 1, "seq": 6, "pitch": 1.5}}))
+            assert "$.raw.pitch" in _next(socket, "error")
+    finally:
+        subscriber.undeclare()
+    assert cockpit.mapping.axes["pitch"].dead_zone == 0.05  # the refused change changed nothing

@@ -315,6 +315,13 @@ def shown(page: object, element: str) -> float:
     return float(match.group())
 
 
+def shown_now(page: object, element: str) -> float:
+    """Like :func:`shown`, but NaN while the readout shows no number yet (for ``wait_until``)."""
+    text = page.inner_text(f"#{element}")  # type: ignore[attr-defined]
+    match = re.search(r"-?\d+(\.\d+)?", text)
+    return float(match.group()) if match else float("nan")
+
+
 def choose_camera(page: object, mode: str) -> None:
     """Pick a camera mode in the viewer page's own dropdown (a viser per-client GUI element)."""
     page.get_by_role("combobox", name="camera", exact=True).click()  # type: ignore[attr-defined]

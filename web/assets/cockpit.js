@@ -1,13 +1,15 @@
 // flightloop cockpit page: primary flight display from the sim's State, and pilot input to the sim.
-// Messages arrive from /ws as {"topic": "state"|"loop"|"events"|"error"|"reply", "msg": ...}; State fields are SI
-// (m, m/s, rad, Pa; NED / body FRD) and converted to display units here, once.
+// Messages arrive from /ws as {"topic": "state"|"loop"|"events"|"autopilot"|"cueing"|"error"|"reply"|"mapping"|
+// "pilot", "msg": ...}; bus messages are SI (m, m/s, rad, Pa; NED / body FRD) and converted to display units
+// here, once, and the autopilot targets typed in display units are converted back to SI here, once.
+// The page sends the devices' raw axes; the cockpit server applies the input mapping (dead zone, expo,
+// trim) and publishes the PilotInput, which it echoes back as "pilot".
 "use strict";
 
 const KT_PER_MPS = 3600 / 1852;
 const FT_PER_M = 1 / 0.3048;
 const DEG = 180 / Math.PI;
 const G0 = 9.80665;
-const RHO0 = 1.225;
 const INPUT_HZ = 50;        // pilot input frames per second sent to the sim
 const KEY_RATE = 1.5;       // keyboard axis travel while a key is held, full deflections per second
 const KEY_RETURN = 3.0;     // travel back to centre after release, per second
@@ -40,6 +42,10 @@ function connect() {
     }
     else if (frame.topic === "error") { el("error").textContent = frame.msg; }
     else if (frame.topic === "reply") { onReply(frame.msg); }
+    else if (frame.topic === "mapping") { onMapping(frame.msg); }
+    else if (frame.topic === "pilot") { onPilotSent(frame.msg); }
+    else if (frame.topic === "autopilot") { onAutopilot(frame.msg); }
+    else if (frame.topic === "cueing") { el("cueing_now").textContent = frame.msg.algorithm; }
   };
   socket.onclose = () => { setStatus("down", "disconnected from the viewer; retrying…"); setTimeout(connect, 1000); };
 }
@@ -77,6 +83,10 @@ function sendCommand(command, request = null) {
   if (!socket || socket.readyState !== WebSocket.OPEN) { showReply({ command, ok: false, error: "not connected" }); return; }
   commandId += 1;
   socket.send(JSON.stringify({ command, request, id: commandId }));
+  if (command !== "status") {
+    el("command_reply").className = "";
+    el("command_reply").textContent = `${command}: sent, waiting for the answer…`;
+  }
   return commandId;
 }
 window.flightloopCommand = sendCommand;
@@ -84,9 +94,20 @@ window.flightloopCommand = sendCommand;
 function showReply(reply) {
   const out = el("command_reply");
   out.className = reply.ok ? "" : "failed";
+  const extra = [
+    reply.t_s !== undefined ? `t ${fmt(reply.t_s, 2)} s` : null,
+    reply.paused ? "paused" : null,
+    reply.speed ? `×${reply.speed}` : null,
+    reply.algorithm ? `cueing ${reply.algorithm}` : null,
+    reply.turbulence ? `turbulence ${reply.turbulence}` : null,
+    reply.autopilot ? `autopilot ${reply.autopilot.engaged.join(", ") || "off"}` : null,
+  ].filter((x) => x !== null);
   out.textContent = reply.ok
-    ? `${reply.command}: ok · t ${fmt(reply.t_s, 2)} s${reply.paused ? " · paused" : ""}${reply.speed ? ` · ×${reply.speed}` : ""}`
+    ? `${reply.command}: ok${extra.length ? " · " + extra.join(" · ") : ""}`
     : `${reply.command || "command"} failed: ${reply.error}`;
+  if (reply.ok && reply.algorithm) el("cueing_now").textContent = reply.algorithm;
+  if (reply.ok && reply.turbulence) el("turbulence_now").textContent = reply.turbulence;
+  if (reply.ok && reply.autopilot) onAutopilot(reply.autopilot);
 }
 
 function onReply(reply) {
@@ -130,22 +151,49 @@ el("timeline").oninput = () => { scrubbing = true; el("timeline_t").textContent 
 el("timeline").onchange = () => { scrubbing = false; sendCommand("seek", { t_s: Number(el("timeline").value) }); };
 
 // ---- pilot input --------------------------------------------------------------------------
+// The page reads the devices and sends their raw axes; dead zone, expo and trim are the cockpit server's
+// (one mapping, pilot_models.input_mapping). Trim buttons and the settings go to the server as frames.
 
 const keys = new Set();
 const axes = { pitch: 0, roll: 0, pedal: 0 };
+const AXIS_KEYS = ["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "KeyZ", "KeyX"];
+const TRIM_REPEAT_MS = 250; // a held trim button trims again this often
 let throttle = null;  // null: the sim keeps its trim throttle until the pilot moves the throttle
 let inputSeq = 0;
 let inputSource = "none";
 const sendTimes = [];
 
+function sendFrame(frame) {
+  if (socket && socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify(frame));
+}
+
+function trim(direction, source) {  // +1: nose up
+  if (inputSource === "none") inputSource = source;
+  sendFrame({ trim: { axis: "pitch", direction } });
+}
+
+function disconnectAutopilot() {
+  sendCommand("autopilot", { disengage: ["all"] });
+}
+
+const typing = (event) => ["INPUT", "SELECT", "TEXTAREA"].includes(event.target.tagName);
 window.addEventListener("keydown", (event) => {
-  if (["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "KeyZ", "KeyX"].includes(event.code)) {
+  if (typing(event)) return;
+  if (AXIS_KEYS.includes(event.code)) {
     keys.add(event.code);
     event.preventDefault();
+  } else if (event.code === "Home" || event.code === "End") {
+    trim(event.code === "End" ? 1 : -1, "keyboard");  // the key's own repeat trims on while held
+    event.preventDefault();
+  } else if (event.code === "KeyD" && !event.repeat) {
+    disconnectAutopilot();
   }
 });
 window.addEventListener("keyup", (event) => keys.delete(event.code));
 window.addEventListener("blur", () => keys.clear());
+el("trim_nose_up").onclick = () => trim(1, "keyboard");
+el("trim_nose_down").onclick = () => trim(-1, "keyboard");
+el("ap_disconnect").onclick = disconnectAutopilot;
 
 function keyAxis(negative, positive, current, dt) {
   const target = (keys.has(positive) ? 1 : 0) - (keys.has(negative) ? 1 : 0);
@@ -165,11 +213,25 @@ function buttonValue(pad, index) {
   return button ? (typeof button === "object" ? button.value : button) : 0;
 }
 
+// Gamepad buttons (standard mapping): d-pad up (12) trims nose down, d-pad down (13) nose up, B (1)
+// disconnects the autopilot; a press acts at once, a held trim button repeats.
+const padHeld = {};
+function padButtons(pad, now) {
+  for (const [index, action] of [[12, () => trim(-1, "gamepad")], [13, () => trim(1, "gamepad")], [1, disconnectAutopilot]]) {
+    const down = buttonValue(pad, index) > 0.5;
+    const since = padHeld[index];
+    if (down && (since === undefined || (index !== 1 && now - since >= TRIM_REPEAT_MS))) {
+      padHeld[index] = now;
+      action();
+    } else if (!down) delete padHeld[index];
+  }
+}
+
 function appliedThrottle() {
   return state ? state.controls.throttle : 0;
 }
 
-function readInputs(dt) {
+function readInputs(dt, now) {
   axes.pitch = keyAxis("ArrowUp", "ArrowDown", axes.pitch, dt);
   axes.roll = keyAxis("ArrowLeft", "ArrowRight", axes.roll, dt);
   axes.pedal = keyAxis("KeyZ", "KeyX", axes.pedal, dt);
@@ -184,6 +246,7 @@ function readInputs(dt) {
     pitch += pad.axes[1] || 0;
     pedal += pad.axes[2] || 0;
     throttleDelta += (buttonValue(pad, 7) - buttonValue(pad, 6)) * THROTTLE_RATE * dt;
+    padButtons(pad, now);
     source = "gamepad";
   }
   if (throttleDelta !== 0) throttle = clamp((throttle === null ? appliedThrottle() : throttle) + throttleDelta, 0, 1);
@@ -197,30 +260,116 @@ setInterval(() => {
   const now = performance.now();
   if (now < nextSendWall) return;
   nextSendWall = Math.max(nextSendWall + 1000 / INPUT_HZ, now - 1000 / INPUT_HZ);
-  const input = readInputs((now - lastInputWall) / 1000);
+  const input = readInputs((now - lastInputWall) / 1000, now);
   lastInputWall = now;
   if (input.source !== "none") inputSource = input.source;
   if (!socket || socket.readyState !== WebSocket.OPEN || inputSource === "none") return;
-  const message = {
-    t_ns: Math.round((performance.timeOrigin + now) * 1e6),
-    seq: inputSeq++,
-    stick_pitch: input.pitch,
-    stick_roll: input.roll,
-    pedal: input.pedal,
-    throttle: throttle,
-    source: `browser-${inputSource}`,
-  };
-  socket.send(JSON.stringify(message));
+  sendFrame({
+    raw: {
+      t_ns: Math.round((performance.timeOrigin + now) * 1e6),
+      seq: inputSeq++,
+      pitch: input.pitch,
+      roll: input.roll,
+      pedal: input.pedal,
+      throttle: throttle,
+      source: `browser-${inputSource}`,
+    },
+  });
   sendTimes.push(now);
   while (sendTimes.length && now - sendTimes[0] > 1000) sendTimes.shift();
   el("input_source").textContent = inputSource;
   el("inputs_sent").textContent = inputSeq;
   el("input_rate_hz").textContent = `${sendTimes.length} Hz`;
-  el("sent_pitch").textContent = fmt(input.pitch, 2);
-  el("sent_roll").textContent = fmt(input.roll, 2);
-  el("sent_pedal").textContent = fmt(input.pedal, 2);
-  el("sent_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
+  el("raw_pitch").textContent = fmt(input.pitch, 2);
+  el("raw_roll").textContent = fmt(input.roll, 2);
+  el("raw_pedal").textContent = fmt(input.pedal, 2);
+  el("raw_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
 }, 500 / INPUT_HZ);
+
+function onPilotSent(input) {  // the PilotInput the cockpit server published: what the sim is sent
+  el("sent_pitch").textContent = fmt(input.stick_pitch, 3);
+  el("sent_roll").textContent = fmt(input.stick_roll, 3);
+  el("sent_pedal").textContent = fmt(input.pedal, 3);
+  el("sent_throttle").textContent = input.throttle === null ? "trim" : fmt(input.throttle, 2);
+}
+
+const MAPPED_AXES = ["pitch", "roll", "pedal"];
+function onMapping(mapping) {  // the server's mapping (it changed, or this page just connected)
+  window.flightloopMapping = mapping;
+  for (const axis of MAPPED_AXES) {
+    for (const field of ["dead_zone", "expo"]) {
+      const input = el(`${field}_${axis}`);
+      if (document.activeElement !== input) input.value = String(mapping[axis][field]);
+    }
+    el(`trim_${axis}`).textContent = fmt(mapping[axis].trim, 2);
+  }
+}
+for (const axis of MAPPED_AXES) {
+  for (const field of ["dead_zone", "expo"]) {
+    el(`${field}_${axis}`).onchange = (event) => {
+      el("error").textContent = "";
+      sendFrame({ mapping: { axis, [field]: Number(event.target.value) } });
+    };
+  }
+}
+
+// ---- autopilot, cueing, turbulence --------------------------------------------------------
+// Targets typed in display units, sent in SI (AutopilotRequest); the engaged modes and targets come
+// from the autopilot topic (AutopilotStatus) and the command's reply. Mode names are the law's; a
+// refused request's reply names the modes it knows. The suggestions below are only suggestions.
+
+const AP_TARGETS = [
+  // row id, target name (SI), display unit -> SI, suggested mode
+  { id: "altitude", target: "altitude_m", toSI: (ft) => ft / FT_PER_M, mode: "altitude_hold" },
+  { id: "heading", target: "heading_rad", toSI: (deg) => (((deg % 360) + 360) % 360) / DEG, mode: "heading_select" },
+  { id: "airspeed", target: "cas_mps", toSI: (kt) => kt / KT_PER_MPS, mode: "cas_hold" },
+  { id: "vertical_speed", target: "vertical_speed_mps", toSI: (fpm) => fpm / FT_PER_M / 60, mode: "vertical_speed" },
+];
+const TARGET_DISPLAY = {  // SI target -> [label, SI -> display, digits, unit]
+  altitude_m: ["ALT", (m) => m * FT_PER_M, 0, "ft"],
+  heading_rad: ["HDG", (r) => ((r * DEG) % 360 + 360) % 360, 0, "°"],
+  cas_mps: ["CAS", (v) => v * KT_PER_MPS, 0, "kt"],
+  vertical_speed_mps: ["VS", (v) => v * FT_PER_M * 60, 0, "fpm"],
+  bank_rad: ["BANK", (r) => r * DEG, 1, "°"],
+  pitch_rad: ["PITCH", (r) => r * DEG, 1, "°"],
+};
+let autopilot = null;  // the latest AutopilotStatus
+window.flightloopAutopilot = () => autopilot;
+
+function targetText(name, value) {
+  const shown = TARGET_DISPLAY[name];
+  return shown ? `${shown[0]} ${fmt(shown[1](value), shown[2])} ${shown[3]}` : `${name} ${fmt(value, 3)}`;
+}
+
+function onAutopilot(status) {
+  autopilot = status;
+  el("ap_engaged").textContent = status.engaged.length ? status.engaged.join(", ") : "none";
+  el("ap_law").textContent = status.law + (status.reason ? ` (${status.reason})` : "");
+  el("ap_buttons").replaceChildren(...status.engaged.map((mode) => {
+    const button = document.createElement("button");
+    button.textContent = `× ${mode}`;
+    button.title = `disengage ${mode}`;
+    button.onclick = () => sendCommand("autopilot", { disengage: [mode] });
+    return button;
+  }));
+  const known = new Set([...AP_TARGETS.map((t) => t.mode), ...status.engaged]);
+  el("ap_modes").replaceChildren(...[...known].map((m) => new Option(m, m)));
+}
+
+for (const row of AP_TARGETS) {
+  el(`ap_${row.id}_mode`).value = row.mode;
+  el(`ap_${row.id}_set`).onclick = () => {
+    const value = Number(el(`ap_${row.id}`).value);
+    const mode = el(`ap_${row.id}_mode`).value.trim();
+    if (el(`ap_${row.id}`).value === "" || !Number.isFinite(value)) {
+      showReply({ command: "autopilot", ok: false, error: `type a ${row.id.replace("_", " ")} target first` });
+      return;
+    }
+    sendCommand("autopilot", { engage: mode ? [mode] : [], targets: { [row.target]: row.toSI(value) } });
+  };
+}
+el("cueing_set").onclick = () => sendCommand("cueing", { algorithm: el("cueing_algorithm").value });
+el("turbulence_set").onclick = () => sendCommand("turbulence", { severity: el("turbulence_severity").value });
 
 // ---- live plot ----------------------------------------------------------------------------
 // Any numeric field of the State, chosen from a list made from the State itself (vectors give one
@@ -281,7 +430,8 @@ function drawPlot() {
 function derived(s) {
   const [phi, theta, psi] = s.euler_rad;
   return {
-    eas_kt: Math.sqrt((2 * s.qbar_pa) / RHO0) * KT_PER_MPS,
+    eas_kt: s.eas_mps * KT_PER_MPS,
+    cas_kt: s.cas_mps * KT_PER_MPS,
     tas_kt: s.tas_mps * KT_PER_MPS,
     alt_ft: s.h_msl_m * FT_PER_M,
     vs_fpm: -s.v_ned_mps[2] * FT_PER_M * 60,
@@ -297,6 +447,7 @@ function derived(s) {
 function updateReadouts(s, d) {
   el("sim_time").textContent = `${fmt(s.t_ns / 1e9, 2)} s`;
   el("eas_kt").textContent = `${fmt(d.eas_kt, 1)} kt`;
+  el("cas_kt").textContent = `${fmt(d.cas_kt, 1)} kt`;
   el("tas_kt").textContent = `${fmt(d.tas_kt, 1)} kt`;
   el("alt_ft").textContent = `${fmt(d.alt_ft, 0)} ft`;
   el("vs_fpm").textContent = `${fmt(d.vs_fpm, 0)} fpm`;
@@ -365,7 +516,7 @@ function drawAttitude(d) {
   ctx.restore();
 }
 
-function drawTape(x, width, value, step, labelEvery, unit, align) {
+function drawTape(x, width, value, step, labelEvery, unit, align, bug = null) {
   const top = CY - ADI_R, height = 2 * ADI_R, pxPerUnit = 40 / step;
   ctx.save();
   ctx.fillStyle = "#222a33"; ctx.fillRect(x, top, width, height);
@@ -378,6 +529,14 @@ function drawTape(x, width, value, step, labelEvery, unit, align) {
     const tickX = align === "right" ? x + width : x;
     ctx.beginPath(); ctx.moveTo(tickX, y); ctx.lineTo(tickX + (align === "right" ? -10 : 10), y); ctx.stroke();
     if (Math.round(v / step) % labelEvery === 0) ctx.fillText(String(Math.round(v)), align === "right" ? x + width - 14 : x + 14, y);
+  }
+  if (bug !== null) {  // the autopilot's target: a magenta bug on the tape's inner edge (at the edge when off scale)
+    const y = clamp(CY - (bug - value) * pxPerUnit, top + 6, top + height - 6);
+    const edge = align === "right" ? x + width : x;
+    const out = align === "right" ? -1 : 1;
+    ctx.fillStyle = "#ff4fd8";
+    ctx.beginPath(); ctx.moveTo(edge, y - 7); ctx.lineTo(edge + out * 9, y - 7); ctx.lineTo(edge + out * 9, y + 7);
+    ctx.lineTo(edge, y + 7); ctx.lineTo(edge + out * 4, y); ctx.fill();
   }
   ctx.restore();
   ctx.fillStyle = "#000"; ctx.strokeStyle = "#ffd21f"; ctx.lineWidth = 2;
@@ -398,9 +557,27 @@ function drawHeading(d) {
     ctx.beginPath(); ctx.moveTo(x, y); ctx.lineTo(x, y + (h % 10 === 0 ? 10 : 5)); ctx.stroke();
     if (h % 30 === 0) ctx.fillText(String(((h % 360) + 360) % 360 / 10).padStart(2, "0"), x, y + 22);
   }
+  const target = autopilot && autopilot.targets.heading_rad;
+  if (target !== undefined && target !== null) {  // heading bug, at the edge when off scale
+    const off = ((target * DEG - d.heading_deg + 540) % 360) - 180;
+    const x = CX + clamp(off, -ADI_R / pxPerDeg + 2, ADI_R / pxPerDeg - 2) * pxPerDeg;
+    ctx.fillStyle = "#ff4fd8"; ctx.fillRect(x - 6, y, 12, 7);
+  }
   ctx.restore();
   ctx.fillStyle = "#ffd21f";
   ctx.beginPath(); ctx.moveTo(CX, y + 2); ctx.lineTo(CX - 6, y - 8); ctx.lineTo(CX + 6, y - 8); ctx.fill();
+}
+
+// Autopilot annunciator above the attitude indicator: engaged modes and their targets (display units).
+function drawAnnunciator() {
+  ctx.font = "bold 13px system-ui"; ctx.textAlign = "center"; ctx.textBaseline = "middle";
+  if (!autopilot || !autopilot.engaged.length) {
+    ctx.fillStyle = "#8a96a6"; ctx.fillText(autopilot ? "AP off" : "", CX, 12);
+    return;
+  }
+  const targets = Object.entries(autopilot.targets).map(([name, value]) => targetText(name, value));
+  ctx.fillStyle = "#6fdc8c";
+  ctx.fillText(`AP ${autopilot.engaged.join(" ").toUpperCase()}${targets.length ? "   " + targets.join("  ") : ""}`, CX, 12);
 }
 
 function drawVerticalSpeed(d) {
@@ -436,10 +613,14 @@ function draw() {
     const d = derived(state);
     ctx.clearRect(0, 0, W, H);
     drawAttitude(d);
-    drawTape(CX - ADI_R - 80, 70, d.eas_kt, 5, 2, "EAS kt", "right");
-    drawTape(CX + ADI_R + 10, 80, d.alt_ft, 100, 5, "ALT ft", "left");
+    const targets = autopilot ? autopilot.targets : {};
+    const speedBug = targets.cas_mps !== undefined ? targets.cas_mps * KT_PER_MPS : null;
+    const altitudeBug = targets.altitude_m !== undefined ? targets.altitude_m * FT_PER_M : null;
+    drawTape(CX - ADI_R - 80, 70, d.cas_kt, 5, 2, "CAS kt", "right", speedBug);
+    drawTape(CX + ADI_R + 10, 80, d.alt_ft, 100, 5, "ALT ft", "left", altitudeBug);
     drawVerticalSpeed(d);
     drawHeading(d);
+    drawAnnunciator();
     drawFooter(state, d);
     updateReadouts(state, d);
     drawPlot();
