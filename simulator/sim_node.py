@@ -100,7 +100,9 @@ class SimConfig:
     """More wind (shear profiles, 1 − cos gusts: :mod:`simulator.wind`), added to ``wind_ned_mps``."""
     start: TrimResult | None = None
     """Airframe state and controls of tick 0 and of every reset (a scenario's, :mod:`simulator.scenario`);
-    None: trimmed straight and level at ``altitude_m`` and ``tas_mps``, heading north over the origin."""
+    None: trimmed straight and level at ``altitude_m`` and ``tas_mps``, heading north over the origin.
+    Its velocity is relative to the Earth: a scenario's trim in a wind keeps the trimmed motion
+    relative to the air, so the airspeed is the start's in the wind, not ``|state[3:6]|``."""
     origin_lat_lon_deg: tuple[float, float] = (0.0, 0.0)
     """Geodetic latitude and longitude (deg) of the flat-Earth NED origin (on the ground, h = 0 m)."""
     scenario: str = ""
@@ -347,6 +349,11 @@ class SimNode:
         gust = gust_to_body(generator.step(h_agl_m, tas_mps), h_agl_m, x[6:10], wind)
         return airframe.AirMotion.from_gust(wind, gust)
 
+    def _start_tas_mps(self, x: tuple[float, ...], controls: Controls) -> float:
+        """True airspeed (m/s) of the start ``x`` in the mean wind of t = 0 (no turbulence stepped)."""
+        air = airframe.AirMotion(self.wind.velocity_ned_mps(0.0, -x[2]))
+        return airframe.outputs(self.model, x, controls, air).tas_mps
+
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
         config, model, dt_ns = self.config, self.model, self.dt_ns
@@ -358,7 +365,7 @@ class SimNode:
         info = RunInfo(
             t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
             seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
-            trim_altitude_m=-self.trim.state[2], trim_tas_mps=math.hypot(*self.trim.state[3:6]),
+            trim_altitude_m=-x[2], trim_tas_mps=self._start_tas_mps(x, trim_controls),
             scenario=config.scenario,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
