@@ -8,7 +8,7 @@ body FRD, Euler angles z-y-x):
   turned into surface deflections by inverting the moment equations I ω̇ = M(x, δ) − ω × I ω with the
   model's own moments: M at the surfaces' present positions from ``airframe.dynamics(model).forces``
   every tick, the control effectiveness ∂M/∂δ (3 × 3) by central differences of the same function
-  every :attr:`NdiBandwidths.jacobian_every_ticks` ticks. Solved for δ within the surface limits: a
+  every :attr:`NdiBandwidths.jacobian_period_s` (in whole ticks). Solved for δ within the surface limits: a
   surface that would pass its stop is held there and the other two solve the three moments in least
   squares (angular-acceleration units), in turn.
 * **Sideslip.** r_cmd from the side-force equation: v̇ = Y/m + g cos θ sin φ − r u + p w with the
@@ -81,7 +81,9 @@ class NdiBandwidths:
     airspeed_radps: float = 0.2
     """Airspeed loop (first order) and the time constant of its reference, 1/airspeed_radps."""
     reference_damping: float = 0.9
-    jacobian_every_ticks: int = 10
+    jacobian_period_s: float = 0.05
+    """How often the effectiveness, lift slope and thrust slope are re-derived (20 Hz; at least every
+    tick): each costs ten evaluations of the model's forces."""
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -189,6 +191,7 @@ class NdiLaw:
         )
         self._speed = FirstOrderLowPass(1.0 / bandwidths.airspeed_radps, dt_s)
         self._tick = 0
+        self._jacobian_ticks = max(1, round(bandwidths.jacobian_period_s / dt_s))
         self._rate_integral = [0.0, 0.0, 0.0]
         self._saturated = False
         self._b_inv: list[list[float]] | None = None
@@ -255,7 +258,7 @@ class NdiLaw:
             self._track(pilot)
             return pilot
         x = self._airframe_state(state)
-        if self._b_inv is None or self._tick % self.bw.jacobian_every_ticks == 0:
+        if self._b_inv is None or self._tick % self._jacobian_ticks == 0:
             self._linearise(x)
         self._tick += 1
         forces = self._with(x, self._surfaces)
@@ -508,7 +511,7 @@ def design_report(model: AircraftModel, trim_result: TrimResult, dt_s: float = 0
         "dt_s": dt_s,
         "bandwidths_radps": {k: getattr(bw, k) for k in bw.__dataclass_fields__ if k.endswith("_radps")},
         "reference_damping": bw.reference_damping,
-        "jacobian_every_ticks": bw.jacobian_every_ticks,
+        "jacobian_period_s": bw.jacobian_period_s,
         "effectiveness_radps2_per_rad": (np.array(law._inertia_inv) @ law._effectiveness).tolist(),
         "lift_slope_n_per_rad": law._lift_slope,
         "thrust_slope_n": law._thrust_slope,
