@@ -54,6 +54,8 @@ COURSE_INTEGRATE_RAD = math.radians(3.0)
 """The course and localiser loops integrate the deviation only once their proportional term asks for
 less than this intercept: an intercept from afar then does not wind the integral up (no overshoot)."""
 BANK_LIMIT_DEFAULT_RAD = math.radians(25.0)
+PITCH_COMMAND_RATE_RADPS = math.radians(3.0)
+"""Pitch-attitude commands move at most this fast (a new target pitches the aircraft smoothly), rad/s."""
 ROLL_SETPOINT_WEIGHT = 0.5
 """The roll loop's proportional term acts on φ − 0.5 φ_c (its integral on φ − φ_c): the loop gain and
 margins are those designed, the bank overshoots its command (and so the bank limit) less."""
@@ -151,6 +153,7 @@ class FlightloopLaw:
         self.cas_pid = PID(0.0, 0.0, 0.0, dt_s, out_min=0.0, out_max=1.0)
         self.washout = Washout(WASHOUT_TAU_S, dt_s)
         self.bank_rate = RateLimiter(ROLL_COMMAND_RATE_RADPS, dt_s)
+        self.pitch_rate = RateLimiter(PITCH_COMMAND_RATE_RADPS, dt_s)
         self._engaged: tuple[str, ...] = ()
         self._targets: dict[str, float] = {}
         self.captured: set[str] = set()
@@ -237,6 +240,7 @@ class FlightloopLaw:
                 self.vs_pid.set_gains(g["k_vs"], g["k_vs"] * g["wi_vs"], 0.0)
                 h_dot_cmd = self._h_dot_cmd(pitch_mode, state, g)
                 theta_cmd = self.vs_pid.update(h_dot_cmd + state.v_ned_mps[2]) + g["k_ff"] * h_dot_cmd
+            theta_cmd = self.pitch_rate.update(theta_cmd)
             self._theta_cmd = theta_cmd
             self.theta_pid.set_gains(g["k_theta"], g["k_theta"] * g["wi_theta"], 0.0)
             elevator = self.theta_pid.update(theta - theta_cmd) + g["k_q"] * q
@@ -346,6 +350,7 @@ class FlightloopLaw:
             theta_cmd = theta if old_pitch is None else self._theta_cmd
             if old_pitch is None:
                 self.theta_pid.reset(controls.elevator_rad - g["k_q"] * q, 0.0)
+                self.pitch_rate.reset(theta)
             if pitch != "pitch_hold" and old_pitch in (None, "pitch_hold"):
                 # θ_c stays where it is for ḣ_c = ḣ: the vertical-speed loop's integral takes the rest
                 self.vs_pid.reset(theta_cmd + g["k_ff"] * state.v_ned_mps[2], 0.0)

@@ -6,10 +6,12 @@ from __future__ import annotations
 import math
 import threading
 
+import numpy as np
 import pytest
 import zenoh
 
 from simulator import bus, messages
+from simulator.autopilot.law import AutopilotError
 from simulator.messages import AutopilotRequest, AutopilotStatus, Event, PilotInput, State
 from simulator.sim_node import SimConfig, SimNode
 from tests.helpers import wait_until
@@ -84,3 +86,43 @@ def test_autopilot_command_status_refusal_and_pilot_override(session: zenoh.Sess
 def test_an_unknown_law_is_a_clear_error(session: zenoh.Session) -> None:
     with pytest.raises(ValueError, match=r"unknown autopilot law 'hal9000'; the laws are .*flightloop"):
         SimNode(SimConfig(run=RUN, autopilot_law="hal9000"), session)
+
+
+def test_configured_requests_fly_from_the_first_tick_with_status_at_2_hz(session: zenoh.Session) -> None:
+    statuses: list[AutopilotStatus] = []
+    states: list[State] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic == "autopilot":
+            statuses.append(messages.decode(sample.payload.to_bytes(), AutopilotStatus))
+        elif topic == "state":
+            states.append(messages.decode(sample.payload.to_bytes(), State))
+
+    subscriber = session.declare_subscriber(bus.key("configured", "**"), on_sample)
+    climb = AutopilotRequest(engage=("vertical_speed", "cas_hold"), targets={"vertical_speed_mps": 2.0})
+    config = SimConfig(run="configured", rate_hz=100.0, mode="fast", duration_s=10.0, autopilot=(climb,))
+    node = SimNode(config, session)
+    try:
+        node.run(threading.Event())
+    finally:
+        node.close()
+        subscriber.undeclare()
+    assert wait_until(lambda: len(states) == 1000)
+    assert statuses[0].t_ns == 0 and statuses[0].reason == "configuration"
+    assert statuses[0].engaged == ("vertical_speed", "cas_hold")
+    assert 20 <= len(statuses) <= 24  # 2 Hz over 10 s, and the engagement
+    climb_rate = -np.array([s.v_ned_mps[2] for s in states])
+    assert abs(climb_rate[-100:].mean() - 2.0) < 0.1  # climbing at the selected 2 m/s
+    jump = abs(states[0].controls.elevator_rad - node.trim.controls.elevator_rad)
+    assert jump < 1e-3  # engaged where the aircraft was; the new target's pitch command is rate limited
+
+
+def test_a_refused_configured_request_ends_the_run_naming_the_range(session: zenoh.Session) -> None:
+    bad = AutopilotRequest(engage=("vertical_speed",), targets={"vertical_speed_mps": 500.0})
+    node = SimNode(SimConfig(run="refused", mode="fast", duration_s=1.0, autopilot=(bad,)), session)
+    try:
+        with pytest.raises(AutopilotError, match=r"vertical_speed_mps = 500.0 is out of range: allowed"):
+            node.run(threading.Event())
+    finally:
+        node.close()
