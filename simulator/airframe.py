@@ -414,8 +414,9 @@ GEAR_STEP_MAX_S = 0.0025
 """Longest RK4 step with a wheel on the ground, s. The tyres' friction ramp (full friction at
 ``gear.V_SLIP_MPS`` of slip) is stiff: the side force of the C172's mains on their 1.35 m lever about
 the CG damps roll at ~175 1/s, coupled with the sideslip and yaw; RK4 at 100 Hz is unstable on it
-(the aircraft at rest creeps in a growing limit cycle, measured); at 200 Hz it rests to 1e-16 m/s. Near the ground, a step
-longer than this is split into equal substeps (the real-time default, 500 Hz, is not)."""
+(the aircraft at rest creeps in a growing limit cycle, measured); at 200 Hz it rests to 1e-16 m/s.
+Near the ground, a step longer than this is split into equal substeps (the real-time default, 500 Hz,
+is not)."""
 GEAR_SUBSTEP_HEIGHT_M = 0.5
 """The lowest wheel nearer the ground than this plus the distance the aircraft can fall in a step
 (|V| dt) substeps (m)."""
