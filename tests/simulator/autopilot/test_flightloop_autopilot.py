@@ -10,6 +10,7 @@ from functools import cache
 import numpy as np
 import pytest
 from scipy import signal
+from scipy.signal import find_peaks
 
 from simulator.aircraft import load_aircraft
 from simulator.atmosphere import calibrated_airspeed_mps, isa
@@ -240,3 +241,34 @@ def test_course_capture_from_a_lateral_offset(aircraft: str) -> None:
     assert across[0] == pytest.approx(-300.0)
     assert across.max() < 45.0  # the F-16 at 172 m/s overshoots 36 m, the C172 none
     assert np.abs(across[t > 80.0]).max() < 10.0
+
+
+def _log_decrement_damping(signal_: np.ndarray) -> float:
+    """Damping ratio from the first and third peaks of |signal| (one full period apart)."""
+    peaks, _ = find_peaks(np.abs(signal_))
+    delta = math.log(abs(signal_[peaks[0]]) / abs(signal_[peaks[2]]))
+    return delta / math.sqrt(4.0 * math.pi**2 + delta * delta)
+
+
+@pytest.mark.parametrize("aircraft", AIRCRAFT)
+def test_yaw_damper_damps_the_dutch_roll_of_the_nonlinear_airframe(aircraft: str) -> None:
+    """3 m/s of sideslip velocity, hands off, with and without the yaw damper (designed for the linear
+    Dutch roll ζ = 0.4): the log decrement of β on the nonlinear airframe (measured 0.21 → 0.37 Navion,
+    0.21 → 0.38 C172, 0.12 → 0.33 F-16; below 0.4 as β carries the roll and spiral modes too)."""
+    model = load_aircraft(aircraft)
+    result = trim_straight_level(model)
+    law = FlightloopLaw(model, result, 0.01, Runway())
+    x = list(result.state)
+    x[4] += 3.0
+    damping = []
+    for engage in ((), ("yaw_damper",)):
+
+        def event(tick, state, law, engage=engage) -> None:
+            if tick == 0 and engage:
+                law.request(AutopilotRequest(engage=engage), state)
+
+        flight = fly(model, tuple(x), law, result.controls, 0.01, 10.0, event)
+        beta = flight.air_rad[:, 1]
+        damping.append(_log_decrement_damping(beta - beta[-1]))
+    assert damping[1] > damping[0] + 0.12
+    assert damping[1] > 0.3
