@@ -1,5 +1,7 @@
 """Identification of the pilot and the open loop at the forcing frequencies of a tracking run.
 
+(Pursuit runs, where the pilot has a target path beside the error path: ``identify_pursuit``.)
+
 Fourier coefficients over exactly the measurement time T put each forcing sine in one bin. For a
 compensatory task with the disturbance at the element input and the target on the error (the forcing
 frequencies of the two sets are distinct):
@@ -118,3 +120,42 @@ def crossover(open_loop: FrequencyResponse) -> CrossoverFigures:
     wb, residual = w[band], phase[band] + np.pi / 2
     tau_e = float(-np.sum(wb * residual) / np.sum(wb**2))
     return CrossoverFigures(omega_c, float(np.degrees(np.pi + phase_c)), tau_e)
+
+
+@dataclass(frozen=True)
+class PursuitIdentification:
+    """A pursuit pilot's two paths: the error path Yp,e at the disturbance frequencies and the target
+    path Yp,t at the target frequencies."""
+
+    feedback: FrequencyResponse
+    feedforward: FrequencyResponse
+
+
+def interpolate(response: FrequencyResponse, omega_rad_s: np.ndarray) -> np.ndarray:
+    """The response at ``omega_rad_s``, log-magnitude and unwrapped phase interpolated linearly in log ω
+    (held at the end values outside the measured range)."""
+    lw = np.log(response.omega_rad_s)
+    mag = np.interp(np.log(omega_rad_s), lw, np.log(np.abs(response.values)))
+    phase = np.interp(np.log(omega_rad_s), lw, np.unwrap(np.angle(response.values)))
+    return np.exp(mag + 1j * phase)
+
+
+def identify_pursuit(
+    error: np.ndarray,
+    control: np.ndarray,
+    target_signal: np.ndarray,
+    target: SumOfSines,
+    disturbance: SumOfSines,
+) -> PursuitIdentification:
+    """Yp,e and Yp,t of a pursuit run, u = Yp,t·ft + Yp,e·e, from its histories (one measurement time).
+
+    At the disturbance frequencies the target has no power, so Yp,e = U/E there. At the target
+    frequencies U = Yp,t·Ft + Yp,e·E has two unknowns: Yp,e is interpolated there from the disturbance
+    frequencies (``interpolate``; the TU Delft sets interleave, so the nearest lines are close) and
+    Yp,t = (U − Yp,e·E)/Ft, Ft those of the displayed target ``target_signal``."""
+    e_d, u_d = (fourier_at(s, disturbance.multiples) for s in (error, control))
+    feedback = FrequencyResponse(disturbance.omega_rad_s, u_d / e_d)
+    m = target.multiples
+    e_t, u_t, f_t = (fourier_at(s, m) for s in (error, control, target_signal))
+    hp_e = interpolate(feedback, target.omega_rad_s)
+    return PursuitIdentification(feedback, FrequencyResponse(target.omega_rad_s, (u_t - hp_e * e_t) / f_t))

@@ -21,6 +21,9 @@ controlled element the way each model prescribes; nothing is fitted to an identi
   with observation noise, delay, steady-state Kalman filter, predictor over the delay, LQR on the error
   with a control-rate weight chosen to give the neuromotor lag TN, motor noise.
 
+* ``pursuit_model``: with target and output displayed apart, an inverse-dynamics feedforward on the
+  target beside any of the compensatory models on the error (``tracking.run_pursuit``).
+
 Remnant of the linear models is perception noise added to the displayed error: white noise through a
 first-order low-pass (``remnant_bandwidth_rad_s``), with standard deviation ``remnant_std`` in displayed
 error units. The OCM's remnant is its observation and motor noise.
@@ -123,10 +126,13 @@ class LinearPilot:
     den: tuple[float, ...]
     remnant_std: float = 0.0
     remnant_bandwidth_rad_s: float = 10.0
+    discretisation: str = "zoh"
+    """How num/den is discretised (scipy's names): zero-order hold, or "bilinear" where the filter must
+    keep zeros at s = 0 of order > 1 (a ZOH equivalent keeps one: s² turns into ≈ s at low frequency)."""
 
     def initial_state(self, dt_s: float, seed: int = 0) -> LinearPilotState:
         """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the remnant."""
-        filt = discretise((list(self.num), list(self.den)), dt_s)
+        filt = discretise((list(self.num), list(self.den)), dt_s, self.discretisation)
         line = _DelayLine(np.zeros(delay_samples(self.delay_s, dt_s)))
         return LinearPilotState(
             dt_s,
@@ -154,10 +160,10 @@ class LinearPilot:
         )
 
     def discrete_frequency_response(self, omega_rad_s: np.ndarray, dt_s: float) -> np.ndarray:
-        """Hp(e^{jωdt}) of what ``step`` computes at ``dt_s``: gain, the delay line and the ZOH filter."""
+        """Hp(e^{jωdt}) of what ``step`` computes at ``dt_s``: gain, the delay line, the discrete filter."""
         w = np.asarray(omega_rad_s, dtype=float)
         d = delay_samples(self.delay_s, dt_s)
-        filt = discretise((list(self.num), list(self.den)), dt_s)
+        filt = discretise((list(self.num), list(self.den)), dt_s, self.discretisation)
         return self.gain * np.exp(-1j * w * d * dt_s) * filt.frequency_response(w)
 
 
@@ -502,3 +508,74 @@ def optimal_control_model(
         1 / lqr_gain[ne],
         noise,
     )
+
+
+# --- pursuit: a target feedforward beside a compensatory pilot --------------------------------------------
+
+
+@dataclass
+class PursuitPilotState:
+    """Mutable state of a ``PursuitPilot``: its two paths' states."""
+
+    feedforward: LinearPilotState
+    feedback: object
+
+
+@dataclass(frozen=True)
+class PursuitPilot:
+    """u = Yp,t·ft + Yp,e·(ft − y): with target and output shown apart, the pilot adds a feedforward path
+    on the target (``feedforward``) to a compensatory pilot on the error (``feedback``, any model here)."""
+
+    feedforward: LinearPilot
+    feedback: LinearPilot | StructuralPilot | OptimalControlPilot
+
+    def initial_state(self, dt_s: float, seed: int = 0) -> PursuitPilotState:
+        """Fresh state at rest; the feedback path's remnant takes ``seed``, the feedforward's ``seed`` + 1."""
+        return PursuitPilotState(
+            self.feedforward.initial_state(dt_s, seed + 1), self.feedback.initial_state(dt_s, seed)
+        )
+
+    def step(self, state: PursuitPilotState, target: float, output: float, dt_s: float) -> float:
+        """The control for this sample from the displayed target and output; advances ``state``."""
+        return self.feedforward.step(state.feedforward, target, dt_s) + self.feedback.step(
+            state.feedback, target - output, dt_s
+        )
+
+
+def pursuit_model(
+    element: ControlledElement,
+    feedback: LinearPilot | StructuralPilot | OptimalControlPilot | None = None,
+    feedforward_gain: float = 1.0,
+    feedforward_delay_s: float = 0.1,
+    smoothing_s: float = 0.05,
+) -> PursuitPilot:
+    """A pursuit pilot for ``element``: the feedforward is the element's inverse (the pilot has learnt it)
+    at ``feedforward_gain``, delayed by ``feedforward_delay_s`` and made proper by (``smoothing_s``·s+1)
+    per excess pole, Yp,t = Kt e^(−τt s)/(Yc(s)·(T s+1)^n) (the inverse-dynamics feedforward of Drop,
+    Pool et al., TU Delft [recalled]); the feedback is the crossover model unless given. The default delay
+    and smoothing are our choice: with 0.2 s and 0.1 s the feedforward's lag makes the error at the target
+    frequencies no smaller than in compensatory tracking on K/s and K/s² (ratio 1.0 and 1.1 analytically),
+    with 0.1 s and 0.05 s it is 0.2–0.35 of it. ValueError for an element with right-half-plane zeros
+    (its inverse is unstable)."""
+    num, den = signal.ss2tf(
+        element.continuous.A, element.continuous.B, element.continuous.C, element.continuous.D
+    )
+    num = np.trim_zeros(np.atleast_1d(np.squeeze(num)), "f")
+    den = np.trim_zeros(np.atleast_1d(np.squeeze(den)), "f")
+    if np.any(np.roots(num).real > 0):
+        raise ValueError(
+            f"pursuit model: element {element.name} has right-half-plane zeros; no stable inverse"
+        )
+    excess = len(den) - len(num)
+    smoothing = np.array([1.0])
+    for _ in range(excess):
+        smoothing = np.polymul(smoothing, [smoothing_s, 1.0])
+    feedforward = LinearPilot(
+        "inverse feedforward",
+        feedforward_gain,
+        feedforward_delay_s,
+        tuple(den),
+        tuple(np.polymul(num, smoothing)),
+        discretisation="bilinear",
+    )
+    return PursuitPilot(feedforward, feedback if feedback is not None else crossover_model(element))
