@@ -205,6 +205,17 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.n
     return np.linalg.solve(r, b.T @ p)
 
 
+def discrete_lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, dt_s: float) -> np.ndarray:
+    """The discrete LQR gain at step ``dt_s`` (s) of the zero-order-hold model, u_k = −K x_k, from
+    ``scipy.linalg.solve_discrete_are`` with the continuous weights sampled as Q dt and R dt (the
+    first-order discretisation of the cost). The law flies the continuous gain; this is to see what a
+    design at the loop's step would change."""
+    phi, gamma = _discrete(a, b, dt_s)
+    qd, rd = q * dt_s, r * dt_s
+    p = scipy.linalg.solve_discrete_are(phi, gamma, qd, rd)
+    return np.linalg.solve(rd + gamma.T @ p @ gamma, gamma.T @ p @ phi)
+
+
 def design(
     model: AircraftModel,
     lin: LinearModel,
@@ -473,7 +484,8 @@ def design_report(
     open- and closed-loop modes (name or None, eigenvalue [re, im] 1/s, ωn rad/s, ζ) and the margins
     of the loop at each input, as designed (continuous) and as implemented at ``dt_s`` (s) with the
     model's actuators and engine (gain reduction / increase dB, phase deg, crossover rad/s; None where
-    unbounded; see :class:`LoopMargin` for the 60 dB cap)."""
+    unbounded; see :class:`LoopMargin` for the 60 dB cap), and how far the discrete LQR gain at
+    ``dt_s`` (:func:`discrete_lqr_gain`) is from the continuous one (relative Frobenius norm)."""
     schedule = design_schedule(model, trim_result, dt_s, weights)
     points = []
     for point in schedule:
@@ -488,6 +500,10 @@ def design_report(
                 "closed_loop": _mode_list(d),
                 "margins": [_margin_dict(m) for m in d.margins],
                 "margins_implemented": [_margin_dict(m) for m in d.margins_implemented],
+                "discrete_gain_relative_difference": float(
+                    np.linalg.norm(discrete_lqr_gain(d.a, d.b, d.q, d.r, dt_s) - d.gain)
+                    / np.linalg.norm(d.gain)
+                ),
             }
         points.append({"tas_mps": point.tas_mps, "qbar_pa": point.qbar_pa, "designs": designs})
     return {
