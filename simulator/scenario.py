@@ -38,7 +38,7 @@ from simulator.atmosphere import (
 )
 from simulator.loop import tick_period_ns
 from simulator.messages import AutopilotRequest, Controls
-from simulator.pilot_script import PilotScriptError, _Locator, load_pilot_script, resolve_script
+from simulator.pilot_script import PilotScriptError, _Locator, load_pilot_script
 from simulator.rigid_body import euler_to_quat, quat_multiply, rotate_ned_to_body
 from simulator.runway import Runway
 from simulator.sim_node import SimConfig
@@ -59,6 +59,7 @@ from simulator.wind import (
     PowerLawShear,
     SteadyWind,
     WindComponent,
+    WindField,
 )
 
 SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
@@ -522,7 +523,6 @@ def _pilot(top: _Table, path: Path) -> str | None:
     beside = path.parent / name
     resolved = str(beside.resolve()) if beside.is_file() else name
     try:
-        resolve_script(resolved)
         load_pilot_script(resolved)
     except PilotScriptError as error:
         raise top.fail("pilot", str(error)) from None
@@ -571,10 +571,10 @@ def parse_scenario(text: str, path: Path) -> Scenario:
     seed = top.integer("seed", 0)
 
     initial = top.sub("initial")
-    origin = _origin(top, initial)
-    position = _position(initial, origin, default_trim_condition(model).altitude_m)
     if initial is not None:
         initial.check_keys({"position_ned_m", "lat_deg", "lon_deg", "alt_m", "trim", "state"})
+    origin = _origin(top, initial)
+    position = _position(initial, origin, default_trim_condition(model).altitude_m)
     trim_table = initial.sub("trim") if initial is not None else None
     state_table = initial.sub("state") if initial is not None else None
     if trim_table is not None and state_table is not None:
@@ -585,7 +585,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         empty = _Table(path, top.locator, "initial.trim", {})
         start = _trim_start(model, trim_table or empty, position)
 
-    wind = _wind(top.tables("wind"), math.hypot(*start.state[3:6]))
+    wind = _wind(top.tables("wind"), math.hypot(*start.state[3:6]))  # a trim's TAS (still air so far)
     turbulence = top.sub("turbulence")
     severity, turbulence_model = "none", "dryden"
     if turbulence is not None:
@@ -593,10 +593,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         severity = turbulence.choice("severity", SEVERITIES, "moderate")
         turbulence_model = turbulence.choice("model", TURBULENCE_MODELS, "dryden")
     if state_table is None and not (trim_table is not None and trim_table.data.get("on_ground")):
-        h_agl = -start.state[2]
-        start = _with_wind(
-            start, tuple(sum(c.velocity_ned_mps(0.0, h_agl)[i] for c in wind) for i in range(3))
-        )
+        start = _with_wind(start, WindField(wind).velocity_ned_mps(0.0, -start.state[2]))
 
     requests = _autopilot(top.tables("autopilot"))
     config = SimConfig(

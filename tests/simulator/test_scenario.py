@@ -282,3 +282,17 @@ def test_a_pilot_script_is_found_beside_the_scenario_or_by_its_shipped_name(tmp_
         ScenarioError, match=r"uses-broken\.toml, line 3: pilot: pilot script .*broken\.toml.*wiggle"
     ):
         load_scenario(str(broken))
+
+
+def test_a_trim_in_a_steady_wind_is_flown_relative_to_the_air(session: zenoh.Session, tmp_path: Path) -> None:
+    """A uniform, steady crosswind: the air-relative motion is the still-air trim's, exactly an
+    equilibrium (TAS, alpha and height hold to rounding), and the ground track drifts with the wind."""
+    path = tmp_path / "crosswind.toml"
+    path.write_text(CRUISE + '[[wind]]\ntype = "steady"\nv_ned_mps = [0.0, 8.0, 0.0]\n')
+    flight = Flight(session, str(path), 4.0, "crosswind")
+    states = flight.states
+    assert max(abs(s.tas_mps - 53.6) for s in states) < 1e-6
+    assert max(abs(s.alpha_rad - states[0].alpha_rad) for s in states) < 1e-8
+    assert max(abs(s.h_msl_m - 1000.0) for s in states) < 1e-4
+    assert states[0].v_ned_mps[1] == pytest.approx(8.0, abs=1e-9)  # the wind's drift, east
+    assert states[-1].position_ned_m[1] == pytest.approx(8.0 * 4.0, rel=1e-3)
