@@ -10,9 +10,19 @@ at the CG):
 2. the washout algorithm's pose command; an exception inside its ``step`` (or a NaN it returns) is a
    *fault*: the safety stage returns the platform to neutral within its limits, an Event
    ``cueing_fault`` says why, and the sim flies on;
-3. the safety stage (:class:`cueing.safety.SafetyStage`): leg lengths inside stroke, speed and
-   acceleration limits; forward kinematics gives the pose they make;
+3. the safety stage (:class:`cueing.safety.SafetyStage`): leg lengths inside stroke, speed,
+   acceleration and jerk limits; forward kinematics gives the pose they make;
 4. publish ``platform`` (PlatformCommand) and ``cueing`` (CueingState).
+
+**Run end** (:meth:`CueingStage.finish`, called by the sim node when the run ends: duration flown,
+stop, Ctrl-C). The stage stops its safety stage and goes on publishing PlatformCommands every cueing
+period, ``mode`` "stopping" and ``fault_reason`` "run ended: ...", the legs coming home inside all
+their limits, until they are at rest in neutral; then an Event ``cueing_stopped`` says so, and only
+then does the run end. This is what a motion-base host expects: the command stream at the host rate
+never just stops with the platform at its last pose (a stale stream trips the platform's own watchdog,
+whose response is the platform's, not a cue), the return is the same limited motion as the flight's,
+it is in the log, and the last commands say "neutral, at rest" explicitly. In real time the commands
+are paced at the cueing period (wall time); in fast mode they go out at once, losslessly.
 
 A live switch (run-control command ``cueing``) builds the new algorithm in the command's thread (the
 loop never waits for a Riccati design) and hands it to the loop, which cross-fades from the old
@@ -114,8 +124,10 @@ class CueingStage:
         self.head_m = np.asarray(head_from_cg_body_m, dtype=float)
         self._event = event
         self._last_omega: np.ndarray | None = None
+        self._last_f_head = np.array([0.0, 0.0, -G_NED[2]])  # the head's motion at the last cueing step
         self._poses = [np.zeros(6)] * 3
         self._seq = 0
+        self._stop_reason = ""
         self._window_ns: list[int] = []
         congestion = zenoh.CongestionControl.BLOCK if lossless else zenoh.CongestionControl.DROP
         self._platform_pub = session.declare_publisher(key(run, "platform"), congestion_control=congestion)
@@ -159,6 +171,7 @@ class CueingStage:
         omega_dot = np.zeros(3) if self._last_omega is None else (omega - self._last_omega) / dt_s
         self._last_omega = omega
         f_head = head_specific_force(state.specific_force_body_mps2, omega, omega_dot, self.head_m)
+        self._last_f_head = f_head
         pose = self._pose(self.current, f_head, omega, dt_s)
         if self.fading is not None:
             old = self._pose(self.fading, f_head, omega, dt_s)
@@ -203,7 +216,8 @@ class CueingStage:
             leg_lengths_m=_vec(legs), leg_speeds_mps=_vec(s.leg_speed_mps),
             requested_position_m=None if requested is None else _vec(requested[:3]),
             requested_euler_rad=None if requested is None else _vec(requested[3:]),
-            mode=s.mode, limited=limited, limit_hits_total=s.limit_hits, fault_reason=s.fault_reason,
+            mode=s.mode, limited=limited, limit_hits_total=s.limit_hits,
+            fault_reason=s.fault_reason or self._stop_reason,
         )  # fmt: skip
         self._poses = [*self._poses[1:], achieved]
         f_platform, omega_platform = _platform_motion(self._poses, dt_s)
@@ -215,6 +229,30 @@ class CueingStage:
         self._platform_pub.put(messages.encode(command))
         self._cueing_pub.put(messages.encode(cueing_state))
         self._seq += 1
+
+    def finish(self, tick: int, reason: str, paced: bool, max_s: float = 10.0) -> int:
+        """Bring the platform home at the end of the run (module docstring): stopping commands every
+        cueing period after ``tick`` until the legs rest in neutral (at most ``max_s`` of them, s), then
+        the Event ``cueing_stopped``. ``paced``: one command per cueing period of wall time (real time).
+        Returns the number of stopping commands published."""
+        self.safety.stop(self.safety_state)
+        self._stop_reason = f"run ended: {reason}"
+        dt_s = self.period_ns * 1e-9
+        tick += -tick % self.every_ticks  # the next cueing tick
+        sent, deadline = 0, time.monotonic()
+        while sent * dt_s < max_s and not (sent and self.safety.at_rest_in_neutral(self.safety_state)):
+            legs = self.safety.step(self.safety_state, None, dt_s)
+            achieved = self.safety.achieved_pose(self.safety_state)
+            omega = np.zeros(3) if self._last_omega is None else self._last_omega
+            self._publish(tick, dt_s, self._last_f_head, omega, None, legs, achieved, False)
+            sent, tick = sent + 1, tick + self.every_ticks
+            if paced:
+                deadline += dt_s
+                time.sleep(max(0.0, deadline - time.monotonic()))
+        at_rest = self.safety.at_rest_in_neutral(self.safety_state)
+        where = "at rest in neutral" if at_rest else f"NOT at rest in neutral after {max_s:g} s"
+        self._event(tick, "cueing_stopped", f"{self._stop_reason}; platform {where} after {sent} commands")
+        return sent
 
     def window_figures(self) -> dict[str, float]:
         """``cueing_mean_us`` and ``cueing_max_us`` of the cueing steps since the last call (LoopStats)."""

@@ -25,11 +25,14 @@ Destination ``--udp HOST:PORT`` (default 127.0.0.1:47100, loopback); a host that
 ``--allow-network``.
 
 **Safety.** The commands pass through the driver's own :class:`cueing.safety.SafetyStage` at the
-driver's rate, so the legs sent stay inside the stroke, speed and acceleration limits whatever arrives
-(already-limited commands pass unchanged). When no command has arrived for :data:`STALE_AFTER_S`
-(sim paused or gone, network down), or on stop (SIGINT/SIGTERM), the stage drives the legs back to
-neutral within those limits; on stop the node exits once the legs are at rest in neutral (or after
-:data:`STOP_TIMEOUT_S`).
+driver's rate, so the legs sent stay inside the stroke, speed, acceleration and jerk limits whatever
+arrives (already-limited commands pass unchanged). When no command has arrived for
+:data:`STALE_AFTER_S` (sim paused or gone, network down), when the sim's commands say "stopping" or
+"fault" (the sim brings the platform home at the end of its run,
+:meth:`simulator.cueing_stage.CueingStage.finish`; the achieved reason then quotes the sim's, e.g.
+"sim cueing stopping: run ended: flew 6 s"), or on stop (SIGINT/SIGTERM), the stage drives the legs
+back to neutral within those limits; on stop the node exits once the legs are at rest in neutral (or
+after :data:`STOP_TIMEOUT_S`).
 
 **Simulated servos** (:class:`ServoBank`): each actuator a second-order position loop,
 ẍ = ωn²(u − x) − 2ζωn ẋ, ωn = 2π·6 Hz, ζ = 0.7 (a stiff electric actuator's position loop; its lag is
@@ -183,16 +186,22 @@ class PlatformDriver:
         return self.stage.achieved_pose(self.safety)
 
     def at_rest_in_neutral(self) -> bool:
-        """Legs sent and (simulated) achieved at neutral, at rest (1e-6 m, 1e-6 m/s)."""
+        """Legs sent at neutral and at rest (1e-6 m, m/s, m/s²), and the (simulated) achieved ones too."""
         n = self.geometry.neutral_leg_length_m
-        sent = (
-            np.max(np.abs(self.safety.leg_length_m - n)) < 1e-6
-            and np.max(np.abs(self.safety.leg_speed_mps)) < 1e-6
-        )
         achieved = not self.simulate or (
             np.max(np.abs(self.servos.length_m - n)) < 1e-6 and np.max(np.abs(self.servos.speed_mps)) < 1e-6
         )
-        return bool(sent and achieved)
+        return self.stage.at_rest_in_neutral(self.safety, tolerance=1e-6) and bool(achieved)
+
+
+def neutral_reason(driver: PlatformDriver, command: PlatformCommand | None, fresh: bool) -> str:
+    """Why the platform is returning to or holding neutral: this driver stopping, the sim's cueing
+    stopping or faulted (its reason, e.g. "run ended: flew 6 s"), or no live command."""
+    if driver.stopping:
+        return "stopping"
+    if command is not None and command.mode != "running":
+        return f"sim cueing {command.mode}: {command.fault_reason}" + ("" if fresh else " (no command since)")
+    return "no live command"
 
 
 def _vec(values: np.ndarray) -> tuple[float, ...]:
@@ -269,7 +278,7 @@ def drive(
             t_ns = 0 if command is None else command.t_ns
             udp.sendto(pack(counter, t_ns, legs, driver.sent_pose(), neutral, simulate), destination)
             if simulate:
-                reason = "" if not neutral else ("stopping" if driver.stopping else "no live command")
+                reason = neutral_reason(driver, command, fresh) if neutral else ""
                 achieved = PlatformAchieved(
                     t_ns=t_ns, seq=counter, platform=geometry.name, simulated=True,
                     position_m=_vec(driver.achieved_pose[:3]), euler_rad=_vec(driver.achieved_pose[3:]),

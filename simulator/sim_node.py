@@ -439,6 +439,8 @@ class SimNode:
                     next_reject_report = time.monotonic() + BAD_MESSAGE_REPORT_INTERVAL_S
                     self._event(tick, "bad_message", f"{reported_rejects} rejected: {self.inbox.last_error}")
         wall = time.perf_counter() - wall_start
+        if self.cueing is not None:  # the motion platform home, at rest in neutral, before the run ends
+            self.cueing.finish(tick, end_reason, paced=config.mode != "fast")
         self._publish_loop_stats(pacer, tick)
         self._event(tick, messages.RUN_ENDED, end_reason)
         return RunSummary(

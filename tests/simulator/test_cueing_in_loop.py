@@ -70,16 +70,33 @@ def test_a_fast_flight_drives_the_platform_at_its_rate_inside_the_envelope(sessi
     node.run(threading.Event())
     node.close()
     assert wait_until(lambda: "run_ended" in topics.kinds())
-    commands, cues, states = topics["platform"], topics["cueing"], topics["state"]
-    assert [c.seq for c in commands] == list(range(len(commands)))
-    # 500 Hz loop, 60 Hz platform: every 8 ticks (62.5 Hz), t_ns on the tick exactly
+    everything, states = topics["platform"], topics["state"]
+    cues = topics["cueing"][:375]  # the flight's; the rest are from the way home
+    assert [c.seq for c in everything] == list(range(len(everything)))
+    # 500 Hz loop, 60 Hz platform: every 8 ticks (62.5 Hz), t_ns on the tick exactly, also after the end
+    assert all(c.t_ns == 8 * k * 2_000_000 and c.period_ns == 16_000_000 for k, c in enumerate(everything))
+    commands = [c for c in everything if c.mode == "running"]
     assert len(commands) == 375  # ticks 0, 8, ..., 2992 of 3000
-    assert all(c.t_ns == 8 * k * 2_000_000 and c.period_ns == 16_000_000 for k, c in enumerate(commands))
-    assert {c.algorithm for c in commands} == {"classical"} and {c.mode for c in commands} == {"running"}
+    assert {c.algorithm for c in commands} == {"classical"}
     geometry = moog_6dof2000e()
     legs = legs_of(commands)
-    assert envelope_violations(legs, geometry, 0.016) == 0
+    assert envelope_violations(legs_of(everything), geometry, 0.016) == 0  # the way home included
     assert np.ptp(legs) > 0.01  # the 3-2-1-1 moves the platform
+    # the run's end brings the platform home: stopping commands from tick 3000 until at rest in neutral,
+    # then cueing_stopped, then run_ended
+    home = everything[375:]
+    neutral = geometry.neutral_leg_length_m
+    assert np.max(np.abs(legs[-1] - neutral)) > 1e-3  # it was away from neutral when the flight ended
+    assert home[0].t_ns == 3000 * 2_000_000 and {c.mode for c in home} == {"stopping"}
+    assert {c.fault_reason for c in home} == {"run ended: flew 6 s"}
+    assert (
+        np.max(np.abs(legs_of(home[-1:]) - neutral)) < 1e-9 and np.max(np.abs(home[-1].leg_speeds_mps)) < 1e-9
+    )
+    assert 2 < len(home) < 120  # within 2 s
+    kinds = topics.kinds()
+    assert kinds.index("cueing_stopped") < kinds.index("run_ended")
+    stopped = next(e for e in topics["events"] if e.kind == "cueing_stopped")
+    assert "at rest in neutral" in stopped.text and f"after {len(home)} commands" in stopped.text
     # the head's motion is the CG's moved by f + ω̇ × r + ω × (ω × r), ω̇ over one cueing period
     by_t = {s.t_ns: s for s in states}
     omega = np.array([by_t[c.t_ns].omega_body_radps for c in cues])

@@ -1,5 +1,5 @@
 """The platform driver node as a real process: UDP packets on loopback, simulated servos, neutral on
-a stale stream and on stop."""
+a stale stream, on stop and at the end of a real sim's run."""
 
 from __future__ import annotations
 
@@ -18,8 +18,9 @@ from cueing.kinematics import inverse_kinematics
 from cueing.metrics import delay_s
 from cueing.platform import moog_6dof2000e
 from simulator import bus, messages
-from simulator.messages import PlatformAchieved, PlatformCommand
+from simulator.messages import Event, PilotInput, PlatformAchieved, PlatformCommand
 from simulator.platform_node import FLAG_NEUTRAL, FLAG_SIMULATED, PACKET, PACKET_MAGIC
+from simulator.sim_node import SimConfig, SimNode
 from tests.helpers import FLIGHTLOOP, wait_until
 
 RUN = "motion"
@@ -146,3 +147,55 @@ def test_a_destination_off_loopback_needs_allow_network() -> None:
     )
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and "--allow-network" in result.stderr
+
+
+def test_at_the_end_of_a_run_the_sim_brings_the_platform_home_and_the_driver_says_why(
+    session, driver
+) -> None:
+    """A real-time sim with cueing and the driver process on loopback: the run ends (its duration flown)
+    with the platform away from neutral; the sim streams stopping commands until the legs rest in
+    neutral, the driver follows inside all four limits and reports the sim's reason."""
+    process, packets, achieved = driver
+    commands: list[PlatformCommand] = []
+    events: list[Event] = []
+    subs = [
+        session.declare_subscriber(
+            bus.key(RUN, "platform"),
+            lambda s: commands.append(messages.decode(s.payload.to_bytes(), PlatformCommand)),
+        ),
+        session.declare_subscriber(
+            bus.key(RUN, "events"), lambda s: events.append(messages.decode(s.payload.to_bytes(), Event))
+        ),
+    ]
+    config = SimConfig(run=RUN, rate_hz=120.0, duration_s=2.0, cueing="classical", cueing_rate_hz=60.0)
+    node = SimNode(config, session)
+    pilot = session.declare_publisher(bus.key(RUN, "pilot"))
+    pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_roll=0.4, source="test")))
+    try:
+        node.run(threading.Event())
+    finally:
+        node.close()
+        pilot.undeclare()
+    assert wait_until(lambda: any(e.kind == "run_ended" for e in events))
+    neutral = GEOMETRY.neutral_leg_length_m
+    flown = [c for c in commands if c.mode == "running"]
+    home = [c for c in commands if c.mode == "stopping"]
+    assert np.max(np.abs(np.array(flown[-1].leg_lengths_m) - neutral)) > 1e-3  # away when the run ended
+    assert home and {c.fault_reason for c in home} == {"run ended: flew 2 s"}
+    assert np.max(np.abs(np.array(home[-1].leg_lengths_m) - neutral)) < 1e-9
+    kinds = [e.kind for e in events]
+    assert kinds.index("cueing_stopped") < kinds.index("run_ended")
+    # the driver: neutral flag, the sim's reason, legs sent and achieved home, within the limits all along
+    assert wait_until(
+        lambda: achieved[-1].reason == "sim cueing stopping: run ended: flew 2 s (no command since)"
+    )
+    assert wait_until(lambda: np.max(np.abs(np.array(achieved[-1].leg_lengths_m) - neutral)) < 1e-5)
+    fields = [item for _t, item in packets.items]
+    legs = np.array([f[5:11] for f in fields])
+    assert fields[-1][2] & FLAG_NEUTRAL and np.max(np.abs(legs[-1] - neutral)) < 1e-6
+    assert np.max(np.abs(legs - neutral)) > 1e-3  # the driver did move the platform during the run
+    assert envelope_violations(legs, GEOMETRY, 1.0 / RATE_HZ) == 0
+    process.send_signal(signal.SIGTERM)
+    assert process.wait(20) == 0
+    for sub in subs:
+        sub.undeclare()
