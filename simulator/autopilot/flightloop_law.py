@@ -45,6 +45,7 @@ from simulator.autopilot.design import WASHOUT_TAU_S, design_gains, gain_schedul
 from simulator.autopilot.elements import PID, RateLimiter, Washout, clamp
 from simulator.autopilot.modeset import ModeSet, ModeSpec
 from simulator.messages import AutopilotRequest, Controls, State
+from simulator.rigid_body import G0_MPS2
 from simulator.runway import Runway
 from simulator.trim import TrimError, TrimResult
 
@@ -54,6 +55,10 @@ COURSE_INTEGRATE_RAD = math.radians(3.0)
 """The course and localiser loops integrate the deviation only once their proportional term asks for
 less than this intercept: an intercept from afar then does not wind the integral up (no overshoot)."""
 BANK_LIMIT_DEFAULT_RAD = math.radians(25.0)
+SPEED_PROTECTION_RADPS = 0.2
+"""Bandwidth of the speed protection of the vertical-speed modes (:meth:`FlightloopLaw._speed_protection`),
+1/s: far above the slowest design point it asks for more climb than any select, so it stays out of the
+way."""
 PITCH_COMMAND_RATE_RADPS = math.radians(3.0)
 """Pitch-attitude commands move at most this fast (a new target pitches the aircraft smoothly), rad/s."""
 ROLL_SETPOINT_WEIGHT = 0.5
@@ -139,6 +144,7 @@ class FlightloopLaw:
         self.runway = runway
         self.dt_s = dt_s
         cas_range = (min(p.cas_mps for p in points), max(p.cas_mps for p in points))
+        self.cas_min = cas_range[0]
         self.modeset = _mode_set(centre, cas_range)
         v0 = math.hypot(*centre.state[3:6])
         self.vs_max = VS_MAX_PER_TAS * v0
@@ -238,7 +244,7 @@ class FlightloopLaw:
                 theta_cmd = t["pitch_rad"]
             else:
                 self.vs_pid.set_gains(g["k_vs"], g["k_vs"] * g["wi_vs"], 0.0)
-                h_dot_cmd = self._h_dot_cmd(pitch_mode, state, g)
+                h_dot_cmd = min(self._h_dot_cmd(pitch_mode, state, g), self._speed_protection(state))
                 theta_cmd = self.vs_pid.update(h_dot_cmd + state.v_ned_mps[2]) + g["k_ff"] * h_dot_cmd
             theta_cmd = self.pitch_rate.update(theta_cmd)
             self._theta_cmd = theta_cmd
@@ -383,6 +389,12 @@ class FlightloopLaw:
             return clamp(wanted, -select, select)
         deviation, descent = self._glide_slope(state)
         return clamp(-descent - g["k_h"] * deviation, -self.vs_max, self.vs_max)
+
+    def _speed_protection(self, state: State) -> float:
+        """The largest vertical speed the speed protection allows, m/s: (V/g) ω_p (CAS − CAS_min), which
+        trades height for speed as the CAS nears the slowest design point (a sustained downdraft at full
+        throttle would otherwise have the altitude loop pitch up until the speed is gone)."""
+        return state.tas_mps / G0_MPS2 * SPEED_PROTECTION_RADPS * (_cas(state) - self.cas_min)
 
     def _glide_slope(self, state: State) -> tuple[float, float]:
         """(height above the glide slope, m; the descent rate that follows it at this ground speed, m/s)."""
