@@ -155,6 +155,12 @@ def radii_of_curvature_m(lat_rad: float) -> tuple[float, float]:
     return A_M * (1.0 - E2) / w**1.5, A_M / math.sqrt(w)
 
 
+def earth_rate_ned_radps(lat_rad: float) -> Vec3:
+    """The Earth's rotation relative to inertial space, in the local NED axes at a geodetic latitude
+    (rad/s): ``Ω (cos lat, 0, −sin lat)``."""
+    return (OMEGA_E_RADPS * math.cos(lat_rad), 0.0, -OMEGA_E_RADPS * math.sin(lat_rad))
+
+
 @functools.lru_cache(maxsize=16)
 def flat_earth_deg_per_m(origin_lat_deg: float) -> tuple[float, float]:
     """Degrees of latitude per metre north and of longitude per metre east at the flat-Earth origin's

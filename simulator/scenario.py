@@ -13,9 +13,11 @@ Every error is a :class:`ScenarioError` naming the file, the line (when it can b
 (``[initial.trim] tas_mps``, ``[wind[1]] type``) and the bad value.
 
 Units: the file's angles are degrees (``*_deg``, rates ``*_deg_s``), everything else SI; they are
-converted once, here. Flat Earth: the NED origin is on the ground (h = 0 m) at the ``[origin]``'s
-latitude and longitude; a geodetic position is turned into local NED with the flat-Earth mapping of
-:func:`simulator.earth.flat_earth_ned_m`.
+converted once, here. The NED origin is on the ground (h = 0 m) at the ``[origin]``'s latitude and
+longitude; a geodetic position is turned into local NED with the flat-Earth mapping of
+:func:`simulator.earth.flat_earth_ned_m`. With ``earth = "wgs84"`` the start is the local state
+(:mod:`simulator.round_earth`) of a round-Earth trim (:func:`simulator.trim.trim_round_earth`) or of
+the explicit state, whose body rates are then relative to inertial space.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from typing import Any
 
 import msgspec
 
-from simulator import airframe, earth
+from simulator import airframe, earth, round_earth
 from simulator.aircraft import AircraftModel, UnknownAircraftError, load_aircraft
 from simulator.atmosphere import (
     isa,
@@ -51,6 +53,7 @@ from simulator.trim import (
     gamma_from_vertical_speed,
     trim,
     trim_on_ground,
+    trim_round_earth,
 )
 from simulator.wind import (
     LinearShear,
@@ -306,7 +309,10 @@ def _yawed(result: TrimResult, heading_rad: float, position: tuple[float, float,
     return replace(result, state=(*position, *x[3:6], *q, *x[10:]))
 
 
-def _trim_start(model: AircraftModel, table: _Table, position: _Position) -> TrimResult:
+def _trim_start(
+    model: AircraftModel, table: _Table, position: _Position, round_earth_origin: tuple[float, float] | None
+) -> TrimResult:
+    """The trim the table asks for; ``round_earth_origin``: on the round Earth, over that origin."""
     table.check_keys(TRIM_KEYS)
     heading = math.radians(table.number("heading_deg", 0.0, -360.0, 360.0))
     if table.flag("on_ground", False):
@@ -342,12 +348,45 @@ def _trim_start(model: AircraftModel, table: _Table, position: _Position) -> Tri
         bank = math.radians(table.number(turn_key, low=-89.0, high=89.0))
     sideslip = math.radians(table.number("sideslip_deg", 0.0, -89.0, 89.0))
     pitch_rate = math.radians(table.number("pitch_rate_deg_s", 0.0))
+    if round_earth_origin is not None:
+        for key in ("bank_deg", "sideslip_deg", "pitch_rate_deg_s"):
+            if key in table.data:
+                raise table.fail(key, "on the round Earth (wgs84) a trim is straight or at a turn_rate_deg_s")
+        return _round_earth_trim(model, table, position, round_earth_origin, (tas, heading, gamma, turn_rate))
     try:
         condition = FlightCondition(altitude, tas, gamma, turn_rate, bank, sideslip, pitch_rate)
         result = trim(model, condition)
     except ValueError as error:  # TrimError, or the atmosphere's range
         raise table.fail(None, str(error)) from None
     return _yawed(result, heading, position.ned_m)
+
+
+def _round_earth_trim(
+    model: AircraftModel, table: _Table, position: _Position, origin: tuple[float, float],
+    flight: tuple[float, float, float, float | None],
+) -> TrimResult:  # fmt: skip
+    """:func:`simulator.trim.trim_round_earth` at the position, as the local state the sim starts from."""
+    tas, heading, gamma, turn_rate = flight
+    lat, lon = earth.flat_earth_geodetic_deg(position.ned_m[0], position.ned_m[1], origin)
+    try:
+        found = trim_round_earth(
+            model,
+            math.radians(lat),
+            math.radians(lon),
+            -position.ned_m[2],
+            tas,
+            heading,
+            gamma,
+            turn_rate or 0.0,
+        )
+    except ValueError as error:  # TrimError, or the atmosphere's range
+        raise table.fail(None, str(error)) from None
+    return TrimResult(
+        state=round_earth.local_state(found.state_ecef, origin), controls=found.controls,
+        residual_max=found.residual_max, alpha_rad=found.alpha_rad, theta_rad=found.theta_rad,
+        iterations=found.iterations, phi_rad=found.phi_rad, turn_rate_radps=turn_rate or 0.0,
+        load_factor=found.load_factor,
+    )  # fmt: skip
 
 
 def _controls(table: _Table, model: AircraftModel) -> Controls:
@@ -366,7 +405,11 @@ def _controls(table: _Table, model: AircraftModel) -> Controls:
     )
 
 
-def _explicit_start(model: AircraftModel, table: _Table, position: _Position) -> TrimResult:
+def _explicit_start(
+    model: AircraftModel, table: _Table, position: _Position, round_earth_origin: tuple[float, float] | None
+) -> TrimResult:
+    """The state the table gives; ``round_earth_origin``: on the round Earth, over that origin (the
+    body rates given are relative to inertial space; the local state's are relative to the Earth)."""
     table.check_keys(STATE_KEYS)
     if not position.down_given:
         raise table.fail(
@@ -382,6 +425,10 @@ def _explicit_start(model: AircraftModel, table: _Table, position: _Position) ->
     v = table.vector(velocity_key)
     v_body = v if velocity_key == "v_body_mps" else rotate_ned_to_body(q, v)
     omega = tuple(math.radians(r) for r in table.vector("omega_body_deg_s", (0.0, 0.0, 0.0)))
+    if round_earth_origin is not None:
+        lat, _ = earth.flat_earth_geodetic_deg(position.ned_m[0], position.ned_m[1], round_earth_origin)
+        w_ie = rotate_ned_to_body(q, earth.earth_rate_ned_radps(math.radians(lat)))
+        omega = tuple(a - b for a, b in zip(omega, w_ie, strict=True))
     controls_table = table.sub("controls")
     if controls_table is None:
         raise table.fail(None, "missing table [initial.state.controls] (elevator_deg, ..., throttle)")
@@ -556,11 +603,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
     top = _Table(path, _TopLocator(text), None, data)
     top.check_keys(TOP_KEYS)
     model = _aircraft(top)
-    if top.choice("earth", ("flat", "wgs84"), "flat") == "wgs84":
-        raise top.fail(
-            "earth", "'wgs84' is not supported yet for flying; trim/analysis only "
-            "(flightloop trim AIRCRAFT --lat ...): use earth = \"flat\"",
-        )  # fmt: skip
+    earth_model = top.choice("earth", ("flat", "wgs84"), "flat")
     mode = top.choice("mode", ("realtime", "fast"), "realtime")
     rate = top.number("rate_hz", 500.0)
     try:
@@ -579,11 +622,12 @@ def parse_scenario(text: str, path: Path) -> Scenario:
     state_table = initial.sub("state") if initial is not None else None
     if trim_table is not None and state_table is not None:
         raise initial.fail("state", "give [initial.trim] or [initial.state], not both")
+    round_earth_origin = origin if earth_model == "wgs84" else None
     if state_table is not None:
-        start = _explicit_start(model, state_table, position)
+        start = _explicit_start(model, state_table, position, round_earth_origin)
     else:
         empty = _Table(path, top.locator, "initial.trim", {})
-        start = _trim_start(model, trim_table or empty, position)
+        start = _trim_start(model, trim_table or empty, position, round_earth_origin)
 
     wind = _wind(top.tables("wind"), math.hypot(*start.state[3:6]))  # a trim's TAS (still air so far)
     turbulence = top.sub("turbulence")
@@ -602,7 +646,8 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         autopilot=tuple(r for at, r in requests if at == 0.0),
         autopilot_schedule=tuple((at, r) for at, r in requests if at > 0.0),
         autopilot_law=_law(top), runway=_runway(top.sub("runway")),
-        start=start, origin_lat_lon_deg=origin, scenario=str(path), **_cueing(top.sub("cueing")),
+        start=start, origin_lat_lon_deg=origin, earth=earth_model, scenario=str(path),
+        **_cueing(top.sub("cueing")),
     )  # fmt: skip
     return Scenario(
         path=path,

@@ -21,6 +21,12 @@ each tick its input is computed from the tick's sim time and the State published
 inside the loop, so a fast run is the same bit for bit. Bus pilot input then takes over only while a
 human holds a stick or pedal axis beyond ``HUMAN_OVERRIDE_DEFLECTION`` (the script's input resumes, where
 its timeline has got to, when the human lets go).
+
+The run starts from ``SimConfig.start`` (a scenario's, :mod:`simulator.scenario`) or from a straight and
+level trim, and a ``reset`` command puts it back there. On the round Earth (``SimConfig.earth =
+"wgs84"``) the loop keeps the local state of :mod:`simulator.round_earth` and steps it on the ellipsoid.
+The ``turbulence`` command switches the continuous turbulence at the next tick
+(:mod:`simulator.turbulence_command`).
 """
 
 from __future__ import annotations
@@ -107,6 +113,9 @@ class SimConfig:
     """Geodetic latitude and longitude (deg) of the flat-Earth NED origin (on the ground, h = 0 m)."""
     scenario: str = ""
     """The scenario file the run comes from ("": none); in RunInfo, so the recorder attaches it."""
+    earth: Literal["flat", "wgs84"] = "flat"
+    """The Earth the airframe flies: flat, or the rotating WGS-84 ellipsoid with J2 gravity
+    (:mod:`simulator.round_earth`; ``start`` is then its local state over the origin)."""
     autopilot_schedule: tuple[tuple[float, messages.AutopilotRequest], ...] = ()
     """Autopilot requests applied when sim time reaches their time (s), in order, after ``autopilot``."""
 
@@ -251,6 +260,12 @@ class SimNode:
         self.config = config
         self.model = load_aircraft(config.aircraft)
         self.dt_ns = tick_period_ns(config.rate_hz)
+        self._step, self._state_message = airframe.step, state_message
+        if config.earth == "wgs84":
+            from simulator import round_earth
+
+            self._step = partial(round_earth.step_local, origin_lat_lon_deg=config.origin_lat_lon_deg)
+            self._state_message = round_earth.state_message
         self.trim: TrimResult = config.start or trim_straight_level(
             self.model, config.altitude_m, config.tas_mps
         )
@@ -379,6 +394,7 @@ class SimNode:
         state = None
         tas_mps = math.hypot(*x[3:6])
         gear = airframe.landing_gear(model)
+        message, origin = self._state_message, config.origin_lat_lon_deg
         pacer.start()
         wall_start = time.perf_counter()
         while True:
@@ -407,16 +423,16 @@ class SimNode:
             air_start = time.perf_counter_ns()
             air = self._air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
-            state = state_message(model, x, controls, tick, dt_ns, air, config.origin_lat_lon_deg)
+            state = message(model, x, controls, tick, dt_ns, air, origin)
             if self.autopilot.law is not None:  # the autopilot flies from the tick's State
                 flown = self.autopilot.on_tick(tick, state, pilot_input, controls)
                 if flown is not controls:
                     controls = flown
-                    state = state_message(model, x, controls, tick, dt_ns, air, config.origin_lat_lon_deg)
+                    state = message(model, x, controls, tick, dt_ns, air, origin)
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:
-                x_next = airframe.step(model, x, controls, dt_s, air)
+                x_next = self._step(model, x, controls, dt_s, air)
                 if not airframe.is_finite(x_next):
                     frozen_reason = "airframe state became non-finite; holding the last finite state"
                 elif reason := crash_reason(gear, x, x_next, dt_s):

@@ -43,7 +43,15 @@ MALFORMED = [
         ["autopilot_law", "unknown autopilot law 'hal9000'"],
     ),
     ('aircraft = "navion"\nmode = "slow"\n', ["mode", "'slow' is not one of realtime, fast"]),
-    ('aircraft = "navion"\nearth = "wgs84"\n', ["earth", "not supported yet for flying; trim/analysis only"]),
+    (
+        'aircraft = "navion"\nearth = "wgs84"\n[initial.trim]\nbank_deg = 20.0\n',
+        [
+            "line 4",
+            "[initial.trim] bank_deg",
+            "on the round Earth (wgs84) a trim is straight or at a turn_rate",
+        ],
+    ),
+    ('aircraft = "navion"\nearth = "round"\n', ["earth", "'round' is not one of flat, wgs84"]),
     ('aircraft = "navion"\n[initial\n', ["not valid TOML", "line 2"]),
     (
         CRUISE.replace("tas_mps = 53.6", "tas_mps = 53.6\nbank_deg = 95.0"),
@@ -95,7 +103,10 @@ MALFORMED = [
         'aircraft = "c172"\n[initial.trim]\non_ground = true\ntas_mps = 30.0\n',
         ["[initial.trim] tas_mps", "at rest"],
     ),
-    ('aircraft = "f16"\n[initial.trim]\non_ground = true\n', ["[initial.trim] on_ground", "no landing gear"]),
+    (
+        'aircraft = "f16_checkcase"\n[initial.trim]\non_ground = true\n',
+        ["[initial.trim] on_ground", "no landing gear"],
+    ),
     (CRUISE + '[[wind]]\ntype = "hurricane"\n', ["[wind[0]] type", "'hurricane' is not one of steady"]),
     (CRUISE + "[[wind]]\nv_ned_mps = [1.0, 0.0, 0.0]\n", ["[wind[0]]", "missing key 'type'"]),
     (
