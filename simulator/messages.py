@@ -148,6 +148,7 @@ class RunInfo(Message, frozen=True):
     trim_altitude_m: float
     trim_tas_mps: float
     scenario: Annotated[str, msgspec.Meta(description="scenario file of the run (path; empty: none)")] = ""
+    earth: Annotated[str, msgspec.Meta(description="Earth model flown: flat or wgs84")] = "flat"
 
 
 class Event(Message, frozen=True):

@@ -381,7 +381,7 @@ class SimNode:
             t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
             seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
             trim_altitude_m=-x[2], trim_tas_mps=self._start_tas_mps(x, trim_controls),
-            scenario=config.scenario,
+            scenario=config.scenario, earth=config.earth,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")

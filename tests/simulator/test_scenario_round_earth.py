@@ -102,10 +102,16 @@ def test_a_wgs84_scenario_flies_on_the_rotating_ellipsoid(session: zenoh.Session
     to inertial space: the Earth's rotation plus the transport rate along the meridian."""
     config = replace(load_scenario("navion-round-earth").config, mode="fast", duration_s=6.0, run="round")
     states: list[State] = []
-    subscriber = session.declare_subscriber(
-        bus.key("round", "state"),
-        lambda sample: states.append(messages.decode(sample.payload.to_bytes(), State)),
-    )
+    infos: list[messages.RunInfo] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        topic = str(sample.key_expr).rsplit("/", 1)[-1]
+        if topic == "state":
+            states.append(messages.decode(sample.payload.to_bytes(), State))
+        elif topic == "run":
+            infos.append(messages.decode(sample.payload.to_bytes(), messages.RunInfo))
+
+    subscriber = session.declare_subscriber(bus.key("round", "**"), on_sample)
     node = SimNode(config, session)
     try:
         assert node.run(threading.Event()).end_reason == "flew 6 s"
@@ -114,6 +120,7 @@ def test_a_wgs84_scenario_flies_on_the_rotating_ellipsoid(session: zenoh.Session
         node.close()
         subscriber.undeclare()
     first, last = states[0], states[-1]
+    assert infos[0].earth == "wgs84" and infos[0].scenario.endswith("navion-round-earth.toml")
     assert max(abs(s.h_msl_m - 1000.0) for s in states) < 0.03
     assert last.euler_rad[0] == pytest.approx(config.start.phi_rad, abs=1e-6) and config.start.phi_rad < 0.0
     m_radius, _ = earth.radii_of_curvature_m(math.radians(45.0))
