@@ -24,20 +24,32 @@ glide slope        ḣ_c = −V sin γ_gs − k_h (h − h_gs)          the alti
 =================  ==========================================  ============================================
 
 (signs: positive elevator is nose-down, positive aileron rolls left, positive rudder yaws left, so each
-loop above is a negative-feedback loop; y is the lateral deviation, + right of the course line.) A
+loop above is a negative-feedback loop; y is the lateral deviation, + right of the course line.)
+
+A root-locus design sweeps the gain until the mode (tracked from its open-loop root) reaches its target,
+then lowers it while the damper's own phase margin is under 60 deg or its gain margin under 8 dB (room
+for the loops closed around it later; the F-16's pitch damper stops there at its slowest point, ζ 0.67). A
 crossover design picks the gain that puts |L(jωc)| = 1 for the target ωc; if the loop's phase margin
-there is under 50 deg (45 plus a little room for the outer loops), ωc is lowered by 15 % and tried
-again, at most ten times: what the loop reaches is what is reported, never forced.
+there is under 50 deg or its gain margin under 8 dB, or a loop inside it falls under 47 deg or 7 dB,
+ωc is lowered by 15 % and tried again, at most ten times: what the loop reaches is what is reported
+(``DesignPoint.targets``), never forced.
 
 Margins: each loop is broken at its own output (the contribution it adds to its surface or command),
 with every other loop of a configuration closed: L(s) = −(what the loop would send)/(what is
 injected). The gain margin is the smallest |20 log10 |L|| where the phase of L crosses −180 deg
 (mod 360, up or down), the phase margin the smallest angular distance of ∠L from −180 deg where |L|
-crosses 1. A loop is checked in every
-configuration it flies in (pitch/roll hold; altitude + heading + speed; vertical speed + heading;
-course; the approach on a 3 deg descent at the slowest point) and its worst figures are reported. Each
-configuration's closed loop is checked stable (every eigenvalue's real part ≤ 1e-6 1/s: the kinematic
-integrators north/east are not in the model, ψ and y are neutral where no loop holds them).
+crosses 1 (a loop whose |L| stays under 1, a light damper, has no crossover: PM inf). A loop is checked
+in every configuration it flies in (pitch/roll hold; altitude + heading + speed; vertical speed +
+heading + speed; course; the approach on a 3 deg descent at the slowest point) and its worst figures
+are reported. Each configuration's closed loop is checked stable (every eigenvalue's real part ≤ 1e-6
+1/s: the kinematic integrators north/east are not in the model, ψ and y are neutral where no loop holds
+them). Vertical speed held with the throttle fixed is not a configuration: at the slowest point the
+speed then diverges slowly (Navion: a real root at +0.0024 1/s), so the vertical-speed modes are
+checked with the auto-throttle.
+
+The design is continuous; the law runs it discretely at the loop's step (Tustin), which adds about half
+a step of delay: at the fastest crossover (5.3 rad/s, the F-16's pitch damper and the C172's pitch loop)
+6 deg of phase at 50 Hz, 1.5 at 200 Hz, 0.3 at the sim's default 500 Hz.
 
 The lateral deviation y is added to the linear model as ẏ = V (ψ + β) (the track angle's
 perturbation, wings level); CAS as V times dCAS/dTAS at the design point.
@@ -59,6 +71,7 @@ from simulator.aircraft import AircraftModel
 from simulator.atmosphere import calibrated_airspeed_mps, isa
 from simulator.autopilot.elements import GainSchedule
 from simulator.linearise import LinearModel, linearise
+from simulator.modes import mode, modes
 from simulator.trim import FlightCondition, TrimError, TrimResult, trim
 
 SPEED_FACTORS = (0.8, 1.0, 1.25)
@@ -376,7 +389,8 @@ class DesignPoint:
     cas_mps: float
     gains: dict[str, float]
     targets: dict[str, float]
-    """Targets of the design (crossovers rad/s, damping ratios)."""
+    """What the design reached (the targets are in the module docstring): the dampers' mode damping
+    ratios and roll-mode root (1/s), every other loop's crossover (rad/s)."""
     trim: TrimResult = field(repr=False)
 
 
@@ -468,19 +482,19 @@ def design_point(model: AircraftModel, trim_result: TrimResult) -> DesignPoint:
         g[gain] = float(sweep[good]) if good >= 0 else 0.0
         return roots[good] if good >= 0 else start
 
-    open_poles = np.linalg.eigvals(lin.longitudinal().a)
-    sp = max(open_poles, key=lambda r: abs(r) if abs(r.imag) > 1e-9 else -1.0)
+    lon_modes, lat_modes = modes(lin.longitudinal()), modes(lin.lateral())
+    sp = mode(lon_modes, "short period").eigenvalue
     sp_closed = root_locus("pitch_damper", "k_q", sp, lambda r: _damping(r) >= 0.75, 2.0)
-    targets["short_period_damping"] = 0.75
-    lat_poles = np.linalg.eigvals(lin.lateral().a)
-    dutch = max((r for r in lat_poles if r.imag > 1e-9), key=lambda r: -_damping(r))
-    root_locus("yaw_damper", "k_r", dutch, lambda r: _damping(r) >= 0.4, 5.0)
-    targets["dutch_roll_damping"] = 0.4
-    roll = min((r for r in lat_poles if abs(r.imag) < 1e-9 and r.real < 0.0), key=lambda r: r.real)
+    targets["short_period_damping"] = _damping(sp_closed)
+    dutch = mode(lat_modes, "Dutch roll").eigenvalue
+    targets["dutch_roll_damping"] = _damping(
+        root_locus("yaw_damper", "k_r", dutch, lambda r: _damping(r) >= 0.4, 5.0)
+    )
+    roll = mode(lat_modes, "roll subsidence").eigenvalue
     roll_closed = root_locus(
         "roll_damper", "k_p", roll, lambda r: r.real <= 1.3 * roll.real, 2.0, "yaw_damper"
     )
-    targets["roll_subsidence_radps"] = -1.3 * float(roll.real)
+    targets["roll_subsidence_radps"] = -float(roll_closed.real)
 
     def crossover(loop: str, gain: str, zero: str | None, ratio: float, omega_c: float, *inner: str) -> float:
         """Design ``loop``'s gain for crossover ``omega_c`` (its PI zero at ωc/ratio) with ``inner``

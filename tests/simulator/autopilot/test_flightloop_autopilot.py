@@ -25,8 +25,8 @@ from simulator.trim import trim_straight_level
 
 AIRCRAFT = ("navion", "c172", "f16")
 RATE_HZ = {"navion": 50.0, "c172": 50.0, "f16": 100.0}
-"""Loop rates of the flights: the light aircraft's fastest loop crosses over near 5 rad/s (half a
-50 Hz step costs 3 deg there), the F-16's roll damper near 24 rad/s (100 Hz: 7 deg of its 47)."""
+"""Loop rates of the flights: the fastest loops cross over near 5 rad/s (the C172's pitch loop, half a
+50 Hz step costs 6 deg of its 60 there; the F-16's pitch damper, 100 Hz: 3 deg of its 100)."""
 FT = 0.3048
 KT = 1852.0 / 3600.0
 ALT_STEP_AT_S, HEADING_AT_S, CAS_AT_S, END_S = 1.0, 31.0, 61.0, 101.0
@@ -235,12 +235,14 @@ def test_course_capture_from_a_lateral_offset(aircraft: str) -> None:
     """A course line north, 300 m to the right: intercept within 30 deg, then track."""
     line = Runway(threshold_ned_m=(0.0, 300.0, 0.0), heading_rad=0.0)
     targets = {"course_rad": 0.0, "course_north_m": 0.0, "course_east_m": 300.0}
-    rows, _ = _approach(aircraft, line, ("course", "altitude_hold"), targets, 100.0)
+    rows, _ = _approach(aircraft, line, ("course", "altitude_hold"), targets, 120.0)
     t = np.array([r[0] for r in rows])
     across = np.array([r[3] for r in rows])
     assert across[0] == pytest.approx(-300.0)
-    assert across.max() < 45.0  # the F-16 at 172 m/s overshoots 36 m, the C172 none
-    assert np.abs(across[t > 80.0]).max() < 10.0
+    assert (
+        across.max() < 30.0
+    )  # the F-16 at 172 m/s overshoots 13 m (its integral's slow tail), the C172 none
+    assert np.abs(across[t > 100.0]).max() < 10.0
 
 
 def _log_decrement_damping(signal_: np.ndarray) -> float:
