@@ -187,19 +187,21 @@ class AutopilotStage:
                 self._queue.append(_Pending(self._scheduled.pop(0)[1], "scheduled", raise_error=True))
             if self._queue:
                 self._apply_queue(tick, state)
-            if pilot is not None and law.engaged():
+            engaged = law.engaged()
+            if pilot is not None and engaged:
                 self._override(tick, state, pilot)
-            out = law.update(state, controls) if law.engaged() else controls
+                engaged = law.engaged()
+            out = law.update(state, controls) if engaged else controls
             notices = getattr(law, "notices", None)
             if notices:
                 text = "; ".join(notices)
                 notices.clear()
                 self._event(tick, "autopilot_capture", text)
                 self._publish(tick, text)
-            elif tick % self._status_every == 0 and law.engaged():
+            elif engaged and tick % self._status_every == 0:
                 self._publish(tick, "", force=True)
-            elif self._changed(law):
-                self._publish(tick, "mode change")
+            elif (engaged or self._published_engaged()) and self._changed(law):
+                self._event(tick, "autopilot", _describe(self._publish(tick, "the law changed its modes")))
         return out
 
     def _apply_queue(self, tick: int, state: State) -> None:
@@ -241,6 +243,9 @@ class AutopilotStage:
             )
             self._event(tick, "autopilot_disconnect", text)
             self._publish(tick, text)
+
+    def _published_engaged(self) -> bool:
+        return self._published is not None and bool(self._published[0])
 
     def _changed(self, law: ControlLaw) -> bool:
         return self._published != (law.engaged(), law.targets())
