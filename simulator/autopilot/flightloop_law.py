@@ -32,6 +32,11 @@ Targets out of their range are refused with the range (:class:`~simulator.autopi
 :class:`~simulator.autopilot.modeset.ModeSet`; cas_mps is limited to the design points' range, altitude
 to ±3000 m of the design altitude.
 
+Beyond the linear design (nonlinear, inactive in small motions): pitch-attitude commands move at most
+3 deg/s and bank commands 5 deg/s; the roll loop weights its command by 0.5 in the proportional term;
+the course loops integrate only near the line; the vertical-speed modes have a speed protection near
+the slowest design point (:meth:`FlightloopLaw._speed_protection`).
+
 Gains come from :func:`simulator.autopilot.design.design_gains`, scheduled over the tick's q̄.
 """
 
@@ -140,9 +145,7 @@ class FlightloopLaw:
             points = design_gains(model)
         self.schedule = gain_schedule(points)
         centre = points[len(points) // 2].trim
-        self.model = model
         self.runway = runway
-        self.dt_s = dt_s
         cas_range = (min(p.cas_mps for p in points), max(p.cas_mps for p in points))
         self.cas_min = cas_range[0]
         self.modeset = _mode_set(centre, cas_range)
