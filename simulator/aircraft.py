@@ -27,7 +27,7 @@ Optional sections of a derivative model:
   ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd``, ``steer_max_rad``.
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
-  need ``[gear]``.
+  need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
 
 Aerodynamic coefficient names: ``cl_`` lift, ``cd_`` drag, ``cy_`` side force, ``cm_`` pitching
 moment, ``croll_`` rolling moment (the textbook's Cl), ``cn_`` yawing moment. Rate derivatives are
@@ -422,7 +422,9 @@ def parse_daveml_aircraft(data: dict, source: str, key: str) -> DaveMLAircraft:
                  elevator, aileron, rudder (first-order actuators)
     [limits]     alpha_stall_rad (trim refuses more)
     [trim]       trim_altitude_m, trim_tas_mps
+    [gear.<leg>], [structure.<point>], [ground]   optional, as in a derivative model's file
     """
+    gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
     unknown_top = sorted(set(data) - set(_DAVEML_SECTIONS) - {"name"})
     if unknown_top:
         raise ValueError(f"aircraft file {source!r}: unknown key(s) {', '.join(unknown_top)}")
@@ -457,6 +459,7 @@ def parse_daveml_aircraft(data: dict, source: str, key: str) -> DaveMLAircraft:
             alpha_stall_rad=v["alpha_stall_rad"],
             trim_altitude_m=v["trim_altitude_m"],
             trim_tas_mps=v["trim_tas_mps"],
+            gear=gear,
         )
     except KeyError as error:
         raise ValueError(f"aircraft file {source!r}: a DAVE-ML file lacks the variable {error}") from error

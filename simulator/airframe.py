@@ -25,7 +25,7 @@ with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). A
 takes its thrust from :class:`simulator.propulsion.FixedPitchPropeller` instead (V along the body x
 axis, plus the moment of a thrust line below the CG). An aircraft with landing gear adds the wheel
 forces of :func:`simulator.gear.gear_forces` (steering from the rudder, brakes from ``brake``) to the
-rates and to the specific force, when within ``_GEAR_REACH_M`` of the ground.
+rates and to the specific force, when within :data:`simulator.gear.GEAR_REACH_M` of the ground.
 
 **The air's motion** (:class:`AirMotion`, optional everywhere, still air by default): the forces and
 air data are those of the state relative to the air (:func:`air_relative_state`: velocity minus
@@ -48,9 +48,9 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.gear import LandingGear, gear_forces, point_height_m
+from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces, point_height_m
 from simulator.messages import Controls
-from simulator.propulsion import FixedPitchPropeller, power_rate
+from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import (
     State,
     Vec3,
@@ -63,10 +63,6 @@ from simulator.rigid_body import (
 
 _V_MIN_MPS = 1e-3
 """Airspeed floor for the nondimensional rates and the drag direction (avoids 0/0 at rest), m/s."""
-
-
-_GEAR_REACH_M = 20.0
-"""Above this height (m) the gear is not evaluated (no aircraft's wheels hang lower below its CG)."""
 
 _NAN_ATMOSPHERE = Atmosphere(math.nan, math.nan, math.nan, math.nan)
 
@@ -291,7 +287,7 @@ def _derivatives(
     xa = x if air is None else air_relative_state(x, air)
     fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, xa, de, da, dr, thr)
     inv_m, gear, props = P[0], P[-3], P[-1]
-    if gear is not None and x[2] > -_GEAR_REACH_M:
+    if gear is not None and x[2] > -GEAR_REACH_M:
         gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr * P[-2], brake)
         fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
@@ -347,19 +343,8 @@ def _daveml_rates(
     air: AirMotion | None = None,
     brake: float = 0.0,
 ) -> State:
-    """The DAVE-ML aircraft's rates (it has no landing gear: ``brake`` is unused)."""
-    if air is None:
-        return model.rates(x, de, da, dr, thr)
-    # as DaveMLAircraft.rates, with the forces of the air-relative state and the body's own kinematics
-    fx, fy, fz, mx, my, mz = model.forces(air_relative_state(x, air), de, da, dr, thr)[:6]
-    du, dv, dw = translational_acceleration(1.0 / model.mass_properties.mass_kg, x, fx, fy, fz)
-    return (
-        *assemble_derivatives(model.mass_properties, x, du, dv, dw, mx, my, mz),
-        *model.elevator.rates((x[13],), de),
-        *model.aileron.rates((x[14],), da),
-        *model.rudder.rates((x[15],), dr),
-        power_rate(x[16], 100.0 * thr),
-    )
+    """The DAVE-ML aircraft's rates, its forces from the state relative to the air."""
+    return model.rates(x, de, da, dr, thr, None if air is None else air_relative_state(x, air), brake)
 
 
 def n_states(model: AircraftModel) -> int:
@@ -434,8 +419,8 @@ def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
 
 
 def landing_gear(model: AircraftModel) -> LandingGear | None:
-    """The model's landing gear, or None (DAVE-ML aircraft have none yet)."""
-    return model.gear if isinstance(model, FixedWingModel) else None
+    """The model's landing gear, or None."""
+    return model.gear
 
 
 def outputs(

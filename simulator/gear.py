@@ -31,6 +31,10 @@ from simulator.rigid_body import State, Vec3
 V_SLIP_MPS = 0.05
 """Slip speed at which friction reaches its full value (m/s)."""
 
+GEAR_REACH_M = 20.0
+"""Above this height of the CG (m) the airframes do not evaluate the gear (no aircraft's wheels hang
+lower below its CG)."""
+
 
 @dataclass(frozen=True)
 class GearLeg:

@@ -37,7 +37,7 @@ flat Earth, so a round-Earth trim is for analysis, not for starting a flight.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -365,10 +365,14 @@ _GROUND_ATTITUDE_RAD = 0.5
 def trim_on_ground(model: AircraftModel) -> TrimResult:
     """``model`` at rest on its landing gear on the level runway (h = 0), engine idle (throttle 0),
     surfaces neutral, brakes off, heading north: the CG height and the pitch and roll at which the
-    struts carry the weight (ẇ = ṗ = q̇ = 0; u̇, v̇, ṙ are zero at rest on level ground with no thrust,
-    and are checked). ``alpha_rad`` is 0 (no airspeed); ``load_factor`` is the gear's share of the
+    struts carry the weight (ẇ = ṗ = q̇ = 0; v̇, ṙ are zero at rest on level ground and are checked).
+    u̇ is zero too with no thrust at idle; an engine's idle thrust (the F-16's 4.7 kN) the tyres cannot
+    oppose at rest (their friction acts on slip), so u̇ = T/m is checked against what full brakes hold,
+    g Σ μ_brake N / W, instead: released, such an aircraft rolls unless braked. ``residual_max`` is
+    over the other rates. ``alpha_rad`` is 0 (no airspeed); ``load_factor`` is the gear's share of the
     weight along body z (cos θ cos φ when it carries it all).
-    Raises TrimError for an aircraft without gear or when no rest attitude is found.
+    Raises TrimError for an aircraft without gear, when no rest attitude is found, or when the brakes
+    cannot hold the idle thrust.
     """
     gear = landing_gear(model)
     if gear is None:
@@ -395,6 +399,12 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     )  # fmt: skip
     x = state(solution.x)
     r = rates_fn(x, *controls)
+    normals_n = [-gear_forces(replace(gear, legs=(leg,)), x, 0.0, 0.0)[2] for leg in gear.legs]
+    brakes_hold_mps2 = (
+        sum(leg.braking_friction_nd * n for leg, n in zip(gear.legs, normals_n, strict=True)) / model.mass_kg
+    )
+    if abs(r[3]) < brakes_hold_mps2:
+        r = (*r[:3], 0.0, *r[4:])  # the idle thrust, held by the brakes
     all_residuals = [r[i] for i in _RATE_INDEX]
     worst = max(abs(v) for v in all_residuals)
     if not worst < RESIDUAL_TOLERANCE or not _legs_in_contact(model, x):

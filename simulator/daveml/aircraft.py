@@ -13,6 +13,11 @@ lever angle (%), altitude (ft) and Mach, evaluated at the engine's power state (
 State layout (17 floats): the 13 rigid-body states of :mod:`simulator.rigid_body`, then the
 elevator, aileron and rudder positions (rad; first-order actuators, :mod:`simulator.actuators`),
 then the engine power state (percent).
+
+Landing gear (optional, :mod:`simulator.gear`, from the aircraft file's ``[gear.*]`` tables): the
+wheel forces of :func:`simulator.gear.gear_forces` join the aero and engine forces in :meth:`rates`
+when the CG is within ``GEAR_REACH_M`` of the ground, as in the derivative model; the rudder command
+steers (fraction of ``rudder.max_rad``), ``brake`` 0..1 brakes.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from dataclasses import dataclass, field
 from simulator.actuators import Actuator
 from simulator.atmosphere import isa
 from simulator.daveml.model import DaveMLModel
+from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
     MassProperties,
@@ -62,6 +68,7 @@ class DaveMLAircraft:
     alpha_stall_rad: float
     trim_altitude_m: float
     trim_tas_mps: float
+    gear: LandingGear | None = None
     mass_properties: MassProperties = field(init=False, repr=False, compare=False)
     n_states: int = field(init=False, default=N_STATES)
 
@@ -160,9 +167,25 @@ class DaveMLAircraft:
         ft_lbf_nm = FT_M * LBF_N
         return tx * LBF_N, ty * LBF_N, tz * LBF_N, tl * ft_lbf_nm, tm * ft_lbf_nm, tn * ft_lbf_nm
 
-    def rates(self, x: State, de: float, da: float, dr: float, throttle: float) -> State:
-        """All 17 state rates (SI; power state in percent/s) under these surface and throttle commands."""
-        fx, fy, fz, mx, my, mz = self.forces(x, de, da, dr, throttle)[:6]
+    def rates(
+        self,
+        x: State,
+        de: float,
+        da: float,
+        dr: float,
+        throttle: float,
+        xa: State | None = None,
+        brake: float = 0.0,
+    ) -> State:
+        """All 17 state rates (SI; power state in percent/s) under these surface and throttle commands
+        (rad, throttle 0..1), with the wheel brakes ``brake`` 0..1. The aero and engine forces are those
+        of ``xa``, the state relative to the air (default ``x``: still air); the kinematics and the gear
+        are those of ``x``."""
+        fx, fy, fz, mx, my, mz = self.forces(x if xa is None else xa, de, da, dr, throttle)[:6]
+        gear = self.gear
+        if gear is not None and x[2] > -GEAR_REACH_M:
+            gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr / self.rudder.max_rad, brake)
+            fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
         du, dv, dw = translational_acceleration(1.0 / self.mass_properties.mass_kg, x, fx, fy, fz)
         rigid = assemble_derivatives(self.mass_properties, x, du, dv, dw, mx, my, mz)
         return (

@@ -26,6 +26,8 @@ from simulator.trim import (
 
 NAVION = load_aircraft("navion")
 F16 = load_aircraft("f16")
+F16_GEAR_UP = dataclasses.replace(F16, gear=None)
+"""For trims at h = 0 m, where the wheels of the F-16 (whose gear retracts) would be in the runway."""
 F16_H_M = 10_013 * 0.3048  # the DAVE-ML F-16's verification condition: 10,013 ft, Mach 0.52, CG 25 % MAC
 F16_TAS_MPS = 0.52 * isa(F16_H_M).speed_of_sound_mps
 U0_MPS = 176 * 0.3048  # Nelson's reference condition: sea level, 176 ft/s
@@ -207,7 +209,7 @@ def test_f16_at_stevens_and_lewis_trim() -> None:
     0.08994. Measured: α 2.1167°, δe −0.7586°, throttle 0.090. Tolerance 0.5 %: the remaining α
     difference (0.3 %) is the atmosphere and g (Stevens & Lewis: their own sea-level density and
     g = 32.17 ft/s²; ours: the 1976 atmosphere and g0 = 9.80665 m/s²)."""
-    model = dataclasses.replace(F16, cg_percent_mac=35.0)
+    model = dataclasses.replace(F16_GEAR_UP, cg_percent_mac=35.0)
     result = trim(model, FlightCondition(0.0, 502 * 0.3048))
     assert math.degrees(result.alpha_rad) == pytest.approx(2.1104, rel=0.005)
     assert math.degrees(result.controls.elevator_rad) == pytest.approx(-0.7588, rel=0.005)
@@ -233,7 +235,8 @@ ENVELOPE = [(0.0, 0.2), (0.0, 0.5), (0.0, 0.9), (3000.0, 0.3), (3000.0, 0.7), (6
 
 @pytest.mark.parametrize(("altitude_m", "mach"), ENVELOPE)
 def test_f16_trims_across_its_envelope(altitude_m: float, mach: float) -> None:
-    result = trim(F16, FlightCondition(altitude_m, mach * isa(altitude_m).speed_of_sound_mps))
+    model = F16_GEAR_UP if altitude_m == 0.0 else F16
+    result = trim(model, FlightCondition(altitude_m, mach * isa(altitude_m).speed_of_sound_mps))
     assert result.residual_max < 1e-6
     assert 0.0 <= result.controls.throttle <= 1.0
     assert -math.radians(5.0) < result.alpha_rad < math.radians(30.0)
@@ -278,8 +281,8 @@ def test_in_flight_trim_with_the_wheels_in_the_runway_is_refused() -> None:
         TrimError, match=r"landing gear \(nose, left_main, right_main\) would be in the ground"
     ):
         trim_straight_level(C172, 0.0, 50.0)
-    with pytest.raises(TrimError, match="f16 has no landing gear"):
-        trim_on_ground(F16)
+    with pytest.raises(TrimError, match="f16_checkcase has no landing gear"):
+        trim_on_ground(load_aircraft("f16_checkcase"))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -118,7 +118,7 @@ def test_modes_table_of_the_f16(capsys: pytest.CaptureFixture) -> None:
      (["trim", "navion", "--alt", "abc"], "not a number: 'abc'"),
      (["trim", "navion", "--speed", "nan"], "must be finite"),
      (["trim", "navion", "--alt", "95000"], "outside the standard atmosphere"),
-     (["trim", "f16", "--ground"], "no landing gear"),
+     (["trim", "f16_checkcase", "--ground"], "no landing gear"),
      (["modes", "navion", "--tf", "theta"], "expected OUTPUT/INPUT"),
      (["modes", "navion", "--tf", "x/elevator"], "no output named 'x'"),
      (["modes", "navion", "--bank", "0.2", "--sideslip", "0.1"], "coordinated"),
