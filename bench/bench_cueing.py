@@ -4,7 +4,9 @@ Run from the repo root: ``.venv/bin/python bench/bench_cueing.py [--steps 1000] 
 
 1. Per-step cost (µs, median and worst) of each algorithm's ``step`` on the turbulence history at
    100 Hz, beside the trivial baseline measured in the same run (``NeutralWashout.step``: input checks
-   and an empty pose command), with the ratio to it; also the safety stage and forward kinematics.
+   and an empty pose command), with the ratio to it; also the safety stage (fed by the classical washout,
+   and fed random full-envelope steps, where its look-ahead bounds bind every step: its worst case) and
+   forward kinematics.
    The MPC is measured with each QP solver available: scipy's SLSQP always, OSQP if installed.
 2. The MPC's worst-case step time (four channel QPs) over the whole standard manoeuvre set, per solver,
    against the 1 ms budget of a 60–100 Hz loop; the first step of each run (discretisation, OSQP
@@ -75,6 +77,21 @@ def safety_times_us(history: MotionHistory, steps: int) -> tuple[list[float], li
     return stage_us, fk_us
 
 
+def limiting_times_us(steps: int, dt_s: float = 1 / 60) -> list[float]:
+    """µs per safety-stage step fed a random full-envelope pose every step (the limiter always binds)."""
+    geometry = moog_6dof2000e()
+    stage = SafetyStage(geometry)
+    safety = stage.initial_state()
+    rng = np.random.default_rng(0)
+    times = []
+    for _ in range(steps):
+        command = rng.uniform(-1.0, 1.0, 6) * geometry.envelope.pose_max
+        start = time.perf_counter()
+        stage.step(safety, command, dt_s)
+        times.append((time.perf_counter() - start) * 1e6)
+    return times
+
+
 def mpc_solvers() -> list[str]:
     return ["slsqp"] + (["osqp"] if importlib.util.find_spec("osqp") else [])
 
@@ -109,7 +126,8 @@ def main() -> None:
             (f"mpc ({solver})", step_times_us(MpcWashout(MpcParameters(solver=solver)), history, steps))
         )
     stage_us, fk_us = safety_times_us(history, args.steps)
-    rows += [("safety stage", stage_us), ("forward kinematics", fk_us)]
+    rows += [("safety stage", stage_us), ("safety, bounds bind", limiting_times_us(args.steps))]
+    rows += [("forward kinematics", fk_us)]
     for name, times in rows:
         median = statistics.median(times)
         print(f"   {name:20s} {median:9.1f} {max(times):10.1f}   ×{median / baseline:8.1f}  (n={len(times)})")

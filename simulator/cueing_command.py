@@ -1,9 +1,11 @@
-"""``flightloop cueing compare``: washout algorithms side by side on the same motion.
+"""``flightloop cueing compare`` and ``tune``: washout algorithms side by side, and their tuning.
 
 ::
 
     flightloop cueing compare [--log FLIGHT.mcap | --scenario FILE] --algorithms classical,optimal,mpc
                               --platform moog [--rate HZ] [--json] [--report DIR]
+    flightloop cueing tune --algorithm classical --platform moog [--manoeuvres NAME,...] [--budget N]
+                           [--rate HZ] [--json]
 
 The motion: without ``--log``, the standard manoeuvre set (:func:`cueing.manoeuvres.standard_manoeuvres`:
 take-off roll, pitch doublet, coordinated turn, turbulence); with ``--log``, the recorded States' specific
@@ -22,6 +24,12 @@ stage: must be 0) and the wall time per step. ``--json`` prints every score per 
 algorithm (aircraft vs platform vs perceived, legs) and one SVG per manoeuvre (drawn with
 :mod:`simulator.svg_plot`: matplotlib is not a dependency) of the most excited specific-force and
 angular-rate axes, aircraft vs each platform, raw and perceived, with each algorithm's workspace use.
+
+``tune`` minimises the perceived-error cost (:func:`cueing.tuning.tune`: threshold units, mean over the
+manoeuvres; default the whole standard set) over the algorithm's tunable parameters
+(:data:`cueing.tuning.KNOBS`) from its defaults, in at most ``--budget`` cost evaluations, and prints
+the default and best parameters and the same table as ``compare`` for both (``envelope_violations``
+must stay 0), with each manoeuvre's cost; ``--json`` prints all of it as JSON.
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -37,17 +46,32 @@ from cueing.experiment import CueingRun, run_cueing
 from cueing.manoeuvres import MotionHistory, standard_manoeuvres
 from cueing.metrics import CueingScores, score
 from cueing.platform import PlatformGeometry
-from cueing.washout import head_specific_force, make_algorithm
+from cueing.tuning import ALGORITHMS as TUNABLE
+from cueing.tuning import threshold_cost, tune
+from cueing.washout import WashoutAlgorithm, head_specific_force, make_algorithm
 from pilot_models.vestibular import perceived_angular_rate, perceived_specific_force
 from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, platform_geometry
 from simulator.svg_plot import COLOURS, Frame, document
 
 AXES = ("x", "y", "z")
+MANOEUVRES = tuple(history.name for history in standard_manoeuvres(0.5))
+"""The standard manoeuvre set's names."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``cueing compare`` and its options."""
+    """``cueing compare``, ``cueing tune`` and their options."""
     sub = parser.add_subparsers(dest="cueing_command", required=True, metavar="SUBCOMMAND")
+    tune = sub.add_parser("tune", help="tune a washout's parameters against the perceived-error metric")
+    tune.add_argument("--algorithm", default="classical", help="classical or optimal (default classical)")
+    tune.add_argument("--platform", default="moog", help="platform preset (default moog)")
+    tune.add_argument(
+        "--manoeuvres",
+        default=",".join(MANOEUVRES),
+        help=f"comma-separated standard manoeuvres to tune on (default all: {','.join(MANOEUVRES)})",
+    )
+    tune.add_argument("--budget", type=int, default=100, help="cost evaluations (default 100)")
+    tune.add_argument("--rate", type=float, default=60.0, help="cueing rate, Hz (default 60, the Moog host)")
+    tune.add_argument("--json", action="store_true", help="print the result as JSON")
     compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
     source = compare.add_mutually_exclusive_group()
     source.add_argument("--log", metavar="FLIGHT.mcap", help="the motion of a recorded flight's States")
@@ -222,8 +246,7 @@ def _svg(history: MotionHistory, runs: list[CueingRun], workspace: list[float]) 
 
 def compare(args: argparse.Namespace) -> int:
     """Run, score, print and (``--report``) write the comparison; returns the exit code."""
-    if not (np.isfinite(args.rate) and 1.0 <= args.rate <= 1000.0):
-        raise ValueError(f"--rate {args.rate}: must be 1-1000 Hz")
+    _checked_rate(args.rate)
     geometry: PlatformGeometry = platform_geometry(args.platform)
     names = _algorithm_names(args.algorithms)
     report = Path(args.report) if args.report else None
@@ -260,6 +283,76 @@ def compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _checked_rate(rate_hz: float) -> float:
+    if not (np.isfinite(rate_hz) and 1.0 <= rate_hz <= 1000.0):
+        raise ValueError(f"--rate {rate_hz}: must be 1-1000 Hz")
+    return rate_hz
+
+
+def _scored_rows(
+    histories: list[MotionHistory],
+    build: Callable[[], WashoutAlgorithm],
+    geometry: PlatformGeometry,
+    label: str,
+) -> list[dict]:
+    """``compare``'s table rows of one algorithm on each history, its algorithm column set to ``label``,
+    with the tuning cost of each run."""
+    rows = []
+    for history in histories:
+        start = time.perf_counter()
+        run = run_cueing(history, build(), geometry)
+        step_us = (time.perf_counter() - start) / len(history.time_s) * 1e6
+        scores = score(history, run, geometry)
+        rows.append({**_row(history, scores, step_us), "algorithm": label, "cost": threshold_cost(scores)})
+    return rows
+
+
+def tune_command(args: argparse.Namespace) -> int:
+    """Tune, then print the parameters and the before/after table; returns the exit code."""
+    rate = _checked_rate(args.rate)
+    geometry = platform_geometry(args.platform)
+    if args.algorithm not in TUNABLE:
+        raise ValueError(f"--algorithm {args.algorithm!r}: tunable algorithms are {', '.join(TUNABLE)}")
+    names = [name.strip() for name in args.manoeuvres.split(",") if name.strip()]
+    unknown = [name for name in names if name not in MANOEUVRES]
+    if unknown or not names:
+        raise ValueError(f"--manoeuvres {args.manoeuvres!r}: choose from {', '.join(MANOEUVRES)}")
+    if args.budget < 1:
+        raise ValueError(f"--budget {args.budget}: must be at least 1 evaluation")
+    histories = [h for h in standard_manoeuvres(1.0 / rate) if h.name in names]
+    start = time.perf_counter()
+    result = tune(args.algorithm, histories, geometry, budget=args.budget)
+    wall_s = time.perf_counter() - start
+    _, build = TUNABLE[args.algorithm]
+    rows = _scored_rows(histories, lambda: build(result.start), geometry, "default")
+    rows += _scored_rows(histories, lambda: build(result.best), geometry, "tuned")
+    default, best = result.values(result.start), result.values(result.best)
+    if args.json:
+        out = {
+            "platform": geometry.name, "rate_hz": rate, "algorithm": args.algorithm, "manoeuvres": names,
+            "evaluations": result.evaluations, "wall_s": wall_s, "default": default, "tuned": best,
+            "default_cost": result.start_cost, "tuned_cost": result.best_cost, "runs": rows,
+        }  # fmt: skip
+        print(json.dumps(out, indent=1))
+        return 0
+    print(
+        f"platform {geometry.name}, cueing at {rate:g} Hz: {args.algorithm} tuned on {', '.join(names)}, "
+        f"{result.evaluations} evaluations in {wall_s:.0f} s"
+    )
+    print(f"{'parameter (SI)':24s} {'default':>10s} {'tuned':>10s}")
+    for name, value in default.items():
+        print(f"{name:24s} {value:10.4g} {best[name]:10.4g}")
+    print(
+        f"perceived-error cost (threshold units, mean over the manoeuvres): default {result.start_cost:.3f}, "
+        f"tuned {result.best_cost:.3f} ({100 * (result.best_cost / result.start_cost - 1):+.1f} %)"
+    )
+    print(_table(rows))
+    print(
+        "cost per manoeuvre: " + ", ".join(f"{r['manoeuvre']} {r['algorithm']} {r['cost']:.3f}" for r in rows)
+    )
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``flightloop cueing``."""
-    return compare(args)
+    return tune_command(args) if args.cueing_command == "tune" else compare(args)

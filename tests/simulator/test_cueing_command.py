@@ -75,3 +75,40 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path: Path) -> None:
         result = flightloop("cueing", "compare", *args, timeout_s=60)
         assert result.returncode == 2, (args, result.stderr)
         assert result.stderr.count("\n") == 1 and text in result.stderr, result.stderr
+
+
+def test_tune_runs_end_to_end_and_reports_before_and_after() -> None:
+    args = ["cueing", "tune", "--algorithm", "classical", "--manoeuvres", "pitch_doublet", "--budget", "4"]
+    result = flightloop(*args, "--rate", "30", "--json")
+    assert result.returncode == 0, result.stderr
+    out = json.loads(result.stdout)
+    assert out["platform"] == "moog_6dof2000e" and out["manoeuvres"] == ["pitch_doublet"]
+    assert 1 <= out["evaluations"] <= 4
+    assert out["tuned_cost"] <= out["default_cost"]
+    assert set(out["default"]) == set(out["tuned"]) and "tilt_rate_limit_radps" in out["tuned"]
+    assert [(r["manoeuvre"], r["algorithm"]) for r in out["runs"]] == [
+        ("pitch_doublet", "default"),
+        ("pitch_doublet", "tuned"),
+    ]
+    assert all(r["envelope_violations"] == 0 for r in out["runs"])
+    assert out["runs"][1]["cost"] == pytest.approx(out["tuned_cost"], rel=1e-9)
+    text = flightloop(*args, "--rate", "30")
+    assert text.returncode == 0, text.stderr
+    assert "perceived-error cost" in text.stdout and "pitch_doublet     tuned" in text.stdout
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        (["--algorithm", "mpc"], "tunable algorithms are classical, optimal"),
+        (["--manoeuvres", "loop"], "choose from take_off_roll"),
+        (["--budget", "0"], "--budget 0"),
+        (["--rate", "20"], "fails size condition"),
+    ],
+)
+def test_bad_tune_options_are_one_line_and_exit_code_2(bad: list[str], message: str, capsys) -> None:
+    from simulator.cli import main
+
+    assert main(["cueing", "tune", *bad]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
