@@ -1,0 +1,290 @@
+"""The DAVE-ML F-16 on its landing gear (JSBSim's f16 contacts about our CG, f16.toml): drop onto the
+runway, rest, braking, steering, a take-off roll at military power, a heavy touchdown; its ground trim
+and the f16-takeoff scenario.
+
+The airframe runs on its own (airframe.step, RK4 at 2 ms unless a test says otherwise) on the flat
+runway d = 0. The F-16's idle thrust (1060 lbf at PLA 0) is more than its rolling friction, and the
+tyres' friction acts on slip (full at ``gear.V_SLIP_MPS``), so at idle it rolls unless braked, and
+braked it creeps at the slip speed that makes the friction equal the thrust.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import pytest
+
+from simulator import airframe, cli
+from simulator.aircraft import load_aircraft
+from simulator.atmosphere import isa
+from simulator.gear import V_SLIP_MPS, LandingGear, crash_reason, gear_forces, point_height_m
+from simulator.messages import Controls
+from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler
+from simulator.scenario import load_scenario
+from simulator.trim import trim_on_ground
+
+F16 = load_aircraft("f16")
+GEAR = F16.gear
+W_N = F16.mass_kg * G0_MPS2
+DT_S = 0.002
+IDLE = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
+MILITARY = 0.5
+"""Throttle for military power: PLA 50 % (F16_control.dml's gearing, f16.toml)."""
+DROP_M = 0.5
+NOSE, LEFT, RIGHT = GEAR.legs
+
+
+def _fly(x: State, controls: Controls, seconds: float, brake: float = 0.0, dt_s: float = DT_S) -> list[State]:
+    states = [x]
+    for _ in range(round(seconds / dt_s)):
+        x = airframe.step(F16, x, controls, dt_s, brake=brake)
+        states.append(x)
+    return states
+
+
+def _wheel_heights(x: State) -> list[float]:
+    return [point_height_m(x, leg.position_body_m) for leg in GEAR.legs]
+
+
+def _leg_load_n(leg_index: int, x: State) -> float:
+    """Normal force on one wheel (N, the body-z part of its reaction, up positive)."""
+    return -gear_forces(LandingGear(legs=(GEAR.legs[leg_index],)), x, 0.0, 0.0)[2]
+
+
+def _idle_thrust_n(x: State) -> float:
+    return F16.propulsion_forces(x, math.hypot(*x[3:6]) / isa(-x[2]).speed_of_sound_mps)[0]
+
+
+@cache
+def _rest() -> State:
+    return trim_on_ground(F16).state
+
+
+def _rolling(speed_mps: float) -> State:
+    x = list(_rest())
+    theta = quat_to_euler(tuple(x[6:10]))[1]
+    x[3], x[5] = speed_mps * math.cos(theta), speed_mps * math.sin(theta)
+    return tuple(x)
+
+
+def test_ground_trim_rests_on_the_struts() -> None:
+    """``flightloop trim f16 --ground``: the struts carry the weight (load factor cos θ to 1e-4, the
+    rest the idle thrust's share along body z), every rate but u̇ below 1e-6, and u̇ = T_idle/m (the
+    thrust the tyres cannot oppose at rest, 0.51 m/s², under the 3.4 m/s² full brakes hold)."""
+    result = trim_on_ground(F16)
+    x = result.state
+    rates = airframe.derivatives(F16, x, IDLE)
+    assert max(abs(v) for i, v in enumerate(rates) if i != 3) < 1e-6
+    assert rates[3] == pytest.approx(_idle_thrust_n(x) / F16.mass_kg, rel=1e-6)
+    assert result.load_factor == pytest.approx(math.cos(result.theta_rad), abs=1e-4)
+    assert all(h < 0.0 for h in _wheel_heights(x))
+    assert abs(result.phi_rad) < 1e-9
+
+
+def test_trim_command_on_the_ground(capsys: pytest.CaptureFixture) -> None:
+    assert cli.main(["trim", "f16", "--ground"]) == 0
+    out = capsys.readouterr().out
+    assert "at rest on the ground" in out and "height_cg" in out
+
+
+def test_released_half_a_metre_above_the_runway_settles_without_bouncing() -> None:
+    """Dropped level from 0.5 m (touchdown at √(2 g 0.5) = 3.1 m/s, below the 4 m/s crash limit),
+    brakes on: after the first touchdown some wheel stays on the ground, after the deepest compression
+    the CG never rises more than 2 cm above where it comes to rest, within 1.5 s of the touchdown it is
+    within 5 mm of rest and sinking or rising slower than 1 cm/s, and it comes to rest near the ground
+    trim's height and pitch (3 mm, 0.3°; measured 1.9 mm lower, 0.21° more nose down: the braked tyres
+    hold the idle thrust h = 1.85 m below the CG, which moves T h / wheelbase = 2.4 kN onto the nose
+    wheel, whose strut then gives 10 mm: 1.6 mm and 0.19° by that estimate). JSBSim's struts are just
+    over critically damped (ζ 1.13 nose, 1.32 mains per leg), so a rebound would be a bug."""
+    lowest = max(leg.position_body_m[2] for leg in GEAR.legs)
+    released = (0.0, 0.0, -(lowest + DROP_M), 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    states = _fly(released + F16.equilibrium_extra(0.0, 0.0, 0.0, 0.0), IDLE, 5.0, brake=1.0)
+    touchdown = next(i for i, x in enumerate(states) if min(_wheel_heights(x)) < 0.0)
+    rest_h = -states[-1][2]
+    after = states[touchdown:]
+    assert all(min(_wheel_heights(x)) < 0.0 for x in after)
+    deepest = min(range(len(after)), key=lambda i: -after[i][2])
+    assert max(-x[2] for x in after[deepest:]) - rest_h < 0.02
+    settled = after[round(1.5 / DT_S)]
+    assert abs(-settled[2] - rest_h) < 0.005
+    assert abs(airframe.outputs(F16, settled, IDLE).v_ned_mps[2]) < 0.01
+    assert crash_reason(GEAR, states[touchdown - 1], states[touchdown], DT_S) == ""
+    pitch = quat_to_euler(states[-1][6:10])[1]
+    assert rest_h == pytest.approx(-_rest()[2], abs=3e-3)
+    assert math.degrees(pitch) == pytest.approx(math.degrees(quat_to_euler(_rest()[6:10])[1]), abs=0.3)
+
+
+@pytest.mark.parametrize("rate_hz", [100, 500])
+def test_sits_at_rest_braked(rate_hz: int) -> None:
+    """At the ground trim the gear carries the weight (vertical forces sum to W within 0.1 %) and the
+    nose wheel its share by the horizontal lever arms at the attitude it sits at (within 0.5 %).
+    Braked, after 5 s for the brakes to take the idle thrust (slowest root −3.1 1/s), 20 s more at
+    100 Hz (RK4 substeps of 2.5 ms near the ground) and at 500 Hz: height, pitch, roll, heading and
+    the sideways position do not move (1e-6 m, 1e-7 rad), the rates stay below 1e-9, and it creeps
+    forward at the constant speed the friction ramp predicts, V_SLIP T_idle / (μ_brake N_mains +
+    μ_roll N_nose) (within 1 %), 7 mm/s: the tyre model has no static friction."""
+    x0 = _rest()
+    fx, _fy, fz = gear_forces(GEAR, x0, 0.0, 0.0)[:3]
+    theta = quat_to_euler(x0[6:10])[1]
+    assert fx * math.sin(theta) - fz * math.cos(theta) == pytest.approx(W_N, rel=1e-3)
+    (xn, _, zn), (xm, _, zm) = NOSE.position_body_m, LEFT.position_body_m
+    nose = xn * math.cos(theta) + zn * math.sin(theta)
+    main = xm * math.cos(theta) + zm * math.sin(theta)
+    assert _leg_load_n(0, x0) / -fz == pytest.approx(-main / (nose - main), rel=5e-3)
+    dt_s = 1.0 / rate_hz
+    x1 = _fly(x0, IDLE, 5.0, brake=1.0, dt_s=dt_s)[-1]
+    x2 = _fly(x1, IDLE, 20.0, brake=1.0, dt_s=dt_s)[-1]
+    assert abs(x2[2] - x1[2]) < 1e-6 and abs(x2[1] - x1[1]) < 1e-6
+    e1, e2 = quat_to_euler(x1[6:10]), quat_to_euler(x2[6:10])
+    assert max(abs(a - b) for a, b in zip(e1, e2, strict=True)) < 1e-7
+    assert max(abs(v) for v in (x2[4], *x2[10:13])) < 1e-9
+    friction = LEFT.braking_friction_nd * (_leg_load_n(1, x2) + _leg_load_n(2, x2))
+    friction += NOSE.rolling_friction_nd * _leg_load_n(0, x2)
+    creep = V_SLIP_MPS * _idle_thrust_n(x2) / friction
+    assert (x2[0] - x1[0]) / 20.0 == pytest.approx(creep, rel=0.01)
+    assert creep < 0.01
+
+
+def _stopping_distance_m(x: State, brake: float, limit_s: float) -> float:
+    for state in _fly(x, IDLE, limit_s, brake=brake):
+        if math.hypot(state[3], state[5]) < 0.1:
+            return state[0]
+    return math.inf
+
+
+def test_brakes_stop_it_as_friction_predicts() -> None:
+    """From 30 m/s on the runway, idle, full brakes: it stops within 5 % of the distance friction
+    predicts, v²/(2 a), a = (μ_brake N_mains + μ_roll N_nose − T_idle)/m, the loads from the pitch
+    balance about the CG with the friction acting h below it (braking moves load to the nose wheel):
+    N_nose l_nose − N_mains l_mains = h F, N_nose + N_mains = W. The rest is aerodynamic lift and drag
+    (measured 200.7 m against 193.7 m). Without brakes the idle thrust, more than the rolling
+    friction, speeds it up."""
+    v0 = 30.0
+    x0 = _rolling(v0)
+    l_nose, l_main, h = NOSE.position_body_m[0], -LEFT.position_body_m[0], -x0[2]
+    mu_b, mu_r = LEFT.braking_friction_nd, NOSE.rolling_friction_nd
+    # N_n l_n − (W − N_n) l_m = h (μ_b (W − N_n) + μ_r N_n)
+    n_nose = W_N * (l_main + h * mu_b) / (l_nose + l_main + h * (mu_b - mu_r))
+    friction = mu_b * (W_N - n_nose) + mu_r * n_nose
+    decel = (friction - _idle_thrust_n(x0)) / F16.mass_kg
+    expected = v0 * v0 / (2.0 * decel)
+    braked = _stopping_distance_m(x0, 1.0, 30.0)
+    assert braked == pytest.approx(expected, rel=0.05)
+    free = _fly(x0, IDLE, 10.0)[-1]
+    assert free[3] > v0
+
+
+def test_pedals_steer_the_nose_wheel() -> None:
+    """Taxiing at 5 m/s, half left pedal (positive rudder, nose wheel 16° left): it turns left, and
+    the turn radius is near the wheelbase over tan(16°), 12.5 m (within 5 %, measured 0.9 % more:
+    the tyres slip); the
+    right pedal turns it right as much."""
+    half = 0.5 * F16.rudder_max_rad
+    wheelbase = NOSE.position_body_m[0] - LEFT.position_body_m[0]
+    for sign in (1.0, -1.0):
+        controls = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=sign * half, throttle=0.0)
+        x = _fly(_rolling(5.0), controls, 6.0, brake=0.1)[-1]
+        yaw_rate = x[12]
+        assert yaw_rate * sign < 0.0
+        radius = math.hypot(*x[3:6]) / abs(yaw_rate)
+        assert radius == pytest.approx(wheelbase / math.tan(0.5 * NOSE.steer_max_rad), rel=0.05)
+
+
+ROTATE_MPS = 80.0
+PITCH_TARGET_RAD = math.radians(10.0)
+
+
+def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> None:
+    """Military power (PLA 50 %) from rest, brakes off; from 80 m/s the pilot pulls to hold 10° pitch
+    (elevator = 3 (θ − 10°) + 1.5 q, clipped to full travel, which it is until the nose wheel lifts:
+    at our CG, 25 % MAC, the weight's moment about the mains is 105 kN·m). It leaves the ground (all
+    wheels clear) at the speed where the aero data's lift at the lift-off α and elevator, with the
+    thrust's share, carries the weight: √(2 (W − T sin α)/(ρ S CL)), CL from the DAVE-ML tables at
+    zero body rates (within 3 %: the pitch rate's lift and the upward acceleration at lift-off are not
+    in that balance). No structure point touches the runway, and the roll is shorter than the
+    3000 m runway of the f16-takeoff scenario."""
+    x = _rest()
+    structure = dict(GEAR.structure_body_m)
+    lowest = math.inf
+    controls = IDLE
+    for _ in range(round(60.0 / DT_S)):
+        theta = quat_to_euler(x[6:10])[1]
+        de = 0.0
+        if math.hypot(*x[3:6]) > ROTATE_MPS:
+            de = min(
+                max(3.0 * (theta - PITCH_TARGET_RAD) + 1.5 * x[11], -F16.elevator_max_rad),
+                F16.elevator_max_rad,
+            )
+        controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=MILITARY)
+        x = airframe.step(F16, x, controls, DT_S)
+        lowest = min(lowest, *(point_height_m(x, p) for p in structure.values()))
+        if min(_wheel_heights(x)) > 0.0:
+            break
+    else:
+        pytest.fail("no lift-off within 60 s")
+    out = airframe.outputs(F16, x, controls)
+    static = (*x[:10], 0.0, 0.0, 0.0, *x[13:])
+    fx, _fy, fz = airframe.outputs(F16, static, controls).force_aero_body_n
+    alpha = out.alpha_rad
+    cl = (fx * math.sin(alpha) - fz * math.cos(alpha)) / (out.qbar_pa * F16.wing_area_m2)
+    rho = isa(-x[2]).density_kgm3
+    thrust = out.force_propulsion_body_n[0]
+    expected = math.sqrt(2.0 * (W_N - thrust * math.sin(alpha)) / (rho * F16.wing_area_m2 * cl))
+    assert out.tas_mps == pytest.approx(expected, rel=0.03)
+    assert lowest > 0.0
+    assert x[0] < 3000.0
+
+
+def test_a_heavy_touchdown_is_a_crash_and_a_firm_one_is_not() -> None:
+    """Descending at 80 m/s, 6° nose up, onto the runway: at 5 m/s sink the touchdown is a crash named
+    on a main wheel (limit 4 m/s); at 2 m/s it is not, the aircraft stays on its wheels for 2 s with
+    no structure point touching."""
+
+    def approach(sink_mps: float) -> State:
+        theta = math.radians(6.0)
+        q = euler_to_quat(0.0, theta, 0.0)
+        # NED velocity (80, 0, sink) in body axes at pitch θ, wings level
+        u = 80.0 * math.cos(theta) - sink_mps * math.sin(theta)
+        w = 80.0 * math.sin(theta) + sink_mps * math.cos(theta)
+        x = (0.0, 0.0, 0.0, u, 0.0, w, *q, 0.0, 0.0, 0.0, *F16.equilibrium_extra(0.0, 0.0, 0.0, 0.1))
+        lowest = min(_wheel_heights(x))
+        return (0.0, 0.0, lowest - 0.2, *x[3:])  # the lowest wheel 0.2 m up
+
+    def touchdown(sink_mps: float) -> tuple[str, list[State]]:
+        x = approach(sink_mps)
+        states = [x]
+        controls = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.1)
+        for _ in range(round(2.0 / DT_S)):
+            x_next = airframe.step(F16, x, controls, DT_S)
+            reason = crash_reason(GEAR, x, x_next, DT_S)
+            if reason:
+                return reason, states
+            x = x_next
+            states.append(x)
+        return "", states
+
+    reason, _ = touchdown(5.0)
+    assert "crash: touchdown on" in reason and "main" in reason and "limit 4 m/s" in reason
+    reason, states = touchdown(2.0)
+    assert reason == ""
+    first = next(i for i, x in enumerate(states) if min(_wheel_heights(x)) < 0.0)
+    assert all(min(_wheel_heights(x)) < 0.05 for x in states[first:])
+
+
+def test_the_takeoff_scenario_starts_at_rest_on_the_gear() -> None:
+    """f16-takeoff: on the runway at the ground trim, heading 050, idle: the airframe flies it (10 s,
+    the idle thrust rolling it forward along the heading at about T/m − μ_roll g)."""
+    scenario = load_scenario("f16-takeoff")
+    start = scenario.config.start
+    assert start.state[2] == pytest.approx(_rest()[2], abs=1e-9)
+    assert math.degrees(quat_to_euler(start.state[6:10])[2]) == pytest.approx(50.0, abs=1e-9)
+    states = _fly(start.state, start.controls, 10.0)
+    end = states[-1]
+    assert all(max(_wheel_heights(x)) < 0.0 for x in states)
+    along = math.hypot(end[0], end[1])
+    assert math.degrees(math.atan2(end[1], end[0])) == pytest.approx(50.0, abs=0.1)
+    accel = 2.0 * along / 100.0
+    assert accel == pytest.approx(
+        (_idle_thrust_n(end) - NOSE.rolling_friction_nd * W_N) / F16.mass_kg, rel=0.1
+    )
