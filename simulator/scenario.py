@@ -62,7 +62,6 @@ from simulator.wind import (
     PowerLawShear,
     SteadyWind,
     WindComponent,
-    WindField,
 )
 
 SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
@@ -446,14 +445,6 @@ def _explicit_start(
     )  # fmt: skip
 
 
-def _with_wind(start: TrimResult, wind_ned_mps: tuple[float, float, float]) -> TrimResult:
-    """A still-air trim flown in the wind: the same motion relative to the air (exact for a uniform,
-    steady wind), so the ground velocity is the air-relative one plus the wind."""
-    x = start.state
-    w_body = rotate_ned_to_body(x[6:10], wind_ned_mps)
-    return replace(start, state=(*x[:3], *(a + b for a, b in zip(x[3:6], w_body, strict=True)), *x[6:]))
-
-
 def _wind(tables: list[_Table], tas_mps: float) -> tuple[WindComponent, ...]:
     components: list[WindComponent] = []
     for table in tables:
@@ -636,8 +627,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         turbulence.check_keys({"severity", "model"})
         severity = turbulence.choice("severity", SEVERITIES, "moderate")
         turbulence_model = turbulence.choice("model", TURBULENCE_MODELS, "dryden")
-    if state_table is None and not (trim_table is not None and trim_table.data.get("on_ground")):
-        start = _with_wind(start, WindField(wind).velocity_ned_mps(0.0, -start.state[2]))
+    air_relative = state_table is None and not (trim_table is not None and trim_table.data.get("on_ground"))
 
     requests = _autopilot(top.tables("autopilot"))
     config = SimConfig(
@@ -646,7 +636,8 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         autopilot=tuple(r for at, r in requests if at == 0.0),
         autopilot_schedule=tuple((at, r) for at, r in requests if at > 0.0),
         autopilot_law=_law(top), runway=_runway(top.sub("runway")),
-        start=start, origin_lat_lon_deg=origin, earth=earth_model, scenario=str(path),
+        start=start, start_air_relative=air_relative, origin_lat_lon_deg=origin, earth=earth_model,
+        scenario=str(path),
         **_cueing(top.sub("cueing")),
     )  # fmt: skip
     return Scenario(

@@ -51,6 +51,7 @@ from simulator.earth import flat_earth_geodetic_deg
 from simulator.gear import crash_reason
 from simulator.loop import Pacer, tick_period_ns
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
+from simulator.rigid_body import rotate_ned_to_body
 from simulator.runway import Runway
 from simulator.trim import TrimResult, trim_straight_level
 from simulator.turbulence import gust_to_body
@@ -107,8 +108,12 @@ class SimConfig:
     start: TrimResult | None = None
     """Airframe state and controls of tick 0 and of every reset (a scenario's, :mod:`simulator.scenario`);
     None: trimmed straight and level at ``altitude_m`` and ``tas_mps``, heading north over the origin.
-    Its velocity is relative to the Earth: a scenario's trim in a wind keeps the trimmed motion
-    relative to the air, so the airspeed is the start's in the wind, not ``|state[3:6]|``."""
+    With ``start_air_relative`` it is a still-air trim (what the autopilot and pilot models linearise
+    about) and the run adds the mean wind to it; otherwise its velocity is relative to the Earth."""
+    start_air_relative: bool = True
+    """The start's velocity is relative to the air (a trim in flight): the run flies it with the mean
+    wind of t = 0 added (the same motion relative to the air, exact for a uniform steady wind); False:
+    relative to the Earth (an explicit state, at rest on the ground)."""
     origin_lat_lon_deg: tuple[float, float] = (0.0, 0.0)
     """Geodetic latitude and longitude (deg) of the flat-Earth NED origin (on the ground, h = 0 m)."""
     scenario: str = ""
@@ -269,6 +274,7 @@ class SimNode:
         self.trim: TrimResult = config.start or trim_straight_level(
             self.model, config.altitude_m, config.tas_mps
         )
+        """The start as trimmed (still air when ``config.start_air_relative``; see ``_initial_state``)."""
         self.inbox = PilotInbox()
         self.pilot_source = None
         if config.pilot is not None:
@@ -364,6 +370,15 @@ class SimNode:
         gust = gust_to_body(generator.step(h_agl_m, tas_mps), h_agl_m, x[6:10], wind)
         return airframe.AirMotion.from_gust(wind, gust)
 
+    def _initial_state(self) -> tuple[float, ...]:
+        """The airframe state of tick 0 and of every reset: the start, with the mean wind of t = 0 added
+        to its body velocity when the start is relative to the air."""
+        x = self.trim.state
+        if not self.config.start_air_relative:
+            return x
+        wind_body = rotate_ned_to_body(x[6:10], self.wind.velocity_ned_mps(0.0, -x[2]))
+        return (*x[:3], *(a + b for a, b in zip(x[3:6], wind_body, strict=True)), *x[6:])
+
     def _start_tas_mps(self, x: tuple[float, ...], controls: Controls) -> float:
         """True airspeed (m/s) of the start ``x`` in the mean wind of t = 0 (no turbulence stepped)."""
         air = airframe.AirMotion(self.wind.velocity_ned_mps(0.0, -x[2]))
@@ -375,7 +390,7 @@ class SimNode:
         dt_s = dt_ns * 1e-9
         last_tick = None if config.duration_s is None else round(config.duration_s * 1e9 / dt_ns)
         stats_every = max(1, round(1e9 / config.stats_rate_hz / dt_ns))
-        x, trim_controls = self.trim.state, self.trim.controls
+        x, trim_controls = self._initial_state(), self.trim.controls
         start_wall_ns = time.time_ns()
         info = RunInfo(
             t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
@@ -406,7 +421,7 @@ class SimNode:
                 break
             if self.control.reset_requested:
                 self.control.reset_requested = False
-                x, frozen_reason, self.inbox.latest, state = self.trim.state, "", None, None
+                x, frozen_reason, self.inbox.latest, state = self._initial_state(), "", None, None
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
                 self._event(tick, "reset", "airframe back at its start; pilot input forgotten")

@@ -133,12 +133,15 @@ def _fly_logged(tmp_path: Path, endpoint: str, *extra: str) -> list[State]:
 
 
 def test_fly_command_takes_wind_and_turbulence(tmp_path: Path, endpoint: str) -> None:
-    """``flightloop fly --wind N,E,D --turbulence SEVERITY`` reaches the sim: a 10 m/s wind from the
-    north adds 10 m/s to the logged airspeed of the still-air trim (exactly, at the first tick), light
-    turbulence moves it; a malformed wind is a one-line error with exit code 2."""
+    """``flightloop fly --wind N,E,D --turbulence SEVERITY`` reaches the sim: the run starts trimmed
+    relative to the air, so with a 10 m/s wind from the north the first tick's airspeed is the still-air
+    trim's and its ground speed 10 m/s less (exactly); light turbulence moves the airspeed; a malformed
+    wind is a one-line error with exit code 2."""
     windy = _fly_logged(tmp_path, endpoint, "--wind=-10,0,0")
     assert len(windy) == 200
-    assert windy[0].tas_mps == pytest.approx(math.hypot(*TRIM.state[3:6]) + 10.0, abs=1e-9)
+    assert windy[0].tas_mps == pytest.approx(math.hypot(*TRIM.state[3:6]), abs=1e-9)
+    calm_north_mps = airframe.outputs(NAVION, TRIM.state, TRIM.controls).v_ned_mps[0]
+    assert windy[0].v_ned_mps[0] == pytest.approx(calm_north_mps - 10.0, abs=1e-9)
     gusty = _fly_logged(tmp_path, endpoint, "--wind=-10,0,0", "--turbulence", "light")
     assert abs(gusty[0].tas_mps - windy[0].tas_mps) > 1e-6
     bad = subprocess.run(
