@@ -20,6 +20,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -133,6 +134,21 @@ def _print_summary(summary: RunSummary) -> None:
     )
 
 
+def _design_autopilot(node: SimNode) -> None:
+    """Build the run's control law now (its design takes a second or two), so the first autopilot
+    command of the flight is answered at once and never competes with the loop for the CPU. A law
+    that cannot fly this aircraft is reported and the flight goes on without it (commands then get
+    the same error)."""
+    started = time.perf_counter()
+    try:
+        node.autopilot.build()
+    except ValueError as error:
+        print(f"flightloop: warning: no {node.autopilot.law_name} autopilot: {error}", flush=True)
+        return
+    took_s = time.perf_counter() - started
+    print(f"flightloop: {node.autopilot.law_name} autopilot designed in {took_s:.1f} s", flush=True)
+
+
 def fly(args: argparse.Namespace) -> int:
     """Run a flight as the command line asked; returns the process exit code."""
     config = _config_from_args(args)
@@ -159,6 +175,7 @@ def fly(args: argparse.Namespace) -> int:
                     return f"the {child.name} exited (code {code}) before joining the run"
             return None
 
+        _design_autopilot(node)  # while the children start
         external = [name.strip() for name in args.wait_for.split(",") if name.strip()]
         wait_for_nodes(session, args.run, [*children, *external], JOIN_TIMEOUT_S, give_up)
         mode = "as fast as possible" if config.mode == "fast" else "in real time"
