@@ -14,6 +14,7 @@ import math
 from functools import cache
 
 import pytest
+from scipy.optimize import brentq, fsolve
 
 from simulator import airframe, cli
 from simulator.aircraft import load_aircraft
@@ -71,7 +72,8 @@ def _rolling(speed_mps: float) -> State:
 def test_ground_trim_rests_on_the_struts() -> None:
     """``flightloop trim f16 --ground``: the struts carry the weight (load factor cos θ to 1e-4, the
     rest the idle thrust's share along body z), every rate but u̇ below 1e-6, and u̇ = T_idle/m (the
-    thrust the tyres cannot oppose at rest, 0.51 m/s², under the 3.4 m/s² full brakes hold)."""
+    thrust the tyres cannot oppose at rest, 0.51 m/s², under the 3.4 m/s² full brakes hold); the
+    specific force (outputs, with the gear's force) is the struts' push and the thrust."""
     result = trim_on_ground(F16)
     x = result.state
     rates = airframe.derivatives(F16, x, IDLE)
@@ -80,6 +82,10 @@ def test_ground_trim_rests_on_the_struts() -> None:
     assert result.load_factor == pytest.approx(math.cos(result.theta_rad), abs=1e-4)
     assert all(h < 0.0 for h in _wheel_heights(x))
     assert abs(result.phi_rad) < 1e-9
+    # the accelerometer at rest: the struts' push up and the idle thrust forward
+    sfx, _sfy, sfz = airframe.outputs(F16, x, IDLE).specific_force_body_mps2
+    assert sfz == pytest.approx(-result.load_factor * G0_MPS2, rel=1e-9)
+    assert sfx == pytest.approx(rates[3] + G0_MPS2 * math.sin(result.theta_rad), rel=1e-6)
 
 
 def test_trim_command_on_the_ground(capsys: pytest.CaptureFixture) -> None:
@@ -195,23 +201,57 @@ ROTATE_MPS = 80.0
 PITCH_TARGET_RAD = math.radians(10.0)
 
 
+def _nose_lift_speed_mps() -> float:
+    """The speed at which full aft elevator at military power takes the last of the weight off the
+    nose wheel: the pitch acceleration is zero with the nose wheel just touching (height 0) and no
+    vertical acceleration, the mains carrying the rest (quasi-static, from the airframe's own rates)."""
+    de = -F16.elevator_max_rad
+    controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=MILITARY)
+    extra = F16.equilibrium_extra(de, 0.0, 0.0, MILITARY)
+
+    def on_the_mains(speed: float) -> State:
+        def state(d: float, theta: float) -> State:
+            v = (speed * math.cos(theta), 0.0, speed * math.sin(theta))
+            return (0.0, 0.0, d, *v, *euler_to_quat(0.0, theta, 0.0), 0.0, 0.0, 0.0, *extra)
+
+        def equations(z: list[float]) -> list[float]:
+            x = state(*z)
+            rates = airframe.derivatives(F16, x, controls)
+            theta = z[1]
+            return [
+                point_height_m(x, NOSE.position_body_m),
+                -math.sin(theta) * rates[3] + math.cos(theta) * rates[5],
+            ]
+
+        return state(*fsolve(equations, [_rest()[2], 0.0], xtol=1e-12))
+
+    return brentq(lambda v: airframe.derivatives(F16, on_the_mains(v), controls)[11], 70.0, 120.0)
+
+
 def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> None:
     """Military power (PLA 50 %) from rest, brakes off; from 80 m/s the pilot pulls to hold 10° pitch
     (elevator = 3 (θ − 10°) + 1.5 q, clipped to full travel, which it is until the nose wheel lifts:
-    at our CG, 25 % MAC, the weight's moment about the mains is 105 kN·m). It leaves the ground (all
-    wheels clear) at the speed where the aero data's lift at the lift-off α and elevator, with the
-    thrust's share, carries the weight: √(2 (W − T sin α)/(ρ S CL)), CL from the DAVE-ML tables at
-    zero body rates (within 3 %: the pitch rate's lift and the upward acceleration at lift-off are not
-    in that balance). No structure point touches the runway, and the roll is shorter than the
-    3000 m runway of the f16-takeoff scenario."""
+    at our CG, 25 % MAC, the weight's moment about the mains is 105 kN·m).
+
+    The nose wheel leaves the runway where full aft elevator balances the weight about the mains
+    (:func:`_nose_lift_speed_mps`, 95.0 m/s; within 3 %, measured 96.2: the pitch inertia and the
+    nose strut's extension take a few tenths of a second while the speed grows at 5 m/s²). The
+    aircraft leaves the ground (all wheels clear) at the speed where the aero data's lift at the
+    lift-off α and elevator, with the thrust's share, carries the weight:
+    √(2 (W − T sin α)/(ρ S CL)), CL from the DAVE-ML tables at zero body rates (within 3 %, measured
+    0.9 %: the pitch rate's lift and the upward acceleration at lift-off are not in that balance).
+    Measured: lift-off at 103.9 m/s, α 6.4°, after 1016 m and 21.3 s. No structure point touches the
+    runway, and the roll is shorter than the 3000 m runway of the f16-takeoff scenario."""
     x = _rest()
     structure = dict(GEAR.structure_body_m)
     lowest = math.inf
     controls = IDLE
+    nose_lift_mps = math.nan
     for _ in range(round(60.0 / DT_S)):
         theta = quat_to_euler(x[6:10])[1]
+        speed = math.hypot(*x[3:6])
         de = 0.0
-        if math.hypot(*x[3:6]) > ROTATE_MPS:
+        if speed > ROTATE_MPS:
             de = min(
                 max(3.0 * (theta - PITCH_TARGET_RAD) + 1.5 * x[11], -F16.elevator_max_rad),
                 F16.elevator_max_rad,
@@ -219,10 +259,13 @@ def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> 
         controls = Controls(elevator_rad=de, aileron_rad=0.0, rudder_rad=0.0, throttle=MILITARY)
         x = airframe.step(F16, x, controls, DT_S)
         lowest = min(lowest, *(point_height_m(x, p) for p in structure.values()))
+        if math.isnan(nose_lift_mps) and point_height_m(x, NOSE.position_body_m) > 0.0:
+            nose_lift_mps = speed
         if min(_wheel_heights(x)) > 0.0:
             break
     else:
         pytest.fail("no lift-off within 60 s")
+    assert nose_lift_mps == pytest.approx(_nose_lift_speed_mps(), rel=0.03)
     out = airframe.outputs(F16, x, controls)
     static = (*x[:10], 0.0, 0.0, 0.0, *x[13:])
     fx, _fy, fz = airframe.outputs(F16, static, controls).force_aero_body_n
