@@ -5,6 +5,11 @@ gains at each design point and every loop's crossover, gain and phase margin.
 speed at that altitude (:mod:`simulator.autopilot.design`); the other flight-condition options of
 ``flightloop trim`` are refused (the design trims straight and level flight). ``--json`` prints every
 figure as ``{"value": ..., "unit": ...}``.
+
+``--law lqr`` prints the LQR stability augmentation's designs instead (:func:`simulator.autopilot.lqr.
+design_report`: gain matrices, open- and closed-loop modes, loop-at-input margins as designed and as
+implemented at ``--dt``), ``--law ndi`` the dynamic inversion's (bandwidths, control effectiveness);
+their ``--json`` is the report itself, SI with the unit in every key's name.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ import argparse
 import json
 import math
 
+from simulator.aircraft import AircraftModel
 from simulator.autopilot.design import (
     GAIN_UNITS,
     GM_REQUIRED_DB,
@@ -21,6 +27,7 @@ from simulator.autopilot.design import (
     Design,
     design,
 )
+from simulator.trim import FlightCondition, trim
 from simulator.trim_command import add_condition_arguments, figure, model_and_condition
 
 
@@ -32,6 +39,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "and every loop's crossover, gain and phase margin. Options are SI: m, m/s (true airspeed)."
     )
     add_condition_arguments(parser)
+    parser.add_argument(
+        "--law",
+        choices=("flightloop", "lqr", "ndi"),
+        default="flightloop",
+        help="which of our laws to design (default: flightloop, the classical loops)",
+    )
+    parser.add_argument("--dt", type=float, default=0.002, metavar="S",
+                        help="loop step of the lqr and ndi margins, s (default 0.002)")  # fmt: skip
 
 
 def _json_number(value: float) -> float | str:
@@ -84,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(
             f"design trims straight and level flight: --alt and --speed only, not a {condition.kind}"
         )
+    if args.law != "flightloop":
+        return _print_report(model, condition, args)
     result = design(model, condition.altitude_m, condition.tas_mps)
     if args.json:
         print(json.dumps(_as_json(result, model.name), indent=1))
@@ -112,4 +129,55 @@ def run(args: argparse.Namespace) -> int:
             f"  {loop.name:<16s}{LOOPS[loop.name]:<15s}{m.crossover_radps:>9.3f}{m.gain_margin_db:>8.1f}"
             f"{m.phase_margin_deg:>8.1f}  {'yes' if m.ok else 'NO '} {loop.configuration}"
         )
+    return 0
+
+
+def _margin_text(margin: dict) -> str:
+    def db(value: float | None) -> str:
+        return "inf" if value is None else f"{value:.1f}"
+
+    phase = "none" if margin["phase_deg"] is None else f"{margin['phase_deg']:.1f} deg"
+    return (
+        f"{margin['input']} -{db(margin['gain_reduction_db'])}/+{db(margin['gain_increase_db'])} dB {phase}"
+    )
+
+
+def _print_report(model: AircraftModel, condition: FlightCondition, args: argparse.Namespace) -> int:
+    """``--law lqr|ndi``: the law's design report, as a table or as JSON."""
+    if not (math.isfinite(args.dt) and 0.0 < args.dt <= 0.1):
+        raise ValueError(f"--dt must be a loop step in (0, 0.1] s, got {args.dt!r}")
+    from simulator.autopilot import lqr, ndi
+
+    law = {"lqr": lqr, "ndi": ndi}[args.law]
+    report = law.design_report(model, trim(model, condition), args.dt)
+    if args.json:
+        print(json.dumps(report, indent=1))
+        return 0
+    print(
+        f"{model.name} ({model.key}): {args.law} law designed from its linearisation, loop step {args.dt:g} s"
+    )
+    if args.law == "ndi":
+        for name, value in report["bandwidths_radps"].items():
+            print(f"  {name:<32s}{value:>10.3g} rad/s")
+        print("  control effectiveness (p, q, r dot per elevator, aileron, rudder), rad/s^2 per rad:")
+        for axis, row in zip("pqr", report["effectiveness_radps2_per_rad"], strict=True):
+            print(f"    {axis}_dot  " + "".join(f"{v:>10.3f}" for v in row))
+        return 0
+    for point in report["schedule"]:
+        print(f"\nTAS {point['tas_mps']:.1f} m/s, qbar {point['qbar_pa']:.0f} Pa")
+        for name, d in point["designs"].items():
+            modes = ", ".join(
+                f"{m['name'] or 'mode'} wn {m['natural_frequency_radps']:.2f} z {m['damping_ratio']:.2f}"
+                if m["damping_ratio"] < 1.0
+                else f"{m['name'] or 'mode'} {m['eigenvalue'][0]:.2f}"
+                for m in d["closed_loop"]
+            )
+            states = ", ".join(d["states"] + [f"int {i}" for i in d["integrals"]])
+            print(f"  {name}: states {states} -> inputs {', '.join(d['inputs'])}")
+            for row_name, row in zip(d["inputs"], d["gain"], strict=True):
+                print(f"    K {row_name:<10s}" + "".join(f"{v:>10.4g}" for v in row))
+            print(f"    closed loop: {modes}")
+            print(
+                "    margins as implemented: " + "; ".join(_margin_text(m) for m in d["margins_implemented"])
+            )
     return 0

@@ -30,3 +30,24 @@ def test_design_table_and_a_refused_condition(capsys) -> None:
     assert "closed loops stable" in table and "heading         phi_cmd" in table
     assert cli.main(["design", "navion", "--gamma", "0.05"]) == 2
     assert "design trims straight and level flight" in capsys.readouterr().err
+
+
+def test_design_of_the_lqr_and_ndi_laws(capsys) -> None:
+    """``--law lqr``: the LQR report for every schedule point, its closed loops all stable and every
+    implemented loop-at-input phase margin at least 45 deg; ``--law ndi``: bandwidths and the control
+    effectiveness (elevator pitches the aircraft nose down: q̇/δe < 0). A loop step out of range is a
+    one-line error."""
+    assert cli.main(["design", "c172", "--law", "lqr", "--json", "--dt", "0.01"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["law"] == "lqr" and report["dt_s"] == 0.01 and len(report["schedule"]) == 3
+    for point in report["schedule"]:
+        for d in point["designs"].values():
+            assert all(m["eigenvalue"][0] < 0.0 for m in d["closed_loop"])
+            assert all(m["phase_deg"] is None or m["phase_deg"] >= 45.0 for m in d["margins_implemented"])
+    assert cli.main(["design", "navion", "--law", "ndi"]) == 0
+    table = capsys.readouterr().out
+    assert "control effectiveness" in table and "rate_radps" in table
+    assert cli.main(["design", "navion", "--law", "ndi", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["effectiveness_radps2_per_rad"][1][0] < 0.0
+    assert cli.main(["design", "navion", "--law", "lqr", "--dt", "0"]) == 2
+    assert "--dt must be a loop step" in capsys.readouterr().err
