@@ -191,7 +191,7 @@ def run_command(session: zenoh.Session, run: str, frame: CommandFrame, timeout_s
 
     Every failure (unknown command, request that does not validate, no node answering) is an
     ``ok: false`` reply naming the command and the problem, never an exception. Fields the node left
-    out (None) are left out of the reply.
+    out (None) are left out of the reply; nested messages (``autopilot``) become plain JSON objects.
     """
     head: dict[str, object] = {"id": frame.id, "command": frame.command}
     try:
@@ -204,8 +204,7 @@ def run_command(session: zenoh.Session, run: str, frame: CommandFrame, timeout_s
         reply = bus.send_command(session, run, frame.command, request, timeout_s=timeout_s)
     except (bus.BusError, msgspec.ValidationError, ValueError) as error:
         reply = CommandReply(ok=False, error=f"{frame.command}: {error}")
-    fields = {name: value for name, value in msgspec.structs.asdict(reply).items() if value is not None}
-    return {**head, **fields}
+    return {**head, **msgspec.to_builtins(reply)}  # nested messages too (an autopilot status); no Nones
 
 
 def envelope(topic: str, payload: bytes) -> str:

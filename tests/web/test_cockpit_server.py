@@ -96,7 +96,11 @@ def test_commands_from_the_page_reach_the_node_and_every_failure_is_a_clear_repl
         asked.append(request)
         return messages.CommandReply(ok=True, t_s=1.5, speed=request.speed, paused=False)  # type: ignore[attr-defined]
 
-    queryables = bus.serve_commands(session, RUN, {"speed": speed})
+    def autopilot(request: object) -> messages.CommandReply:
+        status = messages.AutopilotStatus(t_ns=0, seq=0, engaged=request.engage, targets=request.targets)  # type: ignore[attr-defined]
+        return messages.CommandReply(ok=True, t_s=2.0, autopilot=status)
+
+    queryables = bus.serve_commands(session, RUN, {"speed": speed, "autopilot": autopilot})
     try:
         with connect(cockpit.url.replace("http", "ws") + "ws") as socket:
             ok = _ask(socket, {"command": "speed", "request": {"speed": 2.5}, "id": 7})
@@ -104,6 +108,10 @@ def test_commands_from_the_page_reach_the_node_and_every_failure_is_a_clear_repl
             assert asked == [messages.SpeedRequest(speed=2.5)]
             bad = _ask(socket, {"command": "speed", "request": {"speed": -1}, "id": 8})
             assert not bad["ok"] and "speed" in bad["error"] and "$.speed" in bad["error"]
+            request = {"engage": ["altitude_hold"], "targets": {"altitude_m": 1100.0}}
+            engaged = _ask(socket, {"command": "autopilot", "request": request, "id": 11})
+            assert engaged["ok"] and engaged["autopilot"]["engaged"] == ["altitude_hold"]  # a nested message
+            assert engaged["autopilot"]["targets"] == {"altitude_m": 1100.0}
             unknown = _ask(socket, {"command": "warp", "id": 9})
             assert not unknown["ok"] and "unknown command 'warp'" in unknown["error"]
             nobody = _ask(socket, {"command": "pause", "id": 10})
