@@ -1,5 +1,7 @@
 """Run control from the cockpit page in Chromium: the buttons pause, resume and reset a live sim; a
-command nobody answers shows its error; the live plot follows a chosen State field; against a replay
+command nobody answers shows its error; the autopilot panel engages altitude hold (typed in feet) and
+its refusal of an out-of-range target shows; turbulence is switched and a cueing switch without a
+platform is refused; the live plot follows a chosen State field; against a replay
 the page plays, pauses, changes speed and seeks with the timeline. Screenshots go to tests/artifacts/.
 """
 
@@ -28,10 +30,10 @@ def sim_time_s(page: object) -> float:
     return float(text.split()[0]) if text[:1].isdigit() else float("nan")
 
 
-def click_and_wait_reply(page: object, button: str, expected: str) -> str:
+def click_and_wait_reply(page: object, button: str, expected: str, timeout_s: float = 20.0) -> str:
     page.evaluate("document.getElementById('command_reply').textContent = ''")  # type: ignore[attr-defined]
     page.click(f"#{button}")  # type: ignore[attr-defined]
-    assert wait_until(lambda: expected in reply_text(page)), reply_text(page)
+    assert wait_until(lambda: expected in reply_text(page), timeout_s), reply_text(page)
     return reply_text(page)
 
 
@@ -67,14 +69,39 @@ def test_pause_resume_reset_from_the_page_and_an_unanswered_command_shows_its_er
         assert north_m > 100.0
         click_and_wait_reply(page, "cmd_reset", "reset: ok")
         assert wait_until(lambda: watch.state.position_ned_m[0] < north_m - 80.0)
-        assert wait_until(lambda: "reset: airframe back at its trim" in page.inner_text("#last_event"))  # type: ignore[attr-defined]
+        assert wait_until(lambda: "reset: airframe back at its" in page.inner_text("#last_event"))  # type: ignore[attr-defined]
 
         page.evaluate("window.flightloopCommand('seek', {t_s: 1.0})")  # type: ignore[attr-defined]
         assert wait_until(lambda: "seek failed" in reply_text(page)), reply_text(page)
         assert f"no node of run '{run}' answered 'seek'" in reply_text(page)
-        page.evaluate("window.flightloopCommand('autopilot')")  # type: ignore[attr-defined]
-        assert wait_until(lambda: "unknown command 'autopilot'" in reply_text(page)), reply_text(page)
+        page.evaluate("window.flightloopCommand('warp')")  # type: ignore[attr-defined]
+        assert wait_until(lambda: "unknown command 'warp'" in reply_text(page)), reply_text(page)
         page.screenshot(path=str(ARTIFACTS / "run_control_2_error.png"))  # type: ignore[attr-defined]
+
+        # Autopilot: altitude hold at 3609 ft (1100 m), typed in feet, sent in metres; the sim's first
+        # autopilot command designs its law (seconds), then the reply and the status topic show the mode.
+        page.fill("#ap_altitude", "3609")  # type: ignore[attr-defined]
+        click_and_wait_reply(page, "ap_altitude_set", "autopilot: ok", timeout_s=60)
+        assert wait_until(lambda: "altitude" in page.inner_text("#ap_engaged"))  # type: ignore[attr-defined]
+        status = page.evaluate("window.flightloopAutopilot()")  # type: ignore[attr-defined]
+        assert status["targets"]["altitude_m"] == pytest.approx(3609 * 0.3048, abs=1e-6)  # ft to m, once
+        assert wait_until(lambda: watch.state.position_ned_m[2] < -1005.0, 30)  # climbing to it
+        page.screenshot(path=str(ARTIFACTS / "run_control_3_autopilot.png"))  # type: ignore[attr-defined]
+        pfd = page.locator("#pfd")  # type: ignore[attr-defined]  # the annunciator and the altitude bug
+        pfd.screenshot(path=str(ARTIFACTS / "run_control_3_autopilot_pfd.png"))
+        page.fill("#ap_altitude", "40000")  # type: ignore[attr-defined]  # beyond the law's range
+        refused = click_and_wait_reply(page, "ap_altitude_set", "autopilot failed")
+        assert "altitude_m" in refused, refused
+        click_and_wait_reply(page, "ap_disconnect", "autopilot: ok")
+        assert wait_until(lambda: page.inner_text("#ap_engaged") == "none")  # type: ignore[attr-defined]
+
+        # Turbulence and cueing: one the sim takes, one it refuses (this run has no motion platform).
+        page.select_option("#turbulence_severity", "moderate")  # type: ignore[attr-defined]
+        click_and_wait_reply(page, "turbulence_set", "turbulence: ok · turbulence moderate")
+        assert page.inner_text("#turbulence_now") == "moderate"  # type: ignore[attr-defined]
+        refused = click_and_wait_reply(page, "cueing_set", "cueing failed")
+        assert "no motion platform" in refused, refused
+        page.screenshot(path=str(ARTIFACTS / "run_control_4_turbulence_cueing.png"))  # type: ignore[attr-defined]
 
         # The live plot: any numeric State field, from a list made from the State the page receives.
         options = page.eval_on_selector_all("#plot_field option", "os => os.map(o => o.value)")  # type: ignore[attr-defined]

@@ -316,12 +316,14 @@ for (const axis of MAPPED_AXES) {
 // ---- autopilot, cueing, turbulence --------------------------------------------------------
 // Targets typed in display units, sent in SI (AutopilotRequest); the engaged modes and targets come
 // from the autopilot topic (AutopilotStatus) and the command's reply. Mode names are the law's; a
-// refused request's reply names the modes it knows. The suggestions below are only suggestions.
+// refused request's reply names the modes it knows. The suggestions are the "flightloop" law's
+// (simulator/autopilot/flightloop_law.py); any name can be typed. A mode with no target typed engages
+// holding the present value.
 
 const AP_TARGETS = [
   // row id, target name (SI), display unit -> SI, suggested mode
   { id: "altitude", target: "altitude_m", toSI: (ft) => ft / FT_PER_M, mode: "altitude_hold" },
-  { id: "heading", target: "heading_rad", toSI: (deg) => (((deg % 360) + 360) % 360) / DEG, mode: "heading_select" },
+  { id: "heading", target: "heading_rad", toSI: (deg) => (((deg % 360) + 360) % 360) / DEG, mode: "heading_hold" },
   { id: "airspeed", target: "cas_mps", toSI: (kt) => kt / KT_PER_MPS, mode: "cas_hold" },
   { id: "vertical_speed", target: "vertical_speed_mps", toSI: (fpm) => fpm / FT_PER_M / 60, mode: "vertical_speed" },
 ];
@@ -332,7 +334,11 @@ const TARGET_DISPLAY = {  // SI target -> [label, SI -> display, digits, unit]
   vertical_speed_mps: ["VS", (v) => v * FT_PER_M * 60, 0, "fpm"],
   bank_rad: ["BANK", (r) => r * DEG, 1, "°"],
   pitch_rad: ["PITCH", (r) => r * DEG, 1, "°"],
+  bank_limit_rad: ["BANK LIM", (r) => r * DEG, 0, "°"],
+  course_rad: ["CRS", (r) => ((r * DEG) % 360 + 360) % 360, 0, "°"],
 };
+const SUGGESTED_MODES = ["altitude_hold", "heading_hold", "cas_hold", "vertical_speed", "pitch_hold", "roll_hold",
+  "course", "localiser", "glide_slope", "pitch_damper", "roll_damper", "yaw_damper", "turn_coordination"];
 let autopilot = null;  // the latest AutopilotStatus
 window.flightloopAutopilot = () => autopilot;
 
@@ -352,20 +358,23 @@ function onAutopilot(status) {
     button.onclick = () => sendCommand("autopilot", { disengage: [mode] });
     return button;
   }));
-  const known = new Set([...AP_TARGETS.map((t) => t.mode), ...status.engaged]);
+  const known = new Set([...SUGGESTED_MODES, ...status.engaged]);
   el("ap_modes").replaceChildren(...[...known].map((m) => new Option(m, m)));
 }
 
+el("ap_modes").replaceChildren(...SUGGESTED_MODES.map((m) => new Option(m, m)));
 for (const row of AP_TARGETS) {
   el(`ap_${row.id}_mode`).value = row.mode;
   el(`ap_${row.id}_set`).onclick = () => {
-    const value = Number(el(`ap_${row.id}`).value);
+    const typed = el(`ap_${row.id}`).value.trim();
+    const value = Number(typed);
     const mode = el(`ap_${row.id}_mode`).value.trim();
-    if (el(`ap_${row.id}`).value === "" || !Number.isFinite(value)) {
-      showReply({ command: "autopilot", ok: false, error: `type a ${row.id.replace("_", " ")} target first` });
+    if ((typed === "" && !mode) || (typed !== "" && !Number.isFinite(value))) {
+      showReply({ command: "autopilot", ok: false, error: `type a ${row.id.replace("_", " ")} target or a mode` });
       return;
     }
-    sendCommand("autopilot", { engage: mode ? [mode] : [], targets: { [row.target]: row.toSI(value) } });
+    const targets = typed === "" ? {} : { [row.target]: row.toSI(value) };
+    sendCommand("autopilot", { engage: mode ? [mode] : [], targets });
   };
 }
 el("cueing_set").onclick = () => sendCommand("cueing", { algorithm: el("cueing_algorithm").value });
