@@ -4,9 +4,10 @@ Run: ``.venv/bin/python bench/bench_cockpit.py [--presses 20] [--view on|off] [-
 Debian chromium). It starts ``flightloop fly`` (sim at 500 Hz + viewer + cockpit), opens the cockpit
 page, and presses the pull key ``--presses`` times. Latency is from the key press (Playwright's
 ``keyboard.down``) to the first State on the bus whose elevator has moved: it includes the page's
-50 Hz send period, the WebSocket, the cockpit server, Zenoh, one sim tick and the State's way back over
-Zenoh. Also printed: the page's own input and display rates as it reports them. With ``--view on``
-the 3D view renders in the same page; this machine has no GPU, so Chromium renders it in software.
+50 Hz send period, the WebSocket, the cockpit server (which maps the raw axes: dead zone, expo,
+trim), Zenoh, one sim tick and the State's way back over Zenoh. Also printed: the page's own input
+and display rates as it reports them. With ``--view on`` the 3D view renders in the same page; this
+machine has no GPU, so Chromium renders it in software.
 
 Then, over ``--window`` s each, with the page still open: the viewer process's CPU (from
 ``/proc/<pid>/stat``, user + system, % of one core) and the sim's loop figures from its LoopStats, first
