@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import math
 from functools import cache
+from importlib import resources
 
 import pytest
 from scipy.optimize import brentq, fsolve
 
 from simulator import airframe, cli
-from simulator.aircraft import load_aircraft
+from simulator.aircraft import load_aircraft, parse_aircraft
 from simulator.atmosphere import isa
 from simulator.gear import V_SLIP_MPS, LandingGear, crash_reason, gear_forces, point_height_m
 from simulator.messages import Controls
@@ -331,3 +332,38 @@ def test_the_takeoff_scenario_starts_at_rest_on_the_gear() -> None:
     assert accel == pytest.approx(
         (_idle_thrust_n(end) - NOSE.rolling_friction_nd * W_N) / F16.mass_kg, rel=0.1
     )
+
+
+F16_TOML = resources.files("simulator").joinpath("data", "aircraft", "f16.toml").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            ("stiffness_npm = 251744.83", "stiffness_npm = -1.0"),
+            r"\[gear.nose\] gear leg 'nose': stiffness_npm",
+        ),
+        (
+            ("damping_nspm = 62024.09", "damping_nspm = 'soft'"),
+            r"key gear.nose.damping_nspm must be a finite",
+        ),
+        (("[structure.radome]\nx_m", "[structure.radome]\nw_m"), r"unknown key\(s\) structure.radome.w_m"),
+        (
+            ("max_sink_rate_mps = 4.0", "max_sink_rate_mps = 0.0"),
+            r"ground.max_sink_rate_mps must be positive",
+        ),
+    ],
+)
+def test_a_malformed_gear_table_in_a_daveml_file_names_the_file_and_key(
+    edit: tuple[str, str], message: str
+) -> None:
+    assert edit[0] in F16_TOML
+    with pytest.raises(ValueError, match=r"aircraft file 'f16-bad.toml'.*" + message):
+        parse_aircraft(F16_TOML.replace(*edit, 1), source="f16-bad.toml", key="f16")
+
+
+def test_structure_without_gear_is_refused_in_a_daveml_file() -> None:
+    legs = F16_TOML[F16_TOML.index("[gear.nose]") : F16_TOML.index("[structure.left_wingtip]")]
+    with pytest.raises(ValueError, match=r"'f16-bad.toml': \[structure\] and \[ground\] need \[gear\]"):
+        parse_aircraft(F16_TOML.replace(legs, ""), source="f16-bad.toml", key="f16")
