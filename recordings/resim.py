@@ -1,26 +1,30 @@
 """Re-simulation: fly a recording's controls through the airframe again and compare with the log.
 
-The aircraft is loaded and trimmed again from the log's RunInfo (its key, trim altitude and true
-airspeed); then, for every logged State in ``seq`` order, the State of the re-simulated airframe at
-that tick is built with the controls the sim applied (``State.controls``: the state logged at tick k
-is the one the tick starts from, with the controls it applies) and compared with the logged one as
-encoded JSON bytes, and the airframe is stepped by ``dt``. A fast-mode run with the same seed is
-identical bit for bit; the first difference is reported field by field.
+The run is rebuilt from the log: its scenario (the attached file) or, for a ``fly`` run, its RunInfo
+(aircraft, trim altitude and airspeed, steady wind, turbulence, seed, rate); then the same
+:class:`simulator.flight.Flight` the sim flew is flown again. For every logged State in ``seq`` order,
+the State of the re-simulated airframe at that tick is built with the controls the sim applied
+(``State.controls``: the state logged at tick k is the one the tick starts from, with the controls it
+applies) in the air's motion of the tick (wind and seeded turbulence, stepped in the same order), and
+compared with the logged one as encoded JSON bytes; resets in the log's events put the airframe back at
+its start, as the sim did. A fast-mode run with the same seed is identical bit for bit; the first
+difference is reported field by field. A run whose turbulence was switched live is refused (the switch
+is not replayed).
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import msgspec
 
-from recordings.reader import RecordingError, read_messages, read_summary
-from simulator import airframe, bus
-from simulator.aircraft import load_aircraft
-from simulator.messages import RunInfo, State, decode, encode
-from simulator.sim_node import state_message
-from simulator.trim import trim_straight_level
+from recordings.reader import RecordingError, read_attachments, read_messages, read_summary
+from simulator import bus
+from simulator.flight import Flight
+from simulator.messages import Event, RunInfo, State, decode, encode
+from simulator.sim_node import SimConfig
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,30 @@ class ResimResult:
         return self.compared > 0 and self.identical == self.compared
 
 
+def run_config(info: RunInfo, path: str | os.PathLike[str]) -> SimConfig:
+    """The configuration a recorded run flew: its attached scenario's, or one built from RunInfo."""
+    name = os.fspath(path)
+    if not info.scenario:
+        return SimConfig(
+            aircraft=info.aircraft, rate_hz=info.rate_hz, seed=info.seed, altitude_m=info.trim_altitude_m,
+            tas_mps=info.trim_tas_mps, wind_ned_mps=info.wind_ned_mps, turbulence=info.turbulence,  # type: ignore[arg-type]
+            turbulence_model=info.turbulence_model,  # type: ignore[arg-type]
+        )  # fmt: skip
+    from simulator.scenario import ScenarioError, parse_scenario
+
+    files = [(n, data) for n, _media, data in read_attachments(path) if n.startswith("scenario/")]
+    if not files:
+        raise RecordingError(
+            f"{name}: the run flew scenario {info.scenario!r}, but the log has no copy of it"
+        )
+    attached, data = files[0]
+    try:
+        config = parse_scenario(data.decode("utf-8"), Path(attached)).config
+    except (ScenarioError, UnicodeDecodeError) as error:
+        raise RecordingError(f"{name}: its scenario attachment {attached}: {error}") from None
+    return replace(config, rate_hz=info.rate_hz, seed=info.seed)
+
+
 def resimulate(path: str | os.PathLike[str]) -> ResimResult:
     """Re-simulate the recording at ``path``; RecordingError if it has no RunInfo or States."""
     name = os.fspath(path)
@@ -46,9 +74,15 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
         raise RecordingError(f"{name}: not a flightloop recording (no 'flightloop' metadata)")
     info: RunInfo | None = None
     states: list[tuple[int, bytes]] = []
+    events: list[Event] = []
     for topic, _log, _pub, payload in read_messages(path):
         if topic == bus.key(run, "run") and info is None:
             info = decode(payload, RunInfo)
+        elif topic == bus.key(run, "events"):
+            try:
+                events.append(decode(payload, Event))
+            except (msgspec.DecodeError, msgspec.ValidationError):
+                continue
         elif topic == bus.key(run, "state"):
             try:
                 states.append((decode(payload, State).seq, payload))
@@ -57,16 +91,31 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
     if info is None or not states:
         raise RecordingError(f"{name}: needs the run's RunInfo and States to re-simulate")
     states.sort()
-    model = load_aircraft(info.aircraft)
-    x = trim_straight_level(model, info.trim_altitude_m, info.trim_tas_mps).state
-    dt_s = info.dt_ns * 1e-9
+    flight = Flight(run_config(info, path))
+    if flight.dt_ns != info.dt_ns:
+        raise RecordingError(
+            f"{name}: the rebuilt run ticks every {flight.dt_ns} ns, the log every {info.dt_ns}"
+        )
+    if switched := [e for e in events if e.kind == "turbulence"]:
+        raise RecordingError(
+            f"{name}: the turbulence was switched live at {switched[0].t_ns / 1e9:g} s; re-simulation does "
+            "not replay turbulence switches"
+        )
+    resets = {e.t_ns // info.dt_ns for e in events if e.kind == "reset"}
+    model, origin = flight.model, flight.config.origin_lat_lon_deg
+    x = flight.initial_state()
+    tas_mps = flight.start_tas_mps(x, flight.trim.controls)
+    frozen = ""
     identical = 0
     tick = 0
     for seq, payload in states:
         logged = decode(payload, State)
         if seq != tick:  # a tick missing from the log: its controls are unknown, so stop here
             return ResimResult(len(states), identical, seq, {"seq": (seq, tick)})
-        mine = state_message(model, x, logged.controls, tick, info.dt_ns)
+        if tick in resets:
+            x, frozen = flight.initial_state(), ""
+        air = flight.air(tick * flight.dt_s, x, tas_mps)
+        mine = flight.state_message(model, x, logged.controls, tick, info.dt_ns, air, origin)
         if encode(mine) != payload:
             differences = {
                 f: (getattr(logged, f), getattr(mine, f))
@@ -75,6 +124,8 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
             }
             return ResimResult(len(states), identical, seq, differences)
         identical += 1
-        x = airframe.step(model, x, logged.controls, dt_s)
+        tas_mps = mine.tas_mps
+        if not frozen:
+            x, frozen = flight.advance(x, logged.controls, air)
         tick += 1
     return ResimResult(compared=len(states), identical=identical)

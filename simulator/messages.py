@@ -21,6 +21,7 @@ from typing import Annotated, Any, Final, Literal, TypeVar
 import msgspec
 
 Vec3 = tuple[float, float, float]
+STILL_AIR: Final[Vec3] = (0.0, 0.0, 0.0)
 Quat = tuple[float, float, float, float]
 
 UnitInterval = Annotated[float, msgspec.Meta(ge=0.0, le=1.0)]
@@ -149,6 +150,9 @@ class RunInfo(Message, frozen=True):
     trim_tas_mps: float
     scenario: Annotated[str, msgspec.Meta(description="scenario file of the run (path; empty: none)")] = ""
     earth: Annotated[str, msgspec.Meta(description="Earth model flown: flat or wgs84")] = "flat"
+    wind_ned_mps: Annotated[Vec3, msgspec.Meta(description="steady wind (fly --wind), NED, m/s")] = STILL_AIR
+    turbulence: Annotated[str, msgspec.Meta(description="turbulence severity at the start")] = "none"
+    turbulence_model: Annotated[str, msgspec.Meta(description="dryden or von_karman")] = "dryden"
 
 
 class Event(Message, frozen=True):

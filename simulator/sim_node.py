@@ -31,7 +31,6 @@ The ``turbulence`` command switches the continuous turbulence at the next tick
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from dataclasses import dataclass, field
@@ -43,20 +42,17 @@ import msgspec
 import zenoh
 
 from simulator import airframe, messages
-from simulator.aircraft import AircraftModel, load_aircraft
+from simulator.aircraft import AircraftModel
 from simulator.autopilot.stage import AutopilotStage
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
-from simulator.gear import crash_reason
-from simulator.loop import Pacer, tick_period_ns
+from simulator.flight import Flight
+from simulator.loop import Pacer
 from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
-from simulator.rigid_body import rotate_ned_to_body
 from simulator.runway import Runway
-from simulator.trim import TrimResult, trim_straight_level
-from simulator.turbulence import gust_to_body
-from simulator.turbulence_command import TurbulenceSwitch
-from simulator.wind import SteadyWind, WindComponent, WindField
+from simulator.trim import TrimResult
+from simulator.wind import WindComponent
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
 HUMAN_OVERRIDE_DEFLECTION = 0.05
@@ -263,18 +259,9 @@ class SimNode:
 
     def __init__(self, config: SimConfig, session: zenoh.Session) -> None:
         self.config = config
-        self.model = load_aircraft(config.aircraft)
-        self.dt_ns = tick_period_ns(config.rate_hz)
-        self._step, self._state_message = airframe.step, state_message
-        if config.earth == "wgs84":
-            from simulator import round_earth
-
-            self._step = partial(round_earth.step_local, origin_lat_lon_deg=config.origin_lat_lon_deg)
-            self._state_message = round_earth.state_message
-        self.trim: TrimResult = config.start or trim_straight_level(
-            self.model, config.altitude_m, config.tas_mps
-        )
-        """The start as trimmed (still air when ``config.start_air_relative``; see ``_initial_state``)."""
+        self.flight = Flight(config)
+        self.model, self.dt_ns, self.trim = self.flight.model, self.flight.dt_ns, self.flight.trim
+        self.turbulence = self.flight.turbulence
         self.inbox = PilotInbox()
         self.pilot_source = None
         if config.pilot is not None:
@@ -283,11 +270,6 @@ class SimNode:
             to_controls = partial(controls_from_pilot, self.model, self.trim.controls)
             dt_s, seed = self.dt_ns * 1e-9, config.seed
             self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
-        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
-        self.turbulence = TurbulenceSwitch(
-            airframe.wingspan_m(self.model), self.dt_ns * 1e-9, config.turbulence, config.turbulence_model,
-            config.seed,
-        )  # fmt: skip
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
         self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
@@ -358,45 +340,24 @@ class SimNode:
         pacer.start(tick)
         self._event(tick, "resumed")
 
-    def _air(self, t_s: float, x: tuple[float, ...], tas_mps: float) -> airframe.AirMotion:
-        """The air's motion this tick (once per tick, in this order): the wind at the height, then the
-        turbulence stepped at the height and the last tick's airspeed, turned into body axes from the
-        specification's (mean-wind axes near the ground). Flat Earth: ground at d = 0."""
-        h_agl_m = -x[2]
-        wind = self.wind.velocity_ned_mps(t_s, h_agl_m)
-        generator = self.turbulence.generator
-        if generator is None:
-            return airframe.AirMotion(wind)
-        gust = gust_to_body(generator.step(h_agl_m, tas_mps), h_agl_m, x[6:10], wind)
-        return airframe.AirMotion.from_gust(wind, gust)
-
-    def _initial_state(self) -> tuple[float, ...]:
-        """The airframe state of tick 0 and of every reset: the start, with the mean wind of t = 0 added
-        to its body velocity when the start is relative to the air."""
-        x = self.trim.state
-        if not self.config.start_air_relative:
-            return x
-        wind_body = rotate_ned_to_body(x[6:10], self.wind.velocity_ned_mps(0.0, -x[2]))
-        return (*x[:3], *(a + b for a, b in zip(x[3:6], wind_body, strict=True)), *x[6:])
-
-    def _start_tas_mps(self, x: tuple[float, ...], controls: Controls) -> float:
-        """True airspeed (m/s) of the start ``x`` in the mean wind of t = 0 (no turbulence stepped)."""
-        air = airframe.AirMotion(self.wind.velocity_ned_mps(0.0, -x[2]))
-        return airframe.outputs(self.model, x, controls, air).tas_mps
-
     def run(self, stop: threading.Event) -> RunSummary:
         """Fly until ``stop`` is set or the configured duration is flown; publish the run's end."""
         config, model, dt_ns = self.config, self.model, self.dt_ns
         dt_s = dt_ns * 1e-9
         last_tick = None if config.duration_s is None else round(config.duration_s * 1e9 / dt_ns)
         stats_every = max(1, round(1e9 / config.stats_rate_hz / dt_ns))
-        x, trim_controls = self._initial_state(), self.trim.controls
+        flight = self.flight
+        x, trim_controls = flight.initial_state(), self.trim.controls
+        tas_mps = flight.start_tas_mps(x, trim_controls)
+        condition = self.trim.condition  # RunInfo gives the trim as asked for, so a re-simulation re-trims it
         start_wall_ns = time.time_ns()
         info = RunInfo(
             t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
             seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
-            trim_altitude_m=-x[2], trim_tas_mps=self._start_tas_mps(x, trim_controls),
-            scenario=config.scenario, earth=config.earth,
+            trim_altitude_m=-x[2] if condition is None else condition.altitude_m,
+            trim_tas_mps=tas_mps if condition is None else condition.tas_mps,
+            scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
+            turbulence=config.turbulence, turbulence_model=config.turbulence_model,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")
@@ -407,9 +368,7 @@ class SimNode:
         end_reason = "stopped"
         tick = 0
         state = None
-        tas_mps = math.hypot(*x[3:6])
-        gear = airframe.landing_gear(model)
-        message, origin = self._state_message, config.origin_lat_lon_deg
+        message, origin = flight.state_message, config.origin_lat_lon_deg
         pacer.start()
         wall_start = time.perf_counter()
         while True:
@@ -421,7 +380,7 @@ class SimNode:
                 break
             if self.control.reset_requested:
                 self.control.reset_requested = False
-                x, frozen_reason, self.inbox.latest, state = self._initial_state(), "", None, None
+                x, frozen_reason, self.inbox.latest, state = flight.initial_state(), "", None, None
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
                 self._event(tick, "reset", "airframe back at its start; pilot input forgotten")
@@ -436,7 +395,7 @@ class SimNode:
             pilot_input = self._pilot_input(tick, state)
             controls = controls_from_pilot(model, trim_controls, pilot_input)
             air_start = time.perf_counter_ns()
-            air = self._air(tick * dt_s, x, tas_mps)
+            air = flight.air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
             state = message(model, x, controls, tick, dt_ns, air, origin)
             if self.autopilot.law is not None:  # the autopilot flies from the tick's State
@@ -447,13 +406,7 @@ class SimNode:
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:
-                x_next = self._step(model, x, controls, dt_s, air)
-                if not airframe.is_finite(x_next):
-                    frozen_reason = "airframe state became non-finite; holding the last finite state"
-                elif reason := crash_reason(gear, x, x_next, dt_s):
-                    frozen_reason = reason
-                else:
-                    x = x_next
+                x, frozen_reason = flight.advance(x, controls, air)
                 if frozen_reason:
                     self._event(tick, "airframe_frozen", frozen_reason)
             physics_ns = time.perf_counter_ns() - physics_start

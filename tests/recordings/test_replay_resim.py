@@ -51,6 +51,33 @@ def test_resim_of_a_flight_with_pilot_input_is_bit_identical(flight: Path) -> No
     assert result.all_identical, (result.first_mismatch_seq, result.differences)
 
 
+def _recorded_run(tmp_path: Path, endpoint: str, *args: str) -> Path:
+    out = tmp_path / "run.mcap"
+    done = subprocess.run(
+        [*FLIGHTLOOP, *args, "--fast", "--record", str(out), "--bus", endpoint],
+        cwd=REPO, capture_output=True, text=True, timeout=180,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_resim_of_a_scenario_in_shear_gusts_and_turbulence_is_bit_identical(
+    tmp_path: Path, endpoint: str
+) -> None:
+    """The scenario's start, sheared wind and seeded moderate turbulence are rebuilt from the log (its
+    attached scenario), so 4 s of the C172's turbulent approach re-simulate bit for bit; so does a
+    ``fly --wind --turbulence`` run from its RunInfo alone."""
+    scenario = _recorded_run(tmp_path, endpoint, "run", "c172-turbulent-approach", "--duration", "4")
+    result = resimulate(scenario)
+    assert result.compared == 2000 and result.all_identical, (result.first_mismatch_seq, result.differences)
+    windy = _recorded_run(
+        tmp_path, endpoint, "fly", "--headless", "--duration", "2", "--wind=3,-4,0", "--turbulence", "light",
+        "--seed", "5", "--aircraft", "c172",
+    )  # fmt: skip
+    result = resimulate(windy)
+    assert result.compared == 1000 and result.all_identical, (result.first_mismatch_seq, result.differences)
+
+
 def test_resim_finds_a_tampered_state(tmp_path: Path, flight: Path) -> None:
     from recordings.recorder import McapRecorder
 

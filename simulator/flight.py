@@ -1,0 +1,101 @@
+"""One run's flying without the bus: the aircraft, its start, the air's motion and the step.
+
+The sim node (:mod:`simulator.sim_node`) flies a :class:`Flight` tick by tick and publishes what it
+computes; re-simulation (:mod:`recordings.resim`) flies the same :class:`Flight` again from a log's
+controls. Keeping the physics of a tick here, once, is what lets a re-simulation be bit-identical.
+
+Per tick, in this order: :meth:`Flight.air` (the wind at the height, then the turbulence stepped at the
+height and the last tick's airspeed), the State of the tick's state and controls in that air, then
+:meth:`Flight.advance` (one airframe step, or the reason the airframe stays frozen).
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import TYPE_CHECKING
+
+from simulator import airframe
+from simulator.aircraft import load_aircraft
+from simulator.gear import crash_reason
+from simulator.loop import tick_period_ns
+from simulator.messages import Controls
+from simulator.rigid_body import rotate_ned_to_body
+from simulator.trim import TrimResult, trim_straight_level
+from simulator.turbulence import gust_to_body
+from simulator.turbulence_command import TurbulenceSwitch
+from simulator.wind import SteadyWind, WindField
+
+if TYPE_CHECKING:
+    from simulator.sim_node import SimConfig
+
+State = tuple[float, ...]
+
+
+class Flight:
+    """The model, start, air and step of one run configuration (see the module docstring).
+
+    ``trim`` is the start as trimmed (still air when ``config.start_air_relative``); the run flies
+    :meth:`initial_state`. ``turbulence`` is the live-switchable generator (its command is the sim's).
+    """
+
+    def __init__(self, config: SimConfig) -> None:
+        from simulator.sim_node import state_message  # the node module imports this one
+
+        self.config = config
+        self.model = load_aircraft(config.aircraft)
+        self.dt_ns = tick_period_ns(config.rate_hz)
+        self.dt_s = self.dt_ns * 1e-9
+        self.step, self.state_message = airframe.step, state_message
+        if config.earth == "wgs84":
+            from simulator import round_earth
+
+            self.step = partial(round_earth.step_local, origin_lat_lon_deg=config.origin_lat_lon_deg)
+            self.state_message = round_earth.state_message
+        self.trim: TrimResult = config.start or trim_straight_level(
+            self.model, config.altitude_m, config.tas_mps
+        )
+        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
+        self.turbulence = TurbulenceSwitch(
+            airframe.wingspan_m(self.model),
+            self.dt_s,
+            config.turbulence,
+            config.turbulence_model,
+            config.seed,
+        )
+        self.gear = airframe.landing_gear(self.model)
+
+    def initial_state(self) -> State:
+        """The airframe state of tick 0 and of every reset: the start, with the mean wind of t = 0 added
+        to its body velocity when the start is relative to the air."""
+        x = self.trim.state
+        if not self.config.start_air_relative:
+            return x
+        wind_body = rotate_ned_to_body(x[6:10], self.wind.velocity_ned_mps(0.0, -x[2]))
+        return (*x[:3], *(a + b for a, b in zip(x[3:6], wind_body, strict=True)), *x[6:])
+
+    def start_tas_mps(self, x: State, controls: Controls) -> float:
+        """True airspeed (m/s) of the start ``x`` in the mean wind of t = 0 (no turbulence stepped)."""
+        air = airframe.AirMotion(self.wind.velocity_ned_mps(0.0, -x[2]))
+        return airframe.outputs(self.model, x, controls, air).tas_mps
+
+    def air(self, t_s: float, x: State, tas_mps: float) -> airframe.AirMotion:
+        """The air's motion this tick (once per tick): the wind at the height, then the turbulence
+        stepped at the height and the last tick's airspeed ``tas_mps`` (m/s), turned into body axes from
+        the specification's (mean-wind axes near the ground). Flat Earth: ground at d = 0."""
+        h_agl_m = -x[2]
+        wind = self.wind.velocity_ned_mps(t_s, h_agl_m)
+        generator = self.turbulence.generator
+        if generator is None:
+            return airframe.AirMotion(wind)
+        gust = gust_to_body(generator.step(h_agl_m, tas_mps), h_agl_m, x[6:10], wind)
+        return airframe.AirMotion.from_gust(wind, gust)
+
+    def advance(self, x: State, controls: Controls, air: airframe.AirMotion) -> tuple[State, str]:
+        """``(next state, "")`` after one tick, or ``(x, reason)`` when the step would leave the
+        airframe non-finite or crashed (the sim then holds it there: frozen)."""
+        x_next = self.step(self.model, x, controls, self.dt_s, air)
+        if not airframe.is_finite(x_next):
+            return x, "airframe state became non-finite; holding the last finite state"
+        if reason := crash_reason(self.gear, x, x_next, self.dt_s):
+            return x, reason
+        return x_next, ""
