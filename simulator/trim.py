@@ -471,17 +471,19 @@ def trim_round_earth(
     heading_rad: float = 0.0,
     gamma_rad: float = 0.0,
     turn_rate_radps: float = 0.0,
+    sideslip_rad: float = 0.0,
+    pitch_rate_radps: float = 0.0,
 ) -> RoundEarthTrim:
-    """Trim ``model`` for straight flight at a geodetic position on the rotating Earth, in still air
-    (true airspeed = Earth-relative speed), β = 0: level, or climbing at the flight-path angle
-    ``gamma_rad`` (rad, positive up), with the body yawed to ``heading_rad`` (true heading, rad). Unknowns
-    α, θ, φ, δe, δa, δr, throttle; equations: the rates of the Earth-relative NED velocity (3) and of
-    the body rates relative to inertial space (3) equal to those of the steady motion, and the vertical
-    speed equal to V sin γ. With ``turn_rate_radps`` (rad/s, positive right) the motion is a coordinated
-    turn: the heading, the NED velocity and the body turn about local down at that rate (the NED
-    velocity's rate is then ψ̇ × v, and the body rates' that of the turning trajectory, by central
-    differences along it). (A steady climb is steady at the instant: density and gravity change with
-    height.) Errors as :func:`trim`."""
+    """Trim ``model`` at a geodetic position on the rotating Earth, in still air (true airspeed =
+    Earth-relative speed), for the flat-Earth trim's kinds (:class:`FlightCondition`, whose rules on
+    combining them apply): straight and level, or climbing at ``gamma_rad`` (rad, positive up); a
+    coordinated turn at ``turn_rate_radps`` (rad/s, positive right); a steady-heading sideslip at
+    ``sideslip_rad``; a symmetric pull-up at ``pitch_rate_radps`` (rad/s), with the body yawed to
+    ``heading_rad`` (true heading, rad). Unknowns α, θ, φ, δe, δa, δr, throttle; equations: the rates of
+    the Earth-relative NED velocity (3) and of the body rates relative to inertial space (3) equal to
+    those of the steady motion (heading turning at ψ̇, pitch at θ̇ = q, attitude otherwise fixed, along
+    which both rates are central differences), and the vertical speed equal to V sin γ. (Steady at the
+    instant: density and gravity change with height.) Errors as :func:`trim`."""
     from simulator import earth
     from simulator.atmosphere import isa
     from simulator.rigid_body import rotate_ned_to_body
@@ -493,13 +495,16 @@ def trim_round_earth(
         raise TrimError(
             f"latitude {lat_rad!r} rad: a trim needs |lat| < π/2 (local north undefined at a pole)"
         )
-    for name, value in (
-        ("heading_rad", heading_rad),
-        ("gamma_rad", gamma_rad),
-        ("turn_rate_radps", turn_rate_radps),
-    ):
-        if not math.isfinite(value):
-            raise TrimError(f"{name} must be finite, got {value!r}")
+    if not math.isfinite(heading_rad):
+        raise TrimError(f"heading_rad must be finite, got {heading_rad!r}")
+    if not math.isfinite(turn_rate_radps):
+        raise TrimError(f"turn_rate_radps must be finite, got {turn_rate_radps!r}")
+    turn = turn_rate_radps if turn_rate_radps != 0.0 else None
+    condition = FlightCondition(
+        altitude_m, tas_mps, gamma_rad=gamma_rad, turn_rate_radps=turn, sideslip_rad=sideslip_rad,
+        pitch_rate_radps=pitch_rate_radps,
+    )  # fmt: skip
+    cb, sb = math.cos(sideslip_rad), math.sin(sideslip_rad)
     forces_fn = dynamics(model).forces
     rates_fn = dynamics(model).rates
     props = model.mass_properties
@@ -509,17 +514,22 @@ def trim_round_earth(
         """(ω_ib in body axes, q body→NED, NED velocity) t_s into the steady motion (t_s is a central-
         difference step: latitude and height move at their rates at t = 0)."""
         psi = heading_rad + turn_rate_radps * t_s
-        q_bn = euler_to_quat(phi, theta, psi)
-        v_ned = rotate_body_to_ned(q_bn, (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha)))
+        q_bn = euler_to_quat(phi, theta + pitch_rate_radps * t_s, psi)
+        v_body = (tas_mps * math.cos(alpha) * cb, tas_mps * sb, tas_mps * math.sin(alpha) * cb)
+        v_ned = rotate_body_to_ned(q_bn, v_body)
         lat = lat_rad - _transport_radps(lat_rad, altitude_m, v_ned)[1] * t_s  # φ̇ = vn / (M + h)
         omega_ln = _transport_radps(lat, altitude_m - v_ned[2] * t_s, v_ned)
-        omega_in = (omega_ln[0], omega_ln[1], omega_ln[2] + turn_rate_radps)  # + the turn about local down
+        omega_in = (  # + the turn about local down and the pitch about the yawed y axis
+            omega_ln[0] - pitch_rate_radps * math.sin(psi),
+            omega_ln[1] + pitch_rate_radps * math.cos(psi),
+            omega_ln[2] + turn_rate_radps,
+        )
         return rotate_ned_to_body(q_bn, omega_in), q_bn, v_ned
 
     def build(z: np.ndarray) -> tuple[State, State, tuple]:
         alpha, phi, theta, de, da, dr, thr = (float(v) for v in z)
         omega_ib, q_bn, v_ned = body_rates(phi, theta, alpha, 0.0)
-        v_body = (tas_mps * math.cos(alpha), 0.0, tas_mps * math.sin(alpha))
+        v_body = rotate_ned_to_body(q_bn, v_ned)
         omega_eb = [a - b for a, b in zip(omega_ib, rotate_ned_to_body(q_bn, omega_ie_ned), strict=True)]
         extra = _extra_states(model, de, da, dr, thr)
         flat = (0.0, 0.0, -altitude_m, *v_body, *q_bn, *omega_eb, *extra)  # the air sees Earth-relative rates
@@ -534,10 +544,12 @@ def trim_round_earth(
         ahead = earth.velocity_ned(tuple(a + h * b for a, b in zip(x[:13], d, strict=True)))
         behind = earth.velocity_ned(tuple(a - h * b for a, b in zip(x[:13], d, strict=True)))
         v_dot = [(a - b) / (2.0 * h) for a, b in zip(ahead, behind, strict=True)]
-        vn, ve, vd = earth.velocity_ned(x[:13])
-        v_dot_steady = (-turn_rate_radps * ve, turn_rate_radps * vn, 0.0)
+        vd = earth.velocity_ned(x[:13])[2]
         alpha, phi, theta = (float(v) for v in z[:3])
-        omega_ahead, omega_behind = (body_rates(phi, theta, alpha, t)[0] for t in (h, -h))
+        (omega_ahead, _, v_ahead), (omega_behind, _, v_behind) = (
+            body_rates(phi, theta, alpha, t) for t in (h, -h)
+        )
+        v_dot_steady = [(a - b) / (2.0 * h) for a, b in zip(v_ahead, v_behind, strict=True)]
         omega_dot_steady = [(a - b) / (2.0 * h) for a, b in zip(omega_ahead, omega_behind, strict=True)]
         return [
             *(a - b for a, b in zip(v_dot, v_dot_steady, strict=True)),
@@ -546,8 +558,7 @@ def trim_round_earth(
             *rates_fn(flat, *u)[13:],
         ]
 
-    turn = turn_rate_radps if turn_rate_radps != 0.0 else None
-    flat_trim = trim(model, FlightCondition(altitude_m, tas_mps, gamma_rad=gamma_rad, turn_rate_radps=turn))
+    flat_trim = trim(model, condition)
     c = flat_trim.controls
     z0 = np.array([flat_trim.alpha_rad, flat_trim.phi_rad, flat_trim.theta_rad, c.elevator_rad, c.aileron_rad,
                    c.rudder_rad, c.throttle])  # fmt: skip
@@ -558,10 +569,8 @@ def trim_round_earth(
     alpha, phi, theta, de, da, dr, thr = (float(v) for v in solution.x)
     final = residuals(solution.x)
     worst = max(abs(v) for v in final)
-    where = (
-        f"on the round Earth at lat {lat_rad:g} rad, h = {altitude_m:g} m, TAS = {tas_mps:g} m/s, "
-        f"heading {heading_rad:g} rad, gamma {gamma_rad:g} rad, turn rate {turn_rate_radps:g} rad/s"
-    )
+    place = f"on the round Earth at lat {lat_rad:g} rad, heading {heading_rad:g} rad"
+    where = f"{place}: {describe_condition(condition)}"
     limits = [f"{name} at its stop ({value:.4f} rad)" for name, value, limit in (
         ("elevator", de, model.elevator_max_rad), ("aileron", da, model.aileron_max_rad),
         ("rudder", dr, model.rudder_max_rad)) if abs(value) > limit]  # fmt: skip

@@ -111,7 +111,7 @@ def add_ground_argument(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="RAD",
         help="trim straight flight on the rotating WGS-84 Earth at this geodetic latitude, rad "
-        "(--alt, --speed, --gamma/--vertical-speed, --turn-rate apply; no --bank, sideslip or pull-up)",
+        "(every flight-condition option applies but --bank: give a turn by --turn-rate)",
     )
     parser.add_argument(
         "--lon", type=_finite, default=0.0, metavar="RAD", help="longitude with --lat, rad (default 0)"
@@ -196,7 +196,7 @@ def table(rows: list[tuple[str, float, str]]) -> list[str]:
 def _round_earth(model: AircraftModel, condition: FlightCondition, args: argparse.Namespace) -> int:
     r = trim_round_earth(
         model, args.lat, args.lon, condition.altitude_m, condition.tas_mps, args.heading, condition.gamma_rad,
-        condition.turn_rate_radps or 0.0,
+        condition.turn_rate_radps or 0.0, condition.sideslip_rad, condition.pitch_rate_radps,
     )  # fmt: skip
     c = r.controls
     rows = [("alpha", r.alpha_rad, "rad"), ("phi", r.phi_rad, "rad"), ("theta", r.theta_rad, "rad"),
@@ -253,11 +253,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     model, condition = model_and_condition(args)
     if args.lat is not None:
-        if condition.kind not in ("level", "climb", "turn") or condition.bank_rad is not None:
-            raise ValueError(
-                "--lat trims level or climbing flight, straight or turning at a --turn-rate (no --bank, "
-                "sideslip or pull-up)"
-            )
+        if condition.bank_rad is not None:
+            raise ValueError("--lat trims a turn by its --turn-rate, not --bank")
         return _round_earth(model, condition, args)
     result = trim(model, condition)
     if args.json:

@@ -363,3 +363,28 @@ def test_round_earth_coordinated_turn() -> None:
     assert math.degrees(result.phi_rad) == pytest.approx(math.degrees(flat.phi_rad), abs=0.05)
     assert result.load_factor == pytest.approx(flat.load_factor, rel=2e-3)
     assert abs(earth.velocity_ned(result.state_ecef[:13])[2]) < 1e-9
+
+
+@pytest.mark.parametrize("aircraft", ["navion", "f16"])
+def test_round_earth_sideslip_and_pull_up(aircraft: str) -> None:
+    """A steady-heading sideslip (0.05 rad) and a symmetric pull-up (0.05 rad/s) at 40° N, heading 0.3
+    rad: residuals < 1e-6 (the pull-up's NED velocity and body rates follow the pitching trajectory);
+    against the flat-Earth trims, rudder within 1 %, elevator within 1 %, load factor within 0.3 % and
+    bank within 0.1° (the Earth's rate and local gravity; measured: bank 0.08° on the F-16, load factor
+    0.13 %)."""
+    from simulator.trim import trim_round_earth
+
+    model = AIRCRAFT[aircraft][0]
+    h, v, lat = model.trim_altitude_m, model.trim_tas_mps, math.radians(40.0)
+    slip = trim_round_earth(model, lat, 0.1, h, v, 0.3, sideslip_rad=0.05)
+    flat_slip = trim(model, FlightCondition(h, v, sideslip_rad=0.05))
+    assert slip.residual_max < 1e-6
+    assert slip.controls.rudder_rad == pytest.approx(flat_slip.controls.rudder_rad, rel=0.01)
+    assert math.degrees(slip.phi_rad) == pytest.approx(math.degrees(flat_slip.phi_rad), abs=0.1)
+    pull = trim_round_earth(model, lat, 0.1, h, v, 0.3, pitch_rate_radps=0.05)
+    flat_pull = trim(model, FlightCondition(h, v, pitch_rate_radps=0.05))
+    assert pull.residual_max < 1e-6
+    assert pull.load_factor == pytest.approx(flat_pull.load_factor, rel=3e-3)
+    assert pull.controls.elevator_rad == pytest.approx(flat_pull.controls.elevator_rad, rel=0.01)
+    with pytest.raises(TrimError, match="a pull-up is symmetric"):
+        trim_round_earth(model, lat, 0.1, h, v, pitch_rate_radps=0.05, sideslip_rad=0.05)

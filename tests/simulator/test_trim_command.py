@@ -122,7 +122,7 @@ def test_modes_table_of_the_f16(capsys: pytest.CaptureFixture) -> None:
      (["modes", "navion", "--tf", "theta"], "expected OUTPUT/INPUT"),
      (["modes", "navion", "--tf", "x/elevator"], "no output named 'x'"),
      (["modes", "navion", "--bank", "0.2", "--sideslip", "0.1"], "coordinated"),
-     (["trim", "navion", "--lat", "0.8", "--bank", "0.1"], "no --bank")],
+     (["trim", "navion", "--lat", "0.8", "--bank", "0.1"], "not --bank")],
 )  # fmt: skip
 def test_bad_input_is_one_line_and_exit_2(
     capsys: pytest.CaptureFixture, args: list[str], message: str
