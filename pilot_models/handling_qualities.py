@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-from pilot_models.lti import continuous_response
+from pilot_models.lti import closed_loop_unstable_poles, continuous_response, pole_counts
 
 COOPER_HARPER_BY_LEVEL = {1: (1.0, 3.5), 2: (3.5, 6.5), 3: (6.5, 9.0)}
 """Cooper–Harper rating range of each Level (NASA TN D-5153)."""
@@ -66,17 +66,7 @@ def _phase_deg(pitch: PitchTF, delay_s: float, omega: np.ndarray) -> np.ndarray:
 
 def _poles(pitch: PitchTF) -> tuple[int, int]:
     """(free integrators, right-half-plane poles) of a transfer function."""
-    poles = np.asarray(_system(pitch).poles, dtype=complex)
-    tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
-    return int(np.sum(np.abs(poles) < tiny)), int(np.sum((poles.real > tiny) & (np.abs(poles) >= tiny)))
-
-
-def _closed_loop_unstable_poles(open_loop: np.ndarray, integrators: int, unstable_open: int) -> int:
-    """Nyquist: right-half-plane poles of L/(1+L) from L(jω) on a grid from ε (where the integrators
-    dominate) to where |L| ≪ 1: Z = P − (2Δ − kπ)/2π, Δ the change of arg(1+L) along the grid, P the
-    open loop's unstable poles, k its integrators (the indentation around s = 0 turns arg L by −kπ)."""
-    delta = float(np.diff(np.unwrap(np.angle(1 + open_loop))).sum())
-    return round(unstable_open - (2 * delta - integrators * np.pi) / (2 * np.pi))
+    return pole_counts(_system(pitch).poles)
 
 
 def _interp_extrapolated(x: float, points: tuple[tuple[float, float], ...]) -> float:
@@ -159,7 +149,7 @@ def neal_smith(pitch: PitchTF, delay_s: float = 0.0, bandwidth_rad_s: float = 3.
         if not 0 < excess < np.pi / 2:
             return None
         open_loop = np.sin(excess) / abs(shape[at_bw]) * shape
-        if abs(open_loop[-1]) > 0.5 or _closed_loop_unstable_poles(open_loop, integrators, unstable):
+        if abs(open_loop[-1]) > 0.5 or closed_loop_unstable_poles(open_loop, integrators, unstable):
             return None
         return float(np.sin(excess) / abs(shape[at_bw])), open_loop / (1 + open_loop)
 

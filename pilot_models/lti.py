@@ -91,3 +91,20 @@ def continuous_response(
         return np.full(s.shape, d)
     eye = np.eye(ss.A.shape[0])
     return np.array([(ss.C @ np.linalg.solve(sk * eye - ss.A, ss.B))[0, 0] + d for sk in s])
+
+
+def pole_counts(poles: np.ndarray) -> tuple[int, int]:
+    """(free integrators, right-half-plane poles) among ``poles`` (1/s); |p| below 1e-9 of the largest
+    (or of 1) counts as an integrator."""
+    poles = np.asarray(poles, dtype=complex)
+    tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
+    return int(np.sum(np.abs(poles) < tiny)), int(np.sum((poles.real > tiny) & (np.abs(poles) >= tiny)))
+
+
+def closed_loop_unstable_poles(open_loop: np.ndarray, integrators: int, unstable_open: int) -> int:
+    """Nyquist: right-half-plane poles of L/(1+L) from L(jω) on an increasing grid from ε (where the
+    integrators dominate) to where |L| ≪ 1, delays included exactly: Z = P − (2Δ − kπ)/2π, Δ the change
+    of arg(1+L) along the grid, P the open loop's unstable poles, k its integrators (the indentation
+    around s = 0 turns arg L by −kπ)."""
+    delta = float(np.diff(np.unwrap(np.angle(1 + open_loop))).sum())
+    return round(unstable_open - (2 * delta - integrators * np.pi) / (2 * np.pi))

@@ -295,6 +295,9 @@ class StructuralPilot:
         return lag * g / (1 + g * self.feedback_gain / (1j * w + self.feedback_pole_rad_s))
 
 
+STRUCTURAL_MIN_PHASE_MARGIN_DEG = 15.0
+"""Least phase margin (deg) the structural model keeps: below it at the rule's ωc it lowers ωc (crossover
+regression, McRuer & Jex 1967 [recalled]); K, K/s and K/s² keep 22°, 22° and 47° at theirs."""
 HESS_CROSSOVER_RAD_S = 2.0
 """Crossover frequency (rad/s) the structural model aims at on K/s²: Hess's outer-loop crossover
 (REFERENCES.md [recalled]), inside the crossover law's 2–3.5 rad/s."""
@@ -313,7 +316,10 @@ def structural_model(
     feedback Kf/(s+a) with Kf < 0, cannot make it: through the delay the inner loop turns into 1 − G,
     which leads by ≈ 50° at ωc, and the identified τe on K falls to 0.13 s). ωc of K and K/s from
     ``CROSSOVER_RULES``; Ke then sets |Yp·Yc(jωc)| = 1. The effective delay and phase margin are not
-    set: they come out of τ0, the neuromuscular mode and the equalisation."""
+    set: they come out of τ0, the neuromuscular mode and the equalisation. On an element with more lag
+    than its class near crossover (an aircraft's θ/δe with its short period there) ωc comes down to where
+    the phase margin is ``STRUCTURAL_MIN_PHASE_MARGIN_DEG`` (the Navion's: 4 → 3.2 rad/s); without
+    that the loop was unstable (−193° at 4 rad/s)."""
     k = element.integrators
     omega_c = HESS_CROSSOVER_RAD_S if k == 2 else CROSSOVER_RULES[k][0]
     lag_s, zero, pole = {
@@ -322,8 +328,64 @@ def structural_model(
         2: (0.0, omega_c / 10, 1.75 * omega_c),
     }[k]
     unit = StructuralPilot(1.0, delay_s, pole - zero, zero, remnant_std=remnant_std, error_lag_s=lag_s)
+    w = np.logspace(np.log10(omega_c / 20), np.log10(omega_c), 400)
+    loop = unit.frequency_response(w) * element.frequency_response(w)
+    margin = 180 + np.degrees(np.unwrap(np.angle(loop)))
+    margin -= 360 * np.round((margin[0] - 90) / 360)  # the branch of −90° (an integrator) at ωc/20
+    if margin[-1] < STRUCTURAL_MIN_PHASE_MARGIN_DEG:
+        below = np.nonzero(margin < STRUCTURAL_MIN_PHASE_MARGIN_DEG)[0]
+        if not len(below) or below[0] == 0:
+            raise ValueError(
+                f"structural model: element {element.name} leaves no phase margin below {omega_c} rad/s"
+            )
+        i = below[0]
+        frac = (margin[i - 1] - STRUCTURAL_MIN_PHASE_MARGIN_DEG) / (margin[i - 1] - margin[i])
+        omega_c = float(np.exp(np.log(w[i - 1]) + frac * np.log(w[i] / w[i - 1])))
     h = unit.frequency_response(np.array([omega_c]))[0] * element.frequency_response(np.array([omega_c]))[0]
-    return dataclasses.replace(unit, error_gain=float(1 / abs(h)))
+    pilot = dataclasses.replace(unit, error_gain=float(1 / abs(h)))
+    _check_structural_loop(pilot, element, omega_c)
+    return pilot
+
+
+def _check_structural_loop(pilot: StructuralPilot, element: ControlledElement, omega_c: float) -> None:
+    """ValueError if the structural pilot's loop on ``element`` is unstable: its rule fits the element's
+    class near crossover, and an aircraft whose response changes class below crossover (the F-16's θ/δe:
+    K/s below its short period, K/s² above) can defeat it. The test is exact for what ``step`` flies: the
+    closed loop's one-step map (pilot delay line, filters and element at the element's time step, built
+    column by column from the step functions themselves) must have its eigenvalues inside the unit circle,
+    leaving out the element's own modes the loop does not touch (a full airframe's position and heading,
+    say: eigenvalues shared with the element alone)."""
+    dt = element.dt_s
+    quiet = dataclasses.replace(pilot, remnant_std=0.0)
+    probe = quiet.initial_state(dt)
+    sizes = [
+        element.initial_state().size,
+        probe.x_lag.size,
+        probe.delay.buffer.size,
+        probe.x_nm.size,
+        probe.x_pf.size,
+    ]
+    cuts = np.cumsum(sizes)[:-1]
+
+    def one_step(vector: np.ndarray) -> np.ndarray:
+        el_state, x_lag, buffer, x_nm, x_pf = np.split(vector, cuts)
+        state = quiet.initial_state(dt)
+        state.x_lag, state.x_nm, state.x_pf = x_lag, x_nm, x_pf
+        state.delay = _DelayLine(buffer.copy())
+        u = quiet.step(state, -element.output(el_state), dt)
+        el_state = element.step(el_state, u)
+        line = np.roll(state.delay.buffer, -state.delay.index)
+        return np.concatenate([el_state, state.x_lag, line, state.x_nm, state.x_pf])
+
+    n = int(sum(sizes))
+    closed = np.column_stack([one_step(e) for e in np.eye(n)])
+    untouched = np.append(np.linalg.eigvals(element.discrete.a), 0.0)  # the element's last-input state: 0
+    roots = [v for v in np.linalg.eigvals(closed) if np.min(np.abs(untouched - v)) > 1e-7]
+    if roots and max(abs(v) for v in roots) > 1 + 1e-9:
+        raise ValueError(
+            f"structural model: its rule for a {('K', 'K/s', 'K/s²')[element.integrators]} element gives an "
+            f"unstable loop on {element.name} (crossover {omega_c:.2f} rad/s)"
+        )
 
 
 # --- Kleinman–Baron–Levison optimal-control model ------------------------------------------------------

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pilot_models import elements, forcing, identification, synthetic, tracking
+from tests.pilot_models import navion
 
 DT = 0.01
 T_S = 40.96
@@ -89,6 +90,32 @@ def test_structural_model_reproduces_the_crossover_law(element) -> None:
     assert w_lo <= figures.omega_c_rad_s <= w_hi
     assert t_lo <= figures.tau_e_s <= t_hi
     assert figures.phase_margin_deg > 10.0
+
+
+def test_structural_model_lowers_its_crossover_on_an_aircraft_with_more_lag() -> None:
+    """θ/δe of the Navion's short period is K/s-like but has −193° at the rule's 4 rad/s with the model's
+    delay and neuromuscular mode: the model comes down to 15° of phase margin (3.2 rad/s) and its loop is
+    stable (it diverged before); identified: ωc below 4 rad/s, a positive phase margin."""
+    element = elements.from_lti(navion.GOOD, DT)
+    run = tracking.run_compensatory(
+        synthetic.structural_model(element, 0.02), element, None, DISTURBANCE, seed=3
+    )
+    figures = identification.crossover(_identify(run).open_loop)
+    assert 2.5 < figures.omega_c_rad_s < 3.8
+    assert figures.phase_margin_deg > 5.0
+    assert np.max(np.abs(run.output)) < 10 * np.std(run.disturbance)
+
+
+def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:
+    """The F-16's short-term θ/δe (``flightloop hq f16 --json``, rounded): K/s below its short period
+    (2.5 rad/s, ζ 0.45), K/s² in the crossover band; the K/s² lead then leaves |Yp·Yc| above 1 again at
+    4 rad/s with −175° of phase, an unstable loop, so the model refuses it by name."""
+    f16 = elements.from_lti(
+        ([205.0, 367.4, 162.4], [1.0, 23.46, 74.37, 178.38, 126.47, 0.0]), DT, "F-16 θ/δe"
+    )
+    assert f16.integrators == 2
+    with pytest.raises(ValueError, match="unstable loop on F-16"):
+        synthetic.structural_model(f16)
 
 
 def test_optimal_control_model_closes_a_stable_loop_with_its_design_lag() -> None:
