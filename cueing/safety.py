@@ -53,11 +53,14 @@ end. Smooth, in-limit commands therefore pass through unchanged (the output is t
 after a step or a limit the leg closes on the target at the jerk limit and lands on it without
 overshoot. Bounds that bind are found by regula falsi inside the (C1)–(C2) interval, always keeping the
 feasible end, so the guarantees do not depend on its precision. Only the stroke end of the leg's own
-half is checked: by (S2) the other cannot bind.
+half is checked: by (S2) the other cannot bind. Two exact shortcuts keep the usual step cheap: (C3) is
+not evaluated while L' + D(V, A) cannot reach the end (D is monotone), nor the landing check for legs
+on their in-limit target track (their relative motion is zero).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -112,6 +115,8 @@ class StepLimits:
     high_m: float
     plan_steps: Array
     """k·δ for k = 1..M, M steps enough for any brake plan from |a| ≤ A to reach its constant part."""
+    max_excursion_m: float = math.inf
+    """D(V, A): no state inside (C1) and (C2) has a longer brake-plan excursion (D is monotone)."""
 
     def ramp_speed(self, x: Array) -> Array:
         """E(x), m/s: speed still gained while acceleration x ramps down to 0 at δ per step."""
@@ -215,14 +220,16 @@ class SafetyStage:
         delta = self.braking_fraction * jerk * dt_s
         low, high = self._stroke()
         steps = math.ceil((accel + braking) / delta) + 1
-        limits = StepLimits(
+        plan = StepLimits(
             dt_s, speed, accel, jerk, braking, delta, low, high, delta * np.arange(1.0, steps + 1.0)
         )
         a, two = np.array([accel]), np.array([max(accel, 2.0 * delta)])
+        longest = float(plan.excursion(np.array([speed]), a)[0])
+        limits = dataclasses.replace(plan, max_excursion_m=longest)
         checks = {
             "S1a": accel * dt_s + float(limits.ramp_speed(a)[0]) - speed,
             "S1b": 2.0 * delta * dt_s + float(limits.ramp_speed(two)[0]) - speed,
-            "S2": float(limits.excursion(np.array([speed]), a)[0]) + speed * dt_s - 0.5 * (high - low),
+            "S2": longest + speed * dt_s - 0.5 * (high - low),
         }
         failed = [name for name, excess in checks.items() if excess > 0.0]
         if failed:
@@ -251,8 +258,19 @@ class SafetyStage:
             np.minimum(accel + lim.jerk_mps3 * h, lim.acceleration_mps2),
             lim.largest_acceleration(lim.speed_mps - speed),
         )
-        wanted = self._tracking(lim, length, speed, target, target_speed, target_accel, lo, hi)
-        new_accel = np.clip(wanted, lo, hi)
+        # a leg on its target's in-limit track lands on it with zero relative motion: nothing to check
+        on_track = np.all(
+            (np.abs(length - state.target_leg_length_m) <= 1e-12)
+            & (np.abs(speed - state.target_leg_speed_mps) <= 1e-12)
+            & (np.abs(target_speed) <= lim.speed_mps)
+            & (np.abs(target_accel) <= lim.acceleration_mps2)
+        )
+        deadbeat = ((target - length) / h - speed) / h
+        if on_track:
+            new_accel = np.clip(deadbeat, lo, hi)
+        else:
+            approach = (target, target_speed, target_accel)
+            new_accel = self._tracking(lim, length, speed, approach, np.clip(deadbeat, lo, hi), lo, hi)
 
         # (C3): the stroke's look-ahead on the leg's own half of the stroke (the other half cannot bind)
         side = np.where(length >= 0.5 * (lim.low_m + lim.high_m), 1.0, -1.0)
@@ -262,7 +280,9 @@ class SafetyStage:
             v = speed + x * h
             return side * (length + v * h - end) + lim.excursion(side * v, side * x)
 
-        new_accel = _back_off(past_the_end, new_accel, np.where(side > 0.0, lo, hi))
+        reach = side * (length + (speed + new_accel * h) * h - end) + lim.max_excursion_m
+        if np.any(reach > 0.0):  # only near an end of the stroke can (C3) bind
+            new_accel = _back_off(past_the_end, new_accel, np.where(side > 0.0, lo, hi))
         new_speed = speed + new_accel * h
         new_length = length + new_speed * h
         if state.mode == RUNNING and np.max(np.abs(new_length - target)) > 1e-9:
@@ -290,15 +310,15 @@ class SafetyStage:
         lim: StepLimits,
         length: Array,
         speed: Array,
-        target: Array,
-        target_speed: Array,
-        target_accel: Array,
+        approach: tuple[Array, Array, Array],
+        deadbeat: Array,
         lo: Array,
         hi: Array,
     ) -> Array:
-        """The acceleration toward the target: dead-beat unless the leg could then not stop on it."""
+        """The acceleration toward the target (its length, speed and acceleration in ``approach``): the
+        ``deadbeat`` one unless the leg could then not stop on the target."""
         h = lim.dt_s
-        deadbeat = np.clip(((target - length) / h - speed) / h, lo, hi)
+        target, target_speed, target_accel = approach
         moving = np.clip(target_speed, -lim.speed_mps, lim.speed_mps)
         turning = np.clip(target_accel, -lim.acceleration_mps2, lim.acceleration_mps2)
         side = np.where(target >= length, 1.0, -1.0)  # the direction of approach

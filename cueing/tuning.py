@@ -136,12 +136,14 @@ DEG = float(np.radians(1.0))
 KNOBS: dict[str, tuple[Knob, ...]] = {
     "classical": (
         Knob("f_scale_xy", "specific_force_scale", (0, 1), 0.1, 1.0),
-        Knob("f_scale_z", "specific_force_scale", (2,), 0.1, 1.0),
-        Knob("hp_omega_xy_radps", "translational_omega_radps", (0, 1), 0.3, 6.0),
-        Knob("hp_omega_z_radps", "translational_omega_radps", (2,), 0.3, 6.0),
-        Knob("w_scale_roll_pitch", "angular_rate_scale", (0, 1), 0.1, 1.0),
-        Knob("w_scale_yaw", "angular_rate_scale", (2,), 0.1, 1.0),
-        Knob("hp_omega_rot_radps", "rotational_omega_radps", (0, 1, 2), 0.03, 3.0),
+        Knob("f_scale_z", "specific_force_scale", (2,), 0.02, 1.0),
+        Knob("hp_omega_xy_radps", "translational_omega_radps", (0, 1), 0.3, 10.0),
+        Knob("hp_omega_z_radps", "translational_omega_radps", (2,), 0.1, 10.0),
+        Knob("w_scale_roll", "angular_rate_scale", (0,), 0.02, 1.0),
+        Knob("w_scale_pitch", "angular_rate_scale", (1,), 0.02, 1.0),
+        Knob("w_scale_yaw", "angular_rate_scale", (2,), 0.02, 1.0),
+        Knob("hp_omega_roll_pitch_radps", "rotational_omega_radps", (0, 1), 0.03, 3.0),
+        Knob("hp_omega_yaw_radps", "rotational_omega_radps", (2,), 0.03, 3.0),
         Knob("tilt_omega_radps", "tilt_omega_radps", None, 0.5, 10.0),
         Knob("tilt_rate_limit_radps", "tilt_rate_limit_radps", None, 1.0 * DEG, 5.0 * DEG),
     ),
@@ -156,9 +158,9 @@ KNOBS: dict[str, tuple[Knob, ...]] = {
         Knob("input_bandwidth_radps", "input_bandwidth_radps", None, 0.1, 10.0),
     ),
 }
-"""The tunable parameters per algorithm and their search ranges (classical: within the REFERENCES
-ranges of Reid & Nahon; the tilt rate at most 5 deg/s, above the ≈ 3 deg/s threshold only by what the
-perceived-error cost accepts)."""
+"""The tunable parameters per algorithm and their search ranges (classical: about the REFERENCES'
+typical values, Reid & Nahon's high-pass ωn ≈ 1–2.5 rad/s and tilt rate ≈ 3 deg/s, but wider, so that
+the search shows where the perceived-error optimum lies; the tilt rate at most 5 deg/s)."""
 ALGORITHMS: dict[str, tuple[type, Callable[[Any], WashoutAlgorithm]]] = {
     "classical": (ClassicalParameters, ClassicalWashout),
     "optimal": (OptimalParameters, OptimalWashout),

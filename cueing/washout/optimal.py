@@ -32,18 +32,26 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class OptimalParameters:
-    """LQ weights (same in every channel) and the design bandwidth of the aircraft input, SI units."""
+    """LQ weights (same in every channel) and the design bandwidth of the aircraft input, SI units.
 
-    perceived_force_weight: float = 1.0
+    The defaults are tuned (``flightloop cueing tune --algorithm optimal --budget 100``, Moog preset,
+    60 Hz, the standard manoeuvre set): perceived-error cost 5.003 threshold units against 5.380 for
+    the first hand-set weights (1, 10, 6, 2, 1, 0.05, 0.5, 1.0 in field order), take-off roll 1.685
+    (3.024), pitch doublet 8.576 (8.592), coordinated turn 5.495 (5.554), turbulence 4.260 (4.351).
+    A slow input model (0.11 rad/s) and light velocity and angle weights let the sustained surge be
+    cued by tilt for longer.
+    """
+
+    perceived_force_weight: float = 0.9
     """Qe on perceived specific-force error, per (m/s²)²."""
-    perceived_rate_weight: float = 10.0
+    perceived_rate_weight: float = 16.0
     """Qe on perceived angular-rate error, per (rad/s)²."""
-    position_weight: float = 6.0
-    velocity_weight: float = 2.0
-    angle_weight: float = 1.0
-    acceleration_weight: float = 0.05
-    rate_weight: float = 0.5
-    input_bandwidth_radps: float = 1.0
+    position_weight: float = 8.6
+    velocity_weight: float = 0.1
+    angle_weight: float = 0.1
+    acceleration_weight: float = 0.018
+    rate_weight: float = 4.2
+    input_bandwidth_radps: float = 0.11
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
