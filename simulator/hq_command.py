@@ -296,7 +296,11 @@ def neal_smith_svg(p: Prediction, label: str) -> str:
     parts += [f.label(0, -12, "Level 1"), f.label(45, 5, "Level 2"), f.label(40, 16, "Level 3")]
     ns = p.neal_smith
     if isinstance(ns, str):
-        parts.append(f.label(-35, 18, f"{label}: {ns}", COLOURS[0]))
+        parts.append(
+            f.label(
+                -35, 18, f"{label}: no lead/lag meets −90°, ≤ 3 dB droop and stability: Level 3", COLOURS[0]
+            )
+        )
     else:
         parts += f.point(ns.compensation_deg, ns.resonant_peak_db, f"{label}: Level {ns.level}")
     return document(_W, _H, parts, f"Neal–Smith, ωBW = {p.ns_bandwidth_rad_s:g} rad/s, pilot delay 0.3 s")
