@@ -91,9 +91,10 @@ class Flight:
         return airframe.AirMotion.from_gust(wind, gust)
 
     def advance(self, x: State, controls: Controls, air: airframe.AirMotion) -> tuple[State, str]:
-        """``(next state, "")`` after one tick, or ``(x, reason)`` when the step would leave the
-        airframe non-finite or crashed (the sim then holds it there: frozen)."""
-        x_next = self.step(self.model, x, controls, self.dt_s, air)
+        """``(next state, "")`` after one tick under ``controls`` (wheel brakes included), or
+        ``(x, reason)`` when the step would leave the airframe non-finite or crashed (the sim then holds
+        it there: frozen)."""
+        x_next = self.step(self.model, x, controls, self.dt_s, air, controls.brake)
         if not airframe.is_finite(x_next):
             return x, "airframe state became non-finite; holding the last finite state"
         if reason := crash_reason(self.gear, x, x_next, self.dt_s):

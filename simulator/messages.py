@@ -47,6 +47,7 @@ class Controls(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     aileron_rad: float
     rudder_rad: float
     throttle: Annotated[float, msgspec.Meta(ge=0.0, le=1.0, description="power lever, 0..1")]
+    brake: Annotated[float, msgspec.Meta(ge=0.0, le=1.0, description="wheel brakes, 0..1")] = 0.0
 
 
 class State(Message, frozen=True):
@@ -92,7 +93,8 @@ class PilotInput(Message, frozen=True):
 
     Normalised deflections add to the trim: +1 stick_pitch is full aft stick (nose up), +1 stick_roll
     is full right stick (roll right), +1 pedal is full right pedal (nose right). ``throttle`` is the
-    absolute power lever position; ``None`` keeps the trim throttle. ``t_ns`` is the sender's clock.
+    absolute power lever position; ``None`` keeps the trim throttle; ``brake`` the wheel brakes. ``t_ns``
+    is the sender's clock.
     """
 
     stick_pitch: Normalised = 0.0
@@ -100,6 +102,8 @@ class PilotInput(Message, frozen=True):
     pedal: Normalised = 0.0
     throttle: UnitInterval | None = None
     source: Annotated[str, msgspec.Meta(max_length=64)] = "unknown"
+    brake: UnitInterval = 0.0
+    """Wheel brakes (toe brakes, both wheels), 0 released .. 1 full."""
 
 
 class LoopStats(Message, frozen=True):

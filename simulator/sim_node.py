@@ -156,6 +156,7 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
 
     Aft stick (+stick_pitch) gives trailing-edge-up elevator (negative), right stick negative aileron,
     right pedal negative rudder; full deflection is the surface limit. The airframe clamps the sum.
+    The wheel brakes are the pilot's as they are.
     """
     if pilot is None:
         return trim
@@ -164,6 +165,7 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
         aileron_rad=trim.aileron_rad - pilot.stick_roll * model.aileron_max_rad,
         rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_max_rad,
         throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
+        brake=pilot.brake,
     )
 
 

@@ -242,3 +242,27 @@ def test_sim_node_freezes_a_crash_with_an_event(session: zenoh.Session) -> None:
     assert len(frozen) == 1
     assert frozen[0].text.startswith("crash:")
     assert "sink rate" in frozen[0].text or "struck the ground" in frozen[0].text
+
+
+def test_wheel_brakes_from_the_pilot_hold_the_c172_against_power() -> None:
+    """The pilot's brakes reach the wheels: on the C172's take-off scenario at 60 % power for 5 s the
+    aircraft rolls 10.9 m with the brakes off and 0.10 m on full brakes, through the sim's own Flight
+    (controls_from_pilot, Flight.advance). Not zero: the tyres' friction grows with slip (full at
+    ``V_SLIP_MPS``), so a held aircraft creeps at the slip speed where the braking friction balances the
+    thrust, ~2 cm/s here; a static-friction (stiction) state would hold it still."""
+    from simulator.flight import Flight
+    from simulator.scenario import load_scenario
+    from simulator.sim_node import controls_from_pilot
+
+    flight = Flight(load_scenario("c172-takeoff").config)
+    travelled = {}
+    for brake in (0.0, 1.0):
+        pilot = messages.PilotInput(t_ns=0, seq=0, throttle=0.6, brake=brake)
+        controls = controls_from_pilot(flight.model, flight.trim.controls, pilot)
+        assert controls.brake == brake
+        x = x0 = flight.initial_state()
+        for tick in range(round(5.0 / flight.dt_s)):
+            x, frozen = flight.advance(x, controls, flight.air(tick * flight.dt_s, x, 0.0))
+            assert not frozen
+        travelled[brake] = math.dist(x0[:2], x[:2])
+    assert travelled[0.0] > 5.0 and travelled[1.0] < 0.15, travelled
