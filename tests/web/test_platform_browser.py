@@ -4,12 +4,14 @@ with its own mesh, and the motion platform appears beside it and moves with the 
 The test is a pilot on the bus: a pull on the stick (a pitch-up pulse) loads the aircraft, the classical
 washout moves the platform, and the view's readouts change: the legs' stroke used (from the
 PlatformCommand it drew) and the lengths of the legs its scene holds (read back from the scene's line
-segments). Screenshots go to tests/artifacts/, to be looked at.
+segments). A platform driver (``flightloop platform``, simulated servos) that joins is drawn instead of
+the command while it publishes. Screenshots go to tests/artifacts/, to be looked at.
 """
 
 from __future__ import annotations
 
 import re
+import subprocess
 import time
 
 import numpy as np
@@ -18,7 +20,7 @@ from viewer_harness import ARTIFACTS, ViewerProcess, open_viewer, scene_pixels, 
 
 from simulator import bus, messages
 from simulator.messages import PilotInput
-from tests.helpers import free_port, wait_until
+from tests.helpers import FLIGHTLOOP, REPO, free_port, wait_until
 
 pytestmark = pytest.mark.browser
 RUN = "platformview"
@@ -74,6 +76,19 @@ def test_the_f16_mesh_and_the_platform_moving_with_the_cueing(page: object, endp
         assert wait_until(lambda: np.abs(strokes(page) - trim).max() > 20.0, 20), (trim, strokes(page))
         assert np.abs(legs_drawn_m(page) - trim_legs).max() > 0.03  # the scene's legs moved with it
         scene_pixels(page, ARTIFACTS / "platform_2_f16_pulled.png")
+
+        # A platform driver joins: the view draws what its (simulated) actuators achieve, and goes back
+        # to the sim's command when the driver stops.
+        driver = subprocess.Popen(
+            [*FLIGHTLOOP, "platform", "--bus", endpoint, "--run", RUN, "--udp", f"127.0.0.1:{free_port()}"],
+            cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        try:
+            assert wait_until(lambda: "achieved (simulated servos" in page.inner_text("body"), 30)  # type: ignore[attr-defined]
+        finally:
+            driver.terminate()
+            driver.wait(timeout=20)
+        assert wait_until(lambda: "commanded (classical" in page.inner_text("body"), 10)  # type: ignore[attr-defined]
     finally:
         session.close()
         code = stop_fly(process)
