@@ -55,6 +55,7 @@ import zenoh
 from cueing.platform import PlatformGeometry
 from simulator import bus
 from simulator.messages import CueingState, LoopStats, PlatformAchieved, PlatformCommand, State, decode
+from simulator.runway import Runway
 from web import backdrop, platform_view, scene
 from web.aeroplane_mesh import AircraftMesh, Part, aircraft_mesh, surface_rotation
 from web.cockpit import CockpitServer
@@ -260,12 +261,16 @@ class Viewer:
             fade_from="camera",
             shadow_opacity=0.0,
         )
-        # A runway at the NED origin, 800 m x 30 m along north, just above the ground to avoid z-fighting.
+        # The run's runway (simulator.runway.Runway's defaults: the one the sim's ILS approach flies; the
+        # bus does not carry a run's runway yet), just above the ground to avoid z-fighting.
+        runway = Runway()
+        along = np.array([math.cos(runway.heading_rad), math.sin(runway.heading_rad), 0.0])
         s.add_box(
             "/runway",
-            dimensions=(800.0, 30.0, 0.05),
+            dimensions=(runway.length_m, runway.width_m, 0.05),
             color=(70, 70, 75),
-            position=(0.0, 0.0, -0.05),
+            position=np.asarray(runway.threshold_ned_m) + 0.5 * runway.length_m * along + (0.0, 0.0, -0.05),
+            wxyz=scene.quaternion_from_euler(0.0, 0.0, runway.heading_rad),
             cast_shadow=False,
         )
         self.backdrop = s.add_frame("/backdrop", show_axes=False)
