@@ -41,6 +41,7 @@ AIRCRAFT_CLASSES: dict[str, tuple[Kind, float, bool]] = {
     "navion": ("light_single", 8.38, False),  # Ryan Navion: length 27 ft 6 in, low wing
     "c172": ("light_single", 8.28, True),  # Cessna 172 (172P): length 27 ft 2 in, high wing
     "f16": ("jet_fighter", 15.06, False),  # F-16A/C: length 49 ft 5 in (USAF fact sheet)
+    "f16_checkcase": ("jet_fighter", 15.06, False),  # the same F-16 with NASA's check-case surfaces
 }
 """Library aircraft key -> (mesh class, overall length m, high wing). Lengths are the types' published
 figures (manufacturer / USAF data), not in the aircraft files, which describe aerodynamics."""

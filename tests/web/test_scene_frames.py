@@ -57,6 +57,13 @@ def test_each_library_aircraft_is_drawn_closed_at_its_own_size(key: str) -> None
         assert m.is_watertight and m.is_winding_consistent and m.volume > 0, part.name
 
 
+def test_every_library_aircraft_has_a_mesh_class() -> None:
+    from simulator.aircraft import available_aircraft
+
+    missing = set(available_aircraft()) - set(AIRCRAFT_CLASSES)
+    assert not missing, f"add {sorted(missing)} to web.aeroplane_mesh.AIRCRAFT_CLASSES (class, length)"
+
+
 def test_the_f16_is_a_jet_and_the_light_singles_have_propellers() -> None:
     names = {key: {p.name for p in aircraft_mesh(key)[0].parts} for key in AIRCRAFT_CLASSES}
     assert "propeller" in names["navion"] and "propeller" in names["c172"]
