@@ -145,7 +145,7 @@ KNOBS: dict[str, tuple[Knob, ...]] = {
         Knob("hp_omega_roll_pitch_radps", "rotational_omega_radps", (0, 1), 0.03, 3.0),
         Knob("hp_omega_yaw_radps", "rotational_omega_radps", (2,), 0.03, 3.0),
         Knob("tilt_omega_radps", "tilt_omega_radps", None, 0.5, 10.0),
-        Knob("tilt_rate_limit_radps", "tilt_rate_limit_radps", None, 1.0 * DEG, 5.0 * DEG),
+        Knob("tilt_rate_limit_radps", "tilt_rate_limit_radps", None, 1.0 * DEG, 3.0 * DEG),
     ),
     "optimal": (
         Knob("perceived_force_weight", "perceived_force_weight", None, 0.05, 20.0),
@@ -160,7 +160,8 @@ KNOBS: dict[str, tuple[Knob, ...]] = {
 }
 """The tunable parameters per algorithm and their search ranges (classical: about the REFERENCES'
 typical values, Reid & Nahon's high-pass ωn ≈ 1–2.5 rad/s and tilt rate ≈ 3 deg/s, but wider, so that
-the search shows where the perceived-error optimum lies; the tilt rate at most 5 deg/s)."""
+the search shows where the perceived-error optimum lies; the tilt rate at most the ≈ 3 deg/s perception
+threshold: above it the cost's mean prefers faster tilt, worse than no motion in turbulence)."""
 ALGORITHMS: dict[str, tuple[type, Callable[[Any], WashoutAlgorithm]]] = {
     "classical": (ClassicalParameters, ClassicalWashout),
     "optimal": (OptimalParameters, OptimalWashout),

@@ -12,7 +12,8 @@ Channels, per the project's REFERENCES:
 * rotational: the scaled body rates through a second-order high-pass, integrated (body rates are
   taken as Euler rates: a small-angle simplification), plus the tilt.
 
-All parameters are data (:class:`ClassicalParameters`); defaults are inside the REFERENCES ranges.
+All parameters are data (:class:`ClassicalParameters`); the defaults are tuned against the perceived-error
+metric (see there), several outside the REFERENCES' typical ranges.
 """
 
 from __future__ import annotations
@@ -43,18 +44,30 @@ def _vector(value: ArrayLike) -> Array:
 
 @dataclass(frozen=True)
 class ClassicalParameters:
-    """Classical-washout parameters; 3-vectors are per body axis (x, y, z) or (roll, pitch, yaw)."""
+    """Classical-washout parameters; 3-vectors are per body axis (x, y, z) or (roll, pitch, yaw).
 
-    specific_force_scale: Array = field(default_factory=lambda: _vector([0.5, 0.5, 0.5]))
+    The scales, high-pass frequencies and tilt low-pass are tuned (``flightloop cueing tune``, Moog
+    preset, 60 Hz, the standard manoeuvre set, two rounds of 150 and 130 evaluations), the tilt-rate
+    limit held at the ≈ 3 deg/s perception threshold. Perceived-error cost (threshold units) 5.20
+    against 5.86 for the untuned values (scales 0.5, high-pass 2 / 2 / 2.5 and 1 rad/s, tilt 5 rad/s):
+    take-off roll 2.24 (3.65), pitch doublet 8.47 (9.56), coordinated turn 5.64 (5.80), turbulence
+    4.45 (4.42); no motion costs 6.62, 9.55, 5.67, 4.47, so every manoeuvre now beats it. Little roll
+    (a rolled platform tilts gravity into a false lateral cue in a coordinated turn), strong pitch,
+    a yaw channel that hardly washes out (0.048 rad/s), a stiff surge/sway high-pass (6 rad/s) with a
+    fast tilt, and almost no heave. The free optimum (5.06) tilts at 5 deg/s and is worse than no
+    motion in turbulence.
+    """
+
+    specific_force_scale: Array = field(default_factory=lambda: _vector([0.89, 0.89, 0.089]))
     specific_force_limit_mps2: Array = field(default_factory=lambda: _vector([3.0, 3.0, 3.0]))
-    translational_omega_radps: Array = field(default_factory=lambda: _vector([2.0, 2.0, 2.5]))
+    translational_omega_radps: Array = field(default_factory=lambda: _vector([6.0, 6.0, 0.25]))
     translational_zeta: Array = field(default_factory=lambda: _vector([1.0, 1.0, 1.0]))
     translational_break_radps: Array = field(default_factory=lambda: _vector([0.2, 0.2, 0.2]))
-    tilt_omega_radps: float = 5.0
+    tilt_omega_radps: float = 8.6
     tilt_zeta: float = 1.0
     tilt_rate_limit_radps: float = float(np.radians(3.0))
-    angular_rate_scale: Array = field(default_factory=lambda: _vector([0.5, 0.5, 0.5]))
-    rotational_omega_radps: Array = field(default_factory=lambda: _vector([1.0, 1.0, 1.0]))
+    angular_rate_scale: Array = field(default_factory=lambda: _vector([0.07, 0.58, 0.14]))
+    rotational_omega_radps: Array = field(default_factory=lambda: _vector([1.16, 1.16, 0.048]))
     rotational_zeta: Array = field(default_factory=lambda: _vector([1.0, 1.0, 1.0]))
 
     def __post_init__(self) -> None:

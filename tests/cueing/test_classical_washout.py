@@ -41,7 +41,8 @@ def test_sustained_surge_gives_onset_washout_and_rate_limited_tilt() -> None:
     target = np.arcsin(scaled / GRAVITY_MPS2)
     assert pitch[-1] == pytest.approx(target, rel=1e-3)
     time_to_90pct = t[np.argmax(pitch >= 0.9 * target)] - 1.0
-    assert time_to_90pct >= 0.9 * target / params.tilt_rate_limit_radps
+    # at the rate limit from the step the surge starts (the tilt moves on that step: one step earlier)
+    assert time_to_90pct >= 0.9 * target / params.tilt_rate_limit_radps - DT_S
     # the other axes stay still
     assert np.abs([c.attitude_rad[0] for c in commands]).max() < 1e-12
     assert np.abs([c.position_m[1] for c in commands]).max() < 1e-12
