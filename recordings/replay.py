@@ -135,8 +135,9 @@ class Player:
             index = min(self._index, len(self.recorded.log_times_ns) - 1)
             t_s = (self.recorded.log_times_ns[index] - self._t0) * 1e-9
             return CommandReply(
-                ok=True, t_s=t_s, speed=self._speed, paused=self._paused, finished=self._finished
-            )
+                ok=True, t_s=t_s, speed=self._speed, paused=self._paused, finished=self._finished,
+                end_s=self._end_s,
+            )  # fmt: skip
 
     def pause(self) -> CommandReply:
         with self._lock:

@@ -314,6 +314,8 @@ class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     speed: float | None = None
     paused: bool | None = None
     finished: bool | None = None
+    end_s: float | None = None
+    """A replay: the time of the recording's last message, s from its first (the timeline's end)."""
     algorithm: str | None = None
     """The cueing algorithm in use after the command (the sim with a motion platform)."""
     autopilot: AutopilotStatus | None = None

@@ -140,6 +140,7 @@ def test_replay_answers_run_control_commands(endpoint: str, session, flight) -> 
         )
         status = _command(session, "ctl", "status")
         assert status.ok and status.paused and status.t_s == 0.0 and status.speed == 1.0
+        assert status.end_s == pytest.approx(3.0, abs=0.01)  # the 3 s flight: the timeline's end
         seek = _command(session, "ctl", "seek", b'{"t_s": 2.5}')
         assert seek.ok and seek.t_s == pytest.approx(2.5)
         bad = _command(session, "ctl", "seek", b'{"t_s": 99}')

@@ -149,6 +149,8 @@ def test_the_page_plays_pauses_speeds_and_seeks_a_replay(
         assert wait_until(lambda: page.is_visible("#replay"), 30)  # type: ignore[attr-defined]
         assert page.inner_text("#run_node") == "replay (paused)"  # type: ignore[attr-defined]
         assert page.inner_text("#replay_play") == "play"  # type: ignore[attr-defined]
+        # paused at 0 s, the timeline already spans the whole log: the replay says where it ends
+        assert wait_until(lambda: float(page.get_attribute("#timeline", "max")) > 4.5)  # type: ignore[attr-defined]
 
         page.select_option("#replay_speed", "2")  # type: ignore[attr-defined]
         assert wait_until(lambda: "speed: ok" in reply_text(page) and "×2" in reply_text(page)), reply_text(

@@ -76,7 +76,7 @@ let commandId = 0;
 let statusPending = false;
 let node = null;          // null: nobody answered yet; "sim" or "replay"
 let nodePaused = false;
-let timelineEnd = 0;      // the latest run time seen, s (the replay does not say how long the log is)
+let timelineEnd = 0;      // the timeline's end, s: the replay's end_s, else the latest run time seen
 let scrubbing = false;
 
 function sendCommand(command, request = null) {
@@ -121,6 +121,7 @@ function onReply(reply) {
   if (reply.finished !== undefined || reply.speed !== undefined) node = "replay";
   else if (reply.command === "status" || node === null) node = node || "sim";
   if (reply.paused !== undefined) nodePaused = reply.paused;
+  if (reply.end_s !== undefined) timelineEnd = reply.end_s;
   if (reply.t_s !== undefined) {
     timelineEnd = Math.max(timelineEnd, reply.t_s);
     el("run_t").textContent = `${fmt(reply.t_s, 2)} s`;
@@ -132,7 +133,7 @@ function onReply(reply) {
   if (node === "replay" && !scrubbing && reply.t_s !== undefined) {
     el("timeline").max = String(Math.max(timelineEnd, 1));
     el("timeline").value = String(reply.t_s);
-    el("timeline_t").textContent = `${fmt(reply.t_s, 2)} s`;
+    el("timeline_t").textContent = `${fmt(reply.t_s, 2)} / ${fmt(timelineEnd, 2)} s`;
   }
 }
 
