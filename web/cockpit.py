@@ -9,7 +9,7 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
 * The page sends the devices' **raw** axes, ``{"raw": {"t_ns", "seq", "pitch", "roll", "pedal",
-  "throttle", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input mapping
+  "throttle", "brake", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input mapping
   (:class:`InputMapping`: dead zone, expo and trim per axis, :mod:`pilot_models.input_mapping`) into a
   :class:`~simulator.messages.PilotInput` and publishes it on ``flightloop/<run>/pilot``. The page's
   trim buttons send ``{"trim": {"axis", "direction"}}``, its settings ``{"mapping": {"axis",
@@ -96,6 +96,8 @@ class RawInput(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     pedal: Normalised = 0.0
     throttle: UnitInterval | None = None
     source: Annotated[str, msgspec.Meta(max_length=64)] = "browser"
+    brake: UnitInterval = 0.0
+    """Wheel brakes, 0..1 (passed on as they are)."""
 
 
 Axis = Literal["pitch", "roll", "pedal"]
@@ -134,7 +136,9 @@ class InputMapping:
             _FIELD[axis]: axis_to_control(self.axes[axis], getattr(raw, axis), self.trims[axis])
             for axis in AXES
         }
-        return PilotInput(t_ns=raw.t_ns, seq=raw.seq, throttle=raw.throttle, source=raw.source, **controls)
+        return PilotInput(
+            t_ns=raw.t_ns, seq=raw.seq, throttle=raw.throttle, source=raw.source, brake=raw.brake, **controls
+        )
 
     def trim(self, press: TrimPress) -> None:
         """Move an axis's trim by its ``trim_step``, within its ``trim_limit``."""

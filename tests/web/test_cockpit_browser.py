@@ -51,6 +51,12 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
         page.screenshot(path=str(ARTIFACTS / f"cockpit_view_{view}_2_pulling.png"))  # type: ignore[attr-defined]
         page.keyboard.up("ArrowDown")  # type: ignore[attr-defined]
         assert wait_until(lambda: abs(watch.state.controls.elevator_rad - trim.elevator_rad) < 1e-9)
+        # B holds the wheel brakes: the sim applies them, the page shows it, and releases them after.
+        page.keyboard.down("KeyB")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.state.controls.brake == 1.0)
+        assert wait_until(lambda: shown(page, "brake_applied") == 1.0)
+        page.keyboard.up("KeyB")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.state.controls.brake == 0.0)
         assert wait_until(lambda: watch.inputs[-1][0] - watch.inputs[0][0] > 2.0)  # 2 s of keyboard frames
         arrivals = [t for t, _ in watch.inputs]
         rate_hz = (len(arrivals) - 1) / (arrivals[-1] - arrivals[0])

@@ -157,7 +157,7 @@ el("timeline").onchange = () => { scrubbing = false; sendCommand("seek", { t_s: 
 
 const keys = new Set();
 const axes = { pitch: 0, roll: 0, pedal: 0 };
-const AXIS_KEYS = ["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "KeyZ", "KeyX"];
+const AXIS_KEYS = ["ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "PageUp", "PageDown", "KeyZ", "KeyX", "KeyB"];
 const TRIM_REPEAT_MS = 250; // a held trim button trims again this often
 let throttle = null;  // null: the sim keeps its trim throttle until the pilot moves the throttle
 let inputSeq = 0;
@@ -238,6 +238,7 @@ function readInputs(dt, now) {
   axes.pedal = keyAxis("KeyZ", "KeyX", axes.pedal, dt);
   let throttleDelta = ((keys.has("PageUp") ? 1 : 0) - (keys.has("PageDown") ? 1 : 0)) * THROTTLE_RATE * dt;
   let pitch = axes.pitch, roll = axes.roll, pedal = axes.pedal;
+  let brake = keys.has("KeyB") ? 1 : 0;  // wheel brakes while B (or the left shoulder button) is held
   // Silent until the pilot first touches a control; from then on the page flies the aircraft.
   let source = keys.size || inputSource !== "none" ? "keyboard" : "none";
   const pad = gamepad();
@@ -247,11 +248,12 @@ function readInputs(dt, now) {
     pitch += pad.axes[1] || 0;
     pedal += pad.axes[2] || 0;
     throttleDelta += (buttonValue(pad, 7) - buttonValue(pad, 6)) * THROTTLE_RATE * dt;
+    brake = Math.max(brake, buttonValue(pad, 4));
     padButtons(pad, now);
     source = "gamepad";
   }
   if (throttleDelta !== 0) throttle = clamp((throttle === null ? appliedThrottle() : throttle) + throttleDelta, 0, 1);
-  return { pitch: clamp(pitch, -1, 1), roll: clamp(roll, -1, 1), pedal: clamp(pedal, -1, 1), source };
+  return { pitch: clamp(pitch, -1, 1), roll: clamp(roll, -1, 1), pedal: clamp(pedal, -1, 1), brake, source };
 }
 
 // Polled at twice the send rate and sent when a period is due, so timer jitter costs no frames.
@@ -273,6 +275,7 @@ setInterval(() => {
       roll: input.roll,
       pedal: input.pedal,
       throttle: throttle,
+      brake: input.brake,
       source: `browser-${inputSource}`,
     },
   });
@@ -285,6 +288,7 @@ setInterval(() => {
   el("raw_roll").textContent = fmt(input.roll, 2);
   el("raw_pedal").textContent = fmt(input.pedal, 2);
   el("raw_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
+  el("raw_brake").textContent = fmt(input.brake, 2);
 }, 500 / INPUT_HZ);
 
 function onPilotSent(input) {  // the PilotInput the cockpit server published: what the sim is sent
@@ -292,6 +296,7 @@ function onPilotSent(input) {  // the PilotInput the cockpit server published: w
   el("sent_roll").textContent = fmt(input.stick_roll, 3);
   el("sent_pedal").textContent = fmt(input.pedal, 3);
   el("sent_throttle").textContent = input.throttle === null ? "trim" : fmt(input.throttle, 2);
+  el("sent_brake").textContent = fmt(input.brake, 2);
 }
 
 const MAPPED_AXES = ["pitch", "roll", "pedal"];
@@ -472,6 +477,7 @@ function updateReadouts(s, d) {
   el("aileron_deg").textContent = `${fmt(s.controls.aileron_rad * DEG, 2)}°`;
   el("rudder_deg").textContent = `${fmt(s.controls.rudder_rad * DEG, 2)}°`;
   el("throttle").textContent = fmt(s.controls.throttle, 2);
+  el("brake_applied").textContent = fmt(s.controls.brake, 2);
   if (loop) {
     el("loop_rate").textContent = `${fmt(loop.rate_hz, 0)} Hz (${loop.mode})`;
     el("loop_step").textContent = `${fmt(loop.step_mean_us, 0)} / ${fmt(loop.step_max_us, 0)} µs`;
