@@ -9,7 +9,8 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
 * The page sends the devices' **raw** axes, ``{"raw": {"t_ns", "seq", "pitch", "roll", "pedal",
-  "throttle", "brake", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input mapping
+  "throttle", "brake", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input
+  mapping
   (:class:`InputMapping`: dead zone, expo and trim per axis, :mod:`pilot_models.input_mapping`) into a
   :class:`~simulator.messages.PilotInput` and publishes it on ``flightloop/<run>/pilot``. The page's
   trim buttons send ``{"trim": {"axis", "direction"}}``, its settings ``{"mapping": {"axis",
