@@ -8,7 +8,9 @@
 ``flightloop log``      inspect, export and recover recordings
 ``flightloop trim``     trim an aircraft; ``flightloop modes``: linearise, modes, transfer functions
 ``flightloop platform`` the motion-platform driver node
-``flightloop cueing``   motion-cueing experiments (``cueing compare``)
+``flightloop design``   design our autopilots from the linearisation (``--law flightloop|lqr|ndi``)
+``flightloop hq``       handling-qualities criteria at a trim, with charts (``--plot DIR``)
+``flightloop cueing``   motion-cueing experiments (``cueing compare``, ``cueing tune``)
 
 Options are SI (m, m/s, Hz, s). A bad option or input ends with a one-line error and exit code 2,
 never a traceback (set FLIGHTLOOP_DEBUG=1 to see one).
@@ -257,7 +259,7 @@ TOOLS = {
     "trim": ("simulator.trim_command", "trim an aircraft (level, climb, turn, sideslip, pull-up, ground)"),
     "modes": ("simulator.modes_command", "linearise about a trim: modes, derivatives, transfer functions"),
     "design": ("simulator.design_command", "design the autopilot from the linearisation: gains and margins"),
-    "cueing": ("simulator.cueing_command", "motion cueing: compare washout algorithms on a flight"),
+    "cueing": ("simulator.cueing_command", "motion cueing: compare and tune washout algorithms"),
     "hq": ("simulator.hq_command", "handling qualities at a trim: Neal–Smith, bandwidth, Smith–Geddes"),
 }
 """Commands that are not nodes (no bus options); same module convention as NODES."""
