@@ -11,10 +11,12 @@ import pytest
 import zenoh
 
 from simulator import bus, messages
+from simulator.aircraft import load_aircraft
 from simulator.autopilot.law import AutopilotError
 from simulator.messages import AutopilotRequest, AutopilotStatus, Event, PilotInput, State
 from simulator.sim_node import SimConfig, SimNode
-from tests.helpers import wait_until
+from simulator.trim import trim_straight_level
+from tests.helpers import fly_and_collect, wait_until
 
 RUN = "autopilot"
 
@@ -89,32 +91,19 @@ def test_an_unknown_law_is_a_clear_error(session: zenoh.Session) -> None:
 
 
 def test_configured_requests_fly_from_the_first_tick_with_status_at_2_hz(session: zenoh.Session) -> None:
-    statuses: list[AutopilotStatus] = []
-    states: list[State] = []
-
-    def on_sample(sample: zenoh.Sample) -> None:
-        topic = str(sample.key_expr).rsplit("/", 1)[-1]
-        if topic == "autopilot":
-            statuses.append(messages.decode(sample.payload.to_bytes(), AutopilotStatus))
-        elif topic == "state":
-            states.append(messages.decode(sample.payload.to_bytes(), State))
-
-    subscriber = session.declare_subscriber(bus.key("configured", "**"), on_sample)
     climb = AutopilotRequest(engage=("vertical_speed", "cas_hold"), targets={"vertical_speed_mps": 2.0})
     config = SimConfig(run="configured", rate_hz=100.0, mode="fast", duration_s=10.0, autopilot=(climb,))
-    node = SimNode(config, session)
-    try:
-        node.run(threading.Event())
-    finally:
-        node.close()
-        subscriber.undeclare()
-    assert wait_until(lambda: len(states) == 1000)
+    _summary, got = fly_and_collect(session, config, {"state": State, "autopilot": AutopilotStatus})
+    states, statuses = got["state"], got["autopilot"]
+    assert len(states) == 1000
     assert statuses[0].t_ns == 0 and statuses[0].reason == "configuration"
     assert statuses[0].engaged == ("vertical_speed", "cas_hold")
     assert 20 <= len(statuses) <= 24  # 2 Hz over 10 s, and the engagement
     climb_rate = -np.array([s.v_ned_mps[2] for s in states])
     assert abs(climb_rate[-100:].mean() - 2.0) < 0.1  # climbing at the selected 2 m/s
-    jump = abs(states[0].controls.elevator_rad - node.trim.controls.elevator_rad)
+    jump = abs(
+        states[0].controls.elevator_rad - trim_straight_level(load_aircraft("navion")).controls.elevator_rad
+    )
     assert jump < 1e-3  # engaged where the aircraft was; the new target's pitch command is rate limited
 
 

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import threading
 
 import pytest
 import zenoh
 
-from simulator import airframe, bus, messages
+from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.autopilot import simulate
 from simulator.autopilot.f16_checks import MANOEUVRES, Manoeuvre, fly, step_figures, verification_trim
@@ -32,7 +31,7 @@ from simulator.rigid_body import euler_to_quat
 from simulator.runway import Runway
 from simulator.sim_node import SimConfig, SimNode, state_message
 from simulator.turbulence import KT_MPS
-from tests.helpers import wait_until
+from tests.helpers import fly_and_collect
 
 F16 = load_aircraft("f16")
 MODEL = load_aircraft("f16_checkcase")
@@ -387,17 +386,6 @@ def test_the_sim_flies_it_from_its_registry(session: zenoh.Session) -> None:
     engaged at the start, +100 ft at 5 s; 20 s in, the State is within 1 ft of it (measured 0.4 ft)
     and the status names the law. The Stevens & Lewis F-16 is refused when the law is built."""
     run = "f16-reference"
-    states: list[State] = []
-    statuses: list[AutopilotStatus] = []
-
-    def on_sample(sample: zenoh.Sample) -> None:
-        topic = str(sample.key_expr).rsplit("/", 1)[-1]
-        if topic == "state":
-            states.append(messages.decode(sample.payload.to_bytes(), State))
-        elif topic == "autopilot":
-            statuses.append(messages.decode(sample.payload.to_bytes(), AutopilotStatus))
-
-    subscriber = session.declare_subscriber(bus.key(run, "**"), on_sample)
     h0 = TRIM.state[2] * -1.0
     config = SimConfig(
         run=run, aircraft="f16_checkcase", rate_hz=100.0, mode="fast", duration_s=20.0,
@@ -405,13 +393,8 @@ def test_the_sim_flies_it_from_its_registry(session: zenoh.Session) -> None:
         autopilot=(AutopilotRequest(engage=("autopilot",)),),
         autopilot_schedule=((5.0, AutopilotRequest(targets={"altitude_m": h0 + 100.0 * FT})),),
     )  # fmt: skip
-    node = SimNode(config, session)
-    try:
-        summary = node.run(threading.Event())
-    finally:
-        node.close()
-    assert wait_until(lambda: len(states) >= summary.ticks)
-    subscriber.undeclare()
+    _summary, got = fly_and_collect(session, config, {"state": State, "autopilot": AutopilotStatus})
+    states, statuses = got["state"], got["autopilot"]
     assert abs(states[-1].h_msl_m - (h0 + 100.0 * FT)) < 1.0 * FT
     assert statuses and all(s.law == NAME for s in statuses)
     assert ("sas", "autopilot") == statuses[-1].engaged

@@ -5,23 +5,21 @@ effectiveness error, moderate turbulence, surface limits, requests; and in the s
 from __future__ import annotations
 
 import math
-import threading
 from functools import cache
 
 import numpy as np
 import pytest
 import zenoh
 
-from simulator import bus, messages
 from simulator.aircraft import load_aircraft
 from simulator.autopilot import ndi
 from simulator.autopilot.law import AutopilotError
 from simulator.autopilot.simulate import Flight, fly
 from simulator.linearise import linearise
 from simulator.messages import AutopilotRequest, AutopilotStatus, State
-from simulator.sim_node import SimConfig, SimNode, state_message
+from simulator.sim_node import SimConfig, state_message
 from simulator.trim import trim_straight_level
-from tests.helpers import wait_until
+from tests.helpers import fly_and_collect
 
 AIRCRAFT = ("navion", "c172", "f16")
 DT = 0.01
@@ -177,29 +175,13 @@ def test_the_sim_flies_it_from_the_stage_registry(session: zenoh.Session) -> Non
     ``attitude`` engaged at the start, 30° of bank asked at 1 s; 8 s in, the State is within 0.5° of
     it and the autopilot status names the law."""
     run = "ndi-in-the-sim"
-    states: list[State] = []
-    statuses: list[AutopilotStatus] = []
-
-    def on_sample(sample: zenoh.Sample) -> None:
-        topic = str(sample.key_expr).rsplit("/", 1)[-1]
-        if topic == "state":
-            states.append(messages.decode(sample.payload.to_bytes(), State))
-        elif topic == "autopilot":
-            statuses.append(messages.decode(sample.payload.to_bytes(), AutopilotStatus))
-
-    subscriber = session.declare_subscriber(bus.key(run, "**"), on_sample)
     config = SimConfig(
         run=run, aircraft="navion", rate_hz=100.0, mode="fast", duration_s=8.0, autopilot_law="ndi",
         autopilot=(AutopilotRequest(engage=("attitude",)),),
         autopilot_schedule=((1.0, AutopilotRequest(targets={"bank_rad": BANK_STEP_RAD})),),
     )  # fmt: skip
-    node = SimNode(config, session)
-    try:
-        summary = node.run(threading.Event())
-    finally:
-        node.close()
-    assert wait_until(lambda: len(states) >= summary.ticks)
-    subscriber.undeclare()
+    _summary, got = fly_and_collect(session, config, {"state": State, "autopilot": AutopilotStatus})
+    states, statuses = got["state"], got["autopilot"]
     assert abs(states[-1].euler_rad[0] - BANK_STEP_RAD) < math.radians(0.5)
     assert abs(states[-1].beta_rad) < math.radians(0.5)
     assert statuses and all(s.law == "ndi" for s in statuses)
