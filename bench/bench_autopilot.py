@@ -30,7 +30,7 @@ from simulator.aircraft import available_aircraft, load_aircraft
 from simulator.atmosphere import calibrated_airspeed_mps, isa
 from simulator.autopilot.design import design_gains
 from simulator.autopilot.flightloop_law import FlightloopLaw
-from simulator.autopilot.simulate import Flight, fly
+from simulator.autopilot.simulate import Flight, StepChecks, fly
 from simulator.messages import AutopilotRequest
 from simulator.runway import Runway
 from simulator.sim_node import state_message
@@ -56,23 +56,11 @@ def _fly(aircraft: str, rate_hz: float, turbulence: str | None, seed: int) -> tu
     result = trim_straight_level(model)
     dt = 1.0 / rate_hz
     law = FlightloopLaw(model, result, dt, Runway())
-    targets: dict[str, float] = {}
-
-    def event(tick, state, law) -> None:
-        if tick == 0:
-            law.request(AutopilotRequest(engage=("altitude_hold", "heading_hold", "cas_hold")), state)
-            targets.update(law.targets())
-        elif tick == round(STEP_S / dt):
-            law.request(AutopilotRequest(targets={"altitude_m": targets["altitude_m"] + 100 * FT}), state)
-        elif tick == round(HEADING_S / dt):
-            law.request(AutopilotRequest(targets={"heading_rad": math.radians(15.0)}), state)
-        elif tick == round(CAS_S / dt):
-            law.request(AutopilotRequest(targets={"cas_mps": targets["cas_mps"] - 5 * KT}), state)
-
+    steps = StepChecks(dt, STEP_S, HEADING_S, CAS_S)
     flight = fly(
-        model, result.state, law, result.controls, dt, END_S, event, turbulence=turbulence, seed=seed
+        model, result.state, law, result.controls, dt, END_S, steps, turbulence=turbulence, seed=seed
     )
-    return flight, targets
+    return flight, steps.targets
 
 
 def _figures(flight: Flight, targets: dict) -> dict[str, float]:

@@ -10,18 +10,47 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from simulator import airframe
 from simulator.aircraft import AircraftModel
 from simulator.autopilot.law import ControlLaw
-from simulator.messages import Controls, State
+from simulator.messages import AutopilotRequest, Controls, State
 from simulator.turbulence import Turbulence, TurbulenceConfig
 
 Event = Callable[[int, State, ControlLaw], None]
 """Called before the law's update at every tick: (tick, state, law); it may ``law.request(...)``."""
+
+FT_M = 0.3048
+KT_MPS = 1852.0 / 3600.0
+
+
+@dataclass
+class StepChecks:
+    """Issue 5's step checks as an :data:`Event`: at tick 0 engage ``altitude_hold``, ``heading_hold``
+    and ``cas_hold`` at the present values (kept in ``targets``, SI), then +100 ft at ``altitude_at_s``,
+    a heading of 15° at ``heading_at_s`` and −5 kt at ``cas_at_s`` (s); ticks of ``dt_s``."""
+
+    dt_s: float
+    altitude_at_s: float
+    heading_at_s: float
+    cas_at_s: float
+    targets: dict[str, float] = field(default_factory=dict)
+
+    def __call__(self, tick: int, state: State, law: ControlLaw) -> None:
+        if tick == 0:
+            law.request(AutopilotRequest(engage=("altitude_hold", "heading_hold", "cas_hold")), state)
+            self.targets.update(law.targets())
+        elif tick == round(self.altitude_at_s / self.dt_s):
+            law.request(
+                AutopilotRequest(targets={"altitude_m": self.targets["altitude_m"] + 100.0 * FT_M}), state
+            )
+        elif tick == round(self.heading_at_s / self.dt_s):
+            law.request(AutopilotRequest(targets={"heading_rad": math.radians(15.0)}), state)
+        elif tick == round(self.cas_at_s / self.dt_s):
+            law.request(AutopilotRequest(targets={"cas_mps": self.targets["cas_mps"] - 5.0 * KT_MPS}), state)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from simulator.atmosphere import calibrated_airspeed_mps, isa
 from simulator.autopilot.design import Block, ClosedLoop, Plant, StateSpace, design, margins
 from simulator.autopilot.flightloop_law import BANK_LIMIT_DEFAULT_RAD, FlightloopLaw
 from simulator.autopilot.law import AutopilotError
-from simulator.autopilot.simulate import Flight, fly
+from simulator.autopilot.simulate import Flight, StepChecks, fly
 from simulator.messages import AutopilotRequest
 from simulator.runway import Runway
 from simulator.sim_node import state_message
@@ -80,21 +80,9 @@ def _flight(aircraft: str, turbulence: str | None) -> tuple[Flight, dict[str, fl
     result = trim_straight_level(model)
     dt = 1.0 / RATE_HZ[aircraft]
     law = FlightloopLaw(model, result, dt, Runway())
-    targets: dict[str, float] = {}
-
-    def event(tick, state, law) -> None:
-        if tick == 0:
-            law.request(AutopilotRequest(engage=("altitude_hold", "heading_hold", "cas_hold")), state)
-            targets.update(law.targets())
-        elif tick == round(ALT_STEP_AT_S / dt):
-            law.request(AutopilotRequest(targets={"altitude_m": targets["altitude_m"] + 100.0 * FT}), state)
-        elif tick == round(HEADING_AT_S / dt):
-            law.request(AutopilotRequest(targets={"heading_rad": math.radians(15.0)}), state)
-        elif tick == round(CAS_AT_S / dt):
-            law.request(AutopilotRequest(targets={"cas_mps": targets["cas_mps"] - 5.0 * KT}), state)
-
-    flight = fly(model, result.state, law, result.controls, dt, END_S, event, turbulence=turbulence, seed=3)
-    return flight, targets
+    steps = StepChecks(dt, ALT_STEP_AT_S, HEADING_AT_S, CAS_AT_S)
+    flight = fly(model, result.state, law, result.controls, dt, END_S, steps, turbulence=turbulence, seed=3)
+    return flight, steps.targets
 
 
 def _cas(flight: Flight) -> np.ndarray:
