@@ -12,6 +12,10 @@ function advances both::
 by the sim, +stick_pitch is aft stick) and a throttle change from trim (``None`` while no throttle input
 has started). Inputs on the same axis add; the sum is clipped to −1..1.
 
+A script may also hold :class:`Marker` entries: instants on the timeline, started by the same triggers,
+that the caller acts on (the sim engages an autopilot mode or starts a gust there; this library does not
+know what they mean). ``out.markers`` lists the markers whose time has come at this call, each once.
+
 Shapes (τ = time since the input started, A = amplitude, w = ``width_s``, T = ``duration_s``):
 
 * ``step``: A for τ ≥ 0 (held for T if given, else to the end of the run).
@@ -26,8 +30,9 @@ Shapes (τ = time since the input started, A = amplitude, w = ``width_s``, T = `
 Triggers (the first time the condition holds, plus ``delay_s``): ``time`` (sim time ≥ value, s),
 ``altitude_change_above`` / ``altitude_change_below`` (altitude minus the altitude at the start of the
 run, m), ``airspeed_above`` / ``airspeed_below`` (true airspeed, m/s), ``after`` (the named input of the
-script has ended, or the name is in ``Conditions.events``). Inputs are resolved in order each tick, so an
-input started by a later one starts one tick after its trigger fires.
+script has ended, the named marker has happened, or the name is in ``Conditions.events``). Inputs, then
+markers, are resolved in order each tick, so an entry started by a later one (or an input started by a
+marker) starts one tick after its trigger fires.
 
 The file format (TOML) that ``simulator.pilot_script`` loads is described in
 ``simulator/data/scripts/README.md``.
@@ -36,7 +41,7 @@ The file format (TOML) that ``simulator.pilot_script`` loads is described in
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Literal
 
 AXES = ("stick_pitch", "stick_roll", "pedal", "throttle")
@@ -142,11 +147,21 @@ class ControlInput:
 
 
 @dataclass(frozen=True)
+class Marker:
+    """An instant on the timeline for the caller to act on: it happens when its trigger fires (plus the
+    delay, s); it has no length, so an ``after`` trigger on its ``name`` fires when it happens."""
+
+    start: Trigger = field(default_factory=Trigger)
+    name: str = ""
+
+
+@dataclass(frozen=True)
 class Script:
-    """A scripted pilot: its inputs in file order, and a name for the logs."""
+    """A scripted pilot: its inputs and markers in file order, and a name for the logs."""
 
     inputs: tuple[ControlInput, ...]
     name: str = "script"
+    markers: tuple[Marker, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -161,24 +176,30 @@ class Conditions:
 
 @dataclass(frozen=True)
 class ScriptState:
-    """When each input of the script started (sim time, s), ``None`` while its trigger has not fired."""
+    """When each input (and marker) of the script started (sim time, s), ``None`` while its trigger has
+    not fired; which markers have happened (been reported in ``ScriptedInput.markers``)."""
 
     start_times_s: tuple[float | None, ...]
+    marker_times_s: tuple[float | None, ...] = ()
+    markers_done: tuple[bool, ...] = ()
 
 
 @dataclass(frozen=True)
 class ScriptedInput:
-    """The script's controls: normalised deflections added to trim, throttle change (None: untouched)."""
+    """The script's controls: normalised deflections added to trim, throttle change (None: untouched);
+    the indices (in ``Script.markers``) of the markers that happen at this call."""
 
     stick_pitch: float = 0.0
     stick_roll: float = 0.0
     pedal: float = 0.0
     throttle_delta: float | None = None
+    markers: tuple[int, ...] = ()
 
 
 def initial_state(script: Script) -> ScriptState:
-    """No input started yet."""
-    return ScriptState((None,) * len(script.inputs))
+    """No input started yet, no marker happened."""
+    count = len(script.markers)
+    return ScriptState((None,) * len(script.inputs), (None,) * count, (False,) * count)
 
 
 def _fired(trigger: Trigger, conditions: Conditions, ended: set[str]) -> bool:
@@ -194,6 +215,11 @@ def _fired(trigger: Trigger, conditions: Conditions, ended: set[str]) -> bool:
     }[kind]
 
 
+def _start_time(trigger: Trigger, t_s: float) -> float:
+    """When an entry whose trigger fires at ``t_s`` starts (time triggers at their value, plus delay)."""
+    return (float(trigger.value) if trigger.kind == "time" else t_s) + trigger.delay_s
+
+
 def _clip(value: float) -> float:
     return min(1.0, max(-1.0, value))
 
@@ -204,7 +230,8 @@ def scripted_input(
     """Fire the triggers that hold at ``conditions`` and return the new state and the controls at its time.
 
     An input whose trigger fires now starts at ``conditions.t_s + delay_s`` (time triggers at their
-    value + delay, so a time-triggered input does not depend on the tick it is noticed at).
+    value + delay, so a time-triggered input does not depend on the tick it is noticed at). A marker
+    happens at the first call whose time has reached its start (up to ``EDGE_TOLERANCE`` s of rounding).
     """
     t = conditions.t_s
     starts = list(state.start_times_s)
@@ -213,8 +240,7 @@ def scripted_input(
     throttle_active = False
     for i, item in enumerate(script.inputs):
         if starts[i] is None and _fired(item.start, conditions, ended):
-            base = float(item.start.value) if item.start.kind == "time" else t
-            starts[i] = base + item.start.delay_s
+            starts[i] = _start_time(item.start, t)
         start = starts[i]
         if start is None:
             continue
@@ -224,11 +250,24 @@ def scripted_input(
         if tau >= 0:
             totals[item.axis] += item.value(tau)
             throttle_active |= item.axis == "throttle"
+    marker_starts, done = list(state.marker_times_s), list(state.markers_done)
+    happening = []
+    for i, marker in enumerate(script.markers):
+        if marker_starts[i] is None and _fired(marker.start, conditions, ended):
+            marker_starts[i] = _start_time(marker.start, t)
+        start = marker_starts[i]
+        if start is not None and t + EDGE_TOLERANCE >= start:
+            if not done[i]:
+                done[i] = True
+                happening.append(i)
+            if marker.name:
+                ended.add(marker.name)
     out = ScriptedInput(
         _clip(totals["stick_pitch"]),
         _clip(totals["stick_roll"]),
         _clip(totals["pedal"]),
         totals["throttle"] if throttle_active else None,
+        tuple(happening),
     )
-    new_state = state if tuple(starts) == state.start_times_s else replace(state, start_times_s=tuple(starts))
-    return new_state, out
+    new = ScriptState(tuple(starts), tuple(marker_starts), tuple(done))
+    return (state if new == state else new), out

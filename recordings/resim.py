@@ -8,8 +8,8 @@ the State of the re-simulated airframe at that tick is built with the controls t
 applies) in the air's motion of the tick (wind and seeded turbulence, stepped in the same order), and
 compared with the logged one as encoded JSON bytes; resets in the log's events put the airframe back at
 its start, as the sim did. A fast-mode run with the same seed is identical bit for bit; the first
-difference is reported field by field. A run whose turbulence was switched live is refused (the switch
-is not replayed).
+difference is reported field by field. A run whose turbulence was switched live (by the ``turbulence``
+command or by its pilot script) or whose pilot script started a gust is refused (neither is replayed).
 """
 
 from __future__ import annotations
@@ -98,8 +98,13 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
         )
     if switched := [e for e in events if e.kind == "turbulence"]:
         raise RecordingError(
-            f"{name}: the turbulence was switched live at {switched[0].t_ns / 1e9:g} s; re-simulation does "
-            "not replay turbulence switches"
+            f"{name}: the turbulence was switched live (by a command or the pilot script) at "
+            f"{switched[0].t_ns / 1e9:g} s; re-simulation does not replay turbulence switches"
+        )
+    if gusts := [e for e in events if e.kind == "gust"]:
+        raise RecordingError(
+            f"{name}: the pilot script started a gust at {gusts[0].t_ns / 1e9:g} s; re-simulation does not "
+            "replay a script's gusts"
         )
     resets = {e.t_ns // info.dt_ns for e in events if e.kind == "reset"}
     model, origin = flight.model, flight.config.origin_lat_lon_deg

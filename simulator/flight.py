@@ -23,7 +23,7 @@ from simulator.rigid_body import rotate_ned_to_body
 from simulator.trim import TrimResult, trim_straight_level
 from simulator.turbulence import gust_to_body
 from simulator.turbulence_command import TurbulenceSwitch
-from simulator.wind import SteadyWind, WindField
+from simulator.wind import SteadyWind, WindComponent, WindField
 
 if TYPE_CHECKING:
     from simulator.sim_node import SimConfig
@@ -54,7 +54,8 @@ class Flight:
         self.trim: TrimResult = config.start or trim_straight_level(
             self.model, config.altitude_m, config.tas_mps
         )
-        self.wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
+        self.configured_wind = WindField((SteadyWind(tuple(config.wind_ned_mps)), *config.wind))
+        self.wind = self.configured_wind
         self.turbulence = TurbulenceSwitch(
             airframe.wingspan_m(self.model),
             self.dt_s,
@@ -64,18 +65,28 @@ class Flight:
         )
         self.gear = airframe.landing_gear(self.model)
 
+    def add_wind(self, component: WindComponent) -> None:
+        """Add ``component`` (a pilot script's gust, which starts at its own time) to the run's wind from
+        now on; :meth:`reset_wind` takes every addition away. A run without additions flies exactly the
+        configured wind (what re-simulation rebuilds)."""
+        self.wind = WindField((*self.wind.components, component))
+
+    def reset_wind(self) -> None:
+        """Back to the configured wind (a reset of the run)."""
+        self.wind = self.configured_wind
+
     def initial_state(self) -> State:
-        """The airframe state of tick 0 and of every reset: the start, with the mean wind of t = 0 added
-        to its body velocity when the start is relative to the air."""
+        """The airframe state of tick 0 and of every reset: the start, with the configured mean wind of
+        t = 0 added to its body velocity when the start is relative to the air."""
         x = self.trim.state
         if not self.config.start_air_relative:
             return x
-        wind_body = rotate_ned_to_body(x[6:10], self.wind.velocity_ned_mps(0.0, -x[2]))
+        wind_body = rotate_ned_to_body(x[6:10], self.configured_wind.velocity_ned_mps(0.0, -x[2]))
         return (*x[:3], *(a + b for a, b in zip(x[3:6], wind_body, strict=True)), *x[6:])
 
     def start_tas_mps(self, x: State, controls: Controls) -> float:
         """True airspeed (m/s) of the start ``x`` in the mean wind of t = 0 (no turbulence stepped)."""
-        air = airframe.AirMotion(self.wind.velocity_ned_mps(0.0, -x[2]))
+        air = airframe.AirMotion(self.configured_wind.velocity_ned_mps(0.0, -x[2]))
         return airframe.outputs(self.model, x, controls, air).tas_mps
 
     def air(self, t_s: float, x: State, tas_mps: float) -> airframe.AirMotion:

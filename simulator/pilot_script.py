@@ -1,4 +1,10 @@
-"""Load a pilot script (TOML): scripted inputs and an optional synthetic pilot, for ``fly --pilot``.
+"""Load a pilot script (TOML) for ``fly --pilot``: scripted inputs, actions and an optional synthetic pilot.
+
+Besides control inputs (``[[input]]``) a script holds actions on the same timeline, with the same
+triggers: autopilot requests (``[[autopilot]]``), turbulence changes (``[[turbulence]]``) and 1 − cos
+gusts (``[[gust]]``). Each action is a :class:`pilot_models.scripted.Marker` of the script, in the order
+of :attr:`PilotPlan.actions`; the sim applies it at the tick its marker happens
+(:mod:`simulator.pilot_source`).
 
 The format is described in ``simulator/data/scripts/README.md``, where the shipped scripts are; they
 can be named without their path or suffix (``--pilot 3-2-1-1``). Every error is a
@@ -15,7 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pilot_models.scripted import AXES, SHAPES, ControlInput, Script, Trigger
+from pilot_models.scripted import AXES, SHAPES, ControlInput, Marker, Script, Trigger
+from simulator.messages import AutopilotRequest, TurbulenceRequest
+from simulator.wind import OneMinusCosineGust
 
 SCRIPTS_DIR = Path(__file__).parent / "data" / "scripts"
 
@@ -32,6 +40,15 @@ TRIGGER_KEYS = {
 INPUT_NUMBERS = ("amplitude", "width_s", "duration_s", "omega_start_rad_s", "omega_end_rad_s", "delay_s")
 INPUT_LISTS = ("omegas_rad_s", "amplitudes", "phases_rad")
 INPUT_KEYS = {"name", "axis", "shape", *INPUT_NUMBERS, *INPUT_LISTS, *TRIGGER_KEYS}
+
+ACTION_KEYS = {
+    "autopilot": {"engage", "disengage", "targets"},
+    "turbulence": {"severity", "model"},
+    "gust": {"amplitude_ned_mps", "rise_s", "length_m", "hold"},
+}
+"""Action tables (``[[autopilot]]``, ...) and their own keys; each also takes ``name``, a trigger and
+``delay_s``."""
+TABLES = ("input", *ACTION_KEYS)
 
 PILOT_MODELS = ("crossover", "precision", "structural")
 """Pilot models that fly in the loop. Not the OCM: it builds its Kalman filter and LQR on the element's
@@ -65,12 +82,39 @@ class PilotTask:
 
 
 @dataclass(frozen=True)
+class ScriptGust:
+    """A ``[[gust]]``: a 1 − cos gust of ``amplitude_ned_mps`` (NED, m/s) rising over ``rise_s`` (s) or
+    over its length ``length_m`` (m) flown through at the airspeed when it starts; then held at the
+    amplitude (``hold``) or falling back to zero over as long again (:class:`OneMinusCosineGust`)."""
+
+    amplitude_ned_mps: tuple[float, float, float]
+    rise_s: float | None = None
+    length_m: float | None = None
+    hold: bool = True
+
+    def at(self, start_s: float, airspeed_mps: float) -> OneMinusCosineGust:
+        """The gust starting at sim time ``start_s`` (s), its length flown at ``airspeed_mps`` (m/s)."""
+        if self.rise_s is not None:
+            return OneMinusCosineGust(self.amplitude_ned_mps, start_s, self.rise_s, self.hold)
+        assert self.length_m is not None
+        return OneMinusCosineGust.from_length(
+            self.amplitude_ned_mps, self.length_m, airspeed_mps, start_s, self.hold
+        )
+
+
+Action = AutopilotRequest | TurbulenceRequest | ScriptGust
+"""What a script's marker does: an autopilot request, a turbulence change or a gust."""
+
+
+@dataclass(frozen=True)
 class PilotPlan:
-    """What a script file asks for: scripted inputs (possibly none) and an optional synthetic pilot."""
+    """What a script file asks for: scripted inputs and actions (possibly none) and an optional
+    synthetic pilot. ``actions[i]`` is what ``script.markers[i]`` does."""
 
     script: Script
     task: PilotTask | None
     path: Path
+    actions: tuple[Action, ...] = ()
 
 
 def shipped_scripts() -> list[str]:
@@ -155,6 +199,32 @@ class _Reader:
             raise self.fail(key, f"{value!r} is not one of {', '.join(options)}")
         return value
 
+    def vector(self, key: str) -> tuple[float, float, float]:
+        value = self.data.get(key)
+        if value is None:
+            raise self.fail(None, f"missing key {key!r} (three numbers)")
+        if not (
+            isinstance(value, list)
+            and len(value) == 3
+            and all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
+            )
+        ):
+            raise self.fail(key, f"must be a list of three finite numbers, not {value!r}")
+        return (float(value[0]), float(value[1]), float(value[2]))
+
+    def flag(self, key: str, default: bool) -> bool:
+        value = self.data.get(key, default)
+        if not isinstance(value, bool):
+            raise self.fail(key, f"must be true or false, not {value!r}")
+        return value
+
+    def name(self) -> str:
+        name = self.data.get("name", "")
+        if not isinstance(name, str):
+            raise self.fail("name", f"must be a string, not {name!r}")
+        return name
+
     def numbers(self, key: str) -> tuple[float, ...]:
         value = self.data.get(key, [])
         if not isinstance(value, list) or not all(
@@ -176,16 +246,15 @@ class _Reader:
         if key == "after":
             value = self.data[key]
             if value not in names:
-                raise self.fail(key, f"{value!r} names no input of this script (names: {sorted(names)})")
+                known = f"names: {sorted(names)}"
+                raise self.fail(key, f"{value!r} names no input or action of this script ({known})")
             return Trigger("after", value, delay)
         return Trigger(TRIGGER_KEYS[key], self.number(key), delay)
 
 
 def _control_input(reader: _Reader, names: set[str]) -> ControlInput:
     reader.check_keys(INPUT_KEYS)
-    name = reader.data.get("name", "")
-    if not isinstance(name, str):
-        raise reader.fail("name", f"must be a string, not {name!r}")
+    name = reader.name()
     axis = reader.choice("axis", AXES)
     shape = reader.choice("shape", SHAPES)
     amplitude = reader.number("amplitude")
@@ -204,6 +273,33 @@ def _control_input(reader: _Reader, names: set[str]) -> ControlInput:
         return ControlInput(axis, shape, amplitude, reader.trigger(names), name=name, **fields)
     except ValueError as error:
         raise reader.fail(None, str(error)) from None
+
+
+def _action(reader: _Reader, names: set[str]) -> tuple[Marker, Action]:
+    """The marker and action of an ``[[autopilot]]``, ``[[turbulence]]`` or ``[[gust]]`` table."""
+    table = reader.table
+    reader.check_keys(ACTION_KEYS[table] | {"name", "delay_s", *TRIGGER_KEYS})
+    marker = Marker(reader.trigger(names), reader.name())
+    if table == "autopilot":
+        from simulator.scenario import autopilot_request  # the scenario's conversion; it imports this module
+
+        if not any(key in reader.data for key in ACTION_KEYS["autopilot"]):
+            raise reader.fail(None, "asks for nothing: give engage, disengage or targets")
+        return marker, autopilot_request(reader.data, reader.fail)
+    if table == "turbulence":
+        from simulator.scenario import SEVERITIES, TURBULENCE_MODELS
+
+        severity = reader.choice("severity", SEVERITIES)
+        model = reader.choice("model", TURBULENCE_MODELS) if "model" in reader.data else None
+        return marker, TurbulenceRequest(severity, model)  # type: ignore[arg-type]
+    amplitude = reader.vector("amplitude_ned_mps")
+    given = [key for key in ("rise_s", "length_m") if key in reader.data]
+    if len(given) != 1:
+        problem = "give one of rise_s, length_m, not both" if given else "missing key 'rise_s' or 'length_m'"
+        raise reader.fail(given[-1] if given else None, f"{problem} (the gust's rise time or length)")
+    value = reader.number(given[0], positive=True)
+    lengths = {"rise_s": value} if given[0] == "rise_s" else {"length_m": value}
+    return marker, ScriptGust(amplitude, hold=reader.flag("hold", True), **lengths)
 
 
 def _pilot_task(reader: _Reader) -> PilotTask:
@@ -241,23 +337,41 @@ def load_pilot_script(name_or_path: str) -> PilotPlan:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise PilotScriptError(f"pilot script {path}: not valid TOML: {error}") from None
     locator = _Locator(text)
+    known = ("name", "description", *TABLES, "pilot")
     for key in data:
-        if key not in ("name", "description", "input", "pilot"):
+        if key not in known:
             raise PilotScriptError(
-                f"pilot script {path}: unknown top-level key {key!r} (known: name, description, input, pilot)"
+                f"pilot script {path}: unknown top-level key {key!r} (known: {', '.join(known)})"
             )
-    tables = data.get("input", [])
-    if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
-        raise PilotScriptError(f"pilot script {path}: 'input' must be an array of tables ([[input]])")
-    names = {t["name"] for t in tables if isinstance(t.get("name"), str) and t["name"]}
+    arrays = {table: data.get(table, []) for table in TABLES}
+    for table, entries in arrays.items():
+        if not isinstance(entries, list) or not all(isinstance(t, dict) for t in entries):
+            raise PilotScriptError(f"pilot script {path}: {table!r} must be an array of tables ([[{table}]])")
+    names = {
+        t["name"]
+        for entries in arrays.values()
+        for t in entries
+        if isinstance(t.get("name"), str) and t["name"]
+    }
     inputs = tuple(
-        _control_input(_Reader(path, locator, "input", i, table), names) for i, table in enumerate(tables)
+        _control_input(_Reader(path, locator, "input", i, table), names)
+        for i, table in enumerate(arrays["input"])
     )
+    actions = [
+        _action(_Reader(path, locator, kind, i, table), names)
+        for kind in ACTION_KEYS
+        for i, table in enumerate(arrays[kind])
+    ]
     task = None
     if "pilot" in data:
         if not isinstance(data["pilot"], dict):
             raise PilotScriptError(f"pilot script {path}: 'pilot' must be a table ([pilot])")
         task = _pilot_task(_Reader(path, locator, "pilot", None, data["pilot"]))
-    if not inputs and task is None:
-        raise PilotScriptError(f"pilot script {path}: no [[input]] and no [pilot] table: nothing to fly")
-    return PilotPlan(Script(inputs, str(data.get("name", path.stem))), task, path)
+    if not inputs and not actions and task is None:
+        raise PilotScriptError(
+            f"pilot script {path}: no [[input]], [[autopilot]], [[turbulence]], [[gust]] or [pilot]: "
+            "nothing to fly"
+        )
+    markers = tuple(marker for marker, _ in actions)
+    script = Script(inputs, str(data.get("name", path.stem)), markers)
+    return PilotPlan(script, task, path, tuple(action for _, action in actions))

@@ -6,7 +6,9 @@ on the previous tick (``None`` on the first tick: the trim). The scripted inputs
 (:func:`pilot_models.scripted.scripted_input`) and the synthetic pilots' sticks add on their axis; the
 sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1.
 Everything is a function of the tick and the states before it, so the same script and seed give the
-same run bit for bit.
+same run bit for bit. With the input come the script's actions (autopilot requests, turbulence changes,
+gusts: :data:`~simulator.pilot_script.Action`) whose trigger has fired by the tick, each once, for the
+sim to apply at that tick.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from dataclasses import replace
 from pilot_models import scripted
 from simulator.aircraft import AircraftModel
 from simulator.messages import PilotInput, State
-from simulator.pilot_script import PilotPlan, load_pilot_script
+from simulator.pilot_script import Action, PilotPlan, load_pilot_script
 from simulator.synthetic_pilot import ControlsFor, SyntheticPilot
 from simulator.trim import TrimResult
 
@@ -40,28 +42,35 @@ class ScriptedPilotSource:
         self.source_name = f"script:{plan.script.name}"[:64]
         self.reset()
 
-    def reset(self) -> None:
-        """Start the script's triggers and the synthetic pilot afresh (after a reset of the run)."""
+    def reset(self, start_s: float = 0.0) -> None:
+        """Start the script's timeline, its triggers and the synthetic pilot afresh at sim time
+        ``start_s`` (s; a reset of the run): the script's times count from there."""
+        self.start_s = start_s
         self.state = scripted.initial_state(self.plan.script)
         for pilot in self.synthetic:
             pilot.reset()
 
-    def pilot_input(self, t_s: float, last_state: State | None) -> PilotInput:
-        """The pilot input for the tick at sim time ``t_s`` (s), seeing ``last_state`` (previous tick's)."""
+    def pilot_input(self, t_s: float, last_state: State | None) -> tuple[PilotInput, tuple[Action, ...]]:
+        """The pilot input for the tick at sim time ``t_s`` (s), seeing ``last_state`` (previous tick's),
+        and the script's actions that happen at this tick (in file order: autopilot, turbulence, gust).
+        The script's own times (``at_s``, the ``[pilot]``'s) count from the last :meth:`reset`."""
+        t_script_s = t_s - self.start_s
         conditions = scripted.Conditions(
-            t_s,
+            t_script_s,
             0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
             0.0 if last_state is None else last_state.tas_mps,
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
         for pilot in self.synthetic:
-            sticks[pilot.axis] += pilot.stick(t_s, last_state)
+            sticks[pilot.axis] += pilot.stick(t_script_s, last_state)
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))
         clipped = {axis: min(1.0, max(-1.0, value)) for axis, value in sticks.items()}
-        return PilotInput(t_ns=round(t_s * 1e9), seq=0, throttle=throttle, source=self.source_name, **clipped)
+        t_ns, source = round(t_s * 1e9), self.source_name
+        pilot = PilotInput(t_ns=t_ns, seq=0, throttle=throttle, source=source, **clipped)
+        return pilot, tuple(self.plan.actions[i] for i in out.markers)
 
 
 def pilot_source(

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -486,29 +487,37 @@ def _wind(tables: list[_Table], tas_mps: float) -> tuple[WindComponent, ...]:
     return tuple(components)
 
 
+def autopilot_request(data: dict[str, Any], fail: Callable[[str | None, str], Exception]) -> AutopilotRequest:
+    """The :class:`AutopilotRequest` of a file's table (``engage``, ``disengage``, ``targets``; other keys
+    are the caller's): targets named ``*_deg`` are converted to the autopilot's ``*_rad``, the rest are
+    SI as the autopilot takes them. ``fail(key, problem)`` makes the error raised for a bad value (shared
+    by scenarios and pilot scripts, so both name their file and line)."""
+    targets = data.get("targets", {})
+    if not isinstance(targets, dict):
+        raise fail("targets", f"must be a table of target = value, not {targets!r}")
+    converted: dict[str, Any] = {}
+    for name, value in targets.items():
+        if isinstance(name, str) and name.endswith("_deg"):
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise fail("targets", f"{name}: must be a number, not {value!r}")
+            name, value = f"{name.removesuffix('_deg')}_rad", math.radians(value)
+        converted[name] = value
+    fields = {k: data[k] for k in ("engage", "disengage") if k in data}
+    try:
+        request = msgspec.convert({**fields, "targets": converted}, AutopilotRequest)
+    except msgspec.ValidationError as error:
+        raise fail(None, str(error)) from None
+    if any(not math.isfinite(v) for v in request.targets.values()):
+        raise fail("targets", f"targets must be finite, not {dict(request.targets)!r}")
+    return request
+
+
 def _autopilot(tables: list[_Table]) -> tuple[tuple[float, AutopilotRequest], ...]:
     requests = []
     for table in tables:
         table.check_keys({"engage", "disengage", "targets", "at_s"})
         at_s = table.number("at_s", 0.0, low=0.0, high=math.inf)
-        targets = table.data.get("targets", {})
-        if not isinstance(targets, dict):
-            raise table.fail("targets", f"must be a table of target = value, not {targets!r}")
-        converted: dict[str, Any] = {}
-        for name, value in targets.items():
-            if isinstance(name, str) and name.endswith("_deg"):
-                if isinstance(value, bool) or not isinstance(value, int | float):
-                    raise table.fail("targets", f"{name}: must be a number, not {value!r}")
-                name, value = f"{name.removesuffix('_deg')}_rad", math.radians(value)
-            converted[name] = value
-        fields = {k: table.data[k] for k in ("engage", "disengage") if k in table.data}
-        try:
-            request = msgspec.convert({**fields, "targets": converted}, AutopilotRequest)
-        except msgspec.ValidationError as error:
-            raise table.fail(None, str(error)) from None
-        if any(not math.isfinite(v) for v in request.targets.values()):
-            raise table.fail("targets", f"targets must be finite, not {dict(request.targets)!r}")
-        requests.append((at_s, request))
+        requests.append((at_s, autopilot_request(table.data, table.fail)))
     return tuple(requests)
 
 
@@ -664,6 +673,7 @@ __all__ = [
     "SCENARIOS_DIR",
     "Scenario",
     "ScenarioError",
+    "autopilot_request",
     "load_scenario",
     "parse_scenario",
     "resolve_scenario",

@@ -20,7 +20,12 @@ A pilot script (``SimConfig.pilot``, see :mod:`simulator.pilot_source`) is the p
 each tick its input is computed from the tick's sim time and the State published on the previous tick,
 inside the loop, so a fast run is the same bit for bit. Bus pilot input then takes over only while a
 human holds a stick or pedal axis beyond ``HUMAN_OVERRIDE_DEFLECTION`` (the script's input resumes, where
-its timeline has got to, when the human lets go).
+its timeline has got to, when the human lets go). The script's actions are applied at the tick their
+trigger fires, before the tick's air is computed: an autopilot request through the autopilot stage (a
+refusal is an ``autopilot_refused`` Event and the run goes on, as when a pilot's button press is refused),
+a turbulence change through the turbulence switch (seeded as the command's), a gust added to the run's
+wind (:meth:`simulator.flight.Flight.add_wind`, Event ``gust``). A reset restarts the script's timeline,
+takes its gusts away and puts back the configured turbulence if the script changed it.
 
 The run starts from ``SimConfig.start`` (a scenario's, :mod:`simulator.scenario`) or from a straight and
 level trim, and a ``reset`` command puts it back there. On the round Earth (``SimConfig.earth =
@@ -49,7 +54,18 @@ from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handl
 from simulator.earth import flat_earth_geodetic_deg
 from simulator.flight import Flight
 from simulator.loop import Pacer
-from simulator.messages import CommandReply, Controls, Event, LoopStats, PilotInput, RunInfo, State
+from simulator.messages import (
+    AutopilotRequest,
+    CommandReply,
+    Controls,
+    Event,
+    LoopStats,
+    PilotInput,
+    RunInfo,
+    State,
+    TurbulenceRequest,
+)
+from simulator.pilot_script import Action
 from simulator.runway import Runway
 from simulator.trim import TrimResult
 from simulator.wind import WindComponent
@@ -272,6 +288,7 @@ class SimNode:
             to_controls = partial(controls_from_pilot, self.model, self.trim.controls)
             dt_s, seed = self.dt_ns * 1e-9, config.seed
             self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
+        self._script_switched_turbulence = False
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
         self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
@@ -292,6 +309,10 @@ class SimNode:
         )  # fmt: skip
         self.autopilot.queue(config.autopilot, "configuration")  # builds the law (its design) now if any
         self.autopilot.schedule(config.autopilot_schedule)
+        if self.pilot_source is not None and any(
+            isinstance(action, AutopilotRequest) for action in self.pilot_source.plan.actions
+        ):
+            self.autopilot.build()  # designed now, not at the tick of the script's first request
         handlers = {
             **self.control.handlers(),
             "autopilot": self.autopilot.handle_request,
@@ -307,15 +328,44 @@ class SimNode:
         self._event_pub.put(messages.encode(event))
         self._event_seq += 1
 
-    def _pilot_input(self, tick: int, last_state: State | None) -> PilotInput | None:
+    def _pilot_input(self, tick: int, last_state: State | None, tas_mps: float) -> PilotInput | None:
         """The tick's pilot input: the script's, unless a human on the bus deflects an axis beyond
-        ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script."""
+        ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script. The script's
+        timeline runs on while a human flies, and its actions due at the tick are applied (module doc;
+        ``tas_mps``: the last tick's true airspeed, m/s, that a gust's length is flown at)."""
         human = self.inbox.latest
-        axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
-        deflection = max(map(abs, axes))
-        if self.pilot_source is None or deflection > HUMAN_OVERRIDE_DEFLECTION:
+        if self.pilot_source is None:
             return human
-        return self.pilot_source.pilot_input(tick * self.dt_ns * 1e-9, last_state)
+        t_s = tick * self.dt_ns * 1e-9
+        scripted, actions = self.pilot_source.pilot_input(t_s, last_state)
+        for action in actions:
+            self._apply_action(tick, t_s, action, tas_mps)
+        axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
+        return human if max(map(abs, axes)) > HUMAN_OVERRIDE_DEFLECTION else scripted
+
+    def _apply_action(self, tick: int, t_s: float, action: Action, tas_mps: float) -> None:
+        """Apply one of the script's actions at ``tick`` (sim time ``t_s``, s), before the tick's air."""
+        if isinstance(action, AutopilotRequest):
+            self.autopilot.queue((action,), "pilot script", refusal_ends_run=False)
+        elif isinstance(action, TurbulenceRequest):
+            self.turbulence.handler()(action)
+            self._switch_turbulence(tick)
+            self._script_switched_turbulence = True
+        else:
+            gust = action.at(t_s, tas_mps)
+            self.flight.add_wind(gust)
+            north, east, down = gust.amplitude_ned_mps
+            shape = "held" if gust.hold else "and back"
+            self._event(
+                tick,
+                "gust",
+                f"1 - cos gust ({north:g}, {east:g}, {down:g}) m/s NED over {gust.rise_s:.6g} s, {shape}",
+            )
+
+    def _switch_turbulence(self, tick: int) -> None:
+        """Swap in a requested turbulence generator at ``tick`` (seeded from the run's seed and the tick)."""
+        if (switched := self.turbulence.apply(tick)) is not None:
+            self._event(tick, "turbulence", switched)
 
     def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:
         figures = pacer.window_summary(tick)
@@ -384,17 +434,20 @@ class SimNode:
                 self.control.reset_requested = False
                 x, frozen_reason, self.inbox.latest, state = flight.initial_state(), "", None, None
                 if self.pilot_source is not None:
-                    self.pilot_source.reset()
+                    self.pilot_source.reset(tick * dt_s)
+                    self.flight.reset_wind()
+                if self._script_switched_turbulence:  # the timeline starts again in the configured air
+                    self._script_switched_turbulence = False
+                    self.turbulence.handler()(TurbulenceRequest(config.turbulence, config.turbulence_model))
                 self._event(tick, "reset", "airframe back at its start; pilot input forgotten")
                 self.autopilot.reset(tick)
                 self.autopilot.queue(config.autopilot, "configuration, after a reset")
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
-            if (switched := self.turbulence.apply(tick)) is not None:
-                self._event(tick, "turbulence", switched)
+            self._switch_turbulence(tick)
             pacer.begin(tick)
-            pilot_input = self._pilot_input(tick, state)
+            pilot_input = self._pilot_input(tick, state, tas_mps)
             controls = controls_from_pilot(model, trim_controls, pilot_input)
             air_start = time.perf_counter_ns()
             air = flight.air(tick * dt_s, x, tas_mps)

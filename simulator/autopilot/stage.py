@@ -153,13 +153,16 @@ class AutopilotStage:
 
     # -- the loop's thread -------------------------------------------------------------------------
 
-    def queue(self, requests: tuple[AutopilotRequest, ...], reason: str) -> None:
-        """Queue the run configuration's requests for the next tick (a refusal raises
-        :class:`AutopilotError` there, ending the run with the law's message)."""
+    def queue(
+        self, requests: tuple[AutopilotRequest, ...], reason: str, refusal_ends_run: bool = True
+    ) -> None:
+        """Queue requests for the next tick: the run configuration's (a refusal raises
+        :class:`AutopilotError` there, ending the run with the law's message) or, with
+        ``refusal_ends_run`` False, a pilot script's (a refusal is an ``autopilot_refused`` Event)."""
         if requests:
             self.build()
             with self._lock:
-                self._queue.extend(_Pending(r, reason, raise_error=True) for r in requests)
+                self._queue.extend(_Pending(r, reason, raise_error=refusal_ends_run) for r in requests)
 
     def schedule(self, requests: tuple[tuple[float, AutopilotRequest], ...]) -> None:
         """Requests to apply when sim time reaches their time (s), in order (a scenario's); a refusal

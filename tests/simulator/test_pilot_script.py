@@ -33,7 +33,7 @@ def test_every_shipped_script_loads() -> None:
     )
     for name in names:
         plan = load_pilot_script(name)
-        assert plan.script.inputs or plan.task is not None
+        assert plan.script.inputs or plan.actions or plan.task is not None
 
 
 GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
