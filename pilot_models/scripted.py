@@ -224,6 +224,20 @@ def _clip(value: float) -> float:
     return min(1.0, max(-1.0, value))
 
 
+def _ended(script: Script, state: ScriptState, t_s: float) -> set[str]:
+    """Names of the entries over at ``t_s`` by ``state``: inputs ended, markers happened (so an entry
+    started ``after`` a later one in the file sees it one call later, not never)."""
+    names = {
+        item.name
+        for item, start in zip(script.inputs, state.start_times_s, strict=True)
+        if item.name and start is not None and item.ended(t_s - start)
+    }
+    names.update(
+        m.name for m, done in zip(script.markers, state.markers_done, strict=True) if m.name and done
+    )
+    return names
+
+
 def scripted_input(
     script: Script, state: ScriptState, conditions: Conditions
 ) -> tuple[ScriptState, ScriptedInput]:
@@ -235,7 +249,7 @@ def scripted_input(
     """
     t = conditions.t_s
     starts = list(state.start_times_s)
-    ended: set[str] = set()
+    ended = _ended(script, state, t)
     totals = dict.fromkeys(AXES, 0.0)
     throttle_active = False
     for i, item in enumerate(script.inputs):

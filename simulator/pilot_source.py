@@ -42,28 +42,25 @@ class ScriptedPilotSource:
         self.source_name = f"script:{plan.script.name}"[:64]
         self.reset()
 
-    def reset(self, start_s: float = 0.0) -> None:
-        """Start the script's timeline, its triggers and the synthetic pilot afresh at sim time
-        ``start_s`` (s; a reset of the run): the script's times count from there."""
-        self.start_s = start_s
+    def reset(self) -> None:
+        """Start the script's timeline, its triggers and the synthetic pilot afresh (a reset of the run)."""
         self.state = scripted.initial_state(self.plan.script)
         for pilot in self.synthetic:
             pilot.reset()
 
     def pilot_input(self, t_s: float, last_state: State | None) -> tuple[PilotInput, tuple[Action, ...]]:
-        """The pilot input for the tick at sim time ``t_s`` (s), seeing ``last_state`` (previous tick's),
-        and the script's actions that happen at this tick (in file order: autopilot, turbulence, gust).
-        The script's own times (``at_s``, the ``[pilot]``'s) count from the last :meth:`reset`."""
-        t_script_s = t_s - self.start_s
+        """The pilot input for the tick at time ``t_s`` (s) on the script's timeline (since the start of
+        the run or its last reset; also the input's ``t_ns``), seeing ``last_state`` (previous tick's),
+        and the script's actions that happen at this tick (in file order: autopilot, turbulence, gust)."""
         conditions = scripted.Conditions(
-            t_script_s,
+            t_s,
             0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
             0.0 if last_state is None else last_state.tas_mps,
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
         for pilot in self.synthetic:
-            sticks[pilot.axis] += pilot.stick(t_script_s, last_state)
+            sticks[pilot.axis] += pilot.stick(t_s, last_state)
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))

@@ -289,6 +289,8 @@ class SimNode:
             dt_s, seed = self.dt_ns * 1e-9, config.seed
             self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
         self._script_switched_turbulence = False
+        self._timeline_tick = 0
+        """The tick the script's timeline started at (the run's start or its last reset)."""
         run = config.run
         congestion = zenoh.CongestionControl.BLOCK if config.mode == "fast" else zenoh.CongestionControl.DROP
         self._state_pub = session.declare_publisher(key(run, "state"), congestion_control=congestion)
@@ -336,15 +338,15 @@ class SimNode:
         human = self.inbox.latest
         if self.pilot_source is None:
             return human
-        t_s = tick * self.dt_ns * 1e-9
-        scripted, actions = self.pilot_source.pilot_input(t_s, last_state)
+        t_script_s = (tick - self._timeline_tick) * self.dt_ns * 1e-9
+        scripted, actions = self.pilot_source.pilot_input(t_script_s, last_state)
         for action in actions:
-            self._apply_action(tick, t_s, action, tas_mps)
+            self._apply_action(tick, action, tas_mps)
         axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
         return human if max(map(abs, axes)) > HUMAN_OVERRIDE_DEFLECTION else scripted
 
-    def _apply_action(self, tick: int, t_s: float, action: Action, tas_mps: float) -> None:
-        """Apply one of the script's actions at ``tick`` (sim time ``t_s``, s), before the tick's air."""
+    def _apply_action(self, tick: int, action: Action, tas_mps: float) -> None:
+        """Apply one of the script's actions at ``tick``, before the tick's air."""
         if isinstance(action, AutopilotRequest):
             self.autopilot.queue((action,), "pilot script", refusal_ends_run=False)
         elif isinstance(action, TurbulenceRequest):
@@ -352,7 +354,7 @@ class SimNode:
             self._switch_turbulence(tick)
             self._script_switched_turbulence = True
         else:
-            gust = action.at(t_s, tas_mps)
+            gust = action.at(tick * self.dt_ns * 1e-9, tas_mps)  # the wind's time is the run's
             self.flight.add_wind(gust)
             north, east, down = gust.amplitude_ned_mps
             shape = "held" if gust.hold else "and back"
@@ -434,7 +436,8 @@ class SimNode:
                 self.control.reset_requested = False
                 x, frozen_reason, self.inbox.latest, state = flight.initial_state(), "", None, None
                 if self.pilot_source is not None:
-                    self.pilot_source.reset(tick * dt_s)
+                    self.pilot_source.reset()
+                    self._timeline_tick = tick
                     self.flight.reset_wind()
                 if self._script_switched_turbulence:  # the timeline starts again in the configured air
                     self._script_switched_turbulence = False
