@@ -36,6 +36,8 @@ class Flight:
 
     ``trim`` is the start as trimmed (still air when ``config.start_air_relative``); the run flies
     :meth:`initial_state`. ``turbulence`` is the live-switchable generator (its command is the sim's).
+    ``wind`` is the configured wind (``configured_wind``) plus the gusts a pilot script added
+    (:meth:`add_wind`).
     """
 
     def __init__(self, config: SimConfig) -> None:

@@ -18,7 +18,15 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from pilot_models.scripted import Conditions, Marker, Script, Trigger, initial_state, scripted_input
+from pilot_models.scripted import (
+    Conditions,
+    ControlInput,
+    Marker,
+    Script,
+    Trigger,
+    initial_state,
+    scripted_input,
+)
 from recordings.reader import RecordingError
 from recordings.resim import resimulate
 from simulator import bus, messages
@@ -315,16 +323,57 @@ def test_the_source_restarts_its_actions_from_the_reset_time(tmp_path: Path) -> 
     assert due(0.0) == [(0, "AutopilotRequest"), (0, "ScriptGust"), (5, "TurbulenceRequest")]
 
 
-def test_resim_refuses_a_run_whose_script_started_a_gust(tmp_path: Path, endpoint: str) -> None:
-    script = write(tmp_path, "[[gust]]\namplitude_ned_mps = [0, 0, -3]\nrise_s = 0.2\nat_s = 0.5\n")
-    out = tmp_path / "gust.mcap"
+@pytest.mark.parametrize(
+    ("table", "refusal"),
+    [
+        (
+            "[[gust]]\namplitude_ned_mps = [0, 0, -3]\nrise_s = 0.2\n",
+            "the pilot script started a gust at 0.5 s",
+        ),
+        (
+            '[[turbulence]]\nseverity = "light"\n',
+            r"switched live \(by a command or the pilot script\) at 0.5 s",
+        ),
+    ],
+)
+def test_resim_refuses_a_run_whose_script_changed_the_air(
+    tmp_path: Path, endpoint: str, table: str, refusal: str
+) -> None:
+    script = write(tmp_path, f"{table}at_s = 0.5\n")
+    out = tmp_path / "air.mcap"
     done = subprocess.run(
         [*FLIGHTLOOP, "fly", "--headless", "--fast", "--duration", "1", "--pilot", str(script),
          "--record", str(out), "--bus", endpoint],
         cwd=REPO, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    with pytest.raises(
-        RecordingError, match=r"the pilot script started a gust at 0.5 s; re-simulation does not"
-    ):
+    with pytest.raises(RecordingError, match=f"{refusal}; re-simulation does not replay"):
         resimulate(out)
+
+
+def test_an_input_after_a_later_input_starts_when_that_one_ends() -> None:
+    """Before the markers came, an input ``after`` one later in the file never started."""
+    late = ControlInput("stick_roll", "pulse", 0.1, Trigger("time", 0.0), width_s=0.05, name="first")
+    script = Script((ControlInput("stick_pitch", "step", 0.2, Trigger("after", "first")), late))
+    state = initial_state(script)
+    pitch = []
+    for k in range(10):
+        state, out = scripted_input(script, state, Conditions(k * 0.01))
+        pitch.append(out.stick_pitch)
+    assert pitch == [0.0] * 5 + [0.2] * 5  # the pulse ends at 0.05 s (k = 5); the step starts there
+
+
+def test_the_shipped_autopilot_steps_script_flies_its_timeline(session: zenoh.Session) -> None:
+    """autopilot-steps on the Navion: climb from 2 s, the turn the tick after 50 m higher, moderate
+    turbulence at 20 s and the gust 10 s after it."""
+    flown = fly(session, Path("autopilot-steps"), "actions-shipped", duration_s=31.0)
+    events = {e.kind: e for e in reversed(flown.events)}  # the first of each kind
+    assert events["autopilot"].t_ns == 1000 * DT_NS and "altitude_acquire" in events["autopilot"].text
+    h0 = flown.state(0).h_msl_m
+    above = next(k for k in range(len(flown.states)) if flown.state(k).h_msl_m - h0 > 50.0)
+    turned = next(s for s in flown.statuses if s.targets.get("heading_rad", 0.0) > 0.5)
+    assert turned.t_ns == (above + 1) * DT_NS and 10.0 < turned.t_ns / 1e9 < 20.0  # climbing at 4 m/s
+    turbulence = events["turbulence"]
+    assert (turbulence.t_ns, turbulence.text) == (10_000 * DT_NS, "turbulence moderate (dryden)")
+    assert events["gust"].t_ns == 15_000 * DT_NS and "(0, 0, -3) m/s NED" in events["gust"].text
+    assert "refused" not in " ".join(e.kind for e in flown.events)
