@@ -216,6 +216,7 @@ def test_each_action_fires_at_its_trigger_tick_and_the_run_repeats_bit_for_bit(
     calm = fly(session, write(tmp_path, AUTOPILOT + GUST, "calm.toml"), "actions-calm")  # no turbulence
     assert len(first.states) == 2500
     assert first.states == again.states  # the same script and seed: the same log, bit for bit
+    assert first.statuses == again.statuses
     assert [(e.t_ns, e.kind, e.text) for e in first.events] == [
         (e.t_ns, e.kind, e.text) for e in again.events
     ]
@@ -261,7 +262,8 @@ def test_each_action_fires_at_its_trigger_tick_and_the_run_repeats_bit_for_bit(
 
 
 def test_a_reset_restarts_the_timeline(tmp_path: Path, session: zenoh.Session) -> None:
-    script = write(tmp_path, "[[gust]]\namplitude_ned_mps = [0, 0, -3]\nrise_s = 0.2\nat_s = 0.3\n")
+    gust = "[[gust]]\namplitude_ned_mps = [0, 0, -3]\nrise_s = 0.2\nat_s = 0.3\n"
+    script = write(tmp_path, gust + '[[turbulence]]\nseverity = "light"\nat_s = 0.6\n')
     flown = Flown()
     run = "actions-reset"
     subscriber = session.declare_subscriber(bus.key(run, "**"), flown.on_sample)
@@ -277,13 +279,17 @@ def test_a_reset_restarts_the_timeline(tmp_path: Path, session: zenoh.Session) -
         return condition()
 
     try:
-        assert wait_for(lambda: len(flown.states) > 400)  # 0.8 s: the gust came at 0.3 s
+        assert wait_for(lambda: len(flown.states) > 400)  # 0.8 s: the gust came at 0.3 s, turbulence 0.6 s
         assert bus.send_command(session, run, "reset").ok
         assert wait_for(lambda: len([e for e in flown.events if e.kind == "gust"]) == 2)
         reset = flown.event("reset").t_ns // DT_NS
         gusts = [e.t_ns // DT_NS for e in flown.events if e.kind == "gust"]
         assert gusts == [150, reset + 150]  # the script's times count from the reset
-        assert wait_for(lambda: len(flown.states) > reset + 300)
+        assert wait_for(lambda: len(flown.states) > reset + 320)
+        # The script's turbulence (0.6 s) is taken back at the reset and switched in again 0.6 s later.
+        switches = [(e.t_ns // DT_NS, e.text) for e in flown.events if e.kind == "turbulence"]
+        light = "turbulence light (dryden)"
+        assert switches == [(300, light), (reset, "turbulence none"), (reset + 300, light)]
         states = [messages.decode(p, State) for p in flown.states]
         by_tick = {s.seq: s for s in states}
         # The restarted timeline flies the same air again: the gust's alpha, tick for tick.
