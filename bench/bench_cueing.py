@@ -45,9 +45,12 @@ from cueing.washout import (
 )
 
 
-def step_times_us(algorithm: WashoutAlgorithm, history: MotionHistory, steps: int) -> list[float]:
-    """Wall time of each ``step`` call, µs, over the first ``steps`` samples of ``history``."""
-    state = algorithm.initial_state()
+def step_times_us(
+    algorithm: WashoutAlgorithm, history: MotionHistory, steps: int, state: object | None = None
+) -> list[float]:
+    """Wall time of each ``step`` call, µs, over the first ``steps`` samples of ``history`` (from
+    ``state``, or the algorithm's initial state)."""
+    state = algorithm.initial_state() if state is None else state
     f, w, dt = history.specific_force_body_mps2, history.omega_body_radps, history.dt_s
     times = []
     for k in range(min(steps, len(w))):
@@ -135,15 +138,19 @@ def main() -> None:
     print("2. MPC worst-case step (4 channel QPs) over the standard manoeuvre set, budget 1000 µs")
     for solver in mpc_solvers():
         cap = args.worst_case_steps or (400 if solver == "slsqp" else 10**9)
-        first, times = [], []
+        first, times, overruns = [], [], 0
         for manoeuvre in standard_manoeuvres():
-            run = step_times_us(MpcWashout(MpcParameters(solver=solver)), manoeuvre, cap)
+            algorithm = MpcWashout(MpcParameters(solver=solver))
+            state = algorithm.initial_state()
+            run = step_times_us(algorithm, manoeuvre, cap, state)
             first.append(run[0])
             times += run[1:]
+            overruns += state.budget_overruns
         worst, p99 = max(times), float(np.percentile(times, 99))
         print(
             f"   {solver:6s} worst {worst:9.1f} µs, p99 {p99:8.1f}, mean {statistics.mean(times):8.1f} µs "
-            f"({len(times)} steps; first step {max(first):.0f} µs): {'within' if worst <= 1000 else 'OVER'}"
+            f"({len(times)} steps; first step {max(first):.0f} µs): {'within' if worst <= 1000 else 'OVER'}; "
+            f"{overruns} channel solves stopped at the budget (their shifted plan flown)"
         )
 
     solver = args.mpc_solver or mpc_solvers()[-1]

@@ -11,7 +11,11 @@ applied for the step. The QP is solved with OSQP (``solver="osqp"``, the default
 constraint matrix are constant, so it is set up once per channel and only the gradient and bounds are
 updated each step; ~20x faster than SLSQP here, see bench/bench_cueing.py) or with scipy's SLSQP
 (``solver="slsqp"``), warm-started from the last plan shifted by one block. If the solver fails, the
-shifted last plan is used (and counted). The limits are per axis (a linear model cannot see the legs);
+shifted last plan is used (and counted). **Time budget:** with OSQP every channel's solve stops at its
+share of ``solve_budget_s`` (OSQP's own ``time_limit``); a channel not solved by then flies its shifted
+last plan too (counted in ``budget_overruns``), so a step's QPs never take much longer than the budget
+(OSQP's setup-free update and the Python around it come on top: measured in bench/bench_cueing.py).
+SLSQP has no time limit (the bench's baseline). The limits are per axis (a linear model cannot see the legs);
 :class:`cueing.safety.SafetyStage` still guards the actuators.
 """
 
@@ -64,6 +68,8 @@ class MpcParameters:
     solver_max_iterations: int = 50
     solver: str = "osqp"
     """"slsqp" (scipy) or "osqp" (needs the osqp package)."""
+    solve_budget_s: float = 1e-3
+    """Time budget of one step's QPs, all channels together, s (OSQP only; see the module docstring)."""
 
     def __post_init__(self) -> None:
         if self.solver not in SOLVERS:
@@ -104,8 +110,8 @@ class SlsqpSolver:
     def __init__(self, max_iterations: int) -> None:
         self.max_iterations = max_iterations
 
-    def solve(self, qp: CondensedQP, start: Array) -> tuple[Array, bool]:
-        """The solution from ``start`` and whether SLSQP reported success."""
+    def solve(self, qp: CondensedQP, start: Array) -> tuple[Array, str]:
+        """The solution from ``start`` and ``"solved"`` or ``"failed"`` (SLSQP's success)."""
         G = np.vstack([qp.G, -qp.G])
         h = np.concatenate([qp.lower, -qp.upper])
         result = minimize(
@@ -117,23 +123,26 @@ class SlsqpSolver:
             constraints=[{"type": "ineq", "fun": lambda U: G @ U - h, "jac": lambda U: G}],
             options={"maxiter": self.max_iterations, "ftol": 1e-9},
         )
-        return result.x, bool(result.success)
+        return result.x, "solved" if result.success else "failed"
 
 
 class OsqpSolver:
     """OSQP, set up on the first QP (constant H and G) and updated with g and the bounds after that."""
 
-    def __init__(self, max_iterations: int) -> None:
+    def __init__(self, max_iterations: int, time_limit_s: float = 0.0) -> None:
         try:
             import osqp
         except ImportError:
             raise ValueError("MPC washout: solver 'osqp' needs the osqp package (pip install osqp)") from None
         self._osqp = osqp
         self.max_iterations = max_iterations
+        self.time_limit_s = time_limit_s
+        """Stop a solve after this long, s (0: no limit)."""
         self.problem = None
 
-    def solve(self, qp: CondensedQP, start: Array) -> tuple[Array, bool]:
-        """The solution (warm-started from ``start``) and whether OSQP reports it solved."""
+    def solve(self, qp: CondensedQP, start: Array) -> tuple[Array, str]:
+        """The solution (warm-started from ``start``) and ``"solved"``, ``"over budget"`` (stopped at the
+        time limit) or ``"failed"``."""
         from scipy import sparse
 
         lower = np.concatenate([qp.lower, qp.u_lower])
@@ -152,12 +161,16 @@ class OsqpSolver:
                 eps_rel=1e-6,
                 max_iter=40 * self.max_iterations,
                 polishing=False,
+                time_limit=self.time_limit_s,
             )
         else:
             self.problem.update(q=qp.g, l=lower, u=upper)
         self.problem.warm_start(x=start)
         result = self.problem.solve(raise_error=False)  # a failed solve falls back, it must not raise
-        return result.x, result.info.status == "solved"
+        status = result.info.status
+        return result.x, "solved" if status == "solved" else (
+            "over budget" if "time limit" in status else "failed"
+        )
 
 
 SOLVERS = {"slsqp": SlsqpSolver, "osqp": OsqpSolver}
@@ -257,6 +270,8 @@ class MpcState:
     solvers: list[SlsqpSolver | OsqpSolver]
     euler_rate_radps: Array = field(default_factory=lambda: np.zeros(3))
     solver_failures: int = 0
+    budget_overruns: int = 0
+    """Channel solves stopped at their share of the time budget (their shifted plan flown instead)."""
     problems: list[CondensedQP] = field(default_factory=list)
 
 
@@ -269,13 +284,19 @@ class MpcWashout:
         self.params = params or MpcParameters()
         self.predictors = [make_predictor(channel, self.params) for channel in standard_channels()]
 
+    def _solver(self) -> SlsqpSolver | OsqpSolver:
+        params = self.params
+        if params.solver == "osqp":
+            return OsqpSolver(params.solver_max_iterations, params.solve_budget_s / len(self.predictors))
+        return SlsqpSolver(params.solver_max_iterations)
+
     def initial_state(self) -> MpcState:
         """At rest in neutral with a still pilot; plans of zeros."""
         return MpcState(
             [DiscreteCache(p.plant) for p in self.predictors],
             [np.zeros(p.channel.A.shape[0]) for p in self.predictors],
             [np.zeros(p.M.shape[1]) for p in self.predictors],
-            [SOLVERS[self.params.solver](self.params.solver_max_iterations) for _ in self.predictors],
+            [self._solver() for _ in self.predictors],
         )
 
     def quadratic_program(self, predictor: ChannelPredictor, z0: Array, w: Array) -> CondensedQP:
@@ -311,9 +332,12 @@ class MpcWashout:
             qp = self.quadratic_program(predictor, state.z[k], inputs)
             state.problems.append(qp)
             shifted = np.concatenate([state.plans[k][m:], state.plans[k][-m:]])
-            plan, ok = state.solvers[k].solve(qp, shifted)
-            if not (ok and np.all(np.isfinite(plan))):
-                state.solver_failures += 1
+            plan, status = state.solvers[k].solve(qp, shifted)
+            if not (status == "solved" and np.all(np.isfinite(plan))):
+                if status == "over budget":
+                    state.budget_overruns += 1
+                else:
+                    state.solver_failures += 1
                 plan = np.clip(shifted, qp.u_lower, qp.u_upper)
             state.plans[k] = plan
             u = plan[:m]

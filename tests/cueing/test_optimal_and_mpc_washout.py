@@ -53,6 +53,24 @@ def test_mpc_keeps_its_position_speed_and_acceleration_limits() -> None:
     assert pitch[-1] > np.radians(2.0), "sustained cue by tilt"
 
 
+def test_mpc_keeps_its_time_budget_and_falls_back_to_its_plan() -> None:
+    """A budget far too small for a real solve (1 µs for the four channels): the surge channel's OSQP
+    solve stops at its share every step and the step flies its shifted last plan (a budget overrun, not a
+    failure) — the still channels converge at once from their zero warm start; the commands stay finite
+    and the platform at rest. With the default 1 ms budget the same surge is cued."""
+    starved = MpcWashout(MpcParameters(solve_budget_s=1e-6))
+    state = starved.initial_state()
+    for _ in range(20):
+        command = starved.step(state, [4.0, 0.0, -GRAVITY_MPS2], np.zeros(3), 0.01)
+        assert np.all(np.isfinite(command.position_m)) and np.all(np.isfinite(command.attitude_rad))
+    assert state.budget_overruns == 20 and state.solver_failures == 0  # the surge channel, every step
+    assert np.abs(command.position_m).max() == 0.0  # never solved: the zero plan, flown
+    normal = MpcWashout()
+    state = normal.initial_state()
+    commands = [normal.step(state, [4.0, 0.0, -GRAVITY_MPS2], np.zeros(3), 0.01) for _ in range(20)]
+    assert np.abs(commands[-1].position_m).max() > 1e-3  # it cues the surge
+
+
 def test_bad_parameters_and_names_are_reported() -> None:
     with pytest.raises(ValueError, match="rate_weight"):
         OptimalParameters(rate_weight=0.0)
