@@ -10,8 +10,10 @@
 The motion: without ``--log``, the standard manoeuvre set (:func:`cueing.manoeuvres.standard_manoeuvres`:
 take-off roll, pitch doublet, coordinated turn, turbulence); with ``--log``, the recorded States' specific
 force and angular rate at the CG, resampled to ``--rate`` and moved to the pilot's head
-(:data:`simulator.cueing_stage.DEFAULT_HEAD_FROM_CG_BODY_M`, ω̇ by central differences). ``--scenario``
-is refused: flightloop has no scenario files yet.
+(:data:`simulator.cueing_stage.DEFAULT_HEAD_FROM_CG_BODY_M`, ω̇ by central differences); with
+``--scenario``, the scenario (path or shipped name) is flown first, headless and as fast as it goes
+(``flightloop run SCENARIO --fast --record``, for ``--duration`` s or the scenario's own duration, 60 s
+without one) into a temporary log, and that log's motion is used.
 
 Each algorithm (built as in the sim, :func:`cueing.washout.make_algorithm`) runs through the safety
 stage onto the platform (:func:`cueing.experiment.run_cueing`) and is scored
@@ -35,7 +37,9 @@ must stay 0), with each manoeuvre's cost; ``--json`` prints all of it as JSON.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -75,7 +79,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
     source = compare.add_mutually_exclusive_group()
     source.add_argument("--log", metavar="FLIGHT.mcap", help="the motion of a recorded flight's States")
-    source.add_argument("--scenario", metavar="FILE", help="a scenario file (not available yet)")
+    source.add_argument(
+        "--scenario",
+        metavar="FILE",
+        help="fly this scenario (path or shipped name) headless and use its motion",
+    )
+    compare.add_argument(
+        "--duration", type=float, default=None, metavar="S",
+        help="with --scenario: sim time to fly, s (default: the scenario's, or 60 s)",
+    )  # fmt: skip
     compare.add_argument(
         "--algorithms",
         default="classical,optimal,mpc",
@@ -110,12 +122,44 @@ def history_from_log(path: str, rate_hz: float) -> MotionHistory:
     return MotionHistory(Path(path).stem, 1.0 / rate_hz, f_head, omega)
 
 
+SCENARIO_DEFAULT_DURATION_S = 60.0
+"""Sim time a scenario without its own duration is flown for by ``--scenario``, s."""
+
+
+def history_from_scenario(scenario: str, duration_s: float | None, rate_hz: float) -> MotionHistory:
+    """Fly ``scenario`` headless, fast, into a temporary log (``flightloop run``, a process of its own on
+    a free loopback port) and return the motion at the pilot's head of its States."""
+    import socket
+    import subprocess
+    import sys
+    import tempfile
+
+    from simulator.scenario import load_scenario
+
+    config = load_scenario(scenario).config  # a bad scenario is its one-line error, before any flight
+    seconds = duration_s if duration_s is not None else (config.duration_s or SCENARIO_DEFAULT_DURATION_S)
+    if not (math.isfinite(seconds) and seconds > 0.0):
+        raise ValueError(f"--duration must be a positive number of seconds, got {seconds!r}")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with tempfile.TemporaryDirectory(prefix="flightloop-cueing-") as folder:
+        log = Path(folder) / "scenario.mcap"
+        command = [
+            sys.executable, "-m", "simulator.cli", "run", scenario, "--fast", "--duration", str(seconds),
+            "--record", str(log), "--bus", f"tcp/127.0.0.1:{port}", "--run", "cueing-scenario",
+        ]  # fmt: skip
+        done = subprocess.run(command, capture_output=True, text=True)
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+            raise ValueError(f"--scenario {scenario}: the flight failed: {last}")
+        history = history_from_log(str(log), rate_hz)
+    return dataclasses.replace(history, name=Path(scenario).stem)
+
+
 def _histories(args: argparse.Namespace) -> list[MotionHistory]:
     if args.scenario is not None:
-        raise ValueError(
-            f"--scenario {args.scenario}: flightloop has no scenario files yet; use --log FLIGHT.mcap, "
-            "or neither for the standard manoeuvre set"
-        )
+        return [history_from_scenario(args.scenario, args.duration, args.rate)]
     if args.log is not None:
         return [history_from_log(args.log, args.rate)]
     return standard_manoeuvres(1.0 / args.rate)

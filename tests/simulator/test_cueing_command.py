@@ -64,9 +64,23 @@ def test_compare_on_a_recorded_flight(tmp_path: Path, endpoint: str) -> None:
     assert all(np.isfinite(float(value)) for row in rows for value in row[2:6])
 
 
+def test_compare_on_a_scenario_flies_it_and_scores_its_motion() -> None:
+    """``--scenario``: the shipped C172 approach (shear, a 1 − cos gust, moderate turbulence) flown
+    headless for 8 s, then classical washout scored on its motion, inside the envelope."""
+    result = flightloop(
+        "cueing", "compare", "--scenario", "c172-turbulent-approach", "--duration", "8",
+        "--algorithms", "classical", "--json",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    scores = json.loads(result.stdout)
+    text = json.dumps(scores)
+    assert "c172-turbulent-approach" in text and "classical" in text
+    assert '"envelope_violations": 0' in text
+
+
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path: Path) -> None:
     cases = [
-        (["--scenario", "x.toml"], "no scenario files yet"),
+        (["--scenario", "x.toml"], "x.toml"),
         (["--algorithms", "classical,wobbly"], "unknown cueing algorithm 'wobbly'"),
         (["--platform", "stewie"], "unknown platform 'stewie'"),
         (["--log", str(tmp_path / "missing.mcap")], "missing.mcap"),
