@@ -76,7 +76,13 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
     states: list[tuple[int, bytes]] = []
     events: list[Event] = []
     for topic, _log, _pub, payload in read_messages(path):
-        if topic == bus.key(run, "run") and info is None:
+        if topic == bus.key(run, "run"):
+            if info is not None:
+                loaded = decode(payload, RunInfo)
+                raise RecordingError(
+                    f"{name}: the run loaded {loaded.aircraft} at {loaded.t_ns / 1e9:g} s (a load command); "
+                    "re-simulation covers a run of one configuration"
+                )
             info = decode(payload, RunInfo)
         elif topic == bus.key(run, "events"):
             try:

@@ -302,6 +302,15 @@ class TurbulenceRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True)
     model: Literal["dryden", "von_karman"] | None = None
 
 
+class LoadRequest(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Run control: fly another aircraft (at its default trim) or a scenario (path or shipped name) from
+    the sim's next tick on, in the same run: sim time goes on (logs never go back), the run's rate, mode,
+    duration and motion platform stay; a new RunInfo says what flies. Give exactly one of the two."""
+
+    aircraft: Annotated[str, msgspec.Meta(max_length=64, description="aircraft key, e.g. f16")] = ""
+    scenario: Annotated[str, msgspec.Meta(max_length=256, description="scenario path or shipped name")] = ""
+
+
 class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The answer to every run-control command: success and the node's state after it, or the error.
 
@@ -320,6 +329,8 @@ class CommandReply(msgspec.Struct, frozen=True, omit_defaults=True):
     """The cueing algorithm in use after the command (the sim with a motion platform)."""
     autopilot: AutopilotStatus | None = None
     """The autopilot's modes and targets after an ``autopilot`` command."""
+    loaded: str | None = None
+    """What a ``load`` command has the sim fly from its next tick (e.g. ``aircraft f16``)."""
     turbulence: str | None = None
     """The turbulence severity the sim switches to after a ``turbulence`` command."""
 
@@ -334,6 +345,7 @@ COMMANDS: Final[dict[str, type[msgspec.Struct] | None]] = {
     "cueing": CueingRequest,
     "autopilot": AutopilotRequest,
     "turbulence": TurbulenceRequest,
+    "load": LoadRequest,
 }
 """Run-control commands, answered as Zenoh queryables ``flightloop/<run>/cmd/<name>``: name -> the
 request type (None: no payload). A node answers the commands that make sense for it: the sim pause,

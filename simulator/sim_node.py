@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from importlib.metadata import PackageNotFoundError, version
 from typing import Literal
@@ -48,7 +48,7 @@ import zenoh
 
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel
-from simulator.autopilot.stage import AutopilotStage
+from simulator.autopilot.stage import AutopilotStage, law_factory
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
@@ -185,6 +185,16 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
     )
 
 
+def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
+    """The run's pilot script (:mod:`simulator.pilot_source`) for ``config`` on ``flight``, or None."""
+    if config.pilot is None:
+        return None
+    from simulator.pilot_source import pilot_source
+
+    to_controls = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    return pilot_source(config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed)
+
+
 def state_message(
     model: AircraftModel,
     x: tuple[float, ...],
@@ -267,6 +277,18 @@ class RunControl:
         }
 
 
+@dataclass(frozen=True)
+class _Loaded:
+    """A configuration a ``load`` command asked for, built and checked in Zenoh's thread, flown by the
+    loop from its next tick: the run's new config, its Flight, its control law, its pilot source."""
+
+    config: SimConfig
+    flight: Flight
+    law: object
+    pilot_source: object | None
+    description: str
+
+
 class SimNode:
     """The airframe, its trim and its publishers on one run of the bus.
 
@@ -281,13 +303,7 @@ class SimNode:
         self.model, self.dt_ns, self.trim = self.flight.model, self.flight.dt_ns, self.flight.trim
         self.turbulence = self.flight.turbulence
         self.inbox = PilotInbox()
-        self.pilot_source = None
-        if config.pilot is not None:
-            from simulator.pilot_source import pilot_source
-
-            to_controls = partial(controls_from_pilot, self.model, self.trim.controls)
-            dt_s, seed = self.dt_ns * 1e-9, config.seed
-            self.pilot_source = pilot_source(config.pilot, self.model, self.trim, to_controls, dt_s, seed)
+        self.pilot_source = _pilot_source(config, self.flight)
         self._script_switched_turbulence = False
         self._timeline_tick = 0
         """The tick the script's timeline started at (the run's start or its last reset)."""
@@ -319,11 +335,81 @@ class SimNode:
             **self.control.handlers(),
             "autopilot": self.autopilot.handle_request,
             "cueing": cueing_handler(self.cueing),
-            "turbulence": self.turbulence.handler(),
+            "turbulence": lambda request: self.turbulence.handler()(request),  # the present switch's
+            "load": self._load,
         }
         self._commands = serve_commands(session, run, handlers)
         self._event_seq = 0
         self._loop_seq = 0
+        self._run_seq = 0
+        self._pending_load: _Loaded | None = None
+        self._load_lock = threading.Lock()
+
+    def _load(self, request: messages.LoadRequest | None) -> CommandReply:
+        """The ``load`` command (Zenoh's thread): build and check the asked-for configuration — its
+        trim, its control law's design, its pilot script — and hand it to the loop for its next tick."""
+        if request is None or bool(request.aircraft) == bool(request.scenario):
+            raise ValueError('give exactly one of {"aircraft": KEY} or {"scenario": NAME_OR_PATH}')
+        keep = {
+            "run": self.config.run, "rate_hz": self.config.rate_hz, "mode": self.config.mode,
+            "duration_s": self.config.duration_s, "stats_rate_hz": self.config.stats_rate_hz,
+            "cueing": self.config.cueing, "platform": self.config.platform,
+            "cueing_rate_hz": self.config.cueing_rate_hz,
+        }  # fmt: skip
+        if request.scenario:
+            from simulator.scenario import load_scenario
+
+            config = replace(load_scenario(request.scenario).config, **keep)
+            description = f"scenario {request.scenario}"
+        else:
+            config = SimConfig(aircraft=request.aircraft, seed=self.config.seed, **keep)
+            description = f"aircraft {request.aircraft}"
+        flight = Flight(config)
+        law = law_factory(config.autopilot_law)(flight.model, flight.trim, flight.dt_s, config.runway)
+        loaded = _Loaded(config, flight, law, _pilot_source(config, flight), description)
+        with self._load_lock:
+            self._pending_load = loaded
+        return CommandReply(ok=True, t_s=self.control.tick * self.dt_ns / 1e9, loaded=description)
+
+    def _take_load(self) -> _Loaded | None:
+        if self._pending_load is None:
+            return None
+        with self._load_lock:
+            loaded, self._pending_load = self._pending_load, None
+        return loaded
+
+    def _apply_load(self, loaded: _Loaded, tick: int) -> None:
+        """Fly ``loaded`` from ``tick`` on (loop thread): the node's configuration, airframe, air,
+        pilot script and control law replaced; a new RunInfo and an Event say so."""
+        config, flight = loaded.config, loaded.flight
+        self.config, self.flight = config, flight
+        self.model, self.trim, self.turbulence = flight.model, flight.trim, flight.turbulence
+        self.pilot_source, self._timeline_tick, self._script_switched_turbulence = (
+            loaded.pilot_source,
+            tick,
+            False,
+        )
+        self.inbox.latest = None
+        args = (flight.model, flight.trim, flight.dt_s, config.runway)
+        self.autopilot.rebind(config.autopilot_law, loaded.law, args, tick)
+        self.autopilot.queue(config.autopilot, "configuration")
+        self.autopilot.schedule(config.autopilot_schedule, from_tick=tick)
+        self._event(tick, "loaded", f"{loaded.description}: {flight.model.name}")
+
+    def _publish_run_info(self, tick: int, x: tuple[float, ...], tas_mps: float) -> None:
+        """RunInfo of what flies from ``tick`` (the run's start, or a ``load``)."""
+        config, condition = self.config, self.trim.condition  # the trim as asked for: resim re-trims it
+        info = RunInfo(
+            t_ns=tick * self.dt_ns, seq=self._run_seq, aircraft=self.model.key, rate_hz=1e9 / self.dt_ns,
+            dt_ns=self.dt_ns, mode=config.mode, seed=config.seed, version=flightloop_version(),
+            start_wall_ns=time.time_ns(),
+            trim_altitude_m=-x[2] if condition is None else condition.altitude_m,
+            trim_tas_mps=tas_mps if condition is None else condition.tas_mps,
+            scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
+            turbulence=config.turbulence, turbulence_model=config.turbulence_model,
+        )  # fmt: skip
+        self._run_pub.put(messages.encode(info))
+        self._run_seq += 1
 
     def _event(self, tick: int, kind: str, text: str = "") -> None:
         event = Event(t_ns=tick * self.dt_ns, seq=self._event_seq, kind=kind, text=text)
@@ -403,17 +489,7 @@ class SimNode:
         flight = self.flight
         x, trim_controls = flight.initial_state(), self.trim.controls
         tas_mps = flight.start_tas_mps(x, trim_controls)
-        condition = self.trim.condition  # RunInfo gives the trim as asked for, so a re-simulation re-trims it
-        start_wall_ns = time.time_ns()
-        info = RunInfo(
-            t_ns=0, seq=0, aircraft=model.key, rate_hz=1e9 / dt_ns, dt_ns=dt_ns, mode=config.mode,
-            seed=config.seed, version=flightloop_version(), start_wall_ns=start_wall_ns,
-            trim_altitude_m=-x[2] if condition is None else condition.altitude_m,
-            trim_tas_mps=tas_mps if condition is None else condition.tas_mps,
-            scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
-            turbulence=config.turbulence, turbulence_model=config.turbulence_model,
-        )  # fmt: skip
-        self._run_pub.put(messages.encode(info))
+        self._publish_run_info(0, x, tas_mps)
         self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")
         pacer = Pacer(dt_ns=dt_ns, mode=config.mode)
         frozen_reason = ""
@@ -445,6 +521,18 @@ class SimNode:
                 self._event(tick, "reset", "airframe back at its start; pilot input forgotten")
                 self.autopilot.reset(tick)
                 self.autopilot.queue(config.autopilot, "configuration, after a reset")
+            if (loaded := self._take_load()) is not None:
+                self._apply_load(loaded, tick)
+                config, model, flight, trim_controls = (
+                    self.config,
+                    self.model,
+                    self.flight,
+                    self.trim.controls,
+                )
+                message, origin = flight.state_message, config.origin_lat_lon_deg
+                x, frozen_reason, state = flight.initial_state(), "", None
+                tas_mps = flight.start_tas_mps(x, trim_controls)
+                self._publish_run_info(tick, x, tas_mps)
             if self.control.paused:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue

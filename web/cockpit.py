@@ -63,9 +63,9 @@ and the cueing state (which algorithm drives the platform)."""
 
 COMMAND_TIMEOUT_S = 2.0
 """How long a run-control command waits for a node's answer before the page is told nobody answered."""
-SLOW_COMMANDS_TIMEOUT_S = {"autopilot": 30.0}
+SLOW_COMMANDS_TIMEOUT_S = {"autopilot": 30.0, "load": 30.0}
 """Commands that may take longer: the sim designs the autopilot's law on the first ``autopilot`` command
-(a few seconds; more on a loaded machine)."""
+and on every ``load`` (a second or two; more on a loaded machine)."""
 
 _ASSETS = {
     "/": ("cockpit.html", "text/html; charset=utf-8"),

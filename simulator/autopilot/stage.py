@@ -164,12 +164,24 @@ class AutopilotStage:
             with self._lock:
                 self._queue.extend(_Pending(r, reason, raise_error=refusal_ends_run) for r in requests)
 
-    def schedule(self, requests: tuple[tuple[float, AutopilotRequest], ...]) -> None:
-        """Requests to apply when sim time reaches their time (s), in order (a scenario's); a refusal
-        raises :class:`AutopilotError` in the loop."""
+    def schedule(self, requests: tuple[tuple[float, AutopilotRequest], ...], from_tick: int = 0) -> None:
+        """Requests to apply when sim time reaches their time (s after ``from_tick``), in order (a
+        scenario's); a refusal raises :class:`AutopilotError` in the loop."""
         if requests:
             self.build()
-            self._scheduled = sorted(((round(t_s * 1e9 / self.dt_ns), r) for t_s, r in requests), key=_first)
+            ticks = ((from_tick + round(t_s * 1e9 / self.dt_ns), r) for t_s, r in requests)
+            self._scheduled = sorted(ticks, key=_first)
+
+    def rebind(self, law_name: str, law: ControlLaw, args: tuple, tick: int) -> None:
+        """Fly ``law`` (named ``law_name``, built from ``args`` = (model, trim, dt_s, runway)) from now
+        on, in place of the present one: its modes dropped and published, its queue and schedule gone
+        (the run loaded another aircraft or scenario; loop thread)."""
+        with self._lock:
+            if self.law is not None:
+                self.law.disengage_all("another aircraft or scenario loaded")
+                self._publish(tick, "another aircraft or scenario loaded")
+            self._factory, self.law_name, self._args, self.law = law_factory(law_name), law_name, args, law
+            self._queue, self._scheduled, self._published = [], [], None
 
     def reset(self, tick: int) -> None:
         """The run was reset: drop every mode (the configuration's requests are queued again after)."""

@@ -96,6 +96,26 @@ def test_resim_finds_a_tampered_state(tmp_path: Path, flight: Path) -> None:
     assert set(result.differences) == {"alpha_rad"}
 
 
+def test_resim_refuses_a_run_that_loaded_another_aircraft(tmp_path: Path, flight: Path) -> None:
+    """A second RunInfo (what a ``load`` command publishes) ends the re-simulation with the reason."""
+    from recordings.reader import RecordingError
+    from recordings.recorder import McapRecorder
+    from simulator.messages import RunInfo
+
+    loaded = tmp_path / "loaded.mcap"
+    with open(loaded, "wb") as stream:
+        recorder = McapRecorder(stream, "live", foxglove=False)
+        for topic, _log, publish, payload in read_messages(flight):
+            recorder.write(topic, payload, publish)
+            if topic.endswith("/run"):
+                info = decode(payload, RunInfo)
+                again = msgspec.structs.replace(info, seq=1, t_ns=1_000_000_000, aircraft="f16")
+                recorder.write(topic, encode(again), publish)
+        recorder.close()
+    with pytest.raises(RecordingError, match=r"loaded f16 at 1 s \(a load command\)"):
+        resimulate(loaded)
+
+
 def test_replay_republishes_every_message_byte_exact(tmp_path: Path, endpoint: str, session, flight) -> None:
     """Replay (fast) onto another run, recorded by a real recorder: same payloads, same order."""
     copy = tmp_path / "copy.mcap"

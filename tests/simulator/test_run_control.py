@@ -82,3 +82,40 @@ def test_commands_nobody_answers_and_unknown_commands_are_clear_errors(session, 
     # A malformed request to a command that takes none is still answered (the payload is ignored).
     replies = list(session.get(bus.command_key(RUN, "status"), payload=b"garbage", timeout=5))
     assert messages.decode(replies[0].ok.payload.to_bytes(), messages.CommandReply).ok
+
+
+def test_load_flies_another_aircraft_then_a_scenario_without_sim_time_going_back(session, flying) -> None:
+    """``load``: the F-16 at its default trim from the next tick, then the C172 take-off scenario (on
+    its gear on the runway); sim time and State seq run on without a gap, each load is an Event, and a
+    second and third RunInfo say what flies; an unknown aircraft or both fields at once are refused
+    with the reason (the available aircraft named), and the present aircraft keeps flying."""
+    states, events = flying
+    runs: list[messages.RunInfo] = []
+    subscriber = session.declare_subscriber(
+        bus.key(RUN, "run"), lambda s: runs.append(messages.decode(s.payload.to_bytes(), messages.RunInfo))
+    )
+    try:
+        reply = bus.send_command(session, RUN, "load", messages.LoadRequest(aircraft="f16"), 30.0)
+        assert reply.ok and reply.loaded == "aircraft f16"
+        assert wait_until(lambda: states[-1].aircraft == "f16")
+        first = next(s for s in states if s.aircraft == "f16")
+        assert first.h_msl_m == pytest.approx(3048.0, abs=1e-6)  # the F-16's own trim altitude
+        bad = bus.send_command(session, RUN, "load", messages.LoadRequest(aircraft="wright-flyer"), 30.0)
+        assert not bad.ok and "unknown aircraft 'wright-flyer'; available: c172, f16" in bad.error
+        both = bus.send_command(session, RUN, "load", messages.LoadRequest(aircraft="c172", scenario="x"))
+        assert not both.ok and "exactly one" in both.error
+        reply = bus.send_command(session, RUN, "load", messages.LoadRequest(scenario="c172-takeoff"), 30.0)
+        assert reply.ok
+        assert wait_until(lambda: states[-1].aircraft == "c172")
+        on_runway = next(s for s in states if s.aircraft == "c172")
+        assert on_runway.h_msl_m < 2.0 and abs(on_runway.v_ned_mps[0]) < 1e-6
+        assert wait_until(lambda: len(runs) == 2)
+    finally:
+        subscriber.undeclare()
+    assert [s.seq for s in states] == list(range(len(states)))  # sim time never went back
+    assert [r.aircraft for r in runs] == ["f16", "c172"] and [r.seq for r in runs] == [1, 2]
+    assert runs[1].scenario.endswith("c172-takeoff.toml") and runs[0].t_ns == first.t_ns
+    assert [e.text.split(":")[0] for e in events if e.kind == "loaded"] == [
+        "aircraft f16",
+        "scenario c172-takeoff",
+    ]

@@ -116,6 +116,16 @@ def test_pause_resume_reset_from_the_page_and_an_unanswered_command_shows_its_er
         assert page.inner_text("#plot_range").startswith("min ")  # type: ignore[attr-defined]
         page.locator("#plot").scroll_into_view_if_needed()  # type: ignore[attr-defined]
         page.screenshot(path=str(ARTIFACTS / "cockpit_plot.png"))  # type: ignore[attr-defined]
+
+        # Load: another aircraft from the page flies from the sim's next tick; an unknown one is refused.
+        page.fill("#load_aircraft", "concorde")  # type: ignore[attr-defined]
+        refused = click_and_wait_reply(page, "load_aircraft_go", "load failed")
+        assert "unknown aircraft 'concorde'; available: c172, f16" in refused, refused
+        page.fill("#load_aircraft", "f16")  # type: ignore[attr-defined]
+        click_and_wait_reply(page, "load_aircraft_go", "flying aircraft f16")
+        assert wait_until(lambda: watch.state.aircraft == "f16")
+        assert wait_until(lambda: abs(shown(page, "alt_ft") - 3048.0 / 0.3048) < 50.0)  # the F-16's trim
+        page.screenshot(path=str(ARTIFACTS / "run_control_5_loaded_f16.png"))  # type: ignore[attr-defined]
     finally:
         session.close()
         code = stop_fly(process)

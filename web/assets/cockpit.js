@@ -101,6 +101,7 @@ function showReply(reply) {
     reply.algorithm ? `cueing ${reply.algorithm}` : null,
     reply.turbulence ? `turbulence ${reply.turbulence}` : null,
     reply.autopilot ? `autopilot ${reply.autopilot.engaged.join(", ") || "off"}` : null,
+    reply.loaded ? `flying ${reply.loaded}` : null,
   ].filter((x) => x !== null);
   out.textContent = reply.ok
     ? `${reply.command}: ok${extra.length ? " · " + extra.join(" · ") : ""}`
@@ -108,6 +109,7 @@ function showReply(reply) {
   if (reply.ok && reply.algorithm) el("cueing_now").textContent = reply.algorithm;
   if (reply.ok && reply.turbulence) el("turbulence_now").textContent = reply.turbulence;
   if (reply.ok && reply.autopilot) onAutopilot(reply.autopilot);
+  if (reply.ok && reply.loaded) el("loaded_now").textContent = reply.loaded;
 }
 
 function onReply(reply) {
@@ -385,6 +387,9 @@ for (const row of AP_TARGETS) {
 }
 el("cueing_set").onclick = () => sendCommand("cueing", { algorithm: el("cueing_algorithm").value });
 el("turbulence_set").onclick = () => sendCommand("turbulence", { severity: el("turbulence_severity").value });
+// The cockpit server waits longer for a load: the sim designs the new aircraft's autopilot first.
+el("load_aircraft_go").onclick = () => sendCommand("load", { aircraft: el("load_aircraft").value.trim() });
+el("load_scenario_go").onclick = () => sendCommand("load", { scenario: el("load_scenario").value.trim() });
 
 // ---- live plot ----------------------------------------------------------------------------
 // Any numeric field of the State, chosen from a list made from the State itself (vectors give one
