@@ -23,6 +23,7 @@ from typing import Any
 
 from pilot_models.scripted import AXES, SHAPES, ControlInput, Marker, Script, Trigger
 from simulator.messages import AutopilotRequest, TurbulenceRequest
+from simulator.toml_table import TomlTable
 from simulator.wind import OneMinusCosineGust
 
 SCRIPTS_DIR = Path(__file__).parent / "data" / "scripts"
@@ -162,7 +163,7 @@ class _Locator:
         return None
 
 
-class _Reader:
+class _Reader(TomlTable):
     """Checks the values of one table, raising errors that say where they are."""
 
     def __init__(self, path: Path, locator: _Locator, table: str, index: int | None, data: dict) -> None:
@@ -176,47 +177,12 @@ class _Reader:
             f"pilot script {self.path}{at}: [{where}]{f' {key}' if key else ''}: {problem}"
         )
 
-    def check_keys(self, allowed: set[str]) -> None:
-        for key in self.data:
-            if key not in allowed:
-                raise self.fail(key, f"unknown key {key!r} (known: {', '.join(sorted(allowed))})")
-
-    def number(self, key: str, default: float | None = None, positive: bool = False) -> float | None:
-        if key not in self.data:
-            return default
-        value = self.data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise self.fail(key, f"must be a finite number, not {value!r}")
-        if positive and value <= 0:
-            raise self.fail(key, f"must be > 0, not {value!r}")
-        return float(value)
-
     def choice(self, key: str, options: tuple[str, ...]) -> str:
         value = self.data.get(key)
         if value is None:
             raise self.fail(None, f"missing key {key!r} (one of {', '.join(options)})")
         if value not in options:
             raise self.fail(key, f"{value!r} is not one of {', '.join(options)}")
-        return value
-
-    def vector(self, key: str) -> tuple[float, float, float]:
-        value = self.data.get(key)
-        if value is None:
-            raise self.fail(None, f"missing key {key!r} (three numbers)")
-        if not (
-            isinstance(value, list)
-            and len(value) == 3
-            and all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
-            )
-        ):
-            raise self.fail(key, f"must be a list of three finite numbers, not {value!r}")
-        return (float(value[0]), float(value[1]), float(value[2]))
-
-    def flag(self, key: str, default: bool) -> bool:
-        value = self.data.get(key, default)
-        if not isinstance(value, bool):
-            raise self.fail(key, f"must be true or false, not {value!r}")
         return value
 
     def name(self) -> str:

@@ -45,6 +45,7 @@ from simulator.pilot_script import PilotScriptError, _Locator, load_pilot_script
 from simulator.rigid_body import euler_to_quat, quat_multiply, rotate_ned_to_body
 from simulator.runway import Runway
 from simulator.sim_node import SimConfig
+from simulator.toml_table import TomlTable
 from simulator.trim import (
     FlightCondition,
     TrimError,
@@ -135,7 +136,7 @@ class _TopLocator(_Locator):
         return None
 
 
-class _Table:
+class _Table(TomlTable):
     """One table of the file: checked values, and errors that say where they are."""
 
     def __init__(
@@ -171,32 +172,12 @@ class _Table:
             raise self.fail(key, f"must be an array of tables ([[{key}]]), not {value!r}")
         return [_Table(self.path, self.locator, key, item, i) for i, item in enumerate(value)]
 
-    def check_keys(self, allowed: set[str]) -> None:
-        for key in self.data:
-            if key not in allowed:
-                raise self.fail(key, f"unknown key {key!r} (known: {', '.join(sorted(allowed))})")
-
     def only_one(self, *keys: str) -> str | None:
         """The one of ``keys`` given (None: none); an error when more than one is."""
         given = [k for k in keys if k in self.data]
         if len(given) > 1:
             raise self.fail(given[1], f"give one of {', '.join(keys)}, not {' and '.join(given)}")
         return given[0] if given else None
-
-    def number(
-        self, key: str, default: float | None = None, low: float | None = None, high: float | None = None,
-        positive: bool = False,
-    ) -> float | None:  # fmt: skip
-        if key not in self.data:
-            return default
-        value = self.data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise self.fail(key, f"must be a finite number, not {value!r}")
-        if positive and value <= 0:
-            raise self.fail(key, f"must be > 0, not {value!r}")
-        if (low is not None and value < low) or (high is not None and value > high):
-            raise self.fail(key, f"{value!r} is outside {low:g}..{high:g}")
-        return float(value)
 
     def integer(self, key: str, default: int) -> int:
         value = self.data.get(key, default)
@@ -215,30 +196,6 @@ class _Table:
         if value not in options:
             raise self.fail(key, f"{value!r} is not one of {', '.join(options)}")
         return value
-
-    def flag(self, key: str, default: bool) -> bool:
-        value = self.data.get(key, default)
-        if not isinstance(value, bool):
-            raise self.fail(key, f"must be true or false, not {value!r}")
-        return value
-
-    def vector(
-        self, key: str, default: tuple[float, float, float] | None = None
-    ) -> tuple[float, float, float]:
-        if key not in self.data:
-            if default is None:
-                raise self.fail(None, f"missing key {key!r} (three numbers)")
-            return default
-        value = self.data[key]
-        if not (
-            isinstance(value, list)
-            and len(value) == 3
-            and all(
-                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
-            )
-        ):
-            raise self.fail(key, f"must be a list of three finite numbers, not {value!r}")
-        return (float(value[0]), float(value[1]), float(value[2]))
 
 
 def _aircraft(top: _Table) -> AircraftModel:
