@@ -54,7 +54,13 @@ EDGE_TOLERANCE = 1e-9
 """Tolerance (in input widths) on segment edges: sim time k·dt lands on an edge only up to rounding."""
 
 TriggerKind = Literal[
-    "time", "altitude_change_above", "altitude_change_below", "airspeed_above", "airspeed_below", "after"
+    "time",
+    "altitude_change_above",
+    "altitude_change_below",
+    "airspeed_above",
+    "airspeed_below",
+    "after",
+    "event",
 ]
 TRIGGER_KINDS: tuple[str, ...] = TriggerKind.__args__
 
@@ -166,12 +172,15 @@ class Script:
 
 @dataclass(frozen=True)
 class Conditions:
-    """What triggers look at: sim time (s), altitude change since the start (m), true airspeed (m/s)."""
+    """What triggers look at: sim time (s), altitude change since the start (m), true airspeed (m/s),
+    the names that ended (``events``, for ``after``) and the kinds of the caller's events seen so far
+    (``sim_events``, for ``event`` triggers: e.g. a simulator's ``turbulence`` or ``autopilot``)."""
 
     t_s: float
     altitude_change_m: float = 0.0
     airspeed_mps: float = 0.0
     events: frozenset[str] = frozenset()
+    sim_events: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -206,6 +215,8 @@ def _fired(trigger: Trigger, conditions: Conditions, ended: set[str]) -> bool:
     kind, value = trigger.kind, trigger.value
     if kind == "after":
         return value in ended or value in conditions.events
+    if kind == "event":
+        return value in conditions.sim_events
     return {
         "time": conditions.t_s >= value,
         "altitude_change_above": conditions.altitude_change_m > value,

@@ -31,6 +31,7 @@ SCRIPTS_DIR = Path(__file__).parent / "data" / "scripts"
 TRIGGER_KEYS = {
     "at_s": "time",
     "after": "after",
+    "on_event": "event",
     "altitude_change_above_m": "altitude_change_above",
     "altitude_change_below_m": "altitude_change_below",
     "airspeed_above_mps": "airspeed_above",
@@ -209,6 +210,11 @@ class _Reader(TomlTable):
         if not given:
             return Trigger("time", 0.0, delay)
         key = given[0]
+        if key == "on_event":
+            kind = self.data[key]
+            if not (isinstance(kind, str) and kind):
+                raise self.fail(key, f'must name the kind of a sim Event (e.g. "turbulence"), not {kind!r}')
+            return Trigger("event", kind, delay)
         if key == "after":
             value = self.data[key]
             if value not in names:

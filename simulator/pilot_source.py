@@ -45,8 +45,15 @@ class ScriptedPilotSource:
     def reset(self) -> None:
         """Start the script's timeline, its triggers and the synthetic pilot afresh (a reset of the run)."""
         self.state = scripted.initial_state(self.plan.script)
+        self.sim_events: frozenset[str] = frozenset()
+        """Kinds of the sim's Events since the timeline started (for ``on_event`` triggers)."""
         for pilot in self.synthetic:
             pilot.reset()
+
+    def saw_event(self, kind: str) -> None:
+        """The sim published an Event of ``kind``: ``on_event`` triggers on it fire from the next tick."""
+        if kind not in self.sim_events:
+            self.sim_events = self.sim_events | {kind}
 
     def pilot_input(self, t_s: float, last_state: State | None) -> tuple[PilotInput, tuple[Action, ...]]:
         """The pilot input for the tick at time ``t_s`` (s) on the script's timeline (since the start of
@@ -56,6 +63,7 @@ class ScriptedPilotSource:
             t_s,
             0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
             0.0 if last_state is None else last_state.tas_mps,
+            sim_events=self.sim_events,
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}

@@ -415,6 +415,8 @@ class SimNode:
         event = Event(t_ns=tick * self.dt_ns, seq=self._event_seq, kind=kind, text=text)
         self._event_pub.put(messages.encode(event))
         self._event_seq += 1
+        if self.pilot_source is not None:  # the script's on_event triggers
+            self.pilot_source.saw_event(kind)
 
     def _pilot_input(self, tick: int, last_state: State | None, tas_mps: float) -> PilotInput | None:
         """The tick's pilot input: the script's, unless a human on the bus deflects an axis beyond

@@ -36,7 +36,7 @@ from simulator.pilot_script import PilotScriptError, ScriptGust, load_pilot_scri
 from simulator.pilot_source import ScriptedPilotSource
 from simulator.sim_node import SimConfig, SimNode, controls_from_pilot
 from simulator.trim import trim_straight_level
-from tests.helpers import FLIGHTLOOP, REPO
+from tests.helpers import FLIGHTLOOP, REPO, fly_and_collect
 
 RATE_HZ = 500.0
 DT_NS = 2_000_000
@@ -383,3 +383,25 @@ def test_the_shipped_autopilot_steps_script_flies_its_timeline(session: zenoh.Se
     assert (turbulence.t_ns, turbulence.text) == (10_000 * DT_NS, "turbulence moderate (dryden)")
     assert events["gust"].t_ns == 15_000 * DT_NS and "(0, 0, -3) m/s NED" in events["gust"].text
     assert "refused" not in " ".join(e.kind for e in flown.events)
+
+
+def test_an_input_triggered_on_a_sim_event_starts_the_tick_after_it(
+    session: zenoh.Session, tmp_path: Path
+) -> None:
+    """``on_event``: a pitch step waiting on the sim's ``turbulence`` Event (which the script's own
+    turbulence switch at 1 s causes) starts on the tick after that Event, not before; a trigger naming
+    no event kind is an error naming the key."""
+    script = tmp_path / "on-event.toml"
+    script.write_text(
+        '[[turbulence]]\nat_s = 1.0\nseverity = "light"\n\n'
+        '[[input]]\naxis = "stick_pitch"\nshape = "step"\namplitude = 0.1\non_event = "turbulence"\n'
+    )
+    config = SimConfig(run="on-event", rate_hz=100.0, mode="fast", duration_s=2.0, pilot=str(script))
+    _summary, got = fly_and_collect(session, config, {"state": State, "events": Event})
+    switched = next(e for e in got["events"] if e.kind == "turbulence")
+    trim = got["state"][0].controls.elevator_rad
+    moved = next(s for s in got["state"] if abs(s.controls.elevator_rad - trim) > 1e-6)
+    assert moved.t_ns == switched.t_ns + 10_000_000  # the next 100 Hz tick
+    script.write_text('[[input]]\naxis = "stick_pitch"\nshape = "step"\namplitude = 0.1\non_event = 3\n')
+    with pytest.raises(PilotScriptError, match=r"on_event: must name the kind of a sim Event"):
+        load_pilot_script(str(script))
