@@ -48,7 +48,7 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces, point_height_m
+from simulator.gear import LandingGear, gear_forces, point_height_m, with_gear_forces
 from simulator.messages import Controls
 from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import (
@@ -285,11 +285,10 @@ def _derivatives(
     brake: float = 0.0,
 ) -> State:
     xa = x if air is None else air_relative_state(x, air)
-    fx, fy, fz, mx, my, mz, _alpha, _beta, vt, qbar, _a = _forces(P, xa, de, da, dr, thr)
+    out = _forces(P, xa, de, da, dr, thr)
     inv_m, gear, props = P[0], P[-3], P[-1]
-    if gear is not None and x[2] > -GEAR_REACH_M:
-        gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr * P[-2], brake)
-        fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
+    fx, fy, fz, mx, my, mz = with_gear_forces(gear, x, out[:6], dr * P[-2], brake)
+    vt, qbar = out[8], out[9]
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
     my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)
     return assemble_derivatives(props, x, du, dv, dw, mx, my, mz)

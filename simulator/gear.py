@@ -136,6 +136,19 @@ def gear_forces(gear: LandingGear, x: State, steer_fraction: float, brake: float
     return fx, fy, fz, mx, my, mz
 
 
+def with_gear_forces(
+    gear: LandingGear | None, x: State, forces: tuple[float, ...], steer_fraction: float, brake: float
+) -> tuple[float, ...]:
+    """``forces`` (fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels' (see
+    :func:`gear_forces`) when the CG is within ``GEAR_REACH_M`` of the ground; as they are without gear
+    or higher up (so flight far from the ground does not look at the wheels)."""
+    if gear is None or not x[2] > -GEAR_REACH_M:
+        return forces
+    fx, fy, fz, mx, my, mz = forces
+    gx, gy, gz, gl, gm, gn = gear_forces(gear, x, steer_fraction, brake)
+    return fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
+
+
 def crash_reason(gear: LandingGear | None, x: State, x_next: State, dt_s: float) -> str:
     """Why the step from ``x`` to ``x_next`` is a crash, or "" if it is not.
 

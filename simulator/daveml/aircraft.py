@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from simulator.actuators import Actuator
 from simulator.atmosphere import isa
 from simulator.daveml.model import DaveMLModel
-from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces
+from simulator.gear import LandingGear, with_gear_forces
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
     MassProperties,
@@ -181,11 +181,9 @@ class DaveMLAircraft:
         (rad, throttle 0..1), with the wheel brakes ``brake`` 0..1. The aero and engine forces are those
         of ``xa``, the state relative to the air (default ``x``: still air); the kinematics and the gear
         are those of ``x``."""
-        fx, fy, fz, mx, my, mz = self.forces(x if xa is None else xa, de, da, dr, throttle)[:6]
-        gear = self.gear
-        if gear is not None and x[2] > -GEAR_REACH_M:
-            gx, gy, gz, gl, gm, gn = gear_forces(gear, x, dr / self.rudder.max_rad, brake)
-            fx, fy, fz, mx, my, mz = fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
+        aero_and_engine = self.forces(x if xa is None else xa, de, da, dr, throttle)[:6]
+        steer = dr / self.rudder.max_rad
+        fx, fy, fz, mx, my, mz = with_gear_forces(self.gear, x, aero_and_engine, steer, brake)
         du, dv, dw = translational_acceleration(1.0 / self.mass_properties.mass_kg, x, fx, fy, fz)
         rigid = assemble_derivatives(self.mass_properties, x, du, dv, dw, mx, my, mz)
         return (
