@@ -1,13 +1,16 @@
-"""The generated RK4 step against the textbook loop, element for element."""
+"""The generated RK4 step against the textbook loop, element for element; the airframe against its
+recorded trajectory."""
 
 from __future__ import annotations
 
+import json
 import math
 import random
 
 import pytest
 
 from simulator.rigid_body import rk4_step
+from tests.simulator.airframe_trajectory import AIRCRAFT, EVERY, PATH, STEPS, fly
 
 
 def loop_rk4(f, x, dt):
@@ -46,3 +49,16 @@ def test_rk4_step_needs_the_quaternion_and_rates_of_the_state_length() -> None:
         rk4_step(lambda s: s, (1.0,) * 9, 0.1)
     with pytest.raises(ValueError):
         rk4_step(lambda s: s[:12], (1.0,) * 13, 0.1)
+
+
+@pytest.mark.parametrize("name", AIRCRAFT)
+def test_the_airframe_flies_the_recorded_trajectory(name: str) -> None:
+    """The speed work keeps the airframe's step: within 1e-12 relative of the trajectory recorded
+    before it (3 s of doublets in a gusty wind, see tests/simulator/airframe_trajectory.py)."""
+    record = json.loads(PATH.read_text())[name]
+    samples = fly(name, record["start"], record["controls"])
+    assert len(samples) == len(record["samples"]) == STEPS // EVERY
+    for k, (mine, recorded) in enumerate(zip(samples, record["samples"], strict=True)):
+        for i, (a, b) in enumerate(zip(mine, recorded, strict=True)):
+            assert math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-15), (name, k, i, a, b)
+    assert max(abs(a - b) for a, b in zip(samples[-1][3:6], record["start"][3:6], strict=True)) > 0.1
