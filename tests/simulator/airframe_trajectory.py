@@ -4,9 +4,9 @@
 aileron and rudder doublets with a throttle change, in a wind with a smooth synthetic gust (so the
 air-relative path, the α̇ term and every aerodynamic input move), and samples the state every
 ``EVERY`` steps. The start (the trim state and controls) is part of the record, so a change to the
-trim solver does not move it. The file ``tests/data/airframe_trajectory.json`` was written by this module's ``__main__``
-(``.venv/bin/python -m tests.simulator.airframe_trajectory``) with the code before the speed work;
-``test_rk4_step`` holds the current code to it.
+trim solver does not move it. ``tests/data/airframe_trajectory.json`` was written by this module's
+``__main__`` (``.venv/bin/python -m tests.simulator.airframe_trajectory``) with the code before the
+speed work; ``test_rk4_step`` holds the current code to it.
 """
 
 from __future__ import annotations
