@@ -48,7 +48,8 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.gear import LandingGear, gear_forces, point_height_m, with_gear_forces
+from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces, point_height_m, with_gear_forces
+from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
 from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import (
@@ -367,6 +368,19 @@ def derivatives(
     return dynamics(model).rates_in_air(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
 
 
+def _rate_function(
+    model: AircraftModel, controls: Controls, air: AirMotion | None, brake: float
+) -> Callable[[State], State]:
+    """The state rates as a function of the state alone, under ``controls`` (clamped) in ``air``."""
+    de, da, dr, thr = clamp_controls(model, controls)
+    if air is None and brake == 0.0:
+        rates = dynamics(model).rates
+        return lambda s: rates(s, de, da, dr, thr)
+    rates_in_air = dynamics(model).rates_in_air
+    brake = min(max(brake, 0.0), 1.0)
+    return lambda s: rates_in_air(s, de, da, dr, thr, air, brake)
+
+
 def step(
     model: AircraftModel,
     x: State,
@@ -377,14 +391,7 @@ def step(
 ) -> State:
     """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step), in the
     air's motion ``air`` held over the step (default: still air), wheel brakes ``brake`` 0..1."""
-    de, da, dr, thr = clamp_controls(model, controls)
-    if air is None and brake == 0.0:
-        rates = dynamics(model).rates
-        f = lambda s: rates(s, de, da, dr, thr)  # noqa: E731
-    else:
-        rates_in_air = dynamics(model).rates_in_air
-        brake = min(max(brake, 0.0), 1.0)
-        f = lambda s: rates_in_air(s, de, da, dr, thr, air, brake)  # noqa: E731
+    f = _rate_function(model, controls, air, brake)
     substeps = _gear_substeps(model, x, dt_s)
     if substeps == 1:
         return rk4_step(f, x, dt_s)
@@ -392,6 +399,25 @@ def step(
     for _ in range(substeps):
         x = rk4_step(f, x, h)
     return x
+
+
+def step_ab2(
+    model: AircraftModel,
+    x: State,
+    controls: Controls,
+    dt_s: float,
+    air: AirMotion | None = None,
+    brake: float = 0.0,
+    history: Ab2History | None = None,
+) -> tuple[State, Ab2History | None]:
+    """:func:`step` with the one-evaluation AB2 scheme of :mod:`simulator.integrators`: the state after
+    ``dt_s`` s and the history for the next step (pass None at a start or a discontinuity; a history
+    from another state or dt is ignored). Near the ground (within :data:`GEAR_SUBSTEP_HEIGHT_M` plus
+    |V| dt of a wheel) the step is :func:`step`'s RK4 and the history None (AB2 starts again when
+    clear of the ground)."""
+    if _gear_near_ground(model, x, dt_s):
+        return step(model, x, controls, dt_s, air, brake), None
+    return ab2_step(_rate_function(model, controls, air, brake), x, dt_s, history)
 
 
 GEAR_STEP_MAX_S = 0.0025
@@ -408,13 +434,21 @@ GEAR_SUBSTEP_HEIGHT_M = 0.5
 
 def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
     """How many RK4 substeps a step of ``dt_s`` takes: 1, or ⌈dt/``GEAR_STEP_MAX_S``⌉ near the ground."""
-    gear = landing_gear(model)
-    if gear is None or dt_s <= GEAR_STEP_MAX_S:
-        return 1
-    reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt_s
-    if min(point_height_m(x, leg.position_body_m) for leg in gear.legs) > reach:
+    if dt_s <= GEAR_STEP_MAX_S or not _gear_near_ground(model, x, dt_s):
         return 1
     return math.ceil(dt_s / GEAR_STEP_MAX_S - 1e-9)
+
+
+def _gear_near_ground(model: AircraftModel, x: State, dt_s: float) -> bool:
+    """True if the model has gear and its lowest wheel is within ``GEAR_SUBSTEP_HEIGHT_M`` plus the
+    distance the aircraft can fall in the step (|V| dt) of the ground."""
+    gear = landing_gear(model)
+    if gear is None:
+        return False
+    reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt_s
+    if -x[2] - GEAR_REACH_M > reach:  # no wheel hangs GEAR_REACH_M below the CG
+        return False
+    return min(point_height_m(x, leg.position_body_m) for leg in gear.legs) <= reach
 
 
 def landing_gear(model: AircraftModel) -> LandingGear | None:

@@ -6,7 +6,9 @@ controls. Keeping the physics of a tick here, once, is what lets a re-simulation
 
 Per tick, in this order: :meth:`Flight.air` (the wind at the height, then the turbulence stepped at the
 height and the last tick's airspeed), the State of the tick's state and controls in that air, then
-:meth:`Flight.advance` (one airframe step, or the reason the airframe stays frozen).
+:meth:`Flight.advance` (one airframe step, or the reason the airframe stays frozen). The step is RK4, or with
+``config.integrator = "ab2"`` the one-evaluation scheme of :mod:`simulator.integrators`, whose history
+the Flight carries from tick to tick (:attr:`Flight.history`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import TYPE_CHECKING
 from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.gear import crash_reason
+from simulator.integrators import Ab2History, check_integrator
 from simulator.loop import tick_period_ns
 from simulator.messages import Controls
 from simulator.rigid_body import rotate_ned_to_body
@@ -48,7 +51,10 @@ class Flight:
         self.dt_ns = tick_period_ns(config.rate_hz)
         self.dt_s = self.dt_ns * 1e-9
         self.step, self.state_message = airframe.step, state_message
+        self.integrator = check_integrator(config.integrator)
         if config.earth == "wgs84":
+            if self.integrator != "rk4":
+                raise ValueError(f"integrator {self.integrator!r} flies the flat Earth only; 'wgs84' is RK4")
             from simulator import round_earth
 
             self.step = partial(round_earth.step_local, origin_lat_lon_deg=config.origin_lat_lon_deg)
@@ -66,6 +72,9 @@ class Flight:
             config.seed,
         )
         self.gear = airframe.landing_gear(self.model)
+        self.history: Ab2History | None = None
+        """With ``config.integrator == "ab2"``: the last step's AB2 history (None: the next step starts
+        with RK4); it names the state it is valid at, so a reset or a frozen airframe starts again."""
 
     def add_wind(self, component: WindComponent) -> None:
         """Add ``component`` (a pilot script's gust, which starts at its own time) to the run's wind from
@@ -107,7 +116,13 @@ class Flight:
         """``(next state, "")`` after one tick under ``controls`` (wheel brakes included), or
         ``(x, reason)`` when the step would leave the airframe non-finite or crashed (the sim then holds
         it there: frozen)."""
-        x_next = self.step(self.model, x, controls, self.dt_s, air, controls.brake)
+        if self.integrator == "ab2":
+            x_next, history = airframe.step_ab2(
+                self.model, x, controls, self.dt_s, air, controls.brake, self.history
+            )
+        else:
+            x_next, history = self.step(self.model, x, controls, self.dt_s, air, controls.brake), None
+        self.history = history  # valid at x_next only: a held (frozen) x starts the next step again
         if not airframe.is_finite(x_next):
             return x, "airframe state became non-finite; holding the last finite state"
         if reason := crash_reason(self.gear, x, x_next, self.dt_s):

@@ -271,16 +271,27 @@ def rk4_step(derivative_fn: Callable[[State], State], x: State, dt: float) -> St
     """
     step = _RK4_STEPS.get(len(x))
     if step is None:
-        step = _RK4_STEPS[len(x)] = _compile_rk4(len(x))
+        step = _RK4_STEPS[len(x)] = _compile_rk4(len(x), with_rates=False)
+    return step(derivative_fn, x, dt)
+
+
+def rk4_step_and_rates(derivative_fn: Callable[[State], State], x: State, dt: float) -> tuple[State, State]:
+    """:func:`rk4_step` (the same arithmetic) and its first stage ``derivative_fn(x)``, the rates at the
+    step's start (what a multistep method needs as its history, :mod:`simulator.integrators`)."""
+    step = _RK4_STEPS_AND_RATES.get(len(x))
+    if step is None:
+        step = _RK4_STEPS_AND_RATES[len(x)] = _compile_rk4(len(x), with_rates=True)
     return step(derivative_fn, x, dt)
 
 
 _RK4_STEPS: dict[int, Callable[[Callable[[State], State], State, float], State]] = {}
 """RK4 steps by state length: straight-line Python over unpacked locals, twice as fast as loops over
 ``zip`` for the 13–17 states of a step; the arithmetic is the same, element for element."""
+_RK4_STEPS_AND_RATES: dict[int, Callable[[Callable[[State], State], State, float], tuple[State, State]]] = {}
+"""The same, returning the first stage too (:func:`rk4_step_and_rates`)."""
 
 
-def _compile_rk4(n: int) -> Callable[[Callable[[State], State], State, float], State]:
+def _compile_rk4(n: int, with_rates: bool) -> Callable:
     if n < 10:
         raise ValueError(f"rk4_step needs a state with the quaternion at indices 6-9, got {n} elements")
 
@@ -294,18 +305,25 @@ def _compile_rk4(n: int) -> Callable[[Callable[[State], State], State, float], S
         "def _rk4(derivative_fn, x, dt):",
         "    h2 = 0.5 * dt",
         f"    {names('x')}, = x",
-        f"    {names('a')}, = derivative_fn(x)",
+        "    a = derivative_fn(x)",
+        f"    {names('a')}, = a",
         f"    {names('b')}, = derivative_fn(({stage('h2', 'a')},))",
         f"    {names('c')}, = derivative_fn(({stage('h2', 'b')},))",
         f"    {names('d')}, = derivative_fn(({stage('dt', 'c')},))",
         "    h6 = dt / 6.0",
         *(f"    y{k} = x{k} + h6 * (a{k} + 2.0 * (b{k} + c{k}) + d{k})" for k in range(n)),
-        "    norm = math.sqrt(y6 * y6 + y7 * y7 + y8 * y8 + y9 * y9)",
-        "    if norm > 0.0:",
-        "        k = 1.0 / norm",
-        "        y6, y7, y8, y9 = y6 * k, y7 * k, y8 * k, y9 * k",
-        f"    return ({names('y')},)",
+        *QUATERNION_NORMALISATION_SOURCE,
+        f"    return ({names('y')},){', a' if with_rates else ''}",
     ]
     namespace: dict[str, object] = {"math": math}
     exec(compile("\n".join(lines), f"<rk4_step of {n} states>", "exec"), namespace)
     return namespace["_rk4"]  # type: ignore[return-value]
+
+
+QUATERNION_NORMALISATION_SOURCE: Final = (
+    "    norm = math.sqrt(y6 * y6 + y7 * y7 + y8 * y8 + y9 * y9)",
+    "    if norm > 0.0:",
+    "        k = 1.0 / norm",
+    "        y6, y7, y8, y9 = y6 * k, y7 * k, y8 * k, y9 * k",
+)
+"""Generated-step source lines renormalising the new quaternion ``y6..y9`` (locals, ``math`` bound)."""

@@ -39,6 +39,7 @@ from simulator.atmosphere import (
     true_airspeed_from_calibrated_mps,
     true_airspeed_from_equivalent_mps,
 )
+from simulator.integrators import INTEGRATORS
 from simulator.loop import tick_period_ns
 from simulator.messages import AutopilotRequest, Controls
 from simulator.pilot_script import PilotScriptError, _Locator, load_pilot_script
@@ -70,7 +71,7 @@ SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
 
 TOP_KEYS = {
     "name", "description", "aircraft", "earth", "duration_s", "rate_hz", "seed", "mode", "pilot",
-    "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing",
+    "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing", "integrator",
 }  # fmt: skip
 TRIM_KEYS = {
     "tas_mps", "cas_mps", "eas_mps", "mach", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
@@ -561,6 +562,9 @@ def parse_scenario(text: str, path: Path) -> Scenario:
     top.check_keys(TOP_KEYS)
     model = _aircraft(top)
     earth_model = top.choice("earth", ("flat", "wgs84"), "flat")
+    integrator = top.choice("integrator", INTEGRATORS, "rk4")
+    if integrator != "rk4" and earth_model == "wgs84":
+        raise top.fail("integrator", f"{integrator!r} flies the flat Earth only; earth 'wgs84' is RK4")
     mode = top.choice("mode", ("realtime", "fast"), "realtime")
     rate = top.number("rate_hz", 500.0)
     try:
@@ -603,6 +607,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         autopilot_schedule=tuple((at, r) for at, r in requests if at > 0.0),
         autopilot_law=_law(top), runway=_runway(top.sub("runway")),
         start=start, start_air_relative=air_relative, origin_lat_lon_deg=origin, earth=earth_model,
+        integrator=integrator,
         scenario=str(path),
         **_cueing(top.sub("cueing")),
     )  # fmt: skip

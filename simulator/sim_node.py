@@ -135,6 +135,9 @@ class SimConfig:
     (:mod:`simulator.round_earth`; ``start`` is then its local state over the origin)."""
     autopilot_schedule: tuple[tuple[float, messages.AutopilotRequest], ...] = ()
     """Autopilot requests applied when sim time reaches their time (s), in order, after ``autopilot``."""
+    integrator: Literal["rk4", "ab2"] = "rk4"
+    """The airframe's integrator (:mod:`simulator.integrators`): RK4, or AB2 with one rate evaluation a
+    step (flat Earth only); checked by :class:`simulator.flight.Flight`."""
 
 
 @dataclass(frozen=True)
