@@ -226,6 +226,12 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--seed", type=int, default=None, help="seed of every random source (default: the scenario's)"
     )
+    parser.add_argument(
+        "--pilot",
+        default=None,
+        metavar="SCRIPT",
+        help="pilot script flying a scenario that names none: a TOML path or a shipped name",
+    )
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_scenario)
 
@@ -236,6 +242,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
     fly_args += ["--fast"] * args.fast + ["--record", args.record] * bool(args.record)
     fly_args += ["--duration", repr(args.duration)] * (args.duration is not None)
     fly_args += ["--seed", str(args.seed)] * (args.seed is not None)
+    fly_args += ["--pilot", args.pilot] * (args.pilot is not None)
     fly_parsed = build_parser("fly").parse_args(fly_args)
     return fly_parsed.func(fly_parsed)
 

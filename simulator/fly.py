@@ -86,18 +86,23 @@ class Child:
 
 
 def _scenario_config(args: argparse.Namespace) -> SimConfig:
-    """The scenario's SimConfig with the run name and the --fast, --duration and --seed of ``args``;
-    FlyError for an option the scenario sets (``args.flight_defaults``: those options' defaults)."""
+    """The scenario's SimConfig with the run name and the --fast, --duration and --seed of ``args``, and
+    ``--pilot`` when the scenario names no pilot (the same scenario flown by different pilots is the
+    usual experiment); FlyError for another option the scenario sets (``args.flight_defaults``: those
+    options' defaults)."""
     from simulator.scenario import load_scenario
 
+    config = load_scenario(args.scenario).config
     defaults = getattr(args, "flight_defaults", {})
     given = [f"--{name}" for name, default in defaults.items() if getattr(args, name) != default]
+    pilot = args.pilot if "--pilot" in given and config.pilot is None else config.pilot
+    given = [option for option in given if option != "--pilot" or config.pilot is not None]
     if given:
         raise FlyError(f"{', '.join(given)}: set by the scenario {args.scenario}; edit the scenario instead")
-    config = load_scenario(args.scenario).config
     return replace(
         config,
         run=args.run,
+        pilot=pilot,
         mode="fast" if args.fast else config.mode,
         duration_s=config.duration_s if args.duration is None else args.duration,
         seed=config.seed if args.seed is None else args.seed,

@@ -16,7 +16,8 @@ from mcap.reader import make_reader
 
 from simulator import airframe, bus, earth, messages
 from simulator.aircraft import load_aircraft
-from simulator.cli import main
+from simulator.cli import build_parser, main
+from simulator.fly import _scenario_config
 from simulator.messages import Controls, Event, State, TurbulenceRequest
 from simulator.rigid_body import assemble_derivatives, translational_acceleration
 from simulator.scenario import SCENARIOS_DIR, load_scenario
@@ -80,6 +81,19 @@ def test_run_bad_scenario_is_one_line_naming_file_and_element(tmp_path: Path, ca
     )
     assert main(["fly", "--headless", "--scenario", "navion-cruise", "--aircraft", "f16"]) == 2
     assert "--aircraft: set by the scenario navion-cruise" in capsys.readouterr().err
+
+
+def test_pilot_flies_a_scenario_that_names_none_and_is_refused_by_one_that_does(tmp_path: Path, capsys) -> None:
+    fly_args = ["fly", "--headless", "--fast", "--scenario", "navion-cruise", "--pilot", "3-2-1-1"]
+    parsed = build_parser("fly").parse_args(fly_args)
+    assert _scenario_config(parsed).pilot == "3-2-1-1"
+    scripted = tmp_path / "scripted.toml"
+    scripted.write_text('aircraft = "navion"\npilot = "pitch-doublet"\n')
+    assert _scenario_config(build_parser("fly").parse_args(fly_args[:4] + [str(scripted)])).pilot == (
+        "pitch-doublet"
+    )
+    assert main(["run", str(scripted), "--fast", "--pilot", "3-2-1-1"]) == 2
+    assert f"--pilot: set by the scenario {scripted}" in capsys.readouterr().err
 
 
 class Live:
