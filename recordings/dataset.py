@@ -14,7 +14,9 @@ project's convention, :data:`UNIT_SUFFIXES`): ``position_ned_m.n`` is in m, ``om
 in rad/s; a column without a unit suffix gets ``""``.
 
 Only messages that decode as JSON objects are loaded; the recorder's malformed-message records are
-counted in ``Recording.skipped``.
+counted in ``Recording.skipped``. Messages recorded with an earlier schema version are upgraded to the
+current ones first (:mod:`recordings.upgrade`; ``Recording.upgrades`` says what); a vector the message
+marks unavailable (null, e.g. the forces of an upgraded State) gets NaN component columns.
 """
 
 from __future__ import annotations
@@ -27,7 +29,9 @@ from typing import Any, Final
 import msgspec
 import numpy as np
 
-from recordings.reader import RecordingError, read_messages, read_summary
+from recordings.reader import RecordingError, read_summary
+from recordings.upgrade import Upgrader
+from simulator.messages import TOPICS
 
 UNIT_SUFFIXES: Final = (
     ("_mps2", "m/s^2"),
@@ -42,6 +46,7 @@ UNIT_SUFFIXES: Final = (
     ("_hz", "Hz"),
     ("_kg", "kg"),
     ("_k", "K"),
+    ("_nm", "N m"),
     ("_n", "N"),
     ("_s", "s"),
     ("_m", "m"),
@@ -140,6 +145,8 @@ class Recording:
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     skipped: int = 0
     """Messages that were not JSON objects (recorded malformed payloads)."""
+    upgrades: tuple[str, ...] = ()
+    """Channels upgraded from an earlier schema version on load, one line each (none: nothing)."""
 
     def __getitem__(self, topic: str) -> Topic:
         try:
@@ -161,6 +168,17 @@ def _column_array(values: list[Any]) -> np.ndarray:
     if all(v is None or (isinstance(v, int | float) and not isinstance(v, bool)) for v in values):
         return np.array([np.nan if v is None else v for v in values], dtype=np.float64)
     return np.array(["" if v is None else str(v) for v in values], dtype=str)
+
+
+def _vector_lengths(message_type: type) -> dict[str, int]:
+    """Field -> length of the fixed-length vectors a message type may leave null (unavailable)."""
+    lengths = {}
+    for item in msgspec.inspect.type_info(message_type).fields:  # type: ignore[attr-defined]
+        if isinstance(item.type, msgspec.inspect.UnionType):
+            for member in item.type.types:
+                if isinstance(member, msgspec.inspect.TupleType):
+                    lengths[item.name] = len(member.item_types)
+    return lengths
 
 
 def _short_name(topic_key: str, run: str | None) -> str:
@@ -186,7 +204,10 @@ def load(path: str | os.PathLike[str]) -> Recording:
     rows: dict[str, list[tuple[int, int, dict[str, Any]]]] = {}
     skipped = 0
     decoder = msgspec.json.Decoder()
-    for topic_key, log_time, publish_time, payload in read_messages(path):
+    upgrader = Upgrader(path)
+    prefix = f"flightloop/{run}/" if run else ""
+    vectors = {prefix + topic: _vector_lengths(message_type) for topic, message_type in TOPICS.items()}
+    for topic_key, log_time, publish_time, payload in upgrader.read():
         try:
             value = decoder.decode(payload)
         except msgspec.DecodeError:
@@ -195,6 +216,9 @@ def load(path: str | os.PathLike[str]) -> Recording:
         if not isinstance(value, dict):
             skipped += 1
             continue
+        for name, length in vectors.get(topic_key, {}).items():
+            if name in value and value[name] is None:
+                value[name] = [None] * length
         rows.setdefault(topic_key, []).append((log_time, publish_time, dict(flatten(value))))
     topics: dict[str, Topic] = {}
     for topic_key, items in rows.items():
@@ -209,4 +233,7 @@ def load(path: str | os.PathLike[str]) -> Recording:
             columns=columns,
             units={column: unit_of(column) for column in columns},
         )
-    return Recording(path=name, topics=topics, metadata=summary.metadata, skipped=skipped)
+    return Recording(
+        path=name, topics=topics, metadata=summary.metadata, skipped=skipped,
+        upgrades=tuple(upgrader.report_lines()),
+    )  # fmt: skip

@@ -4,7 +4,10 @@
 ``flightloop log export LOG DIR``        one CSV per topic (:mod:`recordings.export`)
 ``flightloop log recover DAMAGED OUT``   a valid MCAP from a damaged one (:mod:`recordings.recover`)
 
-A bad, truncated or foreign file ends with a one-line error naming it and exit code 2.
+A bad, truncated or foreign file ends with a one-line error naming it and exit code 2; so does a log
+whose schema version this flightloop cannot read (``info`` prints what the log holds first). Messages
+of an earlier schema version are upgraded on read (:mod:`recordings.upgrade`): ``info`` and ``export``
+say how many.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import argparse
 import os
 
 from recordings.reader import RecordingError, read_attachments, read_summary
+from recordings.upgrade import Upgrader
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,8 +34,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     recover.add_argument("out", metavar="OUT.mcap")
 
 
-def info_lines(path: str) -> list[str]:
-    """The lines ``flightloop log info`` prints."""
+def info_lines(path: str) -> tuple[list[str], RecordingError | None]:
+    """The lines ``flightloop log info`` prints, and the error of a schema version it cannot read."""
     summary = read_summary(path)
     duration_s = (summary.end_log_time_ns - summary.start_log_time_ns) * 1e-9
     lines = [
@@ -61,21 +65,35 @@ def info_lines(path: str) -> list[str]:
         lines.append(f"recovered from {recovery['source']}: stopped at {recovery['stopped_at']}")
     for name, media_type, data in read_attachments(path):
         lines.append(f"attachment: {name} ({media_type}, {len(data)} B)")
-    return lines
+    try:
+        upgrader = Upgrader(path)
+    except RecordingError as error:
+        return lines, error
+    if upgrader.channels:
+        for _message in upgrader.read(log_time_order=False):
+            pass
+        lines += [f"upgraded on read: {line}" for line in upgrader.report_lines()]
+    return lines, None
 
 
 def run(args: argparse.Namespace) -> int:
     """Run a ``flightloop log`` sub-command; RecordingError (a ValueError) is the CLI's one-line error."""
     if args.log_command == "info":
-        print("\n".join(info_lines(args.log)))
+        lines, error = info_lines(args.log)
+        print("\n".join(lines))
+        if error is not None:
+            raise error
     elif args.log_command == "export":
         from recordings.dataset import load
         from recordings.export import export_csv
 
+        recording = load(args.log)
         try:
-            files = export_csv(load(args.log), args.directory)
+            files = export_csv(recording, args.directory)
         except OSError as error:
             raise RecordingError(f"{args.directory}: cannot write: {error.strerror or error}") from None
+        for line in recording.upgrades:
+            print(f"upgraded on read: {line}")
         print(f"wrote {len(files)} CSV file(s) to {args.directory}: {', '.join(f.name for f in files)}")
     else:
         from recordings.recover import recover

@@ -32,6 +32,8 @@ class ChannelSummary:
     """Name of the channel's schema (the message class), ``None`` for a schema-less channel."""
     schema_encoding: str | None
     message_count: int
+    schema_data: bytes = field(default=b"", repr=False)
+    """The schema's bytes (a JSON Schema for flightloop's channels), ``b""`` for a schema-less channel."""
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,7 @@ def read_summary(path: str | os.PathLike[str]) -> RecordingSummary:
                     schema_name=schema.name if schema else None,
                     schema_encoding=schema.encoding if schema else None,
                     message_count=count + (previous.message_count if previous else 0),
+                    schema_data=bytes(schema.data) if schema else b"",
                 )
             metadata = {record.name: dict(record.metadata) for record in reader.iter_metadata()}
             stats = summary.statistics

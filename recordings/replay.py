@@ -6,6 +6,8 @@ run's name to keep the original keys). The derived Foxglove channels are not pub
 deadline based: the message with sim time ``t`` is due at ``anchor_wall + (t - anchor_t) / speed``,
 the anchor being set at the start and again at every resume, seek and speed change, so there is no
 drift. ``--fast`` publishes as fast as possible (congestion control BLOCK, so nothing is dropped).
+Messages recorded with an earlier schema version are upgraded to the current messages on load
+(:mod:`recordings.upgrade`), so every consumer gets current messages; the replay says how many.
 
 Run control: queryables ``flightloop/<run>/cmd/{pause,resume,status,seek,speed}`` (requests and
 replies in :mod:`simulator.messages`, ``COMMANDS``). ``--loop`` starts again at the end; ``--start S``
@@ -29,7 +31,8 @@ from typing import Any, Final
 
 import zenoh
 
-from recordings.reader import RecordingError, read_messages, read_summary
+from recordings.reader import RecordingError, read_summary
+from recordings.upgrade import Upgrader
 from simulator import bus
 from simulator.messages import CommandReply
 
@@ -47,24 +50,28 @@ class Recorded:
     topics: list[str]
     """Topic below the run, e.g. ``state`` (the key is rebuilt for the target run)."""
     payloads: list[bytes]
+    upgrades: tuple[str, ...] = ()
+    """What was upgraded from an earlier schema version on load, one line per channel (none: nothing)."""
 
 
 def load_recorded(path: str) -> Recorded:
-    """The bus messages of a flightloop recording; RecordingError for a bad or foreign file."""
+    """The bus messages of a flightloop recording, as current messages (earlier schema versions
+    upgraded); RecordingError for a bad or foreign file or a schema version this flightloop cannot read."""
     summary = read_summary(path)
     start = summary.metadata.get("flightloop")
     if start is None or "run" not in start:
         raise RecordingError(f"{path}: not a flightloop recording (no 'flightloop' metadata with its run)")
     prefix = bus.key(start["run"], "")
     times, topics, payloads = [], [], []
-    for topic_key, log_time, _publish, payload in read_messages(path):
+    upgrader = Upgrader(path)
+    for topic_key, log_time, _publish, payload in upgrader.read():
         if topic_key.startswith(prefix):
             times.append(log_time)
             topics.append(topic_key[len(prefix) :])
             payloads.append(payload)
     if not times:
         raise RecordingError(f"{path}: no messages of run {start['run']!r} to replay")
-    return Recorded(start["run"], times, topics, payloads)
+    return Recorded(start["run"], times, topics, payloads, tuple(upgrader.report_lines()))
 
 
 @dataclass
@@ -297,6 +304,8 @@ def run(args: argparse.Namespace) -> int:
         wanted = [name.strip() for name in args.wait_for.split(",") if name.strip()]
         bus.wait_for_nodes(session, args.run, wanted, timeout_s=30.0)
         count = len(recorded.payloads)
+        for line in recorded.upgrades:
+            print(f"replay: upgraded {line}", flush=True)
         print(f"replay: {args.log} (run {recorded.run!r}, {count} messages) on run {args.run!r}", flush=True)
         stats = player.run()
     except bus.BusError as error:

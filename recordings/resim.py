@@ -10,6 +10,8 @@ compared with the logged one as encoded JSON bytes; resets in the log's events p
 its start, as the sim did. A fast-mode run with the same seed is identical bit for bit; the first
 difference is reported field by field. A run whose turbulence was switched live (by the ``turbulence``
 command or by its pilot script) or whose pilot script started a gust is refused (neither is replayed).
+States of an earlier schema version are upgraded on read (:mod:`recordings.upgrade`) and compared on
+what they recorded: a field the upgrade marks unavailable (None) is left out of the comparison.
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ from pathlib import Path
 
 import msgspec
 
-from recordings.reader import RecordingError, read_attachments, read_messages, read_summary
+from recordings.reader import RecordingError, read_attachments, read_summary
+from recordings.upgrade import Upgrader
 from simulator import bus
 from simulator.flight import Flight
 from simulator.messages import Event, RunInfo, State, decode, encode
@@ -75,7 +78,9 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
     info: RunInfo | None = None
     states: list[tuple[int, bytes]] = []
     events: list[Event] = []
-    for topic, _log, _pub, payload in read_messages(path):
+    upgrader = Upgrader(path)
+    upgraded = bus.key(run, "state") in upgrader.channels
+    for topic, _log, _pub, payload in upgrader.read():
         if topic == bus.key(run, "run"):
             if info is not None:
                 loaded = decode(payload, RunInfo)
@@ -127,6 +132,9 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
             x, frozen = flight.initial_state(), ""
         air = flight.air(tick * flight.dt_s, x, tas_mps)
         mine = flight.state_message(model, x, logged.controls, tick, info.dt_ns, air, origin)
+        if upgraded:  # compare what the log recorded
+            unrecorded = {f: None for f in logged.__struct_fields__ if getattr(logged, f) is None}
+            mine = msgspec.structs.replace(mine, **unrecorded)
         if encode(mine) != payload:
             differences = {
                 f: (getattr(logged, f), getattr(mine, f))

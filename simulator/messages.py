@@ -12,11 +12,17 @@ count of nanoseconds, ``t_ns = tick * dt_ns`` exactly; ``seq`` counts messages p
 Messages received from the bus are validated on decode (types, lengths, ranges; JSON has no NaN),
 so a malformed message raises :class:`msgspec.ValidationError` or :class:`msgspec.DecodeError`
 naming the bad field, and is never half-applied.
+
+Schema versions: every bus message type has a ``schema_version`` (a class attribute, 1 unless the
+class says otherwise), written into the JSON Schema in the log (:data:`SCHEMA_VERSION_KEY`). A change
+that an older log still decodes under (a new field with a default) keeps the version; any other (a new
+required field, a field removed, renamed or retyped) adds one, and :mod:`recordings.upgrade` gets the
+function that upgrades the previous version's messages, so older logs are read as current messages.
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Final, Literal, TypeVar
+from typing import Annotated, Any, ClassVar, Final, Literal, TypeVar
 
 import msgspec
 
@@ -30,6 +36,9 @@ Normalised = Annotated[float, msgspec.Meta(ge=-1.0, le=1.0)]
 
 class Message(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     """Base of every bus message: sim time and a per-topic sequence number."""
+
+    schema_version: ClassVar[int] = 1
+    """Version of the message type's schema (see the module doc); not a field."""
 
     t_ns: Annotated[int, msgspec.Meta(ge=0, description="sim time, ns (tick * dt_ns)")]
     seq: Annotated[int, msgspec.Meta(ge=0, description="per-topic sequence number")]
@@ -60,9 +69,13 @@ class State(Message, frozen=True):
     the flat, non-rotating Earth these equal the rates relative to the Earth). Air data (α, β, TAS,
     EAS, CAS, Mach, q̄) are relative to the air (wind and turbulence included). Forces and moments are
     body axes about the CG: aerodynamic and propulsive apart; ``specific_force_body_mps2`` is their sum
-    with the landing gear's, over the mass.
+    with the landing gear's, over the mass. A force or moment is None (JSON null) where it was not
+    recorded: a State read from a log of schema version 1.
+
+    Schema versions: 1 had no lat/lon, EAS, CAS, forces or moments; 2 (commit 6fdd4ce) added them.
     """
 
+    schema_version: ClassVar[int] = 2
     aircraft: str
     position_ned_m: Vec3
     lat_deg: Annotated[float, msgspec.Meta(description="geodetic latitude, deg")]
@@ -74,10 +87,10 @@ class State(Message, frozen=True):
     euler_rad: Vec3
     omega_body_radps: Vec3
     specific_force_body_mps2: Vec3
-    force_aero_body_n: Vec3
-    moment_aero_body_nm: Vec3
-    force_propulsion_body_n: Vec3
-    moment_propulsion_body_nm: Vec3
+    force_aero_body_n: Vec3 | None
+    moment_aero_body_nm: Vec3 | None
+    force_propulsion_body_n: Vec3 | None
+    moment_propulsion_body_nm: Vec3 | None
     alpha_rad: float
     beta_rad: float
     tas_mps: float
@@ -388,6 +401,12 @@ def stamp_of(data: bytes | bytearray | memoryview) -> Stamp:
     return decode(data, Stamp)
 
 
+SCHEMA_VERSION_KEY: Final = "x-flightloop-schema-version"
+"""Keyword of a message's JSON Schema that holds its ``schema_version`` (an annotation: validators
+ignore it). A logged schema without it was written before versions were (its version is inferred from
+its fields: :mod:`recordings.upgrade`)."""
+
+
 def json_schema(message_type: type[msgspec.Struct]) -> dict[str, Any]:
     """JSON Schema (draft 2020-12) of a message, self-contained, with the message itself at the top."""
     schema = msgspec.json.schema(message_type)
@@ -396,4 +415,7 @@ def json_schema(message_type: type[msgspec.Struct]) -> dict[str, Any]:
     if definitions:
         top["$defs"] = definitions
     top["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    version = getattr(message_type, "schema_version", None)
+    if version is not None:
+        top[SCHEMA_VERSION_KEY] = version
     return top
