@@ -1,0 +1,230 @@
+"""Judge motion cueing by how the multimodal pilot flies with it: a disturbance-rejection task three ways.
+
+The task: compensatory roll (or pitch) attitude tracking on a controlled element (4/s² by default, a
+roll-attitude-like double integrator), the disturbance forcing of :mod:`pilot_models.forcing` at the
+element input, flown by :func:`pilot_models.multimodal.multimodal_model`'s pilot with
+
+* **no motion**: the platform stands still, the pilot is visual-only;
+* **one-to-one**: the platform rotates with the element's attitude exactly (an unlimited platform);
+* **a washout** (``classical`` by default, any of :func:`cueing.washout.make_algorithm`'s): the
+  aircraft's angular rate about the task axis (the other rates zero, the specific force that of level,
+  coordinated flight, (0, 0, −g): a coordinated roll has no lateral force) goes through the algorithm
+  and the platform's safety stage at the cueing rate, as the sim's cueing stage commands them; the
+  pilot feels the angular rate of the pose the legs achieve (backward differences of the achieved
+  pose, body axes of the platform), held between cueing steps.
+
+For each the pilot adapts to the motion it gets (the rule of :mod:`pilot_models.multimodal`): its
+describing function M(jω) is measured first, by running the platform open loop on the aircraft rate of
+the no-motion run (Fourier ratios at the disturbance frequencies, :func:`identification.interpolate`d).
+Then the run is flown and identified: the disturbance open loop Hol = −U/Ut at the disturbance
+frequencies (:func:`pilot_models.identification.identify_compensatory`), its crossover, phase margin and
+effective delay; the RMS tracking error; how much of the aircraft's rate the platform gave.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cueing.kinematics import euler_rate_matrix, rotation_matrix
+from cueing.platform import PlatformGeometry
+from cueing.safety import SafetyStage
+from cueing.washout import WashoutAlgorithm, make_algorithm
+from cueing.washout.base import GRAVITY_BODY_AT_REST_MPS2
+from pilot_models import elements, forcing, identification, multimodal
+from pilot_models.elements import ControlledElement
+from pilot_models.forcing import SumOfSines
+from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL, CanalParameters
+
+AXES: dict[str, tuple[int, CanalParameters]] = {"roll": (0, CANAL_ROLL), "pitch": (1, CANAL_PITCH)}
+"""Task axis → (index in body rates, FRD; the canals of that axis)."""
+DEFAULT_ELEMENT_GAIN = 4.0
+"""K of the default controlled element K/s² (rad/s² of attitude per unit control)."""
+DEFAULT_DISTURBANCE_STD = 0.05
+"""Standard deviation of the disturbance forcing at the element input (control units): with 4/s² and
+the no-motion pilot, attitude errors of ≈ 4° RMS and roll rates of ≈ 8°/s RMS, a demanding task."""
+DEFAULT_REMNANT_STD_RAD = float(np.radians(0.2))
+"""Visual remnant (rad, white through 10 rad/s): a few percent of the error variance."""
+CUEING_EVERY_STEPS = 2
+"""Pilot-loop steps per cueing step: at the forcing's 100 Hz, cueing at 50 Hz (the Moog host's is
+60 Hz, the sim's 62.5 Hz at 500 Hz; 100 Hz has no whole divisor nearer)."""
+
+
+@dataclass
+class WashoutPlatform:
+    """A washout and the safety stage on ``geometry``, fed the aircraft's rate about ``axis`` (index in
+    FRD body rates), giving the achieved pose's angular rate about it; one cueing step every ``every``
+    calls of ``dt_s`` (the rate held in between)."""
+
+    algorithm: WashoutAlgorithm
+    geometry: PlatformGeometry
+    axis: int
+    dt_s: float
+    every: int = CUEING_EVERY_STEPS
+    stage: SafetyStage = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.every < 1:
+            raise ValueError(f"cueing every {self.every} steps: must be at least 1")
+        self.stage = SafetyStage(self.geometry)
+        self.reset()
+
+    def reset(self) -> None:
+        """Platform at rest in neutral, algorithm at its initial state."""
+        self.state = self.algorithm.initial_state()
+        self.safety = self.stage.initial_state()
+        self.pose = np.zeros(6)
+        self.rate = 0.0
+        self.calls = 0
+
+    def __call__(self, aircraft_rate_radps: float) -> float:
+        """The platform's angular rate about the axis (rad/s) for this sample."""
+        if self.calls % self.every == 0:
+            h = self.every * self.dt_s
+            omega = np.zeros(3)
+            omega[self.axis] = aircraft_rate_radps
+            try:
+                pose = self.algorithm.step(self.state, GRAVITY_BODY_AT_REST_MPS2, omega, h).pose
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+                pose = None
+                self.stage.fault(self.safety, f"{self.algorithm.name}: {error}")
+            self.stage.step(self.safety, pose, h)
+            achieved = self.stage.achieved_pose(self.safety)
+            rates = (
+                rotation_matrix(*achieved[3:]).T
+                @ euler_rate_matrix(*achieved[3:])
+                @ ((achieved[3:] - self.pose[3:]) / h)
+            )
+            self.pose, self.rate = achieved, float(rates[self.axis])
+        self.calls += 1
+        return self.rate
+
+
+@dataclass(frozen=True)
+class ConditionResult:
+    """One motion condition: the pilot the rule made, the identified loop and the tracking figures."""
+
+    condition: str
+    pilot: multimodal.MultimodalPilot
+    predicted_crossover_rad_s: float
+    """Crossover of the rule's continuous loop with the learnt M."""
+    crossover: identification.CrossoverFigures
+    """Identified disturbance open loop."""
+    rms_error_rad: float
+    rms_control: float
+    motion_share: float
+    """RMS of the platform's rate over RMS of the aircraft's, about the task axis."""
+    limit_hits: int
+
+
+def _learnt_motion(
+    platform: Callable[[float], float], aircraft_rate: np.ndarray, disturbance: SumOfSines
+) -> multimodal.MotionResponse:
+    """M(ω) from the platform's response to ``aircraft_rate``, one measurement time of a run in its
+    periodic steady state (the forcing repeats every measurement time): flown twice from rest, the
+    second period's Fourier ratios at the disturbance frequencies."""
+    felt = np.array([platform(float(r)) for r in np.tile(aircraft_rate, 2)])[len(aircraft_rate) :]
+    ratio = identification.fourier_at(felt, disturbance.multiples) / identification.fourier_at(
+        aircraft_rate, disturbance.multiples
+    )
+    response = identification.FrequencyResponse(disturbance.omega_rad_s, ratio)
+    return lambda w: identification.interpolate(response, np.atleast_1d(np.asarray(w, dtype=float)))
+
+
+def judge(
+    washouts: tuple[str, ...] = ("classical",),
+    geometry: PlatformGeometry | None = None,
+    axis: str = "roll",
+    element: ControlledElement | None = None,
+    disturbance: SumOfSines | None = None,
+    remnant_std_rad: float = DEFAULT_REMNANT_STD_RAD,
+    seed: int = 0,
+    visual_delay_s: float = multimodal.VISUAL_DELAY_S,
+    motion_delay_s: float = multimodal.MOTION_DELAY_S,
+    run_in_s: float = 5.0,
+    algorithms: dict[str, WashoutAlgorithm] | None = None,
+) -> list[ConditionResult]:
+    """No motion, one-to-one and each washout (by name, or given in ``algorithms``) flown by the
+    multimodal pilot (module doc); ``geometry`` default the Moog preset, ``element`` 4/s² at 100 Hz,
+    ``disturbance`` the standard one (seed 1, std ``DEFAULT_DISTURBANCE_STD``)."""
+    from cueing.platform import moog_6dof2000e
+
+    if axis not in AXES:
+        raise ValueError(f"task axis {axis!r}: choose from {', '.join(AXES)}")
+    index, canal = AXES[axis]
+    element = element or elements.double_integrator(DEFAULT_ELEMENT_GAIN, 0.01)
+    disturbance = disturbance or forcing.disturbance_forcing(seed=1, std=DEFAULT_DISTURBANCE_STD)
+    geometry = geometry or moog_6dof2000e()
+    algorithms = {**{name: make_algorithm(name) for name in washouts}, **(algorithms or {})}
+    dt = element.dt_s
+
+    def fly(name: str, motion: multimodal.MotionResponse, platform: Callable[[float], float]):
+        pilot = multimodal.multimodal_model(
+            element, motion, remnant_std_rad, canal, visual_delay_s, motion_delay_s
+        )
+        run, felt = multimodal.run_with_motion(pilot, element, disturbance, platform, None, seed, run_in_s)
+        return pilot, run, felt
+
+    results = []
+    baseline_rate: np.ndarray | None = None
+    conditions: list[tuple[str, Callable[[], tuple]]] = [
+        ("no motion", lambda: (multimodal.no_motion, lambda rate: 0.0, 0)),
+        ("one-to-one", lambda: (multimodal.one_to_one, lambda rate: rate, 0)),
+    ]
+    for name, algorithm in algorithms.items():
+
+        def washout(algorithm: WashoutAlgorithm = algorithm) -> tuple:
+            platform = WashoutPlatform(algorithm, geometry, index, dt)
+            assert baseline_rate is not None
+            motion = _learnt_motion(platform, baseline_rate, disturbance)
+            platform.reset()
+            return motion, platform, platform
+
+        conditions.append((name, washout))
+    for name, make in conditions:
+        motion, platform, counted = make()
+        pilot, run, felt = fly(name, motion, platform)
+        rate = np.gradient(run.output, dt)
+        if baseline_rate is None:
+            baseline_rate = rate
+        ident = identification.identify_compensatory(
+            run.error, run.control, run.element_input, run.output, None, disturbance
+        )
+        w = np.logspace(-1, 1.5, 800)
+        predicted = identification.crossover(
+            identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        )
+        results.append(
+            ConditionResult(
+                name,
+                pilot,
+                predicted.omega_c_rad_s,
+                identification.crossover(ident.open_loop),
+                float(np.sqrt(np.mean(run.error**2))),
+                float(np.sqrt(np.mean(run.control**2))),
+                float(np.sqrt(np.mean(felt**2)) / np.sqrt(np.mean(rate**2))),
+                counted.safety.limit_hits if isinstance(counted, WashoutPlatform) else 0,
+            )
+        )
+    return results
+
+
+def table(results: list[ConditionResult]) -> str:
+    """The results as a text table (SI inputs, degrees for the errors and margins)."""
+    lines = [
+        f"{'condition':12s} {'ωc ident':>8s} {'ωc rule':>7s} {'PM':>5s} {'τe':>5s} {'e rms':>6s} "
+        f"{'u rms':>6s} {'Kv':>6s} {'TL':>5s} {'Km':>6s} {'motion':>6s} {'hits':>5s}",
+        f"{'':12s} {'rad/s':>8s} {'rad/s':>7s} {'deg':>5s} {'s':>5s} {'deg':>6s} {'':>6s} {'1/rad':>6s} "
+        f"{'s':>5s} {'s/rad':>6s} {'share':>6s} {'':>5s}",
+    ]
+    for r in results:
+        c = r.crossover
+        lines.append(
+            f"{r.condition:12s} {c.omega_c_rad_s:8.2f} {r.predicted_crossover_rad_s:7.2f} "
+            f"{c.phase_margin_deg:5.1f} {c.tau_e_s:5.3f} {np.degrees(r.rms_error_rad):6.3f} "
+            f"{r.rms_control:6.4f} {r.pilot.visual.gain:6.3f} {r.pilot.visual_lead_s:5.3f} "
+            f"{r.pilot.motion_gain:6.3f} {r.motion_share:6.3f} {r.limit_hits:5d}"
+        )
+    return "\n".join(lines)

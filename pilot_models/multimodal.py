@@ -1,0 +1,302 @@
+"""A multimodal pilot model: a visual path on the displayed error and a vestibular path on the motion felt.
+
+The structure is that of the Delft multimodal pilot models (Hosman; Zaal et al. 2009–2011; Pool 2012)
+[recalled, not re-read]: for a compensatory task on an element with output y (an attitude, rad)::
+
+    u = Hnms(s) · [ Kv (TL s + 1) e^(−τv s) (e + n_v)  −  Km e^(−τm s) Hscc(s) ω_m ]
+
+* the visual path sees the displayed error e (rad) plus a seeded remnant n_v (``LinearPilot``'s
+  perception noise, white through a first-order low-pass, in rad);
+* the vestibular path feels ω_m, the angular rate the motion platform gives about the task's axis, in
+  the sense of y (rad/s; body axes of the simulator cab, e.g. the platform's roll rate for a roll task),
+  through the semicircular-canal model of :mod:`pilot_models.vestibular` (rate in, perceived rate out,
+  ≈ 1 between 1/τL and 1/τS) with gain Km (control per rad/s) and its own, shorter, delay τm; the sign
+  opposes the felt rate (rate feedback on y);
+* both go through the same neuromuscular mode Hnms = ωN²/(s² + 2ζN ωN s + ωN²).
+
+With the platform still (ω_m = 0) the vestibular path's output is exactly 0 and the model *is* its
+visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequence for the same seed).
+
+**Parameters** (:func:`multimodal_model`), which are from where:
+
+* delays τv = 0.25 s and τm = 0.15 s: inside the ranges 0.2–0.3 s (visual) and 0.1–0.2 s (vestibular)
+  of the Delft fits [recalled: Zaal et al. 2009; Pool 2012];
+* neuromuscular ωN = 12 rad/s, ζN = 0.25: the precision model's values (REFERENCES.md: ωN ≈ 10–16,
+  ζN ≈ 0.1–0.3 [recalled]);
+* canals: :data:`pilot_models.vestibular.CANAL_ROLL` (or pitch) [secondary, after Reid & Nahon];
+* visual-only gain Kv and lead TL: McRuer's crossover law [recalled], the same as the project's other
+  pilots (:data:`pilot_models.synthetic.CROSSOVER_RULES`): |Hol(jωc)| = 1 and phase margin
+  90° − ωc·τe·180/π at the rule's ωc, solved for Kv and TL with the delay and neuromuscular mode above;
+* with motion, the adaptation rule is **ours**: the pilot knows the motion it gets, its describing
+  function M(jω) = ω_m/ẏ (1 for one-to-one motion, the washout's for a washout), feels it with the
+  vestibular gain it would use in flight (Km·|Hscc(jωc)| = Kv·TL0, the visual-only rate term) and drops
+  from its visual lead the share the motion delivers, c = min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual
+  lead falls", the recalled trend of Zaal et al. 2011 / Pool 2012, is built in); then it raises its gain
+  (Kv and Km together) until the loop's phase margin is back at the visual-only value. How far the
+  crossover rises follows from the delays, the canals and M: that is what the model predicts, against
+  the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one
+  motion raises ωc on 4/s² from 2.75 to 3.0 rad/s; with 0.28/0.12 s to 3.85, with 0.3/0.1 s to 4.5.
+
+What the rule leaves out: perception thresholds and vestibular noise (weak motion is as usable as
+strong motion once the pilot has scaled to it, except for the share c), the otoliths (false lateral
+cues of a tilted cab), and any cost of false cues.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pilot_models.elements import ControlledElement
+from pilot_models.forcing import SumOfSines
+from pilot_models.lti import (
+    DiscreteLTI,
+    closed_loop_unstable_poles,
+    continuous_response,
+    discretise,
+    pole_counts,
+)
+from pilot_models.synthetic import (
+    CROSSOVER_RULES,
+    LinearPilot,
+    LinearPilotState,
+    _check_dt,
+    _DelayLine,
+    _neuromuscular_mode,
+    delay_samples,
+)
+from pilot_models.tracking import TrackingRun, _fly
+from pilot_models.vestibular import CANAL_ROLL, CanalParameters, canal_transfer_function
+
+VISUAL_DELAY_S = 0.25
+"""Visual delay τv (s): inside 0.2–0.3 s of the Delft multimodal fits [recalled]."""
+MOTION_DELAY_S = 0.15
+"""Vestibular delay τm (s): inside 0.1–0.2 s of the Delft multimodal fits [recalled]."""
+NEUROMUSCULAR_OMEGA_RAD_S = 12.0
+"""Neuromuscular mode ωN (rad/s), the precision model's (REFERENCES.md 10–16 [recalled])."""
+NEUROMUSCULAR_ZETA = 0.25
+"""Neuromuscular damping ζN, the precision model's (REFERENCES.md 0.1–0.3 [recalled])."""
+
+MotionResponse = Callable[[np.ndarray], np.ndarray]
+"""M(ω): the platform's angular rate over the element output's rate at the angular frequencies ω (rad/s),
+complex; what the pilot has learnt of the motion it gets."""
+
+
+def no_motion(omega_rad_s: np.ndarray) -> np.ndarray:
+    """M = 0: the platform stands still."""
+    return np.zeros(np.shape(omega_rad_s), dtype=complex)
+
+
+def one_to_one(omega_rad_s: np.ndarray) -> np.ndarray:
+    """M = 1: the platform moves as the aircraft does."""
+    return np.ones(np.shape(omega_rad_s), dtype=complex)
+
+
+@dataclass
+class MultimodalPilotState:
+    """Mutable state of a ``MultimodalPilot``: the visual path's, the canals', the vestibular path's."""
+
+    dt_s: float
+    visual: LinearPilotState
+    canal: DiscreteLTI
+    x_canal: np.ndarray
+    delay: _DelayLine
+    neuromuscular: DiscreteLTI
+    x_nm: np.ndarray
+
+
+@dataclass(frozen=True)
+class MultimodalPilot:
+    """Visual path ``visual`` on the error, plus Km·e^(−τm s)·Hnms·Hscc on the felt rate (module doc)."""
+
+    visual: LinearPilot
+    motion_gain: float
+    """Km, control per rad/s of perceived rate."""
+    motion_delay_s: float = MOTION_DELAY_S
+    canal: CanalParameters = CANAL_ROLL
+    neuromuscular_omega_rad_s: float = NEUROMUSCULAR_OMEGA_RAD_S
+    neuromuscular_zeta: float = NEUROMUSCULAR_ZETA
+    name: str = "multimodal"
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.motion_gain) and self.motion_gain >= 0):
+            raise ValueError(f"multimodal pilot: motion gain must be finite and ≥ 0, got {self.motion_gain}")
+        if not (np.isfinite(self.motion_delay_s) and self.motion_delay_s >= 0):
+            raise ValueError(f"multimodal pilot: motion delay must be ≥ 0 s, got {self.motion_delay_s}")
+
+    @property
+    def visual_lead_s(self) -> float:
+        """TL of the visual path (s): its numerator is (TL s + 1)·ωN²."""
+        num = self.visual.num
+        return float(num[0] / num[-1]) if len(num) > 1 else 0.0
+
+    def initial_state(self, dt_s: float, seed: int = 0) -> MultimodalPilotState:
+        """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the visual remnant."""
+        canal = discretise(canal_transfer_function(self.canal), dt_s, "bilinear")  # keeps the s² zeros
+        nm = discretise(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), dt_s)
+        return MultimodalPilotState(
+            dt_s,
+            self.visual.initial_state(dt_s, seed),
+            canal,
+            canal.initial_state(),
+            _DelayLine(np.zeros(delay_samples(self.motion_delay_s, dt_s))),
+            nm,
+            nm.initial_state(),
+        )
+
+    def step(
+        self, state: MultimodalPilotState, displayed_error: float, motion_rate_radps: float, dt_s: float
+    ) -> float:
+        """The control for this sample from the displayed error (rad) and the platform's angular rate
+        about the task axis in the sense of the element's output (rad/s); advances ``state`` in place."""
+        _check_dt(state.dt_s, dt_s)
+        if not np.isfinite(motion_rate_radps):
+            raise ValueError(f"multimodal pilot: motion rate must be finite, got {motion_rate_radps}")
+        visual = self.visual.step(state.visual, displayed_error, dt_s)
+        perceived = state.canal.output(state.x_canal, motion_rate_radps)
+        state.x_canal = state.canal.advance(state.x_canal, motion_rate_radps)
+        w = state.delay.push(-self.motion_gain * perceived)
+        vestibular = state.neuromuscular.output(state.x_nm, w)
+        state.x_nm = state.neuromuscular.advance(state.x_nm, w)
+        return visual + vestibular
+
+    def motion_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        """Hpm(jω): control over the felt rate ω_m (continuous; the sign of the feedback included)."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        nm = continuous_response(
+            _neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w
+        )
+        canal = continuous_response(canal_transfer_function(self.canal), w)
+        return -self.motion_gain * np.exp(-1j * w * self.motion_delay_s) * canal * nm
+
+    def open_loop(
+        self, element: ControlledElement, motion: MotionResponse, omega_rad_s: np.ndarray
+    ) -> np.ndarray:
+        """The disturbance loop Hol(jω) = (Hpv − Hpm·M·jω)·Hc (broken at the element input), continuous."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        hpv = self.visual.frequency_response(w)
+        return (hpv - self.motion_response(w) * motion(w) * 1j * w) * element.frequency_response(w)
+
+
+def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float) -> LinearPilot:
+    nm_num, nm_den = _neuromuscular_mode(NEUROMUSCULAR_OMEGA_RAD_S, NEUROMUSCULAR_ZETA)
+    return LinearPilot(
+        "multimodal visual path",
+        gain,
+        delay_s,
+        tuple(np.polymul([lead_s, 1.0], nm_num)),
+        tuple(nm_den),
+        remnant_std,
+    )
+
+
+def _phase_margin_gain(
+    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, omega_c_rad_s: float
+) -> tuple[float, float]:
+    """(gain, ωc) putting the crossover of gain·unit(jω) where its phase is −180° + ``margin_rad``: the
+    first downward crossing of that phase above ωc/3 (the side where delay and neuromuscular lag win)."""
+    w = np.logspace(np.log10(omega_c_rad_s / 3), np.log10(omega_c_rad_s * 4), 2000)
+    h = unit(w)
+    phase = np.unwrap(np.angle(h))
+    phase -= 2 * np.pi * np.round((phase[0] + np.pi) / (2 * np.pi))  # K/s²-like near −180°, K/s near −90°
+    excess = phase + np.pi - margin_rad
+    down = np.nonzero((excess[:-1] >= 0) & (excess[1:] < 0))[0]
+    if not len(down):
+        raise ValueError(
+            f"multimodal pilot: no frequency between {w[0]:.2f} and {w[-1]:.2f} rad/s where the loop's "
+            f"phase margin is {np.degrees(margin_rad):.1f}°"
+        )
+    i = down[0]
+    frac = excess[i] / (excess[i] - excess[i + 1])
+    omega = float(np.exp(np.log(w[i]) + frac * np.log(w[i + 1] / w[i])))
+    return float(1 / abs(unit(np.array([omega]))[0])), omega
+
+
+def multimodal_model(
+    element: ControlledElement,
+    motion: MotionResponse = no_motion,
+    remnant_std: float = 0.0,
+    canal: CanalParameters = CANAL_ROLL,
+    visual_delay_s: float = VISUAL_DELAY_S,
+    motion_delay_s: float = MOTION_DELAY_S,
+) -> MultimodalPilot:
+    """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
+
+    Visual-only (``no_motion``): Kv and TL from the crossover law. With motion: Km at the visual rate
+    term, the visual lead less the share c = min(1, |M(jωc)|), then the gain for the visual-only phase
+    margin. ``canal``: the canals of the task's axis (roll or pitch).
+    ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
+    omega_c, tau_e = CROSSOVER_RULES[element.integrators]
+    margin = np.pi / 2 - omega_c * tau_e
+    wc = np.array([omega_c])
+    rest = (
+        _visual_path(1.0, 0.0, visual_delay_s, 0.0).frequency_response(wc)[0]
+        * element.frequency_response(wc)[0]
+    )
+    lead_phase = -np.pi / 2 - omega_c * tau_e - np.angle(rest)
+    lead_phase = (lead_phase + np.pi) % (2 * np.pi) - np.pi
+    if not 0 <= lead_phase < np.pi / 2:
+        raise ValueError(
+            f"multimodal pilot: element {element.name} needs {np.degrees(lead_phase):.0f}° of equalisation "
+            f"at {omega_c} rad/s; the visual path makes only lead (0–90°)"
+        )
+    lead0 = float(np.tan(lead_phase) / omega_c)
+    share = float(min(1.0, abs(motion(wc)[0])))
+    unit_visual = _visual_path(1.0, (1 - share) * lead0, visual_delay_s, remnant_std)
+    unit = MultimodalPilot(unit_visual, 0.0, motion_delay_s, canal)
+    if share > 0:
+        canal_gain = abs(continuous_response(canal_transfer_function(canal), wc)[0])
+        unit = dataclasses.replace(unit, motion_gain=lead0 / canal_gain)
+    gain, crossover = _phase_margin_gain(lambda w: unit.open_loop(element, motion, w), margin, omega_c)
+    pilot = dataclasses.replace(
+        unit,
+        visual=dataclasses.replace(unit_visual, gain=gain),
+        motion_gain=unit.motion_gain * gain,
+    )
+    _check_stable(pilot, element, motion, crossover)
+    return pilot
+
+
+def _check_stable(
+    pilot: MultimodalPilot, element: ControlledElement, motion: MotionResponse, omega_c: float
+) -> None:
+    """ValueError if the loop the rule designed is unstable (Nyquist, delays exact)."""
+    w = np.logspace(-3, np.log10(200 * omega_c), 6000)
+    poles = np.linalg.eigvals(element.continuous.A) if element.continuous.A.size else np.zeros(0)
+    integrators, unstable_open = pole_counts(poles)
+    if closed_loop_unstable_poles(pilot.open_loop(element, motion, w), integrators, unstable_open):
+        raise ValueError(
+            f"multimodal pilot: the rule gives an unstable loop on {element.name} "
+            f"(crossover {omega_c:.2f} rad/s)"
+        )
+
+
+def run_with_motion(
+    pilot: MultimodalPilot,
+    element: ControlledElement,
+    disturbance: SumOfSines,
+    platform: Callable[[float], float],
+    target: SumOfSines | None = None,
+    seed: int = 0,
+    run_in_s: float = 5.0,
+) -> tuple[TrackingRun, np.ndarray]:
+    """A compensatory task (``tracking``'s loop) flown by ``pilot`` feeling the motion ``platform`` gives:
+    ``platform(ẏ)`` is called once a sample with the element output's rate (rad/s, the backward
+    difference of y over one sample: half a sample late) and returns the platform's angular rate about
+    the task axis (rad/s), which the pilot feels the same sample. Returns the run and the platform's rates
+    over its measurement window."""
+    state = pilot.initial_state(element.dt_s, seed)
+    felt: list[float] = []
+    last = [0.0]
+
+    def step(ft: float, y: float, dt: float) -> float:
+        rate = platform((y - last[0]) / dt)
+        last[0] = y
+        felt.append(rate)
+        return pilot.step(state, ft - y, rate, dt)
+
+    run = _fly(step, element, target, disturbance, run_in_s, None)
+    return run, np.asarray(felt[len(felt) - len(run.t_s) :])

@@ -1,0 +1,117 @@
+"""The multimodal pilot (pilot_models/multimodal.py): its reduction to the visual-only pilot, its seeding,
+its adaptation rule against the crossover law, the identified loop against the model's own, bad input.
+
+Runs are 40.96 s at 100 Hz (forcing at multiples of 2π/40.96) so the tests stay short.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from pilot_models import elements, forcing, identification, multimodal, synthetic
+
+DT = 0.01
+T_S = 40.96
+DISTURBANCE = forcing.sum_of_sines(
+    (3, 6, 12, 19, 26, 36, 51, 69, 86, 113), seed=1, std=0.05, measurement_time_s=T_S
+)
+ELEMENT = elements.double_integrator(4.0, DT)
+REMNANT = np.radians(0.2)
+
+
+def _fly(pilot: multimodal.MultimodalPilot, platform, seed: int = 0):
+    return multimodal.run_with_motion(pilot, ELEMENT, DISTURBANCE, platform, seed=seed)
+
+
+def _crossover(run) -> identification.CrossoverFigures:
+    ident = identification.identify_compensatory(
+        run.error, run.control, run.element_input, run.output, None, DISTURBANCE
+    )
+    return identification.crossover(ident.open_loop)
+
+
+def test_with_the_platform_still_it_is_its_visual_path_exactly() -> None:
+    """A pilot with a vestibular gain (the one-to-one rule's) fed zero motion gives, sample for sample and
+    bit for bit, what its visual path (a LinearPilot) gives alone with the same seed."""
+    pilot = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
+    assert pilot.motion_gain > 0.5
+    state = pilot.initial_state(DT, seed=7)
+    visual = pilot.visual.initial_state(DT, seed=7)
+    errors = np.random.default_rng(3).normal(0.0, 0.05, 3000)
+    both = [pilot.step(state, e, 0.0, DT) for e in errors]
+    alone = [pilot.visual.step(visual, e, DT) for e in errors]
+    assert both == alone
+    assert np.std(both) > 0.01
+
+
+def test_without_motion_the_rule_is_the_crossover_law() -> None:
+    """No motion: Km = 0 and the identified disturbance loop crosses over at the crossover law's ωc for
+    K/s² (2.75 rad/s) with its phase margin 90° − ωc·τe = 19.1° less the one sample the sampled loop adds
+    (the pilot's output is held for the element, ZOH: 1.6° at ωc). Tolerances: 0.05 rad/s and 1°, the
+    interpolation between the forcing lines (0.7° on the continuous loop); no remnant."""
+    pilot = multimodal.multimodal_model(ELEMENT, multimodal.no_motion)
+    assert pilot.motion_gain == 0.0
+    run, felt = _fly(pilot, lambda rate: 0.0)
+    assert not felt.any()
+    figures = _crossover(run)
+    omega_c, tau_e = synthetic.CROSSOVER_RULES[2]
+    assert figures.omega_c_rad_s == pytest.approx(omega_c, abs=0.05)
+    assert figures.phase_margin_deg == pytest.approx(np.degrees(np.pi / 2 - omega_c * (tau_e + DT)), abs=1.0)
+
+
+def test_same_seed_same_run_other_seed_other_remnant() -> None:
+    pilot = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
+    first, felt_first = _fly(pilot, lambda rate: rate, seed=4)
+    again, felt_again = _fly(pilot, lambda rate: rate, seed=4)
+    other, _ = _fly(pilot, lambda rate: rate, seed=5)
+    assert np.array_equal(first.control, again.control) and np.array_equal(felt_first, felt_again)
+    assert not np.array_equal(first.control, other.control)
+    assert np.max(np.abs(first.control - other.control)) < 0.5 * np.max(np.abs(first.control))
+
+
+def test_identified_loop_with_one_to_one_motion_is_the_models_own() -> None:
+    """Without remnant the disturbance loop identified from a one-to-one run is the model's continuous
+    Hol = (Hpv − Hpm·jω)·Hc one sample later (the held output, as without motion) within 2 % up to
+    8 rad/s; the phase lags that by no more than the felt rate's backward difference (half a sample on
+    the vestibular path, 2.2° at 7.8 rad/s), ± 0.3° for the discretised filters."""
+    pilot = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one)
+    run, _ = _fly(pilot, lambda rate: rate)
+    ident = identification.identify_compensatory(
+        run.error, run.control, run.element_input, run.output, None, DISTURBANCE
+    )
+    w = ident.open_loop.omega_rad_s
+    low = w < 8.0
+    model = pilot.open_loop(ELEMENT, multimodal.one_to_one, w[low]) * np.exp(-1j * w[low] * DT)
+    ratio = ident.open_loop.values[low] / model
+    assert np.max(np.abs(np.abs(ratio) - 1)) < 0.02
+    lag = -np.degrees(np.angle(ratio))
+    assert np.all(lag > -0.3) and np.all(lag < np.degrees(w[low] * DT / 2) + 0.3)
+    assert lag[-1] > 0.5  # the backward difference is really there
+
+
+def test_one_to_one_motion_raises_the_crossover_and_drops_the_visual_lead() -> None:
+    """The rule's prediction on 4/s² with the default delays (τv 0.25 s, τm 0.15 s): ωc from 2.75 to
+    3.09 rad/s at the same phase margin, the visual lead gone; the runs identify the same within
+    0.1 rad/s. (The recalled rise with motion is 0.5–1 rad/s: this model gives less with these delays;
+    bench/bench_multimodal.py prints how it grows with τv − τm.)"""
+    visual = multimodal.multimodal_model(ELEMENT, multimodal.no_motion, REMNANT)
+    moving = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
+    assert visual.visual_lead_s == pytest.approx(0.794, abs=1e-3) and moving.visual_lead_s == 0.0
+    still = _crossover(_fly(visual, lambda rate: 0.0)[0]).omega_c_rad_s
+    felt = _crossover(_fly(moving, lambda rate: rate)[0]).omega_c_rad_s
+    assert felt - still == pytest.approx(3.09 - 2.75, abs=0.1)
+    assert felt - still > 0.2
+
+
+def test_bad_input_is_named() -> None:
+    pilot = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one)
+    state = pilot.initial_state(DT)
+    with pytest.raises(ValueError, match="motion rate must be finite"):
+        pilot.step(state, 0.0, float("nan"), DT)
+    with pytest.raises(ValueError, match="made for dt"):
+        pilot.step(state, 0.0, 0.0, 2 * DT)
+    with pytest.raises(ValueError, match="motion gain"):
+        dataclasses.replace(pilot, motion_gain=-1.0)
+    with pytest.raises(ValueError, match="equalisation"):
+        multimodal.multimodal_model(elements.gain(2.0, DT))
