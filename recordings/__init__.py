@@ -4,7 +4,8 @@
 bus and writes each message, byte for byte, into an MCAP file (``log_time`` = sim time, ns;
 ``publish_time`` = wall time at reception, Unix ns). :func:`load` (:mod:`recordings.dataset`) turns a
 recording into numpy arrays with units; :mod:`recordings.replay` publishes one on the bus again;
-:mod:`recordings.recover` saves a cut-off one; :mod:`recordings.resim` re-simulates one. See README.md.
+:mod:`recordings.recover` saves a cut-off one; :mod:`recordings.resim` re-simulates one. Messages of an
+earlier schema version are read as current ones (:mod:`recordings.upgrade`). See README.md.
 """
 
 from __future__ import annotations

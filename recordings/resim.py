@@ -47,26 +47,29 @@ class ResimResult:
 
 def run_config(info: RunInfo, path: str | os.PathLike[str]) -> SimConfig:
     """The configuration a recorded run flew: its attached scenario's, or one built from RunInfo."""
-    name = os.fspath(path)
     if not info.scenario:
         return SimConfig(
             aircraft=info.aircraft, rate_hz=info.rate_hz, seed=info.seed, altitude_m=info.trim_altitude_m,
             tas_mps=info.trim_tas_mps, wind_ned_mps=info.wind_ned_mps, turbulence=info.turbulence,  # type: ignore[arg-type]
             turbulence_model=info.turbulence_model,  # type: ignore[arg-type]
         )  # fmt: skip
+    return replace(attached_scenario(info.scenario, path), rate_hz=info.rate_hz, seed=info.seed)
+
+
+def attached_scenario(scenario: str, path: str | os.PathLike[str]) -> SimConfig:
+    """The configuration of ``scenario``, the scenario a recorded run flew, from its copy attached to
+    the log at ``path``; RecordingError if the log has none or it does not parse."""
     from simulator.scenario import ScenarioError, parse_scenario
 
+    name = os.fspath(path)
     files = [(n, data) for n, _media, data in read_attachments(path) if n.startswith("scenario/")]
     if not files:
-        raise RecordingError(
-            f"{name}: the run flew scenario {info.scenario!r}, but the log has no copy of it"
-        )
+        raise RecordingError(f"{name}: the run flew scenario {scenario!r}, but the log has no copy of it")
     attached, data = files[0]
     try:
-        config = parse_scenario(data.decode("utf-8"), Path(attached)).config
+        return parse_scenario(data.decode("utf-8"), Path(attached)).config
     except (ScenarioError, UnicodeDecodeError) as error:
         raise RecordingError(f"{name}: its scenario attachment {attached}: {error}") from None
-    return replace(config, rate_hz=info.rate_hz, seed=info.seed)
 
 
 def resimulate(path: str | os.PathLike[str]) -> ResimResult:

@@ -16,9 +16,9 @@ State 1 -> 2 (commit 6fdd4ce added geodetic position, EAS, CAS and the forces an
 
 * ``lat_deg``/``lon_deg`` from the recorded NED position over the run's flat-Earth origin
   (:func:`simulator.earth.flat_earth_geodetic_deg`, as the sim computes them): RunInfo carries no
-  origin, so it is the ``[origin]`` of the scenario the run flew (its copy attached to the log), or
-  (0, 0) for a ``fly`` run (the origin ``fly`` flies) or a scenario that cannot be read any more (the
-  upgrade notes say which);
+  origin, so it is the ``[origin]`` of the scenario the run flew (the ``run_info`` metadata names it,
+  its copy is attached to the log: both are in every part of a split log), or (0, 0) for a ``fly`` run
+  (the origin ``fly`` flies) or a scenario that cannot be read any more (the upgrade notes say which);
 * ``eas_mps`` = sqrt(2 q̄ / ρ0) from the recorded q̄, ``cas_mps`` from TAS in the standard atmosphere at
   ``h_msl_m``: the sim's own formulas (:func:`simulator.airframe.outputs`), so they are the values the
   current sim publishes for the recorded state, bit for bit;
@@ -39,7 +39,7 @@ import msgspec
 from recordings.reader import RecordingError, read_messages, read_summary
 from simulator import atmosphere, bus
 from simulator.earth import flat_earth_geodetic_deg
-from simulator.messages import SCHEMA_VERSION_KEY, TOPICS, Message, RunInfo, decode, encode, json_schema
+from simulator.messages import SCHEMA_VERSION_KEY, TOPICS, Message, decode, encode, json_schema
 
 DEFAULT_ORIGIN_LAT_LON_DEG: Final = (0.0, 0.0)
 """The flat-Earth origin of a run that names none (every ``fly`` run), deg."""
@@ -207,29 +207,22 @@ class Upgrader:
                 self.channels[topic_key] = ChannelUpgrade(topic_key, message_type, version)
         if problems:
             raise RecordingError("; ".join(problems))
-        self.context = self._context(prefix) if self.channels else UpgradeContext()
+        self.context = self._context(summary.metadata.get("run_info")) if self.channels else UpgradeContext()
 
-    def _context(self, prefix: str | None) -> UpgradeContext:
+    def _context(self, run_info: dict[str, str] | None) -> UpgradeContext:
         """The run's flat-Earth origin: its scenario's, else the default (see the module doc)."""
-        info = None
-        for topic_key, _log, _publish, payload in read_messages(self.path, log_time_order=False):
-            if topic_key == f"{prefix}run":
-                try:
-                    info = decode(payload, RunInfo)
-                except (msgspec.DecodeError, msgspec.ValidationError):
-                    continue
-                break
-        if info is None:
+        if run_info is None:
             return UpgradeContext(origin_source="the default origin (0, 0) (the log has no RunInfo)")
-        if not info.scenario:
+        scenario = run_info.get("scenario", "")
+        if not scenario:
             return UpgradeContext(origin_source="the origin (0, 0) of a fly run")
-        from recordings.resim import run_config
+        from recordings.resim import attached_scenario
 
         try:
-            origin = run_config(info, self.path).origin_lat_lon_deg
+            origin = attached_scenario(scenario, self.path).origin_lat_lon_deg
         except (RecordingError, ValueError) as error:
-            return UpgradeContext(origin_source=f"the default origin (0, 0) (the scenario: {error})")
-        name = os.path.basename(info.scenario)
+            return UpgradeContext(origin_source=f"the default origin (0, 0) (its scenario: {error})")
+        name = os.path.basename(scenario)
         return UpgradeContext(origin, f"scenario {name}'s origin ({origin[0]:g}, {origin[1]:g})")
 
     def __call__(self, topic_key: str, payload: bytes) -> bytes:

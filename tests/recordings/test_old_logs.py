@@ -224,7 +224,10 @@ def test_log_info_and_export_of_old_log(tmp_path: Path, capsys: pytest.CaptureFi
     row = lines[1].split(",")
     assert row[header.index("force_aero_body_n.x [N]")] == "nan"
     assert float(row[header.index("eas_mps [m/s]")]) == pytest.approx(51.06, abs=0.01)
-    recording = load(OLD_LOG)
+    recovered = tmp_path / "recovered.mcap"  # log recover keeps the old schemas: still upgraded on read
+    assert main(["log", "recover", str(OLD_LOG), str(recovered)]) == 0
+    recording = load(recovered)
+    assert len(recording.upgrades) == 1
     assert np.isnan(recording["state"]["moment_aero_body_nm.y"]).all() and len(recording["state"]) == 400
 
 
