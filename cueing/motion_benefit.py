@@ -36,9 +36,12 @@ from cueing.washout.base import GRAVITY_BODY_AT_REST_MPS2
 from pilot_models import elements, forcing, identification, multimodal
 from pilot_models.elements import ControlledElement
 from pilot_models.forcing import SumOfSines
-from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL, CanalParameters
+from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 
-AXES: dict[str, tuple[int, CanalParameters]] = {"roll": (0, CANAL_ROLL), "pitch": (1, CANAL_PITCH)}
+AXES: dict[str, tuple[int, multimodal.TransferFunction]] = {
+    "roll": (0, multimodal.canals(CANAL_ROLL)),
+    "pitch": (1, multimodal.canals(CANAL_PITCH)),
+}
 """Task axis → (index in body rates, FRD; the canals of that axis)."""
 DEFAULT_ELEMENT_GAIN = 4.0
 """K of the default controlled element K/s² (rad/s² of attitude per unit control)."""

@@ -37,6 +37,12 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one
   motion raises ωc on 4/s² from 2.75 to 3.0 rad/s; with 0.28/0.12 s to 3.85, with 0.3/0.1 s to 4.5.
 
+The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/ω = τ1 s (τN s + 1)/((τ1 s +
+1)(τ2 s + 1)), τ1 = 5.9 s, a neural lead τN = 0.11 s, τ2 = 0.005 s) leads the project's (a lag
+τS = 0.1 s) by 22–44° at 2–4 rad/s, so motion is worth more phase there. With it this rule fails on
+4/s²: the lead lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossover with no
+phase margin before the first crossover reaches its margin; a fit would lower Km or damp the mode.
+
 What the rule leaves out: perception thresholds and vestibular noise (weak motion is as usable as
 strong motion once the pilot has scaled to it, except for the share c), the otoliths (false lateral
 cues of a tilted cab), and any cost of false cues.
@@ -80,6 +86,17 @@ NEUROMUSCULAR_OMEGA_RAD_S = 12.0
 NEUROMUSCULAR_ZETA = 0.25
 """Neuromuscular damping ζN, the precision model's (REFERENCES.md 0.1–0.3 [recalled])."""
 
+TransferFunction = tuple[tuple[float, ...], tuple[float, ...]]
+"""A continuous SISO transfer function: numerator and denominator, descending powers of s."""
+
+
+def canals(parameters: CanalParameters) -> TransferFunction:
+    """The canal model of :mod:`pilot_models.vestibular` with ``parameters`` (e.g. ``CANAL_PITCH``)."""
+    return tuple(tuple(float(c) for c in p) for p in canal_transfer_function(parameters))
+
+
+ROLL_CANALS = canals(CANAL_ROLL)
+"""The project's roll canals (:data:`pilot_models.vestibular.CANAL_ROLL`), rate in, perceived rate out."""
 MotionResponse = Callable[[np.ndarray], np.ndarray]
 """M(ω): the platform's angular rate over the element output's rate at the angular frequencies ω (rad/s),
 complex; what the pilot has learnt of the motion it gets."""
@@ -116,7 +133,8 @@ class MultimodalPilot:
     motion_gain: float
     """Km, control per rad/s of perceived rate."""
     motion_delay_s: float = MOTION_DELAY_S
-    canal: CanalParameters = CANAL_ROLL
+    canal: TransferFunction = ROLL_CANALS
+    """Canals: angular rate in, perceived rate out (:data:`ROLL_CANALS`, ``canals(CANAL_PITCH)``)."""
     neuromuscular_omega_rad_s: float = NEUROMUSCULAR_OMEGA_RAD_S
     neuromuscular_zeta: float = NEUROMUSCULAR_ZETA
     name: str = "multimodal"
@@ -135,7 +153,7 @@ class MultimodalPilot:
 
     def initial_state(self, dt_s: float, seed: int = 0) -> MultimodalPilotState:
         """Fresh state at rest for the time step ``dt_s`` (s); ``seed`` seeds the visual remnant."""
-        canal = discretise(canal_transfer_function(self.canal), dt_s, "bilinear")  # keeps the s² zeros
+        canal = discretise(self.canal, dt_s, "bilinear")  # keeps the s² zeros
         nm = discretise(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), dt_s)
         return MultimodalPilotState(
             dt_s,
@@ -169,7 +187,7 @@ class MultimodalPilot:
         nm = continuous_response(
             _neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w
         )
-        canal = continuous_response(canal_transfer_function(self.canal), w)
+        canal = continuous_response(self.canal, w)
         return -self.motion_gain * np.exp(-1j * w * self.motion_delay_s) * canal * nm
 
     def open_loop(
@@ -193,33 +211,49 @@ def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float)
     )
 
 
-def _phase_margin_gain(
-    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, omega_c_rad_s: float
+def _margin_gain(
+    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, element: ControlledElement
 ) -> tuple[float, float]:
-    """(gain, ωc) putting the crossover of gain·unit(jω) where its phase is −180° + ``margin_rad``: the
-    first downward crossing of that phase above ωc/3 (the side where delay and neuromuscular lag win)."""
-    w = np.logspace(np.log10(omega_c_rad_s / 3), np.log10(omega_c_rad_s * 4), 2000)
+    """(g, ωc): the largest gain g, going up from the gain that puts the crossover at the phase's peak,
+    for which the loop g·unit(jω) on ``element`` is stable (Nyquist, delays exact) and keeps at least
+    ``margin_rad`` of phase margin at every gain crossover; ωc its highest crossover (rad/s)."""
+    w = np.logspace(-3, 2.5, 3000)
     h = unit(w)
     phase = np.unwrap(np.angle(h))
-    phase -= 2 * np.pi * np.round((phase[0] + np.pi) / (2 * np.pi))  # K/s²-like near −180°, K/s near −90°
-    excess = phase + np.pi - margin_rad
-    down = np.nonzero((excess[:-1] >= 0) & (excess[1:] < 0))[0]
-    if not len(down):
+    phase -= 2 * np.pi * np.floor(phase[0] / (2 * np.pi) + 1)  # start in (−360°, 0°]: −180° for K/s²
+    poles = np.linalg.eigvals(element.continuous.A) if element.continuous.A.size else np.zeros(0)
+    integrators, unstable_open = pole_counts(poles)
+
+    def check(log_gain: float) -> tuple[bool, float]:
+        level = log_gain + np.log(np.abs(h))
+        down = np.nonzero(np.sign(level[:-1]) != np.sign(level[1:]))[0]
+        if not len(down) or closed_loop_unstable_poles(np.exp(log_gain) * h, integrators, unstable_open):
+            return False, float("nan")
+        frac = level[down] / (level[down] - level[down + 1])
+        margins = np.pi + phase[down] + frac * (phase[down + 1] - phase[down])
+        return bool(np.min(margins) >= margin_rad), float(w[down[-1]] * (w[1] / w[0]) ** frac[-1])
+
+    band = (w > 0.1) & (w < 30)
+    peak = -np.log(np.abs(h[band][np.argmax(phase[band])]))
+    if not check(peak)[0]:
         raise ValueError(
-            f"multimodal pilot: no frequency between {w[0]:.2f} and {w[-1]:.2f} rad/s where the loop's "
-            f"phase margin is {np.degrees(margin_rad):.1f}°"
+            f"multimodal pilot: on {element.name} no gain keeps a stable loop with a phase margin of "
+            f"{np.degrees(margin_rad):.1f}°"
         )
-    i = down[0]
-    frac = excess[i] / (excess[i] - excess[i + 1])
-    omega = float(np.exp(np.log(w[i]) + frac * np.log(w[i + 1] / w[i])))
-    return float(1 / abs(unit(np.array([omega]))[0])), omega
+    low, high = peak, peak + np.log(1e3)
+    if check(high)[0]:
+        raise ValueError(f"multimodal pilot: on {element.name} the phase margin does not fall with gain")
+    for _ in range(60):
+        mid = (low + high) / 2
+        low, high = (mid, high) if check(mid)[0] else (low, mid)
+    return float(np.exp(low)), check(low)[1]
 
 
 def multimodal_model(
     element: ControlledElement,
     motion: MotionResponse = no_motion,
     remnant_std: float = 0.0,
-    canal: CanalParameters = CANAL_ROLL,
+    canal: TransferFunction = ROLL_CANALS,
     visual_delay_s: float = VISUAL_DELAY_S,
     motion_delay_s: float = MOTION_DELAY_S,
 ) -> MultimodalPilot:
@@ -227,7 +261,7 @@ def multimodal_model(
 
     Visual-only (``no_motion``): Kv and TL from the crossover law. With motion: Km at the visual rate
     term, the visual lead less the share c = min(1, |M(jωc)|), then the gain for the visual-only phase
-    margin. ``canal``: the canals of the task's axis (roll or pitch).
+    margin. ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
     margin = np.pi / 2 - omega_c * tau_e
@@ -248,30 +282,12 @@ def multimodal_model(
     unit_visual = _visual_path(1.0, (1 - share) * lead0, visual_delay_s, remnant_std)
     unit = MultimodalPilot(unit_visual, 0.0, motion_delay_s, canal)
     if share > 0:
-        canal_gain = abs(continuous_response(canal_transfer_function(canal), wc)[0])
+        canal_gain = abs(continuous_response(canal, wc)[0])
         unit = dataclasses.replace(unit, motion_gain=lead0 / canal_gain)
-    gain, crossover = _phase_margin_gain(lambda w: unit.open_loop(element, motion, w), margin, omega_c)
-    pilot = dataclasses.replace(
-        unit,
-        visual=dataclasses.replace(unit_visual, gain=gain),
-        motion_gain=unit.motion_gain * gain,
+    gain, _ = _margin_gain(lambda w: unit.open_loop(element, motion, w), margin, element)
+    return dataclasses.replace(
+        unit, visual=dataclasses.replace(unit_visual, gain=gain), motion_gain=unit.motion_gain * gain
     )
-    _check_stable(pilot, element, motion, crossover)
-    return pilot
-
-
-def _check_stable(
-    pilot: MultimodalPilot, element: ControlledElement, motion: MotionResponse, omega_c: float
-) -> None:
-    """ValueError if the loop the rule designed is unstable (Nyquist, delays exact)."""
-    w = np.logspace(-3, np.log10(200 * omega_c), 6000)
-    poles = np.linalg.eigvals(element.continuous.A) if element.continuous.A.size else np.zeros(0)
-    integrators, unstable_open = pole_counts(poles)
-    if closed_loop_unstable_poles(pilot.open_loop(element, motion, w), integrators, unstable_open):
-        raise ValueError(
-            f"multimodal pilot: the rule gives an unstable loop on {element.name} "
-            f"(crossover {omega_c:.2f} rad/s)"
-        )
 
 
 def run_with_motion(

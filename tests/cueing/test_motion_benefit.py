@@ -1,0 +1,58 @@
+"""Judging cueing by the multimodal pilot (cueing/motion_benefit.py): the roll disturbance task with no
+motion, one-to-one motion and the sim's classical washout through the Moog preset's safety stage.
+
+40.96 s runs (forcing at multiples of 2π/40.96) keep the test short; bench/bench_multimodal.py flies the
+81.92 s forcing.
+"""
+
+import numpy as np
+import pytest
+
+from cueing import motion_benefit
+from cueing.platform import moog_6dof2000e
+from cueing.washout import ClassicalParameters, ClassicalWashout, make_algorithm
+from pilot_models import forcing
+
+DISTURBANCE = forcing.sum_of_sines(
+    (3, 6, 12, 19, 26, 36, 51, 69, 86, 113), seed=1, std=motion_benefit.DEFAULT_DISTURBANCE_STD,
+    measurement_time_s=40.96,
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def results() -> dict[str, motion_benefit.ConditionResult]:
+    washouts = {"classical": make_algorithm("classical")}
+    out = motion_benefit.judge((), disturbance=DISTURBANCE, algorithms=washouts, seed=2)
+    return {r.condition: r for r in out}
+
+
+def test_motion_raises_the_disturbance_crossover_and_the_washout_less_than_one_to_one(results) -> None:
+    """What the model shows on 4/s² (default delays 0.25/0.15 s): one-to-one motion raises the identified
+    disturbance crossover by ≈ 0.35 rad/s (below the recalled 0.5–1), the sim's classical washout (roll
+    scale 0.07: it gives ≈ 5 % of the roll rate) by about half that; the visual lead falls with motion;
+    the runs identify the rule's own crossover within 0.1 rad/s."""
+    still, full, washout = results["no motion"], results["one-to-one"], results["classical"]
+    assert still.crossover.omega_c_rad_s < washout.crossover.omega_c_rad_s < full.crossover.omega_c_rad_s
+    assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.35, abs=0.1)
+    assert 0.02 < washout.motion_share < 0.1 and full.motion_share == pytest.approx(1.0, abs=0.02)
+    assert full.pilot.visual_lead_s < washout.pilot.visual_lead_s < still.pilot.visual_lead_s
+    for r in results.values():
+        assert r.crossover.omega_c_rad_s == pytest.approx(r.predicted_crossover_rad_s, abs=0.1)
+    # motion helps the tracking too (the washout's most: its pilot keeps most of its visual lead)
+    assert full.rms_error_rad < still.rms_error_rad and washout.rms_error_rad < still.rms_error_rad
+
+
+def test_the_washout_platform_is_the_sims_pipeline_inside_its_limits(results) -> None:
+    """The washout condition's platform: the classical washout and the safety stage at 50 Hz, holding
+    its rate between cueing steps; fed a roll-rate step it rolls with the washout's scale and washes out."""
+    platform = motion_benefit.WashoutPlatform(ClassicalWashout(), moog_6dof2000e(), 0, 0.01)
+    felt = np.array([platform(0.1) for _ in range(500)])
+    assert np.all(felt[0::2] == felt[1::2])  # one cueing step every two samples, held
+    assert np.max(felt) == pytest.approx(0.1 * ClassicalParameters().angular_rate_scale[0], rel=0.1)
+    assert abs(felt[-1]) < 0.1 * np.max(felt)  # washed out after 5 s (high-pass at 1.16 rad/s)
+    assert results["classical"].limit_hits == 0
+
+
+def test_bad_axis_is_named() -> None:
+    with pytest.raises(ValueError, match="task axis 'yaw'"):
+        motion_benefit.judge(axis="yaw")
