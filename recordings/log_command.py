@@ -16,7 +16,7 @@ import argparse
 import os
 
 from recordings.reader import RecordingError, read_attachments, read_summary
-from recordings.upgrade import Upgrader
+from recordings.upgrade import Upgrader, version_label
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -52,7 +52,8 @@ def info_lines(path: str) -> tuple[list[str], RecordingError | None]:
         rate = channel.message_count / duration_s if duration_s > 0 else 0.0
         lines.append(
             f"  {topic}: {channel.message_count} ({rate:.1f}/s), "
-            f"{channel.schema_name or 'no schema'} [{channel.message_encoding}]"
+            f"{channel.schema_name or 'no schema'}{version_label(channel.schema_name, channel.schema_data)} "
+            f"[{channel.message_encoding}]"
         )
     stats = summary.metadata.get("recorder_stats")
     if stats:

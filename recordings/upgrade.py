@@ -58,6 +58,7 @@ Upgrade = Callable[[dict[str, Any], UpgradeContext], dict[str, Any]]
 
 
 def _state_1_to_2(message: dict[str, Any], context: UpgradeContext) -> dict[str, Any]:
+    """State 1 -> 2: lat/lon (deg) over the origin, EAS and CAS (m/s), forces and moments null."""
     north, east, _down = message["position_ned_m"]
     lat_deg, lon_deg = flat_earth_geodetic_deg(north, east, context.origin_lat_lon_deg)
     qbar_pa, tas_mps = message["qbar_pa"], message["tas_mps"]
@@ -114,6 +115,23 @@ def recorded_version(message_type: type[Message], schema: dict[str, Any]) -> obj
         if required is not None and required <= fields:
             return version
     return None
+
+
+_TYPES: Final = {message_type.__name__: message_type for message_type in TOPICS.values()}
+
+
+def version_label(schema_name: str | None, schema_data: bytes) -> str:
+    """`` v<N>`` for a logged schema of a flightloop message type (`` v?`` if it cannot be told), ``""``
+    for any other schema (Foxglove's, none)."""
+    message_type = _TYPES.get(schema_name or "")
+    if message_type is None or not schema_data:
+        return ""
+    try:
+        schema = msgspec.json.decode(schema_data)
+    except msgspec.DecodeError:
+        return " v?"
+    version = recorded_version(message_type, schema) if isinstance(schema, dict) else None
+    return f" v{version}" if isinstance(version, int) else " v?"
 
 
 @dataclass

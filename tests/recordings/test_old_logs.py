@@ -213,6 +213,8 @@ def test_log_info_and_export_of_old_log(tmp_path: Path, capsys: pytest.CaptureFi
     info = capsys.readouterr().out
     assert "upgraded on read: flightloop/live/state: 400 State message(s) from schema version 1 to 2" in info
     assert "forces and moments not recorded (null)" in info
+    assert "flightloop/live/state: 400 (100.0/s), State v1 [json]" in info
+    assert "flightloop/live/run: 1 (0.2/s), RunInfo v1 [json]" in info
     assert main(["log", "export", str(OLD_LOG), str(tmp_path)]) == 0
     assert "upgraded on read: flightloop/live/state: 400 State" in capsys.readouterr().out
     lines = (tmp_path / "state.csv").read_text().splitlines()
@@ -268,7 +270,7 @@ def test_future_and_unknown_versions_give_a_clear_error(
     assert "State schema version 3 is newer" in replay.err and replay.err.count("\n") == 1
     assert main(["log", "info", str(future)]) == 2  # what the log holds, then the error
     info = capsys.readouterr()
-    assert "flightloop/live/state: 100" in info.out
+    assert "flightloop/live/state: 100 (500.0/s), State v3 [json]" in info.out
     assert info.err.startswith("flightloop: error: ") and "State schema version 3 is newer" in info.err
     for version, name in ((0, "zero"), ("2", "text")):
         odd = tmp_path / f"{name}.mcap"
