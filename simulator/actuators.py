@@ -52,11 +52,13 @@ class Actuator:
 
     def rates(self, state: tuple[float, ...], command_rad: float) -> tuple[float, ...]:
         """Time derivative of the actuator state under ``command_rad``."""
-        if self.order == 0:
+        order = self.order
+        if order == 0:
             return ()
-        command = self.clamp(command_rad)
+        m = self.max_rad
+        command = m if command_rad > m else (-m if command_rad < -m else command_rad)  # self.clamp, inline
         limit = self.rate_max_radps
-        if self.order == 1:
+        if order == 1:
             rate = (command - state[0]) / self.time_constant_s
             return (limit if rate > limit else (-limit if rate < -limit else rate),)
         position, rate = state

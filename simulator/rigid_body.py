@@ -177,6 +177,8 @@ class MassProperties:
     mass_kg: float
     inertia_kgm2: Matrix3
     inertia_inverse: Matrix3 = field(init=False, repr=False, compare=False)
+    flat: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    """The tensor's and the inverse's 18 numbers, row by row (the hot path's one unpack)."""
 
     def __post_init__(self) -> None:
         if not (self.mass_kg > 0.0 and math.isfinite(self.mass_kg)):
@@ -194,6 +196,7 @@ class MassProperties:
             raise ValueError(f"inertia tensor is not positive definite: {m!r}")
         object.__setattr__(self, "inertia_kgm2", m)
         object.__setattr__(self, "inertia_inverse", _invert3(m))
+        object.__setattr__(self, "flat", sum(m, ()) + sum(self.inertia_inverse, ()))
 
 
 def translational_acceleration(inv_mass: float, x: State, fx: float, fy: float, fz: float) -> Vec3:
@@ -201,9 +204,7 @@ def translational_acceleration(inv_mass: float, x: State, fx: float, fy: float, 
 
     ``v̇ = F/m + R(q)ᵀ g − ω × v``; ``inv_mass`` is 1/m (1/kg).
     """
-    u, v, w = x[3], x[4], x[5]
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    p, q, r = x[10], x[11], x[12]
+    u, v, w, qw, qx, qy, qz, p, q, r = x[3:13]
     return (
         fx * inv_mass + G0_MPS2 * 2.0 * (qx * qz - qw * qy) - (q * w - r * v),
         fy * inv_mass + G0_MPS2 * 2.0 * (qy * qz + qw * qx) - (r * u - p * w),
@@ -226,11 +227,8 @@ def assemble_derivatives(
     Adds the position rates ``R(q) v``, the quaternion rates ``½ q ⊗ (0, ω)`` and the angular
     accelerations ``I⁻¹ (M − ω × I ω)``.
     """
-    u, v, w = x[3], x[4], x[5]
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    p, q, r = x[10], x[11], x[12]
-    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = props.inertia_kgm2
-    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = props.inertia_inverse
+    u, v, w, qw, qx, qy, qz, p, q, r = x[3:13]
+    i00, i01, i02, i10, i11, i12, i20, i21, i22, j00, j01, j02, j10, j11, j12, j20, j21, j22 = props.flat
     hx = i00 * p + i01 * q + i02 * r
     hy = i10 * p + i11 * q + i12 * r
     hz = i20 * p + i21 * q + i22 * r

@@ -414,13 +414,17 @@ class DaveMLModel:
     # evaluation
     # ---------------------------------------------------------------------------------------------
 
-    def _clamped(self, var_id: str, expression: str) -> str:
+    def _assignment(self, var_id: str, expression: str) -> list[str]:
+        """Statements setting ``var_id``'s local to ``expression`` clamped to its minValue/maxValue: the
+        comparisons of ``min(max(expression, low), high)``, inline (NaN passes, as through min/max)."""
+        name = self._local_name(var_id)
+        lines = [] if expression == name else [f"{name} = {expression}"]
         variable = self.variables[var_id]
         if variable.minimum is not None:
-            expression = f"max({expression}, {variable.minimum!r})"
+            lines.append(f"{name} = {variable.minimum!r} if {variable.minimum!r} > {name} else {name}")
         if variable.maximum is not None:
-            expression = f"min({expression}, {variable.maximum!r})"
-        return expression
+            lines.append(f"{name} = {variable.maximum!r} if {variable.maximum!r} < {name} else {name}")
+        return lines
 
     def default(self, var_id: str) -> float:
         """The value an input has when not given: its initialValue, else 0."""
@@ -453,12 +457,12 @@ class DaveMLModel:
             needed.add(var_id)
             if var_id in self._nodes:
                 stack.extend(self._nodes[var_id].reads)
-        lines = [f"def _compiled({', '.join(f'a{k}' for k in range(len(inputs)))}):"]
-        given = {var_id: f"a{k}" for k, var_id in enumerate(inputs)}
+        # the given inputs are the parameters, under their variables' local names
+        lines = [f"def _compiled({', '.join(self._local_name(v) for v in inputs)}):"]
         for var_id in self.inputs:
             if var_id in needed:
-                value = given.get(var_id, repr(self.default(var_id)))
-                lines.append(f"    {self._local_name(var_id)} = {self._clamped(var_id, value)}")
+                value = self._local_name(var_id) if var_id in inputs else repr(self.default(var_id))
+                lines.extend(f"    {line}" for line in self._assignment(var_id, value))
         order = [v for v in self._order if v in needed]
         grids = _GridCode({v: self._nodes[v] for v in order if self._nodes[v].grid}, self._local_name)
         for var_id in order:
@@ -467,7 +471,7 @@ class DaveMLModel:
             if node.grid is not None:
                 statements, expression = grids.source(var_id)
                 lines.extend(f"    {line}" for line in statements)
-            lines.append(f"    {self._local_name(var_id)} = {self._clamped(var_id, expression)}")
+            lines.extend(f"    {line}" for line in self._assignment(var_id, expression))
         names = [self._local_name(v) for v in outputs]
         lines.append(f"    return ({', '.join(names)}{',' if len(names) == 1 else ''})")
         namespace: dict[str, object] = {**HELPERS, **self._tables, **grids.namespace}

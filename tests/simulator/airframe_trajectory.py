@@ -4,7 +4,8 @@
 aileron and rudder doublets with a throttle change, in a wind with a smooth synthetic gust (so the
 air-relative path, the α̇ term and every aerodynamic input move), and samples the state every
 ``EVERY`` steps. The start (the trim state and controls) is part of the record, so a change to the
-trim solver does not move it. ``tests/data/airframe_trajectory.json`` was written by this module's
+trim solver does not move it; states a model gained since (tyre deflections) start at 0, unloaded, and
+only the recorded ones are compared. ``tests/data/airframe_trajectory.json`` was written by this module's
 ``__main__`` (``.venv/bin/python -m tests.simulator.airframe_trajectory``) with the code before the
 speed work; ``test_rk4_step`` holds the current code to it.
 """
@@ -16,7 +17,7 @@ import math
 from pathlib import Path
 
 from simulator.aircraft import load_aircraft
-from simulator.airframe import AirMotion, step
+from simulator.airframe import AirMotion, n_states, step
 from simulator.messages import Controls
 from simulator.trim import trim_straight_level
 
@@ -41,7 +42,7 @@ def fly(name: str, start: list[float], trim_controls: list[float]) -> list[list[
     trim (elevator, aileron, rudder rad, throttle)."""
     model = load_aircraft(name)
     c = Controls(*trim_controls)
-    x = tuple(start)
+    x = tuple(start) + (0.0,) * (n_states(model) - len(start))  # any later states: unloaded tyres
     samples = []
     for k in range(STEPS):
         t = k * DT_S
@@ -58,7 +59,7 @@ def fly(name: str, start: list[float], trim_controls: list[float]) -> list[list[
         )
         x = step(model, x, controls, DT_S, air)
         if (k + 1) % EVERY == 0:
-            samples.append(list(x))
+            samples.append(list(x[: len(start)]))
     return samples
 
 
