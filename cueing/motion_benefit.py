@@ -129,6 +129,8 @@ def _learnt_motion(
     periodic steady state (the forcing repeats every measurement time): flown twice from rest, the
     second period's Fourier ratios at the disturbance frequencies."""
     felt = np.array([platform(float(r)) for r in np.tile(aircraft_rate, 2)])[len(aircraft_rate) :]
+    if not felt.any():
+        return multimodal.no_motion  # a platform that stays still (the neutral washout)
     ratio = identification.fourier_at(felt, disturbance.multiples) / identification.fourier_at(
         aircraft_rate, disturbance.multiples
     )
@@ -231,3 +233,24 @@ def table(results: list[ConditionResult]) -> str:
             f"{r.pilot.motion_gain:6.3f} {r.motion_share:6.3f} {r.limit_hits:5d}"
         )
     return "\n".join(lines)
+
+
+def as_dict(result: ConditionResult) -> dict:
+    """One condition's figures as plain values (SI), e.g. for JSON."""
+    c = result.crossover
+    return {
+        "condition": result.condition,
+        "crossover_rad_s": c.omega_c_rad_s,
+        "rule_crossover_rad_s": result.predicted_crossover_rad_s,
+        "phase_margin_deg": c.phase_margin_deg,
+        "tau_e_s": c.tau_e_s,
+        "rms_error_rad": result.rms_error_rad,
+        "rms_control": result.rms_control,
+        "visual_gain": result.pilot.visual.gain,
+        "visual_lead_s": result.pilot.visual_lead_s,
+        "visual_delay_s": result.pilot.visual.delay_s,
+        "motion_gain": result.pilot.motion_gain,
+        "motion_delay_s": result.pilot.motion_delay_s,
+        "motion_share": result.motion_share,
+        "limit_hits": result.limit_hits,
+    }

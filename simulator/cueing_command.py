@@ -6,6 +6,8 @@
                               --platform moog [--rate HZ] [--json] [--report DIR]
     flightloop cueing tune --algorithm classical --platform moog [--manoeuvres NAME,...] [--budget N]
                            [--rate HZ] [--json]
+    flightloop cueing pilot [--axis roll|pitch] [--algorithms classical,...] [--platform moog]
+                            [--visual-delay S] [--motion-delay S] [--seed N] [--json]
 
 The motion: without ``--log``, the standard manoeuvre set (:func:`cueing.manoeuvres.standard_manoeuvres`:
 take-off roll, pitch doublet, coordinated turn, turbulence); with ``--log``, the recorded States' specific
@@ -32,6 +34,12 @@ manoeuvres; default the whole standard set) over the algorithm's tunable paramet
 (:data:`cueing.tuning.KNOBS`) from its defaults, in at most ``--budget`` cost evaluations, and prints
 the default and best parameters and the same table as ``compare`` for both (``envelope_violations``
 must stay 0), with each manoeuvre's cost; ``--json`` prints all of it as JSON.
+
+``pilot`` judges the algorithms by how the multimodal pilot (:mod:`pilot_models.multimodal`) flies a
+roll (or pitch) disturbance-rejection task on 4/s² with them, beside no motion and one-to-one motion
+(:func:`cueing.motion_benefit.judge`): per condition the identified disturbance crossover, the rule's,
+phase margin, effective delay, RMS error, the pilot's gains and lead, the share of the rate the platform
+gave and the safety stage's limit hits.
 """
 
 from __future__ import annotations
@@ -76,6 +84,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     tune.add_argument("--budget", type=int, default=100, help="cost evaluations (default 100)")
     tune.add_argument("--rate", type=float, default=60.0, help="cueing rate, Hz (default 60, the Moog host)")
     tune.add_argument("--json", action="store_true", help="print the result as JSON")
+    pilot = sub.add_parser("pilot", help="judge washout algorithms by the multimodal pilot's tracking")
+    pilot.add_argument("--axis", default="roll", help="task axis: roll or pitch (default roll)")
+    pilot.add_argument("--algorithms", default="classical", help="comma-separated (default classical)")
+    pilot.add_argument("--platform", default="moog", help="platform preset (default moog)")
+    pilot.add_argument("--visual-delay", type=float, default=None, metavar="S", help="τv, s (default 0.25)")
+    pilot.add_argument("--motion-delay", type=float, default=None, metavar="S", help="τm, s (default 0.15)")
+    pilot.add_argument("--seed", type=int, default=0, help="seed of the pilot's remnant (default 0)")
+    pilot.add_argument("--json", action="store_true", help="print the results as JSON")
     compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
     source = compare.add_mutually_exclusive_group()
     source.add_argument("--log", metavar="FLIGHT.mcap", help="the motion of a recorded flight's States")
@@ -397,6 +413,35 @@ def tune_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def pilot_command(args: argparse.Namespace) -> int:
+    """Fly the multimodal pilot's task with each motion condition and print the table (or JSON)."""
+    from cueing import motion_benefit
+    from pilot_models import multimodal
+
+    delays = {"--visual-delay": args.visual_delay, "--motion-delay": args.motion_delay}
+    for option, value in delays.items():
+        if value is not None and not (math.isfinite(value) and 0.0 <= value <= 1.0):
+            raise ValueError(f"{option} {value}: must be 0-1 s")
+    results = motion_benefit.judge(
+        tuple(_algorithm_names(args.algorithms)),
+        platform_geometry(args.platform),
+        args.axis,
+        seed=args.seed,
+        visual_delay_s=multimodal.VISUAL_DELAY_S if args.visual_delay is None else args.visual_delay,
+        motion_delay_s=multimodal.MOTION_DELAY_S if args.motion_delay is None else args.motion_delay,
+    )
+    if args.json:
+        print(json.dumps([motion_benefit.as_dict(r) for r in results], indent=1))
+        return 0
+    print(
+        f"multimodal pilot, {args.axis} disturbance task on {motion_benefit.DEFAULT_ELEMENT_GAIN:g}/s², "
+        f"platform {args.platform}"
+    )
+    print(motion_benefit.table(results))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``flightloop cueing``."""
-    return tune_command(args) if args.cueing_command == "tune" else compare(args)
+    commands = {"tune": tune_command, "pilot": pilot_command}
+    return commands.get(args.cueing_command, compare)(args)

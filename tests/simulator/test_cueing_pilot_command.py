@@ -1,0 +1,35 @@
+"""``flightloop cueing pilot``: the multimodal pilot's judgement of washouts on the command line."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from simulator import cli
+
+
+def test_pilot_judges_a_still_platform_as_no_motion(capsys: pytest.CaptureFixture[str]) -> None:
+    """The neutral washout never moves the platform: the pilot learns M = 0 and flies exactly the
+    no-motion run; one-to-one motion crosses over higher."""
+    assert cli.main(["cueing", "pilot", "--algorithms", "neutral", "--seed", "3", "--json"]) == 0
+    rows = {r["condition"]: r for r in json.loads(capsys.readouterr().out)}
+    assert set(rows) == {"no motion", "one-to-one", "neutral"}
+    still = rows.pop("no motion")
+    assert rows["neutral"] == {**still, "condition": "neutral"}
+    assert rows["one-to-one"]["crossover_rad_s"] > still["crossover_rad_s"] + 0.2
+    assert still["motion_gain"] == 0.0 and rows["one-to-one"]["motion_share"] == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--visual-delay", "-0.1"], "--visual-delay -0.1: must be 0-1 s"),
+        (["--algorithms", "wobble"], "unknown cueing algorithm 'wobble'"),
+        (["--axis", "yaw"], "task axis 'yaw'"),
+        (["--platform", "nope"], "unknown platform 'nope'"),
+    ],
+)
+def test_pilot_errors_are_named(args: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["cueing", "pilot", *args]) == 2
+    assert message in capsys.readouterr().err
