@@ -10,8 +10,9 @@ compared with the logged one as encoded JSON bytes; resets in the log's events p
 its start, as the sim did. A fast-mode run with the same seed is identical bit for bit; the first
 difference is reported field by field. A run whose turbulence was switched live (by the ``turbulence``
 command or by its pilot script) or whose pilot script started a gust is refused (neither is replayed).
-States of an earlier schema version are upgraded on read (:mod:`recordings.upgrade`) and compared on
-what they recorded: a field the upgrade marks unavailable (None) is left out of the comparison.
+States of an earlier schema version are upgraded on read (:mod:`recordings.upgrade`), and States are
+compared on what they recorded: a field a logged State leaves None (unavailable: not recorded) is left
+out of the comparison.
 """
 
 from __future__ import annotations
@@ -82,7 +83,6 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
     states: list[tuple[int, bytes]] = []
     events: list[Event] = []
     upgrader = Upgrader(path)
-    upgraded = bus.key(run, "state") in upgrader.channels
     for topic, _log, _pub, payload in upgrader.read():
         if topic == bus.key(run, "run"):
             if info is not None:
@@ -135,8 +135,8 @@ def resimulate(path: str | os.PathLike[str]) -> ResimResult:
             x, frozen = flight.initial_state(), ""
         air = flight.air(tick * flight.dt_s, x, tas_mps)
         mine = flight.state_message(model, x, logged.controls, tick, info.dt_ns, air, origin)
-        if upgraded:  # compare what the log recorded
-            unrecorded = {f: None for f in logged.__struct_fields__ if getattr(logged, f) is None}
+        unrecorded = {f: None for f in logged.__struct_fields__ if getattr(logged, f) is None}
+        if unrecorded:  # compare what the log recorded
             mine = msgspec.structs.replace(mine, **unrecorded)
         if encode(mine) != payload:
             differences = {

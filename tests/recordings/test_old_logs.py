@@ -201,10 +201,23 @@ def test_derived_air_data_match_the_atmosphere() -> None:
     assert first.cas_mps > first.eas_mps
 
 
-def test_old_log_resimulates_bit_for_bit_on_what_it_recorded() -> None:
+def test_old_log_resimulates_bit_for_bit_on_what_it_recorded(tmp_path: Path) -> None:
     """Today's airframe flies the old log's controls to the same States, derived fields included: the
-    upgrade's lat/lon, EAS and CAS are the values the current sim publishes, bit for bit."""
+    upgrade's lat/lon, EAS and CAS are the values the current sim publishes, bit for bit. So does the
+    log a recorder makes of its replay (version 2, forces and moments null)."""
+    from recordings.recorder import McapRecorder
+
     result = resimulate(OLD_LOG)
+    assert result.compared == 400 and result.all_identical, (result.first_mismatch_seq, result.differences)
+    again = tmp_path / "again.mcap"
+    with again.open("wb") as stream:
+        recorder = McapRecorder(stream, "live")
+        for topic, _log, publish, payload in Upgrader(OLD_LOG).read():
+            if topic.startswith("flightloop/"):
+                recorder.write(topic, payload, publish)
+        recorder.close()
+    assert Upgrader(again).channels == {}
+    result = resimulate(again)
     assert result.compared == 400 and result.all_identical, (result.first_mismatch_seq, result.differences)
 
 
