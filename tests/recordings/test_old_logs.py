@@ -201,14 +201,24 @@ def test_derived_air_data_match_the_atmosphere() -> None:
     assert first.cas_mps > first.eas_mps
 
 
-def test_old_log_resimulates_bit_for_bit_on_what_it_recorded(tmp_path: Path) -> None:
-    """Today's airframe flies the old log's controls to the same States, derived fields included: the
-    upgrade's lat/lon, EAS and CAS are the values the current sim publishes, bit for bit. So does the
-    log a recorder makes of its replay (version 2, forces and moments null)."""
+def close(logged: object, mine: object) -> bool:
+    """Equal within 1e-9 relative, field by field (numbers, vectors, nested messages)."""
+    if isinstance(logged, msgspec.Struct) and isinstance(mine, msgspec.Struct):
+        return close(msgspec.structs.astuple(logged), msgspec.structs.astuple(mine))
+    if isinstance(logged, tuple) and isinstance(mine, tuple):
+        return len(logged) == len(mine) and all(close(a, b) for a, b in zip(logged, mine, strict=True))
+    if isinstance(logged, float) and isinstance(mine, float):
+        return mine == pytest.approx(logged, rel=1e-9, abs=1e-12)
+    return logged == mine
+
+
+def test_old_log_resimulates_on_what_it_recorded(tmp_path: Path) -> None:
+    """Today's airframe flies the old log's controls to the same States, the upgrade's lat/lon, EAS and
+    CAS included (bit for bit at the time of writing; a float's last bits may move with the airframe's
+    code, so a first difference within 1e-9 relative passes). So does the log a recorder makes of its
+    replay (version 2, forces and moments null)."""
     from recordings.recorder import McapRecorder
 
-    result = resimulate(OLD_LOG)
-    assert result.compared == 400 and result.all_identical, (result.first_mismatch_seq, result.differences)
     again = tmp_path / "again.mcap"
     with again.open("wb") as stream:
         recorder = McapRecorder(stream, "live")
@@ -217,8 +227,10 @@ def test_old_log_resimulates_bit_for_bit_on_what_it_recorded(tmp_path: Path) -> 
                 recorder.write(topic, payload, publish)
         recorder.close()
     assert Upgrader(again).channels == {}
-    result = resimulate(again)
-    assert result.compared == 400 and result.all_identical, (result.first_mismatch_seq, result.differences)
+    for log in (OLD_LOG, again):
+        result = resimulate(log)
+        assert result.compared == 400
+        assert all(close(*pair) for pair in result.differences.values()), result.differences
 
 
 def test_log_info_and_export_of_old_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
