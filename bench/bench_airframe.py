@@ -1,19 +1,25 @@
-"""Benchmark: our airframe RK4 step against JSBSim ``run()``: Navion and C172 vs c172p, F-16 vs f16.
+"""Benchmark: our airframe step (RK4, and the one-evaluation AB2) against JSBSim ``run()``: Navion and
+C172 vs c172p, F-16 vs f16.
 
 Run from the repo root: ``.venv/bin/python bench/bench_airframe.py [--steps 20000] [--repeats 3]
 [--clock cpu|wall] [--breakdown] [--profile]``. Prints, for each pair measured in the same run, the
-median µs per step (median over the repeats of the mean per repeat), the ratio ours/JSBSim per step
-and per simulated second (our dt 2 ms, JSBSim's default 1/120 s), and the real-time margin at 500 Hz.
-The C172 (same data as JSBSim's c172p, piston engine and fixed-pitch propeller) is measured in flight
-and, beside it, in moderate Dryden turbulence (one turbulence step and the AirMotion per tick, as the
-sim node does).
+median µs per step (median over the repeats of the mean per repeat) of our RK4 step (dt 2 ms, the
+loop's default 500 Hz), of our AB2 step (:mod:`simulator.integrators`, one rate evaluation a step as
+JSBSim makes, at 500 Hz and at JSBSim's 120 Hz) and of JSBSim's ``run()`` (its default dt 1/120 s and
+integrators); the ratios ours/JSBSim per step, and per simulated second at each side's rate (the cost
+of flying one second: µs per step × steps per second); and the real-time margin at 500 Hz. Like for
+like is AB2 at 120 Hz against JSBSim: one rate evaluation a step at the same rate (JSBSim: Euler on
+the rotational rates and attitude, AB2 on the velocity, AB3 on the position). The C172 (same data as
+JSBSim's c172p, piston engine and fixed-pitch propeller) is measured in flight and, beside it, in
+moderate Dryden turbulence (one turbulence step and the AirMotion per tick, as the sim node does).
 
 The clock is the process's CPU time by default (``time.process_time``: on a shared machine the wall
 clock also counts the time other processes hold the core, and swings twofold from run to run);
-``--clock wall`` times with ``time.perf_counter``. Both sides are timed with the same clock.
-``--breakdown`` times the parts of one F-16 rate evaluation and of the step (timeit, best of 30) to
+``--clock wall`` times with ``time.perf_counter``. Both sides are timed with the same clock. CPU time
+still grows when other processes share the cores (caches, hyper-threads): compare figures of one run.
+``--breakdown`` times the parts of one F-16 rate evaluation and of the steps (timeit, best of 30) to
 show where the time goes without the profiler's per-call overhead, which inflates small functions;
-``--profile`` adds a cProfile of the F-16 and C172 steps (top functions by own time).
+``--profile`` adds a cProfile of the F-16 and C172 RK4 steps (top functions by own time).
 """
 
 from __future__ import annotations
@@ -31,25 +37,34 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from simulator.aircraft import load_aircraft
-from simulator.airframe import AirMotion, step, wingspan_m
+from simulator.airframe import AirMotion, step, step_ab2, wingspan_m
 from simulator.trim import trim_straight_level
 from simulator.turbulence import Turbulence, TurbulenceConfig
 
 DT_S = 0.002
+JSBSIM_DT_S = 1.0 / 120.0
+"""JSBSim's default step (s); ``bench_jsbsim`` reads the one it flies."""
 CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
 clock = time.process_time
 
 
-def bench_ours(name: str, steps: int, repeats: int) -> list[float]:
-    """µs per ``airframe.step`` for each repeat (trimmed at the aircraft's default trim, dt = 2 ms)."""
+def bench_ours(
+    name: str, steps: int, repeats: int, integrator: str = "rk4", dt_s: float = DT_S
+) -> list[float]:
+    """µs per airframe step for each repeat, from the aircraft's default trim: ``airframe.step`` (RK4) or
+    ``airframe.step_ab2`` (AB2, its history carried from step to step), of ``dt_s`` seconds."""
     model = load_aircraft(name)
     trim = trim_straight_level(model)
     per_step = []
     for _ in range(repeats):
-        x = trim.state
+        x, history = trim.state, None
         start = clock()
-        for _ in range(steps):
-            x = step(model, x, trim.controls, DT_S)
+        if integrator == "ab2":
+            for _ in range(steps):
+                x, history = step_ab2(model, x, trim.controls, dt_s, None, 0.0, history)
+        else:
+            for _ in range(steps):
+                x = step(model, x, trim.controls, dt_s)
         per_step.append((clock() - start) / steps * 1e6)
     return per_step
 
@@ -98,22 +113,48 @@ def bench_jsbsim(
     return per_step, fdm.get_delta_t()
 
 
-def report(label: str, ours: list[float], theirs: list[float], jsbsim_label: str, jsbsim_dt: float) -> None:
-    ours_us, theirs_us = statistics.median(ours), statistics.median(theirs)
-    budget_us = 1e6 * DT_S
-    print(f"{label:<44} {ours_us:8.2f} µs/step  (repeats: {', '.join(f'{v:.2f}' for v in ours)})")
-    print(f"{jsbsim_label + f' (dt {jsbsim_dt * 1e3:.3f} ms)':<44} {theirs_us:8.2f} µs/step  "
+def report(
+    label: str,
+    ours: dict[str, list[float]],
+    theirs: list[float],
+    jsbsim_label: str,
+    jsbsim_dt: float,
+) -> None:
+    """One pair: our RK4 (500 Hz) and AB2 (500 Hz, 120 Hz) steps against JSBSim's run() at its dt."""
+    theirs_us = statistics.median(theirs)
+    theirs_per_s = theirs_us / jsbsim_dt / 1e3
+    print(f"\n{label}")
+    print(f"  {jsbsim_label + f' (dt {jsbsim_dt * 1e3:.3f} ms)':<34} {theirs_us:7.2f} µs/step "
+          f"{theirs_per_s:7.2f} ms per simulated s  "
           f"(repeats: {', '.join(f'{v:.2f}' for v in theirs)})")  # fmt: skip
-    ours_per_s, theirs_per_s = ours_us / DT_S / 1e3, theirs_us / jsbsim_dt / 1e3
-    print(f"  ratio ours/JSBSim: {ours_us / theirs_us:.2f} per step; per simulated second "
-          f"{ours_per_s:.2f} ms vs {theirs_per_s:.2f} ms ({ours_per_s / theirs_per_s:.1f}x)")  # fmt: skip
-    print(f"  real-time margin at 500 Hz: {ours_us:.1f} of {budget_us:.0f} µs "
-          f"({100.0 * ours_us / budget_us:.1f} %), {budget_us / ours_us:.0f}x headroom")  # fmt: skip
+    rates = {"RK4 500 Hz": 1.0 / DT_S, "AB2 500 Hz": 1.0 / DT_S, "AB2 120 Hz": 1.0 / JSBSIM_DT_S}
+    for scheme, rate_hz in rates.items():
+        ours_us = statistics.median(ours[scheme])
+        ours_per_s = ours_us * rate_hz / 1e3
+        print(f"  {'flightloop ' + scheme:<34} {ours_us:7.2f} µs/step {ours_per_s:7.2f} ms per simulated s  "
+              f"ours/JSBSim {ours_us / theirs_us:.2f} per step, {ours_per_s / theirs_per_s:.2f} per "
+              f"simulated s  (repeats: {', '.join(f'{v:.2f}' for v in ours[scheme])})")  # fmt: skip
+    budget_us = 1e6 * DT_S
+    rk4_us = statistics.median(ours["RK4 500 Hz"])
+    print(f"  real-time margin at 500 Hz (RK4): {rk4_us:.1f} of {budget_us:.0f} µs "
+          f"({100.0 * rk4_us / budget_us:.1f} %), {budget_us / rk4_us:.0f}x headroom")  # fmt: skip
+
+
+def bench_schemes(name: str, steps: int, repeats: int) -> dict[str, list[float]]:
+    """Our RK4 at 500 Hz and AB2 at 500 Hz and 120 Hz (µs per step for each repeat)."""
+    return {
+        "RK4 500 Hz": bench_ours(name, steps, repeats),
+        "AB2 500 Hz": bench_ours(name, steps, repeats, "ab2"),
+        "AB2 120 Hz": bench_ours(name, steps, repeats, "ab2", JSBSIM_DT_S),
+    }
 
 
 def breakdown(steps: int) -> None:
-    """µs of each part of one F-16 rate evaluation (four per RK4 step) and of the step around them."""
+    """µs of each part of one F-16 and one C172 rate evaluation (four per RK4 step, one per AB2 step) and
+    of the steps around them."""
+    from simulator.airframe import dynamics
     from simulator.atmosphere import isa
+    from simulator.integrators import Ab2History, ab2_step
     from simulator.propulsion import power_rate
     from simulator.rigid_body import assemble_derivatives, rk4_step, translational_acceleration
 
@@ -126,10 +167,15 @@ def breakdown(steps: int) -> None:
     deg = math.degrees
     aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
     rates = model.rates(x, de, da, dr, thr)
+    history = Ab2History(x, rates, DT_S)
     parts = {
-        "airframe.step (one RK4 step)": lambda: step(model, x, controls, DT_S),
+        "F-16 airframe.step (one RK4 step)": lambda: step(model, x, controls, DT_S),
         "  rk4_step bookkeeping (rates held)": lambda: rk4_step(lambda s: rates, x, DT_S),
-        "  DaveMLAircraft.rates (x4 per step)": lambda: model.rates(x, de, da, dr, thr),
+        "F-16 airframe.step_ab2 (one AB2 step)": lambda: step_ab2(
+            model, x, controls, DT_S, None, 0.0, history
+        ),
+        "  ab2_step bookkeeping (rates held)": lambda: ab2_step(lambda s: rates, x, DT_S, history),
+        "  DaveMLAircraft.rates (x4 RK4, x1 AB2)": lambda: model.rates(x, de, da, dr, thr),
         "    forces": lambda: model.forces(x, de, da, dr, thr),
         "      aero (generated DAVE-ML code)": lambda: model._aero_fn(*aero_args),
         "      propulsion_forces (DAVE-ML)": lambda: model.propulsion_forces(x, 0.5),
@@ -145,7 +191,19 @@ def breakdown(steps: int) -> None:
             power_rate(x[16], 100.0 * thr),
         ),
     }
-    print(f"\nWhere the F-16 step's time goes (best of 30 x {steps} calls, clock {clock.__name__})")
+    c172 = load_aircraft("c172")
+    c172_trim = trim_straight_level(c172)
+    xc, cc = c172_trim.state, c172_trim.controls
+    c172_rates, c172_forces = dynamics(c172).rates, dynamics(c172).forces
+    command = (cc.elevator_rad, cc.aileron_rad, cc.rudder_rad, cc.throttle)
+    rho = isa(-xc[2]).density_kgm3
+    parts |= {
+        "C172 airframe.step (one RK4 step)": lambda: step(c172, xc, cc, DT_S),
+        "  derivative-model rates (x4 RK4, x1 AB2)": lambda: c172_rates(xc, *command),
+        "    forces (aero, thrust, air data)": lambda: c172_forces(xc, *command),
+        "      propeller operating point": lambda: c172.propeller.operating_point(cc.throttle, rho, xc[3]),
+    }
+    print(f"\nWhere the steps' time goes (best of 30 x {steps} calls, clock {clock.__name__})")
     for label, function in parts.items():
         best = min(timeit.repeat(function, number=steps, repeat=30, timer=clock))
         print(f"  {label:<40} {best / steps * 1e6:7.2f} µs")
@@ -176,16 +234,18 @@ def main() -> None:
     args = parser.parse_args()
     global clock
     clock = CLOCKS[args.clock]
-    navion = bench_ours("navion", args.steps, args.repeats)
-    c172 = bench_ours("c172", args.steps, args.repeats)
+    navion = bench_schemes("navion", args.steps, args.repeats)
+    c172 = bench_schemes("c172", args.steps, args.repeats)
     c172_turbulent = bench_ours_in_turbulence("c172", args.steps, args.repeats)
     c172p, dt1 = bench_jsbsim("c172p", 1000.0 / 0.3048, 100.0, args.steps, args.repeats)
-    f16 = bench_ours("f16", args.steps, args.repeats)
+    f16 = bench_schemes("f16", args.steps, args.repeats)
     jsb_f16, dt2 = bench_jsbsim("f16", 10_000.0, 287.8, args.steps, args.repeats)
-    report("flightloop Navion step (RK4, dt 2 ms)", navion, c172p, "JSBSim c172p run()", dt1)
-    report("flightloop C172 step (RK4, dt 2 ms)", c172, c172p, "JSBSim c172p run()", dt1)
-    report("flightloop C172 in moderate turbulence", c172_turbulent, c172p, "JSBSim c172p run()", dt1)
-    report("flightloop F-16 DAVE-ML step (RK4, dt 2 ms)", f16, jsb_f16, "JSBSim f16 run()", dt2)
+    report("Navion against JSBSim c172p", navion, c172p, "JSBSim c172p run()", dt1)
+    report("C172 against JSBSim c172p (same data)", c172, c172p, "JSBSim c172p run()", dt1)
+    turbulent_us = statistics.median(c172_turbulent)
+    print(f"  {'flightloop C172 RK4, turbulence':<34} {turbulent_us:7.2f} µs/step "
+          f"(moderate Dryden; repeats: {', '.join(f'{v:.2f}' for v in c172_turbulent)})")  # fmt: skip
+    report("F-16 (DAVE-ML) against JSBSim f16", f16, jsb_f16, "JSBSim f16 run()", dt2)
     if args.breakdown:
         breakdown(max(args.steps // 20, 100))
     if args.profile:

@@ -181,12 +181,18 @@ def _thrust_law(m: FixedWingModel) -> tuple[float, float, float]:
 
 def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, float, float, float]:
     """(elevator, aileron, rudder, throttle) limited to the model's surface limits and 0..1."""
-    de_max, da_max, dr_max = model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad
+    limits = model.__dict__.get("_control_limits")
+    if limits is None:
+        limits = (model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad)
+        object.__setattr__(model, "_control_limits", limits)  # derived data, not part of the model's value
+    de_max, da_max, dr_max = limits
+    de, da, dr, thr = controls.elevator_rad, controls.aileron_rad, controls.rudder_rad, controls.throttle
+    # min(max(c, -m), m), without the calls (NaN passes through, as it does through min and max)
     return (
-        min(max(controls.elevator_rad, -de_max), de_max),
-        min(max(controls.aileron_rad, -da_max), da_max),
-        min(max(controls.rudder_rad, -dr_max), dr_max),
-        min(max(controls.throttle, 0.0), 1.0),
+        -de_max if -de_max > de else (de_max if de_max < de else de),
+        -da_max if -da_max > da else (da_max if da_max < da else da),
+        -dr_max if -dr_max > dr else (dr_max if dr_max < dr else dr),
+        0.0 if 0.0 > thr else (1.0 if 1.0 < thr else thr),
     )
 
 
