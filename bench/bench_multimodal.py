@@ -1,0 +1,85 @@
+"""Benchmark: motion cueing judged by the multimodal pilot, and what the pilot's step costs.
+
+Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorithms classical,optimal]
+[--steps 20000]``.
+
+1. The three-way task of :mod:`cueing.motion_benefit` (4/s², disturbance forcing seed 1 over 81.92 s at
+   100 Hz, remnant 0.2°, Moog preset, cueing at 50 Hz) for the roll and the pitch axis: no motion,
+   one-to-one and each washout; identified disturbance crossover beside the rule's.
+2. How the rule's one-to-one crossover rise depends on the delays τv and τm (the recalled rise with
+   motion is 0.5–1 rad/s, Zaal et al. 2011; Pool 2012).
+3. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from cueing import motion_benefit
+from pilot_models import elements, identification, multimodal
+
+DT = 0.01
+
+
+def judged(algorithms: tuple[str, ...]) -> None:
+    for axis in motion_benefit.AXES:
+        start = time.perf_counter()
+        results = motion_benefit.judge(algorithms, axis=axis)
+        print(f"\n{axis} disturbance task on 4/s² ({time.perf_counter() - start:.1f} s)")
+        print(motion_benefit.table(results))
+
+
+def delay_sensitivity() -> None:
+    element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
+    w = np.logspace(-1, 1.5, 800)
+
+    def crossover(motion: multimodal.MotionResponse, tv: float, tm: float) -> float:
+        pilot = multimodal.multimodal_model(element, motion, visual_delay_s=tv, motion_delay_s=tm)
+        loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        return identification.crossover(loop).omega_c_rad_s
+
+    print("\nrule's crossover on 4/s², rad/s: no motion → one-to-one")
+    print(f"{'τv s':>5s} {'τm s':>5s} {'none':>6s} {'1:1':>6s} {'rise':>6s}")
+    for tv, tm in ((0.25, 0.15), (0.25, 0.10), (0.28, 0.12), (0.30, 0.15), (0.30, 0.10), (0.20, 0.15)):
+        still, moving = crossover(multimodal.no_motion, tv, tm), crossover(multimodal.one_to_one, tv, tm)
+        print(f"{tv:5.2f} {tm:5.2f} {still:6.2f} {moving:6.2f} {moving - still:+6.2f}")
+
+
+def step_costs(steps: int) -> None:
+    element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
+    pilot = multimodal.multimodal_model(element, multimodal.one_to_one, np.radians(0.2))
+    errors = np.random.default_rng(0).normal(0.0, 0.05, steps)
+    state = pilot.visual.initial_state(DT, 0)
+    start = time.perf_counter()
+    for e in errors:
+        pilot.visual.step(state, e, DT)
+    visual_us = (time.perf_counter() - start) / steps * 1e6
+    state = pilot.initial_state(DT, 0)
+    start = time.perf_counter()
+    for e in errors:
+        pilot.step(state, e, 0.1 * e, DT)
+    both_us = (time.perf_counter() - start) / steps * 1e6
+    print(f"\nstep: visual path {visual_us:.1f} µs, multimodal {both_us:.1f} µs ({both_us / visual_us:.2f}×)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--algorithms", default="classical,optimal", help="washouts (default classical,optimal)"
+    )
+    parser.add_argument("--steps", type=int, default=20000, help="steps of the step-cost runs")
+    args = parser.parse_args()
+    judged(tuple(a.strip() for a in args.algorithms.split(",") if a.strip()))
+    delay_sensitivity()
+    step_costs(args.steps)
+
+
+if __name__ == "__main__":
+    main()
