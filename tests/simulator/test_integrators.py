@@ -6,23 +6,26 @@ from __future__ import annotations
 import cmath
 import math
 import random
+from dataclasses import replace
 from pathlib import Path
 
 import msgspec
 import numpy as np
 import pytest
+import zenoh
 
 from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.flight import Flight
 from simulator.integrators import Ab2History, ab2_step, check_integrator
 from simulator.linearise import linearise
-from simulator.messages import Controls
+from simulator.messages import Controls, State
 from simulator.modes import mode, modes
 from simulator.rigid_body import quat_conjugate, quat_multiply, rk4_step
 from simulator.scenario import ScenarioError, load_scenario, parse_scenario
 from simulator.sim_node import SimConfig
 from simulator.trim import trim_straight_level
+from tests.helpers import fly_and_collect
 
 
 def coupled(n: int, seed: int):
@@ -232,3 +235,21 @@ def test_an_unknown_integrator_is_refused_by_name(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match=r"integrator: 'ab2' flies the flat Earth only"):
         parse_scenario('aircraft = "navion"\nearth = "wgs84"\nintegrator = "ab2"\n', path)
     assert parse_scenario('aircraft = "navion"\nintegrator = "ab2"\n', path).config.integrator == "ab2"
+
+
+def test_a_scenario_with_integrator_ab2_flies_it_on_the_bus(session: zenoh.Session, tmp_path: Path) -> None:
+    """A fast run of the F-16 at 120 Hz under a pitch doublet: the scenario's ``integrator = "ab2"``
+    reaches the sim node's airframe (its States leave RK4's by a little, and only by a little)."""
+    text = 'aircraft = "f16"\nrate_hz = 120.0\nduration_s = 4.0\nmode = "fast"\npilot = "pitch-doublet"\n'
+    runs = {}
+    for integrator in ("rk4", "ab2"):
+        path = tmp_path / f"{integrator}.toml"
+        config = parse_scenario(f'{text}integrator = "{integrator}"\n', path).config
+        summary, got = fly_and_collect(session, replace(config, run=f"ab2-{integrator}"), {"state": State})
+        assert summary.ticks == 480 and len(got["state"]) == 480
+        runs[integrator] = got["state"][-1]
+    rk4, ab2 = runs["rk4"], runs["ab2"]
+    assert abs(rk4.omega_body_radps[1]) > 1e-3  # the doublet is still pitching the aircraft
+    distance = math.dist(rk4.position_ned_m, ab2.position_ned_m)
+    assert 1e-6 < distance < 0.1
+    assert abs(rk4.omega_body_radps[1] - ab2.omega_body_radps[1]) < 1e-3
