@@ -122,16 +122,18 @@ def cockpit_camera(
     q_body_to_ned: npt.ArrayLike,
     eye_body_m: npt.ArrayLike,
     look_m: float = 1000.0,
-) -> tuple[Array, Array]:
-    """Eye and look-at point (viser world = NED) of the pilot's view, looking along the body x axis.
+) -> tuple[Array, Array, Array]:
+    """Eye, look-at point and up direction (viser world = NED) of the pilot's view.
 
-    The eye is ``eye_body_m`` (body FRD) from the CG (the mesh's ``AircraftMesh.pilot_eye_m``). The
-    camera's up stays the world's up (viser's browser camera does not take a roll reliably, see the
-    viewer), so the view pitches and turns with the nose but does not bank: a horizon-stabilised head.
+    The eye is ``eye_body_m`` (body FRD, m) from the CG (the mesh's ``AircraftMesh.pilot_eye_m``); the
+    camera looks along the body x axis, to a point ``look_m`` ahead, and its up is the body's up (−z):
+    the view pitches, banks and turns with the aircraft, so the horizon tilts by the bank angle. The up
+    is a unit vector square to the view, which is what the browser camera's ``up_direction`` needs
+    to roll exactly (see the viewer).
     """
     rotation = rotation_matrix(q_body_to_ned)
     eye = scene_position(position_ned_m) + rotation @ np.asarray(eye_body_m, dtype=np.float64)
-    return eye, eye + look_m * rotation[:, 0]
+    return eye, eye + look_m * rotation[:, 0], -rotation[:, 2]
 
 
 def orbit_camera(

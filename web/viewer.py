@@ -15,12 +15,17 @@ key is drawn as a generic light single, and the status line says so. Readouts sh
 display units (kt, ft, deg).
 
 Cameras: every browser has its own camera-mode dropdown (a per-client GUI element): ``chase`` (behind
-and above, level with the horizon), ``cockpit`` (the pilot's eye, looking along the body x axis),
-``orbit`` (the user drags the camera round the aircraft, which it follows) and ``free`` (the viewer
-leaves the camera alone). The cockpit view does not bank: viser's browser camera (camera-controls)
-did not render a roll set through ``up_direction`` faithfully (tried with viser 1.1.1: a static bank
-drew a level horizon; re-sent every tick in a turn, the view banked but was pitched ~18° off), so its
-up stays the world's up and the bank is read on the cockpit page's attitude indicator.
+and above, level with the horizon), ``cockpit`` (the pilot's eye, looking along the body x axis, its up
+the body's up: the view pitches, banks and yaws with the aircraft, so the horizon tilts by the bank
+angle), ``orbit`` (the user drags the camera round the aircraft, which it follows) and ``free`` (the
+viewer leaves the camera alone). Every camera update sends ``up_direction``, ``position`` and
+``look_at`` together in one ``client.atomic()``, in that order. viser's browser camera is an orbit
+control (camera-controls): it renders ``lookAt(target)`` with ``camera.up``, so the up sets the roll
+exactly (the browser restores the eye after re-basing its orbit on the new up), while the eye and the
+look-at point alone fix where it looks. The chase and orbit cameras keep the world's up; so does a
+free camera chosen after the cockpit one. Measured in Chromium (tests/web/test_camera_modes_browser.py):
+a 30° bank draws the horizon tilted 29.7°, a 50.7° turn 51.4°, the horizon's row within 2 px of
+where the pitch puts it.
 
 The motion platform (:mod:`web.platform_view`) appears beside the aircraft once platform messages
 arrive: ``flightloop/<run>/platform_achieved`` (:class:`~simulator.messages.PlatformAchieved`, what a
@@ -542,22 +547,25 @@ class Viewer:
             entering = self._applied_modes.get(client_id) != mode
             if client_id in self._new_clients or entering:
                 self._new_clients.discard(client_id)
-                camera.up_direction = scene.UP_VECTOR
                 camera.far = CAMERA_FAR_M
                 camera.near = CAMERA_NEAR_M
+                if mode == "free":
+                    camera.up_direction = scene.UP_VECTOR  # a free camera left from the cockpit is upright
             if state is None or mode == "free" or not (self._pose_dirty or entering):
                 self._applied_modes[client_id] = mode
                 continue
             self._applied_modes[client_id] = mode
+            up: tuple[float, float, float] | np.ndarray = scene.UP_VECTOR
             if mode == "cockpit":
-                eye, target = scene.cockpit_camera(
+                eye, target, up = scene.cockpit_camera(
                     state.position_ned_m, state.q_body_to_ned, mesh.pilot_eye_m
                 )
             elif mode == "orbit" and not entering:
                 eye, target = scene.orbit_camera(state.position_ned_m, camera.position, camera.look_at)
             else:  # chase, and where an orbit starts
                 eye, target = scene.chase_camera(state.position_ned_m, state.q_body_to_ned, scale=chase_scale)
-            with client.atomic():
+            with client.atomic():  # the browser applies the three together, in this order
+                camera.up_direction = up
                 camera.position = eye
                 camera.look_at = target
 

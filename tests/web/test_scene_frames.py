@@ -158,12 +158,21 @@ def test_chase_camera_is_behind_and_above() -> None:
 
 def test_cockpit_camera_looks_along_the_nose_from_the_pilots_eye() -> None:
     q = scene.quaternion_from_euler(math.radians(30.0), math.radians(10.0), math.radians(90.0))
-    eye, target = scene.cockpit_camera(CG, q, eye_body_m=(1.0, 0.0, -0.75))
+    eye, target, up = scene.cockpit_camera(CG, q, eye_body_m=(1.0, 0.0, -0.75))
     nose = scene.body_points_to_scene([[NOSE_X_M, 0.0, 0.0]], CG, q)[0]
     view = (target - eye) / np.linalg.norm(target - eye)
     assert view == pytest.approx((nose - CG) / np.linalg.norm(nose - CG))  # along body x
     assert view[1] > 0.9 and view[2] == pytest.approx(-math.sin(math.radians(10.0)))  # east, 10° nose up
     assert eye == pytest.approx(scene.body_points_to_scene([[1.0, 0.0, -0.75]], CG, q)[0])
+    # Up is the body's up, square to the view: the camera banks with the aircraft. Heading east, banked
+    # 30° right, up leans south (into the turn) by sin 30°; its upward part is cos 30° · cos 10°.
+    assert np.linalg.norm(up) == pytest.approx(1.0) and up @ view == pytest.approx(0.0, abs=1e-12)
+    assert up[0] == pytest.approx(-math.sin(math.radians(30.0)))
+    assert up @ np.asarray(scene.UP_VECTOR) == pytest.approx(
+        math.cos(math.radians(30.0)) * math.cos(math.radians(10.0))
+    )
+    right_wing = scene.body_points_to_scene([[0.0, 1.0, 0.0]], CG, q)[0] - CG
+    assert up @ right_wing == pytest.approx(0.0, abs=1e-12) and right_wing[2] > 0.4  # the right wing is down
 
 
 def test_orbit_camera_keeps_the_users_offset_and_follows_the_aircraft() -> None:
