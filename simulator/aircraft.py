@@ -24,7 +24,9 @@ Optional sections of a derivative model:
   ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)).
 * ``[gear.<leg>]``, one table per wheel (:class:`simulator.gear.GearLeg`): ``x_m``, ``y_m``, ``z_m``
   (contact point, body axes about the CG), ``stiffness_npm``, ``damping_nspm``,
-  ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd``, ``steer_max_rad``.
+  ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd`` (kinetic), ``steer_max_rad``,
+  and optionally the tyre's ``tyre_stiffness_npm``, ``tyre_damping_nspm`` (along and across the
+  wheel) and ``static_friction_factor_nd`` (static over kinetic friction).
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
   need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
@@ -280,6 +282,8 @@ _GEAR_KEYS = (
     "x_m", "y_m", "z_m", "stiffness_npm", "damping_nspm", "rolling_friction_nd", "braking_friction_nd",
     "side_friction_nd", "steer_max_rad",
 )  # fmt: skip
+_TYRE_KEYS = ("tyre_stiffness_npm", "tyre_damping_nspm", "static_friction_factor_nd")
+"""Optional keys of a [gear.<leg>] table (the defaults of :class:`simulator.gear.GearLeg` if absent)."""
 
 
 def _number(table: dict, where: str, k: str, source: str) -> float:
@@ -341,14 +345,14 @@ def _parse_gear(legs: Any, structure: Any, ground: Any, source: str) -> LandingG
     built = []
     for name, leg in legs.items():
         where = f"gear.{name}"
-        leg = _table_of(leg, where, _GEAR_KEYS, source)
-        v = {k: _number(leg, where, k, source) for k in _GEAR_KEYS}
+        leg = _table_of(leg, where, _GEAR_KEYS + _TYRE_KEYS, source)
+        v = {k: _number(leg, where, k, source) for k in (*_GEAR_KEYS, *(k for k in _TYRE_KEYS if k in leg))}
         try:
             built.append(
                 GearLeg(
                     name=name,
                     position_body_m=(v["x_m"], v["y_m"], v["z_m"]),
-                    **{k: v[k] for k in _GEAR_KEYS[3:]},
+                    **{k: v[k] for k in tuple(v)[3:]},
                 )
             )
         except ValueError as error:

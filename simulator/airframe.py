@@ -4,7 +4,9 @@ State: the 13-tuple of :mod:`simulator.rigid_body` (NED position m, body velocit
 body→NED, body rates rad/s), followed by the model's own states, if any (``n_states(model)`` in all:
 13 for a derivative model, whose surfaces and engine follow their commands at once; 17 for a DAVE-ML
 aircraft: + elevator, aileron, rudder positions, rad, + engine power state, %, see
-:mod:`simulator.daveml.aircraft`). Controls: :class:`simulator.messages.Controls`, clamped here to the
+:mod:`simulator.daveml.aircraft`), and last, for an aircraft with landing gear, two tyre deflections
+per leg (m, :func:`simulator.gear.tyre_states`; zero at rest unloaded, ``gear.rest_deflections``).
+Controls: :class:`simulator.messages.Controls`, clamped here to the
 model's limits (surfaces ± their limit, throttle 0..1); with actuators they are the commands.
 
 Every kind of model gives two functions of (state, δe, δa, δr, throttle): the state rates, and the
@@ -24,8 +26,9 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
 with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). An aircraft with a ``[propeller]``
 takes its thrust from :class:`simulator.propulsion.FixedPitchPropeller` instead (V along the body x
 axis, plus the moment of a thrust line below the CG). An aircraft with landing gear adds the wheel
-forces of :func:`simulator.gear.gear_forces` (steering from the rudder, brakes from ``brake``) to the
-rates and to the specific force, when within :data:`simulator.gear.GEAR_REACH_M` of the ground.
+forces of :func:`simulator.gear.gear_reactions` (steering from the rudder, brakes from ``brake``) to the
+rates and to the specific force, when within :data:`simulator.gear.GEAR_REACH_M` of the ground, and
+the rates of its tyre deflections to the state rates.
 
 **The air's motion** (:class:`AirMotion`, optional everywhere, still air by default): the forces and
 air data are those of the state relative to the air (:func:`air_relative_state`: velocity minus
@@ -48,7 +51,14 @@ from typing import NamedTuple
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.gear import GEAR_REACH_M, LandingGear, gear_forces, point_height_m, with_gear_forces
+from simulator.gear import (
+    GEAR_REACH_M,
+    LandingGear,
+    gear_forces,
+    n_tyre_states,
+    point_height_m,
+    with_gear_forces,
+)
 from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
 from simulator.propulsion import FixedPitchPropeller
@@ -294,11 +304,13 @@ def _derivatives(
     xa = x if air is None else air_relative_state(x, air)
     out = _forces(P, xa, de, da, dr, thr)
     inv_m, gear, props = P[0], P[-3], P[-1]
-    fx, fy, fz, mx, my, mz = with_gear_forces(gear, x, out[:6], dr * P[-2], brake)
+    g = with_gear_forces(gear, x, out[:6], dr * P[-2], brake)
+    fx, fy, fz, mx, my, mz = g[:6]
     vt, qbar = out[8], out[9]
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
     my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)
-    return assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
+    rigid = assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
+    return rigid if gear is None else (*rigid, *g[6:])
 
 
 class Dynamics(NamedTuple):
@@ -325,7 +337,7 @@ def dynamics(model: AircraftModel) -> Dynamics:
     if isinstance(model, FixedWingModel):
         P = _params(model)
         rates, forces = partial(_derivatives, P), partial(_forces_in_air, P)
-        result = Dynamics(rates, partial(_forces, P), 13, rates, forces)
+        result = Dynamics(rates, partial(_forces, P), 13 + n_tyre_states(model.gear), rates, forces)
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
         result = Dynamics(model.rates, model.forces, model.n_states, air_rates, air_forces)
@@ -353,8 +365,19 @@ def _daveml_rates(
     return model.rates(x, de, da, dr, thr, None if air is None else air_relative_state(x, air), brake)
 
 
+def _check_state(model: AircraftModel, x: State) -> None:
+    """Raise ValueError unless ``x`` has the model's state length (see the module docstring)."""
+    n = dynamics(model).n_states
+    if len(x) != n:
+        tyres = n_tyre_states(landing_gear(model))
+        raise ValueError(
+            f"aircraft {model.key}: the state has {len(x)} values, the model needs {n} (13 rigid-body, "
+            f"{n - 13 - tyres} of the model's own, {tyres} tyre deflections)"
+        )
+
+
 def n_states(model: AircraftModel) -> int:
-    """Length of the model's state tuple (13 rigid-body states + the model's own)."""
+    """Length of the model's state tuple (13 rigid-body states + the model's own + the tyres')."""
     return dynamics(model).n_states
 
 
@@ -368,6 +391,7 @@ def derivatives(
     non-finite state (NaN anywhere, including the altitude) gives non-finite rates instead of an
     exception, so that a diverged run can be detected with :func:`is_finite`.
     """
+    _check_state(model, x)
     de, da, dr, thr = clamp_controls(model, controls)
     if air is None and brake == 0.0:
         return dynamics(model).rates(x, de, da, dr, thr)
@@ -397,6 +421,7 @@ def step(
 ) -> State:
     """The state after ``dt_s`` seconds of flight under constant ``controls`` (one RK4 step), in the
     air's motion ``air`` held over the step (default: still air), wheel brakes ``brake`` 0..1."""
+    _check_state(model, x)
     f = _rate_function(model, controls, air, brake)
     substeps = _gear_substeps(model, x, dt_s)
     if substeps == 1:
@@ -471,6 +496,7 @@ def outputs(
     α, β, true airspeed, Mach and q̄ are relative to the air (``air``, default still air); the
     velocities are relative to the ground.
     """
+    _check_state(model, x)
     de, da, dr, thr = clamp_controls(model, controls)
     xa = x if air is None else air_relative_state(x, air)
     fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a = dynamics(model).forces(xa, de, da, dr, thr)

@@ -1,20 +1,35 @@
-"""Landing gear: spring-damper wheel contacts on a flat, level runway (ground plane d = 0, NED).
+"""Landing gear: spring-damper wheel contacts with elastic (bristle) tyres on a flat, level runway
+(ground plane d = 0, NED).
 
 Each leg is a point fixed in body axes (where the tyre meets the ground with the strut extended).
 When the point is below the ground by δ (m), with compression rate δ̇ = its NED down velocity::
 
     N = max(0, k δ + c δ̇)                                   normal force, up (−d)
-    F_roll = −μ_x N sat(v_roll / V_SLIP)                     along the wheel's rolling direction
-    F_side = −μ_y N sat(v_side / V_SLIP)                     across it (tyre cornering, to the limit)
-    μ_x = μ_roll + brake (μ_brake − μ_roll)                  brake 0..1 (legs with μ_brake > μ_roll)
 
-v_roll and v_side are the point's horizontal ground velocity along and across the wheel, whose
-heading is the body x axis turned by the steering angle ``steer_max_rad · rudder/rudder_max`` (the
-pedals steer the nosewheel; positive rudder, nose left, steers left). ``sat`` is a linear ramp
-clipped to ±1: friction opposes slip fully above V_SLIP and proportionally below, so an aircraft at
-rest is held (no stick-slip chatter) and the forces stay smooth for the RK4 integrator. The forces
-act at the contact point; their moments about the CG are r × F. Struts do not bend (the contact
-point stays fixed in the body), which is the JSBSim "BOGEY" model.
+Along the wheel's rolling direction (x) and across it (y) the tyre's contact patch is held to the
+ground by an elastic deflection z (m, one per direction and leg: state of the airframe, the last
+``2 × legs`` values of the state tuple, see :func:`tyre_states`), with stiffness k_t (N/m) and damping
+c_t (N·s/m). With v the contact point's horizontal ground velocity along that direction (the slip)::
+
+    F* = k_t z + c_t v                          the force that would hold the patch (sticking)
+    L  = N μ (1 + (s − 1) / (1 + (v / V_STRIBECK)²))    what friction can give: static s μ at rest,
+                                                 the kinetic μ once sliding (s = static_friction_factor)
+    sticking, |F*| ≤ L:  ż = v,                F = F*
+    sliding,  |F*| > L:  ż = (±L − k_t z)/c_t,  F = ±L  (the sign of F*)
+    tyre force on the aircraft: −F along that direction
+
+μ_x = μ_roll + brake (μ_brake − μ_roll) (brake 0..1, legs with μ_brake > μ_roll), μ_y = μ_side. The
+two branches meet where |F*| = L, so the rates are continuous in the state (piecewise smooth, what
+RK4 needs). Under a tangential load below the static limit the deflection takes the load and the
+contact point comes to rest: an aircraft held on its brakes, or parked on a slope below the friction
+angle, stands still (no creep). Above the limit it slides with the kinetic friction. A wheel off the
+ground (N = 0, so L = 0) relaxes its deflection at k_t/c_t; far from the ground (CG higher than
+``GEAR_REACH_M``) the deflections relax the same way without the legs being evaluated.
+
+The wheel's heading is the body x axis turned by the steering angle ``steer_max_rad · rudder/rudder_max``
+(the pedals steer the nosewheel; positive rudder, nose left, steers left); the deflections are in
+the wheel's axes. The forces act at the contact point; their moments about the CG are r × F. Struts
+do not bend (the contact point stays fixed in the body), which is the JSBSim "BOGEY" model.
 
 Structure points (wingtips, tail skid, propeller) are not springs: one below the ground is a crash,
 as is a touchdown faster than ``max_sink_rate_mps`` (the sim node freezes the aircraft, see
@@ -28,8 +43,20 @@ from dataclasses import dataclass
 
 from simulator.rigid_body import State, Vec3
 
-V_SLIP_MPS = 0.05
-"""Slip speed at which friction reaches its full value (m/s)."""
+V_STRIBECK_MPS = 0.1
+"""Slip speed (m/s) over which the friction falls from the static to the kinetic value (the Stribeck
+curve as a rational function: half-way at this speed). Only below it does the friction exceed the
+kinetic value, so the braked-stop distance does not depend on it; 0.1 m/s keeps the fall smooth for
+the integrator at the loop rates and is within the creep speeds at which tyres are seen to let go."""
+
+TYRE_DAMPING_TIME_S = 0.1
+"""Default tyre damping over stiffness c_t/k_t, s. With the default stiffness (the strut's) it damps
+the aircraft's fore-aft and rolling motion on its tyres at about 0.6–0.7 of critical for the C172,
+Navion and F-16 (ω ≈ 12–15 rad/s, ζ = ω c_t/(2 k_t)), and a deflection relaxes in 0.1 s once the
+wheel slides or leaves the ground."""
+
+STATES_PER_LEG = 2
+"""Tyre deflection states per leg: along the wheel (x) and across it (y), m."""
 
 GEAR_REACH_M = 20.0
 """Above this height of the CG (m) the airframes do not evaluate the gear (no aircraft's wheels hang
@@ -39,7 +66,10 @@ lower below its CG)."""
 @dataclass(frozen=True)
 class GearLeg:
     """One wheel: contact point in body axes about the CG (m), strut stiffness (N/m) and damping
-    (N·s/m), rolling, braking and side friction coefficients, steering authority (rad, 0 = fixed)."""
+    (N·s/m), rolling, braking and side friction coefficients (kinetic, the sliding values), steering
+    authority (rad, 0 = fixed), the tyre's stiffness (N/m) and damping (N·s/m) along and across the
+    wheel (None: the strut's stiffness, and ``TYRE_DAMPING_TIME_S`` times the tyre's stiffness), and
+    the static friction over the kinetic (≥ 1)."""
 
     name: str
     position_body_m: Vec3
@@ -49,15 +79,29 @@ class GearLeg:
     braking_friction_nd: float
     side_friction_nd: float
     steer_max_rad: float = 0.0
+    tyre_stiffness_npm: float | None = None
+    tyre_damping_nspm: float | None = None
+    static_friction_factor_nd: float = 1.0
 
     def __post_init__(self) -> None:
+        if self.tyre_stiffness_npm is None:
+            object.__setattr__(self, "tyre_stiffness_npm", self.stiffness_npm)
+        if self.tyre_damping_nspm is None and isinstance(self.tyre_stiffness_npm, float | int):
+            object.__setattr__(self, "tyre_damping_nspm", TYRE_DAMPING_TIME_S * self.tyre_stiffness_npm)
         for key in ("stiffness_npm", "damping_nspm", "rolling_friction_nd", "braking_friction_nd",
-                    "side_friction_nd", "steer_max_rad"):  # fmt: skip
+                    "side_friction_nd", "steer_max_rad", "tyre_stiffness_npm", "tyre_damping_nspm",
+                    "static_friction_factor_nd"):  # fmt: skip
             value = getattr(self, key)
-            if not (value >= 0.0 and math.isfinite(value)):
+            if not (isinstance(value, float | int) and value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"gear leg {self.name!r}: {key} must be finite and ≥ 0, got {value!r}")
-        if not self.stiffness_npm > 0.0:
-            raise ValueError(f"gear leg {self.name!r}: stiffness_npm must be positive")
+        for key in ("stiffness_npm", "tyre_stiffness_npm", "tyre_damping_nspm"):
+            if not getattr(self, key) > 0.0:
+                raise ValueError(f"gear leg {self.name!r}: {key} must be positive")
+        if not self.static_friction_factor_nd >= 1.0:
+            raise ValueError(
+                f"gear leg {self.name!r}: static_friction_factor_nd must be ≥ 1 (static friction is not "
+                f"below the kinetic), got {self.static_friction_factor_nd!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -70,8 +114,27 @@ class LandingGear:
     """Touchdown sink rate beyond which the landing is a crash (m/s), FAR 23.473-like ≈ 3 m/s."""
 
 
-def _sat(x: float) -> float:
-    return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
+def n_tyre_states(gear: LandingGear | None) -> int:
+    """How many tyre deflection states the gear adds at the end of the airframe's state (0 without)."""
+    return 0 if gear is None else STATES_PER_LEG * len(gear.legs)
+
+
+def rest_deflections(gear: LandingGear | None) -> tuple[float, ...]:
+    """The tyre deflections of an unloaded tyre (all zero, m): the state tail of a start or a trim."""
+    return (0.0,) * n_tyre_states(gear)
+
+
+def tyre_states(gear: LandingGear, x: State) -> tuple[tuple[float, float], ...]:
+    """Each leg's tyre deflection (along, across the wheel; m) in the state ``x`` (its last values)."""
+    first = len(x) - n_tyre_states(gear)
+    return tuple((x[first + 2 * i], x[first + 2 * i + 1]) for i in range(len(gear.legs)))
+
+
+def tyre_state_names(gear: LandingGear | None) -> tuple[str, ...]:
+    """Names of the tyre states in state order: ``tyre_<leg>_x`` (along the wheel), ``tyre_<leg>_y``."""
+    if gear is None:
+        return ()
+    return tuple(f"tyre_{leg.name}_{axis}" for leg in gear.legs for axis in ("x", "y"))
 
 
 def point_height_m(x: State, r_body_m: Vec3) -> float:
@@ -82,8 +145,27 @@ def point_height_m(x: State, r_body_m: Vec3) -> float:
     return -(d + (1.0 - 2.0 * (qx * qx + qy * qy)) * rz)
 
 
-def gear_forces(gear: LandingGear, x: State, steer_fraction: float, brake: float) -> tuple[float, ...]:
-    """(fx, fy, fz N, mx, my, mz N·m) in body axes about the CG from every leg in contact.
+def _tyre(
+    z: float, v: float, k: float, c: float, kinetic_n: float, static_factor: float
+) -> tuple[float, float]:
+    """(F N, ż m/s) of one tyre direction: deflection ``z`` m, slip ``v`` m/s, stiffness ``k`` N/m,
+    damping ``c`` N·s/m, kinetic friction limit ``kinetic_n`` N, static over kinetic ``static_factor``
+    (see the module docstring). The force on the aircraft is −F."""
+    limit = kinetic_n
+    if static_factor != 1.0:
+        s = v / V_STRIBECK_MPS
+        limit *= 1.0 + (static_factor - 1.0) / (1.0 + s * s)
+    force = k * z + c * v
+    if force > limit:
+        return limit, (limit - k * z) / c
+    if force < -limit:
+        return -limit, (-limit - k * z) / c
+    return force, v
+
+
+def gear_reactions(gear: LandingGear, x: State, steer_fraction: float, brake: float) -> tuple[float, ...]:
+    """(fx, fy, fz N, mx, my, mz N·m) in body axes about the CG from every leg in contact, then the
+    rates of the tyre deflections (m/s, in state order: each leg's along and across the wheel).
 
     ``steer_fraction`` −1..1 of each leg's steering authority (positive steers left), ``brake`` 0..1.
     """
@@ -94,34 +176,42 @@ def gear_forces(gear: LandingGear, x: State, steer_fraction: float, brake: float
     r20, r21, r22 = 2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)
     u, v, w, p, q, r = x[3], x[4], x[5], x[10], x[11], x[12]
     fx = fy = fz = mx = my = mz = 0.0
+    rates: list[float] = []
+    i = len(x) - STATES_PER_LEG * len(gear.legs)
     for leg in gear.legs:
+        zx, zy = x[i], x[i + 1]
+        i += STATES_PER_LEG
+        kt, ct = leg.tyre_stiffness_npm, leg.tyre_damping_nspm
         rx, ry, rz = leg.position_body_m
         depth = x[2] + r20 * rx + r21 * ry + r22 * rz
-        if depth <= 0.0:
-            continue
-        # velocity of the point: body v + ω × r, then in NED
-        vbx, vby, vbz = u + q * rz - r * ry, v + r * rx - p * rz, w + p * ry - q * rx
-        vn = r00 * vbx + r01 * vby + r02 * vbz
-        ve = r10 * vbx + r11 * vby + r12 * vbz
-        vd = r20 * vbx + r21 * vby + r22 * vbz
-        normal = leg.stiffness_npm * depth + leg.damping_nspm * vd
-        if normal <= 0.0:
-            continue
-        # wheel heading: body x turned by the steering angle about body z (left steer = negative yaw)
-        steer = -leg.steer_max_rad * steer_fraction
-        cs, ss = math.cos(steer), math.sin(steer)
-        tn, te = r00 * cs + r01 * ss, r10 * cs + r11 * ss
-        norm = math.hypot(tn, te)
-        if norm < 1e-9:  # wheel axis vertical: no rolling direction (an attitude that is a crash anyway)
+        normal = 0.0
+        if depth > 0.0:
+            # velocity of the point: body v + ω × r, then in NED
+            vbx, vby, vbz = u + q * rz - r * ry, v + r * rx - p * rz, w + p * ry - q * rx
+            vn = r00 * vbx + r01 * vby + r02 * vbz
+            ve = r10 * vbx + r11 * vby + r12 * vbz
+            vd = r20 * vbx + r21 * vby + r22 * vbz
+            normal = leg.stiffness_npm * depth + leg.damping_nspm * vd
+            # wheel heading: body x turned by the steering angle about body z (left steer = negative yaw)
+            steer = -leg.steer_max_rad * steer_fraction
+            cs, ss = math.cos(steer), math.sin(steer)
+            tn, te = r00 * cs + r01 * ss, r10 * cs + r11 * ss
+            norm = math.hypot(tn, te)
+            if norm < 1e-9:  # wheel axis vertical: no rolling direction (an attitude that is a crash anyway)
+                normal = 0.0
+        if normal <= 0.0:  # off the ground: the deflections relax
+            rates += (-kt * zx / ct, -kt * zy / ct)
             continue
         tn, te = tn / norm, te / norm
         v_roll = vn * tn + ve * te
         v_side = -vn * te + ve * tn
         mu_x = leg.rolling_friction_nd + brake * max(leg.braking_friction_nd - leg.rolling_friction_nd, 0.0)
-        f_roll = -mu_x * normal * _sat(v_roll / V_SLIP_MPS)
-        f_side = -leg.side_friction_nd * normal * _sat(v_side / V_SLIP_MPS)
-        f_n = f_roll * tn - f_side * te
-        f_e = f_roll * te + f_side * tn
+        static = leg.static_friction_factor_nd
+        f_roll, dzx = _tyre(zx, v_roll, kt, ct, mu_x * normal, static)
+        f_side, dzy = _tyre(zy, v_side, kt, ct, leg.side_friction_nd * normal, static)
+        rates += (dzx, dzy)
+        f_n = -f_roll * tn + f_side * te
+        f_e = -f_roll * te - f_side * tn
         f_d = -normal
         # NED → body (transpose)
         bx = r00 * f_n + r10 * f_e + r20 * f_d
@@ -133,20 +223,57 @@ def gear_forces(gear: LandingGear, x: State, steer_fraction: float, brake: float
         mx += ry * bz - rz * by
         my += rz * bx - rx * bz
         mz += rx * by - ry * bx
-    return fx, fy, fz, mx, my, mz
+    return (fx, fy, fz, mx, my, mz, *rates)
+
+
+def gear_forces(gear: LandingGear, x: State, steer_fraction: float, brake: float) -> tuple[float, ...]:
+    """(fx, fy, fz N, mx, my, mz N·m) in body axes about the CG from every leg in contact (the forces
+    of :func:`gear_reactions`), with the tyre deflections of the state ``x``."""
+    return gear_reactions(gear, x, steer_fraction, brake)[:6]
+
+
+def leg_loads_n(gear: LandingGear, x: State) -> tuple[float, ...]:
+    """Each leg's strut force N (N, ≥ 0, pushing the aircraft up, along NED −d) at the state ``x``."""
+    loads = []
+    for leg in gear.legs:
+        depth = -point_height_m(x, leg.position_body_m)
+        if depth <= 0.0:
+            loads.append(0.0)
+            continue
+        rx, ry, rz = leg.position_body_m
+        qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+        u, v, w, p, q, r = x[3], x[4], x[5], x[10], x[11], x[12]
+        vbx, vby, vbz = u + q * rz - r * ry, v + r * rx - p * rz, w + p * ry - q * rx
+        vd = 2.0 * (qx * qz - qw * qy) * vbx + 2.0 * (qy * qz + qw * qx) * vby
+        vd += (1.0 - 2.0 * (qx * qx + qy * qy)) * vbz
+        loads.append(max(0.0, leg.stiffness_npm * depth + leg.damping_nspm * vd))
+    return tuple(loads)
+
+
+def tyre_relaxation(gear: LandingGear, x: State) -> tuple[float, ...]:
+    """The tyre deflection rates (m/s) with every wheel off the ground: each relaxes at k_t/c_t."""
+    first = len(x) - STATES_PER_LEG * len(gear.legs)
+    rates: list[float] = []
+    for i, leg in enumerate(gear.legs):
+        rate = leg.tyre_stiffness_npm / leg.tyre_damping_nspm
+        rates += (-rate * x[first + 2 * i], -rate * x[first + 2 * i + 1])
+    return tuple(rates)
 
 
 def with_gear_forces(
     gear: LandingGear | None, x: State, forces: tuple[float, ...], steer_fraction: float, brake: float
 ) -> tuple[float, ...]:
     """``forces`` (fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels' (see
-    :func:`gear_forces`) when the CG is within ``GEAR_REACH_M`` of the ground; as they are without gear
-    or higher up (so flight far from the ground does not look at the wheels)."""
-    if gear is None or not x[2] > -GEAR_REACH_M:
+    :func:`gear_reactions`) when the CG is within ``GEAR_REACH_M`` of the ground, followed by the tyre
+    deflection rates (relaxing, :func:`tyre_relaxation`, higher up: flight far from the ground does
+    not look at the wheels); ``forces`` as they are without gear."""
+    if gear is None:
         return forces
+    if not x[2] > -GEAR_REACH_M:
+        return (*forces, *tyre_relaxation(gear, x))
     fx, fy, fz, mx, my, mz = forces
-    gx, gy, gz, gl, gm, gn = gear_forces(gear, x, steer_fraction, brake)
-    return fx + gx, fy + gy, fz + gz, mx + gl, my + gm, mz + gn
+    g = gear_reactions(gear, x, steer_fraction, brake)
+    return fx + g[0], fy + g[1], fz + g[2], mx + g[3], my + g[4], mz + g[5], *g[6:]
 
 
 def crash_reason(gear: LandingGear | None, x: State, x_next: State, dt_s: float) -> str:

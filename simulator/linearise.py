@@ -37,6 +37,7 @@ from scipy import signal
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.airframe import dynamics
+from simulator.gear import n_tyre_states
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler
 from simulator.trim import TrimResult
 
@@ -58,7 +59,8 @@ LATERAL = {"body": ("v", "p", "r", "phi"), "stability": ("beta", "p_s", "r_s", "
 
 
 def model_states(model: AircraftModel) -> tuple[tuple[str, str, str], ...]:
-    """(name, unit, channel 'lon'/'lat') of the model's own states, after the 13 rigid-body ones."""
+    """(name, unit, channel 'lon'/'lat') of the model's own states, after the 13 rigid-body ones (the
+    tyre deflections are not states of the linear model, see :class:`Coordinates`)."""
     if isinstance(model, FixedWingModel):
         return ()
     names = []
@@ -66,8 +68,9 @@ def model_states(model: AircraftModel) -> tuple[tuple[str, str, str], ...]:
         order = getattr(model, surface).order
         names += [(f"{surface}_position", "rad", channel), (f"{surface}_rate", "rad/s", channel)][:order]
     names.append(("engine_power", "%", "lon"))
-    if len(names) != dynamics(model).n_states - 13:
-        raise ValueError(f"aircraft {model.key}: cannot name its {dynamics(model).n_states - 13} own states")
+    own = dynamics(model).n_states - 13 - n_tyre_states(model.gear)
+    if len(names) != own:
+        raise ValueError(f"aircraft {model.key}: cannot name its {own} own states")
     return tuple(names)
 
 
@@ -139,7 +142,12 @@ class LinearModel:
 
 class Coordinates:
     """Maps between the linearisation coordinates z (states of :func:`linearise`, ``axes``) and the
-    airframe's state tuple, about ``trim`` (whose α fixes the stability axes)."""
+    airframe's state tuple, about ``trim`` (whose α fixes the stability axes).
+
+    The tyre deflections (:mod:`simulator.gear`, the state's last values) are held at the trim's: in
+    the air no wheel touches, so the rigid body does not depend on them (they only relax, a decoupled
+    10 1/s root that would crowd the modes and an explicit integrator's stability limit); a linear
+    model on the ground is then that of the aircraft on its struts, tyres locked at the trim's load."""
 
     def __init__(self, model: AircraftModel, trim: TrimResult, axes: str) -> None:
         if axes not in ("body", "stability"):
@@ -149,6 +157,9 @@ class Coordinates:
         self.dyn = dynamics(model)
         self.alpha0 = trim.alpha_rad
         self.inv_mg = 1.0 / (model.mass_kg * G0_MPS2)
+        tyres = n_tyre_states(model.gear)
+        self.tyres = tuple(trim.state[len(trim.state) - tyres :])
+        self.own_end = len(trim.state) - tyres
 
     def to_state(self, z: np.ndarray) -> State:
         if self.axes == "body":
@@ -164,7 +175,7 @@ class Coordinates:
             ca, sa = math.cos(self.alpha0), math.sin(self.alpha0)
             p, r = z[3] * ca - z[5] * sa, z[3] * sa + z[5] * ca
         quat = euler_to_quat(z[6], z[7], z[8])
-        return (0.0, 0.0, -z[9], u, v, w, *quat, p, z[4], r, *(float(e) for e in z[10:]))
+        return (0.0, 0.0, -z[9], u, v, w, *quat, p, z[4], r, *(float(e) for e in z[10:]), *self.tyres)
 
     def from_state(self, x: State) -> np.ndarray:
         """z of a state tuple (the inverse of :meth:`to_state`, north/east dropped)."""
@@ -176,7 +187,7 @@ class Coordinates:
             vt = math.sqrt(u * u + v * v + w * w)
             ca, sa = math.cos(self.alpha0), math.sin(self.alpha0)
             head = [vt, math.atan2(w, u), math.asin(v / vt), p * ca + r * sa, q, -p * sa + r * ca]
-        return np.array([*head, phi, theta, psi, -x[2], *x[13:]])
+        return np.array([*head, phi, theta, psi, -x[2], *x[13 : self.own_end]])
 
     def rates(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         x = self.to_state(z)
@@ -195,7 +206,7 @@ class Coordinates:
             beta_dot = (d[4] * vt - vv * vt_dot) / (vt * math.sqrt(vt * vt - vv * vv))
             ca, sa = math.cos(self.alpha0), math.sin(self.alpha0)
             head = [vt_dot, alpha_dot, beta_dot, d[10] * ca + d[12] * sa, d[11], -d[10] * sa + d[12] * ca]
-        return np.array([*head, *euler, -d[2], *d[13:]])
+        return np.array([*head, *euler, -d[2], *d[13 : self.own_end]])
 
     def outputs(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         x = self.to_state(z)

@@ -37,7 +37,7 @@ flat Earth, so a round-Earth trim is for analysis, not for starting a flight.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -45,7 +45,7 @@ from scipy.optimize import least_squares
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.airframe import clamp_controls, dynamics, landing_gear
-from simulator.gear import gear_forces
+from simulator.gear import gear_forces, leg_loads_n, rest_deflections
 from simulator.messages import Controls
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat, rotate_body_to_ned
 
@@ -175,7 +175,7 @@ def flight_state(
 
 def _extra_states(model: AircraftModel, de: float, da: float, dr: float, thr: float) -> tuple[float, ...]:
     if isinstance(model, FixedWingModel):
-        return ()
+        return rest_deflections(model.gear)
     de, da, dr, thr = clamp_controls(
         model, Controls(elevator_rad=de, aileron_rad=da, rudder_rad=dr, throttle=thr)
     )
@@ -366,9 +366,10 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     """``model`` at rest on its landing gear on the level runway (h = 0), engine idle (throttle 0),
     surfaces neutral, brakes off, heading north: the CG height and the pitch and roll at which the
     struts carry the weight (ẇ = ṗ = q̇ = 0; v̇, ṙ are zero at rest on level ground and are checked).
-    u̇ is zero too with no thrust at idle; an engine's idle thrust (the F-16's 4.7 kN) the tyres cannot
-    oppose at rest (their friction acts on slip), so u̇ = T/m is checked against what full brakes hold,
-    g Σ μ_brake N / W, instead: released, such an aircraft rolls unless braked. ``residual_max`` is
+    u̇ is zero too with no thrust at idle; an engine's idle thrust (the F-16's 4.7 kN) the tyres do not
+    hold at the trim (their deflections are zero, unloaded), so u̇ = T/m is checked against what full
+    brakes hold, g Σ μ_brake N / W, instead: released, such an aircraft rolls unless braked, and
+    braked its tyres deflect until they carry the thrust. ``residual_max`` is
     over the other rates. ``alpha_rad`` is 0 (no airspeed); ``load_factor`` is the gear's share of the
     weight along body z (cos θ cos φ when it carries it all).
     Raises TrimError for an aircraft without gear, when no rest attitude is found, or when the brakes
@@ -399,7 +400,7 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     )  # fmt: skip
     x = state(solution.x)
     r = rates_fn(x, *controls)
-    normals_n = [-gear_forces(replace(gear, legs=(leg,)), x, 0.0, 0.0)[2] for leg in gear.legs]
+    normals_n = leg_loads_n(gear, x)
     brakes_hold_mps2 = (
         sum(leg.braking_friction_nd * n for leg, n in zip(gear.legs, normals_n, strict=True)) / model.mass_kg
     )

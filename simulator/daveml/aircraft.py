@@ -10,14 +10,16 @@ lever angle (%), altitude (ft) and Mach, evaluated at the engine's power state (
 :mod:`simulator.propulsion`; the throttle 0–1 commands PLA = 100 × throttle, the gearing of
 ``F16_control.dml``). No engine angular momentum (the files give none).
 
-State layout (17 floats): the 13 rigid-body states of :mod:`simulator.rigid_body`, then the
-elevator, aileron and rudder positions (rad; first-order actuators, :mod:`simulator.actuators`),
-then the engine power state (percent).
+State layout (17 floats, + 2 per gear leg): the 13 rigid-body states of :mod:`simulator.rigid_body`,
+then the elevator, aileron and rudder positions (rad; first-order actuators,
+:mod:`simulator.actuators`), then the engine power state (percent), then, with landing gear, each
+leg's tyre deflections along and across the wheel (m, :mod:`simulator.gear`).
 
 Landing gear (optional, :mod:`simulator.gear`, from the aircraft file's ``[gear.*]`` tables): the
-wheel forces of :func:`simulator.gear.gear_forces` join the aero and engine forces in :meth:`rates`
-when the CG is within ``GEAR_REACH_M`` of the ground, as in the derivative model; the rudder command
-steers (fraction of ``rudder.max_rad``), ``brake`` 0..1 brakes.
+wheel forces of :func:`simulator.gear.gear_reactions` join the aero and engine forces in :meth:`rates`
+when the CG is within ``GEAR_REACH_M`` of the ground, as in the derivative model, and the tyre
+deflections' rates end the state rates; the rudder command steers (fraction of ``rudder.max_rad``),
+``brake`` 0..1 brakes.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from dataclasses import dataclass, field
 from simulator.actuators import Actuator
 from simulator.atmosphere import isa
 from simulator.daveml.model import DaveMLModel
-from simulator.gear import LandingGear, with_gear_forces
+from simulator.gear import LandingGear, n_tyre_states, rest_deflections, with_gear_forces
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
     MassProperties,
@@ -50,6 +52,7 @@ AERO_OUTPUTS = ("cx", "cy", "cz", "cl", "cm", "cn")
 PROP_INPUTS = ("PWR", "ALT", "RMACH")
 PROP_OUTPUTS = ("FEX", "FEY", "FEZ", "TEL", "TEM", "TEN")
 N_STATES = 17
+"""State length without landing gear (the gear adds ``gear.n_tyre_states``)."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,7 @@ class DaveMLAircraft:
             *(i[k] * SLUGFT2_KGM2 for k in ("XIXX", "XIYY", "XIZZ", "XIXY", "XIZX", "XIYZ"))
         )
         object.__setattr__(self, "mass_properties", MassProperties(i["XMASS"] * SLUG_KG, inertia))
+        object.__setattr__(self, "n_states", N_STATES + n_tyre_states(self.gear))
         object.__setattr__(self, "_cg_m", (i["DXCG"] * FT_M, i["DYCG"] * FT_M, i["DZCG"] * FT_M))
         a = self.aero.evaluate()
         geometry = (a["sref"] * FT_M * FT_M, a["bspan"] * FT_M, a["cbar"] * FT_M)
@@ -106,12 +110,13 @@ class DaveMLAircraft:
         return self.rudder.max_rad
 
     def equilibrium_extra(self, de: float, da: float, dr: float, throttle: float) -> tuple[float, ...]:
-        """Actuator and engine states at rest on these commands (for trim)."""
+        """Actuator and engine states at rest on these commands, and unloaded tyres (for trim)."""
         return (
             *self.elevator.equilibrium(de),
             *self.aileron.equilibrium(da),
             *self.rudder.equilibrium(dr),
             100.0 * throttle,
+            *rest_deflections(self.gear),
         )
 
     def trim_guess(self, altitude_m: float, tas_mps: float) -> tuple[float, float, float]:
@@ -177,13 +182,14 @@ class DaveMLAircraft:
         xa: State | None = None,
         brake: float = 0.0,
     ) -> State:
-        """All 17 state rates (SI; power state in percent/s) under these surface and throttle commands
+        """All state rates (SI; power state in percent/s) under these surface and throttle commands
         (rad, throttle 0..1), with the wheel brakes ``brake`` 0..1. The aero and engine forces are those
         of ``xa``, the state relative to the air (default ``x``: still air); the kinematics and the gear
         are those of ``x``."""
         aero_and_engine = self.forces(x if xa is None else xa, de, da, dr, throttle)[:6]
         steer = dr / self.rudder.max_rad
-        fx, fy, fz, mx, my, mz = with_gear_forces(self.gear, x, aero_and_engine, steer, brake)
+        g = with_gear_forces(self.gear, x, aero_and_engine, steer, brake)
+        fx, fy, fz, mx, my, mz = g[:6]
         du, dv, dw = translational_acceleration(1.0 / self.mass_properties.mass_kg, x, fx, fy, fz)
         rigid = assemble_derivatives(self.mass_properties, x, du, dv, dw, mx, my, mz)
         return (
@@ -192,4 +198,5 @@ class DaveMLAircraft:
             *self.aileron.rates((x[14],), da),
             *self.rudder.rates((x[15],), dr),
             power_rate(x[16], 100.0 * throttle),
+            *g[6:],
         )

@@ -16,6 +16,7 @@ from simulator.aircraft import (
     parse_aircraft,
 )
 from simulator.airframe import derivatives
+from simulator.gear import rest_deflections
 from simulator.messages import Controls
 from simulator.trim import level_state
 
@@ -93,7 +94,7 @@ def test_thrust_laws_constant_thrust_or_constant_power() -> None:
     idle = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
 
     def thrust_n(model: FixedWingModel, tas_mps: float) -> float:  # from u̇ at zero α, full minus idle
-        x = level_state(500.0, tas_mps, 0.0)
+        x = level_state(500.0, tas_mps, 0.0) + rest_deflections(model.gear)
         return (derivatives(model, x, full)[3] - derivatives(model, x, idle)[3]) * model.mass_kg
 
     lapse = (0.9529 - 0.117) / 0.883  # σ at 500 m (US 1976: ρ 1.1673 / 1.225)

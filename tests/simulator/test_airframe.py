@@ -8,6 +8,7 @@ import pytest
 
 from simulator.aircraft import load_aircraft
 from simulator.airframe import derivatives, is_finite, outputs, step
+from simulator.gear import rest_deflections
 from simulator.messages import Controls
 from simulator.rigid_body import euler_to_quat
 
@@ -15,7 +16,7 @@ NAVION = load_aircraft("navion")
 
 
 def state(u=53.6, v=0.0, w=0.0, h=1000.0, euler=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0)):
-    return (0.0, 0.0, -h, u, v, w, *euler_to_quat(*euler), *omega)
+    return (0.0, 0.0, -h, u, v, w, *euler_to_quat(*euler), *omega, *rest_deflections(NAVION.gear))
 
 
 def controls(de=0.0, da=0.0, dr=0.0, throttle=0.5) -> Controls:
@@ -84,7 +85,7 @@ def test_non_finite_state_is_detectable() -> None:
 
 def test_at_rest_is_finite() -> None:
     """Zero airspeed, 100 m up (clear of the runway, where the landing gear would hold it)."""
-    x = (0.0, 0.0, -100.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    x = (0.0, 0.0, -100.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *rest_deflections(NAVION.gear))
     d = derivatives(NAVION, x, controls(throttle=1.0))
     assert is_finite(d)
     assert d[5] == pytest.approx(9.80665)

@@ -33,7 +33,7 @@ def test_mass_and_geometry_converted_to_si() -> None:
     slugft2 = 14.59390294 * 0.3048**2
     assert i[0][0] == pytest.approx(9496 * slugft2) and i[1][1] == pytest.approx(55814 * slugft2)
     assert i[0][2] == pytest.approx(-982 * slugft2)  # Ixz = 982 slug ft2 enters the tensor as -Ixz
-    assert n_states(F16) == 17
+    assert n_states(F16) == 17 + 2 * len(F16.gear.legs)  # + each leg's tyre deflections
 
 
 def test_trim_at_the_design_point_matches_the_files_trim() -> None:

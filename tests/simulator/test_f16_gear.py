@@ -3,9 +3,9 @@ runway, rest, braking, steering, a take-off roll at military power, a heavy touc
 and the f16-takeoff scenario.
 
 The airframe runs on its own (airframe.step, RK4 at 2 ms unless a test says otherwise) on the flat
-runway d = 0. The F-16's idle thrust (1060 lbf at PLA 0) is more than its rolling friction, and the
-tyres' friction acts on slip (full at ``gear.V_SLIP_MPS``), so at idle it rolls unless braked, and
-braked it creeps at the slip speed that makes the friction equal the thrust.
+runway d = 0. The F-16's idle thrust (1060 lbf at PLA 0) is more than its rolling friction, static
+or kinetic, so at idle it rolls unless braked; braked, its tyres deflect until they carry the thrust
+and it stands still.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from scipy.optimize import brentq, fsolve
 from simulator import airframe, cli
 from simulator.aircraft import load_aircraft, parse_aircraft
 from simulator.atmosphere import isa
-from simulator.gear import V_SLIP_MPS, LandingGear, crash_reason, gear_forces, point_height_m
+from simulator.gear import crash_reason, gear_forces, leg_loads_n, point_height_m, tyre_states
 from simulator.messages import Controls
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler
 from simulator.scenario import load_scenario
@@ -50,8 +50,8 @@ def _wheel_heights(x: State) -> list[float]:
 
 
 def _leg_load_n(leg_index: int, x: State) -> float:
-    """Normal force on one wheel (N, the body-z part of its reaction, up positive)."""
-    return -gear_forces(LandingGear(legs=(GEAR.legs[leg_index],)), x, 0.0, 0.0)[2]
+    """Strut force on one wheel (N, up positive)."""
+    return leg_loads_n(GEAR, x)[leg_index]
 
 
 def _idle_thrust_n(x: State) -> float:
@@ -126,11 +126,12 @@ def test_released_half_a_metre_above_the_runway_settles_without_bouncing() -> No
 def test_sits_at_rest_braked(rate_hz: int) -> None:
     """At the ground trim the gear carries the weight (vertical forces sum to W within 0.1 %) and the
     nose wheel its share by the horizontal lever arms at the attitude it sits at (within 0.5 %).
-    Braked, after 5 s for the brakes to take the idle thrust (slowest root −3.1 1/s), 20 s more at
-    100 Hz (RK4 substeps of 2.5 ms near the ground) and at 500 Hz: height, pitch, roll, heading and
-    the sideways position do not move (1e-6 m, 1e-7 rad), the rates stay below 1e-9, and it creeps
-    forward at the constant speed the friction ramp predicts, V_SLIP T_idle / (μ_brake N_mains +
-    μ_roll N_nose) (within 1 %), 7 mm/s: the tyre model has no static friction."""
+    Braked at idle, after 5 s for the tyres to take the idle thrust, 30 s more at 100 Hz (RK4
+    substeps near the ground) and at 500 Hz: it stands still, every velocity below 1e-4 m/s and the
+    rates below 1e-6 rad/s (measured 5e-8 m/s after 5 s, 4e-14 after 35 s), nothing moves more than
+    1 mm (measured 2e-8 m), and the tyres' deflections along the wheels carry the thrust's horizontal
+    part, Σ k_t z_x = T_idle cos θ (within 1e-6: what is left is the settling), well inside the
+    static friction: the thrust is 15 % of what the brakes hold."""
     x0 = _rest()
     fx, _fy, fz = gear_forces(GEAR, x0, 0.0, 0.0)[:3]
     theta = quat_to_euler(x0[6:10])[1]
@@ -141,16 +142,34 @@ def test_sits_at_rest_braked(rate_hz: int) -> None:
     assert _leg_load_n(0, x0) / -fz == pytest.approx(-main / (nose - main), rel=5e-3)
     dt_s = 1.0 / rate_hz
     x1 = _fly(x0, IDLE, 5.0, brake=1.0, dt_s=dt_s)[-1]
-    x2 = _fly(x1, IDLE, 20.0, brake=1.0, dt_s=dt_s)[-1]
-    assert abs(x2[2] - x1[2]) < 1e-6 and abs(x2[1] - x1[1]) < 1e-6
-    e1, e2 = quat_to_euler(x1[6:10]), quat_to_euler(x2[6:10])
-    assert max(abs(a - b) for a, b in zip(e1, e2, strict=True)) < 1e-7
-    assert max(abs(v) for v in (x2[4], *x2[10:13])) < 1e-9
-    friction = LEFT.braking_friction_nd * (_leg_load_n(1, x2) + _leg_load_n(2, x2))
-    friction += NOSE.rolling_friction_nd * _leg_load_n(0, x2)
-    creep = V_SLIP_MPS * _idle_thrust_n(x2) / friction
-    assert (x2[0] - x1[0]) / 20.0 == pytest.approx(creep, rel=0.01)
-    assert creep < 0.01
+    x2 = _fly(x1, IDLE, 30.0, brake=1.0, dt_s=dt_s)[-1]
+    for x in (x1, x2):
+        assert max(abs(v) for v in x[3:6]) < 1e-4
+        assert max(abs(v) for v in x[10:13]) < 1e-6
+    assert math.dist(x1[:3], x2[:3]) < 1e-3
+    held = sum(leg.tyre_stiffness_npm * z[0] for leg, z in zip(GEAR.legs, tyre_states(GEAR, x2), strict=True))
+    theta = quat_to_euler(x2[6:10])[1]
+    assert held == pytest.approx(_idle_thrust_n(x2) * math.cos(theta), rel=1e-6)
+    brakes = (
+        LEFT.static_friction_factor_nd * LEFT.braking_friction_nd * (_leg_load_n(1, x2) + _leg_load_n(2, x2))
+    )
+    assert _idle_thrust_n(x2) < 0.2 * brakes
+
+
+def test_released_from_the_brakes_it_rolls_away() -> None:
+    """Held on the brakes at idle for 5 s, then released: the idle thrust is more than the static
+    rolling friction (1.25 × 0.02 × W, 2.3 kN against 4.7 kN), so it rolls away, and from 1 s after
+    the release (the tyres' deflections let go within 0.2 s) accelerates at (T cos θ − μ_roll W)/m,
+    the kinetic rolling friction's (within 5 %: the nose-down pitch of the thrust's moment and the
+    aerodynamic drag are left out). Measured 0.28 m/s² against 0.29."""
+    held = _fly(_rest(), IDLE, 5.0, brake=1.0)[-1]
+    states = _fly(held, IDLE, 5.0)
+    assert math.dist(held[:3], states[-1][:3]) > 2.0
+    one_s = round(1.0 / DT_S)
+    accel = (states[-1][3] - states[one_s][3]) / 4.0
+    theta = quat_to_euler(states[-1][6:10])[1]
+    expected = (_idle_thrust_n(states[-1]) * math.cos(theta) - NOSE.rolling_friction_nd * W_N) / F16.mass_kg
+    assert accel == pytest.approx(expected, rel=0.05)
 
 
 def _stopping_distance_m(x: State, brake: float, limit_s: float) -> float:
@@ -242,7 +261,9 @@ def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> 
     √(2 (W − T sin α)/(ρ S CL)), CL from the DAVE-ML tables at zero body rates (within 3 %, measured
     0.9 %: the pitch rate's lift and the upward acceleration at lift-off are not in that balance).
     Measured: lift-off at 103.9 m/s, α 6.4°, after 1016 m and 21.3 s. No structure point touches the
-    runway, and the roll is shorter than the 3000 m runway of the f16-takeoff scenario."""
+    runway, and the roll is shorter than the 3000 m runway of the f16-takeoff scenario. In the air the
+    tyres' deflections (up to 1.2 cm sideways at lift-off) relax: 1.5 s later each is below 1e-6 m
+    (k_t/c_t = 10 1/s: e^-15 of a centimetre is 3e-9 m)."""
     x = _rest()
     structure = dict(GEAR.structure_body_m)
     lowest = math.inf
@@ -278,6 +299,8 @@ def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> 
     assert out.tas_mps == pytest.approx(expected, rel=0.03)
     assert lowest > 0.0
     assert x[0] < 3000.0
+    aloft = _fly(x, controls, 1.5)[-1]
+    assert max(abs(z) for leg in tyre_states(GEAR, aloft) for z in leg) < 1e-6
 
 
 def test_a_heavy_touchdown_is_a_crash_and_a_firm_one_is_not() -> None:

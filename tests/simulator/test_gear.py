@@ -18,9 +18,17 @@ import zenoh
 from simulator import airframe, bus, messages
 from simulator.aircraft import FixedWingModel, load_aircraft
 from simulator.atmosphere import isa
-from simulator.gear import crash_reason, gear_forces, point_height_m
+from simulator.gear import (
+    V_STRIBECK_MPS,
+    crash_reason,
+    gear_forces,
+    leg_loads_n,
+    point_height_m,
+    rest_deflections,
+    tyre_states,
+)
 from simulator.messages import Controls
-from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler
+from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler, rk4_step, rotate_ned_to_body
 from simulator.sim_node import SimConfig, SimNode
 
 DT_S = 0.002
@@ -35,7 +43,8 @@ def _wheel_heights(model: FixedWingModel, x: State) -> list[float]:
 def _released(model: FixedWingModel) -> State:
     """At rest, level, the lowest wheel DROP_M above the runway."""
     lowest = max(leg.position_body_m[2] for leg in model.gear.legs)
-    return (0.0, 0.0, -(lowest + DROP_M), 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    rigid = (0.0, 0.0, -(lowest + DROP_M), 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return rigid + rest_deflections(model.gear)
 
 
 def _fly(
@@ -89,8 +98,8 @@ def test_sits_at_rest_on_level_ground(name: str) -> None:
     (xn, _, zn), (xm, _, zm) = model.gear.legs[0].position_body_m, model.gear.legs[1].position_body_m
     nose = xn * math.cos(theta) + zn * math.sin(theta)
     main = xm * math.cos(theta) + zm * math.sin(theta)
-    nose_only = gear_forces(type(model.gear)(legs=model.gear.legs[:1]), x0, 0.0, 0.0)[2]
-    assert nose_only / fz == pytest.approx(-main / (nose - main), rel=5e-3)
+    loads = leg_loads_n(model.gear, x0)
+    assert loads[0] / sum(loads) == pytest.approx(-main / (nose - main), rel=5e-3)
     x1 = _fly(model, x0, IDLE, 20.0)[-1]
     assert math.dist(x0[:3], x1[:3]) < 1e-3
     assert max(abs(v) for v in x1[3:6]) < 1e-3
@@ -109,7 +118,22 @@ def test_rests_at_low_loop_rates(name: str, rate_hz: int) -> None:
         x = airframe.step(model, x, IDLE, dt_s)
     assert max(abs(v) for v in (*x[3:6], *x[10:13])) < 1e-9
     assert airframe._gear_substeps(model, x, dt_s) == math.ceil(dt_s / airframe.GEAR_STEP_MAX_S - 1e-9)
-    aloft = (0.0, 0.0, -100.0, 50.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    aloft = (
+        0.0,
+        0.0,
+        -100.0,
+        50.0,
+        0.0,
+        0.0,
+        1.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        *rest_deflections(model.gear),
+    )
     assert airframe._gear_substeps(model, aloft, dt_s) == 1
 
 
@@ -245,24 +269,96 @@ def test_sim_node_freezes_a_crash_with_an_event(session: zenoh.Session) -> None:
 
 
 def test_wheel_brakes_from_the_pilot_hold_the_c172_against_power() -> None:
-    """The pilot's brakes reach the wheels: on the C172's take-off scenario at 60 % power for 5 s the
-    aircraft rolls 10.9 m with the brakes off and 0.10 m on full brakes, through the sim's own Flight
-    (controls_from_pilot, Flight.advance). Not zero: the tyres' friction grows with slip (full at
-    ``V_SLIP_MPS``), so a held aircraft creeps at the slip speed where the braking friction balances the
-    thrust, ~2 cm/s here; a static-friction (stiction) state would hold it still."""
+    """The pilot's brakes reach the wheels: on the C172's take-off scenario at 60 % power, through the
+    sim's own Flight (controls_from_pilot, Flight.advance), full brakes hold it still: after 5 s for
+    the tyres to take the thrust every velocity is below 1e-4 m/s and over the next 30 s it moves
+    less than 1 mm (measured 4e-8 m/s and 2e-8 m; the old slip-ramp tyres crept at 2 cm/s). With the
+    brakes off it rolls away, more than 5 m in the first 5 s (measured 10.9 m)."""
     from simulator.flight import Flight
     from simulator.scenario import load_scenario
     from simulator.sim_node import controls_from_pilot
 
     flight = Flight(load_scenario("c172-takeoff").config)
-    travelled = {}
+
+    def fly(x: State, controls: Controls, seconds: float) -> State:
+        for tick in range(round(seconds / flight.dt_s)):
+            x, frozen = flight.advance(x, controls, flight.air(tick * flight.dt_s, x, 0.0))
+            assert not frozen
+        return x
+
+    x0 = flight.initial_state()
     for brake in (0.0, 1.0):
         pilot = messages.PilotInput(t_ns=0, seq=0, throttle=0.6, brake=brake)
         controls = controls_from_pilot(flight.model, flight.trim.controls, pilot)
         assert controls.brake == brake
-        x = x0 = flight.initial_state()
-        for tick in range(round(5.0 / flight.dt_s)):
-            x, frozen = flight.advance(x, controls, flight.air(tick * flight.dt_s, x, 0.0))
-            assert not frozen
-        travelled[brake] = math.dist(x0[:2], x[:2])
-    assert travelled[0.0] > 5.0 and travelled[1.0] < 0.15, travelled
+        x5 = fly(x0, controls, 5.0)
+        if brake == 0.0:
+            assert math.dist(x0[:2], x5[:2]) > 5.0
+            continue
+        x35 = fly(x5, controls, 30.0)
+        assert max(abs(v) for v in (*x5[3:6], *x35[3:6])) < 1e-4
+        assert math.dist(x5[:3], x35[:3]) < 1e-3
+
+
+def _on_a_slope(model: FixedWingModel, x: State, slope_rad: float, seconds: float) -> list[State]:
+    """Flown at idle, brakes off, with gravity tilted by ``slope_rad`` about the body-y axis of the
+    heading (north): the runway becomes a slope falling to the north, the aircraft facing downhill
+    (gravity's part along the runway, g sin s, pulls it north; the part into it is g cos s). Facing
+    downhill, so that it rolls forward: the derivative model's aerodynamics are linear in α, which
+    makes no sense in the air from behind (α near 180°)."""
+    rates = airframe.dynamics(model).rates
+    tilt = (G0_MPS2 * math.sin(slope_rad), 0.0, G0_MPS2 * (math.cos(slope_rad) - 1.0))
+
+    def f(s: State) -> State:
+        r = rates(s, 0.0, 0.0, 0.0, 0.0)
+        du, dv, dw = rotate_ned_to_body(s[6:10], tilt)
+        return (*r[:3], r[3] + du, r[4] + dv, r[5] + dw, *r[6:])
+
+    states = [x]
+    for _ in range(round(seconds / DT_S)):
+        x = rk4_step(f, x, DT_S)
+        states.append(x)
+    return states
+
+
+def test_parked_on_a_slope_it_holds_below_the_friction_angle_and_rolls_above() -> None:
+    """The C172 parked, brakes off, on a slope (tilted gravity): every wheel's rolling friction holds
+    up to the static s μ_roll N (s = static_friction_factor_nd, 1.25 × 0.02) and the legs' loads sum
+    to W cos(slope) whatever their shares, so it holds while tan(slope) < s μ_roll (1.43°). At 0.9 of
+    that tangent it stands still (after 5 s, velocities below 1e-4 m/s, 1 mm over the next 5 s;
+    measured 1e-7 m/s). At 1.1 of it it rolls away downhill, faster than 0.3 m/s after 10 s, and
+    accelerates in the last second at g (sin s − μ(v) cos s), μ(v) the friction falling from the
+    static to the kinetic value over ``V_STRIBECK_MPS`` (at the second's mean speed, 0.55 m/s, 0.7 %
+    above the kinetic μ_roll; within 2 %: the aerodynamic drag is left out). Measured 0.072 m/s²."""
+    model = load_aircraft("c172")
+    legs = model.gear.legs
+    friction = legs[0].static_friction_factor_nd * legs[0].rolling_friction_nd
+    assert all(leg.static_friction_factor_nd * leg.rolling_friction_nd == friction for leg in legs)
+    hold = _on_a_slope(model, _at_rest("c172"), math.atan(0.9 * friction), 10.0)
+    half = len(hold) // 2
+    assert max(abs(v) for x in (hold[half], hold[-1]) for v in x[3:6]) < 1e-4
+    assert math.dist(hold[half][:3], hold[-1][:3]) < 1e-3
+    slope = math.atan(1.1 * friction)
+    rolls = _on_a_slope(model, _at_rest("c172"), slope, 10.0)
+    v9, v10 = rolls[-1 - round(1.0 / DT_S)][3], rolls[-1][3]
+    assert v10 > 0.3
+    falls = (legs[0].static_friction_factor_nd - 1.0) / (1.0 + (0.5 * (v9 + v10) / V_STRIBECK_MPS) ** 2)
+    mu = legs[0].rolling_friction_nd * (1.0 + falls)
+    assert v10 - v9 == pytest.approx(G0_MPS2 * (math.sin(slope) - mu * math.cos(slope)), rel=0.02)
+
+
+def test_tyre_deflections_relax_in_the_air() -> None:
+    """Off the ground the tyres' deflections relax at k_t/c_t (1/``TYRE_DAMPING_TIME_S`` = 10 1/s for
+    the C172's): at 100 m with 1 cm on every tyre the rates are −(k_t/c_t) z exactly, and after 1 s
+    each is z0 e^(−k_t t/c_t) (within 1e-6, RK4 at 2 ms on a 10 1/s decay is good to 1e-12)."""
+    model = load_aircraft("c172")
+    gear = model.gear
+    x = (0.0, 0.0, -100.0, 50.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *(0.01,) * (2 * len(gear.legs)))
+    trim = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.5)
+    rates = airframe.derivatives(model, x, trim)[13:]
+    expected = [-0.01 * leg.tyre_stiffness_npm / leg.tyre_damping_nspm for leg in gear.legs for _ in "xy"]
+    assert rates == pytest.approx(expected, rel=1e-12)
+    x1 = _fly(model, x, trim, 1.0)[-1]
+    for leg, z in zip(gear.legs, tyre_states(gear, x1), strict=True):
+        decayed = 0.01 * math.exp(-leg.tyre_stiffness_npm / leg.tyre_damping_nspm)
+        assert z == pytest.approx((decayed, decayed), rel=1e-6)

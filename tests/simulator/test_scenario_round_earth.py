@@ -84,6 +84,7 @@ def test_the_round_earth_rates_use_the_flat_airframes_force_and_moment() -> None
     the round-Earth rates are earth.derivatives_ecef of them; the model's own states keep their rates."""
     model = load_aircraft("f16")
     local = (0.0, 0.0, -800.0, 145.0, 3.0, 12.0, 1.0, 0.0, 0.0, 0.0, 0.1, 0.2, -0.1, 0.01, 0.02, 0.0, 40.0)
+    local += (0.001,) * (airframe.n_states(model) - len(local))  # tyre deflections, relaxing
     controls = Controls(elevator_rad=-0.05, aileron_rad=0.02, rudder_rad=0.01, throttle=0.7)
     air = airframe.AirMotion((3.0, -2.0, 0.5))
     x = round_earth.ecef_state(local, ORIGIN)

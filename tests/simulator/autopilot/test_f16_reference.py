@@ -26,6 +26,7 @@ from simulator.autopilot.f16_reference import (
 )
 from simulator.autopilot.law import AutopilotError
 from simulator.daveml import load_daveml
+from simulator.gear import rest_deflections
 from simulator.messages import AutopilotRequest, AutopilotStatus, Controls, State
 from simulator.rigid_body import euler_to_quat
 from simulator.runway import Runway
@@ -90,7 +91,12 @@ def test_the_files_gains_destabilise_the_stevens_lewis_actuators() -> None:
     for label, model in (("checkcase", MODEL), ("stevens_lewis", F16)):
         law = new_law()  # built on the check-case F-16, flown here on either airframe
         law.request(AutopilotRequest(engage=("sas",)), message())
-        x = (*TRIM.state[:10], 0.01, *TRIM.state[11:])
+        x = (
+            *TRIM.state[:10],
+            0.01,
+            *TRIM.state[11:],
+            *rest_deflections(model.gear),
+        )  # the check case has none
         controls, peak = TRIM.controls, 0.0
         for tick in range(500):
             state = state_message(model, x, controls, tick, DT_NS)
