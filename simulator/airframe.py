@@ -340,7 +340,8 @@ def dynamics(model: AircraftModel) -> Dynamics:
         result = Dynamics(rates, partial(_forces, P), 13 + n_tyre_states(model.gear), rates, forces)
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
-        result = Dynamics(model.rates, model.forces, model.n_states, air_rates, air_forces)
+        rates = model._rates_fn  # type: ignore[attr-defined]  # DaveMLAircraft.rates without the method call
+        result = Dynamics(rates, model.forces, model.n_states, air_rates, air_forces)
     object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
     return result
 
@@ -362,7 +363,8 @@ def _daveml_rates(
     brake: float = 0.0,
 ) -> State:
     """The DAVE-ML aircraft's rates, its forces from the state relative to the air."""
-    return model.rates(x, de, da, dr, thr, None if air is None else air_relative_state(x, air), brake)
+    rates = model._rates_fn  # type: ignore[attr-defined]
+    return rates(x, de, da, dr, thr, None if air is None else air_relative_state(x, air), brake)
 
 
 def _check_state(model: AircraftModel, x: State) -> None:

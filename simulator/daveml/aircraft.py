@@ -25,6 +25,7 @@ deflections' rates end the state rates; the rudder command steers (fraction of `
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from simulator.actuators import Actuator
@@ -88,6 +89,11 @@ class DaveMLAircraft:
         object.__setattr__(self, "_geometry", geometry)
         object.__setattr__(self, "_aero_fn", self.aero.compile(AERO_INPUTS, AERO_OUTPUTS))
         object.__setattr__(self, "_prop_fn", self.propulsion.compile(PROP_INPUTS, PROP_OUTPUTS))
+        propulsion = _propulsion_function(self._prop_fn)  # type: ignore[attr-defined]
+        forces = _forces_function(self, propulsion)
+        object.__setattr__(self, "_propulsion_fn", propulsion)
+        object.__setattr__(self, "_forces_fn", forces)
+        object.__setattr__(self, "_rates_fn", _rates_function(self, forces))
 
     @property
     def mass_kg(self) -> float:
@@ -126,51 +132,12 @@ class DaveMLAircraft:
     def forces(self, x: State, de: float, da: float, dr: float, throttle: float) -> tuple:
         """(fx, fy, fz N, mx, my, mz N·m about the CG, α, β rad, V m/s, q̄ Pa, a m/s); commands unused
         except through the state (the surfaces are at their actuator positions)."""
-        u, v, w = x[3], x[4], x[5]
-        h = -x[2]
-        if h != h:
-            return (math.nan,) * 11
-        atm = isa(h)
-        vt2 = u * u + v * v + w * w
-        vt = math.sqrt(vt2)
-        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
-        alpha = math.atan2(w, u)
-        sb = v / vs
-        beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
-        cx, cy, cz, cl, cm, cn = self._aero_fn(  # type: ignore[attr-defined]
-            vt / FT_M, alpha / DEG, beta / DEG, x[10], x[11], x[12], x[13] / DEG, x[14] / DEG, x[15] / DEG
-        )
-        a_sound = atm.speed_of_sound_mps
-        tx, ty, tz, tl, tm, tn = self.propulsion_forces(x, vt / a_sound)
-        qbar = 0.5 * atm.density_kgm3 * vt2
-        s, b, c = self._geometry  # type: ignore[attr-defined]
-        qs = qbar * s
-        ax, ay, az = qs * cx, qs * cy, qs * cz
-        dx, dy, dz = self._cg_m  # type: ignore[attr-defined]
-        # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero
-        mx = qs * b * cl + (-dy * az + dz * ay)
-        my = qs * c * cm + (-dz * ax + dx * az)
-        mz = qs * b * cn + (-dx * ay + dy * ax)
-        return (
-            ax + tx,
-            ay + ty,
-            az + tz,
-            mx + tl,
-            my + tm,
-            mz + tn,
-            alpha,
-            beta,
-            vt,
-            qbar,
-            a_sound,
-        )
+        return self._forces_fn(x)  # type: ignore[attr-defined]
 
     def propulsion_forces(self, x: State, mach: float) -> tuple[float, float, float, float, float, float]:
         """The engine's force (N) and moment about the CG (N·m), body axes, at the power state ``x[16]``
         (percent), the altitude ``-x[2]`` and ``mach``."""
-        tx, ty, tz, tl, tm, tn = self._prop_fn(x[16], -x[2] / FT_M, mach)  # type: ignore[attr-defined]
-        ft_lbf_nm = FT_M * LBF_N
-        return tx * LBF_N, ty * LBF_N, tz * LBF_N, tl * ft_lbf_nm, tm * ft_lbf_nm, tn * ft_lbf_nm
+        return self._propulsion_fn(x, mach)  # type: ignore[attr-defined]
 
     def rates(
         self,
@@ -186,17 +153,86 @@ class DaveMLAircraft:
         (rad, throttle 0..1), with the wheel brakes ``brake`` 0..1. The aero and engine forces are those
         of ``xa``, the state relative to the air (default ``x``: still air); the kinematics and the gear
         are those of ``x``."""
-        aero_and_engine = self.forces(x if xa is None else xa, de, da, dr, throttle)[:6]
-        steer = dr / self.rudder.max_rad
-        g = with_gear_forces(self.gear, x, aero_and_engine, steer, brake)
+        return self._rates_fn(x, de, da, dr, throttle, xa, brake)  # type: ignore[attr-defined]
+
+
+# The hot path, built once per aircraft as closures over its numbers (locals, no attribute look-ups).
+
+
+def _propulsion_function(prop_fn: Callable[..., tuple[float, ...]]) -> Callable[[State, float], tuple]:
+    """:meth:`DaveMLAircraft.propulsion_forces` of the compiled engine tables ``prop_fn`` (file units)."""
+    ft_lbf_nm = FT_M * LBF_N
+
+    def propulsion(x: State, mach: float) -> tuple[float, float, float, float, float, float]:
+        tx, ty, tz, tl, tm, tn = prop_fn(x[16], -x[2] / FT_M, mach)
+        return tx * LBF_N, ty * LBF_N, tz * LBF_N, tl * ft_lbf_nm, tm * ft_lbf_nm, tn * ft_lbf_nm
+
+    return propulsion
+
+
+def _forces_function(aircraft: DaveMLAircraft, propulsion: Callable[[State, float], tuple]) -> Callable:
+    """:meth:`DaveMLAircraft.forces` of ``aircraft`` as a function of the state alone."""
+    aero_fn = aircraft._aero_fn  # type: ignore[attr-defined]
+    s, b, c = aircraft._geometry  # type: ignore[attr-defined]
+    dx, dy, dz = aircraft._cg_m  # type: ignore[attr-defined]
+    sqrt, atan2, asin = math.sqrt, math.atan2, math.asin
+    not_a_number = (math.nan,) * 11
+
+    def forces(x: State) -> tuple:
+        u, v, w = x[3], x[4], x[5]
+        h = -x[2]
+        if h != h:
+            return not_a_number
+        atm = isa(h)
+        vt2 = u * u + v * v + w * w
+        vt = sqrt(vt2)
+        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
+        alpha = atan2(w, u)
+        sb = v / vs
+        beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
+        cx, cy, cz, cl, cm, cn = aero_fn(
+            vt / FT_M, alpha / DEG, beta / DEG, x[10], x[11], x[12], x[13] / DEG, x[14] / DEG, x[15] / DEG
+        )
+        a_sound = atm.speed_of_sound_mps
+        tx, ty, tz, tl, tm, tn = propulsion(x, vt / a_sound)
+        qbar = 0.5 * atm.density_kgm3 * vt2
+        qs = qbar * s
+        ax, ay, az = qs * cx, qs * cy, qs * cz
+        # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero
+        mx = qs * b * cl + (-dy * az + dz * ay)
+        my = qs * c * cm + (-dz * ax + dx * az)
+        mz = qs * b * cn + (-dx * ay + dy * ax)
+        return (ax + tx, ay + ty, az + tz, mx + tl, my + tm, mz + tn, alpha, beta, vt, qbar, a_sound)
+
+    return forces
+
+
+def _rates_function(aircraft: DaveMLAircraft, forces: Callable[[State], tuple]) -> Callable[..., State]:
+    """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0)."""
+    gear, props = aircraft.gear, aircraft.mass_properties
+    mass_kg, rudder_max = props.mass_kg, aircraft.rudder.max_rad
+    elevator, aileron, rudder = aircraft.elevator.rates, aircraft.aileron.rates, aircraft.rudder.rates
+
+    def rates(
+        x: State,
+        de: float,
+        da: float,
+        dr: float,
+        throttle: float,
+        xa: State | None = None,
+        brake: float = 0.0,
+    ) -> State:
+        aero_and_engine = forces(x if xa is None else xa)[:6]
+        g = with_gear_forces(gear, x, aero_and_engine, dr / rudder_max, brake)
         fx, fy, fz, mx, my, mz = g[:6]
-        du, dv, dw = translational_acceleration(1.0 / self.mass_properties.mass_kg, x, fx, fy, fz)
-        rigid = assemble_derivatives(self.mass_properties, x, du, dv, dw, mx, my, mz)
+        du, dv, dw = translational_acceleration(1.0 / mass_kg, x, fx, fy, fz)
         return (
-            *rigid,
-            *self.elevator.rates((x[13],), de),
-            *self.aileron.rates((x[14],), da),
-            *self.rudder.rates((x[15],), dr),
+            *assemble_derivatives(props, x, du, dv, dw, mx, my, mz),
+            *elevator((x[13],), de),
+            *aileron((x[14],), da),
+            *rudder((x[15],), dr),
             power_rate(x[16], 100.0 * throttle),
             *g[6:],
         )
+
+    return rates
