@@ -109,6 +109,9 @@ class Atmosphere(NamedTuple):
     speed_of_sound_mps: float
 
 
+_new_tuple = tuple.__new__
+
+
 def geopotential_altitude_m(h_m: float) -> float:
     """Geopotential altitude (m') of a geometric altitude ``h_m`` (m above MSL)."""
     return R0_M * h_m / (R0_M + h_m)
@@ -142,7 +145,8 @@ def isa(h_m: float, delta_t_k: float = 0.0) -> Atmosphere:
     else:
         t = t_b + lapse * (hp - h_b)
         p = p_b * (t_b / t) ** (_GMR / lapse)
-    return Atmosphere(t, p, p / (R_AIR * t), math.sqrt(GAMMA * R_AIR * t))
+    # Atmosphere(...) without the named tuple's Python-level __new__ (the airframe calls this per rate)
+    return _new_tuple(Atmosphere, (t, p, p / (R_AIR * t), math.sqrt(GAMMA * R_AIR * t)))
 
 
 # --------------------------------------------------------------------------------------------------
