@@ -309,8 +309,7 @@ def _derivatives(
     vt, qbar = out[8], out[9]
     du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
     my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)
-    rigid = assemble_derivatives(props, x, du, dv, dw, mx, my, mz)
-    return rigid if gear is None else (*rigid, *g[6:])
+    return assemble_derivatives(props, x, du, dv, dw, mx, my, mz) + g[6:]
 
 
 class Dynamics(NamedTuple):
@@ -453,13 +452,16 @@ def step_ab2(
     return ab2_step(_rate_function(model, controls, air, brake), x, dt_s, history)
 
 
-GEAR_STEP_MAX_S = 0.0025
-"""Longest RK4 step with a wheel on the ground, s. The tyres' friction ramp (full friction at
-``gear.V_SLIP_MPS`` of slip) is stiff: the side force of the C172's mains on their 1.35 m lever about
-the CG damps roll at ~175 1/s, coupled with the sideslip and yaw; RK4 at 100 Hz is unstable on it
-(the aircraft at rest creeps in a growing limit cycle, measured); at 200 Hz it rests to 1e-16 m/s.
-Near the ground, a step longer than this is split into equal substeps (the real-time default, 500 Hz,
-is not)."""
+GEAR_STEP_MAX_S = 0.005
+"""Longest RK4 step with a wheel on the ground, s; near the ground a longer step is split into equal
+substeps (the real-time default, 500 Hz, is not; 200 Hz is not; 100 Hz takes 2, 50 Hz 4). The stiffest
+motion on the gear is a strut's: at rest the Jacobian's largest root is −117 1/s (the Navion's heave
+on its struts; the C172 −62, the F-16 −64 1/s; the tyres' modes are slower, 12–30 rad/s), where RK4
+is stable up to 2.79/117 = 24 ms. 5 ms keeps |λ| h ≤ 0.6 (RK4's error on that root under 0.5 % a
+step) with a margin for the contacts switching on and off; measured at 50 Hz with substeps of 2.5,
+5 and 10 ms: the F-16's braked stop from 30 m/s, the C172's from 15 m/s, their turn radii and a 0.5 m
+drop come out within 1 mm of 2 ms steps. (The tyres' old friction ramp, full friction at 5 cm/s of
+slip, damped the C172's roll at ~175 1/s and needed 2.5 ms.)"""
 GEAR_SUBSTEP_HEIGHT_M = 0.5
 """The lowest wheel nearer the ground than this plus the distance the aircraft can fall in a step
 (|V| dt) substeps (m)."""

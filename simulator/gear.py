@@ -145,16 +145,41 @@ def point_height_m(x: State, r_body_m: Vec3) -> float:
     return -(d + (1.0 - 2.0 * (qx * qx + qy * qy)) * rz)
 
 
+def _packed(gear: LandingGear) -> tuple[tuple[float, ...], ...]:
+    """Each leg's numbers in a flat tuple for the hot path (cached on the gear instance): position,
+    strut k and c, tyre k_t and c_t, rolling friction, braking minus rolling (≥ 0), side friction,
+    steering authority, static factor − 1."""
+    cached = gear.__dict__.get("_packed")
+    if cached is None:
+        cached = tuple(
+            (
+                *leg.position_body_m,
+                leg.stiffness_npm,
+                leg.damping_nspm,
+                leg.tyre_stiffness_npm,
+                leg.tyre_damping_nspm,
+                leg.rolling_friction_nd,
+                max(leg.braking_friction_nd - leg.rolling_friction_nd, 0.0),
+                leg.side_friction_nd,
+                leg.steer_max_rad,
+                leg.static_friction_factor_nd - 1.0,
+            )
+            for leg in gear.legs
+        )
+        object.__setattr__(gear, "_packed", cached)  # derived data, not part of the gear's value
+    return cached
+
+
 def _tyre(
-    z: float, v: float, k: float, c: float, kinetic_n: float, static_factor: float
+    z: float, v: float, k: float, c: float, kinetic_n: float, static_excess: float
 ) -> tuple[float, float]:
     """(F N, ż m/s) of one tyre direction: deflection ``z`` m, slip ``v`` m/s, stiffness ``k`` N/m,
-    damping ``c`` N·s/m, kinetic friction limit ``kinetic_n`` N, static over kinetic ``static_factor``
-    (see the module docstring). The force on the aircraft is −F."""
+    damping ``c`` N·s/m, kinetic friction limit ``kinetic_n`` N, static over kinetic friction minus 1
+    ``static_excess`` (see the module docstring). The force on the aircraft is −F."""
     limit = kinetic_n
-    if static_factor != 1.0:
+    if static_excess:
         s = v / V_STRIBECK_MPS
-        limit *= 1.0 + (static_factor - 1.0) / (1.0 + s * s)
+        limit *= 1.0 + static_excess / (1.0 + s * s)
     force = k * z + c * v
     if force > limit:
         return limit, (limit - k * z) / c
@@ -178,24 +203,24 @@ def gear_reactions(gear: LandingGear, x: State, steer_fraction: float, brake: fl
     fx = fy = fz = mx = my = mz = 0.0
     rates: list[float] = []
     i = len(x) - STATES_PER_LEG * len(gear.legs)
-    for leg in gear.legs:
+    for rx, ry, rz, k, c, kt, ct, mu_roll, mu_brake, mu_side, steer_max, static_excess in _packed(gear):
         zx, zy = x[i], x[i + 1]
         i += STATES_PER_LEG
-        kt, ct = leg.tyre_stiffness_npm, leg.tyre_damping_nspm
-        rx, ry, rz = leg.position_body_m
         depth = x[2] + r20 * rx + r21 * ry + r22 * rz
         normal = 0.0
         if depth > 0.0:
             # velocity of the point: body v + ω × r, then in NED
             vbx, vby, vbz = u + q * rz - r * ry, v + r * rx - p * rz, w + p * ry - q * rx
-            vn = r00 * vbx + r01 * vby + r02 * vbz
-            ve = r10 * vbx + r11 * vby + r12 * vbz
             vd = r20 * vbx + r21 * vby + r22 * vbz
-            normal = leg.stiffness_npm * depth + leg.damping_nspm * vd
+            normal = k * depth + c * vd
+        if normal > 0.0:
             # wheel heading: body x turned by the steering angle about body z (left steer = negative yaw)
-            steer = -leg.steer_max_rad * steer_fraction
-            cs, ss = math.cos(steer), math.sin(steer)
-            tn, te = r00 * cs + r01 * ss, r10 * cs + r11 * ss
+            if steer_max:
+                steer = -steer_max * steer_fraction
+                cs, ss = math.cos(steer), math.sin(steer)
+                tn, te = r00 * cs + r01 * ss, r10 * cs + r11 * ss
+            else:
+                tn, te = r00, r10
             norm = math.hypot(tn, te)
             if norm < 1e-9:  # wheel axis vertical: no rolling direction (an attitude that is a crash anyway)
                 normal = 0.0
@@ -203,12 +228,12 @@ def gear_reactions(gear: LandingGear, x: State, steer_fraction: float, brake: fl
             rates += (-kt * zx / ct, -kt * zy / ct)
             continue
         tn, te = tn / norm, te / norm
-        v_roll = vn * tn + ve * te
-        v_side = -vn * te + ve * tn
-        mu_x = leg.rolling_friction_nd + brake * max(leg.braking_friction_nd - leg.rolling_friction_nd, 0.0)
-        static = leg.static_friction_factor_nd
-        f_roll, dzx = _tyre(zx, v_roll, kt, ct, mu_x * normal, static)
-        f_side, dzy = _tyre(zy, v_side, kt, ct, leg.side_friction_nd * normal, static)
+        vn = r00 * vbx + r01 * vby + r02 * vbz
+        ve = r10 * vbx + r11 * vby + r12 * vbz
+        f_roll, dzx = _tyre(
+            zx, vn * tn + ve * te, kt, ct, (mu_roll + brake * mu_brake) * normal, static_excess
+        )
+        f_side, dzy = _tyre(zy, ve * tn - vn * te, kt, ct, mu_side * normal, static_excess)
         rates += (dzx, dzy)
         f_n = -f_roll * tn + f_side * te
         f_e = -f_roll * te - f_side * tn
@@ -252,25 +277,28 @@ def leg_loads_n(gear: LandingGear, x: State) -> tuple[float, ...]:
 
 def tyre_relaxation(gear: LandingGear, x: State) -> tuple[float, ...]:
     """The tyre deflection rates (m/s) with every wheel off the ground: each relaxes at k_t/c_t."""
-    first = len(x) - STATES_PER_LEG * len(gear.legs)
-    rates: list[float] = []
-    for i, leg in enumerate(gear.legs):
-        rate = leg.tyre_stiffness_npm / leg.tyre_damping_nspm
-        rates += (-rate * x[first + 2 * i], -rate * x[first + 2 * i + 1])
-    return tuple(rates)
+    n = STATES_PER_LEG * len(gear.legs)
+    tail = x[len(x) - n :]
+    if not any(tail):  # relaxed (the usual case in flight)
+        return tail
+    rates = gear.__dict__.get("_relaxation")
+    if rates is None:
+        rates = tuple(-leg.tyre_stiffness_npm / leg.tyre_damping_nspm for leg in gear.legs for _ in "xy")
+        object.__setattr__(gear, "_relaxation", rates)  # derived data, not part of the gear's value
+    return tuple(a * z for a, z in zip(rates, tail, strict=True))
 
 
 def with_gear_forces(
     gear: LandingGear | None, x: State, forces: tuple[float, ...], steer_fraction: float, brake: float
 ) -> tuple[float, ...]:
-    """``forces`` (fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels' (see
-    :func:`gear_reactions`) when the CG is within ``GEAR_REACH_M`` of the ground, followed by the tyre
-    deflection rates (relaxing, :func:`tyre_relaxation`, higher up: flight far from the ground does
-    not look at the wheels); ``forces`` as they are without gear."""
+    """``forces`` (a tuple: fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels'
+    (see :func:`gear_reactions`) when the CG is within ``GEAR_REACH_M`` of the ground, followed by the
+    tyre deflection rates (m/s; higher up relaxing, :func:`tyre_relaxation`: flight far from the
+    ground does not look at the wheels); ``forces`` as they are without gear."""
     if gear is None:
         return forces
     if not x[2] > -GEAR_REACH_M:
-        return (*forces, *tyre_relaxation(gear, x))
+        return forces + tyre_relaxation(gear, x)
     fx, fy, fz, mx, my, mz = forces
     g = gear_reactions(gear, x, steer_fraction, brake)
     return fx + g[0], fy + g[1], fz + g[2], mx + g[3], my + g[4], mz + g[5], *g[6:]

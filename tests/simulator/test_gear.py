@@ -109,9 +109,9 @@ def test_sits_at_rest_on_level_ground(name: str) -> None:
 @pytest.mark.parametrize("rate_hz", [50, 100])
 def test_rests_at_low_loop_rates(name: str, rate_hz: int) -> None:
     """At 50 and 100 Hz a step near the ground is split into RK4 substeps of at most
-    ``GEAR_STEP_MAX_S``: without them the tyres' stiff friction ramp made the C172 creep sideways in a
-    growing limit cycle (7 mm/s after 20 s at 100 Hz, 6 cm/s at 50 Hz; the Navion 7 cm/s at 50 Hz).
-    With them, 20 s at rest moves nothing (1e-9 m/s), and a step in the air is one RK4 step still."""
+    ``GEAR_STEP_MAX_S`` (the struts' heave, up to 117 1/s, is the stiffest motion on the gear): 20 s
+    at rest moves nothing (every velocity and rate below 1e-9), and a step in the air is one RK4 step
+    still."""
     model, dt_s = load_aircraft(name), 1.0 / rate_hz
     x = _at_rest(name)
     for _ in range(20 * rate_hz):
