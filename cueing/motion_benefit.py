@@ -138,6 +138,29 @@ def _learnt_motion(
     return lambda w: identification.interpolate(response, np.atleast_1d(np.asarray(w, dtype=float)))
 
 
+LEARNING_RATE_STD_RADPS = float(np.radians(5.0))
+"""RMS aircraft angular rate of the signal a pilot learns a washout's motion from (``learnt_motion``)."""
+LEARNING_TIME_S = 20.48
+"""Period of that signal, s (one period of run-in, one measured: a quarter of the tracking task's)."""
+LEARNING_MULTIPLES = (1, 2, 4, 7, 10, 13, 18, 25, 35, 50)
+"""Its sines, multiples of 2π/``LEARNING_TIME_S``: 0.31–15 rad/s, the disturbance forcing's band."""
+
+
+def learnt_motion(
+    algorithm: WashoutAlgorithm, geometry: PlatformGeometry, axis: int, cueing_period_s: float
+) -> multimodal.MotionResponse:
+    """M(ω) of ``algorithm`` and the safety stage on ``geometry`` about body axis ``axis`` (0 roll, 1
+    pitch), stepped every ``cueing_period_s``: their response to a shaped sum of sines of aircraft rate
+    (``LEARNING_MULTIPLES``, RMS ``LEARNING_RATE_STD_RADPS``) over the whole number of cueing periods
+    nearest ``LEARNING_TIME_S``. What a pilot in the sim learns of the run's platform before it flies."""
+    periods = round(LEARNING_TIME_S / cueing_period_s)
+    signal = forcing.sum_of_sines(
+        LEARNING_MULTIPLES, seed=1, std=LEARNING_RATE_STD_RADPS, measurement_time_s=periods * cueing_period_s
+    )
+    platform = WashoutPlatform(algorithm, geometry, axis, cueing_period_s, every=1)
+    return _learnt_motion(platform, signal(np.arange(periods) * cueing_period_s), signal)
+
+
 def judge(
     washouts: tuple[str, ...] = ("classical",),
     geometry: PlatformGeometry | None = None,

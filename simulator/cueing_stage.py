@@ -126,6 +126,8 @@ class CueingStage:
         self._last_omega: np.ndarray | None = None
         self._last_f_head = np.array([0.0, 0.0, -G_NED[2]])  # the head's motion at the last cueing step
         self._poses = [np.zeros(6)] * 3
+        self.platform_omega_radps = (0.0, 0.0, 0.0)
+        """The platform's angular rate at the last cueing step, platform axes, rad/s (a pilot feels it)."""
         self._seq = 0
         self._stop_reason = ""
         self._window_ns: list[int] = []
@@ -221,6 +223,7 @@ class CueingStage:
         )  # fmt: skip
         self._poses = [*self._poses[1:], achieved]
         f_platform, omega_platform = _platform_motion(self._poses, dt_s)
+        self.platform_omega_radps = _vec(omega_platform)
         cueing_state = CueingState(
             t_ns=t_ns, seq=self._seq, algorithm=command.algorithm, head_from_cg_body_m=_vec(self.head_m),
             specific_force_head_body_mps2=_vec(f_head), omega_head_body_radps=_vec(omega),

@@ -52,8 +52,9 @@ ACTION_KEYS = {
 ``delay_s``."""
 TABLES = ("input", *ACTION_KEYS)
 
-PILOT_MODELS = ("crossover", "precision", "structural")
-"""Pilot models that fly in the loop. Not the OCM: it builds its Kalman filter and LQR on the element's
+PILOT_MODELS = ("crossover", "precision", "structural", "multimodal")
+"""Pilot models that fly in the loop (``multimodal``: pilot_models.multimodal, which also feels the run's
+motion platform). Not the OCM: it builds its Kalman filter and LQR on the element's
 state model, and the airframe's linearisation has unobservable and uncontrollable states (position,
 heading) that need a minimal realisation first."""
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold")

@@ -19,7 +19,7 @@ from pilot_models import scripted
 from simulator.aircraft import AircraftModel
 from simulator.messages import PilotInput, State
 from simulator.pilot_script import Action, PilotPlan, load_pilot_script
-from simulator.synthetic_pilot import ControlsFor, SyntheticPilot
+from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
 from simulator.trim import TrimResult
 
 
@@ -28,7 +28,7 @@ class ScriptedPilotSource:
 
     def __init__(
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
-        seed: int,
+        seed: int, motion: MotionFor | None = None,
     ) -> None:  # fmt: skip
         self.plan, self.dt_s = plan, dt_s
         self.trim_altitude_m = -trim.state[2]
@@ -37,7 +37,8 @@ class ScriptedPilotSource:
         if plan.task is not None and plan.task.wings_level:
             tasks.append(replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False))
         self.synthetic = tuple(
-            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i) for i, task in enumerate(tasks)
+            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion)
+            for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
         self.reset()
@@ -55,10 +56,13 @@ class ScriptedPilotSource:
         if kind not in self.sim_events:
             self.sim_events = self.sim_events | {kind}
 
-    def pilot_input(self, t_s: float, last_state: State | None) -> tuple[PilotInput, tuple[Action, ...]]:
+    def pilot_input(
+        self, t_s: float, last_state: State | None, platform_omega_radps: tuple[float, ...] | None = None
+    ) -> tuple[PilotInput, tuple[Action, ...]]:
         """The pilot input for the tick at time ``t_s`` (s) on the script's timeline (since the start of
-        the run or its last reset; also the input's ``t_ns``), seeing ``last_state`` (previous tick's),
-        and the script's actions that happen at this tick (in file order: autopilot, turbulence, gust)."""
+        the run or its last reset; also the input's ``t_ns``), seeing ``last_state`` (previous tick's)
+        and the platform's last angular rate (rad/s, platform axes; None without one), and the script's
+        actions that happen at this tick (in file order: autopilot, turbulence, gust)."""
         conditions = scripted.Conditions(
             t_s,
             0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
@@ -68,7 +72,7 @@ class ScriptedPilotSource:
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
         for pilot in self.synthetic:
-            sticks[pilot.axis] += pilot.stick(t_s, last_state)
+            sticks[pilot.axis] += pilot.stick(t_s, last_state, platform_omega_radps)
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))
@@ -85,6 +89,9 @@ def pilot_source(
     controls_for: ControlsFor,
     dt_s: float,
     seed: int,
+    motion: MotionFor | None = None,
 ) -> ScriptedPilotSource:
-    """Load the script ``name_or_path`` (path or shipped name) and make its pilot source."""
-    return ScriptedPilotSource(load_pilot_script(name_or_path), model, trim, controls_for, dt_s, seed)
+    """Load the script ``name_or_path`` (path or shipped name) and make its pilot source; ``motion``:
+    what the run's motion platform gives (a multimodal pilot's), None without one."""
+    plan = load_pilot_script(name_or_path)
+    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion)

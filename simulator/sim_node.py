@@ -195,7 +195,14 @@ def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
     from simulator.pilot_source import pilot_source
 
     to_controls = partial(controls_from_pilot, flight.model, flight.trim.controls)
-    return pilot_source(config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed)
+    motion = None
+    if config.cueing != "none":  # what a multimodal pilot feels: the run's cueing stage
+        from simulator.synthetic_pilot import sim_motion
+
+        every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
+        motion = sim_motion(config.cueing, config.platform, every * flight.dt_s)
+    args = (config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed, motion)
+    return pilot_source(*args)
 
 
 def state_message(
@@ -430,7 +437,8 @@ class SimNode:
         if self.pilot_source is None:
             return human
         t_script_s = (tick - self._timeline_tick) * self.dt_ns * 1e-9
-        scripted, actions = self.pilot_source.pilot_input(t_script_s, last_state)
+        felt = None if self.cueing is None else self.cueing.platform_omega_radps
+        scripted, actions = self.pilot_source.pilot_input(t_script_s, last_state, felt)
         for action in actions:
             self._apply_action(tick, action, tas_mps)
         axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)

@@ -16,6 +16,11 @@ run's trim. ``simulator/linearise.py`` did not exist when this was written, so t
 :func:`attitude_element`: the Jacobian of one RK4 step of the airframe at trim (central differences),
 turned back into a continuous system exactly (matrix logarithm of the zero-order-hold pair).
 
+The ``multimodal`` model (:mod:`pilot_models.multimodal`, bank- and pitch-hold) also feels the motion
+platform: the angular rate the run's cueing stage last gave about the task's axis
+(:attr:`simulator.cueing_stage.CueingStage.platform_omega_radps`, 0 without a platform), and adapts
+to the motion it gets, learnt before the flight (:func:`sim_motion`).
+
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
 """
@@ -30,6 +35,8 @@ from scipy import linalg
 
 from pilot_models import elements, synthetic
 from pilot_models.elements import ControlledElement
+from pilot_models.multimodal import MotionResponse, MultimodalPilot, canals, multimodal_model, no_motion
+from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
 from simulator.aircraft import AircraftModel
 from simulator.messages import Controls, PilotInput, State
@@ -57,6 +64,20 @@ ATTITUDE_AXES = {
 """Task → (stick axis, index of the attitude angle in (φ, θ, ψ))."""
 
 ControlsFor = Callable[[PilotInput], Controls]
+MotionFor = Callable[[int], MotionResponse]
+"""Body axis (0 roll, 1 pitch) → the motion the run's platform gives about it (what a multimodal pilot
+learns before it flies)."""
+
+
+def sim_motion(algorithm: str, platform: str, cueing_period_s: float) -> MotionFor:
+    """What the sim's cueing stage gives: ``algorithm`` through the safety stage on ``platform``, one step
+    every ``cueing_period_s`` (:func:`cueing.motion_benefit.learnt_motion`, learnt when asked)."""
+    from cueing.motion_benefit import learnt_motion
+    from cueing.washout import make_algorithm
+    from simulator.cueing_stage import platform_geometry
+
+    geometry = platform_geometry(platform)
+    return lambda axis: learnt_motion(make_algorithm(algorithm), geometry, axis, cueing_period_s)
 
 
 def attitude_element(
@@ -106,12 +127,17 @@ class SyntheticPilot:
 
     def __init__(
         self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
-        seed: int,
+        seed: int, motion: MotionFor | None = None,
     ) -> None:  # fmt: skip
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.axis, self.angle = ATTITUDE_AXES[task.task]
         self.element = attitude_element(model, trim, controls_for, self.axis, self.angle, dt_s)
-        self.model = pilot_model(task.model, self.element, task.remnant)
+        if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
+            felt = no_motion if motion is None else motion(self.angle)
+            canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
+            self.model = multimodal_model(self.element, felt, task.remnant, canal)
+        else:
+            self.model = pilot_model(task.model, self.element, task.remnant)
         self.trim_angle_rad = quat_to_euler(tuple(trim.state[6:10]))[self.angle]
         self.trim_altitude_m = -trim.state[2]
         omega_inner = synthetic.CROSSOVER_RULES[self.element.integrators][0]
@@ -133,12 +159,19 @@ class SyntheticPilot:
         command = self.altitude_gain_rad_per_m * error_m
         return self.trim_angle_rad + max(-PITCH_COMMAND_LIMIT_RAD, min(PITCH_COMMAND_LIMIT_RAD, command))
 
-    def stick(self, t_s: float, state: State | None) -> float:
-        """The pilot's stick on its axis for this tick (normalised, −1..1), from the last State seen."""
+    def stick(
+        self, t_s: float, state: State | None, platform_omega_radps: tuple[float, float, float] | None = None
+    ) -> float:
+        """The pilot's stick on its axis for this tick (normalised, −1..1), from the last State seen and
+        (the multimodal pilot) the platform's last angular rate, platform axes, rad/s (None: no platform)."""
         angle = self.trim_angle_rad if state is None else state.euler_rad[self.angle]
         error = self.target_angle_rad(t_s, state) - angle
         if self.angle == 0:
             error = math.remainder(error, 2 * math.pi)
-        stick = self.model.step(self.state, error, self.dt_s)
+        if isinstance(self.model, MultimodalPilot):
+            rate = 0.0 if platform_omega_radps is None else platform_omega_radps[self.angle]
+            stick = self.model.step(self.state, error, rate, self.dt_s)
+        else:
+            stick = self.model.step(self.state, error, self.dt_s)
         self.trim_stick += stick * self.dt_s / TRIM_TIME_S
         return max(-1.0, min(1.0, stick + self.trim_stick))
