@@ -100,8 +100,10 @@ def ab2_step(
         if step is None:
             step = _AB2_STEPS[len(x)] = _compile_ab2(len(x))
         x_next, rates = step(derivative_fn, x, dt_s, history.rates)
-    return x_next, Ab2History(x_next, rates, dt_s)
+    return x_next, _new_tuple(Ab2History, (x_next, rates, dt_s))  # Ab2History(...) minus its Python __new__
 
+
+_new_tuple = tuple.__new__
 
 _AB2_STEPS: dict[int, Callable[[Callable[[State], State], State, float, State], tuple[State, State]]] = {}
 """AB2 steps by state length, straight-line code over unpacked locals as :func:`simulator.rigid_body.
