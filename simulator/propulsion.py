@@ -103,7 +103,10 @@ class FixedPitchPropeller:
         g = [cp[i] / (j[i] * j[i]) for i in range(1, len(j))]
         last = next((i for i in range(1, len(g)) if g[i] >= g[i - 1]), len(g))
         object.__setattr__(self, "_g_descending", tuple(g[:last]))
+        object.__setattr__(self, "_g_ascending", tuple(g[:last])[::-1])
         object.__setattr__(self, "_k_d5", 1.0 / self.diameter_m**5)
+        object.__setattr__(self, "_d3", self.diameter_m**3)
+        object.__setattr__(self, "_d4", self.diameter_m**4)
 
     @property
     def windmill_advance_ratio_nd(self) -> float:
@@ -125,11 +128,11 @@ class FixedPitchPropeller:
         v = v_axial_mps if v_axial_mps > 0.0 else 0.0
         if v < 1e-6:
             n = math.sqrt(k * self._k_d5 / (cp_tab[0] * density_kgm3))  # type: ignore[attr-defined]
-            return n, self.thrust_coefficient_nd[0] * density_kgm3 * n * n * d**4
-        target = k / (density_kgm3 * v * v * d**3)
+            return n, self.thrust_coefficient_nd[0] * density_kgm3 * n * n * self._d4  # type: ignore[attr-defined]
+        target = k / (density_kgm3 * v * v * self._d3)  # type: ignore[attr-defined]
         g = self._g_descending  # type: ignore[attr-defined]
         # segment i: J[i]..J[i+1] with g(J[i]) ≥ target > g(J[i+1]); g(J[0] = 0) is infinite
-        i = len(g) - bisect.bisect_left(g[::-1], target)
+        i = len(g) - bisect.bisect_left(self._g_ascending, target)  # type: ignore[attr-defined]
         if i >= len(g):
             jr = j_tab[len(g)]
         else:
@@ -139,7 +142,7 @@ class FixedPitchPropeller:
             jr = (b + math.sqrt(b * b + 4.0 * target * a)) / (2.0 * target)
         n = v / (jr * d)
         ct = _interp(j_tab, self.thrust_coefficient_nd, jr)
-        return n, ct * density_kgm3 * n * n * d**4
+        return n, ct * density_kgm3 * n * n * self._d4  # type: ignore[attr-defined]
 
 
 def _interp(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> float:
