@@ -154,6 +154,7 @@ def breakdown(steps: int) -> None:
     of the steps around them."""
     from simulator.airframe import dynamics
     from simulator.atmosphere import isa
+    from simulator.gear import with_gear_forces
     from simulator.integrators import Ab2History, ab2_step
     from simulator.propulsion import power_rate
     from simulator.rigid_body import assemble_derivatives, rk4_step, translational_acceleration
@@ -167,6 +168,7 @@ def breakdown(steps: int) -> None:
     deg = math.degrees
     aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
     rates = model.rates(x, de, da, dr, thr)
+    forces6 = model.forces(x, de, da, dr, thr)[:6]
     history = Ab2History(x, rates, DT_S)
     parts = {
         "F-16 airframe.step (one RK4 step)": lambda: step(model, x, controls, DT_S),
@@ -180,6 +182,7 @@ def breakdown(steps: int) -> None:
         "      aero (generated DAVE-ML code)": lambda: model._aero_fn(*aero_args),
         "      propulsion_forces (DAVE-ML)": lambda: model.propulsion_forces(x, 0.5),
         "      isa": lambda: isa(-x[2]),
+        "    gear hook in flight (tyres relax)": lambda: with_gear_forces(model.gear, x, forces6, 0.0, 0.0),
         "    translational_acceleration": lambda: translational_acceleration(
             1.0 / mp.mass_kg, x, 1.0, 2.0, 3.0
         ),
