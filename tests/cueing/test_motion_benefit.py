@@ -56,3 +56,22 @@ def test_the_washout_platform_is_the_sims_pipeline_inside_its_limits(results) ->
 def test_bad_axis_is_named() -> None:
     with pytest.raises(ValueError, match="task axis 'yaw'"):
         motion_benefit.judge(axis="yaw")
+
+
+def test_the_learnt_motion_of_the_classical_washout_is_its_rotational_channel() -> None:
+    """What a pilot in the sim learns of the classical washout in roll (60 Hz host rate, 62.5 Hz as the
+    sim at 500 Hz commands it) is its rotational channel, k·s²/(s² + 2ζω s + ω²) on the roll rate (the
+    tilt and translation channels see no specific force change): within 0.1 % and 0.2° at the learning
+    signal's lines up to 8 rad/s (measured: 0.02° at 7.7 rad/s; the washout's zero-order hold and the
+    platform rate's backward difference nearly cancel). Between the lines M is interpolated (log-linear:
+    up to 4.5 % off at 1 rad/s, near the high-pass corner, where the lines are an octave apart)."""
+    p = ClassicalParameters()
+    learnt = motion_benefit.learnt_motion(ClassicalWashout(), moog_6dof2000e(), 0, 0.016)
+    w = np.array(motion_benefit.LEARNING_MULTIPLES) * 2 * np.pi / motion_benefit.LEARNING_TIME_S
+    w = w[w < 8.0]
+    s = 1j * w
+    omega, zeta = p.rotational_omega_radps[0], p.rotational_zeta[0]
+    channel = p.angular_rate_scale[0] * s**2 / (s**2 + 2 * zeta * omega * s + omega**2)
+    ratio = learnt(w) / channel
+    assert np.max(np.abs(np.abs(ratio) - 1)) < 1e-3
+    assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 0.2
