@@ -50,10 +50,11 @@ kinetic value, so the braked-stop distance does not depend on it; 0.1 m/s keeps 
 the integrator at the loop rates and is within the creep speeds at which tyres are seen to let go."""
 
 TYRE_DAMPING_TIME_S = 0.1
-"""Default tyre damping over stiffness c_t/k_t, s. With the default stiffness (the strut's) it damps
-the aircraft's fore-aft and rolling motion on its tyres at about 0.6–0.7 of critical for the C172,
-Navion and F-16 (ω ≈ 12–15 rad/s, ζ = ω c_t/(2 k_t)), and a deflection relaxes in 0.1 s once the
-wheel slides or leaves the ground."""
+"""Default tyre damping over stiffness c_t/k_t, s. With the default stiffness (the strut's) the
+motions of the C172 and the F-16 braked at rest on their tyres are damped at 0.37–0.8 of critical
+(roots of the Jacobian of the full rates: fore-aft/pitch 3.9 and 4.7 rad/s, ζ 0.75 and 0.57; yaw 8.5
+and 7.0 rad/s, ζ 0.43 and 0.37; roll/sideways 9.7 and 5.4 rad/s, ζ 0.79 and 0.52), and a deflection
+relaxes in 0.1 s once the wheel slides or leaves the ground."""
 
 STATES_PER_LEG = 2
 """Tyre deflection states per leg: along the wheel (x) and across it (y), m."""

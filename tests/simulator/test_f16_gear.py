@@ -161,7 +161,7 @@ def test_released_from_the_brakes_it_rolls_away() -> None:
     rolling friction (1.25 × 0.02 × W, 2.3 kN against 4.7 kN), so it rolls away, and from 1 s after
     the release (the tyres' deflections let go within 0.2 s) accelerates at (T cos θ − μ_roll W)/m,
     the kinetic rolling friction's (within 5 %: the nose-down pitch of the thrust's moment and the
-    aerodynamic drag are left out). Measured 0.28 m/s² against 0.29."""
+    aerodynamic drag are left out). Measured 0.307 m/s² against 0.306."""
     held = _fly(_rest(), IDLE, 5.0, brake=1.0)[-1]
     states = _fly(held, IDLE, 5.0)
     assert math.dist(held[:3], states[-1][:3]) > 2.0
@@ -262,8 +262,8 @@ def test_take_off_roll_at_military_power_lifts_off_near_the_expected_speed() -> 
     0.9 %: the pitch rate's lift and the upward acceleration at lift-off are not in that balance).
     Measured: lift-off at 103.9 m/s, α 6.4°, after 1016 m and 21.3 s. No structure point touches the
     runway, and the roll is shorter than the 3000 m runway of the f16-takeoff scenario. In the air the
-    tyres' deflections (up to 1.2 cm sideways at lift-off) relax: 1.5 s later each is below 1e-6 m
-    (k_t/c_t = 10 1/s: e^-15 of a centimetre is 3e-9 m)."""
+    tyres' deflections relax: 1.5 s after lift-off each is below 1e-6 m (37 µm along the mains at
+    lift-off, the struts unloading them first; k_t/c_t = 10 1/s, e^-15 of a centimetre is 3e-9 m)."""
     x = _rest()
     structure = dict(GEAR.structure_body_m)
     lowest = math.inf
@@ -372,6 +372,14 @@ F16_TOML = resources.files("simulator").joinpath("data", "aircraft", "f16.toml")
             r"key gear.nose.damping_nspm must be a finite",
         ),
         (("[structure.radome]\nx_m", "[structure.radome]\nw_m"), r"unknown key\(s\) structure.radome.w_m"),
+        (
+            ("static_friction_factor_nd = 1.25", "static_friction_factor_nd = 0.8"),
+            r"\[gear.nose\] gear leg 'nose': static_friction_factor_nd must be ≥ 1",
+        ),
+        (
+            ("tyre_damping_nspm = 25174.483", "tyre_damping_nspm = 0.0"),
+            r"\[gear.nose\] gear leg 'nose': tyre_damping_nspm must be positive",
+        ),
         (
             ("max_sink_rate_mps = 4.0", "max_sink_rate_mps = 0.0"),
             r"ground.max_sink_rate_mps must be positive",
