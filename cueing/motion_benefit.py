@@ -19,6 +19,17 @@ the no-motion run (Fourier ratios at the disturbance frequencies, :func:`identif
 Then the run is flown and identified: the disturbance open loop Hol = −U/Ut at the disturbance
 frequencies (:func:`pilot_models.identification.identify_compensatory`), its crossover, phase margin and
 effective delay; the RMS tracking error; how much of the aircraft's rate the platform gave.
+
+What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset): in roll, no
+motion 2.76 rad/s < the sim's classical washout 2.95 (it gives 5 % of the roll rate: roll scale 0.07)
+< one-to-one 3.13, a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.2
+rad/s at 0.25/0.10 s). The optimal washout's roll cue (10 % of the rate, lagging it by 40–55° at 3–4
+rad/s) *lowers* the crossover (2.49) and raises the error. In pitch the classical washout (scale 0.58,
+high-pass at 1.16 rad/s) beats one-to-one (4.27 against 3.17): near crossover its high-pass leads the
+aircraft's rate by ≈ 40°, and the pilot, who knows it and feels it without thresholds or noise, uses
+that lead. Real pilots gain less from washed-out motion than from one-to-one; a model that shows it
+needs the costs this one leaves out (vestibular noise against thresholds, false cues, imperfect
+adaptation).
 """
 
 from __future__ import annotations
@@ -186,56 +197,41 @@ def judge(
     disturbance = disturbance or forcing.disturbance_forcing(seed=1, std=DEFAULT_DISTURBANCE_STD)
     geometry = geometry or moog_6dof2000e()
     algorithms = {**{name: make_algorithm(name) for name in washouts}, **(algorithms or {})}
-    dt = element.dt_s
 
-    def fly(name: str, motion: multimodal.MotionResponse, platform: Callable[[float], float]):
+    w = np.logspace(-1, 1.5, 800)
+
+    def condition(
+        name: str, motion: multimodal.MotionResponse, platform: Callable[[float], float]
+    ) -> tuple[ConditionResult, np.ndarray]:
+        """The condition flown and identified, and the aircraft's rate over the measurement window."""
         pilot = multimodal.multimodal_model(
             element, motion, remnant_std_rad, canal, visual_delay_s, motion_delay_s
         )
         run, felt = multimodal.run_with_motion(pilot, element, disturbance, platform, None, seed, run_in_s)
-        return pilot, run, felt
-
-    results = []
-    baseline_rate: np.ndarray | None = None
-    conditions: list[tuple[str, Callable[[], tuple]]] = [
-        ("no motion", lambda: (multimodal.no_motion, lambda rate: 0.0, 0)),
-        ("one-to-one", lambda: (multimodal.one_to_one, lambda rate: rate, 0)),
-    ]
-    for name, algorithm in algorithms.items():
-
-        def washout(algorithm: WashoutAlgorithm = algorithm) -> tuple:
-            platform = WashoutPlatform(algorithm, geometry, index, dt)
-            assert baseline_rate is not None
-            motion = _learnt_motion(platform, baseline_rate, disturbance)
-            platform.reset()
-            return motion, platform, platform
-
-        conditions.append((name, washout))
-    for name, make in conditions:
-        motion, platform, counted = make()
-        pilot, run, felt = fly(name, motion, platform)
-        rate = np.gradient(run.output, dt)
-        if baseline_rate is None:
-            baseline_rate = rate
+        rate = np.gradient(run.output, element.dt_s)
         ident = identification.identify_compensatory(
             run.error, run.control, run.element_input, run.output, None, disturbance
         )
-        w = np.logspace(-1, 1.5, 800)
-        predicted = identification.crossover(
-            identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        rule = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        result = ConditionResult(
+            name,
+            pilot,
+            identification.crossover(rule).omega_c_rad_s,
+            identification.crossover(ident.open_loop),
+            float(np.sqrt(np.mean(run.error**2))),
+            float(np.sqrt(np.mean(run.control**2))),
+            float(np.sqrt(np.mean(felt**2)) / np.sqrt(np.mean(rate**2))),
+            platform.safety.limit_hits if isinstance(platform, WashoutPlatform) else 0,
         )
-        results.append(
-            ConditionResult(
-                name,
-                pilot,
-                predicted.omega_c_rad_s,
-                identification.crossover(ident.open_loop),
-                float(np.sqrt(np.mean(run.error**2))),
-                float(np.sqrt(np.mean(run.control**2))),
-                float(np.sqrt(np.mean(felt**2)) / np.sqrt(np.mean(rate**2))),
-                counted.safety.limit_hits if isinstance(counted, WashoutPlatform) else 0,
-            )
-        )
+        return result, rate
+
+    still, aircraft_rate = condition("no motion", multimodal.no_motion, lambda rate: 0.0)
+    results = [still, condition("one-to-one", multimodal.one_to_one, lambda rate: rate)[0]]
+    for name, algorithm in algorithms.items():
+        platform = WashoutPlatform(algorithm, geometry, index, element.dt_s)
+        motion = _learnt_motion(platform, aircraft_rate, disturbance)  # the pilot learns it, then flies
+        platform.reset()
+        results.append(condition(name, motion, platform)[0])
     return results
 
 

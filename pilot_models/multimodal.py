@@ -35,7 +35,8 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   (Kv and Km together) until the loop's phase margin is back at the visual-only value. How far the
   crossover rises follows from the delays, the canals and M: that is what the model predicts, against
   the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one
-  motion raises ωc on 4/s² from 2.75 to 3.0 rad/s; with 0.28/0.12 s to 3.85, with 0.3/0.1 s to 4.5.
+  motion raises ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54
+  (``bench/bench_multimodal.py``).
 
 The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/ω = τ1 s (τN s + 1)/((τ1 s +
 1)(τ2 s + 1)), τ1 = 5.9 s, a neural lead τN = 0.11 s, τ2 = 0.005 s) leads the project's (a lag
