@@ -44,9 +44,10 @@ The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/�
 4/s²: the lead lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossover with no
 phase margin before the first crossover reaches its margin; a fit would lower Km or damp the mode.
 
-What the rule leaves out: perception thresholds and vestibular noise (weak motion is as usable as
-strong motion once the pilot has scaled to it, except for the share c), the otoliths (false lateral
-cues of a tilted cab), and any cost of false cues.
+What the rule leaves out: perception thresholds and vestibular noise (weak motion is felt weakly but
+exactly, so the phase a washout adds, a high-pass's lead or a lag, counts in full), the otoliths (false
+lateral cues of a tilted cab), and any cost of false cues (the tilt coordination of a classical washout
+in the sim rolls the cab with no roll of the aircraft; the pilot feels that as roll too).
 """
 
 from __future__ import annotations
