@@ -8,7 +8,10 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    one-to-one and each washout; identified disturbance crossover beside the rule's.
 2. How the rule's one-to-one crossover rise depends on the delays τv and τm (the recalled rise with
    motion is 0.5–1 rad/s, Zaal et al. 2011; Pool 2012).
-3. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+3. In the sim: the multimodal pilot holds a 20° bank on the Navion (pilot script, 500 Hz, fast, 15 s)
+   feeling the sim's own cueing output, without a platform and with the classical washout: the bank
+   error after 8 s and the platform's RMS roll rate against the aircraft's.
+4. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
 """
 
 from __future__ import annotations
@@ -52,6 +55,45 @@ def delay_sensitivity() -> None:
         print(f"{tv:5.2f} {tm:5.2f} {still:6.2f} {moving:6.2f} {moving - still:+6.2f}")
 
 
+def in_the_loop() -> None:
+    import tempfile
+
+    from simulator import bus, messages
+    from simulator.sim_node import SimConfig
+    from tests.helpers import fly_and_collect, free_port
+
+    script = (
+        '[pilot]\nmodel = "multimodal"\ntask = "bank-hold"\ntarget_deg = 20.0\nat_s = 2.0\nremnant = 0.002\n'
+    )
+    print("\nin the sim: Navion, multimodal bank-hold 20° from 2 s (errors over 8-15 s)")
+    print(f"{'cueing':10s} {'bank err':>9s} {'rms err':>8s} {'p rms':>7s} {'platform p':>10s}")
+    print(f"{'':10s} {'mean deg':>9s} {'deg':>8s} {'deg/s':>7s} {'rms deg/s':>10s}")
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "bank.toml"
+        path.write_text(script)
+        session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+        try:
+            for cueing in ("none", "classical"):
+                config = SimConfig(
+                    aircraft="navion", rate_hz=500, mode="fast", duration_s=15.0, run=f"bench-mm-{cueing}",
+                    pilot=str(path), cueing=cueing,
+                )  # fmt: skip
+                types = {"state": messages.State, "cueing": messages.CueingState}
+                got = fly_and_collect(session, config, types)[1]
+                t = np.array([s.t_ns for s in got["state"]]) * 1e-9
+                late = t > 8.0
+                error = np.degrees([s.euler_rad[0] for s in got["state"]])[late] - 20.0
+                p = np.degrees([s.omega_body_radps[0] for s in got["state"]])[late]
+                felt = [np.degrees(c.platform_omega_radps[0]) for c in got["cueing"] if c.t_ns * 1e-9 > 8.0]
+                felt_rms = float(np.sqrt(np.mean(np.square(felt)))) if felt else 0.0
+                print(
+                    f"{cueing:10s} {np.mean(error):9.2f} {np.sqrt(np.mean(error**2)):8.2f} "
+                    f"{np.sqrt(np.mean(p**2)):7.2f} {felt_rms:10.2f}"
+                )
+        finally:
+            session.close()
+
+
 def step_costs(steps: int) -> None:
     element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
     pilot = multimodal.multimodal_model(element, multimodal.one_to_one, np.radians(0.2))
@@ -78,6 +120,7 @@ def main() -> None:
     args = parser.parse_args()
     judged(tuple(a.strip() for a in args.algorithms.split(",") if a.strip()))
     delay_sensitivity()
+    in_the_loop()
     step_costs(args.steps)
 
 
