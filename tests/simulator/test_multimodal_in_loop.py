@@ -4,7 +4,8 @@
 A platform that never moves (the neutral washout) must give the run without a platform bit for bit: the
 vestibular path then gets exactly zero and the pilot is its visual path. With the classical washout the
 platform rolls (its rotational channel, and its tilt coordination of the lateral specific force of the
-bank) and the pilot's stick is not the same, yet the bank is held.
+bank) and the pilot's stick is not the same; the bank is held on average though the loop rings (the
+lateral channel's cab roll is a cue the pilot did not learn: simulator/data/scripts/README.md).
 """
 
 from __future__ import annotations
