@@ -48,9 +48,11 @@ part of the imaginary axis (a lightly damped mode is amplified by ≈ (ωh)⁴/4
 aircraft's own damping here). The longest step that keeps every mode of the linearised aircraft
 stable, AB2 / RK4: Navion 0.131 s / 0.364 s (the roll subsidence, −7.64 1/s); F-16 0.0495 s / 0.138 s
 (the actuators' lag, −20.2 1/s); C172 0.149 s / 0.417 s (the short period), against the loop's 2 ms to
-20 ms. The tyres on the ground are stiffer (the C172's roll damping on its mains ≈ 175 1/s, beyond
-AB2 at 120 Hz), so :func:`simulator.airframe.step_ab2` flies RK4 near the ground, in substeps as
-:func:`simulator.airframe.step` does, and starts AB2 again once clear of it.
+20 ms. The gear on the ground is stiffer (its stiffest root, a strut's heave, ≈ −117 1/s on the
+Navion: λh ≈ −1 at 120 Hz, AB2's limit; and the tyres' sticking friction), so
+:func:`simulator.airframe.step_ab2` flies RK4 near the ground, in substeps as
+:func:`simulator.airframe.step` does, and starts AB2 again once clear of it. Off the ground the
+tyres' deflections relax at k_t/c_t = 10 1/s (λh = −0.08 at 120 Hz).
 """
 
 from __future__ import annotations
