@@ -17,7 +17,8 @@ a frozen airframe, a changed rate) starts again with one RK4 step, whose first s
 the next step. Controls and the air's motion change from tick to tick as they do in JSBSim: the
 history keeps the rates under the previous tick's controls.
 
-**Accuracy** (measured; ``tests/simulator/test_integrators.py`` holds them to 3x): 60 s from trim under
+**Accuracy** (``bench/bench_integrators.py`` measures it; ``tests/simulator/test_integrators.py`` holds
+the figures, to 3x): 60 s from trim under
 a 2° elevator, a 3° aileron and a 2° rudder doublet (1 s + 1 s each, at 1, 4 and 7 s), the error of the
 final state against RK4 at 2 kHz::
 

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import zenoh
 
+from bench.bench_integrators import ab2_roots, errors, fly_doublets
 from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.flight import Flight
@@ -21,7 +22,7 @@ from simulator.integrators import Ab2History, ab2_step, check_integrator
 from simulator.linearise import linearise
 from simulator.messages import Controls, State
 from simulator.modes import mode, modes
-from simulator.rigid_body import quat_conjugate, quat_multiply, rk4_step
+from simulator.rigid_body import rk4_step
 from simulator.scenario import ScenarioError, load_scenario, parse_scenario
 from simulator.sim_node import SimConfig
 from simulator.trim import trim_straight_level
@@ -71,14 +72,6 @@ def test_a_history_of_another_state_or_step_starts_again_with_rk4() -> None:
     assert ab2_step(f, tuple(x1), 0.01, history)[0] != rk4_step(f, x1, 0.01)  # equal values: AB2
     with pytest.raises(ValueError, match="quaternion at indices 6-9, got 9"):
         ab2_step(f, x0[:9], 0.01, Ab2History(x0[:9], x0[:9], 0.01))
-
-
-def ab2_roots(z: complex) -> tuple[complex, complex]:
-    """The roots of AB2's characteristic polynomial ζ² − (1 + 3z/2) ζ + z/2 (z = λh), the principal
-    one (≈ e^z) first."""
-    b = 1.0 + 1.5 * z
-    d = cmath.sqrt(b * b - 2.0 * z)
-    return tuple(sorted(((b + d) / 2.0, (b - d) / 2.0), key=lambda r: abs(r - 1.0)))  # type: ignore[return-value]
 
 
 def ab2_root(z: complex) -> complex:
@@ -140,38 +133,6 @@ def test_the_discrete_short_period_and_the_stability_limit_of_the_linearised_ste
     assert stable(0.999 * dt_max_s) and not stable(1.01 * dt_max_s)
     assert dt_max_s == pytest.approx(-1.0 / fastest, abs=1e-3)
     assert min(v.real for v in roots) == pytest.approx(fastest, abs=1e-3)
-
-
-def doublet(t: float, start: float, amplitude: float) -> float:
-    """+amplitude for 1 s from ``start``, then −amplitude for 1 s (edges on 1/120 s and 1/500 s ticks)."""
-    return amplitude if start <= t < start + 1.0 else (-amplitude if start + 1.0 <= t < start + 2.0 else 0.0)
-
-
-def fly_doublets(name: str, rate_hz: float, integrator: str, duration_s: float = 60.0) -> tuple:
-    model = load_aircraft(name)
-    trim = trim_straight_level(model)
-    c = trim.controls
-    x, history, dt = trim.state, None, 1.0 / rate_hz
-    for k in range(round(duration_s * rate_hz)):
-        t = k * dt
-        controls = Controls(
-            c.elevator_rad + doublet(t, 1.0, math.radians(2.0)),
-            c.aileron_rad + doublet(t, 4.0, math.radians(3.0)),
-            c.rudder_rad + doublet(t, 7.0, math.radians(2.0)),
-            c.throttle,
-        )
-        if integrator == "ab2":
-            x, history = airframe.step_ab2(model, x, controls, dt, None, 0.0, history)
-        else:
-            x = airframe.step(model, x, controls, dt)
-    return x
-
-
-def errors(a: tuple, b: tuple) -> tuple[float, float, float]:
-    """(position m, velocity m/s, attitude rad) between two states."""
-    dq = quat_multiply(quat_conjugate(a[6:10]), b[6:10])
-    angle = 2.0 * math.asin(min(1.0, math.hypot(*dq[1:])))
-    return math.dist(a[0:3], b[0:3]), math.dist(a[3:6], b[3:6]), angle
 
 
 @pytest.mark.parametrize(
