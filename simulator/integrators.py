@@ -18,9 +18,8 @@ the next step. Controls and the air's motion change from tick to tick as they do
 history keeps the rates under the previous tick's controls.
 
 **Accuracy** (``bench/bench_integrators.py`` measures it; ``tests/simulator/test_integrators.py`` holds
-the figures, to 3x): 60 s from trim under
-a 2° elevator, a 3° aileron and a 2° rudder doublet (1 s + 1 s each, at 1, 4 and 7 s), the error of the
-final state against RK4 at 2 kHz::
+the figures, to 3x): 60 s from trim under a 2° elevator, a 3° aileron and a 2° rudder doublet (1 s + 1 s
+each, at 1, 4 and 7 s), the error of the final state against RK4 at 2 kHz::
 
     aircraft  scheme, rate   position    velocity      attitude
     Navion    RK4 500 Hz     1e-10 m     3e-12 m/s     4e-14 rad
