@@ -16,29 +16,30 @@ controlled element the way each model prescribes; nothing is fitted to an identi
   turns the forward path into Ke·(s+a)/(s+a+Kf·G): a lead for K/s², a lag for K, nothing for K/s. That
   parametrisation of Y_PF and its placement rule are ours (Hess gives element-dependent forms; not
   re-read); Ke is set for the crossover frequency of the crossover rules, as Hess sets it for a chosen ωc.
-* ``optimal_control_model`` (Kleinman, Baron & Levison 1970): internal model of the element and the
-  forcing functions (each modelled as white noise through 1/(0.8s+1)²), observed error and error rate
-  with observation noise, delay, steady-state Kalman filter, predictor over the delay, LQR on the error
-  with a control-rate weight chosen to give the neuromotor lag TN, motor noise.
+* the Kleinman–Baron–Levison optimal-control model is ``pilot_models.ocm.optimal_control_model``.
 
 * ``pursuit_model``: with target and output displayed apart, an inverse-dynamics feedforward on the
   target beside any of the compensatory models on the error (``tracking.run_pursuit``).
 
 Remnant of the linear models is perception noise added to the displayed error: white noise through a
 first-order low-pass (``remnant_bandwidth_rad_s``), with standard deviation ``remnant_std`` in displayed
-error units. The OCM's remnant is its observation and motor noise.
+error units.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import signal
 
 from pilot_models.elements import ControlledElement
 from pilot_models.lti import DiscreteLTI, continuous_response, discretise
+
+if TYPE_CHECKING:
+    from pilot_models.ocm import OptimalControlPilot
 
 CROSSOVER_RULES: dict[int, tuple[float, float]] = {0: (4.3, 0.28), 1: (4.0, 0.27), 2: (2.75, 0.45)}
 """Crossover frequency ωc (rad/s) and effective delay τe (s) by free integrators of the element (K, K/s,
@@ -386,190 +387,6 @@ def _check_structural_loop(pilot: StructuralPilot, element: ControlledElement, o
             f"structural model: its rule for a {('K', 'K/s', 'K/s²')[element.integrators]} element gives an "
             f"unstable loop on {element.name} (crossover {omega_c:.2f} rad/s)"
         )
-
-
-# --- Kleinman–Baron–Levison optimal-control model ------------------------------------------------------
-
-
-@dataclass
-class OptimalControlPilotState:
-    """Mutable state of an ``OptimalControlPilot``."""
-
-    dt_s: float
-    observations: np.ndarray
-    rates: np.ndarray
-    index: int
-    z_predicted: np.ndarray
-    previous_error: float | None
-    u: float
-    rng: np.random.Generator
-
-
-@dataclass(frozen=True)
-class OptimalControlPilot:
-    """KBL optimal-control model, designed for one time step ``dt_s``; see ``optimal_control_model``."""
-
-    dt_s: float
-    delay_steps: int
-    phi: np.ndarray
-    gamma: np.ndarray
-    c_obs: np.ndarray
-    d_obs: np.ndarray
-    kalman_gain: np.ndarray
-    lqr_gain: np.ndarray
-    phi_delay: np.ndarray
-    predictor: np.ndarray
-    observation_noise_std: np.ndarray
-    motor_noise_std: float
-    neuromotor_lag_s: float
-    noise: bool = True
-    name: str = field(default="optimal control model")
-
-    def initial_state(self, dt_s: float, seed: int = 0) -> OptimalControlPilotState:
-        """Fresh state at rest; ``dt_s`` must be the design time step; ``seed`` seeds the noises."""
-        _check_dt(self.dt_s, dt_s)
-        return OptimalControlPilotState(
-            dt_s,
-            np.zeros((self.delay_steps, 2)),
-            np.zeros(self.delay_steps),
-            0,
-            np.zeros(self.phi.shape[0]),
-            None,
-            0.0,
-            np.random.default_rng(seed),
-        )
-
-    def step(self, state: OptimalControlPilotState, displayed_error: float, dt_s: float) -> float:
-        """The control for this sample; advances ``state`` in place."""
-        _check_dt(state.dt_s, dt_s)
-        prev = displayed_error if state.previous_error is None else state.previous_error
-        obs = np.array([displayed_error, (displayed_error - prev) / dt_s])
-        state.previous_error = displayed_error
-        if self.noise:
-            obs = obs + self.observation_noise_std * state.rng.standard_normal(2)
-        i = state.index
-        seen, rate_then = state.observations[i].copy(), state.rates[i]
-        state.observations[i] = obs
-        z = state.z_predicted
-        z_filtered = z + self.kalman_gain @ (seen - self.c_obs @ z - self.d_obs * rate_then)
-        state.z_predicted = self.phi @ z_filtered + self.gamma * rate_then
-        history = np.roll(state.rates, -i)  # rates from k-d to k-1
-        z_now = self.phi_delay @ z_filtered + self.predictor @ history
-        commanded = float(-self.lqr_gain @ z_now)
-        # the pilot knows the rate commanded, not its motor noise (a process noise of the Kalman filter)
-        state.rates[i] = commanded
-        rate = commanded + (self.motor_noise_std * state.rng.standard_normal() if self.noise else 0.0)
-        state.index = (i + 1) % self.delay_steps
-        u = state.u
-        state.u = u + dt_s * rate
-        return u
-
-
-def _shaping_filter(time_constant_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    ss = signal.tf2ss([1.0], np.polymul([time_constant_s, 1.0], [time_constant_s, 1.0]))
-    return ss[0], ss[1][:, 0], ss[2][0]
-
-
-def optimal_control_model(
-    element: ControlledElement,
-    disturbance_std: float = 1.0,
-    target_std: float = 0.0,
-    delay_s: float = 0.2,
-    neuromotor_lag_s: float = 0.1,
-    observation_noise_db: float = -20.0,
-    motor_noise_db: float = -25.0,
-    forcing_time_constant_s: float = 0.8,
-    noise: bool = True,
-) -> OptimalControlPilot:
-    """KBL's model for ``element`` at the element's time step, with the forcing statistics the pilot has
-    learnt (disturbance at the element input, target on the error; standard deviations in their units).
-
-    The control-rate weight is found by bisection so that the LQR's gain on the control gives the
-    neuromotor lag TN = 1/l_u; observation noise intensity is 10^(dB/10)·π·σ² of each observed signal and
-    motor noise 10^(dB/10)·π·σu², with the variances from the closed loop, iterated to a fixed point (the
-    variance iteration leaves the delay out: an approximation that only sets the noise levels).
-    """
-    dt = element.dt_s
-    steps = delay_samples(delay_s, dt)
-    if steps < 1:
-        raise ValueError(f"optimal control model needs a delay of at least one sample, got {delay_s} s")
-    el = element.continuous
-    ne = el.A.shape[0]
-    af, bf, cf = _shaping_filter(forcing_time_constant_s)
-    forcings = [s for s in (("disturbance", disturbance_std), ("target", target_std)) if s[1] > 0]
-    if not forcings:
-        raise ValueError("optimal control model needs a disturbance or target forcing with std > 0")
-    nz = ne + 1 + 2 * len(forcings)
-    a = np.zeros((nz, nz))
-    a[:ne, :ne] = el.A
-    a[:ne, ne] = el.B[:, 0]
-    ce = np.zeros(nz)
-    ce[:ne] = -el.C[0]
-    ce[ne] = -el.D[0, 0]
-    g = np.zeros((nz, len(forcings) + 1))
-    intensities = []
-    for j, (kind, std) in enumerate(forcings):
-        sl = slice(ne + 1 + 2 * j, ne + 3 + 2 * j)
-        a[sl, sl] = af
-        g[sl, j] = bf
-        intensities.append(4 * forcing_time_constant_s * std**2)
-        if kind == "disturbance":
-            a[:ne, sl] = np.outer(el.B[:, 0], cf)
-            ce[sl] = -el.D[0, 0] * cf
-        else:
-            ce[sl] = cf
-    b = np.zeros(nz)
-    b[ne] = 1.0
-    g[ne, -1] = 1.0
-    c_obs = np.vstack([ce, ce @ a])
-    d_obs = np.array([0.0, ce @ b])
-    phi, gamma, *_ = signal.cont2discrete((a, b[:, None], np.eye(nz), np.zeros((nz, 1))), dt)
-    gamma = gamma[:, 0]
-
-    def lqr(weight: float) -> np.ndarray:
-        p = linalg.solve_discrete_are(phi, gamma[:, None], np.outer(ce, ce) * dt, np.array([[weight * dt]]))
-        return (gamma @ p @ phi) / (weight * dt + gamma @ p @ gamma)
-
-    lo, hi = -8.0, 4.0  # log10 of the control-rate weight: smaller weight, faster control, smaller TN
-    for _ in range(60):
-        mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if 1 / lqr(10**mid)[ne] > neuromotor_lag_s else (mid, hi)
-    lqr_gain = lqr(10 ** ((lo + hi) / 2))
-
-    forcing_var = sum(std**2 for _, std in forcings)
-    var_obs = np.array([forcing_var, forcing_var])
-    var_u = forcing_var
-    for _ in range(10):
-        v_obs = 10 ** (observation_noise_db / 10) * np.pi * var_obs
-        v_motor = 10 ** (motor_noise_db / 10) * np.pi * var_u / neuromotor_lag_s**2
-        q = g @ np.diag([*intensities, v_motor]) @ g.T * dt
-        r = np.diag(v_obs / dt)
-        p = linalg.solve_discrete_are(phi.T, c_obs.T, q, r)
-        kalman = p @ c_obs.T @ np.linalg.inv(c_obs @ p @ c_obs.T + r)
-        p_filtered = (np.eye(nz) - kalman @ c_obs) @ p
-        closed = phi - np.outer(gamma, lqr_gain)
-        bl = np.outer(gamma, lqr_gain)
-        x = linalg.solve_discrete_lyapunov(closed, bl @ p_filtered @ bl.T + q)
-        var_obs = np.maximum(np.array([c_obs[0] @ x @ c_obs[0], c_obs[1] @ x @ c_obs[1]]), 1e-12)
-        var_u = max(x[ne, ne], 1e-12)
-    powers = [np.linalg.matrix_power(phi, m) for m in range(steps + 1)]
-    predictor = np.column_stack([powers[steps - 1 - i] @ gamma for i in range(steps)])
-    return OptimalControlPilot(
-        dt,
-        steps,
-        phi,
-        gamma,
-        c_obs,
-        d_obs,
-        kalman,
-        lqr_gain,
-        powers[steps],
-        predictor,
-        np.sqrt(v_obs / dt),
-        float(np.sqrt(v_motor / dt)),
-        1 / lqr_gain[ne],
-        noise,
-    )
 
 
 # --- pursuit: a target feedforward beside a compensatory pilot --------------------------------------------

@@ -118,16 +118,6 @@ def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:
         synthetic.structural_model(f16)
 
 
-def test_optimal_control_model_closes_a_stable_loop_with_its_design_lag() -> None:
-    element = ELEMENTS[1]
-    pilot = synthetic.optimal_control_model(element, disturbance_std=1.0)
-    assert pilot.neuromotor_lag_s == pytest.approx(0.1, rel=1e-3)
-    run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=3)
-    figures = identification.crossover(_identify(run).open_loop)
-    assert figures.phase_margin_deg > 0
-    assert np.std(run.error) < 0.5 * np.std(run.disturbance)
-
-
 def test_same_seed_same_run_bit_for_bit() -> None:
     element = ELEMENTS[2]
     runs = [
