@@ -52,9 +52,12 @@ def run_config(info: RunInfo, path: str | os.PathLike[str]) -> SimConfig:
         return SimConfig(
             aircraft=info.aircraft, rate_hz=info.rate_hz, seed=info.seed, altitude_m=info.trim_altitude_m,
             tas_mps=info.trim_tas_mps, wind_ned_mps=info.wind_ned_mps, turbulence=info.turbulence,  # type: ignore[arg-type]
-            turbulence_model=info.turbulence_model,  # type: ignore[arg-type]
+            turbulence_model=info.turbulence_model, integrator=info.integrator,  # type: ignore[arg-type]
         )  # fmt: skip
-    return replace(attached_scenario(info.scenario, path), rate_hz=info.rate_hz, seed=info.seed)
+    return replace(
+        attached_scenario(info.scenario, path), rate_hz=info.rate_hz, seed=info.seed,
+        integrator=info.integrator,  # type: ignore[arg-type]
+    )  # fmt: skip
 
 
 def attached_scenario(scenario: str, path: str | os.PathLike[str]) -> SimConfig:

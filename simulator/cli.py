@@ -108,6 +108,7 @@ SCENARIO_FIXES = (
     "speed",
     "wind",
     "turbulence",
+    "integrator",
     "pilot",
     "cueing",
     "platform",
@@ -167,6 +168,13 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         choices=("none", "light", "moderate", "severe"),
         default="none",
         help="Dryden turbulence per MIL-F-8785C, seeded by --seed (default none)",
+    )
+    parser.add_argument(
+        "--integrator",
+        choices=("rk4", "ab2"),
+        default="rk4",
+        help="airframe integrator: rk4 (default), or ab2, one rate evaluation a step as JSBSim's "
+        "(simulator/integrators.py; flat Earth, RK4 near the ground)",
     )
     parser.add_argument(
         "--pilot",

@@ -123,6 +123,7 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         tas_mps=args.speed,
         wind_ned_mps=args.wind,
         turbulence=args.turbulence,
+        integrator=args.integrator,
         pilot=args.pilot,
         cueing=args.cueing,
         platform=args.platform,

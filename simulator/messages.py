@@ -170,6 +170,7 @@ class RunInfo(Message, frozen=True):
     wind_ned_mps: Annotated[Vec3, msgspec.Meta(description="steady wind (fly --wind), NED, m/s")] = STILL_AIR
     turbulence: Annotated[str, msgspec.Meta(description="turbulence severity at the start")] = "none"
     turbulence_model: Annotated[str, msgspec.Meta(description="dryden or von_karman")] = "dryden"
+    integrator: Annotated[str, msgspec.Meta(description="airframe integrator: rk4 or ab2")] = "rk4"
 
 
 class Event(Message, frozen=True):

@@ -417,6 +417,7 @@ class SimNode:
             trim_tas_mps=tas_mps if condition is None else condition.tas_mps,
             scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
             turbulence=config.turbulence, turbulence_model=config.turbulence_model,
+            integrator=config.integrator,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._run_seq += 1

@@ -15,7 +15,7 @@ from recordings.reader import read_messages
 from recordings.replay import Player, load_recorded
 from recordings.resim import resimulate
 from simulator import bus
-from simulator.messages import CommandReply, PilotInput, State, decode, encode
+from simulator.messages import CommandReply, PilotInput, RunInfo, State, decode, encode
 from tests.helpers import FLIGHTLOOP, REPO
 
 
@@ -201,3 +201,24 @@ def test_player_in_process_paces_seeks_and_loops(flight: Path) -> None:
     assert looped.run().published > len(recorded.payloads)
     with pytest.raises(ValueError, match="outside the recording"):
         Player(recorded, lambda *_: None, start_s=-1.0)
+
+
+def test_resim_flies_the_integrator_the_run_flew(tmp_path: Path, endpoint: str) -> None:
+    """An AB2 run (``fly --integrator ab2``, no scenario) says so in its RunInfo and re-simulates bit for
+    bit with AB2 (an RK4 flight of the same script differs, so the check is not integrator-blind)."""
+    logs = {}
+    for integrator in ("ab2", "rk4"):
+        (tmp_path / integrator).mkdir()
+        logs[integrator] = _recorded_run(
+            tmp_path / integrator, endpoint, "fly", "--headless", "--duration", "2",
+            "--integrator", integrator, "--pilot", "3-2-1-1",
+        )  # fmt: skip
+    infos = [decode(d, RunInfo) for t, _l, _p, d in read_messages(logs["ab2"]) if t.endswith("/run")]
+    assert [info.integrator for info in infos] == ["ab2"]
+    result = resimulate(logs["ab2"])
+    assert result.compared == 1000 and result.all_identical, (result.first_mismatch_seq, result.differences)
+    last = {
+        name: [decode(d, State) for t, _l, _p, d in read_messages(log) if t.endswith("/state")][-1]
+        for name, log in logs.items()
+    }
+    assert last["ab2"].position_ned_m != last["rk4"].position_ned_m
