@@ -52,13 +52,11 @@ ACTION_KEYS = {
 ``delay_s``."""
 TABLES = ("input", *ACTION_KEYS)
 
-PILOT_MODELS = ("crossover", "precision", "structural", "multimodal")
-"""Pilot models that fly in the loop (``multimodal``: pilot_models.multimodal, which also feels the run's
-motion platform). Not the OCM: it builds its Kalman filter and LQR on the element's
-state model, and the airframe's linearisation has unobservable and uncontrollable states (position,
-heading) that need a minimal realisation first."""
+PILOT_MODELS = ("crossover", "precision", "structural", "ocm", "multimodal")
+"""Pilot models that fly in the loop (``ocm``: the optimal-control model, pilot_models.ocm;
+``multimodal``: pilot_models.multimodal, which also feels the run's motion platform)."""
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold")
-PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level"}
+PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise"}
 
 
 class PilotScriptError(ValueError):
@@ -74,6 +72,8 @@ class PilotTask:
     deviation of the pilot's remnant in displayed-error units (rad, or rad of the inner pitch loop).
     ``wings_level``: the pilot also holds the trim bank angle with a second loop of the same model on
     φ → stick_roll (for the pitch and altitude tasks, so that turbulence does not roll the aircraft away).
+    ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
+    ``remnant``, the other models no ``noise``.
     """
 
     model: str
@@ -82,6 +82,7 @@ class PilotTask:
     at_s: float = 0.0
     remnant: float = 0.0
     wings_level: bool = False
+    noise: bool = False
 
 
 @dataclass(frozen=True)
@@ -296,7 +297,12 @@ def _pilot_task(reader: _Reader) -> PilotTask:
         raise reader.fail("wings_level", f"must be true or false, not {wings_level!r}")
     if wings_level and task == "bank-hold":
         raise reader.fail("wings_level", "the bank-hold task already flies the roll axis")
-    return PilotTask(model, task, target, at_s, remnant, wings_level)
+    noise = reader.flag("noise", False)
+    if model == "ocm" and "remnant" in reader.data:
+        raise reader.fail("remnant", "the OCM's remnant is its own noise: give noise = true instead")
+    if model != "ocm" and "noise" in reader.data:
+        raise reader.fail("noise", f"only the OCM takes noise; the {model} model takes remnant")
+    return PilotTask(model, task, target, at_s, remnant, wings_level, noise)
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

@@ -14,7 +14,10 @@ The pilot model's parameters follow its own adjustment rules (``pilot_models.syn
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
 run's trim. ``simulator/linearise.py`` did not exist when this was written, so the element comes from
 :func:`attitude_element`: the Jacobian of one RK4 step of the airframe at trim (central differences),
-turned back into a continuous system exactly (matrix logarithm of the zero-order-hold pair).
+turned back into a continuous system exactly (matrix logarithm of the zero-order-hold pair). The OCM
+(``pilot_models.ocm``) builds its internal model on that element's minimal realisation (the position,
+heading and the other axis, which the angle does not see or the stick does not move, drop out: 19 states
+to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
 
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, bank- and pitch-hold) also feels the motion
 platform: the angular rate the run's cueing stage last gave about the task's axis
@@ -33,9 +36,10 @@ from collections.abc import Callable
 import numpy as np
 from scipy import linalg
 
-from pilot_models import elements, synthetic
+from pilot_models import elements, ocm, synthetic
 from pilot_models.elements import ControlledElement
 from pilot_models.multimodal import MotionResponse, MultimodalPilot, canals, multimodal_model, no_motion
+from pilot_models.tracking import Pilot
 from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
 from simulator.aircraft import AircraftModel
@@ -55,6 +59,18 @@ of the pilot models (which, like the references, describe the pilot around cross
 
 OUTER_LOOP_SEPARATION = 8.0
 """Inner (attitude) crossover over outer (altitude) crossover frequency."""
+
+OCM_SAMPLE_S = 0.01
+"""Time step (s) the OCM is designed for and samples the display at in the loop, holding its control for
+round(OCM_SAMPLE_S/dt) ticks (exactly the discrete loop it is designed on). Its design solves a Lyapunov
+equation over its delay line: at the loop's 500 Hz that is 5× the states and ≈ 10× the time (9 s on
+K/s² against 0.8 s at 100 Hz)."""
+
+OCM_DISTURBANCE_STD = 0.03
+"""Standard deviation (normalised stick) of the disturbance the OCM has learnt, at the stick: the size of
+its noise (π·ρ·σ² of the closed-loop variances it gives) and nothing else (the design does not depend on
+it). 0.03, the sum-of-sines the in-the-loop identification flies; the KBL default of 1 (a full stick
+deflection) made the noise on the Navion swing the pitch by 6.7° rms in moderate turbulence."""
 
 ATTITUDE_AXES = {
     "pitch-hold": ("stick_pitch", 1),
@@ -112,8 +128,14 @@ def attitude_element(
     return elements.from_lti((log[:n, :n], log[:n, n : n + 1], c[None, :], np.zeros((1, 1))), dt_s, axis)
 
 
-def pilot_model(name: str, element: ControlledElement, remnant: float) -> synthetic.LinearPilot:
-    """The pilot model ``name`` adjusted to ``element`` by its own rules."""
+def pilot_model(name: str, element: ControlledElement, remnant: float, noise: bool = False) -> Pilot:
+    """The pilot model ``name`` adjusted to ``element`` by its own rules; ``remnant`` (displayed-error
+    units) for the linear and structural models, ``noise`` (its own remnant on) for the OCM, which is
+    designed at ``OCM_SAMPLE_S`` (a whole number of the element's time steps)."""
+    if name == "ocm":
+        ticks = max(1, round(OCM_SAMPLE_S / element.dt_s))
+        sampled = elements.from_lti(element.continuous, ticks * element.dt_s, element.name)
+        return ocm.optimal_control_model(sampled, disturbance_std=OCM_DISTURBANCE_STD, noise=noise)
     makers = {
         "crossover": synthetic.crossover_model,
         "precision": synthetic.precision_model,
@@ -137,7 +159,7 @@ class SyntheticPilot:
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.model = multimodal_model(self.element, felt, task.remnant, canal)
         else:
-            self.model = pilot_model(task.model, self.element, task.remnant)
+            self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
         self.trim_angle_rad = quat_to_euler(tuple(trim.state[6:10]))[self.angle]
         self.trim_altitude_m = -trim.state[2]
         omega_inner = synthetic.CROSSOVER_RULES[self.element.integrators][0]
