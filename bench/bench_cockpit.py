@@ -19,6 +19,7 @@ whether the open page still updates, side by side.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shutil
@@ -47,6 +48,17 @@ CHROMIUM_ARGS = [
 ]
 
 
+STAGES = (
+    "key press -> page has handled it",
+    "handled -> page sends the moved stick",
+    "page send -> PilotInput on the bus",
+    "PilotInput on the bus -> State with it",
+)
+"""The latency's stages: Playwright's key press returns once the page's main thread handled the event;
+the page stamps its send time (its clock, epoch) into the frame, which the PilotInput carries; the
+other marks are the wall time here. Page and bench share the machine's clock."""
+
+
 def free_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
@@ -54,20 +66,66 @@ def free_port() -> int:
 
 
 class ElevatorWatch:
-    """Notes the wall time of every State whose elevator differs from the previous one."""
+    """Notes the wall time (epoch s) of the first State whose elevator differs from the previous one,
+    and of the first PilotInput whose pitch stick did, with the page's send time that it carries."""
 
     def __init__(self, session, run: str) -> None:
         self.changed = threading.Event()
         self.changed_at = 0.0
+        self.pilot_sent_at = self.pilot_arrived_at = float("nan")
         self._last: float | None = None
-        self._subscriber = session.declare_subscriber(bus.key(run, "state"), self._on_state)
+        self._last_stick: float | None = None
+        self._subscribers = [
+            session.declare_subscriber(bus.key(run, "state"), self._on_state),
+            session.declare_subscriber(bus.key(run, "pilot"), self._on_pilot),
+        ]
+
+    def clear(self) -> None:
+        self.changed.clear()
+        self.pilot_sent_at = self.pilot_arrived_at = float("nan")
 
     def _on_state(self, sample) -> None:
         elevator = messages.decode(sample.payload.to_bytes(), State).controls.elevator_rad
         if self._last is not None and elevator != self._last and not self.changed.is_set():
-            self.changed_at = time.perf_counter()
+            self.changed_at = time.time()
             self.changed.set()
         self._last = elevator
+
+    def _on_pilot(self, sample) -> None:
+        pilot = messages.decode(sample.payload.to_bytes(), messages.PilotInput)
+        moved = self._last_stick is not None and pilot.stick_pitch != self._last_stick
+        if moved and self.pilot_sent_at != self.pilot_sent_at:  # the first since clear()
+            self.pilot_sent_at, self.pilot_arrived_at = pilot.t_ns / 1e9, time.time()
+        self._last_stick = pilot.stick_pitch
+
+
+class ServerProbe:
+    """The cockpit server alone: raw frames sent from here over its WebSocket, stamped with this clock,
+    and the wall time each comes back as a PilotInput on the bus (WebSocket, mapping, Zenoh)."""
+
+    SOURCE = "bench-probe"
+
+    def __init__(self, session, run: str) -> None:
+        self.arrived: dict[int, float] = {}
+        self._subscriber = session.declare_subscriber(bus.key(run, "pilot"), self._on_pilot)
+
+    def _on_pilot(self, sample) -> None:
+        pilot = messages.decode(sample.payload.to_bytes(), messages.PilotInput)
+        if pilot.source == self.SOURCE:
+            self.arrived[pilot.t_ns] = time.time()
+
+    def run(self, cockpit_port: int, frames: int, period_s: float = 0.1) -> list[float]:
+        """Send ``frames`` raw frames, one per ``period_s``; their latencies, ms (lost ones left out)."""
+        sent = []
+        with connect(f"ws://127.0.0.1:{cockpit_port}/ws") as socket_:
+            for seq in range(frames):
+                t_ns = time.time_ns()
+                raw = {"t_ns": t_ns, "seq": seq, "pitch": 0.5 * (-1) ** seq, "source": self.SOURCE}
+                socket_.send(json.dumps({"raw": raw}))
+                sent.append(t_ns)
+                time.sleep(period_s)
+            time.sleep(1.0)
+        return [(self.arrived[t] - t / 1e9) * 1e3 for t in sent if t in self.arrived]
 
 
 class LoopWatch:
@@ -158,8 +216,10 @@ def main() -> None:
     session = bus.open_session(endpoint)
     watch = ElevatorWatch(session, run)
     loops = LoopWatch(session, run)
+    probe = ServerProbe(session, run)
     viewer = viewer_pid(fly.pid)
     latencies = []
+    stages: dict[str, list[float]] = {name: [] for name in STAGES}
     try:
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
@@ -169,15 +229,20 @@ def main() -> None:
             time.sleep(3.0)
             for key_action in ["down", "up"] * args.presses:
                 time.sleep(1.0)  # the key axis reaches full travel in 0.67 s, centre in 0.33 s
-                watch.changed.clear()
-                pressed = time.perf_counter()
+                watch.clear()
+                pressed = time.time()
                 getattr(page.keyboard, key_action)("ArrowDown")
+                dispatched = time.time()
                 if watch.changed.wait(5.0):
                     latencies.append((watch.changed_at - pressed) * 1e3)
+                    marks = (pressed, dispatched, watch.pilot_sent_at, watch.pilot_arrived_at)
+                    for name, start, end in zip(STAGES, marks, (*marks[1:], watch.changed_at), strict=True):
+                        stages[name].append((end - start) * 1e3)
             rates = {name: page.inner_text(f"#{name}") for name in ("input_rate_hz", "page_hz")}
             page.keyboard.up("ArrowDown")
-            normal = measure(page, viewer, loops, args.window)
             cockpit_port = int(url.rsplit(":", 1)[1].strip("/"))
+            server_only = sorted(probe.run(cockpit_port, args.presses * 2))
+            normal = measure(page, viewer, loops, args.window)
             stalled = [
                 connect(f"ws://127.0.0.1:{cockpit_port}/ws", sock=stalled_socket("127.0.0.1", cockpit_port)),
                 connect(f"ws://127.0.0.1:{port}", sock=stalled_socket("127.0.0.1", port),
@@ -196,6 +261,17 @@ def main() -> None:
     print(f"input-to-sim latency, view {args.view}, {len(latencies)} key events: "
           f"median {statistics.median(latencies):.1f} ms, p95 {p95:.1f} ms, "
           f"max {latencies[-1]:.1f} ms")  # fmt: skip
+    for name, values in stages.items():
+        values = sorted(v for v in values if v == v)
+        if values:
+            p95 = values[int(0.95 * (len(values) - 1))]
+            print(f"  {name:40s} median {statistics.median(values):7.1f} ms, "
+                  f"p95 {p95:7.1f} ms, max {values[-1]:7.1f} ms")  # fmt: skip
+    if server_only:
+        p95 = server_only[int(0.95 * (len(server_only) - 1))]
+        name = "cockpit server alone (bench WebSocket)"
+        print(f"  {name:40s} median {statistics.median(server_only):7.1f} ms, "
+              f"p95 {p95:7.1f} ms, max {server_only[-1]:7.1f} ms  ({len(server_only)} frames)")  # fmt: skip
     numbers = {name: re.search(r"\d+", text).group() for name, text in rates.items()}
     print(f"page input rate {numbers['input_rate_hz']} Hz (sent), display {numbers['page_hz']} Hz")
     print(f"{'over ' + format(args.window, 'g') + ' s, sim at 500 Hz, one page open':44s} {'as is':>10s} "

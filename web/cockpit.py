@@ -5,6 +5,13 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
 
 * ``GET /`` serves ``web/assets/cockpit.html`` (PFD drawn on a canvas, readouts, the 3D view in a frame,
   keyboard and Gamepad-API input); ``GET /config.json`` tells the page its run and the 3D view's URL.
+  Every response says ``Origin-Agent-Cluster: ?1``: the page then keeps to its own origin's renderer
+  process, so the 3D view's frame (viser, same host, another port: the same *site*, which Chromium would
+  otherwise put in the page's process) runs in a process of its own. Rendered in software, the view's
+  long frames used to hold up the page's main thread, its key events and its input timer
+  (``bench/bench_cockpit.py``, view on, paired runs at load 6–16 on 2 cores: key press to sim p95
+  670/1541/1833 ms without, 582/455/305 ms with; the page's input rate 46/29/32 Hz without, 48–49 Hz
+  with).
 * ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
@@ -401,7 +408,13 @@ class CockpitServer:
 
 
 def _response(status: HTTPStatus, content_type: str, body: bytes) -> Response:
+    # Origin-Agent-Cluster: the 3D view's frame gets a renderer process of its own (module docstring).
     headers = Headers(
-        {"Content-Type": content_type, "Content-Length": str(len(body)), "Cache-Control": "no-store"}
+        {
+            "Content-Type": content_type,
+            "Content-Length": str(len(body)),
+            "Cache-Control": "no-store",
+            "Origin-Agent-Cluster": "?1",
+        }
     )
     return Response(status.value, status.phrase, headers, body)

@@ -56,8 +56,8 @@ function setStatus(kind, text) {
   status.textContent = text;
 }
 
-// ?view=off leaves the 3D view out (a slow machine without a GPU renders it in software, which
-// starves this page's timers).
+// ?view=off leaves the 3D view out (a slow machine without a GPU renders it in software, which takes
+// CPU from this page; the frame runs in a renderer process of its own, see web/cockpit.py).
 const showView = new URLSearchParams(location.search).get("view") !== "off";
 fetch("/config.json").then((r) => r.json()).then((config) => {
   if (showView) el("view").src = config.view_url;
