@@ -5,8 +5,11 @@ Debian chromium). It starts ``flightloop fly`` (sim at 500 Hz + viewer + cockpit
 page, and presses the pull key ``--presses`` times. Latency is from the key press (Playwright's
 ``keyboard.down``) to the first State on the bus whose elevator has moved: it includes the page's
 50 Hz send period, the WebSocket, the cockpit server (which maps the raw axes: dead zone, expo,
-trim), Zenoh, one sim tick and the State's way back over Zenoh. Also printed: the page's own input
-and display rates as it reports them. With ``--view on`` the 3D view renders in the same page; this
+trim), Zenoh, one sim tick and the State's way back over Zenoh. It is split into stages (``STAGES``):
+the page handling the key event, the page sending a frame whose mapped stick moved (the key's ramp
+through the dead zone and the 50 Hz period), the cockpit server and Zenoh, the sim; and the cockpit
+server alone is probed with raw frames sent from here over its WebSocket. Also printed: the page's own
+input and display rates as it reports them. With ``--view on`` the 3D view renders in the same page; this
 machine has no GPU, so Chromium renders it in software.
 
 Then, over ``--window`` s each, with the page still open: the viewer process's CPU (from
