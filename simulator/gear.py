@@ -45,9 +45,9 @@ from simulator.rigid_body import State, Vec3
 
 V_STRIBECK_MPS = 0.1
 """Slip speed (m/s) over which the friction falls from the static to the kinetic value (the Stribeck
-curve as a rational function: half-way at this speed). Only below it does the friction exceed the
-kinetic value, so the braked-stop distance does not depend on it; 0.1 m/s keeps the fall smooth for
-the integrator at the loop rates and is within the creep speeds at which tyres are seen to let go."""
+curve as a rational function: half-way at this speed). ASSUMED: only below it does the friction
+exceed the kinetic value by much (1 % of the difference at 1 m/s), so the braked-stop distance
+hardly depends on it, and 0.1 m/s keeps the fall smooth for the integrator at the loop rates."""
 
 TYRE_DAMPING_TIME_S = 0.1
 """Default tyre damping over stiffness c_t/k_t, s. With the default stiffness (the strut's) the

@@ -146,8 +146,9 @@ class Coordinates:
 
     The tyre deflections (:mod:`simulator.gear`, the state's last values) are held at the trim's: in
     the air no wheel touches, so the rigid body does not depend on them (they only relax, a decoupled
-    10 1/s root that would crowd the modes and an explicit integrator's stability limit); a linear
-    model on the ground is then that of the aircraft on its struts, tyres locked at the trim's load."""
+    10 1/s root that would crowd the modes and an explicit integrator's stability limit). On the
+    ground a linear model then has the tyres' damping but not their springs (the deflections frozen):
+    for the aircraft's motions on its tyres take the Jacobian of the full rates instead."""
 
     def __init__(self, model: AircraftModel, trim: TrimResult, axes: str) -> None:
         if axes not in ("body", "stability"):

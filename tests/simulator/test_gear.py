@@ -14,21 +14,33 @@ from functools import cache
 
 import pytest
 import zenoh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from simulator import airframe, bus, messages
 from simulator.aircraft import FixedWingModel, load_aircraft
 from simulator.atmosphere import isa
 from simulator.gear import (
     V_STRIBECK_MPS,
+    LandingGear,
     crash_reason,
     gear_forces,
+    gear_reactions,
     leg_loads_n,
     point_height_m,
     rest_deflections,
     tyre_states,
 )
 from simulator.messages import Controls
-from simulator.rigid_body import G0_MPS2, State, euler_to_quat, quat_to_euler, rk4_step, rotate_ned_to_body
+from simulator.rigid_body import (
+    G0_MPS2,
+    State,
+    euler_to_quat,
+    quat_to_euler,
+    rk4_step,
+    rotate_body_to_ned,
+    rotate_ned_to_body,
+)
 from simulator.sim_node import SimConfig, SimNode
 
 DT_S = 0.002
@@ -157,8 +169,9 @@ def test_brakes_stop_the_c172_as_friction_predicts() -> None:
     """From 15 m/s on the runway, idle, full brakes: it stops within 10 % of the distance friction
     predicts, v²/(2 a) with a = g (μ_brake N_main + μ_roll N_nose)/W and the main wheels' load
     N_main = W l_nose/(l_nose + l_main + μ_brake h) (braking below the CG, h above the ground, moves
-    load to the nose wheel); the rest is aerodynamic lift and drag. Without brakes it rolls more
-    than five times as far."""
+    load to the nose wheel); the rest is aerodynamic lift and drag (measured 42.0 m). Without brakes it
+    is further along when the braked one stops, and 20 s later more than five times as far and still
+    rolling."""
     model = load_aircraft("c172")
     legs = model.gear.legs
     x0 = _rolling("c172", 15.0)
@@ -171,10 +184,9 @@ def test_brakes_stop_the_c172_as_friction_predicts() -> None:
     expected = v0 * v0 / (2.0 * decel)
     braked, t_braked = _stopping_distance_m(model, _rolling("c172", v0), 1.0, 20.0)
     assert braked == pytest.approx(expected, rel=0.1)
-    rolled = _fly(model, _rolling("c172", v0), IDLE, t_braked)[-1][0]
-    free, _ = _stopping_distance_m(model, _rolling("c172", v0), 0.0, 120.0)
-    assert free > 5.0 * braked
-    assert rolled > braked
+    free = _fly(model, _rolling("c172", v0), IDLE, 20.0)
+    assert free[round(t_braked / DT_S)][0] > braked
+    assert free[-1][0] > 5.0 * braked and free[-1][3] > 0.1  # and still rolling
 
 
 def test_pedals_steer_the_nose_wheel() -> None:
@@ -273,7 +285,7 @@ def test_wheel_brakes_from_the_pilot_hold_the_c172_against_power() -> None:
     sim's own Flight (controls_from_pilot, Flight.advance), full brakes hold it still: after 5 s for
     the tyres to take the thrust every velocity is below 1e-4 m/s and over the next 30 s it moves
     less than 1 mm (measured 4e-8 m/s and 2e-8 m; the old slip-ramp tyres crept at 2 cm/s). With the
-    brakes off it rolls away, more than 5 m in the first 5 s (measured 10.9 m)."""
+    brakes off it rolls away, more than 5 m in the first 5 s (measured 10.8 m)."""
     from simulator.flight import Flight
     from simulator.scenario import load_scenario
     from simulator.sim_node import controls_from_pilot
@@ -362,3 +374,35 @@ def test_tyre_deflections_relax_in_the_air() -> None:
     for leg, z in zip(gear.legs, tyre_states(gear, x1), strict=True):
         decayed = 0.01 * math.exp(-leg.tyre_stiffness_npm / leg.tyre_damping_nspm)
         assert z == pytest.approx((decayed, decayed), rel=1e-6)
+
+
+_SMALL = st.floats(-0.2, 0.2)
+C172_GEAR = load_aircraft("c172").gear
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    d=st.floats(-1.6, -1.0),
+    attitude=st.tuples(_SMALL, _SMALL, st.floats(-math.pi, math.pi)),
+    velocity=st.tuples(st.floats(-8.0, 8.0), st.floats(-3.0, 3.0), st.floats(-2.0, 2.0)),
+    rates=st.tuples(_SMALL, _SMALL, _SMALL),
+    deflection=st.tuples(st.floats(-0.1, 0.1), st.floats(-0.1, 0.1)),
+    steer=st.floats(-1.0, 1.0),
+    brake=st.floats(0.0, 1.0),
+)
+def test_a_tyre_never_pulls_harder_than_its_friction_allows(
+    d: float, attitude: tuple, velocity: tuple, rates: tuple, deflection: tuple, steer: float, brake: float
+) -> None:
+    """Any C172 leg, anywhere near the runway, at any deflection, slip, steering and braking: the
+    forces and deflection rates are finite, and the horizontal (friction) force is within the
+    static limit s N sqrt(μ_x² + μ_y²) (1e-9 relative), N the leg's vertical force: the tyre holds
+    by its deflection but never beyond what friction gives, whatever the deflection is."""
+    for leg in C172_GEAR.legs:
+        x = (0.0, 0.0, d, *velocity, *euler_to_quat(*attitude), *rates, *deflection)
+        out = gear_reactions(LandingGear(legs=(leg,)), x, steer, brake)
+        assert all(math.isfinite(v) for v in out)
+        f_n, f_e, f_d = rotate_body_to_ned(x[6:10], out[:3])
+        mu_x = leg.rolling_friction_nd + brake * (leg.braking_friction_nd - leg.rolling_friction_nd)
+        limit = leg.static_friction_factor_nd * -f_d * math.hypot(mu_x, leg.side_friction_nd)
+        assert f_d <= 0.0
+        assert math.hypot(f_n, f_e) <= limit * (1.0 + 1e-9) + 1e-9

@@ -269,8 +269,7 @@ def test_ground_trim_rests_on_the_gear() -> None:
         math.cos(result.theta_rad) * math.cos(result.phi_rad), rel=1e-6
     )
     assert abs(result.phi_rad) < 1e-9  # a symmetric gear
-    # At the sim's default 500 Hz. (At 100 Hz the wheels' friction ramp, full at 5 cm/s of slip, is
-    # too stiff for explicit RK4: the loaded C172 then creeps sideways at 7 mm/s.)
+    # At the sim's default 500 Hz (low rates: test_gear.test_rests_at_low_loop_rates).
     for _ in range(2500):
         x = step(model, x, result.controls, 0.002)
     assert max(abs(a - b) for a, b in zip(x[:3], result.state[:3], strict=True)) < 1e-6
