@@ -7,10 +7,12 @@ are the C172's (JSBSim c172p contacts) and the Navion's (assumed, scaled from th
 from __future__ import annotations
 
 import math
+import re
 import threading
 import time
 import uuid
 from functools import cache
+from importlib import resources
 
 import pytest
 import zenoh
@@ -18,9 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from simulator import airframe, bus, messages
-from simulator.aircraft import FixedWingModel, load_aircraft
+from simulator.aircraft import FixedWingModel, load_aircraft, parse_aircraft
 from simulator.atmosphere import isa
 from simulator.gear import (
+    TYRE_DAMPING_TIME_S,
     V_STRIBECK_MPS,
     LandingGear,
     crash_reason,
@@ -406,3 +409,17 @@ def test_a_tyre_never_pulls_harder_than_its_friction_allows(
         limit = leg.static_friction_factor_nd * -f_d * math.hypot(mu_x, leg.side_friction_nd)
         assert f_d <= 0.0
         assert math.hypot(f_n, f_e) <= limit * (1.0 + 1e-9) + 1e-9
+
+
+def test_tyre_keys_are_optional_with_documented_defaults() -> None:
+    """A [gear.<leg>] table without the tyre keys gets the defaults: the strut's stiffness,
+    ``TYRE_DAMPING_TIME_S`` times that, static friction equal to the kinetic (factor 1)."""
+    text = resources.files("simulator").joinpath("data", "aircraft", "c172.toml").read_text(encoding="utf-8")
+    bare = re.sub(
+        r"^(tyre_stiffness_npm|tyre_damping_nspm|static_friction_factor_nd) = .*\n", "", text, flags=re.M
+    )
+    assert bare != text
+    for leg in parse_aircraft(bare, source="bare.toml", key="c172").gear.legs:
+        assert leg.tyre_stiffness_npm == leg.stiffness_npm
+        assert leg.tyre_damping_nspm == TYRE_DAMPING_TIME_S * leg.stiffness_npm
+        assert leg.static_friction_factor_nd == 1.0
