@@ -23,9 +23,10 @@ viewer leaves the camera alone). Every camera update sends ``up_direction``, ``p
 control (camera-controls): it renders ``lookAt(target)`` with ``camera.up``, so the up sets the roll
 exactly (the browser restores the eye after re-basing its orbit on the new up), while the eye and the
 look-at point alone fix where it looks. The chase and orbit cameras keep the world's up; so does a
-free camera chosen after the cockpit one. Measured in Chromium (tests/web/test_camera_modes_browser.py):
-a 30° bank draws the horizon tilted 29.7°, a 50.7° turn 51.4°, the horizon's row within 2 px of
-where the pitch puts it.
+free camera chosen after the cockpit one. Measured in Chromium (tests/web/test_camera_modes_browser.py,
+800×480 px, 75° field of view): a static 30° bank draws the horizon tilted 29.7°, a steady 50.7° turn
+51.4°; 10° nose up puts it 303.5 px from the top (305 computed), the climbing turn 271.6 px at the
+centre column (271.2 computed).
 
 The motion platform (:mod:`web.platform_view`) appears beside the aircraft once platform messages
 arrive: ``flightloop/<run>/platform_achieved`` (:class:`~simulator.messages.PlatformAchieved`, what a
