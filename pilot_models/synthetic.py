@@ -183,10 +183,8 @@ def _meet_crossover_law(
     name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray, remnant_std: float
 ) -> LinearPilot:
     """Gain and pure delay so that Yp·Yc = ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
-    omega_c, tau_e = CROSSOVER_RULES[element.integrators]
-    w = np.array([omega_c])
-    h = (continuous_response((list(num), list(den)), w) * element.frequency_response(w))[0]
-    delay = tau_e + (np.angle(h) + np.pi / 2) / omega_c
+    omega_c, _ = CROSSOVER_RULES[element.integrators]
+    h, delay = _crossover_delay(element, num, den)
     if delay < 0:
         raise ValueError(
             f"{name}: element {element.name} leaves no room for a pure delay (τ = {delay:.3f} s)"
@@ -194,6 +192,18 @@ def _meet_crossover_law(
     return LinearPilot(
         name, float(omega_c / (omega_c * abs(h))), float(delay), tuple(num), tuple(den), remnant_std
     )
+
+
+def _crossover_delay(element: ControlledElement, num: np.ndarray, den: np.ndarray) -> tuple[complex, float]:
+    """num/den·Yc at the rule's ωc, and the pure delay (s) that gives it the rule's τe there."""
+    omega_c, tau_e = CROSSOVER_RULES[element.integrators]
+    w = np.array([omega_c])
+    h = (continuous_response((list(num), list(den)), w) * element.frequency_response(w))[0]
+    return h, float(tau_e + (np.angle(h) + np.pi / 2) / omega_c)
+
+
+PRECISION_MIN_DELAY_S = 0.1
+"""Least pure delay τ (s) of the precision model (REFERENCES.md: τ ≈ 0.1–0.2 s)."""
 
 
 def crossover_model(
@@ -212,11 +222,27 @@ def precision_model(
     neuromuscular_omega_rad_s: float = 12.0,
     neuromuscular_zeta: float = 0.25,
 ) -> LinearPilot:
-    """McRuer's precision model Kp e^(−τs)(TL s+1)/((TI s+1)(TN s+1)) × neuromuscular mode."""
-    num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0])
+    """McRuer's precision model Kp e^(−τs)(TL s+1)/((TI s+1)(TN s+1)) × neuromuscular mode.
+
+    Equalisation by the element's class (``_equalisation``); where the element has more lag near
+    crossover than its class (an aircraft's θ/δe with its short period there: the Navion's is K/s-like
+    with −129° at 4 rad/s) the pilot adds the lead McRuer's adjustment rules give for it, (TL s+1) with
+    TL set so the pure delay is ``PRECISION_MIN_DELAY_S`` (the Navion: TL 0.15 s; without it the rule
+    asked for τ = −0.04 s and the model was refused). ValueError if that takes more than 80° of lead."""
+    omega_c = CROSSOVER_RULES[element.integrators][0]
+    num, den = _equalisation(element.integrators, omega_c)
     nm_num, nm_den = _neuromuscular_mode(neuromuscular_omega_rad_s, neuromuscular_zeta)
     num = np.polymul(num, nm_num)
     den = np.polymul(np.polymul(den, [neuromuscular_lag_s, 1.0]), nm_den)
+    _, delay = _crossover_delay(element, num, den)
+    if delay < PRECISION_MIN_DELAY_S:
+        lead = omega_c * (PRECISION_MIN_DELAY_S - delay)
+        if lead > np.radians(80.0):
+            raise ValueError(
+                f"precision model: element {element.name} needs {np.degrees(lead):.0f}° of lead at "
+                f"{omega_c} rad/s for a delay of {PRECISION_MIN_DELAY_S} s"
+            )
+        num = np.polymul(num, [np.tan(lead) / omega_c, 1.0])
     return _meet_crossover_law("precision model", element, num, den, remnant_std)
 
 

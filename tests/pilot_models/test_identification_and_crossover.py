@@ -106,6 +106,22 @@ def test_structural_model_lowers_its_crossover_on_an_aircraft_with_more_lag() ->
     assert np.max(np.abs(run.output)) < 10 * np.std(run.disturbance)
 
 
+def test_precision_model_adds_lead_on_an_aircraft_with_more_lag() -> None:
+    """The Navion's θ/δe is K/s-like but has −124° at the rule's 4 rad/s: with the precision model's lags
+    the rule asked for a negative delay (refused before); the pilot adds lead (TL 0.13 s here) to keep
+    τ = 0.1 s, and the identified loop meets the K/s ranges (measured: 3.98 rad/s, PM 26°, τe 0.29 s)."""
+    element = elements.from_lti(navion.GOOD, DT)
+    pilot = synthetic.precision_model(element, 0.02)
+    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S)
+    assert 0.05 < pilot.num[0] / pilot.num[1] < 0.3  # the lead TL (s)
+    run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=11)
+    figures = identification.crossover(_identify(run).open_loop)
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[1]
+    assert w_lo <= figures.omega_c_rad_s <= w_hi
+    assert t_lo <= figures.tau_e_s <= t_hi
+    assert figures.phase_margin_deg > 10.0
+
+
 def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:
     """The F-16's short-term θ/δe (``flightloop hq f16 --json``, rounded): K/s below its short period
     (2.5 rad/s, ζ 0.45), K/s² in the crossover band; the K/s² lead then leaves |Yp·Yc| above 1 again at

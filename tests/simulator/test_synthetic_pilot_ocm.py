@@ -1,6 +1,6 @@
 """The optimal-control pilot (``model = "ocm"``) in the loop: it flies the sim node (in this process, on a
 real bus session) and holds pitch, bank and altitude on the Navion and the F-16, in calm air and in
-moderate turbulence with its own noise on.
+moderate turbulence with its own noise on. Also the precision model on the Navion, which was refused.
 
 Bounds as for the crossover model (test_synthetic_pilot): ±1 deg is the "holds" band of attitude tasks
 (±1.5 deg on the F-16 in calm air, ±3 m for altitude), the same RMS and mean-error bounds in turbulence.
@@ -73,6 +73,18 @@ def test_ocm_holds_bank_and_altitude_on_the_navion(tmp_path: Path, session: zeno
     settling, mean, _ = figures(t, h - (h[0] + 30.0), 3.0)
     print(f"navion OCM altitude +30 m: settling {settling:.2f} s, mean {mean:+.2f} m")
     assert settling < 15.0 and abs(mean) < 3.0
+
+
+def test_precision_model_holds_pitch_on_the_navion(tmp_path: Path, session: zenoh.Session) -> None:
+    """Refused before (its rule asked for a negative delay on the Navion's θ/stick); with the lead it adds
+    (``synthetic.precision_model``) it holds the 5 deg step: measured settling 2.36 s, mean −0.32 deg."""
+    script = _script("pitch-hold", "target_deg = 5.0").replace('"ocm"', '"precision"')
+    states = fly_script(tmp_path, session, "navion", script)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    theta = np.degrees([s.euler_rad[1] for s in states])
+    settling, mean, _ = figures(t, theta - (theta[0] + 5.0), 1.0)
+    print(f"navion precision calm: settling {settling:.2f} s, mean {mean:+.3f} deg")
+    assert settling < 4.0 and abs(mean) < 0.5
 
 
 def test_ocm_noise_is_seeded(tmp_path: Path, session: zenoh.Session) -> None:
