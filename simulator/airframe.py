@@ -63,9 +63,13 @@ from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
 from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import (
+    RIGID_BODY_LOCALS,
+    RIGID_BODY_RATES_EXPRESSIONS,
+    RIGID_BODY_RATES_SOURCE,
+    TRANSLATIONAL_ACCELERATION_SOURCE,
     State,
     Vec3,
-    assemble_derivatives,
+    compile_function,
     quat_to_euler,
     rk4_step,
     rotate_body_to_ned,
@@ -291,25 +295,32 @@ def _forces_in_air(
     return _forces(P, x if air is None else air_relative_state(x, air), de, da, dr, thr)
 
 
-def _derivatives(
-    P: tuple,
-    x: State,
-    de: float,
-    da: float,
-    dr: float,
-    thr: float,
-    air: AirMotion | None = None,
-    brake: float = 0.0,
-) -> State:
-    xa = x if air is None else air_relative_state(x, air)
-    out = _forces(P, xa, de, da, dr, thr)
-    inv_m, gear, props = P[0], P[-3], P[-1]
-    g = with_gear_forces(gear, x, out[:6], dr * P[-2], brake)
-    fx, fy, fz, mx, my, mz = g[:6]
-    vt, qbar = out[8], out[9]
-    du, dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
-    my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)
-    return assemble_derivatives(props, x, du, dv, dw, mx, my, mz) + g[6:]
+_derivatives: Callable[..., State] = compile_function(
+    "_derivatives",
+    [
+        "def _derivatives(P, x, de, da, dr, thr, air=None, brake=0.0):",
+        "    xa = x if air is None else air_relative_state(x, air)",
+        "    out = _forces(P, xa, de, da, dr, thr)",
+        "    g = with_gear_forces(P[-3], x, out[:6], dr * P[-2], brake)",
+        "    fx, fy, fz, mx, my, mz = g[:6]",
+        "    inv_mass, inertia = P[0], P[-1].flat",
+        f"    {RIGID_BODY_LOCALS} = x[3:13]",
+        *(f"    {line}" for line in TRANSLATIONAL_ACCELERATION_SOURCE),
+        "    my += _alpha_dot_moment(P, xa, du, dw, out[8], out[9])",
+        *(f"    {line}" for line in RIGID_BODY_RATES_SOURCE),
+        f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *g[6:])",
+    ],
+    {
+        "air_relative_state": air_relative_state,
+        "_forces": _forces,
+        "with_gear_forces": with_gear_forces,
+        "_alpha_dot_moment": _alpha_dot_moment,
+    },
+)
+"""The derivative model's state rates ``_derivatives(P, x, δe, δa, δr, throttle, air=None, brake=0.0)``
+(``P`` from ``_params``): the forces of the air-relative state, the gear's, then the rigid body's
+equations (compiled in from :mod:`simulator.rigid_body`'s source), the Cmα̇ moment from the
+translational accelerations, and the tyres' rates last."""
 
 
 class Dynamics(NamedTuple):

@@ -199,17 +199,91 @@ class MassProperties:
         object.__setattr__(self, "flat", sum(m, ()) + sum(self.inertia_inverse, ()))
 
 
-def translational_acceleration(inv_mass: float, x: State, fx: float, fy: float, fz: float) -> Vec3:
-    """Body-axis velocity rates (u̇, v̇, ẇ), m/s², for body force (fx, fy, fz) N excluding gravity.
+RIGID_BODY_LOCALS: Final = "u, v, w, qw, qx, qy, qz, p, q, r"
+"""The state's velocity, quaternion and rates as the locals the equations' source lines use."""
 
-    ``v̇ = F/m + R(q)ᵀ g − ω × v``; ``inv_mass`` is 1/m (1/kg).
-    """
-    u, v, w, qw, qx, qy, qz, p, q, r = x[3:13]
-    return (
-        fx * inv_mass + G0_MPS2 * 2.0 * (qx * qz - qw * qy) - (q * w - r * v),
-        fy * inv_mass + G0_MPS2 * 2.0 * (qy * qz + qw * qx) - (r * u - p * w),
-        fz * inv_mass + G0_MPS2 * (1.0 - 2.0 * (qx * qx + qy * qy)) - (p * v - q * u),
-    )
+TRANSLATIONAL_ACCELERATION_SOURCE: Final = (
+    "du = fx * inv_mass + G0_MPS2 * 2.0 * (qx * qz - qw * qy) - (q * w - r * v)",
+    "dv = fy * inv_mass + G0_MPS2 * 2.0 * (qy * qz + qw * qx) - (r * u - p * w)",
+    "dw = fz * inv_mass + G0_MPS2 * (1.0 - 2.0 * (qx * qx + qy * qy)) - (p * v - q * u)",
+)
+"""The body-axis velocity rates ``v̇ = F/m + R(q)ᵀ g − ω × v`` (m/s²) as source lines: ``du, dv, dw``
+from the locals ``inv_mass`` (1/kg), ``fx, fy, fz`` (N, body, excluding gravity) and
+:data:`RIGID_BODY_LOCALS`, with ``G0_MPS2`` bound. The single copy of these equations: the functions
+below and the aircraft's generated rates (:mod:`simulator.airframe`, :mod:`simulator.daveml.aircraft`)
+are compiled from it."""
+
+RIGID_BODY_RATES_SOURCE: Final = (
+    "i00, i01, i02, i10, i11, i12, i20, i21, i22, j00, j01, j02, j10, j11, j12, j20, j21, j22 = inertia",
+    "hx = i00 * p + i01 * q + i02 * r",
+    "hy = i10 * p + i11 * q + i12 * r",
+    "hz = i20 * p + i21 * q + i22 * r",
+    "tx = mx - (q * hz - r * hy)",
+    "ty = my - (r * hx - p * hz)",
+    "tz = mz - (p * hy - q * hx)",
+)
+"""Source lines before :data:`RIGID_BODY_RATES_EXPRESSIONS`: the torque ``M − ω × I ω`` (tx, ty, tz)
+from the locals ``inertia`` (:attr:`MassProperties.flat`), ``mx, my, mz`` (N·m, body, about the CG)
+and :data:`RIGID_BODY_LOCALS`."""
+
+RIGID_BODY_RATES_EXPRESSIONS: Final = (
+    "(1.0 - 2.0 * (qy * qy + qz * qz)) * u + 2.0 * (qx * qy - qw * qz) * v + 2.0 * (qx * qz + qw * qy) * w",
+    "2.0 * (qx * qy + qw * qz) * u + (1.0 - 2.0 * (qx * qx + qz * qz)) * v + 2.0 * (qy * qz - qw * qx) * w",
+    "2.0 * (qx * qz - qw * qy) * u + 2.0 * (qy * qz + qw * qx) * v + (1.0 - 2.0 * (qx * qx + qy * qy)) * w",
+    "du",
+    "dv",
+    "dw",
+    "0.5 * (-qx * p - qy * q - qz * r)",
+    "0.5 * (qw * p + qy * r - qz * q)",
+    "0.5 * (qw * q + qz * p - qx * r)",
+    "0.5 * (qw * r + qx * q - qy * p)",
+    "j00 * tx + j01 * ty + j02 * tz",
+    "j10 * tx + j11 * ty + j12 * tz",
+    "j20 * tx + j21 * ty + j22 * tz",
+)
+"""The 13 state rates as source expressions (after :data:`RIGID_BODY_RATES_SOURCE`, with ``du, dv, dw``
+bound): the position rates ``R(q) v``, the velocity rates, the quaternion rates ``½ q ⊗ (0, ω)`` and
+the angular accelerations ``I⁻¹ (M − ω × I ω)``."""
+
+
+def compile_function(name: str, source_lines: list[str], namespace: dict[str, object]) -> Callable:
+    """The function ``name`` defined by ``source_lines`` (its ``def`` line and body), compiled with the
+    globals ``namespace`` (plus ``math`` and ``G0_MPS2``): the hot path's generated straight-line code."""
+    scope: dict[str, object] = {"math": math, "G0_MPS2": G0_MPS2, **namespace}
+    exec(compile("\n".join(source_lines), f"<generated {name}>", "exec"), scope)
+    return scope[name]  # type: ignore[return-value]
+
+
+def _indented(lines: tuple[str, ...]) -> list[str]:
+    return [f"    {line}" for line in lines]
+
+
+translational_acceleration: Callable[[float, State, float, float, float], Vec3] = compile_function(
+    "translational_acceleration",
+    [
+        "def translational_acceleration(inv_mass, x, fx, fy, fz):",
+        f"    {RIGID_BODY_LOCALS} = x[3:13]",
+        *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+        "    return du, dv, dw",
+    ],
+    {},
+)
+translational_acceleration.__doc__ = """translational_acceleration(inv_mass, x, fx, fy, fz)
+
+Body-axis velocity rates (u̇, v̇, ẇ), m/s², for body force (fx, fy, fz) N excluding gravity at state
+``x``: ``v̇ = F/m + R(q)ᵀ g − ω × v`` (:data:`TRANSLATIONAL_ACCELERATION_SOURCE`); ``inv_mass`` is
+1/m (1/kg)."""
+
+_assemble_derivatives = compile_function(
+    "assemble_derivatives",
+    [
+        "def assemble_derivatives(inertia, x, du, dv, dw, mx, my, mz):",
+        f"    {RIGID_BODY_LOCALS} = x[3:13]",
+        *_indented(RIGID_BODY_RATES_SOURCE),
+        f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)})",
+    ],
+    {},
+)
 
 
 def assemble_derivatives(
@@ -225,31 +299,9 @@ def assemble_derivatives(
     """The 13 state rates from the velocity rates (m/s²) and the body moment (mx, my, mz), N·m.
 
     Adds the position rates ``R(q) v``, the quaternion rates ``½ q ⊗ (0, ω)`` and the angular
-    accelerations ``I⁻¹ (M − ω × I ω)``.
+    accelerations ``I⁻¹ (M − ω × I ω)`` (:data:`RIGID_BODY_RATES_EXPRESSIONS`).
     """
-    u, v, w, qw, qx, qy, qz, p, q, r = x[3:13]
-    i00, i01, i02, i10, i11, i12, i20, i21, i22, j00, j01, j02, j10, j11, j12, j20, j21, j22 = props.flat
-    hx = i00 * p + i01 * q + i02 * r
-    hy = i10 * p + i11 * q + i12 * r
-    hz = i20 * p + i21 * q + i22 * r
-    tx = mx - (q * hz - r * hy)
-    ty = my - (r * hx - p * hz)
-    tz = mz - (p * hy - q * hx)
-    return (
-        (1.0 - 2.0 * (qy * qy + qz * qz)) * u + 2.0 * (qx * qy - qw * qz) * v + 2.0 * (qx * qz + qw * qy) * w,
-        2.0 * (qx * qy + qw * qz) * u + (1.0 - 2.0 * (qx * qx + qz * qz)) * v + 2.0 * (qy * qz - qw * qx) * w,
-        2.0 * (qx * qz - qw * qy) * u + 2.0 * (qy * qz + qw * qx) * v + (1.0 - 2.0 * (qx * qx + qy * qy)) * w,
-        du,
-        dv,
-        dw,
-        0.5 * (-qx * p - qy * q - qz * r),
-        0.5 * (qw * p + qy * r - qz * q),
-        0.5 * (qw * q + qz * p - qx * r),
-        0.5 * (qw * r + qx * q - qy * p),
-        j00 * tx + j01 * ty + j02 * tz,
-        j10 * tx + j11 * ty + j12 * tz,
-        j20 * tx + j21 * ty + j22 * tz,
-    )
+    return _assemble_derivatives(props.flat, x, du, dv, dw, mx, my, mz)
 
 
 def derivatives(props: MassProperties, x: State, force_body_n: Vec3, moment_body_nm: Vec3) -> State:

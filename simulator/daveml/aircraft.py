@@ -34,11 +34,14 @@ from simulator.daveml.model import DaveMLModel
 from simulator.gear import LandingGear, n_tyre_states, rest_deflections, with_gear_forces
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
+    RIGID_BODY_LOCALS,
+    RIGID_BODY_RATES_EXPRESSIONS,
+    RIGID_BODY_RATES_SOURCE,
+    TRANSLATIONAL_ACCELERATION_SOURCE,
     MassProperties,
     State,
-    assemble_derivatives,
+    compile_function,
     inertia_tensor,
-    translational_acceleration,
 )
 
 FT_M = 0.3048
@@ -208,31 +211,34 @@ def _forces_function(aircraft: DaveMLAircraft, propulsion: Callable[[State, floa
 
 
 def _rates_function(aircraft: DaveMLAircraft, forces: Callable[[State], tuple]) -> Callable[..., State]:
-    """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0)."""
-    gear, props = aircraft.gear, aircraft.mass_properties
-    mass_kg, rudder_max = props.mass_kg, aircraft.rudder.max_rad
-    elevator, aileron, rudder = aircraft.elevator.rates, aircraft.aileron.rates, aircraft.rudder.rates
-
-    def rates(
-        x: State,
-        de: float,
-        da: float,
-        dr: float,
-        throttle: float,
-        xa: State | None = None,
-        brake: float = 0.0,
-    ) -> State:
-        aero_and_engine = forces(x if xa is None else xa)[:6]
-        g = with_gear_forces(gear, x, aero_and_engine, dr / rudder_max, brake)
-        fx, fy, fz, mx, my, mz = g[:6]
-        du, dv, dw = translational_acceleration(1.0 / mass_kg, x, fx, fy, fz)
-        return (
-            *assemble_derivatives(props, x, du, dv, dw, mx, my, mz),
-            *elevator((x[13],), de),
-            *aileron((x[14],), da),
-            *rudder((x[15],), dr),
-            power_rate(x[16], 100.0 * throttle),
-            *g[6:],
-        )
-
-    return rates
+    """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0), compiled
+    with the rigid body's equations written in (:mod:`simulator.rigid_body`'s source lines)."""
+    props = aircraft.mass_properties
+    return compile_function(
+        "rates",
+        [
+            "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
+            "    g = with_gear_forces(gear, x, forces(x if xa is None else xa)[:6], dr / rudder_max, brake)",
+            "    fx, fy, fz, mx, my, mz = g[:6]",
+            f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
+            *(f"    {line}" for line in TRANSLATIONAL_ACCELERATION_SOURCE),
+            *(f"    {line}" for line in RIGID_BODY_RATES_SOURCE),
+            "    return (",
+            *(f"        {expression}," for expression in RIGID_BODY_RATES_EXPRESSIONS),
+            "        *elevator((el,), de), *aileron((ail,), da), *rudder((rdr,), dr),",
+            "        power_rate(power, 100.0 * throttle), *g[6:],",
+            "    )",
+        ],
+        {
+            "forces": forces,
+            "with_gear_forces": with_gear_forces,
+            "power_rate": power_rate,
+            "gear": aircraft.gear,
+            "rudder_max": aircraft.rudder.max_rad,
+            "inv_mass": 1.0 / props.mass_kg,
+            "inertia": props.flat,
+            "elevator": aircraft.elevator.rates,
+            "aileron": aircraft.aileron.rates,
+            "rudder": aircraft.rudder.rates,
+        },
+    )
