@@ -9,9 +9,10 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
   process, so the 3D view's frame (viser, same host, another port: the same *site*, which Chromium would
   otherwise put in the page's process) runs in a process of its own. Rendered in software, the view's
   long frames used to hold up the page's main thread, its key events and its input timer
-  (``bench/bench_cockpit.py``, view on, paired runs at load 6–16 on 2 cores: key press to sim p95
-  670/1541/1833 ms without, 582/455/305 ms with; the page's input rate 46/29/32 Hz without, 48–49 Hz
-  with).
+  (``bench/bench_cockpit.py --view on``, paired runs on 2 cores: at load 3–7, key press to sim p95
+  366/648 ms without, 188/316 ms with, its key-handling stage p95 349/631 → 51/109 ms, as with the view
+  off; at load 6–16, 670/1541/1833 → 582/455/305 ms). What is left is the machine's load: the cockpit
+  server alone, probed without the page, then has a p95 of 5–400 ms.
 * ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
