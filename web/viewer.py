@@ -26,7 +26,9 @@ look-at point alone fix where it looks. The chase and orbit cameras keep the wor
 free camera chosen after the cockpit one. Measured in Chromium (tests/web/test_camera_modes_browser.py,
 800×480 px, 75° field of view): a static 30° bank draws the horizon tilted 29.7°, a steady 50.7° turn
 51.4°; 10° nose up puts it 303.5 px from the top (305 computed), the climbing turn 271.6 px at the
-centre column (271.2 computed).
+centre column (271.2 computed). (An earlier try noted a level horizon in a static bank and a view
+pitched ~18° off in a turn; neither shows with this code and viser 1.1.1, whether the up goes before
+or after the eye and look-at point, or the orientation goes as ``camera.wxyz`` after the eye.)
 
 The motion platform (:mod:`web.platform_view`) appears beside the aircraft once platform messages
 arrive: ``flightloop/<run>/platform_achieved`` (:class:`~simulator.messages.PlatformAchieved`, what a
