@@ -410,17 +410,23 @@ def derivatives(
     return dynamics(model).rates_in_air(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
 
 
+def _rates_and_arguments(
+    model: AircraftModel, controls: Controls, air: AirMotion | None, brake: float
+) -> tuple[Callable[..., State], tuple]:
+    """The state rates as a function ``f`` and the arguments ``args`` that follow the state: the rates
+    at ``x`` under ``controls`` (clamped) in ``air`` with ``brake`` are ``f(x, *args)``."""
+    args = clamp_controls(model, controls)
+    if air is None and brake == 0.0:
+        return dynamics(model).rates, args
+    return dynamics(model).rates_in_air, (*args, air, min(max(brake, 0.0), 1.0))
+
+
 def _rate_function(
     model: AircraftModel, controls: Controls, air: AirMotion | None, brake: float
 ) -> Callable[[State], State]:
     """The state rates as a function of the state alone, under ``controls`` (clamped) in ``air``."""
-    de, da, dr, thr = clamp_controls(model, controls)
-    if air is None and brake == 0.0:
-        rates = dynamics(model).rates
-        return lambda s: rates(s, de, da, dr, thr)
-    rates_in_air = dynamics(model).rates_in_air
-    brake = min(max(brake, 0.0), 1.0)
-    return lambda s: rates_in_air(s, de, da, dr, thr, air, brake)
+    rates, args = _rates_and_arguments(model, controls, air, brake)
+    return lambda s: rates(s, *args)
 
 
 def step(
@@ -460,7 +466,8 @@ def step_ab2(
     clear of the ground)."""
     if _gear_near_ground(model, x, dt_s):
         return step(model, x, controls, dt_s, air, brake), None
-    return ab2_step(_rate_function(model, controls, air, brake), x, dt_s, history)
+    rates, args = _rates_and_arguments(model, controls, air, brake)
+    return ab2_step(rates, x, dt_s, history, args)
 
 
 GEAR_STEP_MAX_S = 0.005

@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import Final, NamedTuple
 
 from simulator.rigid_body import QUATERNION_NORMALISATION_SOURCE, State, rk4_step_and_rates
@@ -87,41 +88,53 @@ class Ab2History(NamedTuple):
 
 
 def ab2_step(
-    derivative_fn: Callable[[State], State], x: State, dt_s: float, history: Ab2History | None
+    derivative_fn: Callable[..., State],
+    x: State,
+    dt_s: float,
+    history: Ab2History | None,
+    args: tuple = (),
 ) -> tuple[State, Ab2History]:
-    """One AB2 step of ``ẋ = derivative_fn(x)`` over ``dt_s`` s from ``x``, and the history for the next.
+    """One AB2 step of ``ẋ = derivative_fn(x, *args)`` over ``dt_s`` s from ``x``, and the history for
+    the next.
 
     One rate evaluation; the quaternion (indices 6–9) renormalised. Without a valid ``history`` (None,
     another state, another dt) the step is one RK4 step (four evaluations), see the module docstring.
-    ``x`` is a state tuple of 13 or more floats; ValueError for fewer than 10.
+    ``x`` is a state tuple of 13 or more floats; ValueError for fewer than 10. ``args`` (the controls,
+    held over the step) saves the caller a closure per step.
     """
     if history is None or history.dt_s != dt_s or (history.x is not x and history.x != x):
-        x_next, rates = rk4_step_and_rates(derivative_fn, x, dt_s)
+        rates_of_state = partial(_call, derivative_fn, args) if args else derivative_fn
+        x_next, rates = rk4_step_and_rates(rates_of_state, x, dt_s)
     else:
         step = _AB2_STEPS.get(len(x))
         if step is None:
             step = _AB2_STEPS[len(x)] = _compile_ab2(len(x))
-        x_next, rates = step(derivative_fn, x, dt_s, history.rates)
+        x_next, rates = step(derivative_fn, x, dt_s, history.rates, args)
     return x_next, _new_tuple(Ab2History, (x_next, rates, dt_s))  # Ab2History(...) minus its Python __new__
+
+
+def _call(derivative_fn: Callable[..., State], args: tuple, x: State) -> State:
+    """``derivative_fn(x, *args)``: the rates as a function of the state alone, for the RK4 start."""
+    return derivative_fn(x, *args)
 
 
 _new_tuple = tuple.__new__
 
-_AB2_STEPS: dict[int, Callable[[Callable[[State], State], State, float, State], tuple[State, State]]] = {}
+_AB2_STEPS: dict[int, Callable[[Callable[..., State], State, float, State, tuple], tuple[State, State]]] = {}
 """AB2 steps by state length, straight-line code over unpacked locals as :func:`simulator.rigid_body.
 rk4_step` is."""
 
 
-def _compile_ab2(n: int) -> Callable[[Callable[[State], State], State, float, State], tuple[State, State]]:
+def _compile_ab2(n: int) -> Callable[[Callable[..., State], State, float, State, tuple], tuple[State, State]]:
     if n < 10:
         raise ValueError(f"ab2_step needs a state with the quaternion at indices 6-9, got {n} elements")
     names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
     lines = [
-        "def _ab2(derivative_fn, x, dt, previous):",
+        "def _ab2(derivative_fn, x, dt, previous, args):",
         "    h1 = 1.5 * dt",
         "    h0 = 0.5 * dt",
         f"    {names['x']}, = x",
-        "    a = derivative_fn(x)",
+        "    a = derivative_fn(x, *args)",
         f"    {names['a']}, = a",
         f"    {names['f']}, = previous",
         *(f"    y{k} = x{k} + (h1 * a{k} - h0 * f{k})" for k in range(n)),
