@@ -55,7 +55,7 @@ REFERENCES.md)."""
 
 NOISE_ITERATIONS = 200
 """Most iterations of the noise fixed point before the design gives up (it converges geometrically)."""
-NOISE_TOLERANCE = 1e-7
+NOISE_TOLERANCE = 1e-5
 """Largest relative change of the closed-loop variances at which the noise fixed point is reached."""
 
 

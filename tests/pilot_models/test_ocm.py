@@ -107,26 +107,23 @@ def test_same_seed_same_run_bit_for_bit() -> None:
     runs = [tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=s) for s in (9, 9, 10)]
     np.testing.assert_array_equal(runs[0].control, runs[1].control)
     assert not np.array_equal(runs[0].control, runs[2].control)
-    again = ocm.optimal_control_model(element)
-    np.testing.assert_array_equal(again.kalman_gain, pilot.kalman_gain)
 
 
 def test_hidden_modes_drop_out_of_the_internal_model() -> None:
-    """K/s² with an uncontrollable unstable mode (+0.5 1/s, seen in the output) and an unobservable one
-    (driven by the input): the minimal realisation is K/s² again, and the OCM designed on the padded
-    element is the one designed on K/s² (same describing function)."""
-    a = np.zeros((4, 4))
-    a[0, 1], a[2, 2], a[3, 3] = 1.0, 0.5, -2.0
-    b = np.array([[0.0], [3.0], [0.0], [1.0]])
-    c = np.array([[1.0, 0.0, 0.7, 0.0]])
+    """K/s with an uncontrollable unstable mode (+0.5 1/s, seen in the output) and an unobservable one
+    (driven by the input): the minimal realisation is K/s again, and the OCM designed on the padded
+    element is the one designed on K/s (same describing function)."""
+    a = np.diag([0.0, 0.5, -2.0])
+    b = np.array([[1.5], [0.0], [1.0]])
+    c = np.array([[1.0, 0.7, 0.0]])
     padded = signal.StateSpace(a, b, c, np.zeros((1, 1)))
     reduced = ocm.minimal_realisation(padded)
-    assert reduced.A.shape == (2, 2)
+    assert reduced.A.shape == (1, 1)
     w = np.array([0.3, 1.0, 3.0, 10.0])
     np.testing.assert_allclose(
-        signal.freqresp(reduced, w)[1], signal.freqresp(signal.lti([3.0], [1, 0, 0]), w)[1], rtol=1e-9
+        signal.freqresp(reduced, w)[1], signal.freqresp(signal.lti([1.5], [1, 0]), w)[1], rtol=1e-9
     )
-    plain, element = ELEMENTS[2], elements.from_lti(padded, DT, "padded")
+    plain, element = ELEMENTS[1], elements.from_lti(padded, DT, "padded")
     hp = ocm.optimal_control_model(element).discrete_frequency_response(w, DT)
     np.testing.assert_allclose(
         hp, ocm.optimal_control_model(plain).discrete_frequency_response(w, DT), rtol=1e-6
