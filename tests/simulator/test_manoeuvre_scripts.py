@@ -39,7 +39,7 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     airborne = [s for s in states if s.t_ns >= lift_off.t_ns]
     heights = [-s.position_ned_m[2] - start for s in airborne]
     # no sink after lift-off: the height never falls more than 1 m below its running maximum
-    assert all(h > peak - 1.0 for h, peak in zip(heights, _running_max(heights)))
+    assert all(h > peak - 1.0 for h, peak in zip(heights, _running_max(heights), strict=True))
     assert heights[-1] > 120.0
     assert all(abs(math.degrees(s.euler_rad[0])) < 2.0 for s in airborne)  # wings level
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading

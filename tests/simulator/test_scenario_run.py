@@ -83,13 +83,15 @@ def test_run_bad_scenario_is_one_line_naming_file_and_element(tmp_path: Path, ca
     assert "--aircraft: set by the scenario navion-cruise" in capsys.readouterr().err
 
 
-def test_pilot_flies_a_scenario_that_names_none_and_is_refused_by_one_that_does(tmp_path: Path, capsys) -> None:
+def test_pilot_flies_a_scenario_that_names_none_and_is_refused_by_one_that_does(
+    tmp_path: Path, capsys
+) -> None:
     fly_args = ["fly", "--headless", "--fast", "--scenario", "navion-cruise", "--pilot", "3-2-1-1"]
     parsed = build_parser("fly").parse_args(fly_args)
     assert _scenario_config(parsed).pilot == "3-2-1-1"
     scripted = tmp_path / "scripted.toml"
     scripted.write_text('aircraft = "navion"\npilot = "pitch-doublet"\n')
-    assert _scenario_config(build_parser("fly").parse_args(fly_args[:4] + [str(scripted)])).pilot == (
+    assert _scenario_config(build_parser("fly").parse_args([*fly_args[:4], str(scripted)])).pilot == (
         "pitch-doublet"
     )
     assert main(["run", str(scripted), "--fast", "--pilot", "3-2-1-1"]) == 2
