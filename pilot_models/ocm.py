@@ -29,7 +29,7 @@ forcing's size, only on its spectral shape and the share of target and disturban
 
 What KBL adjust per task: the cost's weights (here an error-rate weight q_ė beside the unit error weight;
 0 by default: it moves the identified ωc a little and τe not at all, 0 → 0.3 s² takes K/s² from 3.44 to
-3.26 rad/s at τe 0.35 s) and the noise ratios per observed signal, thresholds included
+3.26 rad/s at τe 0.35 s with the rate at −20 dB) and the noise ratios per observed signal, thresholds included
 (``RATE_NOISE_DB``). The remnant the model produces is its own observation and motor noise; nothing in
 it is fitted to an identification result.
 """
@@ -62,7 +62,8 @@ NOISE_TOLERANCE = 1e-5
 @dataclass
 class OptimalControlPilotState:
     """Mutable state of an ``OptimalControlPilot``: delay lines (ring buffers at ``index``), the Kalman
-    filter's prior, the last displayed error, the control u and the noise generator."""
+    filter's prior, the last displayed error, the control u and the noise generator; the loop's ticks
+    per pilot sample, the ticks counted and the control held between samples."""
 
     dt_s: float
     observations: np.ndarray
@@ -277,12 +278,11 @@ def _shaping_filter(time_constant_s: float) -> tuple[np.ndarray, np.ndarray, np.
 
 @dataclass(frozen=True)
 class _Forcing:
-    """The forcing the pilot has learnt, as the closed-loop analysis flies it: shaped white noise at the
-    loop rate (discrete filter ``phi``, ``gamma`` of unit-variance white noise, output ``c``) scaled to
-    standard deviation ``std``."""
+    """The forcing the pilot has learnt (``kind``: disturbance or target), as its internal model and the
+    closed-loop analysis hold it: shaped white noise at the loop rate (discrete filter ``phi``, ``gamma``
+    of unit-variance white noise scaled to the forcing's standard deviation, output ``c``)."""
 
     kind: str
-    std: float
     phi: np.ndarray
     gamma: np.ndarray
     c: np.ndarray
@@ -293,7 +293,7 @@ def _discrete_forcing(kind: str, std: float, time_constant_s: float, dt_s: float
     phi, gamma, *_ = signal.cont2discrete((af, bf[:, None], cf[None, :], np.zeros((1, 1))), dt_s)
     gamma = gamma[:, 0]
     x = linalg.solve_discrete_lyapunov(phi, np.outer(gamma, gamma))
-    return _Forcing(kind, std, phi, gamma * std / np.sqrt(cf @ x @ cf), cf)
+    return _Forcing(kind, phi, gamma * std / np.sqrt(cf @ x @ cf), cf)
 
 
 def _internal_model(
@@ -303,7 +303,8 @@ def _internal_model(
     z = [element state (its discrete state and last input), u, forcing filter states, e[k−1]];
     z[k+1] = phi z[k] + gamma u̇[k] + noise_input·[forcing white noises (unit variance), u̇ noise];
     observations [e, (e − e[k−1])/dt] = c_obs z. The element gets u + fd held over the step; u
-    integrates its rate u̇ (Euler, as ``advance``)."""
+    integrates its rate u̇ (Euler, as ``advance``; the LQR is designed on this rate form, the neuromotor
+    lag then read from it)."""
     dt = element.dt_s
     el = element.discrete
     n_el, n_f = el.order + 1, 2 * len(forcings)
@@ -399,8 +400,9 @@ def optimal_control_model(
     noise: bool = True,
 ) -> OptimalControlPilot:
     """KBL's model for ``element`` at the element's time step, with the forcing the pilot has learnt
-    (disturbance at the element input, target on the error; standard deviations in their units; only
-    their shape and share matter, see the module doc).
+    (disturbance at the element input, target on the error; standard deviations in their units: the
+    design depends on their shape and share only, their size sets the size of the noise, see the module
+    doc).
 
     τ = ``delay_s`` (s), TN = ``neuromotor_lag_s`` (s), noise ratios in dB of the error, its rate (by
     default ``RATE_NOISE_DB`` of the element's class) and the control (REFERENCES.md: τ 0.15–0.2 s,

@@ -147,14 +147,18 @@ MEASUREMENT_RUN_IN_S = 5.0
 IDENTIFICATION_RATE_HZ = 100  # the rate the forcing functions are designed for (8192 samples in 81.92 s)
 
 
+@pytest.mark.parametrize("model", ["crossover", "ocm"])
 @pytest.mark.parametrize(("aircraft", "omega_c_range", "tau_e_range"), [("navion", (3.5, 5.0), (0.2, 0.35))])
 def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
-    tmp_path: Path, session: zenoh.Session, aircraft: str, omega_c_range: tuple, tau_e_range: tuple
-) -> None:
+    tmp_path: Path, session: zenoh.Session, aircraft: str, omega_c_range: tuple, tau_e_range: tuple,
+    model: str,
+) -> None:  # fmt: skip
     """A sum-of-sines disturbance on the stick (TU Delft multiples, 0.03 stick std) while the pilot holds the
     trim attitude; Hp and the open loop identified at the forcing frequencies over one measurement time
     after a 5 s run-in. Ranges: REFERENCES.md for the element the aircraft is near crossover (the Navion's
-    θ/stick is K/s-like there: K/s → ωc 3.5-5 rad/s, τe 0.2-0.35 s).
+    θ/stick is K/s-like there: K/s → ωc 3.5-5 rad/s, τe 0.2-0.35 s). The crossover model and the OCM
+(noise off, as the crossover model flies without remnant); measured: 3.99 and 3.94 rad/s, PM 20.2° and
+20.6°, τe 0.284 and 0.274 s.
 
     Not the F-16: its θ/stick is classed K/s² (slope over 2-5 rad/s, through its short period), and the
     lead the rule gives (zero at 0.275 rad/s) flattens the loop so |Yp·Yc| touches 1 only near 2.8 rad/s
@@ -166,7 +170,7 @@ def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
     script = (
         '[[input]]\naxis = "stick_pitch"\nshape = "sum-of-sines"\namplitude = 1.0\nduration_s = 100.0\n'
         f"omegas_rad_s = {omegas}\namplitudes = {amplitudes}\nphases_rad = {phases}\n\n"
-        '[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 0.0\n'
+        f'[pilot]\nmodel = "{model}"\ntask = "pitch-hold"\ntarget_deg = 0.0\n'
     )
     duration = MEASUREMENT_RUN_IN_S + fd.measurement_time_s
     states = fly_script(
@@ -182,7 +186,7 @@ def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
     ident = identification.identify_compensatory(-theta, stick - fd(t), stick, theta, disturbance=fd)
     figures = identification.crossover(ident.open_loop)
     print(
-        f"{aircraft} in the loop: ωc {figures.omega_c_rad_s:.2f} rad/s,",
+        f"{aircraft} {model} in the loop: ωc {figures.omega_c_rad_s:.2f} rad/s,",
         f"PM {figures.phase_margin_deg:.1f} deg, τe {figures.tau_e_s:.3f} s",
     )
     assert omega_c_range[0] <= figures.omega_c_rad_s <= omega_c_range[1]
