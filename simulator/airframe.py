@@ -53,11 +53,12 @@ from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import (
     GEAR_REACH_M,
+    GEAR_SOURCE_NAMESPACE,
+    WITH_GEAR_FORCES_SOURCE,
     LandingGear,
     gear_forces,
     n_tyre_states,
     point_height_m,
-    with_gear_forces,
 )
 from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
@@ -240,53 +241,84 @@ def _alpha_dot_moment(P: tuple, xa: State, du: float, dw: float, vt: float, qbar
     return qbar * P[1] * c * P[13] * alpha_dot * c * 0.5 / vs
 
 
-def _forces(P: tuple, x: State, de: float, da: float, dr: float, thr: float) -> tuple:
-    """Body forces (aero + thrust, N), moments without the α̇ term (N·m) and air data."""
-    (
-        _inv_m, S, b, c,
-        cl0, cla, clq, clde, cdp, cdk,
-        cm0, cma, cmq, _cmad, cmde,
-        cyb, cyda, cydr,
-        crb, crp, crr, crda, crdr,
-        cnb, cnp, cnr, cnda, cndr,
-        thrust_k, thrust_c, vs2, prop, _gear, _inv_dr_max, _props,
-    ) = P  # fmt: skip
-    u, v, w = x[3], x[4], x[5]
-    p, q, r = x[10], x[11], x[12]
-    h = -x[2]
-    atm = isa(h) if h == h else _NAN_ATMOSPHERE  # NaN altitude propagates (see is_finite), not raises
-    rho = atm.density_kgm3
-    vxz2 = u * u + w * w
-    vt2 = vxz2 + v * v
-    vt = math.sqrt(vt2)
-    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
-    vxz = math.sqrt(vxz2)
-    if vxz > 0.0:
-        sin_a, cos_a = w / vxz, u / vxz
-    else:
-        sin_a, cos_a = 0.0, 1.0
-    alpha = math.atan2(w, u)
-    sb = v / vs
-    beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
-    qbar = 0.5 * rho * vt2
-    qs = qbar * S
-    half_v = 0.5 / vs
-    qhat = q * c * half_v
-    phat = p * b * half_v
-    rhat = r * b * half_v
-    cl = cl0 + cla * alpha + clq * qhat + clde * de
-    cd = cdp + cdk * cl * cl
-    cy = cyb * beta + cyda * da + cydr * dr
-    thrust, thrust_my = _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2)
-    drag_k = qs * cd / vs
-    fx = qs * cl * sin_a - drag_k * u + thrust
-    fy = qs * cy - drag_k * v
-    fz = -qs * cl * cos_a - drag_k * w
-    qsb = qs * b
-    mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)
-    my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my
-    mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)
-    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps
+_FORCES_SOURCE = (
+    "(",
+    "    inv_mass, S, b, c,",
+    "    cl0, cla, clq, clde, cdp, cdk,",
+    "    cm0, cma, cmq, _cmad, cmde,",
+    "    cyb, cyda, cydr,",
+    "    crb, crp, crr, crda, crdr,",
+    "    cnb, cnp, cnr, cnda, cndr,",
+    "    thrust_k, thrust_c, vs2, prop, gear, inv_dr_max, props,",
+    ") = P",
+    "u, v, w = xa[3], xa[4], xa[5]",
+    "p, q, r = xa[10], xa[11], xa[12]",
+    "h = -xa[2]",
+    "atm = isa(h) if h == h else _NAN_ATMOSPHERE  # NaN altitude propagates (see is_finite), not raises",
+    "rho = atm.density_kgm3",
+    "vxz2 = u * u + w * w",
+    "vt2 = vxz2 + v * v",
+    "vt = math.sqrt(vt2)",
+    "vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
+    "vxz = math.sqrt(vxz2)",
+    "if vxz > 0.0:",
+    "    sin_a, cos_a = w / vxz, u / vxz",
+    "else:",
+    "    sin_a, cos_a = 0.0, 1.0",
+    "alpha = math.atan2(w, u)",
+    "sb = v / vs",
+    "beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
+    "qbar = 0.5 * rho * vt2",
+    "qs = qbar * S",
+    "half_v = 0.5 / vs",
+    "qhat = q * c * half_v",
+    "phat = p * b * half_v",
+    "rhat = r * b * half_v",
+    "cl = cl0 + cla * alpha + clq * qhat + clde * de",
+    "cd = cdp + cdk * cl * cl",
+    "cy = cyb * beta + cyda * da + cydr * dr",
+    "thrust, thrust_my = _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2)",
+    "drag_k = qs * cd / vs",
+    "fx = qs * cl * sin_a - drag_k * u + thrust",
+    "fy = qs * cy - drag_k * v",
+    "fz = -qs * cl * cos_a - drag_k * w",
+    "qsb = qs * b",
+    "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
+    "my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my",
+    "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)",
+)
+"""The derivative model's body forces (aero + thrust, N: fx, fy, fz), moments without the α̇ term
+(N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, atm) as source lines over the
+model's numbers ``P`` (``_params``), the air-relative state ``xa`` and the commands ``de, da, dr, thr``
+(see the module docstring's equations): the one copy behind ``_forces`` and ``_derivatives``."""
+
+_SOURCE_NAMESPACE = {
+    "isa": isa,
+    "_NAN_ATMOSPHERE": _NAN_ATMOSPHERE,
+    "_V_MIN_MPS": _V_MIN_MPS,
+    "_thrust": _thrust,
+    "air_relative_state": air_relative_state,
+    "_alpha_dot_moment": _alpha_dot_moment,
+    **GEAR_SOURCE_NAMESPACE,
+}
+"""The globals of the derivative model's generated functions."""
+
+
+def _indented(lines: tuple[str, ...]) -> list[str]:
+    return [f"    {line}" for line in lines]
+
+
+_forces: Callable[..., tuple] = compile_function(
+    "_forces",
+    [
+        "def _forces(P, xa, de, da, dr, thr):",
+        *_indented(_FORCES_SOURCE),
+        "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps",
+    ],
+    _SOURCE_NAMESPACE,
+)
+"""``_forces(P, xa, δe, δa, δr, throttle)``: body forces (aero + thrust, N), moments without the α̇ term
+(N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state ``xa``."""
 
 
 def _forces_in_air(
@@ -300,22 +332,17 @@ _derivatives: Callable[..., State] = compile_function(
     [
         "def _derivatives(P, x, de, da, dr, thr, air=None, brake=0.0):",
         "    xa = x if air is None else air_relative_state(x, air)",
-        "    out = _forces(P, xa, de, da, dr, thr)",
-        "    g = with_gear_forces(P[-3], x, out[:6], dr * P[-2], brake)",
-        "    fx, fy, fz, mx, my, mz = g[:6]",
-        "    inv_mass, inertia = P[0], P[-1].flat",
+        *_indented(_FORCES_SOURCE),
+        "    steer_fraction = dr * inv_dr_max",
+        *_indented(WITH_GEAR_FORCES_SOURCE),
+        "    inertia = props.flat",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
-        *(f"    {line}" for line in TRANSLATIONAL_ACCELERATION_SOURCE),
-        "    my += _alpha_dot_moment(P, xa, du, dw, out[8], out[9])",
-        *(f"    {line}" for line in RIGID_BODY_RATES_SOURCE),
-        f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *g[6:])",
+        *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+        "    my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)",
+        *_indented(RIGID_BODY_RATES_SOURCE),
+        f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
     ],
-    {
-        "air_relative_state": air_relative_state,
-        "_forces": _forces,
-        "with_gear_forces": with_gear_forces,
-        "_alpha_dot_moment": _alpha_dot_moment,
-    },
+    _SOURCE_NAMESPACE,
 )
 """The derivative model's state rates ``_derivatives(P, x, δe, δa, δr, throttle, air=None, brake=0.0)``
 (``P`` from ``_params``): the forces of the air-relative state, the gear's, then the rigid body's

@@ -39,9 +39,11 @@ as is a touchdown faster than ``max_sink_rate_mps`` (the sim node freezes the ai
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Final
 
-from simulator.rigid_body import State, Vec3
+from simulator.rigid_body import State, Vec3, compile_function
 
 V_STRIBECK_MPS = 0.1
 """Slip speed (m/s) over which the friction falls from the static to the kinetic value (the Stribeck
@@ -289,20 +291,47 @@ def tyre_relaxation(gear: LandingGear, x: State) -> tuple[float, ...]:
     return tuple(a * z for a, z in zip(rates, tail, strict=True))
 
 
-def with_gear_forces(
-    gear: LandingGear | None, x: State, forces: tuple[float, ...], steer_fraction: float, brake: float
-) -> tuple[float, ...]:
-    """``forces`` (a tuple: fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels'
-    (see :func:`gear_reactions`) when the CG is within ``GEAR_REACH_M`` of the ground, followed by the
-    tyre deflection rates (m/s; higher up relaxing, :func:`tyre_relaxation`: flight far from the
-    ground does not look at the wheels); ``forces`` as they are without gear."""
-    if gear is None:
-        return forces
-    if not x[2] > -GEAR_REACH_M:
-        return forces + tyre_relaxation(gear, x)
-    fx, fy, fz, mx, my, mz = forces
-    g = gear_reactions(gear, x, steer_fraction, brake)
-    return fx + g[0], fy + g[1], fz + g[2], mx + g[3], my + g[4], mz + g[5], *g[6:]
+WITH_GEAR_FORCES_SOURCE: Final = (
+    "if gear is None:",
+    "    tail = ()",
+    "elif x[2] > -GEAR_REACH_M:",
+    "    g = gear_reactions(gear, x, steer_fraction, brake)",
+    "    fx, fy, fz, mx, my, mz = fx + g[0], fy + g[1], fz + g[2], mx + g[3], my + g[4], mz + g[5]",
+    "    tail = g[6:]",
+    "else:",
+    "    tail = tyre_relaxation(gear, x)",
+)
+"""Source lines adding the wheels' forces to the locals ``fx, fy, fz, mx, my, mz`` (body, about the CG)
+when the CG is within ``GEAR_REACH_M`` of the ground, and setting ``tail``, the tyre deflection rates
+(higher up relaxing; none without gear), from the locals ``gear``, ``x``, ``steer_fraction``,
+``brake``; the names of :data:`GEAR_SOURCE_NAMESPACE` bound. The one copy behind
+:func:`with_gear_forces` and the aircraft's generated rates."""
+
+GEAR_SOURCE_NAMESPACE: Final = {
+    "GEAR_REACH_M": GEAR_REACH_M,
+    "gear_reactions": gear_reactions,
+    "tyre_relaxation": tyre_relaxation,
+}
+
+
+with_gear_forces: Callable[
+    [LandingGear | None, State, tuple[float, ...], float, float], tuple[float, ...]
+] = compile_function(
+    "with_gear_forces",
+    [
+        "def with_gear_forces(gear, x, forces, steer_fraction, brake):",
+        "    fx, fy, fz, mx, my, mz = forces",
+        *(f"    {line}" for line in WITH_GEAR_FORCES_SOURCE),
+        "    return (fx, fy, fz, mx, my, mz, *tail)",
+    ],
+    GEAR_SOURCE_NAMESPACE,
+)
+with_gear_forces.__doc__ = """with_gear_forces(gear, x, forces, steer_fraction, brake)
+
+``forces`` (a tuple: fx, fy, fz N, mx, my, mz N·m, body axes about the CG) plus the wheels' (see
+:func:`gear_reactions`) when the CG is within ``GEAR_REACH_M`` of the ground, followed by the tyre
+deflection rates (m/s; higher up relaxing, :func:`tyre_relaxation`: flight far from the ground does not
+look at the wheels); the six forces alone without gear (:data:`WITH_GEAR_FORCES_SOURCE`)."""
 
 
 def crash_reason(gear: LandingGear | None, x: State, x_next: State, dt_s: float) -> str:

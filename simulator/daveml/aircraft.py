@@ -31,7 +31,13 @@ from dataclasses import dataclass, field
 from simulator.actuators import Actuator
 from simulator.atmosphere import isa
 from simulator.daveml.model import DaveMLModel
-from simulator.gear import LandingGear, n_tyre_states, rest_deflections, with_gear_forces
+from simulator.gear import (
+    GEAR_SOURCE_NAMESPACE,
+    WITH_GEAR_FORCES_SOURCE,
+    LandingGear,
+    n_tyre_states,
+    rest_deflections,
+)
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
     RIGID_BODY_LOCALS,
@@ -218,20 +224,21 @@ def _rates_function(aircraft: DaveMLAircraft, forces: Callable[[State], tuple]) 
         "rates",
         [
             "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
-            "    g = with_gear_forces(gear, x, forces(x if xa is None else xa)[:6], dr / rudder_max, brake)",
-            "    fx, fy, fz, mx, my, mz = g[:6]",
+            "    fx, fy, fz, mx, my, mz, _, _, _, _, _ = forces(x if xa is None else xa)",
+            "    steer_fraction = dr / rudder_max",
+            *(f"    {line}" for line in WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
             *(f"    {line}" for line in TRANSLATIONAL_ACCELERATION_SOURCE),
             *(f"    {line}" for line in RIGID_BODY_RATES_SOURCE),
             "    return (",
             *(f"        {expression}," for expression in RIGID_BODY_RATES_EXPRESSIONS),
             "        *elevator((el,), de), *aileron((ail,), da), *rudder((rdr,), dr),",
-            "        power_rate(power, 100.0 * throttle), *g[6:],",
+            "        power_rate(power, 100.0 * throttle), *tail,",
             "    )",
         ],
         {
             "forces": forces,
-            "with_gear_forces": with_gear_forces,
+            **GEAR_SOURCE_NAMESPACE,
             "power_rate": power_rate,
             "gear": aircraft.gear,
             "rudder_max": aircraft.rudder.max_rad,
