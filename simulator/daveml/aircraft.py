@@ -98,11 +98,9 @@ class DaveMLAircraft:
         object.__setattr__(self, "_geometry", geometry)
         object.__setattr__(self, "_aero_fn", self.aero.compile(AERO_INPUTS, AERO_OUTPUTS))
         object.__setattr__(self, "_prop_fn", self.propulsion.compile(PROP_INPUTS, PROP_OUTPUTS))
-        propulsion = _propulsion_function(self._prop_fn)  # type: ignore[attr-defined]
-        forces = _forces_function(self, propulsion)
-        object.__setattr__(self, "_propulsion_fn", propulsion)
-        object.__setattr__(self, "_forces_fn", forces)
-        object.__setattr__(self, "_rates_fn", _rates_function(self, forces))
+        object.__setattr__(self, "_propulsion_fn", _propulsion_function(self._prop_fn))  # type: ignore[attr-defined]
+        object.__setattr__(self, "_forces_fn", _forces_function(self))
+        object.__setattr__(self, "_rates_fn", _rates_function(self))
 
     @property
     def mass_kg(self) -> float:
@@ -165,71 +163,129 @@ class DaveMLAircraft:
         return self._rates_fn(x, de, da, dr, throttle, xa, brake)  # type: ignore[attr-defined]
 
 
-# The hot path, built once per aircraft as closures over its numbers (locals, no attribute look-ups).
+# The hot path, compiled once per aircraft from source lines with its numbers bound as globals.
+
+
+def _indented(lines: tuple[str, ...]) -> list[str]:
+    return [f"    {line}" for line in lines]
+
+
+_PROPULSION_SOURCE = (
+    "tx, ty, tz, tl, tm, tn = prop_fn(xa[16], -xa[2] / FT_M, mach)",
+    "tx, ty, tz = tx * LBF_N, ty * LBF_N, tz * LBF_N",
+    "tl, tm, tn = tl * FT_LBF_NM, tm * FT_LBF_NM, tn * FT_LBF_NM",
+)
+"""The engine's force (tx, ty, tz N) and moment about the CG (tl, tm, tn N·m), body axes, at the power
+state ``xa[16]`` (percent), the altitude ``-xa[2]`` and ``mach``, from the compiled engine tables
+``prop_fn`` (file units): the one copy behind :meth:`DaveMLAircraft.propulsion_forces` and the forces."""
+
+FT_LBF_NM = FT_M * LBF_N
 
 
 def _propulsion_function(prop_fn: Callable[..., tuple[float, ...]]) -> Callable[[State, float], tuple]:
     """:meth:`DaveMLAircraft.propulsion_forces` of the compiled engine tables ``prop_fn`` (file units)."""
-    ft_lbf_nm = FT_M * LBF_N
+    return compile_function(
+        "propulsion",
+        [
+            "def propulsion(xa, mach):",
+            *_indented(_PROPULSION_SOURCE),
+            "    return tx, ty, tz, tl, tm, tn",
+        ],
+        {"prop_fn": prop_fn, "FT_M": FT_M, "LBF_N": LBF_N, "FT_LBF_NM": FT_LBF_NM},
+    )
 
-    def propulsion(x: State, mach: float) -> tuple[float, float, float, float, float, float]:
-        tx, ty, tz, tl, tm, tn = prop_fn(x[16], -x[2] / FT_M, mach)
-        return tx * LBF_N, ty * LBF_N, tz * LBF_N, tl * ft_lbf_nm, tm * ft_lbf_nm, tn * ft_lbf_nm
 
-    return propulsion
+_FORCES_SOURCE = (
+    "h = -xa[2]",
+    "if h == h:",
+    "    u, v, w = xa[3], xa[4], xa[5]",
+    "    atm = isa(h)",
+    "    vt2 = u * u + v * v + w * w",
+    "    vt = sqrt(vt2)",
+    "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
+    "    alpha = atan2(w, u)",
+    "    sb = v / vs",
+    "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
+    "    cx, cy, cz, cl, cm, cn = aero_fn(",
+    "        vt / FT_M, alpha / DEG, beta / DEG, xa[10], xa[11], xa[12], xa[13] / DEG, xa[14] / DEG,",
+    "        xa[15] / DEG,",
+    "    )",
+    "    a_sound = atm.speed_of_sound_mps",
+    "    mach = vt / a_sound",
+    *(f"    {line}" for line in _PROPULSION_SOURCE),
+    "    qbar = 0.5 * atm.density_kgm3 * vt2",
+    "    qs = qbar * s",
+    "    ax, ay, az = qs * cx, qs * cy, qs * cz",
+    "    fx, fy, fz = ax + tx, ay + ty, az + tz",
+    "    # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero",
+    "    mx = qs * b * cl + (-dy * az + dz * ay) + tl",
+    "    my = qs * c * cm + (-dz * ax + dx * az) + tm",
+    "    mz = qs * b * cn + (-dx * ay + dy * ax) + tn",
+    "else:  # a NaN altitude propagates (see airframe.is_finite), not raises",
+    "    fx = fy = fz = mx = my = mz = alpha = beta = vt = qbar = a_sound = NAN",
+)
+"""The aero and engine forces of the air-relative state ``xa`` as source lines: body force (fx, fy, fz
+N) and moment about the CG (mx, my, mz N·m), α, β (rad), V (m/s), q̄ (Pa) and the speed of sound
+``a_sound`` (m/s), with :func:`_forces_namespace`'s names bound. The one copy behind
+:meth:`DaveMLAircraft.forces` and the generated rates."""
 
 
-def _forces_function(aircraft: DaveMLAircraft, propulsion: Callable[[State, float], tuple]) -> Callable:
-    """:meth:`DaveMLAircraft.forces` of ``aircraft`` as a function of the state alone."""
-    aero_fn = aircraft._aero_fn  # type: ignore[attr-defined]
+def _forces_namespace(aircraft: DaveMLAircraft) -> dict:
+    """The names :data:`_FORCES_SOURCE` reads: the compiled aero and engine, geometry and CG (SI)."""
     s, b, c = aircraft._geometry  # type: ignore[attr-defined]
     dx, dy, dz = aircraft._cg_m  # type: ignore[attr-defined]
-    sqrt, atan2, asin = math.sqrt, math.atan2, math.asin
-    not_a_number = (math.nan,) * 11
-
-    def forces(x: State) -> tuple:
-        u, v, w = x[3], x[4], x[5]
-        h = -x[2]
-        if h != h:
-            return not_a_number
-        atm = isa(h)
-        vt2 = u * u + v * v + w * w
-        vt = sqrt(vt2)
-        vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
-        alpha = atan2(w, u)
-        sb = v / vs
-        beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))
-        cx, cy, cz, cl, cm, cn = aero_fn(
-            vt / FT_M, alpha / DEG, beta / DEG, x[10], x[11], x[12], x[13] / DEG, x[14] / DEG, x[15] / DEG
-        )
-        a_sound = atm.speed_of_sound_mps
-        tx, ty, tz, tl, tm, tn = propulsion(x, vt / a_sound)
-        qbar = 0.5 * atm.density_kgm3 * vt2
-        qs = qbar * s
-        ax, ay, az = qs * cx, qs * cy, qs * cz
-        # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero
-        mx = qs * b * cl + (-dy * az + dz * ay)
-        my = qs * c * cm + (-dz * ax + dx * az)
-        mz = qs * b * cn + (-dx * ay + dy * ax)
-        return (ax + tx, ay + ty, az + tz, mx + tl, my + tm, mz + tn, alpha, beta, vt, qbar, a_sound)
-
-    return forces
+    return {
+        "aero_fn": aircraft._aero_fn,  # type: ignore[attr-defined]
+        "prop_fn": aircraft._prop_fn,  # type: ignore[attr-defined]
+        "LBF_N": LBF_N,
+        "FT_LBF_NM": FT_LBF_NM,
+        "isa": isa,
+        "sqrt": math.sqrt,
+        "atan2": math.atan2,
+        "asin": math.asin,
+        "NAN": math.nan,
+        "FT_M": FT_M,
+        "DEG": DEG,
+        "_V_MIN_MPS": _V_MIN_MPS,
+        "s": s,
+        "b": b,
+        "c": c,
+        "dx": dx,
+        "dy": dy,
+        "dz": dz,
+    }
 
 
-def _rates_function(aircraft: DaveMLAircraft, forces: Callable[[State], tuple]) -> Callable[..., State]:
+def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
+    """:meth:`DaveMLAircraft.forces` of ``aircraft`` as a function of the state alone."""
+    return compile_function(
+        "forces",
+        [
+            "def forces(xa):",
+            *_indented(_FORCES_SOURCE),
+            "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
+        ],
+        _forces_namespace(aircraft),
+    )
+
+
+def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
     """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0), compiled
-    with the rigid body's equations written in (:mod:`simulator.rigid_body`'s source lines)."""
+    with the forces (:data:`_FORCES_SOURCE`), the gear's hook and the rigid body's equations written in
+    (:mod:`simulator.gear`'s and :mod:`simulator.rigid_body`'s source lines)."""
     props = aircraft.mass_properties
     return compile_function(
         "rates",
         [
             "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
-            "    fx, fy, fz, mx, my, mz, _, _, _, _, _ = forces(x if xa is None else xa)",
+            "    if xa is None:",
+            "        xa = x",
+            *_indented(_FORCES_SOURCE),
             "    steer_fraction = dr / rudder_max",
-            *(f"    {line}" for line in WITH_GEAR_FORCES_SOURCE),
+            *_indented(WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
-            *(f"    {line}" for line in TRANSLATIONAL_ACCELERATION_SOURCE),
-            *(f"    {line}" for line in RIGID_BODY_RATES_SOURCE),
+            *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+            *_indented(RIGID_BODY_RATES_SOURCE),
             "    return (",
             *(f"        {expression}," for expression in RIGID_BODY_RATES_EXPRESSIONS),
             "        *elevator((el,), de), *aileron((ail,), da), *rudder((rdr,), dr),",
@@ -237,7 +293,7 @@ def _rates_function(aircraft: DaveMLAircraft, forces: Callable[[State], tuple]) 
             "    )",
         ],
         {
-            "forces": forces,
+            **_forces_namespace(aircraft),
             **GEAR_SOURCE_NAMESPACE,
             "power_rate": power_rate,
             "gear": aircraft.gear,
