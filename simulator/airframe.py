@@ -62,7 +62,6 @@ from simulator.gear import (
 )
 from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
-from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import (
     RIGID_BODY_LOCALS,
     RIGID_BODY_RATES_EXPRESSIONS,
@@ -215,37 +214,39 @@ _THRUST_PARAMS = slice(28, 32)
 """Where ``_params`` keeps (thrust_k, thrust_c, Vs², propeller): the arguments of ``_thrust``."""
 
 
-def _thrust(
-    thrust_k: float, thrust_c: float, vs2: float, prop: FixedPitchPropeller | None, thr: float, rho: float,
-    u: float, vt2: float,
-) -> tuple[float, float]:  # fmt: skip
-    """The derivative model's thrust along body x (N) and its pitching moment (N·m): the simple thrust
-    law (``_thrust_law``'s k, c, Vs²) or the propeller, at density ``rho`` and air-relative u, V²."""
-    if prop is None:
-        return thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2), 0.0
-    thrust = prop.operating_point(thr, rho, u)[1]
-    return thrust, prop.thrust_offset_z_m * thrust
+_THRUST_SOURCE = (
+    "if prop is None:",
+    "    thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)",
+    "    thrust_my = 0.0",
+    "else:",
+    "    thrust = prop.operating_point(thr, rho, u)[1]",
+    "    thrust_my = prop.thrust_offset_z_m * thrust",
+)
+"""The derivative model's thrust along body x (``thrust``, N) and its pitching moment (``thrust_my``,
+N·m) as source lines: the simple thrust law (``_thrust_law``'s k, c, Vs²) or the propeller ``prop``,
+at density ``rho``, throttle ``thr`` and the air-relative ``u``, ``vt2`` (V²)."""
 
-
-def _alpha_dot_moment(P: tuple, xa: State, du: float, dw: float, vt: float, qbar: float) -> float:
-    """The pitching moment of the Cmα̇ term (N·m) at the air-relative state ``xa`` with the body
-    accelerations u̇, ẇ (the air's motion held over the tick: the rotation of the wind into body axes,
-    −ω × R_nbᵀw, is neglected in α̇ only)."""
-    u, w = xa[3], xa[5]
-    vxz2 = u * u + w * w
-    if not vxz2 > 0.0:
-        return 0.0
-    alpha_dot = (u * dw - w * du) / vxz2
-    c = P[3]
-    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS
-    return qbar * P[1] * c * P[13] * alpha_dot * c * 0.5 / vs
+_ALPHA_DOT_MOMENT_SOURCE = (
+    "ua, wa = xa[3], xa[5]",
+    "vxz2 = ua * ua + wa * wa",
+    "if vxz2 > 0.0:",
+    "    alpha_dot = (ua * dw - wa * du) / vxz2",
+    "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
+    "    alpha_dot_my = qbar * S * c * cmad * alpha_dot * c * 0.5 / vs",
+    "else:",
+    "    alpha_dot_my = 0.0",
+)
+"""The pitching moment of the Cmα̇ term (``alpha_dot_my``, N·m) as source lines, at the air-relative
+state ``xa`` with the body accelerations ``du``, ``dw`` (u̇, ẇ; the air's motion held over the tick:
+the rotation of the wind into body axes, −ω × R_nbᵀw, is neglected in α̇ only), the air-relative
+``vt`` and ``qbar`` and the model's ``S``, ``c``, ``cmad``."""
 
 
 _FORCES_SOURCE = (
     "(",
     "    inv_mass, S, b, c,",
     "    cl0, cla, clq, clde, cdp, cdk,",
-    "    cm0, cma, cmq, _cmad, cmde,",
+    "    cm0, cma, cmq, cmad, cmde,",
     "    cyb, cyda, cydr,",
     "    crb, crp, crr, crda, crdr,",
     "    cnb, cnp, cnr, cnda, cndr,",
@@ -277,7 +278,7 @@ _FORCES_SOURCE = (
     "cl = cl0 + cla * alpha + clq * qhat + clde * de",
     "cd = cdp + cdk * cl * cl",
     "cy = cyb * beta + cyda * da + cydr * dr",
-    "thrust, thrust_my = _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2)",
+    *_THRUST_SOURCE,
     "drag_k = qs * cd / vs",
     "fx = qs * cl * sin_a - drag_k * u + thrust",
     "fy = qs * cy - drag_k * v",
@@ -296,9 +297,8 @@ _SOURCE_NAMESPACE = {
     "isa": isa,
     "_NAN_ATMOSPHERE": _NAN_ATMOSPHERE,
     "_V_MIN_MPS": _V_MIN_MPS,
-    "_thrust": _thrust,
+    "RHO0_KGPM3": RHO0_KGPM3,
     "air_relative_state": air_relative_state,
-    "_alpha_dot_moment": _alpha_dot_moment,
     **GEAR_SOURCE_NAMESPACE,
 }
 """The globals of the derivative model's generated functions."""
@@ -321,6 +321,32 @@ _forces: Callable[..., tuple] = compile_function(
 (N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state ``xa``."""
 
 
+_thrust: Callable[..., tuple[float, float]] = compile_function(
+    "_thrust",
+    [
+        "def _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2):",
+        *_indented(_THRUST_SOURCE),
+        "    return thrust, thrust_my",
+    ],
+    _SOURCE_NAMESPACE,
+)
+"""``_thrust(thrust_k, thrust_c, vs2, prop, throttle, ρ, u, V²)``: (thrust N, its pitching moment N·m),
+:data:`_THRUST_SOURCE`."""
+
+_alpha_dot_moment: Callable[..., float] = compile_function(
+    "_alpha_dot_moment",
+    [
+        "def _alpha_dot_moment(P, xa, du, dw, vt, qbar):",
+        "    S, c, cmad = P[1], P[3], P[13]",
+        *_indented(_ALPHA_DOT_MOMENT_SOURCE),
+        "    return alpha_dot_my",
+    ],
+    _SOURCE_NAMESPACE,
+)
+"""``_alpha_dot_moment(P, xa, u̇, ẇ, V, q̄)``: the Cmα̇ term's pitching moment, N·m
+(:data:`_ALPHA_DOT_MOMENT_SOURCE`)."""
+
+
 def _forces_in_air(
     P: tuple, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
 ) -> tuple:
@@ -338,7 +364,8 @@ _derivatives: Callable[..., State] = compile_function(
         "    inertia = props.flat",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
         *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-        "    my += _alpha_dot_moment(P, xa, du, dw, vt, qbar)",
+        *_indented(_ALPHA_DOT_MOMENT_SOURCE),
+        "    my += alpha_dot_my",
         *_indented(RIGID_BODY_RATES_SOURCE),
         f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
     ],
