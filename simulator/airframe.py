@@ -470,9 +470,10 @@ def _rates_and_arguments(
     """The state rates as a function ``f`` and the arguments ``args`` that follow the state: the rates
     at ``x`` under ``controls`` (clamped) in ``air`` with ``brake`` are ``f(x, *args)``."""
     args = clamp_controls(model, controls)
+    model_dynamics = model.__dict__.get("_dynamics") or dynamics(model)  # dynamics(model), mostly cached
     if air is None and brake == 0.0:
-        return dynamics(model).rates, args
-    return dynamics(model).rates_in_air, (*args, air, min(max(brake, 0.0), 1.0))
+        return model_dynamics.rates, args
+    return model_dynamics.rates_in_air, (*args, air, min(max(brake, 0.0), 1.0))
 
 
 def _rate_function(
@@ -549,7 +550,7 @@ def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
 def _gear_near_ground(model: AircraftModel, x: State, dt_s: float) -> bool:
     """True if the model has gear and its lowest wheel is within ``GEAR_SUBSTEP_HEIGHT_M`` plus the
     distance the aircraft can fall in the step (|V| dt) of the ground."""
-    gear = landing_gear(model)
+    gear = model.gear
     if gear is None:
         return False
     reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt_s
