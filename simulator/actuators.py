@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from simulator.rigid_body import compile_function
+
 
 @dataclass(frozen=True)
 class Actuator:
@@ -51,21 +53,55 @@ class Actuator:
         return self.clamp(command_rad) if self.order == 0 else state[0]
 
     def rates(self, state: tuple[float, ...], command_rad: float) -> tuple[float, ...]:
-        """Time derivative of the actuator state under ``command_rad``."""
-        order = self.order
-        if order == 0:
-            return ()
-        m = self.max_rad
-        command = m if command_rad > m else (-m if command_rad < -m else command_rad)  # self.clamp, inline
-        limit = self.rate_max_radps
-        if order == 1:
-            rate = (command - state[0]) / self.time_constant_s
-            return (limit if rate > limit else (-limit if rate < -limit else rate),)
+        """Time derivative of the actuator state under ``command_rad`` (:meth:`rates_source`)."""
+        compiled = self.__dict__.get("_rates")
+        if compiled is None:
+            unpack = ((), ("s0 = state[0]",), ("s0, s1 = state",))[self.order]
+            lines, namespace, outputs = self.rates_source("a", ("s0", "s1")[: self.order], "c")
+            body = (*unpack, *lines, f"return ({''.join(f'{name}, ' for name in outputs)})")
+            compiled = compile_function(
+                "rates", ["def rates(state, c):", *(f"    {x}" for x in body)], namespace
+            )
+            object.__setattr__(self, "_rates", compiled)  # derived, not part of the actuator's value
+        return compiled(state, command_rad)
+
+    def rates_source(
+        self, name: str, state: tuple[str, ...], command: str
+    ) -> tuple[list[str], dict[str, float], tuple[str, ...]]:
+        """The rates as generated code: source lines computing them from the locals named ``state``
+        (the actuator's ``order`` state values) and ``command`` (the command, rad), the globals they
+        read (named after ``name``) and the names of the rates they leave. The one copy of the
+        dynamics (see the module docstring), behind :meth:`rates` and the aircraft's generated rates."""
+        n = name
+        namespace = {
+            f"{n}_max": self.max_rad,
+            f"{n}_limit": self.rate_max_radps,
+            f"{n}_tau": self.time_constant_s,
+            f"{n}_wn": self.natural_frequency_radps,
+            f"{n}_zeta": self.damping_nd,
+        }
+        if self.order == 0:
+            return [], namespace, ()
+        # the command clamped to ±max_rad (self.clamp, inline)
+        lines = [
+            f"{n}_c = {n}_max if {command} > {n}_max else (-{n}_max if {command} < -{n}_max else {command})"
+        ]
+        if self.order == 1:
+            lines += [
+                f"{n}_rate = ({n}_c - {state[0]}) / {n}_tau",
+                f"{n}_rate = {n}_limit if {n}_rate > {n}_limit"
+                f" else (-{n}_limit if {n}_rate < -{n}_limit else {n}_rate)",
+            ]
+            return lines, namespace, (f"{n}_rate",)
         position, rate = state
-        wn = self.natural_frequency_radps
-        accel = wn * wn * (command - position) - 2.0 * self.damping_nd * wn * rate
-        if (rate >= limit and accel > 0.0) or (rate <= -limit and accel < 0.0):
-            accel = 0.0
-        if (position >= self.max_rad and rate > 0.0) or (position <= -self.max_rad and rate < 0.0):
-            return (0.0, min(accel, 0.0) if rate > 0.0 else max(accel, 0.0))
-        return (rate, accel)
+        lines += [
+            f"{n}_accel = {n}_wn * {n}_wn * ({n}_c - {position}) - 2.0 * {n}_zeta * {n}_wn * {rate}",
+            f"if ({rate} >= {n}_limit and {n}_accel > 0.0) or ({rate} <= -{n}_limit and {n}_accel < 0.0):",
+            f"    {n}_accel = 0.0",
+            f"if ({position} >= {n}_max and {rate} > 0.0) or ({position} <= -{n}_max and {rate} < 0.0):",
+            f"    {n}_d0 = 0.0",
+            f"    {n}_d1 = min({n}_accel, 0.0) if {rate} > 0.0 else max({n}_accel, 0.0)",
+            "else:",
+            f"    {n}_d0, {n}_d1 = {rate}, {n}_accel",
+        ]
+        return lines, namespace, (f"{n}_d0", f"{n}_d1")

@@ -271,9 +271,29 @@ def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
 
 def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
     """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0), compiled
-    with the forces (:data:`_FORCES_SOURCE`), the gear's hook and the rigid body's equations written in
-    (:mod:`simulator.gear`'s and :mod:`simulator.rigid_body`'s source lines)."""
+    with the forces (:data:`_FORCES_SOURCE`), the gear's hook, the rigid body's equations and the
+    actuators' written in (:mod:`simulator.gear`'s, :mod:`simulator.rigid_body`'s and
+    :meth:`simulator.actuators.Actuator.rates_source`'s source lines)."""
     props = aircraft.mass_properties
+    namespace = {
+        **_forces_namespace(aircraft),
+        **GEAR_SOURCE_NAMESPACE,
+        "power_rate": power_rate,
+        "gear": aircraft.gear,
+        "rudder_max_rad": aircraft.rudder.max_rad,
+        "inv_mass": 1.0 / props.mass_kg,
+        "inertia": props.flat,
+    }
+    actuator_lines, actuator_rates = [], []
+    for name, position, command in (
+        ("elevator", "el", "de"),
+        ("aileron", "ail", "da"),
+        ("rudder", "rdr", "dr"),
+    ):
+        lines, names, rates = getattr(aircraft, name).rates_source(name, (position,), command)
+        actuator_lines += lines
+        namespace.update(names)
+        actuator_rates += rates
     return compile_function(
         "rates",
         [
@@ -281,27 +301,16 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
             "    if xa is None:",
             "        xa = x",
             *_indented(_FORCES_SOURCE),
-            "    steer_fraction = dr / rudder_max",
+            "    steer_fraction = dr / rudder_max_rad",
             *_indented(WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
             *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
             *_indented(RIGID_BODY_RATES_SOURCE),
+            *_indented(tuple(actuator_lines)),
             "    return (",
-            *(f"        {expression}," for expression in RIGID_BODY_RATES_EXPRESSIONS),
-            "        *elevator((el,), de), *aileron((ail,), da), *rudder((rdr,), dr),",
+            *(f"        {expression}," for expression in (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates)),
             "        power_rate(power, 100.0 * throttle), *tail,",
             "    )",
         ],
-        {
-            **_forces_namespace(aircraft),
-            **GEAR_SOURCE_NAMESPACE,
-            "power_rate": power_rate,
-            "gear": aircraft.gear,
-            "rudder_max": aircraft.rudder.max_rad,
-            "inv_mass": 1.0 / props.mass_kg,
-            "inertia": props.flat,
-            "elevator": aircraft.elevator.rates,
-            "aileron": aircraft.aileron.rates,
-            "rudder": aircraft.rudder.rates,
-        },
+        namespace,
     )
