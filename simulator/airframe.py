@@ -242,16 +242,18 @@ the rotation of the wind into body axes, −ω × R_nbᵀw, is neglected in α̇
 ``vt`` and ``qbar`` and the model's ``S``, ``c``, ``cmad``."""
 
 
+_PARAM_NAMES = (
+    "inv_mass", "S", "b", "c",
+    "cl0", "cla", "clq", "clde", "cdp", "cdk",
+    "cm0", "cma", "cmq", "cmad", "cmde",
+    "cyb", "cyda", "cydr",
+    "crb", "crp", "crr", "crda", "crdr",
+    "cnb", "cnp", "cnr", "cnda", "cndr",
+    "thrust_k", "thrust_c", "vs2", "prop", "gear", "inv_dr_max", "props",
+)  # fmt: skip
+"""The names of ``_params``'s numbers in the generated code."""
+
 _FORCES_SOURCE = (
-    "(",
-    "    inv_mass, S, b, c,",
-    "    cl0, cla, clq, clde, cdp, cdk,",
-    "    cm0, cma, cmq, cmad, cmde,",
-    "    cyb, cyda, cydr,",
-    "    crb, crp, crr, crda, crdr,",
-    "    cnb, cnp, cnr, cnda, cndr,",
-    "    thrust_k, thrust_c, vs2, prop, gear, inv_dr_max, props,",
-    ") = P",
     "u, v, w = xa[3], xa[4], xa[5]",
     "p, q, r = xa[10], xa[11], xa[12]",
     "h = -xa[2]",
@@ -290,8 +292,9 @@ _FORCES_SOURCE = (
 )
 """The derivative model's body forces (aero + thrust, N: fx, fy, fz), moments without the α̇ term
 (N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, atm) as source lines over the
-model's numbers ``P`` (``_params``), the air-relative state ``xa`` and the commands ``de, da, dr, thr``
-(see the module docstring's equations): the one copy behind ``_forces`` and ``_derivatives``."""
+model's numbers (``_params``, named as in ``_PARAM_NAMES``), the air-relative state ``xa`` and the
+commands ``de, da, dr, thr`` (see the module docstring's equations): the one copy behind ``_forces``
+and the rates (``_derivatives_function``)."""
 
 _SOURCE_NAMESPACE = {
     "isa": isa,
@@ -312,6 +315,7 @@ _forces: Callable[..., tuple] = compile_function(
     "_forces",
     [
         "def _forces(P, xa, de, da, dr, thr):",
+        f"    {', '.join(_PARAM_NAMES)} = P",
         *_indented(_FORCES_SOURCE),
         "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps",
     ],
@@ -353,28 +357,32 @@ def _forces_in_air(
     return _forces(P, x if air is None else air_relative_state(x, air), de, da, dr, thr)
 
 
-_derivatives: Callable[..., State] = compile_function(
-    "_derivatives",
-    [
-        "def _derivatives(P, x, de, da, dr, thr, air=None, brake=0.0):",
-        "    xa = x if air is None else air_relative_state(x, air)",
-        *_indented(_FORCES_SOURCE),
-        "    steer_fraction = dr * inv_dr_max",
-        *_indented(WITH_GEAR_FORCES_SOURCE),
-        "    inertia = props.flat",
-        f"    {RIGID_BODY_LOCALS} = x[3:13]",
-        *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-        *_indented(_ALPHA_DOT_MOMENT_SOURCE),
-        "    my += alpha_dot_my",
-        *_indented(RIGID_BODY_RATES_SOURCE),
-        f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
-    ],
-    _SOURCE_NAMESPACE,
-)
-"""The derivative model's state rates ``_derivatives(P, x, δe, δa, δr, throttle, air=None, brake=0.0)``
-(``P`` from ``_params``): the forces of the air-relative state, the gear's, then the rigid body's
-equations (compiled in from :mod:`simulator.rigid_body`'s source), the Cmα̇ moment from the
-translational accelerations, and the tyres' rates last."""
+def _derivatives_function(model: FixedWingModel) -> Callable[..., State]:
+    """The derivative model's state rates ``rates(x, δe, δa, δr, throttle, air=None, brake=0.0)``, compiled
+    for ``model`` (its numbers bound as globals): the forces of the air-relative state, the gear's,
+    then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇ moment from
+    the translational accelerations, and the tyres' rates last."""
+    return compile_function(
+        "rates",
+        [
+            "def rates(x, de, da, dr, thr, air=None, brake=0.0):",
+            "    xa = x if air is None else air_relative_state(x, air)",
+            *_indented(_FORCES_SOURCE),
+            "    steer_fraction = dr * inv_dr_max",
+            *_indented(WITH_GEAR_FORCES_SOURCE),
+            f"    {RIGID_BODY_LOCALS} = x[3:13]",
+            *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+            *_indented(_ALPHA_DOT_MOMENT_SOURCE),
+            "    my += alpha_dot_my",
+            *_indented(RIGID_BODY_RATES_SOURCE),
+            f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
+        ],
+        {
+            **_SOURCE_NAMESPACE,
+            **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
+            "inertia": model.mass_properties.flat,
+        },
+    )
 
 
 class Dynamics(NamedTuple):
@@ -400,7 +408,7 @@ def dynamics(model: AircraftModel) -> Dynamics:
         return cached
     if isinstance(model, FixedWingModel):
         P = _params(model)
-        rates, forces = partial(_derivatives, P), partial(_forces_in_air, P)
+        rates, forces = _derivatives_function(model), partial(_forces_in_air, P)
         result = Dynamics(rates, partial(_forces, P), 13 + n_tyre_states(model.gear), rates, forces)
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
