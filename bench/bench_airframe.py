@@ -32,6 +32,7 @@ import statistics
 import sys
 import time
 import timeit
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -151,65 +152,62 @@ def bench_schemes(name: str, steps: int, repeats: int) -> dict[str, list[float]]
 
 def breakdown(steps: int) -> None:
     """µs of each part of one F-16 and one C172 rate evaluation (four per RK4 step, one per AB2 step) and
-    of the steps around them."""
-    from simulator.airframe import dynamics
+    of the steps around them. The rates are one compiled function each (forces, gear hook, rigid body
+    and actuators written in): the calls it still makes are timed alone, "the rest, written in" is the
+    rates' time minus theirs."""
+    print(f"\nWhere the steps' time goes (best of 30 x {steps} calls, clock {clock.__name__})")
+    for name in ("f16", "c172"):
+        _breakdown_of(name, steps)
+
+
+def _breakdown_of(name: str, steps: int) -> None:
+    from simulator.airframe import _gear_near_ground, _rates_and_arguments, dynamics
     from simulator.atmosphere import isa
-    from simulator.gear import with_gear_forces
+    from simulator.gear import tyre_relaxation
     from simulator.integrators import Ab2History, ab2_step
     from simulator.propulsion import power_rate
-    from simulator.rigid_body import assemble_derivatives, rk4_step, translational_acceleration
+    from simulator.rigid_body import rk4_step
 
-    model = load_aircraft("f16")
+    def show(label: str, function: Callable[[], object]) -> float:
+        us = min(timeit.repeat(function, number=steps, repeat=30, timer=clock)) / steps * 1e6
+        print(f"  {label:<46} {us:7.2f} µs")
+        return us
+
+    model = load_aircraft(name)
     trim = trim_straight_level(model)
-    x, controls = trim.state, trim.controls
-    mp = model.mass_properties
-    de, da, dr, thr = controls.elevator_rad, controls.aileron_rad, controls.rudder_rad, controls.throttle
-    alpha, beta, vt = model.forces(x, de, da, dr, thr)[6:9]
-    deg = math.degrees
-    aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
-    rates = model.rates(x, de, da, dr, thr)
-    forces6 = model.forces(x, de, da, dr, thr)[:6]
-    history = Ab2History(x, rates, DT_S)
-    parts = {
-        "F-16 airframe.step (one RK4 step)": lambda: step(model, x, controls, DT_S),
-        "  rk4_step bookkeeping (rates held)": lambda: rk4_step(lambda s: rates, x, DT_S),
-        "F-16 airframe.step_ab2 (one AB2 step)": lambda: step_ab2(
-            model, x, controls, DT_S, None, 0.0, history
-        ),
-        "  ab2_step bookkeeping (rates held)": lambda: ab2_step(lambda s: rates, x, DT_S, history),
-        "  DaveMLAircraft.rates (x4 RK4, x1 AB2)": lambda: model.rates(x, de, da, dr, thr),
-        "    forces": lambda: model.forces(x, de, da, dr, thr),
-        "      aero (generated DAVE-ML code)": lambda: model._aero_fn(*aero_args),
-        "      propulsion_forces (DAVE-ML)": lambda: model.propulsion_forces(x, 0.5),
-        "      isa": lambda: isa(-x[2]),
-        "    gear hook in flight (tyres relax)": lambda: with_gear_forces(model.gear, x, forces6, 0.0, 0.0),
-        "    translational_acceleration": lambda: translational_acceleration(
-            1.0 / mp.mass_kg, x, 1.0, 2.0, 3.0
-        ),
-        "    assemble_derivatives": lambda: assemble_derivatives(mp, x, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0),
-        "    3 actuators + engine power rate": lambda: (
-            model.elevator.rates((x[13],), de),
-            model.aileron.rates((x[14],), da),
-            model.rudder.rates((x[15],), dr),
-            power_rate(x[16], 100.0 * thr),
-        ),
-    }
-    c172 = load_aircraft("c172")
-    c172_trim = trim_straight_level(c172)
-    xc, cc = c172_trim.state, c172_trim.controls
-    c172_rates, c172_forces = dynamics(c172).rates, dynamics(c172).forces
-    command = (cc.elevator_rad, cc.aileron_rad, cc.rudder_rad, cc.throttle)
-    rho = isa(-xc[2]).density_kgm3
-    parts |= {
-        "C172 airframe.step (one RK4 step)": lambda: step(c172, xc, cc, DT_S),
-        "  derivative-model rates (x4 RK4, x1 AB2)": lambda: c172_rates(xc, *command),
-        "    forces (aero, thrust, air data)": lambda: c172_forces(xc, *command),
-        "      propeller operating point": lambda: c172.propeller.operating_point(cc.throttle, rho, xc[3]),
-    }
-    print(f"\nWhere the steps' time goes (best of 30 x {steps} calls, clock {clock.__name__})")
-    for label, function in parts.items():
-        best = min(timeit.repeat(function, number=steps, repeat=30, timer=clock))
-        print(f"  {label:<40} {best / steps * 1e6:7.2f} µs")
+    x, controls, dt = trim.state, trim.controls, JSBSIM_DT_S
+    rates_fn, args = _rates_and_arguments(model, controls, None, 0.0)
+    rates = rates_fn(x, *args)
+    history = Ab2History(x, rates, dt)
+    alpha, beta, vt, _qbar, a_sound = dynamics(model).forces(x, *args)[6:]
+    rho = isa(-x[2]).density_kgm3
+    calls = {"isa": lambda: isa(-x[2]), "tyres relaxing in flight": lambda: tyre_relaxation(model.gear, x)}
+    if name == "f16":
+        deg = math.degrees
+        aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
+        calls |= {
+            "aero (generated DAVE-ML code)": lambda: model._aero_fn(*aero_args),
+            "engine tables (generated DAVE-ML code)": lambda: model._prop_fn(
+                x[16], -x[2] / 0.3048, vt / a_sound
+            ),
+            "engine power rate": lambda: power_rate(x[16], 100.0 * args[3]),
+        }
+    else:
+        calls["propeller operating point"] = lambda: model.propeller.operating_point(args[3], rho, x[3])
+    show(f"{model.key} airframe.step (one RK4 step, 2 ms)", lambda: step(model, x, controls, DT_S))
+    show("  rk4_step bookkeeping (rates held)", lambda: rk4_step(lambda s: rates, x, DT_S))
+    show(
+        f"{model.key} airframe.step_ab2 (one AB2 step)",
+        lambda: step_ab2(model, x, controls, dt, None, 0.0, history),
+    )
+    show(
+        "  gear check + clamped controls",
+        lambda: (_gear_near_ground(model, x, dt), _rates_and_arguments(model, controls, None, 0.0)),
+    )
+    show("  ab2_step bookkeeping (rates held)", lambda: ab2_step(lambda s: rates, x, dt, history))
+    total = show("  rates (x4 RK4, x1 AB2)", lambda: rates_fn(x, *args))
+    parts = sum(show(f"    {label}", function) for label, function in calls.items())
+    print(f"  {'    the rest, written in':<46} {total - parts:7.2f} µs")
 
 
 def profile(name: str, steps: int) -> None:
