@@ -25,7 +25,7 @@ deflections' rates end the state rates; the rudder command steers (fraction of `
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from simulator.actuators import Actuator
@@ -98,7 +98,7 @@ class DaveMLAircraft:
         object.__setattr__(self, "_geometry", geometry)
         object.__setattr__(self, "_aero_fn", self.aero.compile(AERO_INPUTS, AERO_OUTPUTS))
         object.__setattr__(self, "_prop_fn", self.propulsion.compile(PROP_INPUTS, PROP_OUTPUTS))
-        object.__setattr__(self, "_propulsion_fn", _propulsion_function(self._prop_fn))  # type: ignore[attr-defined]
+        object.__setattr__(self, "_propulsion_fn", _propulsion_function(self))
         object.__setattr__(self, "_forces_fn", _forces_function(self))
         object.__setattr__(self, "_rates_fn", _rates_function(self))
 
@@ -166,85 +166,88 @@ class DaveMLAircraft:
 # The hot path, compiled once per aircraft from source lines with its numbers bound as globals.
 
 
-def _indented(lines: tuple[str, ...]) -> list[str]:
+def _indented(lines: Iterable[str]) -> list[str]:
     return [f"    {line}" for line in lines]
 
-
-_PROPULSION_SOURCE = (
-    "tx, ty, tz, tl, tm, tn = prop_fn(xa[16], -xa[2] / FT_M, mach)",
-    "tx, ty, tz = tx * LBF_N, ty * LBF_N, tz * LBF_N",
-    "tl, tm, tn = tl * FT_LBF_NM, tm * FT_LBF_NM, tn * FT_LBF_NM",
-)
-"""The engine's force (tx, ty, tz N) and moment about the CG (tl, tm, tn N·m), body axes, at the power
-state ``xa[16]`` (percent), the altitude ``-xa[2]`` and ``mach``, from the compiled engine tables
-``prop_fn`` (file units): the one copy behind :meth:`DaveMLAircraft.propulsion_forces` and the forces."""
 
 FT_LBF_NM = FT_M * LBF_N
 
 
-def _propulsion_function(prop_fn: Callable[..., tuple[float, ...]]) -> Callable[[State, float], tuple]:
-    """:meth:`DaveMLAircraft.propulsion_forces` of the compiled engine tables ``prop_fn`` (file units)."""
-    return compile_function(
-        "propulsion",
-        [
-            "def propulsion(xa, mach):",
-            *_indented(_PROPULSION_SOURCE),
-            "    return tx, ty, tz, tl, tm, tn",
-        ],
-        {"prop_fn": prop_fn, "FT_M": FT_M, "LBF_N": LBF_N, "FT_LBF_NM": FT_LBF_NM},
+def _propulsion_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, object]]:
+    """The engine's force (tx, ty, tz N) and moment about the CG (tl, tm, tn N·m), body axes, at the
+    power state ``xa[16]`` (percent), the altitude ``-xa[2]`` and the local ``mach``, as source lines
+    (the engine tables' generated code written in, :meth:`DaveMLModel.inline_source`) and their
+    globals: the one copy behind :meth:`DaveMLAircraft.propulsion_forces` and the forces."""
+    inputs = dict(zip(PROP_INPUTS, ("xa[16]", "-xa[2] / FT_M", "mach"), strict=True))
+    lines, namespace, outputs = aircraft.propulsion.inline_source(inputs, PROP_OUTPUTS, "engine_")
+    tx, ty, tz, tl, tm, tn = outputs
+    lines += [
+        f"tx, ty, tz = {tx} * LBF_N, {ty} * LBF_N, {tz} * LBF_N",
+        f"tl, tm, tn = {tl} * FT_LBF_NM, {tm} * FT_LBF_NM, {tn} * FT_LBF_NM",
+    ]
+    return lines, {**namespace, "FT_M": FT_M, "LBF_N": LBF_N, "FT_LBF_NM": FT_LBF_NM}
+
+
+def _propulsion_function(aircraft: DaveMLAircraft) -> Callable[[State, float], tuple]:
+    """:meth:`DaveMLAircraft.propulsion_forces` of ``aircraft``."""
+    lines, namespace = _propulsion_source(aircraft)
+    source = ["def propulsion(xa, mach):", *_indented(lines), "    return tx, ty, tz, tl, tm, tn"]
+    return compile_function("propulsion", source, namespace)
+
+
+_AERO_ARGUMENTS = (
+    "vt / FT_M", "alpha / DEG", "beta / DEG", "xa[10]", "xa[11]", "xa[12]", "xa[13] / DEG", "xa[14] / DEG",
+    "xa[15] / DEG",
+)  # fmt: skip
+"""The aero tables' inputs (``AERO_INPUTS``, file units) as expressions of the forces' locals."""
+
+
+def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, object]]:
+    """The aero and engine forces of the air-relative state ``xa`` as source lines: body force (fx, fy,
+    fz N) and moment about the CG (mx, my, mz N·m), α, β (rad), V (m/s), q̄ (Pa) and the speed of
+    sound ``a_sound`` (m/s); and their globals. The one copy behind :meth:`DaveMLAircraft.forces` and
+    the generated rates."""
+    inputs = dict(zip(AERO_INPUTS, _AERO_ARGUMENTS, strict=True))
+    aero_lines, aero_namespace, (cx, cy, cz, cl, cm, cn) = aircraft.aero.inline_source(
+        inputs, AERO_OUTPUTS, "aero_"
     )
-
-
-_FORCES_SOURCE = (
-    "h = -xa[2]",
-    "if h == h:",
-    "    u, v, w = xa[3], xa[4], xa[5]",
-    "    atm = isa(h)",
-    "    vt2 = u * u + v * v + w * w",
-    "    vt = sqrt(vt2)",
-    "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
-    "    alpha = atan2(w, u)",
-    "    sb = v / vs",
-    "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
-    "    cx, cy, cz, cl, cm, cn = aero_fn(",
-    "        vt / FT_M, alpha / DEG, beta / DEG, xa[10], xa[11], xa[12], xa[13] / DEG, xa[14] / DEG,",
-    "        xa[15] / DEG,",
-    "    )",
-    "    a_sound = atm.speed_of_sound_mps",
-    "    mach = vt / a_sound",
-    *(f"    {line}" for line in _PROPULSION_SOURCE),
-    "    qbar = 0.5 * atm.density_kgm3 * vt2",
-    "    qs = qbar * s",
-    "    ax, ay, az = qs * cx, qs * cy, qs * cz",
-    "    fx, fy, fz = ax + tx, ay + ty, az + tz",
-    "    # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero",
-    "    mx = qs * b * cl + (-dy * az + dz * ay) + tl",
-    "    my = qs * c * cm + (-dz * ax + dx * az) + tm",
-    "    mz = qs * b * cn + (-dx * ay + dy * ax) + tn",
-    "else:  # a NaN altitude propagates (see airframe.is_finite), not raises",
-    "    fx = fy = fz = mx = my = mz = alpha = beta = vt = qbar = a_sound = NAN",
-)
-"""The aero and engine forces of the air-relative state ``xa`` as source lines: body force (fx, fy, fz
-N) and moment about the CG (mx, my, mz N·m), α, β (rad), V (m/s), q̄ (Pa) and the speed of sound
-``a_sound`` (m/s), with :func:`_forces_namespace`'s names bound. The one copy behind
-:meth:`DaveMLAircraft.forces` and the generated rates."""
-
-
-def _forces_namespace(aircraft: DaveMLAircraft) -> dict:
-    """The names :data:`_FORCES_SOURCE` reads: the compiled aero and engine, geometry and CG (SI)."""
+    engine_lines, engine_namespace = _propulsion_source(aircraft)
+    lines = [
+        "h = -xa[2]",
+        "if h == h:",
+        "    u, v, w = xa[3], xa[4], xa[5]",
+        "    atm = isa(h)",
+        "    vt2 = u * u + v * v + w * w",
+        "    vt = sqrt(vt2)",
+        "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
+        "    alpha = atan2(w, u)",
+        "    sb = v / vs",
+        "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
+        *_indented(aero_lines),
+        "    a_sound = atm.speed_of_sound_mps",
+        "    mach = vt / a_sound",
+        *_indented(engine_lines),
+        "    qbar = 0.5 * atm.density_kgm3 * vt2",
+        "    qs = qbar * s",
+        f"    ax, ay, az = qs * {cx}, qs * {cy}, qs * {cz}",
+        "    fx, fy, fz = ax + tx, ay + ty, az + tz",
+        "    # r = MRC relative to CG = -(dx, dy, dz); M += r x F_aero",
+        f"    mx = qs * b * {cl} + (-dy * az + dz * ay) + tl",
+        f"    my = qs * c * {cm} + (-dz * ax + dx * az) + tm",
+        f"    mz = qs * b * {cn} + (-dx * ay + dy * ax) + tn",
+        "else:  # a NaN altitude propagates (see airframe.is_finite), not raises",
+        "    fx = fy = fz = mx = my = mz = alpha = beta = vt = qbar = a_sound = NAN",
+    ]
     s, b, c = aircraft._geometry  # type: ignore[attr-defined]
     dx, dy, dz = aircraft._cg_m  # type: ignore[attr-defined]
-    return {
-        "aero_fn": aircraft._aero_fn,  # type: ignore[attr-defined]
-        "prop_fn": aircraft._prop_fn,  # type: ignore[attr-defined]
-        "LBF_N": LBF_N,
-        "FT_LBF_NM": FT_LBF_NM,
+    namespace = {
+        **aero_namespace,
+        **engine_namespace,
         "isa": isa,
         "sqrt": math.sqrt,
         "atan2": math.atan2,
         "asin": math.asin,
         "NAN": math.nan,
-        "FT_M": FT_M,
         "DEG": DEG,
         "_V_MIN_MPS": _V_MIN_MPS,
         "s": s,
@@ -254,29 +257,30 @@ def _forces_namespace(aircraft: DaveMLAircraft) -> dict:
         "dy": dy,
         "dz": dz,
     }
+    return lines, namespace
 
 
 def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
     """:meth:`DaveMLAircraft.forces` of ``aircraft`` as a function of the state alone."""
-    return compile_function(
-        "forces",
-        [
-            "def forces(xa):",
-            *_indented(_FORCES_SOURCE),
-            "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
-        ],
-        _forces_namespace(aircraft),
-    )
+    lines, namespace = _forces_source(aircraft)
+    source = [
+        "def forces(xa):",
+        *_indented(lines),
+        "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
+    ]
+    return compile_function("forces", source, namespace)
 
 
 def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
     """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0), compiled
-    with the forces (:data:`_FORCES_SOURCE`), the gear's hook, the rigid body's equations and the
-    actuators' written in (:mod:`simulator.gear`'s, :mod:`simulator.rigid_body`'s and
-    :meth:`simulator.actuators.Actuator.rates_source`'s source lines)."""
+    with the forces (:func:`_forces_source`, the DAVE-ML tables' code included), the gear's hook, the
+    rigid body's equations and the actuators' written in (:mod:`simulator.gear`'s,
+    :mod:`simulator.rigid_body`'s and :meth:`simulator.actuators.Actuator.rates_source`'s source
+    lines)."""
     props = aircraft.mass_properties
+    forces_lines, forces_namespace = _forces_source(aircraft)
     namespace = {
-        **_forces_namespace(aircraft),
+        **forces_namespace,
         **GEAR_SOURCE_NAMESPACE,
         "power_rate": power_rate,
         "gear": aircraft.gear,
@@ -285,11 +289,8 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
         "inertia": props.flat,
     }
     actuator_lines, actuator_rates = [], []
-    for name, position, command in (
-        ("elevator", "el", "de"),
-        ("aileron", "ail", "da"),
-        ("rudder", "rdr", "dr"),
-    ):
+    surfaces = (("elevator", "el", "de"), ("aileron", "ail", "da"), ("rudder", "rdr", "dr"))
+    for name, position, command in surfaces:  # one actuator state each (order 1, see N_STATES)
         lines, names, rates = getattr(aircraft, name).rates_source(name, (position,), command)
         actuator_lines += lines
         namespace.update(names)
@@ -300,13 +301,13 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
             "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
             "    if xa is None:",
             "        xa = x",
-            *_indented(_FORCES_SOURCE),
+            *_indented(forces_lines),
             "    steer_fraction = dr / rudder_max_rad",
             *_indented(WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
             *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
             *_indented(RIGID_BODY_RATES_SOURCE),
-            *_indented(tuple(actuator_lines)),
+            *_indented(actuator_lines),
             "    return (",
             *(f"        {expression}," for expression in (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates)),
             "        power_rate(power, 100.0 * throttle), *tail,",

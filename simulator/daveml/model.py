@@ -19,6 +19,7 @@ input and clip interval, and the tables over the same located axes share one cel
 
 from __future__ import annotations
 
+import ast
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -442,6 +443,50 @@ class DaveMLModel:
         compiled = self._compiled.get(key)
         if compiled is not None:
             return compiled
+        lines, namespace = self._function_source(inputs, outputs)
+        exec(compile("\n".join(lines), f"<daveml {self.source}>", "exec"), namespace)
+        compiled = namespace["_compiled"]
+        self._compiled[key] = compiled  # type: ignore[assignment]
+        return compiled  # type: ignore[return-value]
+
+    def inline_source(
+        self, inputs: Mapping[str, str], outputs: Sequence[str], prefix: str
+    ) -> tuple[list[str], dict[str, object], list[str]]:
+        """:meth:`compile`'s code to be written into another generated function: source lines computing
+        ``outputs`` (file units) from the ``inputs`` (varID → a Python expression of the host's locals),
+        every name of the code (locals and globals) prefixed with ``prefix``; the globals it reads and
+        the names of the locals that hold the outputs, in order. The same statements as
+        :meth:`compile`'s (renamed in the syntax tree, so the arithmetic is the same)."""
+        lines, namespace = self._function_source(list(inputs), outputs)
+        function = ast.parse("\n".join(lines)).body[0]
+        assert isinstance(function, ast.FunctionDef) and isinstance(function.body[-1], ast.Return)
+        names = {argument.arg for argument in function.args.args} | set(namespace)
+        names |= {
+            node.id
+            for node in ast.walk(function)
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store)
+        }
+
+        class Prefix(ast.NodeTransformer):
+            def visit_Name(self, node: ast.Name) -> ast.Name:
+                renamed = prefix + node.id if node.id in names else node.id
+                return ast.copy_location(ast.Name(renamed, node.ctx), node)
+
+        result = function.body[-1].value
+        assert isinstance(result, ast.Tuple)
+        returned = [prefix + element.id for element in result.elts if isinstance(element, ast.Name)]
+        if len(returned) != len(outputs):
+            raise ValueError(f"{self.source}: an output of {list(outputs)} is not a plain variable")
+        arguments = zip(function.args.args, inputs.values(), strict=True)
+        lines = [f"{prefix}{argument.arg} = {expression}" for argument, expression in arguments]
+        for statement in function.body[:-1]:
+            lines += ast.unparse(Prefix().visit(statement)).splitlines()
+        return lines, {prefix + name: value for name, value in namespace.items()}, returned
+
+    def _function_source(
+        self, inputs: Sequence[str], outputs: Sequence[str]
+    ) -> tuple[list[str], dict[str, object]]:
+        """The source lines of :meth:`compile`'s function ``_compiled`` and its globals."""
         for var_id in [*inputs, *outputs]:
             if var_id not in self.variables:
                 raise KeyError(f"{self.source}: no variable {var_id!r}")
@@ -474,11 +519,7 @@ class DaveMLModel:
             lines.extend(f"    {line}" for line in self._assignment(var_id, expression))
         names = [self._local_name(v) for v in outputs]
         lines.append(f"    return ({', '.join(names)}{',' if len(names) == 1 else ''})")
-        namespace: dict[str, object] = {**HELPERS, **self._tables, **grids.namespace}
-        exec(compile("\n".join(lines), f"<daveml {self.source}>", "exec"), namespace)
-        compiled = namespace["_compiled"]
-        self._compiled[key] = compiled  # type: ignore[assignment]
-        return compiled  # type: ignore[return-value]
+        return lines, {**HELPERS, **self._tables, **grids.namespace}
 
     def evaluate(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
         """Every variable (varID → value, file units) for the given inputs (others at defaults)."""
