@@ -152,9 +152,10 @@ def bench_schemes(name: str, steps: int, repeats: int) -> dict[str, list[float]]
 
 def breakdown(steps: int) -> None:
     """µs of each part of one F-16 and one C172 rate evaluation (four per RK4 step, one per AB2 step) and
-    of the steps around them. The rates are one compiled function each (forces, gear hook, rigid body
-    and actuators written in): the calls it still makes are timed alone, "the rest, written in" is the
-    rates' time minus theirs."""
+    of the steps around them. The rates are one compiled function each (forces, the F-16's DAVE-ML
+    table code, gear hook, rigid body and actuators written in): the parts are timed alone (the calls
+    the rates still make, and the F-16's table code as its compiled function, a call more than inline),
+    "the rest, written in" is the rates' time minus theirs."""
     print(f"\nWhere the steps' time goes (best of 30 x {steps} calls, clock {clock.__name__})")
     for name in ("f16", "c172"):
         _breakdown_of(name, steps)
@@ -186,8 +187,8 @@ def _breakdown_of(name: str, steps: int) -> None:
         deg = math.degrees
         aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
         calls |= {
-            "aero (generated DAVE-ML code)": lambda: model._aero_fn(*aero_args),
-            "engine tables (generated DAVE-ML code)": lambda: model._prop_fn(
+            "aero tables (DAVE-ML code, as a call)": lambda: model._aero_fn(*aero_args),
+            "engine tables (DAVE-ML code, as a call)": lambda: model._prop_fn(
                 x[16], -x[2] / 0.3048, vt / a_sound
             ),
             "engine power rate": lambda: power_rate(x[16], 100.0 * args[3]),
