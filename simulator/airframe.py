@@ -38,7 +38,10 @@ node computes the AirMotion once per tick (wind then turbulence) and holds it ov
 The model has no CLα̇, so α̇ enters only the pitching moment: the translational accelerations are
 computed first, α̇ = (u ẇ − w u̇)/(u² + w²) follows exactly from them (with the air-relative u, w),
 then the moments (no algebraic loop, no lag). The derivative evaluation is written with plain floats
-and :mod:`math` for speed.
+and :mod:`math` for speed, and each model's rates are one generated function: the equations are kept
+once, as source lines (the forces, thrust and Cmα̇ here, the gear's hook in :mod:`simulator.gear`, the
+rigid body's in :mod:`simulator.rigid_body`), from which both the rates and the separate functions
+(``_forces``, ``_thrust``, :func:`simulator.rigid_body.translational_acceleration`, ...) are compiled.
 """
 
 from __future__ import annotations
