@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from simulator.rigid_body import compile_function
+from simulator.codegen import compile_function
 
 
 @dataclass(frozen=True)

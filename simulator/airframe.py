@@ -53,6 +53,7 @@ from typing import NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
+from simulator.codegen import compile_function, indented
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import (
     GEAR_REACH_M,
@@ -66,13 +67,13 @@ from simulator.gear import (
 from simulator.integrators import Ab2History, ab2_step
 from simulator.messages import Controls
 from simulator.rigid_body import (
+    G0_MPS2,
     RIGID_BODY_LOCALS,
     RIGID_BODY_RATES_EXPRESSIONS,
     RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
     State,
     Vec3,
-    compile_function,
     quat_to_euler,
     rk4_step,
     rotate_body_to_ned,
@@ -300,6 +301,7 @@ commands ``de, da, dr, thr`` (see the module docstring's equations): the one cop
 and the rates (``_derivatives_function``)."""
 
 _SOURCE_NAMESPACE = {
+    "G0_MPS2": G0_MPS2,
     "isa": isa,
     "_NAN_ATMOSPHERE": _NAN_ATMOSPHERE,
     "_V_MIN_MPS": _V_MIN_MPS,
@@ -310,16 +312,12 @@ _SOURCE_NAMESPACE = {
 """The globals of the derivative model's generated functions."""
 
 
-def _indented(lines: tuple[str, ...]) -> list[str]:
-    return [f"    {line}" for line in lines]
-
-
 _forces: Callable[..., tuple] = compile_function(
     "_forces",
     [
         "def _forces(P, xa, de, da, dr, thr):",
         f"    {', '.join(_PARAM_NAMES)} = P",
-        *_indented(_FORCES_SOURCE),
+        *indented(_FORCES_SOURCE),
         "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps",
     ],
     _SOURCE_NAMESPACE,
@@ -332,7 +330,7 @@ _thrust: Callable[..., tuple[float, float]] = compile_function(
     "_thrust",
     [
         "def _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2):",
-        *_indented(_THRUST_SOURCE),
+        *indented(_THRUST_SOURCE),
         "    return thrust, thrust_my",
     ],
     _SOURCE_NAMESPACE,
@@ -345,7 +343,7 @@ _alpha_dot_moment: Callable[..., float] = compile_function(
     [
         "def _alpha_dot_moment(P, xa, du, dw, vt, qbar):",
         "    S, c, cmad = P[1], P[3], P[13]",
-        *_indented(_ALPHA_DOT_MOMENT_SOURCE),
+        *indented(_ALPHA_DOT_MOMENT_SOURCE),
         "    return alpha_dot_my",
     ],
     _SOURCE_NAMESPACE,
@@ -370,14 +368,14 @@ def _derivatives_function(model: FixedWingModel) -> Callable[..., State]:
         [
             "def rates(x, de, da, dr, thr, air=None, brake=0.0):",
             "    xa = x if air is None else air_relative_state(x, air)",
-            *_indented(_FORCES_SOURCE),
+            *indented(_FORCES_SOURCE),
             "    steer_fraction = dr * inv_dr_max",
-            *_indented(WITH_GEAR_FORCES_SOURCE),
+            *indented(WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS} = x[3:13]",
-            *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-            *_indented(_ALPHA_DOT_MOMENT_SOURCE),
+            *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+            *indented(_ALPHA_DOT_MOMENT_SOURCE),
             "    my += alpha_dot_my",
-            *_indented(RIGID_BODY_RATES_SOURCE),
+            *indented(RIGID_BODY_RATES_SOURCE),
             f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
         ],
         {

@@ -43,7 +43,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Final
 
-from simulator.rigid_body import State, Vec3, compile_function
+from simulator.codegen import compile_function
+from simulator.rigid_body import State, Vec3
 
 V_STRIBECK_MPS = 0.1
 """Slip speed (m/s) over which the friction falls from the static to the kinetic value (the Stribeck

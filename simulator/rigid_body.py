@@ -24,6 +24,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Final
 
+from simulator.codegen import compile_function, indented
+
 G0_MPS2: Final = 9.80665
 """Standard gravity, m/s² (along +d in NED)."""
 
@@ -246,27 +248,15 @@ bound): the position rates ``R(q) v``, the velocity rates, the quaternion rates 
 the angular accelerations ``I⁻¹ (M − ω × I ω)``."""
 
 
-def compile_function(name: str, source_lines: list[str], namespace: dict[str, object]) -> Callable:
-    """The function ``name`` defined by ``source_lines`` (its ``def`` line and body), compiled with the
-    globals ``namespace`` (plus ``math`` and ``G0_MPS2``): the hot path's generated straight-line code."""
-    scope: dict[str, object] = {"math": math, "G0_MPS2": G0_MPS2, **namespace}
-    exec(compile("\n".join(source_lines), f"<generated {name}>", "exec"), scope)
-    return scope[name]  # type: ignore[return-value]
-
-
-def _indented(lines: tuple[str, ...]) -> list[str]:
-    return [f"    {line}" for line in lines]
-
-
 translational_acceleration: Callable[[float, State, float, float, float], Vec3] = compile_function(
     "translational_acceleration",
     [
         "def translational_acceleration(inv_mass, x, fx, fy, fz):",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
-        *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+        *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
         "    return du, dv, dw",
     ],
-    {},
+    {"G0_MPS2": G0_MPS2},
 )
 translational_acceleration.__doc__ = """translational_acceleration(inv_mass, x, fx, fy, fz)
 
@@ -279,7 +269,7 @@ _assemble_derivatives = compile_function(
     [
         "def assemble_derivatives(inertia, x, du, dv, dw, mx, my, mz):",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
-        *_indented(RIGID_BODY_RATES_SOURCE),
+        *indented(RIGID_BODY_RATES_SOURCE),
         f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)})",
     ],
     {},

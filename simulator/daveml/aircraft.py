@@ -25,11 +25,12 @@ deflections' rates end the state rates; the rudder command steers (fraction of `
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from simulator.actuators import Actuator
 from simulator.atmosphere import isa
+from simulator.codegen import compile_function, indented
 from simulator.daveml.model import DaveMLModel
 from simulator.gear import (
     GEAR_SOURCE_NAMESPACE,
@@ -40,13 +41,13 @@ from simulator.gear import (
 )
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
+    G0_MPS2,
     RIGID_BODY_LOCALS,
     RIGID_BODY_RATES_EXPRESSIONS,
     RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
     MassProperties,
     State,
-    compile_function,
     inertia_tensor,
 )
 
@@ -166,10 +167,6 @@ class DaveMLAircraft:
 # The hot path, compiled once per aircraft from source lines with its numbers bound as globals.
 
 
-def _indented(lines: Iterable[str]) -> list[str]:
-    return [f"    {line}" for line in lines]
-
-
 FT_LBF_NM = FT_M * LBF_N
 
 
@@ -191,7 +188,7 @@ def _propulsion_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, o
 def _propulsion_function(aircraft: DaveMLAircraft) -> Callable[[State, float], tuple]:
     """:meth:`DaveMLAircraft.propulsion_forces` of ``aircraft``."""
     lines, namespace = _propulsion_source(aircraft)
-    source = ["def propulsion(xa, mach):", *_indented(lines), "    return tx, ty, tz, tl, tm, tn"]
+    source = ["def propulsion(xa, mach):", *indented(lines), "    return tx, ty, tz, tl, tm, tn"]
     return compile_function("propulsion", source, namespace)
 
 
@@ -223,10 +220,10 @@ def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, objec
         "    alpha = atan2(w, u)",
         "    sb = v / vs",
         "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
-        *_indented(aero_lines),
+        *indented(aero_lines),
         "    a_sound = atm.speed_of_sound_mps",
         "    mach = vt / a_sound",
-        *_indented(engine_lines),
+        *indented(engine_lines),
         "    qbar = 0.5 * atm.density_kgm3 * vt2",
         "    qs = qbar * s",
         f"    ax, ay, az = qs * {cx}, qs * {cy}, qs * {cz}",
@@ -265,7 +262,7 @@ def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
     lines, namespace = _forces_source(aircraft)
     source = [
         "def forces(xa):",
-        *_indented(lines),
+        *indented(lines),
         "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
     ]
     return compile_function("forces", source, namespace)
@@ -282,6 +279,7 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
     namespace = {
         **forces_namespace,
         **GEAR_SOURCE_NAMESPACE,
+        "G0_MPS2": G0_MPS2,
         "power_rate": power_rate,
         "gear": aircraft.gear,
         "rudder_max_rad": aircraft.rudder.max_rad,
@@ -301,13 +299,13 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
             "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
             "    if xa is None:",
             "        xa = x",
-            *_indented(forces_lines),
+            *indented(forces_lines),
             "    steer_fraction = dr / rudder_max_rad",
-            *_indented(WITH_GEAR_FORCES_SOURCE),
+            *indented(WITH_GEAR_FORCES_SOURCE),
             f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
-            *_indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-            *_indented(RIGID_BODY_RATES_SOURCE),
-            *_indented(actuator_lines),
+            *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
+            *indented(RIGID_BODY_RATES_SOURCE),
+            *indented(actuator_lines),
             "    return (",
             *(f"        {expression}," for expression in (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates)),
             "        power_rate(power, 100.0 * throttle), *tail,",

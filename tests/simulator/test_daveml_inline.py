@@ -8,8 +8,8 @@ import random
 import pytest
 
 from simulator.aircraft import load_aircraft
+from simulator.codegen import compile_function
 from simulator.daveml.aircraft import AERO_INPUTS, AERO_OUTPUTS, PROP_INPUTS, PROP_OUTPUTS
-from simulator.rigid_body import compile_function
 
 F16 = load_aircraft("f16")
 

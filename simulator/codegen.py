@@ -1,0 +1,26 @@
+"""Compiling the hot path's generated straight-line code.
+
+The airframe's equations are kept once, as source lines next to the functions they describe
+(:data:`simulator.rigid_body.TRANSLATIONAL_ACCELERATION_SOURCE`,
+:data:`simulator.gear.WITH_GEAR_FORCES_SOURCE`, :meth:`simulator.actuators.Actuator.rates_source`, ...);
+the functions and each aircraft's rates are compiled from them, so that one rate evaluation is one
+Python frame with the equations written in.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+
+
+def compile_function(name: str, source_lines: list[str], namespace: dict[str, object]) -> Callable:
+    """The function ``name`` defined by ``source_lines`` (its ``def`` line and body), compiled with the
+    globals ``namespace`` (plus ``math``)."""
+    scope: dict[str, object] = {"math": math, **namespace}
+    exec(compile("\n".join(source_lines), f"<generated {name}>", "exec"), scope)
+    return scope[name]  # type: ignore[return-value]
+
+
+def indented(lines: Iterable[str]) -> list[str]:
+    """``lines`` indented by one level (four spaces), for a function body."""
+    return [f"    {line}" for line in lines]
