@@ -182,7 +182,10 @@ def _breakdown_of(name: str, steps: int) -> None:
     history = Ab2History(x, rates, dt)
     alpha, beta, vt, _qbar, a_sound = dynamics(model).forces(x, *args)[6:]
     rho = isa(-x[2]).density_kgm3
-    calls = {"isa": lambda: isa(-x[2]), "tyres relaxing in flight": lambda: tyre_relaxation(model.gear, x)}
+    calls = {
+        "isa (inline, as a call)": lambda: isa(-x[2]),
+        "tyres relaxing in flight": lambda: tyre_relaxation(model.gear, x),
+    }
     if name == "f16":
         deg = math.degrees
         aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))

@@ -52,7 +52,14 @@ from functools import partial
 from typing import NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
-from simulator.atmosphere import RHO0_KGPM3, Atmosphere, calibrated_airspeed_mps, isa
+from simulator.atmosphere import (
+    ISA_NAMESPACE,
+    ISA_SOURCE,
+    RHO0_KGPM3,
+    Atmosphere,
+    calibrated_airspeed_mps,
+    isa,
+)
 from simulator.codegen import compile_function, indented
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import (
@@ -261,8 +268,12 @@ _FORCES_SOURCE = (
     "u, v, w = xa[3], xa[4], xa[5]",
     "p, q, r = xa[10], xa[11], xa[12]",
     "h = -xa[2]",
-    "atm = isa(h) if h == h else _NAN_ATMOSPHERE  # NaN altitude propagates (see is_finite), not raises",
-    "rho = atm.density_kgm3",
+    "if h == h:",
+    "    isa_h, isa_dt = h, 0.0",
+    *indented(ISA_SOURCE),
+    "    rho, a_sound = isa_rho, isa_a",
+    "else:  # a NaN altitude propagates (see is_finite), not raises",
+    "    rho = a_sound = NAN",
     "vxz2 = u * u + w * w",
     "vt2 = vxz2 + v * v",
     "vt = math.sqrt(vt2)",
@@ -295,15 +306,15 @@ _FORCES_SOURCE = (
     "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)",
 )
 """The derivative model's body forces (aero + thrust, N: fx, fy, fz), moments without the α̇ term
-(N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, atm) as source lines over the
+(N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, a_sound m/s) as source lines over the
 model's numbers (``_params``, named as in ``_PARAM_NAMES``), the air-relative state ``xa`` and the
 commands ``de, da, dr, thr`` (see the module docstring's equations): the one copy behind ``_forces``
 and the rates (``_derivatives_function``)."""
 
 _SOURCE_NAMESPACE = {
+    **ISA_NAMESPACE,
     "G0_MPS2": G0_MPS2,
-    "isa": isa,
-    "_NAN_ATMOSPHERE": _NAN_ATMOSPHERE,
+    "NAN": math.nan,
     "_V_MIN_MPS": _V_MIN_MPS,
     "RHO0_KGPM3": RHO0_KGPM3,
     "air_relative_state": air_relative_state,
@@ -318,7 +329,7 @@ _forces: Callable[..., tuple] = compile_function(
         "def _forces(P, xa, de, da, dr, thr):",
         f"    {', '.join(_PARAM_NAMES)} = P",
         *indented(_FORCES_SOURCE),
-        "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, atm.speed_of_sound_mps",
+        "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
     ],
     _SOURCE_NAMESPACE,
 )

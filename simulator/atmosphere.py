@@ -24,8 +24,11 @@ above it. Each function has its inverse.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Final, NamedTuple
+
+from simulator.codegen import compile_function, indented
 
 R0_M: Final = 6_356_766.0
 """Effective Earth radius for the geometric/geopotential conversion, m."""
@@ -117,36 +120,72 @@ def geopotential_altitude_m(h_m: float) -> float:
     return R0_M * h_m / (R0_M + h_m)
 
 
-def isa(h_m: float, delta_t_k: float = 0.0) -> Atmosphere:
-    """U.S. Standard Atmosphere 1976 at geometric altitude ``h_m`` (m above mean sea level).
+def _altitude_error(h_m: float) -> None:
+    raise ValueError(
+        f"altitude {h_m!r} m is outside the standard atmosphere's range "
+        f"[{H_MIN_M:.0f} m, {H_MAX_M:.0f} m] (geometric)"
+    )
 
-    ``delta_t_k`` is the non-standard day's temperature offset, K (ISA+ΔT: see the module docstring
-    for the pressure convention). Valid from -5 km to 86 km geometric; below sea level the first
-    layer is extrapolated (as ISA does). Raises ValueError for NaN or an altitude outside that range,
-    and for an offset that is not finite or makes the temperature non-positive.
-    """
-    if not (H_MIN_M <= h_m <= H_MAX_M):  # also catches NaN
-        raise ValueError(
-            f"altitude {h_m!r} m is outside the standard atmosphere's range "
-            f"[{H_MIN_M:.0f} m, {H_MAX_M:.0f} m] (geometric)"
-        )
-    hp = R0_M * h_m / (R0_M + h_m)
-    layers = _LAYERS if delta_t_k == 0.0 else _offset_layers(delta_t_k)
-    layer = layers[0]
-    for candidate in layers:
-        if hp >= candidate[0]:
-            layer = candidate
-        else:
-            break
-    h_b, t_b, p_b, lapse = layer
-    if lapse == 0.0:
-        t = t_b
-        p = p_b * math.exp(-_GMR * (hp - h_b) / t_b)
-    else:
-        t = t_b + lapse * (hp - h_b)
-        p = p_b * (t_b / t) ** (_GMR / lapse)
-    # Atmosphere(...) without the named tuple's Python-level __new__ (the airframe calls this per rate)
-    return _new_tuple(Atmosphere, (t, p, p / (R_AIR * t), math.sqrt(GAMMA * R_AIR * t)))
+
+ISA_SOURCE: Final = (
+    "if not (H_MIN_M <= isa_h <= H_MAX_M):  # also catches NaN",
+    "    _altitude_error(isa_h)",
+    "isa_hp = R0_M * isa_h / (R0_M + isa_h)",
+    "isa_layers = _LAYERS if isa_dt == 0.0 else _offset_layers(isa_dt)",
+    "isa_layer = isa_layers[0]",
+    "for isa_candidate in isa_layers:",
+    "    if isa_hp >= isa_candidate[0]:",
+    "        isa_layer = isa_candidate",
+    "    else:",
+    "        break",
+    "isa_hb, isa_tb, isa_pb, isa_lapse = isa_layer",
+    "if isa_lapse == 0.0:",
+    "    isa_t = isa_tb",
+    "    isa_p = isa_pb * math.exp(-_GMR * (isa_hp - isa_hb) / isa_tb)",
+    "else:",
+    "    isa_t = isa_tb + isa_lapse * (isa_hp - isa_hb)",
+    "    isa_p = isa_pb * (isa_tb / isa_t) ** (_GMR / isa_lapse)",
+    "isa_rho = isa_p / (R_AIR * isa_t)",
+    "isa_a = math.sqrt(GAMMA * R_AIR * isa_t)",
+)
+"""The standard atmosphere as source lines (see :func:`isa`): from the locals ``isa_h`` (geometric
+altitude, m) and ``isa_dt`` (ΔT, K) the temperature ``isa_t`` (K), pressure ``isa_p`` (Pa), density
+``isa_rho`` (kg/m³) and speed of sound ``isa_a`` (m/s), with :data:`ISA_NAMESPACE` bound. The one copy
+behind :func:`isa` and the airframes' generated rates."""
+
+ISA_NAMESPACE: Final = {
+    "math": math,
+    "H_MIN_M": H_MIN_M,
+    "H_MAX_M": H_MAX_M,
+    "R0_M": R0_M,
+    "R_AIR": R_AIR,
+    "GAMMA": GAMMA,
+    "_GMR": _GMR,
+    "_LAYERS": _LAYERS,
+    "_offset_layers": _offset_layers,
+    "_altitude_error": _altitude_error,
+}
+
+isa: Callable[..., Atmosphere] = compile_function(
+    "isa",
+    [
+        "def isa(h_m, delta_t_k=0.0):",
+        "    isa_h, isa_dt = h_m, delta_t_k",
+        *indented(ISA_SOURCE),
+        # Atmosphere(...) without the named tuple's Python-level __new__ (the airframe calls this per rate)
+        "    return _new_tuple(Atmosphere, (isa_t, isa_p, isa_rho, isa_a))",
+    ],
+    {**ISA_NAMESPACE, "_new_tuple": _new_tuple, "Atmosphere": Atmosphere},
+)
+isa.__doc__ = """isa(h_m, delta_t_k=0.0) -> Atmosphere
+
+U.S. Standard Atmosphere 1976 at geometric altitude ``h_m`` (m above mean sea level).
+
+``delta_t_k`` is the non-standard day's temperature offset, K (ISA+ΔT: see the module docstring for
+the pressure convention). Valid from -5 km to 86 km geometric; below sea level the first layer is
+extrapolated (as ISA does). Raises ValueError for NaN or an altitude outside that range, and for an
+offset that is not finite or makes the temperature non-positive (:data:`ISA_SOURCE`).
+"""
 
 
 # --------------------------------------------------------------------------------------------------

@@ -21,6 +21,7 @@ def compile_function(name: str, source_lines: list[str], namespace: dict[str, ob
     return scope[name]  # type: ignore[return-value]
 
 
-def indented(lines: Iterable[str]) -> list[str]:
-    """``lines`` indented by one level (four spaces), for a function body."""
-    return [f"    {line}" for line in lines]
+def indented(lines: Iterable[str], levels: int = 1) -> list[str]:
+    """``lines`` indented by ``levels`` levels of four spaces (one: a function body)."""
+    indent = "    " * levels
+    return [f"{indent}{line}" for line in lines]

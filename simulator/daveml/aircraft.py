@@ -29,7 +29,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from simulator.actuators import Actuator
-from simulator.atmosphere import isa
+from simulator.atmosphere import ISA_NAMESPACE, ISA_SOURCE
 from simulator.codegen import compile_function, indented
 from simulator.daveml.model import DaveMLModel
 from simulator.gear import (
@@ -213,7 +213,8 @@ def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, objec
         "h = -xa[2]",
         "if h == h:",
         "    u, v, w = xa[3], xa[4], xa[5]",
-        "    atm = isa(h)",
+        "    isa_h, isa_dt = h, 0.0",
+        *indented(ISA_SOURCE),
         "    vt2 = u * u + v * v + w * w",
         "    vt = sqrt(vt2)",
         "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
@@ -221,10 +222,10 @@ def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, objec
         "    sb = v / vs",
         "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
         *indented(aero_lines),
-        "    a_sound = atm.speed_of_sound_mps",
+        "    a_sound = isa_a",
         "    mach = vt / a_sound",
         *indented(engine_lines),
-        "    qbar = 0.5 * atm.density_kgm3 * vt2",
+        "    qbar = 0.5 * isa_rho * vt2",
         "    qs = qbar * s",
         f"    ax, ay, az = qs * {cx}, qs * {cy}, qs * {cz}",
         "    fx, fy, fz = ax + tx, ay + ty, az + tz",
@@ -240,7 +241,7 @@ def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, objec
     namespace = {
         **aero_namespace,
         **engine_namespace,
-        "isa": isa,
+        **ISA_NAMESPACE,
         "sqrt": math.sqrt,
         "atan2": math.atan2,
         "asin": math.asin,
