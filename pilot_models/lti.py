@@ -4,6 +4,8 @@ The one building block under the controlled elements and the linear parts of the
 continuous transfer function or state-space model, discretised once (zero-order hold by default) at the
 loop's time step, then stepped sample by sample. Frequency responses are available both for the
 continuous system and for its discretisation (the latter is what a simulated run really contains).
+A state model's minimal realisation (:func:`minimal_realisation`) drops the modes its input or output
+never reach (an airframe's position and heading, under an attitude element).
 """
 
 from __future__ import annotations
@@ -108,3 +110,40 @@ def closed_loop_unstable_poles(open_loop: np.ndarray, integrators: int, unstable
     around s = 0 turns arg L by −kπ)."""
     delta = float(np.diff(np.unwrap(np.angle(1 + open_loop))).sum())
     return round(unstable_open - (2 * delta - integrators * np.pi) / (2 * np.pi))
+
+
+def _krylov_basis(a: np.ndarray, b: np.ndarray, tolerance: float) -> np.ndarray:
+    """Orthonormal basis of span{b, A b, A² b, ...} (Arnoldi with reorthogonalisation): the subspace
+    reachable from the input b. A new direction counts when its residual exceeds ``tolerance`` of |b|
+    (the first) or of |A| (the others: A times a unit vector)."""
+    n = a.shape[0]
+    basis = np.zeros((n, 0))
+    v = b.astype(float)
+    scale = np.linalg.norm(v)
+    for _ in range(n):
+        for _ in range(2):
+            v = v - basis @ (basis.T @ v)
+        if scale == 0 or np.linalg.norm(v) <= tolerance * scale:
+            break
+        v = v / np.linalg.norm(v)
+        basis = np.column_stack([basis, v])
+        v = a @ v
+        scale = np.linalg.norm(a)
+    return basis
+
+
+def minimal_realisation(system: signal.StateSpace, tolerance: float = 1e-9) -> signal.StateSpace:
+    """The controllable and observable part of a SISO state-space model (same transfer function): the
+    model projected on its reachable subspace, then on the observable subspace of that (Kalman
+    decomposition by orthogonal Krylov bases; ``tolerance`` relative, after scaling each state so the
+    rows of [A B] by their norms)."""
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    if a.shape[0] == 0:
+        return signal.StateSpace(a, b, c, d)
+    scale = np.linalg.norm(np.column_stack([a, b]), axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    a, b, c = a / scale[:, None] * scale[None, :], b / scale[:, None], c * scale[None, :]
+    q = _krylov_basis(a, b[:, 0], tolerance)
+    a, b, c = q.T @ a @ q, q.T @ b, c @ q
+    q = _krylov_basis(a.T, c[0], tolerance)
+    return signal.StateSpace(q.T @ a @ q, q.T @ b, c @ q, d)

@@ -57,7 +57,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
 
 from pilot_models.elements import ControlledElement
 from pilot_models.forcing import SumOfSines
@@ -66,6 +65,7 @@ from pilot_models.lti import (
     closed_loop_unstable_poles,
     continuous_response,
     discretise,
+    minimal_realisation,
     pole_counts,
 )
 from pilot_models.synthetic import (
@@ -214,25 +214,6 @@ def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float)
     )
 
 
-def _loop_pole_counts(element: ControlledElement) -> tuple[int, int]:
-    """(free integrators, right-half-plane poles) of the element's transfer function: the poles of its
-    state model less those a transmission or decoupling zero cancels (a full airframe's position and
-    heading, which the attitude never sees), zeros from the Rosenbrock pencil [[A, B], [C, D]]."""
-    ss = element.continuous
-    n = ss.A.shape[0]
-    if not n:
-        return 0, 0
-    pencil = np.block([[ss.A, ss.B], [ss.C, ss.D]])
-    zeros = linalg.eigvals(pencil, linalg.block_diag(np.eye(n), np.zeros((1, 1))))
-    poles = list(np.linalg.eigvals(ss.A))
-    for zero in zeros[np.isfinite(zeros)]:
-        distance = np.abs(np.asarray(poles) - zero)
-        nearest = int(np.argmin(distance))
-        if distance[nearest] < 1e-6 * max(1.0, abs(zero)):
-            poles.pop(nearest)
-    return pole_counts(np.asarray(poles))
-
-
 def _margin_gain(
     unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, element: ControlledElement
 ) -> tuple[float, float]:
@@ -243,7 +224,8 @@ def _margin_gain(
     h = unit(w)
     phase = np.unwrap(np.angle(h))
     phase -= 2 * np.pi * np.floor(phase[0] / (2 * np.pi) + 1)  # start in (−360°, 0°]: −180° for K/s²
-    integrators, unstable_open = _loop_pole_counts(element)
+    # the element's own poles: a full airframe's position and heading, which the attitude never sees, drop
+    integrators, unstable_open = pole_counts(np.linalg.eigvals(minimal_realisation(element.continuous).A))
 
     def check(log_gain: float) -> tuple[bool, float]:
         level = log_gain + np.log(np.abs(h))

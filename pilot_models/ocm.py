@@ -43,6 +43,7 @@ import numpy as np
 from scipy import linalg, signal
 
 from pilot_models.elements import ControlledElement, from_lti
+from pilot_models.lti import minimal_realisation
 from pilot_models.synthetic import _check_dt, delay_samples
 
 RATE_NOISE_DB: dict[int, float] = {0: -20.0, 1: -20.0, 2: -10.0}
@@ -231,43 +232,6 @@ def _linear_map(
     a = np.column_stack([state_of(e, zero_w) for e in np.eye(size)]) if size else np.zeros((0, 0))
     b = np.column_stack([state_of(zero_x, e) for e in np.eye(inputs)])
     return a, b
-
-
-def _krylov_basis(a: np.ndarray, b: np.ndarray, tolerance: float) -> np.ndarray:
-    """Orthonormal basis of span{b, A b, A² b, ...} (Arnoldi with reorthogonalisation): the subspace
-    reachable from the input b. A new direction counts when its residual exceeds ``tolerance`` of |b|
-    (the first) or of |A| (the others: A times a unit vector)."""
-    n = a.shape[0]
-    basis = np.zeros((n, 0))
-    v = b.astype(float)
-    scale = np.linalg.norm(v)
-    for _ in range(n):
-        for _ in range(2):
-            v = v - basis @ (basis.T @ v)
-        if scale == 0 or np.linalg.norm(v) <= tolerance * scale:
-            break
-        v = v / np.linalg.norm(v)
-        basis = np.column_stack([basis, v])
-        v = a @ v
-        scale = np.linalg.norm(a)
-    return basis
-
-
-def minimal_realisation(system: signal.StateSpace, tolerance: float = 1e-9) -> signal.StateSpace:
-    """The controllable and observable part of a SISO state-space model (same transfer function): the
-    model projected on its reachable subspace, then on the observable subspace of that (Kalman
-    decomposition by orthogonal Krylov bases; ``tolerance`` relative, after scaling each state so the
-    rows of [A B] by their norms)."""
-    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
-    if a.shape[0] == 0:
-        return signal.StateSpace(a, b, c, d)
-    scale = np.linalg.norm(np.column_stack([a, b]), axis=1)
-    scale = np.where(scale > 0, scale, 1.0)
-    a, b, c = a / scale[:, None] * scale[None, :], b / scale[:, None], c * scale[None, :]
-    q = _krylov_basis(a, b[:, 0], tolerance)
-    a, b, c = q.T @ a @ q, q.T @ b, c @ q
-    q = _krylov_basis(a.T, c[0], tolerance)
-    return signal.StateSpace(q.T @ a @ q, q.T @ b, c @ q, d)
 
 
 def _shaping_filter(time_constant_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

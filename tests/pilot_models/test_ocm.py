@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from pilot_models import elements, forcing, identification, ocm, tracking
+from pilot_models import elements, forcing, identification, lti, ocm, tracking
 from tests.pilot_models.test_identification_and_crossover import DISTURBANCE, DT, ELEMENTS, RANGES
 
 REPEATS = 4
@@ -117,7 +117,7 @@ def test_hidden_modes_drop_out_of_the_internal_model() -> None:
     b = np.array([[1.5], [0.0], [1.0]])
     c = np.array([[1.0, 0.7, 0.0]])
     padded = signal.StateSpace(a, b, c, np.zeros((1, 1)))
-    reduced = ocm.minimal_realisation(padded)
+    reduced = lti.minimal_realisation(padded)
     assert reduced.A.shape == (1, 1)
     w = np.array([0.3, 1.0, 3.0, 10.0])
     np.testing.assert_allclose(
