@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from itertools import accumulate
 
 import zenoh
 
@@ -39,7 +40,7 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     airborne = [s for s in states if s.t_ns >= lift_off.t_ns]
     heights = [-s.position_ned_m[2] - start for s in airborne]
     # no sink after lift-off: the height never falls more than 1 m below its running maximum
-    assert all(h > peak - 1.0 for h, peak in zip(heights, _running_max(heights), strict=True))
+    assert all(h > peak - 1.0 for h, peak in zip(heights, accumulate(heights, max), strict=True))
     assert heights[-1] > 120.0
     assert all(abs(math.degrees(s.euler_rad[0])) < 2.0 for s in airborne)  # wings level
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading
@@ -63,11 +64,3 @@ def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh
     assert lowest > 150.0 * FT_M  # the go-around loses less than 50 ft
     assert -states[-1].position_ned_m[2] > 200.0 * FT_M + 30.0
     assert "crash" not in [e.kind for e in events]
-
-
-def _running_max(values: list[float]) -> list[float]:
-    peak, out = -math.inf, []
-    for v in values:
-        peak = max(peak, v)
-        out.append(peak)
-    return out
