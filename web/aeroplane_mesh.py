@@ -51,10 +51,10 @@ GENERIC = ("light_single", 10.0, 15.0, 8.15)
 
 PILOT_EYE_AHEAD_M = 2.0
 """The cockpit camera's eye sits this far ahead of the nose tip (and 0.3 m above the nose's axis). The
-camera keeps the world's up (it does not bank), so an eye on the canopy would see the banked canopy's
-own faces fill the view; ahead of the nose nothing of the aircraft is in it. 2 m, not less: the
-browser applies the camera and the aircraft's pose as separate updates, and on a loaded host (a
-fresh-session test run) a camera 0.5 m ahead lagged into the nose at 60 m/s (screenshot: the inside of
+browser applies the camera (which banks with the aircraft) and the aircraft's pose as separate updates,
+so an eye on the canopy would see the canopy's own faces whenever the two are a frame apart; ahead of
+the nose nothing of the aircraft is in it. 2 m, not less: on a loaded host (a fresh-session test
+run) a camera 0.5 m ahead lagged into the nose at 60 m/s (screenshot: the inside of
 the spinner); 2 m leaves 30 ms of lag at that speed."""
 
 
