@@ -37,6 +37,15 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one
   motion raises ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54
   (``bench/bench_multimodal.py``).
+* the margins the rule keeps, **ours** (a control engineer's check, not from the pilot literature): a
+  stable loop (Nyquist, delays exact); at every gain crossover a phase margin of at least the crossover
+  law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
+  phugoid, crosses unity there too, far from −1); and at every crossing of the negative real axis |L| at
+  least :data:`GAIN_MARGIN_DB` from 1. The crossover law alone keeps 2.0–3.8 dB on 4/s² and on the
+  Navion's bank and pitch attitudes with these delays, but 0.4 dB on the C172's pitch attitude (K-like
+  near crossover: its phase falls through −180° at 5 rad/s with |L| flat), which rang at 4.5 rad/s in the
+  sim (ζ ≈ 0.05); with 2 dB its crossover falls from 4.3 to 2.4 rad/s (phase margin 66°). The gain
+  search starts where the phase peaks between ωc/4 and 4ωc, not at the phugoid's phase peak.
 
 The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/ω = τ1 s (τN s + 1)/((τ1 s +
 1)(τ2 s + 1)), τ1 = 5.9 s, a neural lead τN = 0.11 s, τ2 = 0.005 s) leads the project's (a lag
@@ -88,6 +97,10 @@ NEUROMUSCULAR_OMEGA_RAD_S = 12.0
 """Neuromuscular mode ωN (rad/s), the precision model's (REFERENCES.md 10–16 [recalled])."""
 NEUROMUSCULAR_ZETA = 0.25
 """Neuromuscular damping ζN, the precision model's (REFERENCES.md 0.1–0.3 [recalled])."""
+
+GAIN_MARGIN_DB = 2.0
+"""Least gain margin (dB) the adaptation rule keeps at every crossing of the negative real axis (ours: the
+smallest the crossover law itself gives on 4/s² and the Navion's attitudes, module doc)."""
 
 TransferFunction = tuple[tuple[float, ...], tuple[float, ...]]
 """A continuous SISO transfer function: numerator and denominator, descending powers of s."""
@@ -215,17 +228,23 @@ def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float)
 
 
 def _margin_gain(
-    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, element: ControlledElement
+    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, element: ControlledElement, omega_c: float
 ) -> tuple[float, float]:
-    """(g, ωc): the largest gain g, going up from the gain that puts the crossover at the phase's peak,
-    for which the loop g·unit(jω) on ``element`` is stable (Nyquist, delays exact) and keeps at least
-    ``margin_rad`` of phase margin at every gain crossover; ωc its highest crossover (rad/s)."""
+    """(g, ωc): the largest gain g, going up from the gain that puts the crossover at the phase's peak
+    near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which the loop g·unit(jω) on
+    ``element`` is stable (Nyquist, delays exact) and keeps at least ``margin_rad`` of phase margin at
+    every gain crossover; ωc its highest crossover (rad/s). The phase margin at a crossover is the angle
+    between L(jω) and −1 there (0–180°): an aircraft's pitch attitude, flat below its phugoid, crosses
+    unity there too, far from −1, as a stable loop's low-frequency crossing must."""
     w = np.logspace(-3, 2.5, 3000)
     h = unit(w)
     phase = np.unwrap(np.angle(h))
-    phase -= 2 * np.pi * np.floor(phase[0] / (2 * np.pi) + 1)  # start in (−360°, 0°]: −180° for K/s²
     # the element's own poles: a full airframe's position and heading, which the attitude never sees, drop
     integrators, unstable_open = pole_counts(np.linalg.eigvals(minimal_realisation(element.continuous).A))
+    # where L(jω) crosses the negative real axis: |L| there must stay GAIN_MARGIN_DB from 1
+    wrapped = np.angle(h)
+    negative = np.nonzero((np.abs(np.diff(wrapped)) > np.pi) & (np.abs(wrapped[:-1]) > np.pi / 2))[0]
+    gain_margin = GAIN_MARGIN_DB / 20 * np.log(10)
 
     def check(log_gain: float) -> tuple[bool, float]:
         level = log_gain + np.log(np.abs(h))
@@ -233,15 +252,19 @@ def _margin_gain(
         if not len(down) or closed_loop_unstable_poles(np.exp(log_gain) * h, integrators, unstable_open):
             return False, float("nan")
         frac = level[down] / (level[down] - level[down + 1])
-        margins = np.pi + phase[down] + frac * (phase[down + 1] - phase[down])
-        return bool(np.min(margins) >= margin_rad), float(w[down[-1]] * (w[1] / w[0]) ** frac[-1])
+        at_crossing = phase[down] + frac * (phase[down + 1] - phase[down])
+        margins = np.pi - np.abs((at_crossing + np.pi) % (2 * np.pi) - np.pi)
+        ok = np.min(margins) >= margin_rad and np.all(
+            np.abs(log_gain + np.log(np.abs(h[negative]))) >= gain_margin
+        )
+        return bool(ok), float(w[down[-1]] * (w[1] / w[0]) ** frac[-1])
 
-    band = (w > 0.1) & (w < 30)
+    band = (w > omega_c / 4) & (w < 4 * omega_c)
     peak = -np.log(np.abs(h[band][np.argmax(phase[band])]))
     if not check(peak)[0]:
         raise ValueError(
             f"multimodal pilot: on {element.name} no gain keeps a stable loop with a phase margin of "
-            f"{np.degrees(margin_rad):.1f}°"
+            f"{np.degrees(margin_rad):.1f}° and a gain margin of {GAIN_MARGIN_DB:g} dB"
         )
     low, high = peak, peak + np.log(1e3)
     if check(high)[0]:
@@ -262,7 +285,8 @@ def multimodal_model(
 ) -> MultimodalPilot:
     """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
 
-    Visual-only (``no_motion``): Kv and TL from the crossover law. With motion: Km at the visual rate
+    Visual-only (``no_motion``): Kv and TL from the crossover law (Kv lower where the law leaves less
+    than ``GAIN_MARGIN_DB``). With motion: Km at the visual rate
     term, the visual lead less the share c = min(1, |M(jωc)|), then the gain for the visual-only phase
     margin. ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
@@ -287,7 +311,7 @@ def multimodal_model(
     if share > 0:
         canal_gain = abs(continuous_response(canal, wc)[0])
         unit = dataclasses.replace(unit, motion_gain=lead0 / canal_gain)
-    gain, _ = _margin_gain(lambda w: unit.open_loop(element, motion, w), margin, element)
+    gain, _ = _margin_gain(lambda w: unit.open_loop(element, motion, w), margin, element, omega_c)
     return dataclasses.replace(
         unit, visual=dataclasses.replace(unit_visual, gain=gain), motion_gain=unit.motion_gain * gain
     )
