@@ -49,7 +49,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from functools import partial
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.atmosphere import (
@@ -60,7 +60,7 @@ from simulator.atmosphere import (
     calibrated_airspeed_mps,
     isa,
 )
-from simulator.codegen import compile_function, indented
+from simulator.codegen import FunctionSource, compile_function, indented
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import (
     GEAR_REACH_M,
@@ -71,7 +71,7 @@ from simulator.gear import (
     n_tyre_states,
     point_height_m,
 )
-from simulator.integrators import Ab2History, ab2_step
+from simulator.integrators import AB2_RESTART_CONDITION, Ab2History, ab2_step, ab2_update_source
 from simulator.messages import Controls
 from simulator.rigid_body import (
     G0_MPS2,
@@ -204,21 +204,41 @@ def _thrust_law(m: FixedWingModel) -> tuple[float, float, float]:
     return m.prop_efficiency_nd * m.max_power_w / 0.883, 1.0, m.static_speed_mps**2
 
 
-def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, float, float, float]:
-    """(elevator, aileron, rudder, throttle) limited to the model's surface limits and 0..1."""
+CLAMP_CONTROLS_SOURCE: Final = (
+    "de, da, dr, thr = controls.elevator_rad, controls.aileron_rad, controls.rudder_rad, controls.throttle",
+    "de = -de_max if -de_max > de else (de_max if de_max < de else de)",
+    "da = -da_max if -da_max > da else (da_max if da_max < da else da)",
+    "dr = -dr_max if -dr_max > dr else (dr_max if dr_max < dr else dr)",
+    "thr = 0.0 if 0.0 > thr else (1.0 if 1.0 < thr else thr)",
+)
+"""The ``controls``' elevator, aileron, rudder and throttle as the locals ``de, da, dr, thr``, limited to
+±``de_max``, ±``da_max``, ±``dr_max`` (rad) and 0..1: ``min(max(c, -m), m)`` without the calls (NaN
+passes through, as it does through min and max). The one copy behind :func:`clamp_controls` and the
+generated AB2 steps."""
+
+_clamp_controls: Callable[..., tuple[float, float, float, float]] = compile_function(
+    "clamp_controls",
+    [
+        "def clamp_controls(controls, de_max, da_max, dr_max):",
+        *indented(CLAMP_CONTROLS_SOURCE),
+        "    return de, da, dr, thr",
+    ],
+    {},
+)
+
+
+def _control_limits(model: AircraftModel) -> tuple[float, float, float]:
+    """(elevator, aileron, rudder) limits of the model, rad (cached on the model instance)."""
     limits = model.__dict__.get("_control_limits")
     if limits is None:
         limits = (model.elevator_max_rad, model.aileron_max_rad, model.rudder_max_rad)
         object.__setattr__(model, "_control_limits", limits)  # derived data, not part of the model's value
-    de_max, da_max, dr_max = limits
-    de, da, dr, thr = controls.elevator_rad, controls.aileron_rad, controls.rudder_rad, controls.throttle
-    # min(max(c, -m), m), without the calls (NaN passes through, as it does through min and max)
-    return (
-        -de_max if -de_max > de else (de_max if de_max < de else de),
-        -da_max if -da_max > da else (da_max if da_max < da else da),
-        -dr_max if -dr_max > dr else (dr_max if dr_max < dr else dr),
-        0.0 if 0.0 > thr else (1.0 if 1.0 < thr else thr),
-    )
+    return limits
+
+
+def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, float, float, float]:
+    """(elevator, aileron, rudder, throttle) limited to the model's surface limits and 0..1."""
+    return _clamp_controls(controls, *(model.__dict__.get("_control_limits") or _control_limits(model)))
 
 
 _THRUST_PARAMS = slice(28, 32)
@@ -309,7 +329,7 @@ _FORCES_SOURCE = (
 (N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, a_sound m/s) as source lines over the
 model's numbers (``_params``, named as in ``_PARAM_NAMES``), the air-relative state ``xa`` and the
 commands ``de, da, dr, thr`` (see the module docstring's equations): the one copy behind ``_forces``
-and the rates (``_derivatives_function``)."""
+and the rates (``_rates_source``)."""
 
 _SOURCE_NAMESPACE = {
     **ISA_NAMESPACE,
@@ -369,26 +389,25 @@ def _forces_in_air(
     return _forces(P, x if air is None else air_relative_state(x, air), de, da, dr, thr)
 
 
-def _derivatives_function(model: FixedWingModel) -> Callable[..., State]:
-    """The derivative model's state rates ``rates(x, δe, δa, δr, throttle, air=None, brake=0.0)``, compiled
-    for ``model`` (its numbers bound as globals): the forces of the air-relative state, the gear's,
-    then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇ moment from
-    the translational accelerations, and the tyres' rates last."""
-    return compile_function(
-        "rates",
+def _rates_source(model: FixedWingModel) -> FunctionSource:
+    """The derivative model's state rates ``rates(x, δe, δa, δr, throttle, air=None, brake=0.0)`` as a
+    function source for ``model`` (its numbers bound as globals): the forces of the air-relative state,
+    the gear's, then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇
+    moment from the translational accelerations, and the tyres' rates last."""
+    return FunctionSource(
+        "x, de, da, dr, thr, air=None, brake=0.0",
         [
-            "def rates(x, de, da, dr, thr, air=None, brake=0.0):",
-            "    xa = x if air is None else air_relative_state(x, air)",
-            *indented(_FORCES_SOURCE),
-            "    steer_fraction = dr * inv_dr_max",
-            *indented(WITH_GEAR_FORCES_SOURCE),
-            f"    {RIGID_BODY_LOCALS} = x[3:13]",
-            *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-            *indented(_ALPHA_DOT_MOMENT_SOURCE),
-            "    my += alpha_dot_my",
-            *indented(RIGID_BODY_RATES_SOURCE),
-            f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
+            "xa = x if air is None else air_relative_state(x, air)",
+            *_FORCES_SOURCE,
+            "steer_fraction = dr * inv_dr_max",
+            *WITH_GEAR_FORCES_SOURCE,
+            f"{RIGID_BODY_LOCALS} = x[3:13]",
+            *TRANSLATIONAL_ACCELERATION_SOURCE,
+            *_ALPHA_DOT_MOMENT_SOURCE,
+            "my += alpha_dot_my",
+            *RIGID_BODY_RATES_SOURCE,
         ],
+        f"({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
         {
             **_SOURCE_NAMESPACE,
             **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
@@ -411,6 +430,9 @@ class Dynamics(NamedTuple):
     n_states: int
     rates_in_air: Callable[..., State]
     forces_in_air: Callable[..., tuple]
+    ab2_step: Callable[..., tuple[State, Ab2History] | None]
+    """``ab2_step(x, controls, dt_s, air, brake, history)``: :func:`step_ab2`'s AB2 step in one generated
+    function, or None where that step is not AB2's (see :func:`_ab2_step_function`)."""
 
 
 def dynamics(model: AircraftModel) -> Dynamics:
@@ -420,12 +442,19 @@ def dynamics(model: AircraftModel) -> Dynamics:
         return cached
     if isinstance(model, FixedWingModel):
         P = _params(model)
-        rates, forces = _derivatives_function(model), partial(_forces_in_air, P)
-        result = Dynamics(rates, partial(_forces, P), 13 + n_tyre_states(model.gear), rates, forces)
+        source = _rates_source(model)
+        rates, forces = source.compile("rates"), partial(_forces_in_air, P)
+        n = 13 + n_tyre_states(model.gear)
+        ab2 = _ab2_step_function(model, source, [], n)
+        result = Dynamics(rates, partial(_forces, P), n, rates, forces, ab2)
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
         rates = model._rates_fn  # type: ignore[attr-defined]  # DaveMLAircraft.rates without the method call
-        result = Dynamics(rates, model.forces, model.n_states, air_rates, air_forces)
+        source = model._rates_source  # type: ignore[attr-defined]
+        ab2 = _ab2_step_function(
+            model, source, ["xa = None if air is None else air_relative_state(x, air)"], model.n_states
+        )
+        result = Dynamics(rates, model.forces, model.n_states, air_rates, air_forces, ab2)
     object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
     return result
 
@@ -538,11 +567,62 @@ def step_ab2(
     ``dt_s`` s and the history for the next step (pass None at a start or a discontinuity; a history
     from another state or dt is ignored). Near the ground (within :data:`GEAR_SUBSTEP_HEIGHT_M` plus
     |V| dt of a wheel) the step is :func:`step`'s RK4 and the history None (AB2 starts again when
-    clear of the ground)."""
+    clear of the ground). The AB2 step itself is the model's generated one (:func:`_ab2_step_function`);
+    what it does not take (a start, the ground's neighbourhood) goes through :func:`ab2_step`."""
+    stepped = (model.__dict__.get("_dynamics") or dynamics(model)).ab2_step(
+        x, controls, dt_s, air, brake, history
+    )
+    if stepped is not None:
+        return stepped
     if _gear_near_ground(model, x, dt_s):
         return step(model, x, controls, dt_s, air, brake), None
     rates, args = _rates_and_arguments(model, controls, air, brake)
     return ab2_step(rates, x, dt_s, history, args)
+
+
+def _ab2_step_function(
+    model: AircraftModel, rates: FunctionSource, prelude: list[str], n: int
+) -> Callable[..., tuple[State, Ab2History] | None]:
+    """The model's AB2 step as one generated function ``ab2(x, controls, dt, air, brake, history)``:
+    :func:`step_ab2`'s result when ``history`` is valid (:data:`AB2_RESTART_CONDITION`) and, with gear,
+    the CG is clear of the gear's reach (:data:`_CLEAR_OF_GEAR_REACH_SOURCE`), None otherwise. Written
+    from the single sources: the controls' clamp (:data:`CLAMP_CONTROLS_SOURCE`), the model's
+    ``rates`` body (after ``prelude``, the lines that give it its arguments from ``air``) and the AB2
+    update (:func:`simulator.integrators.ab2_update_source`, relaxed tyres copied); the same arithmetic
+    as :func:`ab2_step` over ``dynamics(model)``'s rates (tests/simulator/test_integrators.py)."""
+    gear_check = (
+        [] if model.gear is None else [*_CLEAR_OF_GEAR_REACH_SOURCE, "if not clear:", "    return None"]
+    )
+    names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
+    lines = [
+        "def ab2(x, controls, dt, air, brake, history):",
+        f"    if {AB2_RESTART_CONDITION}:",
+        "        return None",
+        *indented(gear_check),
+        *indented(CLAMP_CONTROLS_SOURCE),
+        "    brake = 0.0 if 0.0 > brake else (1.0 if 1.0 < brake else brake)",
+        *indented(prelude),
+        *indented(rates.body),
+        f"    a = {rates.value}",
+        f"    {names['x']}, = x",
+        f"    {names['a']}, = a",
+        f"    {names['f']}, = history.rates",
+        *ab2_update_source(n, n_tyre_states(model.gear)),
+        f"    y = ({names['y']},)",
+        "    return y, _new_tuple(Ab2History, (y, a, dt))",
+    ]
+    de_max, da_max, dr_max = _control_limits(model)
+    namespace = {
+        **rates.namespace,
+        **_GEAR_REACH_NAMESPACE,
+        "air_relative_state": air_relative_state,
+        "de_max": de_max,
+        "da_max": da_max,
+        "dr_max": dr_max,
+        "Ab2History": Ab2History,
+        "_new_tuple": tuple.__new__,
+    }
+    return compile_function("ab2", lines, namespace)
 
 
 GEAR_STEP_MAX_S = 0.005
@@ -567,14 +647,31 @@ def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
     return math.ceil(dt_s / GEAR_STEP_MAX_S - 1e-9)
 
 
+_CLEAR_OF_GEAR_REACH_SOURCE: Final = (
+    "reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt",
+    "clear = -x[2] - GEAR_REACH_M > reach",
+)
+"""``reach``: how near a wheel may come to the ground before a step of ``dt`` s from ``x`` substeps
+(``GEAR_SUBSTEP_HEIGHT_M`` plus the distance the aircraft can fall in the step, |V| dt, m); ``clear``:
+True if the CG is so high that no wheel can be that near (none hangs ``GEAR_REACH_M`` below it)."""
+
+_GEAR_REACH_NAMESPACE = {"GEAR_SUBSTEP_HEIGHT_M": GEAR_SUBSTEP_HEIGHT_M, "GEAR_REACH_M": GEAR_REACH_M}
+
+_gear_reach: Callable[[State, float], tuple[float, bool]] = compile_function(
+    "gear_reach",
+    ["def gear_reach(x, dt):", *indented(_CLEAR_OF_GEAR_REACH_SOURCE), "    return reach, clear"],
+    _GEAR_REACH_NAMESPACE,
+)
+
+
 def _gear_near_ground(model: AircraftModel, x: State, dt_s: float) -> bool:
     """True if the model has gear and its lowest wheel is within ``GEAR_SUBSTEP_HEIGHT_M`` plus the
     distance the aircraft can fall in the step (|V| dt) of the ground."""
     gear = model.gear
     if gear is None:
         return False
-    reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt_s
-    if -x[2] - GEAR_REACH_M > reach:  # no wheel hangs GEAR_REACH_M below the CG
+    reach, clear = _gear_reach(x, dt_s)
+    if clear:
         return False
     return min(point_height_m(x, leg.position_body_m) for leg in gear.legs) <= reach
 

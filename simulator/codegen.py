@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
+from typing import NamedTuple
 
 
 def compile_function(name: str, source_lines: list[str], namespace: dict[str, object]) -> Callable:
@@ -25,3 +26,19 @@ def indented(lines: Iterable[str], levels: int = 1) -> list[str]:
     """``lines`` indented by ``levels`` levels of four spaces (one: a function body)."""
     indent = "    " * levels
     return [f"{indent}{line}" for line in lines]
+
+
+class FunctionSource(NamedTuple):
+    """A generated function in parts: ``def <name>(<parameters>):``, the ``body`` lines (at function-body
+    level, not indented), ``return <value>``, compiled with the globals ``namespace``. The parts let
+    another generated function take the body in (e.g. the airframes' AB2 step takes the rates')."""
+
+    parameters: str
+    body: list[str]
+    value: str
+    namespace: dict[str, object]
+
+    def compile(self, name: str) -> Callable:
+        """The function, named ``name``."""
+        source = [f"def {name}({self.parameters}):", *indented(self.body), f"    return {self.value}"]
+        return compile_function(name, source, self.namespace)

@@ -57,11 +57,11 @@ tyres' deflections relax at k_t/c_t = 10 1/s (λh = −0.08 at 120 Hz).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from functools import partial
 from typing import Final, NamedTuple
 
+from simulator.codegen import compile_function, indented
 from simulator.rigid_body import QUATERNION_NORMALISATION_SOURCE, State, rk4_step_and_rates
 
 INTEGRATORS: Final = ("rk4", "ab2")
@@ -87,6 +87,19 @@ class Ab2History(NamedTuple):
     """The step length, s."""
 
 
+AB2_RESTART_CONDITION: Final = (
+    "history is None or history.dt_s != dt or (history.x is not x and history.x != x)"
+)
+"""True when the AB2 ``history`` (an :class:`Ab2History` or None) is not valid for a step of ``dt`` s
+from the state ``x`` (source expression over those locals): the step then starts again with RK4. The
+one copy behind :func:`ab2_step` and the airframes' generated AB2 steps
+(:func:`simulator.airframe.step_ab2`)."""
+
+_needs_restart: Callable[[Ab2History | None, State, float], bool] = compile_function(
+    "needs_restart", ["def needs_restart(history, x, dt):", f"    return {AB2_RESTART_CONDITION}"], {}
+)
+
+
 def ab2_step(
     derivative_fn: Callable[..., State],
     x: State,
@@ -102,15 +115,15 @@ def ab2_step(
     ``x`` is a state tuple of 13 or more floats; ValueError for fewer than 10. ``args`` (the controls,
     held over the step) saves the caller a closure per step.
     """
-    if history is None or history.dt_s != dt_s or (history.x is not x and history.x != x):
+    if _needs_restart(history, x, dt_s):
         rates_of_state = partial(_call, derivative_fn, args) if args else derivative_fn
         x_next, rates = rk4_step_and_rates(rates_of_state, x, dt_s)
     else:
         step = _AB2_STEPS.get(len(x))
         if step is None:
             step = _AB2_STEPS[len(x)] = _compile_ab2(len(x))
-        x_next, rates = step(derivative_fn, x, dt_s, history.rates, args)
-    return x_next, _new_tuple(Ab2History, (x_next, rates, dt_s))  # Ab2History(...) minus its Python __new__
+        x_next, rates = step(derivative_fn, x, dt_s, history.rates, args)  # type: ignore[union-attr]
+    return x_next, new_history(x_next, rates, dt_s)
 
 
 def _call(derivative_fn: Callable[..., State], args: tuple, x: State) -> State:
@@ -118,7 +131,43 @@ def _call(derivative_fn: Callable[..., State], args: tuple, x: State) -> State:
     return derivative_fn(x, *args)
 
 
+def new_history(x: State, rates: State, dt_s: float) -> Ab2History:
+    """``Ab2History(x, rates, dt_s)`` without the named tuple's Python-level ``__new__``."""
+    return _new_tuple(Ab2History, (x, rates, dt_s))
+
+
 _new_tuple = tuple.__new__
+
+
+def ab2_update_source(n: int, relaxed_tail: int = 0) -> list[str]:
+    """The AB2 update of an ``n``-state step as function-body source lines: from the locals ``dt`` (s),
+    ``x0``.. (the state), ``a0``.. (its rates) and ``f0``.. (the previous step's rates) the new state
+    ``y0``.. = x + dt (3/2 a − 1/2 f), its quaternion ``y6..y9`` renormalised (``math`` bound).
+
+    With ``relaxed_tail`` = m, the last m states (an airframe's tyre deflections) are copied when every
+    one of them and of both their rates is zero (relaxed tyres in flight), instead of computing
+    0 + (0 − 0): the same values (a −0.0 stays −0.0 where the sum would give +0.0).
+    """
+    if n < 10:
+        raise ValueError(f"ab2_step needs a state with the quaternion at indices 6-9, got {n} elements")
+    if not 0 <= relaxed_tail <= n - 10:
+        raise ValueError(f"relaxed_tail must be within the {n - 10} states after the quaternion")
+
+    def updates(indices: range) -> list[str]:
+        return [f"y{k} = x{k} + (h1 * a{k} - h0 * f{k})" for k in indices]
+
+    lines = ["h1 = 1.5 * dt", "h0 = 0.5 * dt", *updates(range(n - relaxed_tail))]
+    if relaxed_tail:
+        tail = range(n - relaxed_tail, n)
+        any_nonzero = " or ".join(f"{v}{k}" for v in "xaf" for k in tail)
+        lines += [
+            f"if {any_nonzero}:",
+            *indented(updates(tail)),
+            "else:",
+            f"    {', '.join(f'y{k}' for k in tail)} = {', '.join(f'x{k}' for k in tail)}",
+        ]
+    return [*indented(lines), *QUATERNION_NORMALISATION_SOURCE]
+
 
 _AB2_STEPS: dict[int, Callable[[Callable[..., State], State, float, State, tuple], tuple[State, State]]] = {}
 """AB2 steps by state length, straight-line code over unpacked locals as :func:`simulator.rigid_body.
@@ -126,21 +175,15 @@ rk4_step` is."""
 
 
 def _compile_ab2(n: int) -> Callable[[Callable[..., State], State, float, State, tuple], tuple[State, State]]:
-    if n < 10:
-        raise ValueError(f"ab2_step needs a state with the quaternion at indices 6-9, got {n} elements")
+    update = ab2_update_source(n)
     names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
     lines = [
         "def _ab2(derivative_fn, x, dt, previous, args):",
-        "    h1 = 1.5 * dt",
-        "    h0 = 0.5 * dt",
         f"    {names['x']}, = x",
         "    a = derivative_fn(x, *args)",
         f"    {names['a']}, = a",
         f"    {names['f']}, = previous",
-        *(f"    y{k} = x{k} + (h1 * a{k} - h0 * f{k})" for k in range(n)),
-        *QUATERNION_NORMALISATION_SOURCE,
+        *update,
         f"    return ({names['y']},), a",
     ]
-    namespace: dict[str, object] = {"math": math}
-    exec(compile("\n".join(lines), f"<ab2_step of {n} states>", "exec"), namespace)
-    return namespace["_ab2"]  # type: ignore[return-value]
+    return compile_function("_ab2", lines, {})

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 from simulator.actuators import Actuator
 from simulator.atmosphere import ISA_NAMESPACE, ISA_SOURCE
-from simulator.codegen import compile_function, indented
+from simulator.codegen import FunctionSource, compile_function, indented
 from simulator.daveml.model import DaveMLModel
 from simulator.gear import (
     GEAR_SOURCE_NAMESPACE,
@@ -101,7 +101,8 @@ class DaveMLAircraft:
         object.__setattr__(self, "_prop_fn", self.propulsion.compile(PROP_INPUTS, PROP_OUTPUTS))
         object.__setattr__(self, "_propulsion_fn", _propulsion_function(self))
         object.__setattr__(self, "_forces_fn", _forces_function(self))
-        object.__setattr__(self, "_rates_fn", _rates_function(self))
+        object.__setattr__(self, "_rates_source", _rates_source(self))
+        object.__setattr__(self, "_rates_fn", self._rates_source.compile("rates"))  # type: ignore[attr-defined]
 
     @property
     def mass_kg(self) -> float:
@@ -269,10 +270,10 @@ def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
     return compile_function("forces", source, namespace)
 
 
-def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
-    """:meth:`DaveMLAircraft.rates` of ``aircraft``: (x, de, da, dr, throttle, xa=None, brake=0.0), compiled
-    with the forces (:func:`_forces_source`, the DAVE-ML tables' code included), the gear's hook, the
-    rigid body's equations and the actuators' written in (:mod:`simulator.gear`'s,
+def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
+    """:meth:`DaveMLAircraft.rates` of ``aircraft`` as a function source, (x, de, da, dr, thr, xa=None,
+    brake=0.0), with the forces (:func:`_forces_source`, the DAVE-ML tables' code included), the gear's
+    hook, the rigid body's equations and the actuators' written in (:mod:`simulator.gear`'s,
     :mod:`simulator.rigid_body`'s and :meth:`simulator.actuators.Actuator.rates_source`'s source
     lines)."""
     props = aircraft.mass_properties
@@ -294,23 +295,20 @@ def _rates_function(aircraft: DaveMLAircraft) -> Callable[..., State]:
         actuator_lines += lines
         namespace.update(names)
         actuator_rates += rates
-    return compile_function(
-        "rates",
+    rates = (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates, "power_rate(power, 100.0 * thr)", "*tail")
+    return FunctionSource(
+        "x, de, da, dr, thr, xa=None, brake=0.0",
         [
-            "def rates(x, de, da, dr, throttle, xa=None, brake=0.0):",
-            "    if xa is None:",
-            "        xa = x",
-            *indented(forces_lines),
-            "    steer_fraction = dr / rudder_max_rad",
-            *indented(WITH_GEAR_FORCES_SOURCE),
-            f"    {RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
-            *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
-            *indented(RIGID_BODY_RATES_SOURCE),
-            *indented(actuator_lines),
-            "    return (",
-            *(f"        {expression}," for expression in (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates)),
-            "        power_rate(power, 100.0 * throttle), *tail,",
-            "    )",
+            "if xa is None:",
+            "    xa = x",
+            *forces_lines,
+            "steer_fraction = dr / rudder_max_rad",
+            *WITH_GEAR_FORCES_SOURCE,
+            f"{RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
+            *TRANSLATIONAL_ACCELERATION_SOURCE,
+            *RIGID_BODY_RATES_SOURCE,
+            *actuator_lines,
         ],
+        f"({', '.join(rates)})",
         namespace,
     )

@@ -214,3 +214,39 @@ def test_a_scenario_with_integrator_ab2_flies_it_on_the_bus(session: zenoh.Sessi
     distance = math.dist(rk4.position_ned_m, ab2.position_ned_m)
     assert 1e-6 < distance < 0.1
     assert abs(rk4.omega_body_radps[1] - ab2.omega_body_radps[1]) < 1e-3
+
+
+@pytest.mark.parametrize("name", ["navion", "c172", "f16"])
+def test_the_generated_ab2_step_is_ab2_step_over_the_rates_bit_for_bit(name: str) -> None:
+    """airframe.step_ab2's one generated function (controls' clamp, rates, AB2 update written in, relaxed
+    tyres copied) against ab2_step over the model's rates function: the same floats, in still air and in
+    a wind with gusts, with brakes, with controls beyond their limits, and (C172) with tyres still
+    deflected after leaving the ground, where the tyre states are integrated, not copied."""
+    model = load_aircraft(name)
+    trim = trim_straight_level(model)
+    c = trim.controls
+    start = trim.state
+    if model.gear is not None:
+        n_tyres = 2 * len(model.gear.legs)
+        start = (*trim.state[:-n_tyres], *(1e-3 * (k + 1) for k in range(n_tyres)))
+    gusty = airframe.AirMotion((2.0, -1.0, 0.3), (1.0, 0.5, -0.4), (0.01, -0.02, 0.005))
+    for x0, air in ((trim.state, None), (trim.state, gusty), (start, gusty)):
+        fused = generic = x0
+        fused_history = generic_history = None
+        for k in range(120):
+            controls = Controls(
+                c.elevator_rad + 0.02 * math.sin(k / 20.0),
+                c.aileron_rad + (1.0 if k == 60 else 0.01 * math.sin(k / 13.0)),  # k = 60: beyond the limit
+                c.rudder_rad,
+                min(1.0, c.throttle + (0.1 if k > 50 else 0.0)),
+                0.3,
+            )
+            fused, fused_history = airframe.step_ab2(
+                model, fused, controls, 1.0 / 120.0, air, 0.3, fused_history
+            )
+            rates, args = airframe._rates_and_arguments(model, controls, air, 0.3)
+            generic, generic_history = ab2_step(rates, generic, 1.0 / 120.0, generic_history, args)
+            assert fused == generic and fused_history == generic_history, k
+        assert fused != x0
+    if model.gear is not None:
+        assert 0.0 < abs(fused[-1]) < 1e-3  # the deflections relaxed through the AB2 update
