@@ -189,7 +189,7 @@ def _params(model: FixedWingModel) -> tuple:
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         *_thrust_law(m),
-        m.propeller, m.gear, 1.0 / m.rudder_max_rad,
+        m.gear, 1.0 / m.rudder_max_rad,
         m.mass_properties,
     )  # fmt: skip
     object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
@@ -241,21 +241,26 @@ def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, flo
     return _clamp_controls(controls, *(model.__dict__.get("_control_limits") or _control_limits(model)))
 
 
-_THRUST_PARAMS = slice(28, 32)
-"""Where ``_params`` keeps (thrust_k, thrust_c, Vs², propeller): the arguments of ``_thrust``."""
-
-
-_THRUST_SOURCE = (
-    "if prop is None:",
-    "    thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)",
-    "    thrust_my = 0.0",
-    "else:",
-    "    thrust = prop.operating_point(thr, rho, u)[1]",
-    "    thrust_my = prop.thrust_offset_z_m * thrust",
+_SIMPLE_THRUST_SOURCE = (
+    "thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)",
+    "thrust_my = 0.0",
 )
-"""The derivative model's thrust along body x (``thrust``, N) and its pitching moment (``thrust_my``,
-N·m) as source lines: the simple thrust law (``_thrust_law``'s k, c, Vs²) or the propeller ``prop``,
-at density ``rho``, throttle ``thr`` and the air-relative ``u``, ``vt2`` (V²)."""
+"""The simple thrust law (``_thrust_law``'s k, c, Vs² bound) as source lines, see :func:`_thrust_source`."""
+
+
+def _thrust_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
+    """The derivative model's thrust along body x (``thrust``, N) and its pitching moment (``thrust_my``,
+    N·m) as source lines, and the globals they add to the model's: the simple thrust law
+    (:data:`_SIMPLE_THRUST_SOURCE`) or the propeller's operating point
+    (:meth:`simulator.propulsion.FixedPitchPropeller.operating_point_source`, its names prefixed
+    ``prop_``), at density ``rho``, throttle ``thr`` and the air-relative ``u``, ``vt2`` (V²)."""
+    prop = model.propeller
+    if prop is None:
+        return list(_SIMPLE_THRUST_SOURCE), {}
+    lines, namespace = prop.operating_point_source("prop_", "thr", "rho", "u")
+    lines += ["thrust = prop_thrust", "thrust_my = prop_offset_z * thrust"]
+    return lines, {**namespace, "prop_offset_z": prop.thrust_offset_z_m}
+
 
 _ALPHA_DOT_MOMENT_SOURCE = (
     "ua, wa = xa[3], xa[5]",
@@ -280,56 +285,9 @@ _PARAM_NAMES = (
     "cyb", "cyda", "cydr",
     "crb", "crp", "crr", "crda", "crdr",
     "cnb", "cnp", "cnr", "cnda", "cndr",
-    "thrust_k", "thrust_c", "vs2", "prop", "gear", "inv_dr_max", "props",
+    "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props",
 )  # fmt: skip
 """The names of ``_params``'s numbers in the generated code."""
-
-_FORCES_SOURCE = (
-    "u, v, w = xa[3], xa[4], xa[5]",
-    "p, q, r = xa[10], xa[11], xa[12]",
-    "h = -xa[2]",
-    "if h == h:",
-    "    isa_h, isa_dt = h, 0.0",
-    *indented(ISA_SOURCE),
-    "    rho, a_sound = isa_rho, isa_a",
-    "else:  # a NaN altitude propagates (see is_finite), not raises",
-    "    rho = a_sound = NAN",
-    "vxz2 = u * u + w * w",
-    "vt2 = vxz2 + v * v",
-    "vt = math.sqrt(vt2)",
-    "vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
-    "vxz = math.sqrt(vxz2)",
-    "if vxz > 0.0:",
-    "    sin_a, cos_a = w / vxz, u / vxz",
-    "else:",
-    "    sin_a, cos_a = 0.0, 1.0",
-    "alpha = math.atan2(w, u)",
-    "sb = v / vs",
-    "beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
-    "qbar = 0.5 * rho * vt2",
-    "qs = qbar * S",
-    "half_v = 0.5 / vs",
-    "qhat = q * c * half_v",
-    "phat = p * b * half_v",
-    "rhat = r * b * half_v",
-    "cl = cl0 + cla * alpha + clq * qhat + clde * de",
-    "cd = cdp + cdk * cl * cl",
-    "cy = cyb * beta + cyda * da + cydr * dr",
-    *_THRUST_SOURCE,
-    "drag_k = qs * cd / vs",
-    "fx = qs * cl * sin_a - drag_k * u + thrust",
-    "fy = qs * cy - drag_k * v",
-    "fz = -qs * cl * cos_a - drag_k * w",
-    "qsb = qs * b",
-    "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
-    "my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my",
-    "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)",
-)
-"""The derivative model's body forces (aero + thrust, N: fx, fy, fz), moments without the α̇ term
-(N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, a_sound m/s) as source lines over the
-model's numbers (``_params``, named as in ``_PARAM_NAMES``), the air-relative state ``xa`` and the
-commands ``de, da, dr, thr`` (see the module docstring's equations): the one copy behind ``_forces``
-and the rates (``_rates_source``)."""
 
 _SOURCE_NAMESPACE = {
     **ISA_NAMESPACE,
@@ -340,34 +298,85 @@ _SOURCE_NAMESPACE = {
     "air_relative_state": air_relative_state,
     **GEAR_SOURCE_NAMESPACE,
 }
-"""The globals of the derivative model's generated functions."""
+"""The globals every derivative model's generated functions share."""
 
 
-_forces: Callable[..., tuple] = compile_function(
-    "_forces",
-    [
-        "def _forces(P, xa, de, da, dr, thr):",
-        f"    {', '.join(_PARAM_NAMES)} = P",
-        *indented(_FORCES_SOURCE),
-        "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
-    ],
-    _SOURCE_NAMESPACE,
-)
-"""``_forces(P, xa, δe, δa, δr, throttle)``: body forces (aero + thrust, N), moments without the α̇ term
-(N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state ``xa``."""
+def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
+    """The derivative model's body forces (aero + thrust, N: fx, fy, fz), moments without the α̇ term
+    (N·m: mx, my, mz) and air data (alpha, beta rad, vt m/s, qbar Pa, a_sound m/s) as source lines, from
+    the air-relative state ``xa`` and the commands ``de, da, dr, thr`` (see the module docstring's
+    equations), and their globals: the model's numbers (``_params``, named as in ``_PARAM_NAMES``) and
+    the thrust's (:func:`_thrust_source`). The one copy behind the model's forces and rates."""
+    thrust_lines, thrust_namespace = _thrust_source(model)
+    lines = [
+        "u, v, w = xa[3], xa[4], xa[5]",
+        "p, q, r = xa[10], xa[11], xa[12]",
+        "h = -xa[2]",
+        "if h == h:",
+        "    isa_h, isa_dt = h, 0.0",
+        *indented(ISA_SOURCE),
+        "    rho, a_sound = isa_rho, isa_a",
+        "else:  # a NaN altitude propagates (see is_finite), not raises",
+        "    rho = a_sound = NAN",
+        "vxz2 = u * u + w * w",
+        "vt2 = vxz2 + v * v",
+        "vt = math.sqrt(vt2)",
+        "vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
+        "vxz = math.sqrt(vxz2)",
+        "if vxz > 0.0:",
+        "    sin_a, cos_a = w / vxz, u / vxz",
+        "else:",
+        "    sin_a, cos_a = 0.0, 1.0",
+        "alpha = math.atan2(w, u)",
+        "sb = v / vs",
+        "beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
+        "qbar = 0.5 * rho * vt2",
+        "qs = qbar * S",
+        "half_v = 0.5 / vs",
+        "qhat = q * c * half_v",
+        "phat = p * b * half_v",
+        "rhat = r * b * half_v",
+        "cl = cl0 + cla * alpha + clq * qhat + clde * de",
+        "cd = cdp + cdk * cl * cl",
+        "cy = cyb * beta + cyda * da + cydr * dr",
+        *thrust_lines,
+        "drag_k = qs * cd / vs",
+        "fx = qs * cl * sin_a - drag_k * u + thrust",
+        "fy = qs * cy - drag_k * v",
+        "fz = -qs * cl * cos_a - drag_k * w",
+        "qsb = qs * b",
+        "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
+        "my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my",
+        "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)",
+    ]
+    namespace = {
+        **_SOURCE_NAMESPACE,
+        **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
+        "inertia": model.mass_properties.flat,
+        **thrust_namespace,
+    }
+    return lines, namespace
 
 
-_thrust: Callable[..., tuple[float, float]] = compile_function(
-    "_thrust",
-    [
-        "def _thrust(thrust_k, thrust_c, vs2, prop, thr, rho, u, vt2):",
-        *indented(_THRUST_SOURCE),
-        "    return thrust, thrust_my",
-    ],
-    _SOURCE_NAMESPACE,
-)
-"""``_thrust(thrust_k, thrust_c, vs2, prop, throttle, ρ, u, V²)``: (thrust N, its pitching moment N·m),
-:data:`_THRUST_SOURCE`."""
+def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
+    """``forces(xa, δe, δa, δr, throttle)`` of ``model``: body forces (aero + thrust, N), moments without
+    the α̇ term (N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state
+    ``xa`` (:func:`_forces_source`)."""
+    lines, namespace = _forces_source(model)
+    return FunctionSource(
+        "xa, de, da, dr, thr", lines, "fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound", namespace
+    ).compile("forces")
+
+
+def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]]:
+    """``thrust(throttle, ρ, u, V²)`` of ``model``: (thrust N, its pitching moment N·m),
+    :func:`_thrust_source`."""
+    lines, namespace = _thrust_source(model)
+    params = dict(zip(_PARAM_NAMES, _params(model), strict=True))
+    return FunctionSource(
+        "thr, rho, u, vt2", lines, "thrust, thrust_my", {**_SOURCE_NAMESPACE, **params, **namespace}
+    ).compile("thrust")
+
 
 _alpha_dot_moment: Callable[..., float] = compile_function(
     "_alpha_dot_moment",
@@ -384,9 +393,15 @@ _alpha_dot_moment: Callable[..., float] = compile_function(
 
 
 def _forces_in_air(
-    P: tuple, x: State, de: float, da: float, dr: float, thr: float, air: AirMotion | None = None
+    forces: Callable[..., tuple],
+    x: State,
+    de: float,
+    da: float,
+    dr: float,
+    thr: float,
+    air: AirMotion | None = None,
 ) -> tuple:
-    return _forces(P, x if air is None else air_relative_state(x, air), de, da, dr, thr)
+    return forces(x if air is None else air_relative_state(x, air), de, da, dr, thr)
 
 
 def _rates_source(model: FixedWingModel) -> FunctionSource:
@@ -394,11 +409,12 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
     function source for ``model`` (its numbers bound as globals): the forces of the air-relative state,
     the gear's, then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇
     moment from the translational accelerations, and the tyres' rates last."""
+    forces_lines, namespace = _forces_source(model)
     return FunctionSource(
         "x, de, da, dr, thr, air=None, brake=0.0",
         [
             "xa = x if air is None else air_relative_state(x, air)",
-            *_FORCES_SOURCE,
+            *forces_lines,
             "steer_fraction = dr * inv_dr_max",
             *WITH_GEAR_FORCES_SOURCE,
             f"{RIGID_BODY_LOCALS} = x[3:13]",
@@ -408,11 +424,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             *RIGID_BODY_RATES_SOURCE,
         ],
         f"({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
-        {
-            **_SOURCE_NAMESPACE,
-            **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
-            "inertia": model.mass_properties.flat,
-        },
+        namespace,
     )
 
 
@@ -441,12 +453,12 @@ def dynamics(model: AircraftModel) -> Dynamics:
     if cached is not None:
         return cached
     if isinstance(model, FixedWingModel):
-        P = _params(model)
         source = _rates_source(model)
-        rates, forces = source.compile("rates"), partial(_forces_in_air, P)
+        rates, forces = source.compile("rates"), _forces_function(model)
         n = 13 + n_tyre_states(model.gear)
         ab2 = _ab2_step_function(model, source, [], n)
-        result = Dynamics(rates, partial(_forces, P), n, rates, forces, ab2)
+        result = Dynamics(rates, forces, n, rates, partial(_forces_in_air, forces), ab2)
+        object.__setattr__(model, "_thrust", _thrust_function(model))  # for outputs
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
         rates = model._rates_fn  # type: ignore[attr-defined]  # DaveMLAircraft.rates without the method call
@@ -697,8 +709,7 @@ def outputs(
     h = -x[2]
     atm = isa(h) if h == h else _NAN_ATMOSPHERE
     if isinstance(model, FixedWingModel):
-        P = _params(model)
-        thrust, thrust_my = _thrust(*P[_THRUST_PARAMS], thr, atm.density_kgm3, xa[3], vt * vt)
+        thrust, thrust_my = model._thrust(thr, atm.density_kgm3, xa[3], vt * vt)  # type: ignore[attr-defined]
         engine = (thrust, 0.0, 0.0, 0.0, thrust_my, 0.0)
     else:
         engine = model.propulsion_forces(xa, vt / a)
@@ -710,7 +721,7 @@ def outputs(
     inv_m = 1.0 / model.mass_properties.mass_kg
     if isinstance(model, FixedWingModel):
         du, _dv, dw = translational_acceleration(inv_m, x, fx, fy, fz)
-        aero = (*aero[:4], aero[4] + _alpha_dot_moment(P, xa, du, dw, vt, qbar), aero[5])
+        aero = (*aero[:4], aero[4] + _alpha_dot_moment(_params(model), xa, du, dw, vt, qbar), aero[5])
     q = (x[6], x[7], x[8], x[9])
     v_body = (x[3], x[4], x[5])
     return AirframeOutputs(

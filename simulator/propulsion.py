@@ -20,9 +20,11 @@ from __future__ import annotations
 import bisect
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from simulator.atmosphere import RHO0_KGPM3
+from simulator.codegen import compile_function, indented
 
 
 def _rtau(dp: float) -> float:
@@ -50,9 +52,21 @@ GAGG_FERRAR_OFFSET = 0.117
 """Gagg–Ferrar: shaft power at full throttle ∝ (σ − 0.117)/0.883, σ = ρ/ρ0 (unsupercharged piston)."""
 
 
-def gagg_ferrar_lapse(density_ratio: float) -> float:
-    """Full-throttle shaft power of an unsupercharged piston engine relative to sea level, at σ = ρ/ρ0."""
-    return (density_ratio - GAGG_FERRAR_OFFSET) / (1.0 - GAGG_FERRAR_OFFSET)
+def gagg_ferrar_lapse_source(density_ratio: str) -> str:
+    """Full-throttle shaft power of an unsupercharged piston engine relative to sea level as a source
+    expression of ``density_ratio`` (an expression of σ = ρ/ρ0; ``GAGG_FERRAR_OFFSET`` bound)."""
+    return f"((({density_ratio}) - GAGG_FERRAR_OFFSET) / (1.0 - GAGG_FERRAR_OFFSET))"
+
+
+gagg_ferrar_lapse: Callable[[float], float] = compile_function(
+    "gagg_ferrar_lapse",
+    ["def gagg_ferrar_lapse(density_ratio):", f"    return {gagg_ferrar_lapse_source('density_ratio')}"],
+    {"GAGG_FERRAR_OFFSET": GAGG_FERRAR_OFFSET},
+)
+gagg_ferrar_lapse.__doc__ = """gagg_ferrar_lapse(density_ratio)
+
+Full-throttle shaft power of an unsupercharged piston engine relative to sea level, at σ = ρ/ρ0
+(:func:`gagg_ferrar_lapse_source`)."""
 
 
 @dataclass(frozen=True)
@@ -99,58 +113,104 @@ class FixedPitchPropeller:
             raise ValueError(f"propeller advance ratios must start at 0 and increase, got {j!r}")
         if any(not (c > 0.0 and math.isfinite(c)) for c in cp):
             raise ValueError(f"propeller power coefficients must be positive, got {cp!r}")
-        # CP/J² at the table's points from J[1] to the windmilling point (where CP/J² stops falling)
-        g = [cp[i] / (j[i] * j[i]) for i in range(1, len(j))]
-        last = next((i for i in range(1, len(g)) if g[i] >= g[i - 1]), len(g))
-        object.__setattr__(self, "_g_descending", tuple(g[:last]))
-        object.__setattr__(self, "_g_ascending", tuple(g[:last])[::-1])
-        object.__setattr__(self, "_k_d5", 1.0 / self.diameter_m**5)
-        object.__setattr__(self, "_d3", self.diameter_m**3)
-        object.__setattr__(self, "_d4", self.diameter_m**4)
+        lines, namespace = self.operating_point_source("op_", "throttle", "rho", "v")
+        compiled = compile_function(
+            "operating_point",
+            ["def operating_point(throttle, rho, v):", *indented(lines), "    return op_n, op_thrust"],
+            namespace,
+        )
+        object.__setattr__(self, "_operating_point", compiled)
 
     @property
     def windmill_advance_ratio_nd(self) -> float:
         """J_max: the largest advance ratio the engine can hold (see the class docstring)."""
-        return self.advance_ratio_nd[len(self._g_descending)]  # type: ignore[attr-defined]
+        return self.advance_ratio_nd[len(_descending_power_ratios(self))]
 
     def operating_point(
         self, throttle: float, density_kgm3: float, v_axial_mps: float
     ) -> tuple[float, float]:
         """(shaft speed n rps, thrust N) at throttle 0..1, air density (kg/m³) and airspeed along the
-        shaft (m/s; negative is taken as 0)."""
-        if throttle <= 0.0:
-            return 0.0, 0.0
-        j_tab, cp_tab = self.advance_ratio_nd, self.power_coefficient_nd
-        d = self.diameter_m
-        k = throttle * self.rated_power_w * gagg_ferrar_lapse(density_kgm3 / RHO0_KGPM3) / self.rated_rps
-        if k <= 0.0:
-            return 0.0, 0.0
-        v = v_axial_mps if v_axial_mps > 0.0 else 0.0
-        if v < 1e-6:
-            n = math.sqrt(k * self._k_d5 / (cp_tab[0] * density_kgm3))  # type: ignore[attr-defined]
-            return n, self.thrust_coefficient_nd[0] * density_kgm3 * n * n * self._d4  # type: ignore[attr-defined]
-        target = k / (density_kgm3 * v * v * self._d3)  # type: ignore[attr-defined]
-        g = self._g_descending  # type: ignore[attr-defined]
-        # segment i: J[i]..J[i+1] with g(J[i]) ≥ target > g(J[i+1]); g(J[0] = 0) is infinite
-        i = len(g) - bisect.bisect_left(self._g_ascending, target)  # type: ignore[attr-defined]
-        if i >= len(g):
-            jr = j_tab[len(g)]
-        else:
-            j0, j1 = j_tab[i], j_tab[i + 1]
-            b = (cp_tab[i + 1] - cp_tab[i]) / (j1 - j0)
-            a = cp_tab[i] - b * j0
-            jr = (b + math.sqrt(b * b + 4.0 * target * a)) / (2.0 * target)
-        n = v / (jr * d)
-        ct = _interp(j_tab, self.thrust_coefficient_nd, jr)
-        return n, ct * density_kgm3 * n * n * self._d4  # type: ignore[attr-defined]
+        shaft (m/s; negative is taken as 0): :meth:`operating_point_source` compiled."""
+        return self._operating_point(throttle, density_kgm3, v_axial_mps)  # type: ignore[attr-defined]
+
+    def operating_point_source(
+        self, prefix: str, throttle: str, density: str, v_axial: str
+    ) -> tuple[list[str], dict[str, object]]:
+        """The operating point as source lines and their globals (every name starting with ``prefix``):
+        from the locals named ``throttle`` (0..1), ``density`` (kg/m³) and ``v_axial`` (m/s) the shaft
+        speed ``<prefix>n`` (rps) and thrust ``<prefix>thrust`` (N), see the class docstring. The one
+        copy behind :meth:`operating_point` and the derivative model's generated rates."""
+        p = prefix
+        j, ct, cp = self.advance_ratio_nd, self.thrust_coefficient_nd, self.power_coefficient_nd
+        g = _descending_power_ratios(self)
+        # CP = a + b J in each segment, and CT's rises and the segments' widths (for the interpolation)
+        cp_slope = tuple((cp[i + 1] - cp[i]) / (j[i + 1] - j[i]) for i in range(len(j) - 1))
+        cp_offset = tuple(cp[i] - cp_slope[i] * j[i] for i in range(len(j) - 1))
+        lines = [
+            f"if {throttle} <= 0.0:",
+            f"    {p}k = 0.0",
+            "else:",
+            f"    {p}k = {throttle} * {p}rated_w * {gagg_ferrar_lapse_source(f'{density} / RHO0_KGPM3')}"
+            f" / {p}rated_rps",
+            f"if {p}k <= 0.0:",
+            f"    {p}n = {p}thrust = 0.0",
+            "else:",
+            f"    {p}v = {v_axial} if {v_axial} > 0.0 else 0.0",
+            f"    if {p}v < 1e-6:",
+            f"        {p}n = math.sqrt({p}k * {p}k_d5 / ({p}cp0 * {density}))",
+            f"        {p}thrust = {p}ct0 * {density} * {p}n * {p}n * {p}d4",
+            "    else:",
+            f"        {p}target = {p}k / ({density} * {p}v * {p}v * {p}d3)",
+            "        # segment i: J[i]..J[i+1] with g(J[i]) ≥ target > g(J[i+1]); g(J[0] = 0) is infinite",
+            f"        {p}i = {len(g)} - bisect_left({p}g_ascending, {p}target)",
+            f"        if {p}i >= {len(g)}:",
+            f"            {p}jr = {p}j_max",
+            "        else:",
+            f"            {p}a, {p}b = {p}cp_offset[{p}i], {p}cp_slope[{p}i]",
+            f"            {p}jr = ({p}b + math.sqrt({p}b * {p}b + 4.0 * {p}target * {p}a))"
+            f" / (2.0 * {p}target)",
+            f"        {p}n = {p}v / ({p}jr * {p}d)",
+            "        # CT(jr), linear between the table's points and held beyond its ends",
+            f"        if {p}jr <= {p}j[0]:",
+            f"            {p}ct_j = {p}ct[0]",
+            "        else:",
+            f"            {p}m = bisect_right({p}j, {p}jr)",
+            f"            if {p}m >= {len(j)}:",
+            f"                {p}ct_j = {p}ct[-1]",
+            "            else:",
+            f"                {p}ct_j = {p}ct[{p}m - 1]"
+            f" + {p}ct_rise[{p}m] * ({p}jr - {p}j[{p}m - 1]) / {p}j_width[{p}m]",
+            f"        {p}thrust = {p}ct_j * {density} * {p}n * {p}n * {p}d4",
+        ]
+        namespace = {
+            "math": math,
+            "bisect_left": bisect.bisect_left,
+            "bisect_right": bisect.bisect_right,
+            "RHO0_KGPM3": RHO0_KGPM3,
+            "GAGG_FERRAR_OFFSET": GAGG_FERRAR_OFFSET,
+            f"{p}rated_w": self.rated_power_w,
+            f"{p}rated_rps": self.rated_rps,
+            f"{p}d": self.diameter_m,
+            f"{p}d3": self.diameter_m**3,
+            f"{p}d4": self.diameter_m**4,
+            f"{p}k_d5": 1.0 / self.diameter_m**5,
+            f"{p}cp0": cp[0],
+            f"{p}ct0": ct[0],
+            f"{p}g_ascending": g[::-1],
+            f"{p}j_max": j[len(g)],
+            f"{p}cp_offset": cp_offset,
+            f"{p}cp_slope": cp_slope,
+            f"{p}j": j,
+            f"{p}ct": ct,
+            f"{p}ct_rise": (0.0, *(ct[i] - ct[i - 1] for i in range(1, len(j)))),
+            f"{p}j_width": (0.0, *(j[i] - j[i - 1] for i in range(1, len(j)))),
+        }
+        return lines, namespace
 
 
-def _interp(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> float:
-    """Linear interpolation in a table, held beyond its ends."""
-    if x <= xs[0]:
-        return ys[0]
-    i = bisect.bisect_right(xs, x)
-    if i >= len(xs):
-        return ys[-1]
-    x0, x1 = xs[i - 1], xs[i]
-    return ys[i - 1] + (ys[i] - ys[i - 1]) * (x - x0) / (x1 - x0)
+def _descending_power_ratios(propeller: FixedPitchPropeller) -> tuple[float, ...]:
+    """CP/J² at the table's points from J[1] up to the windmilling point, where it stops falling."""
+    j, cp = propeller.advance_ratio_nd, propeller.power_coefficient_nd
+    g = [cp[i] / (j[i] * j[i]) for i in range(1, len(j))]
+    last = next((i for i in range(1, len(g)) if g[i] >= g[i - 1]), len(g))
+    return tuple(g[:last])

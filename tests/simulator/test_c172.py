@@ -7,13 +7,14 @@ import math
 import subprocess
 
 import jsbsim
+import numpy as np
 import pytest
 from helpers import FLIGHTLOOP, REPO
 
 from simulator import airframe
 from simulator.aircraft import load_aircraft, parse_aircraft
 from simulator.atmosphere import RHO0_KGPM3, isa
-from simulator.propulsion import _interp, gagg_ferrar_lapse
+from simulator.propulsion import gagg_ferrar_lapse
 from simulator.trim import trim_straight_level
 
 C172 = load_aircraft("c172")
@@ -30,13 +31,13 @@ def test_engine_power_equals_propeller_power(throttle: float, v_mps: float) -> N
     d = PROP.diameter_m
     j = v_mps / (n * d)
     engine_w = throttle * PROP.rated_power_w * gagg_ferrar_lapse(rho / RHO0_KGPM3) * n / PROP.rated_rps
-    absorbed_w = _interp(PROP.advance_ratio_nd, PROP.power_coefficient_nd, j) * rho * n**3 * d**5
+    absorbed_w = np.interp(j, PROP.advance_ratio_nd, PROP.power_coefficient_nd) * rho * n**3 * d**5
     if j < PROP.windmill_advance_ratio_nd - 1e-12:
         assert absorbed_w == pytest.approx(engine_w, rel=1e-9)
     else:
         assert absorbed_w >= engine_w  # held at J_max: the engine cannot keep up with the airspeed
     assert thrust == pytest.approx(
-        _interp(PROP.advance_ratio_nd, PROP.thrust_coefficient_nd, j) * rho * n * n * d**4
+        np.interp(j, PROP.advance_ratio_nd, PROP.thrust_coefficient_nd) * rho * n * n * d**4
     )
 
 
