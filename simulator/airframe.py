@@ -47,6 +47,7 @@ rigid body's in :mod:`simulator.rigid_body`), from which both the rates and the 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from functools import partial
 from typing import Final, NamedTuple
@@ -358,14 +359,15 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     return lines, namespace
 
 
+_FORCES_VALUES = ("fx", "fy", "fz", "mx", "my", "mz", "alpha", "beta", "vt", "qbar", "a_sound")
+
+
 def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
     """``forces(xa, δe, δa, δr, throttle)`` of ``model``: body forces (aero + thrust, N), moments without
     the α̇ term (N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state
     ``xa`` (:func:`_forces_source`)."""
     lines, namespace = _forces_source(model)
-    return FunctionSource(
-        "xa, de, da, dr, thr", lines, "fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound", namespace
-    ).compile("forces")
+    return FunctionSource("xa, de, da, dr, thr", lines, _FORCES_VALUES, namespace).compile("forces")
 
 
 def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]]:
@@ -374,7 +376,7 @@ def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]
     lines, namespace = _thrust_source(model)
     params = dict(zip(_PARAM_NAMES, _params(model), strict=True))
     return FunctionSource(
-        "thr, rho, u, vt2", lines, "thrust, thrust_my", {**_SOURCE_NAMESPACE, **params, **namespace}
+        "thr, rho, u, vt2", lines, ("thrust", "thrust_my"), {**_SOURCE_NAMESPACE, **params, **namespace}
     ).compile("thrust")
 
 
@@ -423,7 +425,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             "my += alpha_dot_my",
             *RIGID_BODY_RATES_SOURCE,
         ],
-        f"({', '.join(RIGID_BODY_RATES_EXPRESSIONS)}, *tail)",
+        (*RIGID_BODY_RATES_EXPRESSIONS, "*tail"),
         namespace,
     )
 
@@ -606,6 +608,14 @@ def _ab2_step_function(
         [] if model.gear is None else [*_CLEAR_OF_GEAR_REACH_SOURCE, "if not clear:", "    return None"]
     )
     names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
+    *values, last = rates.values
+    if last.startswith("*"):  # the rates' tail (the tyres'), unpacked
+        rates_lines = [f"a{k} = {value}" for k, value in enumerate(values)]
+        rates_lines.append(f"{', '.join(f'a{k}' for k in range(len(values), n))}, = {last[1:]}")
+    else:
+        rates_lines = [f"a{k} = {value}" for k, value in enumerate(rates.values)]
+    if re.search(r"\ba\d+\b", "\n".join(rates.body)):
+        raise ValueError("the rates' body uses a name a<k> of the AB2 step's")
     lines = [
         "def ab2(x, controls, dt, air, brake, history):",
         f"    if {AB2_RESTART_CONDITION}:",
@@ -615,9 +625,9 @@ def _ab2_step_function(
         "    brake = 0.0 if 0.0 > brake else (1.0 if 1.0 < brake else brake)",
         *indented(prelude),
         *indented(rates.body),
-        f"    a = {rates.value}",
+        *indented(rates_lines),
+        f"    a = ({names['a']},)",
         f"    {names['x']}, = x",
-        f"    {names['a']}, = a",
         f"    {names['f']}, = history.rates",
         *ab2_update_source(n, n_tyre_states(model.gear)),
         f"    y = ({names['y']},)",

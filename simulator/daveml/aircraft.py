@@ -309,6 +309,6 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
             *RIGID_BODY_RATES_SOURCE,
             *actuator_lines,
         ],
-        f"({', '.join(rates)})",
+        rates,
         namespace,
     )
