@@ -34,8 +34,16 @@ to ±3000 m of the design altitude.
 
 Beyond the linear design (nonlinear, inactive in small motions): pitch-attitude commands move at most
 3 deg/s and bank commands 5 deg/s; the roll loop weights its command by 0.5 in the proportional term;
-the course loops integrate only near the line; the vertical-speed modes have a speed protection near
-the slowest design point (:meth:`FlightloopLaw._speed_protection`).
+the course loops integrate only near the line; the vertical-speed modes have a speed protection above
+1.2 Vs1 (:meth:`FlightloopLaw._speed_protection`).
+
+When the power is not enough for the vertical speed asked (level trims at full power 30 m up: the C172
+climbs 2.6 m/s at 30 m/s, 3.5 m/s from 34 m/s, at most 4.8 m/s; the Navion at most 3.3 m/s), the modes
+trade speed, as a real autopilot's: the pitch loop holds the vertical speed and the speed decays until
+the speed protection takes the climb command down, (V/g) ω_p (CAS − 1.2 Vs1). The aircraft then climbs
+at what its power gives near its best-angle-of-climb speed, and captures the target once it is there or
+the power is added; it never asks for a descent above 1.2 Vs1, the bottom of the normal envelope, and
+below it trades height for speed.
 
 Gains come from :func:`simulator.autopilot.design.design_gains`, scheduled over the tick's q̄.
 """
@@ -46,7 +54,7 @@ import math
 
 from simulator.aircraft import AircraftModel
 from simulator.atmosphere import calibrated_airspeed_mps, isa
-from simulator.autopilot.design import WASHOUT_TAU_S, design_gains, gain_schedule
+from simulator.autopilot.design import WASHOUT_TAU_S, design_gains, gain_schedule, stall_speed_mps
 from simulator.autopilot.elements import PID, RateLimiter, Washout, clamp
 from simulator.autopilot.modeset import ModeSet, ModeSpec
 from simulator.messages import AutopilotRequest, Controls, State
@@ -60,10 +68,19 @@ COURSE_INTEGRATE_RAD = math.radians(3.0)
 """The course and localiser loops integrate the deviation only once their proportional term asks for
 less than this intercept: an intercept from afar then does not wind the integral up (no overshoot)."""
 BANK_LIMIT_DEFAULT_RAD = math.radians(25.0)
-SPEED_PROTECTION_RADPS = 0.2
+SPEED_PROTECTION_RADPS = 0.1
 """Bandwidth of the speed protection of the vertical-speed modes (:meth:`FlightloopLaw._speed_protection`),
-1/s: far above the slowest design point it asks for more climb than any select, so it stays out of the
-way."""
+1/s: at least 3 times below every vertical-speed loop's crossover (Navion 0.31 rad/s, C172 0.52, at their
+slowest design points), so the two loops do not fight; and a power-limited climb, where the protection's
+climb command meets what the power gives, settles near the best-angle-of-climb speed (from the trims at
+full power 30 m up: C172 39 m/s, its steepest climb 6.4 deg at 38-40 m/s; Navion 40 m/s, steepest 4.1
+deg at 42-44 m/s). With 0.2 1/s the C172 engaged at 3.5 m/s just after lift-off stayed at 32 m/s,
+climbing 3.0 m/s, and never reached its target."""
+PROTECTION_STALL_FACTOR = 1.2
+"""The speed protection's floor, CAS, as a multiple of the stall speed Vs1
+(:func:`~simulator.autopilot.design.stall_speed_mps`): the bottom of the normal envelope (the take-off
+safety speed's margin, FAR 25.107), where the protection asks for level flight and below which it asks
+for a descent."""
 PITCH_COMMAND_RATE_RADPS = math.radians(3.0)
 """Pitch-attitude commands move at most this fast (a new target pitches the aircraft smoothly), rad/s."""
 ROLL_SETPOINT_WEIGHT = 0.5
@@ -147,7 +164,11 @@ class FlightloopLaw:
         centre = points[len(points) // 2].trim
         self.runway = runway
         cas_range = (min(p.cas_mps for p in points), max(p.cas_mps for p in points))
-        self.cas_min = cas_range[0]
+        h_design = -centre.state[2]
+        self.cas_protection = PROTECTION_STALL_FACTOR * calibrated_airspeed_mps(
+            stall_speed_mps(model, h_design), isa(h_design)
+        )
+        """The speed protection's floor, CAS m/s (:data:`PROTECTION_STALL_FACTOR` Vs1)."""
         self.modeset = _mode_set(centre, cas_range)
         v0 = math.hypot(*centre.state[3:6])
         self.vs_max = VS_MAX_PER_TAS * v0
@@ -394,10 +415,12 @@ class FlightloopLaw:
         return clamp(-descent - g["k_h"] * deviation, -self.vs_max, self.vs_max)
 
     def _speed_protection(self, state: State) -> float:
-        """The largest vertical speed the speed protection allows, m/s: (V/g) ω_p (CAS − CAS_min), which
-        trades height for speed as the CAS nears the slowest design point (a sustained downdraft at full
-        throttle would otherwise have the altitude loop pitch up until the speed is gone)."""
-        return state.tas_mps / G0_MPS2 * SPEED_PROTECTION_RADPS * (_cas(state) - self.cas_min)
+        """The largest vertical speed the speed protection allows, m/s: (V/g) ω_p (CAS − 1.2 Vs1), the
+        speed error over the time 1/ω_p as a climb rate of the same energy (the energy rate is
+        ḣ + V V̇/g): it trades height for speed as the CAS nears 1.2 Vs1 (a climb asked for beyond the
+        power, or a sustained downdraft at full throttle, would otherwise have the pitch loop pitch up
+        until the speed is gone), and asks for level flight at 1.2 Vs1 (module docstring)."""
+        return state.tas_mps / G0_MPS2 * SPEED_PROTECTION_RADPS * (_cas(state) - self.cas_protection)
 
     def _glide_slope(self, state: State) -> tuple[float, float]:
         """(height above the glide slope, m; the descent rate that follows it at this ground speed, m/s)."""
