@@ -24,10 +24,15 @@ TARGET_MULTIPLES = (6, 13, 27, 41, 53, 73, 103, 139, 194, 229)
 """Integer multiples of ω0 for the target forcing (REFERENCES.md, TU Delft)."""
 
 
+SHAPING_FILTER: tuple[tuple[float, ...], tuple[float, ...]] = ((0.01, 0.2, 1.0), (0.64, 1.6, 1.0))
+"""(1+0.1s)²/(1+0.8s)²: numerator and denominator coefficients in s, highest power first."""
+
+
 def shaping_gain(omega_rad_s: np.ndarray) -> np.ndarray:
-    """|(1+0.1jω)²/(1+0.8jω)²|, the amplitude shaping of the forcing functions."""
+    """|(1+0.1jω)²/(1+0.8jω)²|, the amplitude shaping of the forcing functions (``SHAPING_FILTER``)."""
     jw = 1j * np.asarray(omega_rad_s, dtype=float)
-    return np.abs((1 + 0.1 * jw) ** 2 / (1 + 0.8 * jw) ** 2)
+    num, den = SHAPING_FILTER
+    return np.abs(np.polyval(num, jw) / np.polyval(den, jw))
 
 
 @dataclass(frozen=True)

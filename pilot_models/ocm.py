@@ -3,7 +3,8 @@
 The pilot (Kleinman, Baron & Levison 1970; Levison's later practice [recalled]):
 
 * has an internal model of the controlled element and of the forcing it has learnt (disturbance at the
-  element input, target on the error; each white noise through 1/(T s+1)², T = 0.8 s), the element
+  element input, target on the error; each white noise through a filter of the forcing's spectrum, by
+  default that of the standard forcing functions, ``FORCING_MODEL``), the element
   reduced to its minimal realisation (an airframe's position and heading, which θ or φ do not see, drop
   out);
 * observes the displayed error e and its rate ė (a backward difference of e at the loop rate), each with
@@ -36,12 +37,14 @@ it is fitted to an identification result.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import linalg, signal
 
+from pilot_models import forcing
 from pilot_models.elements import ControlledElement, from_lti
 from pilot_models.lti import minimal_realisation
 from pilot_models.synthetic import _check_dt, delay_samples
@@ -53,6 +56,19 @@ rate's −10 dB stands for an indifference threshold on the error rate, represen
 thresholds (a describing-function gain N on the channel: noise ratio ρ/N², here N² = 0.1). Our choice,
 made for K/s² by identification (at −20 dB the identified τe is 0.35 s, below the 0.4–0.5 s of
 REFERENCES.md)."""
+
+FORCING_BANDWIDTH_RAD_S = max(forcing.DISTURBANCE_MULTIPLES) * 2 * np.pi / forcing.MEASUREMENT_TIME_S
+"""Highest frequency of the standard forcing functions (17.3 rad/s), where the learnt spectrum ends."""
+
+_ROLL_OFF = np.polymul([1 / FORCING_BANDWIDTH_RAD_S, 1], [1 / FORCING_BANDWIDTH_RAD_S, 1])
+FORCING_MODEL: tuple[tuple[float, ...], tuple[float, ...]] = (
+    forcing.SHAPING_FILTER[0],
+    tuple(float(c) for c in np.polymul(forcing.SHAPING_FILTER[1], _ROLL_OFF)),
+)
+"""The forcing the pilot has learnt by default (numerator, denominator in s; white noise through it): the
+standard forcing's shape (1+0.1s)²/(1+0.8s)² (``forcing.SHAPING_FILTER``; flat at 1/64 from ≈ 10 rad/s)
+with a double pole at ``FORCING_BANDWIDTH_RAD_S``, where the sum of sines stops (that roll-off is ours;
+KBL model the forcing by a filter matching its spectrum)."""
 
 NOISE_ITERATIONS = 200
 """Most iterations of the noise fixed point before the design gives up (it converges geometrically)."""
@@ -234,9 +250,12 @@ def _linear_map(
     return a, b
 
 
-def _shaping_filter(time_constant_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, b, c) of 1/(T s+1)²; white noise of intensity 4T·σ² through it has variance σ²."""
-    ss = signal.tf2ss([1.0], np.polymul([time_constant_s, 1.0], [time_constant_s, 1.0]))
+def _shaping_filter(model: tuple[tuple[float, ...], tuple[float, ...]]) -> tuple[np.ndarray, ...]:
+    """(A, b, c) of the strictly proper shaping filter ``model`` = (numerator, denominator) in s."""
+    num, den = (np.atleast_1d(np.asarray(p, dtype=float)) for p in model)
+    if not len(den) > len(np.trim_zeros(num, "f")) > 0 or not np.all(np.roots(den).real < 0):
+        raise ValueError(f"forcing model must be a stable, strictly proper filter, got {model}")
+    ss = signal.tf2ss(num, den)
     return ss[0], ss[1][:, 0], ss[2][0]
 
 
@@ -251,9 +270,28 @@ class _Forcing:
     gamma: np.ndarray
     c: np.ndarray
 
+    @property
+    def order(self) -> int:
+        """Number of filter states."""
+        return self.c.size
 
-def _discrete_forcing(kind: str, std: float, time_constant_s: float, dt_s: float) -> _Forcing:
-    af, bf, cf = _shaping_filter(time_constant_s)
+    def rate_variance(self, dt_s: float) -> float:
+        """Variance of the forcing's backward difference over ``dt_s`` (its units²/s²)."""
+        x = linalg.solve_discrete_lyapunov(self.phi, np.outer(self.gamma, self.gamma))
+        step = self.c @ (self.phi - np.eye(self.order))
+        return float((step @ x @ step + (self.c @ self.gamma) ** 2) / dt_s**2)
+
+
+def _forcing_slices(forcings: list[_Forcing], start: int = 0) -> list[slice]:
+    """Where each forcing's filter states sit, one after the other from ``start``."""
+    ends = start + np.cumsum([0, *(f.order for f in forcings)])
+    return [slice(int(a), int(b)) for a, b in itertools.pairwise(ends)]
+
+
+def _discrete_forcing(
+    kind: str, std: float, model: tuple[tuple[float, ...], tuple[float, ...]], dt_s: float
+) -> _Forcing:
+    af, bf, cf = _shaping_filter(model)
     phi, gamma, *_ = signal.cont2discrete((af, bf[:, None], cf[None, :], np.zeros((1, 1))), dt_s)
     gamma = gamma[:, 0]
     x = linalg.solve_discrete_lyapunov(phi, np.outer(gamma, gamma))
@@ -271,7 +309,7 @@ def _internal_model(
     lag then read from it)."""
     dt = element.dt_s
     el = element.discrete
-    n_el, n_f = el.order + 1, 2 * len(forcings)
+    n_el, n_f = el.order + 1, sum(f.order for f in forcings)
     nz = n_el + 1 + n_f + 1
     i_u, i_p = n_el, nz - 1
     phi = np.zeros((nz, nz))
@@ -281,11 +319,10 @@ def _internal_model(
     e_row[el.order] = -el.d
     fd_row = np.zeros(nz)
     fd_row[i_u] = 1.0  # element input u + fd
-    for j, forcing in enumerate(forcings):
-        sl = slice(n_el + 1 + 2 * j, n_el + 3 + 2 * j)
-        phi[sl, sl] = forcing.phi
-        noise_input[sl, j] = forcing.gamma
-        (fd_row if forcing.kind == "disturbance" else e_row)[sl] = forcing.c
+    for j, (learnt, sl) in enumerate(zip(forcings, _forcing_slices(forcings, n_el + 1), strict=True)):
+        phi[sl, sl] = learnt.phi
+        noise_input[sl, j] = learnt.gamma
+        (fd_row if learnt.kind == "disturbance" else e_row)[sl] = learnt.c
     phi[: el.order] = np.outer(el.b, fd_row)
     phi[: el.order, : el.order] += el.a
     phi[el.order] = fd_row
@@ -307,15 +344,16 @@ def _closed_loop_covariance(
     Returns the covariance and the rows giving e, ė (the pilot's backward difference) and u from the
     loop's state. ValueError if the loop is unstable."""
     n_el = element.initial_state().size
-    n_f = 2 * len(forcings)
+    n_f = sum(f.order for f in forcings)
+    slices = _forcing_slices(forcings)
     n_p = _pack(pilot.initial_state(pilot.dt_s)).size
     cuts = np.cumsum([n_el, n_f])
 
     def signals(x: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray]:
         el, fs, pv = np.split(x, cuts)
         f = {kind: 0.0 for kind in ("target", "disturbance")}
-        for j, forcing in enumerate(forcings):
-            f[forcing.kind] = forcing.c @ fs[2 * j : 2 * j + 2]
+        for learnt, sl in zip(forcings, slices, strict=True):
+            f[learnt.kind] = learnt.c @ fs[sl]
         return f["target"] - element.output(el), f["disturbance"], el, fs, pv
 
     def one_step(x: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -323,8 +361,8 @@ def _closed_loop_covariance(
         pv, u = _pilot_one_step(pilot, pv, e, w[:3])
         el = element.step(el, u + fd)
         fs = fs.copy()
-        for j, forcing in enumerate(forcings):
-            fs[2 * j : 2 * j + 2] = forcing.phi @ fs[2 * j : 2 * j + 2] + forcing.gamma * w[3 + j]
+        for j, (learnt, sl) in enumerate(zip(forcings, slices, strict=True)):
+            fs[sl] = learnt.phi @ fs[sl] + learnt.gamma * w[3 + j]
         return np.concatenate([el, fs, pv])
 
     size = n_el + n_f + n_p
@@ -360,7 +398,7 @@ def optimal_control_model(
     rate_noise_db: float | None = None,
     motor_noise_db: float = -25.0,
     error_rate_weight_s2: float = 0.0,
-    forcing_time_constant_s: float = 0.8,
+    forcing_model: tuple[tuple[float, ...], tuple[float, ...]] = FORCING_MODEL,
     noise: bool = True,
 ) -> OptimalControlPilot:
     """KBL's model for ``element`` at the element's time step, with the forcing the pilot has learnt
@@ -370,9 +408,11 @@ def optimal_control_model(
 
     τ = ``delay_s`` (s), TN = ``neuromotor_lag_s`` (s), noise ratios in dB of the error, its rate (by
     default ``RATE_NOISE_DB`` of the element's class) and the control (REFERENCES.md: τ 0.15–0.2 s,
-    TN 0.08–0.1 s, −20 dB and −25 dB), error-rate weight q_ė (s²), time constant T (s) of the forcing
-    model 1/(T s+1)². ValueError for a delay under one sample, no forcing, a negative weight or lag, a
-    loop that is unstable or noise levels with no fixed point."""
+    TN 0.08–0.1 s, −20 dB and −25 dB), error-rate weight q_ė (s²), the forcing's shaping filter
+    ``forcing_model`` (numerator, denominator coefficients in s, highest power first; stable and
+    strictly proper). ValueError for a delay under one sample, no forcing, a negative weight or lag, a
+    forcing model that is not a stable strictly proper filter, a loop that is unstable or noise levels
+    with no fixed point."""
     dt = element.dt_s
     steps = delay_samples(delay_s, dt)
     if steps < 1:
@@ -388,7 +428,7 @@ def optimal_control_model(
     reduced = minimal_realisation(element.continuous)
     if reduced.A.shape[0] < element.continuous.A.shape[0]:
         element = from_lti(reduced, dt, element.name)
-    truth = [_discrete_forcing(kind, std, forcing_time_constant_s, dt) for kind, std in forcings]
+    truth = [_discrete_forcing(kind, std, forcing_model, dt) for kind, std in forcings]
     phi, gamma, noise_input, c_obs = _internal_model(element, truth)
     i_u = element.initial_state().size  # the pilot's control u follows the element's state
 
@@ -436,14 +476,14 @@ def optimal_control_model(
         )  # fmt: skip
 
     forcing_var = sum(std**2 for _, std in forcings)
-    variances = np.array([forcing_var, forcing_var / forcing_time_constant_s**2, forcing_var])
+    variances = np.array([forcing_var, sum(f.rate_variance(dt) for f in truth), forcing_var])
     new = variances
     iteration = 0
     while iteration < NOISE_ITERATIONS:
         iteration += 1
         try:
             pilot = design(variances)
-        except np.linalg.LinAlgError:  # the filter's Riccati equation has no finite solution any more
+        except (np.linalg.LinAlgError, ValueError):  # the filter's Riccati equation: no (well-posed) solution
             break
         covariance, rows = _closed_loop_covariance(pilot, element, truth)
         new = np.maximum(np.einsum("ij,jk,ik->i", rows, covariance, rows), 1e-30 * forcing_var)

@@ -69,8 +69,9 @@ def test_noise_levels_are_those_of_the_closed_loop_it_flies() -> None:
     """The design's closed-loop standard deviations of e, ė and u (delay line, Kalman filter, predictor
     and neuromotor lag in place, forcing modelled as shaped noise) against a real run with the standard
     sum-of-sines forcing and the model's own noises: within 15 % (the forcing's spectrum is
-    |(1+0.1jω)²/(1+0.8jω)²|, the model's 1/(0.8jω+1)²; one 81.92 s run). The observation and motor noise
-    are π·ρ·σ² of those, per sample."""
+    |(1+0.1jω)²/(1+0.8jω)²| up to 17.3 rad/s as lines, the model's the same shape as a continuous
+    spectrum rolled off there; one 81.92 s run). The observation and motor noise are π·ρ·σ² of those, per
+    sample."""
     element = ELEMENTS[2]
     pilot = ocm.optimal_control_model(element)
     fd = forcing.disturbance_forcing(seed=1)
