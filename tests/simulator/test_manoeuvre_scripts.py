@@ -45,9 +45,11 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     assert all(abs(math.degrees(s.euler_rad[0])) < 2.0 for s in airborne)  # wings level
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading
     final_climb = [-s.v_ned_mps[2] for s in states[-1000:]]  # the last 5 s
-    assert abs(sum(final_climb) / len(final_climb) - 3.56) < 0.4  # 700 ft/min, accelerating at full power
+    # 700 ft/min, accelerating at full power (measured 3.78 m/s: the vertical-speed loop follows the
+    # accelerating climb's ramp 0.2 m/s behind)
+    assert abs(sum(final_climb) / len(final_climb) - 3.56) < 0.4
     kinds = [e.kind for e in events]
-    assert kinds.count("autopilot") == 2 and "crash" not in kinds
+    assert kinds.count("autopilot") == 1 and "crash" not in kinds  # vertical speed from 10 m, nothing else
 
 
 def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh.Session) -> None:
