@@ -75,8 +75,9 @@ from simulator.gear import (
 from simulator.integrators import AB2_RESTART_CONDITION, Ab2History, ab2_step, ab2_update_source
 from simulator.messages import Controls
 from simulator.rigid_body import (
-    G0_MPS2,
+    ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
+    RIGID_BODY_NAMESPACE,
     RIGID_BODY_RATES_EXPRESSIONS,
     RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
@@ -292,7 +293,7 @@ _PARAM_NAMES = (
 
 _SOURCE_NAMESPACE = {
     **ISA_NAMESPACE,
-    "G0_MPS2": G0_MPS2,
+    **RIGID_BODY_NAMESPACE,
     "NAN": math.nan,
     "_V_MIN_MPS": _V_MIN_MPS,
     "RHO0_KGPM3": RHO0_KGPM3,
@@ -420,6 +421,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             "steer_fraction = dr * inv_dr_max",
             *WITH_GEAR_FORCES_SOURCE,
             f"{RIGID_BODY_LOCALS} = x[3:13]",
+            *ATTITUDE_TERMS_SOURCE,
             *TRANSLATIONAL_ACCELERATION_SOURCE,
             *_ALPHA_DOT_MOMENT_SOURCE,
             "my += alpha_dot_my",

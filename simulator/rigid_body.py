@@ -204,16 +204,31 @@ class MassProperties:
 RIGID_BODY_LOCALS: Final = "u, v, w, qw, qx, qy, qz, p, q, r"
 """The state's velocity, quaternion and rates as the locals the equations' source lines use."""
 
+RIGID_BODY_NAMESPACE: Final = {"G0_MPS2": G0_MPS2, "TWO_G0": 2.0 * G0_MPS2}
+"""The globals of the equations' source lines (``TWO_G0 * a`` is ``G0_MPS2 * 2.0 * a``: doubling is
+exact)."""
+
+ATTITUDE_TERMS_SOURCE: Final = (
+    "qxx, qyy, qzz = qx * qx, qy * qy, qz * qz",
+    "qxy, qxz, qyz = qx * qy, qx * qz, qy * qz",
+    "qwx, qwy, qwz = qw * qx, qw * qy, qw * qz",
+    "r20h, r21h, r22 = qxz - qwy, qyz + qwx, 1.0 - 2.0 * (qxx + qyy)",
+)
+"""The quaternion's products that the rotation matrix R(q) is made of, and its last row (``2 r20h``,
+``2 r21h``, ``r22``: the body axes' down components, gravity's direction in body axes), as source
+lines over :data:`RIGID_BODY_LOCALS`: computed once for :data:`TRANSLATIONAL_ACCELERATION_SOURCE` and
+:data:`RIGID_BODY_RATES_EXPRESSIONS`, which come after them."""
+
 TRANSLATIONAL_ACCELERATION_SOURCE: Final = (
-    "du = fx * inv_mass + G0_MPS2 * 2.0 * (qx * qz - qw * qy) - (q * w - r * v)",
-    "dv = fy * inv_mass + G0_MPS2 * 2.0 * (qy * qz + qw * qx) - (r * u - p * w)",
-    "dw = fz * inv_mass + G0_MPS2 * (1.0 - 2.0 * (qx * qx + qy * qy)) - (p * v - q * u)",
+    "du = fx * inv_mass + TWO_G0 * r20h - (q * w - r * v)",
+    "dv = fy * inv_mass + TWO_G0 * r21h - (r * u - p * w)",
+    "dw = fz * inv_mass + G0_MPS2 * r22 - (p * v - q * u)",
 )
 """The body-axis velocity rates ``v̇ = F/m + R(q)ᵀ g − ω × v`` (m/s²) as source lines: ``du, dv, dw``
-from the locals ``inv_mass`` (1/kg), ``fx, fy, fz`` (N, body, excluding gravity) and
-:data:`RIGID_BODY_LOCALS`, with ``G0_MPS2`` bound. The single copy of these equations: the functions
-below and the aircraft's generated rates (:mod:`simulator.airframe`, :mod:`simulator.daveml.aircraft`)
-are compiled from it."""
+from the locals ``inv_mass`` (1/kg), ``fx, fy, fz`` (N, body, excluding gravity),
+:data:`RIGID_BODY_LOCALS` and :data:`ATTITUDE_TERMS_SOURCE`'s, with :data:`RIGID_BODY_NAMESPACE` bound.
+The single copy of these equations: the functions below and the aircraft's generated rates
+(:mod:`simulator.airframe`, :mod:`simulator.daveml.aircraft`) are compiled from it."""
 
 RIGID_BODY_RATES_SOURCE: Final = (
     "i00, i01, i02, i10, i11, i12, i20, i21, i22, j00, j01, j02, j10, j11, j12, j20, j21, j22 = inertia",
@@ -229,9 +244,9 @@ from the locals ``inertia`` (:attr:`MassProperties.flat`), ``mx, my, mz`` (N·m,
 and :data:`RIGID_BODY_LOCALS`."""
 
 RIGID_BODY_RATES_EXPRESSIONS: Final = (
-    "(1.0 - 2.0 * (qy * qy + qz * qz)) * u + 2.0 * (qx * qy - qw * qz) * v + 2.0 * (qx * qz + qw * qy) * w",
-    "2.0 * (qx * qy + qw * qz) * u + (1.0 - 2.0 * (qx * qx + qz * qz)) * v + 2.0 * (qy * qz - qw * qx) * w",
-    "2.0 * (qx * qz - qw * qy) * u + 2.0 * (qy * qz + qw * qx) * v + (1.0 - 2.0 * (qx * qx + qy * qy)) * w",
+    "(1.0 - 2.0 * (qyy + qzz)) * u + 2.0 * (qxy - qwz) * v + 2.0 * (qxz + qwy) * w",
+    "2.0 * (qxy + qwz) * u + (1.0 - 2.0 * (qxx + qzz)) * v + 2.0 * (qyz - qwx) * w",
+    "2.0 * r20h * u + 2.0 * r21h * v + r22 * w",
     "du",
     "dv",
     "dw",
@@ -243,9 +258,10 @@ RIGID_BODY_RATES_EXPRESSIONS: Final = (
     "j10 * tx + j11 * ty + j12 * tz",
     "j20 * tx + j21 * ty + j22 * tz",
 )
-"""The 13 state rates as source expressions (after :data:`RIGID_BODY_RATES_SOURCE`, with ``du, dv, dw``
-bound): the position rates ``R(q) v``, the velocity rates, the quaternion rates ``½ q ⊗ (0, ω)`` and
-the angular accelerations ``I⁻¹ (M − ω × I ω)``."""
+"""The 13 state rates as source expressions (after :data:`ATTITUDE_TERMS_SOURCE` and
+:data:`RIGID_BODY_RATES_SOURCE`, with ``du, dv, dw`` bound): the position rates ``R(q) v``, the
+velocity rates, the quaternion rates ``½ q ⊗ (0, ω)`` and the angular accelerations
+``I⁻¹ (M − ω × I ω)``."""
 
 
 translational_acceleration: Callable[[float, State, float, float, float], Vec3] = compile_function(
@@ -253,10 +269,11 @@ translational_acceleration: Callable[[float, State, float, float, float], Vec3] 
     [
         "def translational_acceleration(inv_mass, x, fx, fy, fz):",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
+        *indented(ATTITUDE_TERMS_SOURCE),
         *indented(TRANSLATIONAL_ACCELERATION_SOURCE),
         "    return du, dv, dw",
     ],
-    {"G0_MPS2": G0_MPS2},
+    RIGID_BODY_NAMESPACE,
 )
 translational_acceleration.__doc__ = """translational_acceleration(inv_mass, x, fx, fy, fz)
 
@@ -269,6 +286,7 @@ _assemble_derivatives = compile_function(
     [
         "def assemble_derivatives(inertia, x, du, dv, dw, mx, my, mz):",
         f"    {RIGID_BODY_LOCALS} = x[3:13]",
+        *indented(ATTITUDE_TERMS_SOURCE),
         *indented(RIGID_BODY_RATES_SOURCE),
         f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS)})",
     ],

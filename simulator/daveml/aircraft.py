@@ -41,8 +41,9 @@ from simulator.gear import (
 )
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
-    G0_MPS2,
+    ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
+    RIGID_BODY_NAMESPACE,
     RIGID_BODY_RATES_EXPRESSIONS,
     RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
@@ -281,7 +282,7 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
     namespace = {
         **forces_namespace,
         **GEAR_SOURCE_NAMESPACE,
-        "G0_MPS2": G0_MPS2,
+        **RIGID_BODY_NAMESPACE,
         "power_rate": power_rate,
         "gear": aircraft.gear,
         "rudder_max_rad": aircraft.rudder.max_rad,
@@ -305,6 +306,7 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
             "steer_fraction = dr / rudder_max_rad",
             *WITH_GEAR_FORCES_SOURCE,
             f"{RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
+            *ATTITUDE_TERMS_SOURCE,
             *TRANSLATIONAL_ACCELERATION_SOURCE,
             *RIGID_BODY_RATES_SOURCE,
             *actuator_lines,
