@@ -42,10 +42,13 @@ def test_the_averaged_forcing_is_the_standard_one_repeated() -> None:
 
 
 K_REASON = (
-    "OCM on K: identified ωc 3.1 rad/s (4–6), τe 0.17–0.19 s (0.25–0.35), PM 57–61°: the predictor "
-    "cancels most of the 0.2 s delay (the K element shows the disturbance in the error at once) and the "
-    "optimal loop keeps a wide margin; no noise ratio (−30 to −10 dB), TN (0.08–0.25 s), forcing model "
-    "(T 0.3–3 s) or even τ = 0.3 s brings τe above 0.2 s"
+    "OCM on K: identified ωc 3.0 rad/s (4–6), τe 0.18 s (0.25–0.35), PM 65°. The optimal loop keeps a "
+    "wide margin on K: over τ 0.15–0.2 s, TN 0.08–0.1 s, ρe −25/−20 dB, ρė −20/+10 dB, ρu −35 to −25 dB "
+    "and the learnt forcing (as flown, 1/(0.8s+1)² or with a 10 s pole) its describing function has "
+    "ωc·τe ≤ 0.71 rad (PM ≥ 46°) where the ranges need ≥ 1.0 rad; less noise raises ωc and lowers τe. "
+    "The shape's missing numerator was not it (3.0 vs 3.1 rad/s); a control weight, TN 0.15–0.2 s or "
+    "τ 0.25–0.3 s lower τe or ωc, a rate threshold changes nothing. Only a sharp (McRuer's rectangular) "
+    "spectrum takes the margin down (see test_the_learnt_forcing_spectrum_sets_the_margin_on_K)"
 )
 
 
@@ -63,6 +66,30 @@ def test_ocm_reproduces_the_crossover_law_by_identification(element) -> None:
     assert w_lo <= figures.omega_c_rad_s <= w_hi
     assert t_lo <= figures.tau_e_s <= t_hi
     assert figures.phase_margin_deg > 5.0
+
+
+def _describing_crossover(pilot: ocm.OptimalControlPilot, element) -> identification.CrossoverFigures:
+    w = np.logspace(-0.5, 1.3, 60)
+    hol = pilot.discrete_frequency_response(w, DT) * element.discrete.frequency_response(w)
+    return identification.crossover(identification.FrequencyResponse(w, hol))
+
+
+def test_the_learnt_forcing_spectrum_sets_the_margin_on_K() -> None:
+    """On K the OCM's margin comes from the forcing it has learnt: with the standard forcing's own shape
+    (the default) or the smoother 1/(0.8s+1)² it crosses over at 3.0–3.1 rad/s with a 60–63° margin
+    (τe 0.16 s: the predictor carries the learnt low-frequency forcing over the delay); the shape's
+    numerator moves ωc by 3 %. A sharp spectrum (Butterworth, 8th order at 2 rad/s, a rectangular
+    spectrum like McRuer's) leaves no forcing above its edge to reject, and the optimal loop takes the
+    margin down to 32° (τe 0.25 s) at the same ωc. Describing functions, no noise in the run."""
+    element = ELEMENTS[0]
+    default, smooth, sharp = (
+        _describing_crossover(ocm.optimal_control_model(element, forcing_model=model), element)
+        for model in (ocm.FORCING_MODEL, ((1.0,), (0.64, 1.6, 1.0)), signal.butter(8, 2.0, analog=True))
+    )
+    assert default.omega_c_rad_s == pytest.approx(smooth.omega_c_rad_s, rel=0.06)
+    assert min(default.phase_margin_deg, smooth.phase_margin_deg) > 55.0
+    assert sharp.phase_margin_deg < 35.0
+    assert sharp.tau_e_s > max(default.tau_e_s, smooth.tau_e_s) + 0.05
 
 
 def test_noise_levels_are_those_of_the_closed_loop_it_flies() -> None:
@@ -141,6 +168,9 @@ def test_bad_input_is_refused_by_name() -> None:
         ocm.optimal_control_model(element, error_rate_weight_s2=-1.0)
     with pytest.raises(ValueError, match="neuromotor lag"):
         ocm.optimal_control_model(element, neuromotor_lag_s=0.0)
+    for model in (((1.0, 0.0), (1.0, 1.0)), ((1.0,), (1.0, -1.0))):  # not strictly proper; unstable
+        with pytest.raises(ValueError, match="forcing model"):
+            ocm.optimal_control_model(element, forcing_model=model)
     with pytest.raises(ValueError, match="no fixed point"):
         ocm.optimal_control_model(ELEMENTS[2], observation_noise_db=-5.0, rate_noise_db=-5.0)
     pilot = ocm.optimal_control_model(element)
