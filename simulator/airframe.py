@@ -428,7 +428,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             *RIGID_BODY_RATES_SOURCE,
         ],
         (*RIGID_BODY_RATES_EXPRESSIONS, "*tail"),
-        namespace,
+        {**namespace, "tyre_start": 13},  # the tyres' deflections follow the rigid body's 13 states
     )
 
 

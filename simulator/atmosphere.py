@@ -78,13 +78,15 @@ def _layer_bases(delta_t_k: float) -> tuple[tuple[float, ...], tuple[float, ...]
     return tuple(temps), tuple(pressures)
 
 
-Layers = tuple[tuple[float, float, float, float], ...]
-"""(base geopotential altitude m', base temperature K, base pressure Pa, lapse K/m') per layer."""
+Layers = tuple[tuple[float, float, float, float, float], ...]
+"""(base geopotential altitude m', base temperature K, base pressure Pa, lapse K/m', the power law's
+exponent g0 M0 / (R* lapse), 0 for an isothermal layer) per layer."""
 
 
 def _layers(delta_t_k: float) -> Layers:
     temps, pressures = _layer_bases(delta_t_k)
-    return tuple(zip(_BASES_H_M, temps, pressures, _LAPSE_K_PER_M, strict=True))
+    exponents = tuple(_GMR / lapse if lapse != 0.0 else 0.0 for lapse in _LAPSE_K_PER_M)
+    return tuple(zip(_BASES_H_M, temps, pressures, _LAPSE_K_PER_M, exponents, strict=True))
 
 
 _LAYERS: Final = _layers(0.0)
@@ -133,20 +135,21 @@ ISA_SOURCE: Final = (
     "isa_hp = R0_M * isa_h / (R0_M + isa_h)",
     "isa_layers = _LAYERS if isa_dt == 0.0 else _offset_layers(isa_dt)",
     "isa_layer = isa_layers[0]",
-    "for isa_candidate in isa_layers:",
-    "    if isa_hp >= isa_candidate[0]:",
-    "        isa_layer = isa_candidate",
-    "    else:",
-    "        break",
-    "isa_hb, isa_tb, isa_pb, isa_lapse = isa_layer",
+    "if isa_hp >= _TROPOPAUSE_M:  # above the first layer: the highest whose base is not above",
+    "    for isa_candidate in isa_layers:",
+    "        if isa_hp >= isa_candidate[0]:",
+    "            isa_layer = isa_candidate",
+    "        else:",
+    "            break",
+    "isa_hb, isa_tb, isa_pb, isa_lapse, isa_exponent = isa_layer",
     "if isa_lapse == 0.0:",
     "    isa_t = isa_tb",
     "    isa_p = isa_pb * math.exp(-_GMR * (isa_hp - isa_hb) / isa_tb)",
     "else:",
     "    isa_t = isa_tb + isa_lapse * (isa_hp - isa_hb)",
-    "    isa_p = isa_pb * (isa_tb / isa_t) ** (_GMR / isa_lapse)",
+    "    isa_p = isa_pb * (isa_tb / isa_t) ** isa_exponent",
     "isa_rho = isa_p / (R_AIR * isa_t)",
-    "isa_a = math.sqrt(GAMMA * R_AIR * isa_t)",
+    "isa_a = math.sqrt(GAMMA_R_AIR * isa_t)",
 )
 """The standard atmosphere as source lines (see :func:`isa`): from the locals ``isa_h`` (geometric
 altitude, m) and ``isa_dt`` (ΔT, K) the temperature ``isa_t`` (K), pressure ``isa_p`` (Pa), density
@@ -159,8 +162,9 @@ ISA_NAMESPACE: Final = {
     "H_MAX_M": H_MAX_M,
     "R0_M": R0_M,
     "R_AIR": R_AIR,
-    "GAMMA": GAMMA,
+    "GAMMA_R_AIR": GAMMA * R_AIR,
     "_GMR": _GMR,
+    "_TROPOPAUSE_M": _BASES_H_M[1],
     "_LAYERS": _LAYERS,
     "_offset_layers": _offset_layers,
     "_altitude_error": _altitude_error,

@@ -300,12 +300,15 @@ WITH_GEAR_FORCES_SOURCE: Final = (
     "    fx, fy, fz, mx, my, mz = fx + g[0], fy + g[1], fz + g[2], mx + g[3], my + g[4], mz + g[5]",
     "    tail = g[6:]",
     "else:",
-    "    tail = tyre_relaxation(gear, x)",
+    "    tail = x[tyre_start:]",
+    "    if any(tail):  # not relaxed yet (relaxed, the deflections are all zero, as are their rates)",
+    "        tail = tyre_relaxation(gear, x)",
 )
 """Source lines adding the wheels' forces to the locals ``fx, fy, fz, mx, my, mz`` (body, about the CG)
 when the CG is within ``GEAR_REACH_M`` of the ground, and setting ``tail``, the tyre deflection rates
 (higher up relaxing; none without gear), from the locals ``gear``, ``x``, ``steer_fraction``,
-``brake``; the names of :data:`GEAR_SOURCE_NAMESPACE` bound. The one copy behind
+``brake`` and ``tyre_start`` (the index of the first tyre state in ``x``); the names of
+:data:`GEAR_SOURCE_NAMESPACE` bound. The one copy behind
 :func:`with_gear_forces` and the aircraft's generated rates."""
 
 GEAR_SOURCE_NAMESPACE: Final = {
@@ -322,10 +325,11 @@ with_gear_forces: Callable[
     [
         "def with_gear_forces(gear, x, forces, steer_fraction, brake):",
         "    fx, fy, fz, mx, my, mz = forces",
+        "    tyre_start = len(x) - n_tyre_states(gear)",
         *(f"    {line}" for line in WITH_GEAR_FORCES_SOURCE),
         "    return (fx, fy, fz, mx, my, mz, *tail)",
     ],
-    GEAR_SOURCE_NAMESPACE,
+    {**GEAR_SOURCE_NAMESPACE, "n_tyre_states": n_tyre_states},
 )
 with_gear_forces.__doc__ = """with_gear_forces(gear, x, forces, steer_fraction, brake)
 

@@ -285,6 +285,7 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
         **RIGID_BODY_NAMESPACE,
         "power_rate": power_rate,
         "gear": aircraft.gear,
+        "tyre_start": N_STATES,
         "rudder_max_rad": aircraft.rudder.max_rad,
         "inv_mass": 1.0 / props.mass_kg,
         "inertia": props.flat,
