@@ -4,9 +4,8 @@ The pilot (Kleinman, Baron & Levison 1970; Levison's later practice [recalled]):
 
 * has an internal model of the controlled element and of the forcing it has learnt (disturbance at the
   element input, target on the error; each white noise through a filter of the forcing's spectrum, by
-  default that of the standard forcing functions, ``FORCING_MODEL``), the element
-  reduced to its minimal realisation (an airframe's position and heading, which θ or φ do not see, drop
-  out);
+  default that of the standard forcing functions, ``FORCING_MODEL``), the element reduced to its minimal
+  realisation (an airframe's position and heading, which θ or φ do not see, drop out);
 * observes the displayed error e and its rate ė (a backward difference of e at the loop rate), each with
   white observation noise, delayed by τ (a delay line of round(τ/dt) samples);
 * estimates the delayed state with a steady-state Kalman filter (the motor noise is its process noise
@@ -33,6 +32,12 @@ What KBL adjust per task: the cost's weights (here an error-rate weight q_ė bes
 3.26 rad/s at τe 0.35 s with the rate at −20 dB) and the noise ratios per observed signal, thresholds included
 (``RATE_NOISE_DB``). The remnant the model produces is its own observation and motor noise; nothing in
 it is fitted to an identification result.
+
+On K the model crosses over below the crossover law's 4–6 rad/s with a wide margin (≈ 3 rad/s, 60–65°,
+τe 0.16–0.18 s on the standard forcing; our measurements, tests/pilot_models/test_ocm.py): with the
+forcing's power spread smoothly over the band, the optimal loop rejects it everywhere and keeps its
+margin, whatever the noise ratios, τ and TN in KBL's ranges. How sharply the learnt spectrum ends sets
+that margin (a rectangular spectrum, as McRuer's experiments used [recalled], takes it to ≈ 30°).
 """
 
 from __future__ import annotations
