@@ -78,12 +78,11 @@ from simulator.rigid_body import (
     ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
     RIGID_BODY_NAMESPACE,
-    RIGID_BODY_RATES_EXPRESSIONS,
-    RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
     State,
     Vec3,
     quat_to_euler,
+    rigid_body_rates_source,
     rk4_step,
     rotate_body_to_ned,
     translational_acceleration,
@@ -413,6 +412,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
     the gear's, then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇
     moment from the translational accelerations, and the tyres' rates last."""
     forces_lines, namespace = _forces_source(model)
+    rigid_body_lines, rigid_body_rates = rigid_body_rates_source(model.mass_properties.flat)
     return FunctionSource(
         "x, de, da, dr, thr, air=None, brake=0.0",
         [
@@ -425,9 +425,9 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             *TRANSLATIONAL_ACCELERATION_SOURCE,
             *_ALPHA_DOT_MOMENT_SOURCE,
             "my += alpha_dot_my",
-            *RIGID_BODY_RATES_SOURCE,
+            *rigid_body_lines,
         ],
-        (*RIGID_BODY_RATES_EXPRESSIONS, "*tail"),
+        (*rigid_body_rates, "*tail"),
         {**namespace, "tyre_start": 13},  # the tyres' deflections follow the rigid body's 13 states
     )
 

@@ -230,38 +230,57 @@ from the locals ``inv_mass`` (1/kg), ``fx, fy, fz`` (N, body, excluding gravity)
 The single copy of these equations: the functions below and the aircraft's generated rates
 (:mod:`simulator.airframe`, :mod:`simulator.daveml.aircraft`) are compiled from it."""
 
-RIGID_BODY_RATES_SOURCE: Final = (
-    "i00, i01, i02, i10, i11, i12, i20, i21, i22, j00, j01, j02, j10, j11, j12, j20, j21, j22 = inertia",
-    "hx = i00 * p + i01 * q + i02 * r",
-    "hy = i10 * p + i11 * q + i12 * r",
-    "hz = i20 * p + i21 * q + i22 * r",
-    "tx = mx - (q * hz - r * hy)",
-    "ty = my - (r * hx - p * hz)",
-    "tz = mz - (p * hy - q * hx)",
-)
-"""Source lines before :data:`RIGID_BODY_RATES_EXPRESSIONS`: the torque ``M − ω × I ω`` (tx, ty, tz)
-from the locals ``inertia`` (:attr:`MassProperties.flat`), ``mx, my, mz`` (N·m, body, about the CG)
-and :data:`RIGID_BODY_LOCALS`."""
+INERTIA_NAMES: Final = tuple(f"{m}{i}{j}" for m in "ij" for i in range(3) for j in range(3))
+"""The names of :attr:`MassProperties.flat`'s numbers in the equations' source lines: ``i<row><col>``
+the tensor's, ``j<row><col>`` its inverse's."""
 
-RIGID_BODY_RATES_EXPRESSIONS: Final = (
-    "(1.0 - 2.0 * (qyy + qzz)) * u + 2.0 * (qxy - qwz) * v + 2.0 * (qxz + qwy) * w",
-    "2.0 * (qxy + qwz) * u + (1.0 - 2.0 * (qxx + qzz)) * v + 2.0 * (qyz - qwx) * w",
-    "2.0 * r20h * u + 2.0 * r21h * v + r22 * w",
-    "du",
-    "dv",
-    "dw",
-    "0.5 * (-qx * p - qy * q - qz * r)",
-    "0.5 * (qw * p + qy * r - qz * q)",
-    "0.5 * (qw * q + qz * p - qx * r)",
-    "0.5 * (qw * r + qx * q - qy * p)",
-    "j00 * tx + j01 * ty + j02 * tz",
-    "j10 * tx + j11 * ty + j12 * tz",
-    "j20 * tx + j21 * ty + j22 * tz",
-)
-"""The 13 state rates as source expressions (after :data:`ATTITUDE_TERMS_SOURCE` and
-:data:`RIGID_BODY_RATES_SOURCE`, with ``du, dv, dw`` bound): the position rates ``R(q) v``, the
-velocity rates, the quaternion rates ``½ q ⊗ (0, ω)`` and the angular accelerations
-``I⁻¹ (M − ω × I ω)``."""
+
+def rigid_body_rates_source(
+    inertia: tuple[float, ...] | None = None,
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(:data:`RIGID_BODY_RATES_SOURCE`, :data:`RIGID_BODY_RATES_EXPRESSIONS`) for the numbers ``inertia``
+    (:attr:`MassProperties.flat`; None: any), without the terms of its zero elements (the products of
+    inertia of a symmetric aircraft): a zero times a finite rate or torque adds ±0, the same number (a
+    diverged, non-finite state stays non-finite through the other terms)."""
+    zero = set() if inertia is None else {n for n, v in zip(INERTIA_NAMES, inertia, strict=True) if v == 0.0}
+
+    def dot(row: str, variables: tuple[str, str, str]) -> str:
+        return " + ".join(f"{row}{k} * {v}" for k, v in enumerate(variables) if f"{row}{k}" not in zero)
+
+    rates, torques = ("p", "q", "r"), ("tx", "ty", "tz")
+    lines = (
+        f"{', '.join(INERTIA_NAMES)} = inertia",
+        f"hx = {dot('i0', rates)}",
+        f"hy = {dot('i1', rates)}",
+        f"hz = {dot('i2', rates)}",
+        "tx = mx - (q * hz - r * hy)",
+        "ty = my - (r * hx - p * hz)",
+        "tz = mz - (p * hy - q * hx)",
+    )
+    expressions = (
+        "(1.0 - 2.0 * (qyy + qzz)) * u + 2.0 * (qxy - qwz) * v + 2.0 * (qxz + qwy) * w",
+        "2.0 * (qxy + qwz) * u + (1.0 - 2.0 * (qxx + qzz)) * v + 2.0 * (qyz - qwx) * w",
+        "2.0 * r20h * u + 2.0 * r21h * v + r22 * w",
+        "du",
+        "dv",
+        "dw",
+        "0.5 * (-qx * p - qy * q - qz * r)",
+        "0.5 * (qw * p + qy * r - qz * q)",
+        "0.5 * (qw * q + qz * p - qx * r)",
+        "0.5 * (qw * r + qx * q - qy * p)",
+        dot("j0", torques),
+        dot("j1", torques),
+        dot("j2", torques),
+    )
+    return lines, expressions
+
+
+RIGID_BODY_RATES_SOURCE, RIGID_BODY_RATES_EXPRESSIONS = rigid_body_rates_source()
+"""For any inertia: source lines for the torque ``M − ω × I ω`` (tx, ty, tz) from the locals ``inertia``
+(:attr:`MassProperties.flat`), ``mx, my, mz`` (N·m, body, about the CG) and :data:`RIGID_BODY_LOCALS`;
+then the 13 state rates as source expressions (after :data:`ATTITUDE_TERMS_SOURCE` and those lines,
+with ``du, dv, dw`` bound): the position rates ``R(q) v``, the velocity rates, the quaternion rates
+``½ q ⊗ (0, ω)`` and the angular accelerations ``I⁻¹ (M − ω × I ω)``."""
 
 
 translational_acceleration: Callable[[float, State, float, float, float], Vec3] = compile_function(

@@ -44,12 +44,11 @@ from simulator.rigid_body import (
     ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
     RIGID_BODY_NAMESPACE,
-    RIGID_BODY_RATES_EXPRESSIONS,
-    RIGID_BODY_RATES_SOURCE,
     TRANSLATIONAL_ACCELERATION_SOURCE,
     MassProperties,
     State,
     inertia_tensor,
+    rigid_body_rates_source,
 )
 
 FT_M = 0.3048
@@ -297,7 +296,8 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
         actuator_lines += lines
         namespace.update(names)
         actuator_rates += rates
-    rates = (*RIGID_BODY_RATES_EXPRESSIONS, *actuator_rates, "power_rate(power, 100.0 * thr)", "*tail")
+    rigid_body_lines, rigid_body_rates = rigid_body_rates_source(props.flat)
+    rates = (*rigid_body_rates, *actuator_rates, "power_rate(power, 100.0 * thr)", "*tail")
     return FunctionSource(
         "x, de, da, dr, thr, xa=None, brake=0.0",
         [
@@ -309,7 +309,7 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
             f"{RIGID_BODY_LOCALS}, el, ail, rdr, power = x[3:17]",
             *ATTITUDE_TERMS_SOURCE,
             *TRANSLATIONAL_ACCELERATION_SOURCE,
-            *RIGID_BODY_RATES_SOURCE,
+            *rigid_body_lines,
             *actuator_lines,
         ],
         rates,
