@@ -45,10 +45,12 @@ K_REASON = (
     "OCM on K: identified ωc 3.0 rad/s (4–6), τe 0.18 s (0.25–0.35), PM 65°. The optimal loop keeps a "
     "wide margin on K: over τ 0.15–0.2 s, TN 0.08–0.1 s, ρe −25/−20 dB, ρė −20/+10 dB, ρu −35 to −25 dB "
     "and the learnt forcing (as flown, 1/(0.8s+1)² or with a 10 s pole) its describing function has "
-    "ωc·τe ≤ 0.71 rad (PM ≥ 46°) where the ranges need ≥ 1.0 rad; less noise raises ωc and lowers τe. "
-    "The shape's missing numerator was not it (3.0 vs 3.1 rad/s); a control weight, TN 0.15–0.2 s or "
-    "τ 0.25–0.3 s lower τe or ωc, a rate threshold changes nothing. Only a sharp (McRuer's rectangular) "
-    "spectrum takes the margin down (see test_the_learnt_forcing_spectrum_sets_the_margin_on_K)"
+    "ωc·τe ≤ 0.71 rad (PM ≥ 46°) where the ranges need ≥ 1.0 rad, and still ≤ 0.74 rad (PM ≥ 45°) "
+    "far outside them (ρu −50 to −20 dB, ρe −35 to −15 dB, TN 0.03–0.3 s, τ 0.1–0.4 s); less noise "
+    "raises ωc and lowers τe. The shape's missing numerator was not it (3.0 vs 3.1 rad/s); a control "
+    "weight, TN 0.15–0.2 s or τ 0.25–0.3 s lower τe or ωc, a rate threshold changes nothing. Only a sharp "
+    "(McRuer's rectangular) spectrum takes the margin down (test_the_learnt_forcing_spectrum_sets_the_"
+    "margin_on_K)"
 )
 
 
