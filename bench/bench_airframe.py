@@ -151,21 +151,21 @@ def bench_schemes(name: str, steps: int, repeats: int) -> dict[str, list[float]]
 
 
 def breakdown(steps: int) -> None:
-    """µs of each part of one F-16 and one C172 rate evaluation (four per RK4 step, one per AB2 step) and
-    of the steps around them. The rates are one compiled function each (forces, the F-16's DAVE-ML
-    table code, gear hook, rigid body and actuators written in): the parts are timed alone (the calls
-    the rates still make, and the F-16's table code as its compiled function, a call more than inline),
-    "the rest, written in" is the rates' time minus theirs."""
+    """µs of the parts of one F-16 and one C172 step. The AB2 step is one generated function per model
+    (history check, the gear's reach, the controls' clamp, the rates and the AB2 update written in):
+    its rates are timed as the model's compiled rates function (a call more than inline) and the rest
+    is the difference; inside the rates, the parts written in from elsewhere are timed as their own
+    compiled functions (each a call more than inline: an upper bound), "the rest, written in" is the
+    rates' time minus theirs."""
     print(f"\nWhere the steps' time goes (best of 30 x {steps} calls, clock {clock.__name__})")
     for name in ("f16", "c172"):
         _breakdown_of(name, steps)
 
 
 def _breakdown_of(name: str, steps: int) -> None:
-    from simulator.airframe import _gear_near_ground, _rates_and_arguments, dynamics
+    from simulator.airframe import _rates_and_arguments, dynamics
     from simulator.atmosphere import isa
-    from simulator.gear import tyre_relaxation
-    from simulator.integrators import Ab2History, ab2_step
+    from simulator.integrators import Ab2History
     from simulator.propulsion import power_rate
     from simulator.rigid_body import rk4_step
 
@@ -180,12 +180,10 @@ def _breakdown_of(name: str, steps: int) -> None:
     rates_fn, args = _rates_and_arguments(model, controls, None, 0.0)
     rates = rates_fn(x, *args)
     history = Ab2History(x, rates, dt)
-    alpha, beta, vt, _qbar, a_sound = dynamics(model).forces(x, *args)[6:]
+    model_dynamics = dynamics(model)
+    alpha, beta, vt, _qbar, a_sound = model_dynamics.forces(x, *args)[6:]
     rho = isa(-x[2]).density_kgm3
-    calls = {
-        "isa (inline, as a call)": lambda: isa(-x[2]),
-        "tyres relaxing in flight": lambda: tyre_relaxation(model.gear, x),
-    }
+    calls: dict[str, Callable[[], object]] = {"isa (inline, as a call)": lambda: isa(-x[2])}
     if name == "f16":
         deg = math.degrees
         aero_args = (vt / 0.3048, deg(alpha), deg(beta), *x[10:13], deg(x[13]), deg(x[14]), deg(x[15]))
@@ -197,21 +195,19 @@ def _breakdown_of(name: str, steps: int) -> None:
             "engine power rate": lambda: power_rate(x[16], 100.0 * args[3]),
         }
     else:
-        calls["propeller operating point"] = lambda: model.propeller.operating_point(args[3], rho, x[3])
+        calls["propeller (inline, as a call)"] = lambda: model.propeller.operating_point(args[3], rho, x[3])
     show(f"{model.key} airframe.step (one RK4 step, 2 ms)", lambda: step(model, x, controls, DT_S))
     show("  rk4_step bookkeeping (rates held)", lambda: rk4_step(lambda s: rates, x, DT_S))
     show(
         f"{model.key} airframe.step_ab2 (one AB2 step)",
         lambda: step_ab2(model, x, controls, dt, None, 0.0, history),
     )
-    show(
-        "  gear check + clamped controls",
-        lambda: (_gear_near_ground(model, x, dt), _rates_and_arguments(model, controls, None, 0.0)),
-    )
-    show("  ab2_step bookkeeping (rates held)", lambda: ab2_step(lambda s: rates, x, dt, history))
-    total = show("  rates (x4 RK4, x1 AB2)", lambda: rates_fn(x, *args))
-    parts = sum(show(f"    {label}", function) for label, function in calls.items())
-    print(f"  {'    the rest, written in':<46} {total - parts:7.2f} µs")
+    fused = model_dynamics.ab2_step
+    whole = show("  its generated function", lambda: fused(x, controls, dt, None, 0.0, history))
+    total = show("    rates (x4 RK4, x1 AB2; as a call)", lambda: rates_fn(x, *args))
+    parts = sum(show(f"      {label}", function) for label, function in calls.items())
+    print(f"  {'      the rest, written in':<46} {total - parts:7.2f} µs")
+    print(f"  {'    the rest (checks, clamp, AB2 update)':<46} {whole - total:7.2f} µs")
 
 
 def profile(name: str, steps: int) -> None:
