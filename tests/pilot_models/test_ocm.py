@@ -79,9 +79,10 @@ def _describing_crossover(pilot: ocm.OptimalControlPilot, element) -> identifica
 def test_the_learnt_forcing_spectrum_sets_the_margin_on_K() -> None:
     """On K the OCM's margin comes from the forcing it has learnt: with the standard forcing's own shape
     (the default) or the smoother 1/(0.8s+1)² it crosses over at 3.0–3.1 rad/s with a 60–63° margin
-    (τe 0.16 s); the shape's numerator moves ωc by 3 %. A sharp spectrum (Butterworth, 8th order at 2 rad/s, a rectangular
-    spectrum like McRuer's) leaves no forcing above its edge to reject, and the optimal loop takes the
-    margin down to 32° (τe 0.25 s) at the same ωc. Describing functions, no noise in the run."""
+    (τe 0.16 s); the shape's numerator moves ωc by 3 %. A sharp spectrum (Butterworth, 8th order at
+    2 rad/s, a rectangular spectrum like McRuer's) leaves no forcing above its edge to reject, and the
+    optimal loop takes the margin down to 32° (τe 0.25 s) at the same ωc. Describing functions, no noise
+    in the run."""
     element = ELEMENTS[0]
     default, smooth, sharp = (
         _describing_crossover(ocm.optimal_control_model(element, forcing_model=model), element)
