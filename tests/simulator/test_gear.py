@@ -32,7 +32,9 @@ from simulator.gear import (
     leg_loads_n,
     point_height_m,
     rest_deflections,
+    tyre_relaxation,
     tyre_states,
+    with_gear_forces,
 )
 from simulator.messages import Controls
 from simulator.rigid_body import (
@@ -423,3 +425,16 @@ def test_tyre_keys_are_optional_with_documented_defaults() -> None:
         assert leg.tyre_stiffness_npm == leg.stiffness_npm
         assert leg.tyre_damping_nspm == TYRE_DAMPING_TIME_S * leg.stiffness_npm
         assert leg.static_friction_factor_nd == 1.0
+
+
+def test_far_from_the_ground_the_tyres_only_relax() -> None:
+    """with_gear_forces above GEAR_REACH_M: the forces unchanged and the tyres' relaxation rates, the
+    state's own zero deflections (the same tuple values) when relaxed."""
+    gear = C172_GEAR
+    forces = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    relaxed = (0.0, 0.0, -50.0, 50.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) + (0.0,) * 6
+    deflected = (*relaxed[:13], 0.01, -0.02, 0.0, 0.03, 0.0, 0.0)
+    assert with_gear_forces(gear, relaxed, forces, 0.0, 0.0) == (*forces, *(0.0,) * 6)
+    rates = with_gear_forces(gear, deflected, forces, 0.0, 0.0)
+    assert rates == (*forces, *tyre_relaxation(gear, deflected))
+    assert rates[6] == pytest.approx(-0.01 * gear.legs[0].tyre_stiffness_npm / gear.legs[0].tyre_damping_nspm)

@@ -18,7 +18,7 @@ from bench.bench_integrators import ab2_roots, errors, fly_doublets
 from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.flight import Flight
-from simulator.integrators import Ab2History, ab2_step, check_integrator
+from simulator.integrators import Ab2History, ab2_step, ab2_update_source, check_integrator
 from simulator.linearise import linearise
 from simulator.messages import Controls, State
 from simulator.modes import mode, modes
@@ -250,3 +250,11 @@ def test_the_generated_ab2_step_is_ab2_step_over_the_rates_bit_for_bit(name: str
         assert fused != x0
     if model.gear is not None:
         assert 0.0 < abs(fused[-1]) < 1e-3  # the deflections relaxed through the AB2 update
+
+
+def test_the_update_source_refuses_a_short_state_or_a_tail_into_the_quaternion() -> None:
+    with pytest.raises(ValueError, match="quaternion at indices 6-9, got 9 elements"):
+        ab2_update_source(9)
+    with pytest.raises(ValueError, match="relaxed_tail must be within the 3 states after the quaternion"):
+        ab2_update_source(13, 4)
+    assert any(line.strip().startswith("if x11 or x12 or a11") for line in ab2_update_source(13, 2))

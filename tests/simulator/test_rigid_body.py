@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import math
+import random
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from simulator.codegen import compile_function, indented
 from simulator.rigid_body import (
+    ATTITUDE_TERMS_SOURCE,
     G0_MPS2,
+    RIGID_BODY_LOCALS,
+    RIGID_BODY_RATES_EXPRESSIONS,
+    RIGID_BODY_RATES_SOURCE,
     MassProperties,
     derivatives,
     euler_to_quat,
@@ -18,6 +24,7 @@ from simulator.rigid_body import (
     quat_normalize,
     quat_to_dcm,
     quat_to_euler,
+    rigid_body_rates_source,
     rk4_step,
     rotate_body_to_ned,
     rotate_ned_to_body,
@@ -184,3 +191,48 @@ def test_gimbal_lock_still_reproduces_attitude(pitch: float) -> None:
     assert pitch_back == pytest.approx(pitch, abs=1e-12)
     r1, r2 = quat_to_dcm(q), quat_to_dcm(euler_to_quat(roll, pitch_back, yaw))
     assert all(r1[i][j] == pytest.approx(r2[i][j], abs=1e-12) for i in range(3) for j in range(3))
+
+
+@pytest.mark.parametrize(
+    "inertia",
+    [inertia_tensor(2.0, 3.5, 5.0), inertia_tensor(2.0, 3.5, 5.0, ixz=0.6), TUMBLER.inertia_kgm2],
+)
+def test_rates_without_the_zero_products_of_inertia_are_the_general_ones(inertia) -> None:
+    """rigid_body_rates_source(flat) leaves out the terms of the zero inertia elements (the generated
+    rates of an aircraft with no or one product of inertia): the same numbers as the general equations
+    on 3000 random states, torques and rates."""
+    props = MassProperties(3.0, inertia)
+    general = compile_function(
+        "general",
+        [
+            "def general(inertia, x, mx, my, mz):",
+            f"    {RIGID_BODY_LOCALS} = x[3:13]",
+            *indented((*ATTITUDE_TERMS_SOURCE, *RIGID_BODY_RATES_SOURCE)),
+            f"    return ({', '.join(RIGID_BODY_RATES_EXPRESSIONS[6:])})",
+        ],
+        {},
+    )
+    lines, expressions = rigid_body_rates_source(props.flat)
+    zeros = sum(v == 0.0 for v in props.flat)
+    assert (
+        sum(line.count("*") for line in (*lines, *expressions))
+        == sum(line.count("*") for line in (*RIGID_BODY_RATES_SOURCE, *RIGID_BODY_RATES_EXPRESSIONS)) - zeros
+    )  # one product fewer for each zero element
+    specific = compile_function(
+        "specific",
+        [
+            "def specific(inertia, x, mx, my, mz):",
+            f"    {RIGID_BODY_LOCALS} = x[3:13]",
+            *indented((*ATTITUDE_TERMS_SOURCE, *lines)),
+            f"    return ({', '.join(expressions[6:])})",
+        ],
+        {},
+    )
+    rng = random.Random(5)
+    for _ in range(3000):
+        x = (0.0,) * 3 + tuple(rng.uniform(-50.0, 50.0) for _ in range(3))
+        x += quat_normalize(tuple(rng.uniform(-1.0, 1.0) for _ in range(4))) + tuple(
+            rng.uniform(-3.0, 3.0) for _ in range(3)
+        )
+        torque = tuple(rng.uniform(-1e4, 1e4) for _ in range(3))
+        assert specific(props.flat, x, *torque) == general(props.flat, x, *torque)
