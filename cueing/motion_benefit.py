@@ -42,7 +42,7 @@ import numpy as np
 from cueing.kinematics import euler_rate_matrix, rotation_matrix
 from cueing.platform import PlatformGeometry
 from cueing.safety import SafetyStage
-from cueing.washout import WashoutAlgorithm, make_algorithm
+from cueing.washout import WashoutAlgorithm, head_specific_force, make_algorithm
 from cueing.washout.base import GRAVITY_BODY_AT_REST_MPS2
 from pilot_models import elements, forcing, identification, multimodal
 from pilot_models.elements import ControlledElement
@@ -94,26 +94,33 @@ class WashoutPlatform:
         self.calls = 0
 
     def __call__(self, aircraft_rate_radps: float) -> float:
-        """The platform's angular rate about the axis (rad/s) for this sample."""
+        """The platform's angular rate about the axis (rad/s) for this sample, the aircraft turning about
+        that axis only, with the specific force of level flight."""
         if self.calls % self.every == 0:
-            h = self.every * self.dt_s
             omega = np.zeros(3)
             omega[self.axis] = aircraft_rate_radps
-            try:
-                pose = self.algorithm.step(self.state, GRAVITY_BODY_AT_REST_MPS2, omega, h).pose
-            except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
-                pose = None
-                self.stage.fault(self.safety, f"{self.algorithm.name}: {error}")
-            self.stage.step(self.safety, pose, h)
-            achieved = self.stage.achieved_pose(self.safety)
-            rates = (
-                rotation_matrix(*achieved[3:]).T
-                @ euler_rate_matrix(*achieved[3:])
-                @ ((achieved[3:] - self.pose[3:]) / h)
-            )
-            self.pose, self.rate = achieved, float(rates[self.axis])
+            self.rate = float(self.cue(GRAVITY_BODY_AT_REST_MPS2, omega)[self.axis])
         self.calls += 1
         return self.rate
+
+    def cue(self, specific_force_mps2: np.ndarray, omega_radps: np.ndarray) -> np.ndarray:
+        """One cueing step from the motion at the pilot's head (specific force m/s², angular rate rad/s,
+        body FRD): the achieved pose's angular rate, platform axes (rad/s), as the sim's cueing stage."""
+        h = self.every * self.dt_s
+        try:
+            pose = self.algorithm.step(self.state, specific_force_mps2, omega_radps, h).pose
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+            pose = None
+            self.stage.fault(self.safety, f"{self.algorithm.name}: {error}")
+        self.stage.step(self.safety, pose, h)
+        achieved = self.stage.achieved_pose(self.safety)
+        rates = (
+            rotation_matrix(*achieved[3:]).T
+            @ euler_rate_matrix(*achieved[3:])
+            @ ((achieved[3:] - self.pose[3:]) / h)
+        )
+        self.pose = achieved
+        return rates
 
 
 @dataclass(frozen=True)
@@ -134,19 +141,22 @@ class ConditionResult:
 
 
 def _learnt_motion(
-    platform: Callable[[float], float], aircraft_rate: np.ndarray, disturbance: SumOfSines
+    felt: np.ndarray, aircraft_rate: np.ndarray, forcing_: SumOfSines
 ) -> multimodal.MotionResponse:
-    """M(ω) from the platform's response to ``aircraft_rate``, one measurement time of a run in its
-    periodic steady state (the forcing repeats every measurement time): flown twice from rest, the
-    second period's Fourier ratios at the disturbance frequencies."""
-    felt = np.array([platform(float(r)) for r in np.tile(aircraft_rate, 2)])[len(aircraft_rate) :]
+    """M(ω) from the platform's rate ``felt`` over one period of the forcing ``aircraft_rate`` (both in
+    their periodic steady state): the Fourier ratios at the forcing's frequencies, interpolated."""
     if not felt.any():
         return multimodal.no_motion  # a platform that stays still (the neutral washout)
-    ratio = identification.fourier_at(felt, disturbance.multiples) / identification.fourier_at(
-        aircraft_rate, disturbance.multiples
+    ratio = identification.fourier_at(felt, forcing_.multiples) / identification.fourier_at(
+        aircraft_rate, forcing_.multiples
     )
-    response = identification.FrequencyResponse(disturbance.omega_rad_s, ratio)
+    response = identification.FrequencyResponse(forcing_.omega_rad_s, ratio)
     return lambda w: identification.interpolate(response, np.atleast_1d(np.asarray(w, dtype=float)))
+
+
+def _twice(platform: Callable[[float], float], aircraft_rate: np.ndarray) -> np.ndarray:
+    """The platform flown from rest over two periods of ``aircraft_rate``: the second period's rates."""
+    return np.array([platform(float(r)) for r in np.tile(aircraft_rate, 2)])[len(aircraft_rate) :]
 
 
 LEARNING_RATE_STD_RADPS = float(np.radians(5.0))
@@ -156,20 +166,54 @@ LEARNING_TIME_S = 20.48
 LEARNING_MULTIPLES = (1, 2, 4, 7, 10, 13, 18, 25, 35, 50)
 """Its sines, multiples of 2π/``LEARNING_TIME_S``: 0.31–15 rad/s, the disturbance forcing's band."""
 
+AircraftMotion = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+"""The aircraft's motion that comes with the task's attitude rate, linearised: angular frequencies ω
+(K,), rad/s → (body angular rate, specific force at the CG, body FRD), each (K, 3) complex, per unit
+rate of the task's attitude angle (rad/s and m/s² per rad/s), deviations from the trim."""
+
 
 def learnt_motion(
-    algorithm: WashoutAlgorithm, geometry: PlatformGeometry, axis: int, cueing_period_s: float
+    algorithm: WashoutAlgorithm,
+    geometry: PlatformGeometry,
+    axis: int,
+    cueing_period_s: float,
+    aircraft: AircraftMotion | None = None,
+    head_from_cg_body_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    trim_specific_force_body_mps2: tuple[float, float, float] = tuple(GRAVITY_BODY_AT_REST_MPS2),
 ) -> multimodal.MotionResponse:
     """M(ω) of ``algorithm`` and the safety stage on ``geometry`` about body axis ``axis`` (0 roll, 1
-    pitch), stepped every ``cueing_period_s``: their response to a shaped sum of sines of aircraft rate
-    (``LEARNING_MULTIPLES``, RMS ``LEARNING_RATE_STD_RADPS``) over the whole number of cueing periods
-    nearest ``LEARNING_TIME_S``. What a pilot in the sim learns of the run's platform before it flies."""
+    pitch), stepped every ``cueing_period_s``: their response to a shaped sum of sines of the task's
+    attitude rate (``LEARNING_MULTIPLES``, RMS ``LEARNING_RATE_STD_RADPS``) over the whole number of
+    cueing periods nearest ``LEARNING_TIME_S``, in its periodic steady state. What a pilot in the sim
+    learns of the run's platform before it flies.
+
+    ``aircraft`` None: the aircraft turns about ``axis`` only, at the attitude rate, with the specific
+    force of level flight. Otherwise the washout gets the whole motion that comes with that attitude
+    rate (``aircraft``'s response at the signal's lines, periodic and exact: no transient of the
+    aircraft's slow modes), as the sim's cueing stage does: the specific force at the head
+    ``head_from_cg_body_m`` (body FRD, m) from the one at the CG (about ``trim_specific_force_body_mps2``)
+    and the angular acceleration by backward differences over the cueing period."""
     periods = round(LEARNING_TIME_S / cueing_period_s)
     signal = forcing.sum_of_sines(
         LEARNING_MULTIPLES, seed=1, std=LEARNING_RATE_STD_RADPS, measurement_time_s=periods * cueing_period_s
     )
+    t = np.arange(periods) * cueing_period_s
+    rate = signal(t)
     platform = WashoutPlatform(algorithm, geometry, axis, cueing_period_s, every=1)
-    return _learnt_motion(platform, signal(np.arange(periods) * cueing_period_s), signal)
+    if aircraft is None:
+        return _learnt_motion(_twice(platform, rate), rate, signal)
+    omega_per_rate, force_per_rate = aircraft(signal.omega_rad_s)
+    # a·sin(ωt + φ) = Re(a·e^(j(φ − π/2))·e^(jωt))
+    phasors = signal.amplitudes * np.exp(1j * (signal.phases_rad - np.pi / 2))
+    waves = np.exp(1j * np.multiply.outer(t, signal.omega_rad_s)) * phasors
+    omega = np.real(waves @ np.asarray(omega_per_rate))
+    force = np.asarray(trim_specific_force_body_mps2) + np.real(waves @ np.asarray(force_per_rate))
+    omega_dot = np.diff(omega, axis=0, prepend=omega[-1:]) / cueing_period_s  # periodic
+    head = head_specific_force(force, omega, omega_dot, head_from_cg_body_m)
+    felt = []
+    for _ in range(2):  # from rest: one period of run-in, the second measured
+        felt = [platform.cue(f, w)[axis] for f, w in zip(head, omega, strict=True)]
+    return _learnt_motion(np.asarray(felt), rate, signal)
 
 
 def judge(
@@ -229,7 +273,7 @@ def judge(
     results = [still, condition("one-to-one", multimodal.one_to_one, lambda rate: rate)[0]]
     for name, algorithm in algorithms.items():
         platform = WashoutPlatform(algorithm, geometry, index, element.dt_s)
-        motion = _learnt_motion(platform, aircraft_rate, disturbance)  # the pilot learns it, then flies
+        motion = _learnt_motion(_twice(platform, aircraft_rate), aircraft_rate, disturbance)  # learnt first
         platform.reset()
         results.append(condition(name, motion, platform)[0])
     return results

@@ -72,7 +72,6 @@ from pilot_models.forcing import SumOfSines
 from pilot_models.lti import (
     DiscreteLTI,
     closed_loop_unstable_poles,
-    continuous_response,
     discretise,
     minimal_realisation,
     pole_counts,
@@ -101,6 +100,9 @@ NEUROMUSCULAR_ZETA = 0.25
 GAIN_MARGIN_DB = 2.0
 """Least gain margin (dB) the adaptation rule keeps at every crossing of the negative real axis (ours: the
 smallest the crossover law itself gives on 4/s² and the Navion's attitudes, module doc)."""
+
+MOTION_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+"""The weights on the learnt motion the adaptation rule tries (0: the platform ignored), module doc."""
 
 TransferFunction = tuple[tuple[float, ...], tuple[float, ...]]
 """A continuous SISO transfer function: numerator and denominator, descending powers of s."""
@@ -200,19 +202,27 @@ class MultimodalPilot:
     def motion_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
         """Hpm(jω): control over the felt rate ω_m (continuous; the sign of the feedback included)."""
         w = np.asarray(omega_rad_s, dtype=float)
-        nm = continuous_response(
-            _neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w
-        )
-        canal = continuous_response(self.canal, w)
-        return -self.motion_gain * np.exp(-1j * w * self.motion_delay_s) * canal * nm
+        nm = _response(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w)
+        return -self.motion_gain * np.exp(-1j * w * self.motion_delay_s) * _response(self.canal, w) * nm
 
     def open_loop(
         self, element: ControlledElement, motion: MotionResponse, omega_rad_s: np.ndarray
     ) -> np.ndarray:
         """The disturbance loop Hol(jω) = (Hpv − Hpm·M·jω)·Hc (broken at the element input), continuous."""
         w = np.asarray(omega_rad_s, dtype=float)
-        hpv = self.visual.frequency_response(w)
-        return (hpv - self.motion_response(w) * motion(w) * 1j * w) * element.frequency_response(w)
+        return self._open_loop(element.frequency_response(w), motion(w), w)
+
+    def _open_loop(self, element: np.ndarray, motion: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """``open_loop`` from the element's Hc(jω) and the motion's M(jω) at ``w`` (rad/s)."""
+        v = self.visual
+        hpv = v.gain * np.exp(-1j * w * v.delay_s) * _response((v.num, v.den), w)
+        return (hpv - self.motion_response(w) * motion * 1j * w) * element
+
+
+def _response(transfer_function: tuple, w: np.ndarray) -> np.ndarray:
+    """H(jω) of a transfer function (numerator, denominator; descending powers of s) at ``w`` (rad/s)."""
+    num, den = transfer_function
+    return np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
 
 
 def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float) -> LinearPilot:
@@ -227,17 +237,31 @@ def _visual_path(gain: float, lead_s: float, delay_s: float, remnant_std: float)
     )
 
 
+_W = np.logspace(-3, 2.5, 3000)
+"""Angular frequencies (rad/s) the rule evaluates its loops on."""
+
+
+def _highest_crossover(loop: np.ndarray, w: np.ndarray) -> float:
+    """The highest frequency (rad/s, log-interpolated) where |loop| on ``w`` crosses 1; NaN if none."""
+    level = np.log(np.abs(loop))
+    down = np.nonzero(np.sign(level[:-1]) != np.sign(level[1:]))[0]
+    if not len(down):
+        return float("nan")
+    i = down[-1]
+    return float(w[i] * (w[1] / w[0]) ** (level[i] / (level[i] - level[i + 1])))
+
+
 def _margin_gain(
-    unit: Callable[[np.ndarray], np.ndarray], margin_rad: float, element: ControlledElement, omega_c: float
+    h: np.ndarray, margin_rad: float, element: ControlledElement, omega_c: float
 ) -> tuple[float, float]:
     """(g, ωc): the largest gain g, going up from the gain that puts the crossover at the phase's peak
-    near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which the loop g·unit(jω) on
-    ``element`` is stable (Nyquist, delays exact) and keeps at least ``margin_rad`` of phase margin at
-    every gain crossover; ωc its highest crossover (rad/s). The phase margin at a crossover is the angle
-    between L(jω) and −1 there (0–180°): an aircraft's pitch attitude, flat below its phugoid, crosses
-    unity there too, far from −1, as a stable loop's low-frequency crossing must."""
-    w = np.logspace(-3, 2.5, 3000)
-    h = unit(w)
+    near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which the loop g·h (h at
+    ``_W``) on ``element`` is stable (Nyquist, delays exact), keeps at least ``margin_rad`` of phase
+    margin at every gain crossover and ``GAIN_MARGIN_DB`` at every crossing of the negative real axis;
+    ωc its highest crossover (rad/s). The phase margin at a crossover is the angle between L(jω) and −1
+    there (0–180°): an aircraft's pitch attitude, flat below its phugoid, crosses unity there too, far
+    from −1, as a stable loop's low-frequency crossing must."""
+    w = _W
     phase = np.unwrap(np.angle(h))
     # the element's own poles: a full airframe's position and heading, which the attitude never sees, drop
     integrators, unstable_open = pole_counts(np.linalg.eigvals(minimal_realisation(element.continuous).A))
@@ -257,7 +281,7 @@ def _margin_gain(
         ok = np.min(margins) >= margin_rad and np.all(
             np.abs(log_gain + np.log(np.abs(h[negative]))) >= gain_margin
         )
-        return bool(ok), float(w[down[-1]] * (w[1] / w[0]) ** frac[-1])
+        return bool(ok), _highest_crossover(np.exp(log_gain) * h, w)
 
     band = (w > omega_c / 4) & (w < 4 * omega_c)
     peak = -np.log(np.abs(h[band][np.argmax(phase[band])]))
@@ -305,16 +329,30 @@ def multimodal_model(
             f"at {omega_c} rad/s; the visual path makes only lead (0–90°)"
         )
     lead0 = float(np.tan(lead_phase) / omega_c)
-    share = float(min(1.0, abs(motion(wc)[0])))
-    unit_visual = _visual_path(1.0, (1 - share) * lead0, visual_delay_s, remnant_std)
-    unit = MultimodalPilot(unit_visual, 0.0, motion_delay_s, canal)
-    if share > 0:
-        canal_gain = abs(continuous_response(canal, wc)[0])
-        unit = dataclasses.replace(unit, motion_gain=lead0 / canal_gain)
-    gain, _ = _margin_gain(lambda w: unit.open_loop(element, motion, w), margin, element, omega_c)
-    return dataclasses.replace(
-        unit, visual=dataclasses.replace(unit_visual, gain=gain), motion_gain=unit.motion_gain * gain
-    )
+    size = float(min(1.0, abs(motion(wc)[0])))
+    canal_gain = abs(_response(canal, wc)[0])
+    hc, m = element.frequency_response(_W), motion(_W)
+
+    def design(weight: float) -> tuple[MultimodalPilot, float]:
+        """The pilot using the motion with weight ``weight`` (0–1), and its loop's crossover (rad/s)."""
+        visual = _visual_path(1.0, (1 - weight * size) * lead0, visual_delay_s, remnant_std)
+        unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
+        gain, crossover = _margin_gain(unit._open_loop(hc, m, _W), margin, element, omega_c)
+        pilot = dataclasses.replace(
+            unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
+        )
+        return pilot, crossover
+
+    best = design(0.0)
+    if size > 0:
+        for weight in MOTION_WEIGHTS[1:]:
+            try:
+                candidate = design(weight)
+            except ValueError:  # no gain keeps the margins with that much of this motion
+                continue
+            if candidate[1] > best[1]:
+                best = candidate
+    return best[0]
 
 
 def run_with_motion(

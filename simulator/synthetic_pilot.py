@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import linalg
@@ -80,20 +81,92 @@ ATTITUDE_AXES = {
 """Task → (stick axis, index of the attitude angle in (φ, θ, ψ))."""
 
 ControlsFor = Callable[[PilotInput], Controls]
-MotionFor = Callable[[int], MotionResponse]
-"""Body axis (0 roll, 1 pitch) → the motion the run's platform gives about it (what a multimodal pilot
-learns before it flies)."""
+MotionFor = Callable[[int, "AircraftMotion"], MotionResponse]
+"""(Body axis (0 roll, 1 pitch), the aircraft's linearised motion that comes with the task's attitude
+rate) → the motion the run's platform gives about that axis (what a multimodal pilot learns before it
+flies)."""
 
 
 def sim_motion(algorithm: str, platform: str, cueing_period_s: float) -> MotionFor:
     """What the sim's cueing stage gives: ``algorithm`` through the safety stage on ``platform``, one step
-    every ``cueing_period_s`` (:func:`cueing.motion_benefit.learnt_motion`, learnt when asked)."""
+    every ``cueing_period_s``, fed the aircraft's whole motion at the pilot's head (the cueing stage's
+    default head position) that comes with the task's attitude rate
+    (:func:`cueing.motion_benefit.learnt_motion`, learnt when asked)."""
     from cueing.motion_benefit import learnt_motion
     from cueing.washout import make_algorithm
-    from simulator.cueing_stage import platform_geometry
+    from simulator.cueing_stage import DEFAULT_HEAD_FROM_CG_BODY_M, platform_geometry
 
     geometry = platform_geometry(platform)
-    return lambda axis: learnt_motion(make_algorithm(algorithm), geometry, axis, cueing_period_s)
+
+    def learn(axis: int, aircraft: AircraftMotion) -> MotionResponse:
+        return learnt_motion(
+            make_algorithm(algorithm), geometry, axis, cueing_period_s, aircraft.per_attitude_rate,
+            DEFAULT_HEAD_FROM_CG_BODY_M, aircraft.trim_specific_force_body_mps2,
+        )  # fmt: skip
+
+    return learn
+
+
+@dataclass(frozen=True)
+class AircraftMotion:
+    """The airframe's RK4 step at trim linearised (x_{k+1} = A x_k + B u_k, deviations, the stick ``u``),
+    with the rows that give the task's Euler angle (``angle``), the body rates and the specific force at
+    the CG (``force``, ``force_input``: m/s² per unit state and per unit stick, body FRD)."""
+
+    dt_s: float
+    a: np.ndarray
+    b: np.ndarray
+    angle: np.ndarray
+    force: np.ndarray
+    force_input: np.ndarray
+    trim_specific_force_body_mps2: tuple[float, float, float]
+
+    def per_attitude_rate(self, omega_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(body angular rate, specific force at the CG), each (K, 3) complex, per unit rate of the
+        task's Euler angle at the angular frequencies ``omega_rad_s`` (K,), rad/s: the sampled system's
+        steady response to the stick (the ``cueing.motion_benefit.AircraftMotion`` the pilot learns on)."""
+        w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+        eye = np.eye(self.a.shape[0])
+        x = np.stack([np.linalg.solve(np.exp(1j * wk * self.dt_s) * eye - self.a, self.b) for wk in w])
+        rate = 1j * w * (x @ self.angle)
+        omega = x[:, 10:13] / rate[:, None]
+        force = (x @ self.force.T + self.force_input) / rate[:, None]
+        return omega, force
+
+
+def linearised_motion(
+    model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float
+) -> AircraftMotion:
+    """The airframe's RK4 step about ``trim`` linearised by central differences in the state and the
+    normalised stick ``axis``, with Euler angle ``angle``'s (0 φ, 1 θ) and the CG specific force's rows."""
+    x0 = np.asarray(trim.state, dtype=float)
+    n = x0.size
+
+    def controls(u: float) -> Controls:
+        return controls_for(PilotInput(t_ns=0, seq=0, **{axis: u}))
+
+    def step(x: np.ndarray, u: float) -> np.ndarray:
+        return np.asarray(airframe.step(model, tuple(x), controls(u), dt_s))
+
+    def angle_of(x: np.ndarray) -> float:
+        return quat_to_euler(tuple(x[6:10]))[angle]
+
+    def force_of(x: np.ndarray, u: float) -> np.ndarray:
+        return np.asarray(airframe.outputs(model, tuple(x), controls(u)).specific_force_body_mps2)
+
+    ad, c, force = np.zeros((n, n)), np.zeros(n), np.zeros((3, n))
+    for i in range(n):
+        h = 1e-6 * max(1.0, abs(x0[i]))
+        dx = np.zeros(n)
+        dx[i] = h
+        ad[:, i] = (step(x0 + dx, 0.0) - step(x0 - dx, 0.0)) / (2 * h)
+        c[i] = (angle_of(x0 + dx) - angle_of(x0 - dx)) / (2 * h)
+        force[:, i] = (force_of(x0 + dx, 0.0) - force_of(x0 - dx, 0.0)) / (2 * h)
+    du = 1e-4
+    bd = (step(x0, du) - step(x0, -du)) / (2 * du)
+    force_input = (force_of(x0, du) - force_of(x0, -du)) / (2 * du)
+    f0 = force_of(x0, 0.0)
+    return AircraftMotion(dt_s, ad, bd, c, force, force_input, (float(f0[0]), float(f0[1]), float(f0[2])))
 
 
 def attitude_element(
@@ -102,30 +175,18 @@ def attitude_element(
     """The controlled element Euler angle ``angle`` (0 φ, 1 θ) over the normalised stick ``axis``, about
     ``trim``: the airframe's RK4 step linearised by central differences, converted to continuous time by
     the matrix logarithm of [[A_d, B_d], [0, 1]] (exact for a zero-order hold)."""
-    x0 = np.asarray(trim.state, dtype=float)
-    n = x0.size
+    return _element(linearised_motion(model, trim, controls_for, axis, angle, dt_s), axis)
 
-    def step(x: np.ndarray, u: float) -> np.ndarray:
-        return np.asarray(
-            airframe.step(model, tuple(x), controls_for(PilotInput(t_ns=0, seq=0, **{axis: u})), dt_s)
-        )
 
-    def angle_of(x: np.ndarray) -> float:
-        return quat_to_euler(tuple(x[6:10]))[angle]
-
-    ad, c = np.zeros((n, n)), np.zeros(n)
-    for i in range(n):
-        h = 1e-6 * max(1.0, abs(x0[i]))
-        dx = np.zeros(n)
-        dx[i] = h
-        ad[:, i] = (step(x0 + dx, 0.0) - step(x0 - dx, 0.0)) / (2 * h)
-        c[i] = (angle_of(x0 + dx) - angle_of(x0 - dx)) / (2 * h)
-    du = 1e-4
-    bd = (step(x0, du) - step(x0, -du)) / (2 * du)
+def _element(motion: AircraftMotion, axis: str) -> ControlledElement:
+    """The continuous element of the linearised step ``motion`` (the matrix logarithm, exact for a ZOH)."""
+    n = motion.a.shape[0]
     augmented = np.zeros((n + 1, n + 1))
-    augmented[:n, :n], augmented[:n, n], augmented[n, n] = ad, bd, 1.0
-    log = np.real(linalg.logm(augmented)) / dt_s
-    return elements.from_lti((log[:n, :n], log[:n, n : n + 1], c[None, :], np.zeros((1, 1))), dt_s, axis)
+    augmented[:n, :n], augmented[:n, n], augmented[n, n] = motion.a, motion.b, 1.0
+    log = np.real(linalg.logm(augmented)) / motion.dt_s
+    return elements.from_lti(
+        (log[:n, :n], log[:n, n : n + 1], motion.angle[None, :], np.zeros((1, 1))), motion.dt_s, axis
+    )
 
 
 def pilot_model(name: str, element: ControlledElement, remnant: float, noise: bool = False) -> Pilot:
@@ -153,9 +214,10 @@ class SyntheticPilot:
     ) -> None:  # fmt: skip
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.axis, self.angle = ATTITUDE_AXES[task.task]
-        self.element = attitude_element(model, trim, controls_for, self.axis, self.angle, dt_s)
+        linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
+        self.element = _element(linear, self.axis)
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
-            felt = no_motion if motion is None else motion(self.angle)
+            felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.model = multimodal_model(self.element, felt, task.remnant, canal)
         else:
