@@ -43,7 +43,8 @@ trade speed, as a real autopilot's: the pitch loop holds the vertical speed and 
 the speed protection takes the climb command down, (V/g) ω_p (CAS − 1.2 Vs1). The aircraft then climbs
 at what its power gives near its best-angle-of-climb speed, and captures the target once it is there or
 the power is added; it never asks for a descent above 1.2 Vs1, the bottom of the normal envelope, and
-below it trades height for speed.
+below it trades height for speed. The law announces it (a notice, the stage's ``autopilot_capture``
+Event) when the protection starts limiting the climb and when it lets go.
 
 Gains come from :func:`simulator.autopilot.design.design_gains`, scheduled over the tick's q̄.
 """
@@ -81,6 +82,9 @@ PROTECTION_STALL_FACTOR = 1.2
 (:func:`~simulator.autopilot.design.stall_speed_mps`): the bottom of the normal envelope (the take-off
 safety speed's margin, FAR 25.107), where the protection asks for level flight and below which it asks
 for a descent."""
+PROTECTION_RELEASE_S = 5.0
+"""The speed protection is announced off once its limit has stayed above the climb asked for this long, s
+(in turbulence near the limit: one notice pair per 5 s at most, not one per tick)."""
 PITCH_COMMAND_RATE_RADPS = math.radians(3.0)
 """Pitch-attitude commands move at most this fast (a new target pitches the aircraft smoothly), rad/s."""
 ROLL_SETPOINT_WEIGHT = 0.5
@@ -189,8 +193,14 @@ class FlightloopLaw:
         self.captured: set[str] = set()
         """Modes past their acquire/armed phase (altitude_hold, glide_slope, localiser)."""
         self.notices: list[str] = []
-        """What the law did by itself since the stage last looked (captures); the stage drains it."""
+        """What the law did by itself since the stage last looked (captures, the speed protection); the
+        stage drains it."""
         self._theta_cmd = 0.0
+        self.protecting = False
+        """The speed protection limits the climb command now (announced in :attr:`notices`)."""
+        self._release_ticks = max(1, round(PROTECTION_RELEASE_S / dt_s))
+        self._clear_ticks = 0
+        """Ticks since the protection's limit last cut the climb command."""
 
     # -- the ControlLaw protocol ---------------------------------------------------------------
 
@@ -218,6 +228,7 @@ class FlightloopLaw:
         """Drop every mode; the next update flies the pilot."""
         self._engaged, self._targets = (), {}
         self.captured.clear()
+        self.protecting = False
 
     def request(self, request: AutopilotRequest, state: State) -> None:
         """Apply ``request`` from ``state`` (the last published State), all or nothing (module doc)."""
@@ -268,7 +279,7 @@ class FlightloopLaw:
                 theta_cmd = t["pitch_rad"]
             else:
                 self.vs_pid.set_gains(g["k_vs"], g["k_vs"] * g["wi_vs"], 0.0)
-                h_dot_cmd = min(self._h_dot_cmd(pitch_mode, state, g), self._speed_protection(state))
+                h_dot_cmd = self._protected(self._h_dot_cmd(pitch_mode, state, g), state)
                 theta_cmd = self.vs_pid.update(h_dot_cmd + state.v_ned_mps[2]) + g["k_ff"] * h_dot_cmd
             theta_cmd = self.pitch_rate.update(theta_cmd)
             self._theta_cmd = theta_cmd
@@ -377,6 +388,7 @@ class FlightloopLaw:
         controls = state.controls
         pitch = next(self._pitch_flying(), None)
         if pitch is not None and (pitch != old_pitch or pitch in new):
+            self.protecting = False
             theta_cmd = theta if old_pitch is None else self._theta_cmd
             if old_pitch is None:
                 self.theta_pid.reset(controls.elevator_rad - g["k_q"] * q, 0.0)
@@ -421,6 +433,22 @@ class FlightloopLaw:
         power, or a sustained downdraft at full throttle, would otherwise have the pitch loop pitch up
         until the speed is gone), and asks for level flight at 1.2 Vs1 (module docstring)."""
         return state.tas_mps / G0_MPS2 * SPEED_PROTECTION_RADPS * (_cas(state) - self.cas_protection)
+
+    def _protected(self, h_dot_cmd: float, state: State) -> float:
+        """``h_dot_cmd`` (m/s, + up) within the speed protection's limit; a notice when the protection
+        starts limiting it and when it has not for :data:`PROTECTION_RELEASE_S`."""
+        limit = self._speed_protection(state)
+        self._clear_ticks = 0 if limit < h_dot_cmd else self._clear_ticks + 1
+        if not self.protecting and limit < h_dot_cmd:
+            self.protecting = True
+            self.notices.append(
+                f"speed protection: climb limited to {limit:.1f} m/s (asked {h_dot_cmd:.1f}) at CAS "
+                f"{_cas(state):.1f} m/s, trading climb for speed above {self.cas_protection:.1f} m/s"
+            )
+        elif self.protecting and self._clear_ticks >= self._release_ticks:
+            self.protecting = False
+            self.notices.append(f"speed protection off at CAS {_cas(state):.1f} m/s")
+        return min(h_dot_cmd, limit)
 
     def _glide_slope(self, state: State) -> tuple[float, float]:
         """(height above the glide slope, m; the descent rate that follows it at this ground speed, m/s)."""
