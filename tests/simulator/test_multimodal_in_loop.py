@@ -92,3 +92,44 @@ def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(r
     assert np.sqrt(np.mean(q**2)) < 2.0
     felt = np.array([c.platform_omega_radps[1] for c in runs[name]["cueing"]])
     assert np.max(np.abs(felt)) > np.radians(1.0)
+
+
+def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordination() -> None:
+    """The Navion's bank task with the classical washout (Moog, 62.5 Hz): the motion the pilot learns,
+    fed the aircraft's whole linearised motion, is not the rotational channel's 0.07·high-pass (what it
+    learns from the roll rate alone, which is also what the aircraft path gives with the roll rate only,
+    no head offset and level flight's specific force, to 1e-9): the tilt coordination of the head's
+    lateral acceleration makes it lag and grow with frequency (above 1 at 8 rad/s). The rule's weight on
+    it is 0: the pilot is its visual path (the no-platform pilot's gains)."""
+    from functools import partial
+
+    from cueing.motion_benefit import learnt_motion
+    from cueing.washout import make_algorithm
+    from simulator.cueing_stage import platform_geometry
+    from simulator.flight import Flight
+    from simulator.pilot_script import PilotTask
+    from simulator.sim_node import controls_from_pilot
+    from simulator.synthetic_pilot import SyntheticPilot, linearised_motion, sim_motion
+
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=500, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s)
+    w = np.array([2.0, 4.0, 8.0])
+    whole = sim_motion("classical", "moog", 0.016)(0, linear)(w)
+    alone = learnt_motion(make_algorithm("classical"), platform_geometry("moog"), 0, 0.016)
+    assert np.all(np.abs(alone(w)) < 0.08) and np.abs(whole[2]) > 1.0
+    assert np.all(np.angle(whole[1:]) < np.radians(-30.0))  # lags the roll rate
+
+    def roll_only(omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rates = np.zeros((len(omega), 3), dtype=complex)
+        rates[:, 0] = 1.0
+        return rates, np.zeros((len(omega), 3), dtype=complex)
+
+    same = learnt_motion(make_algorithm("classical"), platform_geometry("moog"), 0, 0.016, roll_only)
+    np.testing.assert_allclose(same(w), alone(w), rtol=1e-9, atol=1e-12)
+    task = PilotTask(model="multimodal", task="bank-hold", target=0.3, at_s=1.0)
+    moving = SyntheticPilot(
+        task, flight.model, flight.trim, controls_for, flight.dt_s, 0, sim_motion("classical", "moog", 0.016)
+    )
+    still = SyntheticPilot(task, flight.model, flight.trim, controls_for, flight.dt_s, 0)
+    assert moving.model.motion_gain == 0.0 and moving.model.visual == still.model.visual
