@@ -353,7 +353,6 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     namespace = {
         **_SOURCE_NAMESPACE,
         **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
-        "inertia": model.mass_properties.flat,
         **thrust_namespace,
     }
     return lines, namespace
@@ -412,7 +411,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
     the gear's, then the rigid body's equations (:mod:`simulator.rigid_body`'s source lines), the Cmα̇
     moment from the translational accelerations, and the tyres' rates last."""
     forces_lines, namespace = _forces_source(model)
-    rigid_body_lines, rigid_body_rates = rigid_body_rates_source(model.mass_properties.flat)
+    rigid_body_lines, rigid_body_rates, inertia = rigid_body_rates_source(model.mass_properties.flat)
     return FunctionSource(
         "x, de, da, dr, thr, air=None, brake=0.0",
         [
@@ -428,7 +427,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             *rigid_body_lines,
         ],
         (*rigid_body_rates, "*tail"),
-        {**namespace, "tyre_start": 13},  # the tyres' deflections follow the rigid body's 13 states
+        {**namespace, **inertia, "tyre_start": 13},  # the tyres' deflections follow the 13 rigid-body states
     )
 
 
@@ -616,12 +615,13 @@ def _ab2_step_function(
         rates_lines.append(f"{', '.join(f'a{k}' for k in range(len(values), n))}, = {last[1:]}")
     else:
         rates_lines = [f"a{k} = {value}" for k, value in enumerate(rates.values)]
-    if re.search(r"\ba\d+\b", "\n".join(rates.body)):
-        raise ValueError("the rates' body uses a name a<k> of the AB2 step's")
+    if re.search(r"\b[ax]\d+\b", "\n".join(rates.body)):
+        raise ValueError("the rates' body uses a name a<k> or x<k> of the AB2 step's")
     lines = [
         "def ab2(x, controls, dt, air, brake, history):",
         f"    if {AB2_RESTART_CONDITION}:",
         "        return None",
+        f"    {names['x']}, = x",
         *indented(gear_check),
         *indented(CLAMP_CONTROLS_SOURCE),
         "    brake = 0.0 if 0.0 > brake else (1.0 if 1.0 < brake else brake)",
@@ -629,7 +629,6 @@ def _ab2_step_function(
         *indented(rates.body),
         *indented(rates_lines),
         f"    a = ({names['a']},)",
-        f"    {names['x']}, = x",
         f"    {names['f']}, = history.rates",
         *ab2_update_source(n, n_tyre_states(model.gear)),
         f"    y = ({names['y']},)",
@@ -672,10 +671,11 @@ def _gear_substeps(model: AircraftModel, x: State, dt_s: float) -> int:
 
 
 _CLEAR_OF_GEAR_REACH_SOURCE: Final = (
-    "reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) * dt",
-    "clear = -x[2] - GEAR_REACH_M > reach",
+    "reach = GEAR_SUBSTEP_HEIGHT_M + math.sqrt(x3 * x3 + x4 * x4 + x5 * x5) * dt",
+    "clear = -x2 - GEAR_REACH_M > reach",
 )
-"""``reach``: how near a wheel may come to the ground before a step of ``dt`` s from ``x`` substeps
+"""``reach``: how near a wheel may come to the ground before a step of ``dt`` s from the state ``x0``..
+(locals) substeps
 (``GEAR_SUBSTEP_HEIGHT_M`` plus the distance the aircraft can fall in the step, |V| dt, m); ``clear``:
 True if the CG is so high that no wheel can be that near (none hangs ``GEAR_REACH_M`` below it)."""
 
@@ -683,7 +683,12 @@ _GEAR_REACH_NAMESPACE = {"GEAR_SUBSTEP_HEIGHT_M": GEAR_SUBSTEP_HEIGHT_M, "GEAR_R
 
 _gear_reach: Callable[[State, float], tuple[float, bool]] = compile_function(
     "gear_reach",
-    ["def gear_reach(x, dt):", *indented(_CLEAR_OF_GEAR_REACH_SOURCE), "    return reach, clear"],
+    [
+        "def gear_reach(x, dt):",
+        "    x2, x3, x4, x5 = x[2], x[3], x[4], x[5]",
+        *indented(_CLEAR_OF_GEAR_REACH_SOURCE),
+        "    return reach, clear",
+    ],
     _GEAR_REACH_NAMESPACE,
 )
 

@@ -145,8 +145,10 @@ def ab2_update_source(n: int, relaxed_tail: int = 0) -> list[str]:
     ``y0``.. = x + dt (3/2 a − 1/2 f), its quaternion ``y6..y9`` renormalised (``math`` bound).
 
     With ``relaxed_tail`` = m, the last m states (an airframe's tyre deflections) are copied when every
-    one of them and of both their rates is zero (relaxed tyres in flight), instead of computing
-    0 + (0 − 0): the same values (a −0.0 stays −0.0 where the sum would give +0.0).
+    one of them and of the previous step's rates is zero (relaxed tyres in flight), instead of computing
+    0 + (0 − 0): the same values (a −0.0 stays −0.0 where the sum would give +0.0). Only for states
+    whose rates are zero where they are (a tyre's relaxation, −k_t/c_t z, in the air): their rates
+    ``a`` are not looked at.
     """
     if n < 10:
         raise ValueError(f"ab2_step needs a state with the quaternion at indices 6-9, got {n} elements")
@@ -159,7 +161,7 @@ def ab2_update_source(n: int, relaxed_tail: int = 0) -> list[str]:
     lines = ["h1 = 1.5 * dt", "h0 = 0.5 * dt", *updates(range(n - relaxed_tail))]
     if relaxed_tail:
         tail = range(n - relaxed_tail, n)
-        any_nonzero = " or ".join(f"{v}{k}" for v in "xaf" for k in tail)
+        any_nonzero = " or ".join(f"{v}{k}" for v in "xf" for k in tail)
         lines += [
             f"if {any_nonzero}:",
             *indented(updates(tail)),

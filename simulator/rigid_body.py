@@ -237,11 +237,13 @@ the tensor's, ``j<row><col>`` its inverse's."""
 
 def rigid_body_rates_source(
     inertia: tuple[float, ...] | None = None,
-) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(:data:`RIGID_BODY_RATES_SOURCE`, :data:`RIGID_BODY_RATES_EXPRESSIONS`) for the numbers ``inertia``
-    (:attr:`MassProperties.flat`; None: any), without the terms of its zero elements (the products of
-    inertia of a symmetric aircraft): a zero times a finite rate or torque adds ±0, the same number (a
-    diverged, non-finite state stays non-finite through the other terms)."""
+) -> tuple[tuple[str, ...], tuple[str, ...], dict[str, float]]:
+    """(:data:`RIGID_BODY_RATES_SOURCE`, :data:`RIGID_BODY_RATES_EXPRESSIONS`, their globals) for the
+    numbers ``inertia`` (:attr:`MassProperties.flat`), bound as the globals :data:`INERTIA_NAMES`, and
+    without the terms of its zero elements (the products of inertia of a symmetric aircraft): a zero
+    times a finite rate or torque adds ±0, the same number (a diverged, non-finite state stays
+    non-finite through the other terms). ``inertia`` None: for any inertia, from the local
+    ``inertia``, no globals."""
     zero = set() if inertia is None else {n for n, v in zip(INERTIA_NAMES, inertia, strict=True) if v == 0.0}
 
     def dot(row: str, variables: tuple[str, str, str]) -> str:
@@ -249,7 +251,7 @@ def rigid_body_rates_source(
 
     rates, torques = ("p", "q", "r"), ("tx", "ty", "tz")
     lines = (
-        f"{', '.join(INERTIA_NAMES)} = inertia",
+        *([f"{', '.join(INERTIA_NAMES)} = inertia"] if inertia is None else []),
         f"hx = {dot('i0', rates)}",
         f"hy = {dot('i1', rates)}",
         f"hz = {dot('i2', rates)}",
@@ -272,10 +274,11 @@ def rigid_body_rates_source(
         dot("j1", torques),
         dot("j2", torques),
     )
-    return lines, expressions
+    names = {} if inertia is None else dict(zip(INERTIA_NAMES, inertia, strict=True))
+    return lines, expressions, names
 
 
-RIGID_BODY_RATES_SOURCE, RIGID_BODY_RATES_EXPRESSIONS = rigid_body_rates_source()
+RIGID_BODY_RATES_SOURCE, RIGID_BODY_RATES_EXPRESSIONS, _ = rigid_body_rates_source()
 """For any inertia: source lines for the torque ``M − ω × I ω`` (tx, ty, tz) from the locals ``inertia``
 (:attr:`MassProperties.flat`), ``mx, my, mz`` (N·m, body, about the CG) and :data:`RIGID_BODY_LOCALS`;
 then the 13 state rates as source expressions (after :data:`ATTITUDE_TERMS_SOURCE` and those lines,

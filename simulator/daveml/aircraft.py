@@ -287,7 +287,6 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
         "tyre_start": N_STATES,
         "rudder_max_rad": aircraft.rudder.max_rad,
         "inv_mass": 1.0 / props.mass_kg,
-        "inertia": props.flat,
     }
     actuator_lines, actuator_rates = [], []
     surfaces = (("elevator", "el", "de"), ("aileron", "ail", "da"), ("rudder", "rdr", "dr"))
@@ -296,7 +295,8 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
         actuator_lines += lines
         namespace.update(names)
         actuator_rates += rates
-    rigid_body_lines, rigid_body_rates = rigid_body_rates_source(props.flat)
+    rigid_body_lines, rigid_body_rates, inertia = rigid_body_rates_source(props.flat)
+    namespace.update(inertia)
     rates = (*rigid_body_rates, *actuator_rates, "power_rate(power, 100.0 * thr)", "*tail")
     return FunctionSource(
         "x, de, da, dr, thr, xa=None, brake=0.0",

@@ -257,4 +257,4 @@ def test_the_update_source_refuses_a_short_state_or_a_tail_into_the_quaternion()
         ab2_update_source(9)
     with pytest.raises(ValueError, match="relaxed_tail must be within the 3 states after the quaternion"):
         ab2_update_source(13, 4)
-    assert any(line.strip().startswith("if x11 or x12 or a11") for line in ab2_update_source(13, 2))
+    assert "    if x11 or x12 or f11 or f12:" in ab2_update_source(13, 2)

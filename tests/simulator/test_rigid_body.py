@@ -212,7 +212,7 @@ def test_rates_without_the_zero_products_of_inertia_are_the_general_ones(inertia
         ],
         {},
     )
-    lines, expressions = rigid_body_rates_source(props.flat)
+    lines, expressions, names = rigid_body_rates_source(props.flat)
     zeros = sum(v == 0.0 for v in props.flat)
     assert (
         sum(line.count("*") for line in (*lines, *expressions))
@@ -226,7 +226,7 @@ def test_rates_without_the_zero_products_of_inertia_are_the_general_ones(inertia
             *indented((*ATTITUDE_TERMS_SOURCE, *lines)),
             f"    return ({', '.join(expressions[6:])})",
         ],
-        {},
+        names,
     )
     rng = random.Random(5)
     for _ in range(3000):
