@@ -8,10 +8,13 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    one-to-one and each washout; identified disturbance crossover beside the rule's.
 2. How the rule's one-to-one crossover rise depends on the delays τv and τm (the recalled rise with
    motion is 0.5–1 rad/s, Zaal et al. 2011; Pool 2012).
-3. In the sim: the multimodal pilot holds a 20° bank on the Navion (pilot script, 500 Hz, fast, 15 s)
-   feeling the sim's own cueing output, without a platform and with the classical washout: the bank
-   error after 8 s and the platform's RMS roll rate against the aircraft's.
-4. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+3. The classical washout's pitch cue on 4/s²: the rule's crossover with the motion as learnt (its
+   high-pass leads the attitude rate by ≈ 46° at crossover) and with its size alone (no lead).
+4. In the sim: the multimodal pilot holds a 20° bank and a 5° pitch step on the Navion and the C172
+   (pilot script, 500 Hz, fast, 15 s) feeling the sim's own cueing output, without a platform and with
+   the classical washout: the attitude error, its RMS and the attitude rate's RMS over 8-15 s, and the
+   platform's RMS rate about the task's axis.
+5. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from cueing import motion_benefit
+from cueing.platform import moog_6dof2000e
+from cueing.washout import make_algorithm
 from pilot_models import elements, identification, multimodal
 
 DT = 0.01
@@ -55,6 +60,28 @@ def delay_sensitivity() -> None:
         print(f"{tv:5.2f} {tm:5.2f} {still:6.2f} {moving:6.2f} {moving - still:+6.2f}")
 
 
+def lead_artefact() -> None:
+    """The classical washout's pitch cue designed on as learnt (M) and on its size alone (|M|)."""
+    element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
+    index, canal = motion_benefit.AXES["pitch"]
+    learnt = motion_benefit.learnt_motion(make_algorithm("classical"), moog_6dof2000e(), index, 0.02)
+    w = np.logspace(-1, 1.5, 800)
+    print("\nrule's crossover on 4/s², pitch, classical washout: its phase lead counted or not")
+    for name, motion in (
+        ("one-to-one", multimodal.one_to_one),
+        ("M (as learnt)", learnt),
+        ("|M| (no lead)", lambda omega: np.abs(learnt(omega)).astype(complex)),
+    ):
+        pilot = multimodal.multimodal_model(element, motion, canal=canal)
+        loop = identification.crossover(
+            identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        )
+        print(
+            f"{name:14s} ωc {loop.omega_c_rad_s:5.2f} rad/s, PM {loop.phase_margin_deg:5.1f}°, "
+            f"Km {pilot.motion_gain:.3f}"
+        )
+
+
 def in_the_loop() -> None:
     import tempfile
 
@@ -62,34 +89,44 @@ def in_the_loop() -> None:
     from simulator.sim_node import SimConfig
     from tests.helpers import fly_and_collect, free_port
 
-    script = (
-        '[pilot]\nmodel = "multimodal"\ntask = "bank-hold"\ntarget_deg = 20.0\nat_s = 2.0\nremnant = 0.002\n'
+    tasks = {"bank-hold": (0, 20.0), "pitch-hold": (1, 5.0)}
+    print("\nin the sim: multimodal attitude hold from 2 s (bank 20°, pitch 5°; figures over 8-15 s)")
+    print(
+        f"{'aircraft':8s} {'task':10s} {'cueing':10s} {'err':>6s} {'rms err':>8s} {'rate rms':>8s} "
+        f"{'platform':>9s}"
     )
-    print("\nin the sim: Navion, multimodal bank-hold 20° from 2 s (errors over 8-15 s)")
-    print(f"{'cueing':10s} {'bank err':>9s} {'rms err':>8s} {'p rms':>7s} {'platform p':>10s}")
-    print(f"{'':10s} {'mean deg':>9s} {'deg':>8s} {'deg/s':>7s} {'rms deg/s':>10s}")
+    print(f"{'':8s} {'':10s} {'':10s} {'deg':>6s} {'deg':>8s} {'deg/s':>8s} {'deg/s rms':>9s}")
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "bank.toml"
-        path.write_text(script)
         session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
         try:
-            for cueing in ("none", "classical"):
-                config = SimConfig(
-                    aircraft="navion", rate_hz=500, mode="fast", duration_s=15.0, run=f"bench-mm-{cueing}",
-                    pilot=str(path), cueing=cueing,
-                )  # fmt: skip
-                types = {"state": messages.State, "cueing": messages.CueingState}
-                got = fly_and_collect(session, config, types)[1]
-                t = np.array([s.t_ns for s in got["state"]]) * 1e-9
-                late = t > 8.0
-                error = np.degrees([s.euler_rad[0] for s in got["state"]])[late] - 20.0
-                p = np.degrees([s.omega_body_radps[0] for s in got["state"]])[late]
-                felt = [np.degrees(c.platform_omega_radps[0]) for c in got["cueing"] if c.t_ns * 1e-9 > 8.0]
-                felt_rms = float(np.sqrt(np.mean(np.square(felt)))) if felt else 0.0
-                print(
-                    f"{cueing:10s} {np.mean(error):9.2f} {np.sqrt(np.mean(error**2)):8.2f} "
-                    f"{np.sqrt(np.mean(p**2)):7.2f} {felt_rms:10.2f}"
-                )
+            for aircraft in ("navion", "c172"):
+                for task, (axis, target) in tasks.items():
+                    path = Path(folder) / f"{task}.toml"
+                    path.write_text(
+                        f'[pilot]\nmodel = "multimodal"\ntask = "{task}"\ntarget_deg = {target}\n'
+                        "at_s = 2.0\nremnant = 0.002\n"
+                    )
+                    for cueing in ("none", "classical"):
+                        config = SimConfig(
+                            aircraft=aircraft, rate_hz=500, mode="fast", duration_s=15.0,
+                            run=f"bench-mm-{cueing}", pilot=str(path), cueing=cueing, seed=3,
+                        )  # fmt: skip
+                        types = {"state": messages.State, "cueing": messages.CueingState}
+                        got = fly_and_collect(session, config, types)[1]
+                        states = got["state"]
+                        t = np.array([s.t_ns for s in states]) * 1e-9
+                        angle = np.degrees([s.euler_rad[axis] for s in states])
+                        error = angle[t > 8.0] - angle[0] - target
+                        rate = np.degrees([s.omega_body_radps[axis] for s in states])[t > 8.0]
+                        felt = [
+                            np.degrees(c.platform_omega_radps[axis]) for c in got["cueing"] if c.t_ns > 8e9
+                        ]
+                        felt_rms = float(np.sqrt(np.mean(np.square(felt)))) if felt else 0.0
+                        print(
+                            f"{aircraft:8s} {task:10s} {cueing:10s} {np.mean(error):6.2f} "
+                            f"{np.sqrt(np.mean(error**2)):8.2f} {np.sqrt(np.mean(rate**2)):8.2f} "
+                            f"{felt_rms:9.2f}"
+                        )
         finally:
             session.close()
 
@@ -120,6 +157,7 @@ def main() -> None:
     args = parser.parse_args()
     judged(tuple(a.strip() for a in args.algorithms.split(",") if a.strip()))
     delay_sensitivity()
+    lead_artefact()
     in_the_loop()
     step_costs(args.steps)
 
