@@ -21,7 +21,9 @@ rows use row differences where they can, so that offset cancels.
   column, the chase camera (looking down 11.6° at the aircraft) ~68 px above it (within 10 px: the
   disc's edge and the colour boundary); a free camera chosen after the cockpit one is upright again.
 
-Small pages, because software WebGL renders every pixel on the CPU. Screenshots go to tests/artifacts/.
+Small pages, because software WebGL renders every pixel on the CPU; each check takes pictures until the
+horizon has the tilt it expects, for up to 20 s, and asserts on the last. Screenshots go to
+tests/artifacts/.
 """
 
 from __future__ import annotations
@@ -95,8 +97,26 @@ def _pixels(page: object, name: str) -> np.ndarray:
     ]
 
 
+def _horizon_when_tilted(
+    page: object, name: str, tilt_deg: float, tolerance_deg: float
+) -> tuple[float, float]:
+    """The horizon's tilt (deg) and row (px) in the page's picture, once it is tilted ``tilt_deg`` within
+    ``tolerance_deg``, or the last one seen after 20 s (the caller's assertion then fails with it).
+
+    Software WebGL on two loaded cores may take seconds to draw the frames a camera change needs: after a
+    fixed 2 s wait the cockpit picture was still level once on CI and once in a dozen runs here.
+    """
+    deadline = time.monotonic() + 20.0
+    while True:
+        tilt, row = horizon_line(_pixels(page, name), PAGE["width"] / 2)
+        if abs(tilt - tilt_deg) <= tolerance_deg or time.monotonic() > deadline:
+            return tilt, row
+        time.sleep(0.5)
+
+
 def _cockpit_horizon(page: object, stream: StateStream, path: Straight, name: str) -> tuple[float, float]:
-    """Fly ``path``, wait until the page shows its attitude, then the horizon's tilt (deg) and row (px)."""
+    """Fly ``path``, wait until the page shows its attitude and its picture the bank, then the horizon's
+    tilt (deg) and row (px)."""
     stream.path = path  # type: ignore[assignment]
     roll_deg, pitch_deg = math.degrees(path.roll_rad), math.degrees(path.pitch_rad)
     deadline = time.monotonic() + 20.0
@@ -108,7 +128,7 @@ def _cockpit_horizon(page: object, stream: StateStream, path: Straight, name: st
         assert time.monotonic() < deadline, f"the page shows roll, pitch {shown}, not {roll_deg, pitch_deg}"
         time.sleep(0.2)
     time.sleep(1.0)  # the camera went out with that pose; give the browser a few frames
-    return horizon_line(_pixels(page, name), PAGE["width"] / 2)
+    return _horizon_when_tilted(page, name, roll_deg, 1.0)
 
 
 def test_the_cockpit_view_banks_and_pitches_with_the_aircraft(
@@ -163,8 +183,8 @@ def test_two_browsers_each_with_its_own_camera_mode(
     altitude_m = state_stream.last.h_msl_m  # type: ignore[union-attr]
     dip_rad = math.atan(altitude_m / backdrop.RADIUS_M)
     bank_deg = math.degrees(state_stream.last.euler_rad[0])  # type: ignore[union-attr]
-    cockpit_tilt, cockpit_row = horizon_line(_pixels(page, "camera_cockpit.png"), PAGE["width"] / 2)
-    chase_tilt, chase_row = horizon_line(_pixels(second, "camera_chase.png"), PAGE["width"] / 2)
+    cockpit_tilt, cockpit_row = _horizon_when_tilted(page, "camera_cockpit.png", bank_deg, 1.5)
+    chase_tilt, chase_row = _horizon_when_tilted(second, "camera_chase.png", 0.0, 1.5)
     assert cockpit_tilt == pytest.approx(bank_deg, abs=3.0)  # the pilot's view banks with the turn
     banked_row = _row(climb_rad, dip_rad, math.radians(bank_deg))
     assert cockpit_row == pytest.approx(banked_row, abs=10.0)  # pitched up with the climb, then banked
@@ -177,7 +197,7 @@ def test_two_browsers_each_with_its_own_camera_mode(
     _pixels(second, "camera_orbit.png")
     choose_camera(page, "free")
     time.sleep(1.0)
-    free_tilt, _ = horizon_line(_pixels(page, "camera_free.png"), PAGE["width"] / 2)
+    free_tilt, _ = _horizon_when_tilted(page, "camera_free.png", 0.0, 1.5)
     assert free_tilt == pytest.approx(0.0, abs=3.0)  # a free camera taken over from the cockpit is upright
     page.get_by_text("free orbit").wait_for(timeout=5_000)  # type: ignore[attr-defined]
     second.close()
