@@ -11,7 +11,9 @@ airframe step, in the loop's thread:
    autopilot disconnects when the pilot fights it;
 3. the law's controls for the tick;
 4. ``AutopilotStatus`` on topic ``autopilot`` when the modes or targets change and every
-   :data:`STATUS_PERIOD_S` of sim time while any mode is engaged; an Event on every change.
+   :data:`STATUS_PERIOD_S` of sim time while any mode is engaged; an Event on every change, and an
+   ``autopilot_capture`` Event (with a status) for what the law did by itself, its ``notices`` (ours:
+   captures, and its speed protection taking over and letting go).
 
 The law is built on first use (designing ours takes a few seconds: the first ``autopilot`` command
 waits for it, so give that command a timeout of some seconds); a run with ``SimConfig.autopilot``
