@@ -610,9 +610,10 @@ def _ab2_step_function(
     )
     names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
     *values, last = rates.values
-    if last.startswith("*"):  # the rates' tail (the tyres'), unpacked
+    if last.startswith("*"):  # the rates' tail (the tyres', none without gear), unpacked
         rates_lines = [f"a{k} = {value}" for k, value in enumerate(values)]
-        rates_lines.append(f"{', '.join(f'a{k}' for k in range(len(values), n))}, = {last[1:]}")
+        if len(values) < n:
+            rates_lines.append(f"{', '.join(f'a{k}' for k in range(len(values), n))}, = {last[1:]}")
     else:
         rates_lines = [f"a{k} = {value}" for k, value in enumerate(rates.values)]
     if re.search(r"\b[ax]\d+\b", "\n".join(rates.body)):

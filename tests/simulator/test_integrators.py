@@ -216,13 +216,15 @@ def test_a_scenario_with_integrator_ab2_flies_it_on_the_bus(session: zenoh.Sessi
     assert abs(rk4.omega_body_radps[1] - ab2.omega_body_radps[1]) < 1e-3
 
 
-@pytest.mark.parametrize("name", ["navion", "c172", "f16"])
+@pytest.mark.parametrize("name", ["navion", "c172", "f16", "f16_checkcase", "navion without gear"])
 def test_the_generated_ab2_step_is_ab2_step_over_the_rates_bit_for_bit(name: str) -> None:
     """airframe.step_ab2's one generated function (controls' clamp, rates, AB2 update written in, relaxed
     tyres copied) against ab2_step over the model's rates function: the same floats, in still air and in
     a wind with gusts, with brakes, with controls beyond their limits, and (C172) with tyres still
     deflected after leaving the ground, where the tyre states are integrated, not copied."""
-    model = load_aircraft(name)
+    model = load_aircraft(name.removesuffix(" without gear"))
+    if name.endswith("without gear"):
+        model = replace(model, gear=None)
     trim = trim_straight_level(model)
     c = trim.controls
     start = trim.state
