@@ -24,12 +24,20 @@ What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog p
 motion 2.76 rad/s < the sim's classical washout 2.95 (it gives 5 % of the roll rate: roll scale 0.07)
 < one-to-one 3.13, a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.2
 rad/s at 0.25/0.10 s). The optimal washout's roll cue (10 % of the rate, lagging it by 40–55° at 3–4
-rad/s) *lowers* the crossover (2.49) and raises the error. In pitch the classical washout (scale 0.58,
-high-pass at 1.16 rad/s) beats one-to-one (4.27 against 3.17): near crossover its high-pass leads the
-aircraft's rate by ≈ 40°, and the pilot, who knows it and feels it without thresholds or noise, uses
-that lead. Real pilots gain less from washed-out motion than from one-to-one; a model that shows it
-needs the costs this one leaves out (vestibular noise against thresholds, false cues, imperfect
-adaptation).
+rad/s) would lower the crossover (2.49 when the pilot had to use it): the pilot now ignores it (weight 0)
+and flies as without motion. In pitch the classical washout (scale 0.58, high-pass at 1.16 rad/s) beats
+one-to-one (3.63 against 3.17 identified; 3.55 against 3.13 by the rule). That is the rule's artefact,
+not a benefit of washing out: near crossover the high-pass leads the attitude rate by ≈ 46°, and the
+pilot, who knows M exactly and feels it without thresholds or noise, uses that lead as acceleration
+feedback; designed on the cue's size alone, |M(jω)|, the same washout gives 2.98 rad/s, between no
+motion and one-to-one (``bench_multimodal.py``, "its phase lead counted or not"). Real pilots gain less
+from washed-out motion than from one-to-one; a model that shows it without that correction needs the
+costs this one leaves out (vestibular noise against thresholds, imperfect adaptation).
+
+A coordinated roll or pitch of the element here has no other motion (the specific force stays that of
+level flight, the head at the CG); in the sim the pilot learns the washout fed the aircraft's whole
+motion (``learnt_motion`` with ``aircraft``), where the classical washout's cab roll and pitch are mostly
+its tilt coordination of the head's acceleration.
 """
 
 from __future__ import annotations

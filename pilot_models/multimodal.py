@@ -28,15 +28,20 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   pilots (:data:`pilot_models.synthetic.CROSSOVER_RULES`): |Hol(jωc)| = 1 and phase margin
   90° − ωc·τe·180/π at the rule's ωc, solved for Kv and TL with the delay and neuromuscular mode above;
 * with motion, the adaptation rule is **ours**: the pilot knows the motion it gets, its describing
-  function M(jω) = ω_m/ẏ (1 for one-to-one motion, the washout's for a washout), feels it with the
-  vestibular gain it would use in flight (Km·|Hscc(jωc)| = Kv·TL0, the visual-only rate term) and drops
-  from its visual lead the share the motion delivers, c = min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual
+  function M(jω) = ω_m/ẏ (1 for one-to-one motion, the washout's for a washout; in the sim measured
+  through the run's own cueing with the aircraft's whole motion, tilt coordination included), and
+  weighs it by w (one of :data:`MOTION_WEIGHTS`, 0–1): it feels it with w times the vestibular gain it
+  would use in flight (Km·|Hscc(jωc)| = w·Kv·TL0, the visual-only rate term) and drops from its visual
+  lead that share of what the motion delivers, c = w·min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual
   lead falls", the recalled trend of Zaal et al. 2011 / Pool 2012, is built in); then it raises its gain
-  (Kv and Km together) until the loop's phase margin is back at the visual-only value. How far the
-  crossover rises follows from the delays, the canals and M: that is what the model predicts, against
-  the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one
-  motion raises ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54
-  (``bench/bench_multimodal.py``).
+  (Kv and Km together) until the loop keeps the margins below. Of the weights it keeps the one whose loop
+  crosses over highest (w = 0, the visual path alone, where every use of the motion lowers the
+  crossover: a platform whose cue lags or opposes the aircraft's motion is ignored, as the classical
+  washout's cab roll in the sim, mostly tilt coordination, is). How far the crossover rises follows from
+  the delays, the canals and M: that is what the model predicts, against the recalled ≈ 0.5–1 rad/s. It
+  is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75
+  to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54; with 0.20/0.15 s motion would lower
+  it (to 2.44 at w = 1) and the pilot ignores it (``bench/bench_multimodal.py``).
 * the margins the rule keeps, **ours** (a control engineer's check, not from the pilot literature): a
   stable loop (Nyquist, delays exact); at every gain crossover a phase margin of at least the crossover
   law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
@@ -49,14 +54,18 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
 
 The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/ω = τ1 s (τN s + 1)/((τ1 s +
 1)(τ2 s + 1)), τ1 = 5.9 s, a neural lead τN = 0.11 s, τ2 = 0.005 s) leads the project's (a lag
-τS = 0.1 s) by 22–44° at 2–4 rad/s, so motion is worth more phase there. With it this rule fails on
-4/s²: the lead lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossover with no
-phase margin before the first crossover reaches its margin; a fit would lower Km or damp the mode.
+τS = 0.1 s) by 22–44° at 2–4 rad/s, so motion is worth more phase there. With it, at w = 1 the lead
+lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossover with no phase margin
+before the first crossover reaches its margin; the rule takes w = 0.5 and one-to-one motion raises ωc on
+4/s² to 5.01 rad/s, well beyond the recalled rise (a fit would lower Km or damp the mode).
 
 What the rule leaves out: perception thresholds and vestibular noise (weak motion is felt weakly but
-exactly, so the phase a washout adds, a high-pass's lead or a lag, counts in full), the otoliths (false
-lateral cues of a tilted cab), and any cost of false cues (the tilt coordination of a classical washout
-in the sim rolls the cab with no roll of the aircraft; the pilot feels that as roll too).
+exactly, so the phase a washout adds counts in full: the classical washout's pitch high-pass, leading
+the attitude rate by ≈ 46° at crossover, lets the pilot cross over higher than with one-to-one motion on
+4/s², 3.6 against 3.1 rad/s, where with its size alone, |M|, it gives 3.0: an artefact of that,
+:mod:`cueing.motion_benefit`), the otoliths (false lateral cues of a tilted cab), and any cost of a
+false cue beyond not using it (the weight is one for the whole motion: the pilot cannot use the
+rotational channel and ignore the tilt of the same cab).
 """
 
 from __future__ import annotations
@@ -310,9 +319,10 @@ def multimodal_model(
     """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
 
     Visual-only (``no_motion``): Kv and TL from the crossover law (Kv lower where the law leaves less
-    than ``GAIN_MARGIN_DB``). With motion: Km at the visual rate
-    term, the visual lead less the share c = min(1, |M(jωc)|), then the gain for the visual-only phase
-    margin. ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
+    than ``GAIN_MARGIN_DB``). With motion, for each weight w of ``MOTION_WEIGHTS``: Km at w times the
+    visual rate term, the visual lead less the share c = w·min(1, |M(jωc)|), then the largest gain that
+    keeps the margins; the weight whose loop crosses over highest is kept (0: the visual path alone).
+    ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
     margin = np.pi / 2 - omega_c * tau_e

@@ -22,7 +22,12 @@ to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, bank- and pitch-hold) also feels the motion
 platform: the angular rate the run's cueing stage last gave about the task's axis
 (:attr:`simulator.cueing_stage.CueingStage.platform_omega_radps`, 0 without a platform), and adapts
-to the motion it gets, learnt before the flight (:func:`sim_motion`).
+to the motion it gets, learnt before the flight (:func:`sim_motion`): the run's washout and safety stage
+fed the aircraft's whole linearised motion that comes with the task's attitude rate
+(:func:`linearised_motion`: body rates and the specific force at the CG, taken to the head as the
+cueing stage does), so a washout's tilt coordination of the head's acceleration is learnt with its
+rotational channel. The classical washout's cab roll and pitch are then mostly that tilt, lagging the
+attitude rate and growing with frequency, and the pilot ignores them (its weight on the motion is 0).
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
