@@ -540,17 +540,20 @@ STALL_SPEED_RESOLUTION_MPS = 0.05
 
 
 @functools.lru_cache(maxsize=32)
-def stall_speed_mps(model: AircraftModel, altitude_m: float | None = None) -> float:
+def stall_speed_mps(
+    model: AircraftModel, altitude_m: float | None = None, tas_mps: float | None = None
+) -> float:
     """Vs1, the 1 g stall speed with the configuration as the file gives it (flaps and gear as they are):
     the slowest straight-and-level trim's TAS at ``altitude_m`` (default: the file's trim altitude), m/s,
-    bracketed to :data:`STALL_SPEED_RESOLUTION_MPS` by bisection between 1 m/s and the file's trim TAS.
+    bracketed to :data:`STALL_SPEED_RESOLUTION_MPS` by bisection between 1 m/s and ``tas_mps``, a speed
+    that trims there (default: the file's trim TAS).
     Below it the trim runs out of angle of attack (α beyond ``alpha_stall_rad``) or of elevator (the
     F-16's minimum speed is its pitch authority's). C172 at 1000 m: 24.3 m/s TAS, 23.2 m/s CAS (45 kt;
     the POH gives 48 KCAS flaps up at 2400 lb); Navion 28.8 m/s TAS, 27.4 m/s CAS (53 kt).
 
-    Raises TrimError if the file's trim TAS does not trim level there."""
+    Raises TrimError if ``tas_mps`` does not trim level there."""
     h = model.trim_altitude_m if altitude_m is None else float(altitude_m)
-    slow, fast = 1.0, model.trim_tas_mps
+    slow, fast = 1.0, model.trim_tas_mps if tas_mps is None else float(tas_mps)
     trim(model, FlightCondition(h, fast))  # the bracket's upper end must trim
     while fast - slow > STALL_SPEED_RESOLUTION_MPS:
         middle = 0.5 * (slow + fast)

@@ -170,7 +170,7 @@ class FlightloopLaw:
         cas_range = (min(p.cas_mps for p in points), max(p.cas_mps for p in points))
         h_design = -centre.state[2]
         self.cas_protection = PROTECTION_STALL_FACTOR * calibrated_airspeed_mps(
-            stall_speed_mps(model, h_design), isa(h_design)
+            stall_speed_mps(model, h_design, math.hypot(*centre.state[3:6])), isa(h_design)
         )
         """The speed protection's floor, CAS m/s (:data:`PROTECTION_STALL_FACTOR` Vs1)."""
         self.modeset = _mode_set(centre, cas_range)
