@@ -13,8 +13,9 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
 The pilot model's parameters follow its own adjustment rules (``pilot_models.synthetic``) for the
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
 run's trim. ``simulator/linearise.py`` did not exist when this was written, so the element comes from
-:func:`attitude_element`: the Jacobian of one RK4 step of the airframe at trim (central differences),
-turned back into a continuous system exactly (matrix logarithm of the zero-order-hold pair). The OCM
+:func:`linearised_motion` and :func:`attitude_element`: the Jacobian of one RK4 step of the airframe at
+trim (central differences), turned back into a continuous system exactly (matrix logarithm of the
+zero-order-hold pair). The OCM
 (``pilot_models.ocm``) builds its internal model on that element's minimal realisation (the position,
 heading and the other axis, which the angle does not see or the stick does not move, drop out: 19 states
 to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
@@ -174,17 +175,10 @@ def linearised_motion(
     return AircraftMotion(dt_s, ad, bd, c, force, force_input, (float(f0[0]), float(f0[1]), float(f0[2])))
 
 
-def attitude_element(
-    model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float
-) -> ControlledElement:
-    """The controlled element Euler angle ``angle`` (0 φ, 1 θ) over the normalised stick ``axis``, about
-    ``trim``: the airframe's RK4 step linearised by central differences, converted to continuous time by
-    the matrix logarithm of [[A_d, B_d], [0, 1]] (exact for a zero-order hold)."""
-    return _element(linearised_motion(model, trim, controls_for, axis, angle, dt_s), axis)
-
-
-def _element(motion: AircraftMotion, axis: str) -> ControlledElement:
-    """The continuous element of the linearised step ``motion`` (the matrix logarithm, exact for a ZOH)."""
+def attitude_element(motion: AircraftMotion, axis: str) -> ControlledElement:
+    """The controlled element: the task's Euler angle over the normalised stick ``axis`` of the linearised
+    step ``motion``, converted to continuous time by the matrix logarithm of [[A_d, B_d], [0, 1]] (exact
+    for a zero-order hold)."""
     n = motion.a.shape[0]
     augmented = np.zeros((n + 1, n + 1))
     augmented[:n, :n], augmented[:n, n], augmented[n, n] = motion.a, motion.b, 1.0
@@ -220,7 +214,7 @@ class SyntheticPilot:
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.axis, self.angle = ATTITUDE_AXES[task.task]
         linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
-        self.element = _element(linear, self.axis)
+        self.element = attitude_element(linear, self.axis)
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
             felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
