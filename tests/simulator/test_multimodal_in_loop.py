@@ -83,8 +83,9 @@ def test_the_pilot_ignores_the_classical_washouts_false_roll_cue_and_does_not_ri
 @pytest.mark.parametrize("name", ["navion pitch classical", "c172 pitch classical"])
 def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(runs, name: str) -> None:
     """Pitch within 1° of trim + 5° on average over 5-8 s (the pilot's slow retrim leaves ≈ 0.4-0.5°) and
-    pitch rate under 2°/s RMS there (measured 0.5°/s on both: the C172's design keeps 2 dB of gain
-    margin; with the crossover law's 0.4 dB it rang at 4.5 rad/s); the cab pitched (over 1°/s)."""
+    pitch rate under 2°/s RMS there (bench_multimodal, 15 s runs: 0.49 and 0.48°/s over 8-15 s; the
+    C172's design keeps 2 dB of gain margin: with the crossover law's 0.4 dB it rang at 4.5 rad/s, 4°/s
+    RMS); the cab pitched (over 1°/s)."""
     states = runs[name]["state"]
     theta = _angle_deg(states, 1)
     assert abs(np.mean(_late(states, theta)) - theta[0] - 5.0) < 1.0
