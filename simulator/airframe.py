@@ -40,8 +40,10 @@ computed first, α̇ = (u ẇ − w u̇)/(u² + w²) follows exactly from them (
 then the moments (no algebraic loop, no lag). The derivative evaluation is written with plain floats
 and :mod:`math` for speed, and each model's rates are one generated function: the equations are kept
 once, as source lines (the forces, thrust and Cmα̇ here, the gear's hook in :mod:`simulator.gear`, the
-rigid body's in :mod:`simulator.rigid_body`), from which both the rates and the separate functions
-(``_forces``, ``_thrust``, :func:`simulator.rigid_body.translational_acceleration`, ...) are compiled.
+rigid body's in :mod:`simulator.rigid_body`, the propeller's in :mod:`simulator.propulsion`), from
+which both the rates and the separate functions (the model's forces and thrust,
+:func:`simulator.rigid_body.translational_acceleration`, ...) are compiled, and each model's AB2 step
+(:func:`step_ab2`) is one generated function with its rates written in.
 """
 
 from __future__ import annotations

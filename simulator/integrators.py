@@ -17,6 +17,12 @@ a frozen airframe, a changed rate) starts again with one RK4 step, whose first s
 the next step. Controls and the air's motion change from tick to tick as they do in JSBSim: the
 history keeps the rates under the previous tick's controls.
 
+**Generated code.** :func:`ab2_step` runs a straight-line update compiled per state length
+(:func:`ab2_update_source`); each airframe's AB2 step (:func:`simulator.airframe.step_ab2`) is one
+function generated per model from the same sources with the model's rates written in
+(:data:`AB2_RESTART_CONDITION`, the update, the rates' body), and hands anything else (a start, the
+ground's neighbourhood) to :func:`ab2_step`: the same floats either way.
+
 **Accuracy** (``bench/bench_integrators.py`` measures it; ``tests/simulator/test_integrators.py`` holds
 the figures, to 3x): 60 s from trim under a 2° elevator, a 3° aileron and a 2° rudder doublet (1 s + 1 s
 each, at 1, 4 and 7 s), the error of the final state against RK4 at 2 kHz::
