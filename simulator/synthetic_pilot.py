@@ -29,6 +29,9 @@ fed the aircraft's whole linearised motion that comes with the task's attitude r
 cueing stage does), so a washout's tilt coordination of the head's acceleration is learnt with its
 rotational channel. The classical washout's cab roll and pitch are then mostly that tilt, lagging the
 attitude rate and growing with frequency, and the pilot ignores them (its weight on the motion is 0).
+So far it ignores every shipped washout on the Navion's bank and pitch: the crossover law asks little
+lead there (0.16-0.25 s), one-to-one motion raises ωc only from 4.00 to 4.06-4.08 rad/s, and each
+washout's cue lowers it at every weight (at weight 1 in bank: classical 3.02, MPC 3.61 rad/s).
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
