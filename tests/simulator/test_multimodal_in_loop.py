@@ -25,7 +25,9 @@ RUNS = {
     "bank none": ("navion", BANK, "none"),
     "bank neutral": ("navion", BANK, "neutral"),
     "bank classical": ("navion", BANK, "classical"),
+    "navion pitch none": ("navion", PITCH, "none"),
     "navion pitch classical": ("navion", PITCH, "classical"),
+    "c172 pitch none": ("c172", PITCH, "none"),
     "c172 pitch classical": ("c172", PITCH, "classical"),
 }
 
@@ -85,8 +87,11 @@ def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(r
     """Pitch within 1° of trim + 5° on average over 5-8 s (the pilot's slow retrim leaves ≈ 0.4-0.5°) and
     pitch rate under 2°/s RMS there (bench_multimodal, 15 s runs: 0.49 and 0.48°/s over 8-15 s; the
     C172's design keeps 2 dB of gain margin: with the crossover law's 0.4 dB it rang at 4.5 rad/s, 4°/s
-    RMS); the cab pitched (over 1°/s)."""
+    RMS); the cab pitched (over 1°/s), and the pilot, ignoring that cue, flew the no-platform run."""
     states = runs[name]["state"]
+    assert [s.euler_rad for s in states] == [
+        s.euler_rad for s in runs[name.replace("classical", "none")]["state"]
+    ]
     theta = _angle_deg(states, 1)
     assert abs(np.mean(_late(states, theta)) - theta[0] - 5.0) < 1.0
     q = _late(states, np.degrees([s.omega_body_radps[1] for s in states]))
