@@ -77,6 +77,8 @@ from simulator.gear import (
 from simulator.integrators import AB2_RESTART_CONDITION, Ab2History, ab2_step, ab2_update_source
 from simulator.messages import Controls
 from simulator.rigid_body import (
+    AIR_RELATIVE_LOCALS,
+    AIR_RELATIVE_OF_STATE_SOURCE,
     ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
     RIGID_BODY_NAMESPACE,
@@ -120,34 +122,50 @@ CALM = AirMotion()
 """Still air: the airframe's default."""
 
 
-def air_relative_state(x: State, air: AirMotion) -> State:
-    """``x`` with its body velocity and rates replaced by those relative to the air (same length).
+AIR_RELATIVE_SOURCE: Final = (
+    "if air is None:",
+    f"    {AIR_RELATIVE_LOCALS} = x[3], x[4], x[5], x[10], x[11], x[12]",
+    "else:",
+    "    (wn, we, wd), (gu, gv, gw), (gp, gq, gr) = air",
+    "    qw, qx, qy, qz = x[6], x[7], x[8], x[9]",
+    "    # R_nbᵀ w: the wind in body axes (rotate_ned_to_body, written out)",
+    "    wu = (",
+    "        (1.0 - 2.0 * (qy * qy + qz * qz)) * wn",
+    "        + 2.0 * (qx * qy + qw * qz) * we",
+    "        + 2.0 * (qx * qz - qw * qy) * wd",
+    "    )",
+    "    wv = (",
+    "        2.0 * (qx * qy - qw * qz) * wn",
+    "        + (1.0 - 2.0 * (qx * qx + qz * qz)) * we",
+    "        + 2.0 * (qy * qz + qw * qx) * wd",
+    "    )",
+    "    ww = (",
+    "        2.0 * (qx * qz + qw * qy) * wn",
+    "        + 2.0 * (qy * qz - qw * qx) * we",
+    "        + (1.0 - 2.0 * (qx * qx + qy * qy)) * wd",
+    "    )",
+    "    ua, va, wa = x[3] - wu - gu, x[4] - wv - gv, x[5] - ww - gw",
+    "    pa, qa, ra = x[10] - gp, x[11] - gq, x[12] - gr",
+)
+"""The body velocity and rates relative to the air (:data:`AIR_RELATIVE_LOCALS`: velocity minus the
+wind and the gust, rates minus the gust's rates) from the locals ``x`` (the state) and ``air`` (an
+:class:`AirMotion`, or None: still air), as source lines. The wind is rotated into body axes with the
+state's own attitude, so each RK4 stage sees it at the stage's attitude. The one copy behind
+:func:`air_relative_state` and the aircraft's generated rates."""
 
-    The wind is rotated into body axes with the state's own attitude, so each RK4 stage sees it at
-    the stage's attitude.
-    """
-    (wn, we, wd), (gu, gv, gw), (gp, gq, gr) = air
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    # R_nbᵀ w: the wind in body axes (rotate_ned_to_body, written out for speed)
-    wu = (
-        (1.0 - 2.0 * (qy * qy + qz * qz)) * wn
-        + 2.0 * (qx * qy + qw * qz) * we
-        + 2.0 * (qx * qz - qw * qy) * wd
-    )
-    wv = (
-        2.0 * (qx * qy - qw * qz) * wn
-        + (1.0 - 2.0 * (qx * qx + qz * qz)) * we
-        + 2.0 * (qy * qz + qw * qx) * wd
-    )
-    ww = (
-        2.0 * (qx * qz + qw * qy) * wn
-        + 2.0 * (qy * qz - qw * qx) * we
-        + (1.0 - 2.0 * (qx * qx + qy * qy)) * wd
-    )
-    return (
-        x[0], x[1], x[2], x[3] - wu - gu, x[4] - wv - gv, x[5] - ww - gw,
-        qw, qx, qy, qz, x[10] - gp, x[11] - gq, x[12] - gr, *x[13:],
-    )  # fmt: skip
+air_relative_state: Callable[[State, AirMotion], State] = compile_function(
+    "air_relative_state",
+    [
+        "def air_relative_state(x, air):",
+        *indented(AIR_RELATIVE_SOURCE),
+        "    return (x[0], x[1], x[2], ua, va, wa, x[6], x[7], x[8], x[9], pa, qa, ra, *x[13:])",
+    ],
+    {},
+)
+air_relative_state.__doc__ = """air_relative_state(x, air)
+
+``x`` with its body velocity and rates replaced by those relative to the air ``air`` (same length), see
+:data:`AIR_RELATIVE_SOURCE`."""
 
 
 class AirframeOutputs(NamedTuple):
@@ -256,17 +274,16 @@ def _thrust_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     N·m) as source lines, and the globals they add to the model's: the simple thrust law
     (:data:`_SIMPLE_THRUST_SOURCE`) or the propeller's operating point
     (:meth:`simulator.propulsion.FixedPitchPropeller.operating_point_source`, its names prefixed
-    ``prop_``), at density ``rho``, throttle ``thr`` and the air-relative ``u``, ``vt2`` (V²)."""
+    ``prop_``), at density ``rho``, throttle ``thr`` and the air-relative ``ua``, ``vt2`` (V²)."""
     prop = model.propeller
     if prop is None:
         return list(_SIMPLE_THRUST_SOURCE), {}
-    lines, namespace = prop.operating_point_source("prop_", "thr", "rho", "u")
+    lines, namespace = prop.operating_point_source("prop_", "thr", "rho", "ua")
     lines += ["thrust = prop_thrust", "thrust_my = prop_offset_z * thrust"]
     return lines, {**namespace, "prop_offset_z": prop.thrust_offset_z_m}
 
 
 _ALPHA_DOT_MOMENT_SOURCE = (
-    "ua, wa = xa[3], xa[5]",
     "vxz2 = ua * ua + wa * wa",
     "if vxz2 > 0.0:",
     "    alpha_dot = (ua * dw - wa * du) / vxz2",
@@ -276,7 +293,7 @@ _ALPHA_DOT_MOMENT_SOURCE = (
     "    alpha_dot_my = 0.0",
 )
 """The pitching moment of the Cmα̇ term (``alpha_dot_my``, N·m) as source lines, at the air-relative
-state ``xa`` with the body accelerations ``du``, ``dw`` (u̇, ẇ; the air's motion held over the tick:
+``ua``, ``wa`` with the body accelerations ``du``, ``dw`` (u̇, ẇ; the air's motion held over the tick:
 the rotation of the wind into body axes, −ω × R_nbᵀw, is neglected in α̇ only), the air-relative
 ``vt`` and ``qbar`` and the model's ``S``, ``c``, ``cmad``."""
 
@@ -298,7 +315,6 @@ _SOURCE_NAMESPACE = {
     "NAN": math.nan,
     "_V_MIN_MPS": _V_MIN_MPS,
     "RHO0_KGPM3": RHO0_KGPM3,
-    "air_relative_state": air_relative_state,
     **GEAR_SOURCE_NAMESPACE,
 }
 """The globals every derivative model's generated functions share."""
@@ -312,8 +328,6 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     the thrust's (:func:`_thrust_source`). The one copy behind the model's forces and rates."""
     thrust_lines, thrust_namespace = _thrust_source(model)
     lines = [
-        "u, v, w = xa[3], xa[4], xa[5]",
-        "p, q, r = xa[10], xa[11], xa[12]",
         "h = -xa[2]",
         "if h == h:",
         "    isa_h, isa_dt = h, 0.0",
@@ -321,32 +335,32 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "    rho, a_sound = isa_rho, isa_a",
         "else:  # a NaN altitude propagates (see is_finite), not raises",
         "    rho = a_sound = NAN",
-        "vxz2 = u * u + w * w",
-        "vt2 = vxz2 + v * v",
+        "vxz2 = ua * ua + wa * wa",
+        "vt2 = vxz2 + va * va",
         "vt = math.sqrt(vt2)",
         "vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
         "vxz = math.sqrt(vxz2)",
         "if vxz > 0.0:",
-        "    sin_a, cos_a = w / vxz, u / vxz",
+        "    sin_a, cos_a = wa / vxz, ua / vxz",
         "else:",
         "    sin_a, cos_a = 0.0, 1.0",
-        "alpha = math.atan2(w, u)",
-        "sb = v / vs",
+        "alpha = math.atan2(wa, ua)",
+        "sb = va / vs",
         "beta = math.asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
         "qbar = 0.5 * rho * vt2",
         "qs = qbar * S",
         "half_v = 0.5 / vs",
-        "qhat = q * c * half_v",
-        "phat = p * b * half_v",
-        "rhat = r * b * half_v",
+        "qhat = qa * c * half_v",
+        "phat = pa * b * half_v",
+        "rhat = ra * b * half_v",
         "cl = cl0 + cla * alpha + clq * qhat + clde * de",
         "cd = cdp + cdk * cl * cl",
         "cy = cyb * beta + cyda * da + cydr * dr",
         *thrust_lines,
         "drag_k = qs * cd / vs",
-        "fx = qs * cl * sin_a - drag_k * u + thrust",
-        "fy = qs * cy - drag_k * v",
-        "fz = -qs * cl * cos_a - drag_k * w",
+        "fx = qs * cl * sin_a - drag_k * ua + thrust",
+        "fy = qs * cy - drag_k * va",
+        "fz = -qs * cl * cos_a - drag_k * wa",
         "qsb = qs * b",
         "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
         "my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my",
@@ -368,7 +382,9 @@ def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
     the α̇ term (N·m) and air data (α, β rad, V m/s, q̄ Pa, speed of sound m/s) at the air-relative state
     ``xa`` (:func:`_forces_source`)."""
     lines, namespace = _forces_source(model)
-    return FunctionSource("xa, de, da, dr, thr", lines, _FORCES_VALUES, namespace).compile("forces")
+    return FunctionSource(
+        "xa, de, da, dr, thr", lines, _FORCES_VALUES, namespace, (AIR_RELATIVE_OF_STATE_SOURCE,)
+    ).compile("forces")
 
 
 def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]]:
@@ -377,7 +393,7 @@ def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]
     lines, namespace = _thrust_source(model)
     params = dict(zip(_PARAM_NAMES, _params(model), strict=True))
     return FunctionSource(
-        "thr, rho, u, vt2", lines, ("thrust", "thrust_my"), {**_SOURCE_NAMESPACE, **params, **namespace}
+        "thr, rho, ua, vt2", lines, ("thrust", "thrust_my"), {**_SOURCE_NAMESPACE, **params, **namespace}
     ).compile("thrust")
 
 
@@ -386,6 +402,7 @@ _alpha_dot_moment: Callable[..., float] = compile_function(
     [
         "def _alpha_dot_moment(P, xa, du, dw, vt, qbar):",
         "    S, c, cmad = P[1], P[3], P[13]",
+        "    ua, wa = xa[3], xa[5]",
         *indented(_ALPHA_DOT_MOMENT_SOURCE),
         "    return alpha_dot_my",
     ],
@@ -417,7 +434,6 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
     return FunctionSource(
         "x, de, da, dr, thr, air=None, brake=0.0",
         [
-            "xa = x if air is None else air_relative_state(x, air)",
             *forces_lines,
             "steer_fraction = dr * inv_dr_max",
             *WITH_GEAR_FORCES_SOURCE,
@@ -430,7 +446,14 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
         ],
         (*rigid_body_rates, "*tail"),
         {**namespace, **inertia, "tyre_start": 13},  # the tyres' deflections follow the 13 rigid-body states
+        _AIR_INPUTS,
     )
+
+
+_AIR_INPUTS = (*AIR_RELATIVE_SOURCE, "xa = x")
+"""The inputs of the rates' bodies from the locals ``x`` and ``air``: :data:`AIR_RELATIVE_LOCALS`, and
+``xa``, the state whose other values the forces read (the air moves neither the position, the attitude
+nor the model's own states)."""
 
 
 class Dynamics(NamedTuple):
@@ -461,16 +484,14 @@ def dynamics(model: AircraftModel) -> Dynamics:
         source = _rates_source(model)
         rates, forces = source.compile("rates"), _forces_function(model)
         n = 13 + n_tyre_states(model.gear)
-        ab2 = _ab2_step_function(model, source, [], n)
+        ab2 = _ab2_step_function(model, source, list(_AIR_INPUTS), n)
         result = Dynamics(rates, forces, n, rates, partial(_forces_in_air, forces), ab2)
         object.__setattr__(model, "_thrust", _thrust_function(model))  # for outputs
     else:
         air_rates, air_forces = partial(_daveml_rates, model), partial(_daveml_forces, model)
         rates = model._rates_fn  # type: ignore[attr-defined]  # DaveMLAircraft.rates without the method call
         source = model._rates_source  # type: ignore[attr-defined]
-        ab2 = _ab2_step_function(
-            model, source, ["xa = None if air is None else air_relative_state(x, air)"], model.n_states
-        )
+        ab2 = _ab2_step_function(model, source, list(_AIR_INPUTS), model.n_states)
         result = Dynamics(rates, model.forces, model.n_states, air_rates, air_forces, ab2)
     object.__setattr__(model, "_dynamics", result)  # derived data, not part of the model's value
     return result
@@ -641,7 +662,6 @@ def _ab2_step_function(
     namespace = {
         **rates.namespace,
         **_GEAR_REACH_NAMESPACE,
-        "air_relative_state": air_relative_state,
         "de_max": de_max,
         "da_max": da_max,
         "dr_max": dr_max,

@@ -29,21 +29,25 @@ def indented(lines: Iterable[str], levels: int = 1) -> list[str]:
 
 
 class FunctionSource(NamedTuple):
-    """A generated function in parts: ``def <name>(<parameters>):``, the ``body`` lines (at function-body
-    level, not indented), ``return <values>`` (the expressions, comma-separated: a tuple unless there is
-    one; the last may be starred, ``*tail``), compiled with the globals ``namespace``. The parts let
-    another generated function take the body in (e.g. the airframes' AB2 step takes the rates')."""
+    """A generated function in parts: ``def <name>(<parameters>):``, the ``inputs`` and ``body`` lines
+    (at function-body level, not indented), ``return <values>`` (the expressions, comma-separated: a
+    tuple unless there is one; the last may be starred, ``*tail``), compiled with the globals
+    ``namespace``. The parts let another generated function take the body in (e.g. the airframes' AB2
+    step takes the rates')."""
 
     parameters: str
     body: list[str]
     values: tuple[str, ...]
     namespace: dict[str, object]
+    inputs: tuple[str, ...] = ()
+    """Lines before the body that give it its inputs from the parameters (a host that binds them its
+    own way takes the body alone)."""
 
     def compile(self, name: str) -> Callable:
         """The function, named ``name``."""
         source = [
             f"def {name}({self.parameters}):",
-            *indented(self.body),
+            *indented((*self.inputs, *self.body)),
             f"    return {', '.join(self.values)}",
         ]
         return compile_function(name, source, self.namespace)

@@ -204,6 +204,13 @@ class MassProperties:
 RIGID_BODY_LOCALS: Final = "u, v, w, qw, qx, qy, qz, p, q, r"
 """The state's velocity, quaternion and rates as the locals the equations' source lines use."""
 
+AIR_RELATIVE_LOCALS: Final = "ua, va, wa, pa, qa, ra"
+"""The body velocity (m/s) and rates (rad/s) relative to the air as the locals the forces' source lines
+use (the rest of the air-relative state is the state's own)."""
+
+AIR_RELATIVE_OF_STATE_SOURCE: Final = f"{AIR_RELATIVE_LOCALS} = xa[3], xa[4], xa[5], xa[10], xa[11], xa[12]"
+"""Source line: :data:`AIR_RELATIVE_LOCALS` read from an air-relative state ``xa``."""
+
 RIGID_BODY_NAMESPACE: Final = {"G0_MPS2": G0_MPS2, "TWO_G0": 2.0 * G0_MPS2}
 """The globals of the equations' source lines (``TWO_G0 * a`` is ``G0_MPS2 * 2.0 * a``: doubling is
 exact)."""

@@ -41,6 +41,7 @@ from simulator.gear import (
 )
 from simulator.propulsion import power_rate
 from simulator.rigid_body import (
+    AIR_RELATIVE_OF_STATE_SOURCE,
     ATTITUDE_TERMS_SOURCE,
     RIGID_BODY_LOCALS,
     RIGID_BODY_NAMESPACE,
@@ -194,7 +195,7 @@ def _propulsion_function(aircraft: DaveMLAircraft) -> Callable[[State, float], t
 
 
 _AERO_ARGUMENTS = (
-    "vt / FT_M", "alpha / DEG", "beta / DEG", "xa[10]", "xa[11]", "xa[12]", "xa[13] / DEG", "xa[14] / DEG",
+    "vt / FT_M", "alpha / DEG", "beta / DEG", "pa", "qa", "ra", "xa[13] / DEG", "xa[14] / DEG",
     "xa[15] / DEG",
 )  # fmt: skip
 """The aero tables' inputs (``AERO_INPUTS``, file units) as expressions of the forces' locals."""
@@ -213,14 +214,13 @@ def _forces_source(aircraft: DaveMLAircraft) -> tuple[list[str], dict[str, objec
     lines = [
         "h = -xa[2]",
         "if h == h:",
-        "    u, v, w = xa[3], xa[4], xa[5]",
         "    isa_h, isa_dt = h, 0.0",
         *indented(ISA_SOURCE),
-        "    vt2 = u * u + v * v + w * w",
+        "    vt2 = ua * ua + va * va + wa * wa",
         "    vt = sqrt(vt2)",
         "    vs = vt if vt > _V_MIN_MPS else _V_MIN_MPS",
-        "    alpha = atan2(w, u)",
-        "    sb = v / vs",
+        "    alpha = atan2(wa, ua)",
+        "    sb = va / vs",
         "    beta = asin(sb if -1.0 <= sb <= 1.0 else (1.0 if sb > 0.0 else -1.0))",
         *indented(aero_lines),
         "    a_sound = isa_a",
@@ -264,6 +264,7 @@ def _forces_function(aircraft: DaveMLAircraft) -> Callable[[State], tuple]:
     lines, namespace = _forces_source(aircraft)
     source = [
         "def forces(xa):",
+        f"    {AIR_RELATIVE_OF_STATE_SOURCE}",
         *indented(lines),
         "    return fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a_sound",
     ]
@@ -301,8 +302,6 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
     return FunctionSource(
         "x, de, da, dr, thr, xa=None, brake=0.0",
         [
-            "if xa is None:",
-            "    xa = x",
             *forces_lines,
             "steer_fraction = dr / rudder_max_rad",
             *WITH_GEAR_FORCES_SOURCE,
@@ -314,4 +313,5 @@ def _rates_source(aircraft: DaveMLAircraft) -> FunctionSource:
         ],
         rates,
         namespace,
+        ("if xa is None:", "    xa = x", AIR_RELATIVE_OF_STATE_SOURCE),
     )
