@@ -17,8 +17,9 @@ The clock is the process's CPU time by default (``time.process_time``: on a shar
 clock also counts the time other processes hold the core, and swings twofold from run to run);
 ``--clock wall`` times with ``time.perf_counter``. Both sides are timed with the same clock. CPU time
 still grows when other processes share the cores (caches, hyper-threads): compare figures of one run.
-``--breakdown`` times the parts of one F-16 rate evaluation and of the steps (timeit, best of 30) to
-show where the time goes without the profiler's per-call overhead, which inflates small functions;
+``--breakdown`` times the parts of the F-16's and the C172's steps (timeit, best of 30: the AB2 step's
+generated function, its rates, the parts written into them) to show where the time goes without the
+profiler's per-call overhead, which inflates small functions;
 ``--profile`` adds a cProfile of the F-16 and C172 RK4 steps (top functions by own time).
 """
 
