@@ -24,9 +24,9 @@ control (camera-controls): it renders ``lookAt(target)`` with ``camera.up``, so 
 exactly (the browser restores the eye after re-basing its orbit on the new up), while the eye and the
 look-at point alone fix where it looks. The chase and orbit cameras keep the world's up; so does a
 free camera chosen after the cockpit one. Measured in Chromium (tests/web/test_camera_modes_browser.py,
-800×480 px, 75° field of view): a static 30° bank draws the horizon tilted 29.7°, a steady 50.7° turn
-51.4°; 10° nose up puts it 303.5 px from the top (305 computed), the climbing turn 271.6 px at the
-centre column (271.2 computed). (An earlier try noted a level horizon in a static bank and a view
+800×480 px, 75° field of view): a static 30° bank draws the horizon tilted 30.1°, a steady 50.7° turn
+51.0°; 10° nose up puts it 297.9 px from the top (297.6 computed), the climbing turn 270.7–270.8 px at
+the centre column (270.8 computed). (An earlier try noted a level horizon in a static bank and a view
 pitched ~18° off in a turn; neither shows with this code and viser 1.1.1, whether the up goes before
 or after the eye and look-at point, or the orientation goes as ``camera.wxyz`` after the eye.)
 

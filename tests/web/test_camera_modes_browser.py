@@ -6,8 +6,7 @@ draws a line at elevation e, seen from a camera pitched up by p and not banked, 
 px from the top; banked by φ, the same line turns by φ about the picture's centre, so it crosses the
 centre column at H/2 + f·tan(p − e)/cos φ. On the 480 px high pages here f = 313 px. The drawn horizon
 is the edge of a 96-sided ground disc 40 km away (0.4° below the true horizon at 300 m), found by
-colour a few px below where it is drawn (the grid fades into the haze there); the checks that compare
-rows use row differences where they can, so that offset cancels.
+colour (``horizon_line``) within a pixel of where it is drawn.
 
 * Cockpit camera fed a steady attitude (straight flight at 60 m/s): level → the horizon is level; 30°
   right bank → it tilts 30° counter-clockwise (the right wing is down, so the world turns the other
@@ -18,8 +17,8 @@ rows use row differences where they can, so that offset cancels.
 * Two browsers, a steady right-hand circle banked 50.7° climbing at 2.9° (60 m/s on 300 m, 3 m/s up):
   the cockpit view is banked 50.7° and the chase view level (both within 3°); the cockpit camera,
   pitched up 2.9° with the climb and banked, puts the horizon ~31 px below the centre at the centre
-  column, the chase camera (looking down 11.6° at the aircraft) ~68 px above it (within 10 px: the
-  disc's edge and the colour boundary); a free camera chosen after the cockpit one is upright again.
+  column, the chase camera (looking down 11.6° at the aircraft) ~62 px above it (within 6 px, ~1°);
+  a free camera chosen after the cockpit one is upright again.
 
 Small pages, because software WebGL renders every pixel on the CPU; each check takes pictures until the
 horizon has the tilt it expects, for up to 20 s, and asserts on the last. Screenshots go to
@@ -144,7 +143,7 @@ def test_the_cockpit_view_banks_and_pitches_with_the_aircraft(
     level_tilt, level_row = _cockpit_horizon(page, state_stream, Straight(), "camera_cockpit_level.png")
     assert level_tilt == pytest.approx(0.0, abs=2.0)
     dip_rad = math.atan(Straight().altitude_m / backdrop.RADIUS_M)
-    assert level_row == pytest.approx(_row(0.0, dip_rad), abs=10.0)
+    assert level_row == pytest.approx(_row(0.0, dip_rad), abs=4.0)
     centre = PAGE["height"] / 2
     for roll_deg, name in (
         (30.0, "camera_cockpit_bank_right_30.png"),
@@ -187,10 +186,10 @@ def test_two_browsers_each_with_its_own_camera_mode(
     chase_tilt, chase_row = _horizon_when_tilted(second, "camera_chase.png", 0.0, 1.5)
     assert cockpit_tilt == pytest.approx(bank_deg, abs=3.0)  # the pilot's view banks with the turn
     banked_row = _row(climb_rad, dip_rad, math.radians(bank_deg))
-    assert cockpit_row == pytest.approx(banked_row, abs=10.0)  # pitched up with the climb, then banked
+    assert cockpit_row == pytest.approx(banked_row, abs=6.0)  # pitched up with the climb, then banked
     assert chase_tilt == pytest.approx(0.0, abs=3.0)  # the chase view stays level
     chase_pitch_rad = -math.atan2(7.0, 28.0 + 6.0)  # scene.chase_camera's defaults: looking down
-    assert chase_row == pytest.approx(_row(chase_pitch_rad, dip_rad), abs=10.0)  # the other browser's own
+    assert chase_row == pytest.approx(_row(chase_pitch_rad, dip_rad), abs=6.0)  # the other browser's own
 
     choose_camera(second, "orbit")
     time.sleep(1.0)

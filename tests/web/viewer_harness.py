@@ -334,9 +334,13 @@ def horizon_line(pixels: np.ndarray, centre_column: float) -> tuple[float, float
 
     Per column, the horizon is the first pixel from the top that is ground-coloured (greener than
     blue; the sky is bluer than green); a line is fitted through those rows, refitted without the
-    columns more than 8 px off (the aircraft, the grid's dark lines).
+    columns more than 8 px off (the aircraft, the grid's dark lines). The split is at green = blue, half
+    way between the two colours that meet at the horizon: the far ground disc, seen at grazing light,
+    is only ~7 levels greener than blue (227, 231, 224), the sky's lowest band ~6 bluer (208, 214, 220).
+    (A margin of 6 put the split on the disc's own colour, so a 1-level difference with the heading
+    moved the horizon found by the disc band's 8 px.)
     """
-    ground = pixels[..., 1] > pixels[..., 2] + 6
+    ground = pixels[..., 1] > pixels[..., 2]
     columns = np.flatnonzero(ground.any(axis=0))
     assert len(columns) > pixels.shape[1] // 3, "no horizon in the picture"
     rows = ground[:, columns].argmax(axis=0).astype(float)
