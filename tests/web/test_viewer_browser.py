@@ -49,12 +49,16 @@ def test_viewer_follows_live_stream(
     shot1 = scene_pixels(page, ARTIFACTS / "viewer_1.png")
 
     time.sleep(2.5)
-    wall2 = time.monotonic()
+    before, wall2 = state_stream.last, time.monotonic()
     second = readouts(page)
+    after = state_stream.last
     t2, alt2 = second["sim time"], second["altitude"]
     shot2 = scene_pixels(page, ARTIFACTS / "viewer_2.png")
-    # The stream runs in real time, so sim time on the page advances with the wall clock.
-    assert t2 - t1 == pytest.approx(wall2 - wall1, abs=1.0)
+    # The page keeps following the stream (which runs in real time, so its sim time went on with the
+    # wall clock; a loaded machine may stretch the 2.5 s wait, so the bound is on the stream's time).
+    assert before is not None and after is not None
+    assert before.t_ns / 1e9 - 1.0 < t2 <= after.t_ns / 1e9 + 0.01, "readout lags the stream by > 1 s"
+    assert t2 - t1 > 2.0 and t2 - t1 <= wall2 - wall1 + 1.0
     assert alt2 - alt1 == pytest.approx(path.climb_mps * (t2 - t1), abs=0.5)
 
     changed = np.any(np.abs(shot2 - shot1) > 24, axis=2).mean()
