@@ -67,8 +67,11 @@ def test_workspace_reproduces_the_quoted_single_axis_envelope() -> None:
 def test_forward_kinematics_reports_unreachable_lengths() -> None:
     with pytest.raises(ValueError, match="no convergence"):
         forward_kinematics(GEOMETRY, [0.5, 3.0, 0.5, 3.0, 0.5, 3.0])
+    # the top plate in the base joints' plane: every leg horizontal, so no leg length changes with heave
+    # (the Jacobian's heave column is exactly zero, whatever LAPACK solves it)
+    in_base_plane = [0.0, 0.0, float(GEOMETRY.base_joints_m[0, 2]), 0.0, 0.0, 0.0]
     with pytest.raises(ValueError, match="singular Jacobian"):
-        forward_kinematics(GEOMETRY, [1.3, 1.3, 1.3, 1.3, 1.3, 4.0])
+        forward_kinematics(GEOMETRY, [1.3] * 6, initial_pose=in_base_plane)
 
 
 def test_bad_geometry_and_unknown_preset_are_named() -> None:
