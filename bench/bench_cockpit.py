@@ -40,10 +40,12 @@ from websockets.sync.client import connect
 from simulator import bus, messages
 from simulator.messages import State
 
+# No --use-angle=swiftshader: it composites every frame through SwiftShader's GL and holds the page's
+# requestAnimationFrame to 11-36 Hz on 2 cores (60 Hz without it, measured on a bare canvas and on the
+# cockpit page); WebGL still runs on SwiftShader (Vulkan) for the 3D view.
 CHROMIUM_ARGS = [
     "--headless=new",
     "--no-sandbox",
-    "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
     "--disable-background-networking",
     "--disable-component-update",
