@@ -41,3 +41,44 @@ def test_same_seed_same_signal_and_low_crest_factor() -> None:
 def test_bad_multiples_are_named(multiples: tuple) -> None:
     with pytest.raises(ValueError, match="multiples"):
         forcing.sum_of_sines(multiples, seed=0)
+
+
+def test_rectangular_forcing_is_flat_to_its_bandwidth_with_a_shelf_above() -> None:
+    """McRuer-style forcing: ten sines evenly spaced up to ωi at equal amplitude, the shelf's six at a
+    tenth of it up to 15 rad/s, each in its own bin; the std as asked; the same seed the same phases;
+    ``repeats`` the same signal over that many measurement times."""
+    f = forcing.rectangular_forcing(seed=3, std=0.5, bandwidth_rad_s=2.5)
+    w = f.omega_rad_s
+    band = w <= 2.5
+    assert band.sum() == 10 and (~band).sum() == 6
+    assert w[band].max() == pytest.approx(2.5, abs=2 * np.pi / forcing.MEASUREMENT_TIME_S)
+    assert w.max() == pytest.approx(forcing.SHELF_TOP_RAD_S, rel=0.01)
+    np.testing.assert_allclose(np.diff(w[band]), 2.5 / 10, atol=2 * np.pi / forcing.MEASUREMENT_TIME_S)
+    np.testing.assert_allclose(f.amplitudes[~band] / f.amplitudes[0], forcing.SHELF_RATIO, rtol=1e-12)
+    np.testing.assert_allclose(f.amplitudes[band], f.amplitudes[0], rtol=1e-12)
+    t = np.arange(8192) * 0.01
+    assert np.std(f(t)) == pytest.approx(0.5, rel=1e-9)
+    spectrum = np.abs(np.fft.rfft(f(t))) * 2 / t.size
+    np.testing.assert_allclose(spectrum[list(f.multiples)], f.amplitudes, rtol=1e-9)
+    plain = forcing.rectangular_forcing(seed=3, bandwidth_rad_s=2.5, shelf=0.0)
+    assert plain.omega_rad_s.max() <= 2.5 and len(plain.multiples) == 10
+    four = forcing.rectangular_forcing(seed=3, std=0.5, bandwidth_rad_s=2.5, repeats=4)
+    np.testing.assert_allclose(four(t + 2 * forcing.MEASUREMENT_TIME_S), f(t), rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="do not fit"):
+        forcing.rectangular_multiples(0.5)  # six bins below 0.5 rad/s over 81.92 s
+
+
+@pytest.mark.parametrize("shelf", [0.0, 0.1])
+def test_rectangular_forcing_model_has_the_rectangular_spectrum(shelf: float) -> None:
+    """The learnt model of it: |H| ≈ 1 in the band, −3 dB at ωi, then the shelf's level (or nothing)
+    out to 15 rad/s; stable and minimum phase."""
+    num, den = forcing.rectangular_forcing_model(2.5, shelf)
+    assert np.all(np.roots(den).real < 0) and np.all(np.roots(num).real < 0)
+    assert len(num) < len(den)
+    w = np.array([0.2, 1.5, 2.5, 5.0, 8.0, 15.0, 60.0])
+    gain = np.abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w))
+    np.testing.assert_allclose(gain[:2], 1.0, atol=0.01)
+    assert gain[2] == pytest.approx(np.sqrt(0.5 + shelf**2 / 2), rel=0.01)
+    np.testing.assert_allclose(gain[3:5], shelf, atol=0.01)
+    assert gain[5] == pytest.approx(shelf / np.sqrt(2), abs=0.002)
+    assert gain[6] < 0.01
