@@ -260,8 +260,12 @@ def _shaping_filter(model: tuple[tuple[float, ...], tuple[float, ...]]) -> tuple
     num, den = (np.atleast_1d(np.asarray(p, dtype=float)) for p in model)
     if not len(den) > len(np.trim_zeros(num, "f")) > 0 or not np.all(np.roots(den).real < 0):
         raise ValueError(f"forcing model must be a stable, strictly proper filter, got {model}")
-    ss = signal.tf2ss(num, den)
-    return ss[0], ss[1][:, 0], ss[2][0]
+    a, b, c, _ = signal.tf2ss(num, den)
+    # diagonal similarity balancing of the companion form: a high-order filter (McRuer's rectangular
+    # spectrum, forcing.rectangular_forcing_model) otherwise leaves the noise fixed point at 1e-4 of
+    # round-off, short of NOISE_TOLERANCE
+    _, (scale, _) = linalg.matrix_balance(a, permute=False, separate=True)
+    return a * scale[None, :] / scale[:, None], b[:, 0] / scale, c[0] * scale
 
 
 @dataclass(frozen=True)
