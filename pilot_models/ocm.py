@@ -37,7 +37,20 @@ On K the model crosses over below the crossover law's 4–6 rad/s with a wide ma
 τe 0.16–0.18 s on the standard forcing; our measurements, tests/pilot_models/test_ocm.py): with the
 forcing's power spread smoothly over the band, the optimal loop rejects it everywhere and keeps its
 margin, whatever the noise ratios, τ and TN in KBL's ranges. How sharply the learnt spectrum ends sets
-that margin (a rectangular spectrum, as McRuer's experiments used [recalled], takes it to ≈ 30°).
+that margin. Flying and having learnt the forcing the law's figures were measured with, McRuer's
+rectangular spectrum of bandwidth ωi 1.5–4 rad/s [recalled] (``forcing.rectangular_forcing``, a shelf
+at a tenth up to 15 rad/s to identify above ωi; learnt as ``forcing.rectangular_forcing_model``, an
+8th-order Butterworth at ωi with or without the shelf), the margin on K falls to 27–52° identified
+(31–42° described) but ωc follows ωi at ωc·τe ≤ 0.8 rad, where the ranges need ≥ 1.0: identified ωc
+2.5–2.8 rad/s at τe 0.29–0.31 s for ωi 1.5 (shelf not learnt; learnt, the design has no fixed point),
+3.4–3.9 rad/s at 0.18–0.22 s for 2.5, 4.8–5.4 rad/s at 0.11–0.14 s for 4 (16 repetitions, noise seeds
+3–5, forcing seeds 1 and 2); described, ωc·τe 0.63–0.80 rad over ωi 1.5–4 rad/s, Butterworth orders
+4–12 and shelf levels 0–0.1. It meets the ωc range or the τe range, never both (our measurements,
+``.venv/bin/python bench/bench_ocm_mcruer_forcing.py``). On K/s the same forcing gives 3.1–5.2 rad/s at
+τe 0.20–0.32 s (in the ranges at ωi 2.5; ωc·τe ≈ 1.0–1.1); on K/s² a describing function in the
+ranges (2.4–2.7 rad/s, τe 0.42–0.47 s, PM 16–26°), identified so at ωi 4 (2.36–2.50 rad/s, τe
+0.41–0.43 s), but at ωi ≤ 2.5 rad/s the shelf at a tenth is too weak against the model's remnant to
+identify it (ωc 2.0–3.9 rad/s, τe 0.34–0.65 s across seeds, one phase wrapped).
 """
 
 from __future__ import annotations

@@ -50,7 +50,10 @@ K_REASON = (
     "raises ωc and lowers τe. The shape's missing numerator was not it (3.0 vs 3.1 rad/s); a control "
     "weight, TN 0.15–0.2 s or τ 0.25–0.3 s lower τe or ωc, a rate threshold changes nothing. Only a sharp "
     "(McRuer's rectangular) spectrum takes the margin down (test_the_learnt_forcing_spectrum_sets_the_"
-    "margin_on_K)"
+    "margin_on_K). Flying and having learnt McRuer's rectangular forcing (forcing.rectangular_forcing, "
+    "ωi 1.5–4 rad/s) does not fix it: identified PM 27–52° but ωc follows ωi at ωc·τe ≤ 0.8 rad "
+    "(2.5–2.8 rad/s at τe 0.29–0.31 s for ωi 1.5, 3.4–3.9 at 0.18–0.22 s for 2.5, 4.8–5.4 at "
+    "0.11–0.14 s for 4), the ωc range or the τe range, never both (bench/bench_ocm_mcruer_forcing.py)"
 )
 
 
@@ -92,6 +95,24 @@ def test_the_learnt_forcing_spectrum_sets_the_margin_on_K() -> None:
     assert min(default.phase_margin_deg, smooth.phase_margin_deg) > 55.0
     assert sharp.phase_margin_deg < 35.0
     assert sharp.tau_e_s > max(default.tau_e_s, smooth.tau_e_s) + 0.05
+
+
+@pytest.mark.parametrize("bandwidth_rad_s", [1.5, 2.5, 4.0])
+def test_on_mcruers_forcing_the_K_loop_meets_the_wc_range_or_the_tau_e_range_never_both(
+    bandwidth_rad_s: float,
+) -> None:
+    """Having learnt McRuer's rectangular forcing (8th-order Butterworth at ωi, the shelf left out) the
+    OCM on K has less margin than on the standard forcing (31–35° against 60–65°), but its crossover
+    follows ωi at ωc·τe ≈ 0.8 rad (measured 2.56 rad/s · 0.308 s, 3.72 · 0.215, 5.23 · 0.146) where the
+    ranges need ≥ 1.0 rad; flown and identified, bench/bench_ocm_mcruer_forcing.py. Describing
+    functions, no noise in the run."""
+    element = ELEMENTS[0]
+    model = forcing.rectangular_forcing_model(bandwidth_rad_s, shelf=0.0)
+    figures = _describing_crossover(ocm.optimal_control_model(element, forcing_model=model), element)
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[0]
+    assert 25.0 < figures.phase_margin_deg < 40.0
+    assert figures.omega_c_rad_s * figures.tau_e_s < 0.85 < w_lo * t_lo
+    assert not (w_lo <= figures.omega_c_rad_s <= w_hi and t_lo <= figures.tau_e_s <= t_hi)
 
 
 def test_noise_levels_are_those_of_the_closed_loop_it_flies() -> None:
