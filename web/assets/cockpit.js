@@ -24,6 +24,10 @@ let loop = null;
 let socket = null;
 let lastStateWall = 0;
 let drawn = [];
+// The display is redrawn when something it shows has arrived (the server pushes at 30 Hz), not on every
+// animation frame: drawing unchanged frames at 60 Hz took the CPU that the 50 Hz input timer needs on a
+// loaded machine without a GPU.
+let displayDirty = true;
 
 // ---- connection ---------------------------------------------------------------------------
 
@@ -31,6 +35,7 @@ function connect() {
   socket = new WebSocket(`ws://${location.host}/ws`);
   socket.onmessage = (event) => {
     const frame = JSON.parse(event.data);
+    displayDirty = true;
     if (frame.topic === "state") {
       state = frame.msg; lastStateWall = performance.now();
       onStateForPlot(state);
@@ -631,6 +636,9 @@ function draw() {
     if (age > 1 && (nodePaused || (loop && loop.paused))) setStatus("stale", `paused · run ${window.flightloopRun || ""}`);
     else if (age > 1) setStatus("stale", `no data for ${age.toFixed(0)} s`);
     else setStatus("live", `live · run ${window.flightloopRun || ""}`);
+  }
+  if (state && displayDirty) {
+    displayDirty = false;
     const d = derived(state);
     ctx.clearRect(0, 0, W, H);
     drawAttitude(d);
@@ -648,7 +656,7 @@ function draw() {
     drawn.push(now);
     while (drawn.length && now - drawn[0] > 1000) drawn.shift();
     el("page_hz").textContent = `${drawn.length} Hz`;
-  } else if (socket && socket.readyState === WebSocket.OPEN) {
+  } else if (!state && socket && socket.readyState === WebSocket.OPEN) {
     setStatus("stale", "waiting for the sim…");
   }
   requestAnimationFrame(draw);
