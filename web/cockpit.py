@@ -14,9 +14,9 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
   off; at load 6–16, 670/1541/1833 → 582/455/305 ms). What is left is the machine's load: the cockpit
   server alone, probed without the page, then has a p95 of 5–400 ms. The page redraws its display when
   something it shows has arrived (at ``push_hz``), not on every animation frame: at 60 Hz, drawing
-  unchanged frames took the CPU its 50 Hz input timer needs (view on, a helper loading both cores: 22 Hz
-  sent; after, on a quiet machine, 50 Hz sent, display 32–34 Hz, key press to sim median 36 ms, p95 64 ms;
-  view off 50 Hz, 30–31 Hz, 24.5 / 41.9 ms).
+  unchanged frames takes CPU from its 50 Hz input timer (view on, quiet machine, paired runs: 48 Hz sent,
+  display 59 Hz, key press to sim median 40 ms before; 50 Hz, 32–34 Hz, 36 ms after; one earlier run with
+  another process loading both cores sent 22 Hz; view off after: 50 Hz, 30–31 Hz, median 24.5 ms).
 * ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
