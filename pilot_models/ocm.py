@@ -51,6 +51,12 @@ at a tenth up to 15 rad/s to identify above ωi; learnt as ``forcing.rectangular
 ranges (2.4–2.7 rad/s, τe 0.42–0.47 s, PM 16–26°), identified so at ωi 4 (2.36–2.50 rad/s, τe
 0.41–0.43 s), but at ωi ≤ 2.5 rad/s the shelf at a tenth is too weak against the model's remnant to
 identify it (ωc 2.0–3.9 rad/s, τe 0.34–0.65 s across seeds, one phase wrapped).
+
+The time step matters on K alone: the displayed error's rate there carries the motor noise through the
+neuromotor lag at once (ė = ḟ − K·u̇, and u̇ holds v_u/TN), so its closed-loop standard deviation, and
+with it the rate's observation noise, grows as the step shrinks (14.1, 18.8, 25.8 at 20, 10, 5 ms); the
+described loop hardly moves (ωc 3.00–3.02 rad/s, PM 64.9–62.3°, τe 0.150–0.163 s). On K/s and K/s² the
+variances converge (within 7 % from 20 to 5 ms; ωc 4.21–4.35 and 2.47–2.50 rad/s).
 """
 
 from __future__ import annotations
