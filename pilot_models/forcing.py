@@ -212,8 +212,8 @@ def rectangular_forcing_model(
             shelf**2 * np.polymul(np.polymul(b2, mirror(b2)), np.polymul(a1, mirror(a1))),
         )
         roots = np.roots(power)
-        stable = np.real_if_close(np.poly(roots[roots.real < 0]))
-        num = np.real(stable) * np.sqrt(np.polyval(power, 0.0)) / abs(np.polyval(stable, 0.0))
+        stable = np.real(np.poly(roots[roots.real < 0]))
+        num = stable * np.sqrt(np.polyval(power, 0.0)) / abs(np.polyval(stable, 0.0))
         den = np.polymul(a1, a2)
     scale = bandwidth_rad_s ** -np.arange(len(den) - 1, -1, -1.0)  # s/ωi → s
     num = np.atleast_1d(num) * scale[len(den) - len(num) :]

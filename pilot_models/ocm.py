@@ -283,8 +283,8 @@ def _shaping_filter(model: tuple[tuple[float, ...], tuple[float, ...]]) -> tuple
     # diagonal similarity balancing of the companion form: a high-order filter (McRuer's rectangular
     # spectrum, forcing.rectangular_forcing_model) otherwise leaves the noise fixed point at 1e-4 of
     # round-off, short of NOISE_TOLERANCE
-    _, (scale, _) = linalg.matrix_balance(a, permute=False, separate=True)
-    return a * scale[None, :] / scale[:, None], b[:, 0] / scale, c[0] * scale
+    balanced, (scale, _) = linalg.matrix_balance(a, permute=False, separate=True)
+    return balanced, b[:, 0] / scale, c[0] * scale
 
 
 @dataclass(frozen=True)
