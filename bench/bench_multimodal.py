@@ -9,7 +9,9 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
 2. How the rule's one-to-one crossover rise depends on the delays τv and τm (the recalled rise with
    motion is 0.5–1 rad/s, Zaal et al. 2011; Pool 2012).
 3. The classical washout's pitch cue on 4/s²: the rule's crossover with the motion as learnt (its
-   high-pass leads the attitude rate by ≈ 46° at crossover) and with its size alone (no lead).
+   high-pass leads the attitude rate by ≈ 46° at crossover) and with its size alone (no lead), and the
+   cue's fidelity (the rule adapts to the size and checks the margins with both, so the lead is not
+   exploited).
 4. In the sim: the multimodal pilot holds a 20° bank and a 5° pitch step on the Navion and the C172
    (pilot script, 500 Hz, fast, 15 s) feeling the sim's own cueing output, without a platform and with
    the classical washout: the attitude error, its RMS and the attitude rate's RMS over 8-15 s, and the
@@ -31,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from cueing import motion_benefit
 from cueing.platform import moog_6dof2000e
 from cueing.washout import make_algorithm
-from pilot_models import elements, identification, multimodal
+from pilot_models import elements, identification, multimodal, synthetic
 
 DT = 0.01
 
@@ -66,6 +68,7 @@ def lead_artefact() -> None:
     index, canal = motion_benefit.AXES["pitch"]
     learnt = motion_benefit.learnt_motion(make_algorithm("classical"), moog_6dof2000e(), index, 0.02)
     w = np.logspace(-1, 1.5, 800)
+    wc = np.array([synthetic.CROSSOVER_RULES[2][0]])  # the crossover law's on K/s²
     print("\nrule's crossover on 4/s², pitch, classical washout: its phase lead counted or not")
     for name, motion in (
         ("one-to-one", multimodal.one_to_one),
@@ -78,7 +81,7 @@ def lead_artefact() -> None:
         )
         print(
             f"{name:14s} ωc {loop.omega_c_rad_s:5.2f} rad/s, PM {loop.phase_margin_deg:5.1f}°, "
-            f"Km {pilot.motion_gain:.3f}"
+            f"Km {pilot.motion_gain:.3f}, fidelity {multimodal.motion_fidelity(complex(motion(wc)[0])):.2f}"
         )
 
 

@@ -29,19 +29,35 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   90° − ωc·τe·180/π at the rule's ωc, solved for Kv and TL with the delay and neuromuscular mode above;
 * with motion, the adaptation rule is **ours**: the pilot knows the motion it gets, its describing
   function M(jω) = ω_m/ẏ (1 for one-to-one motion, the washout's for a washout; in the sim measured
-  through the run's own cueing with the aircraft's whole motion, tilt coordination included), and
-  weighs it by w (one of :data:`MOTION_WEIGHTS`, 0–1): it feels it with w times the vestibular gain it
-  would use in flight (Km·|Hscc(jωc)| = w·Kv·TL0, the visual-only rate term) and drops from its visual
-  lead that share of what the motion delivers, c = w·min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual
-  lead falls", the recalled trend of Zaal et al. 2011 / Pool 2012, is built in); then it raises its gain
-  (Kv and Km together) until the loop keeps the margins below. Of the weights it keeps the one whose loop
-  crosses over highest (w = 0, the visual path alone, where every use of the motion lowers the
-  crossover: a platform whose cue lags or opposes the aircraft's motion is ignored, as the classical
-  washout's cab roll in the sim, mostly tilt coordination, is). How far the crossover rises follows from
-  the delays, the canals and M: that is what the model predicts, against the recalled ≈ 0.5–1 rad/s. It
-  is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75
-  to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54; with 0.20/0.15 s motion would lower
-  it (to 2.44 at w = 1) and the pilot ignores it (``bench/bench_multimodal.py``).
+  through the run's own cueing with the aircraft's whole motion, tilt coordination included), trusts it
+  as far as it is like the aircraft's at the crossover law's ωc, the fidelity F = max(0, 1 − |1 −
+  M(jωc)|) (:func:`motion_fidelity`: 1 for one-to-one, |M| for a cue in phase, 0 for a cue of opposite
+  sign or one 60° off at full size; a scalar form of Sinacori's and Schroeder's motion-fidelity
+  criteria, which grade a cue by its gain and phase distortion [recalled]), and weighs it by w·F (w one
+  of :data:`MOTION_WEIGHTS`, 0–1): it feels it with w·F times the vestibular gain it would use in
+  flight (Km·|Hscc(jωc)| = w·F·Kv·TL0, the visual-only rate term) and drops from its visual lead that
+  share of what the motion delivers, c = w·F·min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual lead
+  falls", the recalled trend of Zaal et al. 2011 / Pool 2012, is built in); then it raises its gain
+  (Kv and Km together) until the loop keeps the margins below, both the loop it flies (M as it is) and
+  the loop it would fly were the cue in phase (|M|): the pilot adapts to a cue's size, not to its phase,
+  so a washout's high-pass lead is not exploited as acceleration feedback and a lag still limits the
+  gain. Of the weights it keeps the one whose loop crosses over highest (w = 0, the visual path alone,
+  where every use of the motion lowers the crossover: a platform whose cue lags or opposes the
+  aircraft's motion is ignored, as the classical washout's cab roll in the sim, mostly tilt
+  coordination, is). How far the crossover rises follows from the delays, the canals and M: that is
+  what the model predicts, against the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the
+  defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s
+  to 3.91, with 0.3/0.1 s to 4.54; with 0.20/0.15 s motion would lower it (to 2.44 at w = 1) and the
+  pilot ignores it (``bench/bench_multimodal.py``).
+
+  Why the fidelity and the size: without them (a cue weighed by w alone, margins on M only) the
+  classical washout's pitch cue (0.49 of the rate at ωc, leading it by 46°) let the pilot cross over at
+  3.55 rad/s against 3.13 for one-to-one motion, and its 5 % roll cue raised ωc too, though at the task's
+  roll rates (≈ 8°/s RMS) it is ≈ 0.4°/s, below the ≈ 3°/s rotation threshold [recalled]. Pilots gain
+  less from washed-out motion than from one-to-one, and less as the washout's break frequency rises
+  (the Delft motion-filter experiments [recalled]); with the rule both cues are now ignored (w = 0:
+  their best use crosses over no higher than the visual path), and a cue of half the rate in phase
+  raises ωc from 2.75 to 2.85 rad/s.
 * the margins the rule keeps, **ours** (a control engineer's check, not from the pilot literature): a
   stable loop (Nyquist, delays exact); at every gain crossover a phase margin of at least the crossover
   law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
@@ -59,13 +75,10 @@ lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossove
 before the first crossover reaches its margin; the rule takes w = 0.5 and one-to-one motion raises ωc on
 4/s² to 5.01 rad/s, well beyond the recalled rise (a fit would lower Km or damp the mode).
 
-What the rule leaves out: perception thresholds and vestibular noise (weak motion is felt weakly but
-exactly, so the phase a washout adds counts in full: the classical washout's pitch high-pass, leading
-the attitude rate by ≈ 46° at crossover, lets the pilot cross over higher than with one-to-one motion on
-4/s², 3.6 against 3.1 rad/s, where with its size alone, |M|, it gives 3.0: an artefact of that,
-:mod:`cueing.motion_benefit`), the otoliths (false lateral cues of a tilted cab), and any cost of a
-false cue beyond not using it (the weight is one for the whole motion: the pilot cannot use the
-rotational channel and ignore the tilt of the same cab).
+What the rule leaves out: perception thresholds and vestibular noise as such (the fidelity stands in
+for them: a weak cue is trusted little; a strong one is felt exactly), the otoliths (false lateral cues
+of a tilted cab), and any cost of a false cue beyond not using it (the weight is one for the whole
+motion: the pilot cannot use the rotational channel and ignore the tilt of the same cab).
 """
 
 from __future__ import annotations
@@ -261,51 +274,69 @@ def _highest_crossover(loop: np.ndarray, w: np.ndarray) -> float:
 
 
 def _margin_gain(
-    h: np.ndarray, margin_rad: float, element: ControlledElement, omega_c: float
+    loops: tuple[np.ndarray, ...], margin_rad: float, element: ControlledElement, omega_c: float
 ) -> tuple[float, float]:
-    """(g, ωc): the largest gain g, going up from the gain that puts the crossover at the phase's peak
-    near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which the loop g·h (h at
-    ``_W``) on ``element`` is stable (Nyquist, delays exact), keeps at least ``margin_rad`` of phase
-    margin at every gain crossover and ``GAIN_MARGIN_DB`` at every crossing of the negative real axis;
-    ωc its highest crossover (rad/s). The phase margin at a crossover is the angle between L(jω) and −1
-    there (0–180°): an aircraft's pitch attitude, flat below its phugoid, crosses unity there too, far
-    from −1, as a stable loop's low-frequency crossing must."""
+    """(g, ωc): the largest gain g, going up from the gain that puts the crossover of the first loop
+    at its phase's peak near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which
+    every loop g·h of ``loops`` (each h at ``_W``) on ``element`` is stable (Nyquist, delays exact),
+    keeps at least ``margin_rad`` of phase margin at every gain crossover and ``GAIN_MARGIN_DB`` at every
+    crossing of the negative real axis; ωc the first loop's highest crossover (rad/s). The phase margin
+    at a crossover is the angle between L(jω) and −1 there (0–180°): an aircraft's pitch attitude, flat
+    below its phugoid, crosses unity there too, far from −1, as a stable loop's low-frequency crossing
+    must."""
     w = _W
-    phase = np.unwrap(np.angle(h))
     # the element's own poles: a full airframe's position and heading, which the attitude never sees, drop
     integrators, unstable_open = pole_counts(np.linalg.eigvals(minimal_realisation(element.continuous).A))
-    # where L(jω) crosses the negative real axis: |L| there must stay GAIN_MARGIN_DB from 1
-    wrapped = np.angle(h)
-    negative = np.nonzero((np.abs(np.diff(wrapped)) > np.pi) & (np.abs(wrapped[:-1]) > np.pi / 2))[0]
     gain_margin = GAIN_MARGIN_DB / 20 * np.log(10)
 
-    def check(log_gain: float) -> tuple[bool, float]:
-        level = log_gain + np.log(np.abs(h))
-        down = np.nonzero(np.sign(level[:-1]) != np.sign(level[1:]))[0]
-        if not len(down) or closed_loop_unstable_poles(np.exp(log_gain) * h, integrators, unstable_open):
-            return False, float("nan")
-        frac = level[down] / (level[down] - level[down + 1])
-        at_crossing = phase[down] + frac * (phase[down + 1] - phase[down])
-        margins = np.pi - np.abs((at_crossing + np.pi) % (2 * np.pi) - np.pi)
-        ok = np.min(margins) >= margin_rad and np.all(
-            np.abs(log_gain + np.log(np.abs(h[negative]))) >= gain_margin
-        )
-        return bool(ok), _highest_crossover(np.exp(log_gain) * h, w)
+    def keeps_margins(h: np.ndarray) -> Callable[[float], bool]:
+        phase, wrapped = np.unwrap(np.angle(h)), np.angle(h)
+        # where L(jω) crosses the negative real axis: |L| there must stay GAIN_MARGIN_DB from 1
+        negative = np.nonzero((np.abs(np.diff(wrapped)) > np.pi) & (np.abs(wrapped[:-1]) > np.pi / 2))[0]
 
+        def ok(log_gain: float) -> bool:
+            level = log_gain + np.log(np.abs(h))
+            down = np.nonzero(np.sign(level[:-1]) != np.sign(level[1:]))[0]
+            if not len(down) or closed_loop_unstable_poles(np.exp(log_gain) * h, integrators, unstable_open):
+                return False
+            frac = level[down] / (level[down] - level[down + 1])
+            at_crossing = phase[down] + frac * (phase[down + 1] - phase[down])
+            margins = np.pi - np.abs((at_crossing + np.pi) % (2 * np.pi) - np.pi)
+            return bool(
+                np.min(margins) >= margin_rad
+                and np.all(np.abs(log_gain + np.log(np.abs(h[negative]))) >= gain_margin)
+            )
+
+        return ok
+
+    checks = [keeps_margins(h) for h in loops]
+
+    def check(log_gain: float) -> bool:
+        return all(ok(log_gain) for ok in checks)
+
+    flown = loops[0]
     band = (w > omega_c / 4) & (w < 4 * omega_c)
-    peak = -np.log(np.abs(h[band][np.argmax(phase[band])]))
-    if not check(peak)[0]:
+    peak = -np.log(np.abs(flown[band][np.argmax(np.unwrap(np.angle(flown))[band])]))
+    if not check(peak):
         raise ValueError(
             f"multimodal pilot: on {element.name} no gain keeps a stable loop with a phase margin of "
             f"{np.degrees(margin_rad):.1f}° and a gain margin of {GAIN_MARGIN_DB:g} dB"
         )
     low, high = peak, peak + np.log(1e3)
-    if check(high)[0]:
+    if check(high):
         raise ValueError(f"multimodal pilot: on {element.name} the phase margin does not fall with gain")
     for _ in range(60):
         mid = (low + high) / 2
-        low, high = (mid, high) if check(mid)[0] else (low, mid)
-    return float(np.exp(low)), check(low)[1]
+        low, high = (mid, high) if check(mid) else (low, mid)
+    return float(np.exp(low)), _highest_crossover(np.exp(low) * flown, w)
+
+
+def motion_fidelity(motion_at_crossover: complex) -> float:
+    """How far the pilot trusts a motion whose describing function at the crossover is
+    ``motion_at_crossover`` (M(jωc), platform over aircraft rate): 1 − |1 − M(jωc)|, at least 0 (ours,
+    module doc). 1 for one-to-one motion; |M| for a cue in phase; 0 for a cue of opposite sign, or one
+    off by 60° at full size."""
+    return max(0.0, 1.0 - abs(1.0 - motion_at_crossover))
 
 
 def multimodal_model(
@@ -319,9 +350,10 @@ def multimodal_model(
     """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
 
     Visual-only (``no_motion``): Kv and TL from the crossover law (Kv lower where the law leaves less
-    than ``GAIN_MARGIN_DB``). With motion, for each weight w of ``MOTION_WEIGHTS``: Km at w times the
-    visual rate term, the visual lead less the share c = w·min(1, |M(jωc)|), then the largest gain that
-    keeps the margins; the weight whose loop crosses over highest is kept (0: the visual path alone).
+    than ``GAIN_MARGIN_DB``). With motion of fidelity F (:func:`motion_fidelity` at ωc), for each
+    weight w of ``MOTION_WEIGHTS``: Km at w·F times the visual rate term, the visual lead less the share
+    c = w·F·min(1, |M(jωc)|), then the largest gain that keeps the margins with M and with |M|; the
+    weight whose loop crosses over highest is kept (0: the visual path alone).
     ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
@@ -339,7 +371,8 @@ def multimodal_model(
             f"at {omega_c} rad/s; the visual path makes only lead (0–90°)"
         )
     lead0 = float(np.tan(lead_phase) / omega_c)
-    size = float(min(1.0, abs(motion(wc)[0])))
+    at_crossover = complex(motion(wc)[0])
+    size, fidelity = float(min(1.0, abs(at_crossover))), motion_fidelity(at_crossover)
     canal_gain = abs(_response(canal, wc)[0])
     hc, m = element.frequency_response(_W), motion(_W)
 
@@ -347,17 +380,18 @@ def multimodal_model(
         """The pilot using the motion with weight ``weight`` (0–1), and its loop's crossover (rad/s)."""
         visual = _visual_path(1.0, (1 - weight * size) * lead0, visual_delay_s, remnant_std)
         unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
-        gain, crossover = _margin_gain(unit._open_loop(hc, m, _W), margin, element, omega_c)
+        loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
+        gain, crossover = _margin_gain(loops, margin, element, omega_c)
         pilot = dataclasses.replace(
             unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
         )
         return pilot, crossover
 
     best = design(0.0)
-    if size > 0:
+    if fidelity > 0:
         for weight in MOTION_WEIGHTS[1:]:
             try:
-                candidate = design(weight)
+                candidate = design(weight * fidelity)
             except ValueError:  # no gain keeps the margins with that much of this motion
                 continue
             if candidate[1] > best[1]:

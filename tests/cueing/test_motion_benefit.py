@@ -11,7 +11,7 @@ import pytest
 from cueing import motion_benefit
 from cueing.platform import moog_6dof2000e
 from cueing.washout import ClassicalParameters, ClassicalWashout, make_algorithm
-from pilot_models import forcing
+from pilot_models import elements, forcing, identification, multimodal
 
 DISTURBANCE = forcing.sum_of_sines(
     (3, 6, 12, 19, 26, 36, 51, 69, 86, 113), seed=1, std=motion_benefit.DEFAULT_DISTURBANCE_STD,
@@ -26,20 +26,41 @@ def results() -> dict[str, motion_benefit.ConditionResult]:
     return {r.condition: r for r in out}
 
 
-def test_motion_raises_the_disturbance_crossover_and_the_washout_less_than_one_to_one(results) -> None:
+def test_motion_raises_the_disturbance_crossover_and_the_weak_washout_cue_is_ignored(results) -> None:
     """What the model shows on 4/s² (default delays 0.25/0.15 s): one-to-one motion raises the identified
-    disturbance crossover by ≈ 0.35 rad/s (below the recalled 0.5–1), the sim's classical washout (roll
-    scale 0.07: it gives ≈ 5 % of the roll rate) by about half that; the visual lead falls with motion;
-    the runs identify the rule's own crossover within 0.1 rad/s."""
+    disturbance crossover by ≈ 0.35 rad/s (below the recalled 0.5–1) and drops the visual lead; the
+    sim's classical washout (roll scale 0.07: it gives ≈ 5 % of the roll rate, fidelity 0.04) is not
+    worth using, so its pilot is the no-motion pilot and flies the same run; the runs identify the rule's
+    own crossover within 0.1 rad/s."""
     still, full, washout = results["no motion"], results["one-to-one"], results["classical"]
-    assert still.crossover.omega_c_rad_s < washout.crossover.omega_c_rad_s < full.crossover.omega_c_rad_s
     assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.35, abs=0.1)
     assert 0.02 < washout.motion_share < 0.1 and full.motion_share == pytest.approx(1.0, abs=0.02)
-    assert full.pilot.visual_lead_s < washout.pilot.visual_lead_s < still.pilot.visual_lead_s
+    assert full.pilot.visual_lead_s < still.pilot.visual_lead_s
+    assert washout.pilot == still.pilot and washout.crossover == still.crossover
     for r in results.values():
         assert r.crossover.omega_c_rad_s == pytest.approx(r.predicted_crossover_rad_s, abs=0.1)
-    # motion helps the tracking too (the washout's most: its pilot keeps most of its visual lead)
-    assert full.rms_error_rad < still.rms_error_rad and washout.rms_error_rad < still.rms_error_rad
+    assert full.rms_error_rad < still.rms_error_rad  # motion helps the tracking too
+
+
+def test_a_washed_out_pitch_cue_is_worth_less_than_one_to_one_motion() -> None:
+    """The classical washout's pitch cue (scale 0.58, high-pass at 1.16 rad/s: ≈ 0.49 of the rate at
+    crossover, leading it by ≈ 46°) as the rule adapts to it: never above one-to-one motion (before the
+    rule counted only the cue's size, it crossed over at 3.55 rad/s against 3.13 by using that lead)."""
+    index, canal = motion_benefit.AXES["pitch"]
+    learnt = motion_benefit.learnt_motion(make_algorithm("classical"), moog_6dof2000e(), index, 0.02)
+    element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, 0.01)
+    w = np.logspace(-1, 1.5, 800)
+
+    def crossover(motion) -> float:
+        pilot = multimodal.multimodal_model(element, motion, canal=canal)
+        loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        return identification.crossover(loop).omega_c_rad_s
+
+    at_crossover = complex(learnt(np.array([2.75]))[0])
+    assert abs(at_crossover) == pytest.approx(0.49, abs=0.03)
+    assert np.degrees(np.angle(at_crossover)) == pytest.approx(46.0, abs=3.0)
+    still, washed, full = crossover(multimodal.no_motion), crossover(learnt), crossover(multimodal.one_to_one)
+    assert still <= washed < full - 0.2
 
 
 def test_the_washout_platform_is_the_sims_pipeline_inside_its_limits(results) -> None:

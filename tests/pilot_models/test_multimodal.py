@@ -143,3 +143,31 @@ def test_a_cue_that_opposes_the_motion_is_ignored_and_a_weak_one_used() -> None:
         < crossover(partly, half)
         < crossover(full, multimodal.one_to_one)
     )
+
+
+def test_motion_fidelity_is_one_less_the_cues_distance_from_one_to_one() -> None:
+    assert multimodal.motion_fidelity(1.0 + 0j) == 1.0
+    assert multimodal.motion_fidelity(0.5 + 0j) == pytest.approx(0.5)
+    assert multimodal.motion_fidelity(-0.5 + 0j) == 0.0
+    assert multimodal.motion_fidelity(np.exp(1j * np.pi / 3)) == pytest.approx(0.0, abs=1e-12)
+    assert multimodal.motion_fidelity(np.exp(1j * np.pi / 6)) == pytest.approx(1 - 2 * np.sin(np.pi / 12))
+
+
+def test_a_cue_counts_no_more_than_its_size_whatever_its_phase() -> None:
+    """A cue of half the rate leading it by 45° (a washout's high-pass) or lagging it by 45° (a tilt)
+    lets the pilot cross over no higher than the same cue in phase: the rule adapts on its size and
+    checks the margins with its phase, so a lead is not exploited and a lag is not ignored."""
+    w = np.logspace(-1, 1.5, 800)
+
+    def crossover(motion) -> float:
+        pilot = multimodal.multimodal_model(ELEMENT, motion, REMNANT)
+        return identification.crossover(
+            identification.FrequencyResponse(w, pilot.open_loop(ELEMENT, motion, w))
+        ).omega_c_rad_s
+
+    def cue(phase_deg: float):
+        return lambda omega: np.full(np.shape(omega), 0.5 * np.exp(1j * np.radians(phase_deg)))
+
+    in_phase = crossover(cue(0.0))
+    assert in_phase > crossover(multimodal.no_motion) + 0.05
+    assert crossover(cue(45.0)) <= in_phase + 1e-9 and crossover(cue(-45.0)) <= in_phase + 1e-9
