@@ -197,6 +197,11 @@ class TuningResult:
         """The knobs' values in ``params`` (the start or the best), SI."""
         return {knob.name: knob.get(params) for knob in self.knobs}
 
+    def fields(self, params: Any) -> dict[str, float | list[float]]:
+        """The whole fields the knobs set, in ``params`` (SI, vectors as lists), by field name: what
+        :func:`cueing.washout.make_algorithm` and a scenario's ``[cueing.parameters]`` take."""
+        return {knob.field: np.asarray(getattr(params, knob.field)).tolist() for knob in self.knobs}
+
 
 def tune(
     algorithm: str,

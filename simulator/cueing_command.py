@@ -33,7 +33,9 @@ angular-rate axes, aircraft vs each platform, raw and perceived, with each algor
 manoeuvres; default the whole standard set) over the algorithm's tunable parameters
 (:data:`cueing.tuning.KNOBS`) from its defaults, in at most ``--budget`` cost evaluations, and prints
 the default and best parameters and the same table as ``compare`` for both (``envelope_violations``
-must stay 0), with each manoeuvre's cost; ``--json`` prints all of it as JSON.
+must stay 0), with each manoeuvre's cost; ``--json`` prints all of it as JSON. The table's names are
+the knobs' (``w_scale_roll``: one index of a field); what a scenario takes is the fields, printed last
+as a ``[cueing.parameters]`` table to paste (``tuned_parameters`` in the JSON).
 
 ``pilot`` judges the algorithms by how the multimodal pilot (:mod:`pilot_models.multimodal`) flies a
 roll (or pitch) disturbance-rejection task on 4/s² with them, beside no motion and one-to-one motion
@@ -392,6 +394,7 @@ def tune_command(args: argparse.Namespace) -> int:
             "platform": geometry.name, "rate_hz": rate, "algorithm": args.algorithm, "manoeuvres": names,
             "evaluations": result.evaluations, "wall_s": wall_s, "default": default, "tuned": best,
             "default_cost": result.start_cost, "tuned_cost": result.best_cost, "runs": rows,
+            "tuned_parameters": result.fields(result.best),
         }  # fmt: skip
         print(json.dumps(out, indent=1))
         return 0
@@ -407,6 +410,9 @@ def tune_command(args: argparse.Namespace) -> int:
         f"tuned {result.best_cost:.3f} ({100 * (result.best_cost / result.start_cost - 1):+.1f} %)"
     )
     print(_table(rows))
+    print("for a scenario (the tuned fields, whole):\n[cueing.parameters]")
+    for name, value in result.fields(result.best).items():
+        print(f"{name} = {json.dumps(value)}")
     print(
         "cost per manoeuvre: " + ", ".join(f"{r['manoeuvre']} {r['algorithm']} {r['cost']:.3f}" for r in rows)
     )

@@ -27,14 +27,15 @@ are paced at the cueing period (wall time); in fast mode they go out at once, lo
 A live switch (run-control command ``cueing``) builds the new algorithm in the command's thread (the
 loop never waits for a Riccati design) and hands it to the loop, which cross-fades from the old
 algorithm's command to the new one's over :data:`SWITCH_BLEND_S` (raised cosine), both running meanwhile;
-the safety stage still limits the legs. A switch also clears a latched fault.
+the safety stage still limits the legs. A switch also clears a latched fault. A switch to the run's own
+algorithm flies the run's parameters (a scenario's ``[cueing.parameters]``); to any other, its defaults.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -93,6 +94,9 @@ def _vec(values: np.ndarray) -> tuple[float, ...]:
 class CueingStage:
     """Washout + safety stage for one run, publishing on ``platform`` and ``cueing`` (module doc).
 
+    ``parameters``: fields of ``algorithm``'s parameter dataclass replaced
+    (:func:`cueing.washout.make_algorithm`); a live switch back to ``algorithm`` flies them again.
+
     ``event(tick, kind, text)`` publishes an Event (the sim node's). :meth:`on_tick` runs in the loop's
     thread; :meth:`handle_request` (the ``cueing`` command) in Zenoh's. ``lossless``: publishers block
     rather than drop (the sim's fast mode, like its State publisher).
@@ -109,11 +113,14 @@ class CueingStage:
         event: Callable[[int, str, str], None],
         head_from_cg_body_m: tuple[float, float, float] = DEFAULT_HEAD_FROM_CG_BODY_M,
         lossless: bool = False,
+        parameters: Mapping[str, Any] | None = None,
     ) -> None:
         self.geometry = platform_geometry(platform)
         self.safety = SafetyStage(self.geometry)
         self.safety_state: SafetyState = self.safety.initial_state()
-        washout = make_algorithm(algorithm)
+        self.parameters = {algorithm: dict(parameters or {})}
+        """The parameters a switch to the run's own algorithm flies (others: their defaults)."""
+        washout = make_algorithm(algorithm, parameters)
         self.current = _Running(washout, washout.initial_state())
         self.fading: _Running | None = None
         self.fade_s = 0.0
@@ -138,7 +145,8 @@ class CueingStage:
     def handle_request(self, request: CueingRequest | None) -> CommandReply:
         """The ``cueing`` command: build the requested algorithm; the loop switches to it smoothly."""
         assert request is not None  # serve_commands validates the payload as a CueingRequest
-        washout = make_algorithm(request.algorithm)  # ValueError: answered as an error by serve_commands
+        name = request.algorithm  # ValueError: answered as an error by serve_commands
+        washout = make_algorithm(name, self.parameters.get(name))
         self._pending = _Running(washout, washout.initial_state())
         return CommandReply(ok=True, algorithm=washout.name)
 

@@ -171,6 +171,13 @@ class RunInfo(Message, frozen=True):
     turbulence: Annotated[str, msgspec.Meta(description="turbulence severity at the start")] = "none"
     turbulence_model: Annotated[str, msgspec.Meta(description="dryden or von_karman")] = "dryden"
     integrator: Annotated[str, msgspec.Meta(description="airframe integrator: rk4 or ab2")] = "rk4"
+    cueing: Annotated[
+        str, msgspec.Meta(description="motion-cueing algorithm at the start (none: no platform)")
+    ] = "none"
+    cueing_parameters: Annotated[
+        dict[str, int | float | str | list[float]],
+        msgspec.Meta(description="fields of the algorithm's parameters replaced (SI; empty: its defaults)"),
+    ] = {}
 
 
 class Event(Message, frozen=True):

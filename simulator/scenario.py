@@ -3,7 +3,9 @@
 A scenario names the aircraft, the Earth model, the initial position (geodetic or local NED), either a
 trim request (any :class:`~simulator.trim.FlightCondition`, or at rest on the ground) or an explicit
 state, the wind and turbulence, the duration, rate, seed and pacing, a pilot script, autopilot requests
-and law, the runway and the motion cueing. The format is in ``simulator/data/scenarios/README.md``,
+and law, the runway and the motion cueing (the algorithm, platform, rate and, in
+``[cueing.parameters]``, fields of the algorithm's parameters replaced, checked here by
+:func:`cueing.washout.washout_parameters`). The format is in ``simulator/data/scenarios/README.md``,
 where the shipped scenarios are; they can be named without their path or suffix.
 
 :func:`load_scenario` reads and checks the whole file and solves the start (the trim runs here, so a
@@ -537,10 +539,10 @@ def _pilot(top: _Table, path: Path) -> str | None:
 def _cueing(table: _Table | None) -> dict[str, Any]:
     if table is None:
         return {}
-    from cueing.washout import ALGORITHMS
+    from cueing.washout import ALGORITHMS, PARAMETERS
     from simulator.cueing_stage import platform_geometry
 
-    table.check_keys({"algorithm", "platform", "rate_hz"})
+    table.check_keys({"algorithm", "platform", "rate_hz", "parameters"})
     algorithm = table.choice("algorithm", ("none", *ALGORITHMS), "none")
     platform = table.text("platform", "moog")
     try:
@@ -548,7 +550,23 @@ def _cueing(table: _Table | None) -> dict[str, Any]:
     except ValueError as error:
         raise table.fail("platform", str(error)) from None
     rate = table.number("rate_hz", 60.0, positive=True)
-    return {"cueing": algorithm, "platform": platform, "cueing_rate_hz": rate}
+    parameters = table.sub("parameters")
+    if parameters is not None and algorithm not in PARAMETERS:
+        raise parameters.fail(None, f"algorithm {algorithm!r} takes no parameters")
+    given = {} if parameters is None else _washout_parameters(parameters, algorithm)
+    return {"cueing": algorithm, "platform": platform, "cueing_rate_hz": rate, "cueing_parameters": given}
+
+
+def _washout_parameters(table: _Table, algorithm: str) -> dict[str, Any]:
+    """The ``[cueing.parameters]`` fields, each checked by the algorithm's parameter dataclass."""
+    from cueing.washout import washout_parameters
+
+    for key, value in table.data.items():
+        try:
+            washout_parameters(algorithm, {key: value})
+        except ValueError as error:
+            raise table.fail(key, str(error)) from None
+    return dict(table.data)
 
 
 def parse_scenario(text: str, path: Path) -> Scenario:

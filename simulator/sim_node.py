@@ -41,7 +41,7 @@ import time
 from dataclasses import dataclass, field, replace
 from functools import partial
 from importlib.metadata import PackageNotFoundError, version
-from typing import Literal
+from typing import Any, Literal
 
 import msgspec
 import zenoh
@@ -109,6 +109,10 @@ class SimConfig:
     """Motion platform preset (:func:`simulator.cueing_stage.platform_geometry`)."""
     cueing_rate_hz: float = 60.0
     """Cueing (platform command) rate, Hz; run every round(rate_hz / cueing_rate_hz) ticks."""
+    cueing_parameters: dict[str, Any] = field(default_factory=dict)
+    """Fields of ``cueing``'s parameter dataclass replaced (:func:`cueing.washout.make_algorithm`, SI,
+    vectors as lists); empty: its defaults. A live switch back to ``cueing`` flies them again, a switch
+    to another algorithm its defaults."""
     autopilot: tuple[messages.AutopilotRequest, ...] = ()
     """Autopilot requests applied, in order, at the start of the run (and again on reset)."""
     autopilot_law: str = "flightloop"
@@ -200,7 +204,7 @@ def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
         from simulator.synthetic_pilot import sim_motion
 
         every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
-        motion = sim_motion(config.cueing, config.platform, every * flight.dt_s)
+        motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
     args = (config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed, motion)
     return pilot_source(*args)
 
@@ -330,7 +334,9 @@ class SimNode:
         if config.cueing != "none":
             every = cueing_every_ticks(self.dt_ns, config.cueing_rate_hz)
             stage_args = (config.cueing, config.platform, self.dt_ns, every, session, run, self._event)
-            self.cueing = CueingStage(*stage_args, lossless=config.mode == "fast")
+            self.cueing = CueingStage(
+                *stage_args, lossless=config.mode == "fast", parameters=config.cueing_parameters
+            )
         self.autopilot = AutopilotStage(
             config.autopilot_law, self.model, self.trim, self.dt_ns, config.runway, session, run, self._event,
             lossless=config.mode == "fast",
@@ -364,7 +370,7 @@ class SimNode:
             "run": self.config.run, "rate_hz": self.config.rate_hz, "mode": self.config.mode,
             "duration_s": self.config.duration_s, "stats_rate_hz": self.config.stats_rate_hz,
             "cueing": self.config.cueing, "platform": self.config.platform,
-            "cueing_rate_hz": self.config.cueing_rate_hz,
+            "cueing_rate_hz": self.config.cueing_rate_hz, "cueing_parameters": self.config.cueing_parameters,
         }  # fmt: skip
         if request.scenario:
             from simulator.scenario import load_scenario
@@ -417,7 +423,7 @@ class SimNode:
             trim_tas_mps=tas_mps if condition is None else condition.tas_mps,
             scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
             turbulence=config.turbulence, turbulence_model=config.turbulence_model,
-            integrator=config.integrator,
+            integrator=config.integrator, cueing=config.cueing, cueing_parameters=config.cueing_parameters,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._run_seq += 1

@@ -40,8 +40,9 @@ previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model'
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import linalg
@@ -96,10 +97,13 @@ rate) → the motion the run's platform gives about that axis (what a multimodal
 flies)."""
 
 
-def sim_motion(algorithm: str, platform: str, cueing_period_s: float) -> MotionFor:
-    """What the sim's cueing stage gives: ``algorithm`` through the safety stage on ``platform``, one step
-    every ``cueing_period_s``, fed the aircraft's whole motion at the pilot's head (the cueing stage's
-    default head position) that comes with the task's attitude rate
+def sim_motion(
+    algorithm: str, platform: str, cueing_period_s: float, parameters: Mapping[str, Any] | None = None
+) -> MotionFor:
+    """What the sim's cueing stage gives: ``algorithm`` (with ``parameters``, as
+    :func:`cueing.washout.make_algorithm` takes them: the run's) through the safety stage on
+    ``platform``, one step every ``cueing_period_s``, fed the aircraft's whole motion at the pilot's head
+    (the cueing stage's default head position) that comes with the task's attitude rate
     (:func:`cueing.motion_benefit.learnt_motion`, learnt when asked)."""
     from cueing.motion_benefit import learnt_motion
     from cueing.washout import make_algorithm
@@ -108,9 +112,10 @@ def sim_motion(algorithm: str, platform: str, cueing_period_s: float) -> MotionF
     geometry = platform_geometry(platform)
 
     def learn(axis: int, aircraft: AircraftMotion) -> MotionResponse:
+        washout = make_algorithm(algorithm, parameters)
         return learnt_motion(
-            make_algorithm(algorithm), geometry, axis, cueing_period_s, aircraft.per_attitude_rate,
-            DEFAULT_HEAD_FROM_CG_BODY_M, aircraft.trim_specific_force_body_mps2,
+            washout, geometry, axis, cueing_period_s, aircraft.per_attitude_rate, DEFAULT_HEAD_FROM_CG_BODY_M,
+            aircraft.trim_specific_force_body_mps2,
         )  # fmt: skip
 
     return learn

@@ -12,6 +12,12 @@ specific force there); the specific force includes gravity (at rest it is (0, 0,
 :class:`cueing.safety.SafetyStage` before it reaches the legs.
 """
 
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
 from cueing.washout.base import NeutralWashout, PoseCommand, WashoutAlgorithm, head_specific_force
 from cueing.washout.classical import ClassicalParameters, ClassicalWashout
 from cueing.washout.mpc import MpcParameters, MpcWashout
@@ -24,18 +30,71 @@ ALGORITHMS = {
     "neutral": NeutralWashout,
 }
 """The algorithms by name, constructible with default parameters ("neutral": no motion, the reference)."""
+PARAMETERS: dict[str, type] = {
+    "classical": ClassicalParameters,
+    "optimal": OptimalParameters,
+    "mpc": MpcParameters,
+}
+"""The parameter dataclass of each algorithm that has one ("neutral" has none)."""
 
 
-def make_algorithm(name: str) -> WashoutAlgorithm:
-    """The algorithm called ``name`` with its default parameters; a ValueError naming the known ones."""
-    try:
+def make_algorithm(name: str, parameters: Mapping[str, Any] | None = None) -> WashoutAlgorithm:
+    """The algorithm called ``name``, its default parameters with the fields in ``parameters`` replaced
+    (:func:`washout_parameters`); a ValueError naming the known algorithms, or the bad field."""
+    if name not in ALGORITHMS:
+        raise ValueError(f"unknown cueing algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
+    if not parameters:
         return ALGORITHMS[name]()
-    except KeyError:
-        raise ValueError(f"unknown cueing algorithm {name!r}; known: {', '.join(ALGORITHMS)}") from None
+    return ALGORITHMS[name](washout_parameters(name, parameters))
+
+
+def washout_parameters(name: str, parameters: Mapping[str, Any]) -> Any:
+    """The parameter dataclass of algorithm ``name``: its defaults with the fields in ``parameters``
+    replaced, in the fields' SI units (a 3- or 6-vector as a list of numbers, made a numpy array). An
+    unknown field is a ValueError naming it, the algorithm and the known fields; a value of the wrong
+    kind names the field; a wrong shape, a non-finite or out-of-range value is the dataclass's own
+    ValueError (it names the field)."""
+    if name not in PARAMETERS:
+        raise ValueError(f"cueing algorithm {name!r} takes no parameters, given {', '.join(parameters)}")
+    defaults = PARAMETERS[name]()
+    known = [f.name for f in dataclasses.fields(defaults)]
+    changes = {}
+    for field, value in parameters.items():
+        if field not in known:
+            raise ValueError(f"{name} washout has no parameter {field!r} (known: {', '.join(known)})")
+        changes[field] = _field_value(name, field, value, getattr(defaults, field))
+    return dataclasses.replace(defaults, **changes)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
+
+
+def _field_value(name: str, field: str, value: Any, default: Any) -> Any:
+    """``value`` as the kind of ``default`` (array, integer, number or string); a ValueError if it is not."""
+    number = _is_number(value)
+    if isinstance(default, np.ndarray):
+        kind = "a list of numbers"
+        if isinstance(value, list | tuple | np.ndarray) and all(_is_number(v) for v in value):
+            return np.asarray(value, dtype=float)
+    elif isinstance(default, str):
+        kind = "a string"
+        if isinstance(value, str):
+            return value
+    elif isinstance(default, int):
+        kind = "an integer"
+        if number and isinstance(value, int):
+            return value
+    else:
+        kind = "a number"
+        if number:
+            return float(value)
+    raise ValueError(f"{name} washout: field {field} must be {kind}, not {value!r}")
 
 
 __all__ = [
     "ALGORITHMS",
+    "PARAMETERS",
     "ClassicalParameters",
     "ClassicalWashout",
     "MpcParameters",
@@ -47,4 +106,5 @@ __all__ = [
     "WashoutAlgorithm",
     "head_specific_force",
     "make_algorithm",
+    "washout_parameters",
 ]

@@ -91,7 +91,7 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path: Path) -> None:
         assert result.stderr.count("\n") == 1 and text in result.stderr, result.stderr
 
 
-def test_tune_runs_end_to_end_and_reports_before_and_after() -> None:
+def test_tune_runs_end_to_end_and_reports_before_and_after(tmp_path: Path) -> None:
     args = ["cueing", "tune", "--algorithm", "classical", "--manoeuvres", "pitch_doublet", "--budget", "4"]
     result = flightloop(*args, "--rate", "30", "--json")
     assert result.returncode == 0, result.stderr
@@ -109,6 +109,20 @@ def test_tune_runs_end_to_end_and_reports_before_and_after() -> None:
     text = flightloop(*args, "--rate", "30")
     assert text.returncode == 0, text.stderr
     assert "perceived-error cost" in text.stdout and "pitch_doublet     tuned" in text.stdout
+    # what a scenario takes: the tuned fields (not the knobs), printed as a table to paste and in the JSON
+    from cueing.tuning import KNOBS
+    from simulator.scenario import load_scenario
+
+    fields = out["tuned_parameters"]
+    assert (
+        set(fields) == {knob.field for knob in KNOBS["classical"]} and len(fields["angular_rate_scale"]) == 3
+    )
+    assert fields["tilt_rate_limit_radps"] == out["tuned"]["tilt_rate_limit_radps"]
+    assert fields["angular_rate_scale"][0] == out["tuned"]["w_scale_roll"]
+    pasted = text.stdout[text.stdout.index("[cueing.parameters]") :].split("\ncost per manoeuvre")[0]
+    scenario = tmp_path / "tuned.toml"
+    scenario.write_text(f'aircraft = "navion"\n[cueing]\nalgorithm = "classical"\n{pasted}\n')
+    assert load_scenario(str(scenario)).config.cueing_parameters == fields  # the same search, run twice
 
 
 @pytest.mark.parametrize(

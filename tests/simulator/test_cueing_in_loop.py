@@ -21,6 +21,7 @@ from simulator.messages import (
     LoopStats,
     PilotInput,
     PlatformCommand,
+    RunInfo,
     State,
 )
 from simulator.sim_node import SimConfig, SimNode
@@ -34,7 +35,7 @@ class Topics:
 
     def __init__(self, session: zenoh.Session) -> None:
         self.types = {"state": State, "platform": PlatformCommand, "cueing": CueingState, "events": Event}
-        self.types["loop"] = LoopStats
+        self.types.update(loop=LoopStats, run=RunInfo)
         self.got: dict[str, list] = {topic: [] for topic in self.types}
         self._sub = session.declare_subscriber(bus.key(RUN, "**"), self._on_sample)
 
@@ -108,6 +109,43 @@ def test_a_fast_flight_drives_the_platform_at_its_rate_inside_the_envelope(sessi
     assert np.array([c.omega_head_body_radps for c in cues]) == pytest.approx(omega, abs=0)
     loop = topics["loop"]
     assert all(s.cueing_max_us >= s.cueing_mean_us > 0.0 for s in loop if s.window_ticks >= 8)
+
+
+def test_the_runs_washout_parameters_fly_are_recorded_and_come_back_on_a_switch(session) -> None:
+    """Classical cueing with the roll rate scaled 1.0 (default 0.07) in a roll to a bank: the platform
+    rolls further (the default's roll is mostly tilt coordination); RunInfo records the parameters; a
+    live switch back to the run's algorithm flies them again, one to another algorithm its defaults."""
+    parameters = {"angular_rate_scale": [1.0, 0.58, 0.14]}
+
+    def fly(given: dict) -> tuple[np.ndarray, RunInfo, SimNode]:
+        topics = Topics(session)
+        config = SimConfig(
+            run=RUN, mode="fast", duration_s=3.5, cueing="classical", pilot="bank-to-bank",
+            cueing_parameters=given,
+        )  # fmt: skip
+        node = SimNode(config, session)
+        node.run(threading.Event())
+        assert wait_until(lambda: "run_ended" in topics.kinds())
+        topics.close()
+        roll = np.array([c.euler_rad[0] for c in topics["platform"] if c.mode == "running"])
+        return roll, topics["run"][0], node
+
+    default_roll, default_info, node = fly({})
+    node.close()
+    roll, info, node = fly(parameters)
+    try:
+        assert default_info.cueing == info.cueing == "classical"
+        assert default_info.cueing_parameters == {} and info.cueing_parameters == parameters
+        assert np.max(np.abs(default_roll)) > np.radians(0.05)  # the bank moves the platform a little
+        # 0.073 against 0.039 rad, and they differ by more than the default's whole roll (0.054 rad)
+        assert np.max(np.abs(roll)) > 1.5 * np.max(np.abs(default_roll))
+        assert np.max(np.abs(roll - default_roll)) > np.max(np.abs(default_roll))
+        assert node.cueing.handle_request(CueingRequest(algorithm="classical")).ok
+        assert node.cueing._pending.algorithm.params.angular_rate_scale[0] == 1.0
+        assert node.cueing.handle_request(CueingRequest(algorithm="optimal")).ok
+        assert node.cueing._pending.algorithm.params == cueing.washout.OptimalParameters()
+    finally:
+        node.close()
 
 
 class CrashingWashout:

@@ -139,3 +139,23 @@ def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordinat
     )
     still = SyntheticPilot(task, flight.model, flight.trim, controls_for, flight.dt_s, 0)
     assert moving.model.motion_gain == 0.0 and moving.model.visual == still.model.visual
+
+
+def test_what_the_pilot_learns_is_the_runs_washout_with_its_parameters() -> None:
+    """sim_motion with the run's parameters: classical cueing with the roll rate scaled 1.0 (default
+    0.07) gives the pilot a different, larger motion response M in the bank task than the defaults."""
+    from functools import partial
+
+    from simulator.flight import Flight
+    from simulator.sim_node import controls_from_pilot
+    from simulator.synthetic_pilot import linearised_motion, sim_motion
+
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=500, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s)
+    w = np.array([1.0, 2.0, 4.0])
+    default = sim_motion("classical", "moog", 0.016)(0, linear)(w)
+    assert sim_motion("classical", "moog", 0.016, {})(0, linear)(w) == pytest.approx(default, abs=0)
+    scaled = sim_motion("classical", "moog", 0.016, {"angular_rate_scale": [1.0, 0.58, 0.14]})(0, linear)(w)
+    assert np.all(np.abs(scaled - default) > 0.3)  # the rotational channel's 1.0 against 0.07 of the rate
+    assert np.all(np.abs(scaled) > np.abs(default))

@@ -142,6 +142,32 @@ MALFORMED = [
         CRUISE + '[cueing]\nalgorithm = "classical"\nplatform = "hexapod9000"\n',
         ["[cueing] platform", "unknown platform"],
     ),
+    (
+        CRUISE + '[cueing]\nalgorithm = "classical"\n[cueing.parameters]\nroll_scale = 1.0\n',
+        [
+            "line 10",
+            "[cueing.parameters] roll_scale",
+            "no parameter 'roll_scale'",
+            "known: specific_force_scale",
+        ],
+    ),
+    (
+        CRUISE + '[cueing]\nalgorithm = "classical"\n[cueing.parameters]\nangular_rate_scale = [1.0, 0.5]\n',
+        ["line 10", "[cueing.parameters] angular_rate_scale", "must be (3,)"],
+    ),
+    (
+        CRUISE
+        + '[cueing]\nalgorithm = "optimal"\n[cueing.parameters]\nrate_weight = 1.0\nangle_weight = -1\n',
+        ["line 11", "[cueing.parameters] angle_weight", "must be a positive number"],
+    ),
+    (
+        CRUISE + '[cueing]\nalgorithm = "neutral"\n[cueing.parameters]\ntilt_zeta = 1.0\n',
+        ["line 9", "[cueing.parameters]:", "'neutral' takes no parameters"],
+    ),
+    (
+        CRUISE + "[cueing.parameters]\ntilt_zeta = 1.0\n",
+        ["[cueing.parameters]:", "'none' takes no parameters"],
+    ),
     (CRUISE + "[origin]\nlat_deg = 91.0\n", ["[origin] lat_deg", "outside -90..90"]),
 ]
 
@@ -162,6 +188,21 @@ def test_a_malformed_scenario_names_the_file_and_the_element(
     for complaint in complaints:
         assert complaint in message, message
     assert "\n" not in message
+
+
+def test_cueing_parameters_are_read_into_the_config(tmp_path: Path) -> None:
+    """``[cueing.parameters]`` reaches SimConfig as given (the cueing stage builds them); without it the
+    parameters are empty (the algorithm's defaults)."""
+    path = tmp_path / "tuned.toml"
+    path.write_text(
+        CRUISE + '[cueing]\nalgorithm = "classical"\n'
+        "[cueing.parameters]\nangular_rate_scale = [1.0, 0.58, 0.14]\ntilt_omega_radps = 5\n"
+    )
+    config = load_scenario(str(path)).config
+    assert config.cueing == "classical"
+    assert config.cueing_parameters == {"angular_rate_scale": [1.0, 0.58, 0.14], "tilt_omega_radps": 5}
+    path.write_text(CRUISE + '[cueing]\nalgorithm = "classical"\n')
+    assert load_scenario(str(path)).config.cueing_parameters == {}
 
 
 def test_an_unknown_scenario_lists_the_shipped_ones() -> None:
