@@ -16,7 +16,9 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    (pilot script, 500 Hz, fast, 15 s) feeling the sim's own cueing output, without a platform and with
    the classical washout: the attitude error, its RMS and the attitude rate's RMS over 8-15 s, and the
    platform's RMS rate about the task's axis.
-5. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+5. What motion could do for the library aircraft's bank and pitch attitudes: the rule's crossover with
+   no motion and with one-to-one motion, and the visual lead the crossover law asks without motion.
+6. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
 """
 
 from __future__ import annotations
@@ -134,6 +136,35 @@ def in_the_loop() -> None:
             session.close()
 
 
+def library_aircraft() -> None:
+    from functools import partial
+
+    from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
+    from simulator.flight import Flight
+    from simulator.sim_node import SimConfig, controls_from_pilot
+    from simulator.synthetic_pilot import attitude_element, linearised_motion
+
+    w = np.logspace(-1, 1.5, 800)
+    print("\nthe rule on the library aircraft's attitudes (trim, 500 Hz): crossover rad/s, no motion → 1:1")
+    print(f"{'aircraft':8s} {'axis':11s} {'1/s^n':>5s} {'TL0 s':>6s} {'none':>6s} {'1:1':>6s} {'rise':>6s}")
+    for aircraft in ("navion", "c172", "f16"):
+        flight = Flight(SimConfig(aircraft=aircraft, rate_hz=500, mode="fast"))
+        controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+        for axis, angle, canal in (("stick_roll", 0, CANAL_ROLL), ("stick_pitch", 1, CANAL_PITCH)):
+            linear = linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s)
+            element = attitude_element(linear, axis)
+            crossover, lead = [], 0.0
+            for motion in (multimodal.no_motion, multimodal.one_to_one):
+                pilot = multimodal.multimodal_model(element, motion, 0.002, multimodal.canals(canal))
+                loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+                crossover.append(identification.crossover(loop).omega_c_rad_s)
+                lead = lead or pilot.visual_lead_s
+            print(
+                f"{aircraft:8s} {axis:11s} {element.integrators:5d} {lead:6.3f} {crossover[0]:6.2f} "
+                f"{crossover[1]:6.2f} {crossover[1] - crossover[0]:+6.2f}"
+            )
+
+
 def step_costs(steps: int) -> None:
     element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
     pilot = multimodal.multimodal_model(element, multimodal.one_to_one, np.radians(0.2))
@@ -162,6 +193,7 @@ def main() -> None:
     delay_sensitivity()
     lead_artefact()
     in_the_loop()
+    library_aircraft()
     step_costs(args.steps)
 
 

@@ -41,14 +41,15 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   (Kv and Km together) until the loop keeps the margins below, both the loop it flies (M as it is) and
   the loop it would fly were the cue in phase (|M|): the pilot adapts to a cue's size, not to its phase,
   so a washout's high-pass lead is not exploited as acceleration feedback and a lag still limits the
-  gain. Of the weights it keeps the one whose loop crosses over highest (w = 0, the visual path alone,
-  where every use of the motion lowers the crossover: a platform whose cue lags or opposes the
-  aircraft's motion is ignored, as the classical washout's cab roll in the sim, mostly tilt
-  coordination, is). How far the crossover rises follows from the delays, the canals and M: that is
-  what the model predicts, against the recalled ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the
-  defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s
-  to 3.91, with 0.3/0.1 s to 4.54; with 0.20/0.15 s motion would lower it (to 2.44 at w = 1) and the
-  pilot ignores it (``bench/bench_multimodal.py``).
+  gain. Of the weights it keeps the one whose loop leaves the least tracking error against the
+  standard disturbance forcing's spectrum (:data:`TASK_DISTURBANCE`, predicted at its lines from the
+  loop: the error is what the pilot is after; w = 0, the visual path alone, where every use of the
+  motion leaves more: a platform whose cue lags or opposes the aircraft's motion is ignored, as the
+  classical washout's cab roll in the sim, mostly tilt coordination, is). How far the crossover rises
+  follows from the delays, the canals and M: that is what the model predicts, against the recalled
+  ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises
+  ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54; with
+  0.20/0.15 s motion would lower it and the pilot ignores it (``bench/bench_multimodal.py``).
 
   Why the fidelity and the size: without them (a cue weighed by w alone, margins on M only) the
   classical washout's pitch cue (0.49 of the rate at ωc, leading it by 46°) let the pilot cross over at
@@ -56,8 +57,12 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   roll rates (≈ 8°/s RMS) it is ≈ 0.4°/s, below the ≈ 3°/s rotation threshold [recalled]. Pilots gain
   less from washed-out motion than from one-to-one, and less as the washout's break frequency rises
   (the Delft motion-filter experiments [recalled]); with the rule both cues are now ignored (w = 0:
-  their best use crosses over no higher than the visual path), and a cue of half the rate in phase
-  raises ωc from 2.75 to 2.85 rad/s.
+  their best use tracks no better than the visual path), and a cue of half the rate in phase raises ωc
+  from 2.75 to 2.85 rad/s. Why the error, not the crossover: the MPC washout's roll cue on 4/s² (0.56
+  of the rate, 14° ahead at ωc, less and further ahead below 1 rad/s, where the disturbance is
+  strongest) raised the crossover the pilot could reach (2.76 to 2.84 rad/s identified) while its RMS
+  error grew (3.88° to 4.16°); with the rule the pilot ignores it. For one-to-one motion and cues in
+  phase the two criteria choose the same weight.
 * the margins the rule keeps, **ours** (a control engineer's check, not from the pilot literature): a
   stable loop (Nyquist, delays exact); at every gain crossover a phase margin of at least the crossover
   law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
@@ -89,6 +94,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pilot_models import forcing
 from pilot_models.elements import ControlledElement
 from pilot_models.forcing import SumOfSines
 from pilot_models.lti import (
@@ -125,6 +131,10 @@ smallest the crossover law itself gives on 4/s² and the Navion's attitudes, mod
 
 MOTION_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 """The weights on the learnt motion the adaptation rule tries (0: the platform ignored), module doc."""
+
+TASK_DISTURBANCE = forcing.disturbance_forcing(seed=0)
+"""The disturbance the adaptation rule weighs the motion against (unit RMS; only its spectrum counts):
+the standard disturbance forcing's (:func:`pilot_models.forcing.disturbance_forcing`)."""
 
 TransferFunction = tuple[tuple[float, ...], tuple[float, ...]]
 """A continuous SISO transfer function: numerator and denominator, descending powers of s."""
@@ -353,7 +363,8 @@ def multimodal_model(
     than ``GAIN_MARGIN_DB``). With motion of fidelity F (:func:`motion_fidelity` at ωc), for each
     weight w of ``MOTION_WEIGHTS``: Km at w·F times the visual rate term, the visual lead less the share
     c = w·F·min(1, |M(jωc)|), then the largest gain that keeps the margins with M and with |M|; the
-    weight whose loop crosses over highest is kept (0: the visual path alone).
+    weight whose loop leaves the least error against ``TASK_DISTURBANCE`` is kept (0: the visual path
+    alone).
     ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
@@ -376,27 +387,35 @@ def multimodal_model(
     canal_gain = abs(_response(canal, wc)[0])
     hc, m = element.frequency_response(_W), motion(_W)
 
-    def design(weight: float) -> tuple[MultimodalPilot, float]:
-        """The pilot using the motion with weight ``weight`` (0–1), and its loop's crossover (rad/s)."""
+    def design(weight: float) -> MultimodalPilot:
+        """The pilot using the motion with weight ``weight`` (0–1)."""
         visual = _visual_path(1.0, (1 - weight * size) * lead0, visual_delay_s, remnant_std)
         unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
         loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
-        gain, crossover = _margin_gain(loops, margin, element, omega_c)
-        pilot = dataclasses.replace(
+        gain = _margin_gain(loops, margin, element, omega_c)[0]
+        return dataclasses.replace(
             unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
         )
-        return pilot, crossover
+
+    lines = TASK_DISTURBANCE.omega_rad_s
+    element_at_lines = element.frequency_response(lines)
+
+    def error_variance(pilot: MultimodalPilot) -> float:
+        """The error's variance the pilot's loop leaves against ``TASK_DISTURBANCE`` at the element input."""
+        sensitivity = element_at_lines / (1 + pilot.open_loop(element, motion, lines))
+        return float(np.sum(np.abs(sensitivity * TASK_DISTURBANCE.amplitudes) ** 2) / 2)
 
     best = design(0.0)
     if fidelity > 0:
+        least = error_variance(best)
         for weight in MOTION_WEIGHTS[1:]:
             try:
                 candidate = design(weight * fidelity)
             except ValueError:  # no gain keeps the margins with that much of this motion
                 continue
-            if candidate[1] > best[1]:
-                best = candidate
-    return best[0]
+            if error_variance(candidate) < least:
+                best, least = candidate, error_variance(candidate)
+    return best
 
 
 def run_with_motion(

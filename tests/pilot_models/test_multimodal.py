@@ -118,10 +118,10 @@ def test_bad_input_is_named() -> None:
 
 
 def test_a_cue_that_opposes_the_motion_is_ignored_and_a_weak_one_used() -> None:
-    """The rule's weight on the motion: a platform rolling against the aircraft (M = −0.5) lowers the
-    crossover at every weight above 0, so the pilot is the no-motion pilot exactly (Km 0, the same
-    visual path); half of one-to-one motion in phase is used (Km > 0, visual lead between the two) and
-    crosses over between no motion and one-to-one."""
+    """The rule's weight on the motion: a platform rolling against the aircraft (M = −0.5) has fidelity
+    0, so the pilot is the no-motion pilot exactly (Km 0, the same visual path); half of one-to-one
+    motion in phase is used (Km > 0, visual lead between the two) and crosses over between no motion
+    and one-to-one."""
     still = multimodal.multimodal_model(ELEMENT, multimodal.no_motion, REMNANT)
     against = multimodal.multimodal_model(ELEMENT, lambda w: np.full(np.shape(w), -0.5 + 0j), REMNANT)
     assert against.motion_gain == 0.0 and against.visual == still.visual

@@ -5,9 +5,10 @@ A platform that never moves (the neutral washout) must give the run without a pl
 vestibular path then gets exactly zero and the pilot is its visual path. The classical washout moves the
 cab, but what it gives about the task's axis with the aircraft's whole motion (its tilt coordination of
 the head's lateral or longitudinal acceleration, besides its rotational channel) lags the attitude rate
-and grows with frequency: the pilot, who learns that before the flight, finds that any weight on it lowers
-its crossover and ignores it, so it flies the no-platform run bit for bit, without the ringing the old
-roll-only learning gave (8.4°/s RMS roll rate). Pitch: 5° steps on the Navion and the C172.
+and grows with frequency: the pilot, who learns that before the flight, trusts it little (fidelity
+0.24 at 4 rad/s) and finds that any weight on it leaves more error; it ignores it, so it flies the
+no-platform run bit for bit, without the ringing the old roll-only learning gave (8.4°/s RMS roll
+rate). Pitch: 5° steps on the Navion and the C172.
 """
 
 from __future__ import annotations
@@ -111,6 +112,7 @@ def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordinat
 
     from cueing.motion_benefit import learnt_motion
     from cueing.washout import make_algorithm
+    from pilot_models.multimodal import motion_fidelity
     from simulator.cueing_stage import platform_geometry
     from simulator.flight import Flight
     from simulator.pilot_script import PilotTask
@@ -125,6 +127,7 @@ def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordinat
     alone = learnt_motion(make_algorithm("classical"), platform_geometry("moog"), 0, 0.016)
     assert np.all(np.abs(alone(w)) < 0.08) and np.abs(whole[2]) > 1.0
     assert np.all(np.angle(whole[1:]) < np.radians(-30.0))  # lags the roll rate
+    assert motion_fidelity(complex(whole[1])) == pytest.approx(0.24, abs=0.03)  # at ωc, 4 rad/s
 
     def roll_only(omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rates = np.zeros((len(omega), 3), dtype=complex)
@@ -159,3 +162,35 @@ def test_what_the_pilot_learns_is_the_runs_washout_with_its_parameters() -> None
     scaled = sim_motion("classical", "moog", 0.016, {"angular_rate_scale": [1.0, 0.58, 0.14]})(0, linear)(w)
     assert np.all(np.abs(scaled - default) > 0.3)  # the rotational channel's 1.0 against 0.07 of the rate
     assert np.all(np.abs(scaled) > np.abs(default))
+
+
+@pytest.mark.parametrize("axis,angle", [("stick_roll", 0), ("stick_pitch", 1)])
+def test_on_the_navion_even_one_to_one_motion_is_worth_little(axis: str, angle: int) -> None:
+    """What the rule predicts for the Navion's bank and pitch attitudes: K/s-like at crossover, they ask
+    little visual lead of the pilot (TL0 0.16 s and 0.25 s, against 0.79 s on 4/s²), and the lead is what
+    motion replaces, so even one-to-one motion raises the crossover by less than 0.1 rad/s (4.00 to 4.06
+    and 4.00 to 4.08; 2.75 to 3.09 on 4/s²). No washout can do much for these tasks."""
+    from functools import partial
+
+    from pilot_models import identification, multimodal
+    from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
+    from simulator.flight import Flight
+    from simulator.sim_node import controls_from_pilot
+    from simulator.synthetic_pilot import attitude_element, linearised_motion
+
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=500, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    element = attitude_element(
+        linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s), axis
+    )
+    canal = multimodal.canals(CANAL_ROLL if angle == 0 else CANAL_PITCH)
+    w = np.logspace(-1, 1.5, 800)
+    crossover = {}
+    for name, motion in (("still", multimodal.no_motion), ("moving", multimodal.one_to_one)):
+        pilot = multimodal.multimodal_model(element, motion, 0.002, canal)
+        loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
+        crossover[name] = (pilot, identification.crossover(loop).omega_c_rad_s)
+    still, moving = crossover["still"], crossover["moving"]
+    assert element.integrators == 1 and still[0].visual_lead_s < 0.3
+    assert moving[0].motion_gain > 0 and moving[0].visual_lead_s == 0.0
+    assert 0.03 < moving[1] - still[1] < 0.1
