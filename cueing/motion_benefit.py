@@ -20,19 +20,22 @@ Then the run is flown and identified: the disturbance open loop Hol = −U/Ut at
 frequencies (:func:`pilot_models.identification.identify_compensatory`), its crossover, phase margin and
 effective delay; the RMS tracking error; how much of the aircraft's rate the platform gave.
 
-What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset): in roll, no
-motion 2.76 rad/s < the sim's classical washout 2.95 (it gives 5 % of the roll rate: roll scale 0.07)
-< one-to-one 3.13, a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.2
-rad/s at 0.25/0.10 s). The optimal washout's roll cue (10 % of the rate, lagging it by 40–55° at 3–4
-rad/s) would lower the crossover (2.49 when the pilot had to use it): the pilot now ignores it (weight 0)
-and flies as without motion. In pitch the classical washout (scale 0.58, high-pass at 1.16 rad/s) beats
-one-to-one (3.63 against 3.17 identified; 3.55 against 3.13 by the rule). That is the rule's artefact,
-not a benefit of washing out: near crossover the high-pass leads the attitude rate by ≈ 46°, and the
-pilot, who knows M exactly and feels it without thresholds or noise, uses that lead as acceleration
-feedback; designed on the cue's size alone, |M(jω)|, the same washout gives 2.98 rad/s, between no
-motion and one-to-one (``bench_multimodal.py``, "its phase lead counted or not"). Real pilots gain less
-from washed-out motion than from one-to-one; a model that shows it without that correction needs the
-costs this one leaves out (vestibular noise against thresholds, imperfect adaptation).
+What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset): one-to-one
+motion raises the identified crossover from 2.76 to 3.13 rad/s in roll (3.17 in pitch), a rise of 0.37
+rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.19 rad/s at 0.25/0.10 s), and lowers the
+RMS error from 3.88° to 3.68°. Every shipped washout the pilot ignores, in roll and in pitch, and flies
+as without motion: the classical one gives 5 % of the roll rate (fidelity 0.04 at crossover) and in pitch
+0.49 of the rate 46° ahead (fidelity 0.25), the optimal one 10 % lagging; the MPC's cue (0.56 of the
+rate, 14° ahead at crossover, further ahead below) would let it cross over higher but track worse
+(2.84 rad/s and 4.16° against 2.76 and 3.88°, flown when the rule kept the highest crossover). A
+washout made for the task fares no better (``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1"): the
+classical one with the roll rate 1:1 high-passed at 0.3 rad/s (94 % of the rate, fidelity 0.84) would
+raise the crossover to 2.85 rad/s and the RMS error to 4.85° (the highest-crossover rule, 40.96 s of
+the forcing), because at the disturbance's strongest, lowest lines
+(0.38–0.84 rad/s) its cue leads the rate by ≈ 75–60° and so feeds the attitude back with the wrong sign.
+Real pilots do gain from such washouts [recalled], so the model misses what makes them; perception
+thresholds are the likeliest (the rates at those lines are 1.6–2.6°/s each, below the ≈ 3°/s rotation
+threshold; :mod:`pilot_models.multimodal`).
 
 A coordinated roll or pitch of the element here has no other motion (the specific force stays that of
 level flight, the head at the CG); in the sim the pilot learns the washout fed the aircraft's whole
@@ -66,7 +69,8 @@ DEFAULT_ELEMENT_GAIN = 4.0
 """K of the default controlled element K/s² (rad/s² of attitude per unit control)."""
 DEFAULT_DISTURBANCE_STD = 0.05
 """Standard deviation of the disturbance forcing at the element input (control units): with 4/s² and
-the no-motion pilot, attitude errors of ≈ 4° RMS and roll rates of ≈ 8°/s RMS, a demanding task."""
+the no-motion pilot, attitude errors of 3.9° RMS and attitude rates of 3.8°/s RMS (measured on the
+81.92 s forcing, seed 1), a demanding task, its rates near the ≈ 3°/s rotation threshold [recalled]."""
 DEFAULT_REMNANT_STD_RAD = float(np.radians(0.2))
 """Visual remnant (rad, white through 10 rad/s): a few percent of the error variance."""
 CUEING_EVERY_STEPS = 2

@@ -54,7 +54,7 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   Why the fidelity and the size: without them (a cue weighed by w alone, margins on M only) the
   classical washout's pitch cue (0.49 of the rate at ωc, leading it by 46°) let the pilot cross over at
   3.55 rad/s against 3.13 for one-to-one motion, and its 5 % roll cue raised ωc too, though at the task's
-  roll rates (≈ 8°/s RMS) it is ≈ 0.4°/s, below the ≈ 3°/s rotation threshold [recalled]. Pilots gain
+  roll rates (3.8°/s RMS) it is ≈ 0.2°/s, far below the ≈ 3°/s rotation threshold [recalled]. Pilots gain
   less from washed-out motion than from one-to-one, and less as the washout's break frequency rises
   (the Delft motion-filter experiments [recalled]); with the rule both cues are now ignored (w = 0:
   their best use tracks no better than the visual path), and a cue of half the rate in phase raises ωc
@@ -81,7 +81,12 @@ before the first crossover reaches its margin; the rule takes w = 0.5 and one-to
 4/s² to 5.01 rad/s, well beyond the recalled rise (a fit would lower Km or damp the mode).
 
 What the rule leaves out: perception thresholds and vestibular noise as such (the fidelity stands in
-for them: a weak cue is trusted little; a strong one is felt exactly), the otoliths (false lateral cues
+for them near crossover: a weak cue is trusted little; a strong one is felt exactly, at every frequency).
+That is the rule's main gap: a washout's high-pass makes its cue lead the rate at the disturbance's
+strongest, lowest frequencies, where the rates are near or below threshold; felt exactly, that cue feeds
+the attitude back with the wrong sign, so even a washout giving the roll rate 1:1 above 0.3 rad/s leaves
+more error than no motion and the pilot ignores it (:mod:`cueing.motion_benefit`), where real pilots
+gain from it [recalled]. Also left out: the otoliths (false lateral cues
 of a tilted cab), and any cost of a false cue beyond not using it (the weight is one for the whole
 motion: the pilot cannot use the rotational channel and ignore the tilt of the same cab).
 """
