@@ -20,22 +20,20 @@ Then the run is flown and identified: the disturbance open loop Hol = −U/Ut at
 frequencies (:func:`pilot_models.identification.identify_compensatory`), its crossover, phase margin and
 effective delay; the RMS tracking error; how much of the aircraft's rate the platform gave.
 
-What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset): one-to-one
-motion raises the identified crossover from 2.76 to 3.13 rad/s in roll (3.17 in pitch), a rise of 0.37
-rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.19 rad/s at 0.25/0.10 s), and lowers the
-RMS error from 3.88° to 3.68°. Every shipped washout the pilot ignores, in roll and in pitch, and flies
-as without motion: the classical one gives 5 % of the roll rate (fidelity 0.04 at crossover) and in pitch
-0.49 of the rate 46° ahead (fidelity 0.25), the optimal one 10 % lagging; the MPC's cue (0.56 of the
-rate, 14° ahead at crossover, further ahead below) would let it cross over higher but track worse
-(2.84 rad/s and 4.16° against 2.76 and 3.88°, flown when the rule kept the highest crossover). A
-washout made for the task fares no better (``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1"): the
-classical one with the roll rate 1:1 high-passed at 0.3 rad/s (94 % of the rate, fidelity 0.84) would
-raise the crossover to 2.85 rad/s and the RMS error to 4.85° (the highest-crossover rule, 40.96 s of
-the forcing), because at the disturbance's strongest, lowest lines
-(0.38–0.84 rad/s) its cue leads the rate by ≈ 75–60° and so feeds the attitude back with the wrong sign.
-Real pilots do gain from such washouts [recalled], so the model misses what makes them; perception
-thresholds are the likeliest (the rates at those lines are 1.6–2.6°/s each, below the ≈ 3°/s rotation
-threshold; :mod:`pilot_models.multimodal`).
+What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset, identified
+crossover and RMS error): one-to-one motion raises the crossover from 2.76 to 3.13 rad/s in roll (3.17
+in pitch), a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.19 rad/s at
+0.25/0.10 s), and lowers the RMS error from 3.88° to 3.68°. The washouts fall in between, in the order
+of how much of the rate they give near crossover and how true: in roll the classical one (5 % of the
+rate, fidelity 0.04) 2.76 rad/s and 3.87°, the MPC (0.56 of the rate, 14° ahead) 2.85 and 3.84°, a
+classical washout made for the task (``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1": the rate 1:1
+above a 0.3 rad/s break, 93 % of it) 2.93 and 3.84°; in pitch the classical one (0.49 of the rate 46°
+ahead, fidelity 0.25) 2.83 and 3.84°. The optimal washout's cue (10 % of the rate, lagging) is
+ignored. With a washout the pilot keeps its visual lead and adds a little motion feedback (Km
+0.03–0.08 s/rad against 0.73 for one-to-one): its cue leads the rate at the disturbance's strongest,
+lowest lines (0.38–0.84 rad/s: 75–60° for the 0.3 rad/s break) and so feeds the attitude back with the
+wrong sign there, which more motion feedback would pay for (:mod:`pilot_models.multimodal`: why the
+rule keeps the least error, not the highest crossover).
 
 A coordinated roll or pitch of the element here has no other motion (the specific force stays that of
 level flight, the head at the CG); in the sim the pilot learns the washout fed the aircraft's whole

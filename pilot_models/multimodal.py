@@ -29,40 +29,41 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   90° − ωc·τe·180/π at the rule's ωc, solved for Kv and TL with the delay and neuromuscular mode above;
 * with motion, the adaptation rule is **ours**: the pilot knows the motion it gets, its describing
   function M(jω) = ω_m/ẏ (1 for one-to-one motion, the washout's for a washout; in the sim measured
-  through the run's own cueing with the aircraft's whole motion, tilt coordination included), trusts it
-  as far as it is like the aircraft's at the crossover law's ωc, the fidelity F = max(0, 1 − |1 −
+  through the run's own cueing with the aircraft's whole motion, tilt coordination included), and trusts
+  it as far as it is like the aircraft's at the crossover law's ωc: the fidelity F = max(0, 1 − |1 −
   M(jωc)|) (:func:`motion_fidelity`: 1 for one-to-one, |M| for a cue in phase, 0 for a cue of opposite
   sign or one 60° off at full size; a scalar form of Sinacori's and Schroeder's motion-fidelity
-  criteria, which grade a cue by its gain and phase distortion [recalled]), and weighs it by w·F (w one
-  of :data:`MOTION_WEIGHTS`, 0–1): it feels it with w·F times the vestibular gain it would use in
-  flight (Km·|Hscc(jωc)| = w·F·Kv·TL0, the visual-only rate term) and drops from its visual lead that
-  share of what the motion delivers, c = w·F·min(1, |M(jωc)|): TL = (1 − c)·TL0 (so "visual lead
-  falls", the recalled trend of Zaal et al. 2011 / Pool 2012, is built in); then it raises its gain
-  (Kv and Km together) until the loop keeps the margins below, both the loop it flies (M as it is) and
-  the loop it would fly were the cue in phase (|M|): the pilot adapts to a cue's size, not to its phase,
-  so a washout's high-pass lead is not exploited as acceleration feedback and a lag still limits the
-  gain. Of the weights it keeps the one whose loop leaves the least tracking error against the
-  standard disturbance forcing's spectrum (:data:`TASK_DISTURBANCE`, predicted at its lines from the
-  loop: the error is what the pilot is after; w = 0, the visual path alone, where every use of the
-  motion leaves more: a platform whose cue lags or opposes the aircraft's motion is ignored, as the
-  classical washout's cab roll in the sim, mostly tilt coordination, is). How far the crossover rises
-  follows from the delays, the canals and M: that is what the model predicts, against the recalled
-  ≈ 0.5–1 rad/s. It is sensitive to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises
-  ωc on 4/s² from 2.75 to 3.09 rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54; with
-  0.20/0.15 s motion would lower it and the pilot ignores it (``bench/bench_multimodal.py``).
+  criteria, which grade a cue by its gain and phase distortion [recalled]). It tries each weight w of
+  :data:`MOTION_WEIGHTS` (0–1) with each share of its visual-only lead of :data:`LEAD_SHARES`: it feels
+  the motion with w·F times the vestibular gain it would use in flight (Km·|Hscc(jωc)| = w·F·Kv·TL0,
+  the visual-only rate term) and keeps that share of TL0; then it raises its gain (Kv and Km together)
+  until the loop keeps the margins below, both the loop it flies (M as it is) and the loop it would fly
+  were the cue in phase (|M|): the pilot adapts to a cue's size, not to its phase, so a washout's
+  high-pass lead is not exploited as acceleration feedback and a lag still limits the gain. Of these
+  pilots it keeps the one whose loop leaves the least tracking error against the standard disturbance
+  forcing's spectrum (:data:`TASK_DISTURBANCE`, predicted at its lines from the loop): the error is what
+  the pilot is after, and how much lead it drops is an outcome, not a built-in rule. With one-to-one
+  motion it drops all of it (the recalled trend "visual lead falls with motion", Zaal et al. 2011 /
+  Pool 2012); with weaker or washed-out cues it keeps its lead and adds a little motion feedback. A
+  platform whose cue opposes the aircraft's motion (F = 0), or whose every use leaves more error, is
+  ignored (w = 0: the visual path alone). How far the crossover rises follows from the delays, the
+  canals and M: that is what the model predicts, against the recalled ≈ 0.5–1 rad/s. It is sensitive
+  to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75 to 3.09
+  rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54 (``bench/bench_multimodal.py``).
 
-  Why the fidelity and the size: without them (a cue weighed by w alone, margins on M only) the
-  classical washout's pitch cue (0.49 of the rate at ωc, leading it by 46°) let the pilot cross over at
-  3.55 rad/s against 3.13 for one-to-one motion, and its 5 % roll cue raised ωc too, though at the task's
-  roll rates (3.8°/s RMS) it is ≈ 0.2°/s, far below the ≈ 3°/s rotation threshold [recalled]. Pilots gain
-  less from washed-out motion than from one-to-one, and less as the washout's break frequency rises
-  (the Delft motion-filter experiments [recalled]); with the rule both cues are now ignored (w = 0:
-  their best use tracks no better than the visual path), and a cue of half the rate in phase raises ωc
-  from 2.75 to 2.85 rad/s. Why the error, not the crossover: the MPC washout's roll cue on 4/s² (0.56
-  of the rate, 14° ahead at ωc, less and further ahead below 1 rad/s, where the disturbance is
-  strongest) raised the crossover the pilot could reach (2.76 to 2.84 rad/s identified) while its RMS
-  error grew (3.88° to 4.16°); with the rule the pilot ignores it. For one-to-one motion and cues in
-  phase the two criteria choose the same weight.
+  Why the fidelity, the size and the error (each found wanting in the sessions' benches): a cue weighed
+  by w alone with margins on M only let the classical washout's pitch cue (0.49 of the rate at ωc,
+  leading it by 46°) cross over at 3.55 rad/s against 3.13 for one-to-one motion, by using that lead,
+  and counted its 5 % roll cue in full, though at the task's roll rates (3.8°/s RMS) it is ≈ 0.2°/s, far
+  below the ≈ 3°/s rotation threshold [recalled]; pilots gain less from washed-out motion than from
+  one-to-one, and less as the washout's break frequency rises (the Delft motion-filter experiments
+  [recalled]). Keeping the highest crossover, not the least error, let the MPC washout's cue raise the
+  identified crossover from 2.76 to 2.84 rad/s while the RMS error grew from 3.88° to 4.16°, and a
+  classical washout with the roll rate 1:1 above 0.3 rad/s reach 2.85 rad/s at 4.85° RMS error: both
+  dropped much of the visual lead for a cue that at the disturbance's strongest, lowest lines (0.38–0.84
+  rad/s) leads the rate by 75–60° and so feeds the attitude back with the wrong sign. Dropping the lead
+  in proportion to the cue (TL = (1 − w·F·|M|)·TL0) and keeping the least error made the pilot ignore
+  every washout; with the lead free it uses them a little, ranked as the experiments rank them.
 * the margins the rule keeps, **ours** (a control engineer's check, not from the pilot literature): a
   stable loop (Nyquist, delays exact); at every gain crossover a phase margin of at least the crossover
   law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
@@ -81,19 +82,17 @@ before the first crossover reaches its margin; the rule takes w = 0.5 and one-to
 4/s² to 5.01 rad/s, well beyond the recalled rise (a fit would lower Km or damp the mode).
 
 What the rule leaves out: perception thresholds and vestibular noise as such (the fidelity stands in
-for them near crossover: a weak cue is trusted little; a strong one is felt exactly, at every frequency).
-That is the rule's main gap: a washout's high-pass makes its cue lead the rate at the disturbance's
-strongest, lowest frequencies, where the rates are near or below threshold; felt exactly, that cue feeds
-the attitude back with the wrong sign, so even a washout giving the roll rate 1:1 above 0.3 rad/s leaves
-more error than no motion and the pilot ignores it (:mod:`cueing.motion_benefit`), where real pilots
-gain from it [recalled]. Also left out: the otoliths (false lateral cues
-of a tilted cab), and any cost of a false cue beyond not using it (the weight is one for the whole
-motion: the pilot cannot use the rotational channel and ignore the tilt of the same cab).
+for them near crossover: a weak cue is trusted little; a strong one is felt exactly, at every frequency,
+so a washout's wrong-way cue at low frequency, where the rates are near or below threshold, still
+counts against it), the otoliths (false lateral cues of a tilted cab), and any cost of a false cue
+beyond not using it (the weight is one for the whole motion: the pilot cannot use the rotational channel
+and ignore the tilt of the same cab).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -134,8 +133,10 @@ GAIN_MARGIN_DB = 2.0
 """Least gain margin (dB) the adaptation rule keeps at every crossing of the negative real axis (ours: the
 smallest the crossover law itself gives on 4/s² and the Navion's attitudes, module doc)."""
 
-MOTION_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+MOTION_WEIGHTS = (0.0, 0.1, 0.25, 0.5, 0.75, 1.0)
 """The weights on the learnt motion the adaptation rule tries (0: the platform ignored), module doc."""
+LEAD_SHARES = (1.0, 0.75, 0.5, 0.25, 0.0)
+"""The shares of its visual-only lead the adaptation rule tries with each weight on the motion."""
 
 TASK_DISTURBANCE = forcing.disturbance_forcing(seed=0)
 """The disturbance the adaptation rule weighs the motion against (unit RMS; only its spectrum counts):
@@ -366,10 +367,10 @@ def multimodal_model(
 
     Visual-only (``no_motion``): Kv and TL from the crossover law (Kv lower where the law leaves less
     than ``GAIN_MARGIN_DB``). With motion of fidelity F (:func:`motion_fidelity` at ωc), for each
-    weight w of ``MOTION_WEIGHTS``: Km at w·F times the visual rate term, the visual lead less the share
-    c = w·F·min(1, |M(jωc)|), then the largest gain that keeps the margins with M and with |M|; the
-    weight whose loop leaves the least error against ``TASK_DISTURBANCE`` is kept (0: the visual path
-    alone).
+    weight w of ``MOTION_WEIGHTS`` and share of the visual lead of ``LEAD_SHARES``: Km at w·F times the
+    visual rate term, that share of the lead, then the largest gain that keeps the margins with M and
+    with |M|; the pilot whose loop leaves the least error against ``TASK_DISTURBANCE`` is kept (w = 0:
+    the visual path alone).
     ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
     ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
@@ -388,13 +389,13 @@ def multimodal_model(
         )
     lead0 = float(np.tan(lead_phase) / omega_c)
     at_crossover = complex(motion(wc)[0])
-    size, fidelity = float(min(1.0, abs(at_crossover))), motion_fidelity(at_crossover)
+    fidelity = motion_fidelity(at_crossover)
     canal_gain = abs(_response(canal, wc)[0])
     hc, m = element.frequency_response(_W), motion(_W)
 
-    def design(weight: float) -> MultimodalPilot:
-        """The pilot using the motion with weight ``weight`` (0–1)."""
-        visual = _visual_path(1.0, (1 - weight * size) * lead0, visual_delay_s, remnant_std)
+    def design(weight: float, lead_share: float) -> MultimodalPilot:
+        """The pilot using the motion with weight ``weight`` (0–1) and ``lead_share`` of its visual lead."""
+        visual = _visual_path(1.0, lead_share * lead0, visual_delay_s, remnant_std)
         unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
         loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
         gain = _margin_gain(loops, margin, element, omega_c)[0]
@@ -410,16 +411,16 @@ def multimodal_model(
         sensitivity = element_at_lines / (1 + pilot.open_loop(element, motion, lines))
         return float(np.sum(np.abs(sensitivity * TASK_DISTURBANCE.amplitudes) ** 2) / 2)
 
-    best = design(0.0)
+    best = design(0.0, 1.0)
     if fidelity > 0:
         least = error_variance(best)
-        for weight in MOTION_WEIGHTS[1:]:
+        for weight, lead_share in itertools.product(MOTION_WEIGHTS[1:], LEAD_SHARES):
             try:
-                candidate = design(weight * fidelity)
-            except ValueError:  # no gain keeps the margins with that much of this motion
+                candidate = design(weight * fidelity, lead_share)
+            except ValueError:  # no gain keeps the margins with this use of this motion
                 continue
-            if error_variance(candidate) < least:
-                best, least = candidate, error_variance(candidate)
+            if (error := error_variance(candidate)) < least:
+                best, least = candidate, error
     return best
 
 

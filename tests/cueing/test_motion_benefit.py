@@ -26,17 +26,21 @@ def results() -> dict[str, motion_benefit.ConditionResult]:
     return {r.condition: r for r in out}
 
 
-def test_motion_raises_the_disturbance_crossover_and_the_weak_washout_cue_is_ignored(results) -> None:
+def test_motion_raises_the_disturbance_crossover_and_the_weak_washout_cue_is_worth_nothing(results) -> None:
     """What the model shows on 4/s² (default delays 0.25/0.15 s): one-to-one motion raises the identified
     disturbance crossover by ≈ 0.35 rad/s (below the recalled 0.5–1) and drops the visual lead; the
-    sim's classical washout (roll scale 0.07: it gives ≈ 5 % of the roll rate, fidelity 0.04) is not
-    worth using, so its pilot is the no-motion pilot and flies the same run; the runs identify the rule's
-    own crossover within 0.1 rad/s."""
+    sim's classical washout (roll scale 0.07: it gives ≈ 5 % of the roll rate, fidelity 0.04) is worth
+    nothing: the pilot keeps its visual lead and gain (within 1 %) and feels it so little that the run
+    is the no-motion run's within 0.02 rad/s and 0.5 % of RMS error; the runs identify the rule's own
+    crossover within 0.1 rad/s."""
     still, full, washout = results["no motion"], results["one-to-one"], results["classical"]
     assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.35, abs=0.1)
     assert 0.02 < washout.motion_share < 0.1 and full.motion_share == pytest.approx(1.0, abs=0.02)
     assert full.pilot.visual_lead_s < still.pilot.visual_lead_s
-    assert washout.pilot == still.pilot and washout.crossover == still.crossover
+    assert washout.pilot.visual_lead_s == still.pilot.visual_lead_s and washout.pilot.motion_gain < 0.05
+    assert washout.pilot.visual.gain == pytest.approx(still.pilot.visual.gain, rel=0.01)
+    assert washout.crossover.omega_c_rad_s == pytest.approx(still.crossover.omega_c_rad_s, abs=0.02)
+    assert washout.rms_error_rad == pytest.approx(still.rms_error_rad, rel=0.005)
     for r in results.values():
         assert r.crossover.omega_c_rad_s == pytest.approx(r.predicted_crossover_rad_s, abs=0.1)
     assert full.rms_error_rad < still.rms_error_rad  # motion helps the tracking too

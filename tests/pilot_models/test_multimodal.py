@@ -120,8 +120,8 @@ def test_bad_input_is_named() -> None:
 def test_a_cue_that_opposes_the_motion_is_ignored_and_a_weak_one_used() -> None:
     """The rule's weight on the motion: a platform rolling against the aircraft (M = −0.5) has fidelity
     0, so the pilot is the no-motion pilot exactly (Km 0, the same visual path); half of one-to-one
-    motion in phase is used (Km > 0, visual lead between the two) and crosses over between no motion
-    and one-to-one."""
+    motion in phase is used (Km > 0, keeping its visual lead: the least error) and crosses over between
+    no motion and one-to-one."""
     still = multimodal.multimodal_model(ELEMENT, multimodal.no_motion, REMNANT)
     against = multimodal.multimodal_model(ELEMENT, lambda w: np.full(np.shape(w), -0.5 + 0j), REMNANT)
     assert against.motion_gain == 0.0 and against.visual == still.visual
@@ -131,7 +131,7 @@ def test_a_cue_that_opposes_the_motion_is_ignored_and_a_weak_one_used() -> None:
 
     partly = multimodal.multimodal_model(ELEMENT, half, REMNANT)
     full = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
-    assert partly.motion_gain > 0 and full.visual_lead_s < partly.visual_lead_s < still.visual_lead_s
+    assert partly.motion_gain > 0 and full.visual_lead_s < partly.visual_lead_s <= still.visual_lead_s
     w = np.logspace(-1, 1.5, 800)
 
     def crossover(pilot, motion) -> float:

@@ -83,16 +83,21 @@ def test_the_pilot_ignores_the_classical_washouts_false_roll_cue_and_does_not_ri
     assert np.sqrt(np.mean(p**2)) < 2.0
 
 
-@pytest.mark.parametrize("name", ["navion pitch classical", "c172 pitch classical"])
-def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(runs, name: str) -> None:
+@pytest.mark.parametrize(
+    "name,uses_motion", [("navion pitch classical", True), ("c172 pitch classical", False)]
+)
+def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(
+    runs, name: str, uses_motion: bool
+) -> None:
     """Pitch within 1° of trim + 5° on average over 5-8 s (the pilot's slow retrim leaves ≈ 0.4-0.5°) and
-    pitch rate under 2°/s RMS there (bench_multimodal, 15 s runs: 0.49 and 0.48°/s over 8-15 s; the
-    C172's design keeps 2 dB of gain margin: with the crossover law's 0.4 dB it rang at 4.5 rad/s, 4°/s
-    RMS); the cab pitched (over 1°/s), and the pilot, ignoring that cue, flew the no-platform run."""
+    pitch rate under 2°/s RMS there (the C172's design keeps 2 dB of gain margin: with the crossover
+    law's 0.4 dB it rang at 4.5 rad/s, 4°/s RMS); the cab pitched (over 1°/s). On the Navion the cue
+    (fidelity 0.60 at 4 rad/s) is worth a little, so the pilot feels it and flies another run than
+    without a platform; on the C172 (K-like near crossover: it asks no lead that motion could replace)
+    the pilot ignores it and flies the no-platform run bit for bit."""
     states = runs[name]["state"]
-    assert [s.euler_rad for s in states] == [
-        s.euler_rad for s in runs[name.replace("classical", "none")]["state"]
-    ]
+    alone = runs[name.replace("classical", "none")]["state"]
+    assert ([s.euler_rad for s in states] != [s.euler_rad for s in alone]) == uses_motion
     theta = _angle_deg(states, 1)
     assert abs(np.mean(_late(states, theta)) - theta[0] - 5.0) < 1.0
     q = _late(states, np.degrees([s.omega_body_radps[1] for s in states]))
@@ -168,11 +173,11 @@ def test_what_the_pilot_learns_is_the_runs_washout_with_its_parameters() -> None
 def test_on_the_navion_even_one_to_one_motion_is_worth_little(axis: str, angle: int) -> None:
     """What the rule predicts for the Navion's bank and pitch attitudes: K/s-like at crossover, they ask
     little visual lead of the pilot (TL0 0.16 s and 0.25 s, against 0.79 s on 4/s²), and the lead is what
-    motion replaces, so even one-to-one motion raises the crossover by less than 0.1 rad/s (4.00 to 4.06
-    and 4.00 to 4.08; 2.75 to 3.09 on 4/s²). No washout can do much for these tasks."""
+    motion replaces, so one-to-one motion lowers the RMS error the rule predicts against its disturbance
+    by 1.9 % and 3.1 % (4/s²: 4.7 %), and moves the crossover by 0.06 and −0.25 rad/s."""
     from functools import partial
 
-    from pilot_models import identification, multimodal
+    from pilot_models import multimodal
     from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
     from simulator.flight import Flight
     from simulator.sim_node import controls_from_pilot
@@ -180,17 +185,18 @@ def test_on_the_navion_even_one_to_one_motion_is_worth_little(axis: str, angle: 
 
     flight = Flight(SimConfig(aircraft="navion", rate_hz=500, mode="fast"))
     controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
-    element = attitude_element(
-        linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s), axis
-    )
+    linear = linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s)
+    element = attitude_element(linear, axis)
     canal = multimodal.canals(CANAL_ROLL if angle == 0 else CANAL_PITCH)
-    w = np.logspace(-1, 1.5, 800)
-    crossover = {}
-    for name, motion in (("still", multimodal.no_motion), ("moving", multimodal.one_to_one)):
-        pilot = multimodal.multimodal_model(element, motion, 0.002, canal)
-        loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
-        crossover[name] = (pilot, identification.crossover(loop).omega_c_rad_s)
-    still, moving = crossover["still"], crossover["moving"]
-    assert element.integrators == 1 and still[0].visual_lead_s < 0.3
-    assert moving[0].motion_gain > 0 and moving[0].visual_lead_s == 0.0
-    assert 0.03 < moving[1] - still[1] < 0.1
+    lines = multimodal.TASK_DISTURBANCE.omega_rad_s
+
+    def rms_error(pilot: multimodal.MultimodalPilot, motion: multimodal.MotionResponse) -> float:
+        sensitivity = element.frequency_response(lines) / (1 + pilot.open_loop(element, motion, lines))
+        return float(np.sqrt(np.sum(np.abs(sensitivity * multimodal.TASK_DISTURBANCE.amplitudes) ** 2) / 2))
+
+    still = multimodal.multimodal_model(element, multimodal.no_motion, 0.002, canal)
+    moving = multimodal.multimodal_model(element, multimodal.one_to_one, 0.002, canal)
+    assert element.integrators == 1 and still.visual_lead_s < 0.3
+    assert moving.motion_gain > 0 and moving.visual_lead_s == 0.0
+    gain = 1 - rms_error(moving, multimodal.one_to_one) / rms_error(still, multimodal.no_motion)
+    assert 0.01 < gain < 0.04
