@@ -55,7 +55,7 @@ TABLES = ("input", *ACTION_KEYS)
 PILOT_MODELS = ("crossover", "precision", "structural", "ocm", "multimodal")
 """Pilot models that fly in the loop (``ocm``: the optimal-control model, pilot_models.ocm;
 ``multimodal``: pilot_models.multimodal, which also feels the run's motion platform)."""
-PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold")
+PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold", "heading-hold")
 PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise"}
 
 
@@ -68,8 +68,9 @@ class PilotTask:
     """A synthetic pilot's task from a ``[pilot]`` table.
 
     ``target`` is the change from trim the pilot is asked to hold from ``at_s`` on (rad for pitch and
-    bank attitude, m for altitude); before ``at_s`` it holds the trim. ``remnant`` is the standard
-    deviation of the pilot's remnant in displayed-error units (rad, or rad of the inner pitch loop).
+    bank attitude and for heading, m for altitude); before ``at_s`` it holds the trim. ``remnant`` is
+    the standard deviation of the pilot's remnant in displayed-error units (rad, or rad of the inner
+    attitude loop).
     ``wings_level``: the pilot also holds the trim bank angle with a second loop of the same model on
     φ → stick_roll (for the pitch and altitude tasks, so that turbulence does not roll the aircraft away).
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
@@ -295,8 +296,8 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     wings_level = reader.data.get("wings_level", False)
     if not isinstance(wings_level, bool):
         raise reader.fail("wings_level", f"must be true or false, not {wings_level!r}")
-    if wings_level and task == "bank-hold":
-        raise reader.fail("wings_level", "the bank-hold task already flies the roll axis")
+    if wings_level and task in ("bank-hold", "heading-hold"):
+        raise reader.fail("wings_level", f"the {task} task already flies the roll axis")
     noise = reader.flag("noise", False)
     if model == "ocm" and "remnant" in reader.data:
         raise reader.fail("remnant", "the OCM's remnant is its own noise: give noise = true instead")

@@ -36,6 +36,8 @@ class ScriptedPilotSource:
         tasks = [] if plan.task is None else [plan.task]
         if plan.task is not None and plan.task.wings_level:
             tasks.append(replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False))
+        if plan.task is not None and plan.task.task == "heading-hold":  # a level turn: altitude held too
+            tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0))
         self.synthetic = tuple(
             SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion)
             for i, task in enumerate(tasks)

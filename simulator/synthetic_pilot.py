@@ -9,6 +9,14 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   multi-loop rule (outer crossover well below the inner one): h/θ ≈ V/s near its crossover, so the pure
   gain K_h = ω_outer / V with ω_outer = ωc_inner / ``OUTER_LOOP_SEPARATION`` gives the crossover law
   there.
+* ``heading-hold``: an outer heading loop over the bank-hold loop, the same way: φ_target = φ_trim +
+  K_ψ·(ψ_target − (ψ + β)) (the error wrapped to ±180°), limited to ±``BANK_COMMAND_LIMIT_RAD``; a
+  coordinated turn has ψ̇ = g·tan φ / V, so ψ/φ ≈ g/(V s) and K_ψ = ω_outer·V/g. The loop closes on
+  the air path's azimuth ψ + β, not the nose's ψ: the nose swings with the Dutch roll the ailerons
+  excite, the air path hardly (on the Navion, fed the heading, the loop drove the Dutch roll into a
+  ±13° heading limit cycle at 1.6 rad/s); in steady flight β → 0 and the heading is held. A second
+  loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
+  pilot flies a level turn (without it the Navion lost 125 m in 40 s).
 
 The pilot model's parameters follow its own adjustment rules (``pilot_models.synthetic``) for the
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
@@ -20,18 +28,18 @@ zero-order-hold pair). The OCM
 heading and the other axis, which the angle does not see or the stick does not move, drop out: 19 states
 to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
 
-The ``multimodal`` model (:mod:`pilot_models.multimodal`, bank- and pitch-hold) also feels the motion
-platform: the angular rate the run's cueing stage last gave about the task's axis
+The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
+feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
 (:attr:`simulator.cueing_stage.CueingStage.platform_omega_radps`, 0 without a platform), and adapts
 to the motion it gets, learnt before the flight (:func:`sim_motion`): the run's washout and safety stage
 fed the aircraft's whole linearised motion that comes with the task's attitude rate
 (:func:`linearised_motion`: body rates and the specific force at the CG, taken to the head as the
 cueing stage does), so a washout's tilt coordination of the head's acceleration is learnt with its
-rotational channel. The classical washout's cab roll and pitch are then mostly that tilt, lagging the
-attitude rate and growing with frequency, and the pilot ignores them (its weight on the motion is 0).
-So far it ignores every shipped washout on the Navion's bank and pitch: the crossover law asks little
-lead there (0.16-0.25 s), one-to-one motion raises ωc only from 4.00 to 4.06-4.08 rad/s, and each
-washout's cue lowers it at every weight (at weight 1 in bank: classical 3.02, MPC 3.61 rad/s).
+rotational channel. The classical washout's cab roll is then mostly that tilt, lagging the roll rate and
+growing with frequency (fidelity 0.24 at 4 rad/s on the Navion), and the pilot ignores it (its weight
+on the motion is 0); its cab pitch on the Navion (fidelity 0.60) the pilot uses a little. Motion can do
+little for these tasks anyway: the crossover law asks little lead there (0.16-0.25 s), and one-to-one
+motion lowers the RMS error the rule predicts by 2-3 % (``bench/bench_multimodal.py``).
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
@@ -56,7 +64,7 @@ from simulator import airframe
 from simulator.aircraft import AircraftModel
 from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
-from simulator.rigid_body import quat_to_euler
+from simulator.rigid_body import G0_MPS2, quat_to_euler
 from simulator.trim import TrimResult
 
 PITCH_COMMAND_LIMIT_RAD = math.radians(10.0)
@@ -67,6 +75,10 @@ TRIM_TIME_S = 5.0
 stick is back at zero. An integral action with its zero at 0.2 rad/s, a decade below the crossover
 frequencies (2.75-4.3 rad/s), so it costs the loop about 4 degrees of phase at crossover; ours, not part
 of the pilot models (which, like the references, describe the pilot around crossover only)."""
+
+BANK_COMMAND_LIMIT_RAD = math.radians(30.0)
+"""Largest bank-angle change from trim the heading loop asks of the bank loop (a standard-rate turn's
+bank at these speeds is 15–20°)."""
 
 OUTER_LOOP_SEPARATION = 8.0
 """Inner (attitude) crossover over outer (altitude) crossover frequency."""
@@ -87,6 +99,7 @@ ATTITUDE_AXES = {
     "pitch-hold": ("stick_pitch", 1),
     "bank-hold": ("stick_roll", 0),
     "altitude-hold": ("stick_pitch", 1),
+    "heading-hold": ("stick_roll", 0),
 }
 """Task → (stick axis, index of the attitude angle in (φ, θ, ψ))."""
 
@@ -231,8 +244,11 @@ class SyntheticPilot:
             self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
         self.trim_angle_rad = quat_to_euler(tuple(trim.state[6:10]))[self.angle]
         self.trim_altitude_m = -trim.state[2]
-        omega_inner = synthetic.CROSSOVER_RULES[self.element.integrators][0]
-        self.altitude_gain_rad_per_m = omega_inner / OUTER_LOOP_SEPARATION / math.hypot(*trim.state[3:6])
+        self.trim_heading_rad = quat_to_euler(tuple(trim.state[6:10]))[2]
+        omega_outer = synthetic.CROSSOVER_RULES[self.element.integrators][0] / OUTER_LOOP_SEPARATION
+        speed_mps = math.hypot(*trim.state[3:6])
+        self.altitude_gain_rad_per_m = omega_outer / speed_mps
+        self.heading_gain = omega_outer * speed_mps / G0_MPS2
         self.reset()
 
     def reset(self) -> None:
@@ -242,13 +258,18 @@ class SyntheticPilot:
 
     def target_angle_rad(self, t_s: float, state: State | None) -> float:
         """The attitude the pilot is holding at ``t_s`` (rad)."""
-        stepped = t_s >= self.task.at_s
-        if self.task.task != "altitude-hold":
-            return self.trim_angle_rad + (self.task.target if stepped else 0.0)
-        h = self.trim_altitude_m if state is None else state.h_msl_m
-        error_m = self.trim_altitude_m + (self.task.target if stepped else 0.0) - h
-        command = self.altitude_gain_rad_per_m * error_m
-        return self.trim_angle_rad + max(-PITCH_COMMAND_LIMIT_RAD, min(PITCH_COMMAND_LIMIT_RAD, command))
+        change = self.task.target if t_s >= self.task.at_s else 0.0
+        if self.task.task == "altitude-hold":
+            h = self.trim_altitude_m if state is None else state.h_msl_m
+            error = self.trim_altitude_m + change - h
+            command, limit = self.altitude_gain_rad_per_m * error, PITCH_COMMAND_LIMIT_RAD
+        elif self.task.task == "heading-hold":
+            psi = self.trim_heading_rad if state is None else state.euler_rad[2] + state.beta_rad
+            error = math.remainder(self.trim_heading_rad + change - psi, 2 * math.pi)
+            command, limit = self.heading_gain * error, BANK_COMMAND_LIMIT_RAD
+        else:
+            return self.trim_angle_rad + change
+        return self.trim_angle_rad + max(-limit, min(limit, command))
 
     def stick(
         self, t_s: float, state: State | None, platform_omega_radps: tuple[float, float, float] | None = None

@@ -56,6 +56,10 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
         ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_m = 3\n',
          "line 4: [pilot] target_m: task"),
         ('[pilot]\nmodel = "guru"\ntask = "pitch-hold"\n', "line 2: [pilot] model: 'guru' is not one of"),
+        ('[pilot]\nmodel = "crossover"\ntask = "heading-hold"\ntarget_m = 3\n',
+         "line 4: [pilot] target_m: task 'heading-hold' takes target_deg"),
+        ('[pilot]\nmodel = "crossover"\ntask = "heading-hold"\nwings_level = true\n',
+         "line 4: [pilot] wings_level: the heading-hold task already flies the roll axis"),
         ('name = "empty"\n', "nothing to fly"),
     ],
 )  # fmt: skip

@@ -143,6 +143,32 @@ def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: z
     assert settling < 15.0 and abs(mean) < 3.0
 
 
+def test_heading_over_bank_turns_30_degrees_and_holds_it(tmp_path: Path, session: zenoh.Session) -> None:
+    """The heading loop over the bank loop (McRuer's multi-loop rule, outer crossover an eighth of the
+    inner) with altitude held on the pitch axis: a 30° heading change rolls the Navion into a turn no
+    steeper than the 30° the loop may ask (plus the bank loop's overshoot), then rolls out onto the new
+    heading and holds it wings level, within a few metres of the trim altitude. Measured: within 2°
+    5.4 s after the step; bank peak 39.1° (the bank loop, phase margin 28°, overshoots the 30° the
+    heading loop asks at once by 30 %); altitude within 3.8 m."""
+    script = f'[pilot]\nmodel = "crossover"\ntask = "heading-hold"\ntarget_deg = 30.0\nat_s = {STEP_AT_S}\n'
+    states = fly_script(tmp_path, session, "navion", script)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    psi = np.degrees(np.unwrap([s.euler_rad[2] for s in states]))
+    phi = np.degrees([s.euler_rad[0] for s in states])
+    settling, mean, _ = figures(t, psi - (psi[0] + 30.0), 2.0)
+    late = t > 20.0
+    print(
+        f"navion heading +30 deg: settling (±2 deg) {settling:.2f} s, mean error {mean:+.2f} deg, "
+        f"max bank {np.max(np.abs(phi)):.1f} deg, late bank {np.mean(phi[late]):+.2f} deg"
+    )
+    assert settling < 10.0 and abs(mean) < 0.5
+    assert 25.0 < np.max(phi) < 42.0 and np.min(phi) > -3.0  # a right turn, its bank limited
+    assert abs(np.mean(phi[late])) < 0.5
+    h = np.array([s.h_msl_m for s in states])
+    print(f"altitude change at worst {np.max(np.abs(h - h[0])):.2f} m")
+    assert np.max(np.abs(h - h[0])) < 6.0
+
+
 MEASUREMENT_RUN_IN_S = 5.0
 IDENTIFICATION_RATE_HZ = 100  # the rate the forcing functions are designed for (8192 samples in 81.92 s)
 
