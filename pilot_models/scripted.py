@@ -10,7 +10,10 @@ function advances both::
 
 ``out`` (:class:`ScriptedInput`) holds normalised stick and pedal deflections (−1..1, added to the trim
 by the sim, +stick_pitch is aft stick) and a throttle change from trim (``None`` while no throttle input
-has started). Inputs on the same axis add; the sum is clipped to −1..1.
+has started). Inputs on the same axis add; the sum is clipped to −1..1. An input marked ``disturbance``
+is not the pilot's: it is a forcing on the control axis (a tracking task's disturbance), summed apart in
+``out.disturbance`` for the caller to add to whatever pilot flies (the script's, a synthetic or a human
+one).
 
 A script may also hold :class:`Marker` entries: instants on the timeline, started by the same triggers,
 that the caller acts on (the sim engages an autopilot mode or starts a gust there; this library does not
@@ -46,6 +49,8 @@ from typing import Literal
 
 AXES = ("stick_pitch", "stick_roll", "pedal", "throttle")
 """Control axes a script drives: normalised stick and pedal, and throttle (change from trim, 0..1 scale)."""
+DISTURBANCE_AXES = AXES[:3]
+"""Axes a disturbance input may act on (the inceptors a pilot closes a loop with)."""
 
 SHAPES = ("step", "pulse", "doublet", "3-2-1-1", "ramp", "sweep", "sum-of-sines")
 """Input shapes, see the module docstring."""
@@ -90,8 +95,12 @@ class ControlInput:
     amplitudes: tuple[float, ...] = ()
     phases_rad: tuple[float, ...] = ()
     name: str = ""
+    disturbance: bool = False
+    """A forcing on the axis, added to whatever pilot flies, not a pilot's input (stick axes only)."""
 
     def __post_init__(self) -> None:
+        if self.disturbance and self.axis not in DISTURBANCE_AXES:
+            raise ValueError(f"a disturbance acts on {', '.join(DISTURBANCE_AXES)}, not {self.axis}")
         if self.axis not in AXES:
             raise ValueError(f"axis {self.axis!r} is not one of {', '.join(AXES)}")
         if self.shape not in SHAPES:
@@ -203,6 +212,8 @@ class ScriptedInput:
     pedal: float = 0.0
     throttle_delta: float | None = None
     markers: tuple[int, ...] = ()
+    disturbance: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """The disturbance inputs' sums on (stick_pitch, stick_roll, pedal), not in the fields above."""
 
 
 def initial_state(script: Script) -> ScriptState:
@@ -262,6 +273,7 @@ def scripted_input(
     starts = list(state.start_times_s)
     ended = _ended(script, state, t)
     totals = dict.fromkeys(AXES, 0.0)
+    forcing = dict.fromkeys(DISTURBANCE_AXES, 0.0)
     throttle_active = False
     for i, item in enumerate(script.inputs):
         if starts[i] is None and _fired(item.start, conditions, ended):
@@ -272,7 +284,9 @@ def scripted_input(
         tau = t - start
         if item.name and item.ended(tau):
             ended.add(item.name)
-        if tau >= 0:
+        if tau >= 0 and item.disturbance:
+            forcing[item.axis] += item.value(tau)
+        elif tau >= 0:
             totals[item.axis] += item.value(tau)
             throttle_active |= item.axis == "throttle"
     marker_starts, done = list(state.marker_times_s), list(state.markers_done)
@@ -293,6 +307,7 @@ def scripted_input(
         _clip(totals["pedal"]),
         totals["throttle"] if throttle_active else None,
         tuple(happening),
+        (forcing["stick_pitch"], forcing["stick_roll"], forcing["pedal"]),
     )
     new = ScriptState(tuple(starts), tuple(marker_starts), tuple(done))
     return (state if new == state else new), out

@@ -3,6 +3,9 @@
 ``flightloop log info LOG``              what a log holds: run, topics, counts, losses, attachments
 ``flightloop log export LOG DIR``        one CSV per topic (:mod:`recordings.export`)
 ``flightloop log recover DAMAGED OUT``   a valid MCAP from a damaged one (:mod:`recordings.recover`)
+``flightloop log identify LOG --script SCRIPT``   the pilot of a tracking run, human or synthetic: its
+                                         describing function, the open loop, the crossover
+                                         (:mod:`recordings.identify`)
 
 A bad, truncated or foreign file ends with a one-line error naming it and exit code 2; so does a log
 whose schema version this flightloop cannot read (``info`` prints what the log holds first). Messages
@@ -20,7 +23,7 @@ from recordings.upgrade import Upgrader, version_label
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``info``, ``export`` and ``recover`` sub-commands to ``parser``."""
+    """Add the ``info``, ``export``, ``recover`` and ``identify`` sub-commands to ``parser``."""
     sub = parser.add_subparsers(dest="log_command", required=True, metavar="SUBCOMMAND")
     info = sub.add_parser("info", help="what a log holds", description="What a log holds.")
     info.add_argument("log", metavar="LOG")
@@ -32,6 +35,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     recover.add_argument("damaged", metavar="DAMAGED.mcap")
     recover.add_argument("out", metavar="OUT.mcap")
+    identify = sub.add_parser(
+        "identify",
+        help="identify the pilot of a tracking run",
+        description="The pilot's describing function, the disturbance open loop and its crossover, from a "
+        "log and the pilot script whose sum-of-sines input on a stick axis was the forcing.",
+    )
+    identify.add_argument("log", metavar="LOG")
+    identify.add_argument("--script", required=True, help="the run's pilot script (path or shipped name)")
+    identify.add_argument("--axis", default="pitch", help="task axis: pitch or roll (default pitch)")
+    identify.add_argument("--run-in", type=float, default=5.0, metavar="S", help="s after the forcing starts")
+    identify.add_argument(
+        "--measurement-time", type=float, default=81.92, metavar="S",
+        help="s; the forcing's lines must be whole multiples of 2π over it (default 81.92)",
+    )  # fmt: skip
+    identify.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def info_lines(path: str) -> tuple[list[str], RecordingError | None]:
@@ -96,6 +114,13 @@ def run(args: argparse.Namespace) -> int:
         for line in recording.upgrades:
             print(f"upgraded on read: {line}")
         print(f"wrote {len(files)} CSV file(s) to {args.directory}: {', '.join(f.name for f in files)}")
+    elif args.log_command == "identify":
+        import json
+
+        from recordings import identify
+
+        result = identify.identify_log(args.log, args.script, args.axis, args.run_in, args.measurement_time)
+        print(json.dumps(identify.as_dict(result), indent=1) if args.json else identify.table(result))
     else:
         from recordings.recover import recover
 

@@ -41,7 +41,7 @@ TRIGGER_KEYS = {
 
 INPUT_NUMBERS = ("amplitude", "width_s", "duration_s", "omega_start_rad_s", "omega_end_rad_s", "delay_s")
 INPUT_LISTS = ("omegas_rad_s", "amplitudes", "phases_rad")
-INPUT_KEYS = {"name", "axis", "shape", *INPUT_NUMBERS, *INPUT_LISTS, *TRIGGER_KEYS}
+INPUT_KEYS = {"name", "axis", "shape", "disturbance", *INPUT_NUMBERS, *INPUT_LISTS, *TRIGGER_KEYS}
 
 ACTION_KEYS = {
     "autopilot": {"engage", "disengage", "targets"},
@@ -244,6 +244,7 @@ def _control_input(reader: _Reader, names: set[str]) -> ControlInput:
         fields[key] = reader.number(key, 0.0)
     for key in INPUT_LISTS:
         fields[key] = reader.numbers(key)
+    fields["disturbance"] = reader.flag("disturbance", False)
     try:
         return ControlInput(axis, shape, amplitude, reader.trigger(names), name=name, **fields)
     except ValueError as error:

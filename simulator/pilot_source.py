@@ -4,7 +4,9 @@
 :class:`~simulator.messages.PilotInput` for each tick, from the tick's sim time and the State published
 on the previous tick (``None`` on the first tick: the trim). The scripted inputs
 (:func:`pilot_models.scripted.scripted_input`) and the synthetic pilots' sticks add on their axis; the
-sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1.
+sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1. The
+script's disturbance inputs (``disturbance = true``: a tracking task's forcing) add in too, and stay
+in :attr:`ScriptedPilotSource.disturbance` for the sim to add to a human's input.
 Everything is a function of the tick and the states before it, so the same script and seed give the
 same run bit for bit. With the input come the script's actions (autopilot requests, turbulence changes,
 gusts: :data:`~simulator.pilot_script.Action`) whose trigger has fired by the tick, each once, for the
@@ -43,11 +45,15 @@ class ScriptedPilotSource:
             for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
+        self.flies = bool(self.synthetic) or any(not i.disturbance for i in plan.script.inputs)
+        """The script has a pilot (a synthetic one or inputs of its own), not only disturbances."""
         self.reset()
 
     def reset(self) -> None:
         """Start the script's timeline, its triggers and the synthetic pilot afresh (a reset of the run)."""
         self.state = scripted.initial_state(self.plan.script)
+        self.disturbance = (0.0, 0.0, 0.0)
+        """The script's disturbance inputs at the last tick, on (stick_pitch, stick_roll, pedal)."""
         self.sim_events: frozenset[str] = frozenset()
         """Kinds of the sim's Events since the timeline started (for ``on_event`` triggers)."""
         for pilot in self.synthetic:
@@ -72,9 +78,12 @@ class ScriptedPilotSource:
             sim_events=self.sim_events,
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
+        self.disturbance = out.disturbance
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
         for pilot in self.synthetic:
             sticks[pilot.axis] += pilot.stick(t_s, last_state, platform_omega_radps)
+        for axis, forcing in zip(scripted.DISTURBANCE_AXES, out.disturbance, strict=True):
+            sticks[axis] += forcing
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))

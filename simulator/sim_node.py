@@ -46,6 +46,7 @@ from typing import Any, Literal
 import msgspec
 import zenoh
 
+from pilot_models.scripted import DISTURBANCE_AXES
 from simulator import airframe, messages
 from simulator.aircraft import AircraftModel
 from simulator.autopilot.stage import AutopilotStage, law_factory
@@ -437,8 +438,10 @@ class SimNode:
 
     def _pilot_input(self, tick: int, last_state: State | None, tas_mps: float) -> PilotInput | None:
         """The tick's pilot input: the script's, unless a human on the bus deflects an axis beyond
-        ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script. The script's
-        timeline runs on while a human flies, and its actions due at the tick are applied (module doc;
+        ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script. A script with only
+        disturbance inputs (a tracking task) leaves the flying to the human whenever the bus has input.
+        The script's disturbances add to a human's input too (clipped to −1..1). The script's timeline
+        runs on while a human flies, and its actions due at the tick are applied (module doc;
         ``tas_mps``: the last tick's true airspeed, m/s, that a gust's length is flown at)."""
         human = self.inbox.latest
         if self.pilot_source is None:
@@ -449,7 +452,14 @@ class SimNode:
         for action in actions:
             self._apply_action(tick, action, tas_mps)
         axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
-        return human if max(map(abs, axes)) > HUMAN_OVERRIDE_DEFLECTION else scripted
+        if self.pilot_source.flies and max(map(abs, axes)) <= HUMAN_OVERRIDE_DEFLECTION:
+            return scripted
+        if human is None:  # only disturbances in the script, and no human: they act on the trim
+            return scripted
+        forcing = zip(DISTURBANCE_AXES, self.pilot_source.disturbance, strict=True)
+        return msgspec.structs.replace(
+            human, **{a: min(1.0, max(-1.0, getattr(human, a) + f)) for a, f in forcing}
+        )
 
     def _apply_action(self, tick: int, action: Action, tas_mps: float) -> None:
         """Apply one of the script's actions at ``tick``, before the tick's air."""
