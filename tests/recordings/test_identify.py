@@ -26,9 +26,11 @@ from tests.helpers import FLIGHTLOOP
 RATE_HZ = 100
 
 
-def _script(fd: forcing.SumOfSines, at_s: float, duration_s: float, pilot: str = "") -> str:
+def _script(
+    fd: forcing.SumOfSines, at_s: float, duration_s: float, pilot: str = "", axis: str = "pitch"
+) -> str:
     return (
-        f'[[input]]\naxis = "stick_pitch"\nshape = "sum-of-sines"\ndisturbance = true\namplitude = 1.0\n'
+        f'[[input]]\naxis = "stick_{axis}"\nshape = "sum-of-sines"\ndisturbance = true\namplitude = 1.0\n'
         f"at_s = {at_s}\nduration_s = {duration_s}\n"
         f"omegas_rad_s = {fd.omega_rad_s.tolist()}\namplitudes = {fd.amplitudes.tolist()}\n"
         f"phases_rad = {fd.phases_rad.tolist()}\n" + pilot
@@ -68,6 +70,18 @@ def test_the_crossover_pilot_identified_from_its_log_meets_the_crossover_law(syn
     assert 3.5 <= result.crossover.omega_c_rad_s <= 5.0
     assert 0.2 <= result.crossover.tau_e_s <= 0.35
     assert len(result.identification.pilot.omega_rad_s) == len(forcing.DISTURBANCE_MULTIPLES)
+
+
+def test_a_bank_holding_pilot_is_identified_on_the_roll_axis(tmp_path: Path, endpoint: str) -> None:
+    """The same on the roll axis (aileron, φ): the Navion's φ/stick is K/s-like near crossover too
+    (measured 4.01 rad/s, PM 19.6°, τe 0.284 s; the multimodal pilot 4.04 rad/s and 0.314 s)."""
+    fd = forcing.disturbance_forcing(seed=2, std=0.03)
+    pilot = '\n[pilot]\nmodel = "crossover"\ntask = "bank-hold"\ntarget_deg = 0.0\n'
+    script, log = _fly(tmp_path, endpoint, _script(fd, 1.0, 95.0, pilot, "roll"), 88.5, "--fast")
+    result = identify.identify_log(log, str(script), "roll", run_in_s=2.0)
+    print(identify.table(result))
+    assert 3.5 <= result.crossover.omega_c_rad_s <= 5.0
+    assert 0.2 <= result.crossover.tau_e_s <= 0.35
 
 
 def test_the_command_prints_json_and_names_bad_input(synthetic_run, tmp_path: Path, capsys) -> None:
