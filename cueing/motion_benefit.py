@@ -22,7 +22,7 @@ effective delay; the RMS tracking error; how much of the aircraft's rate the pla
 
 What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset, identified
 crossover and RMS error): one-to-one motion raises the crossover from 2.76 to 3.13 rad/s in roll (3.17
-in pitch), a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise grows with τv − τm: 1.19 rad/s at
+in pitch), a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise depends on the delays: 1.19 rad/s at
 0.25/0.10 s), and lowers the RMS error from 3.88° to 3.68°. The washouts fall in between, in the order
 of how much of the rate they give near crossover and how true: in roll the classical one (5 % of the
 rate, fidelity 0.04) 2.76 rad/s and 3.87°, the MPC (0.56 of the rate, 14° ahead) 2.85 and 3.84°, a

@@ -48,8 +48,10 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   platform whose cue opposes the aircraft's motion (F = 0), or whose every use leaves more error, is
   ignored (w = 0: the visual path alone). How far the crossover rises follows from the delays, the
   canals and M: that is what the model predicts, against the recalled ≈ 0.5–1 rad/s. It is sensitive
-  to τv − τm: with the defaults (0.1 s apart) one-to-one motion raises ωc on 4/s² from 2.75 to 3.09
-  rad/s; with 0.28/0.12 s to 3.91, with 0.3/0.1 s to 4.54 (``bench/bench_multimodal.py``).
+  to the delays: with the defaults (τv/τm 0.25/0.15 s) one-to-one motion raises ωc on 4/s² from 2.75
+  to 3.09 rad/s; with 0.25/0.10 s to 3.94, 0.28/0.12 s to 3.41, 0.30/0.15 s to 3.26, 0.30/0.10 s to
+  4.19, and 0.20/0.15 s to 3.37, where the pilot keeps part of its visual lead with the motion
+  (``bench/bench_multimodal.py``).
 
   Why the fidelity, the size and the error (each found wanting in the sessions' benches): a cue weighed
   by w alone with margins on M only let the classical washout's pitch cue (0.49 of the rate at ωc,

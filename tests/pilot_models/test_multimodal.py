@@ -94,7 +94,7 @@ def test_one_to_one_motion_raises_the_crossover_and_drops_the_visual_lead() -> N
     """The rule's prediction on 4/s² with the default delays (τv 0.25 s, τm 0.15 s): ωc from 2.75 to
     3.09 rad/s at the same phase margin, the visual lead gone; the runs identify the same within
     0.1 rad/s. (The recalled rise with motion is 0.5–1 rad/s: this model gives less with these delays;
-    bench/bench_multimodal.py prints how it grows with τv − τm.)"""
+    bench/bench_multimodal.py prints how it depends on τv and τm.)"""
     visual = multimodal.multimodal_model(ELEMENT, multimodal.no_motion, REMNANT)
     moving = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
     assert visual.visual_lead_s == pytest.approx(0.794, abs=1e-3) and moving.visual_lead_s == 0.0
