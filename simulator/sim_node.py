@@ -16,16 +16,18 @@ Pilot input arrives on ``flightloop/<run>/pilot`` (:class:`~simulator.messages.P
 validated on arrival, a bad message is counted, reported as an ``Event`` and dropped. Without pilot
 input the controls stay at trim.
 
-A pilot script (``SimConfig.pilot``, see :mod:`simulator.pilot_source`) is the pilot source of the loop:
-each tick its input is computed from the tick's sim time and the State published on the previous tick,
-inside the loop, so a fast run is the same bit for bit. Bus pilot input then takes over only while a
-human holds a stick or pedal axis beyond ``HUMAN_OVERRIDE_DEFLECTION`` (the script's input resumes, where
-its timeline has got to, when the human lets go). The script's actions are applied at the tick their
-trigger fires, before the tick's air is computed: an autopilot request through the autopilot stage (a
-refusal is an ``autopilot_refused`` Event and the run goes on, as when a pilot's button press is refused),
-a turbulence change through the turbulence switch (seeded as the command's), a gust added to the run's
-wind (:meth:`simulator.flight.Flight.add_wind`, Event ``gust``). A reset restarts the script's timeline,
-takes its gusts away and puts back the configured turbulence if the script changed it.
+A pilot script (``SimConfig.pilot``, see :mod:`simulator.pilot_source`) is the pilot source of the loop: each
+tick its input is computed from the tick's sim time and the State published on the previous tick, inside the
+loop, so a fast run is the same bit for bit. Bus pilot input then takes over only while a human holds a stick
+or pedal axis beyond ``HUMAN_OVERRIDE_DEFLECTION`` (the script's input resumes, where its timeline has got to,
+when the human lets go). Bus input older than ``HUMAN_INPUT_TIMEOUT_S`` of wall time in a real-time run is
+dropped (Events ``pilot_input_lost`` / ``pilot_input_resumed``): the run holds the trim, or its script or
+autopilot flies, rather than the last deflection of a closed page. The script's actions are applied at the
+tick their trigger fires, before the tick's air is computed: an autopilot request through the autopilot stage
+(a refusal is an ``autopilot_refused`` Event and the run goes on, as when a pilot's button press is refused),
+a turbulence change through the turbulence switch (seeded as the command's), a gust added to the run's wind
+(:meth:`simulator.flight.Flight.add_wind`, Event ``gust``). A reset restarts the script's timeline, takes its
+gusts away and puts back the configured turbulence if the script changed it.
 
 The run starts from ``SimConfig.start`` (a scenario's, :mod:`simulator.scenario`) or from a straight and
 level trim, and a ``reset`` command puts it back there. On the round Earth (``SimConfig.earth =
@@ -36,6 +38,7 @@ The ``turbulence`` command switches the continuous turbulence at the next tick
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from dataclasses import dataclass, field, replace
@@ -74,6 +77,11 @@ from simulator.wind import WindComponent
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
 HUMAN_OVERRIDE_DEFLECTION = 0.05
 """|stick_pitch|, |stick_roll| or |pedal| of bus input beyond which a human overrides a pilot script."""
+HUMAN_INPUT_TIMEOUT_S = 1.0
+"""Wall time (s) without a new pilot input on the bus after which a real-time run stops flying the last
+one and holds the trim (or its script or autopilot flies on): the cockpit page sends 50 input frames a
+second once the pilot has touched a control, so a second of silence is a closed page, a dead cockpit
+process or a lost link, not a pilot holding still."""
 
 
 def flightloop_version() -> str:
@@ -163,6 +171,8 @@ class PilotInbox:
 
     def __init__(self) -> None:
         self.latest: PilotInput | None = None
+        self.received_s = -math.inf
+        """When ``latest`` came (``time.monotonic``, s)."""
         self.rejected = 0
         self.last_error = ""
 
@@ -170,6 +180,7 @@ class PilotInbox:
         """Zenoh callback: validate and keep the input, or count the reject (never raises)."""
         try:
             self.latest = messages.decode(sample.payload.to_bytes(), PilotInput)
+            self.received_s = time.monotonic()
         except (msgspec.ValidationError, msgspec.DecodeError) as error:
             self.rejected += 1
             self.last_error = f"bad pilot input on {sample.key_expr}: {error}"
@@ -318,6 +329,7 @@ class SimNode:
         self.model, self.dt_ns, self.trim = self.flight.model, self.flight.dt_ns, self.flight.trim
         self.turbulence = self.flight.turbulence
         self.inbox = PilotInbox()
+        self._human_lost = False
         self.pilot_source = _pilot_source(config, self.flight)
         self._script_switched_turbulence = False
         self._timeline_tick = 0
@@ -436,6 +448,23 @@ class SimNode:
         if self.pilot_source is not None:  # the script's on_event triggers
             self.pilot_source.saw_event(kind)
 
+    def _human_input(self, tick: int) -> PilotInput | None:
+        """The bus's latest pilot input, or None once it is older than ``HUMAN_INPUT_TIMEOUT_S`` in a
+        real-time run (fast runs keep it: their wall time is not the pilot's); an Event says when the
+        input was lost and when it came back."""
+        human = self.inbox.latest
+        if human is None or self.config.mode == "fast":
+            return human
+        lost = time.monotonic() - self.inbox.received_s > HUMAN_INPUT_TIMEOUT_S
+        if lost != self._human_lost:
+            self._human_lost = lost
+            if lost:
+                text = f"no input from {human.source!r} for {HUMAN_INPUT_TIMEOUT_S:g} s: flying without it"
+                self._event(tick, "pilot_input_lost", f"{text} (the trim, the script or the autopilot)")
+            else:
+                self._event(tick, "pilot_input_resumed", f"pilot input from {human.source!r} again")
+        return None if lost else human
+
     def _pilot_input(self, tick: int, last_state: State | None, tas_mps: float) -> PilotInput | None:
         """The tick's pilot input: the script's, unless a human on the bus deflects an axis beyond
         ``HUMAN_OVERRIDE_DEFLECTION``; the bus input alone when there is no script. A script with only
@@ -443,7 +472,7 @@ class SimNode:
         The script's disturbances add to a human's input too (clipped to −1..1). The script's timeline
         runs on while a human flies, and its actions due at the tick are applied (module doc;
         ``tas_mps``: the last tick's true airspeed, m/s, that a gust's length is flown at)."""
-        human = self.inbox.latest
+        human = self._human_input(tick)
         if self.pilot_source is None:
             return human
         t_script_s = (tick - self._timeline_tick) * self.dt_ns * 1e-9

@@ -59,7 +59,9 @@ def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh
     try:
         assert wait_until(lambda: len(collector.states) > 50)
         trim = collector.states[-1].controls
-        pilot.put(messages.encode(PilotInput(t_ns=0, seq=0, stick_pitch=0.5, throttle=0.9, source="test")))
+        cockpit = Cockpit(
+            session, run, PilotInput(t_ns=0, seq=0, stick_pitch=0.5, throttle=0.9, source="test")
+        )
         assert wait_until(lambda: collector.states[-1].controls.throttle == 0.9)
         flown = collector.states[-1].controls
         assert flown.elevator_rad < trim.elevator_rad  # aft stick: trailing edge up
@@ -70,6 +72,59 @@ def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh
         assert wait_until(lambda: collector.loop and collector.loop[-1].rejected_messages_total == 3)
         assert wait_until(lambda: any(e.kind == "bad_message" for e in collector.events))
         assert collector.states[-1].controls.throttle == 0.9  # the last good input still holds
+        cockpit.close()
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+    assert wait_until(collector.ended)
+
+
+class Cockpit:
+    """Sends one PilotInput 50 times a second on a thread of its own, as the cockpit page does."""
+
+    def __init__(self, session: zenoh.Session, run: str, message: PilotInput) -> None:
+        self._publisher = session.declare_publisher(bus.key(run, "pilot"))
+        self._message, self._stop = message, threading.Event()
+        self._thread = threading.Thread(target=self._send, daemon=True)
+        self._thread.start()
+
+    def _send(self) -> None:
+        while not self._stop.wait(0.02):
+            self._publisher.put(messages.encode(self._message))
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(5)
+        self._publisher.undeclare()
+
+
+def test_when_pilot_input_stops_arriving_the_sim_holds_trim_and_says_so(session: zenoh.Session) -> None:
+    """A cockpit that dies with the stick aft: after HUMAN_INPUT_TIMEOUT_S of silence the real-time run
+    flies the trim again (an Event ``pilot_input_lost`` names the source), and takes the input back when it
+    comes again (``pilot_input_resumed``)."""
+    from simulator.sim_node import HUMAN_INPUT_TIMEOUT_S
+
+    run = "input-loss-test"
+    collector = Collector(session, run)
+    node, stop, thread = fly_in_thread(session, SimConfig(run=run, mode="realtime"))
+    aft = PilotInput(t_ns=0, seq=0, stick_pitch=0.5, source="test cockpit")
+    try:
+        assert wait_until(lambda: len(collector.states) > 50)
+        trim = collector.states[-1].controls
+        cockpit = Cockpit(session, run, aft)
+        assert wait_until(lambda: collector.states[-1].controls.elevator_rad < trim.elevator_rad)
+        cockpit.close()
+        stopped = len(collector.states)
+        assert wait_until(lambda: collector.states[-1].controls == trim, timeout_s=HUMAN_INPUT_TIMEOUT_S + 5)
+        held = len(collector.states) - stopped  # ticks at 500 Hz that still flew the last input
+        assert 0.9 * HUMAN_INPUT_TIMEOUT_S * 500 < held < (HUMAN_INPUT_TIMEOUT_S + 0.5) * 500
+        lost = [e for e in collector.events if e.kind == "pilot_input_lost"]
+        assert len(lost) == 1 and "'test cockpit'" in lost[0].text
+        cockpit = Cockpit(session, run, aft)
+        assert wait_until(lambda: any(e.kind == "pilot_input_resumed" for e in collector.events))
+        assert wait_until(lambda: collector.states[-1].controls.elevator_rad < trim.elevator_rad)
+        cockpit.close()
     finally:
         stop.set()
         thread.join(10)
