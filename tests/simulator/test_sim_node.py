@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import zenoh
 
@@ -51,12 +53,23 @@ def fly_in_thread(
     return node, stop, thread
 
 
+@contextmanager
+def flying(session: zenoh.Session, config: SimConfig) -> Iterator[SimNode]:
+    """A real-time run on a thread for the ``with`` block; stopped and closed after it."""
+    node, stop, thread = fly_in_thread(session, config)
+    try:
+        yield node
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+
+
 def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh.Session) -> None:
     run = "pilot-test"
     collector = Collector(session, run)
-    node, stop, thread = fly_in_thread(session, SimConfig(run=run, mode="realtime"))
     pilot = session.declare_publisher(bus.key(run, "pilot"))
-    try:
+    with flying(session, SimConfig(run=run, mode="realtime")):
         assert wait_until(lambda: len(collector.states) > 50)
         trim = collector.states[-1].controls
         cockpit = Cockpit(
@@ -73,10 +86,6 @@ def test_pilot_input_moves_the_surfaces_and_bad_input_is_rejected(session: zenoh
         assert wait_until(lambda: any(e.kind == "bad_message" for e in collector.events))
         assert collector.states[-1].controls.throttle == 0.9  # the last good input still holds
         cockpit.close()
-    finally:
-        stop.set()
-        thread.join(10)
-        node.close()
     assert wait_until(collector.ended)
 
 
@@ -107,9 +116,8 @@ def test_when_pilot_input_stops_arriving_the_sim_holds_trim_and_says_so(session:
 
     run = "input-loss-test"
     collector = Collector(session, run)
-    node, stop, thread = fly_in_thread(session, SimConfig(run=run, mode="realtime"))
     aft = PilotInput(t_ns=0, seq=0, stick_pitch=0.5, source="test cockpit")
-    try:
+    with flying(session, SimConfig(run=run, mode="realtime")):
         assert wait_until(lambda: len(collector.states) > 50)
         trim = collector.states[-1].controls
         cockpit = Cockpit(session, run, aft)
@@ -125,10 +133,6 @@ def test_when_pilot_input_stops_arriving_the_sim_holds_trim_and_says_so(session:
         assert wait_until(lambda: any(e.kind == "pilot_input_resumed" for e in collector.events))
         assert wait_until(lambda: collector.states[-1].controls.elevator_rad < trim.elevator_rad)
         cockpit.close()
-    finally:
-        stop.set()
-        thread.join(10)
-        node.close()
     assert wait_until(collector.ended)
 
 
