@@ -136,6 +136,11 @@ def identify_log(
     limit = getattr(load_aircraft(aircraft), f"{surface}_max_rad")
     element_input = -np.interp(t, states.t_s, states[f"controls.{surface}_rad"]) / limit
     d = np.array([forcing.value(time - start_s) for time in t])
+    if np.sqrt(np.mean((element_input - d - np.mean(element_input - d)) ** 2)) < 1e-9:
+        raise ValueError(
+            f"{path}: no pilot flew in the window {t0:g}-{t1:g} s: the stick is the forcing alone (a human "
+            "must fly the run, e.g. touch a control on the cockpit page)"
+        )
     ident = identification.identify_compensatory(
         -angle, element_input - d, element_input, angle, disturbance=lines
     )

@@ -143,6 +143,14 @@ def test_a_human_on_the_bus_is_identified_with_the_disturbance_added_to_its_stic
     assert np.all(lag_s > 0.0) and np.all(lag_s < 0.06)
 
 
+def test_a_run_nobody_flew_is_refused(tmp_path: Path, endpoint: str) -> None:
+    """The tracking script flown with no pilot on the bus: the stick is the forcing alone."""
+    fd = forcing.sum_of_sines((2, 5, 11), seed=3, std=0.03, measurement_time_s=5.12)
+    script, log = _fly(tmp_path, endpoint, _script(fd, 0.5, 8.0), 7.0, "--fast")
+    with pytest.raises(ValueError, match=r"no pilot flew in the window 1-6\.12 s"):
+        identify.identify_log(log, str(script), run_in_s=0.5, measurement_time_s=5.12)
+
+
 def test_the_shipped_pitch_tracking_script_is_the_standard_disturbance() -> None:
     """``pitch-tracking`` (for a human at the cockpit page) carries the TU Delft disturbance forcing, seed
     1, 0.03 stick RMS, as a disturbance, long enough for the default window (5 s run-in, 81.92 s)."""
