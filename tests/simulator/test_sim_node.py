@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -123,10 +124,10 @@ def test_when_pilot_input_stops_arriving_the_sim_holds_trim_and_says_so(session:
         cockpit = Cockpit(session, run, aft)
         assert wait_until(lambda: collector.states[-1].controls.elevator_rad < trim.elevator_rad)
         cockpit.close()
-        stopped = len(collector.states)
+        stopped = time.monotonic()
         assert wait_until(lambda: collector.states[-1].controls == trim, timeout_s=HUMAN_INPUT_TIMEOUT_S + 5)
-        held = len(collector.states) - stopped  # ticks at 500 Hz that still flew the last input
-        assert 0.9 * HUMAN_INPUT_TIMEOUT_S * 500 < held < (HUMAN_INPUT_TIMEOUT_S + 0.5) * 500
+        held_s = time.monotonic() - stopped  # wall time the run still flew the last input
+        assert 0.9 * HUMAN_INPUT_TIMEOUT_S < held_s < HUMAN_INPUT_TIMEOUT_S + 1.0
         lost = [e for e in collector.events if e.kind == "pilot_input_lost"]
         assert len(lost) == 1 and "'test cockpit'" in lost[0].text
         cockpit = Cockpit(session, run, aft)
