@@ -480,11 +480,13 @@ class SimNode:
         scripted, actions = self.pilot_source.pilot_input(t_script_s, last_state, felt)
         for action in actions:
             self._apply_action(tick, action, tas_mps)
-        axes = (0.0,) if human is None else (human.stick_pitch, human.stick_roll, human.pedal)
-        if self.pilot_source.flies and max(map(abs, axes)) <= HUMAN_OVERRIDE_DEFLECTION:
+        if human is None:  # (a disturbance-only script's forcing then acts on the trim)
             return scripted
-        if human is None:  # only disturbances in the script, and no human: they act on the trim
+        deflection = max(abs(human.stick_pitch), abs(human.stick_roll), abs(human.pedal))
+        if self.pilot_source.flies and deflection <= HUMAN_OVERRIDE_DEFLECTION:
             return scripted
+        if not any(self.pilot_source.disturbance):  # no forcing this tick: the human's input as it came
+            return human
         forcing = zip(DISTURBANCE_AXES, self.pilot_source.disturbance, strict=True)
         return msgspec.structs.replace(
             human, **{a: min(1.0, max(-1.0, getattr(human, a) + f)) for a, f in forcing}

@@ -242,9 +242,10 @@ class SyntheticPilot:
             self.model = multimodal_model(self.element, felt, task.remnant, canal)
         else:
             self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
-        self.trim_angle_rad = quat_to_euler(tuple(trim.state[6:10]))[self.angle]
+        trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))
+        self.trim_angle_rad = trim_euler_rad[self.angle]
         self.trim_altitude_m = -trim.state[2]
-        self.trim_heading_rad = quat_to_euler(tuple(trim.state[6:10]))[2]
+        self.trim_heading_rad = trim_euler_rad[2]
         omega_outer = synthetic.CROSSOVER_RULES[self.element.integrators][0] / OUTER_LOOP_SEPARATION
         speed_mps = math.hypot(*trim.state[3:6])
         self.altitude_gain_rad_per_m = omega_outer / speed_mps
