@@ -281,24 +281,14 @@ _W = np.logspace(-3, 2.5, 3000)
 """Angular frequencies (rad/s) the rule evaluates its loops on."""
 
 
-def _highest_crossover(loop: np.ndarray, w: np.ndarray) -> float:
-    """The highest frequency (rad/s, log-interpolated) where |loop| on ``w`` crosses 1; NaN if none."""
-    level = np.log(np.abs(loop))
-    down = np.nonzero(np.sign(level[:-1]) != np.sign(level[1:]))[0]
-    if not len(down):
-        return float("nan")
-    i = down[-1]
-    return float(w[i] * (w[1] / w[0]) ** (level[i] / (level[i] - level[i + 1])))
-
-
 def _margin_gain(
     loops: tuple[np.ndarray, ...], margin_rad: float, element: ControlledElement, omega_c: float
-) -> tuple[float, float]:
-    """(g, ωc): the largest gain g, going up from the gain that puts the crossover of the first loop
+) -> float:
+    """The largest gain g, going up from the gain that puts the crossover of the first loop
     at its phase's peak near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which
     every loop g·h of ``loops`` (each h at ``_W``) on ``element`` is stable (Nyquist, delays exact),
     keeps at least ``margin_rad`` of phase margin at every gain crossover and ``GAIN_MARGIN_DB`` at every
-    crossing of the negative real axis; ωc the first loop's highest crossover (rad/s). The phase margin
+    crossing of the negative real axis. The phase margin
     at a crossover is the angle between L(jω) and −1 there (0–180°): an aircraft's pitch attitude, flat
     below its phugoid, crosses unity there too, far from −1, as a stable loop's low-frequency crossing
     must."""
@@ -346,7 +336,7 @@ def _margin_gain(
     for _ in range(60):
         mid = (low + high) / 2
         low, high = (mid, high) if check(mid) else (low, mid)
-    return float(np.exp(low)), _highest_crossover(np.exp(low) * flown, w)
+    return float(np.exp(low))
 
 
 def motion_fidelity(motion_at_crossover: complex) -> float:
@@ -400,7 +390,7 @@ def multimodal_model(
         visual = _visual_path(1.0, lead_share * lead0, visual_delay_s, remnant_std)
         unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
         loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
-        gain = _margin_gain(loops, margin, element, omega_c)[0]
+        gain = _margin_gain(loops, margin, element, omega_c)
         return dataclasses.replace(
             unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
         )
