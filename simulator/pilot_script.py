@@ -55,7 +55,7 @@ TABLES = ("input", *ACTION_KEYS)
 PILOT_MODELS = ("crossover", "precision", "structural", "ocm", "multimodal")
 """Pilot models that fly in the loop (``ocm``: the optimal-control model, pilot_models.ocm;
 ``multimodal``: pilot_models.multimodal, which also feels the run's motion platform)."""
-PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold", "heading-hold")
+PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold", "heading-hold", "glide-slope")
 PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise"}
 
 
@@ -68,7 +68,8 @@ class PilotTask:
     """A synthetic pilot's task from a ``[pilot]`` table.
 
     ``target`` is the change from trim the pilot is asked to hold from ``at_s`` on (rad for pitch and
-    bank attitude and for heading, m for altitude); before ``at_s`` it holds the trim. ``remnant`` is
+    bank attitude and for heading, m for altitude; none for ``glide-slope``, which follows the run's
+    runway's glide slope and localiser); before ``at_s`` it holds the trim. ``remnant`` is
     the standard deviation of the pilot's remnant in displayed-error units (rad, or rad of the inner
     attitude loop).
     ``wings_level``: the pilot also holds the trim bank angle with a second loop of the same model on
@@ -284,7 +285,11 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     task = reader.choice("task", PILOT_TASKS)
     unit_key = "target_m" if task == "altitude-hold" else "target_deg"
     wrong_key = "target_deg" if task == "altitude-hold" else "target_m"
-    if wrong_key in reader.data:
+    if task == "glide-slope":
+        for key in ("target_deg", "target_m"):
+            if key in reader.data:
+                raise reader.fail(key, "task 'glide-slope' takes no target: it flies the runway's ILS")
+    elif wrong_key in reader.data:
         raise reader.fail(wrong_key, f"task {task!r} takes {unit_key}, not {wrong_key}")
     target = reader.number(unit_key, 0.0)
     if unit_key == "target_deg":
@@ -297,7 +302,7 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     wings_level = reader.data.get("wings_level", False)
     if not isinstance(wings_level, bool):
         raise reader.fail("wings_level", f"must be true or false, not {wings_level!r}")
-    if wings_level and task in ("bank-hold", "heading-hold"):
+    if wings_level and task in ("bank-hold", "heading-hold", "glide-slope"):
         raise reader.fail("wings_level", f"the {task} task already flies the roll axis")
     noise = reader.flag("noise", False)
     if model == "ocm" and "remnant" in reader.data:

@@ -21,6 +21,7 @@ from pilot_models import scripted
 from simulator.aircraft import AircraftModel
 from simulator.messages import PilotInput, State
 from simulator.pilot_script import Action, PilotPlan, load_pilot_script
+from simulator.runway import Runway
 from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
 from simulator.trim import TrimResult
 
@@ -30,7 +31,7 @@ class ScriptedPilotSource:
 
     def __init__(
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
-        seed: int, motion: MotionFor | None = None,
+        seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
     ) -> None:  # fmt: skip
         self.plan, self.dt_s = plan, dt_s
         self.trim_altitude_m = -trim.state[2]
@@ -40,8 +41,10 @@ class ScriptedPilotSource:
             tasks.append(replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False))
         if plan.task is not None and plan.task.task == "heading-hold":  # a level turn: altitude held too
             tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0))
+        if plan.task is not None and plan.task.task == "glide-slope":  # an ILS: the localiser on roll
+            tasks.append(replace(plan.task, task="localiser"))
         self.synthetic = tuple(
-            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion)
+            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion, runway)
             for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
@@ -101,8 +104,10 @@ def pilot_source(
     dt_s: float,
     seed: int,
     motion: MotionFor | None = None,
+    runway: Runway | None = None,
 ) -> ScriptedPilotSource:
     """Load the script ``name_or_path`` (path or shipped name) and make its pilot source; ``motion``:
-    what the run's motion platform gives (a multimodal pilot's), None without one."""
+    what the run's motion platform gives (a multimodal pilot's), None without one; ``runway``: the
+    run's (the glide-slope task's; None: the default runway)."""
     plan = load_pilot_script(name_or_path)
-    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion)
+    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion, runway)

@@ -36,3 +36,13 @@ class Runway:
         """Height above the threshold the glide slope asks for at this point, m (0 at the aim point)."""
         along, _ = self.along_across_m(position_ned_m)
         return max(0.0, (self.glide_slope_aim_m - along) * math.tan(self.glide_slope_rad))
+
+    def height_above_glide_slope_m(self, position_ned_m: tuple[float, float, float]) -> float:
+        """Height of a point above the glide slope, m (+ above it; the point's height over the threshold
+        less :meth:`glide_slope_height_m`)."""
+        height = -(position_ned_m[2] - self.threshold_ned_m[2])
+        return height - self.glide_slope_height_m(position_ned_m)
+
+    def along_speed_mps(self, v_ned_mps: tuple[float, float, float]) -> float:
+        """Ground speed along the runway's heading, m/s (+ towards the far end)."""
+        return v_ned_mps[0] * math.cos(self.heading_rad) + v_ned_mps[1] * math.sin(self.heading_rad)

@@ -17,6 +17,20 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   ±13° heading limit cycle at 1.6 rad/s); in steady flight β → 0 and the heading is held. A second
   loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
   pilot flies a level turn (without it the Navion lost 125 m in 40 s).
+* ``glide-slope``: the run's runway's ILS flown by hand, the glide slope over the pitch-attitude loop and
+  the localiser over the bank loop (two loops of the same model, one per axis; the throttle is left to
+  the trim or to the autopilot's ``cas_hold``). Pitch: θ_target = θ_trim + (γ_ref − γ_trim) −
+  K_h·Δh, Δh the height above the glide slope (m; :meth:`simulator.runway.Runway.
+  height_above_glide_slope_m`, linear, not the angular deviation a needle shows, so the loop's gain
+  does not grow as the runway nears), K_h the altitude loop's, and γ_ref the air-path angle of the
+  descent rate the glide slope asks at the present ground speed (a pilot's "pitch for the descent",
+  the rule of thumb of 5 × ground speed in ft/min), limited to ±``PITCH_COMMAND_LIMIT_RAD``. Roll:
+  the track over the bank loop, φ_target = φ_trim + K_ψ·(χ_target − χ), χ the ground track
+  (from the NED velocity: a wind's drift is flown out, as a pilot crabs on the centre line), χ_target
+  = the runway heading − K_y·y (y the distance right of the centre line, m), limited to
+  ±``LOCALISER_INTERCEPT_MAX_RAD``; y/χ ≈ V/s, so K_y = ω_outer/(``OUTER_LOOP_SEPARATION``·V), the
+  multi-loop rule once more. No flare: past the glide slope's aim point it asks for the runway's
+  height; a script's go-around (or the run's end) takes over before.
 
 The pilot model's parameters follow its own adjustment rules (``pilot_models.synthetic``) for the
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
@@ -65,6 +79,7 @@ from simulator.aircraft import AircraftModel
 from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_to_euler
+from simulator.runway import Runway
 from simulator.trim import TrimResult
 
 PITCH_COMMAND_LIMIT_RAD = math.radians(10.0)
@@ -80,8 +95,13 @@ BANK_COMMAND_LIMIT_RAD = math.radians(30.0)
 """Largest bank-angle change from trim the heading loop asks of the bank loop (a standard-rate turn's
 bank at these speeds is 15–20°)."""
 
+LOCALISER_INTERCEPT_MAX_RAD = math.radians(30.0)
+"""Largest angle between the track the localiser loop asks for and the runway heading (as the
+autopilot's localiser intercept)."""
+
 OUTER_LOOP_SEPARATION = 8.0
-"""Inner (attitude) crossover over outer (altitude) crossover frequency."""
+"""Crossover frequency of a loop over that of the loop around it (attitude over altitude or heading;
+track over the localiser)."""
 
 OCM_SAMPLE_S = 0.01
 """Time step (s) the OCM is designed for and samples the display at in the loop, holding its control for
@@ -100,6 +120,8 @@ ATTITUDE_AXES = {
     "bank-hold": ("stick_roll", 0),
     "altitude-hold": ("stick_pitch", 1),
     "heading-hold": ("stick_roll", 0),
+    "glide-slope": ("stick_pitch", 1),
+    "localiser": ("stick_roll", 0),
 }
 """Task → (stick axis, index of the attitude angle in (φ, θ, ψ))."""
 
@@ -230,9 +252,10 @@ class SyntheticPilot:
 
     def __init__(
         self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
-        seed: int, motion: MotionFor | None = None,
+        seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
     ) -> None:  # fmt: skip
         self.task, self.dt_s, self.seed = task, dt_s, seed
+        self.runway = Runway() if runway is None else runway
         self.axis, self.angle = ATTITUDE_AXES[task.task]
         linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
         self.element = attitude_element(linear, self.axis)
@@ -246,10 +269,13 @@ class SyntheticPilot:
         self.trim_angle_rad = trim_euler_rad[self.angle]
         self.trim_altitude_m = -trim.state[2]
         self.trim_heading_rad = trim_euler_rad[2]
+        u, _, w = trim.state[3:6]
+        self.trim_gamma_rad = trim_euler_rad[1] - math.atan2(w, u)  # wings level: γ = θ − α
         omega_outer = synthetic.CROSSOVER_RULES[self.element.integrators][0] / OUTER_LOOP_SEPARATION
         speed_mps = math.hypot(*trim.state[3:6])
         self.altitude_gain_rad_per_m = omega_outer / speed_mps
         self.heading_gain = omega_outer * speed_mps / G0_MPS2
+        self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
         self.reset()
 
     def reset(self) -> None:
@@ -268,9 +294,36 @@ class SyntheticPilot:
             psi = self.trim_heading_rad if state is None else state.euler_rad[2] + state.beta_rad
             error = math.remainder(self.trim_heading_rad + change - psi, 2 * math.pi)
             command, limit = self.heading_gain * error, BANK_COMMAND_LIMIT_RAD
+        elif self.task.task == "glide-slope":
+            command, limit = self._glide_slope_command(t_s, state), PITCH_COMMAND_LIMIT_RAD
+        elif self.task.task == "localiser":
+            command, limit = self._localiser_command(t_s, state), BANK_COMMAND_LIMIT_RAD
         else:
             return self.trim_angle_rad + change
         return self.trim_angle_rad + max(-limit, min(limit, command))
+
+    def _glide_slope_command(self, t_s: float, state: State | None) -> float:
+        """Pitch-attitude change from trim (rad) that flies the runway's glide slope (module doc)."""
+        if state is None or t_s < self.task.at_s:
+            return 0.0
+        rw = self.runway
+        descent_mps = rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad)
+        gamma_ref = -math.asin(max(-1.0, min(1.0, descent_mps / max(state.tas_mps, 1.0))))
+        deviation_m = rw.height_above_glide_slope_m(state.position_ned_m)
+        return gamma_ref - self.trim_gamma_rad - self.altitude_gain_rad_per_m * deviation_m
+
+    def _localiser_command(self, t_s: float, state: State | None) -> float:
+        """Bank-angle change from trim (rad) that flies the runway's centre line (module doc)."""
+        if state is None or t_s < self.task.at_s:
+            return 0.0
+        rw = self.runway
+        _, right_m = rw.along_across_m(state.position_ned_m)
+        offset = max(
+            -LOCALISER_INTERCEPT_MAX_RAD,
+            min(LOCALISER_INTERCEPT_MAX_RAD, self.localiser_gain_rad_per_m * right_m),
+        )
+        track = math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
+        return self.heading_gain * math.remainder(rw.heading_rad - offset - track, 2 * math.pi)
 
     def stick(
         self, t_s: float, state: State | None, platform_omega_radps: tuple[float, float, float] | None = None

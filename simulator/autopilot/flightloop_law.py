@@ -453,11 +453,8 @@ class FlightloopLaw:
     def _glide_slope(self, state: State) -> tuple[float, float]:
         """(height above the glide slope, m; the descent rate that follows it at this ground speed, m/s)."""
         rw = self.runway
-        position = state.position_ned_m
-        height = -(position[2] - rw.threshold_ned_m[2])
-        vn, ve, _ = state.v_ned_mps
-        along_speed = vn * math.cos(rw.heading_rad) + ve * math.sin(rw.heading_rad)
-        return height - rw.glide_slope_height_m(position), along_speed * math.tan(rw.glide_slope_rad)
+        deviation = rw.height_above_glide_slope_m(state.position_ned_m)
+        return deviation, rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad)
 
     def _course_line(self, mode: str, state: State) -> tuple[float, float]:
         """(course of the line, rad; lateral deviation from it, m, + right of it looking along it)."""

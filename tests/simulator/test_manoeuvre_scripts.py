@@ -1,6 +1,7 @@
 """The shipped standard-manoeuvre scripts fly their scenarios as they say: the C172 takes off and climbs
-away on the runway heading, and flies the ILS to the decision height and goes around (real SimNode on a
-real Zenoh session, the scenario's own start, wind and turbulence)."""
+away on the runway heading, flies the ILS to the decision height and goes around, and a synthetic pilot
+flies the ILS by hand (real SimNode on a real Zenoh session, the scenario's own start, wind and
+turbulence)."""
 
 from __future__ import annotations
 
@@ -8,25 +9,37 @@ import math
 from dataclasses import replace
 from itertools import accumulate
 
+import numpy as np
 import zenoh
 
 from simulator.messages import Event, State
+from simulator.runway import Runway
 from simulator.scenario import load_scenario
+from simulator.sim_node import SimConfig
 from tests.helpers import fly_and_collect
 
 FT_M = 0.3048
 
 
+def flown(scenario: str, script: str, duration_s: float, rate_hz: float) -> SimConfig:
+    """The scenario's run flown by the script, fast, at ``rate_hz`` (below the scenarios' 500 Hz to keep
+    the suite quick: the autopilot is designed for the loop step and the gear substeps at 2.5 ms)."""
+    config = replace(load_scenario(scenario).config, run=script, mode="fast", pilot=script)
+    return replace(config, duration_s=duration_s, rate_hz=rate_hz)
+
+
+def fly_config(session: zenoh.Session, config: SimConfig) -> tuple[list, list]:
+    """The States and Events of ``config`` flown."""
+    summary, got = fly_and_collect(session, config, {"state": State, "events": Event})
+    assert config.duration_s is not None and summary.ticks == round(config.duration_s * config.rate_hz)
+    return got["state"], got["events"]
+
+
 def fly(
     session: zenoh.Session, scenario: str, script: str, duration_s: float, rate_hz: float
 ) -> tuple[list, list]:
-    """The scenario flown by the script at ``rate_hz`` (below the scenarios' 500 Hz to keep the suite
-    quick: the autopilot is designed for the loop step and the gear substeps at 2.5 ms)."""
-    config = replace(load_scenario(scenario).config, run=script, mode="fast", pilot=script)
-    config = replace(config, duration_s=duration_s, rate_hz=rate_hz)
-    summary, got = fly_and_collect(session, config, {"state": State, "events": Event})
-    assert summary.ticks == round(duration_s * config.rate_hz)
-    return got["state"], got["events"]
+    """The scenario flown by the script (:func:`flown`): its States and Events."""
+    return fly_config(session, flown(scenario, script, duration_s, rate_hz))
 
 
 def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session: zenoh.Session) -> None:
@@ -65,4 +78,67 @@ def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh
     lowest = min(-s.position_ned_m[2] for s in states)
     assert lowest > 150.0 * FT_M  # the go-around loses less than 50 ft
     assert -states[-1].position_ned_m[2] > 200.0 * FT_M + 30.0
+    assert "crash" not in [e.kind for e in events]
+
+
+def ils_deviations(states: list[State], runway: Runway) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, s; height above the glide slope, m; distance right of the centre line, m) of each State."""
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    above = np.array([runway.height_above_glide_slope_m(s.position_ned_m) for s in states])
+    right = np.array([runway.along_across_m(s.position_ned_m)[1] for s in states])
+    return t, above, right
+
+
+def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session: zenoh.Session) -> None:
+    """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
+    scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
+    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 9.1 m and 3.7 m on the slope,
+    1.1 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
+    move it off)."""
+    config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
+    states, events = fly_config(session, config)
+    t, above, right = ils_deviations(states, config.runway)
+    flying = t >= 10.0
+    print(
+        f"hand-flown ILS: glide slope max {np.max(np.abs(above[flying])):.2f} m, RMS "
+        f"{np.sqrt(np.mean(above[flying] ** 2)):.2f} m; centre line max {np.max(np.abs(right)):.2f} m"
+    )
+    assert np.max(np.abs(above[flying])) < 15.0
+    assert np.sqrt(np.mean(above[flying] ** 2)) < 5.0
+    assert np.max(np.abs(right)) < 3.0
+    assert all(abs(math.degrees(s.euler_rad[0])) < 15.0 for s in states)
+    kinds = [e.kind for e in events]
+    assert kinds.count("autopilot") == 1 and "crash" not in kinds  # the autothrottle, nothing else
+
+
+def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: zenoh.Session) -> None:
+    """Started 30 m above the glide slope and 150 m right of the centre line, in still air (the
+    scenario's shear and gust kept): the pitch loop puts the C172 on the slope within 10 s (its pitch
+    command limited to 10° from trim), and the localiser loop turns it onto the centre line at no more
+    than the 30° intercept and bank the loops may ask (plus the bank loop's overshoot: 33° at 1 s, rolling
+    out past wings level to +7.5°), converging with
+    the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
+    crossover). Measured: on the slope within 1.2 m from 10 s (4.1 m in the gust at 30 s); 35 m off
+    the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.9°."""
+    config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
+    start = config.start
+    assert start is not None
+    north, east, down, *rest = start.state
+    config = replace(
+        config, turbulence="none", start=replace(start, state=(north, east + 150.0, down - 30.0, *rest))
+    )
+    states, events = fly_config(session, config)
+    t, above, right = ils_deviations(states, config.runway)
+    phi = np.degrees([s.euler_rad[0] for s in states])
+    print(
+        f"capture: slope max {np.max(np.abs(above[(t >= 10) & (t < 30)])):.2f} m over 10-30 s; centre line "
+        f"{np.interp([30, 60, 100], t, right).round(1)} m at 30, 60, 100 s; bank {np.min(phi):.1f}°"
+    )
+    assert np.max(np.abs(above[(t >= 10.0) & (t < 30.0)])) < 2.0
+    assert np.max(np.abs(above[t >= 60.0])) < 1.0
+    # a left turn onto the line, its bank limited; the roll-out overshoots wings level (bank loop's PM 28°)
+    assert np.max(phi) < 12.0 and -42.0 < np.min(phi) < -20.0
+    # the roll-in's adverse yaw drifts it 5 mm further right in the first second; then straight to the line
+    assert np.max(right) < 150.1 and np.all(np.diff(right[(t >= 2.0) & (t <= 60.0)]) <= 0.0)
+    assert abs(np.interp(60.0, t, right)) < 15.0 and np.max(np.abs(right[t >= 100.0])) < 2.0
     assert "crash" not in [e.kind for e in events]

@@ -60,6 +60,10 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
          "line 4: [pilot] target_m: task 'heading-hold' takes target_deg"),
         ('[pilot]\nmodel = "crossover"\ntask = "heading-hold"\nwings_level = true\n',
          "line 4: [pilot] wings_level: the heading-hold task already flies the roll axis"),
+        ('[pilot]\nmodel = "crossover"\ntask = "glide-slope"\ntarget_deg = 3\n',
+         "line 4: [pilot] target_deg: task 'glide-slope' takes no target: it flies the runway's ILS"),
+        ('[pilot]\nmodel = "crossover"\ntask = "glide-slope"\nwings_level = true\n',
+         "line 4: [pilot] wings_level: the glide-slope task already flies the roll axis"),
         ('name = "empty"\n', "nothing to fly"),
     ],
 )  # fmt: skip
