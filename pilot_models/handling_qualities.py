@@ -287,15 +287,41 @@ def smith_geddes(
     return SmithGeddes(slope, omega_c, phase, level, ch)
 
 
+PEAK_REFINEMENT_POINTS = 41
+"""Frequencies tried between the FFT bins either side of the response's strongest bin, for its peak."""
+
+
+def _lines(signals: np.ndarray, dt_s: float, omega_rad_s: float) -> np.ndarray:
+    """The Fourier lines of each row of ``signals`` (sampled every ``dt_s``) at ``omega_rad_s``."""
+    return signals @ np.exp(-1j * omega_rad_s * dt_s * np.arange(signals.shape[-1]))
+
+
+def _peak_frequency(segment: np.ndarray, dt_s: float, bin_rad_s: float, spacing_rad_s: float) -> float:
+    """The frequency of the windowed ``segment``'s spectral peak near the FFT bin ``bin_rad_s``, from
+    its transform on a grid of :data:`PEAK_REFINEMENT_POINTS` within one bin ``spacing_rad_s`` either
+    side: an 8 s window's bins are 0.79 rad/s apart, and near a short period the aircraft's phase moves
+    by tens of degrees over that, too much for the loop test at the nearest bin."""
+    grid = np.linspace(
+        max(bin_rad_s - spacing_rad_s, 1e-6), bin_rad_s + spacing_rad_s, PEAK_REFINEMENT_POINTS
+    )
+    times = dt_s * np.arange(segment.size)
+    power = np.abs(np.exp(-1j * np.outer(grid, times)) @ segment)
+    return float(grid[np.argmax(power)])
+
+
 @dataclass(frozen=True)
 class PioDetection:
-    """Result of PIO detection: category ("I", "II" or None), frequency (rad/s), phase (deg), amplitude."""
+    """Result of PIO detection: category ("I", "II" or None), frequency (rad/s), phase of the response
+    behind the input (deg), amplitude (response units), how long it held (s), from when (s from the
+    first sample) and the share of that time the rate limit was active (0..1)."""
 
     category: str | None
     frequency_rad_s: float
     phase_deg: float
     amplitude: float
     sustained_s: float
+    start_s: float = 0.0
+    rate_limited_share: float = 0.0
 
     @property
     def detected(self) -> bool:
@@ -319,7 +345,8 @@ def detect_pio(
     loop_phase_tolerance_deg: float = 20.0,
 ) -> PioDetection:
     """PIO in time histories: in windows of ``window_s`` (stepping by a quarter window) the response's
-    dominant frequency in ``band_rad_s`` must carry ≥ ``dominance`` of the band's power, an amplitude
+    dominant frequency in ``band_rad_s`` (its strongest FFT bin, the peak then found between the bins
+    either side: :func:`_peak_frequency`) must carry ≥ ``dominance`` of the band's power, an amplitude
     ≥ ``amplitude_threshold`` (response units, e.g. rad) and a phase of response behind input within
     ``phase_tolerance_deg`` of 180°; held over ≥ ``min_duration_s`` this is a PIO, category II if the
     actuator rate limit was active over ≥ 10 % of it, category I otherwise.
@@ -345,26 +372,28 @@ def detect_pio(
     hop = max(n // 4, 1)
     freqs = np.fft.rfftfreq(n, dt_s) * 2 * np.pi
     band = (freqs >= band_rad_s[0]) & (freqs <= band_rad_s[1])
-    plant = None if aircraft is None else _response(aircraft, 0.0, freqs[band])
     window = np.hanning(n)
     run_start, best = None, PioDetection(None, 0.0, 0.0, 0.0, 0.0)
     hits = []
     for start in range(0, len(y) - n + 1, hop):
-        seg_x, seg_y, seg_a = (s[start : start + n] - s[start : start + n].mean() for s in (x, y, a))
-        fy, fx = np.fft.rfft(seg_y * window)[band], np.fft.rfft(seg_x * window)[band]
-        power = np.abs(fy) ** 2
+        seg_x, seg_y, seg_a = (
+            (s[start : start + n] - s[start : start + n].mean()) * window for s in (x, y, a)
+        )
+        power = np.abs(np.fft.rfft(seg_y)[band]) ** 2
         k = np.argmax(power)
-        amplitude = 2 * np.abs(fy[k]) / window.sum()
-        lag = np.degrees(np.angle(fy[k] / fx[k])) if abs(fx[k]) > 0 else 0.0
+        w = _peak_frequency(seg_y, dt_s, freqs[band][k], freqs[1])
+        fy, fx, fa = _lines(np.vstack([seg_y, seg_x, seg_a]), dt_s, w)
+        amplitude = 2 * np.abs(fy) / window.sum()
+        lag = np.degrees(np.angle(fy / fx)) if abs(fx) > 0 else 0.0
         ok = (
             power[k] >= dominance * power.sum()
             and amplitude >= amplitude_threshold
             and abs(abs(lag) - 180.0) <= phase_tolerance_deg
         )
-        if ok and plant is not None:
-            ratio = plant[k] * np.fft.rfft(seg_a * window)[band][k] / fy[k]
+        if ok and aircraft is not None:
+            ratio = _response(aircraft, 0.0, np.array([w]))[0] * fa / fy
             ok = abs(np.degrees(np.angle(ratio))) <= loop_phase_tolerance_deg
-        hits.append((ok, start, float(freqs[band][k]), float(lag), float(amplitude)))
+        hits.append((ok, start, float(w), float(lag), float(amplitude)))
     for ok, start, w, lag, amp in hits:
         if ok and run_start is None:
             run_start = start
@@ -374,5 +403,6 @@ def detect_pio(
         duration = (start + n - run_start) * dt_s
         if duration >= min_duration_s and duration > best.sustained_s:
             share = limited[run_start : start + n].mean()
-            best = PioDetection("II" if share >= 0.1 else "I", w, lag, amp, duration)
+            category = "II" if share >= 0.1 else "I"
+            best = PioDetection(category, w, lag, amp, duration, run_start * dt_s, float(share))
     return best

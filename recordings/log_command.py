@@ -6,6 +6,8 @@
 ``flightloop log identify LOG --script SCRIPT``   the pilot of a tracking run, human or synthetic: its
                                          describing function, the open loop, the crossover
                                          (:mod:`recordings.identify`)
+``flightloop log pio LOG``               a pilot-induced oscillation in any flight: category, frequency,
+                                         amplitude, rate limiting (:mod:`recordings.pio`)
 
 A bad, truncated or foreign file ends with a one-line error naming it and exit code 2; so does a log
 whose schema version this flightloop cannot read (``info`` prints what the log holds first). Messages
@@ -23,7 +25,7 @@ from recordings.upgrade import Upgrader, version_label
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``info``, ``export``, ``recover`` and ``identify`` sub-commands to ``parser``."""
+    """Add the ``info``, ``export``, ``recover``, ``identify`` and ``pio`` sub-commands to ``parser``."""
     sub = parser.add_subparsers(dest="log_command", required=True, metavar="SUBCOMMAND")
     info = sub.add_parser("info", help="what a log holds", description="What a log holds.")
     info.add_argument("log", metavar="LOG")
@@ -50,6 +52,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="s; the forcing's lines must be whole multiples of 2π over it (default 81.92)",
     )  # fmt: skip
     identify.add_argument("--json", action="store_true", help="print the result as JSON")
+    pio = sub.add_parser(
+        "pio",
+        help="search a flight for a pilot-induced oscillation",
+        description="Search a recorded flight for a PIO on one axis: category I, or II with the "
+        "surface's actuator rate limited; the aircraft's linear response tells a PIO from a disturbance "
+        "the pilot rejects.",
+    )
+    pio.add_argument("log", metavar="LOG")
+    pio.add_argument("--axis", default="pitch", help="pitch or roll (default pitch)")
+    pio.add_argument("--from", dest="start", type=float, default=None, metavar="S", help="sim time, s")
+    pio.add_argument("--to", dest="end", type=float, default=None, metavar="S", help="sim time, s")
+    pio.add_argument(
+        "--amplitude", type=float, default=2.0, metavar="DEG",
+        help="smallest attitude oscillation taken as a PIO, deg (default 2)",
+    )  # fmt: skip
+    pio.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
 def info_lines(path: str) -> tuple[list[str], RecordingError | None]:
@@ -121,6 +139,13 @@ def run(args: argparse.Namespace) -> int:
 
         result = identify.identify_log(args.log, args.script, args.axis, args.run_in, args.measurement_time)
         print(json.dumps(identify.as_dict(result), indent=1) if args.json else identify.table(result))
+    elif args.log_command == "pio":
+        import json
+
+        from recordings import pio
+
+        result = pio.find_pio(args.log, args.axis, args.start, args.end, args.amplitude)
+        print(json.dumps(pio.as_dict(result), indent=1) if args.json else pio.text(result))
     else:
         from recordings.recover import recover
 

@@ -56,7 +56,9 @@ PILOT_MODELS = ("crossover", "precision", "structural", "ocm", "multimodal")
 """Pilot models that fly in the loop (``ocm``: the optimal-control model, pilot_models.ocm;
 ``multimodal``: pilot_models.multimodal, which also feels the run's motion platform)."""
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold", "heading-hold", "glide-slope")
-PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise"}
+PILOT_GAIN_RANGE = (0.05, 20.0)
+"""Range of a ``[pilot]``'s ``gain`` (times its rule's)."""
+PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise", "gain"}
 
 
 class PilotScriptError(ValueError):
@@ -76,6 +78,10 @@ class PilotTask:
     φ → stick_roll (for the pitch and altitude tasks, so that turbulence does not roll the aircraft away).
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
+    ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own
+    attitude loop (the glide-slope task's two); the second loops (``wings_level``, the heading task's
+    altitude) fly at the rule's. Above 1, a high-gain pilot, as a handling-qualities evaluation uses one
+    to expose a PIO tendency.
     """
 
     model: str
@@ -85,6 +91,7 @@ class PilotTask:
     remnant: float = 0.0
     wings_level: bool = False
     noise: bool = False
+    gain: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -309,7 +316,8 @@ def _pilot_task(reader: _Reader) -> PilotTask:
         raise reader.fail("remnant", "the OCM's remnant is its own noise: give noise = true instead")
     if model != "ocm" and "noise" in reader.data:
         raise reader.fail("noise", f"only the OCM takes noise; the {model} model takes remnant")
-    return PilotTask(model, task, target, at_s, remnant, wings_level, noise)
+    gain = reader.number("gain", 1.0, low=PILOT_GAIN_RANGE[0], high=PILOT_GAIN_RANGE[1])
+    return PilotTask(model, task, target, at_s, remnant, wings_level, noise, gain)
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

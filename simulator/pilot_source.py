@@ -38,9 +38,11 @@ class ScriptedPilotSource:
         self.trim_throttle = trim.controls.throttle
         tasks = [] if plan.task is None else [plan.task]
         if plan.task is not None and plan.task.wings_level:
-            tasks.append(replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False))
+            tasks.append(
+                replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False, gain=1.0)
+            )
         if plan.task is not None and plan.task.task == "heading-hold":  # a level turn: altitude held too
-            tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0))
+            tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0, gain=1.0))
         if plan.task is not None and plan.task.task == "glide-slope":  # an ILS: the localiser on roll
             tasks.append(replace(plan.task, task="localiser"))
         self.synthetic = tuple(

@@ -339,5 +339,6 @@ class SyntheticPilot:
             stick = self.model.step(self.state, error, rate, self.dt_s)
         else:
             stick = self.model.step(self.state, error, self.dt_s)
+        stick *= self.task.gain
         self.trim_stick += stick * self.dt_s / TRIM_TIME_S
         return max(-1.0, min(1.0, stick + self.trim_stick))

@@ -129,3 +129,17 @@ def test_no_pio_in_a_benign_target_tracking_run() -> None:
     assert np.max(np.abs(run.output)) > np.radians(2.0)  # large enough to pass the amplitude test
     for aircraft in (None, navion.GOOD):
         assert not handling_qualities.detect_pio(DT, run.control, run.output, aircraft=aircraft).detected
+
+
+def test_the_pio_frequency_is_the_peak_between_the_windows_bins() -> None:
+    """A sustained oscillation at 2.9 rad/s, between the 8 s window's bins (2.36 and 3.14 rad/s), the
+    response 180° behind the input: reported at its own frequency (within 0.03 rad/s, the refinement's
+    grid is 0.039 rad/s), amplitude and phase, not the nearest bin's."""
+    t = np.arange(0.0, 20.0, DT)
+    omega = 2.9
+    stick, theta = np.sin(omega * t), np.radians(3.0) * np.sin(omega * t - np.pi)
+    found = handling_qualities.detect_pio(DT, stick, theta)
+    assert found.category == "I"
+    assert found.frequency_rad_s == pytest.approx(omega, abs=0.03)
+    assert found.amplitude == pytest.approx(np.radians(3.0), rel=0.02)
+    assert abs(abs(found.phase_deg) - 180.0) < 2.0

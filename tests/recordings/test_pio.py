@@ -1,0 +1,122 @@
+"""``flightloop log pio``: pilot-induced oscillations found in recorded flights (recordings/pio.py).
+
+Every log is a real flight recorded by the real recorder (``fly --fast --record``, 100 Hz): the crossover
+pilot holding the F-16's pitch at its rule's gain and at three times it (a high-gain pilot: the loop
+diverges into a rate-limited, full-deflection oscillation), and holding the Navion's pitch in severe
+turbulence (the oscillation a disturbance leaves, which only the loop test tells from a PIO).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from recordings import pio
+from simulator.actuators import Actuator
+from tests.helpers import FLIGHTLOOP, free_port
+
+
+def _fly(directory: Path, aircraft: str, gain: float, duration_s: float = 30.0, *extra: str) -> Path:
+    script, log = directory / f"{aircraft}-{gain:g}.toml", directory / f"{aircraft}-{gain:g}.mcap"
+    script.write_text(
+        '[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 3.0\nat_s = 2.0\n'
+        f"wings_level = true\ngain = {gain}\n"
+    )
+    command = [
+        *FLIGHTLOOP, "fly", "--headless", "--fast", "--aircraft", aircraft, "--rate", "100", "--duration",
+        str(duration_s), "--pilot", str(script), "--record", str(log), "--run", "pio", "--bus",
+        f"tcp/127.0.0.1:{free_port()}", *extra,
+    ]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return log
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    directory = tmp_path_factory.mktemp("pio")
+    return {
+        "f16": _fly(directory, "f16", 1.0),
+        "f16 high gain": _fly(directory, "f16", 3.0),
+        "navion turbulence": _fly(directory, "navion", 1.0, 40.0, "--turbulence", "severe", "--seed", "7"),
+    }
+
+
+def test_a_high_gain_pilot_on_the_f16_is_a_category_two_pio(logs) -> None:
+    """At 3× its gain the crossover pilot's loop diverges: measured 2.32 rad/s, θ ±15° (the window's
+    line) 156° behind the elevator command, sustained from 4 s to the end, the elevator rate limited
+    27 % of the time; α goes 50° from its trim, so the time-history tests decide alone."""
+    result = pio.find_pio(logs["f16 high gain"], "pitch", 2.0)
+    print(pio.text(result))
+    d = result.detection
+    assert d.category == "II" and 0.1 < d.rate_limited_share < 1.0
+    assert 1.5 < d.frequency_rad_s < 3.5 and d.amplitude > math.radians(5.0)
+    assert abs(abs(d.phase_deg) - 180.0) < 40.0 and d.sustained_s > 15.0 and d.start_s >= 2.0
+    assert not result.loop_test and result.alpha_excursion_deg > pio.ALPHA_LINEAR_DEG
+    assert result.rate_limit_radps == pytest.approx(math.radians(60.0))
+
+
+def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:
+    result = pio.find_pio(logs["f16"], "pitch", 2.0)
+    assert not result.detection.detected and not result.oscillation.detected
+    assert result.loop_test and result.alpha_excursion_deg < 5.0
+
+
+def test_a_disturbance_rejected_passes_the_time_history_tests_but_not_the_loop_test(logs) -> None:
+    """Severe turbulence on the Navion, the crossover pilot holding pitch: at a 0.5° threshold the
+    attitude's oscillation near the loop's crossover (measured 3.93 rad/s, ±1.1°, 150° behind the stick)
+    passes the time-history tests; α stays within 9.2° of its trim, the loop test applies, and the loop is
+    not at neutral stability there: no PIO. Its surfaces have no rate limit."""
+    result = pio.find_pio(logs["navion turbulence"], "pitch", 5.0, amplitude_threshold_deg=0.5)
+    print(pio.text(result))
+    assert result.loop_test and not result.detection.detected
+    assert result.oscillation.category == "I" and 2.0 < result.oscillation.frequency_rad_s < 6.0
+    assert math.isinf(result.rate_limit_radps)
+    assert "not the loop test" in pio.text(result)
+
+
+def test_the_command_prints_text_and_json_and_names_bad_input(logs, tmp_path: Path) -> None:
+    log = str(logs["f16 high gain"])
+    text = subprocess.run([*FLIGHTLOOP, "log", "pio", log, "--from", "2"], capture_output=True, text=True)
+    assert text.returncode == 0, text.stderr
+    assert "PIO category II" in text.stdout and "time-history tests alone" in text.stdout
+    out = subprocess.run([*FLIGHTLOOP, "log", "pio", log, "--json"], capture_output=True, text=True)
+    data = json.loads(out.stdout)
+    assert data["pio"]["category"] == "II" and data["loop_test"] is False
+    assert data["rate_limit_radps"] == pytest.approx(math.radians(60.0))
+    cases = [
+        (["--axis", "yaw"], "axis 'yaw': choose from pitch, roll"),
+        (["--from", "25"], "shorter than the 8 s a PIO needs"),
+        (["--from", "-5"], "is not within the log (0.00-29.99 s)"),
+        (["--amplitude", "0"], "amplitude threshold must be a positive number"),
+    ]
+    for args, message in cases:
+        bad = subprocess.run([*FLIGHTLOOP, "log", "pio", log, *args], capture_output=True, text=True)
+        assert bad.returncode == 2 and message in bad.stderr and bad.stderr.count("\n") == 1, bad.stderr
+    missing = subprocess.run(
+        [*FLIGHTLOOP, "log", "pio", str(tmp_path / "none.mcap")], capture_output=True, text=True
+    )
+    assert missing.returncode == 2 and "no such recording" in missing.stderr
+
+
+def test_the_surface_is_the_actuators_rate_limited_response() -> None:
+    """A 0.3 rad step into a first-order actuator (τ 0.05 s, 1 rad/s): the surface ramps at the rate
+    limit, flagged, until (c − δ)/τ falls below it (δ = 0.25 rad at 0.25 s), then closes exponentially,
+    no longer flagged; no actuator: the command itself, never limited."""
+    actuator = Actuator(max_rad=0.4, rate_max_radps=1.0, order=1, time_constant_s=0.05)
+    dt = 0.01
+    commands = np.r_[0.0, np.full(99, 0.3)]
+    position, limited = pio.surface_history(actuator, commands, dt)
+    t = np.arange(100) * dt
+    ramp = (t > 0.0) & (t <= 0.24)
+    np.testing.assert_allclose(position[ramp], t[ramp] - dt, atol=1e-9)  # 1 rad/s from the step's tick
+    assert limited[1:25].all() and not limited[28:].any()
+    assert position[-1] == pytest.approx(0.3, abs=1e-6)
+    same, never = pio.surface_history(None, commands, dt)
+    np.testing.assert_array_equal(same, commands)
+    assert not never.any()
