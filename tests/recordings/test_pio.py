@@ -21,11 +21,20 @@ from simulator.actuators import Actuator
 from tests.helpers import FLIGHTLOOP, free_port
 
 
-def _fly(directory: Path, aircraft: str, gain: float, duration_s: float = 30.0, *extra: str) -> Path:
-    script, log = directory / f"{aircraft}-{gain:g}.toml", directory / f"{aircraft}-{gain:g}.mcap"
+def _fly(
+    directory: Path,
+    aircraft: str,
+    gain: float,
+    duration_s: float = 30.0,
+    *extra: str,
+    task: str = "pitch-hold",
+) -> Path:
+    name = f"{aircraft}-{task}-{gain:g}"
+    script, log = directory / f"{name}.toml", directory / f"{name}.mcap"
+    wings_level = "wings_level = true\n" if task == "pitch-hold" else ""
     script.write_text(
-        '[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 3.0\nat_s = 2.0\n'
-        f"wings_level = true\ngain = {gain}\n"
+        f'[pilot]\nmodel = "crossover"\ntask = "{task}"\ntarget_deg = 3.0\nat_s = 2.0\n{wings_level}'
+        f"gain = {gain}\n"
     )
     command = [
         *FLIGHTLOOP, "fly", "--headless", "--fast", "--aircraft", aircraft, "--rate", "100", "--duration",
@@ -44,6 +53,7 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "f16": _fly(directory, "f16", 1.0),
         "f16 high gain": _fly(directory, "f16", 3.0),
         "navion turbulence": _fly(directory, "navion", 1.0, 40.0, "--turbulence", "severe", "--seed", "7"),
+        "f16 roll high gain": _fly(directory, "f16", 3.0, task="bank-hold"),
     }
 
 
@@ -59,6 +69,18 @@ def test_a_high_gain_pilot_on_the_f16_is_a_category_two_pio(logs) -> None:
     assert abs(abs(d.phase_deg) - 180.0) < 40.0 and d.sustained_s > 15.0 and d.start_s >= 2.0
     assert not result.loop_test and result.alpha_excursion_deg > pio.ALPHA_LINEAR_DEG
     assert result.rate_limit_radps == pytest.approx(math.radians(60.0))
+
+
+def test_a_high_gain_pilot_holding_bank_on_the_f16_is_a_category_two_pio_by_the_loop_test(logs) -> None:
+    """At 3× its gain on the roll axis the loop diverges too, the ailerons rate limited (80°/s), but α
+    hardly moves, so the loop test applies: the linear φ/δa puts the loop at neutral stability there.
+    Measured 2.83 rad/s, 157° behind the aileron command, from 14 s, rate limited 44 % of it."""
+    result = pio.find_pio(logs["f16 roll high gain"], "roll", 2.0)
+    print(pio.text(result))
+    d = result.detection
+    assert result.loop_test and result.alpha_excursion_deg < 5.0
+    assert d.category == "II" and 2.0 < d.frequency_rad_s < 3.5 and d.sustained_s > 10.0
+    assert "loop test passed" in pio.text(result)
 
 
 def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:

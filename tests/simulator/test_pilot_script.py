@@ -64,6 +64,8 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
          "line 4: [pilot] target_deg: task 'glide-slope' takes no target: it flies the runway's ILS"),
         ('[pilot]\nmodel = "crossover"\ntask = "glide-slope"\nwings_level = true\n',
          "line 4: [pilot] wings_level: the glide-slope task already flies the roll axis"),
+        ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ngain = 0\n',
+         "line 4: [pilot] gain: 0 is outside 0.05..20"),
         ('name = "empty"\n', "nothing to fly"),
     ],
 )  # fmt: skip
