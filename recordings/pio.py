@@ -5,9 +5,11 @@ oscillation with :func:`pilot_models.handling_qualities.detect_pio` (its windows
 and phase tests). From the log's States, on a uniform grid at the log's step over the window asked for:
 
 * the response: the attitude θ (pitch) or φ (roll), rad;
-* the input: the surface command the airframe got, in the sense of the attitude (−δe, −δa, rad): the
-  pilot's stick as mapped to the surface (:func:`simulator.sim_node.controls_from_pilot`, up to the
-  trim) while no autopilot mode flies the axis, the autopilot's command while one does;
+* the input: the pilot's, as the surface command it became, in the sense of the attitude (−δe, −δa,
+  rad): the command the airframe got ``control_delay_s`` (RunInfo, :mod:`simulator.control_delay`)
+  later, which is the pilot's stick as mapped to the surface (:func:`simulator.sim_node.
+  controls_from_pilot`, up to the trim) while no autopilot mode flies the axis, the autopilot's command
+  while one does;
 * the surface itself and when its actuator was rate limited: re-simulated from the commands with the
   aircraft's actuator (:class:`simulator.actuators.Actuator`; its dynamics are deterministic in the
   command, so this is what the airframe's actuator did, up to the integration: Euler substeps of at
@@ -168,14 +170,17 @@ def find_pio(
     surface, angle_column = AXES[axis]
     step = float(np.median(np.diff(states.t_s)))
     t = np.arange(t0, t1 + 1e-9, step)
+    delay_s = float(run.columns.get("control_delay_s", [0.0])[0])  # logs before it had none
+    t = t[t + delay_s <= states.t_s[-1] + 1e-9]
     angle = np.interp(t, states.t_s, np.unwrap(states[f"euler_rad.{angle_column}"]))
     command = np.interp(t, states.t_s, states[f"controls.{surface}_rad"])
+    stick = -np.interp(t + delay_s, states.t_s, states[f"controls.{surface}_rad"])
     alpha = np.interp(t, states.t_s, states["alpha_rad"])
     model = load_aircraft(aircraft)
     actuator = getattr(model, surface, None)
     position, limited = surface_history(actuator, command, step)
     threshold = math.radians(amplitude_threshold_deg)
-    oscillation = detect_pio(step, -command, angle, limited, amplitude_threshold=threshold)
+    oscillation = detect_pio(step, stick, angle, limited, amplitude_threshold=threshold)
     response, alpha_trim = linear_aircraft(
         model, axis, float(run["trim_altitude_m"][0]), float(run["trim_tas_mps"][0])
     )
@@ -184,7 +189,7 @@ def find_pio(
     found = oscillation
     if loop_test:
         found = detect_pio(
-            step, -command, angle, limited, amplitude_threshold=threshold, aircraft=response,
+            step, stick, angle, limited, amplitude_threshold=threshold, aircraft=response,
             aircraft_input=-position,
         )  # fmt: skip
     found, oscillation = (_in_sim_time(d, t0) for d in (found, oscillation))
@@ -206,7 +211,7 @@ def _describe(d: PioDetection) -> str:
         f"category {d.category} at {d.frequency_rad_s:.2f} rad/s "
         f"(period {2 * math.pi / d.frequency_rad_s:.2f} s) from {d.start_s:.1f} s for {d.sustained_s:.1f} s: "
         f"attitude ±{math.degrees(d.amplitude):.1f}°, "
-        f"{abs(d.phase_deg):.0f}° behind the surface command"
+        f"{abs(d.phase_deg):.0f}° behind the pilot's input"
     )
 
 

@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from simulator.bus import DEFAULT_ENDPOINT, DEFAULT_RUN, BusError, check_run_name
+from simulator.control_delay import MAX_CONTROL_DELAY_S
 from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
 
 
@@ -40,6 +41,13 @@ def _positive_seconds(text: str) -> float:
     value = float(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a positive number of seconds, not {text}")
+    return value
+
+
+def _control_delay(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and 0.0 <= value <= MAX_CONTROL_DELAY_S):
+        raise argparse.ArgumentTypeError(f"must be 0-{MAX_CONTROL_DELAY_S:g} s, not {text}")
     return value
 
 
@@ -72,6 +80,17 @@ def _finite(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be finite, not {text}")
     return value
+
+
+def _add_control_delay_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--control-delay",
+        type=_control_delay,
+        default=None,
+        metavar="S",
+        help="added time delay of the pilot's controls, s (a handling-qualities degradation; default 0, "
+        "or the scenario's)",
+    )
 
 
 def _add_bus_arguments(parser: argparse.ArgumentParser) -> None:
@@ -113,8 +132,8 @@ SCENARIO_FIXES = (
     "cueing",
     "platform",
 )
-"""``fly`` options a scenario sets: given with ``--scenario`` they are an error (``--fast``, ``--duration``
-and ``--seed`` override the scenario's)."""
+"""``fly`` options a scenario sets: given with ``--scenario`` they are an error (``--fast``, ``--duration``,
+``--seed`` and ``--control-delay`` override the scenario's)."""
 
 
 def _add_fly(sub: argparse._SubParsersAction) -> None:
@@ -193,6 +212,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--platform", default="moog", help="motion platform preset (default moog: a Moog 6DOF2000E-class)"
     )
+    _add_control_delay_argument(parser)
     parser.add_argument(
         "--wait-for",
         default="",
@@ -206,7 +226,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="FILE",
         help="fly a scenario (a TOML path or a shipped name, simulator/data/scenarios/); it sets the "
-        "aircraft, start, wind, pilot, ...; --fast, --duration and --seed override it",
+        "aircraft, start, wind, pilot, ...; --fast, --duration, --seed and --control-delay override it",
     )
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_fly)
@@ -240,6 +260,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         metavar="SCRIPT",
         help="pilot script flying a scenario that names none: a TOML path or a shipped name",
     )
+    _add_control_delay_argument(parser)
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_scenario)
 
@@ -251,6 +272,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
     fly_args += ["--duration", repr(args.duration)] * (args.duration is not None)
     fly_args += ["--seed", str(args.seed)] * (args.seed is not None)
     fly_args += ["--pilot", args.pilot] * (args.pilot is not None)
+    fly_args += ["--control-delay", repr(args.control_delay)] * (args.control_delay is not None)
     fly_parsed = build_parser("fly").parse_args(fly_args)
     return fly_parsed.func(fly_parsed)
 

@@ -106,6 +106,7 @@ def _scenario_config(args: argparse.Namespace) -> SimConfig:
         mode="fast" if args.fast else config.mode,
         duration_s=config.duration_s if args.duration is None else args.duration,
         seed=config.seed if args.seed is None else args.seed,
+        control_delay_s=config.control_delay_s if args.control_delay is None else args.control_delay,
     )
 
 
@@ -127,6 +128,7 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         pilot=args.pilot,
         cueing=args.cueing,
         platform=args.platform,
+        control_delay_s=0.0 if args.control_delay is None else args.control_delay,
     )
 
 

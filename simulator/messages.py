@@ -178,6 +178,9 @@ class RunInfo(Message, frozen=True):
         dict[str, int | float | str | list[float]],
         msgspec.Meta(description="fields of the algorithm's parameters replaced (SI; empty: its defaults)"),
     ] = {}
+    control_delay_s: Annotated[
+        float, msgspec.Meta(description="added time delay of the pilot's controls, s (whole ticks)")
+    ] = 0.0
 
 
 class Event(Message, frozen=True):

@@ -41,6 +41,7 @@ from simulator.atmosphere import (
     true_airspeed_from_calibrated_mps,
     true_airspeed_from_equivalent_mps,
 )
+from simulator.control_delay import MAX_CONTROL_DELAY_S
 from simulator.integrators import INTEGRATORS
 from simulator.loop import tick_period_ns
 from simulator.messages import AutopilotRequest, Controls
@@ -74,6 +75,7 @@ SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
 TOP_KEYS = {
     "name", "description", "aircraft", "earth", "duration_s", "rate_hz", "seed", "mode", "pilot",
     "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing", "integrator",
+    "control_delay_s",
 }  # fmt: skip
 TRIM_KEYS = {
     "tas_mps", "cas_mps", "eas_mps", "mach", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
@@ -626,6 +628,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         autopilot_law=_law(top), runway=_runway(top.sub("runway")),
         start=start, start_air_relative=air_relative, origin_lat_lon_deg=origin, earth=earth_model,
         integrator=integrator,
+        control_delay_s=top.number("control_delay_s", 0.0, low=0.0, high=MAX_CONTROL_DELAY_S),
         scenario=str(path),
         **_cueing(top.sub("cueing")),
     )  # fmt: skip

@@ -1,6 +1,7 @@
 """The sim node: one fixed-rate loop that flies the airframe and publishes it on the bus.
 
-Per tick, in this order: take the latest valid pilot input, form the controls, let the autopilot
+Per tick, in this order: take the latest valid pilot input (through the run's added control delay,
+:mod:`simulator.control_delay`, when it has one), form the controls, let the autopilot
 stage (:mod:`simulator.autopilot.stage`, once any autopilot request came) fly its modes from the tick's
 State, publish the state the tick starts from (with the controls it applies), step the airframe by
 RK4; with a motion platform,
@@ -54,6 +55,7 @@ from simulator import airframe, messages
 from simulator.aircraft import AircraftModel
 from simulator.autopilot.stage import AutopilotStage, law_factory
 from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
+from simulator.control_delay import ControlDelay, control_delay_ticks
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
 from simulator.flight import Flight
@@ -151,6 +153,8 @@ class SimConfig:
     integrator: Literal["rk4", "ab2"] = "rk4"
     """The airframe's integrator (:mod:`simulator.integrators`): RK4, or AB2 with one rate evaluation a
     step (flat Earth only); checked by :class:`simulator.flight.Flight`."""
+    control_delay_s: float = 0.0
+    """Added time delay of the pilot's controls, s, 0-1 (:mod:`simulator.control_delay`: whole ticks)."""
 
 
 @dataclass(frozen=True)
@@ -330,6 +334,7 @@ class SimNode:
         self.turbulence = self.flight.turbulence
         self.inbox = PilotInbox()
         self._human_lost = False
+        self.control_delay = ControlDelay(control_delay_ticks(config.control_delay_s, self.dt_ns))
         self.pilot_source = _pilot_source(config, self.flight)
         self._script_switched_turbulence = False
         self._timeline_tick = 0
@@ -391,7 +396,10 @@ class SimNode:
             config = replace(load_scenario(request.scenario).config, **keep)
             description = f"scenario {request.scenario}"
         else:
-            config = SimConfig(aircraft=request.aircraft, seed=self.config.seed, **keep)
+            delay = self.config.control_delay_s  # the run's, as its seed: a scenario brings its own
+            config = SimConfig(
+                aircraft=request.aircraft, seed=self.config.seed, control_delay_s=delay, **keep
+            )
             description = f"aircraft {request.aircraft}"
         flight = Flight(config)
         law = law_factory(config.autopilot_law)(flight.model, flight.trim, flight.dt_s, config.runway)
@@ -419,6 +427,7 @@ class SimNode:
             False,
         )
         self.inbox.latest = None
+        self.control_delay = ControlDelay(control_delay_ticks(config.control_delay_s, flight.dt_ns))
         args = (flight.model, flight.trim, flight.dt_s, config.runway)
         self.autopilot.rebind(config.autopilot_law, loaded.law, args, tick)
         self.autopilot.queue(config.autopilot, "configuration")
@@ -437,6 +446,7 @@ class SimNode:
             scenario=config.scenario, earth=config.earth, wind_ned_mps=tuple(config.wind_ned_mps),
             turbulence=config.turbulence, turbulence_model=config.turbulence_model,
             integrator=config.integrator, cueing=config.cueing, cueing_parameters=config.cueing_parameters,
+            control_delay_s=self.control_delay.ticks * self.dt_ns / 1e9,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._run_seq += 1
@@ -572,6 +582,7 @@ class SimNode:
             if self.control.reset_requested:
                 self.control.reset_requested = False
                 x, frozen_reason, self.inbox.latest, state = flight.initial_state(), "", None, None
+                self.control_delay.reset()
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
                     self._timeline_tick = tick
@@ -599,7 +610,7 @@ class SimNode:
                 continue
             self._switch_turbulence(tick)
             pacer.begin(tick)
-            pilot_input = self._pilot_input(tick, state, tas_mps)
+            pilot_input = self.control_delay.delayed(self._pilot_input(tick, state, tas_mps))
             controls = controls_from_pilot(model, trim_controls, pilot_input)
             air_start = time.perf_counter_ns()
             air = flight.air(tick * dt_s, x, tas_mps)

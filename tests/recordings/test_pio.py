@@ -23,13 +23,14 @@ from tests.helpers import FLIGHTLOOP, free_port
 
 def _fly(
     directory: Path,
+    name: str,
     aircraft: str,
     gain: float,
-    duration_s: float = 30.0,
-    *extra: str,
     task: str = "pitch-hold",
+    duration_s: float = 30.0,
+    extra: tuple[str, ...] = (),
 ) -> Path:
-    name = f"{aircraft}-{task}-{gain:g}"
+    """The crossover pilot at ``gain`` times its rule's flying ``task`` (a 3° step at 2 s), recorded."""
     script, log = directory / f"{name}.toml", directory / f"{name}.mcap"
     wings_level = "wings_level = true\n" if task == "pitch-hold" else ""
     script.write_text(
@@ -49,11 +50,15 @@ def _fly(
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     directory = tmp_path_factory.mktemp("pio")
+    turbulence = ("--turbulence", "severe", "--seed", "7")
     return {
-        "f16": _fly(directory, "f16", 1.0),
-        "f16 high gain": _fly(directory, "f16", 3.0),
-        "navion turbulence": _fly(directory, "navion", 1.0, 40.0, "--turbulence", "severe", "--seed", "7"),
-        "f16 roll high gain": _fly(directory, "f16", 3.0, task="bank-hold"),
+        "f16": _fly(directory, "f16", "f16", 1.0),
+        "f16 high gain": _fly(directory, "f16-high-gain", "f16", 3.0),
+        "navion turbulence": _fly(
+            directory, "navion-turbulence", "navion", 1.0, duration_s=40.0, extra=turbulence
+        ),
+        "f16 roll high gain": _fly(directory, "f16-roll-high-gain", "f16", 3.0, task="bank-hold"),
+        "f16 delayed": _fly(directory, "f16-delayed", "f16", 1.0, extra=("--control-delay", "0.15")),
     }
 
 
@@ -81,6 +86,20 @@ def test_a_high_gain_pilot_holding_bank_on_the_f16_is_a_category_two_pio_by_the_
     assert result.loop_test and result.alpha_excursion_deg < 5.0
     assert d.category == "II" and 2.0 < d.frequency_rad_s < 3.5 and d.sustained_s > 10.0
     assert "loop test passed" in pio.text(result)
+
+
+def test_an_added_time_delay_drives_the_same_pilot_into_a_category_one_pio(logs) -> None:
+    """The F-16 degraded by 0.15 s of added delay on the pilot's controls (``--control-delay``), the
+    pilot adjusted to the aircraft without it: its loop (19° of phase margin by the crossover law on
+    K/s²) loses 22° at 2.5 rad/s and oscillates, θ ±2.3° at 2.55 rad/s from 10 s to the end (18 s), 147°
+    behind the pilot's stick (which the log's elevator follows 0.15 s later: RunInfo's delay), no rate
+    limiting, and the loop test confirms it. The same run without the delay: no PIO (below)."""
+    result = pio.find_pio(logs["f16 delayed"], "pitch", 2.0)
+    print(pio.text(result))
+    d = result.detection
+    assert d.category == "I" and result.loop_test
+    assert 2.0 < d.frequency_rad_s < 3.0 and d.sustained_s > 15.0 and d.amplitude > math.radians(2.0)
+    assert d.rate_limited_share < 0.1
 
 
 def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:

@@ -41,6 +41,7 @@ def read_log(path: Path) -> dict[str, list[tuple[int, bytes]]]:
         (["--duration", "-1"], "positive number of seconds"),
         (["--record", "/nonexistent-dir/out.mcap"], "does not exist"),
         (["--run", "bad/name"], "bad run name"),
+        (["--control-delay", "1.5"], "--control-delay: must be 0-1 s, not 1.5"),
     ],
 )
 def test_bad_options_give_one_line_error_and_nonzero_exit(args: list[str], complaint: str) -> None:

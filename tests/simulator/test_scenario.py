@@ -169,6 +169,7 @@ MALFORMED = [
         ["[cueing.parameters]:", "'none' takes no parameters"],
     ),
     (CRUISE + "[origin]\nlat_deg = 91.0\n", ["[origin] lat_deg", "outside -90..90"]),
+    ("control_delay_s = -0.1\n" + CRUISE, ["line 1", "control_delay_s", "outside 0..1"]),
 ]
 
 
