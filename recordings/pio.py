@@ -24,13 +24,14 @@ and phase tests). From the log's States, on a uniform grid at the log's step ove
 A PIO is category II when the rate limit was active over ≥ 10 % of it (``detect_pio``).
 
 The loop test needs the aircraft near its linearisation, and a severe PIO takes it far away: a pure-gain
-pilot at 1.5× the critical gain on the F-16 (bus human, 100 Hz) drives the elevator rate limited into
-full-deflection oscillations, θ ±30° and α from −33° to +34° about its 2.7° trim, where the linear
-aircraft predicts 1.5–2 times the attitude and 40–60° of lead it does not have. Where α leaves its trim
-by more than :data:`ALPHA_LINEAR_DEG` in the window, the time-history tests decide alone, and the
-result says so. The time-history tests alone also find oscillations the loop test rejects (a pilot
-rejecting turbulence: the crossover model on the Navion in severe turbulence, at a 0.5° threshold); the
-result keeps them (``oscillation``) and says why they are not a PIO.
+pilot at 1.5× the critical gain on the F-16 (a bus "human" answering each State, 100 Hz, real time; our
+measurement) drives the elevator rate limited into full-deflection oscillations, θ ±30° and α from −33°
+to +34° about its 2.7° trim, where the linear aircraft predicts 1.5–2.2 times the attitude and 20–60°
+of lead it does not have (the crossover pilot at 3× its gain, tests/recordings/test_pio.py, likewise).
+Where α leaves its trim by more than :data:`ALPHA_LINEAR_DEG` in the window, the time-history tests
+decide alone, and the result says so. The time-history tests alone also find oscillations the loop
+test rejects (a pilot rejecting turbulence: the crossover model on the Navion in severe turbulence, at
+a 0.5° threshold); the result keeps them (``oscillation``) and says why they are not a PIO.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ import numpy as np
 from pilot_models.handling_qualities import PioDetection, detect_pio
 from recordings import dataset
 from simulator.actuators import Actuator
+from simulator.aircraft import AircraftModel
 
 AXES = {"pitch": ("elevator", "theta"), "roll": ("aileron", "phi")}
 """Axis → (control surface, Euler angle column)."""
@@ -118,7 +120,7 @@ def _actuator_lag(actuator: Actuator | None) -> tuple[list[float], list[float]]:
 
 
 def linear_aircraft(
-    model, axis: str, altitude_m: float, tas_mps: float
+    model: AircraftModel, axis: str, altitude_m: float, tas_mps: float
 ) -> tuple[tuple[np.ndarray, np.ndarray], float]:
     """((numerator, denominator) in s of the attitude over the surface, in the attitude's sense: θ per
     −δe, φ per −δa; the trim α, rad) about level flight at ``altitude_m`` and ``tas_mps`` (module doc)."""
