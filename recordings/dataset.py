@@ -154,6 +154,24 @@ class Recording:
         except KeyError:
             raise KeyError(f"{self.path} has no topic {topic!r}; it has {', '.join(self.topics)}") from None
 
+    def run_at(self, start_s: float, end_s: float) -> dict[str, Any]:
+        """The RunInfo in effect from ``start_s`` to ``end_s`` (sim time, s): the last one published at or
+        before ``start_s``, as column → value. ValueError when there is none, or when another starts
+        inside the window (a ``load`` changed the aircraft or scenario there)."""
+        run = self.topics.get("run")
+        before = [] if run is None else np.flatnonzero(run.t_s <= start_s + 1e-9)
+        if not len(before):
+            raise ValueError(f"{self.path}: no RunInfo at or before {start_s:g} s: cannot tell the aircraft")
+        assert run is not None
+        later = run.t_s[(run.t_s > start_s + 1e-9) & (run.t_s < end_s - 1e-9)]
+        if len(later):
+            raise ValueError(
+                f"{self.path}: the run changed at {later[0]:g} s (a load), inside the window {start_s:g}-"
+                f"{end_s:g} s: take a window before or after it"
+            )
+        i = int(before[-1])
+        return {column: values[i] for column, values in run.columns.items()}
+
     def interpolate(self, topic: str, column: str, t_s: np.ndarray) -> np.ndarray:
         """A numeric column of ``topic`` linearly interpolated at sim times ``t_s`` (s)."""
         source = self[topic]

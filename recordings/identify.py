@@ -113,9 +113,6 @@ def identify_log(
     forcing, start_s, lines = script_forcing(script, axis, measurement_time_s)
     recording = dataset.load(path)
     states = recording["state"]
-    aircraft = str(recording["run"]["aircraft"][0]) if len(recording["run"]) else ""
-    if not aircraft:
-        raise ValueError(f"{path}: no RunInfo: cannot tell the aircraft (its control limits)")
     if not run_in_s >= 0:
         raise ValueError(f"run-in must be ≥ 0 s, got {run_in_s}")
     t0 = start_s + run_in_s
@@ -128,6 +125,7 @@ def identify_log(
     if len(states) < 2 or states.t_s[0] > t0 + 1e-9 or states.t_s[-1] < t1 - 1e-9:
         span = f"{states.t_s[0]:.2f}-{states.t_s[-1]:.2f} s" if len(states) else "no States"
         raise ValueError(f"{path}: the window {t0:g}-{t1:g} s is not all in the log ({span})")
+    aircraft = str(recording.run_at(t0, t1)["aircraft"])
     _, surface, angle_column = AXES[axis]
     step = float(np.median(np.diff(states.t_s)))
     samples = round(measurement_time_s / step)

@@ -153,10 +153,6 @@ def find_pio(
             f"amplitude threshold must be a positive number of degrees, got {amplitude_threshold_deg}"
         )
     recording = dataset.load(path)
-    run = recording["run"]
-    if not len(run):
-        raise ValueError(f"{path}: no RunInfo: cannot tell the aircraft")
-    aircraft = str(run["aircraft"][0])
     states = recording["state"]
     if len(states) < 2:
         raise ValueError(f"{path}: {len(states)} State(s): nothing to search")
@@ -169,10 +165,13 @@ def find_pio(
         raise ValueError(
             f"{path}: the window {t0:g}-{t1:g} s is shorter than the {PIO_WINDOW_S:g} s a PIO needs"
         )
+    run = recording.run_at(t0, t1)
+    aircraft = str(run["aircraft"])
     surface, angle_column = AXES[axis]
     step = float(np.median(np.diff(states.t_s)))
     t = np.arange(t0, t1 + 1e-9, step)
-    delay_s = float(run.columns.get("control_delay_s", [0.0])[0])  # logs before it had none
+    delay_s = float(run.get("control_delay_s", 0.0))
+    delay_s = delay_s if math.isfinite(delay_s) else 0.0  # a log from before RunInfo had it: none
     t = t[t + delay_s <= states.t_s[-1] + 1e-9]
     angle = np.interp(t, states.t_s, np.unwrap(states[f"euler_rad.{angle_column}"]))
     command = np.interp(t, states.t_s, states[f"controls.{surface}_rad"])
@@ -184,7 +183,7 @@ def find_pio(
     threshold = math.radians(amplitude_threshold_deg)
     oscillation = detect_pio(step, stick, angle, limited, amplitude_threshold=threshold)
     response, alpha_trim = linear_aircraft(
-        model, axis, float(run["trim_altitude_m"][0]), float(run["trim_tas_mps"][0])
+        model, axis, float(run["trim_altitude_m"]), float(run["trim_tas_mps"])
     )
     excursion_deg = math.degrees(float(np.max(np.abs(alpha - alpha_trim))))
     loop_test = excursion_deg <= ALPHA_LINEAR_DEG

@@ -28,6 +28,7 @@ from typing import NoReturn
 from simulator.bus import DEFAULT_ENDPOINT, DEFAULT_RUN, BusError, check_run_name
 from simulator.control_delay import MAX_CONTROL_DELAY_S
 from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
+from simulator.variable_stability import MAX_SP_DAMPING_SCALE
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,6 +49,13 @@ def _control_delay(text: str) -> float:
     value = float(text)
     if not (math.isfinite(value) and 0.0 <= value <= MAX_CONTROL_DELAY_S):
         raise argparse.ArgumentTypeError(f"must be 0-{MAX_CONTROL_DELAY_S:g} s, not {text}")
+    return value
+
+
+def _damping_scale(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and 0.0 <= value <= MAX_SP_DAMPING_SCALE):
+        raise argparse.ArgumentTypeError(f"must be 0-{MAX_SP_DAMPING_SCALE:g}, not {text}")
     return value
 
 
@@ -82,7 +90,8 @@ def _finite(text: str) -> float:
     return value
 
 
-def _add_control_delay_argument(parser: argparse.ArgumentParser) -> None:
+def _add_degradation_arguments(parser: argparse.ArgumentParser) -> None:
+    """The handling-qualities degradations a run can fly (a scenario's are overridden by them)."""
     parser.add_argument(
         "--control-delay",
         type=_control_delay,
@@ -90,6 +99,14 @@ def _add_control_delay_argument(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="added time delay of the pilot's controls, s (a handling-qualities degradation; default 0, "
         "or the scenario's)",
+    )
+    parser.add_argument(
+        "--sp-damping-scale",
+        type=_damping_scale,
+        default=None,
+        metavar="X",
+        help="short-period damping ratio times X at its frequency, by alpha and q fed back to the "
+        "elevator (a variable-stability aircraft; default 1, or the scenario's)",
     )
 
 
@@ -133,7 +150,7 @@ SCENARIO_FIXES = (
     "platform",
 )
 """``fly`` options a scenario sets: given with ``--scenario`` they are an error (``--fast``, ``--duration``,
-``--seed`` and ``--control-delay`` override the scenario's)."""
+``--seed``, ``--control-delay`` and ``--sp-damping-scale`` override the scenario's)."""
 
 
 def _add_fly(sub: argparse._SubParsersAction) -> None:
@@ -212,7 +229,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--platform", default="moog", help="motion platform preset (default moog: a Moog 6DOF2000E-class)"
     )
-    _add_control_delay_argument(parser)
+    _add_degradation_arguments(parser)
     parser.add_argument(
         "--wait-for",
         default="",
@@ -226,7 +243,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="FILE",
         help="fly a scenario (a TOML path or a shipped name, simulator/data/scenarios/); it sets the "
-        "aircraft, start, wind, pilot, ...; --fast, --duration, --seed and --control-delay override it",
+        "aircraft, start, wind, pilot, ...; --fast, --duration, --seed and the degradations override it",
     )
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_fly)
@@ -260,7 +277,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         metavar="SCRIPT",
         help="pilot script flying a scenario that names none: a TOML path or a shipped name",
     )
-    _add_control_delay_argument(parser)
+    _add_degradation_arguments(parser)
     _add_bus_arguments(parser)
     parser.set_defaults(func=_run_scenario)
 
@@ -273,6 +290,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
     fly_args += ["--seed", str(args.seed)] * (args.seed is not None)
     fly_args += ["--pilot", args.pilot] * (args.pilot is not None)
     fly_args += ["--control-delay", repr(args.control_delay)] * (args.control_delay is not None)
+    fly_args += ["--sp-damping-scale", repr(args.sp_damping_scale)] * (args.sp_damping_scale is not None)
     fly_parsed = build_parser("fly").parse_args(fly_args)
     return fly_parsed.func(fly_parsed)
 

@@ -107,6 +107,7 @@ def _scenario_config(args: argparse.Namespace) -> SimConfig:
         duration_s=config.duration_s if args.duration is None else args.duration,
         seed=config.seed if args.seed is None else args.seed,
         control_delay_s=config.control_delay_s if args.control_delay is None else args.control_delay,
+        sp_damping_scale=config.sp_damping_scale if args.sp_damping_scale is None else args.sp_damping_scale,
     )
 
 
@@ -129,6 +130,7 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         cueing=args.cueing,
         platform=args.platform,
         control_delay_s=0.0 if args.control_delay is None else args.control_delay,
+        sp_damping_scale=1.0 if args.sp_damping_scale is None else args.sp_damping_scale,
     )
 
 

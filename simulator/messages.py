@@ -181,6 +181,9 @@ class RunInfo(Message, frozen=True):
     control_delay_s: Annotated[
         float, msgspec.Meta(description="added time delay of the pilot's controls, s (whole ticks)")
     ] = 0.0
+    sp_damping_scale: Annotated[
+        float, msgspec.Meta(description="short-period damping ratio scale flown (1: the bare aircraft)")
+    ] = 1.0
 
 
 class Event(Message, frozen=True):

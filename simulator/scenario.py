@@ -61,6 +61,7 @@ from simulator.trim import (
     trim_on_ground,
     trim_round_earth,
 )
+from simulator.variable_stability import MAX_SP_DAMPING_SCALE
 from simulator.wind import (
     LinearShear,
     LogarithmicShear,
@@ -75,7 +76,7 @@ SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
 TOP_KEYS = {
     "name", "description", "aircraft", "earth", "duration_s", "rate_hz", "seed", "mode", "pilot",
     "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing", "integrator",
-    "control_delay_s",
+    "control_delay_s", "sp_damping_scale",
 }  # fmt: skip
 TRIM_KEYS = {
     "tas_mps", "cas_mps", "eas_mps", "mach", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
@@ -629,6 +630,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         start=start, start_air_relative=air_relative, origin_lat_lon_deg=origin, earth=earth_model,
         integrator=integrator,
         control_delay_s=top.number("control_delay_s", 0.0, low=0.0, high=MAX_CONTROL_DELAY_S),
+        sp_damping_scale=top.number("sp_damping_scale", 1.0, low=0.0, high=MAX_SP_DAMPING_SCALE),
         scenario=str(path),
         **_cueing(top.sub("cueing")),
     )  # fmt: skip

@@ -74,6 +74,7 @@ from simulator.messages import (
 from simulator.pilot_script import Action
 from simulator.runway import Runway
 from simulator.trim import TrimResult
+from simulator.variable_stability import ShortPeriodFeedback, short_period_feedback
 from simulator.wind import WindComponent
 
 BAD_MESSAGE_REPORT_INTERVAL_S = 1.0
@@ -155,6 +156,9 @@ class SimConfig:
     step (flat Earth only); checked by :class:`simulator.flight.Flight`."""
     control_delay_s: float = 0.0
     """Added time delay of the pilot's controls, s, 0-1 (:mod:`simulator.control_delay`: whole ticks)."""
+    sp_damping_scale: float = 1.0
+    """The short period's damping ratio times this, at its natural frequency, by α and q fed back to the
+    elevator about the start's trim (:mod:`simulator.variable_stability`); 1: the bare aircraft."""
 
 
 @dataclass(frozen=True)
@@ -206,6 +210,13 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
         throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
         brake=pilot.brake,
     )
+
+
+def _short_period(config: SimConfig, flight: Flight) -> ShortPeriodFeedback | None:
+    """The run's variable-stability feedback (``config.sp_damping_scale``), None for the bare aircraft."""
+    if config.sp_damping_scale == 1.0:
+        return None
+    return short_period_feedback(flight.model, flight.trim, config.sp_damping_scale)
 
 
 def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
@@ -310,13 +321,15 @@ class RunControl:
 @dataclass(frozen=True)
 class _Loaded:
     """A configuration a ``load`` command asked for, built and checked in Zenoh's thread, flown by the
-    loop from its next tick: the run's new config, its Flight, its control law, its pilot source."""
+    loop from its next tick: the run's new config, its Flight, its control law, its pilot source, its
+    variable-stability feedback."""
 
     config: SimConfig
     flight: Flight
     law: object
     pilot_source: object | None
     description: str
+    short_period: ShortPeriodFeedback | None
 
 
 class SimNode:
@@ -335,6 +348,7 @@ class SimNode:
         self.inbox = PilotInbox()
         self._human_lost = False
         self.control_delay = ControlDelay(control_delay_ticks(config.control_delay_s, self.dt_ns))
+        self.short_period = _short_period(config, self.flight)
         self.pilot_source = _pilot_source(config, self.flight)
         self._script_switched_turbulence = False
         self._timeline_tick = 0
@@ -396,14 +410,17 @@ class SimNode:
             config = replace(load_scenario(request.scenario).config, **keep)
             description = f"scenario {request.scenario}"
         else:
-            delay = self.config.control_delay_s  # the run's, as its seed: a scenario brings its own
-            config = SimConfig(
-                aircraft=request.aircraft, seed=self.config.seed, control_delay_s=delay, **keep
-            )
+            degraded = {  # the run's, as its seed: a scenario brings its own
+                "control_delay_s": self.config.control_delay_s,
+                "sp_damping_scale": self.config.sp_damping_scale,
+            }
+            config = SimConfig(aircraft=request.aircraft, seed=self.config.seed, **degraded, **keep)
             description = f"aircraft {request.aircraft}"
         flight = Flight(config)
         law = law_factory(config.autopilot_law)(flight.model, flight.trim, flight.dt_s, config.runway)
-        loaded = _Loaded(config, flight, law, _pilot_source(config, flight), description)
+        loaded = _Loaded(
+            config, flight, law, _pilot_source(config, flight), description, _short_period(config, flight)
+        )
         with self._load_lock:
             self._pending_load = loaded
         return CommandReply(ok=True, t_s=self.control.tick * self.dt_ns / 1e9, loaded=description)
@@ -428,6 +445,7 @@ class SimNode:
         )
         self.inbox.latest = None
         self.control_delay = ControlDelay(control_delay_ticks(config.control_delay_s, flight.dt_ns))
+        self.short_period = loaded.short_period
         args = (flight.model, flight.trim, flight.dt_s, config.runway)
         self.autopilot.rebind(config.autopilot_law, loaded.law, args, tick)
         self.autopilot.queue(config.autopilot, "configuration")
@@ -447,6 +465,7 @@ class SimNode:
             turbulence=config.turbulence, turbulence_model=config.turbulence_model,
             integrator=config.integrator, cueing=config.cueing, cueing_parameters=config.cueing_parameters,
             control_delay_s=self.control_delay.ticks * self.dt_ns / 1e9,
+            sp_damping_scale=config.sp_damping_scale,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._run_seq += 1
@@ -621,6 +640,9 @@ class SimNode:
                 if flown is not controls:
                     controls = flown
                     state = message(model, x, controls, tick, dt_ns, air, origin)
+            if self.short_period is not None:  # the variable-stability feedback: part of the aircraft
+                controls = self.short_period.apply(controls, state)
+                state = message(model, x, controls, tick, dt_ns, air, origin)
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:

@@ -150,3 +150,30 @@ def test_foxglove_pose_is_the_state_in_enu(state_factory) -> None:
         "translation",
         "rotation",
     }
+
+
+def test_the_run_in_effect_over_a_window_and_a_load_inside_it(tmp_path: Path, state_factory) -> None:
+    """A log whose run was loaded anew at 10 s (a second RunInfo, another aircraft): each window gets the
+    RunInfo in effect at its start; one spanning the load, or a log with no RunInfo, is refused by name."""
+    from simulator.messages import RunInfo
+
+    path = tmp_path / "loaded.mcap"
+    with open(path, "wb") as stream:
+        recorder = McapRecorder(stream, RUN)
+        for seq, (t_s, aircraft) in enumerate(((0.0, "navion"), (10.0, "c172"))):
+            info = RunInfo(
+                t_ns=round(t_s * 1e9), seq=seq, aircraft=aircraft, rate_hz=100.0, dt_ns=10_000_000,
+                mode="fast", seed=0, version="test", start_wall_ns=0, trim_altitude_m=1000.0,
+                trim_tas_mps=50.0,
+            )  # fmt: skip
+            recorder.write(bus.key(RUN, "run"), encode(info), 1)
+        recorder.close()
+    recording = load(path)
+    assert recording.run_at(2.0, 8.0)["aircraft"] == "navion"
+    assert recording.run_at(12.0, 18.0)["aircraft"] == "c172"
+    assert recording.run_at(0.0, 10.0)["aircraft"] == "navion"  # ends where the next begins
+    with pytest.raises(ValueError, match=r"the run changed at 10 s \(a load\), inside the window 5-15 s"):
+        recording.run_at(5.0, 15.0)
+    _write(tmp_path / "bare.mcap", state_factory, 10)
+    with pytest.raises(ValueError, match="no RunInfo at or before 0 s"):
+        load(tmp_path / "bare.mcap").run_at(0.0, 1.0)

@@ -170,6 +170,7 @@ MALFORMED = [
     ),
     (CRUISE + "[origin]\nlat_deg = 91.0\n", ["[origin] lat_deg", "outside -90..90"]),
     ("control_delay_s = -0.1\n" + CRUISE, ["line 1", "control_delay_s", "outside 0..1"]),
+    ("sp_damping_scale = 5\n" + CRUISE, ["line 1", "sp_damping_scale", "outside 0..3"]),
 ]
 
 
