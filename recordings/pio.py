@@ -233,7 +233,9 @@ def text(result: LogPio) -> str:
             else f"time-history tests alone: {excursion}, beyond the {ALPHA_LINEAR_DEG:g}° the linear "
             "aircraft of the loop test is trusted over"
         )
-        return f"{where}: PIO {_describe(d)}; {limit}, active {100 * d.rate_limited_share:.0f} % of it\n{how}"
+        if not math.isinf(result.rate_limit_radps):
+            limit += f", active {100 * d.rate_limited_share:.0f} % of it"
+        return f"{where}: PIO {_describe(d)}; {limit}\n{how}"
     line = f"{where}: no PIO (attitude oscillation ≥ {result.amplitude_threshold_deg:g}° held 8 s; {limit})"
     if o.detected:
         line += (
