@@ -4,18 +4,20 @@ delay's ticks exactly; RunInfo says the delay flown; a scenario carries one."""
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 
 import pytest
 import zenoh
 
+from recordings import load
 from simulator.cli import build_parser
 from simulator.control_delay import ControlDelay, control_delay_ticks
 from simulator.fly import _config_from_args
 from simulator.messages import PilotInput, RunInfo, State
 from simulator.scenario import load_scenario
 from simulator.sim_node import SimConfig
-from tests.helpers import fly_and_collect
+from tests.helpers import FLIGHTLOOP, fly_and_collect, free_port
 
 
 def test_the_line_gives_each_input_back_n_ticks_later_and_forgets_on_reset() -> None:
@@ -73,3 +75,16 @@ def test_a_scenario_sets_the_delay_and_the_command_line_overrides_it(tmp_path: P
     for extra, expected in (([], 0.12), (["--control-delay", "0.2"], 0.2)):
         args = build_parser("fly").parse_args(["fly", "--scenario", str(path), *extra])
         assert _config_from_args(args).control_delay_s == expected
+
+
+def test_the_run_command_flies_a_scenario_degraded_both_ways(tmp_path: Path) -> None:
+    """``flightloop run SCENARIO --control-delay --sp-damping-scale``: the log's RunInfo says what flew."""
+    log = tmp_path / "degraded.mcap"
+    done = subprocess.run(
+        [*FLIGHTLOOP, "run", "navion-cruise", "--fast", "--duration", "1", "--record", str(log),
+         "--control-delay", "0.1", "--sp-damping-scale", "0.5", "--bus", f"tcp/127.0.0.1:{free_port()}"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    run = load(log).run_at(0.0, 1.0)
+    assert run["control_delay_s"] == pytest.approx(0.1) and run["sp_damping_scale"] == 0.5
