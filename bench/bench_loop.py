@@ -8,6 +8,9 @@ Run: ``.venv/bin/python bench/bench_loop.py [--rate 500] [--seconds 10]``. Three
 2. pacer baseline: the loop's pacer at ``--rate`` with no work: lateness and overruns of pacing alone.
 3. sim: the real sim node (trimmed Navion, publishing every state on a private loopback bus) at
    ``--rate``, its figures read from its own LoopStats messages on the bus.
+4. the same, flying the handling-qualities degradations (0.15 s of added control delay and the
+   variable-stability feedback at a 0.3 short-period damping scale): their cost on the step, as the
+   ratio of its mean to 3's.
 
 Figures, not assertions: on a shared 2-core host they vary from run to run.
 """
@@ -54,8 +57,9 @@ def pacer_baseline(rate_hz: float, seconds: float) -> dict[str, float | int]:
     return pacer.window_summary(ticks)
 
 
-def sim_figures(rate_hz: float, seconds: float) -> list[LoopStats]:
-    """LoopStats published by a real-time sim node at ``rate_hz`` flying for ``seconds``."""
+def sim_figures(rate_hz: float, seconds: float, **config: float) -> list[LoopStats]:
+    """LoopStats published by a real-time sim node at ``rate_hz`` flying for ``seconds`` (``config``:
+    more SimConfig fields)."""
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         endpoint = f"tcp/127.0.0.1:{probe.getsockname()[1]}"
@@ -65,7 +69,7 @@ def sim_figures(rate_hz: float, seconds: float) -> list[LoopStats]:
         bus.key("bench", "loop"),
         lambda sample: received.append(messages.decode(sample.payload.to_bytes(), LoopStats)),
     )
-    node = SimNode(SimConfig(run="bench", rate_hz=rate_hz, duration_s=seconds), session)
+    node = SimNode(SimConfig(run="bench", rate_hz=rate_hz, duration_s=seconds, **config), session)
     node.run(threading.Event())
     time.sleep(0.2)
     node.close()
@@ -89,19 +93,27 @@ def main() -> None:
           f"max {pace['lateness_max_us']:.0f} µs; overruns {pace['overruns']}, "
           f"slips {pace['slips_total']}")  # fmt: skip
 
-    stats = sim_figures(args.rate, args.seconds)
+    plain = report("sim", args.rate, sim_figures(args.rate, args.seconds))
+    degraded = sim_figures(args.rate, args.seconds, control_delay_s=0.15, sp_damping_scale=0.3)
+    with_both = report("sim, delay 0.15 s + damping x0.3", args.rate, degraded)
+    print(f"degradations: step mean {with_both / plain:.2f}x the plain sim's")
+
+
+def report(name: str, rate_hz: float, stats: list[LoopStats]) -> float:
+    """Print a sim run's figures; its mean step, µs."""
     ticks = sum(s.window_ticks for s in stats)
     step_mean = sum(s.step_mean_us * s.window_ticks for s in stats) / ticks
     physics_mean = sum(s.physics_mean_us * s.window_ticks for s in stats) / ticks
     lateness_mean = sum(s.lateness_mean_us * s.window_ticks for s in stats) / ticks
     last = stats[-1]
-    print(f"sim at {args.rate:g} Hz ({ticks} ticks): step mean {step_mean:.1f} µs "
+    print(f"{name} at {rate_hz:g} Hz ({ticks} ticks): step mean {step_mean:.1f} µs "
           f"(physics {physics_mean:.1f} µs), "
           f"max {max(s.step_max_us for s in stats):.0f} µs; lateness mean {lateness_mean:.1f} µs, "
           f"max {max(s.lateness_max_us for s in stats):.0f} µs; overruns {last.overruns_total}, "
           f"slips {last.slips_total} ({last.slipped_s_total:.3f} s)")  # fmt: skip
-    budget = 1e6 / args.rate
-    print(f"step uses {100 * step_mean / budget:.1f} % of the {budget:.0f} µs tick")
+    budget = 1e6 / rate_hz
+    print(f"  step uses {100 * step_mean / budget:.1f} % of the {budget:.0f} µs tick")
+    return step_mean
 
 
 if __name__ == "__main__":
