@@ -111,6 +111,14 @@ def flatten(value: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
         yield prefix, value
 
 
+class MissingDataError(RecordingError, KeyError):
+    """A topic or column the recording does not hold: a KeyError for lookups, a RecordingError (one line
+    on the command line) for the commands that need it."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
 @dataclass(frozen=True)
 class Topic:
     """One topic of a recording: times and one array per column (all of the same length)."""
@@ -131,7 +139,7 @@ class Topic:
         try:
             return self.columns[column]
         except KeyError:
-            raise KeyError(
+            raise MissingDataError(
                 f"topic {self.key} has no column {column!r}; it has {', '.join(self.columns)}"
             ) from None
 
@@ -152,7 +160,9 @@ class Recording:
         try:
             return self.topics[topic]
         except KeyError:
-            raise KeyError(f"{self.path} has no topic {topic!r}; it has {', '.join(self.topics)}") from None
+            raise MissingDataError(
+                f"{self.path} has no topic {topic!r}; it has {', '.join(self.topics)}"
+            ) from None
 
     def run_at(self, start_s: float, end_s: float) -> dict[str, Any]:
         """The RunInfo in effect from ``start_s`` to ``end_s`` (sim time, s): the last one published at or

@@ -161,3 +161,26 @@ def test_the_surface_is_the_actuators_rate_limited_response() -> None:
     same, never = pio.surface_history(None, commands, dt)
     np.testing.assert_array_equal(same, commands)
     assert not never.any()
+
+
+def test_a_log_without_states_is_one_line(tmp_path: Path) -> None:
+    """A log holding only a RunInfo: ``log pio`` and ``log identify`` name the missing topic (exit 2)."""
+    from recordings.recorder import McapRecorder
+    from simulator import bus
+    from simulator.messages import RunInfo, encode
+
+    path = tmp_path / "no-states.mcap"
+    with open(path, "wb") as stream:
+        recorder = McapRecorder(stream, "empty")
+        info = RunInfo(
+            t_ns=0, seq=0, aircraft="navion", rate_hz=100.0, dt_ns=10_000_000, mode="fast", seed=0,
+            version="test", start_wall_ns=0, trim_altitude_m=1000.0, trim_tas_mps=50.0,
+        )  # fmt: skip
+        recorder.write(bus.key("empty", "run"), encode(info), 1)
+        recorder.close()
+    for command in (["pio"], ["identify", "--script", "pitch-tracking"]):
+        done = subprocess.run(
+            [*FLIGHTLOOP, "log", command[0], str(path), *command[1:]], capture_output=True, text=True
+        )
+        assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+        assert "has no topic 'state'; it has run" in done.stderr
