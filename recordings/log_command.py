@@ -67,6 +67,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--amplitude", type=float, default=2.0, metavar="DEG",
         help="smallest attitude oscillation taken as a PIO, deg (default 2)",
     )  # fmt: skip
+    pio.add_argument(
+        "--phase-tolerance", type=float, default=40.0, metavar="DEG",
+        help="how far from 180 deg behind the pilot's input the attitude may be, deg (default 40: a "
+        "synchronous pilot; widen it for a pilot with lag)",
+    )  # fmt: skip
     pio.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -144,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
 
         from recordings import pio
 
-        result = pio.find_pio(args.log, args.axis, args.start, args.end, args.amplitude)
+        result = pio.find_pio(args.log, args.axis, args.start, args.end, args.amplitude, args.phase_tolerance)
         print(json.dumps(pio.as_dict(result), indent=1) if args.json else pio.text(result))
     else:
         from recordings.recover import recover

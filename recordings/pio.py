@@ -51,6 +51,10 @@ AXES = {"pitch": ("elevator", "theta"), "roll": ("aileron", "phi")}
 """Axis → (control surface, Euler angle column)."""
 AMPLITUDE_THRESHOLD_DEG = 2.0
 """Smallest oscillation of the attitude taken as a PIO, deg (``detect_pio``'s default)."""
+PHASE_TOLERANCE_DEG = 40.0
+"""How far from 180° behind the pilot's input the attitude may be in a PIO, deg (``detect_pio``'s default,
+which assumes a synchronous pilot: a pilot with lag or delay in the loop oscillates with the attitude
+less far behind, e.g. 122–147° for the crossover model on the F-16 at 1.3× its gain)."""
 PIO_WINDOW_S = 8.0
 """``detect_pio``'s window and shortest PIO, s: the shortest window searched."""
 ALPHA_LINEAR_DEG = 15.0
@@ -140,14 +144,19 @@ def find_pio(
     start_s: float | None = None,
     end_s: float | None = None,
     amplitude_threshold_deg: float = AMPLITUDE_THRESHOLD_DEG,
+    phase_tolerance_deg: float = PHASE_TOLERANCE_DEG,
 ) -> LogPio:
     """Search the recording ``path`` for a PIO on ``axis`` between ``start_s`` and ``end_s`` (sim time,
-    s; None: the log's first or last State); ValueError (RecordingError for the file) naming what is
+    s; None: the log's first or last State), the attitude at least ``amplitude_threshold_deg`` and
+    within ``phase_tolerance_deg`` of 180° behind the pilot's input; ValueError (RecordingError for the
+    file) naming what is
     wrong."""
     from simulator.aircraft import load_aircraft
 
     if axis not in AXES:
         raise ValueError(f"axis {axis!r}: choose from {', '.join(AXES)}")
+    if not (math.isfinite(phase_tolerance_deg) and 0 < phase_tolerance_deg <= 90):
+        raise ValueError(f"phase tolerance must be a number of degrees in (0, 90], got {phase_tolerance_deg}")
     if not (math.isfinite(amplitude_threshold_deg) and amplitude_threshold_deg > 0):
         raise ValueError(
             f"amplitude threshold must be a positive number of degrees, got {amplitude_threshold_deg}"
@@ -181,7 +190,8 @@ def find_pio(
     actuator = getattr(model, surface, None)
     position, limited = surface_history(actuator, command, step)
     threshold = math.radians(amplitude_threshold_deg)
-    oscillation = detect_pio(step, stick, angle, limited, amplitude_threshold=threshold)
+    tests = {"amplitude_threshold": threshold, "phase_tolerance_deg": phase_tolerance_deg}
+    oscillation = detect_pio(step, stick, angle, limited, **tests)
     response, alpha_trim = linear_aircraft(
         model, axis, float(run["trim_altitude_m"]), float(run["trim_tas_mps"])
     )
@@ -190,8 +200,7 @@ def find_pio(
     found = oscillation
     if loop_test:
         found = detect_pio(
-            step, stick, angle, limited, amplitude_threshold=threshold, aircraft=response,
-            aircraft_input=-position,
+            step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position,
         )  # fmt: skip
     found, oscillation = (_in_sim_time(d, t0) for d in (found, oscillation))
     limit = math.inf if actuator is None else actuator.rate_max_radps

@@ -59,6 +59,7 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         ),
         "f16 roll high gain": _fly(directory, "f16-roll-high-gain", "f16", 3.0, task="bank-hold"),
         "f16 delayed": _fly(directory, "f16-delayed", "f16", 1.0, extra=("--control-delay", "0.15")),
+        "f16 gain 1.3": _fly(directory, "f16-gain-1.3", "f16", 1.3),
     }
 
 
@@ -102,6 +103,18 @@ def test_an_added_time_delay_drives_the_same_pilot_into_a_category_one_pio(logs)
     assert d.rate_limited_share < 0.1
 
 
+def test_a_wider_phase_tolerance_finds_the_pio_of_a_pilot_with_lag(logs) -> None:
+    """At 1.3× its gain the crossover pilot's loop on the F-16 diverges with θ 136° behind its stick at
+    first (its 0.4 s delay and lead are in the loop: not a synchronous pilot), outside the default 180 ±
+    40°; widened to ±60° the oscillation is a PIO from 2 s (measured 2.79 rad/s, 18 s), where the
+    default finds it only from 16 s, once it lags 147°."""
+    default = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0).detection
+    wide = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0, phase_tolerance_deg=60.0).detection
+    print(default, wide, sep="\n")
+    assert wide.category == "I" and wide.start_s < 5.0 and abs(wide.phase_deg) < 140.0
+    assert not default.detected or default.start_s > wide.start_s + 5.0
+
+
 def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:
     result = pio.find_pio(logs["f16"], "pitch", 2.0)
     assert not result.detection.detected and not result.oscillation.detected
@@ -135,6 +148,7 @@ def test_the_command_prints_text_and_json_and_names_bad_input(logs, tmp_path: Pa
         (["--from", "25"], "shorter than the 8 s a PIO needs"),
         (["--from", "-5"], "is not within the log (0.00-29.99 s)"),
         (["--amplitude", "0"], "amplitude threshold must be a positive number"),
+        (["--phase-tolerance", "120"], "phase tolerance must be a number of degrees in (0, 90]"),
     ]
     for args, message in cases:
         bad = subprocess.run([*FLIGHTLOOP, "log", "pio", log, *args], capture_output=True, text=True)
