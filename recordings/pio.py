@@ -183,9 +183,9 @@ def find_pio(
     delay_s = delay_s if math.isfinite(delay_s) else 0.0  # a log from before RunInfo had it: none
     t = t[t + delay_s <= states.t_s[-1] + 1e-9]
     angle = np.interp(t, states.t_s, np.unwrap(states[f"euler_rad.{angle_column}"]))
-    command = np.interp(t, states.t_s, states[f"controls.{surface}_rad"])
-    stick = -np.interp(t + delay_s, states.t_s, states[f"controls.{surface}_rad"])
-    alpha = np.interp(t, states.t_s, states["alpha_rad"])
+    command = recording.interpolate("state", f"controls.{surface}_rad", t)
+    stick = -recording.interpolate("state", f"controls.{surface}_rad", t + delay_s)
+    alpha = recording.interpolate("state", "alpha_rad", t)
     model = load_aircraft(aircraft)
     actuator = getattr(model, surface, None)
     position, limited = surface_history(actuator, command, step)

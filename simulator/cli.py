@@ -45,18 +45,17 @@ def _positive_seconds(text: str) -> float:
     return value
 
 
-def _control_delay(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and 0.0 <= value <= MAX_CONTROL_DELAY_S):
-        raise argparse.ArgumentTypeError(f"must be 0-{MAX_CONTROL_DELAY_S:g} s, not {text}")
-    return value
+def _from_zero_to(high: float, unit: str = "") -> Callable[[str], float]:
+    """An argparse type: a number within 0..``high`` (its ``unit`` named in the error)."""
 
+    def parse(text: str) -> float:
+        value = float(text)
+        if not (math.isfinite(value) and 0.0 <= value <= high):
+            raise argparse.ArgumentTypeError(f"must be 0-{high:g}{unit}, not {text}")
+        return value
 
-def _damping_scale(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and 0.0 <= value <= MAX_SP_DAMPING_SCALE):
-        raise argparse.ArgumentTypeError(f"must be 0-{MAX_SP_DAMPING_SCALE:g}, not {text}")
-    return value
+    parse.__name__ = "number"  # argparse's "invalid number value" for text that is not one
+    return parse
 
 
 def _rate(text: str) -> float:
@@ -94,7 +93,7 @@ def _add_degradation_arguments(parser: argparse.ArgumentParser) -> None:
     """The handling-qualities degradations a run can fly (a scenario's are overridden by them)."""
     parser.add_argument(
         "--control-delay",
-        type=_control_delay,
+        type=_from_zero_to(MAX_CONTROL_DELAY_S, " s"),
         default=None,
         metavar="S",
         help="added time delay of the pilot's controls, s (a handling-qualities degradation; default 0, "
@@ -102,7 +101,7 @@ def _add_degradation_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--sp-damping-scale",
-        type=_damping_scale,
+        type=_from_zero_to(MAX_SP_DAMPING_SCALE),
         default=None,
         metavar="X",
         help="short-period damping ratio times X at its frequency, by alpha and q fed back to the "

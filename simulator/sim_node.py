@@ -635,13 +635,13 @@ class SimNode:
             air = flight.air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start
             state = message(model, x, controls, tick, dt_ns, air, origin)
+            flown = controls
             if self.autopilot.law is not None:  # the autopilot flies from the tick's State
                 flown = self.autopilot.on_tick(tick, state, pilot_input, controls)
-                if flown is not controls:
-                    controls = flown
-                    state = message(model, x, controls, tick, dt_ns, air, origin)
             if self.short_period is not None:  # the variable-stability feedback: part of the aircraft
-                controls = self.short_period.apply(controls, state)
+                flown = self.short_period.apply(flown, state)  # α and q do not depend on the controls
+            if flown is not controls:  # the State published carries the controls applied
+                controls = flown
                 state = message(model, x, controls, tick, dt_ns, air, origin)
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import msgspec
 import numpy as np
 
 from simulator.aircraft import AircraftModel
@@ -46,13 +47,7 @@ class ShortPeriodFeedback:
         extra = self.k_alpha * (state.alpha_rad - self.alpha_trim_rad) + self.k_q * (
             state.omega_body_radps[1] - self.q_trim_radps
         )
-        return Controls(
-            elevator_rad=controls.elevator_rad + extra,
-            aileron_rad=controls.aileron_rad,
-            rudder_rad=controls.rudder_rad,
-            throttle=controls.throttle,
-            brake=controls.brake,
-        )
+        return msgspec.structs.replace(controls, elevator_rad=controls.elevator_rad + extra)
 
 
 def short_period_feedback(model: AircraftModel, trim: TrimResult, scale: float) -> ShortPeriodFeedback:
