@@ -9,7 +9,7 @@ function advances both::
     state, out = scripted_input(script, state, Conditions(t_s, altitude_change_m, airspeed_mps))
 
 ``out`` (:class:`ScriptedInput`) holds normalised stick and pedal deflections (−1..1, added to the trim
-by the sim, +stick_pitch is aft stick) and a throttle change from trim (``None`` while no throttle input
+by the sim, +stick_pitch is aft stick), a throttle change from trim (``None`` while no throttle input
 has started). Inputs on the same axis add; the sum is clipped to −1..1. An input marked ``disturbance``
 is not the pilot's: it is a forcing on the control axis (a tracking task's disturbance), summed apart in
 ``out.disturbance`` for the caller to add to whatever pilot flies (the script's, a synthetic or a human
@@ -32,7 +32,8 @@ Shapes (τ = time since the input started, A = amplitude, w = ``width_s``, T = `
 
 Triggers (the first time the condition holds, plus ``delay_s``): ``time`` (sim time ≥ value, s),
 ``altitude_change_above`` / ``altitude_change_below`` (altitude minus the altitude at the start of the
-run, m), ``airspeed_above`` / ``airspeed_below`` (true airspeed, m/s), ``after`` (the named input of the
+run, m), ``height_above`` / ``height_below`` (height above the ground, m: a radio altimeter's),
+``airspeed_above`` / ``airspeed_below`` (true airspeed, m/s), ``after`` (the named input of the
 script has ended, the named marker has happened, or the name is in ``Conditions.events``). Inputs, then
 markers, are resolved in order each tick, so an entry started by a later one (or an input started by a
 marker) starts one tick after its trigger fires.
@@ -47,8 +48,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-AXES = ("stick_pitch", "stick_roll", "pedal", "throttle")
-"""Control axes a script drives: normalised stick and pedal, and throttle (change from trim, 0..1 scale)."""
+AXES = ("stick_pitch", "stick_roll", "pedal", "throttle", "brake")
+"""Control axes a script drives: normalised stick and pedal, throttle (change from trim, 0..1 scale) and
+the wheel brakes (0 released .. 1 full, clipped to that)."""
 DISTURBANCE_AXES = AXES[:3]
 """Axes a disturbance input may act on (the inceptors a pilot closes a loop with)."""
 
@@ -62,6 +64,8 @@ TriggerKind = Literal[
     "time",
     "altitude_change_above",
     "altitude_change_below",
+    "height_above",
+    "height_below",
     "airspeed_above",
     "airspeed_below",
     "after",
@@ -182,12 +186,14 @@ class Script:
 @dataclass(frozen=True)
 class Conditions:
     """What triggers look at: sim time (s), altitude change since the start (m), true airspeed (m/s),
-    the names that ended (``events``, for ``after``) and the kinds of the caller's events seen so far
-    (``sim_events``, for ``event`` triggers: e.g. a simulator's ``turbulence`` or ``autopilot``)."""
+    height above the ground (m; ``inf``: not known, no height trigger fires), the names that ended
+    (``events``, for ``after``) and the kinds of the caller's events seen so far (``sim_events``, for
+    ``event`` triggers: e.g. a simulator's ``turbulence`` or ``autopilot``)."""
 
     t_s: float
     altitude_change_m: float = 0.0
     airspeed_mps: float = 0.0
+    height_m: float = math.inf
     events: frozenset[str] = frozenset()
     sim_events: frozenset[str] = frozenset()
 
@@ -204,13 +210,14 @@ class ScriptState:
 
 @dataclass(frozen=True)
 class ScriptedInput:
-    """The script's controls: normalised deflections added to trim, throttle change (None: untouched);
-    the indices (in ``Script.markers``) of the markers that happen at this call."""
+    """The script's controls: normalised deflections added to trim, throttle change (None: untouched),
+    wheel brakes (0..1); the indices (in ``Script.markers``) of the markers that happen at this call."""
 
     stick_pitch: float = 0.0
     stick_roll: float = 0.0
     pedal: float = 0.0
     throttle_delta: float | None = None
+    brake: float = 0.0
     markers: tuple[int, ...] = ()
     disturbance: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """The disturbance inputs' sums on (stick_pitch, stick_roll, pedal), not in the fields above."""
@@ -232,6 +239,8 @@ def _fired(trigger: Trigger, conditions: Conditions, ended: set[str]) -> bool:
         "time": conditions.t_s >= value,
         "altitude_change_above": conditions.altitude_change_m > value,
         "altitude_change_below": conditions.altitude_change_m < value,
+        "height_above": conditions.height_m > value,
+        "height_below": conditions.height_m < value,
         "airspeed_above": conditions.airspeed_mps > value,
         "airspeed_below": conditions.airspeed_mps < value,
     }[kind]
@@ -306,6 +315,7 @@ def scripted_input(
         _clip(totals["stick_roll"]),
         _clip(totals["pedal"]),
         totals["throttle"] if throttle_active else None,
+        min(1.0, max(0.0, totals["brake"])),
         tuple(happening),
         (forcing["stick_pitch"], forcing["stick_roll"], forcing["pedal"]),
     )

@@ -339,6 +339,18 @@ deflection rates (m/s; higher up relaxing, :func:`tyre_relaxation`: flight far f
 look at the wheels); the six forces alone without gear (:data:`WITH_GEAR_FORCES_SOURCE`)."""
 
 
+def touchdown_leg(gear: LandingGear | None, x: State, x_next: State) -> GearLeg | None:
+    """The leg that touches the ground in the step from ``x`` to ``x_next`` with every wheel in the air
+    before it (a touchdown, or a bounce's next one), or None. Of two touching in the same step, the
+    deeper."""
+    if gear is None or -x_next[2] > GEAR_REACH_M:
+        return None
+    if any(point_height_m(x, leg.position_body_m) <= 0.0 for leg in gear.legs):
+        return None
+    first = min(gear.legs, key=lambda leg: point_height_m(x_next, leg.position_body_m))
+    return first if point_height_m(x_next, first.position_body_m) <= 0.0 else None
+
+
 def crash_reason(gear: LandingGear | None, x: State, x_next: State, dt_s: float) -> str:
     """Why the step from ``x`` to ``x_next`` is a crash, or "" if it is not.
 

@@ -34,6 +34,8 @@ TRIGGER_KEYS = {
     "on_event": "event",
     "altitude_change_above_m": "altitude_change_above",
     "altitude_change_below_m": "altitude_change_below",
+    "height_above_m": "height_above",
+    "height_below_m": "height_below",
     "airspeed_above_mps": "airspeed_above",
     "airspeed_below_mps": "airspeed_below",
 }
@@ -58,7 +60,12 @@ PILOT_MODELS = ("crossover", "precision", "structural", "ocm", "multimodal")
 PILOT_TASKS = ("pitch-hold", "bank-hold", "altitude-hold", "heading-hold", "glide-slope")
 PILOT_GAIN_RANGE = (0.05, 20.0)
 """Range of a ``[pilot]``'s ``gain`` (times its rule's)."""
-PILOT_KEYS = {"model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise", "gain"}
+FLARE_HEIGHT_RANGE_M = (0.5, 30.0)
+"""Range of a glide-slope task's ``flare_height_m`` (wheel height above the runway, m)."""
+PILOT_KEYS = {
+    "model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise", "gain",
+    "flare_height_m",
+}  # fmt: skip
 
 
 class PilotScriptError(ValueError):
@@ -82,6 +89,9 @@ class PilotTask:
     attitude loop (the glide-slope task's two); the second loops (``wings_level``, the heading task's
     altitude) fly at the rule's. Above 1, a high-gain pilot, as a handling-qualities evaluation uses one
     to expose a PIO tendency.
+    ``flare_height_m`` (glide-slope only; None: no flare): the height of the lowest wheel above the runway
+    (m) at which the pilot leaves the glide slope for the flare, lands and holds the aircraft on the
+    runway (:mod:`simulator.synthetic_pilot`).
     """
 
     model: str
@@ -92,6 +102,7 @@ class PilotTask:
     wings_level: bool = False
     noise: bool = False
     gain: float = 1.0
+    flare_height_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -317,7 +328,10 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     if model != "ocm" and "noise" in reader.data:
         raise reader.fail("noise", f"only the OCM takes noise; the {model} model takes remnant")
     gain = reader.number("gain", 1.0, low=PILOT_GAIN_RANGE[0], high=PILOT_GAIN_RANGE[1])
-    return PilotTask(model, task, target, at_s, remnant, wings_level, noise, gain)
+    if "flare_height_m" in reader.data and task != "glide-slope":
+        raise reader.fail("flare_height_m", f"only the glide-slope task flares, not {task!r}")
+    flare = reader.number("flare_height_m", None, low=FLARE_HEIGHT_RANGE_M[0], high=FLARE_HEIGHT_RANGE_M[1])
+    return PilotTask(model, task, target, at_s, remnant, wings_level, noise, gain, flare)
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

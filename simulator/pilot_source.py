@@ -4,9 +4,10 @@
 :class:`~simulator.messages.PilotInput` for each tick, from the tick's sim time and the State published
 on the previous tick (``None`` on the first tick: the trim). The scripted inputs
 (:func:`pilot_models.scripted.scripted_input`) and the synthetic pilots' sticks add on their axis; the
-sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1. The
-script's disturbance inputs (``disturbance = true``: a tracking task's forcing) add in too, and stay
-in :attr:`ScriptedPilotSource.disturbance` for the sim to add to a human's input.
+sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1; the
+brakes are the script's (0..1). Height triggers read the State's ``h_msl_m`` (the runway and the ground
+are at h = 0). The script's disturbance inputs (``disturbance = true``: a tracking task's forcing) add
+in too, and stay in :attr:`ScriptedPilotSource.disturbance` for the sim to add to a human's input.
 Everything is a function of the tick and the states before it, so the same script and seed give the
 same run bit for bit. With the input come the script's actions (autopilot requests, turbulence changes,
 gusts: :data:`~simulator.pilot_script.Action`) whose trigger has fired by the tick, each once, for the
@@ -15,6 +16,7 @@ sim to apply at that tick.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from pilot_models import scripted
@@ -80,6 +82,7 @@ class ScriptedPilotSource:
             t_s,
             0.0 if last_state is None else last_state.h_msl_m - self.trim_altitude_m,
             0.0 if last_state is None else last_state.tas_mps,
+            math.inf if last_state is None else last_state.h_msl_m,
             sim_events=self.sim_events,
         )
         self.state, out = scripted.scripted_input(self.plan.script, self.state, conditions)
@@ -87,6 +90,7 @@ class ScriptedPilotSource:
         sticks = {"stick_pitch": out.stick_pitch, "stick_roll": out.stick_roll, "pedal": out.pedal}
         for pilot in self.synthetic:
             sticks[pilot.axis] += pilot.stick(t_s, last_state, platform_omega_radps)
+            sticks["pedal"] += pilot.pedal(last_state)
         for axis, forcing in zip(scripted.DISTURBANCE_AXES, out.disturbance, strict=True):
             sticks[axis] += forcing
         throttle = None
@@ -94,7 +98,7 @@ class ScriptedPilotSource:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))
         clipped = {axis: min(1.0, max(-1.0, value)) for axis, value in sticks.items()}
         t_ns, source = round(t_s * 1e9), self.source_name
-        pilot = PilotInput(t_ns=t_ns, seq=0, throttle=throttle, source=source, **clipped)
+        pilot = PilotInput(t_ns=t_ns, seq=0, throttle=throttle, brake=out.brake, source=source, **clipped)
         return pilot, tuple(self.plan.actions[i] for i in out.markers)
 
 

@@ -30,6 +30,10 @@ a turbulence change through the turbulence switch (seeded as the command's), a g
 (:meth:`simulator.flight.Flight.add_wind`, Event ``gust``). A reset restarts the script's timeline, takes its
 gusts away and puts back the configured turbulence if the script changed it.
 
+A wheel meeting the ground with every wheel in the air before (a landing, each bounce of it) is an Event
+``touchdown`` at the tick of contact, its text the sink rate, the point on the run's runway, the speeds
+and attitude (:func:`touchdown_text`; ``on_event = "touchdown"`` triggers on it).
+
 The run starts from ``SimConfig.start`` (a scenario's, :mod:`simulator.scenario`) or from a straight and
 level trim, and a ``reset`` command puts it back there. On the round Earth (``SimConfig.earth =
 "wgs84"``) the loop keeps the local state of :mod:`simulator.round_earth` and steps it on the ellipsoid.
@@ -59,6 +63,7 @@ from simulator.control_delay import ControlDelay, control_delay_ticks
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
 from simulator.flight import Flight
+from simulator.gear import touchdown_leg
 from simulator.loop import Pacer
 from simulator.messages import (
     AutopilotRequest,
@@ -209,6 +214,19 @@ def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput 
         rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_max_rad,
         throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
         brake=pilot.brake,
+    )
+
+
+def touchdown_text(leg: str, state: State, runway: Runway) -> str:
+    """A touchdown Event's text: the first wheel on the ground, and the State of the tick before it
+    (sink rate, where on the runway, speeds and attitude)."""
+    along_m, right_m = runway.along_across_m(state.position_ned_m)
+    phi, theta, _ = state.euler_rad
+    return (
+        f"{leg} at {state.v_ned_mps[2]:.2f} m/s sink, {along_m:.0f} m past the threshold of {runway.name}, "
+        f"{right_m:+.1f} m right of the centre line, {math.hypot(*state.v_ned_mps[:2]):.1f} m/s ground "
+        f"speed, {state.tas_mps:.1f} m/s TAS, pitch {math.degrees(theta):.1f} deg, bank "
+        f"{math.degrees(phi):.1f} deg"
     )
 
 
@@ -646,9 +664,12 @@ class SimNode:
             tas_mps = state.tas_mps
             physics_start = time.perf_counter_ns() - air_ns  # the air's motion counts as physics
             if not frozen_reason:
+                x_before = x
                 x, frozen_reason = flight.advance(x, controls, air)
                 if frozen_reason:
                     self._event(tick, "airframe_frozen", frozen_reason)
+                elif leg := touchdown_leg(model.gear, x_before, x):
+                    self._event(tick + 1, "touchdown", touchdown_text(leg.name, state, config.runway))
             physics_ns = time.perf_counter_ns() - physics_start
             self._state_pub.put(messages.encode(state))
             if self.cueing is not None:

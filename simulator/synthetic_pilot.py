@@ -29,8 +29,10 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   (from the NED velocity: a wind's drift is flown out, as a pilot crabs on the centre line), χ_target
   = the runway heading − K_y·y (y the distance right of the centre line, m), limited to
   ±``LOCALISER_INTERCEPT_MAX_RAD``; y/χ ≈ V/s, so K_y = ω_outer/(``OUTER_LOOP_SEPARATION``·V), the
-  multi-loop rule once more. No flare: past the glide slope's aim point it asks for the runway's
-  height; a script's go-around (or the run's end) takes over before.
+  multi-loop rule once more. Without ``flare_height_m`` no flare: past the glide slope's aim point it
+  asks for the runway's height; a script's go-around (or the run's end) takes over before. With it the
+  pilot flares from that wheel height, lands and holds the aircraft on the runway, wings level
+  (:mod:`simulator.flare`).
 
 The pilot model's parameters follow its own adjustment rules (``pilot_models.synthetic``) for the
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
@@ -76,6 +78,7 @@ from pilot_models.tracking import Pilot
 from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
 from simulator.aircraft import AircraftModel
+from simulator.flare import Flare
 from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_to_euler
@@ -276,12 +279,21 @@ class SyntheticPilot:
         self.altitude_gain_rad_per_m = omega_outer / speed_mps
         self.heading_gain = omega_outer * speed_mps / G0_MPS2
         self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
+        self.flare = None
+        if task.flare_height_m is not None:
+            if model.gear is None:
+                raise ValueError(f"{model.name} has no landing gear: the glide-slope task cannot flare")
+            legs = tuple(leg.position_body_m for leg in model.gear.legs)
+            alpha_trim = math.atan2(w, u)
+            self.flare = Flare(task.flare_height_m, legs, self.trim_gamma_rad, alpha_trim, speed_mps)
         self.reset()
 
     def reset(self) -> None:
         """The pilot at rest (fresh delay line, filters and remnant generator)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
+        if self.flare is not None:
+            self.flare.reset()
 
     def target_angle_rad(self, t_s: float, state: State | None) -> float:
         """The attitude the pilot is holding at ``t_s`` (rad)."""
@@ -308,6 +320,12 @@ class SyntheticPilot:
             return 0.0
         rw = self.runway
         descent_mps = rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad)
+        if self.flare is not None:
+            self.flare.update(t_s, state, descent_mps)
+            if self.flare.landed:
+                return self.flare.landed_pitch_rad(t_s, state) - self.trim_angle_rad
+            if self.flare.flaring:
+                return self.flare.flare_pitch_change_rad(t_s, state)
         gamma_ref = -math.asin(max(-1.0, min(1.0, descent_mps / max(state.tas_mps, 1.0))))
         deviation_m = rw.height_above_glide_slope_m(state.position_ned_m)
         return gamma_ref - self.trim_gamma_rad - self.altitude_gain_rad_per_m * deviation_m
@@ -317,6 +335,10 @@ class SyntheticPilot:
         if state is None or t_s < self.task.at_s:
             return 0.0
         rw = self.runway
+        if self.flare is not None:
+            self.flare.update(t_s, state, 0.0)
+            if self.flare.landed:  # wings level on the runway
+                return -self.trim_angle_rad
         _, right_m = rw.along_across_m(state.position_ned_m)
         offset = max(
             -LOCALISER_INTERCEPT_MAX_RAD,
@@ -324,6 +346,13 @@ class SyntheticPilot:
         )
         track = math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
         return self.heading_gain * math.remainder(rw.heading_rad - offset - track, 2 * math.pi)
+
+    def pedal(self, state: State | None) -> float:
+        """The pilot's pedal for this tick (normalised, + right): the rollout's steering of the
+        glide-slope task's roll loop once landed (:mod:`simulator.flare`), 0 otherwise."""
+        if self.flare is None or not self.flare.landed or state is None or self.task.task != "localiser":
+            return 0.0
+        return self.flare.steering_pedal(state, self.runway)
 
     def stick(
         self, t_s: float, state: State | None, platform_omega_radps: tuple[float, float, float] | None = None

@@ -102,6 +102,20 @@ def test_condition_triggers_fire_at_the_first_tick_that_holds_plus_delay() -> No
     assert first_pedal == pytest.approx(2.002, abs=1e-9)
 
 
+def test_height_triggers_read_the_height_above_the_ground_and_brakes_add_clipped_to_0_1() -> None:
+    flare = ControlInput("throttle", "step", -1.0, Trigger("height_below", 6.0))
+    brake = ControlInput("brake", "step", 0.8, Trigger("height_below", 1.5, delay_s=0.1))
+    more = ControlInput("brake", "step", 0.5, Trigger("height_below", 1.5, delay_s=0.2))
+    out = run(Script((flare, brake, more)), 3.0, lambda t: {"height_m": 10.0 - 4.0 * t})
+    first_idle = next(k for k, o in enumerate(out) if o.throttle_delta is not None) * DT
+    assert first_idle == pytest.approx(1.002, abs=1e-9)  # 10 - 4 t < 6 first after t = 1
+    brakes = np.array([o.brake for o in out])
+    # 10 - 4 t < 1.5 first at t = 2.126, + 0.1 s: 0.8 from 2.226 s, 0.8 + 0.5 clipped to 1 from 2.326 s
+    assert segments(brakes) == [(0.0, 1113), (0.8, 50), (1.0, 337)]
+    unknown = run(Script((flare,)), 0.1)  # no height known (Conditions' default): never fires
+    assert all(o.throttle_delta is None for o in unknown)
+
+
 def test_after_trigger_chains_inputs_and_sees_outside_events() -> None:
     first = ControlInput("stick_roll", "pulse", 0.2, Trigger("time", 1.0), width_s=0.5, name="first")
     second = ControlInput("stick_roll", "pulse", -0.2, Trigger("after", "first", delay_s=1.0), width_s=0.5)

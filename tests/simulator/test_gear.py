@@ -6,6 +6,7 @@ are the C172's (JSBSim c172p contacts) and the Navion's (assumed, scaled from th
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 import threading
@@ -13,13 +14,14 @@ import time
 import uuid
 from functools import cache
 from importlib import resources
+from types import SimpleNamespace
 
 import pytest
 import zenoh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from simulator import airframe, bus, messages
+from simulator import airframe, bus, flare, messages
 from simulator.aircraft import FixedWingModel, load_aircraft, parse_aircraft
 from simulator.atmosphere import isa
 from simulator.gear import (
@@ -32,6 +34,7 @@ from simulator.gear import (
     leg_loads_n,
     point_height_m,
     rest_deflections,
+    touchdown_leg,
     tyre_relaxation,
     tyre_states,
     with_gear_forces,
@@ -100,6 +103,29 @@ def test_released_half_a_metre_above_the_runway_settles_without_bouncing(name: s
     assert abs(-settled[2] - rest_h) < 0.005
     assert abs(airframe.outputs(model, settled, IDLE).v_ned_mps[2]) < 0.01
     assert crash_reason(model.gear, states[touchdown - 1], states[touchdown], DT_S) == ""
+
+
+def test_the_touchdown_is_found_once_at_the_step_the_first_wheel_meets_the_runway() -> None:
+    """The drop above: ``touchdown_leg`` names a leg at the step its wheel goes below the runway with
+    every wheel in the air before, and at no other step (the aircraft stays on its wheels); a wheel
+    the flare's State-based height (simulator/flare.py) puts where the airframe's does."""
+    model = load_aircraft("c172")
+    states = _fly(model, _released(model), IDLE, 2.0)
+    found = [
+        (i, leg.name)
+        for i, (x, x_next) in enumerate(itertools.pairwise(states), start=1)
+        if (leg := touchdown_leg(model.gear, x, x_next)) is not None
+    ]
+    first = next(i for i, x in enumerate(states) if min(_wheel_heights(model, x)) <= 0.0)
+    assert [i for i, _ in found] == [first]
+    assert found[0][1] in {leg.name for leg in model.gear.legs}
+    assert touchdown_leg(None, states[0], states[1]) is None
+    tilted = states[0][:6] + euler_to_quat(0.05, 0.12, 0.3) + states[0][10:]
+    seen = SimpleNamespace(position_ned_m=tilted[:3], euler_rad=quat_to_euler(tilted[6:10]))
+    for leg in model.gear.legs:
+        assert flare.point_height_m(seen, leg.position_body_m) == pytest.approx(
+            point_height_m(tilted, leg.position_body_m), abs=1e-12
+        )
 
 
 @pytest.mark.parametrize("name", ["c172", "navion"])

@@ -142,3 +142,60 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     assert np.max(right) < 150.1 and np.all(np.diff(right[(t >= 2.0) & (t <= 60.0)]) <= 0.0)
     assert abs(np.interp(60.0, t, right)) < 15.0 and np.max(np.abs(right[t >= 100.0])) < 2.0
     assert "crash" not in [e.kind for e in events]
+
+
+def _touchdowns(events: list) -> list[tuple[float, float, float, float]]:
+    """(t, s; sink, m/s; distance past the threshold, m; pitch, deg) of each touchdown Event."""
+    found = []
+    for e in events:
+        if e.kind == "touchdown":
+            words = e.text.split()
+            sink, past, pitch = float(words[2]), float(words[5]), float(words[words.index("pitch") + 1])
+            found.append((e.t_ns / 1e9, sink, past, pitch))
+    return found
+
+
+def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
+    config = replace(flown("c172-landing", "ils-landing", 90.0, 200.0), turbulence=turbulence)
+    return fly_config(session, config)
+
+
+def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
+    """Glide slope to 6 m of wheel height, the flare, the touchdown and a braked rollout on the centre
+    line. The flare's sink at touchdown (0.75 m/s measured; the flare asks 0.3) is a firm but normal
+    light-aircraft landing: the attitude loop and the path's lag behind it (T_θ2) leave it behind the
+    exponential it is asked to follow."""
+    states, events = _landing(session, "none")
+    assert not [e for e in events if e.kind == "airframe_frozen"]
+    touchdowns = _touchdowns(events)
+    print("still air: touchdowns (t, sink, past threshold, pitch)", touchdowns)
+    assert len(touchdowns) == 1  # no bounce
+    _, sink, past_m, pitch_deg = touchdowns[0]
+    assert 0.2 < sink < 1.0
+    assert 200.0 < past_m < 450.0  # the glide slope aims at 300 m; the flare floats past it
+    assert 3.0 < pitch_deg < 9.0  # nose up on the mains, below the tail skid's 10.3°
+    touchdown_state = next(s for s in states if s.t_ns >= touchdowns[0][0] * 1e9)
+    assert abs(touchdown_state.position_ned_m[1]) < 1.0
+    last = states[-1]
+    assert math.hypot(*last.v_ned_mps) < 0.5  # stopped on the brakes
+    along_m = last.position_ned_m[0]
+    assert past_m < along_m < past_m + 350.0  # POH ground roll ~175 m (flaps 30; ours flies clean)
+    assert abs(last.position_ned_m[1]) < 1.0  # on the centre line
+    assert last.controls.throttle == 0.0 and last.controls.brake == 1.0
+
+
+def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash(
+    session: zenoh.Session,
+) -> None:
+    """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
+    firmer and sometimes bounced, none a crash, the rollout on the runway."""
+    states, events = _landing(session, "light")
+    assert not [e for e in events if e.kind == "airframe_frozen"]
+    touchdowns = _touchdowns(events)
+    print("light turbulence: touchdowns (t, sink, past threshold, pitch)", touchdowns)
+    assert 1 <= len(touchdowns) <= 3
+    assert all(0.0 < sink < 2.0 and 200.0 < past < 500.0 for _, sink, past, _ in touchdowns)
+    assert all(pitch < 9.5 for *_, pitch in touchdowns)
+    last = states[-1]
+    assert math.hypot(*last.v_ned_mps[:2]) < 1.0
+    assert abs(last.position_ned_m[1]) < 3.0

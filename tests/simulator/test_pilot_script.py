@@ -66,6 +66,12 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
          "line 4: [pilot] wings_level: the glide-slope task already flies the roll axis"),
         ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ngain = 0\n',
          "line 4: [pilot] gain: 0 is outside 0.05..20"),
+        ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\nflare_height_m = 5\n',
+         "line 4: [pilot] flare_height_m: only the glide-slope task flares, not 'pitch-hold'"),
+        ('[pilot]\nmodel = "crossover"\ntask = "glide-slope"\nflare_height_m = 50\n',
+         "line 4: [pilot] flare_height_m: 50 is outside 0.5..30"),
+        (f"[[input]]\n{GOOD_INPUT}height_below_m = \"low\"\n",
+         "line 5: [input[0]] height_below_m: must be a finite number"),
         ('name = "empty"\n', "nothing to fly"),
     ],
 )  # fmt: skip

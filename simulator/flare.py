@@ -1,0 +1,148 @@
+"""The flare and landing of the hand-flown ILS: what the glide-slope task asks of the pitch loop from the
+flare height down to the runway, and of both loops once on it.
+
+Heights are of the lowest wheel above the runway (m, the ground at h = 0: flat Earth), from the State's
+position and attitude and the gear's contact points in body axes (:attr:`simulator.gear.GearLeg.
+position_body_m`, struts extended): what a pilot judges looking at the runway, not the CG's height.
+
+* Flare (the lowest wheel at ``flare_height_m`` or below, latched): the sink rate asked for falls
+  exponentially with the height towards a touchdown at ``TOUCHDOWN_SINK_MPS``, ḣ_ref = −(h + h_aim)/τ
+  (the classic exponential flare: h decays towards −h_aim with time constant τ). τ and h_aim are set
+  when the flare starts so that ḣ_ref starts at the glide slope's descent rate v_gs (at the ground
+  speed along the runway then) and ends at the touchdown sink: τ = h_f/(v_gs − v_td), h_aim = v_td·τ.
+  The pitch attitude asked for is the trim's plus the path angle's change with a proportional
+  correction of the path error, Δθ = (γ_ref − γ_trim) + ``FLARE_PATH_GAIN``·(γ_ref − γ), γ from the
+  sink rate over the airspeed (the attitude carries the path through the airframe's lag T_θ2; the
+  correction takes up the angle of attack the speed loss asks for, as a pilot raises the nose while
+  the aircraft sinks).
+* Landed (a wheel at ``ON_GROUND_M`` or below, latched: a bounce does not start the approach again):
+  the pitch attitude held at touchdown, then the nose lowered at ``NOSE_LOWERING_RATE_RADPS`` but
+  never below the attitude the aircraft has (the pilot lowers the nose, it does not push it into the
+  runway: once the nosewheel is down the attitude asked for is the one it has), wings level, and the
+  pedals steer (nosewheel and rudder) along the centre line: heading asked for = the runway's − K_y·y
+  (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``), pedal = K_ψ·(heading
+  error), both gains ours (``STEERING_CENTRE_LINE_RAD_PER_M``, ``STEERING_HEADING_GAIN``). The brakes
+  are the script's (``brake`` inputs, e.g. ``on_event = "touchdown"``).
+
+The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
+``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from simulator.messages import State
+from simulator.runway import Runway
+
+Vec3 = tuple[float, float, float]
+
+TOUCHDOWN_SINK_MPS = 0.3
+"""Sink rate the flare ends at (m/s): a smooth light-aircraft landing is 1–2 ft/s (0.3–0.6 m/s; ours, a
+pilot's figure, recalled)."""
+FLARE_PATH_GAIN = 0.5
+"""Pitch-attitude change asked per unit error of the path angle in the flare (rad/rad; ours)."""
+FLARE_INTEGRAL_TIME_S = 1.0
+"""Integral time of the flare's path correction (s; ours): the back pressure held and added to until
+the sink is what the flare asks."""
+NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
+"""How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
+ON_GROUND_M = 0.02
+"""Height of the lowest wheel (m) at or below which the pilot takes the aircraft as landed."""
+STEERING_HEADING_GAIN = 0.5
+"""Pedal (normalised) per rad of heading error on the runway. The C172's nosewheel (10° at full pedal,
+1.65 m ahead of the mains) turns it at V·tan(10°)/1.65 m per unit pedal: a heading loop crossing over at
+1.3 rad/s at 25 m/s, slower as the aircraft slows (ours)."""
+STEERING_CENTRE_LINE_RAD_PER_M = 0.01
+"""Heading change asked per metre off the centre line on the runway (rad/m): y/ψ ≈ V/s, a crossover at
+0.25 rad/s at 25 m/s, a fifth of the heading loop's (ours)."""
+STEERING_INTERCEPT_MAX_RAD = math.radians(6.0)
+"""Largest heading off the runway's the steering asks for to regain the centre line."""
+
+
+def point_height_m(state: State, r_body_m: Vec3) -> float:
+    """Height above the ground (m, up) of a point fixed in the body at ``r_body_m`` (FRD, m about the CG)."""
+    phi, theta, _ = state.euler_rad
+    rx, ry, rz = r_body_m
+    down = -math.sin(theta) * rx + math.cos(theta) * (math.sin(phi) * ry + math.cos(phi) * rz)
+    return -(state.position_ned_m[2] + down)
+
+
+@dataclass
+class Flare:
+    """The flare and landing of one loop of the glide-slope task (module doc); ``update`` each tick."""
+
+    flare_height_m: float
+    legs_body_m: tuple[Vec3, ...]
+    gamma_trim_rad: float
+    alpha_trim_rad: float
+    tas_trim_mps: float
+    time_constant_s: float | None = None
+    """τ of the exponential flare, s; None before the flare."""
+    aim_m: float = 0.0
+    path_integral_rad: float = 0.0
+    """∫(γ_ref − γ) dt/T_I since the flare started (rad)."""
+    last_t_s: float | None = None
+    touchdown: tuple[float, float] | None = None
+    """(sim time, s; pitch attitude, rad) at touchdown; None before it."""
+
+    def reset(self) -> None:
+        """Back on the approach (a reset of the run)."""
+        self.time_constant_s, self.aim_m, self.touchdown = None, 0.0, None
+        self.path_integral_rad, self.last_t_s = 0.0, None
+
+    @property
+    def flaring(self) -> bool:
+        """In the flare, not yet on the runway."""
+        return self.time_constant_s is not None and self.touchdown is None
+
+    @property
+    def landed(self) -> bool:
+        """On the runway (since the touchdown, bounces included)."""
+        return self.touchdown is not None
+
+    def wheel_height_m(self, state: State) -> float:
+        """Height of the lowest wheel above the runway, m."""
+        return min(point_height_m(state, leg) for leg in self.legs_body_m)
+
+    def update(self, t_s: float, state: State, glide_slope_descent_mps: float) -> None:
+        """Start the flare or take the touchdown when the State says so (``glide_slope_descent_mps``:
+        the descent rate the glide slope asks at the present ground speed, m/s down)."""
+        if self.landed:
+            return
+        height = self.wheel_height_m(state)
+        if height <= ON_GROUND_M:
+            self.touchdown = (t_s, state.euler_rad[1])
+        elif self.time_constant_s is None and height <= self.flare_height_m:
+            excess = max(glide_slope_descent_mps - TOUCHDOWN_SINK_MPS, 0.1)
+            self.time_constant_s = self.flare_height_m / excess
+            self.aim_m = TOUCHDOWN_SINK_MPS * self.time_constant_s
+
+    def flare_pitch_change_rad(self, t_s: float, state: State) -> float:
+        """In the flare: the pitch-attitude change from trim asked for (rad, module doc)."""
+        assert self.time_constant_s is not None
+        speed = max(state.tas_mps, 1.0)
+        climb_ref = -(self.wheel_height_m(state) + self.aim_m) / self.time_constant_s
+        gamma_ref = math.asin(max(-1.0, min(1.0, climb_ref / speed)))
+        gamma = math.asin(max(-1.0, min(1.0, -state.v_ned_mps[2] / speed)))
+        alpha = self.alpha_trim_rad * (self.tas_trim_mps / speed) ** 2  # the lift of the weight, slower
+        if self.last_t_s is not None and t_s > self.last_t_s:
+            self.path_integral_rad += (gamma_ref - gamma) * (t_s - self.last_t_s) / FLARE_INTEGRAL_TIME_S
+        self.last_t_s = t_s
+        correction = FLARE_PATH_GAIN * (gamma_ref - gamma + self.path_integral_rad)
+        return gamma_ref - self.gamma_trim_rad + alpha - self.alpha_trim_rad + correction
+
+    def landed_pitch_rad(self, t_s: float, state: State) -> float:
+        """On the runway: the pitch attitude asked for (rad), the touchdown's lowered (module doc)."""
+        assert self.touchdown is not None
+        since, held = t_s - self.touchdown[0], self.touchdown[1]
+        return max(state.euler_rad[1], held - NOSE_LOWERING_RATE_RADPS * since)
+
+    def steering_pedal(self, state: State, runway: Runway) -> float:
+        """On the runway: the pedal (normalised, + right) that steers along the centre line (module doc)."""
+        _, right_m = runway.along_across_m(state.position_ned_m)
+        limit = STEERING_INTERCEPT_MAX_RAD
+        offset = max(-limit, min(limit, STEERING_CENTRE_LINE_RAD_PER_M * right_m))
+        error = math.remainder(runway.heading_rad - offset - state.euler_rad[2], 2 * math.pi)
+        return max(-1.0, min(1.0, STEERING_HEADING_GAIN * error))
