@@ -3,7 +3,8 @@
 Order of a flight: load and trim the aircraft, or load a scenario and solve its start (errors end
 here, before anything starts), open the bus, start the recorder (``--record``) and the viewer (unless
 ``--headless``), wait until both have joined the run, fly, publish the run's end, let the recorder
-finish its file, stop the viewer.
+finish its file, stop the viewer. While it flies, each of the run's Events (a touchdown, an autopilot
+engagement, a crash, ...) is a line on the console, with its sim time.
 
 The children run in their own process group, so a Ctrl-C at the terminal reaches only this process,
 which then stops them in order (the recorder closes its file after the last message). They are also
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import os
+import queue
 import signal
 import subprocess
 import sys
@@ -25,7 +27,11 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
-from simulator.bus import open_session, wait_for_nodes
+import msgspec
+import zenoh
+
+from simulator import messages
+from simulator.bus import key, open_session, wait_for_nodes
 from simulator.sim_node import RunSummary, SimConfig, SimNode
 
 JOIN_TIMEOUT_S = 30.0
@@ -144,6 +150,41 @@ def _print_summary(summary: RunSummary) -> None:
     )
 
 
+QUIET_EVENTS = frozenset({messages.RUN_STARTED, messages.RUN_ENDED})
+"""Event kinds the console does not repeat (the command's own lines say when the flight starts and ends)."""
+
+
+class EventPrinter:
+    """Prints the run's Events on the console, one line each (sim time, kind, text), from a thread of
+    its own: the bus delivers an Event inside the loop's publish call, which only queues it here, so a
+    console that blocks (a paused terminal, a full pipe) never holds the loop up."""
+
+    def __init__(self, session: zenoh.Session, run: str) -> None:
+        self._lines: queue.SimpleQueue[str | None] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._print, name="event-printer", daemon=True)
+        self._thread.start()
+        self._subscriber = session.declare_subscriber(key(run, "events"), self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        try:
+            event = messages.decode(sample.payload.to_bytes(), messages.Event)
+        except msgspec.MsgspecError:  # another node's bad message: not the console's to judge
+            return
+        if event.kind not in QUIET_EVENTS:
+            text = f": {event.text}" if event.text else ""
+            self._lines.put(f"flightloop: {event.t_ns / 1e9:.2f} s {event.kind}{text}")
+
+    def _print(self) -> None:
+        while (line := self._lines.get()) is not None:
+            print(line, flush=True)
+
+    def close(self, timeout_s: float = 2.0) -> None:
+        """Stop listening; print what is queued (waiting at most ``timeout_s``)."""
+        self._subscriber.undeclare()
+        self._lines.put(None)
+        self._thread.join(timeout_s)
+
+
 def _design_autopilot(node: SimNode) -> None:
     """Build the run's control law now (its design takes a second or two), so the first autopilot
     command of the flight is answered at once and never competes with the loop for the CPU. A law
@@ -191,7 +232,9 @@ def fly(args: argparse.Namespace) -> int:
         mode = "as fast as possible" if config.mode == "fast" else "in real time"
         what = config.aircraft if not config.scenario else f"{Path(config.scenario).stem} ({config.aircraft})"
         print(f"flightloop: flying {what} at {config.rate_hz:g} Hz {mode}; Ctrl-C stops")
+        events = EventPrinter(session, args.run)
         summary = node.run(stop)
+        events.close()
         _print_summary(summary)
         for name in ("recorder", "viewer"):
             if name in children:

@@ -6,6 +6,7 @@ turbulence)."""
 from __future__ import annotations
 
 import math
+import subprocess
 from dataclasses import replace
 from itertools import accumulate
 
@@ -16,7 +17,7 @@ from simulator.messages import Event, State
 from simulator.runway import Runway
 from simulator.scenario import load_scenario
 from simulator.sim_node import SimConfig
-from tests.helpers import fly_and_collect
+from tests.helpers import FLIGHTLOOP, REPO, fly_and_collect
 
 FT_M = 0.3048
 
@@ -199,3 +200,17 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     last = states[-1]
     assert math.hypot(*last.v_ned_mps[:2]) < 1.0
     assert abs(last.position_ned_m[1]) < 3.0
+
+
+def test_the_console_reports_the_landing_as_it_happens(endpoint: str) -> None:
+    """``flightloop run`` prints the run's Events with their sim time: the autothrottle, its release
+    at 7 m and the touchdown with its sink rate and where on the runway (the scenario's 500 Hz)."""
+    args = ["run", "c172-landing", "--pilot", "ils-landing", "--fast", "--duration", "66", "--bus", endpoint]
+    result = subprocess.run([*FLIGHTLOOP, *args], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    touchdowns = [line for line in lines if " s touchdown: " in line]
+    print("\n".join(touchdowns))
+    assert touchdowns and "m/s sink" in touchdowns[0] and "past the threshold of 36" in touchdowns[0]
+    assert any(line.startswith("flightloop: 0.00 s autopilot: cas_hold engaged") for line in lines)
+    assert lines.index(touchdowns[0]) < next(i for i, line in enumerate(lines) if "flew 66 s" in line)
