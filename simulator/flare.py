@@ -10,19 +10,24 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   (the classic exponential flare: h decays towards −h_aim with time constant τ). τ and h_aim are set
   when the flare starts so that ḣ_ref starts at the glide slope's descent rate v_gs (at the ground
   speed along the runway then) and ends at the touchdown sink: τ = h_f/(v_gs − v_td), h_aim = v_td·τ.
-  The pitch attitude asked for is the trim's plus the path angle's change with a proportional
-  correction of the path error, Δθ = (γ_ref − γ_trim) + ``FLARE_PATH_GAIN``·(γ_ref − γ), γ from the
-  sink rate over the airspeed (the attitude carries the path through the airframe's lag T_θ2; the
-  correction takes up the angle of attack the speed loss asks for, as a pilot raises the nose while
-  the aircraft sinks).
+  The pitch attitude asked for (change from trim) is the path's change, the angle of attack's as the
+  aircraft slows and a PI correction of the path error:
+  Δθ = (γ_ref − γ_trim) + (α_V − α_trim) + K·(e + ∫e dt/T_I), e = γ_ref − γ, with γ the sink rate over
+  the airspeed, α_V = α_trim·(V_trim/V)² (the weight's lift at the lower speed), K =
+  ``FLARE_PATH_GAIN``, T_I = ``FLARE_INTEGRAL_TIME_S``. K is small because the path loop closes around
+  the attitude loop: γ follows θ through the airframe's lag T_θ2 (0.7 s on the C172 at 33 m/s), and at
+  K = 1–2 the flare set the attitude loop oscillating at its crossover (3.7 rad/s, a tail strike at
+  K = 2; our runs).
 * Landed (a wheel at ``ON_GROUND_M`` or below, latched: a bounce does not start the approach again):
-  the pitch attitude held at touchdown, then the nose lowered at ``NOSE_LOWERING_RATE_RADPS`` but
-  never below the attitude the aircraft has (the pilot lowers the nose, it does not push it into the
-  runway: once the nosewheel is down the attitude asked for is the one it has), wings level, and the
-  pedals steer (nosewheel and rudder) along the centre line: heading asked for = the runway's − K_y·y
-  (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``), pedal = K_ψ·(heading
-  error), both gains ours (``STEERING_CENTRE_LINE_RAD_PER_M``, ``STEERING_HEADING_GAIN``). The brakes
-  are the script's (``brake`` inputs, e.g. ``on_event = "touchdown"``).
+  the pitch attitude held at touchdown, then the nose lowered at ``NOSE_LOWERING_RATE_RADPS`` while a
+  wheel is on the runway (in a bounce the pilot holds the attitude rather than fly the aircraft into
+  the runway nosewheel first), never below the attitude the aircraft has (the pilot lowers the nose,
+  it does not push it into the runway: once the nosewheel is down the attitude asked for is the one it
+  has); wings level; and the pedals steer (nosewheel and rudder) along the centre line: heading asked
+  for = the runway's − K_y·y (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``),
+  pedal = K_ψ·(heading error), both gains ours (``STEERING_CENTRE_LINE_RAD_PER_M``,
+  ``STEERING_HEADING_GAIN``). The brakes are the script's (``brake`` inputs, e.g. ``on_event =
+  "touchdown"``).
 
 The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
 ``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
@@ -84,23 +89,26 @@ class Flare:
     path_integral_rad: float = 0.0
     """∫(γ_ref − γ) dt/T_I since the flare started (rad)."""
     last_t_s: float | None = None
-    touchdown: tuple[float, float] | None = None
-    """(sim time, s; pitch attitude, rad) at touchdown; None before it."""
+    touchdown_pitch_rad: float | None = None
+    """Pitch attitude at touchdown (rad); None before it."""
+    on_ground_s: float = 0.0
+    """Time with a wheel on the runway since touchdown (s): a bounce's flight does not count."""
+    update_t_s: float | None = None
 
     def reset(self) -> None:
         """Back on the approach (a reset of the run)."""
-        self.time_constant_s, self.aim_m, self.touchdown = None, 0.0, None
-        self.path_integral_rad, self.last_t_s = 0.0, None
+        self.time_constant_s, self.aim_m, self.touchdown_pitch_rad = None, 0.0, None
+        self.path_integral_rad, self.last_t_s, self.on_ground_s, self.update_t_s = 0.0, None, 0.0, None
 
     @property
     def flaring(self) -> bool:
         """In the flare, not yet on the runway."""
-        return self.time_constant_s is not None and self.touchdown is None
+        return self.time_constant_s is not None and self.touchdown_pitch_rad is None
 
     @property
     def landed(self) -> bool:
         """On the runway (since the touchdown, bounces included)."""
-        return self.touchdown is not None
+        return self.touchdown_pitch_rad is not None
 
     def wheel_height_m(self, state: State) -> float:
         """Height of the lowest wheel above the runway, m."""
@@ -109,11 +117,13 @@ class Flare:
     def update(self, t_s: float, state: State, glide_slope_descent_mps: float) -> None:
         """Start the flare or take the touchdown when the State says so (``glide_slope_descent_mps``:
         the descent rate the glide slope asks at the present ground speed, m/s down)."""
-        if self.landed:
-            return
         height = self.wheel_height_m(state)
-        if height <= ON_GROUND_M:
-            self.touchdown = (t_s, state.euler_rad[1])
+        step_s = 0.0 if self.update_t_s is None else max(t_s - self.update_t_s, 0.0)
+        self.update_t_s = t_s
+        if self.landed:
+            self.on_ground_s += step_s if height <= ON_GROUND_M else 0.0
+        elif height <= ON_GROUND_M:
+            self.touchdown_pitch_rad = state.euler_rad[1]
         elif self.time_constant_s is None and height <= self.flare_height_m:
             excess = max(glide_slope_descent_mps - TOUCHDOWN_SINK_MPS, 0.1)
             self.time_constant_s = self.flare_height_m / excess
@@ -133,11 +143,11 @@ class Flare:
         correction = FLARE_PATH_GAIN * (gamma_ref - gamma + self.path_integral_rad)
         return gamma_ref - self.gamma_trim_rad + alpha - self.alpha_trim_rad + correction
 
-    def landed_pitch_rad(self, t_s: float, state: State) -> float:
+    def landed_pitch_rad(self, state: State) -> float:
         """On the runway: the pitch attitude asked for (rad), the touchdown's lowered (module doc)."""
-        assert self.touchdown is not None
-        since, held = t_s - self.touchdown[0], self.touchdown[1]
-        return max(state.euler_rad[1], held - NOSE_LOWERING_RATE_RADPS * since)
+        assert self.touchdown_pitch_rad is not None
+        lowered = self.touchdown_pitch_rad - NOSE_LOWERING_RATE_RADPS * self.on_ground_s
+        return max(state.euler_rad[1], lowered)
 
     def steering_pedal(self, state: State, runway: Runway) -> float:
         """On the runway: the pedal (normalised, + right) that steers along the centre line (module doc)."""

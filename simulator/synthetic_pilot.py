@@ -323,7 +323,7 @@ class SyntheticPilot:
         if self.flare is not None:
             self.flare.update(t_s, state, descent_mps)
             if self.flare.landed:
-                return self.flare.landed_pitch_rad(t_s, state) - self.trim_angle_rad
+                return self.flare.landed_pitch_rad(state) - self.trim_angle_rad
             if self.flare.flaring:
                 return self.flare.flare_pitch_change_rad(t_s, state)
         gamma_ref = -math.asin(max(-1.0, min(1.0, descent_mps / max(state.tas_mps, 1.0))))
