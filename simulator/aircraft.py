@@ -27,6 +27,10 @@ Optional sections of a derivative model:
   ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd`` (kinetic), ``steer_max_rad``,
   and optionally the tyre's ``tyre_stiffness_npm``, ``tyre_damping_nspm`` (along and across the
   wheel) and ``static_friction_factor_nd`` (static over kinetic friction).
+* ``[ground_effect]``: lift and drag factors near the ground against h/b, the height of the
+  aerodynamic reference point (``x_m``, ``y_m``, ``z_m``, body axes about the CG) over the span, as
+  JSBSim's kCLge and kCDge: the arrays ``height_over_span_nd`` (increasing from ≥ 0),
+  ``lift_factor_nd``, ``drag_factor_nd`` (:class:`simulator.ground_effect.GroundEffect`).
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
   need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
@@ -49,6 +53,7 @@ from simulator.actuators import Actuator
 from simulator.daveml import DaveMLError, load_daveml
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.gear import GearLeg, LandingGear
+from simulator.ground_effect import GroundEffect
 from simulator.propulsion import FixedPitchPropeller
 from simulator.rigid_body import MassProperties, Matrix3, inertia_tensor
 
@@ -151,6 +156,8 @@ class FixedWingModel:
     """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
     ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""
     gear: LandingGear | None = None
+    ground_effect: GroundEffect | None = None
+    """Lift and induced drag factors near the ground (:mod:`simulator.ground_effect`); None: none."""
     mass_properties: MassProperties = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -232,6 +239,7 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
             f"{', '.join(_POWER_LAW_KEYS)} (constant power), not both"
         )
     gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
+    ground_effect = _parse_ground_effect(data.pop("ground_effect", None), source)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
         table = data.get(section, {})
@@ -269,9 +277,10 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
     if not isinstance(display, str):
         raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
     known = {f.name for f in fields(FixedWingModel) if f.init}
-    assert known == set(values) | {"key", "name", "propeller", "gear"}, "aircraft schema and model disagree"
+    objects = {"propeller": propeller, "gear": gear, "ground_effect": ground_effect}
+    assert known == set(values) | {"key", "name", *objects}, "aircraft schema and model disagree"
     try:
-        return FixedWingModel(key=key, name=display, **values, propeller=propeller, gear=gear)
+        return FixedWingModel(key=key, name=display, **values, **objects)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [mass] {error}") from error
 
@@ -306,20 +315,39 @@ def _table_of(data: Any, where: str, keys: tuple[str, ...], source: str) -> dict
     return data
 
 
+def _numbers(table: dict, where: str, k: str, source: str) -> tuple[float, ...]:
+    raw = table.get(k)
+    if not isinstance(raw, list) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in raw
+    ):
+        raise ValueError(f"aircraft file {source!r}: key {where}.{k} must be an array of numbers")
+    return tuple(float(v) for v in raw)
+
+
+_GROUND_EFFECT_TABLES = ("height_over_span_nd", "lift_factor_nd", "drag_factor_nd")
+
+
+def _parse_ground_effect(data: Any, source: str) -> GroundEffect | None:
+    """[ground_effect] (optional): the arrays of :data:`_GROUND_EFFECT_TABLES` and the aerodynamic
+    reference point x_m, y_m, z_m (body axes about the CG)."""
+    if data is None:
+        return None
+    table = _table_of(data, "ground_effect", (*_GROUND_EFFECT_TABLES, "x_m", "y_m", "z_m"), source)
+    arrays = {k: _numbers(table, "ground_effect", k, source) for k in _GROUND_EFFECT_TABLES}
+    point = tuple(_number(table, "ground_effect", k, source) for k in ("x_m", "y_m", "z_m"))
+    try:
+        return GroundEffect(**arrays, reference_point_body_m=point)
+    except ValueError as error:
+        raise ValueError(f"aircraft file {source!r}: [ground_effect] {error}") from error
+
+
 def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
     """[propeller]: diameter_m, rated_power_w (sea level), rated_speed_rpm (at rated power),
     thrust_offset_z_m (thrust line below the CG) and the tables advance_ratio_nd, thrust_coefficient_nd,
     power_coefficient_nd (arrays of the same length)."""
     table = _table_of(data, "propeller", _PROPELLER_NUMBERS + _PROPELLER_TABLES, source)
     n = {k: _number(table, "propeller", k, source) for k in _PROPELLER_NUMBERS}
-    arrays = {}
-    for k in _PROPELLER_TABLES:
-        raw = table.get(k)
-        if not isinstance(raw, list) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in raw
-        ):
-            raise ValueError(f"aircraft file {source!r}: key propeller.{k} must be an array of numbers")
-        arrays[k] = tuple(float(v) for v in raw)
+    arrays = {k: _numbers(table, "propeller", k, source) for k in _PROPELLER_TABLES}
     try:
         return FixedPitchPropeller(
             diameter_m=n["diameter_m"],

@@ -17,6 +17,8 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     V = |(u, v, w)|, α = atan2(w, u), β = asin(v / V), q̄ = ½ ρ V², ρ from the 1976 atmosphere at h = −d
     CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
     CD = CDp + K CL²                               drag  q̄ S CD along −(u, v, w)/V
+    (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), K CL² times k_CD(h/b), the
+    CL there without ground effect: :mod:`simulator.ground_effect`)
     CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
          (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
@@ -74,6 +76,7 @@ from simulator.gear import (
     n_tyre_states,
     point_height_m,
 )
+from simulator.ground_effect import GROUND_EFFECT_SOURCE, ground_effect_namespace
 from simulator.integrators import AB2_RESTART_CONDITION, Ab2History, ab2_step, ab2_update_source
 from simulator.messages import Controls
 from simulator.rigid_body import (
@@ -353,8 +356,7 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "qhat = qa * c * half_v",
         "phat = pa * b * half_v",
         "rhat = ra * b * half_v",
-        "cl = cl0 + cla * alpha + clq * qhat + clde * de",
-        "cd = cdp + cdk * cl * cl",
+        *_lift_and_drag_source(model),
         "cy = cyb * beta + cyda * da + cydr * dr",
         *thrust_lines,
         "drag_k = qs * cd / vs",
@@ -371,7 +373,23 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
         **thrust_namespace,
     }
+    if model.ground_effect is not None:
+        namespace.update(ground_effect_namespace(model.ground_effect))
     return lines, namespace
+
+
+def _lift_and_drag_source(model: FixedWingModel) -> list[str]:
+    """``cl`` and ``cd`` as source lines; with ground effect (:mod:`simulator.ground_effect`) the lift
+    of α (CL0 + CLα α) times ``kcl`` and the drag K·CL² (of the CL without it) times ``kcd``."""
+    if model.ground_effect is None:
+        return ["cl = cl0 + cla * alpha + clq * qhat + clde * de", "cd = cdp + cdk * cl * cl"]
+    return [
+        *GROUND_EFFECT_SOURCE,
+        "cl_alpha = cl0 + cla * alpha",
+        "cl_free = cl_alpha + clq * qhat + clde * de",
+        "cl = cl_free + (kcl - 1.0) * cl_alpha",
+        "cd = cdp + kcd * cdk * cl_free * cl_free",
+    ]
 
 
 _FORCES_VALUES = ("fx", "fy", "fz", "mx", "my", "mz", "alpha", "beta", "vt", "qbar", "a_sound")

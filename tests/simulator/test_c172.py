@@ -14,7 +14,10 @@ from helpers import FLIGHTLOOP, REPO
 from simulator import airframe
 from simulator.aircraft import load_aircraft, parse_aircraft
 from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.gear import rest_deflections
+from simulator.messages import Controls
 from simulator.propulsion import gagg_ferrar_lapse
+from simulator.rigid_body import euler_to_quat
 from simulator.trim import trim_straight_level
 
 C172 = load_aircraft("c172")
@@ -90,6 +93,45 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
         assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.05)
 
 
+def _lift_and_drag(height_m: float, alpha_rad: float) -> tuple[float, float]:
+    """Our CL and CD at ``height_m`` (CG above the runway), 35 m/s at ``alpha_rad`` with the wings
+    level and the nose on the air path plus α (γ = 0), no rates, controls at zero."""
+    u, w = 35.0 * math.cos(alpha_rad), 35.0 * math.sin(alpha_rad)
+    x = (0.0, 0.0, -height_m, u, 0.0, w, *euler_to_quat(0.0, alpha_rad, 0.0), 0.0, 0.0, 0.0)
+    x = x + rest_deflections(C172.gear)
+    out = airframe.outputs(C172, x, Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0))
+    fx, _, fz = out.force_aero_body_n
+    qs = out.qbar_pa * C172.wing_area_m2
+    sin_a, cos_a = math.sin(alpha_rad), math.cos(alpha_rad)
+    return (fx * sin_a - fz * cos_a) / qs, -(fx * cos_a + fz * sin_a) / qs
+
+
+def test_c172_ground_effect_is_jsbsim_c172ps() -> None:
+    """Near the runway our lift of α and induced drag change by JSBSim's own factors (kCLge, kCDge of
+    aero/h_b-mac-ft) at the same CG height and attitude: same tables, same reference point, to 1e-5
+    (1e-6 measured: our CG, hence the reference point's offset, is JSBSim's rounded to 0.01 in). From
+    2 ft to 40 ft of CG height and α 0–10° (the pitch moves
+    the reference point: 1.08 in aft of and 21.66 in above the CG)."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    far = {a: _lift_and_drag(300.0, math.radians(a)) for a in (0.0, 4.0, 10.0)}
+    lifts = []
+    for h_ft in (2.0, 5.0, 8.0, 15.0, 25.0, 40.0):
+        for alpha_deg in (0.0, 4.0, 10.0):
+            fdm["ic/h-agl-ft"], fdm["ic/vt-fps"] = h_ft, 35.0 / 0.3048
+            fdm["ic/alpha-deg"], fdm["ic/gamma-deg"], fdm["ic/beta-deg"] = alpha_deg, 0.0, 0.0
+            fdm.run_ic()
+            assert fdm["attitude/theta-deg"] == pytest.approx(alpha_deg, abs=1e-6)
+            cl, cd = _lift_and_drag(fdm["position/h-agl-ft"] * 0.3048, math.radians(alpha_deg))
+            cl_far, cd_far = far[alpha_deg]
+            assert cl / cl_far == pytest.approx(fdm["aero/function/kCLge"], abs=1e-5)
+            cd_p = C172.cd_p_nd
+            assert (cd - cd_p) / (cd_far - cd_p) == pytest.approx(fdm["aero/function/kCDge"], abs=1e-5)
+            lifts.append(cl / cl_far)
+    assert max(lifts) > 1.09 and min(lifts) == pytest.approx(1.0, abs=1e-12)  # the effect is there
+
+
 def test_c172_holds_its_trim_for_a_minute() -> None:
     """Trimmed at 1000 m, 50 m/s and left alone for 60 s (RK4, 2 ms) the aircraft stays within 0.5 m
     and 0.05 m/s of its trim (the trim residual is < 1e-6; modes are all stable)."""
@@ -127,6 +169,22 @@ def _c172_text() -> str:
         ("steer_max_rad = 0.174533", "steer = 0.174533", "unknown key(s) gear.nose.steer"),
         ("[structure.tail_skid]\nx_m", "[structure.tail_skid]\nxx_m", "structure.tail_skid"),
         ("max_sink_rate_mps = 4.0", "max_sink_rate_mps = 'fast'", "ground.max_sink_rate_mps must be"),
+        (
+            "height_over_span_nd = [0.0, 0.1,",
+            "height_over_span_nd = [0.0, 0.0,",
+            "[ground_effect] ground effect heights must start at >= 0 and increase",
+        ),
+        (
+            "lift_factor_nd = [1.203, ",
+            "lift_factor_nd = [",
+            "[ground_effect] ground effect tables need the same",
+        ),
+        (
+            "drag_factor_nd = [0.48,",
+            "drag_factor_nd = ['low',",
+            "ground_effect.drag_factor_nd must be an array",
+        ),
+        ("z_m = -0.550164", "zz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
     ],
 )
 def test_malformed_c172_sections_name_file_and_key(old: str, new: str, message: str) -> None:

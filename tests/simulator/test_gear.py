@@ -237,7 +237,8 @@ def test_pedals_steer_the_nose_wheel() -> None:
 def test_take_off_roll_lifts_off_near_the_expected_speed() -> None:
     """Full throttle from rest; at 26 m/s (50 KIAS) the pilot rotates, holding a 10° pitch
     attitude (elevator = 3 (θ − 10°) + q). The C172 lifts off (all wheels clear) at the speed where
-    lift carries the weight, √(2 (W − T sin θ)/(ρ S CL)) at its lift-off α and elevator (within 3 %:
+    lift carries the weight, √(2 (W − T sin θ)/(ρ S CL)) at its lift-off α and elevator, in ground
+    effect (28.3 m/s; 29.2 m/s without ground effect's lift) (within 3 %:
     the q̂ lift and the α̇ moment are not in that balance), between 27 and 34 m/s (the C172P handbook
     rotates at 55 KIAS = 28 m/s, recalled), never strikes its tail skid, and leaves the ground within
     500 m."""
@@ -259,7 +260,10 @@ def test_take_off_roll_lifts_off_near_the_expected_speed() -> None:
     out = airframe.outputs(model, x, controls)
     rho = isa(-x[2]).density_kgm3
     thrust = model.propeller.operating_point(1.0, rho, x[3])[1]
-    cl = model.cl0_nd + model.cl_alpha_per_rad * out.alpha_rad + model.cl_de_per_rad * de
+    effect = model.ground_effect  # the lift of α near the runway: JSBSim's kCLge (simulator/ground_effect.py)
+    k_cl, _ = effect.factors(point_height_m(x, effect.reference_point_body_m) / model.span_m)
+    assert k_cl > 1.05
+    cl = k_cl * (model.cl0_nd + model.cl_alpha_per_rad * out.alpha_rad) + model.cl_de_per_rad * de
     theta = out.euler_rad[1]
     expected = math.sqrt(
         2.0 * (model.mass_kg * G0_MPS2 - thrust * math.sin(theta)) / (rho * model.wing_area_m2 * cl)

@@ -163,7 +163,7 @@ def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
 
 def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
     """Glide slope to 6 m of wheel height, the flare, the touchdown and a braked rollout on the centre
-    line. The flare's sink at touchdown (0.75 m/s measured; the flare asks 0.3) is a firm but normal
+    line. The flare's sink at touchdown (0.54 m/s measured; the flare asks 0.3) is a firm but normal
     light-aircraft landing: the attitude loop and the path's lag behind it (T_θ2) leave it behind the
     exponential it is asked to follow."""
     states, events = _landing(session, "none")
