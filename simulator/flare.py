@@ -24,9 +24,14 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   the runway nosewheel first), never below the attitude the aircraft has (the pilot lowers the nose,
   it does not push it into the runway: once the nosewheel is down the attitude asked for is the one it
   has); wings level; and the pedals steer (nosewheel and rudder) along the centre line: heading asked
-  for = the runway's − K_y·y (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``),
-  pedal = K_ψ·(heading error), both gains ours (``STEERING_CENTRE_LINE_RAD_PER_M``,
-  ``STEERING_HEADING_GAIN``). The brakes are the script's (``brake`` inputs, e.g. ``on_event =
+  for = the runway's − K_y·y (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``).
+* Pedals, from the flare on: pedal = K_ψ·(e + ∫e dt/T_I), e the heading asked for less the nose's: in
+  the flare the runway's, so a crosswind's crab is taken out before touchdown while the localiser's bank
+  loop, still flying the ground track, lowers the upwind wing (the wing-low, upwind-wheel-first
+  crosswind landing; tests/simulator/test_manoeuvre_scripts.py flies 10 kt of it); then on the runway
+  the steering above,
+  continuous with it. Gains ours (``STEERING_HEADING_GAIN``, ``STEERING_INTEGRAL_TIME_S``,
+  ``STEERING_CENTRE_LINE_RAD_PER_M``). The brakes are the script's (``brake`` inputs, e.g. ``on_event =
   "touchdown"``).
 
 The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
@@ -55,13 +60,16 @@ NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
 """How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
 ON_GROUND_M = 0.02
 """Height of the lowest wheel (m) at or below which the pilot takes the aircraft as landed."""
-STEERING_HEADING_GAIN = 0.5
-"""Pedal (normalised) per rad of heading error on the runway. The C172's nosewheel (10° at full pedal,
-1.65 m ahead of the mains) turns it at V·tan(10°)/1.65 m per unit pedal: a heading loop crossing over at
-1.3 rad/s at 25 m/s, slower as the aircraft slows (ours)."""
+STEERING_HEADING_GAIN = 3.0
+"""Pedal (normalised) per rad of heading error, from the flare on (ours). In the air the rudder holds the
+nose against the sideslip the crosswind gives once the crab is out, δr/β = −Cnβ/Cnδr (1.37 on the C172,
+a 9° crab asks 12° of its 16°), hence the gain and the integral; on the runway the nosewheel (10° at full
+pedal, 1.65 m ahead of the mains) adds V·tan(10°)/1.65 m of yaw rate per unit pedal."""
+STEERING_INTEGRAL_TIME_S = 1.0
+"""Integral time of the pedals' heading correction (s; ours): the rudder a steady crosswind needs."""
 STEERING_CENTRE_LINE_RAD_PER_M = 0.01
 """Heading change asked per metre off the centre line on the runway (rad/m): y/ψ ≈ V/s, a crossover at
-0.25 rad/s at 25 m/s, a fifth of the heading loop's (ours)."""
+0.25 rad/s at 25 m/s, well below the heading loop's (ours)."""
 STEERING_INTERCEPT_MAX_RAD = math.radians(6.0)
 """Largest heading off the runway's the steering asks for to regain the centre line."""
 
@@ -94,11 +102,15 @@ class Flare:
     on_ground_s: float = 0.0
     """Time with a wheel on the runway since touchdown (s): a bounce's flight does not count."""
     update_t_s: float | None = None
+    steering_t_s: float | None = None
+    steering_integral_rad: float = 0.0
+    """∫(heading error) dt/T_I of the pedals since the flare started (rad)."""
 
     def reset(self) -> None:
         """Back on the approach (a reset of the run)."""
         self.time_constant_s, self.aim_m, self.touchdown_pitch_rad = None, 0.0, None
         self.path_integral_rad, self.last_t_s, self.on_ground_s, self.update_t_s = 0.0, None, 0.0, None
+        self.steering_t_s, self.steering_integral_rad = None, 0.0
 
     @property
     def flaring(self) -> bool:
@@ -149,10 +161,16 @@ class Flare:
         lowered = self.touchdown_pitch_rad - NOSE_LOWERING_RATE_RADPS * self.on_ground_s
         return max(state.euler_rad[1], lowered)
 
-    def steering_pedal(self, state: State, runway: Runway) -> float:
-        """On the runway: the pedal (normalised, + right) that steers along the centre line (module doc)."""
-        _, right_m = runway.along_across_m(state.position_ned_m)
-        limit = STEERING_INTERCEPT_MAX_RAD
-        offset = max(-limit, min(limit, STEERING_CENTRE_LINE_RAD_PER_M * right_m))
+    def steering_pedal(self, t_s: float, state: State, runway: Runway) -> float:
+        """From the flare on: the pedal (normalised, + right) that turns the nose onto the runway's heading
+        (the crab taken out in the air), then steers along the centre line on the runway (module doc)."""
+        offset = 0.0
+        if self.landed:
+            _, right_m = runway.along_across_m(state.position_ned_m)
+            limit = STEERING_INTERCEPT_MAX_RAD
+            offset = max(-limit, min(limit, STEERING_CENTRE_LINE_RAD_PER_M * right_m))
         error = math.remainder(runway.heading_rad - offset - state.euler_rad[2], 2 * math.pi)
-        return max(-1.0, min(1.0, STEERING_HEADING_GAIN * error))
+        if self.steering_t_s is not None:
+            self.steering_integral_rad += error * (t_s - self.steering_t_s) / STEERING_INTEGRAL_TIME_S
+        self.steering_t_s = t_s
+        return max(-1.0, min(1.0, STEERING_HEADING_GAIN * (error + self.steering_integral_rad)))

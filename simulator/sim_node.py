@@ -31,8 +31,9 @@ a turbulence change through the turbulence switch (seeded as the command's), a g
 gusts away and puts back the configured turbulence if the script changed it.
 
 A wheel meeting the ground with every wheel in the air before (a landing, each bounce of it) is an Event
-``touchdown`` at the tick of contact, its text the sink rate, the point on the run's runway, the speeds
-and attitude (:func:`touchdown_text`; ``on_event = "touchdown"`` triggers on it).
+``touchdown`` at the tick of contact, its text the sink rate, the point on the run's runway, the speeds,
+the attitude and the nose's angle to the runway (a crab) (:func:`touchdown_text`; ``on_event =
+"touchdown"`` triggers on it).
 
 The run starts from ``SimConfig.start`` (a scenario's, :mod:`simulator.scenario`) or from a straight and
 level trim, and a ``reset`` command puts it back there. On the round Earth (``SimConfig.earth =
@@ -221,12 +222,13 @@ def touchdown_text(leg: str, state: State, runway: Runway) -> str:
     """A touchdown Event's text: the first wheel on the ground, and the State of the tick before it
     (sink rate, where on the runway, speeds and attitude)."""
     along_m, right_m = runway.along_across_m(state.position_ned_m)
-    phi, theta, _ = state.euler_rad
+    phi, theta, psi = state.euler_rad
+    nose_right_deg = math.degrees(math.remainder(psi - runway.heading_rad, 2 * math.pi))
     return (
         f"{leg} at {state.v_ned_mps[2]:.2f} m/s sink, {along_m:.0f} m past the threshold of {runway.name}, "
         f"{right_m:+.1f} m right of the centre line, {math.hypot(*state.v_ned_mps[:2]):.1f} m/s ground "
         f"speed, {state.tas_mps:.1f} m/s TAS, pitch {math.degrees(theta):.1f} deg, bank "
-        f"{math.degrees(phi):.1f} deg"
+        f"{math.degrees(phi):.1f} deg, nose {nose_right_deg:+.1f} deg right of the runway heading"
     )
 
 

@@ -348,11 +348,14 @@ class SyntheticPilot:
         return self.heading_gain * math.remainder(rw.heading_rad - offset - track, 2 * math.pi)
 
     def pedal(self, state: State | None) -> float:
-        """The pilot's pedal for this tick (normalised, + right): the rollout's steering of the
-        glide-slope task's roll loop once landed (:mod:`simulator.flare`), 0 otherwise."""
-        if self.flare is None or not self.flare.landed or state is None or self.task.task != "localiser":
+        """The pilot's pedal for this tick (normalised, + right): from the flare on, the glide-slope task's
+        roll loop also flies the pedals (the crab out, then the rollout's steering: :mod:`simulator.flare`),
+        0 otherwise."""
+        if self.flare is None or state is None or self.task.task != "localiser":
             return 0.0
-        return self.flare.steering_pedal(state, self.runway)
+        if not (self.flare.flaring or self.flare.landed):
+            return 0.0
+        return self.flare.steering_pedal(state.t_ns * 1e-9, state, self.runway)
 
     def stick(
         self, t_s: float, state: State | None, platform_omega_radps: tuple[float, float, float] | None = None

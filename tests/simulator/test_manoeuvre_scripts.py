@@ -9,6 +9,7 @@ import math
 import subprocess
 from dataclasses import replace
 from itertools import accumulate
+from pathlib import Path
 
 import numpy as np
 import zenoh
@@ -200,6 +201,38 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     last = states[-1]
     assert math.hypot(*last.v_ned_mps[:2]) < 1.0
     assert abs(last.position_ned_m[1]) < 3.0
+
+
+def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_first(
+    session: zenoh.Session, tmp_path: Path
+) -> None:
+    """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
+    on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
+    the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.46 m/s, nose 2.4°
+    left, bank 1.3°). The bank builds slower than the crab goes, so the aircraft drifts downwind in the
+    flare (2.5 m left at touchdown); the rollout steers back to the line."""
+    text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
+    calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
+    assert calm in text
+    scenario = tmp_path / "c172-crosswind-landing.toml"
+    scenario.write_text(text.replace(calm, "w20_ned_mps = [-3.0, -5.14, 0.0]"), encoding="utf-8")
+    config = replace(flown(str(scenario), "ils-landing", 80.0, 200.0), turbulence="none")
+    states, events = fly_config(session, config)
+    assert not [e for e in events if e.kind == "airframe_frozen"]
+    on_slope = [s for s in states if 30e9 < s.t_ns < 50e9]
+    crab_deg = [math.degrees(s.euler_rad[2]) for s in on_slope]
+    assert 5.0 < min(crab_deg) and max(crab_deg) < 14.0  # into the wind from the right
+    first = next(e for e in events if e.kind == "touchdown")
+    print("crosswind touchdown:", first.text)
+    words = first.text.split()
+    nose_deg = float(words[words.index("nose") + 1])
+    bank_deg = float(words[words.index("bank") + 1].rstrip(","))
+    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.5
+    touchdown = next(s for s in states if s.t_ns >= first.t_ns)
+    assert abs(touchdown.position_ned_m[1]) < 6.0
+    last = states[-1]
+    assert math.hypot(*last.v_ned_mps[:2]) < 1.0 and abs(last.position_ned_m[1]) < 3.0
 
 
 def test_the_console_reports_the_landing_as_it_happens(endpoint: str) -> None:
