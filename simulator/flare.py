@@ -29,8 +29,7 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   the flare the runway's, so a crosswind's crab is taken out before touchdown while the localiser's bank
   loop, still flying the ground track, lowers the upwind wing (the wing-low, upwind-wheel-first
   crosswind landing; tests/simulator/test_manoeuvre_scripts.py flies 10 kt of it); then on the runway
-  the steering above,
-  continuous with it. Gains ours (``STEERING_HEADING_GAIN``, ``STEERING_INTEGRAL_TIME_S``,
+  the steering above, continuous with it. Gains ours (``STEERING_HEADING_GAIN``, ``STEERING_INTEGRAL_TIME_S``,
   ``STEERING_CENTRE_LINE_RAD_PER_M``). The brakes are the script's (``brake`` inputs, e.g. ``on_event =
   "touchdown"``).
 
