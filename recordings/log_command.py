@@ -1,6 +1,7 @@
 """``flightloop log``: look into, export and recover recordings.
 
-``flightloop log info LOG``              what a log holds: run, topics, counts, losses, attachments
+``flightloop log info LOG [--events]``   what a log holds: run, topics, counts, losses, attachments;
+                                         with ``--events`` the run's Events (touchdowns, autopilot, ...)
 ``flightloop log export LOG DIR``        one CSV per topic (:mod:`recordings.export`)
 ``flightloop log recover DAMAGED OUT``   a valid MCAP from a damaged one (:mod:`recordings.recover`)
 ``flightloop log identify LOG --script SCRIPT``   the pilot of a tracking run, human or synthetic: its
@@ -20,8 +21,11 @@ from __future__ import annotations
 import argparse
 import os
 
-from recordings.reader import RecordingError, read_attachments, read_summary
+import msgspec
+
+from recordings.reader import RecordingError, read_attachments, read_messages, read_summary
 from recordings.upgrade import Upgrader, version_label
+from simulator import messages
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,6 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="log_command", required=True, metavar="SUBCOMMAND")
     info = sub.add_parser("info", help="what a log holds", description="What a log holds.")
     info.add_argument("log", metavar="LOG")
+    info.add_argument(
+        "--events", action="store_true", help="also list the run's Events: sim time, kind, text"
+    )
     export = sub.add_parser("export", help="one CSV per topic", description="Export a log to CSV.")
     export.add_argument("log", metavar="LOG")
     export.add_argument("directory", metavar="DIR")
@@ -118,10 +125,29 @@ def info_lines(path: str) -> tuple[list[str], RecordingError | None]:
     return lines, None
 
 
+def event_lines(path: str) -> list[str]:
+    """The log's Events (topics ending in ``/events``), a line each in log order: sim time, kind, text; a
+    message that is not a valid Event is a line saying so, and the rest are still listed."""
+    lines = ["events:"]
+    for topic, log_time_ns, _, data in read_messages(path):
+        if not topic.endswith("/events"):
+            continue
+        try:
+            event = messages.decode(data, messages.Event)
+        except msgspec.MsgspecError as error:
+            lines.append(f"  {log_time_ns * 1e-9:10.3f} s (not a valid Event on {topic}: {error})")
+            continue
+        text = f": {event.text}" if event.text else ""
+        lines.append(f"  {event.t_ns * 1e-9:10.3f} s {event.kind}{text}")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     """Run a ``flightloop log`` sub-command; RecordingError (a ValueError) is the CLI's one-line error."""
     if args.log_command == "info":
         lines, error = info_lines(args.log)
+        if args.events and error is None:
+            lines += event_lines(args.log)
         print("\n".join(lines))
         if error is not None:
             raise error

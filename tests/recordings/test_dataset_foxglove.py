@@ -18,7 +18,7 @@ from recordings.export import export_csv
 from recordings.reader import RecordingError
 from recordings.recorder import McapRecorder
 from simulator import bus
-from simulator.messages import encode
+from simulator.messages import Event, encode
 from tests.helpers import FLIGHTLOOP, REPO
 
 RUN = "data"
@@ -80,6 +80,32 @@ def test_log_info_and_export_commands(tmp_path: Path, state_factory) -> None:
         text=True,
     )
     assert export.returncode == 0 and (tmp_path / "out" / "state.csv").is_file()
+
+
+def test_log_info_lists_the_events_and_says_which_are_not_events(tmp_path: Path) -> None:
+    path = tmp_path / "e.mcap"
+    with open(path, "wb") as stream:
+        recorder = McapRecorder(stream, RUN)
+        good = Event(t_ns=62_895_000_000, seq=0, kind="touchdown", text="left_main at 0.47 m/s sink")
+        recorder.write(bus.key(RUN, "events"), encode(good), 62_895_000_000)
+        recorder.write(bus.key(RUN, "events"), b'{"t_ns": "soon"}', 63_000_000_000)
+        recorder.write(
+            bus.key(RUN, "events"),
+            encode(Event(t_ns=70_000_000_000, seq=1, kind="run_ended")),
+            70_000_000_000,
+        )
+        recorder.close()
+    info = subprocess.run(
+        [*FLIGHTLOOP, "log", "info", str(path), "--events"], cwd=REPO, capture_output=True, text=True
+    )
+    assert info.returncode == 0, info.stderr
+    lines = info.stdout.splitlines()
+    events = lines[lines.index("events:") + 1 :]
+    assert events[0] == "      62.895 s touchdown: left_main at 0.47 m/s sink"
+    assert " s (not a valid Event on flightloop/" in events[1] and "at `$.t_ns`" in events[1]
+    assert events[2] == "      70.000 s run_ended"
+    plain = subprocess.run([*FLIGHTLOOP, "log", "info", str(path)], cwd=REPO, capture_output=True, text=True)
+    assert "events:" not in plain.stdout.splitlines()
 
 
 @pytest.mark.parametrize("kind", ["foreign", "truncated", "corrupt"])
