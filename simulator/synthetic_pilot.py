@@ -335,8 +335,8 @@ class SyntheticPilot:
         if state is None or t_s < self.task.at_s:
             return 0.0
         rw = self.runway
-        if self.flare is not None:
-            self.flare.update(t_s, state, 0.0)
+        if self.flare is not None:  # the same flare as the pitch loop's, for its phases and the pedals
+            self.flare.update(t_s, state, rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad))
             if self.flare.landed:  # wings level on the runway
                 return -self.trim_angle_rad
         _, right_m = rw.along_across_m(state.position_ned_m)
