@@ -12,10 +12,8 @@ runs (tests/simulator/test_manoeuvre_scripts.py).
 from __future__ import annotations
 
 import argparse
-import socket
 import statistics
 import sys
-import threading
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,39 +21,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from simulator import bus, messages
 from simulator.scenario import load_scenario
-from simulator.sim_node import SimConfig, SimNode
+from simulator.sim_node import SimConfig
 from simulator.wind import LogarithmicShear
+from tests.helpers import fly_and_collect, free_port
 
 CROSSWIND_W20_NED_MPS = (-3.0, -5.14, 0.0)
 """10 kt from the right and 6 kt of headwind at 20 ft on runway 36 (the wind's velocity, NED)."""
 
 
-def _free_endpoint() -> str:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return f"tcp/127.0.0.1:{probe.getsockname()[1]}"
-
-
 def _fly(session, config: SimConfig) -> tuple[list[messages.Event], messages.State | None]:
     """The run's Events and its last State."""
-    events: list[messages.Event] = []
-    last: list[messages.State] = []
-
-    def on_sample(sample) -> None:
-        topic = str(sample.key_expr).rsplit("/", 1)[-1]
-        if topic == "events":
-            events.append(messages.decode(sample.payload.to_bytes(), messages.Event))
-        elif topic == "state":
-            last[:] = [messages.decode(sample.payload.to_bytes(), messages.State)]
-
-    subscriber = session.declare_subscriber(bus.key(config.run, "**"), on_sample)
-    node = SimNode(config, session)
-    try:
-        node.run(threading.Event())
-    finally:
-        node.close()
-        subscriber.undeclare()
-    return events, (last[0] if last else None)
+    _, got = fly_and_collect(session, config, {"state": messages.State, "events": messages.Event})
+    return got["events"], (got["state"][-1] if got["state"] else None)
 
 
 def _report(label: str, events: list[messages.Event], last: messages.State | None) -> float | None:
@@ -87,7 +64,7 @@ def main() -> None:
         load_scenario("c172-landing").config, run="bench-landing", mode="fast", pilot="ils-landing",
         duration_s=args.duration, rate_hz=args.rate,
     )  # fmt: skip
-    session = bus.open_session(_free_endpoint())
+    session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
     try:
         _report("still air", *_fly(session, replace(base, turbulence="none")))
         sinks, bounced = [], 0

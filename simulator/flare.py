@@ -42,10 +42,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from simulator.gear import point_height_m
 from simulator.messages import State
+from simulator.rigid_body import Vec3
 from simulator.runway import Runway
-
-Vec3 = tuple[float, float, float]
 
 TOUCHDOWN_SINK_MPS = 0.3
 """Sink rate the flare ends at (m/s): a smooth light-aircraft landing is 1–2 ft/s (0.3–0.6 m/s; ours, a
@@ -71,14 +71,6 @@ STEERING_CENTRE_LINE_RAD_PER_M = 0.01
 0.25 rad/s at 25 m/s, well below the heading loop's (ours)."""
 STEERING_INTERCEPT_MAX_RAD = math.radians(6.0)
 """Largest heading off the runway's the steering asks for to regain the centre line."""
-
-
-def point_height_m(state: State, r_body_m: Vec3) -> float:
-    """Height above the ground (m, up) of a point fixed in the body at ``r_body_m`` (FRD, m about the CG)."""
-    phi, theta, _ = state.euler_rad
-    rx, ry, rz = r_body_m
-    down = -math.sin(theta) * rx + math.cos(theta) * (math.sin(phi) * ry + math.cos(phi) * rz)
-    return -(state.position_ned_m[2] + down)
 
 
 @dataclass
@@ -122,8 +114,9 @@ class Flare:
         return self.touchdown_pitch_rad is not None
 
     def wheel_height_m(self, state: State) -> float:
-        """Height of the lowest wheel above the runway, m."""
-        return min(point_height_m(state, leg) for leg in self.legs_body_m)
+        """Height of the lowest wheel above the runway, m (the State's pose as the airframe's state)."""
+        pose = (*state.position_ned_m, 0.0, 0.0, 0.0, *state.q_body_to_ned)
+        return min(point_height_m(pose, leg) for leg in self.legs_body_m)
 
     def update(self, t_s: float, state: State, glide_slope_descent_mps: float) -> None:
         """Start the flare or take the touchdown when the State says so (``glide_slope_descent_mps``:

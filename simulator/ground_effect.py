@@ -17,7 +17,8 @@ import itertools
 import math
 from dataclasses import dataclass
 
-Vec3 = tuple[float, float, float]
+from simulator.gear import point_height_m
+from simulator.rigid_body import Vec3
 
 
 @dataclass(frozen=True)
@@ -61,11 +62,7 @@ class GroundEffect:
 
 
 GROUND_EFFECT_SOURCE = (
-    "rx, ry, rz = ge_point",
-    "qw, qx, qy, qz = xa[6], xa[7], xa[8], xa[9]",
-    "ge_down = 2.0 * (qx * qz - qw * qy) * rx + 2.0 * (qy * qz + qw * qx) * ry",
-    "ge_down += (1.0 - 2.0 * (qx * qx + qy * qy)) * rz",
-    "hb = (-xa[2] - ge_down) / b",
+    "hb = point_height_m(xa, ge_point) / b",
     "if hb < ge_reach:",
     "    kcl, kcd = ge_factors(hb)",
     "else:",
@@ -79,6 +76,7 @@ GROUND_EFFECT_SOURCE = (
 def ground_effect_namespace(effect: GroundEffect) -> dict[str, object]:
     """The globals of :data:`GROUND_EFFECT_SOURCE` for ``effect``."""
     return {
+        "point_height_m": point_height_m,
         "ge_point": effect.reference_point_body_m,
         "ge_reach": effect.reach_nd,
         "ge_factors": effect.factors,

@@ -43,6 +43,8 @@ class Runway:
         height = -(position_ned_m[2] - self.threshold_ned_m[2])
         return height - self.glide_slope_height_m(position_ned_m)
 
-    def along_speed_mps(self, v_ned_mps: tuple[float, float, float]) -> float:
-        """Ground speed along the runway's heading, m/s (+ towards the far end)."""
-        return v_ned_mps[0] * math.cos(self.heading_rad) + v_ned_mps[1] * math.sin(self.heading_rad)
+    def glide_slope_descent_mps(self, v_ned_mps: tuple[float, float, float]) -> float:
+        """The descent rate (m/s, down) that follows the glide slope at this velocity's ground speed along
+        the runway's heading."""
+        along = v_ned_mps[0] * math.cos(self.heading_rad) + v_ned_mps[1] * math.sin(self.heading_rad)
+        return along * math.tan(self.glide_slope_rad)

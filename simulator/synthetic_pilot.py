@@ -319,7 +319,7 @@ class SyntheticPilot:
         if state is None or t_s < self.task.at_s:
             return 0.0
         rw = self.runway
-        descent_mps = rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad)
+        descent_mps = rw.glide_slope_descent_mps(state.v_ned_mps)
         if self.flare is not None:
             self.flare.update(t_s, state, descent_mps)
             if self.flare.landed:
@@ -336,7 +336,7 @@ class SyntheticPilot:
             return 0.0
         rw = self.runway
         if self.flare is not None:  # the same flare as the pitch loop's, for its phases and the pedals
-            self.flare.update(t_s, state, rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad))
+            self.flare.update(t_s, state, rw.glide_slope_descent_mps(state.v_ned_mps))
             if self.flare.landed:  # wings level on the runway
                 return -self.trim_angle_rad
         _, right_m = rw.along_across_m(state.position_ned_m)

@@ -454,7 +454,7 @@ class FlightloopLaw:
         """(height above the glide slope, m; the descent rate that follows it at this ground speed, m/s)."""
         rw = self.runway
         deviation = rw.height_above_glide_slope_m(state.position_ned_m)
-        return deviation, rw.along_speed_mps(state.v_ned_mps) * math.tan(rw.glide_slope_rad)
+        return deviation, rw.glide_slope_descent_mps(state.v_ned_mps)
 
     def _course_line(self, mode: str, state: State) -> tuple[float, float]:
         """(course of the line, rad; lateral deviation from it, m, + right of it looking along it)."""

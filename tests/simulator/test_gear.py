@@ -121,11 +121,10 @@ def test_the_touchdown_is_found_once_at_the_step_the_first_wheel_meets_the_runwa
     assert found[0][1] in {leg.name for leg in model.gear.legs}
     assert touchdown_leg(None, states[0], states[1]) is None
     tilted = states[0][:6] + euler_to_quat(0.05, 0.12, 0.3) + states[0][10:]
-    seen = SimpleNamespace(position_ned_m=tilted[:3], euler_rad=quat_to_euler(tilted[6:10]))
-    for leg in model.gear.legs:
-        assert flare.point_height_m(seen, leg.position_body_m) == pytest.approx(
-            point_height_m(tilted, leg.position_body_m), abs=1e-12
-        )
+    seen = SimpleNamespace(position_ned_m=tilted[:3], q_body_to_ned=tilted[6:10])
+    legs = tuple(leg.position_body_m for leg in model.gear.legs)
+    pilot_flare = flare.Flare(5.0, legs, 0.0, 0.0, 36.0)
+    assert pilot_flare.wheel_height_m(seen) == pytest.approx(min(_wheel_heights(model, tilted)), abs=1e-12)
 
 
 @pytest.mark.parametrize("name", ["c172", "navion"])
