@@ -309,6 +309,18 @@ def _peak_frequency(segment: np.ndarray, dt_s: float, bin_rad_s: float, spacing_
     return float(grid[np.argmax(power)])
 
 
+PIO_PHASE_TOLERANCE_DEG = 40.0
+"""How far from 180° behind the pilot's input the response may be in a PIO by the time-history tests
+alone (deg): a synchronous pilot, nearly a gain at the PIO frequency (u = −Yp·y puts y 180° − ∠Yp behind
+u). Wider, they take a pilot rejecting a disturbance (≈ 150–170° behind) for a PIO as readily."""
+PIO_LOOP_PHASE_TOLERANCE_DEG = 60.0
+"""The same with the loop test (deg): a pilot whose phase at the PIO frequency is within ±60° of a gain's
+(lag and delay put the response 120–150° behind; the crossover model on the F-16 at 1.3× its gain, 132°
+on the degraded Navion), where the loop test tells a PIO from a disturbance rejected. Not wider: the loop
+test cannot tell a PIO from the pilot following a target (all of the response is then the input's, as in
+a PIO), and there the response lags by the aircraft's phase alone (97° on the Navion at 0.8 rad/s)."""
+
+
 @dataclass(frozen=True)
 class PioDetection:
     """Result of PIO detection: category ("I", "II" or None), frequency (rad/s), phase of the response
@@ -322,6 +334,8 @@ class PioDetection:
     sustained_s: float
     start_s: float = 0.0
     rate_limited_share: float = 0.0
+    loop_test_share: float = 0.0
+    """Share of the PIO's windows that were also judged by the loop test (0..1; ``detect_pio``)."""
 
     @property
     def detected(self) -> bool:
@@ -337,18 +351,20 @@ def detect_pio(
     amplitude_threshold: float = np.radians(2.0),
     window_s: float = 8.0,
     min_duration_s: float = 8.0,
-    phase_tolerance_deg: float = 40.0,
+    phase_tolerance_deg: float | None = None,
     band_rad_s: tuple[float, float] = (1.5, 12.0),
     dominance: float = 0.5,
     aircraft: PitchTF | None = None,
     aircraft_input: np.ndarray | None = None,
     loop_phase_tolerance_deg: float = 20.0,
+    linear: np.ndarray | None = None,
 ) -> PioDetection:
     """PIO in time histories: in windows of ``window_s`` (stepping by a quarter window) the response's
     dominant frequency in ``band_rad_s`` (its strongest FFT bin, the peak then found between the bins
     either side: :func:`_peak_frequency`) must carry ≥ ``dominance`` of the band's power, an amplitude
     ≥ ``amplitude_threshold`` (response units, e.g. rad) and a phase of response behind input within
-    ``phase_tolerance_deg`` of 180°; held over ≥ ``min_duration_s`` this is a PIO, category II if the
+    ``phase_tolerance_deg`` of 180° (None: :data:`PIO_PHASE_TOLERANCE_DEG`, or with the loop test below
+    :data:`PIO_LOOP_PHASE_TOLERANCE_DEG`); held over ≥ ``min_duration_s`` this is a PIO, category II if the
     actuator rate limit was active over ≥ 10 % of it, category I otherwise.
 
     Those tests alone cannot tell a PIO from a pilot rejecting a disturbance (turbulence): with the
@@ -359,15 +375,23 @@ def detect_pio(
     stability: R = Yc(jω)·A(jω)/Y(jω) equals −Yp·Yc, so ∠R = 180° + ∠(Yp·Yc) is the loop's phase margin
     at that frequency: 0 in a PIO (Yp·Yc = −1), 45–90° for a pilot rejecting a disturbance below
     crossover (the crossover model on the Navion). ``loop_phase_tolerance_deg`` is the largest |∠R|
-    (deg) taken as a PIO."""
+    (deg) taken as a PIO. With it the phase test need not assume a synchronous pilot, and its default
+    widens to take a pilot with lag or delay, whose response is less than 180° behind its input.
+    ``linear`` (a flag per sample; None: all) says where the aircraft's linear response is trusted: a
+    window with an untrusted sample is judged by the time-history tests alone, so a PIO that grows
+    beyond the linear aircraft is found by the loop test while it can be, and followed by the other
+    tests after (``PioDetection.loop_test_share``)."""
+    plain_tolerance = PIO_PHASE_TOLERANCE_DEG if phase_tolerance_deg is None else phase_tolerance_deg
+    loop_tolerance = PIO_LOOP_PHASE_TOLERANCE_DEG if phase_tolerance_deg is None else phase_tolerance_deg
+    trusted_samples = np.ones(len(response), bool) if linear is None else np.asarray(linear, bool)
     x = np.asarray(pilot_input, dtype=float)
     y = np.asarray(response, dtype=float)
     a = x if aircraft_input is None else np.asarray(aircraft_input, dtype=float)
     limited = np.zeros(len(y), bool) if rate_limited is None else np.asarray(rate_limited, bool)
     n = round(window_s / dt_s)
-    if len(x) != len(y) or len(limited) != len(y) or len(a) != len(y):
+    if len(x) != len(y) or len(limited) != len(y) or len(a) != len(y) or len(trusted_samples) != len(y):
         raise ValueError(
-            "pilot input, aircraft input, response and rate-limit flags must have the same length"
+            "pilot input, aircraft input, response, rate-limit and linear flags must have the same length"
         )
     hop = max(n // 4, 1)
     freqs = np.fft.rfftfreq(n, dt_s) * 2 * np.pi
@@ -385,24 +409,29 @@ def detect_pio(
         fy, fx, fa = _lines(np.vstack([seg_y, seg_x, seg_a]), dt_s, w)
         amplitude = 2 * np.abs(fy) / window.sum()
         lag = np.degrees(np.angle(fy / fx)) if abs(fx) > 0 else 0.0
+        loop_tested = aircraft is not None and bool(trusted_samples[start : start + n].all())
         ok = (
             power[k] >= dominance * power.sum()
             and amplitude >= amplitude_threshold
-            and abs(abs(lag) - 180.0) <= phase_tolerance_deg
+            and abs(abs(lag) - 180.0) <= (loop_tolerance if loop_tested else plain_tolerance)
         )
-        if ok and aircraft is not None:
+        if ok and loop_tested:
             ratio = _response(aircraft, 0.0, np.array([w]))[0] * fa / fy
             ok = abs(np.degrees(np.angle(ratio))) <= loop_phase_tolerance_deg
-        hits.append((ok, start, float(w), float(lag), float(amplitude)))
-    for ok, start, w, lag, amp in hits:
+        hits.append((ok, loop_tested, start, float(w), float(lag), float(amplitude)))
+    tested = windows = 0
+    for ok, loop_tested, start, w, lag, amp in hits:
         if ok and run_start is None:
-            run_start = start
+            run_start, tested, windows = start, 0, 0
         if not ok:
             run_start = None
             continue
+        tested, windows = tested + loop_tested, windows + 1
         duration = (start + n - run_start) * dt_s
         if duration >= min_duration_s and duration > best.sustained_s:
             share = limited[run_start : start + n].mean()
             category = "II" if share >= 0.1 else "I"
-            best = PioDetection(category, w, lag, amp, duration, run_start * dt_s, float(share))
+            best = PioDetection(
+                category, w, lag, amp, duration, run_start * dt_s, float(share), tested / windows
+            )
     return best

@@ -75,9 +75,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="smallest attitude oscillation taken as a PIO, deg (default 2)",
     )  # fmt: skip
     pio.add_argument(
-        "--phase-tolerance", type=float, default=40.0, metavar="DEG",
-        help="how far from 180 deg behind the pilot's input the attitude may be, deg (default 40: a "
-        "synchronous pilot; widen it for a pilot with lag)",
+        "--phase-tolerance", type=float, default=None, metavar="DEG",
+        help="how far from 180 deg behind the pilot's input the attitude may be, deg (default 60 with "
+        "the loop test, 40 without it: a synchronous pilot)",
     )  # fmt: skip
     pio.add_argument("--json", action="store_true", help="print the result as JSON")
 

@@ -28,10 +28,13 @@ pilot at 1.5× the critical gain on the F-16 (a bus "human" answering each State
 measurement) drives the elevator rate limited into full-deflection oscillations, θ ±30° and α from −33°
 to +34° about its 2.7° trim, where the linear aircraft predicts 1.5–2.2 times the attitude and 20–60°
 of lead it does not have (the crossover pilot at 3× its gain, tests/recordings/test_pio.py, likewise).
-Where α leaves its trim by more than :data:`ALPHA_LINEAR_DEG` in the window, the time-history tests
-decide alone, and the result says so. The time-history tests alone also find oscillations the loop
-test rejects (a pilot rejecting turbulence: the crossover model on the Navion in severe turbulence, at
-a 0.5° threshold); the result keeps them (``oscillation``) and says why they are not a PIO.
+In the 8 s windows where α leaves its trim by more than :data:`ALPHA_LINEAR_DEG`, the time-history
+tests decide alone (at their ±40° about 180° behind the input, a synchronous pilot's; the loop test's
+windows take ±60°, a pilot with lag), and the result says over how much of the PIO each decided: a PIO
+that grows out of the linear range is found from its start, by the loop test, and followed after.
+The time-history tests alone also find oscillations the loop test rejects (a pilot rejecting
+turbulence: the crossover model on the Navion in severe turbulence, at a 0.5° threshold); the result
+keeps them (``oscillation``) and says why they are not a PIO.
 """
 
 from __future__ import annotations
@@ -51,10 +54,6 @@ AXES = {"pitch": ("elevator", "theta"), "roll": ("aileron", "phi")}
 """Axis → (control surface, Euler angle column)."""
 AMPLITUDE_THRESHOLD_DEG = 2.0
 """Smallest oscillation of the attitude taken as a PIO, deg (``detect_pio``'s default)."""
-PHASE_TOLERANCE_DEG = 40.0
-"""How far from 180° behind the pilot's input the attitude may be in a PIO, deg (``detect_pio``'s default,
-which assumes a synchronous pilot: a pilot with lag or delay in the loop oscillates with the attitude
-less far behind, e.g. 122–147° for the crossover model on the F-16 at 1.3× its gain)."""
 PIO_WINDOW_S = 8.0
 """``detect_pio``'s window and shortest PIO, s: the shortest window searched."""
 ALPHA_LINEAR_DEG = 15.0
@@ -77,7 +76,9 @@ class LogPio:
     oscillation: PioDetection
     """What the time-history tests alone find (no loop test)."""
     loop_test: bool
-    """Whether the loop test was applied (α within :data:`ALPHA_LINEAR_DEG` of its trim)."""
+    """Whether the loop test applied over the whole window (α within :data:`ALPHA_LINEAR_DEG` of its
+    trim throughout); where it did not, the windows with α beyond were judged by the time-history tests
+    alone (``detection.loop_test_share``)."""
     alpha_excursion_deg: float
     """Largest |α − α_trim| in the window, deg."""
     rate_limit_radps: float
@@ -144,18 +145,20 @@ def find_pio(
     start_s: float | None = None,
     end_s: float | None = None,
     amplitude_threshold_deg: float = AMPLITUDE_THRESHOLD_DEG,
-    phase_tolerance_deg: float = PHASE_TOLERANCE_DEG,
+    phase_tolerance_deg: float | None = None,
 ) -> LogPio:
     """Search the recording ``path`` for a PIO on ``axis`` between ``start_s`` and ``end_s`` (sim time,
     s; None: the log's first or last State), the attitude at least ``amplitude_threshold_deg`` and
-    within ``phase_tolerance_deg`` of 180° behind the pilot's input; ValueError (RecordingError for the
-    file) naming what is
-    wrong."""
+    within ``phase_tolerance_deg`` of 180° behind the pilot's input (None: ``detect_pio``'s defaults,
+    40° for the time-history tests alone and 60° with the loop test, which then tells a PIO of a pilot
+    with lag from a disturbance rejected); ValueError (RecordingError for the file) naming what is wrong."""
     from simulator.aircraft import load_aircraft
 
     if axis not in AXES:
         raise ValueError(f"axis {axis!r}: choose from {', '.join(AXES)}")
-    if not (math.isfinite(phase_tolerance_deg) and 0 < phase_tolerance_deg <= 90):
+    if phase_tolerance_deg is not None and not (
+        math.isfinite(phase_tolerance_deg) and 0 < phase_tolerance_deg <= 90
+    ):
         raise ValueError(f"phase tolerance must be a number of degrees in (0, 90], got {phase_tolerance_deg}")
     if not (math.isfinite(amplitude_threshold_deg) and amplitude_threshold_deg > 0):
         raise ValueError(
@@ -195,13 +198,13 @@ def find_pio(
     response, alpha_trim = linear_aircraft(
         model, axis, float(run["trim_altitude_m"]), float(run["trim_tas_mps"])
     )
-    excursion_deg = math.degrees(float(np.max(np.abs(alpha - alpha_trim))))
+    departure = np.abs(alpha - alpha_trim)
+    excursion_deg = math.degrees(float(np.max(departure)))
     loop_test = excursion_deg <= ALPHA_LINEAR_DEG
-    found = oscillation
-    if loop_test:
-        found = detect_pio(
-            step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position,
-        )  # fmt: skip
+    found = detect_pio(
+        step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position,
+        linear=departure <= math.radians(ALPHA_LINEAR_DEG),
+    )  # fmt: skip
     found, oscillation = (_in_sim_time(d, t0) for d in (found, oscillation))
     limit = math.inf if actuator is None else actuator.rate_max_radps
     return LogPio(
@@ -236,12 +239,16 @@ def text(result: LogPio) -> str:
     )
     excursion = f"α up to {result.alpha_excursion_deg:.1f}° from its trim"
     if d.detected:
-        how = (
-            f"loop test passed ({excursion})"
-            if result.loop_test
-            else f"time-history tests alone: {excursion}, beyond the {ALPHA_LINEAR_DEG:g}° the linear "
-            "aircraft of the loop test is trusted over"
-        )
+        beyond = f"beyond the {ALPHA_LINEAR_DEG:g}° the linear aircraft of the loop test is trusted over"
+        if d.loop_test_share >= 1.0:
+            how = f"loop test passed ({excursion})"
+        elif d.loop_test_share > 0.0:
+            how = (
+                f"loop test passed over {100 * d.loop_test_share:.0f} % of it, the time-history tests "
+                f"alone over the rest ({excursion}, {beyond})"
+            )
+        else:
+            how = f"time-history tests alone: {excursion}, {beyond}"
         if not math.isinf(result.rate_limit_radps):
             limit += f", active {100 * d.rate_limited_share:.0f} % of it"
         return f"{where}: PIO {_describe(d)}; {limit}\n{how}"
@@ -265,6 +272,7 @@ def _as_dict(d: PioDetection) -> dict:
         "start_s": d.start_s,
         "sustained_s": d.sustained_s,
         "rate_limited_share": d.rate_limited_share,
+        "loop_test_share": d.loop_test_share,
     }
 
 

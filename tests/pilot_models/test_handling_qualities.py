@@ -88,14 +88,17 @@ def test_pio_category_one_and_two_are_found() -> None:
 def test_a_divergent_pilot_aircraft_loop_is_a_category_one_pio() -> None:
     """Without the rate limit the same loop is unstable: its oscillation grows at 3.9 rad/s with θ lagging
     the stick by 132° only (the other 45° of the loop's 180° are the pilot's 0.2 s delay there), which the
-    default ±40° about 180° misses: a limit of the phase rule; at ±50° it is found, and R ≈ 1 passes."""
+    time-history tests' default ±40° about 180° misses: a limit of the phase rule. Given the aircraft the
+    phase test widens to ±60°, R ≈ 1 passes and it is found; a
+    tolerance asked for is kept (±40° misses it with the aircraft too)."""
     run = _gain_pilot_on_degraded(None)
     assert not handling_qualities.detect_pio(DT, run.control, run.output).detected
-    found = handling_qualities.detect_pio(
-        DT, run.control, run.output, phase_tolerance_deg=50.0, aircraft=navion.DEGRADED
-    )
+    found = handling_qualities.detect_pio(DT, run.control, run.output, aircraft=navion.DEGRADED)
     assert found.category == "I"
     assert 3.5 < found.frequency_rad_s < 4.5
+    assert not handling_qualities.detect_pio(
+        DT, run.control, run.output, phase_tolerance_deg=40.0, aircraft=navion.DEGRADED
+    ).detected
 
 
 def _crossover_pilot_rejecting(disturbance: forcing.SumOfSines) -> tracking.TrackingRun:
@@ -143,3 +146,24 @@ def test_the_pio_frequency_is_the_peak_between_the_windows_bins() -> None:
     assert found.frequency_rad_s == pytest.approx(omega, abs=0.03)
     assert found.amplitude == pytest.approx(np.radians(3.0), rel=0.02)
     assert abs(abs(found.phase_deg) - 180.0) < 2.0
+
+
+def test_the_loop_test_judges_only_the_windows_where_the_aircraft_is_linear() -> None:
+    """A sustained oscillation at 2.9 rad/s, the response 180° behind the input, for 24 s. On an aircraft
+    whose response explains it (1/s², −180° there: R = 1) the loop test passes in every window it
+    judges; on one that does not (the Navion's θ/δe, −106°: ∠R = 74°) it fails them. Where ``linear``
+    is False the windows are the time-history tests' alone: the PIO is found there, and
+    ``loop_test_share`` says how much of it the loop test judged."""
+    t = np.arange(0.0, 24.0, DT)
+    omega = 2.9
+    stick, theta = np.sin(omega * t), np.radians(3.0) * np.sin(omega * t - np.pi)
+    explains = ((1.0,), (1.0, 0.0, 0.0))
+    whole = handling_qualities.detect_pio(DT, stick, theta, aircraft=explains)
+    assert whole.sustained_s == pytest.approx(24.0) and whole.loop_test_share == 1.0
+    half = handling_qualities.detect_pio(DT, stick, theta, aircraft=explains, linear=t < 12.0)
+    assert half.sustained_s == pytest.approx(24.0) and 0.2 < half.loop_test_share < 0.5
+    assert not handling_qualities.detect_pio(DT, stick, theta, aircraft=navion.GOOD).detected
+    later = handling_qualities.detect_pio(DT, stick, theta, aircraft=navion.GOOD, linear=t < 12.0)
+    assert later.start_s == pytest.approx(6.0) and later.loop_test_share == 0.0
+    with pytest.raises(ValueError, match="same length"):
+        handling_qualities.detect_pio(DT, stick, theta, aircraft=explains, linear=t[:-1] < 12.0)

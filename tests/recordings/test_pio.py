@@ -103,16 +103,20 @@ def test_an_added_time_delay_drives_the_same_pilot_into_a_category_one_pio(logs)
     assert d.rate_limited_share < 0.1
 
 
-def test_a_wider_phase_tolerance_finds_the_pio_of_a_pilot_with_lag(logs) -> None:
+def test_the_loop_test_finds_the_pio_of_a_pilot_with_lag(logs) -> None:
     """At 1.3× its gain the crossover pilot's loop on the F-16 diverges with θ 136° behind its stick at
-    first (its 0.4 s delay and lead are in the loop: not a synchronous pilot), outside the default 180 ±
-    40°; widened to ±60° the oscillation is a PIO from 2 s (measured 2.79 rad/s, 18 s), where the
-    default finds it only from 16 s, once it lags 147°."""
-    default = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0).detection
-    wide = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0, phase_tolerance_deg=60.0).detection
-    print(default, wide, sep="\n")
-    assert wide.category == "I" and wide.start_s < 5.0 and abs(wide.phase_deg) < 140.0
-    assert not default.detected or default.start_s > wide.start_s + 5.0
+    first (its 0.4 s delay and lead are in the loop: not a synchronous pilot). The time-history tests
+    alone, at their ±40° about 180°, find the oscillation only once it lags 147° (from 16 s); with the
+    loop test, which need not assume a synchronous pilot (±60°), the default finds it from 2 s (measured
+    2.79 rad/s, 18 s, every window loop-tested: α reaches 15° only at its end); a tolerance asked for
+    applies to both."""
+    result = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0)
+    narrow = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0, phase_tolerance_deg=40.0)
+    print(pio.text(result), pio.text(narrow), sep="\n")
+    d = result.detection
+    assert d.loop_test_share == 1.0 and d.category == "I" and d.start_s < 5.0 and abs(d.phase_deg) < 140.0
+    assert not result.oscillation.detected or result.oscillation.start_s > d.start_s + 5.0
+    assert not narrow.detection.detected or narrow.detection.start_s > d.start_s + 5.0
 
 
 def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:
