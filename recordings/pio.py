@@ -153,6 +153,7 @@ def find_pio(
     40° for the time-history tests alone and 60° with the loop test, which then tells a PIO of a pilot
     with lag from a disturbance rejected); ValueError (RecordingError for the file) naming what is wrong."""
     from simulator.aircraft import load_aircraft
+    from simulator.flaps import configured
 
     if axis not in AXES:
         raise ValueError(f"axis {axis!r}: choose from {', '.join(AXES)}")
@@ -189,7 +190,7 @@ def find_pio(
     command = recording.interpolate("state", f"controls.{surface}_rad", t)
     stick = -recording.interpolate("state", f"controls.{surface}_rad", t + delay_s)
     alpha = recording.interpolate("state", "alpha_rad", t)
-    model = load_aircraft(aircraft)
+    model = configured(load_aircraft(aircraft), float(run.get("flap_deg", 0.0)))
     actuator = getattr(model, surface, None)
     position, limited = surface_history(actuator, command, step)
     threshold = math.radians(amplitude_threshold_deg)

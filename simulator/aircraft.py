@@ -31,6 +31,11 @@ Optional sections of a derivative model:
   aerodynamic reference point (``x_m``, ``y_m``, ``z_m``, body axes about the CG) over the span, as
   JSBSim's kCLge and kCDge: the arrays ``height_over_span_nd`` (increasing from ≥ 0),
   ``lift_factor_nd``, ``drag_factor_nd`` (:class:`simulator.ground_effect.GroundEffect`).
+* ``[flaps]``: trailing-edge flaps' lift, drag and pitching-moment increments against their deflection,
+  as JSBSim's CLDf, CDDf and Cmdf (the last about the aerodynamic reference point ``x_m``, ``z_m``,
+  body axes about the CG): the arrays ``deflection_deg`` (from 0, increasing), ``lift_nd``,
+  ``drag_nd``, ``pitch_moment_nd`` (:class:`simulator.flaps.Flaps`). A run sets them
+  (:func:`simulator.flaps.configured`); the file's model has them up.
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
   need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
@@ -52,6 +57,7 @@ from typing import Any
 from simulator.actuators import Actuator
 from simulator.daveml import DaveMLError, load_daveml
 from simulator.daveml.aircraft import DaveMLAircraft
+from simulator.flaps import Flaps
 from simulator.gear import GearLeg, LandingGear
 from simulator.ground_effect import GroundEffect
 from simulator.propulsion import FixedPitchPropeller
@@ -158,6 +164,11 @@ class FixedWingModel:
     gear: LandingGear | None = None
     ground_effect: GroundEffect | None = None
     """Lift and induced drag factors near the ground (:mod:`simulator.ground_effect`); None: none."""
+    flaps: Flaps | None = None
+    """Trailing-edge flaps' increments (:mod:`simulator.flaps`); None: no flaps."""
+    flap_rad: float = 0.0
+    """The flaps' deflection the model flies at, rad (the run's configuration: :func:`simulator.flaps.
+    configured`; the aircraft file's model has them up)."""
     mass_properties: MassProperties = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -240,6 +251,7 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
         )
     gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
     ground_effect = _parse_ground_effect(data.pop("ground_effect", None), source)
+    flaps = _parse_flaps(data.pop("flaps", None), source)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
         table = data.get(section, {})
@@ -277,8 +289,8 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
     if not isinstance(display, str):
         raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
     known = {f.name for f in fields(FixedWingModel) if f.init}
-    objects = {"propeller": propeller, "gear": gear, "ground_effect": ground_effect}
-    assert known == set(values) | {"key", "name", *objects}, "aircraft schema and model disagree"
+    objects = {"propeller": propeller, "gear": gear, "ground_effect": ground_effect, "flaps": flaps}
+    assert known == set(values) | {"key", "name", "flap_rad", *objects}, "aircraft schema and model disagree"
     try:
         return FixedWingModel(key=key, name=display, **values, **objects)
     except ValueError as error:
@@ -339,6 +351,23 @@ def _parse_ground_effect(data: Any, source: str) -> GroundEffect | None:
         return GroundEffect(**arrays, reference_point_body_m=point)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [ground_effect] {error}") from error
+
+
+_FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd")
+
+
+def _parse_flaps(data: Any, source: str) -> Flaps | None:
+    """[flaps] (optional): the arrays of :data:`_FLAP_TABLES` and the moment reference point x_m, z_m
+    (body axes about the CG)."""
+    if data is None:
+        return None
+    table = _table_of(data, "flaps", (*_FLAP_TABLES, "x_m", "z_m"), source)
+    deflection, lift, drag, moment = (_numbers(table, "flaps", k, source) for k in _FLAP_TABLES)
+    point = (_number(table, "flaps", "x_m", source), _number(table, "flaps", "z_m", source))
+    try:
+        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, point)
+    except ValueError as error:
+        raise ValueError(f"aircraft file {source!r}: [flaps] {error}") from error
 
 
 def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:

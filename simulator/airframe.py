@@ -16,9 +16,10 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
 
     V = |(u, v, w)|, α = atan2(w, u), β = asin(v / V), q̄ = ½ ρ V², ρ from the 1976 atmosphere at h = −d
     CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
-    CD = CDp + K CL²                               drag  q̄ S CD along −(u, v, w)/V
-    (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), K CL² times k_CD(h/b), the
-    CL there without ground effect: :mod:`simulator.ground_effect`)
+    CD = CDp + CDf + K CL²                         drag  q̄ S CD along −(u, v, w)/V
+    (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), CDf + K CL² times k_CD(h/b),
+    the CL there without ground effect: :mod:`simulator.ground_effect`; with flaps set, CL0, Cm0 and Cmα
+    carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
     CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
          (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
@@ -205,16 +206,21 @@ def _params(model: FixedWingModel) -> tuple:
     if cached is not None:
         return cached
     m = model
+    dcl0 = dcd = dcm0 = dcma = 0.0
+    if m.flaps is not None and m.flap_rad != 0.0:
+        dcl0, dcd, dcm0, dcma = m.flaps.increments(
+            m.flap_rad, m.cl0_nd, m.cl_alpha_per_rad, m.cd_k_nd, m.chord_m
+        )
     packed = (
         1.0 / m.mass_kg, m.wing_area_m2, m.span_m, m.chord_m,
-        m.cl0_nd, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
-        m.cm0_nd, m.cm_alpha_per_rad, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
+        m.cl0_nd + dcl0, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
+        m.cm0_nd + dcm0, m.cm_alpha_per_rad + dcma, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
         m.cy_beta_per_rad, m.cy_da_per_rad, m.cy_dr_per_rad,
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         *_thrust_law(m),
         m.gear, 1.0 / m.rudder_max_rad,
-        m.mass_properties,
+        m.mass_properties, dcd,
     )  # fmt: skip
     object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
     return packed
@@ -308,7 +314,7 @@ _PARAM_NAMES = (
     "cyb", "cyda", "cydr",
     "crb", "crp", "crr", "crda", "crdr",
     "cnb", "cnp", "cnr", "cnda", "cndr",
-    "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props",
+    "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props", "cdf",
 )  # fmt: skip
 """The names of ``_params``'s numbers in the generated code."""
 
@@ -382,13 +388,13 @@ def _lift_and_drag_source(model: FixedWingModel) -> list[str]:
     """``cl`` and ``cd`` as source lines; with ground effect (:mod:`simulator.ground_effect`) the lift
     of α (CL0 + CLα α) times ``kcl`` and the drag K·CL² (of the CL without it) times ``kcd``."""
     if model.ground_effect is None:
-        return ["cl = cl0 + cla * alpha + clq * qhat + clde * de", "cd = cdp + cdk * cl * cl"]
+        return ["cl = cl0 + cla * alpha + clq * qhat + clde * de", "cd = cdp + cdf + cdk * cl * cl"]
     return [
         *GROUND_EFFECT_SOURCE,
         "cl_alpha = cl0 + cla * alpha",
         "cl_free = cl_alpha + clq * qhat + clde * de",
         "cl = cl_free + (kcl - 1.0) * cl_alpha",
-        "cd = cdp + kcd * cdk * cl_free * cl_free",
+        "cd = cdp + kcd * (cdf + cdk * cl_free * cl_free)",
     ]
 
 

@@ -147,6 +147,7 @@ SCENARIO_FIXES = (
     "pilot",
     "cueing",
     "platform",
+    "flaps",
 )
 """``fly`` options a scenario sets: given with ``--scenario`` they are an error (``--fast``, ``--duration``,
 ``--seed``, ``--control-delay`` and ``--sp-damping-scale`` override the scenario's)."""
@@ -189,6 +190,13 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar="MPS",
         help="trim true airspeed, m/s (default: the aircraft's)",
+    )
+    parser.add_argument(
+        "--flaps",
+        type=_finite,
+        default=0.0,
+        metavar="DEG",
+        help="flap deflection flown, deg (default 0: up; aircraft with [flaps], e.g. c172 0-30)",
     )
     parser.add_argument(
         "--wind",

@@ -27,6 +27,7 @@ from simulator.autopilot.design import (
     Design,
     design,
 )
+from simulator.flaps import describe
 from simulator.trim import FlightCondition, trim
 from simulator.trim_command import add_condition_arguments, figure, model_and_condition
 
@@ -107,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     points = result.points
     print(
-        f"{model.name} ({model.key}): flightloop autopilot designed at {len(points)} trims, "
+        f"{describe(model)} ({model.key}): flightloop autopilot designed at {len(points)} trims, "
         f"h {points[0].altitude_m:g} m; closed loops {'stable' if result.stable else 'NOT STABLE'}"
     )
     print(
@@ -154,7 +155,8 @@ def _print_report(model: AircraftModel, condition: FlightCondition, args: argpar
         print(json.dumps(report, indent=1))
         return 0
     print(
-        f"{model.name} ({model.key}): {args.law} law designed from its linearisation, loop step {args.dt:g} s"
+        f"{describe(model)} ({model.key}): {args.law} law designed from its linearisation, "
+        f"loop step {args.dt:g} s"
     )
     if args.law == "ndi":
         for name, value in report["bandwidths_radps"].items():

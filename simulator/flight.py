@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 from simulator import airframe
 from simulator.aircraft import load_aircraft
+from simulator.flaps import configured
 from simulator.gear import crash_reason
 from simulator.integrators import Ab2History, check_integrator
 from simulator.loop import tick_period_ns
@@ -47,7 +48,7 @@ class Flight:
         from simulator.sim_node import state_message  # the node module imports this one
 
         self.config = config
-        self.model = load_aircraft(config.aircraft)
+        self.model = configured(load_aircraft(config.aircraft), config.flap_deg)
         self.dt_ns = tick_period_ns(config.rate_hz)
         self.dt_s = self.dt_ns * 1e-9
         self.step, self.state_message = airframe.step, state_message

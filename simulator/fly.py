@@ -137,6 +137,7 @@ def _config_from_args(args: argparse.Namespace) -> SimConfig:
         platform=args.platform,
         control_delay_s=0.0 if args.control_delay is None else args.control_delay,
         sp_damping_scale=1.0 if args.sp_damping_scale is None else args.sp_damping_scale,
+        flap_deg=args.flaps,
     )
 
 

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from pilot_models import handling_qualities as hq
+from simulator.flaps import describe, flap_deg
 from simulator.linearise import LinearModel, linearise
 from simulator.svg_plot import COLOURS, Frame, document
 from simulator.trim import describe_condition, trim
@@ -373,7 +374,7 @@ def run(args: argparse.Namespace) -> int:
     paths = write_charts(p, Path(args.plot), label) if args.plot else []
     if args.json:
         print(json.dumps({
-            "aircraft": model.key,
+            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
             "condition": condition_figures(condition),
             "trim": {"alpha": figure(result.alpha_rad, "rad"),
                      "elevator": figure(result.controls.elevator_rad, "rad"),
@@ -391,7 +392,7 @@ def run(args: argparse.Namespace) -> int:
             "plots": [str(path) for path in paths],
         }, indent=1))  # fmt: skip
         return 0
-    print(f"{model.name} ({model.key}): {describe_condition(condition)}")
+    print(f"{describe(model)} ({model.key}): {describe_condition(condition)}")
     extra = f"; degraded: added delay {args.added_delay:g} s, damping × {args.sp_damping_scale:g}"
     print(
         f"short period {r.short_period_rad_s:.3f} rad/s, damping {r.short_period_zeta:.3f}" + extra * degraded

@@ -184,6 +184,7 @@ class RunInfo(Message, frozen=True):
     sp_damping_scale: Annotated[
         float, msgspec.Meta(description="short-period damping ratio scale flown (1: the bare aircraft)")
     ] = 1.0
+    flap_deg: Annotated[float, msgspec.Meta(description="flap deflection flown, deg (0: up)")] = 0.0
 
 
 class Event(Message, frozen=True):

@@ -14,6 +14,7 @@ import argparse
 import json
 import math
 
+from simulator.flaps import describe, flap_deg
 from simulator.linearise import LinearModel, linearise, stability_derivatives
 from simulator.modes import Mode, approximations, modes
 from simulator.trim import trim
@@ -98,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     tfs = [_transfer(lin, spec) for spec in (args.tf or DEFAULT_TFS)]
     if args.json:
         print(json.dumps({
-            "aircraft": model.key,
+            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
             "condition": condition_figures(condition),
             "trim": {"alpha": figure(result.alpha_rad, "rad"), "theta": figure(result.theta_rad, "rad"),
                      "elevator": figure(result.controls.elevator_rad, "rad"),
@@ -121,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
         }, indent=1))  # fmt: skip
         return 0
     print(
-        f"{model.name} ({model.key}), {condition.kind}: h {condition.altitude_m:g} m, "
+        f"{describe(model)} ({model.key}), {condition.kind}: h {condition.altitude_m:g} m, "
         f"TAS {condition.tas_mps:g} m/s; trim alpha {result.alpha_rad:.5f} rad, "
         f"elevator {result.controls.elevator_rad:.5f} rad, throttle {result.controls.throttle:.4f}"
     )

@@ -42,6 +42,7 @@ from simulator.atmosphere import (
     true_airspeed_from_equivalent_mps,
 )
 from simulator.control_delay import MAX_CONTROL_DELAY_S
+from simulator.flaps import configured
 from simulator.integrators import INTEGRATORS
 from simulator.loop import tick_period_ns
 from simulator.messages import AutopilotRequest, Controls
@@ -76,7 +77,7 @@ SCENARIOS_DIR = Path(__file__).parent / "data" / "scenarios"
 TOP_KEYS = {
     "name", "description", "aircraft", "earth", "duration_s", "rate_hz", "seed", "mode", "pilot",
     "autopilot_law", "origin", "initial", "wind", "turbulence", "autopilot", "runway", "cueing", "integrator",
-    "control_delay_s", "sp_damping_scale",
+    "control_delay_s", "sp_damping_scale", "flap_deg",
 }  # fmt: skip
 TRIM_KEYS = {
     "tas_mps", "cas_mps", "eas_mps", "mach", "gamma_deg", "vertical_speed_mps", "turn_rate_deg_s", "bank_deg",
@@ -582,6 +583,11 @@ def parse_scenario(text: str, path: Path) -> Scenario:
     top = _Table(path, _TopLocator(text), None, data)
     top.check_keys(TOP_KEYS)
     model = _aircraft(top)
+    flap_deg = top.number("flap_deg", 0.0)
+    try:
+        model = configured(model, flap_deg)
+    except ValueError as error:
+        raise top.fail("flap_deg", str(error)) from None
     earth_model = top.choice("earth", ("flat", "wgs84"), "flat")
     integrator = top.choice("integrator", INTEGRATORS, "rk4")
     if integrator != "rk4" and earth_model == "wgs84":
@@ -631,7 +637,7 @@ def parse_scenario(text: str, path: Path) -> Scenario:
         integrator=integrator,
         control_delay_s=top.number("control_delay_s", 0.0, low=0.0, high=MAX_CONTROL_DELAY_S),
         sp_damping_scale=top.number("sp_damping_scale", 1.0, low=0.0, high=MAX_SP_DAMPING_SCALE),
-        scenario=str(path),
+        flap_deg=flap_deg, scenario=str(path),
         **_cueing(top.sub("cueing")),
     )  # fmt: skip
     return Scenario(

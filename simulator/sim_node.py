@@ -63,6 +63,7 @@ from simulator.bus import DEFAULT_RUN, CommandHandler, key, serve_commands
 from simulator.control_delay import ControlDelay, control_delay_ticks
 from simulator.cueing_stage import CueingStage, cueing_every_ticks, cueing_handler
 from simulator.earth import flat_earth_geodetic_deg
+from simulator.flaps import describe
 from simulator.flight import Flight
 from simulator.gear import touchdown_leg
 from simulator.loop import Pacer
@@ -165,6 +166,8 @@ class SimConfig:
     sp_damping_scale: float = 1.0
     """The short period's damping ratio times this, at its natural frequency, by α and q fed back to the
     elevator about the start's trim (:mod:`simulator.variable_stability`); 1: the bare aircraft."""
+    flap_deg: float = 0.0
+    """The flaps' deflection the run flies at, deg (:func:`simulator.flaps.configured`; 0: up)."""
 
 
 @dataclass(frozen=True)
@@ -485,7 +488,7 @@ class SimNode:
             turbulence=config.turbulence, turbulence_model=config.turbulence_model,
             integrator=config.integrator, cueing=config.cueing, cueing_parameters=config.cueing_parameters,
             control_delay_s=self.control_delay.ticks * self.dt_ns / 1e9,
-            sp_damping_scale=config.sp_damping_scale,
+            sp_damping_scale=config.sp_damping_scale, flap_deg=config.flap_deg,
         )  # fmt: skip
         self._run_pub.put(messages.encode(info))
         self._run_seq += 1
@@ -600,7 +603,7 @@ class SimNode:
         x, trim_controls = flight.initial_state(), self.trim.controls
         tas_mps = flight.start_tas_mps(x, trim_controls)
         self._publish_run_info(0, x, tas_mps)
-        self._event(0, messages.RUN_STARTED, f"{model.name} at {config.rate_hz:g} Hz, {config.mode}")
+        self._event(0, messages.RUN_STARTED, f"{describe(model)} at {config.rate_hz:g} Hz, {config.mode}")
         pacer = Pacer(dt_ns=dt_ns, mode=config.mode)
         frozen_reason = ""
         reported_rejects = 0

@@ -12,6 +12,7 @@ import json
 import math
 
 from simulator.aircraft import AircraftModel, load_aircraft
+from simulator.flaps import configured, describe, flap_deg
 from simulator.trim import (
     FlightCondition,
     TrimResult,
@@ -94,6 +95,13 @@ def add_condition_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="RADPS",
         help="symmetric pull-up at this body pitch rate, rad/s",
     )
+    parser.add_argument(
+        "--flaps",
+        type=_finite,
+        default=0.0,
+        metavar="DEG",
+        help="flap deflection, deg (default 0: up; aircraft with [flaps], e.g. c172 0-30)",
+    )
     parser.add_argument("--json", action="store_true", help="JSON: every figure with its unit")  # fmt: skip
 
 
@@ -122,7 +130,7 @@ def add_ground_argument(parser: argparse.ArgumentParser) -> None:
 
 def model_and_condition(args: argparse.Namespace) -> tuple[AircraftModel, FlightCondition]:
     """The aircraft and the :class:`FlightCondition` the options describe (ValueError if bad)."""
-    model = load_aircraft(args.aircraft)
+    model = configured(load_aircraft(args.aircraft), args.flaps)
     altitude = model.trim_altitude_m if args.alt is None else args.alt
     speed = model.trim_tas_mps if args.speed is None else args.speed
     gamma = args.gamma
@@ -179,7 +187,7 @@ def trim_rows(result: TrimResult) -> list[tuple[str, float, str]]:
 
 
 def _condition_line(model: AircraftModel, condition: FlightCondition) -> str:
-    return f"{model.name} ({model.key}): {describe_condition(condition)}"
+    return f"{describe(model)} ({model.key}): {describe_condition(condition)}"
 
 
 def table(rows: list[tuple[str, float, str]]) -> list[str]:
@@ -211,8 +219,9 @@ def _round_earth(model: AircraftModel, condition: FlightCondition, args: argpars
     }
     if args.json:
         figures = {name: figure(value, unit) for name, value, unit in rows}
-        print(json.dumps({"aircraft": model.key, "condition": {**condition_figures(condition), **place,
-                          "earth": "WGS-84 rotating"}, "trim": figures}, indent=2))  # fmt: skip
+        print(json.dumps({"aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
+                          "condition": {**condition_figures(condition), **place, "earth": "WGS-84 rotating"},
+                          "trim": figures}, indent=2))  # fmt: skip
     else:
         print(_condition_line(model, condition) + f", round rotating Earth at lat {args.lat:g} rad, "
               f"lon {args.lon:g} rad, heading {args.heading:g} rad")  # fmt: skip
@@ -234,7 +243,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Trim and print a table (or JSON with ``--json``); errors are ValueErrors (one line, exit 2)."""
     if args.ground:
-        model = load_aircraft(args.aircraft)
+        model = configured(load_aircraft(args.aircraft), args.flaps)
         result = trim_on_ground(model)
         rows = [("height_cg", -result.state[2], "m"), ("phi", result.phi_rad, "rad"),
                 ("theta", result.theta_rad, "rad"), ("gear_load", result.load_factor, "g"),
@@ -244,11 +253,17 @@ def run(args: argparse.Namespace) -> int:
             figures = {name: figure(value, unit) for name, value, unit in rows}
             print(
                 json.dumps(
-                    {"aircraft": model.key, "condition": {"kind": "ground"}, "trim": figures}, indent=2
+                    {
+                        "aircraft": model.key,
+                        "flaps": figure(flap_deg(model), "deg"),
+                        "condition": {"kind": "ground"},
+                        "trim": figures,
+                    },
+                    indent=2,
                 )
             )
         else:
-            print(f"{model.name} ({model.key}), at rest on the ground (runway h = 0 m), engine idle")
+            print(f"{describe(model)} ({model.key}), at rest on the ground (runway h = 0 m), engine idle")
             print("\n".join(table(rows)))
         return 0
     model, condition = model_and_condition(args)
@@ -259,7 +274,7 @@ def run(args: argparse.Namespace) -> int:
     result = trim(model, condition)
     if args.json:
         print(json.dumps({
-            "aircraft": model.key,
+            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
             "condition": condition_figures(condition),
             "trim": {name: figure(value, unit) for name, value, unit in trim_rows(result)},
         }, indent=2))  # fmt: skip

@@ -14,6 +14,7 @@ from helpers import FLIGHTLOOP, REPO
 from simulator import airframe
 from simulator.aircraft import load_aircraft, parse_aircraft
 from simulator.atmosphere import RHO0_KGPM3, isa
+from simulator.flaps import configured
 from simulator.gear import rest_deflections
 from simulator.messages import Controls
 from simulator.propulsion import gagg_ferrar_lapse
@@ -132,6 +133,106 @@ def test_c172_ground_effect_is_jsbsim_c172ps() -> None:
     assert max(lifts) > 1.09 and min(lifts) == pytest.approx(1.0, abs=1e-12)  # the effect is there
 
 
+def _jsbsim_with_flaps(fdm: jsbsim.FGFDMExec, flap_deg: float) -> None:
+    """Run JSBSim's c172p until its flaps are at ``flap_deg`` (its kinematic takes 4 s for 0-30°)."""
+    fdm["fcs/flap-cmd-norm"] = flap_deg / 30.0
+    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 35.0 / 0.3048, 0.0
+    fdm.run_ic()
+    for _ in range(600):  # 5 s at its 120 Hz
+        fdm.run()
+    assert fdm["fcs/flap-pos-deg"] == pytest.approx(flap_deg, abs=1e-9)
+
+
+def _coefficients(model, alpha_rad: float) -> tuple[float, float, float]:
+    """Our CL, CD and Cm (about the CG) of ``model`` at 1000 m, 35 m/s, ``alpha_rad``, no rates, controls
+    at zero."""
+    u, w = 35.0 * math.cos(alpha_rad), 35.0 * math.sin(alpha_rad)
+    x = (0.0, 0.0, -1000.0, u, 0.0, w, *euler_to_quat(0.0, alpha_rad, 0.0), 0.0, 0.0, 0.0)
+    x = x + rest_deflections(model.gear)
+    out = airframe.outputs(
+        model, x, Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
+    )
+    fx, _, fz = out.force_aero_body_n
+    qs = out.qbar_pa * model.wing_area_m2
+    sin_a, cos_a = math.sin(alpha_rad), math.cos(alpha_rad)
+    cl, cd = (fx * sin_a - fz * cos_a) / qs, -(fx * cos_a + fz * sin_a) / qs
+    return cl, cd, out.moment_aero_body_nm[1] / (qs * model.chord_m)
+
+
+def test_c172_flaps_add_jsbsim_c172ps_lift_drag_and_moment() -> None:
+    """The flaps' increments at 10, 20 and 30° and α 0, 4 and 8° against JSBSim's c172p at the same α
+    (flaps run down to the deflection; no rates): lift its CLDf exactly; drag its CDDf and the change of
+    its CDwbh(α, δf) within 0.001 (our K·CL² of the whole lift fits its table within 0.0006); pitching
+    moment about the CG its total moment's change within 0.001 (0.0001 measured: its Cmdf about the
+    reference point and the moment of the extra lift and drag there, simulator/flaps.py)."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+
+    def jsbsim_at(alpha_deg: float) -> tuple[float, float, float]:
+        fdm["ic/alpha-deg"] = alpha_deg
+        fdm.run_ic()
+        qs = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
+        cd = (fdm["aero/coefficient/CDDf"] + fdm["aero/coefficient/CDwbh"]) / qs
+        return (
+            fdm["aero/coefficient/CLDf"] / qs,
+            cd,
+            fdm["moments/m-aero-lbsft"] / (qs * fdm["metrics/cbarw-ft"]),
+        )
+
+    alphas = (0.0, 4.0, 8.0)
+    _jsbsim_with_flaps(fdm, 0.0)
+    clean = {a: jsbsim_at(a) for a in alphas}
+    for flap_deg in (10.0, 20.0, 30.0):
+        _jsbsim_with_flaps(fdm, flap_deg)
+        for alpha_deg in alphas:
+            theirs = np.subtract(jsbsim_at(alpha_deg), clean[alpha_deg])
+            a = math.radians(alpha_deg)
+            ours = np.subtract(_coefficients(configured(C172, flap_deg), a), _coefficients(C172, a))
+            assert ours[0] == pytest.approx(theirs[0], abs=1e-9)
+            assert ours[1] == pytest.approx(theirs[1], abs=1e-3)
+            assert ours[2] == pytest.approx(theirs[2], abs=1e-3)
+    assert ours[2] < -0.08  # 30°: the nose-down moment is there
+
+
+def test_c172_trim_with_flaps_matches_jsbsim_c172p() -> None:
+    """Level trim at 1000 m with the flaps at 10, 20 and 30°, 35 and 40 m/s, against JSBSim's
+    ``do_simple_trim``: the tolerances of the clean trim's test (measured: α within 0.07°, elevator
+    0.45°, throttle 0.056); the flaps lower the trim α by 3.8° at 35 m/s (JSBSim 3.6°)."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    for flap_deg in (10.0, 20.0, 30.0):
+        _jsbsim_with_flaps(fdm, flap_deg)
+        for v in (35.0, 40.0):
+            fdm["ic/vt-fps"], fdm["ic/alpha-deg"] = v / 0.3048, 0.0
+            fdm.run_ic()
+            fdm["propulsion/set-running"] = -1
+            fdm["fcs/mixture-cmd-norm"] = 1.0
+            fdm["simulation/do_simple_trim"] = 1
+            ours = trim_straight_level(configured(C172, flap_deg), 1000.0, v)
+            assert math.degrees(ours.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.3)
+            assert math.degrees(ours.controls.elevator_rad) == pytest.approx(
+                math.degrees(fdm["fcs/elevator-pos-rad"]), abs=1.5
+            )
+            assert ours.controls.throttle == pytest.approx(fdm["fcs/throttle-cmd-norm"], abs=0.08)
+    clean = trim_straight_level(C172, 1000.0, 35.0)
+    full = trim_straight_level(configured(C172, 30.0), 1000.0, 35.0)
+    assert math.degrees(clean.alpha_rad - full.alpha_rad) == pytest.approx(3.8, abs=0.1)
+
+
+def test_flaps_are_refused_where_there_are_none_or_beyond_their_range() -> None:
+    for model, deg, message in (
+        (load_aircraft("navion"), 10.0, "Navion.*has no flaps"),
+        (C172, 40.0, "Cessna 172P: flap deflection 40 deg is outside 0-30 deg"),
+        (C172, -5.0, "outside 0-30 deg"),
+        (C172, math.nan, "must be a number of degrees"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            configured(model, deg)
+    assert configured(C172, 0.0) is C172
+
+
 def test_c172_holds_its_trim_for_a_minute() -> None:
     """Trimmed at 1000 m, 50 m/s and left alone for 60 s (RK4, 2 ms) the aircraft stays within 0.5 m
     and 0.05 m/s of its trim (the trim residual is < 1e-6; modes are all stable)."""
@@ -185,6 +286,10 @@ def _c172_text() -> str:
             "ground_effect.drag_factor_nd must be an array",
         ),
         ("z_m = -0.550164", "zz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
+        ("deflection_deg = [0.0,", "deflection_deg = [5.0,", "[flaps] flap deflections must start at 0"),
+        ("lift_nd = [0.0, 0.2,", "lift_nd = [0.2,", "[flaps] flap tables need the same length"),
+        ("pitch_moment_nd = [0.0,", "pitch_moment_nd = ['up',", "flaps.pitch_moment_nd must be an array"),
+        ("[flaps]\n", "[flaps]\ny_m = 0.0\n", "unknown key(s) flaps.y_m"),
     ],
 )
 def test_malformed_c172_sections_name_file_and_key(old: str, new: str, message: str) -> None:

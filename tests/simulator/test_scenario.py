@@ -171,6 +171,9 @@ MALFORMED = [
     (CRUISE + "[origin]\nlat_deg = 91.0\n", ["[origin] lat_deg", "outside -90..90"]),
     ("control_delay_s = -0.1\n" + CRUISE, ["line 1", "control_delay_s", "outside 0..1"]),
     ("sp_damping_scale = 5\n" + CRUISE, ["line 1", "sp_damping_scale", "outside 0..3"]),
+    ("flap_deg = 10\n" + CRUISE, ["line 1", "flap_deg", "Ryan Navion has no flaps"]),
+    ("flap_deg = 40\n" + CRUISE.replace("navion", "c172"), ["flap_deg", "40 deg is outside 0-30 deg"]),
+    ('flap_deg = "down"\n' + CRUISE, ["flap_deg", "must be a finite number"]),
 ]
 
 

@@ -1,0 +1,116 @@
+"""Trailing-edge flaps of a derivative model: the lift, drag and pitching moment they add, as JSBSim's
+aircraft model them, at a deflection set for the run (the aircraft's configuration).
+
+JSBSim's c172p adds to its lift CLDf(δf) (times kCLge near the ground), to its drag CDDf(δf) (times
+kCDge) and the drag due to lift CDwbh(α, δf), and to its pitching moment Cmdf(δf) about its
+aerodynamic reference point (ARP). Its CDwbh(α, δf) is the parabola K·CL² of the whole lift, the flaps'
+included (within 0.0006 over α −0.09..0.17 rad and δf 0–30°: 0.0299 against K·0.60² = 0.0306 at α = 0,
+30°), so our model's drag K·CL² of the CL that includes the flaps' lift is JSBSim's. In a model with
+flaps set to δf (:func:`configured`; ``simulator/airframe.py`` takes the numbers from
+:meth:`Flaps.increments`):
+
+* CL0 gains ΔCL(δf) (with CLα·α it is the lift ground effect multiplies);
+* the drag gains ΔCD(δf), which ground effect multiplies as it does K·CL²;
+* the pitching moment about the CG gains Cmdf(δf) and the moment of the extra lift and drag, acting at
+  the ARP (x, z; body axes about the CG), in body axes: ΔCm = Cmdf + (z/c̄)·ΔCx − (x/c̄)·ΔCz with
+  ΔCx = ΔCL·sin α − ΔCD_t·cos α, ΔCz = −ΔCL·cos α − ΔCD_t·sin α and ΔCD_t = ΔCD + K·(2·CL_w·ΔCL +
+  ΔCL²) the whole extra drag, CL_w = CL0 + CLα·α the wing's lift without flaps; to first order in α it
+  is a change of Cm0 and Cmα. The extra lift's forward component at α (its moment about the CG from
+  the ARP 0.55 m above it) and the extra induced drag's nearly cancel: on the C172 at 30° the flaps
+  change Cmα by −0.013/rad, where a transfer with the lift along −z alone (α = 0) gives +0.117/rad; JSBSim's
+  own moment changes by −0.012/rad between α = 0 and 8° (tests/simulator/test_c172.py).
+
+Left out: the flaps' change of the lateral derivatives (JSBSim's c172p interpolates CYβ, CYp, CYr and
+Clr between 0 and 30°) and of the stall (its CLwbh(α) does not depend on them either), and flaps that
+move in flight: the deflection is the run's, set before it starts.
+"""
+
+from __future__ import annotations
+
+import bisect
+import itertools
+import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from simulator.aircraft import AircraftModel
+
+
+@dataclass(frozen=True)
+class Flaps:
+    """Increments against the flap deflection (piecewise linear in ``deflection_rad``, increasing from 0):
+    lift ΔCL, drag ΔCD and pitching moment Cm about the aerodynamic reference point
+    ``reference_point_body_m`` (x, z; body axes about the CG, m)."""
+
+    deflection_rad: tuple[float, ...]
+    lift_nd: tuple[float, ...]
+    drag_nd: tuple[float, ...]
+    pitch_moment_nd: tuple[float, ...]
+    reference_point_body_m: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        d, tables = self.deflection_rad, (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
+        if not all(len(t) == len(d) for t in tables) or len(d) < 2:
+            raise ValueError("flap tables need the same length, at least 2")
+        if not all(math.isfinite(v) for v in (*d, *itertools.chain(*tables), *self.reference_point_body_m)):
+            raise ValueError("flap tables and reference point must be finite numbers")
+        if d[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(d)):
+            raise ValueError(f"flap deflections must start at 0 and increase, got {list(d)}")
+
+    @property
+    def max_rad(self) -> float:
+        """Full flap, rad."""
+        return self.deflection_rad[-1]
+
+    def increments(
+        self, deflection_rad: float, cl0: float, cl_alpha: float, cd_k: float, chord_m: float
+    ) -> tuple[float, float, float, float]:
+        """(ΔCL0, ΔCD, ΔCm0, ΔCmα) at ``deflection_rad`` of a model with CL0 ``cl0``, CLα ``cl_alpha``
+        (per rad), drag-due-to-lift factor ``cd_k`` and mean chord ``chord_m`` (module doc);
+        ValueError outside 0..full flap."""
+        if not 0.0 <= deflection_rad <= self.max_rad:
+            raise ValueError(
+                f"flap deflection {math.degrees(deflection_rad):g} deg is outside "
+                f"0-{math.degrees(self.max_rad):g} deg"
+            )
+        d = self.deflection_rad
+        i = min(bisect.bisect_right(d, deflection_rad) - 1, len(d) - 2)
+        f = (deflection_rad - d[i]) / (d[i + 1] - d[i])
+        lift, drag, moment = (
+            t[i] + f * (t[i + 1] - t[i]) for t in (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
+        )
+        x_c, z_c = (r / chord_m for r in self.reference_point_body_m)
+        drag_0 = drag + cd_k * lift * (2.0 * cl0 + lift)  # ΔCD_t at α = 0, and its growth with α:
+        drag_alpha = 2.0 * cd_k * lift * cl_alpha
+        cm0 = moment - z_c * drag_0 + x_c * lift
+        cm_alpha = z_c * (lift - drag_alpha) + x_c * drag_0
+        return lift, drag, cm0, cm_alpha
+
+
+def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:
+    """``model`` with its flaps at ``flap_deg`` (deg, the run's configuration); ``model`` itself at 0.
+    ValueError naming the aircraft for flaps it does not have or a deflection outside its range."""
+    if not math.isfinite(flap_deg):
+        raise ValueError(f"flap deflection must be a number of degrees, got {flap_deg!r}")
+    if flap_deg == 0.0:
+        return model
+    flaps = getattr(model, "flaps", None)
+    if flaps is None:
+        raise ValueError(f"{model.name} has no flaps (its aircraft file has no [flaps])")
+    try:
+        flaps.increments(math.radians(flap_deg), 0.0, 0.0, 0.0, 1.0)
+    except ValueError as error:
+        raise ValueError(f"{model.name}: {error}") from None
+    return replace(model, flap_rad=math.radians(flap_deg))
+
+
+def flap_deg(model: AircraftModel) -> float:
+    """The flaps' deflection ``model`` flies at, deg (0 for a model without flaps)."""
+    return round(math.degrees(getattr(model, "flap_rad", 0.0)), 9)  # the degrees it was set in
+
+
+def describe(model: AircraftModel) -> str:
+    """``model``'s name, and its flaps when they are down (e.g. "Cessna 172P, flaps 30°")."""
+    deg = flap_deg(model)
+    return model.name if deg == 0.0 else f"{model.name}, flaps {deg:g}°"
