@@ -83,8 +83,12 @@ POE_SIGMA_FTPS: Final = {
 """High-altitude RMS intensity (ft/s) against altitude (ft) per probability of exceedance."""
 HIGH_ALTITUDE_SCALE_FT: Final = {"dryden": 1750.0, "von_karman": 2500.0}
 MIN_HEIGHT_FT: Final = 10.0
-MIN_AIRSPEED_MPS: Final = 1.0
-"""Airspeeds below this are treated as this (the frozen-turbulence model needs V > 0)."""
+MIN_AIRSPEED_MPS: Final = 5.0
+"""Airspeeds below this are treated as this, m/s: the frozen-turbulence model needs V > 0 and means
+nothing at a walking pace (the field then passes at this speed, a light wind's). At 1 m/s a C172 stopped
+on the runway in a 10 kt headwind with light turbulence (its airspeed 1–2 m/s, the gust's share of it
+rescheduling the filters every few ticks) had its gust filters blow up, 143 m/s in a tick; at 5 m/s the
+same run stays within a few m/s (our run: the flapped c172-landing, seed 11, 200 Hz)."""
 _NOISE_INTENSITY: Final = math.pi
 """Two-sided PSD (per Hz) of the driving noise that makes the one-sided output PSD per rad/s |H|²."""
 _NOISE_BLOCK: Final = 512
@@ -370,7 +374,8 @@ class Turbulence:
     loop tick of ``config.dt_s``. The same seed and inputs give the same gusts, bit for bit.
 
     The first step after a reset starts the filters from a draw of their stationary distribution, so
-    the gusts are statistically stationary from the first sample.
+    the gusts are statistically stationary from the first sample. A filter state that is no longer
+    finite starts again so, at once (``restarts`` counts them): the gust stays a number.
     """
 
     def __init__(self, config: TurbulenceConfig, seed: int) -> None:
@@ -391,6 +396,7 @@ class Turbulence:
         self._h_m = math.nan  # NaN: the next step derives the filters and draws a stationary state
         self._v_mps = math.nan
         self._started = False
+        self.restarts = 0
 
     def _schedule(self, h_m: float, v: float) -> None:
         cfg = self.config
@@ -426,7 +432,13 @@ class Turbulence:
         if self._k == _NOISE_BLOCK:
             self._rng.standard_normal(out=self._noise)
             self._k = 0
-        gust = Gust(*(self._c @ self._x).tolist())
+        values = (self._c @ self._x).tolist()
+        if not all(map(math.isfinite, values)):  # a filter that blew up starts again, stationary
+            self._started = False
+            self._schedule(h_agl_m, v)
+            self.restarts += 1
+            values = (self._c @ self._x).tolist()
+        gust = Gust(*values)
         np.matmul(self._ad, self._x, out=self._tmp)
         self._tmp += self._ld @ self._noise[self._k]
         self._x, self._tmp = self._tmp, self._x

@@ -151,7 +151,7 @@ def test_bad_configuration_and_inputs() -> None:
         gen.step(float("nan"), 50.0)
     with pytest.raises(ValueError, match="turbulence component must be"):
         spectrum("dryden", "x", np.ones(1), scales(100.0, "dryden", "light"), 50.0, 10.0)
-    # At rest on the ground the generator still runs (airspeed held at 1 m/s).
+    # At rest on the ground the generator still runs (airspeed held at MIN_AIRSPEED_MPS).
     assert all(math.isfinite(v) for v in gen.step(0.0, 0.0))
 
 
@@ -173,3 +173,22 @@ def test_gust_axes_mean_wind_below_1000_ft_body_above_2000_ft() -> None:
     assert mid[:3] == pytest.approx([(a + b) / 2 for a, b in zip(expected, gust[:3], strict=True)], abs=1e-12)
     calm = gust_to_body(gust, 500 * FT_M, q, (0.0, 0.0, 0.0))
     assert calm[:3] == pytest.approx(rotate_ned_to_body(q, (1.0, 2.0, 3.0)), abs=1e-12)
+
+
+def test_at_rest_in_a_gusty_wind_the_gusts_stay_the_specifications() -> None:
+    """An aircraft stopped on the runway in a 2 m/s wind, light turbulence at 10 ft (σu 1.5 m/s): its
+    airspeed is the wind and the gust in it, 0-4 m/s, and the filters reschedule with it every few
+    ticks. Held at 5 m/s or more the gusts stay within 6 σu over 200 s (measured 6.5 m/s at most); held
+    at 1 m/s, switching between realisations that far apart pumped them to 15.7 m/s here, and to
+    143 m/s in the sim (the flapped C172 landing, stopped; MIN_AIRSPEED_MPS). A filter state that is
+    not finite starts again from the stationary distribution."""
+    gen = Turbulence(TurbulenceConfig(wingspan_m=10.91, dt_s=0.005, severity="light"), 11)
+    sigma_u = scales(1.33, "dryden", "light").sigma_u_mps
+    v, worst = 2.0, 0.0
+    for _ in range(40_000):
+        gust = gen.step(1.33, v)
+        v = abs(2.0 + gust[0])
+        worst = max(worst, *map(abs, gust[:3]))
+    assert 1.4 < sigma_u < 1.6 and worst < 6.0 * sigma_u
+    gen._x[:] = math.inf  # what a blown-up filter would hold
+    assert all(map(math.isfinite, gen.step(1.33, 30.0))) and gen.restarts == 1
