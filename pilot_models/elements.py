@@ -49,14 +49,22 @@ class ControlledElement:
         return continuous_response(self.continuous, omega_rad_s)
 
 
-def integrators_near_crossover(
-    system: signal.StateSpace, band_rad_s: tuple[float, float] = (2.0, 5.0)
-) -> int:
-    """Number of free integrators the element looks like in the crossover band: the slope of |H| there
-    in units of −20 dB/decade, rounded and clipped to 0..2 (the cases the crossover rules cover)."""
+CROSSOVER_BAND_RAD_S = (2.0, 5.0)
+"""The band whose gain slope classifies an element (the crossover rules' ωc lie in it)."""
+
+
+def gain_slope(system: signal.StateSpace, band_rad_s: tuple[float, float] = CROSSOVER_BAND_RAD_S) -> float:
+    """The slope of |H| over ``band_rad_s`` in units of −20 dB/decade (1 for K/s, 2 for K/s²)."""
     h = np.abs(continuous_response(system, np.asarray(band_rad_s)))
-    slope = np.log10(h[1] / h[0]) / np.log10(band_rad_s[1] / band_rad_s[0])
-    return int(np.clip(round(-slope), 0, 2))
+    return float(-np.log10(h[1] / h[0]) / np.log10(band_rad_s[1] / band_rad_s[0]))
+
+
+def integrators_near_crossover(
+    system: signal.StateSpace, band_rad_s: tuple[float, float] = CROSSOVER_BAND_RAD_S
+) -> int:
+    """Number of free integrators the element looks like in the crossover band: :func:`gain_slope`
+    rounded and clipped to 0..2 (the cases the crossover rules cover)."""
+    return int(np.clip(round(gain_slope(system, band_rad_s)), 0, 2))
 
 
 def from_lti(

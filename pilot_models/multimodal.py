@@ -71,9 +71,10 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
   law's, measured as the angle between L(jω) and −1 (0–180°: an aircraft's pitch attitude, flat below its
   phugoid, crosses unity there too, far from −1); and at every crossing of the negative real axis |L| at
   least :data:`GAIN_MARGIN_DB` from 1. The crossover law alone keeps 2.0–3.8 dB on 4/s² and on the
-  Navion's bank and pitch attitudes with these delays, but 0.4 dB on the C172's pitch attitude (K-like
-  near crossover: its phase falls through −180° at 5 rad/s with |L| flat), which rang at 4.5 rad/s in the
-  sim (ζ ≈ 0.05); with 2 dB its crossover falls from 4.3 to 2.4 rad/s (phase margin 66°). The gain
+  Navion's bank and pitch attitudes with these delays, but little on the C172's pitch attitude (its gain
+  flat near crossover, a slope of 0.5 that :func:`pilot_models.synthetic.crossover_class` takes as K/s,
+  and its phase falling through −180° at 5 rad/s with |L| flat: 0.4 dB when it was taken as K, which
+  rang at 4.5 rad/s in the sim, ζ ≈ 0.05); with 2 dB its crossover falls to 2.4 rad/s. The gain
   search starts where the phase peaks between ωc/4 and 4ωc, not at the phugoid's phase peak.
 
 The canal model matters: the one of the Delft fits (Hosman's, [recalled]: ω̂/ω = τ1 s (τN s + 1)/((τ1 s +

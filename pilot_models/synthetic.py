@@ -29,13 +29,14 @@ error units.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import signal
 
-from pilot_models.elements import ControlledElement
+from pilot_models.elements import ControlledElement, gain_slope
 from pilot_models.lti import DiscreteLTI, continuous_response, discretise
 
 if TYPE_CHECKING:
@@ -209,10 +210,53 @@ PRECISION_MIN_DELAY_S = 0.1
 def crossover_model(
     element: ControlledElement, remnant_std: float = 0.0, neuromuscular_lag_s: float = 0.1
 ) -> LinearPilot:
-    """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law."""
-    num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0])
-    den = np.polymul(den, [neuromuscular_lag_s, 1.0])
+    """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law;
+    where the element has so much more lag than its class that the law leaves no room for a pure delay,
+    McRuer's lead (``_lead_for_delay``: the delay then ``PRECISION_MIN_DELAY_S``)."""
+    num, den = _crossover_equalisation(element.integrators, neuromuscular_lag_s)
+    if _crossover_delay(element, num, den)[1] < 0.0:
+        num = _lead_for_delay("crossover model", element, num, den)
     return _meet_crossover_law("crossover model", element, num, den, remnant_std)
+
+
+def _crossover_equalisation(
+    integrators: int, neuromuscular_lag_s: float = 0.1
+) -> tuple[np.ndarray, np.ndarray]:
+    """The crossover model's equalisation for the class, with its neuromuscular lag."""
+    num, den = _equalisation(integrators, CROSSOVER_RULES[integrators][0])
+    return num, np.polymul(den, [neuromuscular_lag_s, 1.0])
+
+
+NOMINAL_DELAY_S = 0.2
+"""The pure delay :func:`crossover_class` aims the crossover model's design at (REFERENCES.md: the
+precision model's τ ≈ 0.1–0.2 s, the structural model's τ0 ≈ 0.15–0.2 s)."""
+
+
+def crossover_class(element: ControlledElement) -> ControlledElement:
+    """``element`` with the class (free integrators near crossover) whose crossover rule fits it best.
+
+    An aircraft's attitude lies between classes (its gain slope over 2–5 rad/s between whole numbers),
+    and rounding the slope flips the design at x.5: the C172's roll at 33 m/s and 100 m has 1.49 with
+    the flaps up and 1.55 at 30°, where the K/s² rule's lead a decade below crossover leaves a pure
+    delay of 0.70 s; its pitch at 50 m/s and 1000 m has 0.50, where the K rule's lag leaves 1.31 s; the
+    F-16's roll at its trim 1.60 (K/s²: 0.55 s). Of the two classes either side of the slope this takes
+    the one whose crossover-model design leaves the pure delay nearest ``NOMINAL_DELAY_S`` (with
+    McRuer's lead where that class leaves none); those three become K/s (delays 0.10, 0.20 and 0.10 s).
+    An element of a whole class is left as it is."""
+    slope = gain_slope(element.continuous)
+    low, high = (int(np.clip(f(slope), 0, 2)) for f in (math.floor, math.ceil))
+    if low == high:
+        return dataclasses.replace(element, integrators=low)
+
+    def misfit(k: int) -> float:
+        candidate = dataclasses.replace(element, integrators=k)
+        try:
+            pilot = crossover_model(candidate)
+        except ValueError:  # more lead than the adjustment gives
+            return math.inf
+        return abs(pilot.delay_s - NOMINAL_DELAY_S)
+
+    return dataclasses.replace(element, integrators=min((low, high), key=misfit))
 
 
 def precision_model(
@@ -234,16 +278,29 @@ def precision_model(
     nm_num, nm_den = _neuromuscular_mode(neuromuscular_omega_rad_s, neuromuscular_zeta)
     num = np.polymul(num, nm_num)
     den = np.polymul(np.polymul(den, [neuromuscular_lag_s, 1.0]), nm_den)
-    _, delay = _crossover_delay(element, num, den)
-    if delay < PRECISION_MIN_DELAY_S:
-        lead = omega_c * (PRECISION_MIN_DELAY_S - delay)
-        if lead > np.radians(80.0):
-            raise ValueError(
-                f"precision model: element {element.name} needs {np.degrees(lead):.0f}° of lead at "
-                f"{omega_c} rad/s for a delay of {PRECISION_MIN_DELAY_S} s"
-            )
-        num = np.polymul(num, [np.tan(lead) / omega_c, 1.0])
+    num = _lead_for_delay("precision model", element, num, den)
     return _meet_crossover_law("precision model", element, num, den, remnant_std)
+
+
+MAX_ADDED_LEAD_RAD = np.radians(80.0)
+"""Most lead (at ωc) McRuer's adjustment may add for an element with more lag than its class."""
+
+
+def _lead_for_delay(name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """``num`` with the lead McRuer's adjustment rules add where the element has more lag near crossover
+    than its class, (TL s+1) with TL so that the pure delay is ``PRECISION_MIN_DELAY_S``; ``num`` as it is
+    where the delay is already that or more. ValueError if that takes more than 80° of lead."""
+    omega_c = CROSSOVER_RULES[element.integrators][0]
+    _, delay = _crossover_delay(element, num, den)
+    if delay >= PRECISION_MIN_DELAY_S:
+        return num
+    lead = omega_c * (PRECISION_MIN_DELAY_S - delay)
+    if lead > MAX_ADDED_LEAD_RAD:
+        raise ValueError(
+            f"{name}: element {element.name} needs {np.degrees(lead):.0f}° of lead at "
+            f"{omega_c} rad/s for a delay of {PRECISION_MIN_DELAY_S} s"
+        )
+    return np.polymul(num, [np.tan(lead) / omega_c, 1.0])
 
 
 # --- Hess structural model ------------------------------------------------------------------------------

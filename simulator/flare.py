@@ -13,11 +13,15 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   The pitch attitude asked for (change from trim) is the path's change, the angle of attack's as the
   aircraft slows and a PI correction of the path error:
   Δθ = (γ_ref − γ_trim) + (α_V − α_trim) + K·(e + ∫e dt/T_I), e = γ_ref − γ, with γ the sink rate over
-  the airspeed, α_V = α_trim·(V_trim/V)² (the weight's lift at the lower speed), K =
+  the airspeed, α_V = α0 + (α_trim − α0)·(V_trim/V)² (the weight's lift at the lower speed: CL ∝ α − α0,
+  α0 the angle of attack of no lift, which the pilot knows from the attitudes the aircraft flies at two
+  speeds, :func:`zero_lift_alpha_rad`; with α0 = 0, as first written, the flaps' lift at α = 0 put the
+  flapped C172 on its nosewheel first, pitch 3.2° at 0.80 m/s), K =
   ``FLARE_PATH_GAIN``, T_I = ``FLARE_INTEGRAL_TIME_S``. K is small because the path loop closes around
   the attitude loop: γ follows θ through the airframe's lag T_θ2 (0.7 s on the C172 at 33 m/s), and at
   K = 1–2 the flare set the attitude loop oscillating at its crossover (3.7 rad/s, a tail strike at
-  K = 2; our runs).
+  K = 2; our runs). The attitude asked for stays ``TAIL_CLEARANCE_RAD`` below the one that puts the tail
+  on the runway (:func:`tail_strike_pitch_rad`; the pilot knows where its tail is), here and landed.
 * Landed (a wheel at ``ON_GROUND_M`` or below, latched: a bounce does not start the approach again):
   the pitch attitude held at touchdown, then the nose lowered at ``NOSE_LOWERING_RATE_RADPS`` while a
   wheel is on the runway (in a bounce the pilot holds the attitude rather than fly the aircraft into
@@ -42,10 +46,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from simulator.gear import point_height_m
+from simulator.aircraft import AircraftModel
+from simulator.gear import LandingGear, point_height_m
 from simulator.messages import State
 from simulator.rigid_body import Vec3
 from simulator.runway import Runway
+from simulator.trim import TrimResult, trim_straight_level
 
 TOUCHDOWN_SINK_MPS = 0.3
 """Sink rate the flare ends at (m/s): a smooth light-aircraft landing is 1–2 ft/s (0.3–0.6 m/s; ours, a
@@ -73,6 +79,33 @@ STEERING_INTERCEPT_MAX_RAD = math.radians(6.0)
 """Largest heading off the runway's the steering asks for to regain the centre line."""
 
 
+TAIL_CLEARANCE_RAD = math.radians(2.0)
+"""How far below the attitude that puts the tail on the runway the pilot keeps its own (rad; ours)."""
+ZERO_LIFT_SPEED_RATIO = 0.8
+"""The second, slower trim :func:`zero_lift_alpha_rad` takes, as a share of the first's speed."""
+
+
+def tail_strike_pitch_rad(gear: LandingGear) -> float:
+    """The pitch attitude (rad) at which a structure point aft of the wheels touches the runway with the
+    rearmost wheels on it, wings level, struts extended: tan θ = (z_wheel − z_point)/(x_wheel − x_point),
+    body axes (10.3° on the C172: its tail skid); π/2 without such a point."""
+    x_wheel, _, z_wheel = min((leg.position_body_m for leg in gear.legs), key=lambda p: p[0])
+    angles = [math.atan2(z_wheel - z, x_wheel - x) for _, (x, _, z) in gear.structure_body_m if x < x_wheel]
+    return min(angles, default=0.5 * math.pi)
+
+
+def zero_lift_alpha_rad(model: AircraftModel, trim: TrimResult) -> float:
+    """The angle of attack of no lift (rad), from the level trims at ``trim``'s altitude and speed and at
+    :data:`ZERO_LIFT_SPEED_RATIO` of that speed: CL ∝ α − α0 ∝ 1/V² (lift = weight; the trim elevator's
+    lift included). On the C172 at 100 m, 33.4 m/s: −7.1° with the flaps at 30°, −3.2° with them up
+    (CL0 over CLα alone: −6.5° and −2.7°)."""
+    altitude_m, speed_mps = -trim.state[2], math.hypot(*trim.state[3:6])
+    alpha_1 = trim_straight_level(model, altitude_m, speed_mps).alpha_rad
+    alpha_2 = trim_straight_level(model, altitude_m, ZERO_LIFT_SPEED_RATIO * speed_mps).alpha_rad
+    k = 1.0 / ZERO_LIFT_SPEED_RATIO**2
+    return (k * alpha_1 - alpha_2) / (k - 1.0)
+
+
 @dataclass
 class Flare:
     """The flare and landing of one loop of the glide-slope task (module doc); ``update`` each tick."""
@@ -82,6 +115,10 @@ class Flare:
     gamma_trim_rad: float
     alpha_trim_rad: float
     tas_trim_mps: float
+    zero_lift_alpha_rad: float = 0.0
+    """The angle of attack of no lift, rad: the weight's α at a speed is α0 + (α_trim − α0)(V_trim/V)²."""
+    max_pitch_rad: float = 0.5 * math.pi
+    """Highest pitch attitude asked for, rad: the tail-strike attitude less ``TAIL_CLEARANCE_RAD``."""
     time_constant_s: float | None = None
     """τ of the exponential flare, s; None before the flare."""
     aim_m: float = 0.0
@@ -140,18 +177,20 @@ class Flare:
         climb_ref = -(self.wheel_height_m(state) + self.aim_m) / self.time_constant_s
         gamma_ref = math.asin(max(-1.0, min(1.0, climb_ref / speed)))
         gamma = math.asin(max(-1.0, min(1.0, -state.v_ned_mps[2] / speed)))
-        alpha = self.alpha_trim_rad * (self.tas_trim_mps / speed) ** 2  # the lift of the weight, slower
+        alpha0 = self.zero_lift_alpha_rad  # the weight's lift, slower: CL ∝ (α − α0) ∝ 1/V²
+        alpha = alpha0 + (self.alpha_trim_rad - alpha0) * (self.tas_trim_mps / speed) ** 2
         if self.last_t_s is not None and t_s > self.last_t_s:
             self.path_integral_rad += (gamma_ref - gamma) * (t_s - self.last_t_s) / FLARE_INTEGRAL_TIME_S
         self.last_t_s = t_s
         correction = FLARE_PATH_GAIN * (gamma_ref - gamma + self.path_integral_rad)
-        return gamma_ref - self.gamma_trim_rad + alpha - self.alpha_trim_rad + correction
+        change = gamma_ref - self.gamma_trim_rad + alpha - self.alpha_trim_rad + correction
+        return min(change, self.max_pitch_rad - self.gamma_trim_rad - self.alpha_trim_rad)
 
     def landed_pitch_rad(self, state: State) -> float:
         """On the runway: the pitch attitude asked for (rad), the touchdown's lowered (module doc)."""
         assert self.touchdown_pitch_rad is not None
         lowered = self.touchdown_pitch_rad - NOSE_LOWERING_RATE_RADPS * self.on_ground_s
-        return max(state.euler_rad[1], lowered)
+        return min(max(state.euler_rad[1], lowered), self.max_pitch_rad)
 
     def steering_pedal(self, t_s: float, state: State, runway: Runway) -> float:
         """From the flare on: the pedal (normalised, + right) that turns the nose onto the runway's heading

@@ -78,7 +78,7 @@ from pilot_models.tracking import Pilot
 from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
 from simulator.aircraft import AircraftModel
-from simulator.flare import Flare
+from simulator.flare import TAIL_CLEARANCE_RAD, Flare, tail_strike_pitch_rad, zero_lift_alpha_rad
 from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_to_euler
@@ -224,14 +224,16 @@ def linearised_motion(
 def attitude_element(motion: AircraftMotion, axis: str) -> ControlledElement:
     """The controlled element: the task's Euler angle over the normalised stick ``axis`` of the linearised
     step ``motion``, converted to continuous time by the matrix logarithm of [[A_d, B_d], [0, 1]] (exact
-    for a zero-order hold)."""
+    for a zero-order hold), its class the crossover rule that fits it (:func:`pilot_models.synthetic.
+    crossover_class`: an aircraft's attitude lies between K, K/s and K/s²)."""
     n = motion.a.shape[0]
     augmented = np.zeros((n + 1, n + 1))
     augmented[:n, :n], augmented[:n, n], augmented[n, n] = motion.a, motion.b, 1.0
     log = np.real(linalg.logm(augmented)) / motion.dt_s
-    return elements.from_lti(
+    element = elements.from_lti(
         (log[:n, :n], log[:n, n : n + 1], motion.angle[None, :], np.zeros((1, 1))), motion.dt_s, axis
     )
+    return synthetic.crossover_class(element)
 
 
 def pilot_model(name: str, element: ControlledElement, remnant: float, noise: bool = False) -> Pilot:
@@ -285,7 +287,10 @@ class SyntheticPilot:
                 raise ValueError(f"{model.name} has no landing gear: the glide-slope task cannot flare")
             legs = tuple(leg.position_body_m for leg in model.gear.legs)
             alpha_trim = math.atan2(w, u)
-            self.flare = Flare(task.flare_height_m, legs, self.trim_gamma_rad, alpha_trim, speed_mps)
+            self.flare = Flare(
+                task.flare_height_m, legs, self.trim_gamma_rad, alpha_trim, speed_mps,
+                zero_lift_alpha_rad(model, trim), tail_strike_pitch_rad(model.gear) - TAIL_CLEARANCE_RAD,
+            )  # fmt: skip
         self.reset()
 
     def reset(self) -> None:

@@ -150,3 +150,26 @@ def test_a_pilot_state_refuses_another_time_step() -> None:
     state = KNOWN.initial_state(0.01)
     with pytest.raises(ValueError, match="dt"):
         KNOWN.step(state, 0.0, 0.02)
+
+
+def test_an_element_between_classes_takes_the_rule_that_fits_it() -> None:
+    """K/(s(s/3+1)), a gain slope of 1.52 over 2–5 rad/s: rounded it is K/s², whose rule (lead a decade
+    below crossover) leaves it a 0.62 s pure delay and flies a loop with 8° of phase margin (measured:
+    ωc 2.93 rad/s, τe 0.52 s); ``crossover_class`` takes it as K/s with McRuer's lead (τ 0.1 s), and the
+    identified loop is the crossover law's for K/s (4.01 rad/s, τe 0.23 s, 27°). Elements of a whole
+    class keep it."""
+    between = elements.from_lti(([3.0], [1 / 3, 1.0, 0.0]), DT, "between")
+    assert between.integrators == 2 and 1.5 < elements.gain_slope(between.continuous) < 1.55
+    chosen = synthetic.crossover_class(between)
+    assert chosen.integrators == 1
+    assert synthetic.crossover_model(between).delay_s > 0.5
+    pilot = synthetic.crossover_model(chosen, remnant_std=0.02)
+    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S) and len(pilot.num) == 2
+    figures = identification.crossover(
+        _identify(tracking.run_compensatory(pilot, chosen, None, DISTURBANCE, seed=11)).open_loop
+    )
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[1]
+    assert w_lo <= figures.omega_c_rad_s <= w_hi and t_lo <= figures.tau_e_s <= t_hi
+    assert figures.phase_margin_deg > 15.0
+    for element in ELEMENTS:
+        assert synthetic.crossover_class(element).integrators == element.integrators

@@ -2,8 +2,9 @@
 
 Every log is a real flight recorded by the real recorder (``fly --fast --record``, 100 Hz): the crossover
 pilot holding the F-16's pitch at its rule's gain and at three times it (a high-gain pilot: the loop
-diverges into a rate-limited, full-deflection oscillation), and holding the Navion's pitch in severe
-turbulence (the oscillation a disturbance leaves, which only the loop test tells from a PIO).
+diverges into a rate-limited, full-deflection oscillation), its roll at four times it, and holding the
+Navion's pitch in severe turbulence (the oscillation a disturbance leaves, which only the loop test tells
+from a PIO).
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "navion turbulence": _fly(
             directory, "navion-turbulence", "navion", 1.0, duration_s=40.0, extra=turbulence
         ),
-        "f16 roll high gain": _fly(directory, "f16-roll-high-gain", "f16", 3.0, task="bank-hold"),
+        "f16 roll high gain": _fly(directory, "f16-roll-high-gain", "f16", 4.0, task="bank-hold"),
         "f16 delayed": _fly(directory, "f16-delayed", "f16", 1.0, extra=("--control-delay", "0.15")),
         "f16 gain 1.3": _fly(directory, "f16-gain-1.3", "f16", 1.3),
     }
@@ -78,14 +79,16 @@ def test_a_high_gain_pilot_on_the_f16_is_a_category_two_pio(logs) -> None:
 
 
 def test_a_high_gain_pilot_holding_bank_on_the_f16_is_a_category_two_pio_by_the_loop_test(logs) -> None:
-    """At 3× its gain on the roll axis the loop diverges too, the ailerons rate limited (80°/s), but α
+    """At 4× its gain on the roll axis the loop diverges too, the ailerons rate limited (80°/s), but α
     hardly moves, so the loop test applies: the linear φ/δa puts the loop at neutral stability there.
-    Measured 2.83 rad/s, 157° behind the aileron command, from 14 s, rate limited 44 % of it."""
+    Measured 3.42 rad/s, φ ±62°, 179° behind the aileron command, from 2 s, rate limited 53 % of it (the
+    pilot takes the F-16's roll, a gain slope of 1.6, as K/s with McRuer's lead: at 3× its gain no PIO;
+    synthetic.crossover_class)."""
     result = pio.find_pio(logs["f16 roll high gain"], "roll", 2.0)
     print(pio.text(result))
     d = result.detection
     assert result.loop_test and result.alpha_excursion_deg < 5.0
-    assert d.category == "II" and 2.0 < d.frequency_rad_s < 3.5 and d.sustained_s > 10.0
+    assert d.category == "II" and 2.0 < d.frequency_rad_s < 4.0 and d.sustained_s > 10.0
     assert "loop test passed" in pio.text(result)
 
 

@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 from simulator import airframe, bus, flare, messages
 from simulator.aircraft import FixedWingModel, load_aircraft, parse_aircraft
 from simulator.atmosphere import isa
+from simulator.flaps import configured
 from simulator.gear import (
     TYRE_DAMPING_TIME_S,
     V_STRIBECK_MPS,
@@ -50,6 +51,7 @@ from simulator.rigid_body import (
     rotate_ned_to_body,
 )
 from simulator.sim_node import SimConfig, SimNode
+from simulator.trim import trim_straight_level
 
 DT_S = 0.002
 IDLE = Controls(elevator_rad=0.0, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
@@ -467,3 +469,20 @@ def test_far_from_the_ground_the_tyres_only_relax() -> None:
     rates = with_gear_forces(gear, deflected, forces, 0.0, 0.0)
     assert rates == (*forces, *tyre_relaxation(gear, deflected))
     assert rates[6] == pytest.approx(-0.01 * gear.legs[0].tyre_stiffness_npm / gear.legs[0].tyre_damping_nspm)
+
+
+def test_the_flare_knows_the_tail_strike_attitude_and_the_angle_of_no_lift() -> None:
+    """The C172's tail skid touches at 10.26° with its mains on the runway (struts extended: atan of
+    0.597 m over 3.297 m); the angle of attack of no lift from two trims is −3.2° with the flaps up and
+    −7.1° at 30° (CL0/CLα alone: −2.7° and −6.5°; the trim elevator's lift adds to it), and at 0.8 of
+    the trim speed the weight asks the α that CL ∝ α − α0 gives, to the trim's own precision."""
+    model = load_aircraft("c172")
+    assert math.degrees(flare.tail_strike_pitch_rad(model.gear)) == pytest.approx(10.26, abs=0.01)
+    for flaps_deg, expected_deg in ((0.0, -3.2), (30.0, -7.1)):
+        flapped = configured(model, flaps_deg)
+        start = trim_straight_level(flapped, 100.0, 33.4)
+        alpha0 = flare.zero_lift_alpha_rad(flapped, start)
+        assert math.degrees(alpha0) == pytest.approx(expected_deg, abs=0.1)
+        slow = trim_straight_level(flapped, 100.0, 0.7 * 33.4).alpha_rad
+        predicted = alpha0 + (start.alpha_rad - alpha0) / 0.7**2
+        assert math.degrees(predicted) == pytest.approx(math.degrees(slow), abs=0.2)

@@ -163,10 +163,10 @@ def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
 
 
 def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
-    """Glide slope to 6 m of wheel height, the flare, the touchdown and a braked rollout on the centre
-    line. The flare's sink at touchdown (0.54 m/s measured; the flare asks 0.3) is a firm but normal
-    light-aircraft landing: the attitude loop and the path's lag behind it (T_θ2) leave it behind the
-    exponential it is asked to follow."""
+    """Flaps 30 at 65 KIAS: glide slope to 6 m of wheel height, the flare, the touchdown and a braked
+    rollout on the centre line. Measured: 0.34 m/s (the flare asks 0.3) on the left main at 26.4 m/s
+    TAS, pitch 5.7°, 333 m past the threshold, stopped at 494 m. Before the flare knew the angle of
+    attack of no lift (the flaps' lift at α = 0) it put the nosewheel down first, pitch 3.2°, 0.80 m/s."""
     states, events = _landing(session, "none")
     assert not [e for e in events if e.kind == "airframe_frozen"]
     touchdowns = _touchdowns(events)
@@ -181,7 +181,7 @@ def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zen
     last = states[-1]
     assert math.hypot(*last.v_ned_mps) < 0.5  # stopped on the brakes
     along_m = last.position_ned_m[0]
-    assert past_m < along_m < past_m + 350.0  # POH ground roll ~175 m (flaps 30; ours flies clean)
+    assert past_m < along_m < past_m + 250.0  # POH ground roll ~175 m (flaps 30); ours 161 m
     assert abs(last.position_ned_m[1]) < 1.0  # on the centre line
     assert last.controls.throttle == 0.0 and last.controls.brake == 1.0
 
@@ -190,7 +190,10 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway."""
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.79 m/s on the left
+    main, pitch 5.2°; seeds 11-20 in bench/bench_landing.py: 0.43-1.43 m/s, median 0.77, 5 bounced).
+    With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
+    pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
     states, events = _landing(session, "light")
     assert not [e for e in events if e.kind == "airframe_frozen"]
     touchdowns = _touchdowns(events)
@@ -209,9 +212,9 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.46 m/s, nose 2.4°
-    left, bank 1.3°). The bank builds slower than the crab goes, so the aircraft drifts downwind in the
-    flare (2.5 m left at touchdown); the rollout steers back to the line."""
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.34 m/s, nose 2.7°
+    left, bank 1.8°). The bank builds slower than the crab goes, so the aircraft drifts downwind in the
+    flare (2.9 m left at touchdown); the rollout steers back to the line (1.5 m left when stopped)."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
     assert calm in text
@@ -238,7 +241,7 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
 def test_the_console_reports_the_landing_as_it_happens(endpoint: str) -> None:
     """``flightloop run`` prints the run's Events with their sim time: the autothrottle, its release
     at 7 m and the touchdown with its sink rate and where on the runway (the scenario's 500 Hz)."""
-    args = ["run", "c172-landing", "--pilot", "ils-landing", "--fast", "--duration", "66", "--bus", endpoint]
+    args = ["run", "c172-landing", "--pilot", "ils-landing", "--fast", "--duration", "75", "--bus", endpoint]
     result = subprocess.run([*FLIGHTLOOP, *args], cwd=REPO, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
@@ -246,4 +249,4 @@ def test_the_console_reports_the_landing_as_it_happens(endpoint: str) -> None:
     print("\n".join(touchdowns))
     assert touchdowns and "m/s sink" in touchdowns[0] and "past the threshold of 36" in touchdowns[0]
     assert any(line.startswith("flightloop: 0.00 s autopilot: cas_hold engaged") for line in lines)
-    assert lines.index(touchdowns[0]) < next(i for i, line in enumerate(lines) if "flew 66 s" in line)
+    assert lines.index(touchdowns[0]) < next(i for i, line in enumerate(lines) if "flew 75 s" in line)
