@@ -4,7 +4,7 @@ aircraft model them, at a deflection set for the run (the aircraft's configurati
 JSBSim's c172p adds to its lift CLDf(δf) (times kCLge near the ground), to its drag CDDf(δf) (times
 kCDge) and the drag due to lift CDwbh(α, δf), and to its pitching moment Cmdf(δf) about its
 aerodynamic reference point (ARP). Its CDwbh(α, δf) is the parabola K·CL² of the whole lift, the flaps'
-included (within 0.0006 over α −0.09..0.17 rad and δf 0–30°: 0.0299 against K·0.60² = 0.0306 at α = 0,
+included (within 0.0007 over α −0.09..0.17 rad and δf 0–30°: 0.0299 against K·0.60² = 0.0306 at α = 0,
 30°), so our model's drag K·CL² of the CL that includes the flaps' lift is JSBSim's. In a model with
 flaps set to δf (:func:`configured`; ``simulator/airframe.py`` takes the numbers from
 :meth:`Flaps.increments`):
@@ -63,17 +63,21 @@ class Flaps:
         """Full flap, rad."""
         return self.deflection_rad[-1]
 
+    def check(self, deflection_rad: float) -> None:
+        """ValueError for a deflection outside 0..full flap (rad)."""
+        if not 0.0 <= deflection_rad <= self.max_rad:
+            raise ValueError(
+                f"flap deflection {math.degrees(deflection_rad):g} deg is outside "
+                f"0-{math.degrees(self.max_rad):g} deg"
+            )
+
     def increments(
         self, deflection_rad: float, cl0: float, cl_alpha: float, cd_k: float, chord_m: float
     ) -> tuple[float, float, float, float]:
         """(ΔCL0, ΔCD, ΔCm0, ΔCmα) at ``deflection_rad`` of a model with CL0 ``cl0``, CLα ``cl_alpha``
         (per rad), drag-due-to-lift factor ``cd_k`` and mean chord ``chord_m`` (module doc);
         ValueError outside 0..full flap."""
-        if not 0.0 <= deflection_rad <= self.max_rad:
-            raise ValueError(
-                f"flap deflection {math.degrees(deflection_rad):g} deg is outside "
-                f"0-{math.degrees(self.max_rad):g} deg"
-            )
+        self.check(deflection_rad)
         d = self.deflection_rad
         i = min(bisect.bisect_right(d, deflection_rad) - 1, len(d) - 2)
         f = (deflection_rad - d[i]) / (d[i + 1] - d[i])
@@ -99,7 +103,7 @@ def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:
     if flaps is None:
         raise ValueError(f"{model.name} has no flaps (its aircraft file has no [flaps])")
     try:
-        flaps.increments(math.radians(flap_deg), 0.0, 0.0, 0.0, 1.0)
+        flaps.check(math.radians(flap_deg))
     except ValueError as error:
         raise ValueError(f"{model.name}: {error}") from None
     return replace(model, flap_rad=math.radians(flap_deg))
