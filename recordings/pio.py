@@ -201,15 +201,22 @@ def find_pio(
     )
     departure = np.abs(alpha - alpha_trim)
     excursion_deg = math.degrees(float(np.max(departure)))
-    loop_test = excursion_deg <= ALPHA_LINEAR_DEG
+    linear = departure <= math.radians(ALPHA_LINEAR_DEG)
     found = detect_pio(
-        step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position,
-        linear=departure <= math.radians(ALPHA_LINEAR_DEG),
+        step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position, linear=linear,
     )  # fmt: skip
     found, oscillation = (_in_sim_time(d, t0) for d in (found, oscillation))
     limit = math.inf if actuator is None else actuator.rate_max_radps
     return LogPio(
-        aircraft, axis, (t0, t1), found, oscillation, loop_test, excursion_deg, limit, amplitude_threshold_deg
+        aircraft,
+        axis,
+        (t0, t1),
+        found,
+        oscillation,
+        bool(linear.all()),
+        excursion_deg,
+        limit,
+        amplitude_threshold_deg,
     )
 
 

@@ -27,6 +27,7 @@ from typing import NoReturn
 
 from simulator.bus import DEFAULT_ENDPOINT, DEFAULT_RUN, BusError, check_run_name
 from simulator.control_delay import MAX_CONTROL_DELAY_S
+from simulator.flaps import add_flaps_argument
 from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
 from simulator.variable_stability import MAX_SP_DAMPING_SCALE
 
@@ -191,13 +192,7 @@ def _add_fly(sub: argparse._SubParsersAction) -> None:
         metavar="MPS",
         help="trim true airspeed, m/s (default: the aircraft's)",
     )
-    parser.add_argument(
-        "--flaps",
-        type=_finite,
-        default=0.0,
-        metavar="DEG",
-        help="flap deflection flown, deg (default 0: up; aircraft with [flaps], e.g. c172 0-30)",
-    )
+    add_flaps_argument(parser)
     parser.add_argument(
         "--wind",
         type=_wind,

@@ -27,6 +27,7 @@ move in flight: the deflection is the run's, set before it starts.
 
 from __future__ import annotations
 
+import argparse
 import bisect
 import itertools
 import math
@@ -107,6 +108,17 @@ def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:
     except ValueError as error:
         raise ValueError(f"{model.name}: {error}") from None
     return replace(model, flap_rad=math.radians(flap_deg))
+
+
+def add_flaps_argument(parser: argparse.ArgumentParser) -> None:
+    """``--flaps DEG``, the run's or the trim's flaps (checked by :func:`configured`)."""
+    parser.add_argument(
+        "--flaps",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="flap deflection, deg (default 0: up; an aircraft with [flaps], e.g. c172 0-30)",
+    )
 
 
 def flap_deg(model: AircraftModel) -> float:

@@ -32,11 +32,17 @@ from pathlib import Path
 import numpy as np
 
 from pilot_models import handling_qualities as hq
-from simulator.flaps import describe, flap_deg
+from simulator.flaps import describe
 from simulator.linearise import LinearModel, linearise
 from simulator.svg_plot import COLOURS, Frame, document
 from simulator.trim import describe_condition, trim
-from simulator.trim_command import add_condition_arguments, condition_figures, figure, model_and_condition
+from simulator.trim_command import (
+    add_condition_arguments,
+    aircraft_figures,
+    condition_figures,
+    figure,
+    model_and_condition,
+)
 
 
 def _non_negative(text: str) -> float:
@@ -374,7 +380,7 @@ def run(args: argparse.Namespace) -> int:
     paths = write_charts(p, Path(args.plot), label) if args.plot else []
     if args.json:
         print(json.dumps({
-            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
+            **aircraft_figures(model),
             "condition": condition_figures(condition),
             "trim": {"alpha": figure(result.alpha_rad, "rad"),
                      "elevator": figure(result.controls.elevator_rad, "rad"),

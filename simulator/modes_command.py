@@ -14,11 +14,17 @@ import argparse
 import json
 import math
 
-from simulator.flaps import describe, flap_deg
+from simulator.flaps import describe
 from simulator.linearise import LinearModel, linearise, stability_derivatives
 from simulator.modes import Mode, approximations, modes
 from simulator.trim import trim
-from simulator.trim_command import add_condition_arguments, condition_figures, figure, model_and_condition
+from simulator.trim_command import (
+    add_condition_arguments,
+    aircraft_figures,
+    condition_figures,
+    figure,
+    model_and_condition,
+)
 
 DEFAULT_TFS = ("theta/elevator", "q/elevator", "n_z/elevator", "phi/aileron", "beta/rudder")
 _LATERAL_INPUTS = ("aileron", "rudder")
@@ -99,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     tfs = [_transfer(lin, spec) for spec in (args.tf or DEFAULT_TFS)]
     if args.json:
         print(json.dumps({
-            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
+            **aircraft_figures(model),
             "condition": condition_figures(condition),
             "trim": {"alpha": figure(result.alpha_rad, "rad"), "theta": figure(result.theta_rad, "rad"),
                      "elevator": figure(result.controls.elevator_rad, "rad"),

@@ -12,7 +12,7 @@ import json
 import math
 
 from simulator.aircraft import AircraftModel, load_aircraft
-from simulator.flaps import configured, describe, flap_deg
+from simulator.flaps import add_flaps_argument, configured, describe, flap_deg
 from simulator.trim import (
     FlightCondition,
     TrimResult,
@@ -95,13 +95,7 @@ def add_condition_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="RADPS",
         help="symmetric pull-up at this body pitch rate, rad/s",
     )
-    parser.add_argument(
-        "--flaps",
-        type=_finite,
-        default=0.0,
-        metavar="DEG",
-        help="flap deflection, deg (default 0: up; aircraft with [flaps], e.g. c172 0-30)",
-    )
+    add_flaps_argument(parser)
     parser.add_argument("--json", action="store_true", help="JSON: every figure with its unit")  # fmt: skip
 
 
@@ -146,6 +140,11 @@ def model_and_condition(args: argparse.Namespace) -> tuple[AircraftModel, Flight
 def figure(value: float, unit: str) -> dict[str, float | str]:
     """One figure of the JSON output."""
     return {"value": value, "unit": unit}
+
+
+def aircraft_figures(model: AircraftModel) -> dict:
+    """The JSON output's aircraft and the flaps it flies at."""
+    return {"aircraft": model.key, "flaps": figure(flap_deg(model), "deg")}
 
 
 def condition_figures(condition: FlightCondition) -> dict:
@@ -219,7 +218,7 @@ def _round_earth(model: AircraftModel, condition: FlightCondition, args: argpars
     }
     if args.json:
         figures = {name: figure(value, unit) for name, value, unit in rows}
-        print(json.dumps({"aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
+        print(json.dumps({**aircraft_figures(model),
                           "condition": {**condition_figures(condition), **place, "earth": "WGS-84 rotating"},
                           "trim": figures}, indent=2))  # fmt: skip
     else:
@@ -254,8 +253,7 @@ def run(args: argparse.Namespace) -> int:
             print(
                 json.dumps(
                     {
-                        "aircraft": model.key,
-                        "flaps": figure(flap_deg(model), "deg"),
+                        **aircraft_figures(model),
                         "condition": {"kind": "ground"},
                         "trim": figures,
                     },
@@ -274,7 +272,7 @@ def run(args: argparse.Namespace) -> int:
     result = trim(model, condition)
     if args.json:
         print(json.dumps({
-            "aircraft": model.key, "flaps": figure(flap_deg(model), "deg"),
+            **aircraft_figures(model),
             "condition": condition_figures(condition),
             "trim": {name: figure(value, unit) for name, value, unit in trim_rows(result)},
         }, indent=2))  # fmt: skip
