@@ -9,11 +9,11 @@ function advances both::
     state, out = scripted_input(script, state, Conditions(t_s, altitude_change_m, airspeed_mps))
 
 ``out`` (:class:`ScriptedInput`) holds normalised stick and pedal deflections (−1..1, added to the trim
-by the sim, +stick_pitch is aft stick), a throttle change from trim (``None`` while no throttle input
-has started). Inputs on the same axis add; the sum is clipped to −1..1. An input marked ``disturbance``
-is not the pilot's: it is a forcing on the control axis (a tracking task's disturbance), summed apart in
-``out.disturbance`` for the caller to add to whatever pilot flies (the script's, a synthetic or a human
-one).
+by the sim, +stick_pitch is aft stick), a throttle change from trim and a flap lever change from the
+run's start (each ``None`` while no input on it has started). Inputs on the same axis add; the stick
+and pedal sums are clipped to −1..1. An input marked ``disturbance`` is not the pilot's: it is a
+forcing on the control axis (a tracking task's disturbance), summed apart in ``out.disturbance`` for
+the caller to add to whatever pilot flies (the script's, a synthetic or a human one).
 
 A script may also hold :class:`Marker` entries: instants on the timeline, started by the same triggers,
 that the caller acts on (the sim engages an autopilot mode or starts a gust there; this library does not
@@ -48,9 +48,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-AXES = ("stick_pitch", "stick_roll", "pedal", "throttle", "brake")
-"""Control axes a script drives: normalised stick and pedal, throttle (change from trim, 0..1 scale) and
-the wheel brakes (0 released .. 1 full, clipped to that)."""
+AXES = ("stick_pitch", "stick_roll", "pedal", "throttle", "brake", "flaps")
+"""Control axes a script drives: normalised stick and pedal, throttle (change from trim, 0..1 scale),
+the wheel brakes (0 released .. 1 full, clipped to that) and the flap lever (deg of flap, from where the
+run starts them; at least 0, the aircraft's range limits it)."""
 DISTURBANCE_AXES = AXES[:3]
 """Axes a disturbance input may act on (the inceptors a pilot closes a loop with)."""
 
@@ -211,13 +212,15 @@ class ScriptState:
 @dataclass(frozen=True)
 class ScriptedInput:
     """The script's controls: normalised deflections added to trim, throttle change (None: untouched),
-    wheel brakes (0..1); the indices (in ``Script.markers``) of the markers that happen at this call."""
+    wheel brakes (0..1), flap lever change from the run's start (deg; None: untouched); the indices (in
+    ``Script.markers``) of the markers that happen at this call."""
 
     stick_pitch: float = 0.0
     stick_roll: float = 0.0
     pedal: float = 0.0
     throttle_delta: float | None = None
     brake: float = 0.0
+    flaps_delta_deg: float | None = None
     markers: tuple[int, ...] = ()
     disturbance: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """The disturbance inputs' sums on (stick_pitch, stick_roll, pedal), not in the fields above."""
@@ -283,7 +286,7 @@ def scripted_input(
     ended = _ended(script, state, t)
     totals = dict.fromkeys(AXES, 0.0)
     forcing = dict.fromkeys(DISTURBANCE_AXES, 0.0)
-    throttle_active = False
+    active: set[str] = set()  # the axes with an input started (throttle and flaps: None until then)
     for i, item in enumerate(script.inputs):
         if starts[i] is None and _fired(item.start, conditions, ended):
             starts[i] = _start_time(item.start, t)
@@ -297,7 +300,7 @@ def scripted_input(
             forcing[item.axis] += item.value(tau)
         elif tau >= 0:
             totals[item.axis] += item.value(tau)
-            throttle_active |= item.axis == "throttle"
+            active.add(item.axis)
     marker_starts, done = list(state.marker_times_s), list(state.markers_done)
     happening = []
     for i, marker in enumerate(script.markers):
@@ -314,8 +317,9 @@ def scripted_input(
         _clip(totals["stick_pitch"]),
         _clip(totals["stick_roll"]),
         _clip(totals["pedal"]),
-        totals["throttle"] if throttle_active else None,
+        totals["throttle"] if "throttle" in active else None,
         min(1.0, max(0.0, totals["brake"])),
+        totals["flaps"] if "flaps" in active else None,
         tuple(happening),
         (forcing["stick_pitch"], forcing["stick_roll"], forcing["pedal"]),
     )

@@ -34,8 +34,9 @@ Optional sections of a derivative model:
 * ``[flaps]``: trailing-edge flaps' lift, drag and pitching-moment increments against their deflection,
   as JSBSim's CLDf, CDDf and Cmdf (the last about the aerodynamic reference point ``x_m``, ``z_m``,
   body axes about the CG): the arrays ``deflection_deg`` (from 0, increasing), ``lift_nd``,
-  ``drag_nd``, ``pitch_moment_nd`` (:class:`simulator.flaps.Flaps`). A run sets them
-  (:func:`simulator.flaps.configured`); the file's model has them up.
+  ``drag_nd``, ``pitch_moment_nd`` and ``transit_s`` (the time from the previous setting to each, s;
+  :class:`simulator.flaps.Flaps`). A run starts with them where it sets them
+  (:func:`simulator.flaps.configured`; the file's model has them up) and the pilot's lever moves them.
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
   need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
@@ -353,7 +354,7 @@ def _parse_ground_effect(data: Any, source: str) -> GroundEffect | None:
         raise ValueError(f"aircraft file {source!r}: [ground_effect] {error}") from error
 
 
-_FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd")
+_FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd", "transit_s")
 
 
 def _parse_flaps(data: Any, source: str) -> Flaps | None:
@@ -362,10 +363,10 @@ def _parse_flaps(data: Any, source: str) -> Flaps | None:
     if data is None:
         return None
     table = _table_of(data, "flaps", (*_FLAP_TABLES, "x_m", "z_m"), source)
-    deflection, lift, drag, moment = (_numbers(table, "flaps", k, source) for k in _FLAP_TABLES)
+    deflection, lift, drag, moment, transit = (_numbers(table, "flaps", k, source) for k in _FLAP_TABLES)
     point = (_number(table, "flaps", "x_m", source), _number(table, "flaps", "z_m", source))
     try:
-        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, point)
+        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, point, transit)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [flaps] {error}") from error
 

@@ -381,7 +381,28 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     }
     if model.ground_effect is not None:
         namespace.update(ground_effect_namespace(model.ground_effect))
+    if model.flaps is not None:  # the coefficients the flaps change, at their position ``flap``
+        m = model
+        namespace["flap_coefficients"] = m.flaps.coefficients(
+            m.cl0_nd, m.cl_alpha_per_rad, m.cd_k_nd, m.chord_m, m.cm0_nd, m.cm_alpha_per_rad
+        )
+        lines.insert(0, "cl0, cdf, cm0, cma = flap_coefficients(flap)")
     return lines, namespace
+
+
+def _flap_parameter(model: AircraftModel) -> str:
+    """The generated forces' and rates' flap parameter: ``", flap=<the model's own deflection>"`` for a
+    model with flaps (:mod:`simulator.flaps`), none without."""
+    if getattr(model, "flaps", None) is None:
+        return ""
+    return f", flap={model.flap_rad!r}"
+
+
+def flap_arguments(model: AircraftModel, controls: Controls) -> tuple[float, ...]:
+    """The flaps' position of ``controls`` as the generated functions' last argument: ``(flap_rad,)``
+    for a model with flaps and ``controls.flap_rad`` given, ``()`` otherwise (the model's own)."""
+    flap = controls.flap_rad
+    return () if flap is None or getattr(model, "flaps", None) is None else (flap,)
 
 
 def _lift_and_drag_source(model: FixedWingModel) -> list[str]:
@@ -407,7 +428,11 @@ def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
     ``xa`` (:func:`_forces_source`)."""
     lines, namespace = _forces_source(model)
     return FunctionSource(
-        "xa, de, da, dr, thr", lines, _FORCES_VALUES, namespace, (AIR_RELATIVE_OF_STATE_SOURCE,)
+        f"xa, de, da, dr, thr{_flap_parameter(model)}",
+        lines,
+        _FORCES_VALUES,
+        namespace,
+        (AIR_RELATIVE_OF_STATE_SOURCE,),
     ).compile("forces")
 
 
@@ -456,7 +481,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
     forces_lines, namespace = _forces_source(model)
     rigid_body_lines, rigid_body_rates, inertia = rigid_body_rates_source(model.mass_properties.flat)
     return FunctionSource(
-        "x, de, da, dr, thr, air=None, brake=0.0",
+        f"x, de, da, dr, thr, air=None, brake=0.0{_flap_parameter(model)}",
         [
             *forces_lines,
             "steer_fraction = dr * inv_dr_max",
@@ -570,9 +595,10 @@ def derivatives(
     """
     _check_state(model, x)
     de, da, dr, thr = clamp_controls(model, controls)
-    if air is None and brake == 0.0:
+    flap = flap_arguments(model, controls)
+    if air is None and brake == 0.0 and not flap:
         return dynamics(model).rates(x, de, da, dr, thr)
-    return dynamics(model).rates_in_air(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0))
+    return dynamics(model).rates_in_air(x, de, da, dr, thr, air, min(max(brake, 0.0), 1.0), *flap)
 
 
 def _rates_and_arguments(
@@ -582,9 +608,10 @@ def _rates_and_arguments(
     at ``x`` under ``controls`` (clamped) in ``air`` with ``brake`` are ``f(x, *args)``."""
     args = clamp_controls(model, controls)
     model_dynamics = model.__dict__.get("_dynamics") or dynamics(model)  # dynamics(model), mostly cached
-    if air is None and brake == 0.0:
+    flap = flap_arguments(model, controls)
+    if air is None and brake == 0.0 and not flap:
         return model_dynamics.rates, args
-    return model_dynamics.rates_in_air, (*args, air, min(max(brake, 0.0), 1.0))
+    return model_dynamics.rates_in_air, (*args, air, min(max(brake, 0.0), 1.0), *flap)
 
 
 def _rate_function(
@@ -642,6 +669,15 @@ def step_ab2(
     return ab2_step(rates, x, dt_s, history, args)
 
 
+_FLAP_OF_CONTROLS_SOURCE = (
+    "flap = controls.flap_rad",
+    "if flap is None:",
+    "    flap = flap_rad",
+)
+"""The flaps' position ``flap`` of the ``controls`` (None: the model's own, ``flap_rad``), for the AB2
+step of a model with flaps (its rates' body reads ``flap``)."""
+
+
 def _ab2_step_function(
     model: AircraftModel, rates: FunctionSource, prelude: list[str], n: int
 ) -> Callable[..., tuple[State, Ab2History] | None]:
@@ -673,6 +709,7 @@ def _ab2_step_function(
         *indented(gear_check),
         *indented(CLAMP_CONTROLS_SOURCE),
         "    brake = 0.0 if 0.0 > brake else (1.0 if 1.0 < brake else brake)",
+        *indented(_FLAP_OF_CONTROLS_SOURCE if getattr(model, "flaps", None) is not None else ()),
         *indented(prelude),
         *indented(rates.body),
         *indented(rates_lines),
@@ -685,6 +722,7 @@ def _ab2_step_function(
     de_max, da_max, dr_max = _control_limits(model)
     namespace = {
         **rates.namespace,
+        "flap_rad": getattr(model, "flap_rad", 0.0),
         **_GEAR_REACH_NAMESPACE,
         "de_max": de_max,
         "da_max": da_max,
@@ -769,7 +807,8 @@ def outputs(
     _check_state(model, x)
     de, da, dr, thr = clamp_controls(model, controls)
     xa = x if air is None else air_relative_state(x, air)
-    fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a = dynamics(model).forces(xa, de, da, dr, thr)
+    forces = dynamics(model).forces(xa, de, da, dr, thr, *flap_arguments(model, controls))
+    fx, fy, fz, mx, my, mz, alpha, beta, vt, qbar, a = forces
     h = -x[2]
     atm = isa(h) if h == h else _NAN_ATMOSPHERE
     if isinstance(model, FixedWingModel):

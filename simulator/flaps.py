@@ -20,9 +20,18 @@ flaps set to δf (:func:`configured`; ``simulator/airframe.py`` takes the number
   change Cmα by −0.013/rad, where a transfer with the lift along −z alone (α = 0) gives +0.117/rad; JSBSim's
   own moment changes by −0.012/rad between α = 0 and 8° (tests/simulator/test_c172.py).
 
+**In flight** the flaps move: the run starts with them at its configuration and the pilot's flap lever
+(``PilotInput.flaps_deg``, a script's ``flaps`` axis, the cockpit's flap keys) commands them; the sim
+moves them as JSBSim's kinematic component moves the c172p's (:meth:`Flaps.moved`: from setting to
+setting at the rate of the segment they are in, ``transit_s`` per segment: 0-10° in 2 s, then 1 s per
+10°) and gives their position to the airframe in ``Controls.flap_rad``, where the generated forces
+compute these increments from it each evaluation (:meth:`Flaps.coefficients`). ``Controls.flap_rad``
+None (trim, linearisation, an autopilot's output before the sim adds the flaps) is the model's own
+deflection, ``flap_rad``.
+
 Left out: the flaps' change of the lateral derivatives (JSBSim's c172p interpolates CYβ, CYp, CYr and
-Clr between 0 and 30°) and of the stall (its CLwbh(α) does not depend on them either), and flaps that
-move in flight: the deflection is the run's, set before it starts.
+Clr between 0 and 30°) and of the stall (its CLwbh(α) does not depend on them either), and flap loads
+(no blow-up or overspeed limit: they go where the lever puts them at any airspeed).
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ import argparse
 import bisect
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -42,22 +52,27 @@ if TYPE_CHECKING:
 class Flaps:
     """Increments against the flap deflection (piecewise linear in ``deflection_rad``, increasing from 0):
     lift ΔCL, drag ΔCD and pitching moment Cm about the aerodynamic reference point
-    ``reference_point_body_m`` (x, z; body axes about the CG, m)."""
+    ``reference_point_body_m`` (x, z; body axes about the CG, m); ``transit_s``: the time the flaps
+    take from the previous setting to each (s; the first 0; JSBSim's kinematic traverse, a time of 0:
+    at once)."""
 
     deflection_rad: tuple[float, ...]
     lift_nd: tuple[float, ...]
     drag_nd: tuple[float, ...]
     pitch_moment_nd: tuple[float, ...]
     reference_point_body_m: tuple[float, float]
+    transit_s: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        d, tables = self.deflection_rad, (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
+        d, tables = self.deflection_rad, (self.lift_nd, self.drag_nd, self.pitch_moment_nd, self.transit_s)
         if not all(len(t) == len(d) for t in tables) or len(d) < 2:
             raise ValueError("flap tables need the same length, at least 2")
         if not all(math.isfinite(v) for v in (*d, *itertools.chain(*tables), *self.reference_point_body_m)):
             raise ValueError("flap tables and reference point must be finite numbers")
         if d[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(d)):
             raise ValueError(f"flap deflections must start at 0 and increase, got {list(d)}")
+        if self.transit_s[0] != 0.0 or min(self.transit_s) < 0.0:
+            raise ValueError(f"flap transit times must start at 0 and be >= 0 s, got {list(self.transit_s)}")
 
     @property
     def max_rad(self) -> float:
@@ -91,6 +106,52 @@ class Flaps:
         cm0 = moment - z_c * drag_0 + x_c * lift
         cm_alpha = z_c * (lift - drag_alpha) + x_c * drag_0
         return lift, drag, cm0, cm_alpha
+
+    def coefficients(
+        self, cl0: float, cl_alpha: float, cd_k: float, chord_m: float, cm0: float, cm_alpha: float
+    ) -> Callable[[float], tuple[float, float, float, float]]:
+        """``f(deflection_rad) -> (CL0, CDf, Cm0, Cmα)`` of a model whose flaps-up CL0, CLα, K, chord,
+        Cm0 and Cmα these are: the coefficients the generated forces fly with at the flaps' position
+        (limited to 0..full flap; NaN gives NaN, as the airframe's other inputs do). The last position's
+        are kept: the flaps stand still most of a run."""
+        full, last = self.max_rad, [(math.nan, (math.nan,) * 4)]  # one tuple: read and written whole
+
+        def at(deflection_rad: float) -> tuple[float, float, float, float]:
+            kept, values = last[0]
+            if deflection_rad == kept:
+                return values
+            if deflection_rad != deflection_rad:
+                return (math.nan,) * 4
+            position = 0.0 if deflection_rad < 0.0 else (full if deflection_rad > full else deflection_rad)
+            dcl0, dcd, dcm0, dcma = self.increments(position, cl0, cl_alpha, cd_k, chord_m)
+            values = (cl0 + dcl0, dcd, cm0 + dcm0, cm_alpha + dcma)
+            last[0] = (deflection_rad, values)
+            return values
+
+        return at
+
+    def moved(self, position_rad: float, lever_rad: float, dt_s: float) -> float:
+        """The flaps' position after ``dt_s`` s from ``position_rad`` with the lever at ``lever_rad``
+        (limited to 0..full flap): towards the lever at the rate of the segment between two settings
+        the flaps are in (its span over its ``transit_s``; a transit of 0 gets there at once), through
+        as many segments as the step reaches. JSBSim's ``FGKinematic`` (without ``noscale``, its input
+        0..1 times full flap) step for step."""
+        d, times = self.deflection_rad, self.transit_s
+        target = min(max(lever_rad, 0.0), self.max_rad)
+        out, left = position_rad, dt_s
+        while left > 0.0 and out != target:
+            i = 1
+            while i < len(d) - 1 and (d[i] < out if target < out else d[i] <= out):
+                i += 1
+            if times[i] <= 0.0:
+                return target
+            rate = (d[i] - d[i - 1]) / times[i]
+            segment_end = min(max(target, d[i - 1]), d[i])
+            needed = abs(segment_end - out) / rate
+            if left < needed:
+                return out + (left * rate if out < target else -left * rate)
+            out, left = segment_end, left - needed
+        return out
 
 
 def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:

@@ -13,6 +13,7 @@ the Flight carries from tick to tick (:attr:`Flight.history`).
 
 from __future__ import annotations
 
+import math
 from functools import partial
 from typing import TYPE_CHECKING
 
@@ -73,6 +74,9 @@ class Flight:
             config.seed,
         )
         self.gear = airframe.landing_gear(self.model)
+        self.flaps = self.model.flaps if isinstance(self.model, airframe.FixedWingModel) else None
+        """The aircraft's flaps (None: it has none); their position and lever, :meth:`flap_position`."""
+        self.flap_rad = self.flap_lever_rad = getattr(self.model, "flap_rad", 0.0)
         self.history: Ab2History | None = None
         """With ``config.integrator == "ab2"``: the last step's AB2 history (None: the next step starts
         with RK4); it names the state it is valid at, so a reset or a frozen airframe starts again."""
@@ -86,6 +90,24 @@ class Flight:
     def reset_wind(self) -> None:
         """Back to the configured wind (a reset of the run)."""
         self.wind = self.configured_wind
+
+    def flap_position(self, lever_deg: float | None) -> float | None:
+        """The flaps' position this tick (rad; None for an aircraft without flaps), then moved one tick
+        towards the lever (``lever_deg``, deg: the pilot's this tick; None leaves it where it was) as
+        :meth:`simulator.flaps.Flaps.moved` moves them."""
+        flaps = self.flaps
+        if flaps is None:
+            return None
+        if lever_deg is not None and math.isfinite(lever_deg):
+            self.flap_lever_rad = math.radians(lever_deg)
+        position = self.flap_rad
+        if position != self.flap_lever_rad:
+            self.flap_rad = flaps.moved(position, self.flap_lever_rad, self.dt_s)
+        return position
+
+    def reset_flaps(self) -> None:
+        """Flaps and lever back where the run started them (a reset of the run)."""
+        self.flap_rad = self.flap_lever_rad = self.model.flap_rad
 
     def initial_state(self) -> State:
         """The airframe state of tick 0 and of every reset: the start, with the configured mean wind of

@@ -57,6 +57,9 @@ class Controls(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     rudder_rad: float
     throttle: Annotated[float, msgspec.Meta(ge=0.0, le=1.0, description="power lever, 0..1")]
     brake: Annotated[float, msgspec.Meta(ge=0.0, le=1.0, description="wheel brakes, 0..1")] = 0.0
+    flap_rad: float | None = None
+    """Trailing-edge flaps' position, rad (trailing edge down); None: where the aircraft model has them
+    (its run's configuration; :mod:`simulator.flaps`). The sim gives their position each tick."""
 
 
 class State(Message, frozen=True):
@@ -106,8 +109,8 @@ class PilotInput(Message, frozen=True):
 
     Normalised deflections add to the trim: +1 stick_pitch is full aft stick (nose up), +1 stick_roll
     is full right stick (roll right), +1 pedal is full right pedal (nose right). ``throttle`` is the
-    absolute power lever position; ``None`` keeps the trim throttle; ``brake`` the wheel brakes. ``t_ns``
-    is the sender's clock.
+    absolute power lever position; ``None`` keeps the trim throttle; ``brake`` the wheel brakes;
+    ``flaps_deg`` the flap lever. ``t_ns`` is the sender's clock.
     """
 
     stick_pitch: Normalised = 0.0
@@ -117,6 +120,9 @@ class PilotInput(Message, frozen=True):
     source: Annotated[str, msgspec.Meta(max_length=64)] = "unknown"
     brake: UnitInterval = 0.0
     """Wheel brakes (toe brakes, both wheels), 0 released .. 1 full."""
+    flaps_deg: Annotated[float, msgspec.Meta(ge=0.0, le=90.0)] | None = None
+    """The flap lever, deg of flap (the aircraft's range limits it: 0-30 on the C172); None leaves it
+    where it is. The flaps follow it at their own speed (:meth:`simulator.flaps.Flaps.moved`)."""
 
 
 class LoopStats(Message, frozen=True):

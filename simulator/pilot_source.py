@@ -5,7 +5,8 @@
 on the previous tick (``None`` on the first tick: the trim). The scripted inputs
 (:func:`pilot_models.scripted.scripted_input`) and the synthetic pilots' sticks add on their axis; the
 sum is clipped to −1..1; a throttle input is a change from the trim throttle, clipped to 0..1; the
-brakes are the script's (0..1). Height triggers read the State's ``h_msl_m`` (the runway and the ground
+brakes are the script's (0..1); a flaps input moves the flap lever from where the run starts them (deg, at
+least 0). Height triggers read the State's ``h_msl_m`` (the runway and the ground
 are at h = 0). The script's disturbance inputs (``disturbance = true``: a tracking task's forcing) add
 in too, and stay in :attr:`ScriptedPilotSource.disturbance` for the sim to add to a human's input.
 Everything is a function of the tick and the states before it, so the same script and seed give the
@@ -21,6 +22,7 @@ from dataclasses import replace
 
 from pilot_models import scripted
 from simulator.aircraft import AircraftModel
+from simulator.flaps import flap_deg
 from simulator.messages import PilotInput, State
 from simulator.pilot_script import Action, PilotPlan, load_pilot_script
 from simulator.runway import Runway
@@ -38,6 +40,7 @@ class ScriptedPilotSource:
         self.plan, self.dt_s = plan, dt_s
         self.trim_altitude_m = -trim.state[2]
         self.trim_throttle = trim.controls.throttle
+        self.start_flaps_deg = flap_deg(model)
         tasks = [] if plan.task is None else [plan.task]
         if plan.task is not None and plan.task.wings_level:
             tasks.append(
@@ -96,9 +99,12 @@ class ScriptedPilotSource:
         throttle = None
         if out.throttle_delta is not None:
             throttle = min(1.0, max(0.0, self.trim_throttle + out.throttle_delta))
+        flaps = None if out.flaps_delta_deg is None else max(0.0, self.start_flaps_deg + out.flaps_delta_deg)
         clipped = {axis: min(1.0, max(-1.0, value)) for axis, value in sticks.items()}
         t_ns, source = round(t_s * 1e9), self.source_name
-        pilot = PilotInput(t_ns=t_ns, seq=0, throttle=throttle, brake=out.brake, source=source, **clipped)
+        pilot = PilotInput(
+            t_ns=t_ns, seq=0, throttle=throttle, brake=out.brake, flaps_deg=flaps, source=source, **clipped
+        )
         return pilot, tuple(self.plan.actions[i] for i in out.markers)
 
 

@@ -203,21 +203,25 @@ class PilotInbox:
             self.last_error = f"bad pilot input on {sample.key_expr}: {error}"
 
 
-def controls_from_pilot(model: AircraftModel, trim: Controls, pilot: PilotInput | None) -> Controls:
+def controls_from_pilot(
+    model: AircraftModel, trim: Controls, pilot: PilotInput | None, flap_rad: float | None = None
+) -> Controls:
     """Controls for a pilot input: normalised stick and pedal deflections added to the trim.
 
     Aft stick (+stick_pitch) gives trailing-edge-up elevator (negative), right stick negative aileron,
     right pedal negative rudder; full deflection is the surface limit. The airframe clamps the sum.
-    The wheel brakes are the pilot's as they are.
+    The wheel brakes are the pilot's as they are; the flaps at ``flap_rad`` (rad; None: the model's
+    own), their position this tick (:meth:`simulator.flight.Flight.flap_position`).
     """
     if pilot is None:
-        return trim
+        return trim if flap_rad == trim.flap_rad else msgspec.structs.replace(trim, flap_rad=flap_rad)
     return Controls(
         elevator_rad=trim.elevator_rad - pilot.stick_pitch * model.elevator_max_rad,
         aileron_rad=trim.aileron_rad - pilot.stick_roll * model.aileron_max_rad,
         rudder_rad=trim.rudder_rad - pilot.pedal * model.rudder_max_rad,
         throttle=trim.throttle if pilot.throttle is None else pilot.throttle,
         brake=pilot.brake,
+        flap_rad=flap_rad,
     )
 
 
@@ -624,6 +628,7 @@ class SimNode:
             if self.control.reset_requested:
                 self.control.reset_requested = False
                 x, frozen_reason, self.inbox.latest, state = flight.initial_state(), "", None, None
+                flight.reset_flaps()
                 self.control_delay.reset()
                 if self.pilot_source is not None:
                     self.pilot_source.reset()
@@ -653,7 +658,8 @@ class SimNode:
             self._switch_turbulence(tick)
             pacer.begin(tick)
             pilot_input = self.control_delay.delayed(self._pilot_input(tick, state, tas_mps))
-            controls = controls_from_pilot(model, trim_controls, pilot_input)
+            flap_rad = flight.flap_position(None if pilot_input is None else pilot_input.flaps_deg)
+            controls = controls_from_pilot(model, trim_controls, pilot_input, flap_rad)
             air_start = time.perf_counter_ns()
             air = flight.air(tick * dt_s, x, tas_mps)
             air_ns = time.perf_counter_ns() - air_start

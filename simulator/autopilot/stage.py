@@ -9,7 +9,8 @@ airframe step, in the loop's thread:
 2. pilot override: a stick or pedal deflection beyond :data:`OVERRIDE_DEFLECTION` disengages the modes
    of that axis (:data:`AXIS_MODES`, or the law's own ``axes``), with an Event saying so, as an
    autopilot disconnects when the pilot fights it;
-3. the law's controls for the tick;
+3. the law's controls for the tick, with the wheel brakes and the flaps of ``controls`` (the pilot's
+   and the sim's: a law flies the surfaces and the throttle only);
 4. ``AutopilotStatus`` on topic ``autopilot`` when the modes or targets change and every
    :data:`STATUS_PERIOD_S` of sim time while any mode is engaged; an Event on every change, and an
    ``autopilot_capture`` Event (with a status) for what the law did by itself, its ``notices`` (ours:
@@ -31,6 +32,7 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import msgspec
 import zenoh
 
 from simulator import messages
@@ -209,6 +211,8 @@ class AutopilotStage:
                 self._override(tick, state, pilot)
                 engaged = law.engaged()
             out = law.update(state, controls) if engaged else controls
+            if out is not controls and (out.brake, out.flap_rad) != (controls.brake, controls.flap_rad):
+                out = msgspec.structs.replace(out, brake=controls.brake, flap_rad=controls.flap_rad)
             notices = getattr(law, "notices", None)
             if notices:
                 text = "; ".join(notices)

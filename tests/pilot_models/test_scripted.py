@@ -142,7 +142,7 @@ def test_scripted_input_is_pure() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "complaint"),
     [
-        ({"axis": "flaps"}, "axis 'flaps'"),
+        ({"axis": "canopy"}, "axis 'canopy'"),
         ({"shape": "wiggle"}, "shape 'wiggle'"),
         ({"shape": "ramp"}, "needs duration_s"),
         ({"width_s": 0.0}, "width_s must be > 0"),

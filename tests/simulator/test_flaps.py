@@ -1,6 +1,7 @@
-"""Flaps as a run's configuration (simulator/flaps.py): the increments between the table's points, a
-scenario and the command line that set them, what the log and the tools say they flew at. Their
-aerodynamics against JSBSim's c172p: tests/simulator/test_c172.py."""
+"""Flaps (simulator/flaps.py): the increments between the table's points, a scenario and the command
+line that set them, what the log and the tools say they flew at; flaps that move in flight (JSBSim's
+kinematic, the airframe at any position, the response against JSBSim's, a script lowering them under
+the autopilot). Their aerodynamics against JSBSim's c172p: tests/simulator/test_c172.py."""
 
 from __future__ import annotations
 
@@ -9,14 +10,20 @@ import math
 import subprocess
 from pathlib import Path
 
+import jsbsim
+import msgspec
 import pytest
 
 from recordings.dataset import load
+from simulator import airframe, messages
 from simulator.aircraft import load_aircraft
 from simulator.flaps import configured, describe, flap_deg
+from simulator.messages import State
+from simulator.rigid_body import quat_to_euler
 from simulator.scenario import load_scenario
+from simulator.sim_node import SimConfig
 from simulator.trim import trim_straight_level
-from tests.helpers import FLIGHTLOOP, free_port
+from tests.helpers import FLIGHTLOOP, fly_and_collect, free_port
 
 C172 = load_aircraft("c172")
 
@@ -100,3 +107,158 @@ def test_fly_with_flaps_logs_them_and_the_tools_take_them(tmp_path: Path) -> Non
     ):
         bad = subprocess.run([*FLIGHTLOOP, *args], capture_output=True, text=True, timeout=60)
         assert bad.returncode == 2 and message in bad.stderr and bad.stderr.count("\n") == 1, bad.stderr
+
+
+# ---- flaps that move in flight -------------------------------------------------------------------
+
+
+def test_the_flaps_move_as_jsbsims_c172p_kinematic_moves_them() -> None:
+    """Lever to 30° from up, then back to 10° while they run: our ``Flaps.moved`` against JSBSim's
+    ``fcs/flap-pos-deg`` at its 120 Hz, step for step (to 1e-9 deg: the same traverse, 0-10° in 2 s,
+    then 1 s per 10°); full travel in 4 s."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"] = 3000.0, 120.0
+    fdm.run_ic()
+    dt, flaps, ours = fdm.get_delta_t(), C172.flaps, 0.0
+    for k in range(round(8.0 / dt)):
+        lever = 30.0 if k * dt < 4.5 else 10.0
+        fdm["fcs/flap-cmd-norm"] = lever / 30.0
+        fdm.run()
+        ours = flaps.moved(ours, math.radians(lever), dt)
+        assert math.degrees(ours) == pytest.approx(fdm["fcs/flap-pos-deg"], abs=1e-9)
+        if k == round(4.0 / dt):
+            assert math.degrees(ours) == pytest.approx(30.0)
+    assert math.degrees(ours) == pytest.approx(10.0)
+    assert flaps.moved(0.0, math.radians(50.0), 10.0) == flaps.max_rad  # the lever stops at full flap
+    assert flaps.moved(flaps.max_rad, -1.0, 10.0) == 0.0
+
+
+@pytest.mark.parametrize("deg", [0.0, 5.0, 10.0, 17.5, 30.0])
+def test_the_airframe_at_a_flap_position_is_the_model_configured_there(deg: float) -> None:
+    """``Controls.flap_rad`` on the file's model gives the rates, forces and outputs of the model
+    configured at that deflection, exactly (the same increments, computed per evaluation instead of
+    once), RK4 and AB2 steps included; None is the model's own; a NaN position makes the rates NaN (the
+    sim freezes the airframe) and beyond full flap is full flap."""
+    trim = trim_straight_level(C172, 300.0, 40.0)
+    x, controls = trim.state, trim.controls
+    moved = msgspec.structs.replace(controls, flap_rad=math.radians(deg))
+    model = configured(C172, deg)
+    assert airframe.derivatives(C172, x, moved) == airframe.derivatives(model, x, controls)
+    assert airframe.outputs(C172, x, moved) == airframe.outputs(model, x, controls)
+    assert airframe.step(C172, x, moved, 0.002) == airframe.step(model, x, controls, 0.002)
+    first, history = airframe.step_ab2(C172, x, moved, 0.002)
+    assert first == airframe.step_ab2(model, x, controls, 0.002)[0]
+    assert (
+        airframe.step_ab2(C172, first, moved, 0.002, history=history)[0]
+        == (airframe.step_ab2(model, first, controls, 0.002, history=history)[0])
+    )
+    assert airframe.derivatives(model, x, msgspec.structs.replace(controls, flap_rad=None)) == (
+        airframe.derivatives(model, x, controls)
+    )
+    nan = airframe.derivatives(C172, x, msgspec.structs.replace(controls, flap_rad=math.nan))
+    assert not airframe.is_finite(nan)
+    beyond = msgspec.structs.replace(controls, flap_rad=math.radians(40.0))
+    assert airframe.derivatives(C172, x, beyond) == airframe.derivatives(configured(C172, 30.0), x, controls)
+
+
+def test_lowering_the_flaps_in_flight_is_jsbsims_response_in_kind() -> None:
+    """C172 trimmed level at 1000 m, 40 m/s, controls fixed, lever to 30° at 1 s: ours against JSBSim's
+    c172p doing the same (its 120 Hz, our RK4 at its step). Both balloon, pitch down and slow down.
+    Four seconds after the flaps are down (5 s), JSBSim is 3.0 m higher, 1.4 m/s slower, pitch 0.6° down,
+    α 0.5°; ours 2.1 m, 1.1 m/s, 1.9°, 0.2°. The difference is not the flaps' (their increments match
+    JSBSim's to 1e-4: test_c172.py) but our clean Cmα, −1.78/rad where JSBSim's moment about the CG falls by
+    1.97/rad between α 0 and 4° at 40 m/s (its lift and drag act at its reference point 0.55 m above the
+    CG and turn with α, which our linear Cm leaves out): with controls fixed the flaps' nose-down moment
+    takes our α 0.3° lower. Tolerances: heights and speeds within 40 % of JSBSim's, α within 0.5°."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 40.0 / 0.3048, 0.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"] = 1.0
+    fdm["simulation/do_simple_trim"] = 1
+    start = (fdm["position/h-sl-ft"] * 0.3048, fdm["velocities/vt-fps"] * 0.3048, fdm["attitude/theta-rad"])
+    trim = trim_straight_level(C172, 1000.0, 40.0)
+    dt, x, position = fdm.get_delta_t(), trim.state, 0.0
+    for k in range(round(5.0 / dt)):
+        lever = math.radians(30.0) if k * dt >= 1.0 else 0.0
+        fdm["fcs/flap-cmd-norm"] = lever / math.radians(30.0)
+        fdm.run()
+        x = airframe.step(C172, x, msgspec.structs.replace(trim.controls, flap_rad=position), dt)
+        position = C172.flaps.moved(position, lever, dt)
+    out = airframe.outputs(C172, x, msgspec.structs.replace(trim.controls, flap_rad=position))
+    theirs_rise = fdm["position/h-sl-ft"] * 0.3048 - start[0]
+    theirs_loss = start[1] - fdm["velocities/vt-fps"] * 0.3048
+    ours_rise, ours_loss = -x[2] - 1000.0, 40.0 - out.tas_mps
+    print(f"rise {ours_rise:.2f}/{theirs_rise:.2f} m, loss {ours_loss:.2f}/{theirs_loss:.2f} m/s, "
+          f"α {math.degrees(out.alpha_rad):.2f}/{fdm['aero/alpha-deg']:.2f}°")  # fmt: skip
+    assert theirs_rise > 2.0 and ours_rise == pytest.approx(theirs_rise, rel=0.4)
+    assert theirs_loss > 1.0 and ours_loss == pytest.approx(theirs_loss, rel=0.4)
+    assert math.degrees(out.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.5)
+    assert fdm["attitude/theta-rad"] < start[2] and out.euler_rad[1] < quat_to_euler(trim.state[6:10])[1]
+
+
+FLAPS_SCRIPT = """name = "flaps in stages"
+[[autopilot]]
+engage = ["altitude_hold", "cas_hold", "heading_hold"]
+at_s = 0.5
+[[input]]
+axis = "flaps"
+shape = "step"
+amplitude = 10.0
+at_s = 2.0
+[[input]]
+axis = "flaps"
+shape = "step"
+amplitude = 20.0
+at_s = 8.0
+[[input]]
+axis = "brake"
+shape = "step"
+amplitude = 0.3
+at_s = 1.0
+"""
+
+
+def test_a_script_lowers_the_flaps_in_stages_under_the_autopilot(session, tmp_path: Path) -> None:
+    """A script's ``flaps`` steps (10° at 2 s, 20° more at 8 s) with the autopilot holding altitude,
+    CAS and heading (a real SimNode on a loopback Zenoh session, fast, 200 Hz): every State's
+    ``controls.flap_rad`` is where ``Flaps.moved`` has the flaps by then (exactly: the sim moves them
+    so), through the autopilot's law, which flies the surfaces and throttle and leaves the flaps and the
+    pilot's brakes as they are; the autopilot keeps the altitude within 3 m and the CAS within 1 m/s
+    while the flaps add 0.35 of lift, and the trim's α falls by 3.5°."""
+    script = tmp_path / "flaps.toml"
+    script.write_text(FLAPS_SCRIPT)
+    rate_hz = 200.0
+    config = SimConfig(
+        aircraft="c172", mode="fast", rate_hz=rate_hz, duration_s=30.0, tas_mps=40.0, altitude_m=1000.0,
+        pilot=str(script), run="flaps-stages",
+    )  # fmt: skip
+    summary, got = fly_and_collect(session, config, {"state": State})
+    states = got["state"]
+    assert len(states) == summary.ticks == 6000
+    flaps, position, dt = C172.flaps, 0.0, 1.0 / rate_hz
+    for k, state in enumerate(states):
+        assert state.controls.flap_rad == position, k
+        lever = 30.0 if k * dt >= 8.0 else (10.0 if k * dt >= 2.0 else 0.0)
+        position = flaps.moved(position, math.radians(lever), dt)
+    assert states[-1].controls.flap_rad == flaps.max_rad
+    assert all(s.controls.brake == 0.3 for s in states if s.t_ns >= 1.1e9)
+    flown = [s for s in states if s.t_ns >= 1e9]
+    assert max(abs(s.h_msl_m - 1000.0) for s in flown) < 3.0
+    cas0 = states[0].cas_mps
+    assert max(abs(s.cas_mps - cas0) for s in flown) < 1.0
+    assert math.degrees(states[0].alpha_rad - states[-1].alpha_rad) == pytest.approx(3.5, abs=0.5)
+
+
+def test_a_flap_lever_out_of_range_is_refused_by_name() -> None:
+    """On the bus a PilotInput's ``flaps_deg`` is 0–90 (the aircraft's range then limits it) or null."""
+    good = messages.decode(b'{"t_ns": 0, "seq": 0, "flaps_deg": 20.0}', messages.PilotInput)
+    assert good.flaps_deg == 20.0
+    assert messages.decode(b'{"t_ns": 0, "seq": 0}', messages.PilotInput).flaps_deg is None
+    for bad in (b"120.0", b"-5.0", b'"full"'):
+        with pytest.raises(msgspec.ValidationError, match="flaps_deg"):
+            messages.decode(b'{"t_ns": 0, "seq": 0, "flaps_deg": ' + bad + b"}", messages.PilotInput)

@@ -43,8 +43,8 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
     ("text", "complaint"),
     [
         ('[[input]]\naxis = "stick_pitch"\nshape = = 3\n', "not valid TOML: Invalid value (at line 3"),
-        (f"[[input]]\n{GOOD_INPUT}\n[[input]]\n" + GOOD_INPUT.replace("stick_pitch", "flaps"),
-         "line 7: [input[1]] axis: 'flaps' is not one of stick_pitch"),
+        (f"[[input]]\n{GOOD_INPUT}\n[[input]]\n" + GOOD_INPUT.replace("stick_pitch", "canopy"),
+         "line 7: [input[1]] axis: 'canopy' is not one of stick_pitch"),
         (f"[[input]]\n{GOOD_INPUT}width_s = -1\n", "line 5: [input[0]] width_s: must be > 0, not -1"),
         (f"[[input]]\n{GOOD_INPUT}amplitud = 3\n", "line 5: [input[0]] amplitud: unknown key 'amplitud'"),
         (f"[[input]]\n{GOOD_INPUT}at_s = 1\nafter = \"x\"\n", "line 6: [input[0]] after: give one trigger"),

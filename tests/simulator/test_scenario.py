@@ -283,9 +283,16 @@ def test_each_shipped_scenario_loads_starts_where_it_says_and_flies(
     first = flight.states[0]
     assert first.position_ned_m == tuple(start.state[0:3])
     assert first.q_body_to_ned == tuple(start.state[6:10])
-    # the controls of tick 0 are the start's (an autopilot engaging there is bumpless)
-    assert msgspec.structs.astuple(first.controls) == pytest.approx(
-        msgspec.structs.astuple(start.controls), abs=1e-12
+    # the controls of tick 0 are the start's (an autopilot engaging there is bumpless), with the flaps
+    # where the scenario sets them (None: an aircraft without flaps)
+    flaps = (
+        None
+        if getattr(load_aircraft(flight.scenario.config.aircraft), "flaps", None) is None
+        else math.radians(flight.scenario.config.flap_deg)
+    )
+    assert first.controls.flap_rad == flaps and start.controls.flap_rad is None
+    assert msgspec.structs.astuple(first.controls)[:-1] == pytest.approx(
+        msgspec.structs.astuple(start.controls)[:-1], abs=1e-12
     )
     assert len(flight.states) == 1000 and flight.summary.end_reason == "flew 2 s"
     assert not [e for e in flight.events if e.kind == "airframe_frozen"], flight.events
