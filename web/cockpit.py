@@ -20,9 +20,11 @@ beside the viser 3D view in the viewer process, on its own port and its own thre
 * ``/ws`` pushes the latest ``state``, ``loop`` and ``events`` messages of the run (the bus bytes,
   unchanged) to each page at ``push_hz``, latest sample only, so a slow or stalled browser only slows
   its own socket.
+* ``GET /aircraft.json?key=KEY`` tells the page what it needs of the aircraft the State names (its
+  flap lever's settings, :func:`aircraft_json`).
 * The page sends the devices' **raw** axes, ``{"raw": {"t_ns", "seq", "pitch", "roll", "pedal",
-  "throttle", "brake", "source"}}`` (:class:`RawInput`); this server shapes them with the pilot's input
-  mapping
+  "throttle", "brake", "flaps_deg", "source"}}`` (:class:`RawInput`); this server shapes them with the
+  pilot's input mapping
   (:class:`InputMapping`: dead zone, expo and trim per axis, :mod:`pilot_models.input_mapping`) into a
   :class:`~simulator.messages.PilotInput` and publishes it on ``flightloop/<run>/pilot``. The page's
   trim buttons send ``{"trim": {"axis", "direction"}}``, its settings ``{"mapping": {"axis",
@@ -48,7 +50,9 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import functools
 import json
+import math
 import threading
 from collections.abc import Callable
 from http import HTTPStatus
@@ -64,6 +68,7 @@ from websockets.http11 import Request, Response
 
 from pilot_models.input_mapping import AxisMapping, axis_to_control, trim_button
 from simulator import bus, messages
+from simulator.aircraft import load_aircraft
 from simulator.messages import COMMANDS, CommandReply, Normalised, PilotInput, UnitInterval
 
 PUSH_HZ = 30.0
@@ -111,6 +116,8 @@ class RawInput(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     source: Annotated[str, msgspec.Meta(max_length=64)] = "browser"
     brake: UnitInterval = 0.0
     """Wheel brakes, 0..1 (passed on as they are)."""
+    flaps_deg: Annotated[float, msgspec.Meta(ge=0.0, le=90.0)] | None = None
+    """The flap lever, deg of flap (passed on as it is; None: the page has not moved it)."""
 
 
 Axis = Literal["pitch", "roll", "pedal"]
@@ -150,8 +157,9 @@ class InputMapping:
             for axis in AXES
         }
         return PilotInput(
-            t_ns=raw.t_ns, seq=raw.seq, throttle=raw.throttle, source=raw.source, brake=raw.brake, **controls
-        )
+            t_ns=raw.t_ns, seq=raw.seq, throttle=raw.throttle, source=raw.source, brake=raw.brake,
+            flaps_deg=raw.flaps_deg, **controls,
+        )  # fmt: skip
 
     def trim(self, press: TrimPress) -> None:
         """Move an axis's trim by its ``trim_step``, within its ``trim_limit``."""
@@ -224,6 +232,17 @@ def run_command(session: zenoh.Session, run: str, frame: CommandFrame, timeout_s
     return {**head, **msgspec.to_builtins(reply)}  # nested messages too (an autopilot status); no Nones
 
 
+@functools.lru_cache(maxsize=16)
+def aircraft_json(key: str) -> bytes:
+    """``GET /aircraft.json?key=KEY``: what the page needs of a library aircraft (the State names its
+    key): its name and flap lever settings (deg; empty without flaps). KeyError, ValueError or OSError
+    for a key that is not one."""
+    model = load_aircraft(key)
+    flaps = getattr(model, "flaps", None)
+    settings = [] if flaps is None else [round(math.degrees(d), 9) for d in flaps.deflection_rad]
+    return json.dumps({"key": model.key, "name": model.name, "flap_settings_deg": settings}).encode()
+
+
 def envelope(topic: str, payload: bytes) -> str:
     """The WebSocket frame for a bus message: ``{"topic": ..., "msg": <the message's JSON>}``."""
     return f'{{"topic":"{topic}","msg":{payload.decode()}}}'
@@ -281,6 +300,13 @@ class CockpitServer:
         if path == "/config.json":
             body = json.dumps({"run": self.run, "view_url": self.view_url}).encode()
             return _response(HTTPStatus.OK, "application/json", body)
+        if path == "/aircraft.json":
+            key = request.path.partition("?key=")[2]
+            try:
+                return _response(HTTPStatus.OK, "application/json", aircraft_json(key))
+            except (KeyError, ValueError, OSError) as error:
+                body = json.dumps({"error": f"aircraft {key!r}: {error}"}).encode()
+                return _response(HTTPStatus.NOT_FOUND, "application/json", body)
         if path in _ASSETS:
             name, content_type = _ASSETS[path]
             return _response(HTTPStatus.OK, content_type, _asset(name))

@@ -6,12 +6,14 @@ tests/artifacts/.
 
 from __future__ import annotations
 
+import math
+
 import pytest
-from viewer_harness import ARTIFACTS, BusWatch, shown, shown_now, start_fly, stop_fly
+from viewer_harness import ARTIFACTS, BusWatch, shown, shown_now, start_fly, start_with_urls, stop_fly
 
 from pilot_models.input_mapping import AxisMapping, shape_axis
 from simulator import bus
-from tests.helpers import wait_until
+from tests.helpers import free_port, wait_until
 
 pytestmark = pytest.mark.browser
 RUN = "cockpit"
@@ -98,6 +100,42 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
         reply = lambda: page.inner_text("#command_reply")  # type: ignore[attr-defined]  # noqa: E731
         assert wait_until(lambda: reply().startswith("autopilot")), (reply(), page.inner_text("#error"))  # type: ignore[attr-defined]
         page.screenshot(path=str(ARTIFACTS / f"cockpit_view_{view}_4_mapping.png"))  # type: ignore[attr-defined]
+    finally:
+        session.close()
+        code = stop_fly(process)
+    assert code == 0
+
+
+def test_the_flap_lever_moves_the_flaps_a_setting_at_a_time(page: object, endpoint: str) -> None:
+    """On the C172 (settings 0, 10, 20, 30° from ``/aircraft.json``) ``]`` twice puts the lever at 20°:
+    the sim runs the flaps down to it at their speed and the page shows lever, sent and applied; ``[``
+    then takes them back to 10° (the button). ``/aircraft.json`` gives the Navion no settings (no flaps:
+    the lever does nothing there) and an unknown key a 404."""
+    run = "cockpit-flaps"
+    process, urls = start_with_urls(
+        ["fly", "--bus", endpoint, "--run", run, "--port", str(free_port()), "--aircraft", "c172"]
+    )
+    session = bus.open_session(endpoint)
+    watch = BusWatch(session, run)
+    try:
+        page.goto(urls["cockpit"] + "?view=off")  # type: ignore[attr-defined]
+        page.get_by_text(f"live · run {run}").wait_for(timeout=30_000)  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.state is not None and page.inner_text("#flaps_applied") == "0.0°")  # type: ignore[attr-defined]
+        assert watch.state.controls.flap_rad == 0.0
+        assert wait_until(lambda: page.evaluate("flapSettings.length") == 4)  # type: ignore[attr-defined]
+        for _ in range(2):
+            page.keyboard.press("]")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.inputs and watch.inputs[-1][1].flaps_deg == 20.0)
+        assert wait_until(lambda: watch.state.controls.flap_rad == pytest.approx(math.radians(20.0)), 10.0)
+        assert wait_until(lambda: page.inner_text("#flaps_applied") == "20.0°")  # type: ignore[attr-defined]
+        assert page.inner_text("#raw_flaps") == "20°" and page.inner_text("#sent_flaps") == "20°"  # type: ignore[attr-defined]
+        page.click("#flaps_up")  # type: ignore[attr-defined]
+        assert wait_until(lambda: watch.state.controls.flap_rad == pytest.approx(math.radians(10.0)), 10.0)
+        page.screenshot(path=str(ARTIFACTS / "cockpit_flaps_10.png"))  # type: ignore[attr-defined]
+        reply = page.evaluate("fetch('/aircraft.json?key=navion').then((r) => r.json())")  # type: ignore[attr-defined]
+        assert reply["flap_settings_deg"] == [] and reply["name"] == "Ryan Navion"
+        missing = page.evaluate("fetch('/aircraft.json?key=zeppelin').then((r) => r.status)")  # type: ignore[attr-defined]
+        assert missing == 404
     finally:
         session.close()
         code = stop_fly(process)

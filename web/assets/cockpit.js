@@ -38,6 +38,7 @@ function connect() {
     displayDirty = true;
     if (frame.topic === "state") {
       state = frame.msg; lastStateWall = performance.now();
+      onAircraft(state.aircraft);
       onStateForPlot(state);
       timelineEnd = Math.max(timelineEnd, state.t_ns / 1e9);
     }
@@ -195,6 +196,8 @@ window.addEventListener("keydown", (event) => {
     event.preventDefault();
   } else if (event.code === "KeyD" && !event.repeat) {
     disconnectAutopilot();
+  } else if ((event.code === "BracketLeft" || event.code === "BracketRight") && !event.repeat) {
+    moveFlapLever(event.code === "BracketRight" ? 1 : -1);
   }
 });
 window.addEventListener("keyup", (event) => keys.delete(event.code));
@@ -202,6 +205,42 @@ window.addEventListener("blur", () => keys.clear());
 el("trim_nose_up").onclick = () => trim(1, "keyboard");
 el("trim_nose_down").onclick = () => trim(-1, "keyboard");
 el("ap_disconnect").onclick = disconnectAutopilot;
+el("flaps_up").onclick = () => moveFlapLever(-1);
+el("flaps_down").onclick = () => moveFlapLever(1);
+
+// ---- flap lever ---------------------------------------------------------------------------
+// The lever moves a setting at a time between the aircraft's settings (/aircraft.json, for the aircraft
+// the State names), from where the sim has the flaps when it was not moved yet; the sim moves the flaps
+// to it at their own speed. An aircraft without flaps has no settings: the lever does nothing.
+
+let flapSettings = [];     // deg, the aircraft's lever settings
+let flapsAircraft = null;  // the aircraft those are for
+let flapLever = null;      // deg; null: not moved on this page (the sim keeps its lever)
+
+function onAircraft(key) {
+  if (key === flapsAircraft) return;
+  flapsAircraft = key;
+  flapSettings = [];
+  flapLever = null;
+  fetch(`/aircraft.json?key=${encodeURIComponent(key)}`).then((r) => r.json()).then((info) => {
+    if (flapsAircraft === key) flapSettings = info.flap_settings_deg || [];
+  }).catch(() => {});
+}
+
+function appliedFlapsDeg() {
+  return state && state.controls.flap_rad !== null && state.controls.flap_rad !== undefined
+    ? state.controls.flap_rad * DEG : null;
+}
+
+function moveFlapLever(direction) {
+  if (!flapSettings.length) return;
+  const from = flapLever !== null ? flapLever : (appliedFlapsDeg() ?? 0);
+  const next = direction > 0 ? flapSettings.find((d) => d > from + 1e-6)
+    : [...flapSettings].reverse().find((d) => d < from - 1e-6);
+  if (next === undefined) return;
+  flapLever = next;
+  if (inputSource === "none") inputSource = "keyboard";  // a lever moved: the page flies from now on
+}
 
 function keyAxis(negative, positive, current, dt) {
   const target = (keys.has(positive) ? 1 : 0) - (keys.has(negative) ? 1 : 0);
@@ -283,6 +322,7 @@ setInterval(() => {
       pedal: input.pedal,
       throttle: throttle,
       brake: input.brake,
+      flaps_deg: flapLever,
       source: `browser-${inputSource}`,
     },
   });
@@ -296,6 +336,7 @@ setInterval(() => {
   el("raw_pedal").textContent = fmt(input.pedal, 2);
   el("raw_throttle").textContent = throttle === null ? "trim" : fmt(throttle, 2);
   el("raw_brake").textContent = fmt(input.brake, 2);
+  el("raw_flaps").textContent = flapLever === null ? "–" : `${fmt(flapLever, 0)}°`;
 }, 500 / INPUT_HZ);
 
 function onPilotSent(input) {  // the PilotInput the cockpit server published: what the sim is sent
@@ -304,6 +345,7 @@ function onPilotSent(input) {  // the PilotInput the cockpit server published: w
   el("sent_pedal").textContent = fmt(input.pedal, 3);
   el("sent_throttle").textContent = input.throttle === null ? "trim" : fmt(input.throttle, 2);
   el("sent_brake").textContent = fmt(input.brake, 2);
+  el("sent_flaps").textContent = input.flaps_deg === null || input.flaps_deg === undefined ? "–" : `${fmt(input.flaps_deg, 0)}°`;
 }
 
 const MAPPED_AXES = ["pitch", "roll", "pedal"];
@@ -488,6 +530,8 @@ function updateReadouts(s, d) {
   el("rudder_deg").textContent = `${fmt(s.controls.rudder_rad * DEG, 2)}°`;
   el("throttle").textContent = fmt(s.controls.throttle, 2);
   el("brake_applied").textContent = fmt(s.controls.brake, 2);
+  const flaps = appliedFlapsDeg();
+  el("flaps_applied").textContent = flaps === null ? "none" : `${fmt(flaps, 1)}°`;
   if (loop) {
     el("loop_rate").textContent = `${fmt(loop.rate_hz, 0)} Hz (${loop.mode})`;
     el("loop_step").textContent = `${fmt(loop.step_mean_us, 0)} / ${fmt(loop.step_max_us, 0)} µs`;
