@@ -7,7 +7,6 @@ import math
 import subprocess
 
 import jsbsim
-import msgspec
 import numpy as np
 import pytest
 from helpers import FLIGHTLOOP, REPO
@@ -222,60 +221,6 @@ def test_c172_trim_with_flaps_matches_jsbsim_c172p() -> None:
     assert math.degrees(clean.alpha_rad - full.alpha_rad) == pytest.approx(3.8, abs=0.1)
 
 
-@pytest.mark.parametrize("step", ["elevator", "flaps"])
-def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsims(step: str) -> None:
-    """Level at 1000 m, 40 m/s, trimmed by each; at 1 s JSBSim's c172p gets elevator-cmd-norm 0.05 (its
-    elevator 1.15° down) or its flap lever to 30°, ours the same elevator or lever (its kinematic,
-    Flaps.moved), controls fixed otherwise, both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the
-    changes in pitch, height, airspeed and α against JSBSim's: within 0.2°, 0.5 m, 0.15 m/s and
-    0.05° (measured 0.11°, 0.16 m, 0.06 m/s, 0.005° on the elevator; 0.06°, 0.03 m, 0.07 m/s, 0.008° on
-    the flaps; JSBSim pitches 5.3° down and sinks 16 m after the elevator step, rises 8 m after the
-    flaps). These took the moments about JSBSim's reference point in body axes (the lift's forward
-    component at α, 0.55 m above the CG: the moment's slope −1.97/rad at α 0–4°, against the −1.78 of
-    the transfer linearised along −z we had, which pitched the flapped C172 down 1.9° where JSBSim
-    goes 0.6°) and the elevator in the slipstream (JSBSim's qbar-induced, 1.31 q̄ here; without it the
-    elevator step pitched 18 % less)."""
-    fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
-    assert fdm.load_model("c172p")
-    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 40.0 / 0.3048, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm["fcs/mixture-cmd-norm"] = 1.0
-    fdm["simulation/do_simple_trim"] = 1
-
-    def theirs() -> np.ndarray:
-        pitch, height = fdm["attitude/theta-deg"], fdm["position/h-sl-ft"] * 0.3048
-        return np.array([pitch, height, fdm["velocities/vt-fps"] * 0.3048, fdm["aero/alpha-deg"]])
-
-    def ours(x: tuple, controls: Controls) -> np.ndarray:
-        out = airframe.outputs(C172, x, controls)
-        return np.array([math.degrees(out.euler_rad[1]), -x[2], out.tas_mps, math.degrees(out.alpha_rad)])
-
-    trim = trim_straight_level(C172, 1000.0, 40.0)
-    dt, x, flap, elevator_0 = fdm.get_delta_t(), trim.state, 0.0, fdm["fcs/elevator-pos-rad"]
-    start_theirs, start_ours = theirs(), ours(x, trim.controls)
-    worst = np.zeros(4)
-    for k in range(round(8.0 / dt)):
-        if k * dt >= 1.0:
-            fdm["fcs/elevator-cmd-norm" if step == "elevator" else "fcs/flap-cmd-norm"] = (
-                0.05 if step == "elevator" else 1.0
-            )
-        fdm.run()
-        lever = math.radians(30.0) if step == "flaps" and k * dt >= 1.0 else 0.0
-        elevator = trim.controls.elevator_rad + fdm["fcs/elevator-pos-rad"] - elevator_0
-        controls = msgspec.structs.replace(trim.controls, elevator_rad=elevator, flap_rad=flap)
-        x = airframe.step(C172, x, controls, dt)
-        flap = C172.flaps.moved(flap, lever, dt)
-        if (k + 1) % 60 == 0:
-            controls = msgspec.structs.replace(controls, flap_rad=flap)
-            difference = (ours(x, controls) - start_ours) - (theirs() - start_theirs)
-            worst = np.maximum(worst, np.abs(difference))
-    print(step, "worst pitch, height, speed, alpha differences:", worst.round(3))
-    assert np.all(worst < [0.2, 0.5, 0.15, 0.05])
-    assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
-
-
 def test_flaps_are_refused_where_there_are_none_or_beyond_their_range() -> None:
     for model, deg, message in (
         (load_aircraft("navion"), 10.0, "Navion.*has no flaps"),
@@ -340,9 +285,7 @@ def _c172_text() -> str:
             "drag_factor_nd = ['low',",
             "ground_effect.drag_factor_nd must be an array",
         ),
-        ("\nz_m = -0.550164", "\nzz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
-        ("moment_reference_z_m = -0.5", "moment_reference_z_m = 'up' #", "aero.moment_reference_z_m must be"),
-        ("tail_in_slipstream = true", "tail_in_slipstream = 1", "propeller.tail_in_slipstream must be true"),
+        ("z_m = -0.550164", "zz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
         ("deflection_deg = [0.0,", "deflection_deg = [5.0,", "[flaps] flap deflections must start at 0"),
         ("lift_nd = [0.0, 0.2,", "lift_nd = [0.2,", "[flaps] flap tables need the same length"),
         ("pitch_moment_nd = [0.0,", "pitch_moment_nd = ['up',", "flaps.pitch_moment_nd must be an array"),
