@@ -7,6 +7,7 @@ import math
 import subprocess
 
 import jsbsim
+import msgspec
 import numpy as np
 import pytest
 from helpers import FLIGHTLOOP, REPO
@@ -219,6 +220,66 @@ def test_c172_trim_with_flaps_matches_jsbsim_c172p() -> None:
     clean = trim_straight_level(C172, 1000.0, 35.0)
     full = trim_straight_level(configured(C172, 30.0), 1000.0, 35.0)
     assert math.degrees(clean.alpha_rad - full.alpha_rad) == pytest.approx(3.8, abs=0.1)
+
+
+GAPS = {"elevator": (1.0, 3.5, 0.7, 0.2), "flaps": (2.5, 5.0, 1.3, 0.5)}
+"""The known gaps of our C172 to JSBSim's c172p in the responses below (pitch deg, height m, airspeed
+m/s, α deg), a little above what they measure (test docstring)."""
+
+
+@pytest.mark.parametrize("step", ["elevator", "flaps"])
+def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_against_jsbsim(step: str) -> None:
+    """Level at 1000 m, 40 m/s, trimmed by each; at 1 s JSBSim's c172p gets elevator-cmd-norm 0.05 (its
+    elevator 1.15° down) or its flap lever to 30°, ours the same elevator or lever (its kinematic,
+    Flaps.moved), controls fixed otherwise, both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the
+    changes in pitch, height, airspeed and α against JSBSim's, within ``GAPS``. Measured: elevator
+    0.83°, 2.8 m, 0.54 m/s, 0.13° (JSBSim pitches 5.3° down and sinks 16 m; ours 18 % less: JSBSim's
+    elevator acts at its slipstream's dynamic pressure, 1.31 q̄ here, which our model leaves out);
+    flaps 2.1°, 3.9 m, 1.0 m/s, 0.37° (by 5 s JSBSim rises 3.0 m pitching 0.6° down, ours 2.1 m and 1.9°:
+    our linear Cm's slope is −1.78/rad where JSBSim's moment about the CG, its lift and drag acting at
+    its reference point 0.55 m above the CG and turning with α, falls 1.97/rad between α 0 and 4°). A
+    model with both (the branch prototype/moment-reference-and-slipstream) measured 0.11°, 0.16 m,
+    0.06 m/s, 0.005° and 0.06°, 0.03 m, 0.07 m/s, 0.008°, but its stronger elevator at full power made
+    the hand-flown ILS crossover pilot PIO (the session's note)."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 40.0 / 0.3048, 0.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"] = 1.0
+    fdm["simulation/do_simple_trim"] = 1
+
+    def theirs() -> np.ndarray:
+        pitch, height = fdm["attitude/theta-deg"], fdm["position/h-sl-ft"] * 0.3048
+        return np.array([pitch, height, fdm["velocities/vt-fps"] * 0.3048, fdm["aero/alpha-deg"]])
+
+    def ours(x: tuple, controls: Controls) -> np.ndarray:
+        out = airframe.outputs(C172, x, controls)
+        return np.array([math.degrees(out.euler_rad[1]), -x[2], out.tas_mps, math.degrees(out.alpha_rad)])
+
+    trim = trim_straight_level(C172, 1000.0, 40.0)
+    dt, x, flap, elevator_0 = fdm.get_delta_t(), trim.state, 0.0, fdm["fcs/elevator-pos-rad"]
+    start_theirs, start_ours = theirs(), ours(x, trim.controls)
+    worst = np.zeros(4)
+    for k in range(round(8.0 / dt)):
+        if k * dt >= 1.0:
+            fdm["fcs/elevator-cmd-norm" if step == "elevator" else "fcs/flap-cmd-norm"] = (
+                0.05 if step == "elevator" else 1.0
+            )
+        fdm.run()
+        lever = math.radians(30.0) if step == "flaps" and k * dt >= 1.0 else 0.0
+        elevator = trim.controls.elevator_rad + fdm["fcs/elevator-pos-rad"] - elevator_0
+        controls = msgspec.structs.replace(trim.controls, elevator_rad=elevator, flap_rad=flap)
+        x = airframe.step(C172, x, controls, dt)
+        flap = C172.flaps.moved(flap, lever, dt)
+        if (k + 1) % 60 == 0:
+            controls = msgspec.structs.replace(controls, flap_rad=flap)
+            difference = (ours(x, controls) - start_ours) - (theirs() - start_theirs)
+            worst = np.maximum(worst, np.abs(difference))
+    print(step, "worst pitch, height, speed, alpha differences:", worst.round(3))
+    assert np.all(worst < GAPS[step])
+    assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
 
 
 def test_flaps_are_refused_where_there_are_none_or_beyond_their_range() -> None:

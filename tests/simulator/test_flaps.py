@@ -1,7 +1,7 @@
 """Flaps (simulator/flaps.py): the increments between the table's points, a scenario and the command
 line that set them, what the log and the tools say they flew at; flaps that move in flight (JSBSim's
-kinematic, the airframe at any position, the response against JSBSim's, a script lowering them under
-the autopilot). Their aerodynamics against JSBSim's c172p: tests/simulator/test_c172.py."""
+kinematic, the airframe at any position, a script lowering them under the autopilot). Their
+aerodynamics and the response to lowering them against JSBSim's c172p: tests/simulator/test_c172.py."""
 
 from __future__ import annotations
 
@@ -19,7 +19,6 @@ from simulator import airframe, messages
 from simulator.aircraft import load_aircraft
 from simulator.flaps import configured, describe, flap_deg
 from simulator.messages import State
-from simulator.rigid_body import quat_to_euler
 from simulator.scenario import load_scenario
 from simulator.sim_node import SimConfig
 from simulator.trim import trim_straight_level
@@ -161,44 +160,6 @@ def test_the_airframe_at_a_flap_position_is_the_model_configured_there(deg: floa
     assert not airframe.is_finite(nan)
     beyond = msgspec.structs.replace(controls, flap_rad=math.radians(40.0))
     assert airframe.derivatives(C172, x, beyond) == airframe.derivatives(configured(C172, 30.0), x, controls)
-
-
-def test_lowering_the_flaps_in_flight_is_jsbsims_response_in_kind() -> None:
-    """C172 trimmed level at 1000 m, 40 m/s, controls fixed, lever to 30° at 1 s: ours against JSBSim's
-    c172p doing the same (its 120 Hz, our RK4 at its step). Both balloon, pitch down and slow down.
-    Four seconds after the flaps are down (5 s), JSBSim is 3.0 m higher, 1.4 m/s slower, pitch 0.6° down,
-    α 0.5°; ours 2.1 m, 1.1 m/s, 1.9°, 0.2°. The difference is not the flaps' (their increments match
-    JSBSim's to 1e-4: test_c172.py) but our clean Cmα, −1.78/rad where JSBSim's moment about the CG falls by
-    1.97/rad between α 0 and 4° at 40 m/s (its lift and drag act at its reference point 0.55 m above the
-    CG and turn with α, which our linear Cm leaves out): with controls fixed the flaps' nose-down moment
-    takes our α 0.3° lower. Tolerances: heights and speeds within 40 % of JSBSim's, α within 0.5°."""
-    fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
-    assert fdm.load_model("c172p")
-    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 40.0 / 0.3048, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm["fcs/mixture-cmd-norm"] = 1.0
-    fdm["simulation/do_simple_trim"] = 1
-    start = (fdm["position/h-sl-ft"] * 0.3048, fdm["velocities/vt-fps"] * 0.3048, fdm["attitude/theta-rad"])
-    trim = trim_straight_level(C172, 1000.0, 40.0)
-    dt, x, position = fdm.get_delta_t(), trim.state, 0.0
-    for k in range(round(5.0 / dt)):
-        lever = math.radians(30.0) if k * dt >= 1.0 else 0.0
-        fdm["fcs/flap-cmd-norm"] = lever / math.radians(30.0)
-        fdm.run()
-        x = airframe.step(C172, x, msgspec.structs.replace(trim.controls, flap_rad=position), dt)
-        position = C172.flaps.moved(position, lever, dt)
-    out = airframe.outputs(C172, x, msgspec.structs.replace(trim.controls, flap_rad=position))
-    theirs_rise = fdm["position/h-sl-ft"] * 0.3048 - start[0]
-    theirs_loss = start[1] - fdm["velocities/vt-fps"] * 0.3048
-    ours_rise, ours_loss = -x[2] - 1000.0, 40.0 - out.tas_mps
-    print(f"rise {ours_rise:.2f}/{theirs_rise:.2f} m, loss {ours_loss:.2f}/{theirs_loss:.2f} m/s, "
-          f"α {math.degrees(out.alpha_rad):.2f}/{fdm['aero/alpha-deg']:.2f}°")  # fmt: skip
-    assert theirs_rise > 2.0 and ours_rise == pytest.approx(theirs_rise, rel=0.4)
-    assert theirs_loss > 1.0 and ours_loss == pytest.approx(theirs_loss, rel=0.4)
-    assert math.degrees(out.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.5)
-    assert fdm["attitude/theta-rad"] < start[2] and out.euler_rad[1] < quat_to_euler(trim.state[6:10])[1]
 
 
 FLAPS_SCRIPT = """name = "flaps in stages"
