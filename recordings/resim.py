@@ -47,12 +47,14 @@ class ResimResult:
 
 
 def run_config(info: RunInfo, path: str | os.PathLike[str]) -> SimConfig:
-    """The configuration a recorded run flew: its attached scenario's, or one built from RunInfo."""
+    """The configuration a recorded run flew: its attached scenario's, or one built from RunInfo (the
+    aircraft as it started: its flaps; the controls it flew, flaps' positions included, are the log's)."""
     if not info.scenario:
         return SimConfig(
             aircraft=info.aircraft, rate_hz=info.rate_hz, seed=info.seed, altitude_m=info.trim_altitude_m,
             tas_mps=info.trim_tas_mps, wind_ned_mps=info.wind_ned_mps, turbulence=info.turbulence,  # type: ignore[arg-type]
             turbulence_model=info.turbulence_model, integrator=info.integrator,  # type: ignore[arg-type]
+            flap_deg=info.flap_deg,
         )  # fmt: skip
     return replace(
         attached_scenario(info.scenario, path), rate_hz=info.rate_hz, seed=info.seed,

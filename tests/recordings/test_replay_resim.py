@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import threading
 import time
@@ -222,3 +223,35 @@ def test_resim_flies_the_integrator_the_run_flew(tmp_path: Path, endpoint: str) 
         for name, log in logs.items()
     }
     assert last["ab2"].position_ned_m != last["rk4"].position_ned_m
+
+
+FLAPS_DOWN = """name = "flaps down"
+[[input]]
+axis = "flaps"
+shape = "step"
+amplitude = 20.0
+at_s = 0.5
+"""
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "ab2"])
+def test_resim_of_a_flight_whose_flaps_move_is_bit_identical(
+    tmp_path: Path, endpoint: str, integrator: str
+) -> None:
+    """A C172 run whose script lowers the flaps from 10° to 30° (its lever from 0.5 s; they move for 2 s):
+    the log's controls carry their position tick by tick, and the re-simulation flies it bit for bit
+    with either integrator."""
+    script = tmp_path / "flaps.toml"
+    script.write_text(FLAPS_DOWN)
+    log = _recorded_run(
+        tmp_path, endpoint, "fly", "--headless", "--duration", "3", "--aircraft", "c172", "--flaps", "10",
+        "--speed", "40", "--integrator", integrator, "--pilot", str(script),
+    )  # fmt: skip
+    states = [decode(d, State) for t, _l, _p, d in read_messages(log) if t.endswith("/state")]
+    positions = [s.controls.flap_rad for s in states]
+    assert positions[0] == pytest.approx(math.radians(10.0)) and positions[-1] == pytest.approx(
+        math.radians(30.0)
+    )
+    assert len(set(positions)) > 500  # moving for 2 s of the 3 at 500 Hz
+    result = resimulate(log)
+    assert result.compared == 1500 and result.all_identical, (result.first_mismatch_seq, result.differences)
