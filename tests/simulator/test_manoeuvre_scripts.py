@@ -12,6 +12,7 @@ from itertools import accumulate
 from pathlib import Path
 
 import numpy as np
+import pytest
 import zenoh
 
 from simulator.messages import Event, State
@@ -68,7 +69,13 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
 
 
 def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh.Session) -> None:
+    """The autopilot's ILS with the flaps lowered in stages (10° at 2 s, 30° from 600 ft) and raised in
+    stages in the go-around (measured: glide slope within 7.2 m, RMS 2.8 m; clean, as the script was:
+    7.5 m, 2.8 m), the decision height, a go-around losing less than 50 ft (lowest 188 ft), flaps up
+    and climbing at the end."""
     states, events = fly(session, "c172-turbulent-approach", "approach", 240.0, 100.0)
+    flaps_deg = [math.degrees(s.controls.flap_rad) for s in states]
+    assert flaps_deg[0] == 0.0 and max(flaps_deg) == pytest.approx(30.0) and flaps_deg[-1] == 0.0
     go_around = next(e for e in events if e.kind == "autopilot" and "pitch_hold" in e.text)
     on_slope = [s for s in states if 10e9 < s.t_ns < go_around.t_ns]
     aim_m, slope = 300.0, math.tan(math.radians(3.0))
@@ -77,6 +84,7 @@ def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh
     assert math.sqrt(sum(d * d for d in deviations) / len(deviations)) < 5.0
     at_decision = next(s for s in states if s.t_ns >= go_around.t_ns)
     assert abs(-at_decision.position_ned_m[2] - 200.0 * FT_M) < 1.0
+    assert at_decision.controls.flap_rad == math.radians(30.0)
     lowest = min(-s.position_ned_m[2] for s in states)
     assert lowest > 150.0 * FT_M  # the go-around loses less than 50 ft
     assert -states[-1].position_ned_m[2] > 200.0 * FT_M + 30.0
