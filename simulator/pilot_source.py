@@ -24,19 +24,23 @@ from pilot_models import scripted
 from simulator.aircraft import AircraftModel
 from simulator.flaps import flap_deg
 from simulator.messages import PilotInput, State
-from simulator.pilot_script import Action, PilotPlan, load_pilot_script
+from simulator.pilot_script import Action, PilotPlan, PilotScriptError, load_pilot_script
 from simulator.runway import Runway
 from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
 from simulator.trim import TrimResult
 
 
 class ScriptedPilotSource:
-    """The pilot input of a script (and its ``[pilot]`` task) for each tick of a run."""
+    """The pilot input of a script (and its ``[pilot]`` task) for each tick of a run; PilotScriptError
+    for a script that moves the flaps of an aircraft without them."""
 
     def __init__(
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
     ) -> None:  # fmt: skip
+        if getattr(model, "flaps", None) is None and any(i.axis == "flaps" for i in plan.script.inputs):
+            name = plan.script.name
+            raise PilotScriptError(f"pilot script {name!r} moves the flaps; {model.name} has none")
         self.plan, self.dt_s = plan, dt_s
         self.trim_altitude_m = -trim.state[2]
         self.trim_throttle = trim.controls.throttle

@@ -223,3 +223,17 @@ def test_a_flap_lever_out_of_range_is_refused_by_name() -> None:
     for bad in (b"120.0", b"-5.0", b'"full"'):
         with pytest.raises(msgspec.ValidationError, match="flaps_deg"):
             messages.decode(b'{"t_ns": 0, "seq": 0, "flaps_deg": ' + bad + b"}", messages.PilotInput)
+
+
+def test_a_script_that_moves_flaps_an_aircraft_does_not_have_is_refused(tmp_path: Path) -> None:
+    """``fly --pilot`` with a flaps input on the Navion: one line naming the script and the aircraft,
+    exit 2 (the run does not start and fly the script without them)."""
+    script = tmp_path / "flaps.toml"
+    script.write_text(FLAPS_SCRIPT)
+    bad = subprocess.run(
+        [*FLIGHTLOOP, "fly", "--headless", "--fast", "--aircraft", "navion", "--pilot", str(script),
+         "--duration", "1", "--bus", f"tcp/127.0.0.1:{free_port()}"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
+    assert "pilot script 'flaps in stages' moves the flaps; Ryan Navion has none" in bad.stderr
