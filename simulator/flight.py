@@ -76,7 +76,9 @@ class Flight:
         self.gear = airframe.landing_gear(self.model)
         self.flaps = self.model.flaps if isinstance(self.model, airframe.FixedWingModel) else None
         """The aircraft's flaps (None: it has none); their position and lever, :meth:`flap_position`."""
-        self.flap_rad = self.flap_lever_rad = getattr(self.model, "flap_rad", 0.0)
+        self.start_flap_rad = getattr(self.model, "flap_rad", 0.0)
+        """Where the run starts the flaps and their lever, rad (the model's own; 0 without flaps)."""
+        self.flap_rad = self.flap_lever_rad = self.start_flap_rad
         self.history: Ab2History | None = None
         """With ``config.integrator == "ab2"``: the last step's AB2 history (None: the next step starts
         with RK4); it names the state it is valid at, so a reset or a frozen airframe starts again."""
@@ -107,7 +109,7 @@ class Flight:
 
     def reset_flaps(self) -> None:
         """Flaps and lever back where the run started them (a reset of the run)."""
-        self.flap_rad = self.flap_lever_rad = self.model.flap_rad
+        self.flap_rad = self.flap_lever_rad = self.start_flap_rad
 
     def initial_state(self) -> State:
         """The airframe state of tick 0 and of every reset: the start, with the configured mean wind of

@@ -18,6 +18,7 @@ from recordings.dataset import load
 from simulator import airframe, messages
 from simulator.aircraft import load_aircraft
 from simulator.flaps import configured, describe, flap_deg
+from simulator.flight import Flight
 from simulator.messages import State
 from simulator.scenario import load_scenario
 from simulator.sim_node import SimConfig
@@ -237,3 +238,17 @@ def test_a_script_that_moves_flaps_an_aircraft_does_not_have_is_refused(tmp_path
     )  # fmt: skip
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
     assert "pilot script 'flaps in stages' moves the flaps; Ryan Navion has none" in bad.stderr
+
+
+def test_a_reset_puts_the_flaps_back_and_an_aircraft_without_them_has_none_to_move() -> None:
+    """``Flight``: the lever at 30° moves the C172's flaps from 10° (its run's), a reset puts flaps and
+    lever back at 10°; the F-16 (DAVE-ML, no flaps) has no position, whatever the lever, and resets."""
+    flight = Flight(SimConfig(aircraft="c172", flap_deg=10.0))
+    start = flight.flap_position(30.0)
+    assert start == pytest.approx(math.radians(10.0)) and flight.flap_position(None) > start
+    flight.reset_flaps()
+    assert flight.flap_position(None) == flight.flap_position(None) == start
+    f16 = Flight(SimConfig(aircraft="f16"))
+    assert f16.flap_position(20.0) is None
+    f16.reset_flaps()
+    assert f16.flap_position(None) is None
