@@ -68,6 +68,7 @@ from simulator.atmosphere import (
 )
 from simulator.codegen import FunctionSource, compile_function, indented
 from simulator.daveml.aircraft import DaveMLAircraft
+from simulator.flaps import flaps_of
 from simulator.gear import (
     GEAR_REACH_M,
     GEAR_SOURCE_NAMESPACE,
@@ -393,7 +394,7 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
 def _flap_parameter(model: AircraftModel) -> str:
     """The generated forces' and rates' flap parameter: ``", flap=<the model's own deflection>"`` for a
     model with flaps (:mod:`simulator.flaps`), none without."""
-    if getattr(model, "flaps", None) is None:
+    if flaps_of(model) is None:
         return ""
     return f", flap={model.flap_rad!r}"
 
@@ -402,7 +403,7 @@ def flap_arguments(model: AircraftModel, controls: Controls) -> tuple[float, ...
     """The flaps' position of ``controls`` as the generated functions' last argument: ``(flap_rad,)``
     for a model with flaps and ``controls.flap_rad`` given, ``()`` otherwise (the model's own)."""
     flap = controls.flap_rad
-    return () if flap is None or getattr(model, "flaps", None) is None else (flap,)
+    return () if flap is None or flaps_of(model) is None else (flap,)
 
 
 def _lift_and_drag_source(model: FixedWingModel) -> list[str]:
@@ -691,6 +692,7 @@ def _ab2_step_function(
     gear_check = (
         [] if model.gear is None else [*_CLEAR_OF_GEAR_REACH_SOURCE, "if not clear:", "    return None"]
     )
+    flap_namespace = {} if flaps_of(model) is None else {"flap_rad": model.flap_rad}
     names = {prefix: ", ".join(f"{prefix}{k}" for k in range(n)) for prefix in "xafy"}
     *values, last = rates.values
     if last.startswith("*"):  # the rates' tail (the tyres', none without gear), unpacked
@@ -709,7 +711,7 @@ def _ab2_step_function(
         *indented(gear_check),
         *indented(CLAMP_CONTROLS_SOURCE),
         "    brake = 0.0 if 0.0 > brake else (1.0 if 1.0 < brake else brake)",
-        *indented(_FLAP_OF_CONTROLS_SOURCE if getattr(model, "flaps", None) is not None else ()),
+        *indented(_FLAP_OF_CONTROLS_SOURCE if flap_namespace else ()),
         *indented(prelude),
         *indented(rates.body),
         *indented(rates_lines),
@@ -722,7 +724,7 @@ def _ab2_step_function(
     de_max, da_max, dr_max = _control_limits(model)
     namespace = {
         **rates.namespace,
-        "flap_rad": getattr(model, "flap_rad", 0.0),
+        **flap_namespace,
         **_GEAR_REACH_NAMESPACE,
         "de_max": de_max,
         "da_max": da_max,

@@ -154,6 +154,11 @@ class Flaps:
         return out
 
 
+def flaps_of(model: AircraftModel) -> Flaps | None:
+    """``model``'s flaps, None for an aircraft without them (a DAVE-ML aircraft has none)."""
+    return getattr(model, "flaps", None)
+
+
 def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:
     """``model`` with its flaps at ``flap_deg`` (deg, the run's configuration); ``model`` itself at 0.
     ValueError naming the aircraft for flaps it does not have or a deflection outside its range."""
@@ -161,7 +166,7 @@ def configured(model: AircraftModel, flap_deg: float) -> AircraftModel:
         raise ValueError(f"flap deflection must be a number of degrees, got {flap_deg!r}")
     if flap_deg == 0.0:
         return model
-    flaps = getattr(model, "flaps", None)
+    flaps = flaps_of(model)
     if flaps is None:
         raise ValueError(f"{model.name} has no flaps (its aircraft file has no [flaps])")
     try:

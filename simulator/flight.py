@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from simulator import airframe
 from simulator.aircraft import load_aircraft
-from simulator.flaps import configured
+from simulator.flaps import configured, flaps_of
 from simulator.gear import crash_reason
 from simulator.integrators import Ab2History, check_integrator
 from simulator.loop import tick_period_ns
@@ -74,7 +74,7 @@ class Flight:
             config.seed,
         )
         self.gear = airframe.landing_gear(self.model)
-        self.flaps = self.model.flaps if isinstance(self.model, airframe.FixedWingModel) else None
+        self.flaps = flaps_of(self.model)
         """The aircraft's flaps (None: it has none); their position and lever, :meth:`flap_position`."""
         self.start_flap_rad = getattr(self.model, "flap_rad", 0.0)
         """Where the run starts the flaps and their lever, rad (the model's own; 0 without flaps)."""

@@ -22,7 +22,7 @@ from dataclasses import replace
 
 from pilot_models import scripted
 from simulator.aircraft import AircraftModel
-from simulator.flaps import flap_deg
+from simulator.flaps import flap_deg, flaps_of
 from simulator.messages import PilotInput, State
 from simulator.pilot_script import Action, PilotPlan, PilotScriptError, load_pilot_script
 from simulator.runway import Runway
@@ -38,7 +38,7 @@ class ScriptedPilotSource:
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
     ) -> None:  # fmt: skip
-        if getattr(model, "flaps", None) is None and any(i.axis == "flaps" for i in plan.script.inputs):
+        if flaps_of(model) is None and any(i.axis == "flaps" for i in plan.script.inputs):
             name = plan.script.name
             raise PilotScriptError(f"pilot script {name!r} moves the flaps; {model.name} has none")
         self.plan, self.dt_s = plan, dt_s

@@ -69,6 +69,7 @@ from websockets.http11 import Request, Response
 from pilot_models.input_mapping import AxisMapping, axis_to_control, trim_button
 from simulator import bus, messages
 from simulator.aircraft import load_aircraft
+from simulator.flaps import flaps_of
 from simulator.messages import COMMANDS, CommandReply, Normalised, PilotInput, UnitInterval
 
 PUSH_HZ = 30.0
@@ -238,7 +239,7 @@ def aircraft_json(key: str) -> bytes:
     key): its name and flap lever settings (deg; empty without flaps). KeyError, ValueError or OSError
     for a key that is not one."""
     model = load_aircraft(key)
-    flaps = getattr(model, "flaps", None)
+    flaps = flaps_of(model)
     settings = [] if flaps is None else [round(math.degrees(d), 9) for d in flaps.deflection_rad]
     return json.dumps({"key": model.key, "name": model.name, "flap_settings_deg": settings}).encode()
 
