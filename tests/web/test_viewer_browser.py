@@ -25,6 +25,11 @@ from tests.helpers import wait_until
 
 pytestmark = pytest.mark.browser
 
+LAG_S = 1.5
+"""Most the page's readout may lag the live stream, s. 1 s failed once by 10 ms (19.02 s shown at the
+stream's 20.03 s) in a whole-suite run on 2 cores, the page rendered in software; a page that stopped
+following lags by the test's 2.5 s wait or more."""
+
 
 def test_viewer_follows_live_stream(
     viewer_process: ViewerProcess, state_stream: StateStream, page: object
@@ -42,7 +47,7 @@ def test_viewer_follows_live_stream(
     after = state_stream.last
     assert before is not None and after is not None
     t1, alt1 = first["sim time"], first["altitude"]
-    assert before.t_ns / 1e9 - 1.0 < t1 <= after.t_ns / 1e9 + 0.01, "readout lags the stream by > 1 s"
+    assert before.t_ns / 1e9 - LAG_S < t1 <= after.t_ns / 1e9 + 0.01, f"readout lags the stream by > {LAG_S} s"
     assert alt1 == pytest.approx(path.start_altitude_m + path.climb_mps * t1, abs=0.5)
     assert first["airspeed"] == pytest.approx(path.tas_mps, abs=0.1)
     assert first["loop rate"] == pytest.approx(100.0)
@@ -57,7 +62,7 @@ def test_viewer_follows_live_stream(
     # The page keeps following the stream (which runs in real time, so its sim time went on with the
     # wall clock; a loaded machine may stretch the 2.5 s wait, so the bound is on the stream's time).
     assert before is not None and after is not None
-    assert before.t_ns / 1e9 - 1.0 < t2 <= after.t_ns / 1e9 + 0.01, "readout lags the stream by > 1 s"
+    assert before.t_ns / 1e9 - LAG_S < t2 <= after.t_ns / 1e9 + 0.01, f"readout lags the stream by > {LAG_S} s"
     assert t2 - t1 > 2.0 and t2 - t1 <= wall2 - wall1 + 1.0
     assert alt2 - alt1 == pytest.approx(path.climb_mps * (t2 - t1), abs=0.5)
 
