@@ -47,7 +47,7 @@ def test_viewer_follows_live_stream(
     after = state_stream.last
     assert before is not None and after is not None
     t1, alt1 = first["sim time"], first["altitude"]
-    assert before.t_ns / 1e9 - LAG_S < t1 <= after.t_ns / 1e9 + 0.01, f"readout lags the stream by > {LAG_S} s"
+    assert before.t_ns / 1e9 - LAG_S < t1 <= after.t_ns / 1e9 + 0.01, f"readout lags by > {LAG_S} s"
     assert alt1 == pytest.approx(path.start_altitude_m + path.climb_mps * t1, abs=0.5)
     assert first["airspeed"] == pytest.approx(path.tas_mps, abs=0.1)
     assert first["loop rate"] == pytest.approx(100.0)
@@ -62,7 +62,7 @@ def test_viewer_follows_live_stream(
     # The page keeps following the stream (which runs in real time, so its sim time went on with the
     # wall clock; a loaded machine may stretch the 2.5 s wait, so the bound is on the stream's time).
     assert before is not None and after is not None
-    assert before.t_ns / 1e9 - LAG_S < t2 <= after.t_ns / 1e9 + 0.01, f"readout lags the stream by > {LAG_S} s"
+    assert before.t_ns / 1e9 - LAG_S < t2 <= after.t_ns / 1e9 + 0.01, f"readout lags by > {LAG_S} s"
     assert t2 - t1 > 2.0 and t2 - t1 <= wall2 - wall1 + 1.0
     assert alt2 - alt1 == pytest.approx(path.climb_mps * (t2 - t1), abs=0.5)
 
