@@ -136,6 +136,11 @@ GAIN_MARGIN_DB = 2.0
 """Least gain margin (dB) the adaptation rule keeps at every crossing of the negative real axis (ours: the
 smallest the crossover law itself gives on 4/s² and the Navion's attitudes, module doc)."""
 
+LAG_LEFT_OUT_RAD = np.radians(5.0)
+"""The most phase lag the crossover law may ask of the visual path, which makes only lead: up to this
+it is left out (no equalisation; the loop keeps that much more phase margin than the law's), beyond it
+the element is refused. The C172's pitch attitude at its default trim asks 1° at 4 rad/s (ours)."""
+
 MOTION_WEIGHTS = (0.0, 0.1, 0.25, 0.5, 0.75, 1.0)
 """The weights on the learnt motion the adaptation rule tries (0: the platform ignored), module doc."""
 LEAD_SHARES = (1.0, 0.75, 0.5, 0.25, 0.0)
@@ -365,7 +370,8 @@ def multimodal_model(
     with |M|; the pilot whose loop leaves the least error against ``TASK_DISTURBANCE`` is kept (w = 0:
     the visual path alone).
     ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
-    ValueError where the crossover law needs lag (an element like K) or no gain gives that margin."""
+    ValueError where the crossover law needs more lag than ``LAG_LEFT_OUT_RAD`` (an element like K)
+    or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
     margin = np.pi / 2 - omega_c * tau_e
     wc = np.array([omega_c])
@@ -375,6 +381,8 @@ def multimodal_model(
     )
     lead_phase = -np.pi / 2 - omega_c * tau_e - np.angle(rest)
     lead_phase = (lead_phase + np.pi) % (2 * np.pi) - np.pi
+    if -LAG_LEFT_OUT_RAD <= lead_phase < 0:  # a little lag asked: no equalisation, a little more margin
+        lead_phase = 0.0
     if not 0 <= lead_phase < np.pi / 2:
         raise ValueError(
             f"multimodal pilot: element {element.name} needs {np.degrees(lead_phase):.0f}° of equalisation "

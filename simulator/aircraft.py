@@ -9,7 +9,10 @@ surface: ``key``, ``name``, ``mass_properties``, ``elevator_max_rad``/``aileron_
 An aircraft file (``simulator/data/aircraft/<name>.toml``, read with :mod:`tomllib`) has the sections
 ``[mass]``, ``[geometry]``, ``[aero]``, ``[propulsion]``, ``[limits]`` and an optional ``[trim]``;
 every key states its unit in its name (``mass_kg``, ``wing_area_m2``, ``cl_alpha_per_rad``; ``_nd``
-marks a nondimensional number). The keys are the field names of :class:`FixedWingModel`.
+marks a nondimensional number). The keys are the field names of :class:`FixedWingModel`. The moment
+coefficients are about the CG unless ``[aero]`` gives another point, ``moment_reference_x_m``,
+``_y_m``, ``_z_m`` (body axes from the CG; optional, 0 by default): JSBSim's aerodynamic reference
+point, where the aerodynamic force then acts.
 
 ``[propulsion]`` is the simple thrust law along body x through the CG: constant power
 (``max_power_w``, ``prop_efficiency_nd``, ``static_speed_mps``) or constant thrust (``max_thrust_n``
@@ -21,7 +24,8 @@ Optional sections of a derivative model:
   :class:`simulator.propulsion.FixedPitchPropeller`: ``diameter_m``, ``rated_power_w`` (sea level),
   ``rated_speed_rpm`` (at rated power), ``thrust_offset_z_m`` (thrust line below the CG) and the
   arrays ``advance_ratio_nd`` (from 0, increasing), ``thrust_coefficient_nd``,
-  ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)).
+  ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)), and optionally
+  ``tail_in_slipstream`` (true: the elevator and rudder act at the slipstream's dynamic pressure).
 * ``[gear.<leg>]``, one table per wheel (:class:`simulator.gear.GearLeg`): ``x_m``, ``y_m``, ``z_m``
   (contact point, body axes about the CG), ``stiffness_npm``, ``damping_nspm``,
   ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd`` (kinetic), ``steer_max_rad``,
@@ -32,11 +36,11 @@ Optional sections of a derivative model:
   JSBSim's kCLge and kCDge: the arrays ``height_over_span_nd`` (increasing from ≥ 0),
   ``lift_factor_nd``, ``drag_factor_nd`` (:class:`simulator.ground_effect.GroundEffect`).
 * ``[flaps]``: trailing-edge flaps' lift, drag and pitching-moment increments against their deflection,
-  as JSBSim's CLDf, CDDf and Cmdf (the last about the aerodynamic reference point ``x_m``, ``z_m``,
-  body axes about the CG): the arrays ``deflection_deg`` (from 0, increasing), ``lift_nd``,
-  ``drag_nd``, ``pitch_moment_nd`` and ``transit_s`` (the time from the previous setting to each, s;
-  :class:`simulator.flaps.Flaps`). A run starts with them where it sets them
-  (:func:`simulator.flaps.configured`; the file's model has them up) and the pilot's lever moves them.
+  as JSBSim's CLDf, CDDf and Cmdf (the last about the moment reference point of ``[aero]``): the
+  arrays ``deflection_deg`` (from 0, increasing), ``lift_nd``, ``drag_nd``, ``pitch_moment_nd`` and
+  ``transit_s`` (the time from the previous setting to each, s; :class:`simulator.flaps.Flaps`). A
+  run starts with them where it sets them (:func:`simulator.flaps.configured`; the file's model has
+  them up) and the pilot's lever moves them.
 * ``[structure.<point>]`` (``x_m``, ``y_m``, ``z_m``): points that must not touch the ground
   (wingtips, tail, propeller), and ``[ground] max_sink_rate_mps``: touchdown faster is a crash. Both
   need ``[gear]``. These three (gear, structure, ground) are optional in a DAVE-ML aircraft file too.
@@ -74,6 +78,7 @@ _SECTIONS: dict[str, tuple[str, ...]] = {
         "cy_beta_per_rad", "cy_da_per_rad", "cy_dr_per_rad",
         "croll_beta_per_rad", "croll_phat_nd", "croll_rhat_nd", "croll_da_per_rad", "croll_dr_per_rad",
         "cn_beta_per_rad", "cn_phat_nd", "cn_rhat_nd", "cn_da_per_rad", "cn_dr_per_rad",
+        "moment_reference_x_m", "moment_reference_y_m", "moment_reference_z_m",
     ),
     "propulsion": ("max_power_w", "prop_efficiency_nd", "static_speed_mps", "max_thrust_n"),
     "limits": ("elevator_max_rad", "aileron_max_rad", "rudder_max_rad", "alpha_stall_rad"),
@@ -86,6 +91,9 @@ _OPTIONAL: dict[str, float] = {
     "trim_altitude_m": 1000.0,
     "trim_tas_mps": 53.6,
     "max_thrust_n": math.nan,
+    "moment_reference_x_m": 0.0,
+    "moment_reference_y_m": 0.0,
+    "moment_reference_z_m": 0.0,
 }
 _POWER_LAW_KEYS = ("max_power_w", "prop_efficiency_nd", "static_speed_mps")
 """The constant-power thrust law's keys; ``max_thrust_n`` (the constant-thrust law) replaces them."""
@@ -159,6 +167,12 @@ class FixedWingModel:
     trim_tas_mps: float = 53.6
     max_thrust_n: float = math.nan
     """Sea-level full-throttle thrust of the constant-thrust law, N; NaN: the constant-power law."""
+    moment_reference_x_m: float = 0.0
+    """The point the aerodynamic moment coefficients are about (x, y, z: body axes from the CG, m; the
+    aerodynamic force acts there, and the airframe adds its moment about the CG in body axes, as
+    JSBSim does about its aerodynamic reference point). 0: the CG."""
+    moment_reference_y_m: float = 0.0
+    moment_reference_z_m: float = 0.0
     propeller: FixedPitchPropeller | None = None
     """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
     ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""
@@ -358,15 +372,14 @@ _FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd", "tran
 
 
 def _parse_flaps(data: Any, source: str) -> Flaps | None:
-    """[flaps] (optional): the arrays of :data:`_FLAP_TABLES` and the moment reference point x_m, z_m
-    (body axes about the CG)."""
+    """[flaps] (optional): the arrays of :data:`_FLAP_TABLES` (the moment about the model's moment
+    reference point)."""
     if data is None:
         return None
-    table = _table_of(data, "flaps", (*_FLAP_TABLES, "x_m", "z_m"), source)
+    table = _table_of(data, "flaps", _FLAP_TABLES, source)
     deflection, lift, drag, moment, transit = (_numbers(table, "flaps", k, source) for k in _FLAP_TABLES)
-    point = (_number(table, "flaps", "x_m", source), _number(table, "flaps", "z_m", source))
     try:
-        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, point, transit)
+        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, transit)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [flaps] {error}") from error
 
@@ -374,16 +387,21 @@ def _parse_flaps(data: Any, source: str) -> Flaps | None:
 def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
     """[propeller]: diameter_m, rated_power_w (sea level), rated_speed_rpm (at rated power),
     thrust_offset_z_m (thrust line below the CG) and the tables advance_ratio_nd, thrust_coefficient_nd,
-    power_coefficient_nd (arrays of the same length)."""
-    table = _table_of(data, "propeller", _PROPELLER_NUMBERS + _PROPELLER_TABLES, source)
+    power_coefficient_nd (arrays of the same length); optional tail_in_slipstream (true, false)."""
+    keys = (*_PROPELLER_NUMBERS, *_PROPELLER_TABLES, "tail_in_slipstream")
+    table = _table_of(data, "propeller", keys, source)
     n = {k: _number(table, "propeller", k, source) for k in _PROPELLER_NUMBERS}
     arrays = {k: _numbers(table, "propeller", k, source) for k in _PROPELLER_TABLES}
+    slipstream = table.get("tail_in_slipstream", False)
+    if not isinstance(slipstream, bool):
+        raise ValueError(f"aircraft file {source!r}: key propeller.tail_in_slipstream must be true or false")
     try:
         return FixedPitchPropeller(
             diameter_m=n["diameter_m"],
             rated_power_w=n["rated_power_w"],
             rated_rps=n["rated_speed_rpm"] / 60.0,
             thrust_offset_z_m=n["thrust_offset_z_m"],
+            tail_in_slipstream=slipstream,
             **arrays,
         )
     except ValueError as error:

@@ -18,13 +18,15 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
     CD = CDp + CDf + K CL²                         drag  q̄ S CD along −(u, v, w)/V
     (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), CDf + K CL² times k_CD(h/b),
-    the CL there without ground effect: :mod:`simulator.ground_effect`; with flaps set, CL0, Cm0 and Cmα
-    carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
+    the CL there without ground effect: :mod:`simulator.ground_effect`; at the flaps' position, CL0 and
+    Cm0 carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
     CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
          (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
     Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
     Cl = Clβ β + Clp p̂ + Clr r̂ + Clδa δa + Clδr δr  L = q̄ S b Cl   (Cn likewise, N = q̄ S b Cn)
+    (moments about the model's moment reference point r, 0 by default; the aerodynamic force F acts
+    there and adds r × F about the CG, in body axes: JSBSim's aerodynamic reference point)
 
 with q̂ = q c̄/(2V), p̂ = p b/(2V), r̂ = r b/(2V), α̇̂ = α̇ c̄/(2V). An aircraft with a ``[propeller]``
 takes its thrust from :class:`simulator.propulsion.FixedPitchPropeller` instead (V along the body x
@@ -81,6 +83,7 @@ from simulator.gear import (
 from simulator.ground_effect import GROUND_EFFECT_SOURCE, ground_effect_namespace
 from simulator.integrators import AB2_RESTART_CONDITION, Ab2History, ab2_step, ab2_update_source
 from simulator.messages import Controls
+from simulator.messages import State as StateMessage
 from simulator.rigid_body import (
     AIR_RELATIVE_LOCALS,
     AIR_RELATIVE_OF_STATE_SOURCE,
@@ -207,15 +210,13 @@ def _params(model: FixedWingModel) -> tuple:
     if cached is not None:
         return cached
     m = model
-    dcl0 = dcd = dcm0 = dcma = 0.0
+    dcl0 = dcd = dcm0 = 0.0
     if m.flaps is not None and m.flap_rad != 0.0:
-        dcl0, dcd, dcm0, dcma = m.flaps.increments(
-            m.flap_rad, m.cl0_nd, m.cl_alpha_per_rad, m.cd_k_nd, m.chord_m
-        )
+        dcl0, dcd, dcm0 = m.flaps.increments(m.flap_rad)
     packed = (
         1.0 / m.mass_kg, m.wing_area_m2, m.span_m, m.chord_m,
         m.cl0_nd + dcl0, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
-        m.cm0_nd + dcm0, m.cm_alpha_per_rad + dcma, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
+        m.cm0_nd + dcm0, m.cm_alpha_per_rad, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
         m.cy_beta_per_rad, m.cy_da_per_rad, m.cy_dr_per_rad,
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
@@ -371,9 +372,11 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "fy = qs * cy - drag_k * va",
         "fz = -qs * cl * cos_a - drag_k * wa",
         "qsb = qs * b",
+        *_tail_dynamic_pressure_source(model),
         "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
-        "my = qs * c * (cm0 + cma * alpha + cmq * qhat + cmde * de) + thrust_my",
-        "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da + cndr * dr)",
+        "my = qs * c * (cm0 + cma * alpha + cmq * qhat) + qs_tail * c * cmde * de + thrust_my",
+        "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da) + qs_tail * b * cndr * dr",
+        *(_MOMENT_TRANSFER_SOURCE if _moment_reference(model) != (0.0, 0.0, 0.0) else ()),
     ]
     namespace = {
         **_SOURCE_NAMESPACE,
@@ -382,12 +385,12 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     }
     if model.ground_effect is not None:
         namespace.update(ground_effect_namespace(model.ground_effect))
+    namespace.update(zip(("ref_x", "ref_y", "ref_z"), _moment_reference(model), strict=True))
+    if model.propeller is not None:
+        namespace["slipstream_dynamic_pressure"] = model.propeller.slipstream_dynamic_pressure_pa
     if model.flaps is not None:  # the coefficients the flaps change, at their position ``flap``
-        m = model
-        namespace["flap_coefficients"] = m.flaps.coefficients(
-            m.cl0_nd, m.cl_alpha_per_rad, m.cd_k_nd, m.chord_m, m.cm0_nd, m.cm_alpha_per_rad
-        )
-        lines.insert(0, "cl0, cdf, cm0, cma = flap_coefficients(flap)")
+        namespace["flap_coefficients"] = model.flaps.coefficients(model.cl0_nd, model.cm0_nd)
+        lines.insert(0, "cl0, cdf, cm0 = flap_coefficients(flap)")
     return lines, namespace
 
 
@@ -404,6 +407,49 @@ def flap_arguments(model: AircraftModel, controls: Controls) -> tuple[float, ...
     for a model with flaps and ``controls.flap_rad`` given, ``()`` otherwise (the model's own)."""
     flap = controls.flap_rad
     return () if flap is None or flaps_of(model) is None else (flap,)
+
+
+def _tail_dynamic_pressure_source(model: FixedWingModel) -> list[str]:
+    """``qs_tail``, the dynamic pressure times S the elevator's and rudder's moments act at: the
+    slipstream's with a propeller whose tail is in it
+    (:attr:`simulator.propulsion.FixedPitchPropeller.tail_in_slipstream`; ``thrust`` and ``ua`` are
+    the propeller's thrust and the airspeed along the shaft), else the free stream's ``qs``."""
+    prop = model.propeller
+    if prop is None or not prop.tail_in_slipstream:
+        return ["qs_tail = qs"]
+    return ["qs_tail = slipstream_dynamic_pressure(rho, ua, thrust) * S"]
+
+
+def control_dynamic_pressure_ratio(model: AircraftModel, air_data: AirframeOutputs | StateMessage) -> float:
+    """The dynamic pressure the elevator and rudder act at over the free stream's at ``air_data`` (the
+    airframe's outputs or a State message: q̄, TAS, α, β and the thrust): the slipstream's over q̄ for a
+    propeller whose tail is in it (:attr:`simulator.propulsion.FixedPitchPropeller.tail_in_slipstream`),
+    1 otherwise."""
+    prop = getattr(model, "propeller", None)
+    if prop is None or not prop.tail_in_slipstream or air_data.force_propulsion_body_n is None:
+        return 1.0
+    v, qbar = air_data.tas_mps, air_data.qbar_pa
+    if not (v > 0.0 and qbar > 0.0):
+        return 1.0
+    v_axial = v * math.cos(air_data.alpha_rad) * math.cos(air_data.beta_rad)
+    thrust = air_data.force_propulsion_body_n[0]
+    return prop.slipstream_dynamic_pressure_pa(2.0 * qbar / (v * v), v_axial, thrust) / qbar
+
+
+_MOMENT_TRANSFER_SOURCE = (
+    "fxa = fx - thrust",
+    "mx += ref_y * fz - ref_z * fy",
+    "my += ref_z * fxa - ref_x * fz",
+    "mz += ref_x * fy - ref_y * fxa",
+)
+"""The moment about the CG of the aerodynamic force (body axes; ``fx`` less the thrust, ``fy``, ``fz``)
+acting at the moment reference point (``ref_x``, ``ref_y``, ``ref_z``, m), r × F, added to ``mx``,
+``my``, ``mz``: the coefficients' moments are about that point (JSBSim's aerodynamic reference point)."""
+
+
+def _moment_reference(model: FixedWingModel) -> tuple[float, float, float]:
+    """The model's moment reference point, body axes from the CG, m."""
+    return (model.moment_reference_x_m, model.moment_reference_y_m, model.moment_reference_z_m)
 
 
 def _lift_and_drag_source(model: FixedWingModel) -> list[str]:

@@ -5,20 +5,16 @@ JSBSim's c172p adds to its lift CLDf(δf) (times kCLge near the ground), to its 
 kCDge) and the drag due to lift CDwbh(α, δf), and to its pitching moment Cmdf(δf) about its
 aerodynamic reference point (ARP). Its CDwbh(α, δf) is the parabola K·CL² of the whole lift, the flaps'
 included (within 0.0007 over α −0.09..0.17 rad and δf 0–30°: 0.0299 against K·0.60² = 0.0306 at α = 0,
-30°), so our model's drag K·CL² of the CL that includes the flaps' lift is JSBSim's. In a model with
-flaps set to δf (:func:`configured`; ``simulator/airframe.py`` takes the numbers from
-:meth:`Flaps.increments`):
+30°), so our model's drag K·CL² of the CL that includes the flaps' lift is JSBSim's. At the flaps'
+position δf (:meth:`Flaps.increments`, which ``simulator/airframe.py`` adds):
 
 * CL0 gains ΔCL(δf) (with CLα·α it is the lift ground effect multiplies);
 * the drag gains ΔCD(δf), which ground effect multiplies as it does K·CL²;
-* the pitching moment about the CG gains Cmdf(δf) and the moment of the extra lift and drag, acting at
-  the ARP (x, z; body axes about the CG), in body axes: ΔCm = Cmdf + (z/c̄)·ΔCx − (x/c̄)·ΔCz with
-  ΔCx = ΔCL·sin α − ΔCD_t·cos α, ΔCz = −ΔCL·cos α − ΔCD_t·sin α and ΔCD_t = ΔCD + K·(2·CL_w·ΔCL +
-  ΔCL²) the whole extra drag, CL_w = CL0 + CLα·α the wing's lift without flaps; to first order in α it
-  is a change of Cm0 and Cmα. The extra lift's forward component at α (its moment about the CG from
-  the ARP 0.55 m above it) and the extra induced drag's nearly cancel: on the C172 at 30° the flaps
-  change Cmα by −0.013/rad, where a transfer with the lift along −z alone (α = 0) gives +0.117/rad; JSBSim's
-  own moment changes by −0.012/rad between α = 0 and 8° (tests/simulator/test_c172.py).
+* Cm0 gains Cmdf(δf), about the model's moment reference point (the c172's is JSBSim's ARP): the
+  extra lift and drag act there with the rest of the aerodynamic force, and the airframe moves them
+  to the CG in body axes (:mod:`simulator.airframe`). The extra lift's forward component at α (0.55 m
+  above the CG) and the extra induced drag's nearly cancel: on the C172 at 30° the flaps change the
+  moment's slope by −0.012/rad between α = 0 and 8°, as JSBSim's (tests/simulator/test_c172.py).
 
 **In flight** the flaps move: the run starts with them at its configuration and the pilot's flap lever
 (``PilotInput.flaps_deg``, a script's ``flaps`` axis, the cockpit's flap keys) commands them; the sim
@@ -51,24 +47,22 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class Flaps:
     """Increments against the flap deflection (piecewise linear in ``deflection_rad``, increasing from 0):
-    lift ΔCL, drag ΔCD and pitching moment Cm about the aerodynamic reference point
-    ``reference_point_body_m`` (x, z; body axes about the CG, m); ``transit_s``: the time the flaps
-    take from the previous setting to each (s; the first 0; JSBSim's kinematic traverse, a time of 0:
-    at once)."""
+    lift ΔCL, drag ΔCD and pitching moment ΔCm about the model's moment reference point; ``transit_s``:
+    the time the flaps take from the previous setting to each (s; the first 0; JSBSim's kinematic
+    traverse, a time of 0: at once)."""
 
     deflection_rad: tuple[float, ...]
     lift_nd: tuple[float, ...]
     drag_nd: tuple[float, ...]
     pitch_moment_nd: tuple[float, ...]
-    reference_point_body_m: tuple[float, float]
     transit_s: tuple[float, ...]
 
     def __post_init__(self) -> None:
         d, tables = self.deflection_rad, (self.lift_nd, self.drag_nd, self.pitch_moment_nd, self.transit_s)
         if not all(len(t) == len(d) for t in tables) or len(d) < 2:
             raise ValueError("flap tables need the same length, at least 2")
-        if not all(math.isfinite(v) for v in (*d, *itertools.chain(*tables), *self.reference_point_body_m)):
-            raise ValueError("flap tables and reference point must be finite numbers")
+        if not all(math.isfinite(v) for v in (*d, *itertools.chain(*tables))):
+            raise ValueError("flap tables must be finite numbers")
         if d[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(d)):
             raise ValueError(f"flap deflections must start at 0 and increase, got {list(d)}")
         if self.transit_s[0] != 0.0 or min(self.transit_s) < 0.0:
@@ -87,12 +81,8 @@ class Flaps:
                 f"0-{math.degrees(self.max_rad):g} deg"
             )
 
-    def increments(
-        self, deflection_rad: float, cl0: float, cl_alpha: float, cd_k: float, chord_m: float
-    ) -> tuple[float, float, float, float]:
-        """(ΔCL0, ΔCD, ΔCm0, ΔCmα) at ``deflection_rad`` of a model with CL0 ``cl0``, CLα ``cl_alpha``
-        (per rad), drag-due-to-lift factor ``cd_k`` and mean chord ``chord_m`` (module doc);
-        ValueError outside 0..full flap."""
+    def increments(self, deflection_rad: float) -> tuple[float, float, float]:
+        """(ΔCL, ΔCD, ΔCm) at ``deflection_rad`` (module doc); ValueError outside 0..full flap."""
         self.check(deflection_rad)
         d = self.deflection_rad
         i = min(bisect.bisect_right(d, deflection_rad) - 1, len(d) - 2)
@@ -100,31 +90,24 @@ class Flaps:
         lift, drag, moment = (
             t[i] + f * (t[i + 1] - t[i]) for t in (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
         )
-        x_c, z_c = (r / chord_m for r in self.reference_point_body_m)
-        drag_0 = drag + cd_k * lift * (2.0 * cl0 + lift)  # ΔCD_t at α = 0, and its growth with α:
-        drag_alpha = 2.0 * cd_k * lift * cl_alpha
-        cm0 = moment - z_c * drag_0 + x_c * lift
-        cm_alpha = z_c * (lift - drag_alpha) + x_c * drag_0
-        return lift, drag, cm0, cm_alpha
+        return lift, drag, moment
 
-    def coefficients(
-        self, cl0: float, cl_alpha: float, cd_k: float, chord_m: float, cm0: float, cm_alpha: float
-    ) -> Callable[[float], tuple[float, float, float, float]]:
-        """``f(deflection_rad) -> (CL0, CDf, Cm0, Cmα)`` of a model whose flaps-up CL0, CLα, K, chord,
-        Cm0 and Cmα these are: the coefficients the generated forces fly with at the flaps' position
-        (limited to 0..full flap; NaN gives NaN, as the airframe's other inputs do). The last position's
-        are kept: the flaps stand still most of a run."""
-        full, last = self.max_rad, [(math.nan, (math.nan,) * 4)]  # one tuple: read and written whole
+    def coefficients(self, cl0: float, cm0: float) -> Callable[[float], tuple[float, float, float]]:
+        """``f(deflection_rad) -> (CL0, CDf, Cm0)`` of a model whose flaps-up CL0 and Cm0 these are: the
+        coefficients the generated forces fly with at the flaps' position (limited to 0..full flap; NaN
+        gives NaN, as the airframe's other inputs do). The last position's are kept: the flaps stand
+        still most of a run."""
+        full, last = self.max_rad, [(math.nan, (math.nan,) * 3)]  # one tuple: read and written whole
 
-        def at(deflection_rad: float) -> tuple[float, float, float, float]:
+        def at(deflection_rad: float) -> tuple[float, float, float]:
             kept, values = last[0]
             if deflection_rad == kept:
                 return values
             if deflection_rad != deflection_rad:
-                return (math.nan,) * 4
+                return (math.nan,) * 3
             position = 0.0 if deflection_rad < 0.0 else (full if deflection_rad > full else deflection_rad)
-            dcl0, dcd, dcm0, dcma = self.increments(position, cl0, cl_alpha, cd_k, chord_m)
-            values = (cl0 + dcl0, dcd, cm0 + dcm0, cm_alpha + dcma)
+            lift, drag, moment = self.increments(position)
+            values = (cl0 + lift, drag, cm0 + moment)
             last[0] = (deflection_rad, values)
             return values
 

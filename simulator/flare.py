@@ -97,7 +97,7 @@ def tail_strike_pitch_rad(gear: LandingGear) -> float:
 def zero_lift_alpha_rad(model: AircraftModel, trim: TrimResult) -> float:
     """The angle of attack of no lift (rad), from the level trims at ``trim``'s altitude and speed and at
     :data:`ZERO_LIFT_SPEED_RATIO` of that speed: CL ∝ α − α0 ∝ 1/V² (lift = weight; the trim elevator's
-    lift included). On the C172 at 100 m, 33.4 m/s: −7.1° with the flaps at 30°, −3.2° with them up
+    lift included). On the C172 at 100 m, 33.4 m/s: −6.6° with the flaps at 30°, −2.8° with them up
     (CL0 over CLα alone: −6.5° and −2.7°)."""
     altitude_m, speed_mps = -trim.state[2], math.hypot(*trim.state[3:6])
     alpha_1 = trim_straight_level(model, altitude_m, speed_mps).alpha_rad

@@ -97,6 +97,24 @@ class FixedPitchPropeller:
     power_coefficient_nd: tuple[float, ...]
     thrust_offset_z_m: float = 0.0
     """Thrust line below the CG (body z, m): a nose-up moment z·T."""
+    tail_in_slipstream: bool = False
+    """The elevator's and rudder's moments (Cmδe, Cnδr) act at the slipstream's dynamic pressure, not
+    the free stream's (JSBSim's c172p, its ``qbar-induced-psf``): momentum theory's far wake,
+    q̄_s = |½ρ·u|u| + T/A| with A the disc's area and u the airspeed along the shaft (JSBSim's
+    ``FGPropeller`` induced velocity, (u + 2 v_i)² = u|u| + 2T/(ρA)); 1.31 q̄ at the C172's 40 m/s level
+    trim, 1.69 at 30 m/s."""
+
+    @property
+    def disc_area_m2(self) -> float:
+        """The propeller disc's area, m²."""
+        return math.pi * self.diameter_m**2 / 4.0
+
+    def slipstream_dynamic_pressure_pa(
+        self, density_kgm3: float, v_axial_mps: float, thrust_n: float
+    ) -> float:
+        """The far wake's dynamic pressure (Pa) at air density (kg/m³), airspeed along the shaft (m/s)
+        and thrust (N): |½ρ·u|u| + T/A| (see :attr:`tail_in_slipstream`)."""
+        return abs(0.5 * density_kgm3 * v_axial_mps * abs(v_axial_mps) + thrust_n / self.disc_area_m2)
 
     def __post_init__(self) -> None:
         j, ct, cp = self.advance_ratio_nd, self.thrust_coefficient_nd, self.power_coefficient_nd

@@ -44,6 +44,14 @@ zero-order-hold pair). The OCM
 heading and the other axis, which the angle does not see or the stick does not move, drop out: 19 states
 to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
 
+A pitch pilot adapts its gain to the elevator's effect as the power changes: on an aircraft whose tail
+sits in the propeller's slipstream (the C172) the elevator acts at the slipstream's dynamic pressure,
+at 28 m/s 0.97 times the free stream's at idle, 1.69 at the power of the level trim and 2.13 at full
+power (:func:`simulator.airframe.control_dynamic_pressure_ratio`), so the stick is scaled by that ratio at
+trim over the ratio now: the crossover law's gain stays where the element was linearised. (Without it
+the hand-flown ILS on the C172 rang at 4.6 rad/s, a pilot-induced oscillation, when the autothrottle
+went to full power.)
+
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
 feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
 (:attr:`simulator.cueing_stage.CueingStage.platform_omega_radps`, 0 without a platform), and adapts
@@ -281,6 +289,10 @@ class SyntheticPilot:
         self.altitude_gain_rad_per_m = omega_outer / speed_mps
         self.heading_gain = omega_outer * speed_mps / G0_MPS2
         self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
+        self.aircraft = model
+        self.trim_control_pressure_ratio = airframe.control_dynamic_pressure_ratio(
+            model, airframe.outputs(model, trim.state, trim.controls)
+        )
         self.flare = None
         if task.flare_height_m is not None:
             if model.gear is None:
@@ -377,5 +389,9 @@ class SyntheticPilot:
         else:
             stick = self.model.step(self.state, error, self.dt_s)
         stick *= self.task.gain
+        if state is not None and self.axis == "stick_pitch":  # the slipstream's share of its effect
+            stick *= self.trim_control_pressure_ratio / airframe.control_dynamic_pressure_ratio(
+                self.aircraft, state
+            )
         self.trim_stick += stick * self.dt_s / TRIM_TIME_S
         return max(-1.0, min(1.0, stick + self.trim_stick))

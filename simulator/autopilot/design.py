@@ -548,7 +548,7 @@ def stall_speed_mps(
     bracketed to :data:`STALL_SPEED_RESOLUTION_MPS` by bisection between 1 m/s and ``tas_mps``, a speed
     that trims there (default: the file's trim TAS).
     Below it the trim runs out of angle of attack (α beyond ``alpha_stall_rad``) or of elevator (the
-    F-16's minimum speed is its pitch authority's). C172 at 1000 m: 24.3 m/s TAS, 23.2 m/s CAS (45 kt;
+    F-16's minimum speed is its pitch authority's). C172 at 1000 m: 23.9 m/s TAS, 22.8 m/s CAS (44 kt;
     the POH gives 48 KCAS flaps up at 2400 lb); Navion 28.8 m/s TAS, 27.4 m/s CAS (53 kt).
 
     Raises TrimError if ``tas_mps`` does not trim level there."""

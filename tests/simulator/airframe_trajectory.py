@@ -7,13 +7,16 @@ air-relative path, the α̇ term and every aerodynamic input move), and samples 
 trim solver does not move it; states a model gained since (tyre deflections) start at 0, unloaded, and
 only the recorded ones are compared. ``tests/data/airframe_trajectory.json`` was written by this module's
 ``__main__`` (``.venv/bin/python -m tests.simulator.airframe_trajectory``) with the code before the
-speed work; ``test_rk4_step`` holds the current code to it.
+speed work; ``test_rk4_step`` holds the current code to it. A deliberate change of a model re-records
+its samples alone (``... airframe_trajectory c172``): the C172's were when its moments moved to JSBSim's
+reference point and its elevator into the slipstream.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 from simulator.aircraft import load_aircraft
@@ -64,12 +67,16 @@ def fly(name: str, start: list[float], trim_controls: list[float]) -> list[list[
 
 
 if __name__ == "__main__":
-    record = {}
-    for name in AIRCRAFT:
-        trim = trim_straight_level(load_aircraft(name))
-        c = trim.controls
-        controls = [c.elevator_rad, c.aileron_rad, c.rudder_rad, c.throttle]
-        record[name] = {"start": list(trim.state), "controls": controls}
-        record[name]["samples"] = fly(name, record[name]["start"], controls)
+    # with aircraft names: re-record their samples from their recorded start (a deliberate change of
+    # their model); without: record every aircraft afresh from its trim
+    names = sys.argv[1:]
+    record = json.loads(PATH.read_text()) if names else {}
+    for name in names or AIRCRAFT:
+        if not names:
+            trim = trim_straight_level(load_aircraft(name))
+            c = trim.controls
+            controls = [c.elevator_rad, c.aileron_rad, c.rudder_rad, c.throttle]
+            record[name] = {"start": list(trim.state), "controls": controls}
+        record[name]["samples"] = fly(name, record[name]["start"], record[name]["controls"])
     PATH.write_text(json.dumps(record) + "\n")
     print(f"wrote {PATH}")

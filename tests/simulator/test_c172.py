@@ -69,10 +69,12 @@ def test_propeller_static_figures_and_lapse() -> None:
 
 def test_c172_trim_matches_jsbsim_c172p() -> None:
     """Our trim against JSBSim's ``do_simple_trim`` of its c172p (same data, same loading) at
-    1000 m. Tolerances: α 0.3°, elevator 1.5°, throttle 0.08, rpm 5 %: our model linearises
-    JSBSim's lift and drag tables and leaves out CLα̇, CYp, CYr, propeller wash on the elevator and the
-    point masses' own inertia, and its engine is a constant-torque law instead of JSBSim's
-    manifold-pressure piston model."""
+    1000 m. Tolerances: α 0.1°, elevator 0.1°, throttle 0.08, rpm 5 % (measured at 40, 50, 60 m/s:
+    α 0.02°, elevator 0.045°, throttle 0.07, rpm 3.1 %): our model linearises JSBSim's lift and drag
+    tables and leaves out CLα̇, CYp, CYr and the point masses' own inertia, and its engine is a
+    constant-torque law instead of JSBSim's manifold-pressure piston model (the throttle and rpm); the
+    elevator's trim was 1.5° off before its moments were about JSBSim's reference point and in the
+    propeller's slipstream."""
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
     assert fdm.load_model("c172p")
@@ -87,12 +89,45 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
         fdm["simulation/do_simple_trim"] = 1
         ours = trim_straight_level(C172, 1000.0, v)
         n_rps = PROP.operating_point(ours.controls.throttle, isa(1000.0).density_kgm3, ours.state[3])[0]
-        assert math.degrees(ours.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.3)
+        assert math.degrees(ours.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.1)
         assert math.degrees(ours.controls.elevator_rad) == pytest.approx(
-            math.degrees(fdm["fcs/elevator-pos-rad"]), abs=1.5
+            math.degrees(fdm["fcs/elevator-pos-rad"]), abs=0.1
         )
         assert ours.controls.throttle == pytest.approx(fdm["fcs/throttle-cmd-norm"], abs=0.08)
         assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.05)
+
+
+@pytest.mark.parametrize("throttle", [None, 0.0, 1.0])
+def test_the_tails_slipstream_dynamic_pressure_is_jsbsims(throttle: float | None) -> None:
+    """JSBSim's c172p trimmed level at 40, 50 and 60 m/s (1000 m), then at its trim throttle, idle or
+    full: its elevator's and rudder's dynamic pressure (``aero/function/qbar-induced-psf``, the
+    free stream plus twice the propeller's induced velocity) against ours from its density, airspeed
+    along x and thrust (:meth:`FixedPitchPropeller.slipstream_dynamic_pressure_pa`), within 0.1 %
+    (JSBSim's induced velocity is the same momentum theory; measured 6e-5); and our ratio to q̄ at our
+    own trims within 0.03 of JSBSim's at its (measured 1.311/1.314, 1.219/1.230, 1.185/1.208: the
+    engines differ, our trim throttle is within 0.08 of its)."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    for v in (40.0, 50.0, 60.0):
+        fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, v / 0.3048, 0.0
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm["fcs/mixture-cmd-norm"] = 1.0
+        fdm["simulation/do_simple_trim"] = 1
+        if throttle is None:
+            ours = airframe.outputs(C172, (trim := trim_straight_level(C172, 1000.0, v)).state, trim.controls)
+            theirs = fdm["aero/function/qbar-induced-psf"] / fdm["aero/qbar-psf"]
+            assert airframe.control_dynamic_pressure_ratio(C172, ours) == pytest.approx(theirs, abs=0.03)
+            continue
+        fdm["fcs/throttle-cmd-norm"] = throttle
+        for _ in range(240):  # the engine settles at the new throttle (2 s at 120 Hz)
+            fdm.run()
+        rho = fdm["atmosphere/rho-slugs_ft3"] * 515.379
+        u = fdm["velocities/u-aero-fps"] * 0.3048
+        thrust = fdm["propulsion/engine/thrust-lbs"] * 4.448222
+        expected = fdm["aero/function/qbar-induced-psf"] * 47.880259
+        assert PROP.slipstream_dynamic_pressure_pa(rho, u, thrust) == pytest.approx(expected, rel=0.001)
 
 
 def _lift_and_drag(height_m: float, alpha_rad: float) -> tuple[float, float]:
@@ -222,25 +257,19 @@ def test_c172_trim_with_flaps_matches_jsbsim_c172p() -> None:
     assert math.degrees(clean.alpha_rad - full.alpha_rad) == pytest.approx(3.8, abs=0.1)
 
 
-GAPS = {"elevator": (1.0, 3.5, 0.7, 0.2), "flaps": (2.5, 5.0, 1.3, 0.5)}
-"""The known gaps of our C172 to JSBSim's c172p in the responses below (pitch deg, height m, airspeed
-m/s, α deg), a little above what they measure (test docstring)."""
-
-
 @pytest.mark.parametrize("step", ["elevator", "flaps"])
-def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_against_jsbsim(step: str) -> None:
+def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsims(step: str) -> None:
     """Level at 1000 m, 40 m/s, trimmed by each; at 1 s JSBSim's c172p gets elevator-cmd-norm 0.05 (its
     elevator 1.15° down) or its flap lever to 30°, ours the same elevator or lever (its kinematic,
     Flaps.moved), controls fixed otherwise, both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the
-    changes in pitch, height, airspeed and α against JSBSim's, within ``GAPS``. Measured: elevator
-    0.83°, 2.8 m, 0.54 m/s, 0.13° (JSBSim pitches 5.3° down and sinks 16 m; ours 18 % less: JSBSim's
-    elevator acts at its slipstream's dynamic pressure, 1.31 q̄ here, which our model leaves out);
-    flaps 2.1°, 3.9 m, 1.0 m/s, 0.37° (by 5 s JSBSim rises 3.0 m pitching 0.6° down, ours 2.1 m and 1.9°:
-    our linear Cm's slope is −1.78/rad where JSBSim's moment about the CG, its lift and drag acting at
-    its reference point 0.55 m above the CG and turning with α, falls 1.97/rad between α 0 and 4°). A
-    model with both (the branch prototype/moment-reference-and-slipstream) measured 0.11°, 0.16 m,
-    0.06 m/s, 0.005° and 0.06°, 0.03 m, 0.07 m/s, 0.008°, but its stronger elevator at full power made
-    the hand-flown ILS crossover pilot PIO (the session's note)."""
+    changes in pitch, height, airspeed and α against JSBSim's: within 0.2°, 0.5 m, 0.15 m/s and
+    0.05° (measured 0.11°, 0.16 m, 0.06 m/s, 0.005° on the elevator; 0.06°, 0.03 m, 0.07 m/s, 0.008° on
+    the flaps; JSBSim pitches 5.3° down and sinks 16 m after the elevator step, rises 8 m after the
+    flaps). These took the moments about JSBSim's reference point in body axes (the lift's forward
+    component at α, 0.55 m above the CG: the moment's slope −1.97/rad at α 0–4°, against the −1.78 of
+    the transfer linearised along −z we had, which pitched the flapped C172 down 1.9° where JSBSim
+    goes 0.6°) and the elevator in the slipstream (JSBSim's qbar-induced, 1.31 q̄ here; without it the
+    elevator step pitched 18 % less)."""
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
     assert fdm.load_model("c172p")
@@ -278,7 +307,7 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_against_js
             difference = (ours(x, controls) - start_ours) - (theirs() - start_theirs)
             worst = np.maximum(worst, np.abs(difference))
     print(step, "worst pitch, height, speed, alpha differences:", worst.round(3))
-    assert np.all(worst < GAPS[step])
+    assert np.all(worst < [0.2, 0.5, 0.15, 0.05])
     assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
 
 
@@ -346,7 +375,9 @@ def _c172_text() -> str:
             "drag_factor_nd = ['low',",
             "ground_effect.drag_factor_nd must be an array",
         ),
-        ("z_m = -0.550164", "zz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
+        ("\nz_m = -0.550164", "\nzz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
+        ("moment_reference_z_m = -0.5", "moment_reference_z_m = 'up' #", "aero.moment_reference_z_m must be"),
+        ("tail_in_slipstream = true", "tail_in_slipstream = 1", "propeller.tail_in_slipstream must be true"),
         ("deflection_deg = [0.0,", "deflection_deg = [5.0,", "[flaps] flap deflections must start at 0"),
         ("lift_nd = [0.0, 0.2,", "lift_nd = [0.2,", "[flaps] flap tables need the same length"),
         ("pitch_moment_nd = [0.0,", "pitch_moment_nd = ['up',", "flaps.pitch_moment_nd must be an array"),

@@ -29,20 +29,13 @@ C172 = load_aircraft("c172")
 
 
 def test_increments_are_linear_between_the_tables_points() -> None:
-    """Half-way between 10° and 20°: half-way between their lift, drag and moment (the moment's part
-    that does not depend on CL0, CLα and K: all three 0 here, chord 1 m and the reference point's
-    arms at the CG's: Cmdf itself)."""
+    """Half-way between 10° and 20°: half-way between their lift, drag and moment; full flap the
+    table's last; beyond it refused."""
     flaps = C172.flaps
-    at_15 = flaps.increments(math.radians(15.0), 0.0, 0.0, 0.0, 1.0)
-    assert at_15[0] == pytest.approx(0.25) and at_15[1] == pytest.approx(0.0095)
-    assert at_15[2] == pytest.approx(
-        (-0.0654 - 0.0981) / 2
-        - flaps.reference_point_body_m[1] * 0.0095
-        + flaps.reference_point_body_m[0] * 0.25
-    )
-    assert flaps.increments(flaps.max_rad, 0.0, 0.0, 0.0, 1.0)[0] == pytest.approx(0.35)
+    assert flaps.increments(math.radians(15.0)) == pytest.approx((0.25, 0.0095, (-0.0654 - 0.0981) / 2))
+    assert flaps.increments(flaps.max_rad) == pytest.approx((0.35, 0.018, -0.114))
     with pytest.raises(ValueError, match="outside 0-30 deg"):
-        flaps.increments(math.radians(31.0), 0.0, 0.0, 0.0, 1.0)
+        flaps.increments(math.radians(31.0))
 
 
 def test_a_configured_model_says_so() -> None:

@@ -210,6 +210,7 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     assert all(0.0 < sink < 2.0 and 200.0 < past < 500.0 for _, sink, past, _ in touchdowns)
     assert all(pitch < 9.5 for *_, pitch in touchdowns)
     last = states[-1]
+    print(f"crosswind: stopped {-last.position_ned_m[1]:.1f} m left of the centre line")
     assert math.hypot(*last.v_ned_mps[:2]) < 1.0
     assert abs(last.position_ned_m[1]) < 3.0
 
@@ -220,9 +221,11 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.34 m/s, nose 2.7°
-    left, bank 1.8°). The bank builds slower than the crab goes, so the aircraft drifts downwind in the
-    flare (2.9 m left at touchdown); the rollout steers back to the line (1.5 m left when stopped)."""
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.44 m/s, nose 1.7°
+    left, bank 0.5°; 0.34 m/s, 2.7° and 1.8° before the rudder, like the elevator, acted in the
+    slipstream: at idle 0.97 q̄ at 28 m/s, 1.69 q̄ at the power that holds that speed level). The bank
+    builds slower than the crab goes, so the aircraft drifts downwind in the flare (2.5 m left at
+    touchdown); the rollout steers back to the line (1.3 m left when stopped)."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
     assert calm in text
@@ -239,10 +242,11 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     words = first.text.split()
     nose_deg = float(words[words.index("nose") + 1])
     bank_deg = float(words[words.index("bank") + 1].rstrip(","))
-    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.5
+    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.3
     touchdown = next(s for s in states if s.t_ns >= first.t_ns)
     assert abs(touchdown.position_ned_m[1]) < 6.0
     last = states[-1]
+    print(f"crosswind: stopped {-last.position_ned_m[1]:.1f} m left of the centre line")
     assert math.hypot(*last.v_ned_mps[:2]) < 1.0 and abs(last.position_ned_m[1]) < 3.0
 
 

@@ -84,7 +84,7 @@ def test_the_pilot_ignores_the_classical_washouts_false_roll_cue_and_does_not_ri
 
 
 @pytest.mark.parametrize(
-    "name,uses_motion", [("navion pitch classical", True), ("c172 pitch classical", True)]
+    "name,uses_motion", [("navion pitch classical", True), ("c172 pitch classical", False)]
 )
 def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(
     runs, name: str, uses_motion: bool
@@ -93,9 +93,11 @@ def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(
     pitch rate under 2°/s RMS there (the C172's design keeps 2 dB of gain margin: with the crossover
     law's 0.4 dB it rang at 4.5 rad/s, 4°/s RMS); the cab pitched (over 1°/s). On the Navion the cue
     (fidelity 0.60 at 4 rad/s) is worth a little, so the pilot feels it and flies another run than
-    without a platform; on the C172 too (its pitch, a gain slope of 0.5 near crossover, taken as K/s:
-    ``synthetic.crossover_class``; as K, which asks no lead that motion could replace, the pilot ignored
-    the cue and flew the no-platform run bit for bit)."""
+    without a platform. On the C172 (its pitch a gain slope of 0.5 near crossover, taken as K/s:
+    ``synthetic.crossover_class``) the crossover law asks no lead at the default trim (1° of lag, left
+    out: ``multimodal.LAG_LEFT_OUT_RAD``), so there is none for motion to replace: the pilot ignores the
+    cue and flies the no-platform run bit for bit (it used the cue while the C172's linear Cm, −1.78/rad,
+    left it asking a little lead)."""
     states = runs[name]["state"]
     alone = runs[name.replace("classical", "none")]["state"]
     assert ([s.euler_rad for s in states] != [s.euler_rad for s in alone]) == uses_motion

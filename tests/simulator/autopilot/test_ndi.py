@@ -115,15 +115,16 @@ def test_flight_path_step_follows_the_reference_model(key: str) -> None:
 @pytest.mark.parametrize("key", AIRCRAFT)
 def test_a_20_percent_effectiveness_error_stays_stable_and_close(key: str, scale: float) -> None:
     """The law's model has its control moments ×0.8 or ×1.2: a climbing turn (30° bank, +2° path) still
-    follows the bank reference within 10 % of the step and the path's within 1.5° (the C172 at ×0.8
-    reaches 1.3° while the bank builds up; nominal: 0.4°), and settles (the rate loops' integral takes
+    follows the bank reference within 10 % of the step and the path's within 2° (the C172 at ×0.8
+    reaches 1.65° while the bank builds up, 1.3° before its elevator was in the slipstream; nominal:
+    0.37°), and settles (the rate loops' integral takes
     out the moment error: bank within 1°, path within 0.75° at 10 s)."""
     targets = {"bank_rad": BANK_STEP_RAD, "flight_path_rad": math.radians(2.0)}
     flight, refs, _ = _fly(key, ("flight_path", "airspeed"), targets, 10.0, effectiveness_scale=scale)
     bank = np.array([r["bank_rad"] for r in refs])
     path = np.array([r["flight_path_rad"] for r in refs])
     assert np.abs(flight.euler_rad[:, 0] - bank).max() < 0.1 * BANK_STEP_RAD
-    assert np.abs(flight.air_rad[:, 2] - path).max() < math.radians(1.5)
+    assert np.abs(flight.air_rad[:, 2] - path).max() < math.radians(2.0)
     assert abs(flight.euler_rad[-1, 0] - BANK_STEP_RAD) < math.radians(1.0)
     assert abs(flight.air_rad[-1, 2] - math.radians(2.0)) < math.radians(0.75)
     assert np.abs(flight.omega_radps[-100:]).max() < 0.2  # a steady turn, no oscillation left

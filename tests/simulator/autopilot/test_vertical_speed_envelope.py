@@ -50,14 +50,14 @@ at_s = 1.0
 name = "rotate"
 axis = "stick_pitch"
 shape = "step"
-amplitude = 0.25
+amplitude = 0.15
 airspeed_above_mps = 28.3
 
 [[input]]
 name = "release"
 axis = "stick_pitch"
 shape = "step"
-amplitude = -0.25
+amplitude = -0.15
 altitude_change_above_m = 10.0
 
 [[autopilot]]
@@ -85,14 +85,16 @@ def _captured_after_s(t_s: np.ndarray, climb_mps: np.ndarray, target_mps: float)
 
 def test_stall_speeds_are_the_slowest_level_trims() -> None:
     """Vs1 of the files at their trim altitude (1000 m) is where the lift at α_stall carries the weight:
-    a level trim 0.1 m/s faster flies within 1 % of α_stall. The C172's 23.2 m/s CAS is 45 kt, 3 kt under
-    the POH's 48 KCAS flaps up at 2400 lb (the model's CL 1.44 at the knee of its table)."""
-    for aircraft, cas_expected in (("c172", 23.2), ("navion", 27.4)):
+    a level trim 0.1 m/s faster flies within 0.004 rad of α_stall (CL ∝ α − α0 ∝ 1/V²: 0.1 m/s is
+    2·(α − α0)·0.1/V ≈ 0.0026 rad; the C172 measured 0.0030). The C172's 22.8 m/s CAS is 44 kt, against
+    the POH's 48 KCAS flaps up at 2400 lb, 42.5 kt scaled to this 1880 lb by √(W) (the model's CL 1.44 at
+    the knee of its table; the elevator there in the slipstream at the power this trim needs)."""
+    for aircraft, cas_expected in (("c172", 22.8), ("navion", 27.4)):
         model = load_aircraft(aircraft)
         vs = stall_speed_mps(model)
         assert calibrated_airspeed_mps(vs, isa(model.trim_altitude_m)) == pytest.approx(cas_expected, abs=0.2)
         alpha = trim(model, FlightCondition(model.trim_altitude_m, vs + 0.1)).alpha_rad
-        assert alpha == pytest.approx(model.alpha_stall_rad, rel=0.01)
+        assert alpha == pytest.approx(model.alpha_stall_rad, abs=0.004)
 
 
 def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
@@ -101,9 +103,11 @@ def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
     """The C172's take-off at full power, vertical speed 3.5 m/s engaged at 10 m (30.5 m/s, 1.3 Vs1): it
     cannot climb 3.5 m/s at that speed (its trims at full power: 2.6 m/s at 30 m/s, 3.5 from 34 m/s),
     so the mode trades climb for speed and captures the target when the power allows. Measured at
-    200 Hz: no height lost, captured after 27.9 s, the CAS never under 30.2 m/s (1.2 Vs1: 27.8), the
-    protection announced at once; with the protection as it was (from the slowest design point, 38 m/s
-    CAS, at 0.2 1/s) 6.9 m lost and no capture in the flight's 47 s (3.72 m/s at the end)."""
+    200 Hz: no height lost, captured after 26.8 s, the CAS never under 30.6 m/s (1.2 Vs1: 27.3), the
+    protection announced at once (the rotation is 0.15 of stick: with the elevator in the slipstream
+    at full power the 0.25 it was lifted the C172 off steeply and slowed it to 27.8 m/s by 10 m); with
+    the protection as it was (from the slowest design point, 38 m/s CAS, at 0.2 1/s) 6.9 m lost and no
+    capture in the flight's 47 s (3.72 m/s at the end)."""
     script = tmp_path / "lift-off-vs.toml"
     script.write_text(LIFT_OFF_VS_SCRIPT)
     config = replace(load_scenario("c172-takeoff").config, run="lift-off-vs", mode="fast", pilot=str(script))
