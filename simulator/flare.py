@@ -58,9 +58,13 @@ TOUCHDOWN_SINK_MPS = 0.3
 pilot's figure, recalled)."""
 FLARE_PATH_GAIN = 0.5
 """Pitch-attitude change asked per unit error of the path angle in the flare (rad/rad; ours)."""
-FLARE_INTEGRAL_TIME_S = 1.0
+FLARE_INTEGRAL_TIME_S = 0.5
 """Integral time of the flare's path correction (s; ours): the back pressure held and added to until
-the sink is what the flare asks."""
+the sink is what the flare asks. 1 s was enough until the C172's moments were taken about JSBSim's
+reference point with the elevator in the slipstream; then the back pressure came too late, the sink
+stayed at 0.55 m/s for the flare's last second (still air) and 7 of 10 turbulent landings bounced.
+At 0.5 s: 0.39 m/s in still air, 4 of 10 bounced; 0.3 s: 0.32 m/s, 5 bounced (``bench/bench_landing.py``,
+seeds 11-20)."""
 NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
 """How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
 ON_GROUND_M = 0.02

@@ -61,8 +61,9 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     assert all(abs(math.degrees(s.euler_rad[0])) < 2.0 for s in airborne)  # wings level
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading
     final_climb = [-s.v_ned_mps[2] for s in states[-1000:]]  # the last 5 s
-    # 700 ft/min, accelerating at full power (measured 3.78 m/s: the vertical-speed loop follows the
-    # accelerating climb's ramp 0.2 m/s behind)
+    # 700 ft/min, accelerating at full power (measured 3.51 m/s: the vertical-speed loop follows the
+    # accelerating climb's ramp)
+    print(f"take-off: final climb {sum(final_climb) / len(final_climb):.2f} m/s")
     assert abs(sum(final_climb) / len(final_climb) - 3.56) < 0.4
     kinds = [e.kind for e in events]
     assert kinds.count("autopilot") == 1 and "crash" not in kinds  # vertical speed from 10 m, nothing else
@@ -70,8 +71,8 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
 
 def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh.Session) -> None:
     """The autopilot's ILS with the flaps lowered in stages (10° at 2 s, 30° from 600 ft) and raised in
-    stages in the go-around (measured: glide slope within 7.2 m, RMS 2.8 m; clean, as the script was:
-    7.5 m, 2.8 m), the decision height, a go-around losing less than 50 ft (lowest 188 ft), flaps up
+    stages in the go-around (measured: glide slope within 6.6 m, RMS 2.6 m), the decision height, a go-around
+    losing less than 50 ft (lowest 186 ft), flaps up
     and climbing at the end."""
     states, events = fly(session, "c172-turbulent-approach", "approach", 240.0, 100.0)
     flaps_deg = [math.degrees(s.controls.flap_rad) for s in states]
@@ -80,12 +81,17 @@ def test_approach_flies_the_glide_slope_to_200_ft_and_goes_around(session: zenoh
     on_slope = [s for s in states if 10e9 < s.t_ns < go_around.t_ns]
     aim_m, slope = 300.0, math.tan(math.radians(3.0))
     deviations = [-s.position_ned_m[2] - (aim_m - s.position_ned_m[0]) * slope for s in on_slope]
+    lowest = min(-s.position_ned_m[2] for s in states)
+    rms = math.sqrt(sum(d * d for d in deviations) / len(deviations))
+    print(
+        f"approach: glide slope max {max(abs(d) for d in deviations):.1f} m, RMS {rms:.1f} m; "
+        f"lowest {lowest / FT_M:.0f} ft"
+    )
     assert max(abs(d) for d in deviations) < 15.0  # moderate turbulence, a 3 m/s gust at 30 s
-    assert math.sqrt(sum(d * d for d in deviations) / len(deviations)) < 5.0
+    assert rms < 5.0
     at_decision = next(s for s in states if s.t_ns >= go_around.t_ns)
     assert abs(-at_decision.position_ned_m[2] - 200.0 * FT_M) < 1.0
     assert at_decision.controls.flap_rad == math.radians(30.0)
-    lowest = min(-s.position_ned_m[2] for s in states)
     assert lowest > 150.0 * FT_M  # the go-around loses less than 50 ft
     assert -states[-1].position_ned_m[2] > 200.0 * FT_M + 30.0
     assert "crash" not in [e.kind for e in events]
@@ -102,7 +108,7 @@ def ils_deviations(states: list[State], runway: Runway) -> tuple[np.ndarray, np.
 def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session: zenoh.Session) -> None:
     """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
     scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
-    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 9.1 m and 3.7 m on the slope,
+    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 8.9 m and 3.7 m on the slope,
     1.1 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
     move it off)."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
@@ -128,8 +134,8 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     than the 30° intercept and bank the loops may ask (plus the bank loop's overshoot: 33° at 1 s, rolling
     out past wings level to +7.5°), converging with
     the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
-    crossover). Measured: on the slope within 1.2 m from 10 s (4.1 m in the gust at 30 s); 35 m off
-    the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.9°."""
+    crossover). Measured: on the slope within 1.3 m from 10 to 30 s; 35 m off the centre line by
+    30 s, 7.5 m by 60 s, within 1 m from 100 s; bank peak 35.4°."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     start = config.start
     assert start is not None
@@ -172,8 +178,8 @@ def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
 
 def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
     """Flaps 30 at 65 KIAS: glide slope to 6 m of wheel height, the flare, the touchdown and a braked
-    rollout on the centre line. Measured: 0.34 m/s (the flare asks 0.3) on the left main at 26.4 m/s
-    TAS, pitch 5.7°, 333 m past the threshold, stopped at 494 m. Before the flare knew the angle of
+    rollout on the centre line. Measured: 0.39 m/s (the flare asks 0.3) on the left main at 26.6 m/s
+    TAS, pitch 5.8°, 329 m past the threshold, stopped at 492 m. Before the flare knew the angle of
     attack of no lift (the flaps' lift at α = 0) it put the nosewheel down first, pitch 3.2°, 0.80 m/s."""
     states, events = _landing(session, "none")
     assert not [e for e in events if e.kind == "airframe_frozen"]
@@ -198,8 +204,8 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.79 m/s on the left
-    main, pitch 5.2°; seeds 11-20 in bench/bench_landing.py: 0.43-1.43 m/s, median 0.77, 5 bounced).
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.60 m/s on the left
+    main, pitch 5.3°; seeds 11-20 in bench/bench_landing.py: 0.09-1.26 m/s, median 0.68, 4 bounced).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
     states, events = _landing(session, "light")
@@ -210,7 +216,6 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     assert all(0.0 < sink < 2.0 and 200.0 < past < 500.0 for _, sink, past, _ in touchdowns)
     assert all(pitch < 9.5 for *_, pitch in touchdowns)
     last = states[-1]
-    print(f"crosswind: stopped {-last.position_ned_m[1]:.1f} m left of the centre line")
     assert math.hypot(*last.v_ned_mps[:2]) < 1.0
     assert abs(last.position_ned_m[1]) < 3.0
 
@@ -221,11 +226,10 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.44 m/s, nose 1.7°
-    left, bank 0.5°; 0.34 m/s, 2.7° and 1.8° before the rudder, like the elevator, acted in the
-    slipstream: at idle 0.97 q̄ at 28 m/s, 1.69 q̄ at the power that holds that speed level). The bank
-    builds slower than the crab goes, so the aircraft drifts downwind in the flare (2.5 m left at
-    touchdown); the rollout steers back to the line (1.3 m left when stopped)."""
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.40 m/s, nose 2.1°
+    left, bank 1.8°). The bank builds slower than the crab goes, so the aircraft drifts downwind in
+    the flare (3.0 m left at touchdown); the rollout steers back to the line (1.5 m left when
+    stopped)."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
     assert calm in text
@@ -242,7 +246,7 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     words = first.text.split()
     nose_deg = float(words[words.index("nose") + 1])
     bank_deg = float(words[words.index("bank") + 1].rstrip(","))
-    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.3
+    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.5
     touchdown = next(s for s in states if s.t_ns >= first.t_ns)
     assert abs(touchdown.position_ned_m[1]) < 6.0
     last = states[-1]
