@@ -8,7 +8,8 @@ controlled element the way each model prescribes; nothing is fitted to an identi
 
 * ``crossover_model`` (McRuer & Jex 1967; McRuer & Krendel 1974): equalisation by the verbal rules
   (lag for K, pure gain for K/s, lead for K/s²) with a first-order neuromuscular lag; gain and pure delay
-  set so that Yp·Yc = ωc e^(−jωτe)/(jω) holds at ωc, with ωc and τe from ``CROSSOVER_RULES``.
+  set so that Yp·Yc = ωc e^(−jωτe)/(jω) holds at ωc, with ωc and τe from ``CROSSOVER_RULES``; on an
+  element with more lag there than its class, lead, so the pure delay is never below a human's.
 * ``precision_model``: the same equalisation and crossover law, with the neuromuscular dynamics written
   out: first-order lag TN and the neuromuscular mode (ωN, ζN).
 * ``structural_model`` (Hess 1980/1997 structure): error gain Ke → central delay τ0 → neuromuscular
@@ -211,11 +212,11 @@ def crossover_model(
     element: ControlledElement, remnant_std: float = 0.0, neuromuscular_lag_s: float = 0.1
 ) -> LinearPilot:
     """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law;
-    where the element has so much more lag than its class that the law leaves no room for a pure delay,
-    McRuer's lead (``_lead_for_delay``: the delay then ``PRECISION_MIN_DELAY_S``)."""
+    where the element has so much more lag than its class that the law leaves less than a human's pure
+    delay, ``PRECISION_MIN_DELAY_S``, McRuer's lead (``_lead_for_delay``: the delay then that). Without
+    the lead the law left the Navion's pitch attitude 7 ms of delay and the C172's bank 37 ms."""
     num, den = _crossover_equalisation(element.integrators, neuromuscular_lag_s)
-    if _crossover_delay(element, num, den)[1] < 0.0:
-        num = _lead_for_delay("crossover model", element, num, den)
+    num = _lead_for_delay("crossover model", element, num, den)
     return _meet_crossover_law("crossover model", element, num, den, remnant_std)
 
 

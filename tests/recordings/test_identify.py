@@ -61,7 +61,7 @@ def synthetic_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]
 
 
 def test_the_crossover_pilot_identified_from_its_log_meets_the_crossover_law(synthetic_run) -> None:
-    """As the in-memory identification of the same task (test_synthetic_pilot: 3.99 rad/s, τe 0.284 s):
+    """As the in-memory identification of the same task (test_synthetic_pilot: 3.99 rad/s, τe 0.281 s):
     the Navion's θ/stick is K/s-like near crossover, so K/s's ranges, 3.5–5 rad/s and 0.2–0.35 s."""
     script, log = synthetic_run
     result = identify.identify_log(log, str(script), "pitch", run_in_s=2.0)
@@ -74,7 +74,7 @@ def test_the_crossover_pilot_identified_from_its_log_meets_the_crossover_law(syn
 
 def test_a_bank_holding_pilot_is_identified_on_the_roll_axis(tmp_path: Path, endpoint: str) -> None:
     """The same on the roll axis (aileron, φ): the Navion's φ/stick is K/s-like near crossover too
-    (measured 4.01 rad/s, PM 19.6°, τe 0.284 s; the multimodal pilot 4.04 rad/s and 0.314 s)."""
+    (measured 4.00 rad/s, PM 21.1°, τe 0.278 s; the multimodal pilot 4.04 rad/s and 0.314 s)."""
     fd = forcing.disturbance_forcing(seed=2, std=0.03)
     pilot = '\n[pilot]\nmodel = "crossover"\ntask = "bank-hold"\ntarget_deg = 0.0\n'
     script, log = _fly(tmp_path, endpoint, _script(fd, 1.0, 95.0, pilot, "roll"), 88.5, "--fast")

@@ -130,7 +130,7 @@ def test_the_same_pilot_at_its_own_gain_flies_no_pio(logs) -> None:
 
 def test_a_disturbance_rejected_passes_the_time_history_tests_but_not_the_loop_test(logs) -> None:
     """Severe turbulence on the Navion, the crossover pilot holding pitch: at a 0.5° threshold the
-    attitude's oscillation near the loop's crossover (measured 3.93 rad/s, ±1.1°, 150° behind the stick)
+    attitude's oscillation near the loop's crossover (measured 3.89 rad/s, ±0.9°, 152° behind the stick)
     passes the time-history tests; α stays within 9.2° of its trim, the loop test applies, and the loop is
     not at neutral stability there: no PIO. Its surfaces have no rate limit."""
     result = pio.find_pio(logs["navion turbulence"], "pitch", 5.0, amplitude_threshold_deg=0.5)

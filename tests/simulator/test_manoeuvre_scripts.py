@@ -135,7 +135,7 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     out past wings level to +7.5°), converging with
     the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
     crossover). Measured: on the slope within 1.3 m from 10 to 30 s; 35 m off the centre line by
-    30 s, 7.5 m by 60 s, within 1 m from 100 s; bank peak 35.4°."""
+    30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.5°."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     start = config.start
     assert start is not None

@@ -183,8 +183,8 @@ def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
     trim attitude; Hp and the open loop identified at the forcing frequencies over one measurement time
     after a 5 s run-in. Ranges: REFERENCES.md for the element the aircraft is near crossover (the Navion's
     θ/stick is K/s-like there: K/s → ωc 3.5-5 rad/s, τe 0.2-0.35 s). The crossover model and the OCM
-    (noise off, as the crossover model flies without remnant); measured: 3.99 and 3.94 rad/s, PM 20.2°
-    and 20.6°, τe 0.284 and 0.274 s.
+    (noise off, as the crossover model flies without remnant); measured: 3.99 and 3.91 rad/s, PM 22.0°
+    and 21.6°, τe 0.281 and 0.272 s.
 
     Not the F-16: its θ/stick is classed K/s² (slope over 2-5 rad/s, through its short period), and the
     lead the rule gives (zero at 0.275 rad/s) flattens the loop so |Yp·Yc| touches 1 only near 2.8 rad/s
