@@ -26,6 +26,24 @@ C172 = load_aircraft("c172")
 PROP = C172.propeller
 
 
+def _c172p() -> jsbsim.FGFDMExec:
+    """JSBSim with its c172p loaded."""
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172p")
+    return fdm
+
+
+def _trim_c172p_level(fdm: jsbsim.FGFDMExec, tas_mps: float) -> None:
+    """JSBSim's c172p trimmed level at 1000 m and ``tas_mps``, heading north, engine running."""
+    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"] = 1000.0 / 0.3048, tas_mps / 0.3048
+    fdm["ic/gamma-deg"], fdm["ic/psi-true-deg"] = 0.0, 0.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"] = 1.0
+    fdm["simulation/do_simple_trim"] = 1
+
+
 @pytest.mark.parametrize("throttle", [0.05, 0.3, 0.7, 1.0])
 @pytest.mark.parametrize("v_mps", [0.0, 5.0, 30.0, 55.0, 70.0])
 def test_engine_power_equals_propeller_power(throttle: float, v_mps: float) -> None:
@@ -75,18 +93,9 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
     constant-torque law instead of JSBSim's manifold-pressure piston model (the throttle and rpm); the
     elevator's trim was 1.5° off before its moments were about JSBSim's reference point and in the
     propeller's slipstream."""
-    fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
-    assert fdm.load_model("c172p")
+    fdm = _c172p()
     for v in (40.0, 50.0, 60.0):
-        fdm["ic/h-sl-ft"] = 1000.0 / 0.3048
-        fdm["ic/vt-fps"] = v / 0.3048
-        fdm["ic/gamma-deg"] = 0.0
-        fdm["ic/psi-true-deg"] = 0.0
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        fdm["fcs/mixture-cmd-norm"] = 1.0
-        fdm["simulation/do_simple_trim"] = 1
+        _trim_c172p_level(fdm, v)
         ours = trim_straight_level(C172, 1000.0, v)
         n_rps = PROP.operating_point(ours.controls.throttle, isa(1000.0).density_kgm3, ours.state[3])[0]
         assert math.degrees(ours.alpha_rad) == pytest.approx(fdm["aero/alpha-deg"], abs=0.1)
@@ -106,15 +115,9 @@ def test_the_tails_slipstream_dynamic_pressure_is_jsbsims(throttle: float | None
     (JSBSim's induced velocity is the same momentum theory; measured 6e-5); and our ratio to q̄ at our
     own trims within 0.03 of JSBSim's at its (measured 1.311/1.314, 1.219/1.230, 1.185/1.208: the
     engines differ, our trim throttle is within 0.08 of its)."""
-    fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
-    assert fdm.load_model("c172p")
+    fdm = _c172p()
     for v in (40.0, 50.0, 60.0):
-        fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, v / 0.3048, 0.0
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        fdm["fcs/mixture-cmd-norm"] = 1.0
-        fdm["simulation/do_simple_trim"] = 1
+        _trim_c172p_level(fdm, v)
         if throttle is None:
             ours = airframe.outputs(C172, (trim := trim_straight_level(C172, 1000.0, v)).state, trim.controls)
             theirs = fdm["aero/function/qbar-induced-psf"] / fdm["aero/qbar-psf"]
@@ -270,14 +273,8 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsim
     the transfer linearised along −z we had, which pitched the flapped C172 down 1.9° where JSBSim
     goes 0.6°) and the elevator in the slipstream (JSBSim's qbar-induced, 1.31 q̄ here; without it the
     elevator step pitched 18 % less)."""
-    fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
-    assert fdm.load_model("c172p")
-    fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/gamma-deg"] = 1000.0 / 0.3048, 40.0 / 0.3048, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm["fcs/mixture-cmd-norm"] = 1.0
-    fdm["simulation/do_simple_trim"] = 1
+    fdm = _c172p()
+    _trim_c172p_level(fdm, 40.0)
 
     def theirs() -> np.ndarray:
         pitch, height = fdm["attitude/theta-deg"], fdm["position/h-sl-ft"] * 0.3048
@@ -309,6 +306,61 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsim
     print(step, "worst pitch, height, speed, alpha differences:", worst.round(3))
     assert np.all(worst < [0.2, 0.5, 0.15, 0.05])
     assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
+
+
+LATERAL_BOUNDS = {"aileron": (1.5, 1.0, 0.35, 0.5, 0.5), "rudder": (0.4, 0.3, 0.3, 0.8, 0.4)}
+"""Bounds of the lateral responses' differences to JSBSim's (bank, heading, sideslip deg; roll and yaw
+rate deg/s), about 1.5 times what they measure (test docstring)."""
+
+
+@pytest.mark.parametrize("surface", ["aileron", "rudder"])
+def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(surface: str) -> None:
+    """Level at 1000 m, 40 m/s, trimmed by each; JSBSim's c172p gets a doublet of ±0.2 on its aileron or
+    rudder command (1 s each way from 1 s: its left aileron +3.0°/−4.0°, its rudder ±3.2°), ours the same
+    surface positions (its aileron_rad is JSBSim's left aileron with the sign turned: Clδa −0.229 against
+    +0.229), both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the changes in bank, heading,
+    sideslip, roll and yaw rate against JSBSim's, within ``LATERAL_BOUNDS``. Measured: aileron 1.03°,
+    0.29°, 0.23°, 0.33°/s, 0.36°/s (JSBSim's bank is −18.8° at 8 s, ours 1.03° less; not traced: our Clr and
+    CYβ are constants where JSBSim's are tables in α and flaps, and CYp, CYr are left out);
+    rudder 0.25°, 0.23°, 0.18°, 0.52°/s, 0.25°/s (the Dutch roll: 3.7° of sideslip at 3.5 s)."""
+    fdm = _c172p()
+    _trim_c172p_level(fdm, 40.0)
+
+    def theirs() -> np.ndarray:
+        return np.array([
+            fdm["attitude/phi-deg"], fdm["attitude/psi-deg"], fdm["aero/beta-deg"],
+            math.degrees(fdm["velocities/p-rad_sec"]), math.degrees(fdm["velocities/r-rad_sec"]),
+        ])  # fmt: skip
+
+    def ours(x: tuple, controls: Controls) -> np.ndarray:
+        out = airframe.outputs(C172, x, controls)
+        phi, _, psi = (math.degrees(a) for a in out.euler_rad)
+        return np.array([phi, psi, math.degrees(out.beta_rad), math.degrees(x[10]), math.degrees(x[12])])
+
+    trim = trim_straight_level(C172, 1000.0, 40.0)
+    dt, x = fdm.get_delta_t(), trim.state
+    aileron_0, rudder_0 = fdm["fcs/left-aileron-pos-rad"], fdm["fcs/rudder-pos-rad"]
+    start_theirs, start_ours = theirs(), ours(x, trim.controls)
+    worst, swing = np.zeros(5), np.zeros(5)
+    for k in range(round(8.0 / dt)):
+        t = k * dt
+        fdm[f"fcs/{surface}-cmd-norm"] = 0.2 if 1.0 <= t < 2.0 else (-0.2 if 2.0 <= t < 3.0 else 0.0)
+        fdm.run()
+        controls = msgspec.structs.replace(
+            trim.controls,
+            aileron_rad=trim.controls.aileron_rad - (fdm["fcs/left-aileron-pos-rad"] - aileron_0),
+            rudder_rad=trim.controls.rudder_rad + (fdm["fcs/rudder-pos-rad"] - rudder_0),
+        )
+        x = airframe.step(C172, x, controls, dt)
+        if (k + 1) % 60 == 0:
+            change_theirs, change_ours = theirs() - start_theirs, ours(x, controls) - start_ours
+            difference = change_ours - change_theirs
+            difference[1] = math.remainder(difference[1], 360.0)  # heading through north
+            worst = np.maximum(worst, np.abs(difference))
+            swing = np.maximum(swing, np.abs(change_theirs))
+    print(surface, "worst bank, heading, sideslip, p, r differences:", worst.round(3))
+    assert np.all(worst < LATERAL_BOUNDS[surface])
+    assert swing[0] > 4.0 and swing[2] > 1.0  # both aircraft did roll and sideslip
 
 
 def test_flaps_are_refused_where_there_are_none_or_beyond_their_range() -> None:
