@@ -43,14 +43,17 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     1346). Our c172.toml carries that loaded inertia (checked here to 0.1 %); with the bare figures our
     roll subsidence was −10.1 1/s against JSBSim's −6.39; with the loaded ones it is −6.30.
 
-    Then, measured (ours vs JSBSim): short period ωn 6.34 vs 6.50, ζ 0.633 vs 0.615; Dutch roll ωn 2.247
-    vs 2.278, ζ 0.199 vs 0.191; roll −6.31 vs −6.39; phugoid ωn 0.238 vs 0.259, ζ 0.093 vs 0.101;
-    spiral −0.011 vs −0.019. Tolerances, and why they differ: 5 % on the short period, the roll and the
-    Dutch-roll frequency, 10 % on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables
-    and leaves out CLα̇, CYp, CYr, propeller wash; the trim α differs by 0.06°); 15 % on the phugoid
-    (the speed derivatives: our constant-torque engine and instantaneous propeller against JSBSim's
-    piston model with an rpm state); the spiral only in sign and within a factor 2 (the small
-    difference Lβ Nr − Lr Nβ, and the CYr and Clr(α) ours leaves out)."""
+    Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.296
+    vs 2.279, ζ 0.192 vs 0.191; roll −6.32 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103; spiral
+    −0.021 vs −0.019 (before the moments were about JSBSim's reference point with the elevator and
+    rudder in the slipstream: short period 6.34, ζ 0.633, Dutch roll 2.247, ζ 0.199, phugoid ζ 0.093).
+    Tolerances, and why they differ: 2 % on the short period, the roll and the Dutch-roll frequency, 5 %
+    on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables and leaves out CLα̇, CYp,
+    CYr; the trim α differs by 0.02°); on the phugoid 5 % in frequency and 20 % in damping (the speed
+    derivatives: our constant-torque engine and instantaneous propeller against JSBSim's piston model
+    with an rpm state, and with them the slipstream's share of the elevator's trim moment); the spiral
+    only in sign and within a factor 2 (the small difference Lβ Nr − Lr Nβ, and the CYr and Clr(α) ours
+    leaves out)."""
     fdm, lin = jsbsim_c172p_at(H_M, V_MPS)
     names = list(lin.x_names)
     a = np.array(lin.system_matrix)
@@ -73,9 +76,9 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
         assert m.natural_frequency_radps == pytest.approx(abs(theirs), rel=rel_wn), name
         assert m.damping_ratio == pytest.approx(-theirs.real / abs(theirs), rel=rel_zeta), name
 
-    close("short period", j_short, 0.05, 0.05)
-    close("Dutch roll", j_dutch, 0.05, 0.10)
-    close("phugoid", j_phugoid, 0.15, 0.15)
-    assert mode(ours, "roll subsidence").eigenvalue.real == pytest.approx(j_roll, rel=0.05)
+    close("short period", j_short, 0.02, 0.02)
+    close("Dutch roll", j_dutch, 0.02, 0.05)
+    close("phugoid", j_phugoid, 0.05, 0.20)
+    assert mode(ours, "roll subsidence").eigenvalue.real == pytest.approx(j_roll, rel=0.02)
     spiral = mode(ours, "spiral").eigenvalue.real
     assert spiral < 0.0 and j_spiral < 0.0 and 0.5 < spiral / j_spiral < 2.0
