@@ -49,8 +49,9 @@ sits in the propeller's slipstream (the C172) the elevator acts at the slipstrea
 at 28 m/s 0.97 times the free stream's at idle, 1.69 at the power of the level trim and 2.13 at full
 power (:func:`simulator.airframe.control_dynamic_pressure_ratio`), so the stick is scaled by that ratio at
 trim over the ratio now: the crossover law's gain stays where the element was linearised. (Without it
-the hand-flown ILS on the C172 rang at 4.6 rad/s, a pilot-induced oscillation, when the autothrottle
-went to full power.)
+the hand-flown ILS on the C172 in moderate turbulence strays 16.9 m from the glide slope, RMS 6.3 m,
+against 8.9 m and 3.7 m with it, and the test's bounds of 15 m and 5 m; in the first prototype, at full
+power, it rang at 4.6 rad/s, a pilot-induced oscillation.)
 
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
 feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
