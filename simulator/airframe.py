@@ -338,6 +338,8 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     equations), and their globals: the model's numbers (``_params``, named as in ``_PARAM_NAMES``) and
     the thrust's (:func:`_thrust_source`). The one copy behind the model's forces and rates."""
     thrust_lines, thrust_namespace = _thrust_source(model)
+    tail_lines, tail_namespace = _tail_dynamic_pressure_source(model)
+    transfer_lines, transfer_namespace = _moment_transfer_source(model)
     lines = [
         "h = -xa[2]",
         "if h == h:",
@@ -372,22 +374,21 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "fy = qs * cy - drag_k * va",
         "fz = -qs * cl * cos_a - drag_k * wa",
         "qsb = qs * b",
-        *_tail_dynamic_pressure_source(model),
+        *tail_lines,
         "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
         "my = qs * c * (cm0 + cma * alpha + cmq * qhat) + qs_tail * c * cmde * de + thrust_my",
         "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da) + qs_tail * b * cndr * dr",
-        *(_MOMENT_TRANSFER_SOURCE if _moment_reference(model) != (0.0, 0.0, 0.0) else ()),
+        *transfer_lines,
     ]
     namespace = {
         **_SOURCE_NAMESPACE,
         **dict(zip(_PARAM_NAMES, _params(model), strict=True)),
         **thrust_namespace,
+        **tail_namespace,
+        **transfer_namespace,
     }
     if model.ground_effect is not None:
         namespace.update(ground_effect_namespace(model.ground_effect))
-    namespace.update(zip(("ref_x", "ref_y", "ref_z"), _moment_reference(model), strict=True))
-    if model.propeller is not None:
-        namespace["slipstream_dynamic_pressure"] = model.propeller.slipstream_dynamic_pressure_pa
     if model.flaps is not None:  # the coefficients the flaps change, at their position ``flap``
         namespace["flap_coefficients"] = model.flaps.coefficients(model.cl0_nd, model.cm0_nd)
         lines.insert(0, "cl0, cdf, cm0 = flap_coefficients(flap)")
@@ -409,15 +410,16 @@ def flap_arguments(model: AircraftModel, controls: Controls) -> tuple[float, ...
     return () if flap is None or flaps_of(model) is None else (flap,)
 
 
-def _tail_dynamic_pressure_source(model: FixedWingModel) -> list[str]:
-    """``qs_tail``, the dynamic pressure times S the elevator's and rudder's moments act at: the
-    slipstream's with a propeller whose tail is in it
+def _tail_dynamic_pressure_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
+    """``qs_tail``, the dynamic pressure times S the elevator's and rudder's moments act at, as source
+    lines and their globals: the slipstream's with a propeller whose tail is in it
     (:attr:`simulator.propulsion.FixedPitchPropeller.tail_in_slipstream`; ``thrust`` and ``ua`` are
     the propeller's thrust and the airspeed along the shaft), else the free stream's ``qs``."""
     prop = model.propeller
     if prop is None or not prop.tail_in_slipstream:
-        return ["qs_tail = qs"]
-    return ["qs_tail = slipstream_dynamic_pressure(rho, ua, thrust) * S"]
+        return ["qs_tail = qs"], {}
+    lines = ["qs_tail = slipstream_dynamic_pressure(rho, ua, thrust) * S"]
+    return lines, {"slipstream_dynamic_pressure": prop.slipstream_dynamic_pressure_pa}
 
 
 def control_dynamic_pressure_ratio(model: AircraftModel, air_data: AirframeOutputs | StateMessage) -> float:
@@ -447,9 +449,13 @@ acting at the moment reference point (``ref_x``, ``ref_y``, ``ref_z``, m), r × 
 ``my``, ``mz``: the coefficients' moments are about that point (JSBSim's aerodynamic reference point)."""
 
 
-def _moment_reference(model: FixedWingModel) -> tuple[float, float, float]:
-    """The model's moment reference point, body axes from the CG, m."""
-    return (model.moment_reference_x_m, model.moment_reference_y_m, model.moment_reference_z_m)
+def _moment_transfer_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
+    """:data:`_MOMENT_TRANSFER_SOURCE` and the model's moment reference point (body axes from the CG,
+    m) as its globals; nothing for a model whose coefficients are about the CG."""
+    point = (model.moment_reference_x_m, model.moment_reference_y_m, model.moment_reference_z_m)
+    if point == (0.0, 0.0, 0.0):
+        return [], {}
+    return list(_MOMENT_TRANSFER_SOURCE), dict(zip(("ref_x", "ref_y", "ref_z"), point, strict=True))
 
 
 def _lift_and_drag_source(model: FixedWingModel) -> list[str]:

@@ -102,7 +102,7 @@ class FixedPitchPropeller:
     the free stream's (JSBSim's c172p, its ``qbar-induced-psf``): momentum theory's far wake,
     q̄_s = |½ρ·u|u| + T/A| with A the disc's area and u the airspeed along the shaft (JSBSim's
     ``FGPropeller`` induced velocity, (u + 2 v_i)² = u|u| + 2T/(ρA)); 1.31 q̄ at the C172's 40 m/s level
-    trim, 1.69 at 30 m/s."""
+    trim at 1000 m, 1.64 at 30 m/s."""
 
     @property
     def disc_area_m2(self) -> float:
