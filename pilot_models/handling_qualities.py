@@ -315,10 +315,11 @@ alone (deg): a synchronous pilot, nearly a gain at the PIO frequency (u = −Yp�
 u). Wider, they take a pilot rejecting a disturbance (≈ 150–170° behind) for a PIO as readily."""
 PIO_LOOP_PHASE_TOLERANCE_DEG = 60.0
 """The same with the loop test (deg): a pilot whose phase at the PIO frequency is within ±60° of a gain's
-(lag and delay put the response 120–150° behind; the crossover model on the F-16 at 1.3× its gain, 132°
-on the degraded Navion), where the loop test tells a PIO from a disturbance rejected. Not wider: the loop
-test cannot tell a PIO from the pilot following a target (all of the response is then the input's, as in
-a PIO), and there the response lags by the aircraft's phase alone (97° on the Navion at 0.8 rad/s)."""
+(lag and delay put the response 120–150° behind: 139° with the crossover model on the Navion with its
+short period's damping cut to 0.3), where the loop test tells a PIO from a disturbance rejected. Not
+wider: the loop test cannot tell a PIO from the pilot following a target (all of the response is then
+the input's, as in a PIO), and there the response lags by the aircraft's phase alone (97° on the
+Navion at 0.8 rad/s)."""
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ controlled element the way each model prescribes; nothing is fitted to an identi
 * ``crossover_model`` (McRuer & Jex 1967; McRuer & Krendel 1974): equalisation by the verbal rules
   (lag for K, pure gain for K/s, lead for K/s²) with a first-order neuromuscular lag; gain and pure delay
   set so that Yp·Yc = ωc e^(−jωτe)/(jω) holds at ωc, with ωc and τe from ``CROSSOVER_RULES``; on an
-  element with more lag there than its class, lead, so the pure delay is never below a human's.
+  element with more lag there than its class, lead, and with more lead, less lead or a lag, so the pure
+  delay is a human's (0.1–0.35 s).
 * ``precision_model``: the same equalisation and crossover law, with the neuromuscular dynamics written
   out: first-order lag TN and the neuromuscular mode (ωN, ζN).
 * ``structural_model`` (Hess 1980/1997 structure): error gain Ke → central delay τ0 → neuromuscular
@@ -170,62 +171,125 @@ class LinearPilot:
         return self.gain * np.exp(-1j * w * d * dt_s) * filt.frequency_response(w)
 
 
-def _equalisation(integrators: int, omega_c: float) -> tuple[np.ndarray, np.ndarray]:
+def _equalisation(
+    integrators: int, omega_c: float, adjustment_rad: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """McRuer's equalisation rule: the pilot's lead or lag makes Yp·Yc look like an integrator around
-    crossover; the lag (K) or lead (K/s²) corner sits a decade below ωc."""
+    crossover; the lag (K) or lead (K/s²) corner sits a decade below ωc. ``adjustment_rad``: the phase
+    (rad, at ωc) McRuer's adjustment rules add to it for an element with more lag (> 0: a lead
+    (T s+1)) or more lead (< 0: less of the K/s² lead, then a lag 1/(T s+1)) near crossover than its
+    class."""
     corner = 10.0 / omega_c
-    return {
+    num, den = {
         0: (np.array([1.0]), np.array([corner, 1.0])),
         1: (np.array([1.0]), np.array([1.0])),
         2: (np.array([corner, 1.0]), np.array([1.0])),
     }[integrators]
+    if adjustment_rad < 0 and integrators == 2:  # less lead first: the lead left at ωc
+        kept = math.atan(corner * omega_c) + adjustment_rad
+        num = np.array([math.tan(max(kept, 0.0)) / omega_c, 1.0])
+        adjustment_rad = min(kept, 0.0)
+    factor = np.array([math.tan(abs(adjustment_rad)) / omega_c, 1.0])
+    if adjustment_rad > 0:
+        num = np.polymul(num, factor)
+    elif adjustment_rad < 0:
+        den = np.polymul(den, factor)
+    return num, den
 
 
 def _meet_crossover_law(
-    name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray, remnant_std: float
+    name: str,
+    element: ControlledElement,
+    neuromuscular: tuple[np.ndarray, np.ndarray],
+    remnant_std: float,
 ) -> LinearPilot:
-    """Gain and pure delay so that Yp·Yc = ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
+    """The class's equalisation (adjusted so the pure delay is a human's, ``_delay_adjustment``) times
+    the ``neuromuscular`` dynamics (numerator, denominator in s), gain and pure delay so that Yp·Yc =
+    ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
     omega_c, _ = CROSSOVER_RULES[element.integrators]
+    adjustment = _delay_adjustment(name, element, *_pilot_dynamics(element, neuromuscular))
+    num, den = _pilot_dynamics(element, neuromuscular, adjustment)
     h, delay = _crossover_delay(element, num, den)
-    if delay < 0:
-        raise ValueError(
-            f"{name}: element {element.name} leaves no room for a pure delay (τ = {delay:.3f} s)"
-        )
     return LinearPilot(
         name, float(omega_c / (omega_c * abs(h))), float(delay), tuple(num), tuple(den), remnant_std
     )
 
 
+def _pilot_dynamics(
+    element: ControlledElement, neuromuscular: tuple[np.ndarray, np.ndarray], adjustment_rad: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator and denominator (in s) of the class's equalisation with ``adjustment_rad`` of McRuer's
+    adjustment (``_equalisation``) times the ``neuromuscular`` dynamics."""
+    num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0], adjustment_rad)
+    return np.polymul(num, neuromuscular[0]), np.polymul(den, neuromuscular[1])
+
+
 def _crossover_delay(element: ControlledElement, num: np.ndarray, den: np.ndarray) -> tuple[complex, float]:
-    """num/den·Yc at the rule's ωc, and the pure delay (s) that gives it the rule's τe there."""
+    """num/den·Yc at the rule's ωc, and the pure delay (s) that gives it the rule's τe there. The phase is
+    taken against the integrator the law makes the loop look like, within ±180° of its −90°. (A plain
+    angle, within ±180° of 0°, read a loop with 190° of lag as one with 170° of lead: it gave the
+    precision model 1.42 s of delay on the F-16's roll attitude, where it needs lead, and the crossover
+    model taken as K/s so much delay on the F-16's pitch attitude that ``crossover_class`` took it as
+    K/s², with 0.66 s.)"""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
     w = np.array([omega_c])
     h = (continuous_response((list(num), list(den)), w) * element.frequency_response(w))[0]
-    return h, float(tau_e + (np.angle(h) + np.pi / 2) / omega_c)
+    return h, float(tau_e + np.angle(1j * h) / omega_c)
 
 
 PRECISION_MIN_DELAY_S = 0.1
-"""Least pure delay τ (s) of the precision model (REFERENCES.md: τ ≈ 0.1–0.2 s)."""
+"""Least pure delay τ (s) of the crossover and precision models (REFERENCES.md: the precision model's
+τ ≈ 0.1–0.2 s)."""
+
+PRECISION_MAX_DELAY_S = 0.35
+"""Most pure delay τ (s) of the crossover and precision models: a little more than the law asks on a pure
+K/s² (0.32 s of the crossover model, 0.27 s of the precision model; McRuer's τe ≈ 0.4–0.5 s there
+holds the neuromuscular lag and the cost of the lead too) and than the visual delays of the Delft fits
+(0.2–0.3 s [recalled]). Without it K/(s(s/3+1)) taken as K/s² (a gain slope of 1.52 over 2–5 rad/s)
+leaves the crossover model a pure delay of 0.62 s; with it the lead falls from TL 3.6 s to 0.33 s."""
+
+MAX_DELAY_ADJUSTMENT_RAD = np.radians(80.0)
+"""Most phase (at ωc) McRuer's adjustment may add or take for an element with more lag or lead than its
+class."""
+
+
+def _delay_adjustment(name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray) -> float:
+    """The phase (rad, at ωc) McRuer's adjustment rules add to the class's equalisation ``num``/``den``
+    so that the pure delay falls within ``PRECISION_MIN_DELAY_S`` to ``PRECISION_MAX_DELAY_S``: lead
+    where the element has more lag near crossover than its class, less lead or more lag where it has
+    more lead; 0 where the delay is already a human's. ValueError if that takes more than 80°."""
+    omega_c = CROSSOVER_RULES[element.integrators][0]
+    _, delay = _crossover_delay(element, num, den)
+    bound = float(np.clip(delay, PRECISION_MIN_DELAY_S, PRECISION_MAX_DELAY_S))
+    adjustment = omega_c * (bound - delay)
+    if abs(adjustment) > MAX_DELAY_ADJUSTMENT_RAD:
+        raise ValueError(
+            f"{name}: element {element.name} needs {np.degrees(adjustment):+.0f}° of phase at "
+            f"{omega_c} rad/s for a delay of {bound} s"
+        )
+    return adjustment
+
+
+CROSSOVER_NEUROMUSCULAR_LAG_S = 0.1
+"""The crossover model's neuromuscular lag TN (s) by default (REFERENCES.md: TN ≈ 0.1 s)."""
 
 
 def crossover_model(
-    element: ControlledElement, remnant_std: float = 0.0, neuromuscular_lag_s: float = 0.1
+    element: ControlledElement,
+    remnant_std: float = 0.0,
+    neuromuscular_lag_s: float = CROSSOVER_NEUROMUSCULAR_LAG_S,
 ) -> LinearPilot:
     """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law;
     where the element has so much more lag than its class that the law leaves less than a human's pure
-    delay, ``PRECISION_MIN_DELAY_S``, McRuer's lead (``_lead_for_delay``: the delay then that). Without
-    the lead the law left the Navion's pitch attitude 7 ms of delay and the C172's bank 37 ms."""
-    num, den = _crossover_equalisation(element.integrators, neuromuscular_lag_s)
-    num = _lead_for_delay("crossover model", element, num, den)
-    return _meet_crossover_law("crossover model", element, num, den, remnant_std)
+    delay, ``PRECISION_MIN_DELAY_S``, McRuer's lead (the delay then that), and where it has so much more
+    lead that the law leaves more than ``PRECISION_MAX_DELAY_S``, less lead or a lag (``_delay_adjustment``).
+    Without the lead the law left the Navion's pitch attitude 7 ms of delay and the C172's bank 37 ms."""
+    return _meet_crossover_law("crossover model", element, _first_order(neuromuscular_lag_s), remnant_std)
 
 
-def _crossover_equalisation(
-    integrators: int, neuromuscular_lag_s: float = 0.1
-) -> tuple[np.ndarray, np.ndarray]:
-    """The crossover model's equalisation for the class, with its neuromuscular lag."""
-    num, den = _equalisation(integrators, CROSSOVER_RULES[integrators][0])
-    return num, np.polymul(den, [neuromuscular_lag_s, 1.0])
+def _first_order(lag_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The crossover model's neuromuscular lag 1/(TN s+1) as (numerator, denominator) in s."""
+    return np.array([1.0]), np.array([lag_s, 1.0])
 
 
 NOMINAL_DELAY_S = 0.2
@@ -237,12 +301,14 @@ def crossover_class(element: ControlledElement) -> ControlledElement:
     """``element`` with the class (free integrators near crossover) whose crossover rule fits it best.
 
     An aircraft's attitude lies between classes (its gain slope over 2–5 rad/s between whole numbers),
-    and rounding the slope flips the design at x.5: the C172's roll at 33 m/s and 100 m has 1.49 with
-    the flaps up and 1.55 at 30°, where the K/s² rule's lead a decade below crossover leaves a pure
-    delay of 0.70 s; its pitch at 50 m/s and 1000 m has 0.50, where the K rule's lag leaves 1.31 s; the
-    F-16's roll at its trim 1.60 (K/s²: 0.55 s). Of the two classes either side of the slope this takes
-    the one whose crossover-model design leaves the pure delay nearest ``NOMINAL_DELAY_S`` (with
-    McRuer's lead where that class leaves none); those three become K/s (delays 0.10, 0.20 and 0.10 s).
+    and rounding the slope flips the design at x.5: the C172's roll at 33 m/s and 100 m has 1.56 with
+    the flaps up and 1.63 at 30°, where the K/s² rule's lead a decade below crossover leaves a pure
+    delay of 0.72 and 0.70 s; the F-16's roll at its trim 1.60 (K/s²: 0.55 s) and its pitch 1.69 (0.66
+    s). Of the two classes either side of the slope this takes the one whose plain crossover-model
+    design (before McRuer's adjustment, ``_delay_adjustment``) leaves the pure delay nearest
+    ``NOMINAL_DELAY_S``; those four become K/s (plain delays 0.00, −0.01, −0.11 and −0.13 s; adjusted,
+    with lead, 0.10 s). The C172's pitch at 50 m/s and 1000 m has 0.46 and is K/s (0.21 s; the K rule's
+    lag leaves −0.14 s). An element of a whole class is left as it is.
     An element of a whole class is left as it is."""
     slope = gain_slope(element.continuous)
     low, high = (int(np.clip(f(slope), 0, 2)) for f in (math.floor, math.ceil))
@@ -251,11 +317,9 @@ def crossover_class(element: ControlledElement) -> ControlledElement:
 
     def misfit(k: int) -> float:
         candidate = dataclasses.replace(element, integrators=k)
-        try:
-            pilot = crossover_model(candidate)
-        except ValueError:  # more lead than the adjustment gives
-            return math.inf
-        return abs(pilot.delay_s - NOMINAL_DELAY_S)
+        plain = _pilot_dynamics(candidate, _first_order(CROSSOVER_NEUROMUSCULAR_LAG_S))
+        _, delay = _crossover_delay(candidate, *plain)
+        return abs(delay - NOMINAL_DELAY_S)
 
     return dataclasses.replace(element, integrators=min((low, high), key=misfit))
 
@@ -269,39 +333,16 @@ def precision_model(
 ) -> LinearPilot:
     """McRuer's precision model Kp e^(−τs)(TL s+1)/((TI s+1)(TN s+1)) × neuromuscular mode.
 
-    Equalisation by the element's class (``_equalisation``); where the element has more lag near
-    crossover than its class (an aircraft's θ/δe with its short period there: the Navion's is K/s-like
-    with −129° at 4 rad/s) the pilot adds the lead McRuer's adjustment rules give for it, (TL s+1) with
-    TL set so the pure delay is ``PRECISION_MIN_DELAY_S`` (the Navion: TL 0.15 s; without it the rule
-    asked for τ = −0.04 s and the model was refused). ValueError if that takes more than 80° of lead."""
-    omega_c = CROSSOVER_RULES[element.integrators][0]
-    num, den = _equalisation(element.integrators, omega_c)
+    Equalisation by the element's class (``_equalisation``), adjusted as the crossover model's
+    (``_delay_adjustment``): where the element has more lag near crossover than its class (an
+    aircraft's θ/δe with its short period there: the Navion's is K/s-like with −129° at 4 rad/s) the
+    pilot adds lead, TL set so the pure delay is ``PRECISION_MIN_DELAY_S`` (the Navion: TL 0.15 s;
+    without it the rule asked for τ = −0.04 s and the model was refused); where it has more lead, less
+    lead or a lag TI, so the delay is at most ``PRECISION_MAX_DELAY_S``. ValueError if either takes more
+    than 80°."""
     nm_num, nm_den = _neuromuscular_mode(neuromuscular_omega_rad_s, neuromuscular_zeta)
-    num = np.polymul(num, nm_num)
-    den = np.polymul(np.polymul(den, [neuromuscular_lag_s, 1.0]), nm_den)
-    num = _lead_for_delay("precision model", element, num, den)
-    return _meet_crossover_law("precision model", element, num, den, remnant_std)
-
-
-MAX_ADDED_LEAD_RAD = np.radians(80.0)
-"""Most lead (at ωc) McRuer's adjustment may add for an element with more lag than its class."""
-
-
-def _lead_for_delay(name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray) -> np.ndarray:
-    """``num`` with the lead McRuer's adjustment rules add where the element has more lag near crossover
-    than its class, (TL s+1) with TL so that the pure delay is ``PRECISION_MIN_DELAY_S``; ``num`` as it is
-    where the delay is already that or more. ValueError if that takes more than 80° of lead."""
-    omega_c = CROSSOVER_RULES[element.integrators][0]
-    _, delay = _crossover_delay(element, num, den)
-    if delay >= PRECISION_MIN_DELAY_S:
-        return num
-    lead = omega_c * (PRECISION_MIN_DELAY_S - delay)
-    if lead > MAX_ADDED_LEAD_RAD:
-        raise ValueError(
-            f"{name}: element {element.name} needs {np.degrees(lead):.0f}° of lead at "
-            f"{omega_c} rad/s for a delay of {PRECISION_MIN_DELAY_S} s"
-        )
-    return np.polymul(num, [np.tan(lead) / omega_c, 1.0])
+    neuromuscular = (nm_num, np.polymul([neuromuscular_lag_s, 1.0], nm_den))
+    return _meet_crossover_law("precision model", element, neuromuscular, remnant_std)
 
 
 # --- Hess structural model ------------------------------------------------------------------------------

@@ -4,6 +4,8 @@ Runs are 40.96 s (4096 samples at 100 Hz) with forcing at integer multiples of 2
 stay short; bench/bench_pilot_models.py uses the full 81.92 s.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -122,6 +124,40 @@ def test_precision_model_adds_lead_on_an_aircraft_with_more_lag() -> None:
     assert figures.phase_margin_deg > 10.0
 
 
+def test_a_loop_with_more_than_180_degrees_of_lag_gets_lead_not_a_long_delay() -> None:
+    """K/(s(s/2.5+1)) is K/s with 58° more lag at the rule's 4 rad/s; with the precision model's lags the
+    loop has −180.4° there. Read as a plain angle (+179.6°) that asked for a pure delay of 1.45 s; the
+    phase taken against the law's integrator asks for lead (51°) and the least delay, and the identified
+    loop meets the K/s ranges."""
+    element = dataclasses.replace(elements.from_lti(([2.5], [0.4, 1.0, 0.0]), DT, "lagged"), integrators=1)
+    pilot = synthetic.precision_model(element, 0.02)
+    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S)
+    assert 0.25 < pilot.num[0] / pilot.num[1] < 0.45  # TL = tan(51°)/4 rad/s = 0.31 s
+    figures = identification.crossover(
+        _identify(tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=11)).open_loop
+    )
+    (w_lo, w_hi), (t_lo, t_hi) = RANGES[1]
+    assert w_lo <= figures.omega_c_rad_s <= w_hi and t_lo <= figures.tau_e_s <= t_hi
+    assert figures.phase_margin_deg > 10.0
+
+
+def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() -> None:
+    """K(s/2+1)/(s(s/20+1)) taken as K/s has 52° of lead at 4 rad/s: the law would leave the crossover
+    model a 0.40 s pure delay; the pilot adds a lag instead (McRuer: less lead, or lag, where the element
+    has more lead than its class) to keep at most ``PRECISION_MAX_DELAY_S``, and the loop still meets
+    the law at ωc (|Yp·Yc| = 1, phase −90° − ωc·τe)."""
+    element = dataclasses.replace(elements.from_lti(([0.5, 1.0], [0.05, 1.0, 0.0]), DT, "led"), integrators=1)
+    pilot = synthetic.crossover_model(element)
+    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MAX_DELAY_S)
+    assert len(pilot.den) == 3 and len(pilot.num) == 1  # 1/((TI s+1)(TN s+1))
+    omega_c, tau_e = synthetic.CROSSOVER_RULES[1]
+    loop = (pilot.frequency_response(np.array([omega_c])) * element.frequency_response(np.array([omega_c])))[
+        0
+    ]
+    assert abs(loop) == pytest.approx(1.0)
+    assert np.angle(loop) == pytest.approx(-np.pi / 2 - omega_c * tau_e)
+
+
 def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:
     """The F-16's short-term θ/δe (``flightloop hq f16 --json``, rounded): K/s below its short period
     (2.5 rad/s, ζ 0.45), K/s² in the crossover band; the K/s² lead then leaves |Yp·Yc| above 1 again at
@@ -154,15 +190,18 @@ def test_a_pilot_state_refuses_another_time_step() -> None:
 
 def test_an_element_between_classes_takes_the_rule_that_fits_it() -> None:
     """K/(s(s/3+1)), a gain slope of 1.52 over 2–5 rad/s: rounded it is K/s², whose rule (lead a decade
-    below crossover) leaves it a 0.62 s pure delay and flies a loop with 8° of phase margin (measured:
-    ωc 2.93 rad/s, τe 0.52 s); ``crossover_class`` takes it as K/s with McRuer's lead (τ 0.1 s), and the
+    below crossover) left it a 0.62 s pure delay and flew a loop with 8° of phase margin (measured:
+    ωc 2.93 rad/s, τe 0.52 s), now less lead for the most delay, 0.35 s; ``crossover_class`` takes it
+    as K/s with McRuer's lead (τ 0.1 s), and the
     identified loop is the crossover law's for K/s (4.01 rad/s, τe 0.23 s, 27°). Elements of a whole
     class keep it."""
     between = elements.from_lti(([3.0], [1 / 3, 1.0, 0.0]), DT, "between")
     assert between.integrators == 2 and 1.5 < elements.gain_slope(between.continuous) < 1.55
     chosen = synthetic.crossover_class(between)
     assert chosen.integrators == 1
-    assert synthetic.crossover_model(between).delay_s > 0.5
+    as_rounded = synthetic.crossover_model(between)
+    assert as_rounded.delay_s == pytest.approx(synthetic.PRECISION_MAX_DELAY_S)
+    assert 0.2 < as_rounded.num[0] / as_rounded.num[1] < 0.5  # the K/s² lead TL, 3.6 s unadjusted
     pilot = synthetic.crossover_model(chosen, remnant_std=0.02)
     assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S) and len(pilot.num) == 2
     figures = identification.crossover(

@@ -2,9 +2,10 @@
 
 Every log is a real flight recorded by the real recorder (``fly --fast --record``, 100 Hz): the crossover
 pilot holding the F-16's pitch at its rule's gain and at three times it (a high-gain pilot: the loop
-diverges into a rate-limited, full-deflection oscillation), its roll at four times it, and holding the
-Navion's pitch in severe turbulence (the oscillation a disturbance leaves, which only the loop test tells
-from a PIO).
+diverges into a rate-limited, full-deflection oscillation), its roll at four times it, its pitch with
+0.15 s of added control delay, and holding the Navion's pitch in severe turbulence (the oscillation a
+disturbance leaves, which only the loop test tells from a PIO) and with its short period's damping cut
+to 0.3.
 """
 
 from __future__ import annotations
@@ -60,14 +61,16 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         ),
         "f16 roll high gain": _fly(directory, "f16-roll-high-gain", "f16", 4.0, task="bank-hold"),
         "f16 delayed": _fly(directory, "f16-delayed", "f16", 1.0, extra=("--control-delay", "0.15")),
-        "f16 gain 1.3": _fly(directory, "f16-gain-1.3", "f16", 1.3),
+        "navion degraded": _fly(
+            directory, "navion-degraded", "navion", 1.0, extra=("--sp-damping-scale", "0.3")
+        ),
     }
 
 
 def test_a_high_gain_pilot_on_the_f16_is_a_category_two_pio(logs) -> None:
-    """At 3× its gain the crossover pilot's loop diverges: measured 2.32 rad/s, θ ±15° (the window's
-    line) 156° behind the elevator command, sustained from 4 s to the end, the elevator rate limited
-    27 % of the time; α goes 50° from its trim, so the time-history tests decide alone."""
+    """At 3× its gain the crossover pilot's loop diverges: measured 3.06 rad/s, θ ±7.6° (the window's
+    line) 174° behind the elevator command, sustained from 4 s for 22 s, the elevator rate limited 57 %
+    of the time; α goes 24.7° from its trim, so the time-history tests decide alone."""
     result = pio.find_pio(logs["f16 high gain"], "pitch", 2.0)
     print(pio.text(result))
     d = result.detection
@@ -94,27 +97,30 @@ def test_a_high_gain_pilot_holding_bank_on_the_f16_is_a_category_two_pio_by_the_
 
 def test_an_added_time_delay_drives_the_same_pilot_into_a_category_one_pio(logs) -> None:
     """The F-16 degraded by 0.15 s of added delay on the pilot's controls (``--control-delay``), the
-    pilot adjusted to the aircraft without it: its loop (19° of phase margin by the crossover law on
-    K/s²) loses 22° at 2.5 rad/s and oscillates, θ ±2.3° at 2.55 rad/s from 10 s to the end (18 s), 147°
-    behind the pilot's stick (which the log's elevator follows 0.15 s later: RunInfo's delay), no rate
-    limiting, and the loop test confirms it. The same run without the delay: no PIO (below)."""
+    pilot adjusted to the aircraft without it: its loop (28° of phase margin by the crossover law on
+    K/s, at 4 rad/s) loses 27° at 3.1 rad/s and oscillates, θ ±7.5° at 3.14 rad/s from 8 s to the end
+    (20 s), 174° behind the pilot's stick (which the log's elevator follows 0.15 s later: RunInfo's
+    delay), no rate limiting, and the loop test confirms it. The same run without the delay: no PIO
+    (below)."""
     result = pio.find_pio(logs["f16 delayed"], "pitch", 2.0)
     print(pio.text(result))
     d = result.detection
     assert d.category == "I" and result.loop_test
-    assert 2.0 < d.frequency_rad_s < 3.0 and d.sustained_s > 15.0 and d.amplitude > math.radians(2.0)
+    assert 2.5 < d.frequency_rad_s < 4.0 and d.sustained_s > 15.0 and d.amplitude > math.radians(2.0)
     assert d.rate_limited_share < 0.1
 
 
 def test_the_loop_test_finds_the_pio_of_a_pilot_with_lag(logs) -> None:
-    """At 1.3× its gain the crossover pilot's loop on the F-16 diverges with θ 136° behind its stick at
-    first (its 0.4 s delay and lead are in the loop: not a synchronous pilot). The time-history tests
-    alone, at their ±40° about 180°, find the oscillation only once it lags 147° (from 16 s); with the
-    loop test, which need not assume a synchronous pilot (±60°), the default finds it from 2 s (measured
-    2.79 rad/s, 18 s, every window loop-tested: α reaches 15° only at its end); a tolerance asked for
-    applies to both."""
-    result = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0)
-    narrow = pio.find_pio(logs["f16 gain 1.3"], "pitch", 2.0, phase_tolerance_deg=40.0)
+    """The Navion with its short period's damping cut to 0.3 (``--sp-damping-scale``), the crossover
+    pilot at its own gain: the loop oscillates with θ 139° behind the pilot's stick (its delay and
+    neuromuscular lag outweigh its lead at 3.6 rad/s: not a synchronous pilot). The time-history tests
+    alone, at their ±40° about 180°, do not find it; with the loop test, which need not assume a
+    synchronous pilot (±60°), the default finds it from 2 s (measured 3.61 rad/s, ±10.6°, 28 s, every
+    window loop-tested: α within 14.0° of its trim); a tolerance asked for applies to both. (The F-16
+    at 1.3× its gain was this case while a wrapped phase gave its pilot a 0.66 s delay; its pilot now
+    keeps 5.9 dB of gain margin.)"""
+    result = pio.find_pio(logs["navion degraded"], "pitch", 2.0)
+    narrow = pio.find_pio(logs["navion degraded"], "pitch", 2.0, phase_tolerance_deg=40.0)
     print(pio.text(result), pio.text(narrow), sep="\n")
     d = result.detection
     assert d.loop_test_share == 1.0 and d.category == "I" and d.start_s < 5.0 and abs(d.phase_deg) < 140.0

@@ -22,6 +22,7 @@ from pilot_models import forcing, identification
 from simulator import bus, messages
 from simulator.aircraft import load_aircraft
 from simulator.sim_node import SimConfig, SimNode
+from tests.pilot_models.test_identification_and_crossover import RANGES
 
 RATE_HZ = 500
 STEP_AT_S = 2.0
@@ -80,14 +81,15 @@ def pitch_hold(wings_level: bool) -> str:
 
 
 @pytest.mark.parametrize(
-    ("aircraft", "band_deg", "max_settling_s"), [("navion", 1.0, 4.0), ("f16", 1.5, 15.0)]
+    ("aircraft", "band_deg", "max_settling_s"), [("navion", 1.0, 4.0), ("f16", 1.0, 4.0)]
 )
 def test_crossover_pilot_holds_pitch_after_a_5_degree_step(
     tmp_path: Path, session: zenoh.Session, aircraft: str, band_deg: float, max_settling_s: float
 ) -> None:
-    """The F-16's pitch loop is a K/s² one near crossover (its short period is there): the model's rules give
-    it τe = 0.45 s and about 19 deg of phase margin, so it rings at ~3 rad/s for several seconds; its band
-    is ±1.5 deg."""
+    """Both pitch attitudes are taken as K/s near crossover (the F-16's slope there 1.69, through its short
+    period), each with McRuer's lead. (When a wrapped phase took the F-16's as K/s², with a 0.66 s delay
+    and 19° of margin, it rang at ~3 rad/s: settled within ±1.5° in 11.5 s, RMS 0.63° late; now ±1°
+    in 1.8 s, RMS 0.11°.)"""
     states = fly_script(tmp_path, session, aircraft, pitch_hold(False))
     t = np.array([s.t_ns for s in states]) * 1e-9
     theta = np.degrees([s.euler_rad[1] for s in states])
@@ -173,22 +175,33 @@ MEASUREMENT_RUN_IN_S = 5.0
 IDENTIFICATION_RATE_HZ = 100  # the rate the forcing functions are designed for (8192 samples in 81.92 s)
 
 
-@pytest.mark.parametrize("model", ["crossover", "ocm"])
-@pytest.mark.parametrize(("aircraft", "omega_c_range", "tau_e_range"), [("navion", (3.5, 5.0), (0.2, 0.35))])
+BETWEEN_K_S_AND_K_S2 = ((RANGES[2][0][0], RANGES[1][0][1]), (RANGES[1][1][0], RANGES[2][1][1]))
+"""ωc and τe ranges spanning K/s² and K/s: where an element between the classes may cross over."""
+
+
+@pytest.mark.parametrize(
+    ("aircraft", "model", "ranges"),
+    [
+        ("navion", "crossover", RANGES[1]),
+        ("navion", "ocm", RANGES[1]),
+        ("f16", "crossover", RANGES[1]),
+        ("f16", "ocm", BETWEEN_K_S_AND_K_S2),
+    ],
+)
 def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
-    tmp_path: Path, session: zenoh.Session, aircraft: str, omega_c_range: tuple, tau_e_range: tuple,
-    model: str,
+    tmp_path: Path, session: zenoh.Session, aircraft: str, model: str, ranges: tuple
 ) -> None:  # fmt: skip
     """A sum-of-sines disturbance on the stick (TU Delft multiples, 0.03 stick std) while the pilot holds the
     trim attitude; Hp and the open loop identified at the forcing frequencies over one measurement time
-    after a 5 s run-in. Ranges: REFERENCES.md for the element the aircraft is near crossover (the Navion's
-    θ/stick is K/s-like there: K/s → ωc 3.5-5 rad/s, τe 0.2-0.35 s). The crossover model and the OCM
-    (noise off, as the crossover model flies without remnant); measured: 3.99 and 3.91 rad/s, PM 22.0°
-    and 21.6°, τe 0.281 and 0.272 s.
+    after a 5 s run-in. The crossover model and the OCM (noise off, as the crossover model flies without
+    remnant). Ranges: REFERENCES.md for K/s, the class both pitch attitudes are taken as near crossover
+    (ωc 3.5-5 rad/s, τe 0.2-0.35 s), except the OCM's on the F-16: it knows the element, not its class,
+    and on the F-16's θ/stick (a gain slope of 1.69 over 2-5 rad/s, through its short period) it crosses
+    over between the K/s² and K/s ranges. Measured: Navion 3.99 and 3.91 rad/s, PM 22.0° and 21.6°,
+    τe 0.281 and 0.272 s; F-16 4.05 and 2.77 rad/s, PM 21.9° and 31.5°, τe 0.275 and 0.358 s.
 
-    Not the F-16: its θ/stick is classed K/s² (slope over 2-5 rad/s, through its short period), and the
-    lead the rule gives (zero at 0.275 rad/s) flattens the loop so |Yp·Yc| touches 1 only near 2.8 rad/s
-    (0.98 identified, 0.979 from the models at the nearest forcing frequency): no crossover to identify."""
+    (When a wrapped phase took the F-16's as K/s², the rule's lead, a zero at 0.275 rad/s, flattened its
+    loop so that |Yp·Yc| touched 1 only near 2.8 rad/s: no crossover to identify.)"""
     fd = forcing.disturbance_forcing(seed=1, std=0.03)
     omegas, amplitudes, phases = (
         [float(x) for x in values] for values in (fd.omega_rad_s, fd.amplitudes, fd.phases_rad)
@@ -215,5 +228,6 @@ def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
         f"{aircraft} {model} in the loop: ωc {figures.omega_c_rad_s:.2f} rad/s,",
         f"PM {figures.phase_margin_deg:.1f} deg, τe {figures.tau_e_s:.3f} s",
     )
-    assert omega_c_range[0] <= figures.omega_c_rad_s <= omega_c_range[1]
-    assert tau_e_range[0] <= figures.tau_e_s <= tau_e_range[1]
+    (w_lo, w_hi), (t_lo, t_hi) = ranges
+    assert w_lo <= figures.omega_c_rad_s <= w_hi
+    assert t_lo <= figures.tau_e_s <= t_hi
