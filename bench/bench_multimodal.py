@@ -162,7 +162,7 @@ def library_aircraft() -> None:
         controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
         for axis, angle, canal in (("stick_roll", 0, CANAL_ROLL), ("stick_pitch", 1, CANAL_PITCH)):
             linear = linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s)
-            element = attitude_element(linear, axis)
+            element = multimodal.multimodal_class(attitude_element(linear, axis), multimodal.canals(canal))
             crossover, lead = [], 0.0
             for motion in (multimodal.no_motion, multimodal.one_to_one):
                 pilot = multimodal.multimodal_model(element, motion, 0.002, multimodal.canals(canal))

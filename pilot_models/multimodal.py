@@ -119,6 +119,7 @@ from pilot_models.synthetic import (
     _DelayLine,
     _neuromuscular_mode,
     delay_samples,
+    neighbouring_classes,
 )
 from pilot_models.tracking import TrackingRun, _fly
 from pilot_models.vestibular import CANAL_ROLL, CanalParameters, canal_transfer_function
@@ -423,6 +424,25 @@ def multimodal_model(
             if (error := error_variance(candidate)) < least:
                 best, least = candidate, error
     return best
+
+
+def multimodal_class(element: ControlledElement, canal: TransferFunction = ROLL_CANALS) -> ControlledElement:
+    """``element`` with the class whose crossover law the visual path can fly: its own, or where that
+    leaves no gain with the margins (an element between classes, the visual delay fixed), the other
+    class either side of its gain slope (:func:`pilot_models.synthetic.neighbouring_classes`): McRuer's
+    adjustment, ωc falls where the element needs more lead than the pilot gives. The F-16's pitch
+    attitude (a slope of 1.69, taken as K/s by the crossover model with 52° of its lead) leaves no gain
+    at K/s's 28° and 2 dB; as K/s² it crosses over at 2.75 rad/s. ``element`` as it is where no class
+    can be flown (``multimodal_model`` then says why)."""
+    classes = (element.integrators, *(k for k in neighbouring_classes(element) if k != element.integrators))
+    for integrators in classes:
+        candidate = dataclasses.replace(element, integrators=integrators)
+        try:
+            multimodal_model(candidate, no_motion, canal=canal)
+        except ValueError:
+            continue
+        return candidate
+    return element
 
 
 def run_with_motion(

@@ -308,12 +308,7 @@ def crossover_class(element: ControlledElement) -> ControlledElement:
     design (before McRuer's adjustment, ``_delay_adjustment``) leaves the pure delay nearest
     ``NOMINAL_DELAY_S``; those four become K/s (plain delays 0.00, −0.01, −0.11 and −0.13 s; adjusted,
     with lead, 0.10 s). The C172's pitch at 50 m/s and 1000 m has 0.46 and is K/s (0.21 s; the K rule's
-    lag leaves −0.14 s). An element of a whole class is left as it is.
-    An element of a whole class is left as it is."""
-    slope = gain_slope(element.continuous)
-    low, high = (int(np.clip(f(slope), 0, 2)) for f in (math.floor, math.ceil))
-    if low == high:
-        return dataclasses.replace(element, integrators=low)
+    lag leaves −0.14 s). An element of a whole class is left as it is."""
 
     def misfit(k: int) -> float:
         candidate = dataclasses.replace(element, integrators=k)
@@ -321,7 +316,15 @@ def crossover_class(element: ControlledElement) -> ControlledElement:
         _, delay = _crossover_delay(candidate, *plain)
         return abs(delay - NOMINAL_DELAY_S)
 
-    return dataclasses.replace(element, integrators=min((low, high), key=misfit))
+    return dataclasses.replace(element, integrators=min(neighbouring_classes(element), key=misfit))
+
+
+def neighbouring_classes(element: ControlledElement) -> tuple[int, ...]:
+    """The classes (free integrators near crossover, 0–2) either side of ``element``'s gain slope over
+    2–5 rad/s: one for a slope of a whole number, else the two around it, the lower first."""
+    slope = gain_slope(element.continuous)
+    low, high = (int(np.clip(f(slope), 0, 2)) for f in (math.floor, math.ceil))
+    return (low,) if low == high else (low, high)
 
 
 def precision_model(

@@ -82,7 +82,14 @@ from scipy import linalg
 
 from pilot_models import elements, ocm, synthetic
 from pilot_models.elements import ControlledElement
-from pilot_models.multimodal import MotionResponse, MultimodalPilot, canals, multimodal_model, no_motion
+from pilot_models.multimodal import (
+    MotionResponse,
+    MultimodalPilot,
+    canals,
+    multimodal_class,
+    multimodal_model,
+    no_motion,
+)
 from pilot_models.tracking import Pilot
 from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
@@ -276,6 +283,7 @@ class SyntheticPilot:
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
             felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
+            self.element = multimodal_class(self.element, canal)
             self.model = multimodal_model(self.element, felt, task.remnant, canal)
         else:
             self.model = pilot_model(task.model, self.element, task.remnant, task.noise)

@@ -53,7 +53,10 @@ K_REASON = (
     "margin_on_K). Flying and having learnt McRuer's rectangular forcing (forcing.rectangular_forcing, "
     "ωi 1.5–4 rad/s) does not fix it: identified PM 27–52° but ωc follows ωi at ωc·τe ≤ 0.8 rad "
     "(2.5–2.8 rad/s at τe 0.29–0.31 s for ωi 1.5, 3.4–3.9 at 0.18–0.22 s for 2.5, 4.8–5.4 at "
-    "0.11–0.14 s for 4), the ωc range or the τe range, never both (bench/bench_ocm_mcruer_forcing.py)"
+    "0.11–0.14 s for 4), the ωc range or the τe range, never both (bench/bench_ocm_mcruer_forcing.py). "
+    "A neuromuscular mode the pilot does not know of, after its control (described, multiplied in), "
+    "takes K into the ranges only with less noise (−30/−35 dB, ωN 10 rad/s, ζN 0.5: 5.30 rad/s, τe "
+    "0.27 s, PM 13°) and then K/s and K/s² out of theirs (PM −6° and −19°)"
 )
 
 

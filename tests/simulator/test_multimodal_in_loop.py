@@ -8,7 +8,7 @@ the head's lateral or longitudinal acceleration, besides its rotational channel)
 and grows with frequency: the pilot, who learns that before the flight, trusts it little (fidelity
 0.24 at 4 rad/s) and finds that any weight on it leaves more error; it ignores it, so it flies the
 no-platform run bit for bit, without the ringing the old roll-only learning gave (8.4°/s RMS roll
-rate). Pitch: 5° steps on the Navion and the C172.
+rate). Pitch: 5° steps on the Navion, the C172 and the F-16.
 """
 
 from __future__ import annotations
@@ -30,7 +30,10 @@ RUNS = {
     "navion pitch classical": ("navion", PITCH, "classical"),
     "c172 pitch none": ("c172", PITCH, "none"),
     "c172 pitch classical": ("c172", PITCH, "classical"),
+    "f16 pitch none": ("f16", PITCH, "none"),
 }
+DURATION_S = {"f16 pitch none": 15.0}
+"""Sim time of a run (s) where not 8 s."""
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +47,8 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, list]]
             script = folder / f"{name.replace(' ', '-')}.toml"
             script.write_text(text)
             config = SimConfig(
-                aircraft=aircraft, rate_hz=500, mode="fast", duration_s=8.0, run=name.replace(" ", "-"),
+                aircraft=aircraft, rate_hz=500, mode="fast", duration_s=DURATION_S.get(name, 8.0),
+                run=name.replace(" ", "-"),
                 pilot=str(script), cueing=cueing, seed=3,
             )  # fmt: skip
             types = {"state": messages.State, "cueing": messages.CueingState}
@@ -107,6 +111,38 @@ def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(
     assert np.sqrt(np.mean(q**2)) < 2.0
     felt = np.array([c.platform_omega_radps[1] for c in runs[name]["cueing"]])
     assert np.max(np.abs(felt)) > np.radians(1.0)
+
+
+def test_on_the_f16_the_multimodal_pilot_flies_the_class_its_visual_path_can_close(runs) -> None:
+    """The F-16's pitch attitude (a gain slope of 1.69 near crossover) is K/s to the crossover model, with
+    52° of its lead; the multimodal pilot's visual path (its delay fixed at 0.25 s) finds no gain there
+    with K/s's margins and flies the K/s² law instead (``multimodal.multimodal_class``). That law's
+    margins (19° and 2 dB) leave the F-16's pitch ringing at ≈ 2.4 rad/s after the 5° step, damped slowly
+    (as the crossover model did while it took this attitude as K/s²): measured pitch rate 2.65°/s RMS
+    over 5-8 s, 1.46°/s over 8-15 s; the step held within 0.1-0.2° on average."""
+    from functools import partial
+
+    from pilot_models import multimodal
+    from pilot_models.vestibular import CANAL_PITCH
+    from simulator.flight import Flight
+    from simulator.sim_node import controls_from_pilot
+    from simulator.synthetic_pilot import attitude_element, linearised_motion
+
+    flight = Flight(SimConfig(aircraft="f16", rate_hz=500, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, "stick_pitch", 1, flight.dt_s)
+    element = attitude_element(linear, "stick_pitch")
+    canal = multimodal.canals(CANAL_PITCH)
+    assert element.integrators == 1
+    with pytest.raises(ValueError, match="no gain keeps a stable loop"):
+        multimodal.multimodal_model(element, multimodal.no_motion, canal=canal)
+    assert multimodal.multimodal_class(element, canal).integrators == 2
+    states = runs["f16 pitch none"]["state"]
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    theta, q = _angle_deg(states, 1), np.degrees([s.omega_body_radps[1] for s in states])
+    first, then = (t > 5.0) & (t <= 8.0), t > 8.0
+    assert abs(np.mean(theta[t > 5.0]) - theta[0] - 5.0) < 0.5
+    assert np.sqrt(np.mean(q[then] ** 2)) < 0.7 * np.sqrt(np.mean(q[first] ** 2)) < 3.0
 
 
 def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordination() -> None:
