@@ -39,6 +39,15 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
 
 The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
 ``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
+
+The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
+leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20) the four fastest touchdowns
+(27.4-30.0 m/s TAS, 1.3-1.4 Vs, Vs 21.2 m/s with the flaps at 30°) skip once, 0.1-0.2 m (JSBSim's c172p
+struts are overdamped, ζ ≈ 2: lift, not the gear, lifts it off); those at 23.9-26.6 m/s do not. Tried and
+not kept: a hold-off (no descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but
+lands at 1.0-1.7 m/s (median 1.33; still air 1.03 against 0.39): at idle near the stall the attitude loop
+arrests the sink too slowly; holding the flare's last attitude or the stick after touchdown instead of
+the attitude then: 5 and 5-6 of 10 skipped.
 """
 
 from __future__ import annotations
