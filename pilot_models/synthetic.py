@@ -237,11 +237,11 @@ def _crossover_delay(element: ControlledElement, num: np.ndarray, den: np.ndarra
     return h, float(tau_e + np.angle(1j * h) / omega_c)
 
 
-PRECISION_MIN_DELAY_S = 0.1
+MIN_PILOT_DELAY_S = 0.1
 """Least pure delay τ (s) of the crossover and precision models (REFERENCES.md: the precision model's
 τ ≈ 0.1–0.2 s)."""
 
-PRECISION_MAX_DELAY_S = 0.35
+MAX_PILOT_DELAY_S = 0.35
 """Most pure delay τ (s) of the crossover and precision models: a little more than the law asks on a pure
 K/s² (0.32 s of the crossover model, 0.27 s of the precision model; McRuer's τe ≈ 0.4–0.5 s there
 holds the neuromuscular lag and the cost of the lead too) and than the visual delays of the Delft fits
@@ -255,12 +255,12 @@ class."""
 
 def _delay_adjustment(name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray) -> float:
     """The phase (rad, at ωc) McRuer's adjustment rules add to the class's equalisation ``num``/``den``
-    so that the pure delay falls within ``PRECISION_MIN_DELAY_S`` to ``PRECISION_MAX_DELAY_S``: lead
+    so that the pure delay falls within ``MIN_PILOT_DELAY_S`` to ``MAX_PILOT_DELAY_S``: lead
     where the element has more lag near crossover than its class, less lead or more lag where it has
     more lead; 0 where the delay is already a human's. ValueError if that takes more than 80°."""
     omega_c = CROSSOVER_RULES[element.integrators][0]
     _, delay = _crossover_delay(element, num, den)
-    bound = float(np.clip(delay, PRECISION_MIN_DELAY_S, PRECISION_MAX_DELAY_S))
+    bound = float(np.clip(delay, MIN_PILOT_DELAY_S, MAX_PILOT_DELAY_S))
     adjustment = omega_c * (bound - delay)
     if abs(adjustment) > MAX_DELAY_ADJUSTMENT_RAD:
         raise ValueError(
@@ -281,8 +281,8 @@ def crossover_model(
 ) -> LinearPilot:
     """McRuer's crossover model for ``element``: equalisation by element, neuromuscular lag, crossover law;
     where the element has so much more lag than its class that the law leaves less than a human's pure
-    delay, ``PRECISION_MIN_DELAY_S``, McRuer's lead (the delay then that), and where it has so much more
-    lead that the law leaves more than ``PRECISION_MAX_DELAY_S``, less lead or a lag (``_delay_adjustment``).
+    delay, ``MIN_PILOT_DELAY_S``, McRuer's lead (the delay then that), and where it has so much more
+    lead that the law leaves more than ``MAX_PILOT_DELAY_S``, less lead or a lag (``_delay_adjustment``).
     Without the lead the law left the Navion's pitch attitude 7 ms of delay and the C172's bank 37 ms."""
     return _meet_crossover_law("crossover model", element, _first_order(neuromuscular_lag_s), remnant_std)
 
@@ -339,9 +339,9 @@ def precision_model(
     Equalisation by the element's class (``_equalisation``), adjusted as the crossover model's
     (``_delay_adjustment``): where the element has more lag near crossover than its class (an
     aircraft's θ/δe with its short period there: the Navion's is K/s-like with −129° at 4 rad/s) the
-    pilot adds lead, TL set so the pure delay is ``PRECISION_MIN_DELAY_S`` (the Navion: TL 0.15 s;
+    pilot adds lead, TL set so the pure delay is ``MIN_PILOT_DELAY_S`` (the Navion: TL 0.15 s;
     without it the rule asked for τ = −0.04 s and the model was refused); where it has more lead, less
-    lead or a lag TI, so the delay is at most ``PRECISION_MAX_DELAY_S``. ValueError if either takes more
+    lead or a lag TI, so the delay is at most ``MAX_PILOT_DELAY_S``. ValueError if either takes more
     than 80°."""
     nm_num, nm_den = _neuromuscular_mode(neuromuscular_omega_rad_s, neuromuscular_zeta)
     neuromuscular = (nm_num, np.polymul([neuromuscular_lag_s, 1.0], nm_den))

@@ -114,7 +114,7 @@ def test_precision_model_adds_lead_on_an_aircraft_with_more_lag() -> None:
     τ = 0.1 s, and the identified loop meets the K/s ranges (measured: 3.98 rad/s, PM 26°, τe 0.29 s)."""
     element = elements.from_lti(navion.GOOD, DT)
     pilot = synthetic.precision_model(element, 0.02)
-    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S)
+    assert pilot.delay_s == pytest.approx(synthetic.MIN_PILOT_DELAY_S)
     assert 0.05 < pilot.num[0] / pilot.num[1] < 0.3  # the lead TL (s)
     run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=11)
     figures = identification.crossover(_identify(run).open_loop)
@@ -131,7 +131,7 @@ def test_a_loop_with_more_than_180_degrees_of_lag_gets_lead_not_a_long_delay() -
     loop meets the K/s ranges."""
     element = dataclasses.replace(elements.from_lti(([2.5], [0.4, 1.0, 0.0]), DT, "lagged"), integrators=1)
     pilot = synthetic.precision_model(element, 0.02)
-    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S)
+    assert pilot.delay_s == pytest.approx(synthetic.MIN_PILOT_DELAY_S)
     assert 0.25 < pilot.num[0] / pilot.num[1] < 0.45  # TL = tan(51°)/4 rad/s = 0.31 s
     figures = identification.crossover(
         _identify(tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=11)).open_loop
@@ -144,11 +144,11 @@ def test_a_loop_with_more_than_180_degrees_of_lag_gets_lead_not_a_long_delay() -
 def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() -> None:
     """K(s/2+1)/(s(s/20+1)) taken as K/s has 52° of lead at 4 rad/s: the law would leave the crossover
     model a 0.40 s pure delay; the pilot adds a lag instead (McRuer: less lead, or lag, where the element
-    has more lead than its class) to keep at most ``PRECISION_MAX_DELAY_S``, and the loop still meets
+    has more lead than its class) to keep at most ``MAX_PILOT_DELAY_S``, and the loop still meets
     the law at ωc (|Yp·Yc| = 1, phase −90° − ωc·τe)."""
     element = dataclasses.replace(elements.from_lti(([0.5, 1.0], [0.05, 1.0, 0.0]), DT, "led"), integrators=1)
     pilot = synthetic.crossover_model(element)
-    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MAX_DELAY_S)
+    assert pilot.delay_s == pytest.approx(synthetic.MAX_PILOT_DELAY_S)
     assert len(pilot.den) == 3 and len(pilot.num) == 1  # 1/((TI s+1)(TN s+1))
     omega_c, tau_e = synthetic.CROSSOVER_RULES[1]
     loop = (pilot.frequency_response(np.array([omega_c])) * element.frequency_response(np.array([omega_c])))[
@@ -200,10 +200,10 @@ def test_an_element_between_classes_takes_the_rule_that_fits_it() -> None:
     chosen = synthetic.crossover_class(between)
     assert chosen.integrators == 1
     as_rounded = synthetic.crossover_model(between)
-    assert as_rounded.delay_s == pytest.approx(synthetic.PRECISION_MAX_DELAY_S)
+    assert as_rounded.delay_s == pytest.approx(synthetic.MAX_PILOT_DELAY_S)
     assert 0.2 < as_rounded.num[0] / as_rounded.num[1] < 0.5  # the K/s² lead TL, 3.6 s unadjusted
     pilot = synthetic.crossover_model(chosen, remnant_std=0.02)
-    assert pilot.delay_s == pytest.approx(synthetic.PRECISION_MIN_DELAY_S) and len(pilot.num) == 2
+    assert pilot.delay_s == pytest.approx(synthetic.MIN_PILOT_DELAY_S) and len(pilot.num) == 2
     figures = identification.crossover(
         _identify(tracking.run_compensatory(pilot, chosen, None, DISTURBANCE, seed=11)).open_loop
     )
