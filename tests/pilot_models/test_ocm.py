@@ -56,7 +56,8 @@ K_REASON = (
     "0.11–0.14 s for 4), the ωc range or the τe range, never both (bench/bench_ocm_mcruer_forcing.py). "
     "A neuromuscular mode the pilot does not know of, after its control (described, multiplied in), "
     "takes K into the ranges only with less noise (−30/−35 dB, ωN 10 rad/s, ζN 0.5: 5.30 rad/s, τe "
-    "0.27 s, PM 13°) and then K/s and K/s² out of theirs (PM −6° and −19°)"
+    "0.27 s, PM 13°), and takes K/s and K/s² out of theirs (there PM −39° and −19°; at KBL's noise "
+    "−6° and 2°, τe 0.35 and 0.56 s)"
 )
 
 
