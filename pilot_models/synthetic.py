@@ -207,8 +207,7 @@ def _meet_crossover_law(
     the ``neuromuscular`` dynamics (numerator, denominator in s), gain and pure delay so that Yp·Yc =
     ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
     omega_c, _ = CROSSOVER_RULES[element.integrators]
-    adjustment = _delay_adjustment(name, element, *_pilot_dynamics(element, neuromuscular))
-    num, den = _pilot_dynamics(element, neuromuscular, adjustment)
+    num, den = _pilot_dynamics(element, neuromuscular, _delay_adjustment(name, element, neuromuscular))
     h, delay = _crossover_delay(element, num, den)
     return LinearPilot(
         name, float(omega_c / (omega_c * abs(h))), float(delay), tuple(num), tuple(den), remnant_std
@@ -222,6 +221,12 @@ def _pilot_dynamics(
     adjustment (``_equalisation``) times the ``neuromuscular`` dynamics."""
     num, den = _equalisation(element.integrators, CROSSOVER_RULES[element.integrators][0], adjustment_rad)
     return np.polymul(num, neuromuscular[0]), np.polymul(den, neuromuscular[1])
+
+
+def _plain_delay(element: ControlledElement, neuromuscular: tuple[np.ndarray, np.ndarray]) -> float:
+    """The pure delay (s) the crossover law leaves the class's equalisation, unadjusted, times the
+    ``neuromuscular`` dynamics."""
+    return _crossover_delay(element, *_pilot_dynamics(element, neuromuscular))[1]
 
 
 def _crossover_delay(element: ControlledElement, num: np.ndarray, den: np.ndarray) -> tuple[complex, float]:
@@ -253,13 +258,16 @@ MAX_DELAY_ADJUSTMENT_RAD = np.radians(80.0)
 class."""
 
 
-def _delay_adjustment(name: str, element: ControlledElement, num: np.ndarray, den: np.ndarray) -> float:
-    """The phase (rad, at ωc) McRuer's adjustment rules add to the class's equalisation ``num``/``den``
-    so that the pure delay falls within ``MIN_PILOT_DELAY_S`` to ``MAX_PILOT_DELAY_S``: lead
-    where the element has more lag near crossover than its class, less lead or more lag where it has
-    more lead; 0 where the delay is already a human's. ValueError if that takes more than 80°."""
+def _delay_adjustment(
+    name: str, element: ControlledElement, neuromuscular: tuple[np.ndarray, np.ndarray]
+) -> float:
+    """The phase (rad, at ωc) McRuer's adjustment rules add to the class's equalisation (with the
+    ``neuromuscular`` dynamics) so that the pure delay falls within ``MIN_PILOT_DELAY_S`` to
+    ``MAX_PILOT_DELAY_S``: lead where the element has more lag near crossover than its class, less lead
+    or more lag where it has more lead; 0 where the delay is already a human's. ValueError if that
+    takes more than 80°."""
     omega_c = CROSSOVER_RULES[element.integrators][0]
-    _, delay = _crossover_delay(element, num, den)
+    delay = _plain_delay(element, neuromuscular)
     bound = float(np.clip(delay, MIN_PILOT_DELAY_S, MAX_PILOT_DELAY_S))
     adjustment = omega_c * (bound - delay)
     if abs(adjustment) > MAX_DELAY_ADJUSTMENT_RAD:
@@ -312,9 +320,7 @@ def crossover_class(element: ControlledElement) -> ControlledElement:
 
     def misfit(k: int) -> float:
         candidate = dataclasses.replace(element, integrators=k)
-        plain = _pilot_dynamics(candidate, _first_order(CROSSOVER_NEUROMUSCULAR_LAG_S))
-        _, delay = _crossover_delay(candidate, *plain)
-        return abs(delay - NOMINAL_DELAY_S)
+        return abs(_plain_delay(candidate, _first_order(CROSSOVER_NEUROMUSCULAR_LAG_S)) - NOMINAL_DELAY_S)
 
     return dataclasses.replace(element, integrators=min(neighbouring_classes(element), key=misfit))
 
