@@ -156,22 +156,27 @@ def library_aircraft() -> None:
 
     w = np.logspace(-1, 1.5, 800)
     print("\nthe rule on the library aircraft's attitudes (trim, 500 Hz): crossover rad/s, no motion → 1:1")
-    print(f"{'aircraft':8s} {'axis':11s} {'1/s^n':>5s} {'TL0 s':>6s} {'none':>6s} {'1:1':>6s} {'rise':>6s}")
+    print(
+        f"{'aircraft':8s} {'axis':11s} {'1/s^n':>5s} {'τv s':>6s} {'TL0 s':>6s} {'none':>6s} {'1:1':>6s} "
+        f"{'rise':>6s}"
+    )
     for aircraft in ("navion", "c172", "f16"):
         flight = Flight(SimConfig(aircraft=aircraft, rate_hz=500, mode="fast"))
         controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
         for axis, angle, canal in (("stick_roll", 0, CANAL_ROLL), ("stick_pitch", 1, CANAL_PITCH)):
             linear = linearised_motion(flight.model, flight.trim, controls_for, axis, angle, flight.dt_s)
-            element = multimodal.multimodal_class(attitude_element(linear, axis), multimodal.canals(canal))
+            element, delay_s = multimodal.multimodal_class_and_delay(
+                attitude_element(linear, axis), multimodal.canals(canal)
+            )
             crossover, lead = [], 0.0
             for motion in (multimodal.no_motion, multimodal.one_to_one):
-                pilot = multimodal.multimodal_model(element, motion, 0.002, multimodal.canals(canal))
+                pilot = multimodal.multimodal_model(element, motion, 0.002, multimodal.canals(canal), delay_s)
                 loop = identification.FrequencyResponse(w, pilot.open_loop(element, motion, w))
                 crossover.append(identification.crossover(loop).omega_c_rad_s)
                 lead = lead or pilot.visual_lead_s
             print(
-                f"{aircraft:8s} {axis:11s} {element.integrators:5d} {lead:6.3f} {crossover[0]:6.2f} "
-                f"{crossover[1]:6.2f} {crossover[1] - crossover[0]:+6.2f}"
+                f"{aircraft:8s} {axis:11s} {element.integrators:5d} {delay_s:6.3f} {lead:6.3f} "
+                f"{crossover[0]:6.2f} {crossover[1]:6.2f} {crossover[1] - crossover[0]:+6.2f}"
             )
 
 

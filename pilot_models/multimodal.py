@@ -20,7 +20,8 @@ visual path, a :class:`pilot_models.synthetic.LinearPilot` (same remnant sequenc
 **Parameters** (:func:`multimodal_model`), which are from where:
 
 * delays τv = 0.25 s and τm = 0.15 s: inside the ranges 0.2–0.3 s (visual) and 0.1–0.2 s (vestibular)
-  of the Delft fits [recalled: Zaal et al. 2009; Pool 2012];
+  of the Delft fits [recalled: Zaal et al. 2009; Pool 2012]; τv shorter, down to 0.2 s, on an element
+  whose crossover law the visual path cannot fly at 0.25 s (:data:`VISUAL_DELAYS_S`);
 * neuromuscular ωN = 12 rad/s, ζN = 0.25: the precision model's values (REFERENCES.md: ωN ≈ 10–16,
   ζN ≈ 0.1–0.3 [recalled]);
 * canals: :data:`pilot_models.vestibular.CANAL_ROLL` (or pitch) [secondary, after Reid & Nahon];
@@ -126,6 +127,14 @@ from pilot_models.vestibular import CANAL_ROLL, CanalParameters, canal_transfer_
 
 VISUAL_DELAY_S = 0.25
 """Visual delay τv (s): inside 0.2–0.3 s of the Delft multimodal fits [recalled]."""
+VISUAL_DELAYS_S = (VISUAL_DELAY_S, 0.225, 0.2)
+"""The visual delays (s) the pilot may fly an element with, :data:`VISUAL_DELAY_S` first, down to the
+Delft fits' 0.2 s (:func:`multimodal_class_and_delay`). Ours, after McRuer's adjustment as the crossover
+model makes it (a shorter pure delay where the element asks more lead, ``synthetic._delay_adjustment``):
+flying the F-16's pitch attitude as K/s² at 0.25 s instead (19° and 2 dB of margin) left it ringing at
+≈ 2.4 rad/s after a 5° step in the sim (pitch rate 2.65°/s RMS over 5-8 s, 1.46 over 8-15 s); as K/s at
+0.225 s, the first delay that flies it, it settles within 1° 3.1 s after the step (0.92 and 0.47°/s;
+at 0.2 s 1.9 s, 0.77 and 0.46°/s), as the Navion's and the C172's pitch at 0.25 s (2.9 and 2.4 s)."""
 MOTION_DELAY_S = 0.15
 """Vestibular delay τm (s): inside 0.1–0.2 s of the Delft multimodal fits [recalled]."""
 NEUROMUSCULAR_OMEGA_RAD_S = 12.0
@@ -426,23 +435,26 @@ def multimodal_model(
     return best
 
 
-def multimodal_class(element: ControlledElement, canal: TransferFunction = ROLL_CANALS) -> ControlledElement:
-    """``element`` with the class whose crossover law the visual path can fly: its own, or where that
-    leaves no gain with the margins (an element between classes, the visual delay fixed), the other
-    class either side of its gain slope (:func:`pilot_models.synthetic.neighbouring_classes`): McRuer's
-    adjustment, ωc falls where the element needs more lead than the pilot gives. The F-16's pitch
-    attitude (a slope of 1.69, taken as K/s by the crossover model with 52° of its lead) leaves no gain
-    at K/s's 28° and 2 dB; as K/s² it crosses over at 2.75 rad/s. ``element`` as it is where no class
-    can be flown (``multimodal_model`` then says why)."""
+def multimodal_class_and_delay(
+    element: ControlledElement, canal: TransferFunction = ROLL_CANALS
+) -> tuple[ControlledElement, float]:
+    """``element`` with the class whose crossover law the visual path can fly, and the visual delay τv (s)
+    it flies it with: its own class at the first delay of :data:`VISUAL_DELAYS_S` that leaves a gain with
+    the margins, else the other class either side of its gain slope
+    (:func:`pilot_models.synthetic.neighbouring_classes`: McRuer's adjustment, ωc falls where the element
+    needs more lead than the pilot gives), at the first delay that does. The F-16's pitch attitude (a
+    slope of 1.69, taken as K/s by the crossover model with 52° of its lead) leaves no gain at K/s's 28°
+    and 2 dB with τv 0.25 s; with 0.225 s it does. ``element`` as it is at :data:`VISUAL_DELAY_S` where
+    no class can be flown (``multimodal_model`` then says why)."""
     classes = (element.integrators, *(k for k in neighbouring_classes(element) if k != element.integrators))
-    for integrators in classes:
+    for integrators, delay_s in itertools.product(classes, VISUAL_DELAYS_S):
         candidate = dataclasses.replace(element, integrators=integrators)
         try:
-            multimodal_model(candidate, no_motion, canal=canal)
+            multimodal_model(candidate, no_motion, canal=canal, visual_delay_s=delay_s)
         except ValueError:
             continue
-        return candidate
-    return element
+        return candidate, delay_s
+    return element, VISUAL_DELAY_S
 
 
 def run_with_motion(

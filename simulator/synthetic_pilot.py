@@ -86,7 +86,7 @@ from pilot_models.multimodal import (
     MotionResponse,
     MultimodalPilot,
     canals,
-    multimodal_class,
+    multimodal_class_and_delay,
     multimodal_model,
     no_motion,
 )
@@ -283,8 +283,8 @@ class SyntheticPilot:
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
             felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
-            self.element = multimodal_class(self.element, canal)
-            self.model = multimodal_model(self.element, felt, task.remnant, canal)
+            self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
+            self.model = multimodal_model(self.element, felt, task.remnant, canal, visual_delay_s)
         else:
             self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
         trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))

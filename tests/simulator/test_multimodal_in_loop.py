@@ -113,13 +113,14 @@ def test_the_pitch_hold_pilot_holds_a_5_degree_step_with_the_classical_washout(
     assert np.max(np.abs(felt)) > np.radians(1.0)
 
 
-def test_on_the_f16_the_multimodal_pilot_flies_the_class_its_visual_path_can_close(runs) -> None:
+def test_on_the_f16_the_multimodal_pilot_shortens_its_visual_delay_to_fly_k_over_s(runs) -> None:
     """The F-16's pitch attitude (a gain slope of 1.69 near crossover) is K/s to the crossover model, with
-    52° of its lead; the multimodal pilot's visual path (its delay fixed at 0.25 s) finds no gain there
-    with K/s's margins and flies the K/s² law instead (``multimodal.multimodal_class``). That law's
-    margins (19° and 2 dB) leave the F-16's pitch ringing at ≈ 2.4 rad/s after the 5° step, damped slowly
-    (as the crossover model did while it took this attitude as K/s²): measured pitch rate 2.65°/s RMS
-    over 5-8 s, 1.46°/s over 8-15 s; the step held within 0.1-0.2° on average."""
+    52° of its lead; the multimodal pilot's visual path finds no gain there with K/s's margins at its
+    default delay of 0.25 s, and flies it at 0.225 s (``multimodal.multimodal_class_and_delay``). Flown
+    as K/s² at 0.25 s instead (19° and 2 dB of margin) the pitch rang at ≈ 2.4 rad/s after the 5° step
+    (pitch rate 2.65°/s RMS over 5-8 s, 1.46°/s over 8-15 s); now it settles as the Navion's and the
+    C172's: within 1° from 3.1 s after the step (Navion 2.9 s, C172 2.4 s), pitch rate 0.92°/s RMS over
+    5-8 s and 0.47°/s over 8-15 s (the remnant's; Navion and C172 0.44 and 0.46°/s)."""
     from functools import partial
 
     from pilot_models import multimodal
@@ -136,13 +137,15 @@ def test_on_the_f16_the_multimodal_pilot_flies_the_class_its_visual_path_can_clo
     assert element.integrators == 1
     with pytest.raises(ValueError, match="no gain keeps a stable loop"):
         multimodal.multimodal_model(element, multimodal.no_motion, canal=canal)
-    assert multimodal.multimodal_class(element, canal).integrators == 2
+    flown, delay_s = multimodal.multimodal_class_and_delay(element, canal)
+    assert (flown.integrators, delay_s) == (1, 0.225)
     states = runs["f16 pitch none"]["state"]
     t = np.array([s.t_ns for s in states]) * 1e-9
     theta, q = _angle_deg(states, 1), np.degrees([s.omega_body_radps[1] for s in states])
     first, then = (t > 5.0) & (t <= 8.0), t > 8.0
-    assert abs(np.mean(theta[t > 5.0]) - theta[0] - 5.0) < 0.5
-    assert np.sqrt(np.mean(q[then] ** 2)) < 0.7 * np.sqrt(np.mean(q[first] ** 2)) < 3.0
+    assert np.max(np.abs(theta[t > 4.5] - theta[0] - 5.0)) < 1.0
+    assert np.sqrt(np.mean(q[first] ** 2)) < 1.5
+    assert np.sqrt(np.mean(q[then] ** 2)) < 0.7
 
 
 def test_what_the_pilot_learns_of_the_classical_washout_is_mostly_tilt_coordination() -> None:
