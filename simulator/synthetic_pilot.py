@@ -10,11 +10,22 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   gain K_h = ω_outer / V with ω_outer = ωc_inner / ``OUTER_LOOP_SEPARATION`` gives the crossover law
   there.
 * ``heading-hold``: an outer heading loop over the bank-hold loop, the same way: φ_target = φ_trim +
-  K_ψ·(ψ_target − (ψ + β)) (the error wrapped to ±180°), limited to ±``BANK_COMMAND_LIMIT_RAD``; a
-  coordinated turn has ψ̇ = g·tan φ / V, so ψ/φ ≈ g/(V s) and K_ψ = ω_outer·V/g. The loop closes on
-  the air path's azimuth ψ + β, not the nose's ψ: the nose swings with the Dutch roll the ailerons
-  excite, the air path hardly (on the Navion, fed the heading, the loop drove the Dutch roll into a
-  ±13° heading limit cycle at 1.6 rad/s); in steady flight β → 0 and the heading is held. A second
+  K_ψ·(ψ_target − ψ_held) (the error wrapped to ±180°), limited to ±``BANK_COMMAND_LIMIT_RAD``; a
+  coordinated turn has ψ̇ = g·tan φ / V, so ψ/φ ≈ g/(V s) and K_ψ = ω_outer·V/g. The heading the loop
+  holds, ψ_held, is the ground track χ (from the NED velocity) plus the heading's offset from it (ψ − χ:
+  the wind's drift and the sideslip) low-passed over ``HEADING_OFFSET_TIME_S``: the track for the loop's
+  quick changes (where the aircraft goes, which only the forces turn), the heading for its steady value
+  (in steady flight ψ_held = ψ, and a steady crosswind's drift is held, not flown out). Neither the
+  nose's ψ nor the air path's ψ + β will do at the loop's gain (K_ψ 2.7 on the Navion, 7.9 on the F-16):
+  ψ swings with the Dutch roll the ailerons excite (fed ψ, the loop drove it into a ±13° heading limit
+  cycle at 1.6 rad/s on the Navion and the C172, 31-37°/s RMS roll rate in calm air), and β carries every
+  lateral gust and, on the F-16, the sideslip of its rolls at once (fed ψ + β, 18-30°/s RMS roll rate
+  with the crossover, precision and multimodal pilots on the Navion and the C172 in moderate
+  turbulence, and on the F-16 a 100-115°/s roll oscillation with the precision and multimodal pilots,
+  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.8-12.7°/s in
+  moderate turbulence (the bank-hold task's own 6.6-9.9), under 1°/s in calm air
+  (``tests/simulator/test_synthetic_pilot.py``; the structural pilot rings on its own, its loop's
+  margins). A second
   loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
   pilot flies a level turn (without it the Navion lost 125 m in 40 s).
 * ``glide-slope``: the run's runway's ILS flown by hand, the glide slope over the pitch-attitude loop and
@@ -109,6 +120,11 @@ TRIM_TIME_S = 5.0
 stick is back at zero. An integral action with its zero at 0.2 rad/s, a decade below the crossover
 frequencies (2.75-4.3 rad/s), so it costs the loop about 4 degrees of phase at crossover; ours, not part
 of the pilot models (which, like the references, describe the pilot around crossover only)."""
+
+HEADING_OFFSET_TIME_S = 10.0
+"""Time constant (s) of the heading's offset from the track the heading loop adds to the track (module
+doc): twenty times the outer loop's 1/ω_outer, so the Dutch roll (1.6-3 rad/s) in ψ is cut by ≥ 16 and
+the loop's dynamics are the track's."""
 
 BANK_COMMAND_LIMIT_RAD = math.radians(30.0)
 """Largest bank-angle change from trim the heading loop asks of the bank loop (a standard-rate turn's
@@ -318,6 +334,7 @@ class SyntheticPilot:
         """The pilot at rest (fresh delay line, filters and remnant generator)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
+        self.heading_offset_rad: float | None = None
         if self.flare is not None:
             self.flare.reset()
 
@@ -329,7 +346,7 @@ class SyntheticPilot:
             error = self.trim_altitude_m + change - h
             command, limit = self.altitude_gain_rad_per_m * error, PITCH_COMMAND_LIMIT_RAD
         elif self.task.task == "heading-hold":
-            psi = self.trim_heading_rad if state is None else state.euler_rad[2] + state.beta_rad
+            psi = self._held_heading_rad(state)
             error = math.remainder(self.trim_heading_rad + change - psi, 2 * math.pi)
             command, limit = self.heading_gain * error, BANK_COMMAND_LIMIT_RAD
         elif self.task.task == "glide-slope":
@@ -339,6 +356,20 @@ class SyntheticPilot:
         else:
             return self.trim_angle_rad + change
         return self.trim_angle_rad + max(-limit, min(limit, command))
+
+    def _held_heading_rad(self, state: State | None) -> float:
+        """The heading the heading loop closes on (rad): the ground track plus the heading's offset from it,
+        low-passed over ``HEADING_OFFSET_TIME_S`` (module doc); advances that filter a tick."""
+        if state is None:
+            return self.trim_heading_rad
+        track = math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
+        offset = math.remainder(state.euler_rad[2] - track, 2 * math.pi)
+        if self.heading_offset_rad is None:
+            self.heading_offset_rad = offset
+        else:
+            change = math.remainder(offset - self.heading_offset_rad, 2 * math.pi)
+            self.heading_offset_rad += change * self.dt_s / HEADING_OFFSET_TIME_S
+        return track + self.heading_offset_rad
 
     def _glide_slope_command(self, t_s: float, state: State | None) -> float:
         """Pitch-attitude change from trim (rad) that flies the runway's glide slope (module doc)."""

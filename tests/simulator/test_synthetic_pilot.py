@@ -171,6 +171,35 @@ def test_heading_over_bank_turns_30_degrees_and_holds_it(tmp_path: Path, session
     assert np.max(np.abs(h - h[0])) < 6.0
 
 
+@pytest.mark.parametrize(
+    ("aircraft", "model", "turbulence", "bound_degps"),
+    [("navion", "crossover", "moderate", 12.0), ("f16", "precision", "none", 3.0),
+     ("f16", "precision", "moderate", 18.0)],
+)  # fmt: skip
+def test_the_heading_loop_turns_and_holds_without_chasing_gusts_or_the_dutch_roll(
+    tmp_path: Path, session: zenoh.Session, aircraft: str, model: str, turbulence: str, bound_degps: float
+) -> None:
+    """The heading loop closes on the track with the heading's offset from it low-passed
+    (``synthetic_pilot._held_heading_rad``): after a 30° turn the roll rate over 20-40 s stays that of
+    the bank loop in the same air, where the loop closed on ψ + β drove the roll (measured with this
+    test on the code before): 18.3°/s RMS on the Navion in moderate turbulence (now 7.5), and on the
+    F-16 (precision model) a 111°/s RMS roll oscillation in calm air and 116 in moderate turbulence (now
+    0.5 and 12.8); the bank-hold task alone in moderate turbulence, with a remnant of 0.002, 6.6°/s
+    (Navion) and 9.9°/s (F-16). The heading is held: mean error within 1° over 20-40 s (measured
+    −0.64°, −0.53°, −0.65°: the offset filter's lag after the turn)."""
+    script = f'[pilot]\nmodel = "{model}"\ntask = "heading-hold"\ntarget_deg = 30.0\nat_s = 2.0\n'
+    states = fly_script(tmp_path, session, aircraft, script, 40.0, turbulence=turbulence, seed=4)
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    late = t > 20.0
+    psi = np.degrees(np.unwrap([s.euler_rad[2] for s in states]))
+    p = np.degrees([s.omega_body_radps[0] for s in states])
+    rms = np.sqrt(np.mean(p[late] ** 2))
+    print(f"{aircraft} {model} {turbulence}: roll rate rms {rms:.2f} deg/s, heading error "
+          f"{np.mean(psi[late] - psi[0] - 30.0):+.2f} deg")  # fmt: skip
+    assert rms < bound_degps
+    assert abs(np.mean(psi[late] - psi[0] - 30.0)) < 1.0
+
+
 MEASUREMENT_RUN_IN_S = 5.0
 IDENTIFICATION_RATE_HZ = 100  # the rate the forcing functions are designed for (8192 samples in 81.92 s)
 
