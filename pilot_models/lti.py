@@ -54,6 +54,8 @@ class DiscreteLTI:
 
 def as_state_space(system: signal.lti | signal.StateSpace | tuple) -> signal.StateSpace:
     """A continuous SISO state-space model from an ``lti``, a ``(num, den)`` or an ``(A, B, C, D)`` tuple."""
+    if isinstance(system, tuple) and len(system) == 2 and not np.any(system[0]):  # a zero transfer function
+        return signal.StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.zeros((1, 1)))
     if isinstance(system, tuple):
         system = signal.lti(*system)
     ss = system.to_ss() if not isinstance(system, signal.StateSpace) else system
@@ -101,6 +103,13 @@ def pole_counts(poles: np.ndarray) -> tuple[int, int]:
     poles = np.asarray(poles, dtype=complex)
     tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
     return int(np.sum(np.abs(poles) < tiny)), int(np.sum((poles.real > tiny) & (np.abs(poles) >= tiny)))
+
+
+def negative_real_axis_crossings(response: np.ndarray) -> np.ndarray:
+    """Indices i of a frequency response sampled on an increasing grid where it crosses the negative real
+    axis between samples i and i+1 (its phase passing ±180°): the phase crossovers of an open loop."""
+    wrapped = np.angle(response)
+    return np.nonzero((np.abs(np.diff(wrapped)) > np.pi) & (np.abs(wrapped[:-1]) > np.pi / 2))[0]
 
 
 def closed_loop_unstable_poles(open_loop: np.ndarray, integrators: int, unstable_open: int) -> int:

@@ -110,6 +110,7 @@ from pilot_models.lti import (
     closed_loop_unstable_poles,
     discretise,
     minimal_realisation,
+    negative_real_axis_crossings,
     pole_counts,
 )
 from pilot_models.synthetic import (
@@ -314,9 +315,8 @@ def _margin_gain(
     gain_margin = GAIN_MARGIN_DB / 20 * np.log(10)
 
     def keeps_margins(h: np.ndarray) -> Callable[[float], bool]:
-        phase, wrapped = np.unwrap(np.angle(h)), np.angle(h)
-        # where L(jω) crosses the negative real axis: |L| there must stay GAIN_MARGIN_DB from 1
-        negative = np.nonzero((np.abs(np.diff(wrapped)) > np.pi) & (np.abs(wrapped[:-1]) > np.pi / 2))[0]
+        phase = np.unwrap(np.angle(h))
+        negative = negative_real_axis_crossings(h)  # |L| there must stay GAIN_MARGIN_DB from 1
 
         def ok(log_gain: float) -> bool:
             level = log_gain + np.log(np.abs(h))

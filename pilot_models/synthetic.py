@@ -20,6 +20,11 @@ controlled element the way each model prescribes; nothing is fitted to an identi
   re-read); Ke is set for the crossover frequency of the crossover rules, as Hess sets it for a chosen ωc.
 * the Kleinman–Baron–Levison optimal-control model is ``pilot_models.ocm.optimal_control_model``.
 
+On an element unlike its class (an aircraft's attitude) the three keep at least the gain margin they
+have on the class's pure element (``_keep_class_gain_margin``, ours), lowering their gain where the law's
+ωc would leave less: the law fixes the loop at ωc only, and an element whose phase falls fast above it
+(the C172's pitch attitude, 1.2 dB at the law's gain against 4.1 dB on K/s) otherwise rings.
+
 * ``pursuit_model``: with target and output displayed apart, an inverse-dynamics feedforward on the
   target beside any of the compensatory models on the error (``tracking.run_pursuit``).
 
@@ -38,8 +43,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import signal
 
+from pilot_models import elements
 from pilot_models.elements import ControlledElement, gain_slope
-from pilot_models.lti import DiscreteLTI, continuous_response, discretise
+from pilot_models.lti import DiscreteLTI, continuous_response, discretise, negative_real_axis_crossings
 
 if TYPE_CHECKING:
     from pilot_models.ocm import OptimalControlPilot
@@ -48,6 +54,49 @@ CROSSOVER_RULES: dict[int, tuple[float, float]] = {0: (4.3, 0.28), 1: (4.0, 0.27
 """Crossover frequency ωc (rad/s) and effective delay τe (s) by free integrators of the element (K, K/s,
 K/s²): McRuer's adjustment rules (ωc falls and τe grows as the element needs more pilot lead), values
 inside the ranges of REFERENCES.md [recalled figures: McRuer & Jex 1967; McRuer & Krendel 1974]."""
+
+
+_MARGIN_GRID_RAD_S = np.logspace(-1, 2, 3000)
+"""Angular frequencies (rad/s) the pilots' loops are checked for their gain margin on."""
+
+
+def class_element(element: ControlledElement) -> ControlledElement:
+    """The pure element of ``element``'s class: 1, 1/s or 1/s² at its time step."""
+    make = {0: elements.gain, 1: elements.integrator, 2: elements.double_integrator}[element.integrators]
+    return make(1.0, element.dt_s)
+
+
+def gain_margin_db(open_loop: np.ndarray) -> float:
+    """The least gain margin (dB) of an open loop sampled on an increasing frequency grid: the largest |L|
+    below unity where L crosses the negative real axis (crossings above unity, where a loop is
+    conditionally stable, left out); inf where it never does below unity."""
+    level = np.abs(open_loop[negative_real_axis_crossings(open_loop)])
+    level = level[level < 1.0]
+    return float(-20 * np.log10(level.max())) if level.size else math.inf
+
+
+def loop_gain_margin_db(pilot: LinearPilot | StructuralPilot, element: ControlledElement) -> float:
+    """``gain_margin_db`` of ``pilot``'s loop on ``element`` (continuous, delays exact)."""
+    w = _MARGIN_GRID_RAD_S
+    return gain_margin_db(pilot.frequency_response(w) * element.frequency_response(w))
+
+
+def _keep_class_gain_margin(
+    pilot: LinearPilot | StructuralPilot, element: ControlledElement, on_class: LinearPilot | StructuralPilot
+) -> LinearPilot | StructuralPilot:
+    """``pilot`` (designed for ``element``) with its gain lowered so its loop keeps at least the gain
+    margin of ``on_class``, the same model designed for the pure element of the class
+    (:func:`class_element`): McRuer's adjustment keeps the law's phase margin on an element unlike its
+    class, and this keeps the gain margin the pilot has on the class itself (ours). An element whose gain
+    falls slowly near crossover while its phase falls fast (the C172's pitch attitude: a gain slope of
+    0.46 over 2–5 rad/s, its phase from −93° to −126° over 5–8 rad/s) otherwise leaves the law's ωc and
+    phase margin with 1.2 dB of gain margin (crossover model; 4.1 dB on K/s), and the pilot rings."""
+    floor = loop_gain_margin_db(on_class, class_element(element))
+    margin = loop_gain_margin_db(pilot, element)
+    if margin >= floor:
+        return pilot
+    field = "gain" if isinstance(pilot, LinearPilot) else "error_gain"
+    return dataclasses.replace(pilot, **{field: getattr(pilot, field) * 10 ** ((margin - floor) / 20)})
 
 
 def delay_samples(delay_s: float, dt_s: float) -> int:
@@ -202,16 +251,23 @@ def _meet_crossover_law(
     element: ControlledElement,
     neuromuscular: tuple[np.ndarray, np.ndarray],
     remnant_std: float,
+    keep_margin: bool = True,
 ) -> LinearPilot:
     """The class's equalisation (adjusted so the pure delay is a human's, ``_delay_adjustment``) times
     the ``neuromuscular`` dynamics (numerator, denominator in s), gain and pure delay so that Yp·Yc =
-    ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover)."""
+    ωc e^(−jωc τe)/(jωc) at ωc (the crossover model at crossover); with ``keep_margin`` the gain then
+    lowered where the loop has less gain margin than on the class's pure element
+    (``_keep_class_gain_margin``)."""
     omega_c, _ = CROSSOVER_RULES[element.integrators]
     num, den = _pilot_dynamics(element, neuromuscular, _delay_adjustment(name, element, neuromuscular))
     h, delay = _crossover_delay(element, num, den)
-    return LinearPilot(
+    pilot = LinearPilot(
         name, float(omega_c / (omega_c * abs(h))), float(delay), tuple(num), tuple(den), remnant_std
     )
+    if not keep_margin:
+        return pilot
+    on_class = _meet_crossover_law(name, class_element(element), neuromuscular, 0.0, keep_margin=False)
+    return _keep_class_gain_margin(pilot, element, on_class)
 
 
 def _pilot_dynamics(
@@ -430,9 +486,6 @@ class StructuralPilot:
         return lag * g / (1 + g * self.feedback_gain / (1j * w + self.feedback_pole_rad_s))
 
 
-STRUCTURAL_MIN_PHASE_MARGIN_DEG = 15.0
-"""Least phase margin (deg) the structural model keeps: below it at the rule's ωc it lowers ωc (crossover
-regression, McRuer & Jex 1967 [recalled]); K, K/s and K/s² keep 22°, 22° and 47° at theirs."""
 HESS_CROSSOVER_RAD_S = 2.0
 """Crossover frequency (rad/s) the structural model aims at on K/s²: Hess's outer-loop crossover
 (REFERENCES.md [recalled]), inside the crossover law's 2–3.5 rad/s."""
@@ -453,8 +506,24 @@ def structural_model(
     ``CROSSOVER_RULES``; Ke then sets |Yp·Yc(jωc)| = 1. The effective delay and phase margin are not
     set: they come out of τ0, the neuromuscular mode and the equalisation. On an element with more lag
     than its class near crossover (an aircraft's θ/δe with its short period there) ωc comes down to where
-    the phase margin is ``STRUCTURAL_MIN_PHASE_MARGIN_DEG`` (the Navion's: 4 → 3.2 rad/s); without
-    that the loop was unstable (−193° at 4 rad/s)."""
+    the phase margin is the one the model has on the class's pure element (:func:`class_element`; 22°,
+    22° and 47° on K, K/s and K/s²), and Ke then to where the gain margin is too
+    (``_keep_class_gain_margin``). Without the first the loop on the Navion's pitch was unstable (−193° at
+    4 rad/s); with a fixed 15° instead of the class's margins it kept 15° and 1.2–2.3 dB on the library
+    aircraft's attitudes (2.5 dB on K/s), and rang (the F-16's bank, a 20° step: ±14° still 3 s on)."""
+    on_class, _, class_margin_deg = _structural_design(class_element(element), 0.0, delay_s, -math.inf)
+    pilot, omega_c, _ = _structural_design(element, remnant_std, delay_s, class_margin_deg)
+    pilot = _keep_class_gain_margin(pilot, element, on_class)
+    _check_structural_loop(pilot, element, omega_c)
+    return pilot
+
+
+def _structural_design(
+    element: ControlledElement, remnant_std: float, delay_s: float, min_phase_margin_deg: float
+) -> tuple[StructuralPilot, float, float]:
+    """``structural_model``'s rule before its gain-margin check, ωc lowered to keep
+    ``min_phase_margin_deg``: the pilot, the crossover frequency (rad/s) it was set for and its phase
+    margin there (deg)."""
     k = element.integrators
     omega_c = HESS_CROSSOVER_RAD_S if k == 2 else CROSSOVER_RULES[k][0]
     lag_s, zero, pole = {
@@ -467,19 +536,19 @@ def structural_model(
     loop = unit.frequency_response(w) * element.frequency_response(w)
     margin = 180 + np.degrees(np.unwrap(np.angle(loop)))
     margin -= 360 * np.round((margin[0] - 90) / 360)  # the branch of −90° (an integrator) at ωc/20
-    if margin[-1] < STRUCTURAL_MIN_PHASE_MARGIN_DEG:
-        below = np.nonzero(margin < STRUCTURAL_MIN_PHASE_MARGIN_DEG)[0]
+    kept = float(margin[-1])
+    if kept < min_phase_margin_deg:
+        below = np.nonzero(margin < min_phase_margin_deg)[0]
         if not len(below) or below[0] == 0:
             raise ValueError(
                 f"structural model: element {element.name} leaves no phase margin below {omega_c} rad/s"
             )
         i = below[0]
-        frac = (margin[i - 1] - STRUCTURAL_MIN_PHASE_MARGIN_DEG) / (margin[i - 1] - margin[i])
+        frac = (margin[i - 1] - min_phase_margin_deg) / (margin[i - 1] - margin[i])
         omega_c = float(np.exp(np.log(w[i - 1]) + frac * np.log(w[i] / w[i - 1])))
+        kept = min_phase_margin_deg
     h = unit.frequency_response(np.array([omega_c]))[0] * element.frequency_response(np.array([omega_c]))[0]
-    pilot = dataclasses.replace(unit, error_gain=float(1 / abs(h)))
-    _check_structural_loop(pilot, element, omega_c)
-    return pilot
+    return dataclasses.replace(unit, error_gain=float(1 / abs(h))), omega_c, kept
 
 
 def _check_structural_loop(pilot: StructuralPilot, element: ControlledElement, omega_c: float) -> None:

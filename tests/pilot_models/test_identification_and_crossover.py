@@ -144,8 +144,10 @@ def test_a_loop_with_more_than_180_degrees_of_lag_gets_lead_not_a_long_delay() -
 def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() -> None:
     """K(s/2+1)/(s(s/20+1)) taken as K/s has 52° of lead at 4 rad/s: the law would leave the crossover
     model a 0.40 s pure delay; the pilot adds a lag instead (McRuer: less lead, or lag, where the element
-    has more lead than its class) to keep at most ``MAX_PILOT_DELAY_S``, and the loop still meets
-    the law at ωc (|Yp·Yc| = 1, phase −90° − ωc·τe)."""
+    has more lead than its class) to keep at most ``MAX_PILOT_DELAY_S``, and the loop has the law's
+    phase at ωc (−90° − ωc·τe). Its phase then falls fast (the 0.35 s delay): at the law's gain the
+    gain margin was 0.9 dB against the model's 4.1 dB on K/s itself, so the pilot lowers its gain to keep
+    that (|Yp·Yc(jωc)| = 0.70), and crosses over lower."""
     element = dataclasses.replace(elements.from_lti(([0.5, 1.0], [0.05, 1.0, 0.0]), DT, "led"), integrators=1)
     pilot = synthetic.crossover_model(element)
     assert pilot.delay_s == pytest.approx(synthetic.MAX_PILOT_DELAY_S)
@@ -154,8 +156,12 @@ def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() 
     loop = (pilot.frequency_response(np.array([omega_c])) * element.frequency_response(np.array([omega_c])))[
         0
     ]
-    assert abs(loop) == pytest.approx(1.0)
     assert np.angle(loop) == pytest.approx(-np.pi / 2 - omega_c * tau_e)
+    pure = synthetic.class_element(element)
+    class_margin = synthetic.loop_gain_margin_db(synthetic.crossover_model(pure), pure)
+    assert class_margin == pytest.approx(4.1, abs=0.1)
+    assert synthetic.loop_gain_margin_db(pilot, element) == pytest.approx(class_margin, abs=1e-6)
+    assert 0.6 < abs(loop) < 0.8
 
 
 def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:

@@ -80,29 +80,32 @@ def pitch_hold(wings_level: bool) -> str:
     )
 
 
-@pytest.mark.parametrize(
-    ("aircraft", "band_deg", "max_settling_s"), [("navion", 1.0, 4.0), ("f16", 1.0, 4.0)]
-)
+@pytest.mark.parametrize(("aircraft", "max_mean_error_deg"), [("navion", 0.5), ("f16", 0.5), ("c172", 0.75)])
 def test_crossover_pilot_holds_pitch_after_a_5_degree_step(
-    tmp_path: Path, session: zenoh.Session, aircraft: str, band_deg: float, max_settling_s: float
+    tmp_path: Path, session: zenoh.Session, aircraft: str, max_mean_error_deg: float
 ) -> None:
-    """Both pitch attitudes are taken as K/s near crossover (the F-16's slope there 1.69, through its short
-    period), each with McRuer's lead. (When a wrapped phase took the F-16's as K/s², with a 0.66 s delay
-    and 19° of margin, it rang at ~3 rad/s: settled within ±1.5° in 11.5 s, RMS 0.63° late; now ±1°
-    in 1.8 s, RMS 0.11°.)"""
+    """The three pitch attitudes are taken as K/s near crossover (the F-16's slope there 1.69, through its
+    short period, the C172's 0.46), the Navion's and the F-16's with McRuer's lead; within ±1° of the
+    step in 4 s. (When a wrapped phase took the F-16's as K/s², with a 0.66 s delay and 19° of margin, it
+    rang at ~3 rad/s: settled within ±1.5° in 11.5 s, RMS 0.63° late; now ±1° in 1.8 s, RMS 0.11°.)
+    The C172's gain falls slowly above crossover while its phase falls fast: at the law's gain the loop
+    had 1.2 dB of gain margin and rang at 5 rad/s, within ±1° only 6.9 s after the step; keeping the
+    crossover model's 4.1 dB on K/s (``synthetic._keep_class_gain_margin``) it crosses over at 2.2 rad/s
+    and is within ±1° in 1.1 s, with a larger late error (−0.54°: the retrim against the speed the climb
+    bleeds, at the lower gain)."""
     states = fly_script(tmp_path, session, aircraft, pitch_hold(False))
     t = np.array([s.t_ns for s in states]) * 1e-9
     theta = np.degrees([s.euler_rad[1] for s in states])
     error = theta - (theta[0] + 5.0)
-    settling, mean, rms = figures(t, error, band_deg)
-    print(f"{aircraft} calm: settling (±{band_deg:g} deg) {settling:.2f} s,", end=" ")
+    settling, mean, rms = figures(t, error, 1.0)
+    print(f"{aircraft} calm: settling (±1 deg) {settling:.2f} s,", end=" ")
     print(f"mean error {mean:+.3f} deg, rms {rms:.3f} deg")
-    assert settling < max_settling_s
-    assert abs(mean) < 0.5
+    assert settling < 4.0
+    assert abs(mean) < max_mean_error_deg
     assert np.all(theta[t < STEP_AT_S] == theta[0])  # trim held exactly before the step
 
 
-@pytest.mark.parametrize("aircraft", ["navion", "f16"])
+@pytest.mark.parametrize("aircraft", ["navion", "f16", "c172"])
 def test_crossover_pilot_holds_pitch_in_moderate_turbulence(
     tmp_path: Path, session: zenoh.Session, aircraft: str
 ) -> None:
