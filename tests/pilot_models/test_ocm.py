@@ -176,7 +176,7 @@ def test_hidden_modes_drop_out_of_the_internal_model() -> None:
     assert reduced.A.shape == (1, 1)
     w = np.array([0.3, 1.0, 3.0, 10.0])
     np.testing.assert_allclose(
-        signal.freqresp(reduced, w)[1], signal.freqresp(signal.lti([1.5], [1, 0]), w)[1], rtol=1e-9
+        lti.continuous_response(reduced, w), lti.continuous_response(([1.5], [1, 0]), w), rtol=1e-9
     )
     plain, element = ELEMENTS[1], elements.from_lti(padded, DT, "padded")
     hp = ocm.optimal_control_model(element).discrete_frequency_response(w, DT)

@@ -191,4 +191,6 @@ def test_at_rest_in_a_gusty_wind_the_gusts_stay_the_specifications() -> None:
         worst = max(worst, *map(abs, gust[:3]))
     assert 1.4 < sigma_u < 1.6 and worst < 6.0 * sigma_u
     gen._x[:] = math.inf  # what a blown-up filter would hold
-    assert all(map(math.isfinite, gen.step(1.33, 30.0))) and gen.restarts == 1
+    with np.errstate(invalid="ignore"):  # inf·0 in the output matrix: the NaN the step then sees
+        gust = gen.step(1.33, 30.0)
+    assert all(map(math.isfinite, gust)) and gen.restarts == 1
