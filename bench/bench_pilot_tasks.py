@@ -6,8 +6,8 @@ Run from the repo root: ``.venv/bin/python bench/bench_pilot_tasks.py [--aircraf
 
 1. The attitude loop each model closes (``simulator.synthetic_pilot``: the element linearised at the
    run's trim, the model adjusted to it): crossover frequency, phase margin and least gain margin of
-   Yp·Yc (continuous, delays exact; the multimodal pilot's visual path without motion; the OCM's
-   describing function at its sample time).
+   Yp·Yc (``simulator.synthetic_pilot.attitude_open_loop``: continuous, delays exact; the multimodal
+   pilot without motion; the OCM's describing function at its sample time).
 2. Each task flown for 40 s of sim time at 500 Hz (fast), the step at 2 s (pitch 5°, bank 20°, altitude
    30 m, heading 30°), seed 4, remnant 0.002 (the OCM: its own noise): the last time the task's error is
    outside its band (pitch and bank 1°, heading 2°, altitude 3 m), the mean and RMS error over 20-40 s,
@@ -29,13 +29,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from pilot_models import identification, synthetic
-from pilot_models.multimodal import MultimodalPilot
-from pilot_models.ocm import OptimalControlPilot
 from simulator import bus, messages
 from simulator.flight import Flight
 from simulator.pilot_script import PILOT_MODELS, PilotTask
 from simulator.sim_node import SimConfig, controls_from_pilot
-from simulator.synthetic_pilot import SyntheticPilot
+from simulator.synthetic_pilot import LOOP_GRID_RAD_S, SyntheticPilot, attitude_open_loop
 from tests.helpers import fly_and_collect, free_port
 
 TASKS = {"pitch-hold": 5.0, "bank-hold": 20.0, "altitude-hold": 30.0, "heading-hold": 30.0}
@@ -45,7 +43,6 @@ BANDS = {"pitch-hold": 1.0, "bank-hold": 1.0, "altitude-hold": 3.0, "heading-hol
 STEP_AT_S = 2.0
 DURATION_S = 40.0
 LATE_S = 20.0
-W = np.logspace(-1, 2, 3000)
 
 
 def script(model: str, task: str) -> str:
@@ -55,18 +52,11 @@ def script(model: str, task: str) -> str:
 
 
 def loop_figures(pilot: SyntheticPilot) -> str:
-    """ωc, phase margin and least gain margin of the attitude loop ``pilot`` closes."""
-    model, element = pilot.model, pilot.element
-    if isinstance(model, MultimodalPilot):
-        model = model.visual
-    if isinstance(model, OptimalControlPilot):
-        hp = model.discrete_frequency_response(W, model.dt_s)
-    else:
-        hp = model.frequency_response(W)
-    loop = hp * element.frequency_response(W)
+    """ωc, phase margin and least gain margin of the attitude loop ``pilot`` closes (without motion)."""
+    loop = attitude_open_loop(pilot.model, pilot.element)
     gain_margin = synthetic.gain_margin_db(loop)
     try:
-        figures = identification.crossover(identification.FrequencyResponse(W, loop))
+        figures = identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop))
     except ValueError:
         return f"{'-':>5s} {'-':>5s} {gain_margin:5.1f}"
     return f"{figures.omega_c_rad_s:5.2f} {figures.phase_margin_deg:5.0f} {gain_margin:5.1f}"

@@ -21,9 +21,10 @@ controlled element the way each model prescribes; nothing is fitted to an identi
 * the Kleinman–Baron–Levison optimal-control model is ``pilot_models.ocm.optimal_control_model``.
 
 On an element unlike its class (an aircraft's attitude) the three keep at least the gain margin they
-have on the class's pure element (``_keep_class_gain_margin``, ours), lowering their gain where the law's
-ωc would leave less: the law fixes the loop at ωc only, and an element whose phase falls fast above it
-(the C172's pitch attitude, 1.2 dB at the law's gain against 4.1 dB on K/s) otherwise rings.
+have on the class's pure element, or the law's own where that is less (``_keep_class_gain_margin``,
+ours), lowering their gain where the law's ωc would leave less: the law fixes the loop at ωc only, and an
+element whose phase falls fast above it (the C172's pitch attitude, 1.2 dB at the law's gain against the
+law's 3.25 dB on K/s) otherwise rings.
 
 * ``pursuit_model``: with target and output displayed apart, an inverse-dynamics feedforward on the
   target beside any of the compensatory models on the error (``tracking.run_pursuit``).
@@ -81,17 +82,28 @@ def loop_gain_margin_db(pilot: LinearPilot | StructuralPilot, element: Controlle
     return gain_margin_db(pilot.frequency_response(w) * element.frequency_response(w))
 
 
+def law_gain_margin_db(integrators: int) -> float:
+    """Gain margin (dB) of the crossover law's own loop ωc e^(−τe s)/s for a class (``CROSSOVER_RULES``):
+    its phase passes −180° at π/(2τe), where |L| = ωc/ω: 2.31, 3.25 and 2.07 dB on K, K/s and K/s²."""
+    omega_c, tau_e = CROSSOVER_RULES[integrators]
+    return float(20 * np.log10(np.pi / (2 * omega_c * tau_e)))
+
+
 def _keep_class_gain_margin(
     pilot: LinearPilot | StructuralPilot, element: ControlledElement, on_class: LinearPilot | StructuralPilot
 ) -> LinearPilot | StructuralPilot:
     """``pilot`` (designed for ``element``) with its gain lowered so its loop keeps at least the gain
     margin of ``on_class``, the same model designed for the pure element of the class
-    (:func:`class_element`): McRuer's adjustment keeps the law's phase margin on an element unlike its
-    class, and this keeps the gain margin the pilot has on the class itself (ours). An element whose gain
+    (:func:`class_element`), or the law's own (``law_gain_margin_db``) where that is less: McRuer's
+    adjustment keeps the law's phase margin on an element unlike its class, and this keeps the gain
+    margin the pilot has on the class itself, no more than the law asks (ours). An element whose gain
     falls slowly near crossover while its phase falls fast (the C172's pitch attitude: a gain slope of
     0.46 over 2–5 rad/s, its phase from −93° to −126° over 5–8 rad/s) otherwise leaves the law's ωc and
-    phase margin with 1.2 dB of gain margin (crossover model; 4.1 dB on K/s), and the pilot rings."""
-    floor = loop_gain_margin_db(on_class, class_element(element))
+    phase margin with 1.2 dB of gain margin (crossover model; 4.1 dB on K/s, the law's 3.25 dB), and the
+    pilot rings."""
+    floor = min(
+        loop_gain_margin_db(on_class, class_element(element)), law_gain_margin_db(element.integrators)
+    )
     margin = loop_gain_margin_db(pilot, element)
     if margin >= floor:
         return pilot

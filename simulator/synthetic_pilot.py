@@ -8,7 +8,10 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   K_h·(h_target − h), limited to ±``PITCH_COMMAND_LIMIT_RAD``. The outer loop follows McRuer's
   multi-loop rule (outer crossover well below the inner one): h/θ ≈ V/s near its crossover, so the pure
   gain K_h = ω_outer / V with ω_outer = ωc_inner / ``OUTER_LOOP_SEPARATION`` gives the crossover law
-  there.
+  there (ωc_inner the attitude loop's own, ``attitude_open_loop``: the rule's 4 rad/s on most
+  attitudes, lower where a model keeps its margins, 1.8 rad/s for the structural pilot on the F-16's
+  bank; taking the rule's there put the heading loop 3.7 times below it, and the F-16 rolled at 40°/s
+  RMS in calm air).
 * ``heading-hold``: an outer heading loop over the bank-hold loop, the same way: φ_target = φ_trim +
   K_ψ·(ψ_target − ψ_held) (the error wrapped to ±180°), limited to ±``BANK_COMMAND_LIMIT_RAD``; a
   coordinated turn has ψ̇ = g·tan φ / V, so ψ/φ ≈ g/(V s) and K_ψ = ω_outer·V/g. The heading the loop
@@ -91,7 +94,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg
 
-from pilot_models import elements, ocm, synthetic
+from pilot_models import elements, identification, ocm, synthetic
 from pilot_models.elements import ControlledElement
 from pilot_models.multimodal import (
     MotionResponse,
@@ -120,6 +123,18 @@ TRIM_TIME_S = 5.0
 stick is back at zero. An integral action with its zero at 0.2 rad/s, a decade below the crossover
 frequencies (2.75-4.3 rad/s), so it costs the loop about 4 degrees of phase at crossover; ours, not part
 of the pilot models (which, like the references, describe the pilot around crossover only)."""
+
+ALTITUDE_TRIM_BAND_M = 3.0
+"""The altitude error (m) beyond which the altitude loop's retrim moves no faster: a pilot retrims near the
+altitude asked for, not on the way there (integrating the whole error of a 30 m climb overshot it)."""
+
+ALTITUDE_TRIM_SEPARATION = 5.0
+"""The altitude loop's crossover over the zero of its retrim (ours, as ``TRIM_TIME_S``): the pitch attitude
+it asks for moves at K_h·Δh·ω_outer/ALTITUDE_TRIM_SEPARATION, so a standing altitude error (the
+attitude level flight needs changes with the speed a climb bleeds) is flown out. The Navion's 30 m climb:
+mean error over 20-40 s +0.32 m, within 3 m 4.8 s after the step (without: −2.31 m, 13.0 s); a fixed
+10 s time constant left the C172's slower loop (0.27 rad/s) overshooting by 2.5 m
+(``bench/bench_pilot_tasks.py``)."""
 
 HEADING_OFFSET_TIME_S = 10.0
 """Time constant (s) of the heading's offset from the track the heading loop adds to the track (module
@@ -284,6 +299,24 @@ def pilot_model(name: str, element: ControlledElement, remnant: float, noise: bo
     return makers[name](element, remnant)
 
 
+LOOP_GRID_RAD_S = np.logspace(-1, 1.5, 1500)
+"""Angular frequencies (rad/s) a pilot's attitude loop is evaluated on."""
+
+
+def attitude_open_loop(
+    model: Pilot, element: ControlledElement, motion: MotionResponse = no_motion
+) -> np.ndarray:
+    """Yp·Yc of the attitude loop ``model`` closes on ``element`` at ``LOOP_GRID_RAD_S``: continuous, delays
+    exact; the OCM's describing function at its sample time; the multimodal pilot with the ``motion``
+    it has learnt."""
+    w = LOOP_GRID_RAD_S
+    if isinstance(model, MultimodalPilot):
+        return model.open_loop(element, motion, w)
+    if isinstance(model, ocm.OptimalControlPilot):
+        return model.discrete_frequency_response(w, model.dt_s) * element.frequency_response(w)
+    return model.frequency_response(w) * element.frequency_response(w)
+
+
 class SyntheticPilot:
     """A pilot model flying a task on the sim: ``stick(t_s, state)`` gives its stick deflection."""
 
@@ -296,8 +329,9 @@ class SyntheticPilot:
         self.axis, self.angle = ATTITUDE_AXES[task.task]
         linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
         self.element = attitude_element(linear, self.axis)
+        felt = no_motion
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
-            felt = no_motion if motion is None else motion(self.angle, linear)
+            felt = felt if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
             self.model = multimodal_model(self.element, felt, task.remnant, canal, visual_delay_s)
@@ -309,9 +343,14 @@ class SyntheticPilot:
         self.trim_heading_rad = trim_euler_rad[2]
         u, _, w = trim.state[3:6]
         self.trim_gamma_rad = trim_euler_rad[1] - math.atan2(w, u)  # wings level: γ = θ − α
-        omega_outer = synthetic.CROSSOVER_RULES[self.element.integrators][0] / OUTER_LOOP_SEPARATION
+        loop = attitude_open_loop(self.model, self.element, felt)
+        self.inner_crossover_rad_s = identification.crossover(
+            identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)
+        ).omega_c_rad_s
+        omega_outer = self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
         speed_mps = math.hypot(*trim.state[3:6])
         self.altitude_gain_rad_per_m = omega_outer / speed_mps
+        self.altitude_trim_rate = omega_outer / ALTITUDE_TRIM_SEPARATION  # 1/s
         self.heading_gain = omega_outer * speed_mps / G0_MPS2
         self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
         self.aircraft = model
@@ -335,6 +374,7 @@ class SyntheticPilot:
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
         self.heading_offset_rad: float | None = None
+        self.altitude_trim_rad = 0.0
         if self.flare is not None:
             self.flare.reset()
 
@@ -344,7 +384,17 @@ class SyntheticPilot:
         if self.task.task == "altitude-hold":
             h = self.trim_altitude_m if state is None else state.h_msl_m
             error = self.trim_altitude_m + change - h
-            command, limit = self.altitude_gain_rad_per_m * error, PITCH_COMMAND_LIMIT_RAD
+            command, limit = (
+                self.altitude_gain_rad_per_m * error + self.altitude_trim_rad,
+                PITCH_COMMAND_LIMIT_RAD,
+            )
+            if abs(command) < limit:  # the retrim holds while the command is limited (no wind-up)
+                self.altitude_trim_rad += (
+                    self.altitude_gain_rad_per_m
+                    * max(-ALTITUDE_TRIM_BAND_M, min(ALTITUDE_TRIM_BAND_M, error))
+                    * self.dt_s
+                    * self.altitude_trim_rate
+                )
         elif self.task.task == "heading-hold":
             psi = self._held_heading_rad(state)
             error = math.remainder(self.trim_heading_rad + change - psi, 2 * math.pi)

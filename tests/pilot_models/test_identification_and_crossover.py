@@ -146,8 +146,8 @@ def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() 
     model a 0.40 s pure delay; the pilot adds a lag instead (McRuer: less lead, or lag, where the element
     has more lead than its class) to keep at most ``MAX_PILOT_DELAY_S``, and the loop has the law's
     phase at ωc (−90° − ωc·τe). Its phase then falls fast (the 0.35 s delay): at the law's gain the
-    gain margin was 0.9 dB against the model's 4.1 dB on K/s itself, so the pilot lowers its gain to keep
-    that (|Yp·Yc(jωc)| = 0.70), and crosses over lower."""
+    gain margin was 0.9 dB against the model's 4.1 dB on K/s itself and the law's own 3.25 dB, so the
+    pilot lowers its gain to keep the lesser (|Yp·Yc(jωc)| = 0.77), and crosses over lower."""
     element = dataclasses.replace(elements.from_lti(([0.5, 1.0], [0.05, 1.0, 0.0]), DT, "led"), integrators=1)
     pilot = synthetic.crossover_model(element)
     assert pilot.delay_s == pytest.approx(synthetic.MAX_PILOT_DELAY_S)
@@ -158,10 +158,11 @@ def test_an_element_with_more_lead_than_its_class_gets_a_lag_not_a_long_delay() 
     ]
     assert np.angle(loop) == pytest.approx(-np.pi / 2 - omega_c * tau_e)
     pure = synthetic.class_element(element)
-    class_margin = synthetic.loop_gain_margin_db(synthetic.crossover_model(pure), pure)
-    assert class_margin == pytest.approx(4.1, abs=0.1)
-    assert synthetic.loop_gain_margin_db(pilot, element) == pytest.approx(class_margin, abs=1e-6)
-    assert 0.6 < abs(loop) < 0.8
+    assert synthetic.loop_gain_margin_db(synthetic.crossover_model(pure), pure) == pytest.approx(4.1, abs=0.1)
+    law = synthetic.law_gain_margin_db(1)
+    assert law == pytest.approx(20 * np.log10(np.pi / (2 * omega_c * tau_e))) == pytest.approx(3.25, abs=0.01)
+    assert synthetic.loop_gain_margin_db(pilot, element) == pytest.approx(law, abs=1e-6)
+    assert 0.7 < abs(loop) < 0.85
 
 
 def test_structural_model_refuses_an_element_its_rule_cannot_close() -> None:

@@ -108,9 +108,11 @@ def ils_deviations(states: list[State], runway: Runway) -> tuple[np.ndarray, np.
 def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session: zenoh.Session) -> None:
     """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
     scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
-    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 8.9 m and 3.7 m on the slope,
-    1.1 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
-    move it off)."""
+    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 10.9 m and 4.5 m on the slope,
+    1.0 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
+    move it off). (8.9 m and 3.7 m while the pitch pilot flew the law's gain, with 1.2 dB of gain margin
+    on the C172's pitch attitude, and the glide-slope loop was set from the law's crossover, not the
+    pitch loop's own: ``synthetic._keep_class_gain_margin``, ``synthetic_pilot.attitude_open_loop``.)"""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     states, events = fly_config(session, config)
     t, above, right = ils_deviations(states, config.runway)
@@ -134,8 +136,9 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     than the 30° intercept and bank the loops may ask (plus the bank loop's overshoot: 33° at 1 s, rolling
     out past wings level to +7.5°), converging with
     the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
-    crossover). Measured: on the slope within 1.3 m from 10 to 30 s; 35 m off the centre line by
-    30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.5°."""
+    crossover). Measured: on the slope within 2.0 m from 10 to 30 s (1.3 m with the faster glide-slope
+    loop of the pitch pilot at the law's gain, ``test_a_crossover_pilot_flies_the_ils_by_hand_...``);
+    35 m off the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 34.8°."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     start = config.start
     assert start is not None
@@ -150,7 +153,7 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
         f"capture: slope max {np.max(np.abs(above[(t >= 10) & (t < 30)])):.2f} m over 10-30 s; centre line "
         f"{np.interp([30, 60, 100], t, right).round(1)} m at 30, 60, 100 s; bank {np.min(phi):.1f}°"
     )
-    assert np.max(np.abs(above[(t >= 10.0) & (t < 30.0)])) < 2.0
+    assert np.max(np.abs(above[(t >= 10.0) & (t < 30.0)])) < 3.0
     assert np.max(np.abs(above[t >= 60.0])) < 1.0
     # a left turn onto the line, its bank limited; the roll-out overshoots wings level (bank loop's PM 28°)
     assert np.max(phi) < 12.0 and -42.0 < np.min(phi) < -20.0

@@ -90,8 +90,8 @@ def test_crossover_pilot_holds_pitch_after_a_5_degree_step(
     rang at ~3 rad/s: settled within ±1.5° in 11.5 s, RMS 0.63° late; now ±1° in 1.8 s, RMS 0.11°.)
     The C172's gain falls slowly above crossover while its phase falls fast: at the law's gain the loop
     had 1.2 dB of gain margin and rang at 5 rad/s, within ±1° only 6.9 s after the step; keeping the
-    crossover model's 4.1 dB on K/s (``synthetic._keep_class_gain_margin``) it crosses over at 2.2 rad/s
-    and is within ±1° in 1.1 s, with a larger late error (−0.54°: the retrim against the speed the climb
+    law's 3.25 dB on K/s (``synthetic._keep_class_gain_margin``) it crosses over at 2.5 rad/s
+    and is within ±1° in 1.7 s, with a larger late error (−0.49°: the retrim against the speed the climb
     bleeds, at the lower gain)."""
     states = fly_script(tmp_path, session, aircraft, pitch_hold(False))
     t = np.array([s.t_ns for s in states]) * 1e-9
@@ -134,9 +134,11 @@ def test_crossover_pilot_holds_bank_angle(tmp_path: Path, session: zenoh.Session
 
 def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: zenoh.Session) -> None:
     """Throttle fixed, the climb's energy comes out of the airspeed (ΔV ≈ g Δh / V = 5.5 m/s), which the
-    Navion (thrust independent of speed, navion.toml) regains only at its slow speed-mode rate: the last
-    10 % of the height comes at ~0.02 m/s (measured: 27.0 m at 15 s, 27.7 m at 30 s, 28.6 m at 80 s).
-    Hence the ±3 m band and a mean error under 3 m over 15–30 s."""
+    Navion (thrust independent of speed, navion.toml) regains only at its slow speed-mode rate; the pitch
+    attitude level flight needs meanwhile is not the trim's. Without the altitude loop's retrim
+    (``synthetic_pilot.ALTITUDE_TRIM_SEPARATION``) the last 10 % of the height came at ~0.02 m/s (27.0 m
+    at 15 s, 27.7 m at 30 s, 28.6 m at 80 s; within 3 m 13.0 s after the step); with it within 3 m
+    5.2 s after the step, mean error −0.19 m over 15–30 s."""
     script = f'[pilot]\nmodel = "crossover"\ntask = "altitude-hold"\ntarget_m = 30.0\nat_s = {STEP_AT_S}\n'
     states = fly_script(tmp_path, session, "navion", script)
     t = np.array([s.t_ns for s in states]) * 1e-9
@@ -145,7 +147,7 @@ def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: z
     print(
         f"navion altitude +30 m: settling (±3 m) {settling:.2f} s, mean error {mean:+.2f} m, rms {rms:.2f} m"
     )
-    assert settling < 15.0 and abs(mean) < 3.0
+    assert settling < 8.0 and abs(mean) < 1.0
 
 
 def test_heading_over_bank_turns_30_degrees_and_holds_it(tmp_path: Path, session: zenoh.Session) -> None:
