@@ -159,11 +159,15 @@ round(OCM_SAMPLE_S/dt) ticks (exactly the discrete loop it is designed on). Its 
 equation over its delay line: at the loop's 500 Hz that is 5× the states and ≈ 10× the time (9 s on
 K/s² against 0.8 s at 100 Hz)."""
 
-OCM_DISTURBANCE_STD = 0.03
-"""Standard deviation (normalised stick) of the disturbance the OCM has learnt, at the stick: the size of
-its noise (π·ρ·σ² of the closed-loop variances it gives) and nothing else (the design does not depend on
-it). 0.03, the sum-of-sines the in-the-loop identification flies; the KBL default of 1 (a full stick
-deflection) made the noise on the Navion swing the pitch by 6.7° rms in moderate turbulence."""
+OCM_ERROR_RMS_RAD = math.radians(0.35)
+"""RMS attitude error (rad) of the closed loop the OCM designs its noise from: the disturbance it has
+learnt, at the stick, is sized so the loop it flies leaves this error (the noise is π·ρ·σ² of that loop's
+variances, and the design depends on nothing else of the size). 0.35°, what the 0.03-stick sum-of-sines
+the in-the-loop identification flies leaves on the Navion's and the C172's attitudes (0.33-0.39°); sized
+by the stick instead, that disturbance left 3.2° on the F-16's bank, whose roll the stick commands 8
+times as hard, and the OCM's own noise rolled it at 8.8°/s RMS in calm air, never within 1° of its bank
+(``bench/bench_pilot_tasks.py``). The KBL default of a unit stick (a full deflection) made the noise on
+the Navion swing the pitch by 6.7° rms in moderate turbulence."""
 
 ATTITUDE_AXES = {
     "pitch-hold": ("stick_pitch", 1),
@@ -290,7 +294,9 @@ def pilot_model(name: str, element: ControlledElement, remnant: float, noise: bo
     if name == "ocm":
         ticks = max(1, round(OCM_SAMPLE_S / element.dt_s))
         sampled = elements.from_lti(element.continuous, ticks * element.dt_s, element.name)
-        return ocm.optimal_control_model(sampled, disturbance_std=OCM_DISTURBANCE_STD, noise=noise)
+        unit = ocm.optimal_control_model(sampled, disturbance_std=1.0, noise=noise)
+        size = OCM_ERROR_RMS_RAD / unit.closed_loop_std[0]
+        return ocm.optimal_control_model(sampled, disturbance_std=size, noise=noise)
     makers = {
         "crossover": synthetic.crossover_model,
         "precision": synthetic.precision_model,

@@ -4,10 +4,12 @@ moderate turbulence with its own noise on. Also the precision model on the Navio
 
 Bounds as for the crossover model (test_synthetic_pilot): ±1 deg is the "holds" band of attitude tasks
 (±1.5 deg on the F-16 in calm air, ±3 m for altitude), the same RMS and mean-error bounds in turbulence.
-Measured (500 Hz, seed 7): settling after the 5 deg step 1.08 s (Navion, ±1 deg), 1.27 s (F-16,
-±1.5 deg); in moderate turbulence with noise pitch RMS 0.39 deg (Navion), 0.80 deg (F-16), bank RMS 1.5
-and 3.9 deg; bank 20 deg on the Navion 2.26 s; altitude +30 m on the Navion 8.1 s, mean error −2.6 m
-(the airspeed it climbs with comes back slowly; see the crossover model's test).
+Measured (500 Hz, seed 7): settling after the 5 deg step 1.07 s (Navion, ±1 deg), 1.26 s (F-16,
+±1.5 deg); in moderate turbulence with noise pitch RMS 0.40 deg (Navion), 0.58 deg (F-16), bank RMS 1.5
+and 3.6 deg; bank 20 deg on the Navion 2.21 s; altitude +30 m on the Navion 5.9 s, mean error −0.27 m
+(the altitude loop's retrim; without it 8.1 s and −2.6 m: the airspeed it climbs with comes back slowly,
+see the crossover model's test). The noise is sized by the attitude error of the loop it designs it from
+(``synthetic_pilot.OCM_ERROR_RMS_RAD``); sized by a stick disturbance, the F-16's pitch RMS was 0.80 deg.
 """
 
 from __future__ import annotations
@@ -73,6 +75,25 @@ def test_ocm_holds_bank_and_altitude_on_the_navion(tmp_path: Path, session: zeno
     settling, mean, _ = figures(t, h - (h[0] + 30.0), 3.0)
     print(f"navion OCM altitude +30 m: settling {settling:.2f} s, mean {mean:+.2f} m")
     assert settling < 15.0 and abs(mean) < 3.0
+
+
+def test_ocm_with_its_noise_holds_the_f16s_bank_in_calm_air(tmp_path: Path, session: zenoh.Session) -> None:
+    """The OCM's own noise on (seed 7), calm air, a 20 deg bank on the F-16: its noise is sized by the
+    attitude error of the loop it designs it from (``synthetic_pilot.OCM_ERROR_RMS_RAD``, 0.35 deg).
+    Sized by a 0.03-stick disturbance, as it was, the F-16's powerful roll made that error 3.2 deg and
+    the noise rolled the aircraft at 6.5 deg/s RMS, 2.1 deg RMS off its bank, within 1 deg only 27.5 s
+    after the step (this test on the code before; 8.8 deg/s and 2.6 deg in ``bench/bench_pilot_tasks.py``,
+    seed 4); measured now: within 1 deg 3.6 s after the step, 0.23 deg
+    RMS over 15-30 s, roll rate 0.71 deg/s RMS."""
+    states = fly_script(tmp_path, session, "f16", _script("bank-hold", "target_deg = 20.0", "noise = true\n"),
+                        seed=7)  # fmt: skip
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    settling, mean, rms = figures(t, np.degrees([s.euler_rad[0] for s in states]) - 20.0, 1.0)
+    p = np.degrees([s.omega_body_radps[0] for s in states])[t >= 15.0]
+    print(f"f16 OCM bank 20 deg with noise: settling {settling:.2f} s, mean {mean:+.3f}, rms {rms:.3f} deg, "
+          f"roll rate rms {np.sqrt(np.mean(p**2)):.2f} deg/s")  # fmt: skip
+    assert settling < 5.0 and rms < 0.7
+    assert np.sqrt(np.mean(p**2)) < 3.0
 
 
 def test_precision_model_holds_pitch_on_the_navion(tmp_path: Path, session: zenoh.Session) -> None:
