@@ -20,15 +20,14 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   quick changes (where the aircraft goes, which only the forces turn), the heading for its steady value
   (in steady flight ψ_held = ψ, and a steady crosswind's drift is held, not flown out). Neither the
   nose's ψ nor the air path's ψ + β will do at the loop's gain (K_ψ 2.7 on the Navion, 7.9 on the F-16):
-  ψ swings with the Dutch roll the ailerons excite (fed ψ, the loop drove it into a ±13° heading limit
-  cycle at 1.6 rad/s on the Navion and the C172, 31-37°/s RMS roll rate in calm air), and β carries every
+  ψ swings with the Dutch roll the ailerons excite (fed ψ, the loop drove it into a heading limit cycle,
+  8-11° RMS, on the Navion and the C172 in calm air, 29-37°/s RMS roll rate), and β carries every
   lateral gust and, on the F-16, the sideslip of its rolls at once (fed ψ + β, 18-30°/s RMS roll rate
   with the crossover, precision and multimodal pilots on the Navion and the C172 in moderate
   turbulence, and on the F-16 a 100-115°/s roll oscillation with the precision and multimodal pilots,
-  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.8-12.7°/s in
-  moderate turbulence (the bank-hold task's own 6.6-9.9), under 1°/s in calm air
-  (``tests/simulator/test_synthetic_pilot.py``; the structural pilot rings on its own, its loop's
-  margins). A second
+  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.8-14.9°/s in
+  moderate turbulence (the bank-hold task's own 5.5-13.2 in the same air), under 1.4°/s in calm air
+  (``tests/simulator/test_synthetic_pilot.py``, ``bench/bench_pilot_tasks.py``). A second
   loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
   pilot flies a level turn (without it the Navion lost 125 m in 40 s).
 * ``glide-slope``: the run's runway's ILS flown by hand, the glide slope over the pitch-attitude loop and
@@ -132,8 +131,8 @@ ALTITUDE_TRIM_SEPARATION = 5.0
 """The altitude loop's crossover over the zero of its retrim (ours, as ``TRIM_TIME_S``): the pitch attitude
 it asks for moves at K_h·Δh·ω_outer/ALTITUDE_TRIM_SEPARATION, so a standing altitude error (the
 attitude level flight needs changes with the speed a climb bleeds) is flown out. The Navion's 30 m climb:
-mean error over 20-40 s +0.32 m, within 3 m 4.8 s after the step (without: −2.31 m, 13.0 s); a fixed
-10 s time constant left the C172's slower loop (0.27 rad/s) overshooting by 2.5 m
+mean error over 20-40 s +0.12 m, within 3 m 5.2 s after the step (without: −2.31 m, 13.0 s); a fixed
+10 s time constant integrating the whole error left the C172's slower loop overshooting by 2.4 m
 (``bench/bench_pilot_tasks.py``)."""
 
 HEADING_OFFSET_TIME_S = 10.0
