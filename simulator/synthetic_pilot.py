@@ -322,6 +322,11 @@ def attitude_open_loop(
     return model.frequency_response(w) * element.frequency_response(w)
 
 
+def ground_track_rad(state: State) -> float:
+    """The ground track χ (rad from north, clockwise seen from above): the azimuth of the NED velocity."""
+    return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
+
+
 class SyntheticPilot:
     """A pilot model flying a task on the sim: ``stick(t_s, state)`` gives its stick deflection."""
 
@@ -417,7 +422,7 @@ class SyntheticPilot:
         low-passed over ``HEADING_OFFSET_TIME_S`` (module doc); advances that filter a tick."""
         if state is None:
             return self.trim_heading_rad
-        track = math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
+        track = ground_track_rad(state)
         offset = math.remainder(state.euler_rad[2] - track, 2 * math.pi)
         if self.heading_offset_rad is None:
             self.heading_offset_rad = offset
@@ -456,7 +461,7 @@ class SyntheticPilot:
             -LOCALISER_INTERCEPT_MAX_RAD,
             min(LOCALISER_INTERCEPT_MAX_RAD, self.localiser_gain_rad_per_m * right_m),
         )
-        track = math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
+        track = ground_track_rad(state)
         return self.heading_gain * math.remainder(rw.heading_rad - offset - track, 2 * math.pi)
 
     def pedal(self, state: State | None) -> float:
