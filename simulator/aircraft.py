@@ -75,7 +75,7 @@ _SECTIONS: dict[str, tuple[str, ...]] = {
         "cl0_nd", "cl_alpha_per_rad", "cl_qhat_nd", "cl_de_per_rad",
         "cd_p_nd", "cd_k_nd",
         "cm0_nd", "cm_alpha_per_rad", "cm_qhat_nd", "cm_alphadothat_nd", "cm_de_per_rad",
-        "cy_beta_per_rad", "cy_da_per_rad", "cy_dr_per_rad",
+        "cy_beta_per_rad", "cy_phat_nd", "cy_rhat_nd", "cy_da_per_rad", "cy_dr_per_rad",
         "croll_beta_per_rad", "croll_phat_nd", "croll_rhat_nd", "croll_da_per_rad", "croll_dr_per_rad",
         "cn_beta_per_rad", "cn_phat_nd", "cn_rhat_nd", "cn_da_per_rad", "cn_dr_per_rad",
         "moment_reference_x_m", "moment_reference_y_m", "moment_reference_z_m",
@@ -94,6 +94,8 @@ _OPTIONAL: dict[str, float] = {
     "moment_reference_x_m": 0.0,
     "moment_reference_y_m": 0.0,
     "moment_reference_z_m": 0.0,
+    "cy_phat_nd": 0.0,
+    "cy_rhat_nd": 0.0,
 }
 _POWER_LAW_KEYS = ("max_power_w", "prop_efficiency_nd", "static_speed_mps")
 """The constant-power thrust law's keys; ``max_thrust_n`` (the constant-thrust law) replaces them."""
@@ -173,6 +175,10 @@ class FixedWingModel:
     JSBSim does about its aerodynamic reference point). 0: the CG."""
     moment_reference_y_m: float = 0.0
     moment_reference_z_m: float = 0.0
+    cy_phat_nd: float = 0.0
+    """Side force per unit p̂ = p b/(2V) (CYp); 0 where the data gives none (the Navion's)."""
+    cy_rhat_nd: float = 0.0
+    """Side force per unit r̂ = r b/(2V) (CYr); 0 where the data gives none."""
     propeller: FixedPitchPropeller | None = None
     """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
     ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""

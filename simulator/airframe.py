@@ -20,7 +20,7 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), CDf + K CL² times k_CD(h/b),
     the CL there without ground effect: :mod:`simulator.ground_effect`; at the flaps' position, CL0 and
     Cm0 carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
-    CY = CYβ β + CYδa δa + CYδr δr                  side  q̄ S CY along body y
+    CY = CYβ β + CYp p̂ + CYr r̂ + CYδa δa + CYδr δr  side  q̄ S CY along body y
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
          (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
     Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
@@ -217,7 +217,7 @@ def _params(model: FixedWingModel) -> tuple:
         1.0 / m.mass_kg, m.wing_area_m2, m.span_m, m.chord_m,
         m.cl0_nd + dcl0, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
         m.cm0_nd + dcm0, m.cm_alpha_per_rad, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
-        m.cy_beta_per_rad, m.cy_da_per_rad, m.cy_dr_per_rad,
+        m.cy_beta_per_rad, m.cy_phat_nd, m.cy_rhat_nd, m.cy_da_per_rad, m.cy_dr_per_rad,
         m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         *_thrust_law(m),
@@ -313,7 +313,7 @@ _PARAM_NAMES = (
     "inv_mass", "S", "b", "c",
     "cl0", "cla", "clq", "clde", "cdp", "cdk",
     "cm0", "cma", "cmq", "cmad", "cmde",
-    "cyb", "cyda", "cydr",
+    "cyb", "cyp", "cyr", "cyda", "cydr",
     "crb", "crp", "crr", "crda", "crdr",
     "cnb", "cnp", "cnr", "cnda", "cndr",
     "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props", "cdf",
@@ -367,7 +367,7 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "phat = pa * b * half_v",
         "rhat = ra * b * half_v",
         *_lift_and_drag_source(model),
-        "cy = cyb * beta + cyda * da + cydr * dr",
+        "cy = cyb * beta + cyp * phat + cyr * rhat + cyda * da + cydr * dr",
         *thrust_lines,
         "drag_k = qs * cd / vs",
         "fx = qs * cl * sin_a - drag_k * ua + thrust",

@@ -89,7 +89,7 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
     """Our trim against JSBSim's ``do_simple_trim`` of its c172p (same data, same loading) at
     1000 m. Tolerances: α 0.1°, elevator 0.1°, throttle 0.08, rpm 5 % (measured at 40, 50, 60 m/s:
     α 0.02°, elevator 0.045°, throttle 0.07, rpm 3.1 %): our model linearises JSBSim's lift and drag
-    tables and leaves out CLα̇, CYp, CYr and the point masses' own inertia, and its engine is a
+    tables and leaves out CLα̇ and the point masses' own inertia, and its engine is a
     constant-torque law instead of JSBSim's manifold-pressure piston model (the throttle and rpm); the
     elevator's trim was 1.5° off before its moments were about JSBSim's reference point and in the
     propeller's slipstream."""
@@ -308,9 +308,10 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsim
     assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
 
 
-LATERAL_BOUNDS = {"aileron": (1.5, 1.0, 0.35, 0.5, 0.5), "rudder": (0.4, 0.3, 0.3, 0.8, 0.4)}
+LATERAL_BOUNDS = {"aileron": (1.4, 0.4, 0.25, 0.4, 0.35), "rudder": (0.35, 0.25, 0.15, 0.7, 0.25)}
 """Bounds of the lateral responses' differences to JSBSim's (bank, heading, sideslip deg; roll and yaw
-rate deg/s), about 1.5 times what they measure (test docstring)."""
+rate deg/s), about 1.5 times what they measure (test docstring; the model without CYp and CYr fails
+the aileron's yaw rate and the rudder's sideslip)."""
 
 
 @pytest.mark.parametrize("surface", ["aileron", "rudder"])
@@ -319,10 +320,12 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(surfac
     rudder command (1 s each way from 1 s: its left aileron +3.0°/−4.0°, its rudder ±3.2°), ours the same
     surface positions (its aileron_rad is JSBSim's left aileron with the sign turned: Clδa −0.229 against
     +0.229), both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the changes in bank, heading,
-    sideslip, roll and yaw rate against JSBSim's, within ``LATERAL_BOUNDS``. Measured: aileron 1.03°,
-    0.29°, 0.23°, 0.33°/s, 0.36°/s (JSBSim's bank is −18.8° at 8 s, ours 1.03° less; not traced: our Clr and
-    CYβ are constants where JSBSim's are tables in α and flaps, and CYp, CYr are left out);
-    rudder 0.25°, 0.23°, 0.18°, 0.52°/s, 0.25°/s (the Dutch roll: 3.7° of sideslip at 3.5 s)."""
+    sideslip, roll and yaw rate against JSBSim's, within ``LATERAL_BOUNDS``. Measured: aileron 0.91°,
+    0.25°, 0.14°, 0.27°/s, 0.23°/s (JSBSim's bank is −18.8° at 8 s, ours 0.9° less; not traced: our Clr,
+    CYβ, CYp and CYr are constants where JSBSim's are tables in α and flaps); rudder 0.23°, 0.14°,
+    0.10°, 0.45°/s, 0.15°/s (the Dutch roll: 3.7° of sideslip at 3.5 s). Before CYp and CYr were in
+    (our model had none): aileron 1.03°, 0.29°, 0.23°, 0.33°/s, 0.36°/s; rudder 0.25°, 0.23°, 0.18°,
+    0.52°/s, 0.25°/s."""
     fdm = _c172p()
     _trim_c172p_level(fdm, 40.0)
 

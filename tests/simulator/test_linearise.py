@@ -61,6 +61,19 @@ def test_nondimensional_derivatives_recover_the_model_coefficients() -> None:
         assert d[name] == pytest.approx(value, rel=0.01), name
 
 
+def test_the_c172s_side_force_rate_derivatives_are_its_files() -> None:
+    """CYp and CYr (the C172's, from JSBSim's c172p; body axes) come back from the linearisation in
+    stability axes, rotated by the trim α: Cy_phat = CYp cos α + CYr sin α, Cy_rhat = CYr cos α − CYp
+    sin α (the side force is linear in p̂ and r̂, and the drag along −V does not depend on them)."""
+    c172 = load_aircraft("c172")
+    result = trim_straight_level(c172)
+    d = {v.nd_name: v.nd_value for v in stability_derivatives(c172, result).values()}
+    ca, sa = math.cos(result.alpha_rad), math.sin(result.alpha_rad)
+    assert c172.cy_phat_nd < 0.0 < c172.cy_rhat_nd
+    assert d["Cy_phat"] == pytest.approx(c172.cy_phat_nd * ca + c172.cy_rhat_nd * sa, rel=1e-6)
+    assert d["Cy_rhat"] == pytest.approx(c172.cy_rhat_nd * ca - c172.cy_phat_nd * sa, rel=1e-6)
+
+
 def test_body_and_stability_axes_give_the_same_modes() -> None:
     for model, result in ((NAVION, NAVION_TRIM), (F16, trim_straight_level(F16))):
         body = np.sort_complex(np.linalg.eigvals(linearise(model, result, "body").a))

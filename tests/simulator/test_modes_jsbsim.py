@@ -43,17 +43,18 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     1346). Our c172.toml carries that loaded inertia (checked here to 0.1 %); with the bare figures our
     roll subsidence was −10.1 1/s against JSBSim's −6.39; with the loaded ones it is −6.30.
 
-    Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.296
-    vs 2.279, ζ 0.192 vs 0.191; roll −6.32 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103; spiral
-    −0.021 vs −0.019 (before the moments were about JSBSim's reference point with the elevator and
-    rudder in the slipstream: short period 6.34, ζ 0.633, Dutch roll 2.247, ζ 0.199, phugoid ζ 0.093).
+    Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.280
+    vs 2.279, ζ 0.194 vs 0.191; roll −6.38 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103; spiral
+    −0.0174 vs −0.0192 (before the moments were about JSBSim's reference point with the elevator and
+    rudder in the slipstream: short period 6.34, ζ 0.633, Dutch roll 2.247, ζ 0.199, phugoid ζ 0.093;
+    before CYp and CYr: Dutch roll 2.296, ζ 0.192, roll −6.32, spiral −0.0207).
     Tolerances, and why they differ: 2 % on the short period, the roll and the Dutch-roll frequency, 5 %
-    on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables and leaves out CLα̇, CYp,
-    CYr; the trim α differs by 0.02°); on the phugoid 5 % in frequency and 20 % in damping (the speed
-    derivatives: our constant-torque engine and instantaneous propeller against JSBSim's piston model
-    with an rpm state, and with them the slipstream's share of the elevator's trim moment); the spiral
-    only in sign and within a factor 2 (the small difference Lβ Nr − Lr Nβ, and the CYr and Clr(α) ours
-    leaves out)."""
+    on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables, takes CYp, CYr and Clr at
+    the cruise α where JSBSim's are tables in α, and leaves out CLα̇; the trim α differs by 0.02°); on
+    the phugoid 5 % in frequency and 20 % in damping (the speed derivatives: our constant-torque engine
+    and instantaneous propeller against JSBSim's piston model with an rpm state, and with them the
+    slipstream's share of the elevator's trim moment); the spiral only in sign and within a factor 2 (the
+    small difference Lβ Nr − Lr Nβ, and CYr and Clr constants in α)."""
     fdm, lin = jsbsim_c172p_at(H_M, V_MPS)
     names = list(lin.x_names)
     a = np.array(lin.system_matrix)
