@@ -9,12 +9,15 @@ feedthrough are exact at the sample instants.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
 
 from pilot_models.lti import DiscreteLTI, as_state_space, continuous_response, discretise
+
+RESPONSE_GRIDS_KEPT = 8
+"""Frequency grids whose responses a ControlledElement keeps (the oldest dropped first)."""
 
 
 @dataclass(frozen=True)
@@ -26,6 +29,8 @@ class ControlledElement:
     discrete: DiscreteLTI
     integrators: int
     """Free integrators of the element near crossover (0 for K, 1 for K/s, 2 for K/s²)."""
+    _responses: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """``frequency_response``'s results by frequency grid (derived data, not part of the value)."""
 
     @property
     def dt_s(self) -> float:
@@ -45,8 +50,17 @@ class ControlledElement:
         return np.append(self.discrete.advance(state[:-1], u), u)
 
     def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
-        """Hc(jω) of the continuous element."""
-        return continuous_response(self.continuous, omega_rad_s)
+        """Hc(jω) of the continuous element (a new array), kept for the last few frequency grids: the
+        pilot models' designs evaluate an element on the same grids many times over."""
+        w = np.asarray(omega_rad_s, dtype=float)
+        key = (w.shape, w.tobytes())
+        response = self._responses.get(key)
+        if response is None:
+            response = continuous_response(self.continuous, w)
+            if len(self._responses) >= RESPONSE_GRIDS_KEPT:
+                self._responses.pop(next(iter(self._responses)))
+            self._responses[key] = response
+        return response.copy()
 
 
 CROSSOVER_BAND_RAD_S = (2.0, 5.0)

@@ -87,14 +87,16 @@ def discretise(
 def continuous_response(
     system: signal.lti | signal.StateSpace | tuple, omega_rad_s: np.ndarray
 ) -> np.ndarray:
-    """H(jω) of a continuous SISO system."""
+    """H(jω) of a continuous SISO system (one batched solve of (jω I − A) x = B over the frequencies)."""
     ss = as_state_space(system)
     s = 1j * np.asarray(omega_rad_s, dtype=float)
     d = complex(np.squeeze(ss.D))
-    if ss.A.shape[0] == 0:
+    n = ss.A.shape[0]
+    if n == 0:
         return np.full(s.shape, d)
-    eye = np.eye(ss.A.shape[0])
-    return np.array([(ss.C @ np.linalg.solve(sk * eye - ss.A, ss.B))[0, 0] + d for sk in s])
+    flat = s.reshape(-1)
+    x = np.linalg.solve(flat[:, None, None] * np.eye(n) - ss.A, np.broadcast_to(ss.B, (flat.size, n, 1)))
+    return ((ss.C @ x)[:, 0, 0] + d).reshape(s.shape)
 
 
 def pole_counts(poles: np.ndarray) -> tuple[int, int]:
