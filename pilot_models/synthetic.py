@@ -15,7 +15,8 @@ controlled element the way each model prescribes; nothing is fitted to an identi
   out: first-order lag TN and the neuromuscular mode (ωN, ζN).
 * ``structural_model`` (Hess 1980/1997 structure): error gain Ke → central delay τ0 → neuromuscular
   ωn²/(s²+2ζωn s+ωn²); the control is fed back through a proprioceptive path Y_PF = Kf/(s+a), which
-  turns the forward path into Ke·(s+a)/(s+a+Kf·G): a lead for K/s², a lag for K, nothing for K/s. That
+  turns the forward path into Ke·(s+a)/(s+a+Kf·G): a lead for K/s², a lag for K, nothing for K/s (a lead
+  where a K/s element's lag keeps it below the rule's crossover). That
   parametrisation of Y_PF and its placement rule are ours (Hess gives element-dependent forms; not
   re-read); Ke is set for the crossover frequency of the crossover rules, as Hess sets it for a chosen ωc.
 * the Kleinman–Baron–Levison optimal-control model is ``pilot_models.ocm.optimal_control_model``.
@@ -104,11 +105,18 @@ def _keep_class_gain_margin(
     floor = min(
         loop_gain_margin_db(on_class, class_element(element)), law_gain_margin_db(element.integrators)
     )
+    return _keep_gain_margin(pilot, element, floor)
+
+
+def _keep_gain_margin(
+    pilot: LinearPilot | StructuralPilot, element: ControlledElement, floor_db: float
+) -> LinearPilot | StructuralPilot:
+    """``pilot`` with its gain lowered, where needed, so its loop on ``element`` keeps ``floor_db``."""
     margin = loop_gain_margin_db(pilot, element)
-    if margin >= floor:
+    if margin >= floor_db:
         return pilot
     field = "gain" if isinstance(pilot, LinearPilot) else "error_gain"
-    return dataclasses.replace(pilot, **{field: getattr(pilot, field) * 10 ** ((margin - floor) / 20)})
+    return dataclasses.replace(pilot, **{field: getattr(pilot, field) * 10 ** ((margin - floor_db) / 20)})
 
 
 def delay_samples(delay_s: float, dt_s: float) -> int:
@@ -522,20 +530,81 @@ def structural_model(
     22° and 47° on K, K/s and K/s²), and Ke then to where the gain margin is too
     (``_keep_class_gain_margin``). Without the first the loop on the Navion's pitch was unstable (−193° at
     4 rad/s); with a fixed 15° instead of the class's margins it kept 15° and 1.2–2.3 dB on the library
-    aircraft's attitudes (2.5 dB on K/s), and rang (the F-16's bank, a 20° step: ±14° still 3 s on)."""
+    aircraft's attitudes (2.5 dB on K/s), and rang (the F-16's bank, a 20° step: ±14° still 3 s on).
+    On a K/s element whose margin brings ωc below the rule's, the pilot may make lead with the
+    proprioceptive loop, as on K/s², where a lead lets it cross over higher (``_structural_lead``): with
+    ωc lowered alone the F-16's bank crossed over at 1.84 rad/s and a 20° step was within 1° only 14.4 s
+    on; with the lead (zero 6.5, pole 16 rad/s) 2.79 rad/s, 31°, 3.3 dB, 5.5 s (the Navion's and the
+    C172's bank 6.3 and 6.7 s, were 10.7 and 12.9; ``bench/bench_pilot_tasks.py``). In moderate
+    turbulence it then rolls more (bank-hold roll rate 9.8–11.0°/s RMS against 7.3–8.0) and its bank
+    error is 8–12 % larger on the Navion and the C172, 11 % smaller on the F-16."""
     on_class, _, class_margin_deg = _structural_design(class_element(element), 0.0, delay_s, -math.inf)
     pilot, omega_c, _ = _structural_design(element, remnant_std, delay_s, class_margin_deg)
     pilot = _keep_class_gain_margin(pilot, element, on_class)
+    if element.integrators == 1 and omega_c < CROSSOVER_RULES[1][0]:
+        return _structural_lead(element, remnant_std, delay_s, class_margin_deg, pilot, omega_c)
     _check_structural_loop(pilot, element, omega_c)
     return pilot
 
 
+STRUCTURAL_LEADS: tuple[tuple[float, float], ...] = tuple(
+    (float(zero), pole)
+    for zero in np.geomspace(2.0, 0.1, 15)
+    for pole in (1.2, 1.5, 1.75, 2.5, 4.0)
+    if pole > zero
+)
+"""The proprioceptive leads (zero, pole; multiples of the K/s rule's ωc) the structural pilot chooses among
+on an element of class K/s with more lag than K/s near crossover (``_structural_lead``; ours)."""
+
+
+def _structural_lead(
+    element: ControlledElement, remnant_std: float, delay_s: float, min_phase_margin_deg: float,
+    plain: StructuralPilot, plain_omega_c: float,
+) -> StructuralPilot:  # fmt: skip
+    """The structural pilot on a K/s element that leaves no class phase margin at the rule's ωc: of the
+    ``plain`` design (no lead, ωc lowered to ``plain_omega_c``) and those with a lead of
+    ``STRUCTURAL_LEADS`` (each with ωc lowered to keep ``min_phase_margin_deg`` and its gain to keep the
+    law's gain margin), the stable one that crosses over highest (McRuer's adjustment: as near the law's
+    crossover as the margins allow). A lead lifts the loop's gain above crossover, where the delay and
+    the neuromuscular mode turn its phase through −180°, so it is held to the law's own gain margin
+    (3.25 dB), not the 2.5 dB the model has on pure K/s: at that floor the bank-hold pilot in moderate
+    turbulence rolled at 13-14°/s RMS (Navion, F-16) against 8°/s without a lead."""
+    rule_omega_c, floor_db, min_pm = CROSSOVER_RULES[1][0], law_gain_margin_db(1), min_phase_margin_deg
+    designs = [(_loop_crossover_rad_s(plain, element), plain_omega_c, plain)]
+    for zero, pole in STRUCTURAL_LEADS:
+        try:
+            corners = (zero * rule_omega_c, pole * rule_omega_c)
+            lead, omega_c, _ = _structural_design(element, remnant_std, delay_s, min_pm, corners)
+        except ValueError:  # no phase margin below the rule's ωc with this lead
+            continue
+        lead = _keep_gain_margin(lead, element, floor_db)
+        designs.append((_loop_crossover_rad_s(lead, element), omega_c, lead))
+    for _, omega_c, pilot in sorted(designs, key=lambda design: -design[0]):
+        try:
+            _check_structural_loop(pilot, element, omega_c)
+        except ValueError:
+            if pilot is plain:
+                raise
+            continue
+        return pilot
+    raise AssertionError("unreachable: the plain design raises or returns")
+
+
+def _loop_crossover_rad_s(pilot: StructuralPilot, element: ControlledElement) -> float:
+    """The lowest frequency (rad/s) at which ``pilot``'s loop on ``element`` falls below unity gain."""
+    w = _MARGIN_GRID_RAD_S
+    below = np.flatnonzero(np.abs(pilot.frequency_response(w) * element.frequency_response(w)) < 1.0)
+    return float(w[below[0]]) if below.size else math.inf
+
+
 def _structural_design(
-    element: ControlledElement, remnant_std: float, delay_s: float, min_phase_margin_deg: float
-) -> tuple[StructuralPilot, float, float]:
+    element: ControlledElement, remnant_std: float, delay_s: float, min_phase_margin_deg: float,
+    lead: tuple[float, float] | None = None,
+) -> tuple[StructuralPilot, float, float]:  # fmt: skip
     """``structural_model``'s rule before its gain-margin check, ωc lowered to keep
     ``min_phase_margin_deg``: the pilot, the crossover frequency (rad/s) it was set for and its phase
-    margin there (deg)."""
+    margin there (deg). ``lead``: (zero, pole) of a proprioceptive lead (rad/s) in place of the class's
+    equalisation."""
     k = element.integrators
     omega_c = HESS_CROSSOVER_RAD_S if k == 2 else CROSSOVER_RULES[k][0]
     lag_s, zero, pole = {
@@ -543,6 +612,8 @@ def _structural_design(
         1: (0.0, 1.0, 1.0),
         2: (0.0, omega_c / 10, 1.75 * omega_c),
     }[k]
+    if lead is not None:
+        zero, pole = lead
     unit = StructuralPilot(1.0, delay_s, pole - zero, zero, remnant_std=remnant_std, error_lag_s=lag_s)
     w = np.logspace(np.log10(omega_c / 20), np.log10(omega_c), 400)
     loop = unit.frequency_response(w) * element.frequency_response(w)
@@ -585,9 +656,7 @@ def _check_structural_loop(pilot: StructuralPilot, element: ControlledElement, o
 
     def one_step(vector: np.ndarray) -> np.ndarray:
         el_state, x_lag, buffer, x_nm, x_pf = np.split(vector, cuts)
-        state = quiet.initial_state(dt)
-        state.x_lag, state.x_nm, state.x_pf = x_lag, x_nm, x_pf
-        state.delay = _DelayLine(buffer.copy())
+        state = dataclasses.replace(probe, x_lag=x_lag, x_nm=x_nm, x_pf=x_pf, delay=_DelayLine(buffer.copy()))
         u = quiet.step(state, -element.output(el_state), dt)
         el_state = element.step(el_state, u)
         line = np.roll(state.delay.buffer, -state.delay.index)

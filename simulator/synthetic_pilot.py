@@ -9,9 +9,9 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   multi-loop rule (outer crossover well below the inner one): h/θ ≈ V/s near its crossover, so the pure
   gain K_h = ω_outer / V with ω_outer = ωc_inner / ``OUTER_LOOP_SEPARATION`` gives the crossover law
   there (ωc_inner the attitude loop's own, ``attitude_open_loop``: the rule's 4 rad/s on most
-  attitudes, lower where a model keeps its margins, 1.8 rad/s for the structural pilot on the F-16's
-  bank; taking the rule's there put the heading loop 3.7 times below it, and the F-16 rolled at 40°/s
-  RMS in calm air).
+  attitudes, lower where a model keeps its margins: 2.7-3.3 rad/s for the structural pilot, 1.8 on the
+  F-16's bank before it made lead there, where taking the rule's put the heading loop 3.7 times below
+  it and the F-16 rolled at 40°/s RMS in calm air).
 * ``heading-hold``: an outer heading loop over the bank-hold loop, the same way: φ_target = φ_trim +
   K_ψ·(ψ_target − ψ_held) (the error wrapped to ±180°), limited to ±``BANK_COMMAND_LIMIT_RAD``; a
   coordinated turn has ψ̇ = g·tan φ / V, so ψ/φ ≈ g/(V s) and K_ψ = ω_outer·V/g. The heading the loop

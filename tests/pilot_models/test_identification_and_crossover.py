@@ -96,8 +96,9 @@ def test_structural_model_reproduces_the_crossover_law(element) -> None:
 
 def test_structural_model_lowers_its_crossover_on_an_aircraft_with_more_lag() -> None:
     """θ/δe of the Navion's short period is K/s-like but has −193° at the rule's 4 rad/s with the model's
-    delay and neuromuscular mode: the model comes down to 15° of phase margin (3.2 rad/s) and its loop is
-    stable (it diverged before); identified: ωc below 4 rad/s, a positive phase margin."""
+    delay and neuromuscular mode: the model comes down to its class's margins (2.74 rad/s, 30°, 2.5 dB;
+    none of its leads crosses over higher with the law's gain margin) and its loop is stable (it
+    diverged before); identified: ωc below 4 rad/s, a positive phase margin."""
     element = elements.from_lti(navion.GOOD, DT)
     run = tracking.run_compensatory(
         synthetic.structural_model(element, 0.02), element, None, DISTURBANCE, seed=3
@@ -105,6 +106,23 @@ def test_structural_model_lowers_its_crossover_on_an_aircraft_with_more_lag() ->
     figures = identification.crossover(_identify(run).open_loop)
     assert 2.5 < figures.omega_c_rad_s < 3.8
     assert figures.phase_margin_deg > 5.0
+    assert np.max(np.abs(run.output)) < 10 * np.std(run.disturbance)
+
+
+def test_structural_model_makes_lead_on_a_k_over_s_element_with_more_lag() -> None:
+    """K/(s(s/2.5+1)): K/s with 58° more lag at the rule's 4 rad/s. Its margins alone bring the structural
+    pilot down to 1.87 rad/s (τe 0.61 s identified); with a proprioceptive lead (zero 8, pole 16 rad/s) it
+    crosses over at 2.93 rad/s with 24° of phase margin and the law's 3.25 dB of gain margin (identified:
+    2.95 rad/s, 23°, τe 0.37 s), its loop stable."""
+    element = dataclasses.replace(elements.from_lti(([2.5], [0.4, 1.0, 0.0]), DT, "lagged"), integrators=1)
+    pilot = synthetic.structural_model(element, 0.02)
+    assert pilot.feedback_gain > 0.0  # the lead's pole above its zero
+    assert synthetic.loop_gain_margin_db(pilot, element) >= synthetic.law_gain_margin_db(1) - 0.01
+    run = tracking.run_compensatory(pilot, element, None, DISTURBANCE, seed=3)
+    figures = identification.crossover(_identify(run).open_loop)
+    assert figures.omega_c_rad_s > 2.5
+    assert figures.tau_e_s < 0.45
+    assert figures.phase_margin_deg > 15.0
     assert np.max(np.abs(run.output)) < 10 * np.std(run.disturbance)
 
 
