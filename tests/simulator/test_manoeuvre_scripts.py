@@ -109,7 +109,7 @@ def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session:
     """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
     scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
     autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 10.9 m and 4.5 m on the slope,
-    1.0 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
+    1.1 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
     move it off). (8.9 m and 3.7 m while the pitch pilot flew the law's gain, with 1.2 dB of gain margin
     on the C172's pitch attitude, and the glide-slope loop was set from the law's crossover, not the
     pitch loop's own: ``synthetic._keep_class_gain_margin``, ``synthetic_pilot.attitude_open_loop``.)"""
@@ -138,7 +138,7 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
     crossover). Measured: on the slope within 2.0 m from 10 to 30 s (1.3 m with the faster glide-slope
     loop of the pitch pilot at the law's gain, ``test_a_crossover_pilot_flies_the_ils_by_hand_...``);
-    35 m off the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 34.8°."""
+    35 m off the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.2°."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     start = config.start
     assert start is not None
