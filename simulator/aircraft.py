@@ -62,7 +62,7 @@ from typing import Any
 from simulator.actuators import Actuator
 from simulator.daveml import DaveMLError, load_daveml
 from simulator.daveml.aircraft import DaveMLAircraft
-from simulator.flaps import Flaps
+from simulator.flaps import LATERAL_TABLES, Flaps
 from simulator.gear import GearLeg, LandingGear
 from simulator.ground_effect import GroundEffect
 from simulator.propulsion import FixedPitchPropeller
@@ -379,13 +379,14 @@ _FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd", "tran
 
 def _parse_flaps(data: Any, source: str) -> Flaps | None:
     """[flaps] (optional): the arrays of :data:`_FLAP_TABLES` (the moment about the model's moment
-    reference point)."""
+    reference point), and optionally those of :data:`simulator.flaps.LATERAL_TABLES`."""
     if data is None:
         return None
-    table = _table_of(data, "flaps", _FLAP_TABLES, source)
+    table = _table_of(data, "flaps", (*_FLAP_TABLES, *LATERAL_TABLES), source)
     deflection, lift, drag, moment, transit = (_numbers(table, "flaps", k, source) for k in _FLAP_TABLES)
+    lateral = {k: _numbers(table, "flaps", k, source) for k in LATERAL_TABLES if k in table}
     try:
-        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, transit)
+        return Flaps(tuple(math.radians(d) for d in deflection), lift, drag, moment, transit, **lateral)
     except ValueError as error:
         raise ValueError(f"aircraft file {source!r}: [flaps] {error}") from error
 

@@ -210,15 +210,16 @@ def _params(model: FixedWingModel) -> tuple:
     if cached is not None:
         return cached
     m = model
-    dcl0 = dcd = dcm0 = 0.0
+    dcl0 = dcd = dcm0 = dcyb = dcyp = dcyr = dclr = 0.0
     if m.flaps is not None and m.flap_rad != 0.0:
         dcl0, dcd, dcm0 = m.flaps.increments(m.flap_rad)
+        dcyb, dcyp, dcyr, dclr = m.flaps.lateral_increments(m.flap_rad)
     packed = (
         1.0 / m.mass_kg, m.wing_area_m2, m.span_m, m.chord_m,
         m.cl0_nd + dcl0, m.cl_alpha_per_rad, m.cl_qhat_nd, m.cl_de_per_rad, m.cd_p_nd, m.cd_k_nd,
         m.cm0_nd + dcm0, m.cm_alpha_per_rad, m.cm_qhat_nd, m.cm_alphadothat_nd, m.cm_de_per_rad,
-        m.cy_beta_per_rad, m.cy_phat_nd, m.cy_rhat_nd, m.cy_da_per_rad, m.cy_dr_per_rad,
-        m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd, m.croll_da_per_rad, m.croll_dr_per_rad,
+        m.cy_beta_per_rad + dcyb, m.cy_phat_nd + dcyp, m.cy_rhat_nd + dcyr, m.cy_da_per_rad, m.cy_dr_per_rad,
+        m.croll_beta_per_rad, m.croll_phat_nd, m.croll_rhat_nd + dclr, m.croll_da_per_rad, m.croll_dr_per_rad,
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         *_thrust_law(m),
         m.gear, 1.0 / m.rudder_max_rad,
@@ -390,8 +391,9 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     if model.ground_effect is not None:
         namespace.update(ground_effect_namespace(model.ground_effect))
     if model.flaps is not None:  # the coefficients the flaps change, at their position ``flap``
-        namespace["flap_coefficients"] = model.flaps.coefficients(model.cl0_nd, model.cm0_nd)
-        lines.insert(0, "cl0, cdf, cm0 = flap_coefficients(flap)")
+        lateral = (model.cy_beta_per_rad, model.cy_phat_nd, model.cy_rhat_nd, model.croll_rhat_nd)
+        namespace["flap_coefficients"] = model.flaps.coefficients(model.cl0_nd, model.cm0_nd, lateral)
+        lines.insert(0, "cl0, cdf, cm0, cyb, cyp, cyr, crr = flap_coefficients(flap)")
     return lines, namespace
 
 

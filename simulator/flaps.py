@@ -25,8 +25,9 @@ compute these increments from it each evaluation (:meth:`Flaps.coefficients`). `
 None (trim, linearisation, an autopilot's output before the sim adds the flaps) is the model's own
 deflection, ``flap_rad``.
 
-Left out: the flaps' change of the lateral derivatives (JSBSim's c172p interpolates CYβ, CYp, CYr and
-Clr between 0 and 30°) and of the stall (its CLwbh(α) does not depend on them either), and flap loads
+The lateral derivatives CYβ, CYp, CYr and Clr change with the flaps too where the file gives their
+tables (JSBSim's c172p interpolates them between 0 and 30°). Left out: the flaps' change of the stall
+(its CLwbh(α) does not depend on them either), and flap loads
 (no blow-up or overspeed limit: they go where the lever puts them at any airspeed).
 """
 
@@ -44,21 +45,34 @@ if TYPE_CHECKING:
     from simulator.aircraft import AircraftModel
 
 
+LATERAL_TABLES = ("side_force_beta_per_rad", "side_force_phat_nd", "side_force_rhat_nd", "roll_rhat_nd")
+"""The optional lateral tables of :class:`Flaps` (and of an aircraft file's ``[flaps]``)."""
+
+
 @dataclass(frozen=True)
 class Flaps:
     """Increments against the flap deflection (piecewise linear in ``deflection_rad``, increasing from 0):
     lift ΔCL, drag ΔCD and pitching moment ΔCm about the model's moment reference point; ``transit_s``:
     the time the flaps take from the previous setting to each (s; the first 0; JSBSim's kinematic
-    traverse, a time of 0: at once)."""
+    traverse, a time of 0: at once); optionally the lateral derivatives' changes ΔCYβ (per rad), ΔCYp,
+    ΔCYr and ΔClr (per unit p̂, r̂), all zero where not given."""
 
     deflection_rad: tuple[float, ...]
     lift_nd: tuple[float, ...]
     drag_nd: tuple[float, ...]
     pitch_moment_nd: tuple[float, ...]
     transit_s: tuple[float, ...]
+    side_force_beta_per_rad: tuple[float, ...] = ()
+    side_force_phat_nd: tuple[float, ...] = ()
+    side_force_rhat_nd: tuple[float, ...] = ()
+    roll_rhat_nd: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        d, tables = self.deflection_rad, (self.lift_nd, self.drag_nd, self.pitch_moment_nd, self.transit_s)
+        d = self.deflection_rad
+        for name in LATERAL_TABLES:  # not given: no change
+            if not getattr(self, name):
+                object.__setattr__(self, name, (0.0,) * len(d))
+        tables = (self.lift_nd, self.drag_nd, self.pitch_moment_nd, self.transit_s, *self._lateral())
         if not all(len(t) == len(d) for t in tables) or len(d) < 2:
             raise ValueError("flap tables need the same length, at least 2")
         if not all(math.isfinite(v) for v in (*d, *itertools.chain(*tables))):
@@ -81,33 +95,49 @@ class Flaps:
                 f"0-{math.degrees(self.max_rad):g} deg"
             )
 
-    def increments(self, deflection_rad: float) -> tuple[float, float, float]:
-        """(ΔCL, ΔCD, ΔCm) at ``deflection_rad`` (module doc); ValueError outside 0..full flap."""
+    def _lateral(self) -> tuple[tuple[float, ...], ...]:
+        return tuple(getattr(self, name) for name in LATERAL_TABLES)
+
+    def _interpolated(
+        self, tables: tuple[tuple[float, ...], ...], deflection_rad: float
+    ) -> tuple[float, ...]:
+        """The ``tables`` at ``deflection_rad``, linear between settings; ValueError outside 0..full flap."""
         self.check(deflection_rad)
         d = self.deflection_rad
         i = min(bisect.bisect_right(d, deflection_rad) - 1, len(d) - 2)
         f = (deflection_rad - d[i]) / (d[i + 1] - d[i])
-        lift, drag, moment = (
-            t[i] + f * (t[i + 1] - t[i]) for t in (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
-        )
+        return tuple(t[i] + f * (t[i + 1] - t[i]) for t in tables)
+
+    def increments(self, deflection_rad: float) -> tuple[float, float, float]:
+        """(ΔCL, ΔCD, ΔCm) at ``deflection_rad`` (module doc); ValueError outside 0..full flap."""
+        longitudinal = (self.lift_nd, self.drag_nd, self.pitch_moment_nd)
+        lift, drag, moment = self._interpolated(longitudinal, deflection_rad)
         return lift, drag, moment
 
-    def coefficients(self, cl0: float, cm0: float) -> Callable[[float], tuple[float, float, float]]:
-        """``f(deflection_rad) -> (CL0, CDf, Cm0)`` of a model whose flaps-up CL0 and Cm0 these are: the
-        coefficients the generated forces fly with at the flaps' position (limited to 0..full flap; NaN
-        gives NaN, as the airframe's other inputs do). The last position's are kept: the flaps stand
-        still most of a run."""
-        full, last = self.max_rad, [(math.nan, (math.nan,) * 3)]  # one tuple: read and written whole
+    def lateral_increments(self, deflection_rad: float) -> tuple[float, float, float, float]:
+        """(ΔCYβ, ΔCYp, ΔCYr, ΔClr) at ``deflection_rad``; ValueError outside 0..full flap."""
+        cyb, cyp, cyr, clr = self._interpolated(self._lateral(), deflection_rad)
+        return cyb, cyp, cyr, clr
 
-        def at(deflection_rad: float) -> tuple[float, float, float]:
+    def coefficients(
+        self, cl0: float, cm0: float, lateral: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    ) -> Callable[[float], tuple[float, ...]]:
+        """``f(deflection_rad) -> (CL0, CDf, Cm0, CYβ, CYp, CYr, Clr)`` of a model whose flaps-up CL0, Cm0
+        and ``lateral`` (CYβ, CYp, CYr, Clr) these are: the coefficients the generated forces fly with at
+        the flaps' position (limited to 0..full flap; NaN gives NaN, as the airframe's other inputs do).
+        The last position's are kept: the flaps stand still most of a run."""
+        full, last = self.max_rad, [(math.nan, (math.nan,) * 7)]  # one tuple: read and written whole
+
+        def at(deflection_rad: float) -> tuple[float, ...]:
             kept, values = last[0]
             if deflection_rad == kept:
                 return values
             if deflection_rad != deflection_rad:
-                return (math.nan,) * 3
+                return (math.nan,) * 7
             position = 0.0 if deflection_rad < 0.0 else (full if deflection_rad > full else deflection_rad)
             lift, drag, moment = self.increments(position)
-            values = (cl0 + lift, drag, cm0 + moment)
+            changes = self.lateral_increments(position)
+            values = (cl0 + lift, drag, cm0 + moment, *(a + b for a, b in zip(lateral, changes, strict=True)))
             last[0] = (deflection_rad, values)
             return values
 

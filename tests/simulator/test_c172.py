@@ -308,26 +308,40 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsim
     assert abs(theirs()[0] - start_theirs[0]) > 0.5 and abs(theirs()[1] - start_theirs[1]) > 5.0
 
 
-LATERAL_BOUNDS = {"aileron": (1.4, 0.4, 0.25, 0.4, 0.35), "rudder": (0.35, 0.25, 0.15, 0.7, 0.25)}
+LATERAL_BOUNDS = {
+    ("aileron", 0.0): (1.4, 0.4, 0.25, 0.4, 0.35),
+    ("rudder", 0.0): (0.35, 0.25, 0.15, 0.7, 0.25),
+    ("aileron", 30.0): (0.25, 0.2, 0.2, 0.2, 0.25),
+    ("rudder", 30.0): (0.3, 0.2, 0.25, 0.3, 0.3),
+}
 """Bounds of the lateral responses' differences to JSBSim's (bank, heading, sideslip deg; roll and yaw
-rate deg/s), about 1.5 times what they measure (test docstring; the model without CYp and CYr fails
-the aileron's yaw rate and the rudder's sideslip)."""
+rate deg/s) by surface and flaps (deg), about 1.5 times what they measure (test docstring; the model
+without CYp and CYr fails the clean aileron's yaw rate and the rudder's sideslip; without the flaps'
+lateral changes, every flaps-30 aileron bound and the rudder's roll rate)."""
 
 
-@pytest.mark.parametrize("surface", ["aileron", "rudder"])
-def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(surface: str) -> None:
-    """Level at 1000 m, 40 m/s, trimmed by each; JSBSim's c172p gets a doublet of ±0.2 on its aileron or
-    rudder command (1 s each way from 1 s: its left aileron +3.0°/−4.0°, its rudder ±3.2°), ours the same
-    surface positions (its aileron_rad is JSBSim's left aileron with the sign turned: Clδa −0.229 against
-    +0.229), both at JSBSim's 120 Hz (ours RK4). Every 0.5 s to 8 s the changes in bank, heading,
-    sideslip, roll and yaw rate against JSBSim's, within ``LATERAL_BOUNDS``. Measured: aileron 0.91°,
-    0.25°, 0.14°, 0.27°/s, 0.23°/s (JSBSim's bank is −18.8° at 8 s, ours 0.9° less; not traced: our Clr,
-    CYβ, CYp and CYr are constants where JSBSim's are tables in α and flaps); rudder 0.23°, 0.14°,
-    0.10°, 0.45°/s, 0.15°/s (the Dutch roll: 3.7° of sideslip at 3.5 s). Before CYp and CYr were in
-    (our model had none): aileron 1.03°, 0.29°, 0.23°, 0.33°/s, 0.36°/s; rudder 0.25°, 0.23°, 0.18°,
-    0.52°/s, 0.25°/s."""
+@pytest.mark.parametrize(("surface", "flap_deg"), list(LATERAL_BOUNDS))
+def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
+    surface: str, flap_deg: float
+) -> None:
+    """Level at 1000 m, 40 m/s clean and 35 m/s with the flaps at 30°, trimmed by each; JSBSim's c172p
+    gets a doublet of ±0.2 on its aileron or rudder command (1 s each way from 1 s: its left aileron
+    +3.0°/−4.0°, its rudder ±3.2°), ours the same surface positions (its aileron_rad is JSBSim's left
+    aileron with the sign turned: Clδa −0.229 against +0.229), both at JSBSim's 120 Hz (ours RK4).
+    Every 0.5 s to 8 s the changes in bank, heading, sideslip, roll and yaw rate against JSBSim's,
+    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.91°, 0.25°, 0.14°, 0.27°/s, 0.23°/s (JSBSim's
+    bank is −18.8° at 8 s, ours 0.9° less; not traced: our Clr, CYβ, CYp and CYr are constants at the
+    cruise α where JSBSim's are tables in α); rudder 0.23°, 0.14°, 0.10°, 0.45°/s, 0.15°/s (the Dutch
+    roll: 3.7° of sideslip at 3.5 s). Before CYp and CYr were in (our model had none): aileron 1.03°,
+    0.29°, 0.23°, 0.33°/s, 0.36°/s; rudder 0.25°, 0.23°, 0.18°, 0.52°/s, 0.25°/s. Flaps 30: aileron
+    0.14°, 0.10°, 0.10°, 0.11°/s, 0.15°/s; rudder 0.17°, 0.12°, 0.15°, 0.18°/s, 0.18°/s; before the flaps
+    changed CYβ, CYp, CYr and Clr: aileron 1.53°, 0.74°, 0.24°, 0.40°/s, 0.39°/s; rudder 0.27°, 0.19°,
+    0.22°, 0.43°/s, 0.25°/s."""
     fdm = _c172p()
-    _trim_c172p_level(fdm, 40.0)
+    speed_mps, model = (40.0, C172) if flap_deg == 0.0 else (35.0, configured(C172, flap_deg))
+    if flap_deg:
+        _jsbsim_with_flaps(fdm, flap_deg)
+    _trim_c172p_level(fdm, speed_mps)
 
     def theirs() -> np.ndarray:
         return np.array([
@@ -336,11 +350,11 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(surfac
         ])  # fmt: skip
 
     def ours(x: tuple, controls: Controls) -> np.ndarray:
-        out = airframe.outputs(C172, x, controls)
+        out = airframe.outputs(model, x, controls)
         phi, _, psi = (math.degrees(a) for a in out.euler_rad)
         return np.array([phi, psi, math.degrees(out.beta_rad), math.degrees(x[10]), math.degrees(x[12])])
 
-    trim = trim_straight_level(C172, 1000.0, 40.0)
+    trim = trim_straight_level(model, 1000.0, speed_mps)
     dt, x = fdm.get_delta_t(), trim.state
     aileron_0, rudder_0 = fdm["fcs/left-aileron-pos-rad"], fdm["fcs/rudder-pos-rad"]
     start_theirs, start_ours = theirs(), ours(x, trim.controls)
@@ -354,15 +368,15 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(surfac
             aileron_rad=trim.controls.aileron_rad - (fdm["fcs/left-aileron-pos-rad"] - aileron_0),
             rudder_rad=trim.controls.rudder_rad + (fdm["fcs/rudder-pos-rad"] - rudder_0),
         )
-        x = airframe.step(C172, x, controls, dt)
+        x = airframe.step(model, x, controls, dt)
         if (k + 1) % 60 == 0:
             change_theirs, change_ours = theirs() - start_theirs, ours(x, controls) - start_ours
             difference = change_ours - change_theirs
             difference[1] = math.remainder(difference[1], 360.0)  # heading through north
             worst = np.maximum(worst, np.abs(difference))
             swing = np.maximum(swing, np.abs(change_theirs))
-    print(surface, "worst bank, heading, sideslip, p, r differences:", worst.round(3))
-    assert np.all(worst < LATERAL_BOUNDS[surface])
+    print(surface, flap_deg, "worst bank, heading, sideslip, p, r differences:", worst.round(3))
+    assert np.all(worst < LATERAL_BOUNDS[surface, flap_deg])
     assert swing[0] > 4.0 and swing[2] > 1.0  # both aircraft did roll and sideslip
 
 
@@ -435,6 +449,8 @@ def _c172_text() -> str:
         ("tail_in_slipstream = true", "tail_in_slipstream = 1", "propeller.tail_in_slipstream must be true"),
         ("deflection_deg = [0.0,", "deflection_deg = [5.0,", "[flaps] flap deflections must start at 0"),
         ("lift_nd = [0.0, 0.2,", "lift_nd = [0.2,", "[flaps] flap tables need the same length"),
+        ("roll_rhat_nd = [0.0,", "roll_rhat_nd = [", "[flaps] flap tables need the same length"),
+        ("roll_rhat_nd = [0.0,", "roll_rhat_nd = [true,", "flaps.roll_rhat_nd must be an array of numbers"),
         ("pitch_moment_nd = [0.0,", "pitch_moment_nd = ['up',", "flaps.pitch_moment_nd must be an array"),
         ("[flaps]\n", "[flaps]\ny_m = 0.0\n", "unknown key(s) flaps.y_m"),
     ],

@@ -17,7 +17,7 @@ import pytest
 from recordings.dataset import load
 from simulator import airframe, messages
 from simulator.aircraft import load_aircraft
-from simulator.flaps import configured, describe, flap_deg
+from simulator.flaps import Flaps, configured, describe, flap_deg
 from simulator.flight import Flight
 from simulator.messages import State
 from simulator.scenario import load_scenario
@@ -36,6 +36,18 @@ def test_increments_are_linear_between_the_tables_points() -> None:
     assert flaps.increments(flaps.max_rad) == pytest.approx((0.35, 0.018, -0.114))
     with pytest.raises(ValueError, match="outside 0-30 deg"):
         flaps.increments(math.radians(31.0))
+
+
+def test_the_lateral_increments_are_linear_and_zero_where_not_given() -> None:
+    """The C172's CYβ, CYp, CYr and Clr changes (JSBSim's c172p: linear from 0 to 30°): a third of full
+    flap's at 10°; a Flaps without lateral tables changes none of them."""
+    flaps = C172.flaps
+    full = flaps.lateral_increments(flaps.max_rad)
+    assert full == pytest.approx((0.088825, -0.086, -0.052, 0.0448))
+    assert flaps.lateral_increments(math.radians(10.0)) == pytest.approx([v / 3 for v in full], abs=1e-6)
+    plain = Flaps(flaps.deflection_rad, flaps.lift_nd, flaps.drag_nd, flaps.pitch_moment_nd, flaps.transit_s)
+    assert plain.lateral_increments(flaps.max_rad) == (0.0, 0.0, 0.0, 0.0)
+    assert plain.increments(flaps.max_rad) == flaps.increments(flaps.max_rad)
 
 
 def test_a_configured_model_says_so() -> None:
@@ -135,7 +147,9 @@ def test_the_airframe_at_a_flap_position_is_the_model_configured_there(deg: floa
     once), RK4 and AB2 steps included; None is the model's own; a NaN position makes the rates NaN (the
     sim freezes the airframe) and beyond full flap is full flap."""
     trim = trim_straight_level(C172, 300.0, 40.0)
-    x, controls = trim.state, trim.controls
+    x, controls = list(trim.state), trim.controls
+    x[4], x[10], x[12] = 2.0, 0.1, -0.05  # sideslip, roll and yaw rate: the lateral increments act too
+    x = tuple(x)
     moved = msgspec.structs.replace(controls, flap_rad=math.radians(deg))
     model = configured(C172, deg)
     assert airframe.derivatives(C172, x, moved) == airframe.derivatives(model, x, controls)
