@@ -42,14 +42,14 @@ The throttle is the script's too (an idle ``throttle`` input and the autothrottl
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20) the three fastest touchdowns
-(28.6-29.6 m/s TAS, 1.4 Vs, Vs 21.2 m/s with the flaps at 30°) touch down again 0.5-2.1 s later (once
-on the nose wheel), and one at 24.9 m/s rocks off a main wheel onto the other 0.5 s later (bank 0.7°
-to −2.8°); the rest, at 23.7-26.8 m/s, do not (before the C172 had CYp and CYr: the same three, not the
-rocking one; with the pitch pilot of the law's gain, before it kept its gain margin: the four fastest,
+(28.6-30.0 m/s TAS, 1.4 Vs, Vs 21.2 m/s with the flaps at 30°) touch down again 0.7-2.1 s later (once
+on the nose wheel), and one at 24.7 m/s rocks off a main wheel onto the other 0.5 s later (bank 0.8°
+to −2.9°); the rest, at 23.8-26.8 m/s, do not (before the C172 had CYp and CYr and its flaps changed
+its lateral derivatives: the same three, not the rocking one; with the pitch pilot of the law's gain, before it kept its gain margin: the four fastest,
 27.4-30.0 m/s, skipped 0.1-0.2 m). At these touchdowns the pitch attitude (3.3-4.2°) is at or below the
 3.5° of all three wheels on the runway, where the wing at 29 m/s still lifts about the weight: a pilot
 lowering the nose then gains nothing (tried: no change). JSBSim's c172p struts are overdamped, ζ ≈ 2:
-lift, not the gear, lifts it off. First touchdowns 0.27-1.42 m/s, median 0.62. Tried and
+lift, not the gear, lifts it off. First touchdowns 0.28-1.43 m/s, median 0.62. Tried and
 not kept: a hold-off (no descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but
 lands at 1.0-1.7 m/s (median 1.33; still air 1.03 against 0.39): at idle near the stall the attitude loop
 arrests the sink too slowly; holding the flare's last attitude or the stick after touchdown instead of
@@ -79,8 +79,8 @@ the sink is what the flare asks. 1 s was enough until the C172's moments were ta
 reference point with the elevator in the slipstream; then the back pressure came too late, the sink
 stayed at 0.55 m/s for the flare's last second (still air) and 7 of 10 turbulent landings bounced.
 At 0.5 s: 0.39 m/s in still air, 4 of 10 bounced; 0.3 s: 0.32 m/s, 5 bounced (``bench/bench_landing.py``,
-seeds 11-20; since the pitch pilot keeps its gain margin, at 0.5 s: 0.43 m/s, 3 of 10; since CYp and CYr,
-4 of 10, one of them rocking from one main wheel onto the other)."""
+seeds 11-20; since the pitch pilot keeps its gain margin, at 0.5 s: 0.43 m/s, 3 of 10; since CYp, CYr
+and the flaps' lateral changes, 4 of 10, one of them rocking from one main wheel onto the other)."""
 NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
 """How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
 ON_GROUND_M = 0.02

@@ -207,8 +207,8 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.27 m/s on the right
-    main, pitch 5.9°; seeds 11-20 in bench/bench_landing.py: 0.27-1.42 m/s, median 0.62, 4 touched down
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.28 m/s on the right
+    main, pitch 6.0°; seeds 11-20 in bench/bench_landing.py: 0.28-1.43 m/s, median 0.62, 4 touched down
     again).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
@@ -230,9 +230,9 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.42 m/s, nose 2.3°
-    left, bank 1.7°). The bank builds slower than the crab goes, so the aircraft drifts downwind in
-    the flare (3.1 m left at touchdown); the rollout steers back to the line (1.5 m left when
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.41 m/s, nose 2.3°
+    left, bank 1.3°). The bank builds slower than the crab goes, so the aircraft drifts downwind in
+    the flare (2.4 m left at touchdown); the rollout steers back to the line (1.4 m left when
     stopped)."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
