@@ -41,19 +41,18 @@ The throttle is the script's too (an idle ``throttle`` input and the autothrottl
 ``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
-leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20) the three fastest touchdowns
-(28.6-30.0 m/s TAS, 1.4 Vs, Vs 21.2 m/s with the flaps at 30°) touch down again 0.7-2.1 s later (once
-on the nose wheel), and one at 24.7 m/s rocks off a main wheel onto the other 0.5 s later (bank 0.8°
-to −2.9°); the rest, at 23.8-26.8 m/s, do not (before the C172 had CYp and CYr and its flaps changed
-its lateral derivatives: the same three, not the rocking one; with the pitch pilot of the law's gain, before it kept its gain margin: the four fastest,
-27.4-30.0 m/s, skipped 0.1-0.2 m). At these touchdowns the pitch attitude (3.3-4.2°) is at or below the
-3.5° of all three wheels on the runway, where the wing at 29 m/s still lifts about the weight: a pilot
-lowering the nose then gains nothing (tried: no change). JSBSim's c172p struts are overdamped, ζ ≈ 2:
-lift, not the gear, lifts it off. First touchdowns 0.28-1.43 m/s, median 0.62. Tried and
-not kept: a hold-off (no descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but
-lands at 1.0-1.7 m/s (median 1.33; still air 1.03 against 0.39): at idle near the stall the attitude loop
-arrests the sink too slowly; holding the flare's last attitude or the stick after touchdown instead of
-the attitude then: 5 and 5-6 of 10 skipped.
+leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20) the three fastest touchdowns (28.6-30.0
+m/s TAS, 1.4 Vs, Vs 21.2 m/s with the flaps at 30°) touch down again 0.7-2.1 s later (once on the nose wheel),
+and one at 24.7 m/s rocks off a main wheel onto the other 0.5 s later (bank 0.8° to −2.9°); the rest, at
+23.8-26.8 m/s, do not (before the C172 had CYp and CYr and its flaps changed its lateral derivatives: the same
+three, not the rocking one; with the pitch pilot of the law's gain, before it kept its gain margin: the four
+fastest, 27.4-30.0 m/s, skipped 0.1-0.2 m). At these touchdowns the pitch attitude (3.3-4.2°) is at or below
+the 3.5° of all three wheels on the runway, where the wing at 29 m/s still lifts about the weight: a pilot
+lowering the nose then gains nothing (tried: no change). JSBSim's c172p struts are overdamped, ζ ≈ 2: lift,
+not the gear, lifts it off. First touchdowns 0.28-1.43 m/s, median 0.62. Tried and not kept: a hold-off (no
+descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but lands at 1.0-1.7 m/s (median 1.33;
+still air 1.03 against 0.39): at idle near the stall the attitude loop arrests the sink too slowly; holding
+the flare's last attitude or the stick after touchdown instead of the attitude then: 5 and 5-6 of 10 skipped.
 """
 
 from __future__ import annotations
