@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import signal
 
-from pilot_models import elements
+from pilot_models import elements, identification
 from pilot_models.elements import ControlledElement, gain_slope
 from pilot_models.lti import DiscreteLTI, continuous_response, discretise, negative_real_axis_crossings
 
@@ -558,23 +558,23 @@ on an element of class K/s with more lag than K/s near crossover (``_structural_
 
 
 def _structural_lead(
-    element: ControlledElement, remnant_std: float, delay_s: float, min_phase_margin_deg: float,
+    element: ControlledElement, remnant_std: float, delay_s: float, min_margin_deg: float,
     plain: StructuralPilot, plain_omega_c: float,
 ) -> StructuralPilot:  # fmt: skip
     """The structural pilot on a K/s element that leaves no class phase margin at the rule's ωc: of the
     ``plain`` design (no lead, ωc lowered to ``plain_omega_c``) and those with a lead of
-    ``STRUCTURAL_LEADS`` (each with ωc lowered to keep ``min_phase_margin_deg`` and its gain to keep the
+    ``STRUCTURAL_LEADS`` (each with ωc lowered to keep ``min_margin_deg`` of phase and its gain to keep the
     law's gain margin), the stable one that crosses over highest (McRuer's adjustment: as near the law's
     crossover as the margins allow). A lead lifts the loop's gain above crossover, where the delay and
     the neuromuscular mode turn its phase through −180°, so it is held to the law's own gain margin
     (3.25 dB), not the 2.5 dB the model has on pure K/s: at that floor the bank-hold pilot in moderate
     turbulence rolled at 13-14°/s RMS (Navion, F-16) against 8°/s without a lead."""
-    rule_omega_c, floor_db, min_pm = CROSSOVER_RULES[1][0], law_gain_margin_db(1), min_phase_margin_deg
+    rule_omega_c, floor_db = CROSSOVER_RULES[1][0], law_gain_margin_db(1)
     designs = [(_loop_crossover_rad_s(plain, element), plain_omega_c, plain)]
     for zero, pole in STRUCTURAL_LEADS:
         try:
             corners = (zero * rule_omega_c, pole * rule_omega_c)
-            lead, omega_c, _ = _structural_design(element, remnant_std, delay_s, min_pm, corners)
+            lead, omega_c, _ = _structural_design(element, remnant_std, delay_s, min_margin_deg, corners)
         except ValueError:  # no phase margin below the rule's ωc with this lead
             continue
         lead = _keep_gain_margin(lead, element, floor_db)
@@ -591,10 +591,11 @@ def _structural_lead(
 
 
 def _loop_crossover_rad_s(pilot: StructuralPilot, element: ControlledElement) -> float:
-    """The lowest frequency (rad/s) at which ``pilot``'s loop on ``element`` falls below unity gain."""
+    """The crossover frequency (rad/s) of ``pilot``'s loop on ``element`` (:func:`identification.crossover`
+    on ``_MARGIN_GRID_RAD_S``)."""
     w = _MARGIN_GRID_RAD_S
-    below = np.flatnonzero(np.abs(pilot.frequency_response(w) * element.frequency_response(w)) < 1.0)
-    return float(w[below[0]]) if below.size else math.inf
+    loop = pilot.frequency_response(w) * element.frequency_response(w)
+    return identification.crossover(identification.FrequencyResponse(w, loop)).omega_c_rad_s
 
 
 def _structural_design(

@@ -120,7 +120,7 @@ class Flaps:
         return cyb, cyp, cyr, clr
 
     def coefficients(
-        self, cl0: float, cm0: float, lateral: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+        self, cl0: float, cm0: float, lateral: tuple[float, float, float, float]
     ) -> Callable[[float], tuple[float, ...]]:
         """``f(deflection_rad) -> (CL0, CDf, Cm0, CYβ, CYp, CYr, Clr)`` of a model whose flaps-up CL0, Cm0
         and ``lateral`` (CYβ, CYp, CYr, Clr) these are: the coefficients the generated forces fly with at
