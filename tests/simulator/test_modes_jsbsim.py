@@ -41,10 +41,11 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     """1000 m, 50 m/s. JSBSim's c172p counts the point masses' inertia (fuel tanks at ±112 in in the
     wings, the pilot): its Ixx is 1524 slug·ft², not its file's bare 948 (Izz 2526 vs 1967, Iyy 1384 vs
     1346). Our c172.toml carries that loaded inertia (checked here to 0.1 %); with the bare figures our
-    roll subsidence was −10.1 1/s against JSBSim's −6.39; with the loaded ones it is −6.30.
+    roll subsidence was −10.1 1/s against JSBSim's −6.39; with the loaded ones it is −6.30. Its
+    products of inertia too (∫xz dm 22.6 kg·m²; without them the Dutch roll's ζ was 0.194).
 
-    Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.280
-    vs 2.279, ζ 0.194 vs 0.191; roll −6.38 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103; spiral
+    Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.279
+    vs 2.279, ζ 0.191 vs 0.191; roll −6.39 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103; spiral
     −0.0174 vs −0.0192 (before the moments were about JSBSim's reference point with the elevator and
     rudder in the slipstream: short period 6.34, ζ 0.633, Dutch roll 2.247, ζ 0.199, phugoid ζ 0.093;
     before CYp and CYr: Dutch roll 2.296, ζ 0.192, roll −6.32, spiral −0.0207).
@@ -65,9 +66,11 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     (j_dutch,) = _pairs(lat_values)
     j_roll, j_spiral = sorted((v.real for v in lat_values if abs(v.imag) < 1e-9), key=abs)[::-1]
 
-    # Our file carries JSBSim's loaded inertia (its point masses included): the same data.
-    for axis in ("ixx", "iyy", "izz"):
-        theirs = fdm[f"inertia/{axis}-slugs_ft2"] * SLUGFT2_KGM2
+    # Our file carries JSBSim's loaded inertia (its point masses included): the same data. JSBSim's
+    # products are the inertia matrix's terms, −∫ dm in its structural frame (x aft, z up); ours are
+    # ∫ dm in body axes (x forward, z down): ∫xz the same, ∫xy and ∫yz turned.
+    for axis, sign in (("ixx", 1), ("iyy", 1), ("izz", 1), ("ixy", 1), ("ixz", -1), ("iyz", 1)):
+        theirs = sign * fdm[f"inertia/{axis}-slugs_ft2"] * SLUGFT2_KGM2
         assert getattr(load_aircraft("c172"), f"{axis}_kgm2") == pytest.approx(theirs, rel=1e-3), axis
     c172 = load_aircraft("c172")
     ours = modes(linearise(c172, trim_straight_level(c172, H_M, V_MPS), "stability"))

@@ -135,8 +135,14 @@ def test_trims_satisfy_the_nonlinear_equations(aircraft: str, case: str) -> None
     assert out.beta_rad == pytest.approx(c.sideslip_rad, abs=1e-9)
     phi_dot, theta_dot, psi_dot = euler_rates(x)
     assert abs(phi_dot) < 1e-9
-    assert theta_dot == pytest.approx(c.pitch_rate_radps, abs=1e-9)  # pull-up: θ̇ = q, wings level
-    assert psi_dot == pytest.approx(c.turn_rate_radps or result.turn_rate_radps, abs=1e-9)
+    assert theta_dot == pytest.approx(c.pitch_rate_radps, abs=1e-9)  # pull-up: θ̇ = q
+    # a pull-up is wings level but for the bank whose weight balances the side force of the aileron and
+    # rudder trimming the q² roll and yaw moments of the products of inertia ∫xy, ∫yz dm (the C172's:
+    # 4e-7 rad, so ψ̇ = q sin φ / cos θ = −2e-8 rad/s)
+    phi = out.euler_rad[0]
+    assert c.pitch_rate_radps == 0.0 or abs(phi) < 1e-5
+    pull_up_yaw = c.pitch_rate_radps * math.sin(phi) / math.cos(out.euler_rad[1])
+    assert psi_dot == pytest.approx((c.turn_rate_radps or result.turn_rate_radps) + pull_up_yaw, abs=1e-9)
     if c.bank_rad is not None:
         assert out.euler_rad[0] == pytest.approx(c.bank_rad, abs=1e-9)
     if c.pitch_rate_radps:  # ẇ = 0 with p = 0: n = cos θ + q u / g, exactly
