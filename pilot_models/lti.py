@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
+from scipy import linalg, signal
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,38 @@ def pole_counts(poles: np.ndarray) -> tuple[int, int]:
     poles = np.asarray(poles, dtype=complex)
     tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
     return int(np.sum(np.abs(poles) < tiny)), int(np.sum((poles.real > tiny) & (np.abs(poles) >= tiny)))
+
+
+NEGLIGIBLE_MODE_SHARE = 1e-3
+"""The largest share of |H(jω)| a right-half-plane mode's term may reach anywhere on the analysis grid and
+still be left out of a Nyquist count (:func:`loop_pole_counts`)."""
+
+
+def loop_pole_counts(
+    system: signal.StateSpace, omega_rad_s: np.ndarray, negligible: float = NEGLIGIBLE_MODE_SHARE
+) -> tuple[int, int]:
+    """(free integrators, right-half-plane poles) of the transfer function of ``system`` (SISO, state
+    space) for a Nyquist count on the grid ``omega_rad_s`` (rad/s). The integrators are those of its
+    minimal realisation (:func:`pole_counts`). The right-half-plane poles are the system's own
+    eigenvalues there, each counted when its term r/(jω − p) (r its residue, from the left and right
+    eigenvectors) reaches ``negligible`` of |H(jω)| somewhere on the grid: a mode coupled more weakly is
+    one a loop closed on this output neither sees nor moves (the C172's unstable spiral in its pitch
+    attitude, through its products of inertia: the pitch loop leaves it to the bank loop). Counting them
+    from the minimal realisation instead fails on an airframe's weakly reached modes: a mode near the
+    Krylov tolerance is captured in part and the projection's poles there are Ritz values, not the
+    system's (the C172's pitch attitude at 50 m/s had one at +0.0002 1/s, its system 0, −0.0007 and
+    −0.019 there)."""
+    a, b, c = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C))
+    integrators, _ = pole_counts(np.linalg.eigvals(minimal_realisation(system).A))
+    poles, left, right = linalg.eig(a, left=True, right=True)
+    tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
+    w = np.asarray(omega_rad_s, dtype=float)
+    magnitude = np.abs(continuous_response(system, w))
+    unstable = 0
+    for i in np.nonzero((poles.real > tiny) & (np.abs(poles) >= tiny))[0]:
+        residue = (c[0] @ right[:, i]) * (left[:, i].conj() @ b[:, 0]) / (left[:, i].conj() @ right[:, i])
+        unstable += int(np.max(np.abs(residue / (1j * w - poles[i])) / magnitude) >= negligible)
+    return integrators, unstable
 
 
 def negative_real_axis_crossings(response: np.ndarray) -> np.ndarray:
