@@ -60,6 +60,7 @@ from pathlib import Path
 from typing import Any
 
 from simulator.actuators import Actuator
+from simulator.alpha_tables import TABLED, AlphaTables
 from simulator.daveml import DaveMLError, load_daveml
 from simulator.daveml.aircraft import DaveMLAircraft
 from simulator.flaps import LATERAL_TABLES, Flaps
@@ -179,6 +180,9 @@ class FixedWingModel:
     """Side force per unit p̂ = p b/(2V) (CYp); 0 where the data gives none (the Navion's)."""
     cy_rhat_nd: float = 0.0
     """Side force per unit r̂ = r b/(2V) (CYr); 0 where the data gives none."""
+    alpha_tables: AlphaTables | None = None
+    """Rate derivatives as tables in α (:mod:`simulator.alpha_tables`), added to the constants of the
+    same names (0 in a file that gives the table); None: the constants alone."""
     propeller: FixedPitchPropeller | None = None
     """A piston engine and fixed-pitch propeller; when given it replaces the simple thrust law (whose
     ``prop_efficiency_nd`` and ``static_speed_mps`` are then NaN, unused)."""
@@ -273,6 +277,7 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
     gear = _parse_gear(data.pop("gear", None), data.pop("structure", {}), data.pop("ground", {}), source)
     ground_effect = _parse_ground_effect(data.pop("ground_effect", None), source)
     flaps = _parse_flaps(data.pop("flaps", None), source)
+    alpha_tables = _parse_alpha_tables(data.pop("aero_by_alpha", None), data.get("aero"), source)
     values: dict[str, float] = {}
     for section, keys in _SECTIONS.items():
         table = data.get(section, {})
@@ -289,8 +294,8 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
                 if propeller_replaces or (constant_thrust and k in _POWER_LAW_KEYS):
                     values[k] = math.nan
                     continue
-                if k in _OPTIONAL:
-                    values[k] = _OPTIONAL[k]
+                if k in _OPTIONAL or (alpha_tables is not None and k in alpha_tables.names):
+                    values[k] = _OPTIONAL.get(k, 0.0)
                     continue
                 raise ValueError(f"aircraft file {source!r}: missing key {section}.{k}")
             raw = table[k]
@@ -310,7 +315,10 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
     if not isinstance(display, str):
         raise ValueError(f"aircraft file {source!r}: key name must be a string, got {display!r}")
     known = {f.name for f in fields(FixedWingModel) if f.init}
-    objects = {"propeller": propeller, "gear": gear, "ground_effect": ground_effect, "flaps": flaps}
+    objects = {
+        "propeller": propeller, "gear": gear, "ground_effect": ground_effect, "flaps": flaps,
+        "alpha_tables": alpha_tables,
+    }  # fmt: skip
     assert known == set(values) | {"key", "name", "flap_rad", *objects}, "aircraft schema and model disagree"
     try:
         return FixedWingModel(key=key, name=display, **values, **objects)
@@ -375,6 +383,26 @@ def _parse_ground_effect(data: Any, source: str) -> GroundEffect | None:
 
 
 _FLAP_TABLES = ("deflection_deg", "lift_nd", "drag_nd", "pitch_moment_nd", "transit_s")
+
+
+def _parse_alpha_tables(data: Any, aero: Any, source: str) -> AlphaTables | None:
+    """[aero_by_alpha] (optional): alpha_rad (the breakpoints) and arrays for any of
+    :data:`simulator.alpha_tables.TABLED`, each of which [aero] must then leave out."""
+    if data is None:
+        return None
+    table = _table_of(data, "aero_by_alpha", ("alpha_rad", *TABLED), source)
+    both = sorted(k for k in table if isinstance(aero, dict) and k in aero)
+    if both:
+        raise ValueError(
+            f"aircraft file {source!r}: {', '.join(both)} given in both [aero] and [aero_by_alpha]; "
+            "give each in one of them"
+        )
+    alpha = _numbers(table, "aero_by_alpha", "alpha_rad", source)
+    names = tuple(k for k in TABLED if k in table)
+    try:
+        return AlphaTables(alpha, names, tuple(_numbers(table, "aero_by_alpha", k, source) for k in names))
+    except ValueError as error:
+        raise ValueError(f"aircraft file {source!r}: [aero_by_alpha] {error}") from error
 
 
 def _parse_flaps(data: Any, source: str) -> Flaps | None:

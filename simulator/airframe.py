@@ -21,6 +21,8 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
     the CL there without ground effect: :mod:`simulator.ground_effect`; at the flaps' position, CL0 and
     Cm0 carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
     CY = CYβ β + CYp p̂ + CYr r̂ + CYδa δa + CYδr δr  side  q̄ S CY along body y
+    (CYp, CYr, Clp, Clr, Cnp, Cnr plus their tables in α where the file gives them,
+    :mod:`simulator.alpha_tables`)
     T  = η_p P / sqrt(V² + V_s²), P = throttle P_max (σ − 0.117)/0.883    along body x, through the CG
          (constant power; or, with ``max_thrust_n``, constant thrust T = throttle T_max (σ − 0.117)/0.883)
     Cm = Cm0 + Cmα α + Cmq q̂ + Cmα̇ α̇̂ + Cmδe δe     M = q̄ S c̄ Cm
@@ -60,6 +62,7 @@ from functools import partial
 from typing import Final, NamedTuple
 
 from simulator.aircraft import AircraftModel, FixedWingModel
+from simulator.alpha_tables import SOURCE_NAMES
 from simulator.atmosphere import (
     ISA_NAMESPACE,
     ISA_SOURCE,
@@ -340,6 +343,8 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
     the thrust's (:func:`_thrust_source`). The one copy behind the model's forces and rates."""
     thrust_lines, thrust_namespace = _thrust_source(model)
     tail_lines, tail_namespace = _tail_dynamic_pressure_source(model)
+    tabled = () if model.alpha_tables is None else [SOURCE_NAMES[n] for n in model.alpha_tables.names]
+    rate = {n: f"({n} + {n}_alpha)" if n in tabled else n for n in SOURCE_NAMES.values()}
     transfer_lines, transfer_namespace = _moment_transfer_source(model)
     lines = [
         "h = -xa[2]",
@@ -368,7 +373,8 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "phat = pa * b * half_v",
         "rhat = ra * b * half_v",
         *_lift_and_drag_source(model),
-        "cy = cyb * beta + cyp * phat + cyr * rhat + cyda * da + cydr * dr",
+        *(model.alpha_tables.source("alpha") if model.alpha_tables is not None else ()),
+        f"cy = cyb * beta + {rate['cyp']} * phat + {rate['cyr']} * rhat + cyda * da + cydr * dr",
         *thrust_lines,
         "drag_k = qs * cd / vs",
         "fx = qs * cl * sin_a - drag_k * ua + thrust",
@@ -376,9 +382,10 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "fz = -qs * cl * cos_a - drag_k * wa",
         "qsb = qs * b",
         *tail_lines,
-        "mx = qsb * (crb * beta + crp * phat + crr * rhat + crda * da + crdr * dr)",
+        f"mx = qsb * (crb * beta + {rate['crp']} * phat + {rate['crr']} * rhat + crda * da + crdr * dr)",
         "my = qs * c * (cm0 + cma * alpha + cmq * qhat) + qs_tail * c * cmde * de + thrust_my",
-        "mz = qsb * (cnb * beta + cnp * phat + cnr * rhat + cnda * da) + qs_tail * b * cndr * dr",
+        f"mz = qsb * (cnb * beta + {rate['cnp']} * phat + {rate['cnr']} * rhat + cnda * da)"
+        " + qs_tail * b * cndr * dr",
         *transfer_lines,
     ]
     namespace = {

@@ -309,15 +309,15 @@ def test_c172_responses_to_an_elevator_step_and_to_lowering_the_flaps_are_jsbsim
 
 
 LATERAL_BOUNDS = {
-    ("aileron", 0.0): (1.4, 0.4, 0.25, 0.4, 0.35),
-    ("rudder", 0.0): (0.35, 0.25, 0.15, 0.7, 0.25),
-    ("aileron", 30.0): (0.25, 0.2, 0.2, 0.2, 0.25),
-    ("rudder", 30.0): (0.3, 0.2, 0.25, 0.3, 0.3),
+    ("aileron", 0.0): (0.3, 0.3, 0.12, 0.16, 0.16),
+    ("rudder", 0.0): (0.2, 0.2, 0.22, 0.3, 0.26),
+    ("aileron", 30.0): (0.28, 0.33, 0.1, 0.12, 0.12),
+    ("rudder", 30.0): (0.22, 0.18, 0.22, 0.27, 0.25),
 }
 """Bounds of the lateral responses' differences to JSBSim's (bank, heading, sideslip deg; roll and yaw
 rate deg/s) by surface and flaps (deg), about 1.5 times what they measure (test docstring; the model
-without CYp and CYr fails the clean aileron's yaw rate and the rudder's sideslip; without the flaps'
-lateral changes, every flaps-30 aileron bound and the rudder's roll rate)."""
+with CYp, CYr and Clr constants at the cruise α fails the clean aileron's bank, roll and yaw rate
+bounds; without the products of inertia, the clean aileron's sideslip and rates)."""
 
 
 @pytest.mark.parametrize(("surface", "flap_deg"), list(LATERAL_BOUNDS))
@@ -329,14 +329,19 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
     +3.0°/−4.0°, its rudder ±3.2°), ours the same surface positions (its aileron_rad is JSBSim's left
     aileron with the sign turned: Clδa −0.229 against +0.229), both at JSBSim's 120 Hz (ours RK4).
     Every 0.5 s to 8 s the changes in bank, heading, sideslip, roll and yaw rate against JSBSim's,
-    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.91°, 0.25°, 0.14°, 0.27°/s, 0.23°/s (JSBSim's
-    bank is −18.8° at 8 s, ours 0.9° less; not traced: our Clr, CYβ, CYp and CYr are constants at the
-    cruise α where JSBSim's are tables in α); rudder 0.23°, 0.14°, 0.10°, 0.45°/s, 0.15°/s (the Dutch
-    roll: 3.7° of sideslip at 3.5 s). Before CYp and CYr were in (our model had none): aileron 1.03°,
-    0.29°, 0.23°, 0.33°/s, 0.36°/s; rudder 0.25°, 0.23°, 0.18°, 0.52°/s, 0.25°/s. Flaps 30: aileron
-    0.14°, 0.10°, 0.10°, 0.11°/s, 0.15°/s; rudder 0.17°, 0.12°, 0.15°, 0.18°/s, 0.18°/s; before the flaps
-    changed CYβ, CYp, CYr and Clr: aileron 1.53°, 0.74°, 0.24°, 0.40°/s, 0.39°/s; rudder 0.27°, 0.19°,
-    0.22°, 0.43°/s, 0.25°/s."""
+    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s (JSBSim's
+    bank is −18.8° at 8 s); rudder 0.13°, 0.13°, 0.14°, 0.18°/s, 0.17°/s (the Dutch roll: 3.7° of
+    sideslip at 3.5 s). Flaps 30: aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s; rudder 0.14°, 0.12°,
+    0.14°, 0.18°/s, 0.16°/s. How the model got there (aileron; rudder), clean: with CYp, CYr and Clr
+    constants at the cruise α (the trim α here is 0.06 rad, where JSBSim's Clr table is 40 % higher)
+    and no products of inertia 0.91°, 0.25°, 0.14°, 0.27°/s, 0.23°/s (0.23°, 0.14°, 0.10°, 0.45°/s,
+    0.15°/s); before CYp and CYr were in 1.03°, 0.29°, 0.23°, 0.33°/s, 0.36°/s (0.25°, 0.23°, 0.18°,
+    0.52°/s, 0.25°/s). Flaps 30, with the constants and no products: 0.14°, 0.10°, 0.10°, 0.11°/s,
+    0.15°/s (0.17°, 0.12°, 0.15°, 0.18°/s, 0.18°/s), the bank and heading closer than with the tables
+    (at α 0.031 rad their Clr is 10 % above the constant): something else not traced (JSBSim's CLα̇,
+    CDβ, P-factor, propeller torque and gyroscopic moment, its CG 1.34 in left of the centre line, all
+    left out of ours) made up for it; before the flaps changed CYβ, CYp, CYr and Clr: 1.53°, 0.74°,
+    0.24°, 0.40°/s, 0.39°/s (0.27°, 0.19°, 0.22°, 0.43°/s, 0.25°/s)."""
     fdm = _c172p()
     speed_mps, model = (40.0, C172) if flap_deg == 0.0 else (35.0, configured(C172, flap_deg))
     if flap_deg:
@@ -453,6 +458,15 @@ def _c172_text() -> str:
         ("roll_rhat_nd = [0.0,", "roll_rhat_nd = [true,", "flaps.roll_rhat_nd must be an array of numbers"),
         ("pitch_moment_nd = [0.0,", "pitch_moment_nd = ['up',", "flaps.pitch_moment_nd must be an array"),
         ("[flaps]\n", "[flaps]\ny_m = 0.0\n", "unknown key(s) flaps.y_m"),
+        ("alpha_rad = [0.0, 0.094]", "alpha_rad = [0.094, 0.0]", "[aero_by_alpha] alpha_rad must be at"),
+        ("croll_rhat_nd = [0.0798, 0.1869]", "croll_rhat_nd = [0.0798]", "croll_rhat_nd has 1 values for 2"),
+        ("cy_phat_nd = [-0.075,", "cy_phat_nd = ['x',", "aero_by_alpha.cy_phat_nd must be an array"),
+        ("[aero_by_alpha]\n", "[aero_by_alpha]\ncm_qhat_nd = [1.0, 2.0]\n", "aero_by_alpha.cm_qhat_nd"),
+        (
+            "moment_reference_z_m = -0.550164\n",
+            "moment_reference_z_m = -0.550164\ncy_phat_nd = -0.09\n",
+            "cy_phat_nd given in both [aero] and [aero_by_alpha]",
+        ),
     ],
 )
 def test_malformed_c172_sections_name_file_and_key(old: str, new: str, message: str) -> None:

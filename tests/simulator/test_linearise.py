@@ -61,17 +61,24 @@ def test_nondimensional_derivatives_recover_the_model_coefficients() -> None:
         assert d[name] == pytest.approx(value, rel=0.01), name
 
 
-def test_the_c172s_side_force_rate_derivatives_are_its_files() -> None:
-    """CYp and CYr (the C172's, from JSBSim's c172p; body axes) come back from the linearisation in
-    stability axes, rotated by the trim α: Cy_phat = CYp cos α + CYr sin α, Cy_rhat = CYr cos α − CYp
-    sin α (the side force is linear in p̂ and r̂, and the drag along −V does not depend on them)."""
+@pytest.mark.parametrize("tas_mps", [30.0, 45.0, 60.0])
+def test_the_c172s_side_force_rate_derivatives_are_its_tables_at_the_trim_alpha(tas_mps: float) -> None:
+    """CYp and CYr (the C172's, JSBSim's c172p tables in α; body axes) come back from the linearisation
+    in stability axes, rotated by the trim α: Cy_phat = CYp cos α + CYr sin α, Cy_rhat = CYr cos α − CYp
+    sin α (the side force is linear in p̂ and r̂, and the drag along −V does not depend on them), with
+    CYp and CYr the tables' values at that α (``AlphaTables.at``, against the generated forces' own
+    lookup): at 30 m/s (α 0.15 rad) beyond the last breakpoint and at 60 m/s (−0.006 rad) before the
+    first, both held; at 45 m/s (0.036 rad) between the two."""
     c172 = load_aircraft("c172")
-    result = trim_straight_level(c172)
+    result = trim_straight_level(c172, 1000.0, tas_mps)
     d = {v.nd_name: v.nd_value for v in stability_derivatives(c172, result).values()}
     ca, sa = math.cos(result.alpha_rad), math.sin(result.alpha_rad)
-    assert c172.cy_phat_nd < 0.0 < c172.cy_rhat_nd
-    assert d["Cy_phat"] == pytest.approx(c172.cy_phat_nd * ca + c172.cy_rhat_nd * sa, rel=1e-6)
-    assert d["Cy_rhat"] == pytest.approx(c172.cy_rhat_nd * ca - c172.cy_phat_nd * sa, rel=1e-6)
+    tables = c172.alpha_tables.at(result.alpha_rad)
+    cyp, cyr = tables["cy_phat_nd"], tables["cy_rhat_nd"]
+    assert c172.cy_phat_nd == c172.cy_rhat_nd == 0.0  # the file gives them as tables only
+    assert cyp < 0.0 < cyr
+    assert d["Cy_phat"] == pytest.approx(cyp * ca + cyr * sa, rel=1e-6)
+    assert d["Cy_rhat"] == pytest.approx(cyr * ca - cyp * sa, rel=1e-6)
 
 
 def test_body_and_stability_axes_give_the_same_modes() -> None:
