@@ -6,13 +6,25 @@ those of the decoupled longitudinal and lateral sets and the textbook approximat
 and nondimensional stability derivatives, and transfer functions (``--tf OUTPUT/INPUT``, repeatable;
 by default θ/δe, q/δe, n_z/δe, φ/δa, β/δr of the decoupled sets). ``--json`` prints all of it with
 units, A, B, C, D included.
+
+A transfer function is taken from the decoupled set of its input: longitudinal (V, α, q, θ + own states)
+for elevator and throttle, lateral-directional (β, p_s, r_s, φ + own states) for aileron and rudder. The
+height h and the heading ψ are states of neither set: h/δ and ψ/δ are the integrals of the set's
+linearised ḣ and ψ̇ (the rows of the full A and B for h and ψ, on the set's states and inputs), so they
+have the set's denominator times a free integrator s, e.g. h/δe = (ḣ/δe)/s; at level trim
+ḣ = V (θ − α) ≈ U0 θ − w (body w, NED: h = −down) and ψ̇ = r/cos θ0 (body r). As for the other states
+of the decoupled sets, h feeds nothing back (the density gradient, which the full model's height mode
+carries, is left out).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
+
+import numpy as np
 
 from simulator.flaps import describe
 from simulator.linearise import LinearModel, linearise, stability_derivatives
@@ -28,6 +40,8 @@ from simulator.trim_command import (
 
 DEFAULT_TFS = ("theta/elevator", "q/elevator", "n_z/elevator", "phi/aileron", "beta/rudder")
 _LATERAL_INPUTS = ("aileron", "rudder")
+_INTEGRATED = ("h", "psi")
+"""Outputs that are states of the full model but of neither decoupled set: integrals of their rates."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -84,14 +98,30 @@ def _submodel(lin: LinearModel, input_: str) -> LinearModel:
     return lin.lateral() if input_ in _LATERAL_INPUTS else lin.longitudinal()
 
 
+def _rate_model(lin: LinearModel, sub: LinearModel, state: str) -> LinearModel:
+    """``sub`` with its output ``state`` (h or ψ) replaced by that state's rate: the full model's row of
+    A and B for it, on ``sub``'s states and inputs (the linearised ḣ or ψ̇ of the decoupled set)."""
+    k = lin.states.index(state)
+    i = sub.outputs.index(state)
+    c, d = sub.c.copy(), sub.d.copy()
+    c[i] = lin.a[k, [lin.states.index(s) for s in sub.states]]
+    d[i] = lin.b[k, [lin.inputs.index(s) for s in sub.inputs]]
+    return dataclasses.replace(sub, c=c, d=d)
+
+
 def _transfer(lin: LinearModel, spec: str) -> tuple[str, str, list[float], list[float], str]:
     output, sep, input_ = spec.partition("/")
     if not sep:
         raise ValueError(f"--tf {spec!r}: expected OUTPUT/INPUT, e.g. theta/elevator")
     sub = _submodel(lin, input_)
-    tf = sub.transfer_function(output, input_)
+    if output in _INTEGRATED:  # h, ψ: the integral of their rate, the set's denominator times s
+        rate = _rate_model(lin, sub, output).transfer_function(output, input_)
+        num, den = rate.num, np.append(rate.den, 0.0)
+    else:
+        tf = sub.transfer_function(output, input_)
+        num, den = tf.num, tf.den
     unit = f"{lin.output_units[lin.outputs.index(output)]}/{lin.input_units[lin.inputs.index(input_)]}"
-    return output, input_, [float(v) for v in tf.num], [float(v) for v in tf.den], unit
+    return output, input_, [float(v) for v in num], [float(v) for v in den], unit
 
 
 def run(args: argparse.Namespace) -> int:
