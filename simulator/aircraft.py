@@ -74,7 +74,7 @@ _SECTIONS: dict[str, tuple[str, ...]] = {
     "geometry": ("wing_area_m2", "span_m", "chord_m"),
     "aero": (
         "cl0_nd", "cl_alpha_per_rad", "cl_qhat_nd", "cl_de_per_rad",
-        "cd_p_nd", "cd_k_nd",
+        "cd_p_nd", "cd_k_nd", "cd_beta_abs_per_rad", "cd_de_abs_per_rad",
         "cm0_nd", "cm_alpha_per_rad", "cm_qhat_nd", "cm_alphadothat_nd", "cm_de_per_rad",
         "cy_beta_per_rad", "cy_phat_nd", "cy_rhat_nd", "cy_da_per_rad", "cy_dr_per_rad",
         "croll_beta_per_rad", "croll_phat_nd", "croll_rhat_nd", "croll_da_per_rad", "croll_dr_per_rad",
@@ -97,6 +97,8 @@ _OPTIONAL: dict[str, float] = {
     "moment_reference_z_m": 0.0,
     "cy_phat_nd": 0.0,
     "cy_rhat_nd": 0.0,
+    "cd_beta_abs_per_rad": 0.0,
+    "cd_de_abs_per_rad": 0.0,
 }
 _POWER_LAW_KEYS = ("max_power_w", "prop_efficiency_nd", "static_speed_mps")
 """The constant-power thrust law's keys; ``max_thrust_n`` (the constant-thrust law) replaces them."""
@@ -180,6 +182,10 @@ class FixedWingModel:
     """Side force per unit p̂ = p b/(2V) (CYp); 0 where the data gives none (the Navion's)."""
     cy_rhat_nd: float = 0.0
     """Side force per unit r̂ = r b/(2V) (CYr); 0 where the data gives none."""
+    cd_beta_abs_per_rad: float = 0.0
+    """Drag per rad of sideslip's size |β| (JSBSim's CDbeta); 0 where the data gives none."""
+    cd_de_abs_per_rad: float = 0.0
+    """Drag per rad of the elevator's deflection |δe| (JSBSim's CDDe); 0 where the data gives none."""
     alpha_tables: AlphaTables | None = None
     """Rate derivatives as tables in α (:mod:`simulator.alpha_tables`), added to the constants of the
     same names (0 in a file that gives the table); None: the constants alone."""

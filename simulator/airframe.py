@@ -16,7 +16,7 @@ Forces of the derivative model (about the reference condition, see ``data/aircra
 
     V = |(u, v, w)|, α = atan2(w, u), β = asin(v / V), q̄ = ½ ρ V², ρ from the 1976 atmosphere at h = −d
     CL = CL0 + CLα α + CLq q̂ + CLδe δe            lift  q̄ S CL along (sin α, 0, −cos α)  (⊥ V, x-z plane)
-    CD = CDp + CDf + K CL²                         drag  q̄ S CD along −(u, v, w)/V
+    CD = CDp + CDf + K CL² + CDβ|β| + CDδe|δe|     drag  q̄ S CD along −(u, v, w)/V
     (with ``[ground_effect]``, near the ground: CL0 + CLα α times k_CL(h/b), CDf + K CL² times k_CD(h/b),
     the CL there without ground effect: :mod:`simulator.ground_effect`; at the flaps' position, CL0 and
     Cm0 carry their increments and CDf is their drag, :mod:`simulator.flaps`; 0 without)
@@ -226,7 +226,7 @@ def _params(model: FixedWingModel) -> tuple:
         m.cn_beta_per_rad, m.cn_phat_nd, m.cn_rhat_nd, m.cn_da_per_rad, m.cn_dr_per_rad,
         *_thrust_law(m),
         m.gear, 1.0 / m.rudder_max_rad,
-        m.mass_properties, dcd,
+        m.mass_properties, dcd, m.cd_beta_abs_per_rad, m.cd_de_abs_per_rad,
     )  # fmt: skip
     object.__setattr__(model, "_airframe_params", packed)  # derived data, not part of the model's value
     return packed
@@ -320,7 +320,7 @@ _PARAM_NAMES = (
     "cyb", "cyp", "cyr", "cyda", "cydr",
     "crb", "crp", "crr", "crda", "crdr",
     "cnb", "cnp", "cnr", "cnda", "cndr",
-    "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props", "cdf",
+    "thrust_k", "thrust_c", "vs2", "gear", "inv_dr_max", "props", "cdf", "cdb", "cdde",
 )  # fmt: skip
 """The names of ``_params``'s numbers in the generated code."""
 
@@ -470,14 +470,22 @@ def _moment_transfer_source(model: FixedWingModel) -> tuple[list[str], dict[str,
 def _lift_and_drag_source(model: FixedWingModel) -> list[str]:
     """``cl`` and ``cd`` as source lines; with ground effect (:mod:`simulator.ground_effect`) the lift
     of α (CL0 + CLα α) times ``kcl`` and the drag K·CL² (of the CL without it) times ``kcd``."""
+    control_drag = []  # JSBSim's CDbeta and CDDe, which ground effect does not change
+    if model.cd_beta_abs_per_rad or model.cd_de_abs_per_rad:
+        control_drag = ["cd = cd + cdb * abs(beta) + cdde * abs(de)"]
     if model.ground_effect is None:
-        return ["cl = cl0 + cla * alpha + clq * qhat + clde * de", "cd = cdp + cdf + cdk * cl * cl"]
+        return [
+            "cl = cl0 + cla * alpha + clq * qhat + clde * de",
+            "cd = cdp + cdf + cdk * cl * cl",
+            *control_drag,
+        ]
     return [
         *GROUND_EFFECT_SOURCE,
         "cl_alpha = cl0 + cla * alpha",
         "cl_free = cl_alpha + clq * qhat + clde * de",
         "cl = cl_free + (kcl - 1.0) * cl_alpha",
         "cd = cdp + kcd * (cdf + cdk * cl_free * cl_free)",
+        *control_drag,
     ]
 
 

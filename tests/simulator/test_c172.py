@@ -3,6 +3,7 @@ propeller: power balance, trim against JSBSim's own trim of c172p, a headless fl
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import subprocess
 
@@ -87,12 +88,15 @@ def test_propeller_static_figures_and_lapse() -> None:
 
 def test_c172_trim_matches_jsbsim_c172p() -> None:
     """Our trim against JSBSim's ``do_simple_trim`` of its c172p (same data, same loading) at
-    1000 m. Tolerances: α 0.1°, elevator 0.1°, throttle 0.08, rpm 5 % (measured at 40, 50, 60 m/s:
-    α 0.02°, elevator 0.045°, throttle 0.07, rpm 3.1 %): our model linearises JSBSim's lift and drag
-    tables and leaves out CLα̇ and the point masses' own inertia, and its engine is a
-    constant-torque law instead of JSBSim's manifold-pressure piston model (the throttle and rpm); the
-    elevator's trim was 1.5° off before its moments were about JSBSim's reference point and in the
-    propeller's slipstream."""
+    1000 m. Tolerances: α 0.1°, elevator 0.1°, rpm 2 %, throttle 0.15 (measured at 40, 50, 60 m/s: α
+    0.02°, elevator 0.04°, rpm −0.2 %, +1.2 %, +1.2 %, throttle −0.07, −0.002, +0.13): our model
+    linearises JSBSim's lift and drag tables and leaves out CLα̇. The rpm is the thrust the trim needs:
+    before the elevator's and the sideslip's drag (CDδe, CDβ) were in it was −0.4 %, −1.3 %, −3.1 %
+    (the elevator's drag 9 % of the whole at 50 m/s, 17 % at 60). The throttle is the engine: ours
+    gives power in proportion to the throttle (constant torque), JSBSim's through its manifold pressure
+    (throttle-plate and engine impedances), which gives more power at high throttle, less at low: at
+    60 m/s it makes 113.5 hp at 0.77, ours at 0.90. The elevator's trim was 1.5° off before its moments
+    were about JSBSim's reference point and in the propeller's slipstream."""
     fdm = _c172p()
     for v in (40.0, 50.0, 60.0):
         _trim_c172p_level(fdm, v)
@@ -102,8 +106,8 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
         assert math.degrees(ours.controls.elevator_rad) == pytest.approx(
             math.degrees(fdm["fcs/elevator-pos-rad"]), abs=0.1
         )
-        assert ours.controls.throttle == pytest.approx(fdm["fcs/throttle-cmd-norm"], abs=0.08)
-        assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.05)
+        assert ours.controls.throttle == pytest.approx(fdm["fcs/throttle-cmd-norm"], abs=0.15)
+        assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.02)
 
 
 @pytest.mark.parametrize("throttle", [None, 0.0, 1.0])
@@ -131,6 +135,25 @@ def test_the_tails_slipstream_dynamic_pressure_is_jsbsims(throttle: float | None
         thrust = fdm["propulsion/engine/thrust-lbs"] * 4.448222
         expected = fdm["aero/function/qbar-induced-psf"] * 47.880259
         assert PROP.slipstream_dynamic_pressure_pa(rho, u, thrust) == pytest.approx(expected, rel=0.001)
+
+
+@pytest.mark.parametrize(("beta_rad", "elevator_rad"), [(0.05, 0.1), (-0.05, -0.1), (0.08, -0.2)])
+def test_the_drag_of_sideslip_and_elevator_is_jsbsims_cdbeta_and_cdde(
+    beta_rad: float, elevator_rad: float
+) -> None:
+    """JSBSim's c172p adds CDbeta = 0.17 |β| and CDDe = 0.06 |δe| to its drag (along −V), whichever the
+    sign: ours, against the same model without them, at 1000 m, 40 m/s, α 0.05 rad, to round-off."""
+    u, v = 40.0 * math.cos(beta_rad), 40.0 * math.sin(beta_rad)
+    x = (0.0, 0.0, -1000.0, u * math.cos(0.05), v, u * math.sin(0.05), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    x = x + rest_deflections(C172.gear)
+    controls = Controls(elevator_rad=elevator_rad, aileron_rad=0.0, rudder_rad=0.0, throttle=0.0)
+    without = dataclasses.replace(C172, cd_beta_abs_per_rad=0.0, cd_de_abs_per_rad=0.0)
+    drag = []
+    for model in (C172, without):
+        out = airframe.outputs(model, x, controls)
+        along_v = -np.dot(out.force_aero_body_n, x[3:6]) / out.tas_mps
+        drag.append(along_v / (out.qbar_pa * C172.wing_area_m2))
+    assert drag[0] - drag[1] == pytest.approx(0.17 * abs(beta_rad) + 0.06 * abs(elevator_rad), rel=1e-9)
 
 
 def _lift_and_drag(height_m: float, alpha_rad: float) -> tuple[float, float]:
@@ -329,17 +352,20 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
     +3.0°/−4.0°, its rudder ±3.2°), ours the same surface positions (its aileron_rad is JSBSim's left
     aileron with the sign turned: Clδa −0.229 against +0.229), both at JSBSim's 120 Hz (ours RK4).
     Every 0.5 s to 8 s the changes in bank, heading, sideslip, roll and yaw rate against JSBSim's,
-    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s (JSBSim's
-    bank is −18.8° at 8 s); rudder 0.13°, 0.13°, 0.14°, 0.18°/s, 0.17°/s (the Dutch roll: 3.7° of
-    sideslip at 3.5 s). Flaps 30: aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s; rudder 0.14°, 0.12°,
-    0.14°, 0.18°/s, 0.16°/s. How the model got there (aileron; rudder), clean: with CYp, CYr and Clr
+    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.16°, 0.15°, 0.06°, 0.10°/s, 0.09°/s (JSBSim's
+    bank is −18.8° at 8 s); rudder 0.09°, 0.12°, 0.12°, 0.16°/s, 0.15°/s (the Dutch roll: 3.7° of
+    sideslip at 3.5 s). Flaps 30: aileron 0.14°, 0.21°, 0.06°, 0.08°/s, 0.07°/s; rudder 0.09°, 0.10°,
+    0.11°, 0.14°/s, 0.14°/s. Before the sideslip's and the elevator's drag (CDβ, CDδe): clean aileron
+    0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s, rudder 0.13°, 0.13°, 0.14°, 0.18°/s, 0.17°/s; flaps-30
+    aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s, rudder 0.14°, 0.12°, 0.14°, 0.18°/s, 0.16°/s.
+    How the model got there (aileron; rudder), clean: with CYp, CYr and Clr
     constants at the cruise α (the trim α here is 0.06 rad, where JSBSim's Clr table is 40 % higher)
     and no products of inertia 0.91°, 0.25°, 0.14°, 0.27°/s, 0.23°/s (0.23°, 0.14°, 0.10°, 0.45°/s,
     0.15°/s); before CYp and CYr were in 1.03°, 0.29°, 0.23°, 0.33°/s, 0.36°/s (0.25°, 0.23°, 0.18°,
     0.52°/s, 0.25°/s). Flaps 30, with the constants and no products: 0.14°, 0.10°, 0.10°, 0.11°/s,
     0.15°/s (0.17°, 0.12°, 0.15°, 0.18°/s, 0.18°/s), the bank and heading closer than with the tables
     (at α 0.031 rad their Clr is 10 % above the constant): something else not traced (JSBSim's CLα̇,
-    CDβ, P-factor, propeller torque and gyroscopic moment, its CG 1.34 in left of the centre line, all
+    P-factor, propeller torque and gyroscopic moment, its CG 1.34 in left of the centre line, all
     left out of ours) made up for it; before the flaps changed CYβ, CYp, CYr and Clr: 1.53°, 0.74°,
     0.24°, 0.40°/s, 0.39°/s (0.27°, 0.19°, 0.22°, 0.43°/s, 0.25°/s)."""
     fdm = _c172p()

@@ -45,15 +45,15 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     products of inertia too (∫xz dm 22.6 kg·m²; without them the Dutch roll's ζ was 0.194).
 
     Then, measured (ours vs JSBSim): short period ωn 6.56 vs 6.51, ζ 0.612 vs 0.615; Dutch roll ωn 2.278
-    vs 2.279, ζ 0.1905 vs 0.191; roll −6.39 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.088 vs 0.103;
+    vs 2.279, ζ 0.191 vs 0.191; roll −6.39 vs −6.39; phugoid ωn 0.259 vs 0.257, ζ 0.096 vs 0.103;
     spiral −0.0191 vs −0.0192 (before the moments were about JSBSim's reference point with the elevator
     and rudder in the slipstream: short period 6.34, ζ 0.633, Dutch roll 2.247, ζ 0.199, phugoid ζ 0.093;
     before CYp and CYr: Dutch roll 2.296, ζ 0.192, roll −6.32, spiral −0.0207; with CYp, CYr and Clr
     constants at the cruise α 0.0225 rad instead of JSBSim's tables in α, at a trim α here of 0.0227
-    rad: spiral −0.0174).
+    rad: spiral −0.0174; without the elevator's and the sideslip's drag, CDδe and CDβ: phugoid ζ 0.088).
     Tolerances, and why they differ: 2 % on the short period, the roll and the Dutch-roll frequency, 5 %
     on the Dutch-roll damping (ours linearises JSBSim's lift and drag tables and leaves out CLα̇; the
-    trim α differs by 0.02°); on the phugoid 5 % in frequency and 20 % in damping (the speed
+    trim α differs by 0.02°); on the phugoid 5 % in frequency and 10 % in damping (the speed
     derivatives: our constant-torque engine and instantaneous propeller against JSBSim's piston model
     with an rpm state, and with them the slipstream's share of the elevator's trim moment); the spiral
     within 5 % (the small difference Lβ Nr − Lr Nβ; the constants were 9 % off it)."""
@@ -83,7 +83,7 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
 
     close("short period", j_short, 0.02, 0.02)
     close("Dutch roll", j_dutch, 0.02, 0.05)
-    close("phugoid", j_phugoid, 0.05, 0.20)
+    close("phugoid", j_phugoid, 0.05, 0.10)
     assert mode(ours, "roll subsidence").eigenvalue.real == pytest.approx(j_roll, rel=0.02)
     spiral = mode(ours, "spiral").eigenvalue.real
     assert spiral < 0.0 and j_spiral < 0.0
