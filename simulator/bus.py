@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import re
+import socket
 import time
 from collections.abc import Callable, Iterable
 
@@ -187,3 +188,41 @@ def send_command(
         if reply.ok is not None:
             return msgspec.json.decode(reply.ok.payload.to_bytes(), type=CommandReply)
     raise BusError(f"no node of run {run!r} answered {name!r} within {timeout_s:g} s")
+
+
+class ListenError(OSError):
+    """A server cannot listen where it was asked to; the message says where and why."""
+
+
+def check_can_listen(host: str, port: int, what: str) -> None:
+    """Raise ListenError unless a TCP server (``what``, for the message: e.g. "the 3D view") can listen
+    on ``host``:``port`` now.
+
+    Binds (and closes) a socket on every address ``host`` resolves to, as asyncio's ``create_server``
+    (viser's server) will: ``SO_REUSEADDR`` set, IPv6 sockets IPv6-only, address families this machine
+    cannot make a socket of skipped. A port in use, out of 0-65535, or a host that is not one of this
+    machine's addresses or does not resolve is an error. Port 0 (any free port) always passes the port
+    test.
+    """
+    where = f"cannot serve {what} on {host}:{port}"
+    if not 0 <= port <= 65535:
+        raise ListenError(f"{where}: port must be 0-65535")
+    try:
+        addresses = set(
+            socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+        )
+    except socket.gaierror as error:
+        raise ListenError(f"{where}: {error.strerror}") from None
+    for family, kind, proto, _, address in addresses:
+        try:
+            probe = socket.socket(family, kind, proto)
+        except OSError:
+            continue  # a family this machine lacks (no IPv6, say): asyncio skips it too
+        with probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            if family == socket.AF_INET6:
+                probe.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+            try:
+                probe.bind(address)
+            except OSError as error:
+                raise ListenError(f"{where}: {error.strerror or error}") from None

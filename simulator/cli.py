@@ -30,6 +30,7 @@ from simulator.control_delay import MAX_CONTROL_DELAY_S
 from simulator.flaps import add_flaps_argument
 from simulator.loop import MAX_RATE_HZ, MIN_RATE_HZ, tick_period_ns
 from simulator.variable_stability import MAX_SP_DAMPING_SCALE
+from simulator.wind import MAX_STEADY_WIND_MPS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -134,6 +135,10 @@ def _wind(text: str) -> tuple[float, float, float]:
         values = ()
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"wind must be three finite numbers N,E,D in m/s, got {text!r}")
+    if math.hypot(*values) > MAX_STEADY_WIND_MPS:
+        raise argparse.ArgumentTypeError(
+            f"wind {text} is {math.hypot(*values):g} m/s; at most {MAX_STEADY_WIND_MPS:g} m/s"
+        )
     return values  # type: ignore[return-value]
 
 
@@ -356,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
+    except BrokenPipeError:  # the reader went away (``| head``): stop quietly, as a SIGPIPE'd tool does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        return 141
     except _user_errors() as error:
         if os.environ.get("FLIGHTLOOP_DEBUG"):
             raise

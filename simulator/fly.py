@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import ctypes
-import os
 import queue
 import signal
 import subprocess
@@ -31,7 +30,7 @@ import msgspec
 import zenoh
 
 from simulator import messages
-from simulator.bus import key, open_session, wait_for_nodes
+from simulator.bus import check_can_listen, key, open_session, wait_for_nodes
 from simulator.sim_node import RunSummary, SimConfig, SimNode
 
 JOIN_TIMEOUT_S = 30.0
@@ -44,15 +43,24 @@ class FlyError(Exception):
 
 
 def check_record_path(path: str) -> Path:
-    """Return ``path`` if an MCAP file can be written there, else raise FlyError saying why."""
+    """Return ``path`` if an MCAP file can be written there, else raise FlyError saying why: the file is
+    opened for appending (created, then removed again, where it was not there), so whatever the file
+    system says (permissions, a read-only or virtual file system such as /proc, root or not) is the
+    answer, before any node starts."""
     target = Path(path)
     if target.is_dir():
         raise FlyError(f"cannot record to {path}: it is a directory")
     parent = target.parent if str(target.parent) else Path(".")
     if not parent.is_dir():
         raise FlyError(f"cannot record to {path}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
-        raise FlyError(f"cannot record to {path}: permission denied")
+    existed = target.exists()
+    try:
+        with open(target, "ab"):
+            pass
+    except OSError as error:
+        raise FlyError(f"cannot record to {path}: {error.strerror or error}") from None
+    if not existed:
+        target.unlink(missing_ok=True)
     return target
 
 
@@ -205,6 +213,8 @@ def fly(args: argparse.Namespace) -> int:
     """Run a flight as the command line asked; returns the process exit code."""
     config = _config_from_args(args)
     record_path = check_record_path(args.record) if args.record else None
+    if not args.headless:  # one line now, not the viewer's own and its exit code after the design
+        check_can_listen(args.host, args.port, "the 3D view")
     session = open_session(args.bus)
     stop = threading.Event()
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}

@@ -64,6 +64,7 @@ from simulator.trim import (
 )
 from simulator.variable_stability import MAX_SP_DAMPING_SCALE
 from simulator.wind import (
+    MAX_STEADY_WIND_MPS,
     LinearShear,
     LogarithmicShear,
     OneMinusCosineGust,
@@ -418,7 +419,12 @@ def _wind(tables: list[_Table], tas_mps: float) -> tuple[WindComponent, ...]:
         kind = table.choice("type", tuple(WIND_KEYS), "")
         table.check_keys(WIND_KEYS[kind] | {"type"})
         if kind == "steady":
-            components.append(SteadyWind(table.vector("v_ned_mps")))
+            wind = table.vector("v_ned_mps")
+            if math.hypot(*wind) > MAX_STEADY_WIND_MPS:
+                raise table.fail(
+                    "v_ned_mps", f"{math.hypot(*wind):g} m/s; at most {MAX_STEADY_WIND_MPS:g} m/s"
+                )
+            components.append(SteadyWind(wind))
         elif kind == "log_shear":
             roughness = table.number("roughness_m", 0.15 * 0.3048, positive=True)
             components.append(LogarithmicShear(table.vector("w20_ned_mps"), roughness))

@@ -23,6 +23,11 @@ from typing import Protocol
 
 from simulator.rigid_body import Vec3
 
+MAX_STEADY_WIND_MPS = 150.0
+"""The strongest steady wind a run takes (m/s): above the strongest jet streams, ≈ 110 m/s [recalled];
+beyond it a value is a slip of the keyboard, and at 1e9 m/s the aircraft left the atmosphere before it
+said so."""
+
 
 class WindComponent(Protocol):
     def velocity_ned_mps(self, t_s: float, h_agl_m: float) -> Vec3: ...

@@ -38,6 +38,11 @@ reported pose, and six legs coloured by the stroke they use. ``flightloop/<run>/
 (:class:`~simulator.messages.CueingState`) gives the readouts of the motion the pilot should feel
 against what the platform gives.
 
+Where the web server cannot listen (a port out of 0-65535 or in use, a host that is not this machine's
+or does not resolve), :class:`Viewer` raises :class:`ViewServerError` before the node joins the run, so
+``flightloop view`` ends at once with a one-line error and exit code 2 (viser itself would try the next
+1000 ports, or hang for good, its server thread dead). Port 0 takes any free port.
+
 Bad messages (anything that does not decode and validate as its topic's type, or carries an unusable
 quaternion) are counted, shown, and dropped. If the sim stops the status line says for how long; a
 sim that comes back (a new run under the same name, sim time restarting) clears the trail.
@@ -62,6 +67,7 @@ import zenoh
 
 from cueing.platform import PlatformGeometry
 from simulator import bus
+from simulator.bus import ListenError, check_can_listen
 from simulator.messages import CueingState, LoopStats, PlatformAchieved, PlatformCommand, State, decode
 from simulator.runway import Runway
 from web import backdrop, platform_view, scene
@@ -104,6 +110,9 @@ followed from further back, in proportion to its length."""
 CAMERA_MODES = ("chase", "cockpit", "orbit", "free")
 """Camera modes of the per-browser dropdown (the first is the default)."""
 
+SERVER_START_TIMEOUT_S = 10.0
+"""Wall time the viser server gets to start listening (it takes ~0.05 s) before the viewer gives up."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the viewer's own options (--host, --port, --cockpit-port, --fps) to ``parser``."""
@@ -113,7 +122,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"address the web server listens on (default {DEFAULT_HOST}: this machine only)",
     )
     parser.add_argument(
-        "--port", type=int, default=DEFAULT_PORT, help=f"web server port (default {DEFAULT_PORT})"
+        "--port",
+        type=int,
+        default=DEFAULT_PORT,
+        help=f"web server port, 0-65535 (default {DEFAULT_PORT}; 0: any free port)",
     )
     parser.add_argument(
         "--cockpit-port",
@@ -127,6 +139,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_FPS,
         help=f"scene updates per second sent to browsers, 1..60 (default {DEFAULT_FPS:g})",
     )
+
+
+class ViewServerError(ListenError):
+    """The 3D view's web server cannot listen where it was asked to; the message says where and why."""
+
+
+def check_can_serve(host: str, port: int) -> None:
+    """Raise ViewServerError unless the 3D view's server can listen on ``host``:``port`` now
+    (:func:`simulator.bus.check_can_listen`)."""
+    try:
+        check_can_listen(host, port, "the 3D view")
+    except ListenError as error:
+        raise ViewServerError(str(error)) from None
+
+
+def start_view_server(host: str, port: int, timeout_s: float = SERVER_START_TIMEOUT_S) -> viser.ViserServer:
+    """A viser server listening on ``host``:``port`` (0: any free port); ViewServerError if it cannot.
+
+    Checks the address first (:func:`check_can_serve`), then starts viser on a helper thread and waits
+    up to ``timeout_s`` (wall time, s) for it: viser never returns if its server thread dies. A port
+    taken between the check and viser's bind (viser would quietly move to the next one) is an error too.
+    """
+    check_can_serve(host, port)
+    outcome: dict[str, Any] = {}
+
+    def start() -> None:
+        try:
+            outcome["server"] = viser.ViserServer(host=host, port=port, verbose=False)
+        except Exception as error:  # reported below
+            outcome["error"] = error
+
+    starter = threading.Thread(target=start, name="viser-start", daemon=True)
+    starter.start()
+    starter.join(timeout_s)
+    where = f"{host}:{port}"
+    if starter.is_alive():
+        raise ViewServerError(
+            f"cannot serve the 3D view on {where}: the server did not start in {timeout_s:g} s"
+        )
+    if "error" in outcome:
+        raise ViewServerError(f"cannot serve the 3D view on {where}: {outcome['error']}")
+    server: viser.ViserServer = outcome["server"]
+    if port != 0 and server.get_port() != port:
+        server.stop()
+        raise ViewServerError(f"cannot serve the 3D view on {where}: Address already in use")
+    return server
 
 
 @dataclass
@@ -204,10 +262,13 @@ def _table(rows: list[tuple[str, str]]) -> str:
 class Viewer:
     """The viewer node: one bus session, one viser server, and the scene they drive.
 
-    Call :meth:`serve` (blocks until ``stop`` is set) and then :meth:`close`.
+    The server starts first (:func:`start_view_server`: ViewServerError, and the node never joins the
+    run, if it cannot listen on ``host``:``port``). Call :meth:`serve` (blocks until ``stop`` is set) and
+    then :meth:`close`.
     """
 
     def __init__(self, session: zenoh.Session, run: str, host: str, port: int, fps: float) -> None:
+        self.server = start_view_server(host, port)
         self.run_name = run
         self.period_s = 1.0 / min(max(fps, 1.0), 60.0)
         self._session = session
@@ -219,7 +280,6 @@ class Viewer:
         }
         self._token = bus.announce(session, run, "viewer")
 
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.gui.set_panel_label(f"flightloop · {run}")
         self._build_scene()
         self._build_gui()
@@ -677,7 +737,8 @@ class Viewer:
 def run(args: argparse.Namespace) -> int:
     """Run the viewer node until SIGINT or SIGTERM; returns the process exit code.
 
-    ``args`` carries ``bus`` (endpoint), ``run`` (run name) and this module's options.
+    ``args`` carries ``bus`` (endpoint), ``run`` (run name) and this module's options. Raises
+    ViewServerError (an OSError: the CLI's one-line error, exit code 2) if the 3D view cannot listen.
     """
     try:
         bus.check_run_name(args.run)

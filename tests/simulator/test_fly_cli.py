@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import time
@@ -42,6 +43,8 @@ def read_log(path: Path) -> dict[str, list[tuple[int, bytes]]]:
         (["--record", "/nonexistent-dir/out.mcap"], "does not exist"),
         (["--run", "bad/name"], "bad run name"),
         (["--control-delay", "1.5"], "--control-delay: must be 0-1 s, not 1.5"),
+        (["--record", "/proc/out.mcap"], "cannot record to /proc/out.mcap: No such file or directory"),
+        (["--wind=1e9,0,0"], "wind 1e9,0,0 is 1e+09 m/s; at most 150 m/s"),
     ],
 )
 def test_bad_options_give_one_line_error_and_nonzero_exit(args: list[str], complaint: str) -> None:
@@ -51,6 +54,23 @@ def test_bad_options_give_one_line_error_and_nonzero_exit(args: list[str], compl
     assert "Traceback" not in result.stderr
     last_lines = [line for line in result.stderr.splitlines() if "error" in line]
     assert len(last_lines) == 1, result.stderr
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly() -> None:
+    """``flightloop modes navion | head -1``: the reader has gone when the command writes (here a pipe
+    whose reading end is closed before it starts); the command stops with 141 (a tool stopped by
+    SIGPIPE) and says nothing, where it printed "flightloop: error: [Errno 32] Broken pipe"."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        writer = subprocess.run(
+            [*FLIGHTLOOP, "modes", "navion"], stdout=write_end, stderr=subprocess.PIPE, text=True,
+            timeout=120, check=False,
+        )  # fmt: skip
+    finally:
+        os.close(write_end)
+    assert writer.returncode == 141, writer.stderr
+    assert writer.stderr == ""
 
 
 def test_sixty_second_fast_headless_flight_leaves_30000_states_on_exact_ticks(

@@ -122,6 +122,10 @@ MALFORMED = [
         ["[wind[0]] roughness_m", "unknown key"],
     ),
     (
+        CRUISE + '[[wind]]\ntype = "steady"\nv_ned_mps = [0, 3e8, 0]\n',
+        ["[wind[0]] v_ned_mps", "3e+08 m/s; at most 150 m/s"],
+    ),
+    (
         CRUISE + '[turbulence]\nseverity = "awful"\n',
         ["[turbulence] severity", "'awful' is not one of none, light"],
     ),
