@@ -421,7 +421,8 @@ class FlightloopLaw:
             wanted = g["k_h"] * (t["altitude_m"] - state.h_msl_m)
             if "altitude_hold" not in self.captured and abs(wanted) <= select:
                 self.captured.add("altitude_hold")
-                self.notices.append(f"altitude {t['altitude_m']:.1f} m captured")
+                off = state.h_msl_m - t["altitude_m"]  # the capture's start: the climb asked for is in reach
+                self.notices.append(f"altitude {t['altitude_m']:.1f} m captured {off:+.1f} m from it")
             return clamp(wanted, -select, select)
         deviation, descent = self._glide_slope(state)
         return clamp(-descent - g["k_h"] * deviation, -self.vs_max, self.vs_max)

@@ -160,7 +160,7 @@ def test_out_of_range_unknown_and_orphan_targets_are_refused_naming_the_range() 
     assert "altitude_acquire" in law.engaged()
     law.update(state, result.controls)
     assert "altitude_hold" in law.engaged()  # at the present altitude: captured at the first tick
-    assert law.notices == [f"altitude {state.h_msl_m:.1f} m captured"]
+    assert law.notices == [f"altitude {state.h_msl_m:.1f} m captured +0.0 m from it"]
     law.request(AutopilotRequest(disengage=("all",)), state)
     assert law.engaged() == ()
     assert law.update(state, result.controls) == result.controls  # nothing engaged: the pilot flies
