@@ -41,15 +41,17 @@ The throttle is the script's too (an idle ``throttle`` input and the autothrottl
 ``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
-leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20) the three fastest touchdowns (28.6-30.0
-m/s TAS, 1.4 Vs, Vs 21.2 m/s with the flaps at 30°) touch down again 0.7-2.1 s later (once on the nose wheel),
-and one at 24.7 m/s rocks off a main wheel onto the other 0.5 s later (bank 0.8° to −2.9°); the rest, at
-23.8-26.8 m/s, do not (before the C172 had CYp and CYr and its flaps changed its lateral derivatives: the same
-three, not the rocking one; with the pitch pilot of the law's gain, before it kept its gain margin: the four
-fastest, 27.4-30.0 m/s, skipped 0.1-0.2 m). At these touchdowns the pitch attitude (3.3-4.2°) is at or below
-the 3.5° of all three wheels on the runway, where the wing at 29 m/s still lifts about the weight: a pilot
-lowering the nose then gains nothing (tried: no change). JSBSim's c172p struts are overdamped, ζ ≈ 2: lift,
-not the gear, lifts it off. First touchdowns 0.28-1.43 m/s, median 0.62. Tried and not kept: a hold-off (no
+leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20; since the C172 has JSBSim's products of
+inertia, its CYp, CYr and Clr tables in α and its elevator's and sideslip's drag) three of ten touch down
+again: seed 13 at 27.2 m/s TAS, banked 8.8°, rocks from the right main wheel onto the left and back (0.5 and
+1.2 s later), seed 15 at 29.1 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose wheel 1.0
+s later (pitch 5.4° to 1.8°), seed 17 at 27.5 m/s rocks from the left main onto the right 1.1 s later; first
+touchdowns 0.19-1.63 m/s, median 0.96, pitch 4.1-6.2° (the elevator's drag bleeds the speed in the flare:
+before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four touched down again, the three fastest, 28.6-30.0
+m/s, and one rocking; at that pitch, at or below the 3.5° of all three wheels on the runway, the wing at 29
+m/s still lifts about the weight, and a pilot lowering the nose gained nothing: tried, no change; with the
+pitch pilot of the law's gain, before it kept its gain margin, the four fastest skipped 0.1-0.2 m). JSBSim's
+c172p struts are overdamped, ζ ≈ 2: lift, not the gear, lifts it off. Tried and not kept: a hold-off (no
 descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but lands at 1.0-1.7 m/s (median 1.33;
 still air 1.03 against 0.39): at idle near the stall the attitude loop arrests the sink too slowly; holding
 the flare's last attitude or the stick after touchdown instead of the attitude then: 5 and 5-6 of 10 skipped.
@@ -79,7 +81,8 @@ reference point with the elevator in the slipstream; then the back pressure came
 stayed at 0.55 m/s for the flare's last second (still air) and 7 of 10 turbulent landings bounced.
 At 0.5 s: 0.39 m/s in still air, 4 of 10 bounced; 0.3 s: 0.32 m/s, 5 bounced (``bench/bench_landing.py``,
 seeds 11-20; since the pitch pilot keeps its gain margin, at 0.5 s: 0.43 m/s, 3 of 10; since CYp, CYr
-and the flaps' lateral changes, 4 of 10, one of them rocking from one main wheel onto the other)."""
+and the flaps' lateral changes, 4 of 10, one of them rocking from one main wheel onto the other; since the
+products of inertia, the tables in α and the elevator's and sideslip's drag: 0.48 m/s, 3 of 10)."""
 NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
 """How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
 ON_GROUND_M = 0.02

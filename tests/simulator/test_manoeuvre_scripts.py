@@ -207,8 +207,8 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.28 m/s on the right
-    main, pitch 6.0°; seeds 11-20 in bench/bench_landing.py: 0.28-1.43 m/s, median 0.62, 4 touched down
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 1.02 m/s on the left
+    main, pitch 6.2°; seeds 11-20 in bench/bench_landing.py: 0.19-1.63 m/s, median 0.96, 3 touched down
     again).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
