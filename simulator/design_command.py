@@ -46,8 +46,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="flightloop",
         help="which of our laws to design (default: flightloop, the classical loops)",
     )
-    parser.add_argument("--dt", type=float, default=0.002, metavar="S",
-                        help="loop step of the lqr and ndi margins, s (default 0.002)")  # fmt: skip
+    parser.add_argument("--dt", type=_loop_step, default=0.002, metavar="S",
+                        help="loop step of the lqr and ndi margins, s, 0-0.1 (default 0.002)")  # fmt: skip
+
+
+def _loop_step(text: str) -> float:
+    """``--dt``: a loop step in (0, 0.1] s, whichever law is designed (a bad option is refused even where
+    the law does not use it)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0.0 < value <= 0.1):
+        raise argparse.ArgumentTypeError(f"must be a loop step in (0, 0.1] s, got {text!r}")
+    return value
 
 
 def _json_number(value: float) -> float | str:
@@ -145,8 +157,6 @@ def _margin_text(margin: dict) -> str:
 
 def _print_report(model: AircraftModel, condition: FlightCondition, args: argparse.Namespace) -> int:
     """``--law lqr|ndi``: the law's design report, as a table or as JSON."""
-    if not (math.isfinite(args.dt) and 0.0 < args.dt <= 0.1):
-        raise ValueError(f"--dt must be a loop step in (0, 0.1] s, got {args.dt!r}")
     from simulator.autopilot import lqr, ndi
 
     law = {"lqr": lqr, "ndi": ndi}[args.law]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from simulator import cli
 from simulator.autopilot.design import GAIN_UNITS, LOOPS
 
@@ -49,5 +51,8 @@ def test_design_of_the_lqr_and_ndi_laws(capsys) -> None:
     assert "control effectiveness" in table and "rate_radps" in table
     assert cli.main(["design", "navion", "--law", "ndi", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["effectiveness_radps2_per_rad"][1][0] < 0.0
-    assert cli.main(["design", "navion", "--law", "lqr", "--dt", "0"]) == 2
-    assert "--dt must be a loop step" in capsys.readouterr().err
+    for law in ("lqr", "flightloop"):  # refused whichever law, though the flightloop law does not use it
+        with pytest.raises(SystemExit) as exit_:
+            cli.main(["design", "navion", "--law", law, "--dt", "0"])
+        assert exit_.value.code == 2
+        assert "argument --dt: must be a loop step in (0, 0.1] s, got '0'" in capsys.readouterr().err
