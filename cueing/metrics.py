@@ -60,8 +60,10 @@ def false_cues(perceived_reference: ArrayLike, perceived_actual: ArrayLike, thre
 
 def delay_s(reference: ArrayLike, actual: ArrayLike, dt_s: float, max_lag_s: float = 1.0) -> float:
     """Lag (s, > 0 when ``actual`` trails) maximising the correlation of two 1-D signals over their
-    overlap (Pearson per lag, so shorter overlaps at long lags are not penalised); NaN when no lag
-    correlates positively (e.g. a platform that does not move)."""
+    overlap (Pearson per lag, so shorter overlaps at long lags are not penalised) within ±``max_lag_s``;
+    NaN when no lag correlates positively (e.g. a platform that does not move) or the best is at the
+    end of the search (the correlation still rising beyond it: no delay measured, as for a washed-out
+    sustained acceleration, whose cue only ever trails it)."""
     a = np.asarray(reference, dtype=float)
     b = np.asarray(actual, dtype=float)
     max_lag = min(round(max_lag_s / dt_s), len(a) // 2)
@@ -72,7 +74,9 @@ def delay_s(reference: ArrayLike, actual: ArrayLike, dt_s: float, max_lag_s: flo
         for lag in lags
     ]
     best = int(np.argmax(scores))
-    return float(lags[best] * dt_s) if scores[best] > 0.0 else float("nan")
+    if scores[best] <= 0.0 or best in (0, len(lags) - 1):
+        return float("nan")
+    return float(lags[best] * dt_s)
 
 
 def workspace_use(leg_lengths_m: ArrayLike, geometry: PlatformGeometry) -> float:

@@ -211,10 +211,15 @@ def _row(history: MotionHistory, scores: CueingScores, step_us: float) -> dict:
         "false_cues": int(scores.false_cues_specific_force.sum() + scores.false_cues_angular_rate.sum()),
         "workspace_use": scores.workspace_use,
         "limit_hits": scores.limit_hits,
-        "delay_s": scores.delay_s,
+        "delay_s": scores.delay_s if math.isfinite(scores.delay_s) else None,  # null: none measured
         "envelope_violations": scores.envelope_violations,
         "step_us": step_us,
     }
+
+
+def _delay_cell(delay_s: float | None) -> str:
+    """The delay column: seconds, or a dash where none was measured (no lag within 1 s correlates)."""
+    return f"{'—':>6s}" if delay_s is None else f"{delay_s:6.3f}"
 
 
 def _table(rows: list[dict]) -> str:
@@ -236,7 +241,8 @@ def _table(rows: list[dict]) -> str:
             f"{r['perceived_rms_f_mps2']:6.3f} {r['rms_omega_radps']:6.4f} "
             f"{r['perceived_rms_omega_radps']:6.4f} "
             f"{corr_f[0][7:]:>2s}{corr_f[1]:+7.3f} {corr_w[0][11:]:>2s}{corr_w[1]:+7.3f} "
-            f"{r['false_cues']:5d} {100 * r['workspace_use']:5.1f} {r['limit_hits']:5d} {r['delay_s']:6.3f} "
+            f"{r['false_cues']:5d} {100 * r['workspace_use']:5.1f} {r['limit_hits']:5d} "
+            f"{_delay_cell(r['delay_s'])} "
             f"{r['envelope_violations']:4d} {r['step_us']:7.0f}"
         )
     return "\n".join(lines)

@@ -26,6 +26,9 @@ def test_error_correlation_and_delay_of_known_signals() -> None:
     assert delay_s(np.sin(t), late, 0.01) == pytest.approx(0.23)
     assert delay_s(np.sin(t), np.sin(t + 0.1), 0.01) == pytest.approx(-0.1)
     assert np.isnan(delay_s(np.sin(t), np.zeros_like(t), 0.01))
+    slow = np.sin(2 * np.pi * t / 20.0)  # 2 s late, searched within 1 s: the best lag is the search's end
+    assert np.isnan(delay_s(slow, np.sin(2 * np.pi * (t - 2.0) / 20.0), 0.01))
+    assert delay_s(slow, np.sin(2 * np.pi * (t - 0.5) / 20.0), 0.01) == pytest.approx(0.5)
 
 
 def test_false_cues_count_wrong_sign_motion_above_threshold() -> None:
