@@ -42,6 +42,16 @@ RUN_IN_S = 5.0
 """Time from the start of the forcing to the start of the measurement window, s (default)."""
 MULTIPLE_TOLERANCE = 1e-6
 """How far ω·T/2π may be from a whole number (relative) for a forcing line to count as a multiple."""
+BACKGROUND_BINS = 4
+"""Fourier bins on each side of a forcing line (lines and the mean excepted) that are its background."""
+LINE_TO_BACKGROUND_MIN = 10.0
+"""Smallest ratio of a signal's power at the forcing's lines to its background's there (the mean power of
+the lines' neighbouring bins, summed over the lines) for the signal to respond to the forcing: 10 dB.
+Ours: the crossover pilot's element input 33 dB, its error 31 dB (tests/recordings/test_identify.py's
+run); the same pilot holding pitch in moderate turbulence without the forcing, at its lines, −5.6 dB."""
+AMPLITUDE_FLOOR = 1e-9
+"""RMS over the forcing's lines of a signal's sine amplitudes (stick, or rad) below which the signal has
+no power there at all (a surface held still: rounding)."""
 
 
 @dataclass(frozen=True)
@@ -139,14 +149,46 @@ def identify_log(
             f"{path}: no pilot flew in the window {t0:g}-{t1:g} s: the stick is the forcing alone (a human "
             "must fly the run, e.g. touch a control on the cockpit page)"
         )
+    for signal, what in ((element_input, f"control ({surface})"), (-angle, f"error ({angle_column})")):
+        ratio = line_to_background(signal, lines.multiples)
+        if not ratio >= LINE_TO_BACKGROUND_MIN:
+            level = "none" if ratio == 0 else f"{10 * math.log10(ratio):.1f} dB over the bins beside them"
+            raise ValueError(
+                f"{path}: the {what} has no power at the forcing frequencies in the window {t0:g}-{t1:g} s "
+                f"({level}, {10 * math.log10(LINE_TO_BACKGROUND_MIN):g} dB needed): the forcing of {script} "
+                "did not reach the aircraft (was the run flown with it?)"
+            )
     ident = identification.identify_compensatory(
         -angle, element_input - d, element_input, angle, disturbance=lines
     )
+    responses = (ident.pilot.values, ident.open_loop.values)
+    if not all(np.all(np.isfinite(values)) for values in responses):  # the checks above should prevent it
+        raise ValueError(f"{path}: the identification is not finite at the forcing frequencies")
     try:
         figures, why = identification.crossover(ident.open_loop), ""
     except ValueError as error:  # a loop that never crosses over at the lines: still the pilot's Hp
         figures, why = None, str(error)
     return RunIdentification(aircraft, axis, (t0, t1), lines, ident, figures, why)
+
+
+def line_to_background(signal: np.ndarray, multiples: tuple[int, ...]) -> float:
+    """The power of ``signal`` (one measurement time of samples) at the Fourier bins ``multiples`` over
+    that of their backgrounds (:data:`BACKGROUND_BINS` beside each line), summed over the lines; 0 where
+    its RMS amplitude at the lines is below :data:`AMPLITUDE_FLOOR`, inf where only the lines have power."""
+    spectrum = np.abs(np.fft.rfft(np.asarray(signal, dtype=float))) ** 2
+    amplitude_rms = 2 * np.sqrt(np.mean(spectrum[list(multiples)])) / len(signal)
+    if not amplitude_rms >= AMPLITUDE_FLOOR:
+        return 0.0
+    line_set = set(multiples)
+    background = 0.0
+    for k in multiples:
+        beside = [
+            j for j in range(k - BACKGROUND_BINS, k + BACKGROUND_BINS + 1)
+            if 0 < j < len(spectrum) and j not in line_set
+        ]  # fmt: skip
+        background += float(np.mean(spectrum[beside])) if beside else 0.0
+    line_power = float(np.sum(spectrum[list(multiples)]))
+    return line_power / background if background > 0 else math.inf
 
 
 def table(result: RunIdentification) -> str:

@@ -21,7 +21,7 @@ import zenoh
 from pilot_models import forcing
 from recordings import identify
 from simulator import bus, cli, messages
-from tests.helpers import FLIGHTLOOP
+from tests.helpers import FLIGHTLOOP, free_port
 
 RATE_HZ = 100
 
@@ -52,8 +52,6 @@ def _fly(tmp_path: Path, endpoint: str, script: str, duration_s: float, *extra: 
 
 @pytest.fixture(scope="module")
 def synthetic_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    from tests.helpers import free_port
-
     fd = forcing.disturbance_forcing(seed=1, std=0.03)
     pilot = '\n[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 0.0\n'
     script = _script(fd, 1.0, 95.0, pilot)
@@ -151,6 +149,34 @@ def test_a_run_nobody_flew_is_refused(tmp_path: Path, endpoint: str) -> None:
     script, log = _fly(tmp_path, endpoint, _script(fd, 0.5, 8.0), 7.0, "--fast")
     with pytest.raises(ValueError, match=r"no pilot flew in the window 1-6\.12 s"):
         identify.identify_log(log, str(script), run_in_s=0.5, measurement_time_s=5.12)
+
+
+def test_a_log_whose_control_does_not_respond_to_the_forcing_is_refused(
+    tmp_path: Path, endpoint: str
+) -> None:
+    """Two runs without the forcing, identified with ``pitch-tracking``: the Navion's turn scenario, its
+    autopilot holding the elevator still (the element input constant: identified, |Hp| came out 277 dB,
+    |Hol| inf with a divide-by-zero warning, exit 0, and ``-Infinity`` in the JSON), and the crossover
+    pilot holding pitch in moderate turbulence: its elevator moves, but no more at the forcing's lines
+    than beside them (−5.6 dB). Both are one line naming the control, exit 2, nothing on stdout."""
+    turn = tmp_path / "turn.mcap"
+    command = [
+        *FLIGHTLOOP, "run", "navion-turn", "--fast", "--duration", "95", "--record", str(turn), "--bus",
+        endpoint,
+    ]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    pilot = '[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ntarget_deg = 0.0\n'
+    extra = ("--fast", "--turbulence", "moderate", "--seed", "3")
+    _, hold = _fly(tmp_path, endpoint, pilot, 95.0, *extra)
+    for log, level in ((turn, "(none, 10 dB needed)"), (hold, "dB over the bins beside them")):
+        for json_flag in ((), ("--json",)):
+            args = [*FLIGHTLOOP, "log", "identify", str(log), "--script", "pitch-tracking", *json_flag]
+            refused = subprocess.run(args, capture_output=True, text=True, timeout=300)
+            assert refused.returncode == 2 and refused.stdout == "", refused.stdout
+            assert refused.stderr.count("\n") == 1 and "Warning" not in refused.stderr, refused.stderr
+            assert "the control (elevator) has no power at the forcing frequencies" in refused.stderr
+            assert level in refused.stderr
 
 
 def test_the_shipped_pitch_tracking_script_is_the_standard_disturbance() -> None:
