@@ -19,7 +19,11 @@ and phase tests). From the log's States, on a uniform grid at the log's step ove
   ``detect_pio``: the short-term pitch (θ/δe at constant speed) or the lateral φ/δa of the linear model
   about level flight at the run's trim altitude and airspeed (RunInfo), as ``flightloop hq`` takes them,
   with the actuator's linear lag taken out (the re-simulated surface carries the actuator, rate limit
-  included).
+  included). A run that started on the ground has no flight trim (its RunInfo's is the aircraft at
+  rest, 0 m/s): its linear aircraft is at the window's flight condition, the median altitude and true
+  airspeed of the window's States in the air. While a wheel is on the ground (a landing-gear leg's
+  point below the runway, :mod:`simulator.gear`'s contact) the linear aircraft does not hold: there the
+  time-history tests decide alone, and a window on the ground throughout is refused.
 
 A PIO is category II when the rate limit was active over ≥ 10 % of it (``detect_pio``).
 
@@ -84,6 +88,10 @@ class LogPio:
     rate_limit_radps: float
     """The surface's rate limit, rad/s (inf: none)."""
     amplitude_threshold_deg: float
+    flight_condition: tuple[float, float] = (math.nan, math.nan)
+    """Altitude (m) and true airspeed (m/s) the loop test's linear aircraft is trimmed at (module doc)."""
+    on_ground_s: float = 0.0
+    """Time in the window with a wheel on the ground, s (the time-history tests alone there)."""
 
 
 def surface_history(
@@ -139,6 +147,31 @@ def linear_aircraft(
     return (np.polymul(num, lag_den), np.polymul(den, lag_num)), result.alpha_rad
 
 
+def on_ground(model: AircraftModel, states: dataset.Topic) -> np.ndarray:
+    """Per State, whether a leg of ``model``'s landing gear is in contact with the runway (its point
+    below h = 0, as :func:`simulator.gear.gear_forces` takes it); an aircraft without gear never is."""
+    from simulator.airframe import landing_gear
+
+    gear = landing_gear(model)
+    contact = np.zeros(len(states), bool)
+    if gear is None:
+        return contact
+    w, x, y, z = (states[f"q_body_to_ned.{c}"].astype(float) for c in "wxyz")
+    down = states["position_ned_m.d"].astype(float)
+    for leg in gear.legs:
+        a, b, c = leg.position_body_m  # the third row of the body-to-NED rotation, as rotate_body_to_ned
+        contact |= (
+            down + 2 * (x * z - w * y) * a + 2 * (y * z + w * x) * b + (1 - 2 * (x * x + y * y)) * c > 0
+        )
+    return contact
+
+
+def _log_span_s(recording: dataset.Recording) -> tuple[float, float]:
+    """Sim time of the recording's first and last message, s (the span ``flightloop log info`` says)."""
+    times = [topic.t_s for topic in recording.topics.values() if len(topic)]
+    return float(min(t[0] for t in times)), float(max(t[-1] for t in times))
+
+
 def find_pio(
     path: str | os.PathLike[str],
     axis: str = "pitch",
@@ -171,8 +204,9 @@ def find_pio(
         raise ValueError(f"{path}: {len(states)} State(s): nothing to search")
     t0 = float(states.t_s[0]) if start_s is None else start_s
     t1 = float(states.t_s[-1]) if end_s is None else end_s
-    if not (states.t_s[0] - 1e-9 <= t0 < t1 <= states.t_s[-1] + 1e-9):
-        span = f"{states.t_s[0]:.2f}-{states.t_s[-1]:.2f} s"
+    first_s, last_s = _log_span_s(recording)  # the last State is a tick before the log's end
+    if not (first_s - 1e-9 <= t0 < t1 <= last_s + 1e-9):
+        span = f"{first_s:.2f}-{last_s:.2f} s"
         raise ValueError(f"{path}: the window {t0:g}-{t1:g} s is not within the log ({span})")
     if t1 - t0 < PIO_WINDOW_S:
         raise ValueError(
@@ -185,7 +219,7 @@ def find_pio(
     t = np.arange(t0, t1 + 1e-9, step)
     delay_s = float(run.get("control_delay_s", 0.0))
     delay_s = delay_s if math.isfinite(delay_s) else 0.0  # a log from before RunInfo had it: none
-    t = t[t + delay_s <= states.t_s[-1] + 1e-9]
+    t = t[(t >= states.t_s[0] - 1e-9) & (t + delay_s <= states.t_s[-1] + 1e-9)]
     angle = np.interp(t, states.t_s, np.unwrap(states[f"euler_rad.{angle_column}"]))
     command = recording.interpolate("state", f"controls.{surface}_rad", t)
     stick = -recording.interpolate("state", f"controls.{surface}_rad", t + delay_s)
@@ -196,12 +230,31 @@ def find_pio(
     threshold = math.radians(amplitude_threshold_deg)
     tests = {"amplitude_threshold": threshold, "phase_tolerance_deg": phase_tolerance_deg}
     oscillation = detect_pio(step, stick, angle, limited, **tests)
-    response, alpha_trim = linear_aircraft(
-        model, axis, float(run["trim_altitude_m"]), float(run["trim_tas_mps"])
-    )
+    grounded = on_ground(model, states)
+    flown = ~grounded & (states.t_s >= t0 - 1e-9) & (states.t_s <= t1 + 1e-9)
+    if not flown.any():
+        airborne = states.t_s[~grounded]
+        later = f"it leaves the ground at {airborne[0]:.2f} s" if len(airborne) else "it never leaves it"
+        raise ValueError(
+            f"{path}: the aircraft is on the ground throughout the window {t0:g}-{t1:g} s ({later}): "
+            "no flight condition to linearise the loop test's aircraft at"
+        )
+    condition, where = (float(run["trim_altitude_m"]), float(run["trim_tas_mps"])), "the run's trim"
+    started = min(int(np.searchsorted(states.t_s, float(run.get("t_ns", 0)) * 1e-9 - 1e-9)), len(states) - 1)
+    if grounded[started] or not (math.isfinite(condition[1]) and condition[1] > 0):  # trimmed at rest
+        condition = (float(np.median(states["h_msl_m"][flown])), float(np.median(states["tas_mps"][flown])))
+        where = "the window's flight condition"
+    try:
+        response, alpha_trim = linear_aircraft(model, axis, *condition)
+    except ValueError as error:
+        raise ValueError(
+            f"{path}: cannot linearise the loop test's aircraft at {where} ({condition[0]:.0f} m, "
+            f"{condition[1]:.1f} m/s): {error}"
+        ) from None
+    in_air = np.interp(t, states.t_s, (~grounded).astype(float)) > 0.5
     departure = np.abs(alpha - alpha_trim)
-    excursion_deg = math.degrees(float(np.max(departure)))
-    linear = departure <= math.radians(ALPHA_LINEAR_DEG)
+    excursion_deg = math.degrees(float(np.max(departure, where=in_air, initial=0.0)))
+    linear = (departure <= math.radians(ALPHA_LINEAR_DEG)) & in_air
     found = detect_pio(
         step, stick, angle, limited, **tests, aircraft=response, aircraft_input=-position, linear=linear,
     )  # fmt: skip
@@ -217,6 +270,8 @@ def find_pio(
         excursion_deg,
         limit,
         amplitude_threshold_deg,
+        condition,
+        float(np.count_nonzero(~in_air)) * step,
     )
 
 
@@ -246,6 +301,11 @@ def text(result: LogPio) -> str:
         else f"rate limit {math.degrees(result.rate_limit_radps):g} deg/s"
     )
     excursion = f"α up to {result.alpha_excursion_deg:.1f}° from its trim"
+    ground = (
+        f"\non the ground for {result.on_ground_s:.1f} s of the window: the time-history tests alone there"
+        if result.on_ground_s > 0
+        else ""
+    )
     if d.detected:
         beyond = f"beyond the {ALPHA_LINEAR_DEG:g}° the linear aircraft of the loop test is trusted over"
         if d.loop_test_share >= 1.0:
@@ -259,7 +319,7 @@ def text(result: LogPio) -> str:
             how = f"time-history tests alone: {excursion}, {beyond}"
         if not math.isinf(result.rate_limit_radps):
             limit += f", active {100 * d.rate_limited_share:.0f} % of it"
-        return f"{where}: PIO {_describe(d)}; {limit}\n{how}"
+        return f"{where}: PIO {_describe(d)}; {limit}\n{how}{ground}"
     line = f"{where}: no PIO (attitude oscillation ≥ {result.amplitude_threshold_deg:g}° held 8 s; {limit})"
     if o.detected:
         line += (
@@ -267,7 +327,7 @@ def text(result: LogPio) -> str:
             f"linear aircraft does not put the loop at neutral stability there, as when a pilot rejects a "
             f"disturbance ({excursion})"
         )
-    return line
+    return line + ground
 
 
 def _as_dict(d: PioDetection) -> dict:
@@ -296,4 +356,6 @@ def as_dict(result: LogPio) -> dict:
         "alpha_excursion_deg": result.alpha_excursion_deg,
         "rate_limit_radps": None if math.isinf(result.rate_limit_radps) else result.rate_limit_radps,
         "amplitude_threshold_deg": result.amplitude_threshold_deg,
+        "flight_condition": {"altitude_m": result.flight_condition[0], "tas_mps": result.flight_condition[1]},
+        "on_ground_s": result.on_ground_s,
     }

@@ -159,7 +159,8 @@ def test_the_command_prints_text_and_json_and_names_bad_input(logs, tmp_path: Pa
     cases = [
         (["--axis", "yaw"], "axis 'yaw': choose from pitch, roll"),
         (["--from", "25"], "shorter than the 8 s a PIO needs"),
-        (["--from", "-5"], "is not within the log (0.00-29.99 s)"),
+        (["--from", "-5"], "is not within the log (0.00-30.00 s)"),
+        (["--to", "30.01"], "the window 0-30.01 s is not within the log (0.00-30.00 s)"),
         (["--amplitude", "0"], "amplitude threshold must be a positive number"),
         (["--phase-tolerance", "120"], "phase tolerance must be a number of degrees in (0, 90]"),
     ]
@@ -170,6 +171,57 @@ def test_the_command_prints_text_and_json_and_names_bad_input(logs, tmp_path: Pa
         [*FLIGHTLOOP, "log", "pio", str(tmp_path / "none.mcap")], capture_output=True, text=True
     )
     assert missing.returncode == 2 and "no such recording" in missing.stderr
+
+
+def test_the_window_may_end_at_the_end_of_the_log(logs) -> None:
+    """``log info`` says the 30 s flight is 0.000 .. 30.000 s (its last message, the run's end, is a tick
+    after its last State): a window to 30 s is searched, up to the last State, as one to 29.998 s."""
+    log = str(logs["f16"])
+    info = subprocess.run([*FLIGHTLOOP, "log", "info", log], capture_output=True, text=True)
+    assert "sim time 0.000 .. 30.000 s" in info.stdout, info.stdout
+    done = subprocess.run(
+        [*FLIGHTLOOP, "log", "pio", log, "--to", "30", "--json"], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    to_end = json.loads(done.stdout)
+    assert to_end["window_s"] == [0.0, 30.0] and not to_end["pio"]["detected"]
+    last_state = pio.find_pio(logs["f16"], "pitch", 0.0, 29.998)
+    assert to_end["alpha_excursion_deg"] == pytest.approx(last_state.alpha_excursion_deg, rel=1e-9)
+
+
+def test_a_take_off_is_searched_where_it_flew(tmp_path: Path) -> None:
+    """The C172 taking off (``c172-takeoff``, its RunInfo trimmed at rest on the runway: 0 m/s, which
+    ``log pio`` linearised at and failed on): the loop test's aircraft is linearised at the window's
+    flight condition in the air, the ground roll left to the time-history tests; a window on the
+    ground throughout has no flight condition, one line (measured: lift-off at 21.2 s)."""
+    log = tmp_path / "take-off.mcap"
+    command = [
+        *FLIGHTLOOP, "run", "c172-takeoff", "--pilot", "take-off", "--fast", "--duration", "60", "--record",
+        str(log), "--bus", f"tcp/127.0.0.1:{free_port()}",
+    ]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    whole = pio.find_pio(log)
+    print(pio.text(whole))
+    altitude_m, tas_mps = whole.flight_condition
+    assert 15.0 < whole.on_ground_s < 30.0 and not whole.loop_test
+    assert 20.0 < tas_mps < 40.0 and 5.0 < altitude_m < 100.0
+    assert "on the ground for" in pio.text(whole)
+    climb = subprocess.run(
+        [*FLIGHTLOOP, "log", "pio", str(log), "--from", "35", "--to", "59.9", "--json"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert climb.returncode == 0, climb.stderr
+    data = json.loads(climb.stdout)
+    assert data["on_ground_s"] == 0.0 and data["loop_test"] is True and not data["pio"]["detected"]
+    assert data["flight_condition"]["tas_mps"] > 25.0 and data["flight_condition"]["altitude_m"] > 20.0
+    ground = subprocess.run(
+        [*FLIGHTLOOP, "log", "pio", str(log), "--to", "20"], capture_output=True, text=True
+    )
+    assert ground.returncode == 2 and ground.stderr.count("\n") == 1, ground.stderr
+    assert (
+        "the aircraft is on the ground throughout the window 0-20 s (it leaves the ground at" in ground.stderr
+    )
 
 
 def test_the_surface_is_the_actuators_rate_limited_response() -> None:
