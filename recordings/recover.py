@@ -48,8 +48,9 @@ class RecoveryReport:
 def recover(damaged: str | os.PathLike[str], out: str | os.PathLike[str]) -> RecoveryReport:
     """Copy everything readable of ``damaged`` into a new, valid MCAP file ``out``.
 
-    Raises RecordingError when ``damaged`` is missing or not an MCAP file at all, when ``out`` is the
-    same file, or when ``out`` cannot be written.
+    Raises RecordingError when ``damaged`` is missing or not an MCAP file at all, when not one message
+    of it can be read (a garbled header: ``out`` is then not written), when ``out`` is the same file, or
+    when ``out`` cannot be written.
     """
     source, target = os.fspath(damaged), os.fspath(out)
     try:
@@ -106,6 +107,8 @@ def recover(damaged: str | os.PathLike[str], out: str | os.PathLike[str]) -> Rec
             elif isinstance(record, DataEnd):
                 continue
     bytes_read = min(bytes_read, size)
+    if not messages:
+        raise RecordingError(f"{source}: not one message could be read ({stopped_at}): nothing to recover")
     end_log_time = max((m.log_time for m in messages), default=0)
     report = RecoveryReport(
         source=source,

@@ -108,6 +108,19 @@ def test_recover_refuses_what_is_not_mcap(tmp_path: Path) -> None:
         recover(tmp_path / "absent.mcap", tmp_path / "out.mcap")
 
 
+def test_recover_refuses_a_file_of_which_nothing_can_be_read(tmp_path: Path, state_factory) -> None:
+    """The magic intact, the header garbled after it: not one message; an error, no empty output."""
+    path = tmp_path / "garbled.mcap"
+    _write(path, state_factory, 100)
+    data = bytearray(path.read_bytes())
+    data[8:64] = b"\xff" * 56
+    path.write_bytes(bytes(data))
+    with pytest.raises(RecordingError, match="not one message could be read") as info:
+        recover(path, tmp_path / "out.mcap")
+    assert str(path) in str(info.value)
+    assert not (tmp_path / "out.mcap").exists()
+
+
 def test_log_recover_command(tmp_path: Path, state_factory) -> None:
     path = tmp_path / "r.mcap"
     _write(path, state_factory, 3000)
