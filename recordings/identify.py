@@ -132,12 +132,13 @@ def identify_log(
             f"{script}: the forcing lasts {forcing.duration_s:g} s from {start_s:g} s, the window needs "
             f"{t1 - start_s:g} s (run-in {run_in_s:g} s + {measurement_time_s:g} s)"
         )
-    if len(states) < 2 or states.t_s[0] > t0 + 1e-9 or states.t_s[-1] < t1 - 1e-9:
+    step = float(np.median(np.diff(states.t_s))) if len(states) >= 2 else math.nan
+    # the window's samples run from t0 to a step before t1: a run flown to t1 has its last State there
+    if not (len(states) >= 2 and states.t_s[0] <= t0 + 1e-9 and states.t_s[-1] >= t1 - step - 1e-9):
         span = f"{states.t_s[0]:.2f}-{states.t_s[-1]:.2f} s" if len(states) else "no States"
         raise ValueError(f"{path}: the window {t0:g}-{t1:g} s is not all in the log ({span})")
     aircraft = str(recording.run_at(t0, t1)["aircraft"])
     _, surface, angle_column = AXES[axis]
-    step = float(np.median(np.diff(states.t_s)))
     samples = round(measurement_time_s / step)
     t = t0 + np.arange(samples) * (measurement_time_s / samples)
     angle = np.interp(t, states.t_s, np.unwrap(states[f"euler_rad.{angle_column}"]))

@@ -101,6 +101,9 @@ def test_the_command_prints_json_and_names_bad_input(synthetic_run, tmp_path: Pa
     for extra, message in cases:
         assert cli.main(["log", "identify", str(log), *extra]) == 2
         assert message in capsys.readouterr().err
+    # a window ending where the run ended (1 + 5.58 + 81.92 = 88.5 s): its last sample is a step before
+    assert cli.main(["log", "identify", str(log), "--script", str(script), "--run-in", "5.58"]) == 0
+    assert "crossover" in capsys.readouterr().out
 
 
 def test_a_human_on_the_bus_is_identified_with_the_disturbance_added_to_its_stick(
