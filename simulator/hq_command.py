@@ -351,7 +351,10 @@ def smith_geddes_svg(p: Prediction, label: str) -> str:
     for limit, text in zip(limits, ("Level 1 | 2", "Level 2 | 3", "type III"), strict=True):
         parts.append(f.polyline(np.array([limit, limit]), np.array([1.0, 10.0]),
                                 'class="boundary" stroke="#555" stroke-dasharray="6,3"'))  # fmt: skip
-        parts.append(f.label(limit + 2, 9.6, text))
+        if text == "type III":  # the PIO-prone side, left of −180°, clear of the Level 2 | 3 line's label
+            parts.append(f.label(limit - 2, 9.6, text, anchor="end"))
+        else:
+            parts.append(f.label(limit + 2, 9.6, text))
     parts += f.point(sg.phase_deg, sg.average_cooper_harper, f"{label}: Level {sg.level}")
     return document(_W, _H, parts, f"Smith–Geddes: ωc = {sg.criterion_frequency_rad_s:.2f} rad/s")
 

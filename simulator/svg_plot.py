@@ -96,10 +96,10 @@ class Frame:
             f'<text x="{px + 8:.1f}" y="{py - 6:.1f}" fill="{colour}">{escape(label)}</text>',
         ]
 
-    def label(self, x: float, y: float, text: str, colour: str = "#555") -> str:
-        """Text at data (x, y)."""
+    def label(self, x: float, y: float, text: str, colour: str = "#555", anchor: str = "start") -> str:
+        """Text at data (x, y); ``anchor``: SVG's text-anchor (start: the text begins there, end: ends)."""
         px, py = float(self.px(x)), float(self.py(y))
-        return f'<text x="{px:.1f}" y="{py:.1f}" fill="{colour}">{escape(text)}</text>'
+        return f'<text x="{px:.1f}" y="{py:.1f}" fill="{colour}" text-anchor="{anchor}">{escape(text)}</text>'
 
 
 def document(width: int, height: int, parts: list[str], title: str | None = None) -> str:
