@@ -14,10 +14,19 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from pilot_models.lti import DiscreteLTI, as_state_space, continuous_response, discretise
+from pilot_models.lti import (
+    DiscreteLTI,
+    as_state_space,
+    continuous_response,
+    discretise,
+    dominant_realisation,
+)
 
 RESPONSE_GRIDS_KEPT = 8
 """Frequency grids whose responses a ControlledElement keeps (the oldest dropped first)."""
+DOMINANT_GRID_RAD_S = np.logspace(-3, 2.5, 400)
+"""Angular frequencies (rad/s) on which an element's dominant realisation judges its modes' shares: the
+pilot models' loops, and down to a period of 100 minutes (an airframe's height mode)."""
 
 
 @dataclass(frozen=True)
@@ -31,6 +40,8 @@ class ControlledElement:
     """Free integrators of the element near crossover (0 for K, 1 for K/s, 2 for K/s²)."""
     _responses: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """``frequency_response``'s results by frequency grid (derived data, not part of the value)."""
+    _dominant: list = field(default_factory=list, init=False, repr=False, compare=False)
+    """``dominant``, once computed (derived data)."""
 
     @property
     def dt_s(self) -> float:
@@ -48,6 +59,15 @@ class ControlledElement:
     def step(self, state: np.ndarray, u: float) -> np.ndarray:
         """The state after holding the input ``u`` for one time step (a new array)."""
         return np.append(self.discrete.advance(state[:-1], u), u)
+
+    @property
+    def dominant(self) -> signal.StateSpace:
+        """The continuous model without the modes its transfer function barely carries, on
+        :data:`DOMINANT_GRID_RAD_S` (:func:`pilot_models.lti.dominant_realisation`; computed once): what
+        the pilot models count poles on and the optimal-control model takes as its internal model."""
+        if not self._dominant:
+            self._dominant.append(dominant_realisation(self.continuous, DOMINANT_GRID_RAD_S))
+        return self._dominant[0]
 
     def frequency_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
         """Hc(jω) of the continuous element (a new array), kept for the last few frequency grids: the

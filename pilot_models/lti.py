@@ -5,7 +5,8 @@ continuous transfer function or state-space model, discretised once (zero-order 
 loop's time step, then stepped sample by sample. Frequency responses are available both for the
 continuous system and for its discretisation (the latter is what a simulated run really contains).
 A state model's minimal realisation (:func:`minimal_realisation`) drops the modes its input or output
-never reach (an airframe's position and heading, under an attitude element).
+never reach (an airframe's position and heading, under an attitude element); its dominant realisation
+(:func:`dominant_realisation`) those too, and the ones its transfer function barely carries.
 """
 
 from __future__ import annotations
@@ -108,35 +109,99 @@ def pole_counts(poles: np.ndarray) -> tuple[int, int]:
 
 
 NEGLIGIBLE_MODE_SHARE = 1e-3
-"""The largest share of |H(jω)| a right-half-plane mode's term may reach anywhere on the analysis grid and
-still be left out of a Nyquist count (:func:`loop_pole_counts`)."""
+"""The largest share of |H(jω)| a group of modes' term may reach anywhere on the grid and still be left
+out of a system's dominant realisation (:func:`dominant_realisation`): a loop closed on its output
+neither sees nor moves such a mode (the C172's unstable spiral in its pitch attitude is the bank loop's
+to hold, not the pitch loop's)."""
+SAME_POLE = 1e-6
+"""Poles closer than this (relative to their size where above 1) are one group (a repeated pole)."""
 
 
-def loop_pole_counts(
+def _pole_groups(poles: np.ndarray) -> list[np.ndarray]:
+    """The poles grouped: each group the poles within :data:`SAME_POLE` of one another (transitively),
+    a complex pole with its conjugate."""
+
+    def close(p: complex, q: complex) -> bool:
+        return min(abs(p - q), abs(p - np.conj(q))) <= SAME_POLE * max(abs(p), 1.0)
+
+    groups: list[list[int]] = []
+    for i, p in enumerate(poles):
+        near = [g for g in groups if any(close(p, poles[j]) for j in g)]
+        groups = [g for g in groups if g not in near] + [[i, *(j for g in near for j in g)]]
+    return [poles[g] for g in groups]
+
+
+def _split(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, kept: np.ndarray
+) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """(A, B, C) of the modes ``kept`` (poles of ``a``) and of the others, decoupled: the real Schur form
+    ordered with the kept poles first, its off-diagonal block taken out by a Sylvester equation, so
+    that the transfer function is the sum of the two parts' (the kept modes' invariant subspace and the
+    others' spectral projection). ValueError where the ordering misplaces a pole."""
+
+    def is_kept(re: float, im: float) -> bool:
+        p = complex(re, im)
+        return bool(np.any(np.abs(kept - p) <= SAME_POLE * max(abs(p), 1.0)))
+
+    t, q, k = linalg.schur(a, output="real", sort=is_kept)
+    if k != len(kept):
+        raise ValueError(f"the real Schur form ordered {k} poles first, {len(kept)} were asked for")
+    bz, cz = q.T @ b, c @ q
+    t11, t12, t22 = t[:k, :k], t[:k, k:], t[k:, k:]
+    x = linalg.solve_sylvester(t11, -t22, -t12)
+    first = (t11, bz[:k] - x @ bz[k:], cz[:, :k])
+    second = (t22, bz[k:], cz[:, :k] @ x + cz[:, k:])
+    return first, second
+
+
+def dominant_realisation(
     system: signal.StateSpace, omega_rad_s: np.ndarray, negligible: float = NEGLIGIBLE_MODE_SHARE
-) -> tuple[int, int]:
-    """(free integrators, right-half-plane poles) of the transfer function of ``system`` (SISO, state
-    space) for a Nyquist count on the grid ``omega_rad_s`` (rad/s). The integrators are those of its
-    minimal realisation (:func:`pole_counts`). The right-half-plane poles are the system's own
-    eigenvalues there, each counted when its term r/(jω − p) (r its residue, from the left and right
-    eigenvectors) reaches ``negligible`` of |H(jω)| somewhere on the grid: a mode coupled more weakly is
-    one a loop closed on this output neither sees nor moves (the C172's unstable spiral in its pitch
-    attitude, through its products of inertia: the pitch loop leaves it to the bank loop). Counting them
-    from the minimal realisation instead fails on an airframe's weakly reached modes: a mode near the
-    Krylov tolerance is captured in part and the projection's poles there are Ritz values, not the
-    system's (the C172's pitch attitude at 50 m/s had one at +0.0002 1/s, its system 0, −0.0007 and
-    −0.019 there)."""
-    a, b, c = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C))
-    integrators, _ = pole_counts(np.linalg.eigvals(minimal_realisation(system).A))
-    poles, left, right = linalg.eig(a, left=True, right=True)
-    tiny = 1e-9 * max(float(np.max(np.abs(poles), initial=0.0)), 1.0)
+) -> signal.StateSpace:
+    """``system`` (SISO, state space) without the groups of poles (:func:`_pole_groups`: a pole, a
+    complex pair, a repeated pole) whose term in its transfer function stays below ``negligible`` of
+    |H(jω)| everywhere on the grid ``omega_rad_s`` (rad/s): the modes its input or output never
+    reaches (an airframe's position and heading under an attitude, whose term is 0) and those coupled
+    too weakly to matter there (the C172's lateral modes in its pitch attitude, through its products of
+    inertia; its unstable spiral at 40 m/s among them: a pitch loop neither sees nor moves it). Each
+    group's term is its spectral projection's, from the system's own poles, so the poles kept are the
+    system's; a Krylov minimal realisation (:func:`minimal_realisation`) instead captures a weakly
+    reached mode in part near its tolerance, and its poles there are Ritz values, not the system's (the
+    C172's pitch attitude at 50 m/s had one at +0.0002 1/s, the system's nearest 0, −0.0007 and
+    −0.019)."""
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    if a.shape[0] == 0:
+        return signal.StateSpace(a, b, c, d)
     w = np.asarray(omega_rad_s, dtype=float)
     magnitude = np.abs(continuous_response(system, w))
-    unstable = 0
-    for i in np.nonzero((poles.real > tiny) & (np.abs(poles) >= tiny))[0]:
-        residue = (c[0] @ right[:, i]) * (left[:, i].conj() @ b[:, 0]) / (left[:, i].conj() @ right[:, i])
-        unstable += int(np.max(np.abs(residue / (1j * w - poles[i])) / magnitude) >= negligible)
-    return integrators, unstable
+    magnitude = np.maximum(magnitude, 1e-12 * float(np.max(magnitude, initial=0.0)))
+    groups = _pole_groups(np.linalg.eigvals(a))
+    kept_groups = []
+    for i, group in enumerate(groups):
+        others = [g for j, g in enumerate(groups) if j != i]
+        _, (ag, bg, cg) = _split(a, b, c, np.concatenate(others) if others else np.zeros(0, complex))
+        term = continuous_response(signal.StateSpace(ag, bg, cg, np.zeros((1, 1))), w)
+        if np.max(np.abs(term) / magnitude) >= negligible:
+            kept_groups.append(group)
+    if not kept_groups:
+        return signal.StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), d)
+    (ak, bk, ck), _ = _split(a, b, c, np.concatenate(kept_groups))
+    # a repeated pole is kept or dropped whole: its part the input or output never reaches goes here
+    return _balanced(minimal_realisation(signal.StateSpace(ak, bk, ck, d)))
+
+
+def _balanced(system: signal.StateSpace) -> signal.StateSpace:
+    """``system`` with its states rescaled (same transfer function): A's rows and columns balanced
+    (LAPACK's diagonal similarity), then input and output gains made equal in size. The Krylov bases
+    leave the output's gain on one state and the input's spread (the C172's roll attitude: |C| 6964,
+    |B| 2), and the optimal-control model's noise fixed point then wandered at 1e-4 instead of
+    converging (200 iterations against 12)."""
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    if a.shape[0] == 0 or not (np.any(b) and np.any(c)):
+        return system
+    _, (scale, _) = linalg.matrix_balance(a, permute=False, separate=True)
+    a, b, c = a / scale[:, None] * scale[None, :], b / scale[:, None], c * scale[None, :]
+    gain = np.sqrt(np.linalg.norm(b) / np.linalg.norm(c))
+    return signal.StateSpace(a, b / gain, c * gain, d)
 
 
 def negative_real_axis_crossings(response: np.ndarray) -> np.ndarray:

@@ -109,8 +109,8 @@ from pilot_models.lti import (
     DiscreteLTI,
     closed_loop_unstable_poles,
     discretise,
-    loop_pole_counts,
     negative_real_axis_crossings,
+    pole_counts,
 )
 from pilot_models.synthetic import (
     CROSSOVER_RULES,
@@ -310,7 +310,7 @@ def _margin_gain(
     must."""
     w = _W
     # the element's own poles: a full airframe's position and heading, which the attitude never sees, drop
-    integrators, unstable_open = loop_pole_counts(element.continuous, w)
+    integrators, unstable_open = pole_counts(np.linalg.eigvals(element.dominant.A))
     gain_margin = GAIN_MARGIN_DB / 20 * np.log(10)
 
     def keeps_margins(h: np.ndarray) -> Callable[[float], bool]:

@@ -4,8 +4,10 @@ The pilot (Kleinman, Baron & Levison 1970; Levison's later practice [recalled]):
 
 * has an internal model of the controlled element and of the forcing it has learnt (disturbance at the
   element input, target on the error; each white noise through a filter of the forcing's spectrum, by
-  default that of the standard forcing functions, ``FORCING_MODEL``), the element reduced to its minimal
-  realisation (an airframe's position and heading, which θ or φ do not see, drop out);
+  default that of the standard forcing functions, ``FORCING_MODEL``), the element reduced to its
+  dominant realisation (``ControlledElement.dominant``: an airframe's position and heading, which θ or φ
+  do not see, drop out, and the modes its attitude barely carries, such as the C172's lateral modes in
+  its pitch attitude through its products of inertia);
 * observes the displayed error e and its rate ė (a backward difference of e at the loop rate), each with
   white observation noise, delayed by τ (a delay line of round(τ/dt) samples);
 * estimates the delayed state with a steady-state Kalman filter (the motor noise is its process noise
@@ -70,7 +72,6 @@ from scipy import linalg, signal
 
 from pilot_models import forcing
 from pilot_models.elements import ControlledElement, from_lti
-from pilot_models.lti import minimal_realisation
 from pilot_models.synthetic import _check_dt, delay_samples
 
 RATE_NOISE_DB: dict[int, float] = {0: -20.0, 1: -20.0, 2: -10.0}
@@ -123,7 +124,7 @@ class OptimalControlPilotState:
 class OptimalControlPilot:
     """KBL optimal-control model, designed for one time step ``dt_s``; see ``optimal_control_model``.
 
-    Internal model z[k+1] = phi z[k] + gamma u_c[k] (z: the minimal element's discrete state and last
+    Internal model z[k+1] = phi z[k] + gamma u_c[k] (z: the reduced element's discrete state and last
     input, u with its neuromotor lag, forcing filter states, the last error); observations [e, ė] =
     c_obs z; ``kalman_gain`` for the delayed state; the command u_c = −command_gain·ẑ[k] with the
     estimate carried over the delay, ẑ[k] = phi^d ẑ[k−d] + Σ phi^(d−1−j) gamma u_c[k−d+j], so
@@ -453,7 +454,7 @@ def optimal_control_model(
     forcings = [s for s in (("disturbance", disturbance_std), ("target", target_std)) if s[1] > 0]
     if not forcings:
         raise ValueError("optimal control model needs a disturbance or target forcing with std > 0")
-    reduced = minimal_realisation(element.continuous)
+    reduced = element.dominant
     if reduced.A.shape[0] < element.continuous.A.shape[0]:
         element = from_lti(reduced, dt, element.name)
     truth = [_discrete_forcing(kind, std, forcing_model, dt) for kind, std in forcings]
