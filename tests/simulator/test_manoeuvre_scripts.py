@@ -230,10 +230,11 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.41 m/s, nose 2.3°
-    left, bank 1.3°). The bank builds slower than the crab goes, so the aircraft drifts downwind in
-    the flare (2.4 m left at touchdown); the rollout steers back to the line (1.4 m left when
-    stopped)."""
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.42 m/s, nose 2.4°
+    left, bank 0.2°; 1.3° before the C172 had JSBSim's drag of sideslip and elevator, CDβ and CDδe: the
+    de-crab's sideslip and the flare's elevator now slow it sooner, and the bank has less time to
+    build). The bank builds slower than the crab goes, so the aircraft drifts downwind in the flare
+    (2.3 m left at touchdown); the rollout steers back to the line."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
     assert calm in text
@@ -250,7 +251,7 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     words = first.text.split()
     nose_deg = float(words[words.index("nose") + 1])
     bank_deg = float(words[words.index("bank") + 1].rstrip(","))
-    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.5
+    assert words[0] == "right_main" and abs(nose_deg) < 3.0 and bank_deg > 0.0
     touchdown = next(s for s in states if s.t_ns >= first.t_ns)
     assert abs(touchdown.position_ned_m[1]) < 6.0
     last = states[-1]
