@@ -123,22 +123,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--port",
-        type=int,
+        type=_port,
         default=DEFAULT_PORT,
         help=f"web server port, 0-65535 (default {DEFAULT_PORT}; 0: any free port)",
     )
     parser.add_argument(
         "--cockpit-port",
-        type=int,
+        type=_port,
         default=None,
-        help="port of the cockpit page (PFD and pilot input; default: --port + 1)",
+        help="port of the cockpit page, 0-65535 (PFD and pilot input; default: --port + 1)",
     )
     parser.add_argument(
         "--fps",
-        type=float,
+        type=_fps,
         default=DEFAULT_FPS,
         help=f"scene updates per second sent to browsers, 1..60 (default {DEFAULT_FPS:g})",
     )
+
+
+def _port(text: str) -> int:
+    """A TCP port option, 0-65535 (0: any free port)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be a port 0-65535, got {text!r}")
+    return value
+
+
+def _fps(text: str) -> float:
+    """``--fps``: scene updates per second, 1..60."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 1.0 <= value <= 60.0:
+        raise argparse.ArgumentTypeError(f"must be 1..60 updates per second, got {text!r}")
+    return value
 
 
 class ViewServerError(ListenError):

@@ -17,7 +17,9 @@ from collections.abc import Iterator
 
 import pytest
 
+from simulator.bus import ListenError
 from tests.helpers import FLIGHTLOOP, REPO, free_port
+from web.viewer import check_can_serve
 
 TIMEOUT_S = 20.0
 """Wall time a failing process gets before the test calls it hung (it takes ~2 s)."""
@@ -65,9 +67,32 @@ def test_view_on_a_port_in_use_is_an_error(endpoint: str, port_in_use: int) -> N
     _assert_one_line_error(result, f"127.0.0.1:{port_in_use}", "Address already in use")
 
 
-@pytest.mark.parametrize("port", [70000, -1])
-def test_view_on_a_port_out_of_range_is_an_error(endpoint: str, port: int) -> None:
-    _assert_one_line_error(_view(endpoint, "127.0.0.1", port), f"127.0.0.1:{port}", "port must be 0-65535")
+@pytest.mark.parametrize(
+    ("option", "value", "reason"),
+    [
+        ("--port", "70000", "must be a port 0-65535"),
+        ("--port", "-1", "must be a port 0-65535"),
+        ("--cockpit-port", "65536", "must be a port 0-65535"),
+        ("--fps", "0", "must be 1..60 updates per second"),
+        ("--fps", "100", "must be 1..60 updates per second"),
+    ],
+)
+def test_view_options_out_of_range_are_refused_by_the_option(
+    endpoint: str, option: str, value: str, reason: str
+) -> None:
+    """Refused as the options are read (the port once only when viser bound it, the frame rate clamped
+    to 1..60 without a word)."""
+    result = _flightloop(["view", "--bus", endpoint, "--run", "bad_view", option, value])
+    assert result.returncode == 2, (result.returncode, result.stdout, result.stderr)
+    assert result.stderr.splitlines() == [
+        f"flightloop view: error: argument {option}: {reason}, got '{value}' (see flightloop view --help)"
+    ], result.stderr
+
+
+def test_the_server_check_refuses_a_port_out_of_range() -> None:
+    with pytest.raises(ListenError) as error:
+        check_can_serve("127.0.0.1", 70000)
+    assert str(error.value) == "cannot serve the 3D view on 127.0.0.1:70000: port must be 0-65535"
 
 
 def test_view_on_an_address_not_this_machines_is_an_error(endpoint: str) -> None:
