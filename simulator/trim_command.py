@@ -239,9 +239,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_ground_argument(parser)
 
 
+FLIGHT_OPTIONS = {
+    "alt": None, "speed": None, "gamma": 0.0, "vertical_speed": None, "turn_rate": None, "bank": None,
+    "sideslip": 0.0, "pitch_rate": 0.0, "lat": None,
+}  # fmt: skip
+"""The flight-condition options and their defaults: ``--ground`` refuses any other value."""
+
+
 def run(args: argparse.Namespace) -> int:
     """Trim and print a table (or JSON with ``--json``); errors are ValueErrors (one line, exit 2)."""
     if args.ground:
+        given = [f"--{k.replace('_', '-')}" for k, v in FLIGHT_OPTIONS.items() if getattr(args, k) != v]
+        if given:
+            raise ValueError(f"--ground trims the aircraft at rest: {', '.join(given)} does not apply")
         model = configured(load_aircraft(args.aircraft), args.flaps)
         result = trim_on_ground(model)
         rows = [("height_cg", -result.state[2], "m"), ("phi", result.phi_rad, "rad"),

@@ -119,6 +119,7 @@ def test_modes_table_of_the_f16(capsys: pytest.CaptureFixture) -> None:
      (["trim", "navion", "--speed", "nan"], "must be finite"),
      (["trim", "navion", "--alt", "95000"], "outside the standard atmosphere"),
      (["trim", "f16_checkcase", "--ground"], "no landing gear"),
+     (["trim", "c172", "--ground", "--speed", "50", "--bank", "0.1"], "--speed, --bank does not apply"),
      (["modes", "navion", "--tf", "theta"], "expected OUTPUT/INPUT"),
      (["modes", "navion", "--tf", "x/elevator"], "no output named 'x'"),
      (["modes", "navion", "--bank", "0.2", "--sideslip", "0.1"], "coordinated"),
