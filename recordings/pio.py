@@ -149,20 +149,19 @@ def linear_aircraft(
 
 def on_ground(model: AircraftModel, states: dataset.Topic) -> np.ndarray:
     """Per State, whether a leg of ``model``'s landing gear is in contact with the runway (its point
-    below h = 0, as :func:`simulator.gear.gear_forces` takes it); an aircraft without gear never is."""
+    below h = 0, :func:`simulator.gear.point_height_m`, as the gear's forces take it); an aircraft
+    without gear never is."""
     from simulator.airframe import landing_gear
+    from simulator.gear import point_height_m
 
     gear = landing_gear(model)
     contact = np.zeros(len(states), bool)
     if gear is None:
         return contact
-    w, x, y, z = (states[f"q_body_to_ned.{c}"].astype(float) for c in "wxyz")
-    down = states["position_ned_m.d"].astype(float)
+    quaternion = [states[f"q_body_to_ned.{c}"].astype(float) for c in "wxyz"]
+    x = (0.0, 0.0, states["position_ned_m.d"].astype(float), 0.0, 0.0, 0.0, *quaternion)  # arrays per State
     for leg in gear.legs:
-        a, b, c = leg.position_body_m  # the third row of the body-to-NED rotation, as rotate_body_to_ned
-        contact |= (
-            down + 2 * (x * z - w * y) * a + 2 * (y * z + w * x) * b + (1 - 2 * (x * x + y * y)) * c > 0
-        )
+        contact |= point_height_m(x, leg.position_body_m) < 0.0  # type: ignore[arg-type]
     return contact
 
 

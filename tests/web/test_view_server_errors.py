@@ -8,14 +8,12 @@ quietly moves to the next port when the one asked for is taken.)
 from __future__ import annotations
 
 import os
-import queue
 import socket
 import subprocess
-import threading
-import time
 from collections.abc import Iterator
 
 import pytest
+from viewer_harness import ViewerProcess
 
 from simulator.bus import ListenError
 from tests.helpers import FLIGHTLOOP, REPO, free_port
@@ -101,37 +99,11 @@ def test_view_on_an_address_not_this_machines_is_an_error(endpoint: str) -> None
     _assert_one_line_error(result, f"{NOT_LOCAL}:{port}", "Cannot assign requested address")
 
 
-def test_view_on_a_free_port_serves_there(endpoint: str) -> None:
-    port = free_port()
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONUNBUFFERED="1")
-    command = [*FLIGHTLOOP, "view", "--bus", endpoint, "--run", "good_view", "--port", str(port)]
-    process = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, text=True)
-    lines: queue.SimpleQueue[str] = queue.SimpleQueue()
-
-    def pump() -> None:
-        assert process.stdout is not None
-        for line in process.stdout:
-            lines.put(line)
-
-    threading.Thread(target=pump, daemon=True).start()
-    try:
-        deadline = time.monotonic() + TIMEOUT_S
-        url = ""
-        while not url and time.monotonic() < deadline and process.poll() is None:
-            try:
-                line = lines.get(timeout=0.5)
-            except queue.Empty:
-                continue
-            url = line.strip() if line.startswith("viewer: http") else ""
-        assert url == f"viewer: http://127.0.0.1:{port}"
-    finally:
-        process.terminate()
-        try:
-            process.wait(timeout=10.0)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=5.0)
-    assert process.returncode == 0
+def test_view_on_a_free_port_serves_there(viewer_process: ViewerProcess) -> None:
+    """The checks let a good address through: the viewer prints its URL, and SIGTERM stops it (0)."""
+    assert viewer_process.url.startswith("http://127.0.0.1:")
+    viewer_process.process.terminate()
+    assert viewer_process.process.wait(timeout=10.0) == 0
 
 
 def test_fly_whose_viewer_cannot_listen_stops_before_flying(endpoint: str) -> None:
