@@ -34,6 +34,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import optimize
 
 from simulator.linearise import LinearModel
 from simulator.rigid_body import G0_MPS2
@@ -133,12 +134,38 @@ def _name_lateral(roots: list[complex]) -> list[str]:
     return names
 
 
+def _decoupled(lin: LinearModel) -> np.ndarray:
+    """``lin.a`` with the terms between the longitudinal set (and h) and the lateral set (and ψ) zeroed:
+    the two sets' own dynamics, whose eigenvectors name the coupled model's modes."""
+    lateral = np.array(
+        [ch == "lat" or name == "psi" for name, ch in zip(lin.states, lin.state_channels, strict=True)]
+    )
+    a = lin.a.copy()
+    a[np.ix_(lateral, ~lateral)] = 0.0
+    a[np.ix_(~lateral, lateral)] = 0.0
+    return a
+
+
+def _channels(lin: LinearModel, values: np.ndarray, kept: list[int]) -> dict[int, str]:
+    """The channel of each kept eigenvalue of ``lin.a``: that of the nearest eigenvalue of the decoupled
+    sets (:func:`_decoupled`; one each, by least total distance), by its eigenvector. A weak coupling
+    (a propeller's torque, which changes with the air's density, makes the height mode turn the aircraft
+    a little, and over its time constant the heading dominates its eigenvector) moves the eigenvalues
+    a little and leaves each mode its name."""
+    own_values, own_vectors = np.linalg.eig(_decoupled(lin))
+    rows, cols = optimize.linear_sum_assignment(np.abs(values[:, None] - own_values[None, :]))
+    nearest = dict(zip(rows.tolist(), cols.tolist(), strict=True))
+    return {
+        k: _channel(lin, _comparable(lin, own_vectors[:, nearest[k]], own_values[nearest[k]])) for k in kept
+    }
+
+
 def modes(lin: LinearModel) -> list[Mode]:
     """The named modes of ``lin`` (full or decoupled), fastest first within each channel."""
     values, vectors = np.linalg.eig(lin.a)
     kept = [k for k in range(len(values)) if values[k].imag >= -_REAL]
     shapes = {k: _comparable(lin, vectors[:, k], values[k]) for k in kept}
-    channels = {k: _channel(lin, shapes[k]) for k in kept}
+    channels = _channels(lin, values, kept)
     names: dict[int, str] = {}
     for channel, namer in (("lon", _name_longitudinal), ("lat", _name_lateral)):
         ks = [k for k in kept if channels[k] == channel]

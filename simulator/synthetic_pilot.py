@@ -51,10 +51,11 @@ The pilot model's parameters follow its own adjustment rules (``pilot_models.syn
 controlled element the pilot sees: the aircraft's attitude response to the stick, linearised about the
 run's trim. ``simulator/linearise.py`` did not exist when this was written, so the element comes from
 :func:`linearised_motion` and :func:`attitude_element`: the Jacobian of one RK4 step of the airframe at
-trim (central differences), turned back into a continuous system exactly (matrix logarithm of the
+trim (central differences, the attitude as a small rotation about the NED axes rather than the
+quaternion's four components), turned back into a continuous system exactly (matrix logarithm of the
 zero-order-hold pair). The OCM
-(``pilot_models.ocm``) builds its internal model on that element's minimal realisation (the position,
-heading and the other axis, which the angle does not see or the stick does not move, drop out: 19 states
+(``pilot_models.ocm``) builds its internal model on that element's dominant realisation (the position,
+heading and the other axis, which the angle does not see or the stick does not move, drop out: 18 states
 to 5 on the Navion) and samples the display every ``OCM_SAMPLE_S``.
 
 A pitch pilot adapts its gain to the elevator's effect as the power changes: on an aircraft whose tail
@@ -110,7 +111,7 @@ from simulator.aircraft import AircraftModel
 from simulator.flare import TAIL_CLEARANCE_RAD, Flare, tail_strike_pitch_rad, zero_lift_alpha_rad
 from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
-from simulator.rigid_body import G0_MPS2, quat_to_euler
+from simulator.rigid_body import G0_MPS2, quat_conjugate, quat_multiply, quat_to_euler
 from simulator.runway import Runway
 from simulator.trim import TrimResult
 
@@ -231,18 +232,51 @@ class AircraftMotion:
         eye = np.eye(self.a.shape[0])
         x = np.stack([np.linalg.solve(np.exp(1j * wk * self.dt_s) * eye - self.a, self.b) for wk in w])
         rate = 1j * w * (x @ self.angle)
-        omega = x[:, 10:13] / rate[:, None]
+        omega = x[:, RATE_COORDINATES] / rate[:, None]
         force = (x @ self.force.T + self.force_input) / rate[:, None]
         return omega, force
+
+
+RATE_COORDINATES = slice(9, 12)
+"""Where the body rates p, q, r sit in :func:`linearised_motion`'s coordinates."""
+
+
+def _attitude_error_coordinates(x0: np.ndarray) -> tuple[Callable, Callable]:
+    """(to_state, to_coordinates) of the error-state coordinates about the state ``x0``: the state with its
+    quaternion's four components replaced by the attitude's small rotation about the NED axes (rad),
+    δ = 2·vec(q ⊗ q_ref⁻¹), so that a pure change of heading is a rotation about NED down alone. The
+    four components carry the quaternion's norm as a fifth direction, and a change of one of them mixes
+    heading with tilt and norm: about the C172's trim (a bank of 0.07°, its torque trimmed) that put the
+    heading's pole at +2.5e-6 1/s, coupled to the pitch and roll attitudes."""
+
+    def to_state(z: np.ndarray) -> np.ndarray:
+        rotation = z[6:9]
+        half = 0.5 * float(np.linalg.norm(rotation))
+        axis = rotation / (2.0 * half) if half > 0.0 else np.zeros(3)
+        turn = (math.cos(half), *(math.sin(half) * axis))
+        q = quat_multiply(turn, tuple(x0[6:10]))
+        return np.concatenate([x0[:6] + z[:6], q, x0[10:] + z[9:]])
+
+    def to_coordinates(x: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        error = quat_multiply(tuple(x[6:10]), quat_conjugate(tuple(reference[6:10])))
+        sign = 1.0 if error[0] >= 0.0 else -1.0
+        return np.concatenate(
+            [x[:6] - reference[:6], 2.0 * sign * np.array(error[1:]), x[10:] - reference[10:]]
+        )
+
+    return to_state, to_coordinates
 
 
 def linearised_motion(
     model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float
 ) -> AircraftMotion:
-    """The airframe's RK4 step about ``trim`` linearised by central differences in the state and the
-    normalised stick ``axis``, with Euler angle ``angle``'s (0 φ, 1 θ) and the CG specific force's rows."""
+    """The airframe's RK4 step about ``trim`` linearised by central differences in the error-state
+    coordinates (:func:`_attitude_error_coordinates`: position, velocity, attitude as a rotation about
+    the NED axes, body rates at :data:`RATE_COORDINATES`, the model's own states) and the normalised stick
+    ``axis``, with Euler angle ``angle``'s (0 φ, 1 θ) and the CG specific force's rows."""
     x0 = np.asarray(trim.state, dtype=float)
-    n = x0.size
+    to_state, to_coordinates = _attitude_error_coordinates(x0)
+    n = x0.size - 1
 
     def controls(u: float) -> Controls:
         return controls_for(PilotInput(t_ns=0, seq=0, **{axis: u}))
@@ -256,16 +290,20 @@ def linearised_motion(
     def force_of(x: np.ndarray, u: float) -> np.ndarray:
         return np.asarray(airframe.outputs(model, tuple(x), controls(u)).specific_force_body_mps2)
 
+    reference = step(x0, 0.0)
     ad, c, force = np.zeros((n, n)), np.zeros(n), np.zeros((3, n))
     for i in range(n):
-        h = 1e-6 * max(1.0, abs(x0[i]))
-        dx = np.zeros(n)
-        dx[i] = h
-        ad[:, i] = (step(x0 + dx, 0.0) - step(x0 - dx, 0.0)) / (2 * h)
-        c[i] = (angle_of(x0 + dx) - angle_of(x0 - dx)) / (2 * h)
-        force[:, i] = (force_of(x0 + dx, 0.0) - force_of(x0 - dx, 0.0)) / (2 * h)
+        h = 1e-6 * max(1.0, abs(x0[i if i < 6 else i + 1])) if not 6 <= i < 9 else 1e-6
+        dz = np.zeros(n)
+        dz[i] = h
+        plus, minus = to_state(dz), to_state(-dz)
+        ad[:, i] = (
+            to_coordinates(step(plus, 0.0), reference) - to_coordinates(step(minus, 0.0), reference)
+        ) / (2 * h)
+        c[i] = (angle_of(plus) - angle_of(minus)) / (2 * h)
+        force[:, i] = (force_of(plus, 0.0) - force_of(minus, 0.0)) / (2 * h)
     du = 1e-4
-    bd = (step(x0, du) - step(x0, -du)) / (2 * du)
+    bd = (to_coordinates(step(x0, du), reference) - to_coordinates(step(x0, -du), reference)) / (2 * du)
     force_input = (force_of(x0, du) - force_of(x0, -du)) / (2 * du)
     f0 = force_of(x0, 0.0)
     return AircraftMotion(dt_s, ad, bd, c, force, force_input, (float(f0[0]), float(f0[1]), float(f0[2])))

@@ -45,7 +45,7 @@ from scipy.optimize import least_squares
 
 from simulator.aircraft import AircraftModel, FixedWingModel
 from simulator.airframe import clamp_controls, dynamics, landing_gear
-from simulator.gear import gear_forces, leg_loads_n, rest_deflections
+from simulator.gear import LandingGear, gear_forces, leg_loads_n, rest_deflections
 from simulator.messages import Controls
 from simulator.rigid_body import G0_MPS2, State, euler_to_quat, rotate_body_to_ned
 
@@ -362,6 +362,18 @@ _GROUND_ATTITUDE_RAD = 0.5
 """Pitch and roll bound of the ground-trim search, rad (a wheeled aircraft rests within it)."""
 
 
+def _resting_on_every_leg(gear: LandingGear, squash_m: float) -> np.ndarray:
+    """The ground trim's first guess (CG's NED z, roll, pitch): the attitude at which every leg's contact
+    point touches the level ground (least squares over the legs, in small angles: a point at body
+    (x, y, z) is at NED z + z − θ x + φ y), lowered by the struts' static compression ``squash_m``. From
+    level, the solver found the C172's tipping balance on its nose and one main wheel (22.8° of bank):
+    at level only the nose wheel touches, and a nose wheel off the centre line rolls the aircraft."""
+    points = np.array([leg.position_body_m for leg in gear.legs])
+    lines = np.column_stack([np.ones(len(points)), points[:, 1], -points[:, 0]])
+    (height, phi, theta), *_ = np.linalg.lstsq(lines, -points[:, 2], rcond=None)
+    return np.array([height + squash_m, phi, theta])
+
+
 def trim_on_ground(model: AircraftModel) -> TrimResult:
     """``model`` at rest on its landing gear on the level runway (h = 0), engine idle (throttle 0),
     surfaces neutral, brakes off, heading north: the CG height and the pitch and roll at which the
@@ -393,12 +405,19 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     lowest = max(leg.position_body_m[2] for leg in gear.legs)
     squash = model.mass_kg * G0_MPS2 / sum(leg.stiffness_npm for leg in gear.legs)  # static compression
     solution = least_squares(
-        residuals, np.array([-lowest + squash, 0.0, 0.0]), method="trf", xtol=1e-15, ftol=1e-15,
+        residuals, _resting_on_every_leg(gear, squash), method="trf", xtol=1e-15, ftol=1e-15,
         gtol=1e-15, x_scale=np.array([0.1, 0.01, 0.01]),
         bounds=([-lowest - 1.0, -_GROUND_ATTITUDE_RAD, -_GROUND_ATTITUDE_RAD],
                 [-lowest + 1.0, _GROUND_ATTITUDE_RAD, _GROUND_ATTITUDE_RAD]),
     )  # fmt: skip
     x = state(solution.x)
+    off_the_ground = sorted({leg.name for leg in gear.legs} - set(_legs_in_contact(model, x)))
+    if off_the_ground:
+        raise TrimError(
+            f"cannot trim {model.key} on the ground: at the only balance found "
+            f"(roll {math.degrees(solution.x[1]):.1f}°, pitch {math.degrees(solution.x[2]):.1f}°) "
+            f"{', '.join(off_the_ground)} {'is' if len(off_the_ground) == 1 else 'are'} off the ground"
+        )
     r = rates_fn(x, *controls)
     normals_n = leg_loads_n(gear, x)
     brakes_hold_mps2 = (
