@@ -25,7 +25,10 @@ Optional sections of a derivative model:
   ``rated_speed_rpm`` (at rated power), ``thrust_offset_z_m`` (thrust line below the CG) and the
   arrays ``advance_ratio_nd`` (from 0, increasing), ``thrust_coefficient_nd``,
   ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)), and optionally
-  ``tail_in_slipstream`` (true: the elevator and rudder act at the slipstream's dynamic pressure).
+  ``tail_in_slipstream`` (true: the elevator and rudder act at the slipstream's dynamic pressure),
+  ``rotation`` seen from behind (``"clockwise"``, the default, or ``"anticlockwise"``: the shaft's
+  torque rolls the aircraft the other way), ``p_factor_m_per_rad`` (JSBSim's ``p_factor``, in m) and
+  ``thrust_offset_y_m`` (thrust line right of the CG).
 * ``[gear.<leg>]``, one table per wheel (:class:`simulator.gear.GearLeg`): ``x_m``, ``y_m``, ``z_m``
   (contact point, body axes about the CG), ``stiffness_npm``, ``damping_nspm``,
   ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd`` (kinetic), ``steer_max_rad``,
@@ -333,6 +336,10 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
 
 
 _PROPELLER_NUMBERS = ("diameter_m", "rated_power_w", "rated_speed_rpm", "thrust_offset_z_m")
+_PROPELLER_OPTIONAL_NUMBERS = ("thrust_offset_y_m", "p_factor_m_per_rad")
+"""Optional numbers of [propeller] (0 if absent, :class:`simulator.propulsion.FixedPitchPropeller`)."""
+_PROPELLER_ROTATIONS = {"clockwise": 1.0, "anticlockwise": -1.0}
+"""[propeller] rotation, seen from behind, as the propeller's sense."""
 _PROPELLER_TABLES = ("advance_ratio_nd", "thrust_coefficient_nd", "power_coefficient_nd")
 _GEAR_KEYS = (
     "x_m", "y_m", "z_m", "stiffness_npm", "damping_nspm", "rolling_friction_nd", "braking_friction_nd",
@@ -428,10 +435,25 @@ def _parse_flaps(data: Any, source: str) -> Flaps | None:
 def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
     """[propeller]: diameter_m, rated_power_w (sea level), rated_speed_rpm (at rated power),
     thrust_offset_z_m (thrust line below the CG) and the tables advance_ratio_nd, thrust_coefficient_nd,
-    power_coefficient_nd (arrays of the same length); optional tail_in_slipstream (true, false)."""
-    keys = (*_PROPELLER_NUMBERS, *_PROPELLER_TABLES, "tail_in_slipstream")
+    power_coefficient_nd (arrays of the same length); optional tail_in_slipstream (true, false),
+    thrust_offset_y_m (thrust line right of the CG), p_factor_m_per_rad (JSBSim's p_factor in m) and
+    rotation seen from behind ("clockwise", the default as in JSBSim, or "anticlockwise")."""
+    keys = (
+        *_PROPELLER_NUMBERS,
+        *_PROPELLER_OPTIONAL_NUMBERS,
+        *_PROPELLER_TABLES,
+        "tail_in_slipstream",
+        "rotation",
+    )
     table = _table_of(data, "propeller", keys, source)
     n = {k: _number(table, "propeller", k, source) for k in _PROPELLER_NUMBERS}
+    optional = {k: _number(table, "propeller", k, source) for k in _PROPELLER_OPTIONAL_NUMBERS if k in table}
+    rotation = table.get("rotation", "clockwise")
+    if rotation not in _PROPELLER_ROTATIONS:
+        raise ValueError(
+            f"aircraft file {source!r}: key propeller.rotation must be 'clockwise' or 'anticlockwise' "
+            f"(seen from behind), got {rotation!r}"
+        )
     arrays = {k: _numbers(table, "propeller", k, source) for k in _PROPELLER_TABLES}
     slipstream = table.get("tail_in_slipstream", False)
     if not isinstance(slipstream, bool):
@@ -443,6 +465,8 @@ def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
             rated_rps=n["rated_speed_rpm"] / 60.0,
             thrust_offset_z_m=n["thrust_offset_z_m"],
             tail_in_slipstream=slipstream,
+            sense=_PROPELLER_ROTATIONS[rotation],
+            **optional,
             **arrays,
         )
     except ValueError as error:

@@ -279,23 +279,30 @@ def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, flo
 
 _SIMPLE_THRUST_SOURCE = (
     "thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)",
-    "thrust_my = 0.0",
+    "thrust_mx = thrust_my = thrust_mz = 0.0",
 )
 """The simple thrust law (``_thrust_law``'s k, c, Vs² bound) as source lines, see :func:`_thrust_source`."""
 
 
 def _thrust_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
-    """The derivative model's thrust along body x (``thrust``, N) and its pitching moment (``thrust_my``,
-    N·m) as source lines, and the globals they add to the model's: the simple thrust law
-    (:data:`_SIMPLE_THRUST_SOURCE`) or the propeller's operating point
-    (:meth:`simulator.propulsion.FixedPitchPropeller.operating_point_source`, its names prefixed
-    ``prop_``), at density ``rho``, throttle ``thr`` and the air-relative ``ua``, ``vt2`` (V²)."""
+    """The derivative model's thrust along body x (``thrust``, N) and its moments about the CG
+    (``thrust_mx``, ``thrust_my``, ``thrust_mz``, N·m, body axes) as source lines, and the globals they
+    add to the model's: the simple thrust law (:data:`_SIMPLE_THRUST_SOURCE`, through the CG) or the
+    propeller's operating point and moments
+    (:meth:`simulator.propulsion.FixedPitchPropeller.operating_point_source` and ``moments_source``,
+    their names prefixed ``prop_``), at density ``rho``, throttle ``thr``, the air-relative ``ua``,
+    ``va``, ``wa`` and ``vt2`` (V²)."""
     prop = model.propeller
     if prop is None:
         return list(_SIMPLE_THRUST_SOURCE), {}
     lines, namespace = prop.operating_point_source("prop_", "thr", "rho", "ua")
-    lines += ["thrust = prop_thrust", "thrust_my = prop_offset_z * thrust"]
-    return lines, {**namespace, "prop_offset_z": prop.thrust_offset_z_m}
+    moment_lines, moment_namespace = prop.moments_source("prop_", "rho", "ua", "va", "wa")
+    lines += [
+        *moment_lines,
+        "thrust = prop_thrust",
+        "thrust_mx, thrust_my, thrust_mz = prop_mx, prop_my, prop_mz",
+    ]
+    return lines, {**namespace, **moment_namespace}
 
 
 _ALPHA_DOT_MOMENT_SOURCE = (
@@ -382,10 +389,11 @@ def _forces_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         "fz = -qs * cl * cos_a - drag_k * wa",
         "qsb = qs * b",
         *tail_lines,
-        f"mx = qsb * (crb * beta + {rate['crp']} * phat + {rate['crr']} * rhat + crda * da + crdr * dr)",
+        f"mx = qsb * (crb * beta + {rate['crp']} * phat + {rate['crr']} * rhat + crda * da + crdr * dr)"
+        " + thrust_mx",
         "my = qs * c * (cm0 + cma * alpha + cmq * qhat) + qs_tail * c * cmde * de + thrust_my",
         f"mz = qsb * (cnb * beta + {rate['cnp']} * phat + {rate['cnr']} * rhat + cnda * da)"
-        " + qs_tail * b * cndr * dr",
+        " + qs_tail * b * cndr * dr + thrust_mz",
         *transfer_lines,
     ]
     namespace = {
@@ -506,14 +514,15 @@ def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
     ).compile("forces")
 
 
-def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float]]:
-    """``thrust(throttle, ρ, u, V²)`` of ``model``: (thrust N, its pitching moment N·m),
-    :func:`_thrust_source`."""
+def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float, float, float]]:
+    """``thrust(throttle, ρ, u, v, w, V²)`` of ``model`` (airspeed in body axes): (thrust N, its moments
+    about x, y, z N·m), :func:`_thrust_source`."""
     lines, namespace = _thrust_source(model)
     params = dict(zip(_PARAM_NAMES, _params(model), strict=True))
     return FunctionSource(
-        "thr, rho, ua, vt2", lines, ("thrust", "thrust_my"), {**_SOURCE_NAMESPACE, **params, **namespace}
-    ).compile("thrust")
+        "thr, rho, ua, va, wa, vt2", lines, ("thrust", "thrust_mx", "thrust_my", "thrust_mz"),
+        {**_SOURCE_NAMESPACE, **params, **namespace},
+    ).compile("thrust")  # fmt: skip
 
 
 _alpha_dot_moment: Callable[..., float] = compile_function(
@@ -883,8 +892,8 @@ def outputs(
     h = -x[2]
     atm = isa(h) if h == h else _NAN_ATMOSPHERE
     if isinstance(model, FixedWingModel):
-        thrust, thrust_my = model._thrust(thr, atm.density_kgm3, xa[3], vt * vt)  # type: ignore[attr-defined]
-        engine = (thrust, 0.0, 0.0, 0.0, thrust_my, 0.0)
+        thrust, *moments = model._thrust(thr, atm.density_kgm3, xa[3], xa[4], xa[5], vt * vt)  # type: ignore[attr-defined]
+        engine = (thrust, 0.0, 0.0, *moments)
     else:
         engine = model.propulsion_forces(xa, vt / a)
     aero = (fx - engine[0], fy - engine[1], fz - engine[2], mx - engine[3], my - engine[4], mz - engine[5])

@@ -97,6 +97,21 @@ class FixedPitchPropeller:
     power_coefficient_nd: tuple[float, ...]
     thrust_offset_z_m: float = 0.0
     """Thrust line below the CG (body z, m): a nose-up moment z·T."""
+    thrust_offset_y_m: float = 0.0
+    """Thrust line right of the CG (body y, m): a nose-left moment −y·T (the C172's loaded CG is 1.34 in
+    left of its propeller's axis)."""
+    sense: float = 1.0
+    """+1: the propeller turns clockwise seen from behind (its rotation vector along +x, JSBSim's
+    default sense and most American engines'), −1 anticlockwise. The shaft's torque on the airframe is
+    −sense·P/ω about x, P/ω the engine's torque (JSBSim's ``FGPropeller``, ``−Sense·EnginePower/ω``):
+    with the engine's constant torque at a throttle, ``δt·k/(2π)``, k as in the class docstring. A
+    clockwise propeller rolls the aircraft left."""
+    p_factor_m_per_rad: float = 0.0
+    """P-factor, as JSBSim's ``p_factor`` (there in inches): the thrust acts off the shaft, shifted across
+    the disc by ``sense · p_factor · ε · (w, −v)/√(v² + w²)`` in body (y, z), where ε = atan2(√(v² + w²),
+    u + v_i) is the angle of the air through the disc to the shaft (v_i the induced velocity of
+    momentum theory, as in :attr:`tail_in_slipstream`) and u, v, w the airspeed in body axes. A
+    clockwise propeller at positive α yaws the aircraft left."""
     tail_in_slipstream: bool = False
     """The elevator's and rudder's moments (Cmδe, Cnδr) act at the slipstream's dynamic pressure, not
     the free stream's (JSBSim's c172p, its ``qbar-induced-psf``): momentum theory's far wake,
@@ -122,6 +137,14 @@ class FixedPitchPropeller:
             value = getattr(self, name)
             if not (value > 0.0 and math.isfinite(value)):
                 raise ValueError(f"propeller {name} must be positive and finite, got {value!r}")
+        if self.sense not in (1.0, -1.0):
+            raise ValueError(
+                f"propeller sense must be +1 (clockwise seen from behind) or -1, got {self.sense!r}"
+            )
+        if not (self.p_factor_m_per_rad >= 0.0 and math.isfinite(self.p_factor_m_per_rad)):
+            raise ValueError(
+                f"propeller p_factor_m_per_rad must be ≥ 0 and finite, got {self.p_factor_m_per_rad!r}"
+            )
         if not (len(j) == len(ct) == len(cp) >= 2):
             raise ValueError(
                 f"propeller tables need the same number (≥ 2) of J, CT and CP points, "
@@ -222,6 +245,42 @@ class FixedPitchPropeller:
             f"{p}ct": ct,
             f"{p}ct_rise": (0.0, *(ct[i] - ct[i - 1] for i in range(1, len(j)))),
             f"{p}j_width": (0.0, *(j[i] - j[i - 1] for i in range(1, len(j)))),
+        }
+        return lines, namespace
+
+    def moments_source(
+        self, prefix: str, density: str, u: str, v: str, w: str
+    ) -> tuple[list[str], dict[str, object]]:
+        """The propeller's moments about the CG (body axes, N·m) as source lines and their globals, to
+        follow :meth:`operating_point_source`'s lines of the same ``prefix`` (they use its ``<prefix>k``
+        and ``<prefix>thrust``): ``<prefix>mx``, the shaft's torque (:attr:`sense`), and ``<prefix>my``,
+        ``<prefix>mz``, the thrust's off the CG (:attr:`thrust_offset_z_m`, :attr:`thrust_offset_y_m`)
+        and its P-factor shift (:attr:`p_factor_m_per_rad`), from the locals named ``density``
+        (kg/m³) and ``u``, ``v``, ``w`` (airspeed in body axes, m/s)."""
+        p = prefix
+        lines = [
+            f"{p}mx = {p}torque_per_k * {p}k",
+            f"{p}offset_y, {p}offset_z = {p}offset_y0, {p}offset_z0",
+        ]
+        if self.p_factor_m_per_rad:
+            lines += [
+                f"{p}across = math.sqrt({v} * {v} + {w} * {w})",
+                f"if {p}across > 1e-4:",
+                f"    {p}wake2 = {u} * abs({u}) + 2.0 * {p}thrust / ({density} * {p}area)",
+                f"    {p}wake = math.sqrt({p}wake2) if {p}wake2 > 0.0 else -math.sqrt(-{p}wake2)",
+                f"    {p}through = 0.5 * ({u} + {p}wake)  # u + v_i",
+                f"    {p}shift = {p}pf * math.atan2({p}across, {p}through) / {p}across",
+                f"    {p}offset_y = {p}offset_y + {p}shift * {w}",
+                f"    {p}offset_z = {p}offset_z - {p}shift * {v}",
+            ]
+        lines += [f"{p}my = {p}offset_z * {p}thrust", f"{p}mz = -{p}offset_y * {p}thrust"]
+        namespace = {
+            "math": math,
+            f"{p}torque_per_k": -self.sense / (2.0 * math.pi),
+            f"{p}offset_y0": self.thrust_offset_y_m,
+            f"{p}offset_z0": self.thrust_offset_z_m,
+            f"{p}pf": self.sense * self.p_factor_m_per_rad,
+            f"{p}area": self.disc_area_m2,
         }
         return lines, namespace
 

@@ -59,18 +59,20 @@ def _attitude_element(tas_mps: float, axis: str) -> elements.ControlledElement:
     return synthetic_pilot.attitude_element(motion, axis)
 
 
-def test_the_c172s_pitch_attitude_is_its_longitudinal_modes() -> None:
-    """At 50 m/s all its modes are stable, but its minimal realisation (1e-9) has a Ritz value at +0.0002
-    1/s in the place of its height mode (−0.0007) and spiral (−0.019), reached through the density's
-    gradient and the products of inertia: counted on it, a multimodal pilot found no stable pitch loop.
-    Its dominant realisation is the short period, the phugoid and the height mode, the system's own
-    poles, within 3e-4 of its response on the grid (measured 2.1e-4)."""
+def test_the_c172s_pitch_attitude_is_its_own_modes() -> None:
+    """At 50 m/s all its modes are stable. Linearised in the quaternion's four components its minimal
+    realisation (1e-9) had a Ritz value at +0.0002 1/s in the place of its height mode (−0.0008) and
+    spiral (−0.019), and counted on it a multimodal pilot found no stable pitch loop; in the attitude's
+    error-state coordinates (``synthetic_pilot.linearised_motion``) neither realisation has an unstable
+    pole. Its dominant realisation is the short period, the phugoid, the height mode and, since its CG
+    sits off the centre line (the lift rolls it), the roll subsidence and spiral: the system's own poles,
+    within 3e-4 of its response on the grid."""
     element = _attitude_element(50.0, "stick_pitch")
     poles = np.linalg.eigvals(element.continuous.A)
-    assert np.all(poles.real < 1e-9)
-    assert lti.pole_counts(np.linalg.eigvals(lti.minimal_realisation(element.continuous).A)) == (0, 1)
+    assert np.all(poles.real < 1e-8)
+    assert lti.pole_counts(np.linalg.eigvals(lti.minimal_realisation(element.continuous).A)) == (0, 0)
     kept = np.linalg.eigvals(element.dominant.A)
-    assert len(kept) == 5 and lti.pole_counts(kept) == (0, 0)
+    assert len(kept) == 7 and lti.pole_counts(kept) == (0, 0)
     assert all(np.min(np.abs(poles - p)) < 1e-6 * max(abs(p), 1.0) for p in kept)
     np.testing.assert_allclose(
         lti.continuous_response(element.dominant, W),
@@ -79,13 +81,20 @@ def test_the_c172s_pitch_attitude_is_its_longitudinal_modes() -> None:
     )
 
 
-def test_the_c172s_unstable_spiral_is_its_roll_attitudes_not_its_pitch_attitudes() -> None:
+def test_the_c172s_unstable_spiral_is_in_its_attitudes_and_its_heading_is_not() -> None:
     """At 40 m/s its spiral is unstable (+0.0059 1/s): the roll attitude's dominant realisation has it,
-    the pitch attitude's (which sees it only through the products of inertia) does not."""
+    and so has the pitch attitude's (1.7 % of its response on the grid, through the lift's roll moment
+    about the CG off the centre line); the heading, the positions and the quaternion's norm, which no
+    attitude sees, drop out: in the quaternion's four components the heading's pole was +2.5e-6 1/s,
+    mixed with tilt, and with it the roll attitude's dominant realisation lost the spiral."""
     roll, pitch = (_attitude_element(40.0, axis) for axis in ("stick_roll", "stick_pitch"))
-    assert np.max(np.linalg.eigvals(roll.continuous.A).real) == pytest.approx(0.0059, abs=5e-4)
-    assert lti.pole_counts(np.linalg.eigvals(roll.dominant.A)) == (0, 1)
-    assert lti.pole_counts(np.linalg.eigvals(pitch.dominant.A)) == (0, 0)
+    poles = np.linalg.eigvals(roll.continuous.A)
+    assert np.max(poles.real) == pytest.approx(0.0059, abs=5e-4)
+    assert np.sum(np.abs(poles) < 1e-7) == 3  # heading, north, east: neutral
+    for element in (roll, pitch):
+        kept = np.linalg.eigvals(element.dominant.A)
+        assert lti.pole_counts(kept) == (0, 1)
+        assert np.all(np.abs(kept) > 1e-4)
 
 
 @pytest.mark.parametrize(

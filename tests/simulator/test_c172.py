@@ -110,6 +110,30 @@ def test_c172_trim_matches_jsbsim_c172p() -> None:
         assert n_rps * 60.0 == pytest.approx(fdm["propulsion/engine/engine-rpm"], rel=0.02)
 
 
+def test_c172_lateral_trim_matches_jsbsim_c172ps() -> None:
+    """JSBSim's full trim of its c172p holds its propeller's torque (−P/ω, clockwise seen from behind),
+    its P-factor and its CG 1.34 in left of the centre line (the pilot in the left seat: the lift then
+    rolls it left about the CG and the thrust yaws it left) with aileron, rudder and a little bank, at
+    zero sideslip; ours the same from the same data ([propeller] rotation, p_factor_m_per_rad,
+    thrust_offset_y_m and every position 0.034 m right of the CG). At 30, 40, 50, 60 m/s (1000 m),
+    measured: aileron 1.553°, 0.802°, 0.559°, 0.446° against JSBSim's 1.581°, 0.803°, 0.550°, 0.438°;
+    rudder −0.648°, −0.225°, −0.086°, −0.037° against −0.641°, −0.224°, −0.085°, −0.036°; bank within
+    0.001° of its 0.118°, 0.072°, 0.043°, 0.026°. Tolerances 0.05°, 0.02°, 0.005°: the aileron's and the
+    torque's power differ with the engines (our rpm within 1.2 % of its). With the torque alone the
+    aileron was 0.69° at 30 m/s; without the P-factor the rudder −0.50°."""
+    fdm = _c172p()
+    for v in (30.0, 40.0, 50.0, 60.0):
+        _trim_c172p_level(fdm, v)
+        ours = trim_straight_level(C172, 1000.0, v)
+        out = airframe.outputs(C172, ours.state, ours.controls)
+        # their left aileron, trailing edge down rolling right, is ours with the sign turned
+        aileron, rudder = -fdm["fcs/left-aileron-pos-rad"], fdm["fcs/rudder-pos-rad"]
+        assert math.degrees(ours.controls.aileron_rad) == pytest.approx(math.degrees(aileron), abs=0.05)
+        assert math.degrees(ours.controls.rudder_rad) == pytest.approx(math.degrees(rudder), abs=0.02)
+        assert math.degrees(out.euler_rad[0]) == pytest.approx(fdm["attitude/phi-deg"], abs=0.005)
+        assert abs(fdm["aero/beta-deg"]) < 1e-3 and abs(math.degrees(out.beta_rad)) < 1e-3
+
+
 @pytest.mark.parametrize("throttle", [None, 0.0, 1.0])
 def test_the_tails_slipstream_dynamic_pressure_is_jsbsims(throttle: float | None) -> None:
     """JSBSim's c172p trimmed level at 40, 50 and 60 m/s (1000 m), then at its trim throttle, idle or
@@ -478,6 +502,13 @@ def _c172_text() -> str:
         ("\nz_m = -0.550164", "\nzz_m = -0.550164", "unknown key(s) ground_effect.zz_m"),
         ("moment_reference_z_m = -0.5", "moment_reference_z_m = 'up' #", "aero.moment_reference_z_m must be"),
         ("tail_in_slipstream = true", "tail_in_slipstream = 1", "propeller.tail_in_slipstream must be true"),
+        ('rotation = "clockwise"', 'rotation = "widdershins"', "propeller.rotation must be 'clockwise' or"),
+        ("p_factor_m_per_rad = 0.127", "p_factor_m_per_rad = -0.1", "p_factor_m_per_rad must be ≥ 0"),
+        (
+            "thrust_offset_y_m = 0.034047",
+            "thrust_offset_y_m = 'left'",
+            "propeller.thrust_offset_y_m must be a",
+        ),
         ("deflection_deg = [0.0,", "deflection_deg = [5.0,", "[flaps] flap deflections must start at 0"),
         ("lift_nd = [0.0, 0.2,", "lift_nd = [0.2,", "[flaps] flap tables need the same length"),
         ("roll_rhat_nd = [0.0,", "roll_rhat_nd = [", "[flaps] flap tables need the same length"),

@@ -91,6 +91,26 @@ def test_full_model_names_every_mode_and_matches_the_decoupled_sets(navion: Line
     assert mode(full, "heading").natural_frequency_radps < 1e-9
 
 
+def test_a_coupled_model_names_its_modes_as_its_decoupled_sets_do() -> None:
+    """The C172's propeller torque changes with the air's density, so its height mode turns the aircraft
+    a little; over that mode's 20-minute time constant the heading dominates its eigenvector (in the
+    comparable units, r/|λ| and ψ), which named it "spiral" and the spiral a second "roll subsidence".
+    Named by the decoupled sets' eigenvectors, each keeps its name (measured at 1000 m, 50 m/s: spiral
+    −0.0192 1/s, height −0.00078 1/s)."""
+    c172 = load_aircraft("c172")
+    full = linearise(c172, trim_straight_level(c172, 1000.0, 50.0), "stability")
+    coupled = np.abs(full.a[np.ix_([full.states.index("r_s")], [full.states.index("h")])]).item()
+    assert coupled > 0.0  # the torque's density lapse couples yaw to height
+    names = [m.name for m in modes(full)]
+    assert sorted(names) == sorted(
+        ["short period", "phugoid", "roll subsidence", "Dutch roll", "spiral", "height", "heading"]
+    )
+    assert mode(modes(full), "spiral").eigenvalue.real == pytest.approx(
+        mode(modes(full.lateral()), "spiral").eigenvalue.real, rel=0.02
+    )
+    assert abs(mode(modes(full), "height").eigenvalue) < 0.1 * abs(mode(modes(full), "spiral").eigenvalue)
+
+
 def test_mode_figures_and_shapes_on_a_known_system() -> None:
     """A = diag-blocks with λ = −0.5 ± 2j (lon: α, q) and +0.1 (lat: φ, unstable): the figures by hand."""
     a = np.zeros((3, 3))

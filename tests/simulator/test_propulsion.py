@@ -1,17 +1,22 @@
 """The propeller's operating point as source lines (FixedPitchPropeller.operating_point_source): written
 into another function under other names it gives operating_point's numbers, bit for bit; and the
-C172's generated rates carry its thrust."""
+C172's generated rates carry its thrust and its moments, JSBSim's torque and P-factor."""
 
 from __future__ import annotations
 
 import math
 import random
+from dataclasses import replace
+
+import numpy as np
+import pytest
 
 from simulator import airframe
 from simulator.aircraft import load_aircraft
-from simulator.atmosphere import isa
+from simulator.atmosphere import RHO0_KGPM3, isa
 from simulator.codegen import compile_function, indented
 from simulator.messages import Controls
+from simulator.propulsion import gagg_ferrar_lapse
 
 C172 = load_aircraft("c172")
 PROP = C172.propeller
@@ -38,15 +43,59 @@ def test_the_source_written_in_elsewhere_is_operating_point() -> None:
             assert a == b or (math.isnan(a) and math.isnan(b)), case
 
 
-def test_the_c172_rates_carry_the_propeller_thrust() -> None:
+def _jsbsim_propeller_moments(prop, throttle: float, rho: float, u: float, v: float, w: float):
+    """JSBSim's FGPropeller moments, written out again (its Calculate: torque −Sense·P/ω of the engine's
+    power; P-factor, the thrust acting shifted by Sense·p_factor·angle/√(v²+w²) times w across and v
+    up, the angle atan2(√(v²+w²), u + v_i)), in our body axes (z down) about our CG."""
+    n, thrust = prop.operating_point(throttle, rho, u)
+    engine_w = throttle * prop.rated_power_w * gagg_ferrar_lapse(rho / RHO0_KGPM3) * n / prop.rated_rps
+    induced = 0.5 * (-u + math.sqrt(u * abs(u) + 2.0 * thrust / (rho * math.pi * prop.diameter_m**2 / 4)))
+    across = math.hypot(v, w)
+    factor = prop.sense * prop.p_factor_m_per_rad * math.atan2(across, u + induced) / across
+    y, z = prop.thrust_offset_y_m + factor * w, prop.thrust_offset_z_m - factor * v
+    return thrust, (-prop.sense * engine_w / (2.0 * math.pi * n), z * thrust, -y * thrust)
+
+
+@pytest.mark.parametrize("rotation", [1.0, -1.0])
+def test_the_c172_rates_carry_the_propellers_thrust_torque_and_p_factor(rotation: float) -> None:
     """The C172's forces (thrust written in) minus the same forces at zero throttle: the operating
-    point's thrust along body x, and its moment about the CG from the thrust line's offset."""
+    point's thrust along body x, and its moments about the CG, JSBSim's (:func:`_jsbsim_propeller_moments`)
+    to round-off: the shaft's torque, the thrust line's offsets and the P-factor. A clockwise propeller
+    (seen from behind) rolls the aircraft left and, at positive α, yaws it left; an anticlockwise one
+    the other way."""
+    model = replace(C172, propeller=replace(PROP, sense=rotation))
     x = (0.0, 0.0, -1000.0, 50.0, 1.0, 3.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) + (0.0,) * 6
-    forces = airframe.dynamics(C172).forces
+    forces = airframe.dynamics(model).forces
     powered, idle = forces(x, 0.0, 0.0, 0.0, 0.7), forces(x, 0.0, 0.0, 0.0, 0.0)
-    thrust = PROP.operating_point(0.7, isa(1000.0).density_kgm3, 50.0)[1]
+    thrust, moments = _jsbsim_propeller_moments(
+        model.propeller, 0.7, isa(1000.0).density_kgm3, 50.0, 1.0, 3.0
+    )
     assert thrust > 500.0
     assert powered[0] - idle[0] == thrust  # nothing else in fx depends on the throttle
-    assert powered[4] - idle[4] == PROP.thrust_offset_z_m * thrust
-    outputs = airframe.outputs(C172, x, Controls(0.0, 0.0, 0.0, 0.7))
+    np.testing.assert_allclose(np.subtract(powered[3:6], idle[3:6]), moments, rtol=1e-9)
+    roll, _, yaw = moments
+    p_factor_yaw = yaw + PROP.thrust_offset_y_m * thrust
+    assert np.sign(roll) == np.sign(p_factor_yaw) == -rotation
+    outputs = airframe.outputs(model, x, Controls(0.0, 0.0, 0.0, 0.7))
     assert outputs.force_propulsion_body_n == (thrust, 0.0, 0.0)
+    np.testing.assert_allclose(outputs.moment_propulsion_body_nm, moments, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("throttle", "v_mps"), [(0.3, 30.0), (0.7, 50.0), (1.0, 0.0), (1.0, 60.0)])
+def test_the_shafts_torque_is_the_power_the_propeller_absorbs_over_its_speed(
+    throttle: float, v_mps: float
+) -> None:
+    """Along the shaft at the operating point the torque on the airframe is CP ρ n³ D⁵ / (2π n), the
+    air's torque on the blades (the engine's, which it balances), and the P-factor is nothing."""
+    rho = isa(1000.0).density_kgm3
+    n, _ = PROP.operating_point(throttle, rho, v_mps)
+    absorbed_w = np.interp(v_mps / (n * PROP.diameter_m), PROP.advance_ratio_nd, PROP.power_coefficient_nd)
+    absorbed_w *= rho * n**3 * PROP.diameter_m**5
+    x = (0.0, 0.0, -1000.0, max(v_mps, 1e-9), 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) + (0.0,) * 6
+    outputs = airframe.outputs(C172, x, Controls(0.0, 0.0, 0.0, throttle))
+    roll, pitch, yaw = outputs.moment_propulsion_body_nm
+    assert roll == pytest.approx(-absorbed_w / (2.0 * math.pi * n), rel=1e-9)
+    thrust = outputs.force_propulsion_body_n[0]
+    assert (pitch, yaw) == pytest.approx(
+        (PROP.thrust_offset_z_m * thrust, -PROP.thrust_offset_y_m * thrust), rel=1e-12
+    )

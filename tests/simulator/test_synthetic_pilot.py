@@ -102,7 +102,9 @@ def test_crossover_pilot_holds_pitch_after_a_5_degree_step(
     print(f"mean error {mean:+.3f} deg, rms {rms:.3f} deg")
     assert settling < 4.0
     assert abs(mean) < max_mean_error_deg
-    assert np.all(theta[t < STEP_AT_S] == theta[0])  # trim held exactly before the step
+    # trim held before the step, to round-off (the C172 trimmed with aileron and rudder against its
+    # propeller's torque moves 4e-16° in it; the symmetric Navion and F-16 not at all)
+    assert np.all(np.abs(theta[t < STEP_AT_S] - theta[0]) < 1e-12)
 
 
 @pytest.mark.parametrize("aircraft", ["navion", "f16", "c172"])

@@ -13,6 +13,7 @@ import pytest
 from simulator.aircraft import load_aircraft
 from simulator.airframe import derivatives, outputs, step
 from simulator.atmosphere import isa
+from simulator.gear import leg_loads_n
 from simulator.rigid_body import G0_MPS2, quat_to_euler
 from simulator.trim import (
     DEFAULT_TRIM,
@@ -134,14 +135,15 @@ def test_trims_satisfy_the_nonlinear_equations(aircraft: str, case: str) -> None
     assert out.tas_mps == pytest.approx(v, rel=1e-12)
     assert out.beta_rad == pytest.approx(c.sideslip_rad, abs=1e-9)
     phi_dot, theta_dot, psi_dot = euler_rates(x)
-    assert abs(phi_dot) < 1e-9
-    assert theta_dot == pytest.approx(c.pitch_rate_radps, abs=1e-9)  # pull-up: θ̇ = q
     # a pull-up is wings level but for the bank whose weight balances the side force of the aileron and
-    # rudder trimming the q² roll and yaw moments of the products of inertia ∫xy, ∫yz dm (the C172's:
-    # 4e-7 rad, so ψ̇ = q sin φ / cos θ = −2e-8 rad/s)
-    phi = out.euler_rad[0]
-    assert c.pitch_rate_radps == 0.0 or abs(phi) < 1e-5
-    pull_up_yaw = c.pitch_rate_radps * math.sin(phi) / math.cos(out.euler_rad[1])
+    # rudder that trim the lateral moments: the C172's propeller torque, P-factor and CG off the centre
+    # line, and the q² roll and yaw moments of its products of inertia ∫xy, ∫yz dm (−0.0016 rad; 4e-7
+    # rad from the products alone); its body rate is q alone, so φ̇ = q sin φ tan θ, ψ̇ = q sin φ / cos θ
+    phi, theta = out.euler_rad[0], out.euler_rad[1]
+    assert c.pitch_rate_radps == 0.0 or abs(phi) < 0.005
+    assert phi_dot == pytest.approx(c.pitch_rate_radps * math.sin(phi) * math.tan(theta), abs=1e-9)
+    assert theta_dot == pytest.approx(c.pitch_rate_radps * math.cos(phi), abs=1e-9)  # pull-up: θ̇ = q cos φ
+    pull_up_yaw = c.pitch_rate_radps * math.sin(phi) / math.cos(theta)
     assert psi_dot == pytest.approx((c.turn_rate_radps or result.turn_rate_radps) + pull_up_yaw, abs=1e-9)
     if c.bank_rad is not None:
         assert out.euler_rad[0] == pytest.approx(c.bank_rad, abs=1e-9)
@@ -274,7 +276,12 @@ def test_ground_trim_rests_on_the_gear() -> None:
     assert result.load_factor == pytest.approx(
         math.cos(result.theta_rad) * math.cos(result.phi_rad), rel=1e-6
     )
-    assert abs(result.phi_rad) < 1e-9  # a symmetric gear
+    # the pilot in the left seat puts the CG 0.034 m left of the centre line: the left strut carries
+    # more and the C172 rests 0.09° left wing down (ṗ = 0 above: the loads balance about the CG)
+    loads = leg_loads_n(model.gear, x)
+    left, right = (loads[[leg.name for leg in model.gear.legs].index(n)] for n in ("left_main", "right_main"))
+    assert left > right > 0.0 and -0.005 < result.phi_rad < 0.0
+    assert abs(trim_on_ground(load_aircraft("navion")).phi_rad) < 1e-9  # a symmetric aircraft
     # At the sim's default 500 Hz (low rates: test_gear.test_rests_at_low_loop_rates).
     for _ in range(2500):
         x = step(model, x, result.controls, 0.002)

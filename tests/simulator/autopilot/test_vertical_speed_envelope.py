@@ -53,6 +53,12 @@ shape = "step"
 amplitude = 0.15
 airspeed_above_mps = 28.3
 
+[[autopilot]]
+name = "wings level"
+engage = ["heading_hold"]
+targets = { heading_deg = 340.0 }
+airspeed_above_mps = 28.3
+
 [[input]]
 name = "release"
 axis = "stick_pitch"
@@ -102,8 +108,12 @@ def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
 ) -> None:
     """The C172's take-off at full power, vertical speed 3.5 m/s engaged at 10 m (30.5 m/s, 1.3 Vs1): it
     cannot climb 3.5 m/s at that speed (its trims at full power: 2.6 m/s at 30 m/s, 3.5 from 34 m/s),
-    so the mode trades climb for speed and captures the target when the power allows. Measured at
-    200 Hz: no height lost, captured after 26.8 s, the CAS never under 30.6 m/s (1.2 Vs1: 27.3), the
+    so the mode trades climb for speed and captures the target when the power allows; the heading hold
+    keeps the wings level from the rotation (hands off, the propeller's torque banks the C172 20° left
+    by 10 m). Measured at 200 Hz: no height lost, captured after 37.4 s, the CAS never under 30.2 m/s
+    (1.2 Vs1: 27.3; 26.8 s and 30.6 m/s before the propeller's torque and P-factor were in the model:
+    at full power the C172 now climbs with 0.6° of sideslip, the heading hold has no rudder trim, and
+    that sideslip's drag costs it ≈ 0.1 m/s of climb at the speeds it accelerates through), the
     protection announced at once (the rotation is 0.15 of stick: with the elevator in the slipstream
     at full power the 0.25 it was lifted the C172 off steeply and slowed it to 27.8 m/s by 10 m); with
     the protection as it was (from the slowest design point, 38 m/s CAS, at 0.2 1/s) 6.9 m lost and no
@@ -113,7 +123,7 @@ def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
     config = replace(load_scenario("c172-takeoff").config, run="lift-off-vs", mode="fast", pilot=str(script))
     config = replace(config, duration_s=75.0, rate_hz=200.0)
     _, got = fly_and_collect(session, config, {"state": State, "events": Event})
-    engaged = next(e for e in got["events"] if e.kind == "autopilot")
+    engaged = next(e for e in got["events"] if e.kind == "autopilot" and "vertical_speed" in e.text)
     after = [s for s in got["state"] if s.t_ns >= engaged.t_ns]
     t = np.array([s.t_ns * 1e-9 for s in after])
     h = np.array([-s.position_ned_m[2] for s in after]) - -got["state"][0].position_ned_m[2]
@@ -126,13 +136,13 @@ def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
     )
     assert 9.5 < h[0] < 11.0 and after[0].tas_mps < 32.0  # just after lift-off
     assert lost < 1.0
-    assert captured < 35.0
+    assert captured < 45.0
     model = load_aircraft("c172")
     floor = PROTECTION_STALL_FACTOR * calibrated_airspeed_mps(
         stall_speed_mps(model), isa(model.trim_altitude_m)
     )
     assert cas.min() > floor
-    assert all(abs(math.degrees(s.euler_rad[0])) < 2.0 for s in after)  # wings level on the heading
+    assert all(abs(math.degrees(s.euler_rad[0])) < 3.0 for s in after)  # wings level on the heading (2.2°)
     notices = [e for e in got["events"] if e.kind == "autopilot_capture"]
     assert notices[0].text.startswith("speed protection: climb limited")
     assert notices[0].t_ns == engaged.t_ns  # at once: 3.5 m/s is beyond the power at 30.5 m/s
