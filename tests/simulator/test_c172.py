@@ -376,12 +376,16 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
     +3.0°/−4.0°, its rudder ±3.2°), ours the same surface positions (its aileron_rad is JSBSim's left
     aileron with the sign turned: Clδa −0.229 against +0.229), both at JSBSim's 120 Hz (ours RK4).
     Every 0.5 s to 8 s the changes in bank, heading, sideslip, roll and yaw rate against JSBSim's,
-    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.16°, 0.15°, 0.06°, 0.10°/s, 0.09°/s (JSBSim's
-    bank is −18.8° at 8 s); rudder 0.09°, 0.12°, 0.12°, 0.16°/s, 0.15°/s (the Dutch roll: 3.7° of
-    sideslip at 3.5 s). Flaps 30: aileron 0.14°, 0.21°, 0.06°, 0.08°/s, 0.07°/s; rudder 0.09°, 0.10°,
-    0.11°, 0.14°/s, 0.14°/s. Before the sideslip's and the elevator's drag (CDβ, CDδe): clean aileron
-    0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s, rudder 0.13°, 0.13°, 0.14°, 0.18°/s, 0.17°/s; flaps-30
-    aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s, rudder 0.14°, 0.12°, 0.14°, 0.18°/s, 0.16°/s.
+    within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.15°, 0.12°, 0.06°, 0.10°/s, 0.08°/s (JSBSim's
+    bank is −18.8° at 8 s); rudder 0.14°, 0.10°, 0.10°, 0.18°/s, 0.14°/s (the Dutch roll: 3.7° of
+    sideslip at 3.5 s). Flaps 30: aileron 0.14°, 0.16°, 0.07°, 0.08°/s, 0.06°/s; rudder 0.12°, 0.13°,
+    0.09°, 0.14°/s, 0.14°/s. Before the propeller's torque and P-factor and the CG off the centre line
+    (which trim out, and couple lift into roll): clean aileron 0.16°, 0.15°, 0.06°, 0.10°/s, 0.09°/s,
+    rudder 0.09°, 0.12°, 0.12°, 0.16°/s, 0.15°/s; flaps-30 aileron 0.14°, 0.21°, 0.06°, 0.08°/s,
+    0.07°/s, rudder 0.09°, 0.10°, 0.11°, 0.14°/s, 0.14°/s. Before the sideslip's and the elevator's
+    drag (CDβ, CDδe): clean aileron 0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s, rudder 0.13°, 0.13°, 0.14°,
+    0.18°/s, 0.17°/s; flaps-30 aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s, rudder 0.14°, 0.12°,
+    0.14°, 0.18°/s, 0.16°/s.
     How the model got there (aileron; rudder), clean: with CYp, CYr and Clr
     constants at the cruise α (the trim α here is 0.06 rad, where JSBSim's Clr table is 40 % higher)
     and no products of inertia 0.91°, 0.25°, 0.14°, 0.27°/s, 0.23°/s (0.23°, 0.14°, 0.10°, 0.45°/s,
