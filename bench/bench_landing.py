@@ -5,7 +5,8 @@ Run from the repo root: ``.venv/bin/python bench/bench_landing.py [--seeds 11-20
 its light turbulence once per seed, and in still air with 10 kt of crosswind from the right (and 6 kt
 of headwind, at 20 ft). Prints every touchdown Event (sink, where on the runway, attitude, the nose's
 angle to the runway), the first touchdowns' sink range and median, how many landings bounced, any
-crash, and where the aircraft stopped. Figures, not timings: the suite's landing tests fly the same
+crash, and where the aircraft stopped. A landing bounced when a wheel touched down twice (it left the
+ground after touching). Figures, not timings: the suite's landing tests fly the same
 runs (tests/simulator/test_manoeuvre_scripts.py).
 """
 
@@ -71,13 +72,15 @@ def main() -> None:
         for seed in seeds:
             events, last = _fly(session, replace(base, seed=seed))
             sinks.append(_report(f"light turbulence, seed {seed}", events, last))
-            bounced += sum(e.kind == "touchdown" for e in events) > 1
+            wheels = [e.text.split()[0] for e in events if e.kind == "touchdown"]
+            bounced += len(wheels) > len(set(wheels))  # a wheel that left the ground and touched again
         landed = [s for s in sinks if s is not None]
         if landed:
             print(
                 f"light turbulence: first touchdown sink {min(landed):.2f}..{max(landed):.2f} m/s, median "
                 f"{statistics.median(landed):.2f} m/s over {len(landed)} of {len(seeds)} runs; "
-                f"{bounced} bounced"
+                f"{bounced} bounced (a wheel touched down twice; each wheel's first touch is a touchdown "
+                f"Event, so the other main and the nose wheel lowered after it are not bounces)"
             )
         crosswind = [
             replace(w, w20_ned_mps=CROSSWIND_W20_NED_MPS) if isinstance(w, LogarithmicShear) else w
