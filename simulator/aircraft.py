@@ -27,8 +27,9 @@ Optional sections of a derivative model:
   ``power_coefficient_nd`` (CT = T/(ρ n² D⁴), CP = P/(ρ n³ D⁵) at those J = V/(n D)), and optionally
   ``tail_in_slipstream`` (true: the elevator and rudder act at the slipstream's dynamic pressure),
   ``rotation`` seen from behind (``"clockwise"``, the default, or ``"anticlockwise"``: the shaft's
-  torque rolls the aircraft the other way), ``p_factor_m_per_rad`` (JSBSim's ``p_factor``, in m) and
-  ``thrust_offset_y_m`` (thrust line right of the CG).
+  torque rolls the aircraft the other way), ``p_factor_m_per_rad`` (JSBSim's ``p_factor``, in m),
+  ``thrust_offset_y_m`` (thrust line right of the CG) and ``polar_inertia_kgm2`` (the propeller's
+  inertia about its shaft: its gyroscopic moment).
 * ``[gear.<leg>]``, one table per wheel (:class:`simulator.gear.GearLeg`): ``x_m``, ``y_m``, ``z_m``
   (contact point, body axes about the CG), ``stiffness_npm``, ``damping_nspm``,
   ``rolling_friction_nd``, ``braking_friction_nd``, ``side_friction_nd`` (kinetic), ``steer_max_rad``,
@@ -336,7 +337,7 @@ def parse_aircraft(text: str, source: str = "<string>", key: str = "custom") -> 
 
 
 _PROPELLER_NUMBERS = ("diameter_m", "rated_power_w", "rated_speed_rpm", "thrust_offset_z_m")
-_PROPELLER_OPTIONAL_NUMBERS = ("thrust_offset_y_m", "p_factor_m_per_rad")
+_PROPELLER_OPTIONAL_NUMBERS = ("thrust_offset_y_m", "p_factor_m_per_rad", "polar_inertia_kgm2")
 """Optional numbers of [propeller] (0 if absent, :class:`simulator.propulsion.FixedPitchPropeller`)."""
 _PROPELLER_ROTATIONS = {"clockwise": 1.0, "anticlockwise": -1.0}
 """[propeller] rotation, seen from behind, as the propeller's sense."""
@@ -436,8 +437,9 @@ def _parse_propeller(data: Any, source: str) -> FixedPitchPropeller:
     """[propeller]: diameter_m, rated_power_w (sea level), rated_speed_rpm (at rated power),
     thrust_offset_z_m (thrust line below the CG) and the tables advance_ratio_nd, thrust_coefficient_nd,
     power_coefficient_nd (arrays of the same length); optional tail_in_slipstream (true, false),
-    thrust_offset_y_m (thrust line right of the CG), p_factor_m_per_rad (JSBSim's p_factor in m) and
-    rotation seen from behind ("clockwise", the default as in JSBSim, or "anticlockwise")."""
+    thrust_offset_y_m (thrust line right of the CG), p_factor_m_per_rad (JSBSim's p_factor in m),
+    polar_inertia_kgm2 (about the shaft) and rotation seen from behind ("clockwise", the default as in
+    JSBSim, or "anticlockwise")."""
     keys = (
         *_PROPELLER_NUMBERS,
         *_PROPELLER_OPTIONAL_NUMBERS,

@@ -279,14 +279,15 @@ def clamp_controls(model: AircraftModel, controls: Controls) -> tuple[float, flo
 
 _SIMPLE_THRUST_SOURCE = (
     "thrust = thr * thrust_k * (rho / RHO0_KGPM3 - 0.117) / math.sqrt(thrust_c * vt2 + vs2)",
-    "thrust_mx = thrust_my = thrust_mz = 0.0",
+    "thrust_mx = thrust_my = thrust_mz = thrust_spin = 0.0",
 )
 """The simple thrust law (``_thrust_law``'s k, c, Vs² bound) as source lines, see :func:`_thrust_source`."""
 
 
 def _thrust_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]:
-    """The derivative model's thrust along body x (``thrust``, N) and its moments about the CG
-    (``thrust_mx``, ``thrust_my``, ``thrust_mz``, N·m, body axes) as source lines, and the globals they
+    """The derivative model's thrust along body x (``thrust``, N), its moments about the CG
+    (``thrust_mx``, ``thrust_my``, ``thrust_mz``, N·m, body axes) and the propeller's angular momentum
+    along x (``thrust_spin``, N·m·s; :data:`_GYROSCOPIC_SOURCE`) as source lines, and the globals they
     add to the model's: the simple thrust law (:data:`_SIMPLE_THRUST_SOURCE`, through the CG) or the
     propeller's operating point and moments
     (:meth:`simulator.propulsion.FixedPitchPropeller.operating_point_source` and ``moments_source``,
@@ -301,6 +302,7 @@ def _thrust_source(model: FixedWingModel) -> tuple[list[str], dict[str, object]]
         *moment_lines,
         "thrust = prop_thrust",
         "thrust_mx, thrust_my, thrust_mz = prop_mx, prop_my, prop_mz",
+        "thrust_spin = prop_spin",
     ]
     return lines, {**namespace, **moment_namespace}
 
@@ -514,13 +516,13 @@ def _forces_function(model: FixedWingModel) -> Callable[..., tuple]:
     ).compile("forces")
 
 
-def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float, float, float]]:
+def _thrust_function(model: FixedWingModel) -> Callable[..., tuple[float, float, float, float, float]]:
     """``thrust(throttle, ρ, u, v, w, V²)`` of ``model`` (airspeed in body axes): (thrust N, its moments
-    about x, y, z N·m), :func:`_thrust_source`."""
+    about x, y, z N·m, the propeller's angular momentum along x N·m·s), :func:`_thrust_source`."""
     lines, namespace = _thrust_source(model)
     params = dict(zip(_PARAM_NAMES, _params(model), strict=True))
     return FunctionSource(
-        "thr, rho, ua, va, wa, vt2", lines, ("thrust", "thrust_mx", "thrust_my", "thrust_mz"),
+        "thr, rho, ua, va, wa, vt2", lines, ("thrust", "thrust_mx", "thrust_my", "thrust_mz", "thrust_spin"),
         {**_SOURCE_NAMESPACE, **params, **namespace},
     ).compile("thrust")  # fmt: skip
 
@@ -552,6 +554,17 @@ def _forces_in_air(
     return forces(x if air is None else air_relative_state(x, air), de, da, dr, thr)
 
 
+_GYROSCOPIC_SOURCE = ("my -= r * thrust_spin", "mz += q * thrust_spin")
+"""The propeller's gyroscopic moment −ω × H on the airframe, H = (``thrust_spin``, 0, 0) N·m·s along body x
+and ω = (p, q, r) the body's rates (not the air-relative ones the forces see), added to ``my``, ``mz``."""
+
+
+def _gyroscopic_source(model: FixedWingModel) -> tuple[str, ...]:
+    """:data:`_GYROSCOPIC_SOURCE` for a model whose propeller has a polar inertia, nothing otherwise."""
+    prop = model.propeller
+    return _GYROSCOPIC_SOURCE if prop is not None and prop.polar_inertia_kgm2 > 0.0 else ()
+
+
 def _rates_source(model: FixedWingModel) -> FunctionSource:
     """The derivative model's state rates ``rates(x, δe, δa, δr, throttle, air=None, brake=0.0)`` as a
     function source for ``model`` (its numbers bound as globals): the forces of the air-relative state,
@@ -566,6 +579,7 @@ def _rates_source(model: FixedWingModel) -> FunctionSource:
             "steer_fraction = dr * inv_dr_max",
             *WITH_GEAR_FORCES_SOURCE,
             f"{RIGID_BODY_LOCALS} = x[3:13]",
+            *_gyroscopic_source(model),
             *ATTITUDE_TERMS_SOURCE,
             *TRANSLATIONAL_ACCELERATION_SOURCE,
             *_ALPHA_DOT_MOMENT_SOURCE,
@@ -892,11 +906,13 @@ def outputs(
     h = -x[2]
     atm = isa(h) if h == h else _NAN_ATMOSPHERE
     if isinstance(model, FixedWingModel):
-        thrust, *moments = model._thrust(thr, atm.density_kgm3, xa[3], xa[4], xa[5], vt * vt)  # type: ignore[attr-defined]
-        engine = (thrust, 0.0, 0.0, *moments)
+        thrust, mx_t, my_t, mz_t, spin = model._thrust(thr, atm.density_kgm3, xa[3], xa[4], xa[5], vt * vt)  # type: ignore[attr-defined]
+        engine = (thrust, 0.0, 0.0, mx_t, my_t, mz_t)
     else:
-        engine = model.propulsion_forces(xa, vt / a)
+        engine, spin = model.propulsion_forces(xa, vt / a), 0.0
     aero = (fx - engine[0], fy - engine[1], fz - engine[2], mx - engine[3], my - engine[4], mz - engine[5])
+    if spin:  # the propeller's gyroscopic moment −ω × H (the rates add it, :data:`_GYROSCOPIC_SOURCE`)
+        engine = (*engine[:4], engine[4] - x[12] * spin, engine[5] + x[11] * spin)
     gear = landing_gear(model)
     if gear is not None:
         gx, gy, gz = gear_forces(gear, x, dr / model.rudder_max_rad, min(max(brake, 0.0), 1.0))[:3]

@@ -112,6 +112,12 @@ class FixedPitchPropeller:
     u + v_i) is the angle of the air through the disc to the shaft (v_i the induced velocity of
     momentum theory, as in :attr:`tail_in_slipstream`) and u, v, w the airspeed in body axes. A
     clockwise propeller at positive α yaws the aircraft left."""
+    polar_inertia_kgm2: float = 0.0
+    """The propeller's (and the engine's turning parts') inertia about the shaft, kg·m² (JSBSim's
+    ``ixx``): its angular momentum H = sense·I·2πn along x makes the gyroscopic moment −ω × H on the
+    airframe, ω the body's rate: pitching the nose down yaws a clockwise propeller's aircraft left (the
+    tail-wheel take-off's swing), yawing right pitches it down. JSBSim adds +ω × H for propeller files
+    without a version above 1 (its c172p's prop_75in2f among them) and −ω × H for later ones."""
     tail_in_slipstream: bool = False
     """The elevator's and rudder's moments (Cmδe, Cnδr) act at the slipstream's dynamic pressure, not
     the free stream's (JSBSim's c172p, its ``qbar-induced-psf``): momentum theory's far wake,
@@ -140,6 +146,10 @@ class FixedPitchPropeller:
         if self.sense not in (1.0, -1.0):
             raise ValueError(
                 f"propeller sense must be +1 (clockwise seen from behind) or -1, got {self.sense!r}"
+            )
+        if not (self.polar_inertia_kgm2 >= 0.0 and math.isfinite(self.polar_inertia_kgm2)):
+            raise ValueError(
+                f"propeller polar_inertia_kgm2 must be ≥ 0 and finite, got {self.polar_inertia_kgm2!r}"
             )
         if not (self.p_factor_m_per_rad >= 0.0 and math.isfinite(self.p_factor_m_per_rad)):
             raise ValueError(
@@ -256,7 +266,9 @@ class FixedPitchPropeller:
         and ``<prefix>thrust``): ``<prefix>mx``, the shaft's torque (:attr:`sense`), and ``<prefix>my``,
         ``<prefix>mz``, the thrust's off the CG (:attr:`thrust_offset_z_m`, :attr:`thrust_offset_y_m`)
         and its P-factor shift (:attr:`p_factor_m_per_rad`), from the locals named ``density``
-        (kg/m³) and ``u``, ``v``, ``w`` (airspeed in body axes, m/s)."""
+        (kg/m³) and ``u``, ``v``, ``w`` (airspeed in body axes, m/s); and ``<prefix>spin``, the
+        propeller's angular momentum along x (N·m·s, :attr:`polar_inertia_kgm2`), whose gyroscopic
+        moment the rigid body's rates add (it needs the body's rate, not the air-relative one)."""
         p = prefix
         lines = [
             f"{p}mx = {p}torque_per_k * {p}k",
@@ -273,7 +285,11 @@ class FixedPitchPropeller:
                 f"    {p}offset_y = {p}offset_y + {p}shift * {w}",
                 f"    {p}offset_z = {p}offset_z - {p}shift * {v}",
             ]
-        lines += [f"{p}my = {p}offset_z * {p}thrust", f"{p}mz = -{p}offset_y * {p}thrust"]
+        lines += [
+            f"{p}my = {p}offset_z * {p}thrust",
+            f"{p}mz = -{p}offset_y * {p}thrust",
+            f"{p}spin = {p}spin_per_n * {p}n",
+        ]
         namespace = {
             "math": math,
             f"{p}torque_per_k": -self.sense / (2.0 * math.pi),
@@ -281,6 +297,7 @@ class FixedPitchPropeller:
             f"{p}offset_z0": self.thrust_offset_z_m,
             f"{p}pf": self.sense * self.p_factor_m_per_rad,
             f"{p}area": self.disc_area_m2,
+            f"{p}spin_per_n": self.sense * self.polar_inertia_kgm2 * 2.0 * math.pi,
         }
         return lines, namespace
 

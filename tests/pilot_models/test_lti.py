@@ -60,19 +60,18 @@ def _attitude_element(tas_mps: float, axis: str) -> elements.ControlledElement:
 
 
 def test_the_c172s_pitch_attitude_is_its_own_modes() -> None:
-    """At 50 m/s all its modes are stable. Linearised in the quaternion's four components its minimal
-    realisation (1e-9) had a Ritz value at +0.0002 1/s in the place of its height mode (−0.0008) and
-    spiral (−0.019), and counted on it a multimodal pilot found no stable pitch loop; in the attitude's
-    error-state coordinates (``synthetic_pilot.linearised_motion``) neither realisation has an unstable
-    pole. Its dominant realisation is the short period, the phugoid, the height mode and, since its CG
-    sits off the centre line (the lift rolls it), the roll subsidence and spiral: the system's own poles,
-    within 3e-4 of its response on the grid."""
+    """At 50 m/s all its modes are stable, but its minimal realisation (1e-9) has a Ritz value at +0.0004
+    1/s in the place of its height mode (−0.0008) and heading (0), reached through the density's
+    gradient, the products of inertia, the propeller's torque and gyroscopic moment and the CG off the
+    centre line (before them, +0.0002 1/s): counted on it, a multimodal pilot found no stable pitch loop.
+    Its dominant realisation is every mode but the heading's, the system's own poles, within 3e-4 of its
+    response on the grid (measured 4e-9)."""
     element = _attitude_element(50.0, "stick_pitch")
     poles = np.linalg.eigvals(element.continuous.A)
     assert np.all(poles.real < 1e-8)
-    assert lti.pole_counts(np.linalg.eigvals(lti.minimal_realisation(element.continuous).A)) == (0, 0)
+    assert lti.pole_counts(np.linalg.eigvals(lti.minimal_realisation(element.continuous).A)) == (0, 1)
     kept = np.linalg.eigvals(element.dominant.A)
-    assert len(kept) == 7 and lti.pole_counts(kept) == (0, 0)
+    assert len(kept) == 9 and lti.pole_counts(kept) == (0, 0)
     assert all(np.min(np.abs(poles - p)) < 1e-6 * max(abs(p), 1.0) for p in kept)
     np.testing.assert_allclose(
         lti.continuous_response(element.dominant, W),
@@ -82,14 +81,14 @@ def test_the_c172s_pitch_attitude_is_its_own_modes() -> None:
 
 
 def test_the_c172s_unstable_spiral_is_in_its_attitudes_and_its_heading_is_not() -> None:
-    """At 40 m/s its spiral is unstable (+0.0059 1/s): the roll attitude's dominant realisation has it,
-    and so has the pitch attitude's (1.7 % of its response on the grid, through the lift's roll moment
-    about the CG off the centre line); the heading, the positions and the quaternion's norm, which no
+    """At 40 m/s its spiral is unstable (+0.0070 1/s): the roll attitude's dominant realisation has it,
+    and so has the pitch attitude's (through the lift's roll moment about the CG off the centre line
+    and the propeller's gyroscopic moment); the heading, the positions and the quaternion's norm, which no
     attitude sees, drop out: in the quaternion's four components the heading's pole was +2.5e-6 1/s,
     mixed with tilt, and with it the roll attitude's dominant realisation lost the spiral."""
     roll, pitch = (_attitude_element(40.0, axis) for axis in ("stick_roll", "stick_pitch"))
     poles = np.linalg.eigvals(roll.continuous.A)
-    assert np.max(poles.real) == pytest.approx(0.0059, abs=5e-4)
+    assert np.max(poles.real) == pytest.approx(0.0070, abs=5e-4)
     assert np.sum(np.abs(poles) < 1e-7) == 3  # heading, north, east: neutral
     for element in (roll, pitch):
         kept = np.linalg.eigvals(element.dominant.A)

@@ -10,7 +10,7 @@ only the recorded ones are compared. ``tests/data/airframe_trajectory.json`` was
 speed work; ``test_rk4_step`` holds the current code to it. A deliberate change of a model re-records
 its samples alone (``... airframe_trajectory c172``): the C172's were when its moments moved to JSBSim's
 reference point and its elevator into the slipstream, again when it gained CYp and CYr, and when its
-propeller gained its torque and P-factor and its CG moved off the centre line.
+propeller gained its torque, P-factor and gyroscopic moment and its CG moved off the centre line.
 """
 
 from __future__ import annotations

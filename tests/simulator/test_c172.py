@@ -379,10 +379,13 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
     within ``LATERAL_BOUNDS``. Measured, clean: aileron 0.15°, 0.12°, 0.06°, 0.10°/s, 0.08°/s (JSBSim's
     bank is −18.8° at 8 s); rudder 0.14°, 0.10°, 0.10°, 0.18°/s, 0.14°/s (the Dutch roll: 3.7° of
     sideslip at 3.5 s). Flaps 30: aileron 0.14°, 0.16°, 0.07°, 0.08°/s, 0.06°/s; rudder 0.12°, 0.13°,
-    0.09°, 0.14°/s, 0.14°/s. Before the propeller's torque and P-factor and the CG off the centre line
-    (which trim out, and couple lift into roll): clean aileron 0.16°, 0.15°, 0.06°, 0.10°/s, 0.09°/s,
-    rudder 0.09°, 0.12°, 0.12°, 0.16°/s, 0.15°/s; flaps-30 aileron 0.14°, 0.21°, 0.06°, 0.08°/s,
-    0.07°/s, rudder 0.09°, 0.10°, 0.11°, 0.14°/s, 0.14°/s. Before the sideslip's and the elevator's
+    0.09°, 0.14°/s, 0.14°/s. The propeller's gyroscopic moment is left out of ours here: JSBSim's is
+    +ω × H, the sign turned (see the comment below); with ours, −ω × H, the rudder doublet's bank is
+    0.23° off (clean and flaps 30), with JSBSim's sign 0.10° (0.14° and 0.12° without it), so JSBSim
+    does fly that sign, at our magnitude. Before the propeller's torque and P-factor and the CG off the
+    centre line (which trim out, and couple lift into roll): clean aileron 0.16°, 0.15°, 0.06°, 0.10°/s,
+    0.09°/s, rudder 0.09°, 0.12°, 0.12°, 0.16°/s, 0.15°/s; flaps-30 aileron 0.14°, 0.21°, 0.06°,
+    0.08°/s, 0.07°/s, rudder 0.09°, 0.10°, 0.11°, 0.14°/s, 0.14°/s. Before the sideslip's and the elevator's
     drag (CDβ, CDδe): clean aileron 0.17°, 0.20°, 0.07°, 0.11°/s, 0.10°/s, rudder 0.13°, 0.13°, 0.14°,
     0.18°/s, 0.17°/s; flaps-30 aileron 0.18°, 0.22°, 0.06°, 0.08°/s, 0.07°/s, rudder 0.14°, 0.12°,
     0.14°, 0.18°/s, 0.16°/s.
@@ -397,7 +400,10 @@ def test_c172_responses_to_an_aileron_and_a_rudder_doublet_against_jsbsim(
     left out of ours) made up for it; before the flaps changed CYβ, CYp, CYr and Clr: 1.53°, 0.74°,
     0.24°, 0.40°/s, 0.39°/s (0.27°, 0.19°, 0.22°, 0.43°/s, 0.25°/s)."""
     fdm = _c172p()
-    speed_mps, model = (40.0, C172) if flap_deg == 0.0 else (35.0, configured(C172, flap_deg))
+    # JSBSim's c172p adds its propeller's gyroscopic moment as +ω × H (prop_75in2f has no version above
+    # 1), ours as −ω × H; compared without it (tests/simulator/test_propulsion.py checks ours)
+    spinless = dataclasses.replace(C172, propeller=dataclasses.replace(PROP, polar_inertia_kgm2=0.0))
+    speed_mps, model = (40.0, spinless) if flap_deg == 0.0 else (35.0, configured(spinless, flap_deg))
     if flap_deg:
         _jsbsim_with_flaps(fdm, flap_deg)
     _trim_c172p_level(fdm, speed_mps)

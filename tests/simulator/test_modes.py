@@ -96,7 +96,8 @@ def test_a_coupled_model_names_its_modes_as_its_decoupled_sets_do() -> None:
     a little; over that mode's 20-minute time constant the heading dominates its eigenvector (in the
     comparable units, r/|λ| and ψ), which named it "spiral" and the spiral a second "roll subsidence".
     Named by the decoupled sets' eigenvectors, each keeps its name (measured at 1000 m, 50 m/s: spiral
-    −0.0192 1/s, height −0.00078 1/s)."""
+    −0.0183 1/s, the lateral set's −0.0191, the propeller's gyroscopic moment coupling its pitch and yaw
+    rates; height −0.00079 1/s)."""
     c172 = load_aircraft("c172")
     full = linearise(c172, trim_straight_level(c172, 1000.0, 50.0), "stability")
     coupled = np.abs(full.a[np.ix_([full.states.index("r_s")], [full.states.index("h")])]).item()
@@ -106,7 +107,7 @@ def test_a_coupled_model_names_its_modes_as_its_decoupled_sets_do() -> None:
         ["short period", "phugoid", "roll subsidence", "Dutch roll", "spiral", "height", "heading"]
     )
     assert mode(modes(full), "spiral").eigenvalue.real == pytest.approx(
-        mode(modes(full.lateral()), "spiral").eigenvalue.real, rel=0.02
+        mode(modes(full.lateral()), "spiral").eigenvalue.real, rel=0.06
     )
     assert abs(mode(modes(full), "height").eigenvalue) < 0.1 * abs(mode(modes(full), "spiral").eigenvalue)
 

@@ -4,6 +4,8 @@ f16: its own tables), so they are not compared."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import jsbsim
 import numpy as np
 import pytest
@@ -73,7 +75,12 @@ def test_c172_modes_against_jsbsim_fglinearization() -> None:
     for axis, sign in (("ixx", 1), ("iyy", 1), ("izz", 1), ("ixy", 1), ("ixz", -1), ("iyz", 1)):
         theirs = sign * fdm[f"inertia/{axis}-slugs_ft2"] * SLUGFT2_KGM2
         assert getattr(load_aircraft("c172"), f"{axis}_kgm2") == pytest.approx(theirs, rel=1e-3), axis
-    c172 = load_aircraft("c172")
+    # JSBSim's c172p adds its propeller's gyroscopic moment with the sign turned (+ω × H; ours −ω × H,
+    # tests/simulator/test_propulsion.py): compared without it (with ours the spiral is −0.0183)
+    loaded = load_aircraft("c172")
+    c172 = dataclasses.replace(
+        loaded, propeller=dataclasses.replace(loaded.propeller, polar_inertia_kgm2=0.0)
+    )
     ours = modes(linearise(c172, trim_straight_level(c172, H_M, V_MPS), "stability"))
 
     def close(name: str, theirs: complex, rel_wn: float, rel_zeta: float) -> None:

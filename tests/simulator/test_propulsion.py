@@ -99,3 +99,30 @@ def test_the_shafts_torque_is_the_power_the_propeller_absorbs_over_its_speed(
     assert (pitch, yaw) == pytest.approx(
         (PROP.thrust_offset_z_m * thrust, -PROP.thrust_offset_y_m * thrust), rel=1e-12
     )
+
+
+def test_the_propellers_gyroscopic_moment_is_minus_omega_cross_h() -> None:
+    """The C172's rates with its propeller's polar inertia against the same without: I·Δω̇ = −ω × H with
+    H = I_p·2πn along x (to round-off), ω the body's rates (a rotary gust, which changes only the air's
+    rates, changes nothing of it); the moment is in the outputs' propulsion moment. Clockwise seen from
+    behind, pitching the nose down yaws the aircraft left, yawing it right pitches the nose down."""
+    spinless = replace(C172, propeller=replace(PROP, polar_inertia_kgm2=0.0))
+    x = (0.0, 0.0, -1000.0, 50.0, 0.0, 3.0, 1.0, 0.0, 0.0, 0.0, 0.1, -0.2, 0.15) + (0.0,) * 6
+    controls = Controls(0.0, 0.0, 0.0, 0.7)
+    gust = airframe.AirMotion((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.3, -0.2, 0.1))
+    n, _ = PROP.operating_point(0.7, isa(1000.0).density_kgm3, 50.0)
+    spin = PROP.polar_inertia_kgm2 * 2.0 * math.pi * n
+    assert spin > 400.0
+    q, r = x[11], x[12]
+    expected = np.array([0.0, -r * spin, q * spin])  # −(p, q, r) × (H, 0, 0)
+    for air in (None, gust):
+        with_spin = airframe.derivatives(C172, x, controls, air)
+        without = airframe.derivatives(spinless, x, controls, air)
+        inertia = np.array(C172.mass_properties.inertia_kgm2)
+        change = inertia @ np.subtract(with_spin[10:13], without[10:13])
+        np.testing.assert_allclose(change, expected, rtol=1e-9, atol=1e-9 * spin)
+        assert np.all(np.subtract(with_spin[:10], without[:10]) == 0.0)
+    assert expected[2] < 0.0  # q < 0, nose going down: yaws left
+    ours = airframe.outputs(C172, x, controls).moment_propulsion_body_nm
+    theirs = airframe.outputs(spinless, x, controls).moment_propulsion_body_nm
+    np.testing.assert_allclose(np.subtract(ours, theirs), expected, rtol=1e-12, atol=1e-12 * spin)
