@@ -58,7 +58,7 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     # no sink after lift-off: the height never falls more than 1 m below its running maximum
     assert all(h > peak - 1.0 for h, peak in zip(heights, accumulate(heights, max), strict=True))
     assert heights[-1] > 120.0
-    # wings level within 4° (measured 3.6°; 0.03° before the propeller's torque and P-factor were in the
+    # wings level within 4° (measured 3.7°; 0.03° before the propeller's torque and P-factor were in the
     # model: at full power they roll and yaw the C172 left as it lifts off, the heading hold takes it back)
     assert all(abs(math.degrees(s.euler_rad[0])) < 4.0 for s in airborne)
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading

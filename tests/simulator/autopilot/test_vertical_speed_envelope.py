@@ -110,7 +110,7 @@ def test_vertical_speed_engaged_just_after_lift_off_loses_no_height(
     cannot climb 3.5 m/s at that speed (its trims at full power: 2.6 m/s at 30 m/s, 3.5 from 34 m/s),
     so the mode trades climb for speed and captures the target when the power allows; the heading hold
     keeps the wings level from the rotation (hands off, the propeller's torque banks the C172 20° left
-    by 10 m). Measured at 200 Hz: no height lost, captured after 37.4 s, the CAS never under 30.2 m/s
+    by 10 m). Measured at 200 Hz: no height lost, captured after 37.3 s, the CAS never under 30.2 m/s
     (1.2 Vs1: 27.3; 26.8 s and 30.6 m/s before the propeller's torque and P-factor were in the model:
     at full power the C172 now climbs with 0.6° of sideslip, the heading hold has no rudder trim, and
     that sideslip's drag costs it ≈ 0.1 m/s of climb at the speeds it accelerates through), the
