@@ -42,12 +42,12 @@ The throttle is the script's too (an idle ``throttle`` input and the autothrottl
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20; since the C172 has JSBSim's products of
-inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, and its propeller's torque
-and P-factor with the CG off the centre line) one of ten bounces, a wheel touching down twice: seed 13 at
-27.2 m/s TAS, banked 8.7°, rocks from the right main wheel onto the left and back (0.5 and 1.2 s later);
-seed 15 at 29.2 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose wheel 1.0 s later
-(pitch 5.4° to 1.8°), seed 17 at 27.8 m/s puts its right main down 1.1 s after its left; first
-touchdowns 0.14-1.64 m/s, median 0.97, pitch 4.1-6.1° (with the propeller's torque out: 0.19-1.63 m/s,
+inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, and its propeller's torque,
+P-factor and gyroscopic moment with the CG off the centre line) one of ten bounces, a wheel touching down
+twice: seed 13 at 27.4 m/s TAS, banked 8.7°, rocks from the right main wheel onto the left and back (0.5
+and 1.2 s later); seed 15 at 29.3 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose
+wheel 1.0 s later (pitch 5.4° to 1.8°), seed 17 at 27.6 m/s puts its right main down 1.1 s after its
+left; first touchdowns 0.16-1.64 m/s, median 0.97, pitch 4.1-6.1° (with the propeller's out: 0.19-1.63 m/s,
 median 0.96, the same three; the elevator's drag bleeds the speed in the flare:
 before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four touched down again, the three fastest, 28.6-30.0
 m/s, and one rocking; at that pitch, at or below the 3.5° of all three wheels on the runway, the wing at 29
