@@ -414,7 +414,7 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
     off_the_ground = sorted({leg.name for leg in gear.legs} - set(_legs_in_contact(model, x)))
     if off_the_ground:
         raise TrimError(
-            f"cannot trim {model.key} on the ground: at the only balance found "
+            f"cannot trim {model.key} on the ground: at the balance the solver found "
             f"(roll {math.degrees(solution.x[1]):.1f}°, pitch {math.degrees(solution.x[2]):.1f}°) "
             f"{', '.join(off_the_ground)} {'is' if len(off_the_ground) == 1 else 'are'} off the ground"
         )

@@ -288,6 +288,20 @@ def test_ground_trim_rests_on_the_gear() -> None:
     assert max(abs(a - b) for a, b in zip(x[:3], result.state[:3], strict=True)) < 1e-6
 
 
+def test_a_ground_balance_with_a_wheel_off_the_ground_is_refused_by_name() -> None:
+    """A balance that leaves a wheel in the air is refused, the wheels named: the ground trim is the rest
+    on every leg, and a point that should not touch is a [structure] point, not a leg. Here a fourth leg
+    under the tail, 0.3 m short of the runway when the tricycle gear carries the C172: the solver's
+    balance is on the main wheels alone, pitched 14.4° up, the nose and tail wheels in the air."""
+    gear = C172.gear
+    tail = dataclasses.replace(gear.legs[1], name="tail_wheel", position_body_m=(-3.7, 0.034047, 0.45))
+    model = dataclasses.replace(C172, gear=dataclasses.replace(gear, legs=(*gear.legs, tail)))
+    with pytest.raises(
+        TrimError, match=r"cannot trim c172 on the ground: .* nose, tail_wheel are off the ground"
+    ):
+        trim_on_ground(model)
+
+
 def test_in_flight_trim_with_the_wheels_in_the_runway_is_refused() -> None:
     with pytest.raises(
         TrimError, match=r"landing gear \(nose, left_main, right_main\) would be in the ground"
