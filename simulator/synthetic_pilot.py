@@ -291,9 +291,10 @@ def linearised_motion(
         return np.asarray(airframe.outputs(model, tuple(x), controls(u)).specific_force_body_mps2)
 
     reference = step(x0, 0.0)
+    size = np.concatenate([np.abs(x0[:6]), np.zeros(3), np.abs(x0[10:])])  # each coordinate's state scale
     ad, c, force = np.zeros((n, n)), np.zeros(n), np.zeros((3, n))
     for i in range(n):
-        h = 1e-6 * max(1.0, abs(x0[i if i < 6 else i + 1])) if not 6 <= i < 9 else 1e-6
+        h = 1e-6 * max(1.0, size[i])
         dz = np.zeros(n)
         dz[i] = h
         plus, minus = to_state(dz), to_state(-dz)

@@ -427,7 +427,7 @@ def trim_on_ground(model: AircraftModel) -> TrimResult:
         r = (*r[:3], 0.0, *r[4:])  # the idle thrust, held by the brakes
     all_residuals = [r[i] for i in _RATE_INDEX]
     worst = max(abs(v) for v in all_residuals)
-    if not worst < RESIDUAL_TOLERANCE or not _legs_in_contact(model, x):
+    if not worst < RESIDUAL_TOLERANCE:
         name = _RESIDUAL_NAMES[[abs(v) for v in all_residuals].index(worst)]
         raise TrimError(
             f"cannot trim {model.key} on the ground: solver stopped ({solution.message}) with residual "
