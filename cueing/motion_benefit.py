@@ -56,7 +56,7 @@ from cueing.washout.base import GRAVITY_BODY_AT_REST_MPS2
 from pilot_models import elements, forcing, identification, multimodal
 from pilot_models.elements import ControlledElement
 from pilot_models.forcing import SumOfSines
-from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
+from pilot_models.vestibular import ANGULAR_RATE_THRESHOLD_RADPS, CANAL_PITCH, CANAL_ROLL
 
 AXES: dict[str, tuple[int, multimodal.TransferFunction]] = {
     "roll": (0, multimodal.canals(CANAL_ROLL)),
@@ -238,15 +238,18 @@ def judge(
     motion_delay_s: float = multimodal.MOTION_DELAY_S,
     run_in_s: float = 5.0,
     algorithms: dict[str, WashoutAlgorithm] | None = None,
+    thresholds: bool = False,
 ) -> list[ConditionResult]:
     """No motion, one-to-one and each washout (by name, or given in ``algorithms``) flown by the
     multimodal pilot (module doc); ``geometry`` default the Moog preset, ``element`` 4/s² at 100 Hz,
-    ``disturbance`` the standard one (seed 1, std ``DEFAULT_DISTURBANCE_STD``)."""
+    ``disturbance`` the standard one (seed 1, std ``DEFAULT_DISTURBANCE_STD``); ``thresholds``: the pilot
+    feels the motion through the axis's rotation threshold (``vestibular.ANGULAR_RATE_THRESHOLD_RADPS``)."""
     from cueing.platform import moog_6dof2000e
 
     if axis not in AXES:
         raise ValueError(f"task axis {axis!r}: choose from {', '.join(AXES)}")
     index, canal = AXES[axis]
+    threshold = float(ANGULAR_RATE_THRESHOLD_RADPS[index]) if thresholds else 0.0
     element = element or elements.double_integrator(DEFAULT_ELEMENT_GAIN, 0.01)
     disturbance = disturbance or forcing.disturbance_forcing(seed=1, std=DEFAULT_DISTURBANCE_STD)
     geometry = geometry or moog_6dof2000e()
@@ -259,7 +262,7 @@ def judge(
     ) -> tuple[ConditionResult, np.ndarray]:
         """The condition flown and identified, and the aircraft's rate over the measurement window."""
         pilot = multimodal.multimodal_model(
-            element, motion, remnant_std_rad, canal, visual_delay_s, motion_delay_s
+            element, motion, remnant_std_rad, canal, visual_delay_s, motion_delay_s, threshold, disturbance
         )
         run, felt = multimodal.run_with_motion(pilot, element, disturbance, platform, None, seed, run_in_s)
         rate = np.gradient(run.output, element.dt_s)
@@ -293,9 +296,9 @@ def table(results: list[ConditionResult]) -> str:
     """The results as a text table (SI inputs, degrees for the errors and margins)."""
     lines = [
         f"{'condition':12s} {'ωc ident':>8s} {'ωc rule':>7s} {'PM':>5s} {'τe':>5s} {'e rms':>6s} "
-        f"{'u rms':>6s} {'Kv':>6s} {'TL':>5s} {'Km':>6s} {'motion':>6s} {'hits':>5s}",
+        f"{'u rms':>6s} {'Kv':>6s} {'TL':>5s} {'Km':>6s} {'N':>5s} {'motion':>6s} {'hits':>5s}",
         f"{'':12s} {'rad/s':>8s} {'rad/s':>7s} {'deg':>5s} {'s':>5s} {'deg':>6s} {'':>6s} {'1/rad':>6s} "
-        f"{'s':>5s} {'s/rad':>6s} {'share':>6s} {'':>5s}",
+        f"{'s':>5s} {'s/rad':>6s} {'':>5s} {'share':>6s} {'':>5s}",
     ]
     for r in results:
         c = r.crossover
@@ -303,7 +306,8 @@ def table(results: list[ConditionResult]) -> str:
             f"{r.condition:12s} {c.omega_c_rad_s:8.2f} {r.predicted_crossover_rad_s:7.2f} "
             f"{c.phase_margin_deg:5.1f} {c.tau_e_s:5.3f} {np.degrees(r.rms_error_rad):6.3f} "
             f"{r.rms_control:6.4f} {r.pilot.visual.gain:6.3f} {r.pilot.visual_lead_s:5.3f} "
-            f"{r.pilot.motion_gain:6.3f} {r.motion_share:6.3f} {r.limit_hits:5d}"
+            f"{r.pilot.motion_gain:6.3f} {r.pilot.threshold_gain:5.3f} {r.motion_share:6.3f} "
+            f"{r.limit_hits:5d}"
         )
     return "\n".join(lines)
 
@@ -324,6 +328,8 @@ def as_dict(result: ConditionResult) -> dict:
         "visual_delay_s": result.pilot.visual.delay_s,
         "motion_gain": result.pilot.motion_gain,
         "motion_delay_s": result.pilot.motion_delay_s,
+        "rate_threshold_radps": result.pilot.rate_threshold_radps,
+        "threshold_gain": result.pilot.threshold_gain,
         "motion_share": result.motion_share,
         "limit_hits": result.limit_hits,
     }

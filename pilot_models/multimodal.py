@@ -85,22 +85,37 @@ lifts the neuromuscular resonance (12 rad/s, ζN 0.25) to a second gain crossove
 before the first crossover reaches its margin; the rule takes w = 0.5 and one-to-one motion raises ωc on
 4/s² to 5.01 rad/s, well beyond the recalled rise (a fit would lower Km or damp the mode).
 
-What the rule leaves out: perception thresholds and vestibular noise as such (the fidelity stands in
-for them near crossover: a weak cue is trusted little; a strong one is felt exactly, at every frequency,
-so a washout's wrong-way cue at low frequency, where the rates are near or below threshold, still
-counts against it), the otoliths (false lateral cues of a tilted cab), and any cost of a false cue
+**Perception threshold** (optional, ``rate_threshold_radps``; :mod:`cueing.motion_benefit` uses the
+axis's of ``vestibular.ANGULAR_RATE_THRESHOLD_RADPS``, 3.0°/s in roll [recalled]): the step feels the
+canals' output through a dead zone of that half-width (times the canals' mid-band gain). The rule
+designs each candidate at the dead zone's random-input describing function N (:func:`dead_zone_gain`:
+the share of the time the perceived rate is above threshold) at the perceived RMS its own loop leaves
+against the task's disturbance (:func:`perceived_rate_std`), a fixed point; the pilot makes up for N by
+1/N on what it feels, and pays for the dead zone's distortion (:func:`dead_zone_distortion`, taken as a
+noise of the felt motion's spectrum) in the error by which it ranks the candidates. A cue felt less than
+a quarter of the time (:data:`MIN_THRESHOLD_GAIN`) is dropped. On the standard task (4/s², 3.2°/s of
+perceived rate RMS) the 3°/s threshold takes one-to-one motion's crossover from 3.09 to 2.98 rad/s
+(N 0.39; no motion 2.75): the pilot keeps its visual lead and adds a little motion feedback, where
+without a threshold it drops its lead; 1°/s changes nothing (N 0.76, made up in full); at 10°/s the cue
+is dropped. Flown, the dead zone's gain on the run's perceived rate is the designed N within 0.01
+(``tests/pilot_models/test_multimodal.py``).
+
+What the rule leaves out: vestibular noise as such, the otoliths (false lateral cues of a tilted cab),
+the threshold's frequency dependence (one threshold for all frequencies), and any cost of a false cue
 beyond not using it (the weight is one for the whole motion: the pilot cannot use the rotational channel
-and ignore the tilt of the same cab).
+and ignore the tilt of the same cab). The fidelity still weighs a cue's size and phase near crossover.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import erfc
 
 from pilot_models import forcing
 from pilot_models.elements import ControlledElement
@@ -123,7 +138,7 @@ from pilot_models.synthetic import (
     neighbouring_classes,
 )
 from pilot_models.tracking import TrackingRun, _fly
-from pilot_models.vestibular import CANAL_ROLL, CanalParameters, canal_transfer_function
+from pilot_models.vestibular import CANAL_ROLL, CanalParameters, canal_transfer_function, perception_gain
 
 VISUAL_DELAY_S = 0.25
 """Visual delay τv (s): inside 0.2–0.3 s of the Delft multimodal fits [recalled]."""
@@ -160,6 +175,15 @@ TASK_DISTURBANCE = forcing.disturbance_forcing(seed=0)
 """The disturbance the adaptation rule weighs the motion against (unit RMS; only its spectrum counts):
 the standard disturbance forcing's (:func:`pilot_models.forcing.disturbance_forcing`)."""
 
+THRESHOLD_ITERATIONS = 60
+"""Most iterations of the threshold's describing-function fixed point (gain → loop → felt RMS → gain)."""
+THRESHOLD_TOLERANCE = 1e-4
+"""Change of the threshold's describing-function gain at which that fixed point is reached."""
+MIN_THRESHOLD_GAIN = 0.25
+"""The least threshold gain N a pilot makes up for (by 1/N on what it feels); below it the cue is dropped.
+A dead zone's N on a Gaussian signal is the share of the time the signal is above its threshold, so
+this is a cue felt at least a quarter of the time (ours)."""
+
 TransferFunction = tuple[tuple[float, ...], tuple[float, ...]]
 """A continuous SISO transfer function: numerator and denominator, descending powers of s."""
 
@@ -174,6 +198,39 @@ ROLL_CANALS = canals(CANAL_ROLL)
 MotionResponse = Callable[[np.ndarray], np.ndarray]
 """M(ω): the platform's angular rate over the element output's rate at the angular frequencies ω (rad/s),
 complex; what the pilot has learnt of the motion it gets."""
+
+
+def dead_zone_gain(threshold: float, std: float) -> float:
+    """The random-input describing function of a dead zone of half-width ``threshold`` on a zero-mean
+    Gaussian signal of standard deviation ``std`` (same units): N = E[x·f(x)]/σ² = erfc(δ/(√2·σ)), which
+    is also the share of the time |x| > δ; 1 for no threshold, 0 for no signal (Gelb & Vander Velde's
+    random-input describing function [recalled]; KBL represent indifference thresholds by it)."""
+    _check_dead_zone(threshold, std)
+    if threshold == 0:
+        return 1.0
+    return float(erfc(threshold / (np.sqrt(2) * std))) if std > 0 else 0.0
+
+
+def dead_zone_distortion(threshold: float, std: float) -> float:
+    """The variance of a dead zone's output left uncorrelated with its Gaussian input, over the input's
+    variance σ²: (E[f²] − N²σ²)/σ² with E[f²] = 2σ²((1 + a²)Q(a) − a·ϕ(a)), a = δ/σ, Q the normal tail,
+    ϕ its density (``dead_zone_gain``'s setting); 0 with no threshold or no signal."""
+    _check_dead_zone(threshold, std)
+    if threshold == 0 or std == 0:
+        return 0.0
+    a = threshold / std
+    tail, density = erfc(a / np.sqrt(2)) / 2, np.exp(-(a**2) / 2) / np.sqrt(2 * np.pi)
+    return float(2 * ((1 + a**2) * tail - a * density) - (2 * tail) ** 2)
+
+
+def _check_dead_zone(threshold: float, std: float) -> None:
+    if not (np.isfinite(threshold) and threshold >= 0 and np.isfinite(std) and std >= 0):
+        raise ValueError(f"dead zone: threshold and standard deviation must be ≥ 0, got {threshold}, {std}")
+
+
+def _dead_zone(x: float, threshold: float) -> float:
+    """x less ``threshold`` towards 0, 0 within it."""
+    return math.copysign(max(abs(x) - threshold, 0.0), x)
 
 
 def no_motion(omega_rad_s: np.ndarray) -> np.ndarray:
@@ -197,11 +254,14 @@ class MultimodalPilotState:
     delay: _DelayLine
     neuromuscular: DiscreteLTI
     x_nm: np.ndarray
+    perceived_threshold: float = 0.0
+    """The dead zone's half-width on the canals' output (perceived rad/s)."""
 
 
 @dataclass(frozen=True)
 class MultimodalPilot:
-    """Visual path ``visual`` on the error, plus Km·e^(−τm s)·Hnms·Hscc on the felt rate (module doc)."""
+    """Visual path ``visual`` on the error, plus Km·e^(−τm s)·Hnms·D(Hscc) on the felt rate, D the
+    perception threshold's dead zone (module doc)."""
 
     visual: LinearPilot
     motion_gain: float
@@ -212,12 +272,24 @@ class MultimodalPilot:
     neuromuscular_omega_rad_s: float = NEUROMUSCULAR_OMEGA_RAD_S
     neuromuscular_zeta: float = NEUROMUSCULAR_ZETA
     name: str = "multimodal"
+    rate_threshold_radps: float = 0.0
+    """The perception threshold on the felt rate (rad/s of stimulus; 0: none): a dead zone on the canals'
+    output of this times their mid-band gain (``vestibular.perception_gain``)."""
+    threshold_gain: float = 1.0
+    """N, the dead zone's describing-function gain at the felt motion's RMS the pilot was designed for
+    (:func:`dead_zone_gain`): the describing functions (``motion_response``, ``open_loop``) carry it."""
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.motion_gain) and self.motion_gain >= 0):
             raise ValueError(f"multimodal pilot: motion gain must be finite and ≥ 0, got {self.motion_gain}")
         if not (np.isfinite(self.motion_delay_s) and self.motion_delay_s >= 0):
             raise ValueError(f"multimodal pilot: motion delay must be ≥ 0 s, got {self.motion_delay_s}")
+        if not (np.isfinite(self.rate_threshold_radps) and self.rate_threshold_radps >= 0):
+            raise ValueError(
+                f"multimodal pilot: rate threshold must be ≥ 0 rad/s, got {self.rate_threshold_radps}"
+            )
+        if not 0 <= self.threshold_gain <= 1:
+            raise ValueError(f"multimodal pilot: threshold gain must be in 0–1, got {self.threshold_gain}")
 
     @property
     def visual_lead_s(self) -> float:
@@ -237,6 +309,7 @@ class MultimodalPilot:
             _DelayLine(np.zeros(delay_samples(self.motion_delay_s, dt_s))),
             nm,
             nm.initial_state(),
+            self.rate_threshold_radps * perception_gain(*self.canal),
         )
 
     def step(
@@ -250,16 +323,23 @@ class MultimodalPilot:
         visual = self.visual.step(state.visual, displayed_error, dt_s)
         perceived = state.canal.output(state.x_canal, motion_rate_radps)
         state.x_canal = state.canal.advance(state.x_canal, motion_rate_radps)
-        w = state.delay.push(-self.motion_gain * perceived)
+        w = state.delay.push(-self.motion_gain * _dead_zone(perceived, state.perceived_threshold))
         vestibular = state.neuromuscular.output(state.x_nm, w)
         state.x_nm = state.neuromuscular.advance(state.x_nm, w)
         return visual + vestibular
 
     def motion_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
-        """Hpm(jω): control over the felt rate ω_m (continuous; the sign of the feedback included)."""
+        """Hpm(jω): control over the felt rate ω_m (continuous; the sign of the feedback and the
+        threshold's describing-function gain included)."""
         w = np.asarray(omega_rad_s, dtype=float)
         nm = _response(_neuromuscular_mode(self.neuromuscular_omega_rad_s, self.neuromuscular_zeta), w)
-        return -self.motion_gain * np.exp(-1j * w * self.motion_delay_s) * _response(self.canal, w) * nm
+        return (
+            -self.motion_gain
+            * self.threshold_gain
+            * np.exp(-1j * w * self.motion_delay_s)
+            * _response(self.canal, w)
+            * nm
+        )
 
     def open_loop(
         self, element: ControlledElement, motion: MotionResponse, omega_rad_s: np.ndarray
@@ -273,6 +353,18 @@ class MultimodalPilot:
         v = self.visual
         hpv = v.gain * np.exp(-1j * w * v.delay_s) * _response((v.num, v.den), w)
         return (hpv - self.motion_response(w) * motion * 1j * w) * element
+
+
+def perceived_rate_std(
+    pilot: MultimodalPilot, element: ControlledElement, motion: MotionResponse, disturbance: SumOfSines
+) -> float:
+    """RMS (rad/s) of the canals' output, before the threshold, that ``pilot``'s loop on ``element``
+    predicts against ``disturbance`` (at the element input, its own size) with the motion ``motion``:
+    Hscc·M·jω·Hc/(1 + Hol) at the forcing's lines. The remnant's share is left out."""
+    w = disturbance.omega_rad_s
+    output = element.frequency_response(w) / (1 + pilot.open_loop(element, motion, w))
+    perceived = _response(pilot.canal, w) * motion(w) * 1j * w * output * disturbance.amplitudes
+    return float(np.sqrt(np.sum(np.abs(perceived) ** 2) / 2))
 
 
 def _response(transfer_function: tuple, w: np.ndarray) -> np.ndarray:
@@ -369,6 +461,8 @@ def multimodal_model(
     canal: TransferFunction = ROLL_CANALS,
     visual_delay_s: float = VISUAL_DELAY_S,
     motion_delay_s: float = MOTION_DELAY_S,
+    rate_threshold_radps: float = 0.0,
+    disturbance: SumOfSines | None = None,
 ) -> MultimodalPilot:
     """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
 
@@ -379,6 +473,11 @@ def multimodal_model(
     with |M|; the pilot whose loop leaves the least error against ``TASK_DISTURBANCE`` is kept (w = 0:
     the visual path alone).
     ``canal``: the canals of the task's axis (``ROLL_CANALS``, ``canals(CANAL_PITCH)``, ...).
+    ``rate_threshold_radps``: the perception threshold on the felt rate (rad/s, e.g. the axis's of
+    ``vestibular.ANGULAR_RATE_THRESHOLD_RADPS``; 0: none); each candidate then feels its motion through
+    the dead zone's describing-function gain N at the felt RMS its own loop leaves against
+    ``disturbance`` (the task's forcing at the element input, at its size: needed with a threshold),
+    found as a fixed point, and keeps its margins with N and with N = 1 (a large gust).
     ValueError where the crossover law needs more lag than ``LAG_LEFT_OUT_RAD`` (an element like K)
     or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
@@ -403,23 +502,61 @@ def multimodal_model(
     canal_gain = abs(_response(canal, wc)[0])
     hc, m = element.frequency_response(_W), motion(_W)
 
-    def design(weight: float, lead_share: float) -> MultimodalPilot:
-        """The pilot using the motion with weight ``weight`` (0–1) and ``lead_share`` of its visual lead."""
+    if rate_threshold_radps > 0 and disturbance is None:
+        raise ValueError(
+            "multimodal pilot: a perception threshold needs the task's disturbance to size the motion"
+        )
+    perceived_threshold = rate_threshold_radps * perception_gain(*canal)
+
+    def scaled(weight: float, lead_share: float, threshold_gain: float) -> MultimodalPilot:
+        """The pilot using the motion with weight ``weight`` (0–1) and ``lead_share`` of its visual lead,
+        its gain on what it feels raised by 1/N for the threshold's gain N = ``threshold_gain``; its
+        overall gain the largest that keeps the margins of its describing function."""
         visual = _visual_path(1.0, lead_share * lead0, visual_delay_s, remnant_std)
-        unit = MultimodalPilot(visual, weight * lead0 / canal_gain, motion_delay_s, canal)
+        unit = MultimodalPilot(
+            visual, weight * lead0 / canal_gain / threshold_gain, motion_delay_s, canal,
+            rate_threshold_radps=rate_threshold_radps, threshold_gain=threshold_gain,
+        )  # fmt: skip
         loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
         gain = _margin_gain(loops, margin, element, omega_c)
         return dataclasses.replace(
             unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
         )
 
-    lines = TASK_DISTURBANCE.omega_rad_s
+    def design(weight: float, lead_share: float) -> MultimodalPilot:
+        """``scaled`` at the threshold gain its own loop's felt motion gives (the fixed point)."""
+        pilot = scaled(weight, lead_share, 1.0)
+        if perceived_threshold == 0 or weight == 0:
+            return pilot
+        for _ in range(THRESHOLD_ITERATIONS):
+            n = dead_zone_gain(perceived_threshold, perceived_rate_std(pilot, element, motion, forcing_))
+            if n < MIN_THRESHOLD_GAIN:
+                raise ValueError(f"multimodal pilot: the motion is felt with a threshold gain of {n:.3g}")
+            if abs(n - pilot.threshold_gain) < THRESHOLD_TOLERANCE:
+                return pilot
+            pilot = scaled(weight, lead_share, n)
+        raise ValueError(
+            f"multimodal pilot: the threshold's gain found no fixed point in {THRESHOLD_ITERATIONS} steps"
+        )
+
+    forcing_ = disturbance or TASK_DISTURBANCE
+    lines = forcing_.omega_rad_s
     element_at_lines = element.frequency_response(lines)
 
     def error_variance(pilot: MultimodalPilot) -> float:
-        """The error's variance the pilot's loop leaves against ``TASK_DISTURBANCE`` at the element input."""
+        """The error's variance the pilot's loop leaves against the disturbance at the element input, with
+        the threshold's distortion (``dead_zone_distortion``) taken as a noise of the felt motion's
+        spectrum at the dead zone's output."""
         sensitivity = element_at_lines / (1 + pilot.open_loop(element, motion, lines))
-        return float(np.sum(np.abs(sensitivity * TASK_DISTURBANCE.amplitudes) ** 2) / 2)
+        variance = np.sum(np.abs(sensitivity * forcing_.amplitudes) ** 2) / 2
+        if pilot.rate_threshold_radps > 0 and pilot.motion_gain > 0:
+            std = perceived_rate_std(pilot, element, motion, forcing_)
+            share = np.sqrt(dead_zone_distortion(perceived_threshold, std)) / pilot.threshold_gain
+            # the noise through the vestibular path as the felt signal goes (Hpm/N per perceived rate)
+            path = pilot.motion_response(lines) / _response(canal, lines) * share
+            felt = _response(canal, lines) * motion(lines) * 1j * lines * sensitivity * forcing_.amplitudes
+            variance += np.sum(np.abs(sensitivity * path * felt) ** 2) / 2
+        return float(variance)
 
     best = design(0.0, 1.0)
     if fidelity > 0:

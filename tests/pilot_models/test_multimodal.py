@@ -5,11 +5,12 @@ Runs are 40.96 s at 100 Hz (forcing at multiples of 2π/40.96) so the tests stay
 """
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
 
-from pilot_models import elements, forcing, identification, multimodal, synthetic
+from pilot_models import elements, forcing, identification, lti, multimodal, synthetic
 
 DT = 0.01
 T_S = 40.96
@@ -171,3 +172,113 @@ def test_a_cue_counts_no_more_than_its_size_whatever_its_phase() -> None:
     in_phase = crossover(cue(0.0))
     assert in_phase > crossover(multimodal.no_motion) + 0.05
     assert crossover(cue(45.0)) <= in_phase + 1e-9 and crossover(cue(-45.0)) <= in_phase + 1e-9
+
+
+@pytest.mark.parametrize("threshold", [0.5, 2.0, 4.0])
+def test_the_dead_zones_describing_function_and_distortion_are_those_of_gaussian_samples(threshold) -> None:
+    """N = erfc(δ/(√2σ)) and the uncorrelated share (E[f²] − N²σ²)/σ² against 400 000 Gaussian samples of
+    σ = 2 through the dead zone the pilot's step applies (tolerance 0.01: the sample means scatter by
+    ≈ 0.003)."""
+    x = np.random.default_rng(5).normal(0.0, 2.0, 400_000)
+    f = np.array([multimodal._dead_zone(v, threshold) for v in x])
+    gain = np.mean(x * f) / np.mean(x**2)
+    assert multimodal.dead_zone_gain(threshold, 2.0) == pytest.approx(gain, abs=0.01)
+    distortion = (np.mean(f**2) - gain**2 * np.mean(x**2)) / np.mean(x**2)
+    assert multimodal.dead_zone_distortion(threshold, 2.0) == pytest.approx(distortion, abs=0.01)
+    assert multimodal.dead_zone_gain(0.0, 2.0) == 1.0 and multimodal.dead_zone_gain(threshold, 0.0) == 0.0
+
+
+THRESHOLD = np.radians(3.0)  # the roll threshold of REFERENCES.md [recalled]
+
+
+@pytest.fixture(scope="module")
+def felt_through_the_threshold() -> multimodal.MultimodalPilot:
+    return multimodal.multimodal_model(
+        ELEMENT, multimodal.one_to_one, REMNANT, rate_threshold_radps=THRESHOLD, disturbance=DISTURBANCE
+    )
+
+
+def test_a_rate_under_the_threshold_is_not_felt(felt_through_the_threshold) -> None:
+    """A platform rolling at 0.9 of the threshold (a 2 rad/s sine) leaves the pilot its visual path bit
+    for bit; at three times the threshold it feels it."""
+    pilot = felt_through_the_threshold
+    assert pilot.motion_gain > 0
+    t = np.arange(2000) * DT
+    errors = np.random.default_rng(3).normal(0.0, 0.05, len(t))
+    for share, felt in ((0.9, False), (3.0, True)):
+        rates = share * THRESHOLD * np.sin(2.0 * t)
+        state, visual = pilot.initial_state(DT, seed=7), pilot.visual.initial_state(DT, seed=7)
+        both = [pilot.step(state, e, r, DT) for e, r in zip(errors, rates, strict=True)]
+        alone = [pilot.visual.step(visual, e, DT) for e in errors]
+        assert (both != alone) is felt
+
+
+def test_the_threshold_design_is_the_describing_function_of_its_run(felt_through_the_threshold) -> None:
+    """With the 3°/s roll threshold on the standard task (one-to-one motion, 3.4°/s of perceived rate
+    RMS) the pilot is designed at the dead zone's describing-function gain its own loop leaves (N 0.385,
+    a fixed point: felt 38 % of the time); flown, the dead zone's gain measured on the canals' output in
+    the run is that N within 0.03, the perceived RMS the predicted within 10 % (the remnant's share is
+    not predicted), and the identified crossover the rule's within 0.1 rad/s. Measured: N 0.387 flown;
+    perceived 3.40°/s predicted, 3.55 flown; ωc 2.98 rad/s (rule), 2.95 (identified)."""
+    pilot = felt_through_the_threshold
+    run, felt = _fly(pilot, lambda rate: rate, seed=2)
+    canal = lti.discretise(pilot.canal, DT, "bilinear")
+    x, perceived = canal.initial_state(), []
+    for rate in felt:
+        perceived.append(canal.output(x, rate))
+        x = canal.advance(x, rate)
+    perceived = np.array(perceived)
+    dead = np.array(
+        [multimodal._dead_zone(v, THRESHOLD * multimodal.perception_gain(*pilot.canal)) for v in perceived]
+    )
+    assert np.mean(perceived * dead) / np.mean(perceived**2) == pytest.approx(pilot.threshold_gain, abs=0.03)
+    predicted = multimodal.perceived_rate_std(pilot, ELEMENT, multimodal.one_to_one, DISTURBANCE)
+    assert np.sqrt(np.mean(perceived**2)) == pytest.approx(predicted, rel=0.1)
+    w = np.logspace(-1, 1.5, 800)
+    rule = identification.crossover(
+        identification.FrequencyResponse(w, pilot.open_loop(ELEMENT, multimodal.one_to_one, w))
+    )
+    assert _crossover(run).omega_c_rad_s == pytest.approx(rule.omega_c_rad_s, abs=0.1)
+
+
+def test_a_higher_threshold_leaves_less_of_the_motions_benefit() -> None:
+    """One-to-one motion on the standard task (3.2°/s of perceived rate RMS with no threshold): the rule's
+    crossover falls as the threshold rises (0, 1, 3, 10°/s: measured 3.09, 3.09, 2.98, 2.75 rad/s), the
+    pilot making up for the dead zone's gain N by 1/N on what it feels while the distortion that adds
+    costs less than the cue gives; with no threshold it is the pilot without one exactly; at 10°/s it
+    would feel the motion less than a quarter of the time and drops it: the no-motion pilot."""
+    w = np.logspace(-1, 1.5, 800)
+
+    def pilot(threshold_deg_s: float) -> multimodal.MultimodalPilot:
+        return multimodal.multimodal_model(
+            ELEMENT, multimodal.one_to_one, REMNANT, rate_threshold_radps=np.radians(threshold_deg_s),
+            disturbance=DISTURBANCE,
+        )  # fmt: skip
+
+    def crossover(p: multimodal.MultimodalPilot) -> float:
+        return identification.crossover(
+            identification.FrequencyResponse(w, p.open_loop(ELEMENT, multimodal.one_to_one, w))
+        ).omega_c_rad_s
+
+    pilots = [pilot(t) for t in (0.0, 1.0, 3.0, 10.0)]
+    assert pilots[0] == multimodal.multimodal_model(
+        ELEMENT, multimodal.one_to_one, REMNANT, disturbance=DISTURBANCE
+    )
+    figures = [crossover(p) for p in pilots]
+    assert all(a >= b - 1e-9 for a, b in itertools.pairwise(figures))
+    assert figures[0] > figures[2] + 0.05 > figures[3] + 0.15
+    still = multimodal.multimodal_model(ELEMENT, multimodal.no_motion, REMNANT)
+    assert pilots[3].motion_gain == 0.0 and pilots[3].visual == still.visual
+    assert 0.25 < pilots[2].threshold_gain < pilots[1].threshold_gain < 1.0
+
+
+def test_a_threshold_needs_the_tasks_disturbance_and_a_sound_value() -> None:
+    with pytest.raises(ValueError, match="threshold needs the task's disturbance"):
+        multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, rate_threshold_radps=THRESHOLD)
+    for bad in (-0.01, float("nan")):
+        with pytest.raises(ValueError, match="rate threshold must be ≥ 0"):
+            multimodal.multimodal_model(
+                ELEMENT, multimodal.one_to_one, rate_threshold_radps=bad, disturbance=DISTURBANCE
+            )
+    with pytest.raises(ValueError, match="dead zone"):
+        multimodal.dead_zone_gain(THRESHOLD, float("inf"))
