@@ -20,17 +20,28 @@ Then the run is flown and identified: the disturbance open loop Hol = −U/Ut at
 frequencies (:func:`pilot_models.identification.identify_compensatory`), its crossover, phase margin and
 effective delay; the RMS tracking error; how much of the aircraft's rate the platform gave.
 
+The pilot feels the motion through the axis's perception threshold (``thresholds``, on by default:
+3.0°/s in roll, 3.6°/s in pitch [recalled], :mod:`pilot_models.multimodal`'s dead zone). The task's
+rates are near it (3.2°/s of perceived rate RMS with one-to-one motion), so how much motion is worth
+here depends on it.
+
 What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset, identified
-crossover and RMS error): one-to-one motion raises the crossover from 2.76 to 3.13 rad/s in roll (3.17
-in pitch), a rise of 0.37 rad/s, below the recalled 0.5–1 (the rise depends on the delays: 1.19 rad/s at
-0.25/0.10 s), and lowers the RMS error from 3.88° to 3.68°. The washouts fall in between, in the order
-of how much of the rate they give near crossover and how true: in roll the classical one (5 % of the
-rate, fidelity 0.04) 2.76 rad/s and 3.87°, the MPC (0.56 of the rate, 14° ahead) 2.85 and 3.84°, a
-classical washout made for the task (``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1": the rate 1:1
-above a 0.3 rad/s break, 93 % of it) 2.93 and 3.84°; in pitch the classical one (0.49 of the rate 46°
-ahead, fidelity 0.25) 2.83 and 3.84°. The optimal washout's cue (10 % of the rate, lagging) is
-ignored. With a washout the pilot keeps its visual lead and adds a little motion feedback (Km
-0.03–0.08 s/rad against 0.73 for one-to-one): its cue leads the rate at the disturbance's strongest,
+crossover and RMS error). **With the thresholds**: one-to-one motion raises the crossover from 2.76 to
+3.01 rad/s in roll (3.02 in pitch), a rise of 0.25 rad/s, and lowers the RMS error from 3.88° to 3.77°;
+the pilot feels it 36 % of the time in roll (N 0.357; 27 % in pitch) and keeps its visual lead, adding a
+little motion feedback (Km 0.18 s/rad). Of the washouts only the one made for the task
+(``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1": the rate 1:1 above a 0.3 rad/s break) is felt, in
+roll (2.95 rad/s, 3.84°, N 0.33); the classical (5 % of the roll rate, 0.39 of the pitch rate), the
+optimal and the MPC washouts' cues are felt less than a quarter of the time and the pilot flies as
+with no motion, as it does with the task's washout in pitch (threshold 3.6°/s). **Without them**:
+one-to-one motion raises the crossover to 3.13 rad/s in roll (3.17 in pitch), a rise of 0.37 rad/s,
+below the recalled 0.5–1 (the rise depends on the delays: 1.19 rad/s at 0.25/0.10 s), and lowers the
+RMS error to 3.68°. The washouts fall in between, in the order of how much of the rate they give near
+crossover and how true: in roll the classical one (fidelity 0.04) 2.76 rad/s and 3.87°, the MPC (0.56
+of the rate, 14° ahead) 2.85 and 3.84°, the task's washout 2.93 and 3.84°; in pitch the classical one
+(0.49 of the rate 46° ahead, fidelity 0.25) 2.83 and 3.84°. The optimal washout's cue (10 % of the rate,
+lagging) is ignored. With a washout the pilot keeps its visual lead and adds a little motion feedback
+(Km 0.03–0.08 s/rad against 0.73 for one-to-one): its cue leads the rate at the disturbance's strongest,
 lowest lines (0.38–0.84 rad/s: 75–60° for the 0.3 rad/s break) and so feeds the attitude back with the
 wrong sign there, which more motion feedback would pay for (:mod:`pilot_models.multimodal`: why the
 rule keeps the least error, not the highest crossover).
@@ -238,7 +249,7 @@ def judge(
     motion_delay_s: float = multimodal.MOTION_DELAY_S,
     run_in_s: float = 5.0,
     algorithms: dict[str, WashoutAlgorithm] | None = None,
-    thresholds: bool = False,
+    thresholds: bool = True,
 ) -> list[ConditionResult]:
     """No motion, one-to-one and each washout (by name, or given in ``algorithms``) flown by the
     multimodal pilot (module doc); ``geometry`` default the Moog preset, ``element`` 4/s² at 100 Hz,

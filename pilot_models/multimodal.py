@@ -95,7 +95,7 @@ against the task's disturbance (:func:`perceived_rate_std`), a fixed point; the 
 noise of the felt motion's spectrum) in the error by which it ranks the candidates. A cue felt less than
 a quarter of the time (:data:`MIN_THRESHOLD_GAIN`) is dropped. On the standard task (4/s², 3.2°/s of
 perceived rate RMS) the 3°/s threshold takes one-to-one motion's crossover from 3.09 to 2.98 rad/s
-(N 0.39; no motion 2.75): the pilot keeps its visual lead and adds a little motion feedback, where
+(N 0.36–0.39; no motion 2.75): the pilot keeps its visual lead and adds a little motion feedback, where
 without a threshold it drops its lead; 1°/s changes nothing (N 0.76, made up in full); at 10°/s the cue
 is dropped. Flown, the dead zone's gain on the run's perceived rate is the designed N within 0.01
 (``tests/pilot_models/test_multimodal.py``).

@@ -93,6 +93,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     pilot.add_argument("--visual-delay", type=float, default=None, metavar="S", help="τv, s (default 0.25)")
     pilot.add_argument("--motion-delay", type=float, default=None, metavar="S", help="τm, s (default 0.15)")
     pilot.add_argument("--seed", type=int, default=0, help="seed of the pilot's remnant (default 0)")
+    pilot.add_argument(
+        "--no-thresholds", action="store_true", help="the pilot feels motion without perception thresholds"
+    )
     pilot.add_argument("--json", action="store_true", help="print the results as JSON")
     compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
     source = compare.add_mutually_exclusive_group()
@@ -441,6 +444,7 @@ def pilot_command(args: argparse.Namespace) -> int:
         seed=args.seed,
         visual_delay_s=multimodal.VISUAL_DELAY_S if args.visual_delay is None else args.visual_delay,
         motion_delay_s=multimodal.MOTION_DELAY_S if args.motion_delay is None else args.motion_delay,
+        thresholds=not args.no_thresholds,
     )
     if args.json:
         print(json.dumps([motion_benefit.as_dict(r) for r in results], indent=1))

@@ -19,31 +19,54 @@ DISTURBANCE = forcing.sum_of_sines(
 )  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def results() -> dict[str, motion_benefit.ConditionResult]:
+def _judged(thresholds: bool) -> dict[str, motion_benefit.ConditionResult]:
     washouts = {"classical": make_algorithm("classical")}
-    out = motion_benefit.judge((), disturbance=DISTURBANCE, algorithms=washouts, seed=2)
+    out = motion_benefit.judge(
+        (), disturbance=DISTURBANCE, algorithms=washouts, seed=2, thresholds=thresholds
+    )
     return {r.condition: r for r in out}
 
 
-def test_motion_raises_the_disturbance_crossover_and_the_weak_washout_cue_is_worth_nothing(results) -> None:
-    """What the model shows on 4/s² (default delays 0.25/0.15 s): one-to-one motion raises the identified
-    disturbance crossover by ≈ 0.35 rad/s (below the recalled 0.5–1) and drops the visual lead; the
-    sim's classical washout (roll scale 0.07: it gives ≈ 5 % of the roll rate, fidelity 0.04) is worth
-    nothing: the pilot keeps its visual lead and gain (within 1 %) and feels it so little that the run
-    is the no-motion run's within 0.02 rad/s and 0.5 % of RMS error; the runs identify the rule's own
-    crossover within 0.1 rad/s."""
+@pytest.fixture(scope="module")
+def results() -> dict[str, motion_benefit.ConditionResult]:
+    return _judged(thresholds=True)
+
+
+def test_felt_through_the_roll_threshold_motion_helps_less_and_the_weak_washout_cue_not_at_all(
+    results,
+) -> None:
+    """What the model shows on 4/s² (default delays 0.25/0.15 s) with the 3°/s roll threshold: one-to-one
+    motion raises the identified disturbance crossover by ≈ 0.2 rad/s (measured 2.75 → 2.95; the rule
+    2.75 → 2.98), the pilot feeling it 38 % of the time (N 0.385) and keeping its visual lead; the sim's
+    classical washout (roll scale 0.07: ≈ 5 % of the roll rate, 0.2°/s RMS) is never felt and its run
+    is the no-motion run exactly; the runs identify the rule's own crossover within 0.1 rad/s."""
     still, full, washout = results["no motion"], results["one-to-one"], results["classical"]
-    assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.35, abs=0.1)
+    assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.2, abs=0.1)
+    assert full.pilot.threshold_gain == pytest.approx(0.385, abs=0.03)
+    assert full.pilot.visual_lead_s == still.pilot.visual_lead_s and full.pilot.motion_gain > 0.1
     assert 0.02 < washout.motion_share < 0.1 and full.motion_share == pytest.approx(1.0, abs=0.02)
-    assert full.pilot.visual_lead_s < still.pilot.visual_lead_s
+    assert washout.pilot.motion_gain == 0.0 and washout.pilot.visual == still.pilot.visual
+    assert washout.crossover == still.crossover and washout.rms_error_rad == still.rms_error_rad
+    for r in results.values():
+        assert r.crossover.omega_c_rad_s == pytest.approx(r.predicted_crossover_rad_s, abs=0.1)
+    assert full.rms_error_rad < still.rms_error_rad  # motion helps the tracking too
+
+
+def test_without_thresholds_motion_helps_more_and_the_weak_washout_cue_is_worth_nothing() -> None:
+    """The same without perception thresholds: one-to-one motion raises the identified crossover by
+    ≈ 0.4 rad/s (measured 2.75 → 3.14, below the recalled 0.5–1) and drops the visual lead; the
+    classical washout's 5 % is used so little (Km < 0.05, the visual gain within 1 %) that the run is
+    the no-motion run's within 0.02 rad/s and 0.5 % of RMS error."""
+    results = _judged(thresholds=False)
+    still, full, washout = results["no motion"], results["one-to-one"], results["classical"]
+    assert full.crossover.omega_c_rad_s - still.crossover.omega_c_rad_s == pytest.approx(0.4, abs=0.1)
+    assert full.pilot.visual_lead_s < still.pilot.visual_lead_s and full.pilot.threshold_gain == 1.0
     assert washout.pilot.visual_lead_s == still.pilot.visual_lead_s and washout.pilot.motion_gain < 0.05
     assert washout.pilot.visual.gain == pytest.approx(still.pilot.visual.gain, rel=0.01)
     assert washout.crossover.omega_c_rad_s == pytest.approx(still.crossover.omega_c_rad_s, abs=0.02)
     assert washout.rms_error_rad == pytest.approx(still.rms_error_rad, rel=0.005)
     for r in results.values():
         assert r.crossover.omega_c_rad_s == pytest.approx(r.predicted_crossover_rad_s, abs=0.1)
-    assert full.rms_error_rad < still.rms_error_rad  # motion helps the tracking too
 
 
 def test_a_washed_out_pitch_cue_is_worth_less_than_one_to_one_motion() -> None:
