@@ -29,25 +29,28 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   it does not push it into the runway: once the nosewheel is down the attitude asked for is the one it
   has); wings level; and the pedals steer (nosewheel and rudder) along the centre line: heading asked
   for = the runway's − K_y·y (y right of the centre line, limited to ``STEERING_INTERCEPT_MAX_RAD``).
-* Pedals, from the flare on: pedal = K_ψ·(e + ∫e dt/T_I), e the heading asked for less the nose's: in
+* Pedals, from the flare on: pedal = K_ψ·(e + ∫e dt/T_I) − K_r·r, e the heading asked for less the
+  nose's, r the body yaw rate (the pilot damps the yaw it sees): in
   the flare the runway's, so a crosswind's crab is taken out before touchdown while the localiser's bank
   loop, still flying the ground track, lowers the upwind wing (the wing-low, upwind-wheel-first
   crosswind landing; tests/simulator/test_manoeuvre_scripts.py flies 10 kt of it); then on the runway
-  the steering above, continuous with it. Gains ours (``STEERING_HEADING_GAIN``, ``STEERING_INTEGRAL_TIME_S``,
-  ``STEERING_CENTRE_LINE_RAD_PER_M``). The brakes are the script's (``brake`` inputs, e.g. ``on_event =
-  "touchdown"``).
+  the steering above, continuous with it. Gains ours (``STEERING_HEADING_GAIN``,
+  ``STEERING_YAW_RATE_GAIN_S``, ``STEERING_INTEGRAL_TIME_S``, ``STEERING_CENTRE_LINE_RAD_PER_M``). The
+  brakes are the script's (``brake`` inputs, e.g. ``on_event = "touchdown"``).
 
 The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
 ``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20; since the C172 has JSBSim's products of
-inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, and its propeller's torque,
-P-factor and gyroscopic moment with the CG off the centre line) one of ten bounces, a wheel touching down
-twice: seed 13 at 27.4 m/s TAS, banked 8.7°, rocks from the right main wheel onto the left and back (0.5
-and 1.2 s later); seed 15 at 29.3 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose
-wheel 1.0 s later (pitch 5.4° to 1.8°), seed 17 at 27.6 m/s puts its right main down 1.1 s after its
-left; first touchdowns 0.16-1.64 m/s, median 0.97, pitch 4.1-6.1° (with the propeller's out: 0.19-1.63 m/s,
+inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, its propeller's torque,
+P-factor and gyroscopic moment with the CG off the centre line, and the pedals' yaw-rate damping) one of
+ten bounces, a wheel touching down twice: seed 13 at 27.4 m/s TAS, banked 8.0°, rocks from the right main
+wheel onto the left and back (0.5 and 1.3 s later); seed 15 at 29.2 m/s (1.4 Vs, Vs 21.2 m/s with the
+flaps at 30°) comes down on its nose wheel 1.0 s later (pitch 5.2° to 1.8°), seed 17 at 27.5 m/s puts its
+right main down 1.1 s after its left; first touchdowns 0.13-1.62 m/s, median 0.93, pitch 4.1-6.1°, the
+nose within 3.4° of the runway heading (before the yaw-rate damping 0.16-1.64 m/s, median 0.97, the nose
+up to 11.3° off; with the propeller's out: 0.19-1.63 m/s,
 median 0.96, the same three; the elevator's drag bleeds the speed in the flare:
 before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four touched down again, the three fastest, 28.6-30.0
 m/s, and one rocking; at that pitch, at or below the 3.5° of all three wheels on the runway, the wing at 29
@@ -89,11 +92,20 @@ NOSE_LOWERING_RATE_RADPS = math.radians(2.0)
 """How fast the pilot lowers the nose onto the runway after touchdown (rad/s; ours)."""
 ON_GROUND_M = 0.02
 """Height of the lowest wheel (m) at or below which the pilot takes the aircraft as landed."""
-STEERING_HEADING_GAIN = 3.0
+STEERING_HEADING_GAIN = 5.0
 """Pedal (normalised) per rad of heading error, from the flare on (ours). In the air the rudder holds the
 nose against the sideslip the crosswind gives once the crab is out, δr/β = −Cnβ/Cnδr (1.37 on the C172,
 a 9° crab asks 12° of its 16°), hence the gain and the integral; on the runway the nosewheel (10° at full
-pedal, 1.65 m ahead of the mains) adds V·tan(10°)/1.65 m of yaw rate per unit pedal."""
+pedal, 1.65 m ahead of the mains) adds V·tan(10°)/1.65 m of yaw rate per unit pedal. 3.0 before the
+yaw-rate term (``STEERING_YAW_RATE_GAIN_S``), which lets it be higher."""
+STEERING_YAW_RATE_GAIN_S = 3.0
+"""Pedal (normalised) against each rad/s of body yaw rate, from the flare on (ours): the pilot damps the
+yaw it sees. Without it the heading's PI loop took the C172's Dutch roll in the flare (flaps 30, 33 m/s,
+wings held level) from ζ 0.27 to 0.08, and in light turbulence the nose swung ±11° at touchdown (seed
+18: r 10°/s RMS over the last 4 s; on the rollout 2–7°/s RMS); with it and the heading gain at 5, ζ 0.44,
+the nose within 3.4° of the runway at every touchdown of seeds 11–20 (1.5–4.4°/s), the rollout's yaw
+rate 0.3–1.1°/s RMS, and the crosswind's de-crab to 0.4° (``bench/bench_landing.py``;
+tests/simulator/test_manoeuvre_scripts.py)."""
 STEERING_INTEGRAL_TIME_S = 1.0
 """Integral time of the pedals' heading correction (s; ours): the rudder a steady crosswind needs."""
 STEERING_CENTRE_LINE_RAD_PER_M = 0.01
@@ -228,4 +240,5 @@ class Flare:
         if self.steering_t_s is not None:
             self.steering_integral_rad += error * (t_s - self.steering_t_s) / STEERING_INTEGRAL_TIME_S
         self.steering_t_s = t_s
-        return max(-1.0, min(1.0, STEERING_HEADING_GAIN * (error + self.steering_integral_rad)))
+        damping = STEERING_YAW_RATE_GAIN_S * state.omega_body_radps[2]
+        return max(-1.0, min(1.0, STEERING_HEADING_GAIN * (error + self.steering_integral_rad) - damping))

@@ -185,8 +185,8 @@ def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
 
 def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
     """Flaps 30 at 65 KIAS: glide slope to 6 m of wheel height, the flare, the touchdown and a braked
-    rollout on the centre line. Measured: 0.43 m/s (the flare asks 0.3) on the left main at 26.7 m/s
-    TAS, pitch 5.6°, 327 m past the threshold, stopped at 492 m. Before the flare knew the angle of
+    rollout on the centre line. Measured: 0.49 m/s (the flare asks 0.3) on the left main at 26.4 m/s
+    TAS, pitch 5.7°, 321 m past the threshold, stopped at 478 m. Before the flare knew the angle of
     attack of no lift (the flaps' lift at α = 0) it put the nosewheel down first, pitch 3.2°, 0.80 m/s."""
     states, events = _landing(session, "none")
     assert not [e for e in events if e.kind == "airframe_frozen"]
@@ -211,9 +211,9 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 1.02 m/s on the left
-    main, pitch 6.2°; seeds 11-20 in bench/bench_landing.py: 0.19-1.63 m/s, median 0.96, 3 touched down
-    again).
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.95 m/s on the left
+    main, pitch 6.1°; seeds 11-20 in bench/bench_landing.py: 0.13-1.62 m/s, median 0.93, one bounced,
+    a wheel touching down twice).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
     states, events = _landing(session, "light")
@@ -228,17 +228,81 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     assert abs(last.position_ned_m[1]) < 3.0
 
 
+def test_in_gusts_the_pedals_keep_the_nose_on_the_runway_and_damp_the_yaw(session: zenoh.Session) -> None:
+    """Light turbulence, seed 18, the worst of bench/bench_landing.py's seeds 11-20 before the pedals
+    damped the yaw rate (flare.STEERING_YAW_RATE_GAIN_S): then its nose swung ±11° in the flare, 11.3°
+    right of the runway at touchdown (r 10.3°/s RMS over the last 4 s, 4.8°/s on the rollout). Now:
+    nose within 4° (measured 3.2°), r under 6°/s RMS before touchdown (4.4) and 1.5°/s on the rollout
+    (0.4)."""
+    config = replace(flown("c172-landing", "ils-landing", 90.0, 200.0), turbulence="light", seed=18)
+    states, events = fly_config(session, config)
+    first = next(e for e in events if e.kind == "touchdown")
+    words = first.text.split()
+    nose_deg = float(words[words.index("nose") + 1])
+    t = np.array([s.t_ns for s in states]) * 1e-9
+    r = np.degrees([s.omega_body_radps[2] for s in states])
+    touchdown_s = first.t_ns * 1e-9
+    in_flare = r[(t > touchdown_s - 4.0) & (t < touchdown_s)]
+    rolling = r[t > touchdown_s + 1.0]
+    rms = np.sqrt(np.mean(in_flare**2)), np.sqrt(np.mean(rolling**2))
+    print(f"seed 18: {first.text}; r {rms[0]:.2f}, {rms[1]:.2f} °/s RMS")
+    assert abs(nose_deg) < 4.0
+    assert rms[0] < 6.0 and rms[1] < 1.5
+
+
+def test_the_pedal_law_damps_the_c172s_dutch_roll_in_the_flare() -> None:
+    """The flare's pedal law, K_ψ·(e + ∫e/T_I) − K_r·r (simulator/flare.py), closed on the C172's
+    linearised lateral motion at c172-landing's trim (flaps 30, 33 m/s), the wings held level by an
+    aileron loop standing for the pilot's bank loop (3 rad/s, ζ 0.7 on p and φ): the Dutch roll ζ at
+    least 0.35 (measured 0.44), where the heading's PI loop alone (K_r 0, K_ψ 3, as before) took it to
+    0.08 from the 0.27 it has with the wings held level and the pedals free."""
+    from simulator import flare
+    from simulator.flight import Flight
+    from simulator.linearise import linearise
+
+    flight = Flight(replace(load_scenario("c172-landing").config, mode="fast", turbulence="none"))
+    lin = linearise(flight.model, flight.trim)
+    index = [lin.states.index(name) for name in ("v", "p", "r", "phi", "psi")]
+    a = lin.a[np.ix_(index, index)]
+    aileron, rudder = (lin.b[index, lin.inputs.index(name)] for name in ("aileron", "rudder"))
+    wings_level = np.zeros(5)
+    wings_level[3], wings_level[1] = 9.0 / aileron[1], 2 * 0.7 * 3.0 / aileron[1]  # φ̈ ≈ −2ζω p − ω² φ
+    rudder_rad = flight.model.rudder_max_rad  # right pedal is negative rudder (sim_node.controls_from_pilot)
+
+    def dutch_roll_zeta(k_psi: float, k_r: float, integral_s: float | None) -> float:
+        m = np.zeros((6, 6))
+        m[:5, :5] = a - np.outer(aileron, wings_level)
+        m[:5, 4] += rudder * rudder_rad * k_psi  # e = −ψ: rudder = −δmax·pedal
+        m[:5, 2] += rudder * rudder_rad * k_r
+        if integral_s is None:
+            m[5, 5] = -1.0
+        else:
+            m[:5, 5] -= rudder * rudder_rad * k_psi
+            m[5, 4] = -1.0 / integral_s
+        poles = np.linalg.eigvals(m)
+        dutch = max((p for p in poles if p.imag > 1e-6), key=abs)
+        return -dutch.real / abs(dutch)
+
+    assert dutch_roll_zeta(0.0, 0.0, None) == pytest.approx(0.27, abs=0.02)
+    assert dutch_roll_zeta(3.0, 0.0, flare.STEERING_INTEGRAL_TIME_S) < 0.1
+    assert (
+        dutch_roll_zeta(
+            flare.STEERING_HEADING_GAIN, flare.STEERING_YAW_RATE_GAIN_S, flare.STEERING_INTEGRAL_TIME_S
+        )
+        > 0.35
+    )
+
+
 def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_first(
     session: zenoh.Session, tmp_path: Path
 ) -> None:
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.42 m/s, nose 2.4°
-    left, bank 0.2°; 1.3° before the C172 had JSBSim's drag of sideslip and elevator, CDβ and CDδe: the
-    de-crab's sideslip and the flare's elevator now slow it sooner, and the bank has less time to
-    build). The bank builds slower than the crab goes, so the aircraft drifts downwind in the flare
-    (2.3 m left at touchdown); the rollout steers back to the line."""
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.46 m/s, nose 0.4°
+    left, bank 1.3°; before the pedals damped the yaw rate, nose 2.4° left, bank 0.3°). The bank builds
+    slower than the crab goes, so the aircraft drifts downwind in the flare (2.5 m left at touchdown);
+    the rollout steers back to the line."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")
     calm = "w20_ned_mps = [-5.14, 0.0, 0.0]"
     assert calm in text
