@@ -58,18 +58,20 @@ def test_take_off_rotates_at_55_kt_and_climbs_away_on_the_runway_heading(session
     # no sink after lift-off: the height never falls more than 1 m below its running maximum
     assert all(h > peak - 1.0 for h, peak in zip(heights, accumulate(heights, max), strict=True))
     assert heights[-1] > 120.0
-    # wings level within 4° (measured 3.7°; 0.03° before the propeller's torque and P-factor were in the
-    # model: at full power they roll and yaw the C172 left as it lifts off, the heading hold takes it back)
-    assert all(abs(math.degrees(s.euler_rad[0])) < 4.0 for s in airborne)
+    # wings level within 3° (measured 2.2°, 3.7° without the turn coordination; 0.03° before the
+    # propeller's torque and P-factor were in the model: at full power they roll and yaw the C172 left as
+    # it lifts off, the heading hold and the turn coordination's rudder take it back)
+    assert all(abs(math.degrees(s.euler_rad[0])) < 3.0 for s in airborne)
+    assert abs(math.degrees(sum(s.beta_rad for s in states[-2000:]) / 2000)) < 0.2  # ball centred (0.03°)
     assert abs(math.degrees(states[-1].euler_rad[2]) % 360.0 - 340.0) < 1.0  # on the runway heading
     final_climb = [-s.v_ned_mps[2] for s in states[-1000:]]  # the last 5 s
-    # 700 ft/min, accelerating at full power (measured 3.20 m/s: the vertical-speed loop follows the
-    # accelerating climb's ramp; 3.39 m/s before the propeller's torque and P-factor, whose sideslip
-    # the autopilot, with no rudder trim, flies with: its drag costs ≈ 0.1 m/s of climb)
+    # 700 ft/min, accelerating at full power (measured 3.37 m/s: the vertical-speed loop follows the
+    # accelerating climb's ramp; 3.20 m/s without the turn coordination, whose rudder takes out the 0.6°
+    # of sideslip the propeller's torque and P-factor leave: its drag cost 0.17 m/s of climb)
     print(f"take-off: final climb {sum(final_climb) / len(final_climb):.2f} m/s")
     assert abs(sum(final_climb) / len(final_climb) - 3.56) < 0.5
     kinds = [e.kind for e in events]
-    # the heading hold from the rotation, vertical speed from 10 m, nothing else
+    # the heading hold and turn coordination from the rotation, vertical speed from 10 m, nothing else
     assert kinds.count("autopilot") == 2 and "crash" not in kinds
 
 
