@@ -477,7 +477,9 @@ def multimodal_model(
     ``vestibular.ANGULAR_RATE_THRESHOLD_RADPS``; 0: none); each candidate then feels its motion through
     the dead zone's describing-function gain N at the felt RMS its own loop leaves against
     ``disturbance`` (the task's forcing at the element input, at its size: needed with a threshold),
-    found as a fixed point, and keeps its margins with N and with N = 1 (a large gust).
+    found as a fixed point; it makes up for N by 1/N on what it feels, keeps its margins with N, and
+    ranks by an error that counts the dead zone's distortion; a cue felt less than
+    ``MIN_THRESHOLD_GAIN`` of the time is dropped.
     ValueError where the crossover law needs more lag than ``LAG_LEFT_OUT_RAD`` (an element like K)
     or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
