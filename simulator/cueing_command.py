@@ -96,6 +96,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     pilot.add_argument(
         "--no-thresholds", action="store_true", help="the pilot feels motion without perception thresholds"
     )
+    pilot.add_argument(
+        "--disturbance-std", type=float, default=None, metavar="U",
+        help="the task's disturbance, RMS at the element input (control units, default 0.05: attitude "
+        "rates ≈ 3.8 deg/s RMS, near the rotation thresholds)",
+    )  # fmt: skip
     pilot.add_argument("--json", action="store_true", help="print the results as JSON")
     compare = sub.add_parser("compare", help="run washout algorithms on the same motion and score them")
     source = compare.add_mutually_exclusive_group()
@@ -431,12 +436,15 @@ def tune_command(args: argparse.Namespace) -> int:
 def pilot_command(args: argparse.Namespace) -> int:
     """Fly the multimodal pilot's task with each motion condition and print the table (or JSON)."""
     from cueing import motion_benefit
-    from pilot_models import multimodal
+    from pilot_models import forcing, multimodal
 
     delays = {"--visual-delay": args.visual_delay, "--motion-delay": args.motion_delay}
     for option, value in delays.items():
         if value is not None and not (math.isfinite(value) and 0.0 <= value <= 1.0):
             raise ValueError(f"{option} {value}: must be 0-1 s")
+    std = motion_benefit.DEFAULT_DISTURBANCE_STD if args.disturbance_std is None else args.disturbance_std
+    if not (math.isfinite(std) and 0.0 < std <= 1.0):
+        raise ValueError(f"--disturbance-std {std}: must be above 0 and at most 1 (control units)")
     results = motion_benefit.judge(
         tuple(_algorithm_names(args.algorithms)),
         platform_geometry(args.platform),
@@ -444,14 +452,16 @@ def pilot_command(args: argparse.Namespace) -> int:
         seed=args.seed,
         visual_delay_s=multimodal.VISUAL_DELAY_S if args.visual_delay is None else args.visual_delay,
         motion_delay_s=multimodal.MOTION_DELAY_S if args.motion_delay is None else args.motion_delay,
+        disturbance=forcing.disturbance_forcing(seed=1, std=std),
         thresholds=not args.no_thresholds,
     )
     if args.json:
         print(json.dumps([motion_benefit.as_dict(r) for r in results], indent=1))
         return 0
     print(
-        f"multimodal pilot, {args.axis} disturbance task on {motion_benefit.DEFAULT_ELEMENT_GAIN:g}/s², "
-        f"platform {args.platform}"
+        f"multimodal pilot, {args.axis} disturbance task on {motion_benefit.DEFAULT_ELEMENT_GAIN:g}/s² "
+        f"(disturbance {std:g} RMS), platform {args.platform}, "
+        f"{'no perception thresholds' if args.no_thresholds else 'rotation perception threshold'}"
     )
     print(motion_benefit.table(results))
     return 0

@@ -35,6 +35,16 @@ def test_without_thresholds_one_to_one_motion_is_felt_in_full(capsys: pytest.Cap
     assert full["crossover_rad_s"] > rows["no motion"]["crossover_rad_s"] + 0.3
 
 
+def test_a_stronger_disturbance_is_felt_more_of_the_time(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--disturbance-std 0.15`` (three times the default): the one-to-one pilot feels the motion above
+    the roll threshold 75 % of the time (36 % at the default), and its table says the task's size."""
+    assert cli.main(["cueing", "pilot", "--algorithms", "neutral", "--disturbance-std", "0.15"]) == 0
+    out = capsys.readouterr().out
+    assert "(disturbance 0.15 RMS)" in out and "rotation perception threshold" in out
+    one_to_one = next(line for line in out.splitlines() if line.startswith("one-to-one")).split()
+    assert 0.65 < float(one_to_one[10]) < 0.85  # the N column
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -42,6 +52,8 @@ def test_without_thresholds_one_to_one_motion_is_felt_in_full(capsys: pytest.Cap
         (["--algorithms", "wobble"], "unknown cueing algorithm 'wobble'"),
         (["--axis", "yaw"], "task axis 'yaw'"),
         (["--platform", "nope"], "unknown platform 'nope'"),
+        (["--disturbance-std", "0"], "--disturbance-std 0.0: must be above 0"),
+        (["--disturbance-std", "nan"], "--disturbance-std nan: must be above 0"),
     ],
 )
 def test_pilot_errors_are_named(args: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
