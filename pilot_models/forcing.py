@@ -43,6 +43,16 @@ def shaping_gain(omega_rad_s: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class Lines:
+    """A forcing's sines as a pilot model weighs them: angular frequencies ω_i (rad/s) and amplitudes a_i
+    (the forcing's units), phases left out; any frequencies (a script's sum of sines need not be whole
+    multiples of one period)."""
+
+    omega_rad_s: np.ndarray
+    amplitudes: np.ndarray
+
+
+@dataclass(frozen=True)
 class SumOfSines:
     """f(t) = Σ a_i sin(ω_i t + φ_i), ω_i = n_i · 2π/T."""
 

@@ -119,7 +119,7 @@ from scipy.special import erfc
 
 from pilot_models import forcing
 from pilot_models.elements import ControlledElement
-from pilot_models.forcing import SumOfSines
+from pilot_models.forcing import Lines, SumOfSines
 from pilot_models.lti import (
     DiscreteLTI,
     closed_loop_unstable_poles,
@@ -356,7 +356,10 @@ class MultimodalPilot:
 
 
 def perceived_rate_std(
-    pilot: MultimodalPilot, element: ControlledElement, motion: MotionResponse, disturbance: SumOfSines
+    pilot: MultimodalPilot,
+    element: ControlledElement,
+    motion: MotionResponse,
+    disturbance: Lines | SumOfSines,
 ) -> float:
     """RMS (rad/s) of the canals' output, before the threshold, that ``pilot``'s loop on ``element``
     predicts against ``disturbance`` (at the element input, its own size) with the motion ``motion``:
@@ -462,7 +465,7 @@ def multimodal_model(
     visual_delay_s: float = VISUAL_DELAY_S,
     motion_delay_s: float = MOTION_DELAY_S,
     rate_threshold_radps: float = 0.0,
-    disturbance: SumOfSines | None = None,
+    disturbance: Lines | SumOfSines | None = None,
 ) -> MultimodalPilot:
     """The multimodal pilot for ``element`` with the motion ``motion`` the pilot has learnt (module doc).
 

@@ -54,8 +54,9 @@ class ScriptedPilotSource:
             tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0, gain=1.0))
         if plan.task is not None and plan.task.task == "glide-slope":  # an ILS: the localiser on roll
             tasks.append(replace(plan.task, task="localiser"))
+        disturbances = tuple(i for i in plan.script.inputs if i.disturbance)
         self.synthetic = tuple(
-            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion, runway)
+            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances)
             for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]

@@ -78,7 +78,12 @@ rotational channel. The classical washout's cab roll is then mostly that tilt, l
 growing with frequency (fidelity 0.24 at 4 rad/s on the Navion), and the pilot ignores it (its weight
 on the motion is 0); its cab pitch on the Navion (fidelity 0.60) the pilot uses a little. Motion can do
 little for these tasks anyway: the crossover law asks little lead there (0.16-0.25 s), and one-to-one
-motion lowers the RMS error the rule predicts by 2-3 % (``bench/bench_multimodal.py``).
+motion lowers the RMS error the rule predicts by 2-3 % (``bench/bench_multimodal.py``). On a tracking
+task, where the script's disturbance on the pilot's axis is a sum of sines (``disturbance = true``), it
+feels the motion through the axis's rotation perception threshold
+(``pilot_models.vestibular.ANGULAR_RATE_THRESHOLD_RADPS``), designed against that disturbance as
+:mod:`cueing.motion_benefit` does; against turbulence alone, whose size at the element input the design
+does not know, without it.
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
@@ -96,6 +101,7 @@ from scipy import linalg
 
 from pilot_models import elements, identification, ocm, synthetic
 from pilot_models.elements import ControlledElement
+from pilot_models.forcing import Lines
 from pilot_models.multimodal import (
     MotionResponse,
     MultimodalPilot,
@@ -104,8 +110,9 @@ from pilot_models.multimodal import (
     multimodal_model,
     no_motion,
 )
+from pilot_models.scripted import ControlInput
 from pilot_models.tracking import Pilot
-from pilot_models.vestibular import CANAL_PITCH, CANAL_ROLL
+from pilot_models.vestibular import ANGULAR_RATE_THRESHOLD_RADPS, CANAL_PITCH, CANAL_ROLL
 from simulator import airframe
 from simulator.aircraft import AircraftModel
 from simulator.flare import TAIL_CLEARANCE_RAD, Flare, tail_strike_pitch_rad, zero_lift_alpha_rad
@@ -361,6 +368,17 @@ def attitude_open_loop(
     return model.frequency_response(w) * element.frequency_response(w)
 
 
+def _forcing_lines(disturbances: tuple[ControlInput, ...], axis: str) -> Lines | None:
+    """The sums of sines among ``disturbances`` on ``axis`` as one forcing (stick units), None if none."""
+    sines = [i for i in disturbances if i.axis == axis and i.shape == "sum-of-sines"]
+    if not sines:
+        return None
+    return Lines(
+        np.concatenate([i.omegas_rad_s for i in sines]),
+        np.concatenate([np.abs(i.amplitude) * np.asarray(i.amplitudes) for i in sines]),
+    )
+
+
 def ground_track_rad(state: State) -> float:
     """The ground track χ (rad from north, clockwise seen from above): the azimuth of the NED velocity."""
     return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
@@ -372,7 +390,10 @@ class SyntheticPilot:
     def __init__(
         self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
+        disturbances: tuple[ControlInput, ...] = (),
     ) -> None:  # fmt: skip
+        """``disturbances``: the script's disturbance inputs (``disturbance = true``); the multimodal
+        pilot sizes its perception threshold against the sums of sines on its axis (module doc)."""
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.runway = Runway() if runway is None else runway
         self.axis, self.angle = ATTITUDE_AXES[task.task]
@@ -383,7 +404,12 @@ class SyntheticPilot:
             felt = felt if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
-            self.model = multimodal_model(self.element, felt, task.remnant, canal, visual_delay_s)
+            forcing = _forcing_lines(disturbances, self.axis)
+            threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
+            self.model = multimodal_model(
+                self.element, felt, task.remnant, canal, visual_delay_s, rate_threshold_radps=threshold,
+                disturbance=forcing,
+            )  # fmt: skip
         else:
             self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
         trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))

@@ -242,3 +242,50 @@ def test_on_the_navion_even_one_to_one_motion_is_worth_little(axis: str, angle: 
     assert moving.motion_gain > 0 and moving.visual_lead_s == 0.0
     gain = 1 - rms_error(moving, multimodal.one_to_one) / rms_error(still, multimodal.no_motion)
     assert 0.01 < gain < 0.04
+
+
+@pytest.mark.parametrize(("amplitude", "felt"), [(1.0, False), (10.0, True)])
+def test_on_a_tracking_task_the_pilot_feels_motion_through_the_roll_threshold(
+    amplitude: float, felt: bool, tmp_path
+) -> None:
+    """The shipped tracking task's disturbance (pitch-tracking's sum of sines, 0.03 stick RMS) put on the
+    Navion's roll stick, flown by a multimodal bank-hold pilot that learns one-to-one motion: the pilot
+    designs against that disturbance with the 3°/s roll threshold. At the script's size the motion it
+    would feel is 0.6°/s RMS (its pilot without a threshold), under the threshold nearly always: it
+    drops it (Km 0, the no-motion pilot). Ten times as strong (6.0°/s RMS) it feels it 62 % of the time
+    (N 0.62) and uses it (Km 0.92). A bank-hold script with no disturbance leaves the pilot without a
+    threshold, as before."""
+    from functools import partial
+
+    from pilot_models import multimodal
+    from simulator.flight import Flight
+    from simulator.pilot_script import load_pilot_script
+    from simulator.pilot_source import ScriptedPilotSource
+    from simulator.sim_node import controls_from_pilot
+    from tests.helpers import REPO
+
+    script = (REPO / "simulator" / "data" / "scripts" / "pitch-tracking.toml").read_text(encoding="utf-8")
+    script = script.replace('axis = "stick_pitch"', 'axis = "stick_roll"')
+    script = script.replace("amplitude = 1.0", f"amplitude = {amplitude}")
+    path = tmp_path / "roll-tracking.toml"
+    path.write_text(script + '\n[pilot]\nmodel = "multimodal"\ntask = "bank-hold"\nremnant = 0.002\n')
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=500, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+
+    def pilot(script_path) -> multimodal.MultimodalPilot:
+        source = ScriptedPilotSource(
+            load_pilot_script(str(script_path)), flight.model, flight.trim, controls_for, flight.dt_s, 3,
+            motion=lambda angle, linear: multimodal.one_to_one,
+        )  # fmt: skip
+        return source.synthetic[0].model
+
+    tracking = pilot(path)
+    assert tracking.rate_threshold_radps == pytest.approx(np.radians(3.0))
+    if felt:
+        assert 0.5 < tracking.threshold_gain < 0.75 and tracking.motion_gain > 0.5
+    else:
+        assert tracking.motion_gain == 0.0 and tracking.threshold_gain == 1.0
+    holding = tmp_path / "bank-hold.toml"
+    holding.write_text(BANK)
+    plain = pilot(holding)
+    assert plain.rate_threshold_radps == 0.0 and plain.motion_gain > 0
