@@ -254,7 +254,7 @@ class MultimodalPilotState:
     delay: _DelayLine
     neuromuscular: DiscreteLTI
     x_nm: np.ndarray
-    perceived_threshold: float = 0.0
+    perceived_threshold: float
     """The dead zone's half-width on the canals' output (perceived rad/s)."""
 
 
@@ -292,6 +292,12 @@ class MultimodalPilot:
             raise ValueError(f"multimodal pilot: threshold gain must be in 0–1, got {self.threshold_gain}")
 
     @property
+    def perceived_threshold_radps(self) -> float:
+        """The dead zone's half-width on the canals' output (perceived rad/s): the threshold times the
+        canals' mid-band gain."""
+        return self.rate_threshold_radps * perception_gain(*self.canal)
+
+    @property
     def visual_lead_s(self) -> float:
         """TL of the visual path (s): its numerator is (TL s + 1)·ωN²."""
         num = self.visual.num
@@ -309,7 +315,7 @@ class MultimodalPilot:
             _DelayLine(np.zeros(delay_samples(self.motion_delay_s, dt_s))),
             nm,
             nm.initial_state(),
-            self.rate_threshold_radps * perception_gain(*self.canal),
+            self.perceived_threshold_radps,
         )
 
     def step(
@@ -511,7 +517,6 @@ def multimodal_model(
         raise ValueError(
             "multimodal pilot: a perception threshold needs the task's disturbance to size the motion"
         )
-    perceived_threshold = rate_threshold_radps * perception_gain(*canal)
 
     def scaled(weight: float, lead_share: float, threshold_gain: float) -> MultimodalPilot:
         """The pilot using the motion with weight ``weight`` (0–1) and ``lead_share`` of its visual lead,
@@ -531,10 +536,11 @@ def multimodal_model(
     def design(weight: float, lead_share: float) -> MultimodalPilot:
         """``scaled`` at the threshold gain its own loop's felt motion gives (the fixed point)."""
         pilot = scaled(weight, lead_share, 1.0)
-        if perceived_threshold == 0 or weight == 0:
+        if rate_threshold_radps == 0 or weight == 0:
             return pilot
         for _ in range(THRESHOLD_ITERATIONS):
-            n = dead_zone_gain(perceived_threshold, perceived_rate_std(pilot, element, motion, forcing_))
+            std = perceived_rate_std(pilot, element, motion, forcing_)
+            n = dead_zone_gain(pilot.perceived_threshold_radps, std)
             if n < MIN_THRESHOLD_GAIN:
                 raise ValueError(f"multimodal pilot: the motion is felt with a threshold gain of {n:.3g}")
             if abs(n - pilot.threshold_gain) < THRESHOLD_TOLERANCE:
@@ -556,11 +562,13 @@ def multimodal_model(
         variance = np.sum(np.abs(sensitivity * forcing_.amplitudes) ** 2) / 2
         if pilot.rate_threshold_radps > 0 and pilot.motion_gain > 0:
             std = perceived_rate_std(pilot, element, motion, forcing_)
-            share = np.sqrt(dead_zone_distortion(perceived_threshold, std)) / pilot.threshold_gain
-            # the noise through the vestibular path as the felt signal goes (Hpm/N per perceived rate)
-            path = pilot.motion_response(lines) / _response(canal, lines) * share
-            felt = _response(canal, lines) * motion(lines) * 1j * lines * sensitivity * forcing_.amplitudes
-            variance += np.sum(np.abs(sensitivity * path * felt) ** 2) / 2
+            share = np.sqrt(dead_zone_distortion(pilot.perceived_threshold_radps, std)) / pilot.threshold_gain
+            # the noise, share × the perceived rate at each line, through the vestibular path after the
+            # canals (Hpm/(N·Hscc)): the canals' response cancels, Hpm·M·jω·y·share
+            felt = (
+                pilot.motion_response(lines) * motion(lines) * 1j * lines * sensitivity * forcing_.amplitudes
+            )
+            variance += np.sum(np.abs(sensitivity * felt * share) ** 2) / 2
         return float(variance)
 
     best = design(0.0, 1.0)

@@ -228,9 +228,7 @@ def test_the_threshold_design_is_the_describing_function_of_its_run(felt_through
         perceived.append(canal.output(x, rate))
         x = canal.advance(x, rate)
     perceived = np.array(perceived)
-    dead = np.array(
-        [multimodal._dead_zone(v, THRESHOLD * multimodal.perception_gain(*pilot.canal)) for v in perceived]
-    )
+    dead = np.array([multimodal._dead_zone(v, pilot.perceived_threshold_radps) for v in perceived])
     assert np.mean(perceived * dead) / np.mean(perceived**2) == pytest.approx(pilot.threshold_gain, abs=0.03)
     predicted = multimodal.perceived_rate_std(pilot, ELEMENT, multimodal.one_to_one, DISTURBANCE)
     assert np.sqrt(np.mean(perceived**2)) == pytest.approx(predicted, rel=0.1)
