@@ -5,9 +5,9 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
 
 1. The three-way task of :mod:`cueing.motion_benefit` (4/s², disturbance forcing seed 1 over 81.92 s at
    100 Hz, remnant 0.2°, Moog preset, cueing at 50 Hz) for the roll and the pitch axis: no motion,
-   one-to-one, each washout and a classical washout made for the task (``TASK_WASHOUT``); identified
-   disturbance crossover beside the rule's; the motion felt through the rotation perception threshold
-   and without it.
+   one-to-one, each washout and a classical washout made for the task
+   (``motion_benefit.TASK_WASHOUT``); identified disturbance crossover beside the rule's; the motion
+   felt through the rotation perception threshold and without it.
 2. How the rule's one-to-one crossover rise depends on the delays τv and τm (the recalled rise with
    motion is 0.5–1 rad/s, Zaal et al. 2011; Pool 2012).
 3. The classical washout's pitch cue on 4/s²: the rule's crossover with the motion as learnt (its
@@ -43,18 +43,10 @@ from pilot_models import elements, identification, multimodal, synthetic
 DT = 0.01
 
 
-TASK_WASHOUT = {
-    "angular_rate_scale": [1.0, 1.0, 0.14],
-    "rotational_omega_radps": [0.3, 0.3, 0.048],
-    "specific_force_scale": [0.89, 0.0, 0.089],
-}
-"""A classical washout made for the task: roll and pitch rate 1:1 above a 0.3 rad/s break, no sway."""
-
-
 def judged(algorithms: tuple[str, ...]) -> None:
     for axis, thresholds in itertools.product(motion_benefit.AXES, (True, False)):
         start = time.perf_counter()
-        task_washout = {"hp 0.3 1:1": make_algorithm("classical", TASK_WASHOUT)}
+        task_washout = {"hp 0.3 1:1": make_algorithm("classical", motion_benefit.TASK_WASHOUT)}
         results = motion_benefit.judge(algorithms, axis=axis, algorithms=task_washout, thresholds=thresholds)
         felt = "through the perception threshold" if thresholds else "without thresholds"
         print(f"\n{axis} disturbance task on 4/s², motion felt {felt} ({time.perf_counter() - start:.1f} s)")

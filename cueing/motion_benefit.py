@@ -30,7 +30,7 @@ crossover and RMS error). **With the thresholds**: one-to-one motion raises the 
 3.01 rad/s in roll (3.02 in pitch), a rise of 0.25 rad/s, and lowers the RMS error from 3.88° to 3.77°;
 the pilot feels it 36 % of the time in roll (N 0.357; 27 % in pitch) and keeps its visual lead, adding a
 little motion feedback (Km 0.18 s/rad). Of the washouts only the one made for the task
-(``bench_multimodal.TASK_WASHOUT``, "hp 0.3 1:1": the rate 1:1 above a 0.3 rad/s break) is felt, in
+(:data:`TASK_WASHOUT`, "hp 0.3 1:1": the rate 1:1 above a 0.3 rad/s break) is felt, in
 roll (2.95 rad/s, 3.84°, N 0.33); the classical (5 % of the roll rate, 0.39 of the pitch rate), the
 optimal and the MPC washouts' cues are felt less than a quarter of the time and the pilot flies as
 with no motion, as it does with the task's washout in pitch (threshold 3.6°/s). **Without them**:
@@ -74,6 +74,14 @@ AXES: dict[str, tuple[int, multimodal.TransferFunction]] = {
     "pitch": (1, multimodal.canals(CANAL_PITCH)),
 }
 """Task axis → (index in body rates, FRD; the canals of that axis)."""
+TASK_WASHOUT: dict[str, list[float]] = {
+    "angular_rate_scale": [1.0, 1.0, 0.14],
+    "rotational_omega_radps": [0.3, 0.3, 0.048],
+    "specific_force_scale": [0.89, 0.0, 0.089],
+}
+"""A classical washout made for the task (its parameters, as ``make_algorithm("classical", ...)`` or a
+run's ``cueing_parameters`` take them): roll and pitch rate 1:1 above a 0.3 rad/s break, no sway."""
+
 DEFAULT_ELEMENT_GAIN = 4.0
 """K of the default controlled element K/s² (rad/s² of attitude per unit control)."""
 DEFAULT_DISTURBANCE_STD = 0.05

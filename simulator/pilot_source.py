@@ -28,6 +28,7 @@ from simulator.pilot_script import Action, PilotPlan, PilotScriptError, load_pil
 from simulator.runway import Runway
 from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
 from simulator.trim import TrimResult
+from simulator.turbulence import TurbulenceConfig
 
 
 class ScriptedPilotSource:
@@ -37,7 +38,10 @@ class ScriptedPilotSource:
     def __init__(
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
+        turbulence: TurbulenceConfig | None = None,
     ) -> None:  # fmt: skip
+        """``turbulence``: the run's continuous turbulence (None: none), which a multimodal pilot designs
+        against (:class:`simulator.synthetic_pilot.SyntheticPilot`)."""
         if flaps_of(model) is None and any(i.axis == "flaps" for i in plan.script.inputs):
             name = plan.script.name
             raise PilotScriptError(f"pilot script {name!r} moves the flaps; {model.name} has none")
@@ -56,7 +60,9 @@ class ScriptedPilotSource:
             tasks.append(replace(plan.task, task="localiser"))
         disturbances = tuple(i for i in plan.script.inputs if i.disturbance)
         self.synthetic = tuple(
-            SyntheticPilot(task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances)
+            SyntheticPilot(
+                task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances, turbulence
+            )
             for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
@@ -122,9 +128,10 @@ def pilot_source(
     seed: int,
     motion: MotionFor | None = None,
     runway: Runway | None = None,
+    turbulence: TurbulenceConfig | None = None,
 ) -> ScriptedPilotSource:
     """Load the script ``name_or_path`` (path or shipped name) and make its pilot source; ``motion``:
     what the run's motion platform gives (a multimodal pilot's), None without one; ``runway``: the
-    run's (the glide-slope task's; None: the default runway)."""
+    run's (the glide-slope task's; None: the default runway); ``turbulence``: the run's (None: none)."""
     plan = load_pilot_script(name_or_path)
-    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion, runway)
+    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion, runway, turbulence)

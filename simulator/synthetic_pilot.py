@@ -78,12 +78,16 @@ rotational channel. The classical washout's cab roll is then mostly that tilt, l
 growing with frequency (fidelity 0.24 at 4 rad/s on the Navion), and the pilot ignores it (its weight
 on the motion is 0); its cab pitch on the Navion (fidelity 0.60) the pilot uses a little. Motion can do
 little for these tasks anyway: the crossover law asks little lead there (0.16-0.25 s), and one-to-one
-motion lowers the RMS error the rule predicts by 2-3 % (``bench/bench_multimodal.py``). On a tracking
-task, where the script's disturbance on the pilot's axis is a sum of sines (``disturbance = true``), it
-feels the motion through the axis's rotation perception threshold
+motion lowers the RMS error the rule predicts by 2-3 % (``bench/bench_multimodal.py``). Where the task
+has a disturbance, it feels the motion through the axis's rotation perception threshold
 (``pilot_models.vestibular.ANGULAR_RATE_THRESHOLD_RADPS``), designed against that disturbance as
-:mod:`cueing.motion_benefit` does; against turbulence alone, whose size at the element input the design
-does not know, without it.
+:mod:`cueing.motion_benefit` does: the script's sums of sines on the pilot's axis (``disturbance =
+true``, a tracking task) and the run's continuous turbulence, as the equivalent disturbance at the
+stick that moves the attitude as it does (:mod:`simulator.turbulence_disturbance`, from the linearised
+step's gust inputs: it predicts the crossover pilot's bank RMS in moderate turbulence on the Navion
+within 3-11 %, its roll rate within 5-16 %, both low; ``tests/simulator/test_turbulence_disturbance.py``).
+With neither (calm air, no forcing) there is nothing to size a threshold against, and the pilot feels
+all the motion. A turbulence switched during the run leaves the pilot designed for the run's own.
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
@@ -121,6 +125,8 @@ from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_conjugate, quat_multiply, quat_to_euler
 from simulator.runway import Runway
 from simulator.trim import TrimResult
+from simulator.turbulence import TurbulenceConfig
+from simulator.turbulence_disturbance import equivalent_stick_disturbance
 
 PITCH_COMMAND_LIMIT_RAD = math.radians(10.0)
 """Largest pitch-attitude change from trim the altitude loop asks of the pitch loop."""
@@ -219,9 +225,11 @@ def sim_motion(
 
 @dataclass(frozen=True)
 class AircraftMotion:
-    """The airframe's RK4 step at trim linearised (x_{k+1} = A x_k + B u_k, deviations, the stick ``u``),
-    with the rows that give the task's Euler angle (``angle``), the body rates and the specific force at
-    the CG (``force``, ``force_input``: m/s² per unit state and per unit stick, body FRD)."""
+    """The airframe's RK4 step at trim linearised (x_{k+1} = A x_k + B u_k + G g_k, deviations, the stick
+    ``u``, the turbulence's gust ``g`` held over the step: body-axis velocity u, v, w m/s and rates p,
+    q, r rad/s, :class:`simulator.airframe.AirMotion`'s), with the rows that give the task's Euler angle
+    (``angle``), the body rates and the specific force at the CG (``force``, ``force_input``: m/s² per
+    unit state and per unit stick, body FRD)."""
 
     dt_s: float
     a: np.ndarray
@@ -230,6 +238,8 @@ class AircraftMotion:
     force: np.ndarray
     force_input: np.ndarray
     trim_specific_force_body_mps2: tuple[float, float, float]
+    gust_input: np.ndarray
+    """G (n × 6): the step's response to a unit body-axis gust (u, v, w, p, q, r)."""
 
     def per_attitude_rate(self, omega_rad_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(body angular rate, specific force at the CG), each (K, 3) complex, per unit rate of the
@@ -288,8 +298,8 @@ def linearised_motion(
     def controls(u: float) -> Controls:
         return controls_for(PilotInput(t_ns=0, seq=0, **{axis: u}))
 
-    def step(x: np.ndarray, u: float) -> np.ndarray:
-        return np.asarray(airframe.step(model, tuple(x), controls(u), dt_s))
+    def step(x: np.ndarray, u: float, air: airframe.AirMotion | None = None) -> np.ndarray:
+        return np.asarray(airframe.step(model, tuple(x), controls(u), dt_s, air))
 
     def angle_of(x: np.ndarray) -> float:
         return quat_to_euler(tuple(x[6:10]))[angle]
@@ -313,8 +323,21 @@ def linearised_motion(
     du = 1e-4
     bd = (to_coordinates(step(x0, du), reference) - to_coordinates(step(x0, -du), reference)) / (2 * du)
     force_input = (force_of(x0, du) - force_of(x0, -du)) / (2 * du)
+    gd = np.zeros((n, 6))
+    for j in range(6):
+        gust = GUST_STEP * np.eye(6)[j]
+        plus, minus = (
+            to_coordinates(step(x0, 0.0, airframe.AirMotion.from_gust((0.0, 0.0, 0.0), tuple(g))), reference)
+            for g in (gust, -gust)
+        )
+        gd[:, j] = (plus - minus) / (2 * GUST_STEP)
     f0 = force_of(x0, 0.0)
-    return AircraftMotion(dt_s, ad, bd, c, force, force_input, (float(f0[0]), float(f0[1]), float(f0[2])))
+    trim_force = (float(f0[0]), float(f0[1]), float(f0[2]))
+    return AircraftMotion(dt_s, ad, bd, c, force, force_input, trim_force, gd)
+
+
+GUST_STEP = 1e-4
+"""Size of the gust (m/s, rad/s) :func:`linearised_motion`'s central differences take."""
 
 
 def attitude_element(motion: AircraftMotion, axis: str) -> ControlledElement:
@@ -379,6 +402,27 @@ def _forcing_lines(disturbances: tuple[ControlInput, ...], axis: str) -> Lines |
     )
 
 
+def _task_disturbance(
+    disturbances: tuple[ControlInput, ...],
+    axis: str,
+    turbulence: TurbulenceConfig | None,
+    linear: AircraftMotion,
+    trim: TrimResult,
+) -> Lines | None:
+    """What disturbs the task's loop, as lines on its stick: the script's sums of sines on ``axis`` and
+    the turbulence's equivalent disturbance (:mod:`simulator.turbulence_disturbance`, calm mean-wind
+    axes), independent, so their lines side by side; None if neither."""
+    scripted = _forcing_lines(disturbances, axis)
+    parts = [] if scripted is None else [scripted]
+    if turbulence is not None:
+        parts.append(equivalent_stick_disturbance(linear, turbulence, trim.state))
+    if not parts:
+        return None
+    return Lines(
+        np.concatenate([p.omega_rad_s for p in parts]), np.concatenate([p.amplitudes for p in parts])
+    )
+
+
 def ground_track_rad(state: State) -> float:
     """The ground track χ (rad from north, clockwise seen from above): the azimuth of the NED velocity."""
     return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
@@ -390,10 +434,11 @@ class SyntheticPilot:
     def __init__(
         self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
-        disturbances: tuple[ControlInput, ...] = (),
+        disturbances: tuple[ControlInput, ...] = (), turbulence: TurbulenceConfig | None = None,
     ) -> None:  # fmt: skip
-        """``disturbances``: the script's disturbance inputs (``disturbance = true``); the multimodal
-        pilot sizes its perception threshold against the sums of sines on its axis (module doc)."""
+        """``disturbances``: the script's disturbance inputs (``disturbance = true``), ``turbulence``: the
+        run's continuous turbulence (None: none); the multimodal pilot sizes its perception threshold
+        against the sums of sines on its axis and the turbulence (module doc)."""
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.runway = Runway() if runway is None else runway
         self.axis, self.angle = ATTITUDE_AXES[task.task]
@@ -404,7 +449,7 @@ class SyntheticPilot:
             felt = felt if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
-            forcing = _forcing_lines(disturbances, self.axis)
+            forcing = _task_disturbance(disturbances, self.axis, turbulence, linear, trim)
             threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
             self.model = multimodal_model(
                 self.element, felt, task.remnant, canal, visual_delay_s, rate_threshold_radps=threshold,

@@ -1,0 +1,133 @@
+"""The run's turbulence as an equivalent disturbance on the pilot's stick
+(simulator/turbulence_disturbance.py): it predicts the attitude a pilot's loop leaves in the sim's own
+turbulence, and the multimodal pilot designs its perception threshold against it. Real runs on a
+loopback bus session, in this process.
+
+Tolerances: a 60 s run's attitude RMS scatters by ±3 % across seeds (seeds 3, 4, 5: the Navion's bank
+1.39-1.48°, the C172's pitch 0.69-0.72°), and the prediction linearises the airframe and the
+turbulence's axes at the trim, so 20 % on the RMS. The threshold's gain N is the share of the time a
+Gaussian felt rate is above the threshold; flown, the share is above the design's (the felt rate
+is under-predicted), so the band is one-sided: −0.02 to +0.1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import partial
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from cueing.motion_benefit import TASK_WASHOUT
+from simulator import bus, messages
+from simulator.flight import Flight
+from simulator.pilot_script import load_pilot_script
+from simulator.pilot_source import ScriptedPilotSource
+from simulator.sim_node import SimConfig, controls_from_pilot, cueing_every_ticks
+from simulator.synthetic_pilot import SyntheticPilot, linearised_motion, sim_motion
+from simulator.turbulence_disturbance import LINES_RAD_S, equivalent_stick_disturbance
+from tests.helpers import fly_and_collect, free_port
+
+RUN_IN_S = 5.0
+"""Sim time (s) left out of a run's statistics: the pilot's and the filters' start."""
+
+
+def _pilot(config: SimConfig, script, index: int = 0) -> SyntheticPilot:
+    """The synthetic pilot ``index`` the sim builds for ``config`` (its motion and turbulence)."""
+    flight = Flight(config)
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    motion = None
+    if config.cueing != "none":
+        every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
+        motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
+    generator = flight.turbulence.generator
+    source = ScriptedPilotSource(
+        load_pilot_script(str(script)), flight.model, flight.trim, controls_for, flight.dt_s, config.seed,
+        motion, None, None if generator is None else generator.config,
+    )  # fmt: skip
+    return source.synthetic[index]
+
+
+def _fly(config: SimConfig) -> dict[str, list]:
+    session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+    try:
+        return fly_and_collect(session, config, {"state": messages.State, "cueing": messages.CueingState})[1]
+    finally:
+        session.close()
+
+
+@pytest.mark.parametrize(("aircraft", "task"), [("navion", "bank-hold"), ("c172", "pitch-hold")])
+def test_the_equivalent_disturbance_predicts_the_attitude_a_pilot_leaves_in_turbulence(
+    aircraft: str, task: str, tmp_path
+) -> None:
+    """A crossover-model pilot holding the trim attitude in moderate turbulence (Dryden, 1000 m, 60 s
+    after the run-in): the attitude's RMS its loop leaves against the equivalent disturbance, against the
+    flown (measured: the Navion's bank 1.34° predicted, 1.48° flown; the C172's pitch 0.75° and 0.72°).
+    Without the pilot the same disturbance moves the attitude 5-6 times as much: the pilot's loop is
+    what the prediction has to get right. Denser lines change the prediction by under 1 %."""
+    script = tmp_path / "hold.toml"
+    script.write_text(f'[pilot]\nmodel = "crossover"\ntask = "{task}"\n')
+    config = SimConfig(
+        aircraft=aircraft, rate_hz=200, mode="fast", duration_s=RUN_IN_S + 60.0, turbulence="moderate",
+        pilot=str(script), seed=3, run=f"equivalent-{aircraft}",
+    )  # fmt: skip
+    pilot = _pilot(config, script)
+    flight = Flight(config)
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, pilot.axis, pilot.angle, flight.dt_s)
+    turbulence = flight.turbulence.generator.config
+
+    def predicted(omega: np.ndarray) -> tuple[float, float]:
+        lines = equivalent_stick_disturbance(linear, turbulence, flight.trim.state, omega_rad_s=omega)
+        element = pilot.element.frequency_response(lines.omega_rad_s)
+        loop = pilot.model.frequency_response(lines.omega_rad_s) * element
+        closed, bare = (np.abs(element * lines.amplitudes / d) for d in (1 + loop, 1.0))
+        return float(np.sqrt(np.sum(closed**2) / 2)), float(np.sqrt(np.sum(bare**2) / 2))
+
+    rms, bare = predicted(LINES_RAD_S)
+    denser, _ = predicted(np.geomspace(LINES_RAD_S[0], LINES_RAD_S[-1], 4 * LINES_RAD_S.size))
+    assert denser == pytest.approx(rms, rel=0.01)
+    assert bare > 4 * rms
+    states = [s for s in _fly(config)["state"] if s.t_ns > RUN_IN_S * 1e9]
+    flown = np.array([s.euler_rad[pilot.angle] for s in states]) - pilot.trim_angle_rad
+    flown_rms = float(np.sqrt(np.mean(flown**2)))
+    print(aircraft, task, f"predicted {math.degrees(rms):.2f} deg, flown {math.degrees(flown_rms):.2f} deg")
+    assert rms == pytest.approx(flown_rms, rel=0.2)
+
+
+def test_in_turbulence_the_multimodal_pilot_feels_the_motion_through_its_threshold(tmp_path) -> None:
+    """The multimodal pilot holding the Navion's pitch and wings level in moderate turbulence on a
+    classical washout made for the task (``cueing.motion_benefit.TASK_WASHOUT``: the roll rate 1:1 above
+    0.3 rad/s): its bank loop designs against the turbulence with the 3°/s roll threshold, expects to
+    feel the motion 55 % of the time (N 0.55) and uses it (Km 0.51). Flown (60 s after the run-in), the
+    platform's roll rate through the pilot's canals is above the threshold 62 % of the time (63 % over
+    120 s), at 5.95°/s RMS against the design's 4.97: the design's felt rate is low by 10-20 %, as the
+    crossover pilot's predicted roll rate is by 5-16 % (its bank 3-11 %; seeds 3-5), the dead zone's
+    distortion adding to it. Without turbulence the same task has no threshold (nothing to size it
+    against)."""
+    from pilot_models.multimodal import dead_zone_gain
+
+    script = tmp_path / "hold.toml"
+    script.write_text(
+        '[pilot]\nmodel = "multimodal"\ntask = "pitch-hold"\nwings_level = true\nremnant = 0.002\n'
+    )
+    config = SimConfig(
+        aircraft="navion", rate_hz=500, mode="fast", duration_s=RUN_IN_S + 60.0, turbulence="moderate",
+        pilot=str(script), cueing="classical", cueing_parameters=TASK_WASHOUT, seed=3, run="felt-turbulence",
+    )  # fmt: skip
+    model = _pilot(config, script, index=1).model  # the wings-level loop
+    assert model.rate_threshold_radps == pytest.approx(math.radians(3.0))
+    assert 0.45 < model.threshold_gain < 0.65 and model.motion_gain > 0.3
+    cueing = [c for c in _fly(config)["cueing"] if c.t_ns > RUN_IN_S * 1e9]
+    t = np.array([c.t_ns for c in cueing]) * 1e-9
+    rate = np.array([c.platform_omega_radps[0] for c in cueing])
+    felt = signal.lsim(model.canal, rate, t - t[0])[1]
+    share_above = float(np.mean(np.abs(felt) > model.perceived_threshold_radps))
+    felt_rms = float(np.sqrt(np.mean(felt**2)))
+    print(f"N {model.threshold_gain:.3f}, share above {share_above:.3f}, felt {np.degrees(felt_rms):.2f}°/s")
+    assert model.threshold_gain - 0.02 < share_above < model.threshold_gain + 0.1
+    assert dead_zone_gain(model.perceived_threshold_radps, felt_rms) == pytest.approx(share_above, abs=0.03)
+    calm = _pilot(replace(config, turbulence="none"), script, index=1).model
+    assert calm.rate_threshold_radps == 0.0
