@@ -20,7 +20,12 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    platform's RMS rate about the task's axis.
 5. What motion could do for the library aircraft's bank and pitch attitudes: the rule's crossover with
    no motion and with one-to-one motion, and the visual lead the crossover law asks without motion.
-6. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+6. In moderate turbulence (Dryden, 150 s, seeds 3-5): the Navion's wings held level (a pitch-hold
+   script with ``wings_level``) by the multimodal pilot on the task washout (it designs its threshold
+   against the turbulence), by the multimodal pilot without a platform, and by the crossover pilot;
+   and the first with the pitch left free (a bank-hold script: the airspeed wanders by ±20 %): the
+   roll rate's RMS and largest value and the bank's RMS over 10-150 s.
+7. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
 """
 
 from __future__ import annotations
@@ -175,6 +180,45 @@ def library_aircraft() -> None:
             )
 
 
+def in_turbulence() -> None:
+    import tempfile
+
+    from simulator import bus, messages
+    from simulator.sim_node import SimConfig
+    from tests.helpers import fly_and_collect, free_port
+
+    print("\nwings level on the Navion in moderate turbulence (150 s, 500 Hz; over 10-150 s)")
+    print(f"{'pilot':36s} {'seed':>4s} {'p RMS °/s':>9s} {'max |p|':>8s} {'bank RMS °':>10s}")
+    level = 'task = "pitch-hold"\nwings_level = true'
+    pilots = (
+        ("multimodal, task washout", "multimodal", "classical", level),
+        ("multimodal, no platform", "multimodal", "none", level),
+        ("crossover", "crossover", "none", level),
+        ("multimodal, task washout, pitch free", "multimodal", "classical", 'task = "bank-hold"'),
+    )
+    session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+    try:
+        with tempfile.TemporaryDirectory() as folder:
+            for (label, model, cueing, task), seed in itertools.product(pilots, (3, 4, 5)):
+                path = Path(folder) / f"{model}.toml"
+                path.write_text(f'[pilot]\nmodel = "{model}"\n{task}\nremnant = 0.002\n')
+                config = SimConfig(
+                    aircraft="navion", rate_hz=500, mode="fast", duration_s=150.0, turbulence="moderate",
+                    run=f"bench-mm-turbulence-{model}-{cueing}", pilot=str(path), cueing=cueing, seed=seed,
+                    cueing_parameters=motion_benefit.TASK_WASHOUT if cueing == "classical" else {},
+                )  # fmt: skip
+                states = [s for s in fly_and_collect(session, config, {"state": messages.State})[1]["state"]]
+                late = [s for s in states if s.t_ns > 10e9]
+                p = np.degrees([s.omega_body_radps[0] for s in late])
+                bank = np.degrees([s.euler_rad[0] for s in late])
+                print(
+                    f"{label:36s} {seed:4d} {np.sqrt(np.mean(p**2)):9.2f} {np.max(np.abs(p)):8.1f} "
+                    f"{np.sqrt(np.mean(bank**2)):10.2f}"
+                )
+    finally:
+        session.close()
+
+
 def step_costs(steps: int) -> None:
     element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
     pilot = multimodal.multimodal_model(element, multimodal.one_to_one, np.radians(0.2))
@@ -204,6 +248,7 @@ def main() -> None:
     lead_artefact()
     in_the_loop()
     library_aircraft()
+    in_turbulence()
     step_costs(args.steps)
 
 

@@ -27,7 +27,7 @@ here depends on it.
 
 What it shows (``bench/bench_multimodal.py``, default delays 0.25/0.15 s, Moog preset, identified
 crossover and RMS error). **With the thresholds**: one-to-one motion raises the crossover from 2.76 to
-3.01 rad/s in roll (3.02 in pitch), a rise of 0.25 rad/s, and lowers the RMS error from 3.88° to 3.77°;
+3.01 rad/s in roll (2.97 in pitch), a rise of 0.25 rad/s, and lowers the RMS error from 3.88° to 3.77°;
 the pilot feels it 36 % of the time in roll (N 0.357; 27 % in pitch) and keeps its visual lead, adding a
 little motion feedback (Km 0.18 s/rad). Of the washouts only the one made for the task
 (:data:`TASK_WASHOUT`, "hp 0.3 1:1": the rate 1:1 above a 0.3 rad/s break) is felt, in

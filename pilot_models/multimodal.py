@@ -93,12 +93,23 @@ the share of the time the perceived rate is above threshold) at the perceived RM
 against the task's disturbance (:func:`perceived_rate_std`), a fixed point; the pilot makes up for N by
 1/N on what it feels, and pays for the dead zone's distortion (:func:`dead_zone_distortion`, taken as a
 noise of the felt motion's spectrum) in the error by which it ranks the candidates. A cue felt less than
-a quarter of the time (:data:`MIN_THRESHOLD_GAIN`) is dropped. On the standard task (4/s², 3.2°/s of
-perceived rate RMS) the 3°/s threshold takes one-to-one motion's crossover from 3.09 to 2.98 rad/s
-(N 0.36–0.39; no motion 2.75): the pilot keeps its visual lead and adds a little motion feedback, where
-without a threshold it drops its lead; 1°/s changes nothing (N 0.76, made up in full); at 10°/s the cue
-is dropped. Flown, the dead zone's gain on the run's perceived rate is the designed N within 0.01
-(``tests/pilot_models/test_multimodal.py``).
+a quarter of the time (:data:`MIN_THRESHOLD_GAIN`) is dropped. The made-up gain 1/N is right for the
+designed RMS only: a large gust, felt nearly whole (the dead zone's gain → 1), puts 1/N of the designed
+motion feedback in the loop, so the candidate's loop must also be stable, with :data:`GAIN_MARGIN_DB`, at
+N = 1 (not the law's phase margin: that is for the designed RMS). Without that check the sim's bank pilot
+on the Navion in moderate turbulence with the task washout (``cueing.motion_benefit.TASK_WASHOUT``),
+designed at N 0.55, broke into roll oscillations of up to 67°/s when, the pitch left free, the airspeed
+rose 20 % (roll rate 14.8, 10.4 and 6.5°/s RMS over 150 s, seeds 3-5); with it (N 0.53) 5.7, 6.5 and
+5.5°/s, at most 17-29°/s. With the wings held level and the pitch held: 5.4-5.7°/s RMS with the check,
+5.8-6.8 without, 7.1-7.6 for the same pilot without a platform and 5.3-5.7 for the crossover pilot; the
+bank 1.69-1.74° RMS, 1.67-1.76, 1.85-1.92 and 1.43-1.49° (``bench/bench_multimodal.py``). Requiring the
+law's phase margin there too (tried) made the pilot drop one-to-one motion on the standard task.
+
+On the standard task (4/s², 3.2°/s of perceived rate RMS) the 3°/s threshold takes one-to-one motion's
+crossover from 3.09 to 2.98 rad/s (N 0.36–0.39; no motion 2.75): the pilot keeps its visual lead and adds
+a little motion feedback, where without a threshold it drops its lead; 1°/s changes nothing (N 0.76, made
+up in full); at 10°/s the cue is dropped. Flown, the dead zone's gain on the run's perceived rate is the
+designed N within 0.01 (``tests/pilot_models/test_multimodal.py``).
 
 What the rule leaves out: vestibular noise as such, the otoliths (false lateral cues of a tilted cab),
 the threshold's frequency dependence (one threshold for all frequencies), and any cost of a false cue
@@ -399,13 +410,18 @@ _W = np.logspace(-3, 2.5, 3000)
 
 
 def _margin_gain(
-    loops: tuple[np.ndarray, ...], margin_rad: float, element: ControlledElement, omega_c: float
+    loops: tuple[np.ndarray, ...],
+    margin_rad: float,
+    element: ControlledElement,
+    omega_c: float,
+    stable_loops: tuple[np.ndarray, ...] = (),
 ) -> float:
     """The largest gain g, going up from the gain that puts the crossover of the first loop
     at its phase's peak near the crossover law's ``omega_c`` (rad/s, between ωc/4 and 4ωc), for which
     every loop g·h of ``loops`` (each h at ``_W``) on ``element`` is stable (Nyquist, delays exact),
     keeps at least ``margin_rad`` of phase margin at every gain crossover and ``GAIN_MARGIN_DB`` at every
-    crossing of the negative real axis. The phase margin
+    crossing of the negative real axis, and every loop of ``stable_loops`` is stable with that gain
+    margin. The phase margin
     at a crossover is the angle between L(jω) and −1 there (0–180°): an aircraft's pitch attitude, flat
     below its phugoid, crosses unity there too, far from −1, as a stable loop's low-frequency crossing
     must."""
@@ -414,7 +430,7 @@ def _margin_gain(
     integrators, unstable_open = pole_counts(np.linalg.eigvals(element.dominant.A))
     gain_margin = GAIN_MARGIN_DB / 20 * np.log(10)
 
-    def keeps_margins(h: np.ndarray) -> Callable[[float], bool]:
+    def keeps_margins(h: np.ndarray, margin_rad: float = margin_rad) -> Callable[[float], bool]:
         phase = np.unwrap(np.angle(h))
         negative = negative_real_axis_crossings(h)  # |L| there must stay GAIN_MARGIN_DB from 1
 
@@ -433,7 +449,7 @@ def _margin_gain(
 
         return ok
 
-    checks = [keeps_margins(h) for h in loops]
+    checks = [keeps_margins(h) for h in loops] + [keeps_margins(h, 0.0) for h in stable_loops]
 
     def check(log_gain: float) -> bool:
         return all(ok(log_gain) for ok in checks)
@@ -486,9 +502,10 @@ def multimodal_model(
     ``vestibular.ANGULAR_RATE_THRESHOLD_RADPS``; 0: none); each candidate then feels its motion through
     the dead zone's describing-function gain N at the felt RMS its own loop leaves against
     ``disturbance`` (the task's forcing at the element input, at its size: needed with a threshold),
-    found as a fixed point; it makes up for N by 1/N on what it feels, keeps its margins with N, and
-    ranks by an error that counts the dead zone's distortion; a cue felt less than
-    ``MIN_THRESHOLD_GAIN`` of the time is dropped.
+    found as a fixed point; it makes up for N by 1/N on what it feels, keeps its margins with N (and a
+    stable loop with ``GAIN_MARGIN_DB`` at N = 1: a large gust felt whole), and ranks by an error that
+    counts the dead zone's distortion; a cue felt less than ``MIN_THRESHOLD_GAIN`` of the time is
+    dropped.
     ValueError where the crossover law needs more lag than ``LAG_LEFT_OUT_RAD`` (an element like K)
     or no gain gives that margin."""
     omega_c, tau_e = CROSSOVER_RULES[element.integrators]
@@ -528,7 +545,9 @@ def multimodal_model(
             rate_threshold_radps=rate_threshold_radps, threshold_gain=threshold_gain,
         )  # fmt: skip
         loops = (unit._open_loop(hc, m, _W), unit._open_loop(hc, np.abs(m).astype(complex), _W))
-        gain = _margin_gain(loops, margin, element, omega_c)
+        large = dataclasses.replace(unit, threshold_gain=1.0)  # every felt rate far above the threshold
+        large_loops = () if threshold_gain == 1.0 else (large._open_loop(hc, m, _W),)
+        gain = _margin_gain(loops, margin, element, omega_c, large_loops)
         return dataclasses.replace(
             unit, visual=dataclasses.replace(visual, gain=gain), motion_gain=unit.motion_gain * gain
         )

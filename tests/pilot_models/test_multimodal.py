@@ -280,3 +280,25 @@ def test_a_threshold_needs_the_tasks_disturbance_and_a_sound_value() -> None:
             )
     with pytest.raises(ValueError, match="dead zone"):
         multimodal.dead_zone_gain(THRESHOLD, float("inf"))
+
+
+@pytest.mark.parametrize(("std", "threshold_deg_s"), [(0.05, 1.0), (0.05, 3.0), (0.1, 3.0), (0.2, 3.0)])
+def test_a_large_gust_felt_whole_leaves_the_loop_stable(std: float, threshold_deg_s: float) -> None:
+    """The pilot makes up for the dead zone's gain N by 1/N on what it feels: right at the designed RMS,
+    but a gust far above the threshold is felt whole (the dead zone's gain → 1) and puts 1/N of the
+    designed motion feedback in the loop. That loop too is stable with ``GAIN_MARGIN_DB`` (Nyquist,
+    delays exact) for the one-to-one pilot on the standard task at three sizes and two thresholds.
+    Before the design checked it, the pilots at 0.05 RMS with 1°/s and 0.1 RMS with 3°/s fell short of
+    that margin there."""
+    disturbance = forcing.sum_of_sines(DISTURBANCE.multiples, seed=1, std=std, measurement_time_s=T_S)
+    pilot = multimodal.multimodal_model(
+        ELEMENT, multimodal.one_to_one, REMNANT, rate_threshold_radps=np.radians(threshold_deg_s),
+        disturbance=disturbance,
+    )  # fmt: skip
+    assert pilot.motion_gain > 0 and pilot.threshold_gain < 1.0
+    w = np.logspace(-3, 2.5, 3000)
+    whole = dataclasses.replace(pilot, threshold_gain=1.0).open_loop(ELEMENT, multimodal.one_to_one, w)
+    integrators, unstable = lti.pole_counts(np.linalg.eigvals(ELEMENT.dominant.A))
+    assert not lti.closed_loop_unstable_poles(whole, integrators, unstable)
+    crossings = lti.negative_real_axis_crossings(whole)
+    assert np.all(np.abs(20 * np.log10(np.abs(whole[crossings]))) >= multimodal.GAIN_MARGIN_DB - 1e-6)

@@ -244,7 +244,7 @@ def test_on_the_navion_even_one_to_one_motion_is_worth_little(axis: str, angle: 
     assert 0.01 < gain < 0.04
 
 
-@pytest.mark.parametrize(("amplitude", "felt"), [(1.0, False), (10.0, True)])
+@pytest.mark.parametrize(("amplitude", "felt"), [(1.0, False), (10.0, False), (30.0, True)])
 def test_on_a_tracking_task_the_pilot_feels_motion_through_the_roll_threshold(
     amplitude: float, felt: bool, tmp_path
 ) -> None:
@@ -252,9 +252,11 @@ def test_on_a_tracking_task_the_pilot_feels_motion_through_the_roll_threshold(
     Navion's roll stick, flown by a multimodal bank-hold pilot that learns one-to-one motion: the pilot
     designs against that disturbance with the 3°/s roll threshold. At the script's size the motion it
     would feel is 0.6°/s RMS (its pilot without a threshold), under the threshold nearly always: it
-    drops it (Km 0, the no-motion pilot). Ten times as strong (6.0°/s RMS) it feels it 62 % of the time
-    (N 0.62) and uses it (Km 0.92). A bank-hold script with no disturbance leaves the pilot without a
-    threshold, as before."""
+    drops it (Km 0, the no-motion pilot). Ten times as strong (6.0°/s RMS) its loop must also stay
+    stable with the motion felt whole (a large gust: 1/N of the designed motion feedback), which takes
+    enough of its gain that it flies better without (before that check it felt it 62 % of the time and
+    used it, Km 0.92). Thirty times as strong it feels it 87 % of the time and uses it (Km
+    0.65). A bank-hold script with no disturbance leaves the pilot without a threshold, as before."""
     from functools import partial
 
     from pilot_models import multimodal
@@ -282,7 +284,7 @@ def test_on_a_tracking_task_the_pilot_feels_motion_through_the_roll_threshold(
     tracking = pilot(path)
     assert tracking.rate_threshold_radps == pytest.approx(np.radians(3.0))
     if felt:
-        assert 0.5 < tracking.threshold_gain < 0.75 and tracking.motion_gain > 0.5
+        assert 0.8 < tracking.threshold_gain < 0.95 and tracking.motion_gain > 0.5
     else:
         assert tracking.motion_gain == 0.0 and tracking.threshold_gain == 1.0
     holding = tmp_path / "bank-hold.toml"
