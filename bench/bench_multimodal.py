@@ -190,8 +190,10 @@ def in_turbulence() -> None:
     print("\nwings level on the Navion in moderate turbulence (150 s, 500 Hz; over 10-150 s)")
     print(f"{'pilot':36s} {'seed':>4s} {'p RMS °/s':>9s} {'max |p|':>8s} {'bank RMS °':>10s}")
     level = 'task = "pitch-hold"\nwings_level = true'
+    switched = '\n[[turbulence]]\nseverity = "moderate"\nat_s = 5.0'  # the run starts in calm air
     pilots = (
         ("multimodal, task washout", "multimodal", "classical", level),
+        ("multimodal, task washout, calm to 5 s", "multimodal", "classical", level + switched),
         ("multimodal, no platform", "multimodal", "none", level),
         ("crossover", "crossover", "none", level),
         ("multimodal, task washout, pitch free", "multimodal", "classical", 'task = "bank-hold"'),
@@ -201,9 +203,10 @@ def in_turbulence() -> None:
         with tempfile.TemporaryDirectory() as folder:
             for (label, model, cueing, task), seed in itertools.product(pilots, (3, 4, 5)):
                 path = Path(folder) / f"{model}.toml"
-                path.write_text(f'[pilot]\nmodel = "{model}"\n{task}\nremnant = 0.002\n')
+                path.write_text(f'[pilot]\nmodel = "{model}"\nremnant = 0.002\n{task}\n')
                 config = SimConfig(
-                    aircraft="navion", rate_hz=500, mode="fast", duration_s=150.0, turbulence="moderate",
+                    aircraft="navion", rate_hz=500, mode="fast", duration_s=150.0,
+                    turbulence="none" if switched in task else "moderate",
                     run=f"bench-mm-turbulence-{model}-{cueing}", pilot=str(path), cueing=cueing, seed=seed,
                     cueing_parameters=motion_benefit.TASK_WASHOUT if cueing == "classical" else {},
                 )  # fmt: skip

@@ -340,10 +340,40 @@ class MultimodalPilot:
         visual = self.visual.step(state.visual, displayed_error, dt_s)
         perceived = state.canal.output(state.x_canal, motion_rate_radps)
         state.x_canal = state.canal.advance(state.x_canal, motion_rate_radps)
-        w = state.delay.push(-self.motion_gain * _dead_zone(perceived, state.perceived_threshold))
-        vestibular = state.neuromuscular.output(state.x_nm, w)
+        # the dead zone after the delay, Km after the neuromuscular mode (the same control: the delay
+        # commutes with the dead zone, the mode is linear), so the states hold what was felt whatever
+        # the threshold and gain, for a redesigned pilot to take over (``continued_state``)
+        w = _dead_zone(state.delay.push(perceived), state.perceived_threshold)
+        vestibular = -self.motion_gain * state.neuromuscular.output(state.x_nm, w)
         state.x_nm = state.neuromuscular.advance(state.x_nm, w)
-        return visual + vestibular
+        return float(visual + vestibular)  # a float whatever type Km came in
+
+    def continued_state(self, state: MultimodalPilotState, previous: MultimodalPilot) -> MultimodalPilotState:
+        """``state``, flown by ``previous``, made this pilot's: the state it would have if it had seen the
+        same errors (and remnant) and felt the same motion, so a pilot redesigned mid-run (its gains, lead
+        and threshold for a new task) takes over with its histories. That is exact but for the
+        neuromuscular mode after the dead zone, whose memory of what passed the old threshold decays
+        by e in 0.33 s; where the motion gain was 0 the new one applies at once to what the pilot feels (a
+        step in its control). ``state`` is given up. ValueError unless the two share what the histories
+        depend on: time step, delays, canals, neuromuscular mode, the visual path's lag and remnant."""
+        shared = ("motion_delay_s", "canal", "neuromuscular_omega_rad_s", "neuromuscular_zeta")
+        differ = [name for name in shared if getattr(self, name) != getattr(previous, name)]
+        for name in ("delay_s", "den", "remnant_std", "remnant_bandwidth_rad_s", "discretisation"):
+            if getattr(self.visual, name) != getattr(previous.visual, name):
+                differ.append(f"visual {name}")
+        if differ:
+            raise ValueError(
+                f"multimodal pilot: cannot take over a state flown with another {', '.join(differ)}"
+            )
+        visual, v = state.visual, self.visual
+        filt = discretise((list(v.num), list(v.den)), state.dt_s, v.discretisation)  # as initial_state's
+        if not (np.array_equal(filt.a, visual.filter.a) and np.array_equal(filt.b, visual.filter.b)):
+            raise ValueError("multimodal pilot: the visual path's realisation differs: cannot take over")
+        ratio = self.visual.gain / previous.visual.gain  # the delay line and the filter are linear in it
+        visual.delay.buffer *= ratio
+        visual.filter, visual.x = filt, visual.x * ratio  # x, from the same a and b, carries over
+        state.perceived_threshold = self.perceived_threshold_radps
+        return state
 
     def motion_response(self, omega_rad_s: np.ndarray) -> np.ndarray:
         """Hpm(jω): control over the felt rate ω_m (continuous; the sign of the feedback and the

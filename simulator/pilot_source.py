@@ -23,12 +23,13 @@ from dataclasses import replace
 from pilot_models import scripted
 from simulator.aircraft import AircraftModel
 from simulator.flaps import flap_deg, flaps_of
-from simulator.messages import PilotInput, State
+from simulator.messages import PilotInput, State, TurbulenceRequest
 from simulator.pilot_script import Action, PilotPlan, PilotScriptError, load_pilot_script
 from simulator.runway import Runway
 from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
 from simulator.trim import TrimResult
 from simulator.turbulence import TurbulenceConfig
+from simulator.turbulence_command import TurbulenceSwitch
 
 
 class ScriptedPilotSource:
@@ -38,10 +39,11 @@ class ScriptedPilotSource:
     def __init__(
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
-        turbulence: TurbulenceConfig | None = None,
+        turbulence: TurbulenceSwitch | None = None,
     ) -> None:  # fmt: skip
-        """``turbulence``: the run's continuous turbulence (None: none), which a multimodal pilot designs
-        against (:class:`simulator.synthetic_pilot.SyntheticPilot`)."""
+        """``turbulence``: the run's turbulence switch (None: no turbulence ever), whose air, and that of
+        each of the script's turbulence actions, a multimodal pilot designs against
+        (:class:`simulator.synthetic_pilot.SyntheticPilot`)."""
         if flaps_of(model) is None and any(i.axis == "flaps" for i in plan.script.inputs):
             name = plan.script.name
             raise PilotScriptError(f"pilot script {name!r} moves the flaps; {model.name} has none")
@@ -59,9 +61,11 @@ class ScriptedPilotSource:
         if plan.task is not None and plan.task.task == "glide-slope":  # an ILS: the localiser on roll
             tasks.append(replace(plan.task, task="localiser"))
         disturbances = tuple(i for i in plan.script.inputs if i.disturbance)
+        air = None if turbulence is None else turbulence.config
+        later = () if turbulence is None else _script_air(turbulence, plan.actions)
         self.synthetic = tuple(
             SyntheticPilot(
-                task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances, turbulence
+                task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances, air, later
             )
             for i, task in enumerate(tasks)
         )
@@ -79,6 +83,11 @@ class ScriptedPilotSource:
         """Kinds of the sim's Events since the timeline started (for ``on_event`` triggers)."""
         for pilot in self.synthetic:
             pilot.reset()
+
+    def fly_in(self, turbulence: TurbulenceConfig | None) -> str:
+        """The run's air has switched to ``turbulence`` (None: calm): each synthetic pilot flies on in it
+        (:meth:`SyntheticPilot.fly_in`); what they did, for the run's Event ('' if nothing)."""
+        return "; ".join(note for pilot in self.synthetic if (note := pilot.fly_in(turbulence)))
 
     def saw_event(self, kind: str) -> None:
         """The sim published an Event of ``kind``: ``on_event`` triggers on it fire from the next tick."""
@@ -119,6 +128,17 @@ class ScriptedPilotSource:
         return pilot, tuple(self.plan.actions[i] for i in out.markers)
 
 
+def _script_air(switch: TurbulenceSwitch, actions: tuple[Action, ...]) -> tuple[TurbulenceConfig | None, ...]:
+    """The air each of the script's turbulence actions switches the run to, in file order (a request
+    without a model keeps the model of the one before, as the switch does)."""
+    model, airs = switch.model, []
+    for action in actions:
+        if isinstance(action, TurbulenceRequest):
+            model = action.model or model
+            airs.append(switch.config_for(action.severity, model))
+    return tuple(airs)
+
+
 def pilot_source(
     name_or_path: str,
     model: AircraftModel,
@@ -128,10 +148,11 @@ def pilot_source(
     seed: int,
     motion: MotionFor | None = None,
     runway: Runway | None = None,
-    turbulence: TurbulenceConfig | None = None,
+    turbulence: TurbulenceSwitch | None = None,
 ) -> ScriptedPilotSource:
     """Load the script ``name_or_path`` (path or shipped name) and make its pilot source; ``motion``:
     what the run's motion platform gives (a multimodal pilot's), None without one; ``runway``: the
-    run's (the glide-slope task's; None: the default runway); ``turbulence``: the run's (None: none)."""
+    run's (the glide-slope task's; None: the default runway); ``turbulence``: the run's switch (None: no
+    turbulence ever)."""
     plan = load_pilot_script(name_or_path)
     return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion, runway, turbulence)

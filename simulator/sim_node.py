@@ -260,8 +260,7 @@ def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
         every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
         motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
     args = (config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed, motion)
-    generator = flight.turbulence.generator
-    return pilot_source(*args, config.runway, None if generator is None else generator.config)
+    return pilot_source(*args, config.runway, flight.turbulence)
 
 
 def state_message(
@@ -569,8 +568,11 @@ class SimNode:
             )
 
     def _switch_turbulence(self, tick: int) -> None:
-        """Swap in a requested turbulence generator at ``tick`` (seeded from the run's seed and the tick)."""
+        """Swap in a requested turbulence generator at ``tick`` (seeded from the run's seed and the tick),
+        and have the pilot script's synthetic pilots fly on in the new air."""
         if (switched := self.turbulence.apply(tick)) is not None:
+            if self.pilot_source is not None and (note := self.pilot_source.fly_in(self.turbulence.config)):
+                switched += f"; {note}"
             self._event(tick, "turbulence", switched)
 
     def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:

@@ -87,7 +87,9 @@ stick that moves the attitude as it does (:mod:`simulator.turbulence_disturbance
 step's gust inputs: it predicts the crossover pilot's bank RMS in moderate turbulence on the Navion
 within 3-11 %, its roll rate within 5-16 %, both low; ``tests/simulator/test_turbulence_disturbance.py``).
 With neither (calm air, no forcing) there is nothing to size a threshold against, and the pilot feels
-all the motion. A turbulence switched during the run leaves the pilot designed for the run's own.
+all the motion. The pilot has a design for the run's air and for each air the script's turbulence
+actions switch to, and flies on with the new one at the switch (:meth:`SyntheticPilot.fly_in`); a
+turbulence commanded on the bus that the script does not name leaves it in its design.
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
@@ -435,44 +437,47 @@ class SyntheticPilot:
         self, task: PilotTask, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
         disturbances: tuple[ControlInput, ...] = (), turbulence: TurbulenceConfig | None = None,
+        later_turbulence: tuple[TurbulenceConfig | None, ...] = (),
     ) -> None:  # fmt: skip
         """``disturbances``: the script's disturbance inputs (``disturbance = true``), ``turbulence``: the
-        run's continuous turbulence (None: none); the multimodal pilot sizes its perception threshold
-        against the sums of sines on its axis and the turbulence (module doc)."""
+        run's continuous turbulence (None: none), ``later_turbulence``: the air the run may switch to
+        (the script's turbulence actions'); the multimodal pilot sizes its perception threshold against
+        the sums of sines on its axis and the turbulence, with a design for each air (module doc)."""
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.runway = Runway() if runway is None else runway
         self.axis, self.angle = ATTITUDE_AXES[task.task]
         linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
         self.element = attitude_element(linear, self.axis)
-        felt = no_motion
+        self.felt = no_motion
+        self.designs: dict[TurbulenceConfig | None, MultimodalPilot] = {}
+        """The multimodal pilot's design for each air it may fly in (empty for the other models)."""
+        self._crossovers: dict[int, float] = {}
+        """Each design's attitude-loop crossover (rad/s), by the design's id (worked out before the run,
+        not at a switch in the loop's tick)."""
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
-            felt = felt if motion is None else motion(self.angle, linear)
+            self.felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
-            forcing = _task_disturbance(disturbances, self.axis, turbulence, linear, trim)
-            threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
-            self.model = multimodal_model(
-                self.element, felt, task.remnant, canal, visual_delay_s, rate_threshold_radps=threshold,
-                disturbance=forcing,
-            )  # fmt: skip
+            for air in dict.fromkeys((turbulence, *later_turbulence)):
+                forcing = _task_disturbance(disturbances, self.axis, air, linear, trim)
+                threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
+                self.designs[air] = multimodal_model(
+                    self.element, self.felt, task.remnant, canal, visual_delay_s,
+                    rate_threshold_radps=threshold, disturbance=forcing,
+                )  # fmt: skip
+            self._crossovers = {id(d): self._inner_crossover(d) for d in self.designs.values()}
+            pilot = self.designs[turbulence]
         else:
-            self.model = pilot_model(task.model, self.element, task.remnant, task.noise)
+            pilot = pilot_model(task.model, self.element, task.remnant, task.noise)
         trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))
         self.trim_angle_rad = trim_euler_rad[self.angle]
         self.trim_altitude_m = -trim.state[2]
         self.trim_heading_rad = trim_euler_rad[2]
         u, _, w = trim.state[3:6]
         self.trim_gamma_rad = trim_euler_rad[1] - math.atan2(w, u)  # wings level: γ = θ − α
-        loop = attitude_open_loop(self.model, self.element, felt)
-        self.inner_crossover_rad_s = identification.crossover(
-            identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)
-        ).omega_c_rad_s
-        omega_outer = self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
         speed_mps = math.hypot(*trim.state[3:6])
-        self.altitude_gain_rad_per_m = omega_outer / speed_mps
-        self.altitude_trim_rate = omega_outer / ALTITUDE_TRIM_SEPARATION  # 1/s
-        self.heading_gain = omega_outer * speed_mps / G0_MPS2
-        self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
+        self.speed_mps = speed_mps
+        self._fly_with(pilot)
         self.aircraft = model
         self.trim_control_pressure_ratio = airframe.control_dynamic_pressure_ratio(
             model, airframe.outputs(model, trim.state, trim.controls)
@@ -489,8 +494,46 @@ class SyntheticPilot:
             )  # fmt: skip
         self.reset()
 
+    def _inner_crossover(self, model: Pilot) -> float:
+        """The crossover (rad/s) of the attitude loop ``model`` closes."""
+        loop = attitude_open_loop(model, self.element, self.felt)
+        return identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)).omega_c_rad_s
+
+    def _fly_with(self, model: Pilot) -> None:
+        """Take ``model`` as the attitude loop's pilot, and the outer loops' gains from its crossover."""
+        self.model = model
+        self.inner_crossover_rad_s = self._crossovers.get(id(model)) or self._inner_crossover(model)
+        omega_outer = self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
+        self.altitude_gain_rad_per_m = omega_outer / self.speed_mps
+        self.altitude_trim_rate = omega_outer / ALTITUDE_TRIM_SEPARATION  # 1/s
+        self.heading_gain = omega_outer * self.speed_mps / G0_MPS2
+        self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * self.speed_mps)
+
+    def fly_in(self, turbulence: TurbulenceConfig | None) -> str:
+        """The run's air has switched to ``turbulence`` (None: calm): the multimodal pilot flies on with
+        its design for that air, its state carried over (``MultimodalPilot.continued_state``: no step in
+        its stick), or keeps its design where it has none for it (a turbulence commanded on the bus, not
+        in the script: a design takes 1-3 s, too long for the loop's tick). Returns what it did, for the
+        run's Event ('' when nothing changed)."""
+        if not self.designs:
+            return ""
+        design = self.designs.get(turbulence)
+        if design is None:
+            return f"the {self.task.task} pilot keeps its design (none made for this air)"
+        if design is self.model:
+            return ""
+        self.state = design.continued_state(self.state, self.model)
+        self._fly_with(design)
+        uses = (
+            "the motion not used"
+            if design.motion_gain == 0
+            else f"Km {design.motion_gain:.3g}, threshold gain {design.threshold_gain:.3g}"
+        )
+        return f"the {self.task.task} pilot flies its design for it ({uses})"
+
     def reset(self) -> None:
-        """The pilot at rest (fresh delay line, filters and remnant generator)."""
+        """The pilot at rest (fresh delay line, filters and remnant generator), in its present design
+        (the air's: a reset does not change the air)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
         self.heading_offset_rad: float | None = None

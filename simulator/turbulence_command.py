@@ -41,11 +41,20 @@ class TurbulenceSwitch:
         self._pending: tuple[str, str, Turbulence | None] | None = None
         self._lock = threading.Lock()
 
-    def _make(self, severity: str, model: str) -> Turbulence | None:
+    def config_for(self, severity: str, model: str) -> TurbulenceConfig | None:
+        """The configuration of this run's generators of ``severity`` and ``model`` (None: 'none')."""
         if severity == "none":
             return None
-        config = TurbulenceConfig(self.wingspan_m, self.dt_s, model, severity)  # type: ignore[arg-type]
-        return Turbulence(config, seed=self.seed)
+        return TurbulenceConfig(self.wingspan_m, self.dt_s, model, severity)  # type: ignore[arg-type]
+
+    @property
+    def config(self) -> TurbulenceConfig | None:
+        """The present generator's configuration (None: none)."""
+        return None if self.generator is None else self.generator.config
+
+    def _make(self, severity: str, model: str) -> Turbulence | None:
+        config = self.config_for(severity, model)
+        return None if config is None else Turbulence(config, seed=self.seed)
 
     def _request(self, request: TurbulenceRequest | None) -> CommandReply:
         if request is None:

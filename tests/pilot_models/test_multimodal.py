@@ -302,3 +302,47 @@ def test_a_large_gust_felt_whole_leaves_the_loop_stable(std: float, threshold_de
     assert not lti.closed_loop_unstable_poles(whole, integrators, unstable)
     crossings = lti.negative_real_axis_crossings(whole)
     assert np.all(np.abs(20 * np.log10(np.abs(whole[crossings]))) >= multimodal.GAIN_MARGIN_DB - 1e-6)
+
+
+def test_a_redesigned_pilot_takes_over_the_state_as_if_it_had_flown_from_the_start() -> None:
+    """``continued_state``: the pilot designed against a small disturbance (1°/s threshold, N 0.77, 0.20 s
+    of visual lead) flies 10 s of errors and felt motion, then the one designed against three times it
+    (N 0.92, no lead, other gains) takes its state over: from the switch on its control is, to 1e-12 of
+    its RMS, what it gives having flown the same inputs from the start. From a pilot with no threshold
+    the neuromuscular mode's memory of what passed the old one decays (ζ 0.25 at 12 rad/s: by e in
+    0.33 s): measured 2 % of the RMS 1 s after the switch, 0.1 % 2 s after. A pilot with another visual
+    delay cannot take the state over."""
+    big = dataclasses.replace(DISTURBANCE, amplitudes=3 * DISTURBANCE.amplitudes)
+    threshold = np.radians(1.0)
+    small_task, big_task = (
+        multimodal.multimodal_model(
+            ELEMENT, multimodal.one_to_one, REMNANT, rate_threshold_radps=threshold, disturbance=d
+        )
+        for d in (DISTURBANCE, big)
+    )
+    assert small_task.visual_lead_s > 0.1 and big_task.visual_lead_s == 0.0
+    assert big_task.threshold_gain - small_task.threshold_gain > 0.1
+    rng = np.random.default_rng(3)
+    n, switch = 2000, 1000
+    errors, rates = rng.normal(0.0, 0.05, n), rng.normal(0.0, np.radians(3.0), n)
+
+    def fly(first: multimodal.MultimodalPilot, then: multimodal.MultimodalPilot) -> np.ndarray:
+        state, out = first.initial_state(DT, seed=7), []
+        for i in range(n):
+            if i == switch:
+                state = then.continued_state(state, first)
+            out.append((first if i < switch else then).step(state, errors[i], rates[i], DT))
+        return np.array(out)
+
+    alone = fly(big_task, big_task)
+    rms = np.std(alone)
+    np.testing.assert_allclose(fly(small_task, big_task)[switch:], alone[switch:], rtol=0, atol=1e-12 * rms)
+    no_threshold = multimodal.multimodal_model(ELEMENT, multimodal.one_to_one, REMNANT)
+    gap = np.abs(fly(no_threshold, big_task) - alone)
+    assert gap[switch + 100 :].max() < 0.03 * rms
+    assert gap[switch + 200 :].max() < 0.003 * rms
+    slower = dataclasses.replace(
+        big_task, visual=dataclasses.replace(big_task.visual, delay_s=big_task.visual.delay_s + 0.05)
+    )
+    with pytest.raises(ValueError, match="another visual delay_s"):
+        slower.continued_state(big_task.initial_state(DT), big_task)

@@ -42,10 +42,9 @@ def _pilot(config: SimConfig, script, index: int = 0) -> SyntheticPilot:
     if config.cueing != "none":
         every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
         motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
-    generator = flight.turbulence.generator
     source = ScriptedPilotSource(
         load_pilot_script(str(script)), flight.model, flight.trim, controls_for, flight.dt_s, config.seed,
-        motion, None, None if generator is None else generator.config,
+        motion, None, flight.turbulence,
     )  # fmt: skip
     return source.synthetic[index]
 
@@ -130,3 +129,45 @@ def test_in_turbulence_the_multimodal_pilot_feels_the_motion_through_its_thresho
     assert dead_zone_gain(model.perceived_threshold_radps, felt_rms) == pytest.approx(share_above, abs=0.03)
     calm = _pilot(replace(config, turbulence="none"), script, index=1).model
     assert calm.rate_threshold_radps == 0.0
+
+
+def test_the_multimodal_pilot_flies_on_with_its_design_for_the_air_the_script_switches_to(tmp_path) -> None:
+    """The run starts in calm air and the script switches moderate turbulence on at 2 s: the Navion's
+    wings-level multimodal pilot on the task washout has a design for each air (calm: no threshold,
+    nothing to size one against, and Km 0; moderate: the one a run started in it designs, Km 0.34 at
+    N 0.53), and the turbulence Event says it takes the moderate one up at the switch. Air it has no
+    design for (a severity commanded on the bus, not in the script) leaves it in its design, and the
+    note says so."""
+    hold = '[pilot]\nmodel = "multimodal"\ntask = "pitch-hold"\nwings_level = true\nremnant = 0.002\n'
+    switching, steady = tmp_path / "switching.toml", tmp_path / "steady.toml"
+    switching.write_text(hold + '\n[[turbulence]]\nseverity = "moderate"\nat_s = 2.0\n')
+    steady.write_text(hold)
+    config = SimConfig(
+        aircraft="navion", rate_hz=200, mode="fast", duration_s=6.0, pilot=str(switching),
+        cueing="classical", cueing_parameters=TASK_WASHOUT, seed=3, run="switched-turbulence",
+    )  # fmt: skip
+    flight = Flight(config)
+    moderate = flight.turbulence.config_for("moderate", "dryden")
+    pilot = _pilot(config, switching, index=1)  # the wings-level loop
+    assert set(pilot.designs) == {None, moderate} and pilot.model is pilot.designs[None]
+    assert pilot.designs[None].rate_threshold_radps == 0.0
+    started_in_it = _pilot(replace(config, turbulence="moderate", pilot=str(steady)), steady, index=1).model
+    for field in ("motion_gain", "threshold_gain", "rate_threshold_radps"):
+        assert getattr(pilot.designs[moderate], field) == getattr(started_in_it, field)
+    assert pilot.designs[moderate].motion_gain > 0.2
+
+    session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+    try:
+        _, got = fly_and_collect(session, config, {"state": messages.State, "events": messages.Event})
+    finally:
+        session.close()
+    (switched,) = [e for e in got["events"] if e.kind == "turbulence"]
+    assert switched.t_ns == round(2.0 * 1e9)
+    design = pilot.designs[moderate]
+    assert f"the bank-hold pilot flies its design for it (Km {design.motion_gain:.3g}" in switched.text
+
+    severe = flight.turbulence.config_for("severe", "dryden")
+    assert pilot.fly_in(moderate).startswith("the bank-hold pilot flies its design")
+    assert pilot.fly_in(moderate) == ""  # already in it
+    assert pilot.fly_in(severe) == "the bank-hold pilot keeps its design (none made for this air)"
+    assert pilot.model is design
