@@ -44,13 +44,15 @@ The throttle is the script's too (an idle ``throttle`` input and the autothrottl
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20; since the C172 has JSBSim's products of
 inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, its propeller's torque,
-P-factor and gyroscopic moment with the CG off the centre line, and the pedals' yaw-rate damping) one of
-ten bounces, a wheel touching down twice: seed 13 at 27.4 m/s TAS, banked 8.0°, rocks from the right main
-wheel onto the left and back (0.5 and 1.3 s later); seed 15 at 29.2 m/s (1.4 Vs, Vs 21.2 m/s with the
-flaps at 30°) comes down on its nose wheel 1.0 s later (pitch 5.2° to 1.8°), seed 17 at 27.5 m/s puts its
-right main down 1.1 s after its left; first touchdowns 0.13-1.62 m/s, median 0.93, pitch 4.1-6.1°, the
-nose within 3.4° of the runway heading (before the yaw-rate damping 0.16-1.64 m/s, median 0.97, the nose
-up to 11.3° off; with the propeller's out: 0.19-1.63 m/s,
+P-factor and gyroscopic moment with the CG off the centre line, the pedals' yaw-rate damping, and the
+yaw gust that turns with the lateral gust in the scenario's headwind) one of ten bounces, a wheel
+touching down twice: seed 17 at 27.7 m/s TAS skips on its left main (0.24 m/s, then 0.15 m/s 0.28 s
+later); seed 15 at 29.7 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose wheel
+1.0 s after its right main (pitch 5.0° to 1.9°); first touchdowns 0.20-1.60 m/s, median 0.94, pitch
+4.1-6.1°, banked 4.9° at most, the nose within 2.7° of the runway heading (before that yaw gust, which
+had kept its sign while the headwind turned the lateral gust, 0.13-1.62 m/s, median 0.93, banked up to
+8.0°: seed 13 rocked from its right main wheel onto the left and back; before the yaw-rate damping
+0.16-1.64 m/s, median 0.97, the nose up to 11.3° off; with the propeller's out: 0.19-1.63 m/s,
 median 0.96, the same three; the elevator's drag bleeds the speed in the flare:
 before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four touched down again, the three fastest, 28.6-30.0
 m/s, and one rocking; at that pitch, at or below the 3.5° of all three wheels on the runway, the wing at 29

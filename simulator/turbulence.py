@@ -23,7 +23,11 @@ written here with MIL-F-8785C's scale lengths::
 same noise as w and v). The continuous filters are discretised exactly for white-noise input
 (zero-order-hold state transition and the Van Loan integral of the noise covariance), so the sampled
 series has the continuous process's covariance at the sample instants; only aliasing near the Nyquist
-frequency differs from the spectra above.
+frequency differs from the spectra above. The generator also gives u's rate along the path through r's
+filter, r_u = +(s/V)/(1 + 3b/(πV) s) · u, filtering the sampled u (the lag's zero-order-hold
+equivalent; it starts at 0 and builds up over the lag, 0.3 s on the C172 at 33 m/s): near the ground,
+where u and v lie along and across the mean wind, the yaw gust is the path derivative of whatever
+part of them lies along the body's y (:func:`gust_to_body`).
 
 **Axes and signs.** The generator's u, v, w are gust velocities of the air (m/s) in the
 specification's axes: body axes above 2000 ft; below 1000 ft u along the mean wind, v horizontal to
@@ -115,6 +119,10 @@ class Gust(NamedTuple):
     p_radps: float
     q_radps: float
     r_radps: float
+    r_u_radps: float = 0.0
+    """The generator's only (0 in body axes): u's rate along the flight path through the yaw gust's
+    filter, (s/V)/(1 + 3b/(πV) s)·u, for the yaw gust of mean-wind axes turned off the path
+    (:func:`gust_to_body`)."""
 
 
 LOW_ALTITUDE_FT: Final = 1000.0
@@ -135,10 +143,13 @@ def gust_to_body(
     (m), for the aircraft's attitude (unit quaternion body→NED, scalar first) and the mean wind (NED,
     m/s). Below 1000 ft the gust's (u, v, w) are along (mean wind, horizontal right of it, down) and are
     rotated into the body; above 2000 ft they are body axes already; in between, linear in height.
-    The rates are body axes at every height."""
+    p and q are body axes at every height (w's derivatives across the span and along the path, whatever
+    way u points); the yaw gust r = ∂v/∂x is the path derivative of the lateral gust in body axes: below
+    1000 ft, of the part of u and v along the body's y (a·r_u + c·r, a and c the cosines of the wind's
+    axes with body y; in a headwind r turns with v, −r). The result's ``r_u_radps`` is 0."""
     blend = (h_agl_m / FT_M - LOW_ALTITUDE_FT) / (HIGH_ALTITUDE_FT - LOW_ALTITUDE_FT)
     if blend >= 1.0:
-        return gust
+        return gust._replace(r_u_radps=0.0)
     wn, we = wind_ned_mps[0], wind_ned_mps[1]
     speed = math.hypot(wn, we)
     if speed < CALM_WIND_MPS:  # no mean wind: its axes along the aircraft's heading
@@ -150,10 +161,13 @@ def gust_to_body(
     cn, ce = wn / speed, we / speed
     u, v, w = gust.u_mps, gust.v_mps, gust.w_mps
     low = rotate_ned_to_body(q_body_to_ned, (u * cn - v * ce, u * ce + v * cn, w))
+    qw, qx, qy, qz = q_body_to_ned
+    y_north, y_east = 2.0 * (qx * qy - qw * qz), 1.0 - 2.0 * (qx * qx + qz * qz)  # body y in NED
+    r_low = (y_north * cn + y_east * ce) * gust.r_u_radps + (y_east * cn - y_north * ce) * gust.r_radps
     b = max(blend, 0.0)
     return Gust(
         (1.0 - b) * low[0] + b * u, (1.0 - b) * low[1] + b * v, (1.0 - b) * low[2] + b * w,
-        gust.p_radps, gust.q_radps, gust.r_radps,
+        gust.p_radps, gust.q_radps, (1.0 - b) * r_low + b * gust.r_radps,
     )  # fmt: skip
 
 
@@ -386,6 +400,8 @@ class Turbulence:
         self._ad = np.zeros((n, n))
         self._ld = np.zeros((n, n))
         self._c = np.zeros((6, n))
+        self._xi_u = math.nan  # u through the yaw filter's lag (NaN: start it at the next u)
+        self._lag_r_s = self._pole_r = math.nan
         self.reset(seed)
 
     def reset(self, seed: int) -> None:
@@ -413,6 +429,10 @@ class Turbulence:
             for row, out in zip(rows, c, strict=True):
                 self._c[row, i : i + n] = out
             i += n
+        if not self._started:
+            self._xi_u = math.nan
+        self._lag_r_s = 3.0 * cfg.wingspan_m / (math.pi * v)
+        self._pole_r = math.exp(-cfg.dt_s / self._lag_r_s)
         self._started = True
         self._h_m, self._v_mps = h_m, v
 
@@ -438,7 +458,12 @@ class Turbulence:
             self._schedule(h_agl_m, v)
             self.restarts += 1
             values = (self._c @ self._x).tolist()
-        gust = Gust(*values)
+        u = values[0]
+        if math.isnan(self._xi_u):  # r_u starts at 0 and builds up over the lag
+            self._xi_u = u
+        r_u = (u - self._xi_u) / (self._lag_r_s * self._v_mps)  # (s/V)/(1 + τ s)·u, τ = 3b/(πV)
+        self._xi_u = self._pole_r * self._xi_u + (1.0 - self._pole_r) * u  # the lag, u held over the step
+        gust = Gust(*values, r_u)
         np.matmul(self._ad, self._x, out=self._tmp)
         self._tmp += self._ld @ self._noise[self._k]
         self._x, self._tmp = self._tmp, self._x

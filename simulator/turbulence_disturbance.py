@@ -5,10 +5,11 @@ input, as lines (:class:`pilot_models.forcing.Lines`) a pilot model weighs as it
 The airframe's step linearised about the trim (:class:`simulator.synthetic_pilot.AircraftMotion`: A, the
 stick's B, the body gust's G, the angle's row c) gives at each angular frequency ω (z = e^{jω dt}) the
 angle's response to the stick, Hc = c (zI − A)⁻¹ B, and to each body-axis gust component. The
-turbulence's four independent chains (MIL-F-8785C, :mod:`simulator.turbulence`: u; v with the r it
-makes; w with the q it makes; p) in the specification's axes, turned into body axes at the trim attitude
-as the sim turns them (:func:`simulator.turbulence.gust_to_body`, mean-wind axes near the ground), each
-give a response h_i(ω) per unit of the chain's gust velocity; its one-sided PSD S_i(ω) is the
+turbulence's four independent chains (MIL-F-8785C, :mod:`simulator.turbulence`: u with the r_u it
+makes; v with the r it makes; w with the q it makes; p) in the specification's axes, turned into body
+axes at the trim attitude as the sim turns them (:func:`simulator.turbulence.gust_to_body`, mean-wind
+axes near the ground), each give a response h_i(ω) per unit of the chain's gust velocity; its one-sided
+PSD S_i(ω) is the
 specification's at the trim's height and airspeed (:func:`simulator.turbulence.spectrum`, the exact
 forms the generator's filters approximate). The equivalent stick disturbance has the PSD
 S_d(ω) = Σ_i |h_i(ω)/Hc(ω)|² S_i(ω), so that through the element it moves the attitude as the
@@ -55,14 +56,14 @@ def _bin_widths(omega_rad_s: np.ndarray) -> np.ndarray:
 def _body_from_specification(
     trim_state: np.ndarray, h_agl_m: float, wind_ned_mps: tuple[float, float, float]
 ) -> np.ndarray:
-    """6 × 6 map of a gust in the specification's axes (u, v, w m/s; p, q, r rad/s) to body axes at the
-    trim's attitude (``gust_to_body`` is linear in the gust)."""
+    """6 × 7 map of a gust in the specification's axes (u, v, w m/s; p, q, r, r_u rad/s) to body axes
+    (u, v, w, p, q, r) at the trim's attitude (``gust_to_body`` is linear in the gust)."""
     q = tuple(float(v) for v in trim_state[6:10])
     columns = []
-    for j in range(6):
-        unit = [0.0] * 6
+    for j in range(7):
+        unit = [0.0] * 7
         unit[j] = 1.0
-        columns.append(gust_to_body(Gust(*unit), h_agl_m, q, wind_ned_mps))  # type: ignore[arg-type]
+        columns.append(gust_to_body(Gust(*unit), h_agl_m, q, wind_ned_mps)[:6])  # type: ignore[arg-type]
     return np.array(columns, dtype=float).T
 
 
@@ -90,9 +91,10 @@ def equivalent_stick_disturbance(
     )
     element, gust = response[:, 0], response[:, 1:] @ _body_from_specification(x0, h_agl_m, wind_ned_mps)
     jw = 1j * w
+    yaw_filter = jw / airspeed / (1 + jw * 3 * span / (math.pi * airspeed))  # r (and r_u) per unit v (u)
     chains = (  # (the angle's response per unit of the chain's velocity, its velocity's component)
-        (gust[:, 0], "u"),
-        (gust[:, 1] + gust[:, 5] * jw / airspeed / (1 + jw * 3 * span / (math.pi * airspeed)), "v"),
+        (gust[:, 0] + gust[:, 6] * yaw_filter, "u"),
+        (gust[:, 1] + gust[:, 5] * yaw_filter, "v"),
         (gust[:, 2] - gust[:, 4] * jw / airspeed / (1 + jw * 4 * span / (math.pi * airspeed)), "w"),
         (gust[:, 3], "p"),
     )

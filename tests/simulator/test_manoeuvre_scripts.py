@@ -115,10 +115,11 @@ def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session:
     """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
     scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
     autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 10.9 m and 4.5 m on the slope,
-    1.1 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
-    move it off). (8.9 m and 3.7 m while the pitch pilot flew the law's gain, with 1.2 dB of gain margin
-    on the C172's pitch attitude, and the glide-slope loop was set from the law's crossover, not the
-    pitch loop's own: ``synthetic._keep_class_gain_margin``, ``synthetic_pilot.attitude_open_loop``.)"""
+    1.5 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
+    move it off; 1.1 m before the yaw gust turned with the lateral gust in the headwind). (8.9 m and
+    3.7 m while the pitch pilot flew the law's gain, with 1.2 dB of gain margin on the C172's pitch
+    attitude, and the glide-slope loop was set from the law's crossover, not the pitch loop's own:
+    ``synthetic._keep_class_gain_margin``, ``synthetic_pilot.attitude_open_loop``.)"""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     states, events = fly_config(session, config)
     t, above, right = ils_deviations(states, config.runway)
@@ -213,8 +214,8 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     session: zenoh.Session,
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
-    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.95 m/s on the left
-    main, pitch 6.1°; seeds 11-20 in bench/bench_landing.py: 0.13-1.62 m/s, median 0.93, one bounced,
+    firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.93 m/s on the left
+    main, pitch 6.1°; seeds 11-20 in bench/bench_landing.py: 0.20-1.60 m/s, median 0.94, one bounced,
     a wheel touching down twice).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
@@ -234,7 +235,7 @@ def test_in_gusts_the_pedals_keep_the_nose_on_the_runway_and_damp_the_yaw(sessio
     """Light turbulence, seed 18, the worst of bench/bench_landing.py's seeds 11-20 before the pedals
     damped the yaw rate (flare.STEERING_YAW_RATE_GAIN_S): then its nose swung ±11° in the flare, 11.3°
     right of the runway at touchdown (r 10.3°/s RMS over the last 4 s, 4.8°/s on the rollout). Now:
-    nose within 4° (measured 3.2°), r under 6°/s RMS before touchdown (4.4) and 1.5°/s on the rollout
+    nose within 4° (measured 2.5°), r under 6°/s RMS before touchdown (3.6) and 1.5°/s on the rollout
     (0.4)."""
     config = replace(flown("c172-landing", "ils-landing", 90.0, 200.0), turbulence="light", seed=18)
     states, events = fly_config(session, config)

@@ -104,6 +104,14 @@ def test_generated_spectra_match_the_specification(long_run) -> None:
             band = (omega >= lo) & (omega < hi)
             ratio = psd[band, j].mean() / expected[band].mean()
             assert ratio == pytest.approx(1.0, abs=0.2), f"{model} {comp} {lo:.2f}-{hi:.2f} rad/s"
+    # r_u: u's rate along the path through r's filter, (ω/V)²/(1 + (3bω/(πV))²)·Φu
+    yaw_filter = (omega / V_MPS) ** 2 / (1.0 + (3.0 * B_M * omega / (math.pi * V_MPS)) ** 2)
+    expected = yaw_filter * spectrum(model, "u", omega, s, V_MPS, B_M)
+    top = 15.0 if model == "dryden" else min(15.0, 10.0 * V_MPS / s.length_u_m)
+    for lo, hi in itertools.pairwise(np.geomspace(0.3, top, 5)):
+        band = (omega >= lo) & (omega < hi)
+        ratio = psd[band, 6].mean() / expected[band].mean()
+        assert ratio == pytest.approx(1.0, abs=0.2), f"{model} r_u {lo:.2f}-{hi:.2f} rad/s"
 
 
 def test_rms_matches_sigma(long_run) -> None:
@@ -158,21 +166,46 @@ def test_bad_configuration_and_inputs() -> None:
 def test_gust_axes_mean_wind_below_1000_ft_body_above_2000_ft() -> None:
     """Heading north, pitched up 10°, in a wind blowing towards the west (from the east): at 500 ft the
     gust's u (along the mean wind) is the air moving west, i.e. to the aircraft's left (−y body), its v
-    (right of the wind: north) lies along the body x, pitched, and w (down) along body z, pitched; at
-    3000 ft the gust is body axes unchanged; at 1500 ft halfway between; the rates never change. In calm
-    air the mean-wind axes follow the heading (here: body x horizontal)."""
+    (right of the wind: north) lies along the body x, pitched, and w (down) along body z, pitched; the
+    yaw gust, the path derivative of the body's lateral gust, is then −r_u (u's); p and q are kept. At
+    3000 ft the gust is body axes unchanged; at 1500 ft halfway between. In calm air the mean-wind
+    axes follow the heading (here: body x horizontal), and r is the generator's."""
     q = euler_to_quat(0.0, math.radians(10.0), 0.0)
-    gust = Gust(1.0, 2.0, 3.0, 0.1, 0.2, 0.3)
+    gust = Gust(1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 0.4)
     west_wind = (0.0, -10.0, 0.0)
     low = gust_to_body(gust, 500 * FT_M, q, west_wind)
     expected = rotate_ned_to_body(q, (2.0, -1.0, 3.0))  # u west, v north, w down
     assert low[:3] == pytest.approx(expected, abs=1e-12)
-    assert low[3:] == gust[3:]
-    assert gust_to_body(gust, 3000 * FT_M, q, west_wind) == gust
+    assert low[3:] == pytest.approx((0.1, 0.2, -0.4, 0.0), abs=1e-12)
+    assert gust_to_body(gust, 3000 * FT_M, q, west_wind) == gust._replace(r_u_radps=0.0)
     mid = gust_to_body(gust, 1500 * FT_M, q, west_wind)
     assert mid[:3] == pytest.approx([(a + b) / 2 for a, b in zip(expected, gust[:3], strict=True)], abs=1e-12)
+    assert mid.r_radps == pytest.approx((-0.4 + 0.3) / 2, abs=1e-12)
     calm = gust_to_body(gust, 500 * FT_M, q, (0.0, 0.0, 0.0))
     assert calm[:3] == pytest.approx(rotate_ned_to_body(q, (1.0, 2.0, 3.0)), abs=1e-12)
+    assert calm[3:] == pytest.approx((0.1, 0.2, 0.3, 0.0), abs=1e-12)
+
+
+def test_the_yaw_gust_turns_with_the_lateral_gust_whatever_the_wind() -> None:
+    """The yaw gust is the path derivative of the body's lateral gust, r = ∂v/∂x, in every mean wind.
+    Heading north at 300 ft, the same generated series in calm air, in a headwind and in a wind from the
+    east: in the headwind the body's v and r are calm air's, both negated (before, r kept its sign while
+    v turned, and the C172 rolled 30 % more in a headwind than in a tailwind of the same turbulence); in
+    the crosswind the lateral gust is u's and so is the yaw gust (−u, −r_u), whose spectrum is u's
+    through r's filter (checked in ``test_generated_spectra_match_the_specification``)."""
+    gen = Turbulence(TurbulenceConfig(wingspan_m=B_M, dt_s=DT_S, severity="light"), 5)
+    level_north = euler_to_quat(0.0, 0.0, 0.0)
+    h_m = 300 * FT_M
+    gusts = [gen.step(h_m, V_MPS) for _ in range(2000)]
+    for g in gusts[::50]:
+        calm = gust_to_body(g, h_m, level_north, (0.0, 0.0, 0.0))
+        head = gust_to_body(g, h_m, level_north, (-5.0, 0.0, 0.0))
+        across = gust_to_body(g, h_m, level_north, (0.0, -5.0, 0.0))
+        assert (head.v_mps, head.r_radps) == pytest.approx((-calm.v_mps, -calm.r_radps), abs=1e-12)
+        assert (head.p_radps, head.q_radps) == (calm.p_radps, calm.q_radps)
+        assert (across.v_mps, across.r_radps) == pytest.approx((-g.u_mps, -g.r_u_radps), abs=1e-12)
+    rates = np.array([g.r_u_radps for g in gusts])
+    assert rates[0] == 0.0 and np.std(rates[100:]) > 0.1 * np.std([g.r_radps for g in gusts])
 
 
 def test_at_rest_in_a_gusty_wind_the_gusts_stay_the_specifications() -> None:

@@ -171,3 +171,34 @@ def test_the_multimodal_pilot_flies_on_with_its_design_for_the_air_the_script_sw
     assert pilot.fly_in(moderate) == ""  # already in it
     assert pilot.fly_in(severe) == "the bank-hold pilot keeps its design (none made for this air)"
     assert pilot.model is design
+
+
+def test_in_a_headwind_the_turbulence_rolls_the_aircraft_as_in_a_tailwind(tmp_path) -> None:
+    """Near the ground the turbulence's axes follow the mean wind, but the air the aircraft flies through
+    is the same whichever way the wind blows: the C172 holding its wings level (crossover pilot, light
+    turbulence, 94 m, 33.4 m/s, 60 s after the run-in) rolls at 1.70°/s RMS in a 10 kt headwind and
+    1.72 in the tailwind (bank 0.54° both; before the yaw gust turned with the lateral gust, 2.30°/s and
+    0.67° in the headwind). Tolerance 10 %: the same seed's gusts, mirrored. The equivalent disturbance
+    predicts the same in either wind as in calm air (axes turned by 180°: the same spectra)."""
+    script = tmp_path / "level.toml"
+    script.write_text('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\nwings_level = true\n')
+    config = SimConfig(
+        aircraft="c172", rate_hz=200, mode="fast", duration_s=RUN_IN_S + 60.0, turbulence="light",
+        pilot=str(script), seed=3, altitude_m=94.0, tas_mps=33.4, run="headwind",
+    )  # fmt: skip
+    roll_rms = {}
+    for name, wind in (("head", (-5.14, 0.0, 0.0)), ("tail", (5.14, 0.0, 0.0))):
+        states = [s for s in _fly(replace(config, wind_ned_mps=wind))["state"] if s.t_ns > RUN_IN_S * 1e9]
+        roll_rms[name] = float(np.sqrt(np.mean([s.omega_body_radps[0] ** 2 for s in states])))
+    print({k: math.degrees(v) for k, v in roll_rms.items()})
+    assert roll_rms["head"] == pytest.approx(roll_rms["tail"], rel=0.1)
+    pilot, flight = _pilot(config, script, index=1), Flight(config)
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, pilot.axis, pilot.angle, flight.dt_s)
+    turbulence = flight.turbulence.config
+    calm, head, tail = (
+        equivalent_stick_disturbance(linear, turbulence, flight.trim.state, wind).amplitudes
+        for wind in ((0.0, 0.0, 0.0), (-5.14, 0.0, 0.0), (5.14, 0.0, 0.0))
+    )
+    np.testing.assert_allclose(head, calm, rtol=1e-9)
+    np.testing.assert_allclose(tail, calm, rtol=1e-9)
