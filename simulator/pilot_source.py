@@ -40,10 +40,11 @@ class ScriptedPilotSource:
         self, plan: PilotPlan, model: AircraftModel, trim: TrimResult, controls_for: ControlsFor, dt_s: float,
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
         turbulence: TurbulenceSwitch | None = None,
+        wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:  # fmt: skip
         """``turbulence``: the run's turbulence switch (None: no turbulence ever), whose air, and that of
-        each of the script's turbulence actions, a multimodal pilot designs against
-        (:class:`simulator.synthetic_pilot.SyntheticPilot`)."""
+        each of the script's turbulence actions, a multimodal pilot designs against, in the mean wind
+        ``wind_ned_mps`` at the trim (NED, m/s; :class:`simulator.synthetic_pilot.SyntheticPilot`)."""
         if flaps_of(model) is None and any(i.axis == "flaps" for i in plan.script.inputs):
             name = plan.script.name
             raise PilotScriptError(f"pilot script {name!r} moves the flaps; {model.name} has none")
@@ -63,11 +64,10 @@ class ScriptedPilotSource:
         disturbances = tuple(i for i in plan.script.inputs if i.disturbance)
         air = None if turbulence is None else turbulence.config
         later = () if turbulence is None else _script_air(turbulence, plan.actions)
+        pilot_args = (model, trim, controls_for, dt_s)
+        run_args = (motion, runway, disturbances, air, later, wind_ned_mps)
         self.synthetic = tuple(
-            SyntheticPilot(
-                task, model, trim, controls_for, dt_s, seed + i, motion, runway, disturbances, air, later
-            )
-            for i, task in enumerate(tasks)
+            SyntheticPilot(task, *pilot_args, seed + i, *run_args) for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
         self.flies = bool(self.synthetic) or any(not i.disturbance for i in plan.script.inputs)
@@ -149,10 +149,13 @@ def pilot_source(
     motion: MotionFor | None = None,
     runway: Runway | None = None,
     turbulence: TurbulenceSwitch | None = None,
+    wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> ScriptedPilotSource:
     """Load the script ``name_or_path`` (path or shipped name) and make its pilot source; ``motion``:
     what the run's motion platform gives (a multimodal pilot's), None without one; ``runway``: the
     run's (the glide-slope task's; None: the default runway); ``turbulence``: the run's switch (None: no
-    turbulence ever)."""
+    turbulence ever); ``wind_ned_mps``: the mean wind at the trim (NED, m/s)."""
     plan = load_pilot_script(name_or_path)
-    return ScriptedPilotSource(plan, model, trim, controls_for, dt_s, seed, motion, runway, turbulence)
+    return ScriptedPilotSource(
+        plan, model, trim, controls_for, dt_s, seed, motion, runway, turbulence, wind_ned_mps
+    )

@@ -260,7 +260,8 @@ def _pilot_source(config: SimConfig, flight: Flight) -> object | None:
         every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
         motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
     args = (config.pilot, flight.model, flight.trim, to_controls, flight.dt_s, config.seed, motion)
-    return pilot_source(*args, config.runway, flight.turbulence)
+    wind = flight.wind.velocity_ned_mps(0.0, -float(flight.trim.state[2]))  # at the trim's height
+    return pilot_source(*args, config.runway, flight.turbulence, wind)
 
 
 def state_message(

@@ -410,14 +410,16 @@ def _task_disturbance(
     turbulence: TurbulenceConfig | None,
     linear: AircraftMotion,
     trim: TrimResult,
+    wind_ned_mps: tuple[float, float, float],
 ) -> Lines | None:
     """What disturbs the task's loop, as lines on its stick: the script's sums of sines on ``axis`` and
-    the turbulence's equivalent disturbance (:mod:`simulator.turbulence_disturbance`, calm mean-wind
-    axes), independent, so their lines side by side; None if neither."""
+    the turbulence's equivalent disturbance (:mod:`simulator.turbulence_disturbance`, its axes those of
+    the mean wind ``wind_ned_mps`` at the trim, NED m/s), independent, so their lines side by side;
+    None if neither."""
     scripted = _forcing_lines(disturbances, axis)
     parts = [] if scripted is None else [scripted]
     if turbulence is not None:
-        parts.append(equivalent_stick_disturbance(linear, turbulence, trim.state))
+        parts.append(equivalent_stick_disturbance(linear, turbulence, trim.state, wind_ned_mps))
     if not parts:
         return None
     return Lines(
@@ -438,11 +440,14 @@ class SyntheticPilot:
         seed: int, motion: MotionFor | None = None, runway: Runway | None = None,
         disturbances: tuple[ControlInput, ...] = (), turbulence: TurbulenceConfig | None = None,
         later_turbulence: tuple[TurbulenceConfig | None, ...] = (),
+        wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:  # fmt: skip
         """``disturbances``: the script's disturbance inputs (``disturbance = true``), ``turbulence``: the
         run's continuous turbulence (None: none), ``later_turbulence``: the air the run may switch to
-        (the script's turbulence actions'); the multimodal pilot sizes its perception threshold against
-        the sums of sines on its axis and the turbulence, with a design for each air (module doc)."""
+        (the script's turbulence actions'), ``wind_ned_mps``: the mean wind at the trim (NED, m/s; near
+        the ground it sets the turbulence's axes); the multimodal pilot sizes its perception threshold
+        against the sums of sines on its axis and the turbulence, with a design for each air (module
+        doc)."""
         self.task, self.dt_s, self.seed = task, dt_s, seed
         self.runway = Runway() if runway is None else runway
         self.axis, self.angle = ATTITUDE_AXES[task.task]
@@ -459,7 +464,7 @@ class SyntheticPilot:
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
             for air in dict.fromkeys((turbulence, *later_turbulence)):
-                forcing = _task_disturbance(disturbances, self.axis, air, linear, trim)
+                forcing = _task_disturbance(disturbances, self.axis, air, linear, trim, wind_ned_mps)
                 threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
                 self.designs[air] = multimodal_model(
                     self.element, self.felt, task.remnant, canal, visual_delay_s,

@@ -23,10 +23,8 @@ from scipy import signal
 from cueing.motion_benefit import TASK_WASHOUT
 from simulator import bus, messages
 from simulator.flight import Flight
-from simulator.pilot_script import load_pilot_script
-from simulator.pilot_source import ScriptedPilotSource
-from simulator.sim_node import SimConfig, controls_from_pilot, cueing_every_ticks
-from simulator.synthetic_pilot import SyntheticPilot, linearised_motion, sim_motion
+from simulator.sim_node import SimConfig, _pilot_source, controls_from_pilot
+from simulator.synthetic_pilot import SyntheticPilot, linearised_motion
 from simulator.turbulence_disturbance import LINES_RAD_S, equivalent_stick_disturbance
 from tests.helpers import fly_and_collect, free_port
 
@@ -34,19 +32,10 @@ RUN_IN_S = 5.0
 """Sim time (s) left out of a run's statistics: the pilot's and the filters' start."""
 
 
-def _pilot(config: SimConfig, script, index: int = 0) -> SyntheticPilot:
-    """The synthetic pilot ``index`` the sim builds for ``config`` (its motion and turbulence)."""
-    flight = Flight(config)
-    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
-    motion = None
-    if config.cueing != "none":
-        every = cueing_every_ticks(flight.dt_ns, config.cueing_rate_hz)
-        motion = sim_motion(config.cueing, config.platform, every * flight.dt_s, config.cueing_parameters)
-    source = ScriptedPilotSource(
-        load_pilot_script(str(script)), flight.model, flight.trim, controls_for, flight.dt_s, config.seed,
-        motion, None, flight.turbulence,
-    )  # fmt: skip
-    return source.synthetic[index]
+def _pilot(config: SimConfig, index: int = 0) -> SyntheticPilot:
+    """The synthetic pilot ``index`` the sim builds for ``config`` (its script, motion, turbulence and
+    mean wind)."""
+    return _pilot_source(config, Flight(config)).synthetic[index]
 
 
 def _fly(config: SimConfig) -> dict[str, list]:
@@ -72,7 +61,7 @@ def test_the_equivalent_disturbance_predicts_the_attitude_a_pilot_leaves_in_turb
         aircraft=aircraft, rate_hz=200, mode="fast", duration_s=RUN_IN_S + 60.0, turbulence="moderate",
         pilot=str(script), seed=3, run=f"equivalent-{aircraft}",
     )  # fmt: skip
-    pilot = _pilot(config, script)
+    pilot = _pilot(config)
     flight = Flight(config)
     controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
     linear = linearised_motion(flight.model, flight.trim, controls_for, pilot.axis, pilot.angle, flight.dt_s)
@@ -115,7 +104,7 @@ def test_in_turbulence_the_multimodal_pilot_feels_the_motion_through_its_thresho
         aircraft="navion", rate_hz=500, mode="fast", duration_s=RUN_IN_S + 60.0, turbulence="moderate",
         pilot=str(script), cueing="classical", cueing_parameters=TASK_WASHOUT, seed=3, run="felt-turbulence",
     )  # fmt: skip
-    model = _pilot(config, script, index=1).model  # the wings-level loop
+    model = _pilot(config, index=1).model  # the wings-level loop
     assert model.rate_threshold_radps == pytest.approx(math.radians(3.0))
     assert 0.45 < model.threshold_gain < 0.65 and model.motion_gain > 0.2
     cueing = [c for c in _fly(config)["cueing"] if c.t_ns > RUN_IN_S * 1e9]
@@ -127,7 +116,7 @@ def test_in_turbulence_the_multimodal_pilot_feels_the_motion_through_its_thresho
     print(f"N {model.threshold_gain:.3f}, share above {share_above:.3f}, felt {np.degrees(felt_rms):.2f}°/s")
     assert model.threshold_gain - 0.02 < share_above < model.threshold_gain + 0.1
     assert dead_zone_gain(model.perceived_threshold_radps, felt_rms) == pytest.approx(share_above, abs=0.03)
-    calm = _pilot(replace(config, turbulence="none"), script, index=1).model
+    calm = _pilot(replace(config, turbulence="none"), index=1).model
     assert calm.rate_threshold_radps == 0.0
 
 
@@ -148,10 +137,10 @@ def test_the_multimodal_pilot_flies_on_with_its_design_for_the_air_the_script_sw
     )  # fmt: skip
     flight = Flight(config)
     moderate = flight.turbulence.config_for("moderate", "dryden")
-    pilot = _pilot(config, switching, index=1)  # the wings-level loop
+    pilot = _pilot(config, index=1)  # the wings-level loop
     assert set(pilot.designs) == {None, moderate} and pilot.model is pilot.designs[None]
     assert pilot.designs[None].rate_threshold_radps == 0.0
-    started_in_it = _pilot(replace(config, turbulence="moderate", pilot=str(steady)), steady, index=1).model
+    started_in_it = _pilot(replace(config, turbulence="moderate", pilot=str(steady)), index=1).model
     for field in ("motion_gain", "threshold_gain", "rate_threshold_radps"):
         assert getattr(pilot.designs[moderate], field) == getattr(started_in_it, field)
     assert pilot.designs[moderate].motion_gain > 0.2
@@ -192,7 +181,7 @@ def test_in_a_headwind_the_turbulence_rolls_the_aircraft_as_in_a_tailwind(tmp_pa
         roll_rms[name] = float(np.sqrt(np.mean([s.omega_body_radps[0] ** 2 for s in states])))
     print({k: math.degrees(v) for k, v in roll_rms.items()})
     assert roll_rms["head"] == pytest.approx(roll_rms["tail"], rel=0.1)
-    pilot, flight = _pilot(config, script, index=1), Flight(config)
+    pilot, flight = _pilot(config, index=1), Flight(config)
     controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
     linear = linearised_motion(flight.model, flight.trim, controls_for, pilot.axis, pilot.angle, flight.dt_s)
     turbulence = flight.turbulence.config
@@ -202,3 +191,26 @@ def test_in_a_headwind_the_turbulence_rolls_the_aircraft_as_in_a_tailwind(tmp_pa
     )
     np.testing.assert_allclose(head, calm, rtol=1e-9)
     np.testing.assert_allclose(tail, calm, rtol=1e-9)
+
+
+def test_near_the_ground_the_multimodal_pilot_designs_against_the_turbulence_in_the_winds_axes(
+    tmp_path,
+) -> None:
+    """At 150 m the turbulence's u and v lie along and across the mean wind: in an 8 m/s crosswind the
+    Navion's lateral gust is the u component, and the wings-level multimodal pilot (moderate, task
+    washout) sizes its threshold against that (N 0.442) rather than against the calm air's axes (0.457).
+    The design sees the wind at the trim as the sim flies it (``sim_node._pilot_source``)."""
+    script = tmp_path / "level.toml"
+    script.write_text(
+        '[pilot]\nmodel = "multimodal"\ntask = "pitch-hold"\nwings_level = true\nremnant = 0.002\n'
+    )
+    config = SimConfig(
+        aircraft="navion", rate_hz=200, mode="fast", duration_s=6.0, turbulence="moderate", pilot=str(script),
+        cueing="classical", cueing_parameters=TASK_WASHOUT, seed=3, altitude_m=150.0, run="crosswind",
+    )  # fmt: skip
+    calm, crosswind = (
+        _pilot(replace(config, wind_ned_mps=wind), index=1).model
+        for wind in ((0.0, 0.0, 0.0), (0.0, -8.0, 0.0))
+    )
+    assert calm.threshold_gain - crosswind.threshold_gain > 0.01
+    assert crosswind.motion_gain > 0.2
