@@ -456,9 +456,9 @@ class SyntheticPilot:
         self.felt = no_motion
         self.designs: dict[TurbulenceConfig | None, MultimodalPilot] = {}
         """The multimodal pilot's design for each air it may fly in (empty for the other models)."""
-        self._crossovers: dict[int, float] = {}
-        """Each design's attitude-loop crossover (rad/s), by the design's id (worked out before the run,
-        not at a switch in the loop's tick)."""
+        self._crossovers: dict[TurbulenceConfig | None, float] = {}
+        """Each design's attitude-loop crossover (rad/s), worked out before the run, not at a switch in
+        the loop's tick."""
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
             self.felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
@@ -470,10 +470,11 @@ class SyntheticPilot:
                     self.element, self.felt, task.remnant, canal, visual_delay_s,
                     rate_threshold_radps=threshold, disturbance=forcing,
                 )  # fmt: skip
-            self._crossovers = {id(d): self._inner_crossover(d) for d in self.designs.values()}
-            pilot = self.designs[turbulence]
+            self._crossovers = {air: self._inner_crossover(d) for air, d in self.designs.items()}
+            pilot, crossover = self.designs[turbulence], self._crossovers[turbulence]
         else:
             pilot = pilot_model(task.model, self.element, task.remnant, task.noise)
+            crossover = self._inner_crossover(pilot)
         trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))
         self.trim_angle_rad = trim_euler_rad[self.angle]
         self.trim_altitude_m = -trim.state[2]
@@ -482,7 +483,7 @@ class SyntheticPilot:
         self.trim_gamma_rad = trim_euler_rad[1] - math.atan2(w, u)  # wings level: γ = θ − α
         speed_mps = math.hypot(*trim.state[3:6])
         self.speed_mps = speed_mps
-        self._fly_with(pilot)
+        self._fly_with(pilot, crossover)
         self.aircraft = model
         self.trim_control_pressure_ratio = airframe.control_dynamic_pressure_ratio(
             model, airframe.outputs(model, trim.state, trim.controls)
@@ -504,10 +505,11 @@ class SyntheticPilot:
         loop = attitude_open_loop(model, self.element, self.felt)
         return identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)).omega_c_rad_s
 
-    def _fly_with(self, model: Pilot) -> None:
-        """Take ``model`` as the attitude loop's pilot, and the outer loops' gains from its crossover."""
+    def _fly_with(self, model: Pilot, inner_crossover_rad_s: float) -> None:
+        """Take ``model`` as the attitude loop's pilot, and the outer loops' gains from the crossover
+        (rad/s) of the loop it closes."""
         self.model = model
-        self.inner_crossover_rad_s = self._crossovers.get(id(model)) or self._inner_crossover(model)
+        self.inner_crossover_rad_s = inner_crossover_rad_s
         omega_outer = self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
         self.altitude_gain_rad_per_m = omega_outer / self.speed_mps
         self.altitude_trim_rate = omega_outer / ALTITUDE_TRIM_SEPARATION  # 1/s
@@ -528,7 +530,7 @@ class SyntheticPilot:
         if design is self.model:
             return ""
         self.state = design.continued_state(self.state, self.model)
-        self._fly_with(design)
+        self._fly_with(design, self._crossovers[turbulence])
         uses = (
             "the motion not used"
             if design.motion_gain == 0

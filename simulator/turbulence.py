@@ -239,6 +239,11 @@ def spectrum(
 # --------------------------------------------------------------------------------------------------
 
 
+def rate_gust_lags_s(wingspan_m: float, airspeed_mps: float) -> tuple[float, float]:
+    """The rate gusts' lags (s): 4b/(πV) of p's and q's filters, 3b/(πV) of r's (and r_u's)."""
+    return 4.0 * wingspan_m / (math.pi * airspeed_mps), 3.0 * wingspan_m / (math.pi * airspeed_mps)
+
+
 def _tf_to_ss(num_ascending: tuple[float, ...], den_ascending: tuple[float, ...]):
     """Controllable canonical (A, B, C) of a strictly proper filter; coefficients of s⁰, s¹, ..."""
     den = np.array(den_ascending[::-1], dtype=float)
@@ -295,10 +300,10 @@ def _chains(model: Model, s: Scales, v: float, b: float):
         * (math.pi / (4.0 * b)) ** (1.0 / 6.0)
         / s.length_w_m ** (1.0 / 3.0)
     )
-    tp = 4.0 * b / (math.pi * v)
+    tp, tr = rate_gust_lags_s(b, v)
     return (
         (*u, (0,)),
-        (*_with_rate(*lateral[0], 3.0 * b / (math.pi * v), 1.0 / v), (1, 5)),
+        (*_with_rate(*lateral[0], tr, 1.0 / v), (1, 5)),
         (*_with_rate(*lateral[1], tp, -1.0 / v), (2, 4)),
         (*_tf_to_ss((kp,), (1.0, tp)), (3,)),
     )
@@ -431,7 +436,7 @@ class Turbulence:
             i += n
         if not self._started:
             self._xi_u = math.nan
-        self._lag_r_s = 3.0 * cfg.wingspan_m / (math.pi * v)
+        self._lag_r_s = rate_gust_lags_s(cfg.wingspan_m, v)[1]
         self._pole_r = math.exp(-cfg.dt_s / self._lag_r_s)
         self._started = True
         self._h_m, self._v_mps = h_m, v

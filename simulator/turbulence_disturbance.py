@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pilot_models.forcing import Lines
-from simulator.turbulence import Gust, TurbulenceConfig, gust_to_body, scales, spectrum
+from simulator.turbulence import Gust, TurbulenceConfig, gust_to_body, rate_gust_lags_s, scales, spectrum
 
 if TYPE_CHECKING:
     from simulator.synthetic_pilot import AircraftMotion
@@ -91,11 +91,12 @@ def equivalent_stick_disturbance(
     )
     element, gust = response[:, 0], response[:, 1:] @ _body_from_specification(x0, h_agl_m, wind_ned_mps)
     jw = 1j * w
-    yaw_filter = jw / airspeed / (1 + jw * 3 * span / (math.pi * airspeed))  # r (and r_u) per unit v (u)
+    pitch_lag_s, yaw_lag_s = rate_gust_lags_s(span, airspeed)
+    yaw_filter = jw / airspeed / (1 + jw * yaw_lag_s)  # r (and r_u) per unit v (u)
     chains = (  # (the angle's response per unit of the chain's velocity, its velocity's component)
         (gust[:, 0] + gust[:, 6] * yaw_filter, "u"),
         (gust[:, 1] + gust[:, 5] * yaw_filter, "v"),
-        (gust[:, 2] - gust[:, 4] * jw / airspeed / (1 + jw * 4 * span / (math.pi * airspeed)), "w"),
+        (gust[:, 2] - gust[:, 4] * jw / airspeed / (1 + jw * pitch_lag_s), "w"),
         (gust[:, 3], "p"),
     )
     psd = sum(
