@@ -179,8 +179,18 @@ def _learnt_motion(
     ratio = identification.fourier_at(felt, forcing_.multiples) / identification.fourier_at(
         aircraft_rate, forcing_.multiples
     )
-    response = identification.FrequencyResponse(forcing_.omega_rad_s, ratio)
-    return lambda w: identification.interpolate(response, np.atleast_1d(np.asarray(w, dtype=float)))
+    return LearntMotion(identification.FrequencyResponse(forcing_.omega_rad_s, ratio))
+
+
+@dataclass(frozen=True)
+class LearntMotion:
+    """M(ω) known at the learning signal's lines, interpolated between them (``identification.
+    interpolate``): a ``multimodal.MotionResponse`` that pickles, for a design in another process."""
+
+    response: identification.FrequencyResponse
+
+    def __call__(self, omega_rad_s: np.ndarray) -> np.ndarray:
+        return identification.interpolate(self.response, np.atleast_1d(np.asarray(omega_rad_s, dtype=float)))
 
 
 def _twice(platform: Callable[[float], float], aircraft_rate: np.ndarray) -> np.ndarray:

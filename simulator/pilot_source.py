@@ -10,26 +10,48 @@ least 0). Height triggers read the State's ``h_msl_m`` (the runway and the groun
 are at h = 0). The script's disturbance inputs (``disturbance = true``: a tracking task's forcing) add
 in too, and stay in :attr:`ScriptedPilotSource.disturbance` for the sim to add to a human's input.
 Everything is a function of the tick and the states before it, so the same script and seed give the
-same run bit for bit. With the input come the script's actions (autopilot requests, turbulence changes,
-gusts: :data:`~simulator.pilot_script.Action`) whose trigger has fired by the tick, each once, for the
-sim to apply at that tick.
+same run bit for bit (a multimodal pilot's design for air commanded on the bus, or after a live cueing
+switch, is made at once in a fast run, the loop waiting; in real time in a child process while the loop
+flies on, :meth:`ScriptedPilotSource.designs_made` taking it in). With the input come the script's
+actions (autopilot requests, turbulence changes, gusts: :data:`~simulator.pilot_script.Action`) whose
+trigger has fired by the tick, each once, for the sim to apply at that tick.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from pilot_models import scripted
+from pilot_models.multimodal import MultimodalPilot
 from simulator.aircraft import AircraftModel
+from simulator.background_job import BackgroundJob, BackgroundJobError
 from simulator.flaps import flap_deg, flaps_of
 from simulator.messages import PilotInput, State, TurbulenceRequest
 from simulator.pilot_script import Action, PilotPlan, PilotScriptError, load_pilot_script
 from simulator.runway import Runway
-from simulator.synthetic_pilot import ControlsFor, MotionFor, SyntheticPilot
+from simulator.synthetic_pilot import (
+    ControlsFor,
+    Cueing,
+    MotionFor,
+    MultimodalDesigner,
+    SyntheticPilot,
+    design_all,
+)
 from simulator.trim import TrimResult
 from simulator.turbulence import TurbulenceConfig
 from simulator.turbulence_command import TurbulenceSwitch
+
+
+@dataclass(frozen=True)
+class _DesignJob:
+    """Designs being made in the background: for ``pilots`` in the air ``turbulence``, the motion
+    relearnt first or not."""
+
+    pilots: tuple[SyntheticPilot, ...]
+    turbulence: TurbulenceConfig | None
+    relearnt: bool
+    job: BackgroundJob
 
 
 class ScriptedPilotSource:
@@ -70,6 +92,10 @@ class ScriptedPilotSource:
             SyntheticPilot(task, *pilot_args, seed + i, *run_args) for i, task in enumerate(tasks)
         )
         self.source_name = f"script:{plan.script.name}"[:64]
+        self._job: _DesignJob | None = None
+        """The designs being made in a child process, if any."""
+        self._relearn: Cueing | None = None
+        """The cueing a live switch has put in, until the multimodal pilots have relearnt its motion."""
         self.flies = bool(self.synthetic) or any(not i.disturbance for i in plan.script.inputs)
         """The script has a pilot (a synthetic one or inputs of its own), not only disturbances."""
         self.reset()
@@ -84,10 +110,83 @@ class ScriptedPilotSource:
         for pilot in self.synthetic:
             pilot.reset()
 
-    def fly_in(self, turbulence: TurbulenceConfig | None) -> str:
+    def fly_in(self, turbulence: TurbulenceConfig | None, background: bool = False) -> str:
         """The run's air has switched to ``turbulence`` (None: calm): each synthetic pilot flies on in it
-        (:meth:`SyntheticPilot.fly_in`); what they did, for the run's Event ('' if nothing)."""
+        (:meth:`SyntheticPilot.fly_in`); what they did, for the run's Event ('' if nothing). A multimodal
+        pilot with no design for this air (a turbulence commanded on the bus) gets one: made here, the
+        loop waiting for it (a fast run: the same command at the same tick flies the same), or with
+        ``background`` in a child process while the pilot flies on in its design (real time: the loop
+        does not wait; :meth:`designs_made` takes it in)."""
+        self._design(turbulence, background)
         return "; ".join(note for pilot in self.synthetic if (note := pilot.fly_in(turbulence)))
+
+    def feel(self, cueing: Cueing, turbulence: TurbulenceConfig | None, background: bool = False) -> str:
+        """The run's cueing stage has switched algorithm live (``cueing``: what the platform now runs):
+        each multimodal pilot relearns the motion it gives and is designed again for the air
+        ``turbulence``, here or in the background as :meth:`fly_in` says. What they did, for the run's
+        Event ('' if no pilot feels the motion)."""
+        if not any(pilot.designer is not None for pilot in self.synthetic):
+            return ""
+        self._relearn = cueing
+        self._design(turbulence, background)
+        if self._job is not None:
+            return f"relearning the motion for {_pilots(self._job.pilots)} (until then: the design before)"
+        return "; ".join(note for pilot in self.synthetic if (note := pilot.fly_in(turbulence)))
+
+    def _design(self, turbulence: TurbulenceConfig | None, background: bool) -> None:
+        """Make what the multimodal pilots need in the air ``turbulence``: the motion relearnt after a
+        cueing switch (then every design again), or a design for this air where they have none. A job
+        still running is cancelled first: what it makes is for the air or motion before this change."""
+        if self._job is not None:
+            self._job.job.cancel()
+            self._job = None
+        relearn = self._relearn
+        pilots = tuple(
+            pilot for pilot in self.synthetic
+            if pilot.designer is not None and (relearn is not None or pilot.needs_design(turbulence))
+        )  # fmt: skip
+        if not pilots:
+            return
+        args = (tuple(pilot.designer for pilot in pilots), turbulence, relearn)
+        if background:
+            self._job = _DesignJob(pilots, turbulence, relearn is not None, BackgroundJob(design_all, *args))
+        else:
+            self._take(pilots, turbulence, relearn is not None, design_all(*args))
+
+    def _take(
+        self, pilots: tuple[SyntheticPilot, ...], turbulence: TurbulenceConfig | None, relearnt: bool,
+        made: list[tuple[MultimodalDesigner, MultimodalPilot, float]],
+    ) -> None:  # fmt: skip
+        """Give each of ``pilots`` what :func:`design_all` made for it in the air ``turbulence``."""
+        for pilot, (designer, design, crossover) in zip(pilots, made, strict=True):
+            if relearnt:
+                pilot.learn(designer)
+            pilot.take_design(turbulence, design, crossover)
+        if relearnt:
+            self._relearn = None
+
+    def designs_made(self) -> str:
+        """Take in what the background job made, if it has finished, and have its pilots fly it (the
+        run's air is the job's: a change of air or cueing cancels a job). What they did, for the run's
+        Event ('' if nothing finished). Never blocks: the loop asks every tick."""
+        if self._job is None or not self._job.job.done():
+            return ""
+        done, self._job = self._job, None
+        what = f"{'the motion relearnt and ' if done.relearnt else ''}designs for {_air(done.turbulence)}"
+        try:
+            made = done.job.result()
+        except BackgroundJobError as error:
+            self._relearn = None
+            return f"{what} failed ({error}): {_pilots(done.pilots)} flown in the design before"
+        self._take(done.pilots, done.turbulence, done.relearnt, made)
+        notes = [note for pilot in done.pilots if (note := pilot.fly_in(done.turbulence))]
+        return f"{what} made in {done.job.elapsed_s:.1f} s: " + "; ".join(notes or ["nothing changed"])
+
+    def close(self) -> None:
+        """Stop the design still being made (a run that ends does not wait for it)."""
+        if self._job is not None:
+            self._job.job.cancel()
+            self._job = None
 
     def saw_event(self, kind: str) -> None:
         """The sim published an Event of ``kind``: ``on_event`` triggers on it fire from the next tick."""
@@ -126,6 +225,16 @@ class ScriptedPilotSource:
             t_ns=t_ns, seq=0, throttle=throttle, brake=out.brake, flaps_deg=flaps, source=source, **clipped
         )
         return pilot, tuple(self.plan.actions[i] for i in out.markers)
+
+
+def _pilots(pilots: tuple[SyntheticPilot, ...]) -> str:
+    """The pilots in words: "the bank-hold pilot", "the pitch-hold and bank-hold pilots"."""
+    return f"the {' and '.join(pilot.task.task for pilot in pilots)} pilot{'s' if len(pilots) > 1 else ''}"
+
+
+def _air(turbulence: TurbulenceConfig | None) -> str:
+    """The air ``turbulence`` in words: "calm air", "moderate turbulence (dryden)"."""
+    return "calm air" if turbulence is None else f"{turbulence.severity} turbulence ({turbulence.model})"
 
 
 def _script_air(switch: TurbulenceSwitch, actions: tuple[Action, ...]) -> tuple[TurbulenceConfig | None, ...]:

@@ -233,10 +233,15 @@ def touchdown_text(leg: str, state: State, runway: Runway) -> str:
     nose_right_deg = math.degrees(math.remainder(psi - runway.heading_rad, 2 * math.pi))
     return (
         f"{leg} at {state.v_ned_mps[2]:.2f} m/s sink, {along_m:.0f} m past the threshold of {runway.name}, "
-        f"{right_m:+.1f} m right of the centre line, {math.hypot(*state.v_ned_mps[:2]):.1f} m/s ground "
+        f"{_side(right_m, 'm')} of the centre line, {math.hypot(*state.v_ned_mps[:2]):.1f} m/s ground "
         f"speed, {state.tas_mps:.1f} m/s TAS, pitch {math.degrees(theta):.1f} deg, bank "
-        f"{math.degrees(phi):.1f} deg, nose {nose_right_deg:+.1f} deg right of the runway heading"
+        f"{math.degrees(phi):.1f} deg, nose {_side(nose_right_deg, 'deg')} of the runway heading"
     )
+
+
+def _side(right: float, unit: str) -> str:
+    """A signed offset (+ right) as "1.0 m right" or "1.0 m left"."""
+    return f"{abs(right):.1f} {unit} {'left' if right < 0 else 'right'}"
 
 
 def _short_period(config: SimConfig, flight: Flight) -> ShortPeriodFeedback | None:
@@ -464,6 +469,8 @@ class SimNode:
         """Fly ``loaded`` from ``tick`` on (loop thread): the node's configuration, airframe, air,
         pilot script and control law replaced; a new RunInfo and an Event say so."""
         config, flight = loaded.config, loaded.flight
+        if self.pilot_source is not None:
+            self.pilot_source.close()
         self.config, self.flight = config, flight
         self.model, self.trim, self.turbulence = flight.model, flight.trim, flight.turbulence
         self.pilot_source, self._timeline_tick, self._script_switched_turbulence = (
@@ -570,11 +577,30 @@ class SimNode:
 
     def _switch_turbulence(self, tick: int) -> None:
         """Swap in a requested turbulence generator at ``tick`` (seeded from the run's seed and the tick),
-        and have the pilot script's synthetic pilots fly on in the new air."""
+        and have the pilot script's synthetic pilots fly on in the new air; a design for air they have
+        none for is made at once in a fast run, in the background in real time (Event ``pilot_design``
+        when it is in, :meth:`simulator.pilot_source.ScriptedPilotSource.fly_in`)."""
+        source = self.pilot_source
         if (switched := self.turbulence.apply(tick)) is not None:
-            if self.pilot_source is not None and (note := self.pilot_source.fly_in(self.turbulence.config)):
+            background = self.config.mode != "fast"
+            if source is not None and (note := source.fly_in(self.turbulence.config, background)):
                 switched += f"; {note}"
             self._event(tick, "turbulence", switched)
+        if source is not None and (made := source.designs_made()):
+            self._event(tick, "pilot_design", made)
+
+    def _cueing_switched(self, tick: int) -> None:
+        """After a live cueing switch at ``tick``, the pilot script's multimodal pilots relearn the
+        platform's motion (at once in a fast run, in the background in real time; Event
+        ``pilot_design``, then again when it is in)."""
+        if self.pilot_source is None or (switched := self.cueing.take_switched()) is None:
+            return
+        algorithm, parameters = switched
+        period_s = self.cueing.period_ns * 1e-9
+        cueing = (algorithm, self.config.platform, period_s, parameters)
+        background = self.config.mode != "fast"
+        if note := self.pilot_source.feel(cueing, self.turbulence.config, background):
+            self._event(tick, "pilot_design", note)
 
     def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:
         figures = pacer.window_summary(tick)
@@ -689,6 +715,7 @@ class SimNode:
             self._state_pub.put(messages.encode(state))
             if self.cueing is not None:
                 self.cueing.on_tick(tick, state)
+                self._cueing_switched(tick)
             pacer.end(physics_ns)
             tick += 1
             self.control.tick = tick
@@ -699,6 +726,8 @@ class SimNode:
                     next_reject_report = time.monotonic() + BAD_MESSAGE_REPORT_INTERVAL_S
                     self._event(tick, "bad_message", f"{reported_rejects} rejected: {self.inbox.last_error}")
         wall = time.perf_counter() - wall_start
+        if self.pilot_source is not None:  # designs still being made are not waited for
+            self.pilot_source.close()
         if self.cueing is not None:  # the motion platform home, at rest in neutral, before the run ends
             self.cueing.finish(tick, end_reason, paced=config.mode != "fast")
         self._publish_loop_stats(pacer, tick)

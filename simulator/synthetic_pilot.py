@@ -88,8 +88,10 @@ step's gust inputs: it predicts the crossover pilot's bank RMS in moderate turbu
 within 3-11 %, its roll rate within 5-16 %, both low; ``tests/simulator/test_turbulence_disturbance.py``).
 With neither (calm air, no forcing) there is nothing to size a threshold against, and the pilot feels
 all the motion. The pilot has a design for the run's air and for each air the script's turbulence
-actions switch to, and flies on with the new one at the switch (:meth:`SyntheticPilot.fly_in`); a
-turbulence commanded on the bus that the script does not name leaves it in its design.
+actions switch to, and flies on with the new one at the switch (:meth:`SyntheticPilot.fly_in`). Its
+designs are :class:`MultimodalDesigner`'s, which pickles, so a design for air commanded on the bus, or
+for the motion a live cueing switch gives (:meth:`SyntheticPilot.learn`), can be made in a child
+process while the loop flies on (:mod:`simulator.pilot_source`).
 
 Determinism: the pilot's remnant is seeded from the run's seed; the pilot sees the State published on the
 previous tick (one tick of transport delay, 2 ms at 500 Hz, on top of the model's own delay).
@@ -99,7 +101,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -111,6 +113,7 @@ from pilot_models.forcing import Lines
 from pilot_models.multimodal import (
     MotionResponse,
     MultimodalPilot,
+    TransferFunction,
     canals,
     multimodal_class_and_delay,
     multimodal_model,
@@ -432,6 +435,66 @@ def ground_track_rad(state: State) -> float:
     return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
 
 
+def inner_crossover(model: Pilot, element: ControlledElement, felt: MotionResponse = no_motion) -> float:
+    """The crossover (rad/s) of the attitude loop ``model`` closes on ``element``, feeling ``felt``."""
+    loop = attitude_open_loop(model, element, felt)
+    return identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)).omega_c_rad_s
+
+
+@dataclass(frozen=True)
+class MultimodalDesigner:
+    """What a multimodal pilot's design depends on beside the air it flies in: its controlled element
+    (the multimodal class's), the motion it has learnt, its remnant (displayed-error units), canals and
+    visual delay (s), the task's stick axis and attitude angle, the script's disturbance inputs, the
+    aircraft's linearised motion, the trim and the mean wind there (NED, m/s). Everything pickles, so
+    :meth:`design` can run in another process (:mod:`simulator.background_job`)."""
+
+    element: ControlledElement
+    felt: MotionResponse
+    remnant: float
+    canal: TransferFunction
+    visual_delay_s: float
+    axis: str
+    angle: int
+    disturbances: tuple[ControlInput, ...]
+    linear: AircraftMotion
+    trim: TrimResult
+    wind_ned_mps: tuple[float, float, float]
+
+    def design(self, turbulence: TurbulenceConfig | None) -> tuple[MultimodalPilot, float]:
+        """The pilot for the air ``turbulence`` (None: calm) and its attitude loop's crossover (rad/s):
+        its perception threshold sized against what disturbs the task there (module doc), none where
+        nothing does. 1-3 s."""
+        forcing = _task_disturbance(
+            self.disturbances, self.axis, turbulence, self.linear, self.trim, self.wind_ned_mps
+        )
+        threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
+        pilot = multimodal_model(
+            self.element, self.felt, self.remnant, self.canal, self.visual_delay_s,
+            rate_threshold_radps=threshold, disturbance=forcing,
+        )  # fmt: skip
+        return pilot, inner_crossover(pilot, self.element, self.felt)
+
+
+Cueing = tuple[str, str, float, Mapping[str, Any]]
+"""What a run's cueing stage runs, as :func:`sim_motion` takes it: algorithm, platform, cueing period (s),
+the algorithm's parameters."""
+
+
+def design_all(
+    designers: tuple[MultimodalDesigner, ...],
+    turbulence: TurbulenceConfig | None,
+    cueing: Cueing | None = None,
+) -> list[tuple[MultimodalDesigner, MultimodalPilot, float]]:
+    """Each designer's design for the air ``turbulence`` and its crossover (rad/s), one after another (a
+    background job's body), with the designer it was made with: with ``cueing`` (a live switch's) a
+    designer that has first learnt the motion the platform now gives."""
+    if cueing is not None:
+        learn = sim_motion(*cueing)
+        designers = tuple(replace(d, felt=learn(d.angle, d.linear)) for d in designers)
+    return [(designer, *designer.design(turbulence)) for designer in designers]
+
+
 class SyntheticPilot:
     """A pilot model flying a task on the sim: ``stick(t_s, state)`` gives its stick deflection."""
 
@@ -454,27 +517,27 @@ class SyntheticPilot:
         linear = linearised_motion(model, trim, controls_for, self.axis, self.angle, dt_s)
         self.element = attitude_element(linear, self.axis)
         self.felt = no_motion
+        self.designer: MultimodalDesigner | None = None
+        """What the multimodal pilot's designs depend on beside the air (None for the other models)."""
         self.designs: dict[TurbulenceConfig | None, MultimodalPilot] = {}
         """The multimodal pilot's design for each air it may fly in (empty for the other models)."""
         self._crossovers: dict[TurbulenceConfig | None, float] = {}
-        """Each design's attitude-loop crossover (rad/s), worked out before the run, not at a switch in
+        """Each design's attitude-loop crossover (rad/s), worked out with the design, not at a switch in
         the loop's tick."""
         if task.model == "multimodal":  # adapted to the motion the run's platform gives about its axis
             self.felt = no_motion if motion is None else motion(self.angle, linear)
             canal = canals(CANAL_ROLL if self.angle == 0 else CANAL_PITCH)
             self.element, visual_delay_s = multimodal_class_and_delay(self.element, canal)
+            self.designer = MultimodalDesigner(
+                self.element, self.felt, task.remnant, canal, visual_delay_s, self.axis, self.angle,
+                disturbances, linear, trim, wind_ned_mps,
+            )  # fmt: skip
             for air in dict.fromkeys((turbulence, *later_turbulence)):
-                forcing = _task_disturbance(disturbances, self.axis, air, linear, trim, wind_ned_mps)
-                threshold = 0.0 if forcing is None else float(ANGULAR_RATE_THRESHOLD_RADPS[self.angle])
-                self.designs[air] = multimodal_model(
-                    self.element, self.felt, task.remnant, canal, visual_delay_s,
-                    rate_threshold_radps=threshold, disturbance=forcing,
-                )  # fmt: skip
-            self._crossovers = {air: self._inner_crossover(d) for air, d in self.designs.items()}
+                self.take_design(air, *self.designer.design(air))
             pilot, crossover = self.designs[turbulence], self._crossovers[turbulence]
         else:
             pilot = pilot_model(task.model, self.element, task.remnant, task.noise)
-            crossover = self._inner_crossover(pilot)
+            crossover = inner_crossover(pilot, self.element, self.felt)
         trim_euler_rad = quat_to_euler(tuple(trim.state[6:10]))
         self.trim_angle_rad = trim_euler_rad[self.angle]
         self.trim_altitude_m = -trim.state[2]
@@ -500,11 +563,6 @@ class SyntheticPilot:
             )  # fmt: skip
         self.reset()
 
-    def _inner_crossover(self, model: Pilot) -> float:
-        """The crossover (rad/s) of the attitude loop ``model`` closes."""
-        loop = attitude_open_loop(model, self.element, self.felt)
-        return identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop)).omega_c_rad_s
-
     def _fly_with(self, model: Pilot, inner_crossover_rad_s: float) -> None:
         """Take ``model`` as the attitude loop's pilot, and the outer loops' gains from the crossover
         (rad/s) of the loop it closes."""
@@ -516,17 +574,36 @@ class SyntheticPilot:
         self.heading_gain = omega_outer * self.speed_mps / G0_MPS2
         self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * self.speed_mps)
 
+    def needs_design(self, turbulence: TurbulenceConfig | None) -> bool:
+        """Whether this is a multimodal pilot with no design for the air ``turbulence`` (None: calm)."""
+        return self.designer is not None and turbulence not in self.designs
+
+    def take_design(
+        self, turbulence: TurbulenceConfig | None, design: MultimodalPilot, crossover: float
+    ) -> None:
+        """Keep ``design`` (its attitude loop's crossover, rad/s) as the one for the air ``turbulence``
+        (:meth:`MultimodalDesigner.design`'s, made here or in another process)."""
+        self.designs[turbulence], self._crossovers[turbulence] = design, crossover
+
+    def learn(self, designer: MultimodalDesigner) -> None:
+        """The run's platform now moves as ``designer`` has learnt (a live cueing switch): it replaces
+        this pilot's designer, and the designs, made for the motion before, are dropped (the one flown
+        is flown until another is taken up)."""
+        self.designer, self.felt = designer, designer.felt
+        self.designs.clear()
+        self._crossovers.clear()
+
     def fly_in(self, turbulence: TurbulenceConfig | None) -> str:
         """The run's air has switched to ``turbulence`` (None: calm): the multimodal pilot flies on with
         its design for that air, its state carried over (``MultimodalPilot.continued_state``: no step in
-        its stick), or keeps its design where it has none for it (a turbulence commanded on the bus, not
-        in the script: a design takes 1-3 s, too long for the loop's tick). Returns what it did, for the
-        run's Event ('' when nothing changed)."""
-        if not self.designs:
+        its stick), or keeps its design where it has none for it yet (a turbulence commanded on the bus,
+        not in the script: the sim has it made, :mod:`simulator.pilot_source`). Returns what it did, for
+        the run's Event ('' when nothing changed)."""
+        if self.designer is None:
             return ""
         design = self.designs.get(turbulence)
         if design is None:
-            return f"the {self.task.task} pilot keeps its design (none made for this air)"
+            return f"the {self.task.task} pilot keeps its design until one for this air is made"
         if design is self.model:
             return ""
         self.state = design.continued_state(self.state, self.model)

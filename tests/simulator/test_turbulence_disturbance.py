@@ -13,6 +13,7 @@ is under-predicted), so the band is one-sided: −0.02 to +0.1.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import replace
 from functools import partial
 
@@ -23,10 +24,11 @@ from scipy import signal
 from cueing.motion_benefit import TASK_WASHOUT
 from simulator import bus, messages
 from simulator.flight import Flight
-from simulator.sim_node import SimConfig, _pilot_source, controls_from_pilot
+from simulator.messages import CueingRequest, TurbulenceRequest
+from simulator.sim_node import SimConfig, SimNode, _pilot_source, controls_from_pilot
 from simulator.synthetic_pilot import SyntheticPilot, linearised_motion
 from simulator.turbulence_disturbance import LINES_RAD_S, equivalent_stick_disturbance
-from tests.helpers import fly_and_collect, free_port
+from tests.helpers import fly_and_collect, free_port, wait_until
 
 RUN_IN_S = 5.0
 """Sim time (s) left out of a run's statistics: the pilot's and the filters' start."""
@@ -125,8 +127,8 @@ def test_the_multimodal_pilot_flies_on_with_its_design_for_the_air_the_script_sw
     wings-level multimodal pilot on the task washout has a design for each air (calm: no threshold,
     nothing to size one against, and Km 0; moderate: the one a run started in it designs, Km 0.34 at
     N 0.53), and the turbulence Event says it takes the moderate one up at the switch. Air it has no
-    design for (a severity commanded on the bus, not in the script) leaves it in its design, and the
-    note says so."""
+    design for (a severity commanded on the bus, not in the script) leaves it in its design until one
+    is made, and the note says so."""
     hold = '[pilot]\nmodel = "multimodal"\ntask = "pitch-hold"\nwings_level = true\nremnant = 0.002\n'
     switching, steady = tmp_path / "switching.toml", tmp_path / "steady.toml"
     switching.write_text(hold + '\n[[turbulence]]\nseverity = "moderate"\nat_s = 2.0\n')
@@ -158,7 +160,7 @@ def test_the_multimodal_pilot_flies_on_with_its_design_for_the_air_the_script_sw
     severe = flight.turbulence.config_for("severe", "dryden")
     assert pilot.fly_in(moderate).startswith("the bank-hold pilot flies its design")
     assert pilot.fly_in(moderate) == ""  # already in it
-    assert pilot.fly_in(severe) == "the bank-hold pilot keeps its design (none made for this air)"
+    assert pilot.fly_in(severe) == "the bank-hold pilot keeps its design until one for this air is made"
     assert pilot.model is design
 
 
@@ -214,3 +216,132 @@ def test_near_the_ground_the_multimodal_pilot_designs_against_the_turbulence_in_
     )
     assert calm.threshold_gain - crosswind.threshold_gain > 0.01
     assert crosswind.motion_gain > 0.2
+
+
+def _wings_level_multimodal(tmp_path, **changes) -> SimConfig:
+    """The Navion's wings-level multimodal pitch hold on the task washout, started in calm air."""
+    script = tmp_path / "level.toml"
+    script.write_text(
+        '[pilot]\nmodel = "multimodal"\ntask = "pitch-hold"\nwings_level = true\nremnant = 0.002\n'
+    )
+    config = SimConfig(
+        aircraft="navion", rate_hz=200, mode="fast", duration_s=6.0, pilot=str(script), cueing="classical",
+        cueing_parameters=TASK_WASHOUT, seed=3, run="commanded-air",
+    )  # fmt: skip
+    return replace(config, **changes)
+
+
+def test_air_commanded_on_the_bus_gets_its_design_at_once_or_in_the_background(tmp_path) -> None:
+    """Severe turbulence, which the script does not name (commanded on the bus): each multimodal pilot
+    gets the design a run started in it makes, at once where the loop waits for it (a fast run), or
+    made in a child process while the pilot flies on in its calm-air design (real time), then flown."""
+    config = _wings_level_multimodal(tmp_path)
+    severe = Flight(config).turbulence.config_for("severe", "dryden")
+    started_in_it = [_pilot(replace(config, turbulence="severe"), index) for index in (0, 1)]
+    at_once = _pilot_source(config, Flight(config))
+    assert at_once.fly_in(severe).count("pilot flies its design for it (") == 2
+    in_background = _pilot_source(config, Flight(config))
+    calm = [pilot.model for pilot in in_background.synthetic]
+    waiting = "pilot keeps its design until one for this air is made"
+    assert (
+        in_background.fly_in(severe, background=True) == f"the pitch-hold {waiting}; the bank-hold {waiting}"
+    )
+    assert all(p.model is model for p, model in zip(in_background.synthetic, calm, strict=True))
+    made = _made_in_background(in_background)
+    print(made)
+    assert made.startswith("designs for severe turbulence (dryden) made in ")
+    assert made.count("pilot flies its design for it (") == 2
+    for pilot, now, then in zip(started_in_it, at_once.synthetic, in_background.synthetic, strict=True):
+        for field in ("motion_gain", "threshold_gain", "rate_threshold_radps", "visual_lead_s"):
+            assert getattr(now.model, field) == getattr(pilot.model, field) == getattr(then.model, field)
+    assert started_in_it[1].model.motion_gain > 0.2  # the design uses the motion: there is a change
+
+
+def test_a_live_cueing_switch_has_the_multimodal_pilot_relearn_the_motion(tmp_path) -> None:
+    """The task washout switched live to the neutral one (the platform stays still) in moderate
+    turbulence: each multimodal pilot relearns the motion and is designed again, at once or in the
+    background, into the design a run on the neutral washout makes (the wings-level pilot: Km 0.33 on
+    the task washout, the motion not used on the still platform); its designs for other air, made for
+    the motion before, are dropped."""
+    config = _wings_level_multimodal(tmp_path, turbulence="moderate")
+    moderate = Flight(config).turbulence.config
+    on_still_platform = [_pilot(replace(config, cueing="neutral", cueing_parameters={}), i) for i in (0, 1)]
+    assert on_still_platform[1].model.motion_gain == 0.0
+    neutral = ("neutral", config.platform, 1 / config.cueing_rate_hz, {})
+    for background in (False, True):
+        source = _pilot_source(config, Flight(config))
+        assert source.synthetic[1].model.motion_gain > 0.2
+        note = source.feel(neutral, moderate, background)
+        if background:
+            assert note.startswith("relearning the motion for the pitch-hold and bank-hold pilots (until")
+            note = _made_in_background(source)
+            assert note.startswith(
+                "the motion relearnt and designs for moderate turbulence (dryden) made in "
+            )
+        print(note)
+        for pilot, still in zip(source.synthetic, on_still_platform, strict=True):
+            assert set(pilot.designs) == {moderate}
+            for field in ("motion_gain", "threshold_gain", "rate_threshold_radps", "visual_lead_s"):
+                assert getattr(pilot.model, field) == getattr(still.model, field)
+
+
+def test_in_real_time_the_loop_flies_on_while_the_pilot_is_designed_for_commanded_air_or_cueing(
+    tmp_path, session
+) -> None:
+    """A real-time run: severe turbulence commanded on the bus about 1 s in, then the cueing switched to
+    the neutral washout. The turbulence Event says each pilot keeps its design until one is made, the
+    loop flies on, and a pilot_design Event some seconds later (a fresh interpreter's imports and the two
+    loops' designs, on the other core) says each flies its design for the air; after the cueing switch
+    it relearns the motion the same way. The end of the run does not wait for a design."""
+    config = replace(_wings_level_multimodal(tmp_path), mode="realtime", duration_s=None, run="rt-air")
+    events: list[messages.Event] = []
+    subscriber = session.declare_subscriber(
+        bus.key(config.run, "events"),
+        lambda sample: events.append(messages.decode(sample.payload.to_bytes(), messages.Event)),
+    )
+    node = SimNode(config, session)
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
+    thread.start()
+    designed = [e for e in events if e.kind == "pilot_design"]
+    try:
+        assert wait_until(lambda: node.control.tick > 200, timeout_s=30)
+        assert bus.send_command(session, config.run, "turbulence", TurbulenceRequest("severe")).ok
+        assert wait_until(lambda: _designs(events), timeout_s=60)
+        assert bus.send_command(session, config.run, "cueing", CueingRequest("neutral")).ok
+        assert wait_until(lambda: len(_designs(events)) == 3, timeout_s=60)
+    finally:
+        stop.set()
+        thread.join(10)
+        node.close()
+        subscriber.undeclare()
+    (switched,) = [e for e in events if e.kind == "turbulence"]
+    (cueing,) = [e for e in events if e.kind == "cueing_switched"]
+    made, relearning, relearnt = designed = _designs(events)
+    print(
+        *(f"{e.t_ns * 1e-9:.3f} s {e.kind}: {e.text}" for e in (switched, made, cueing, *designed[1:])),
+        sep="\n",
+    )
+    assert "the bank-hold pilot keeps its design until one for this air is made" in switched.text
+    assert made.t_ns - switched.t_ns > 0.5e9  # flown on meanwhile, not waited for
+    assert made.text.startswith("designs for severe turbulence (dryden) made in ")
+    assert made.text.count("pilot flies its design for it (") == 2
+    assert relearning.t_ns == cueing.t_ns and relearning.text.startswith(
+        "relearning the motion for the pitch-hold"
+    )
+    assert relearnt.text.startswith("the motion relearnt and designs for severe turbulence (dryden) made in ")
+    assert "the bank-hold pilot flies its design for it (the motion not used)" in relearnt.text
+    severe = node.turbulence.config
+    assert all(pilot.model is pilot.designs[severe] for pilot in node.pilot_source.synthetic)
+
+
+def _designs(events: list[messages.Event]) -> list[messages.Event]:
+    """The run's pilot_design Events."""
+    return [e for e in events if e.kind == "pilot_design"]
+
+
+def _made_in_background(source) -> str:
+    """What ``source``'s background job made (its note), once it has finished (60 s at most)."""
+    notes: list[str] = []
+    assert wait_until(lambda: notes.append(source.designs_made()) or source._job is None, timeout_s=60)
+    return "".join(notes)
