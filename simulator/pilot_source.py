@@ -117,8 +117,8 @@ class ScriptedPilotSource:
         loop waiting for it (a fast run: the same command at the same tick flies the same), or with
         ``background`` in a child process while the pilot flies on in its design (real time: the loop
         does not wait; :meth:`designs_made` takes it in)."""
-        self._design(turbulence, background)
-        return "; ".join(note for pilot in self.synthetic if (note := pilot.fly_in(turbulence)))
+        failed = self._design(turbulence, background)
+        return "; ".join(note for note in (failed, *(p.fly_in(turbulence) for p in self.synthetic)) if note)
 
     def feel(self, cueing: Cueing, turbulence: TurbulenceConfig | None, background: bool = False) -> str:
         """The run's cueing stage has switched algorithm live (``cueing``: what the platform now runs):
@@ -128,15 +128,17 @@ class ScriptedPilotSource:
         if not any(pilot.designer is not None for pilot in self.synthetic):
             return ""
         self._relearn = cueing
-        self._design(turbulence, background)
+        if failed := self._design(turbulence, background):
+            return failed
         if self._job is not None:
             return f"relearning the motion for {_pilots(self._job.pilots)} (until then: the design before)"
         return "; ".join(note for pilot in self.synthetic if (note := pilot.fly_in(turbulence)))
 
-    def _design(self, turbulence: TurbulenceConfig | None, background: bool) -> None:
+    def _design(self, turbulence: TurbulenceConfig | None, background: bool) -> str:
         """Make what the multimodal pilots need in the air ``turbulence``: the motion relearnt after a
         cueing switch (then every design again), or a design for this air where they have none. A job
-        still running is cancelled first: what it makes is for the air or motion before this change."""
+        still running is cancelled first: what it makes is for the air or motion before this change.
+        Returns why a design made here failed ('' if none did: the loop flies on either way)."""
         if self._job is not None:
             self._job.job.cancel()
             self._job = None
@@ -146,12 +148,25 @@ class ScriptedPilotSource:
             if pilot.designer is not None and (relearn is not None or pilot.needs_design(turbulence))
         )  # fmt: skip
         if not pilots:
-            return
+            return ""
         args = (tuple(pilot.designer for pilot in pilots), turbulence, relearn)
         if background:
             self._job = _DesignJob(pilots, turbulence, relearn is not None, BackgroundJob(design_all, *args))
-        else:
-            self._take(pilots, turbulence, relearn is not None, design_all(*args))
+            return ""
+        try:
+            made = design_all(*args)
+        except Exception as error:  # a design that fails must not stop the sim: as a failed job
+            return self._failed(pilots, turbulence, f"{type(error).__name__}: {error}")
+        self._take(pilots, turbulence, relearn is not None, made)
+        return ""
+
+    def _failed(
+        self, pilots: tuple[SyntheticPilot, ...], turbulence: TurbulenceConfig | None, why: str
+    ) -> str:
+        """What the run's Event says of a design that failed (``why``); the motion is not relearnt."""
+        what = _what(turbulence, self._relearn is not None)
+        self._relearn = None
+        return f"{what} failed ({why}): {_pilots(pilots)} flown in the design before"
 
     def _take(
         self, pilots: tuple[SyntheticPilot, ...], turbulence: TurbulenceConfig | None, relearnt: bool,
@@ -172,14 +187,13 @@ class ScriptedPilotSource:
         if self._job is None or not self._job.job.done():
             return ""
         done, self._job = self._job, None
-        what = f"{'the motion relearnt and ' if done.relearnt else ''}designs for {_air(done.turbulence)}"
         try:
             made = done.job.result()
         except BackgroundJobError as error:
-            self._relearn = None
-            return f"{what} failed ({error}): {_pilots(done.pilots)} flown in the design before"
+            return self._failed(done.pilots, done.turbulence, str(error))
         self._take(done.pilots, done.turbulence, done.relearnt, made)
         notes = [note for pilot in done.pilots if (note := pilot.fly_in(done.turbulence))]
+        what = _what(done.turbulence, done.relearnt)
         return f"{what} made in {done.job.elapsed_s:.1f} s: " + "; ".join(notes or ["nothing changed"])
 
     def close(self) -> None:
@@ -230,6 +244,11 @@ class ScriptedPilotSource:
 def _pilots(pilots: tuple[SyntheticPilot, ...]) -> str:
     """The pilots in words: "the bank-hold pilot", "the pitch-hold and bank-hold pilots"."""
     return f"the {' and '.join(pilot.task.task for pilot in pilots)} pilot{'s' if len(pilots) > 1 else ''}"
+
+
+def _what(turbulence: TurbulenceConfig | None, relearnt: bool) -> str:
+    """What a design job makes, in words: "designs for calm air", "the motion relearnt and designs ..."."""
+    return f"{'the motion relearnt and ' if relearnt else ''}designs for {_air(turbulence)}"
 
 
 def _air(turbulence: TurbulenceConfig | None) -> str:

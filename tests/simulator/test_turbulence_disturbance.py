@@ -285,6 +285,25 @@ def test_a_live_cueing_switch_has_the_multimodal_pilot_relearn_the_motion(tmp_pa
                 assert getattr(pilot.model, field) == getattr(still.model, field)
 
 
+def test_a_design_that_fails_leaves_the_pilot_flying_the_design_before(tmp_path) -> None:
+    """A live switch to a washout the pilot cannot learn (an algorithm that does not exist): made here
+    or in a child process, the failure is named and each pilot flies on in the design it had."""
+    config = _wings_level_multimodal(tmp_path, turbulence="moderate")
+    unknown = ("no-such-washout", config.platform, 1 / config.cueing_rate_hz, {})
+    for background in (False, True):
+        source = _pilot_source(config, Flight(config))
+        before = [pilot.model for pilot in source.synthetic]
+        note = source.feel(unknown, Flight(config).turbulence.config, background)
+        if background:
+            note = _made_in_background(source)
+        print(note)
+        assert note.startswith("the motion relearnt and designs for moderate turbulence (dryden) failed (")
+        assert "ValueError: unknown cueing algorithm 'no-such-washout'" in note
+        assert note.endswith("the pitch-hold and bank-hold pilots flown in the design before")
+        assert all(pilot.model is model for pilot, model in zip(source.synthetic, before, strict=True))
+        assert source._relearn is None  # not tried again at the next change of air
+
+
 def test_in_real_time_the_loop_flies_on_while_the_pilot_is_designed_for_commanded_air_or_cueing(
     tmp_path, session
 ) -> None:
