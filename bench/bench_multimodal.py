@@ -25,7 +25,11 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    against the turbulence), by the multimodal pilot without a platform, and by the crossover pilot;
    and the first with the pitch left free (a bank-hold script: the airspeed wanders by ±20 %): the
    roll rate's RMS and largest value and the bank's RMS over 10-150 s.
-7. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
+7. In real time: overruns of the multimodal pilot's run while it is designed again in a child process
+   for turbulence commanded on the bus and relearns the motion after a live cueing switch, beside the
+   crossover pilot's run with the same commands (nothing to design) and the run with no command, and
+   how long after each command the new design was flown.
+8. Wall time per step of the multimodal pilot beside its visual path alone (a LinearPilot).
 """
 
 from __future__ import annotations
@@ -222,6 +226,64 @@ def in_turbulence() -> None:
         session.close()
 
 
+def redesigns_in_real_time(repeats: int = 2) -> None:
+    import tempfile
+    import threading
+
+    from simulator import bus, messages
+    from simulator.sim_node import SimConfig, SimNode
+    from tests.helpers import free_port
+
+    print(
+        "\nreal time, 500 Hz, 14 s, Navion wings level on the task washout: severe turbulence commanded"
+        "\nat 4 s, the cueing switched to neutral at 8 s; the multimodal pilot designs in a child process,"
+        "\nthe crossover pilot has nothing to design (the commands' own cost); the run with no command"
+    )
+    print(f"{'run':34s} {'overruns':>8s} {'slips':>5s}  pilot_design Events (s after the command)")
+    runs = (("multimodal, commands", "multimodal", True), ("crossover, commands", "crossover", True))
+    runs += (("multimodal, no command", "multimodal", False),)
+    with tempfile.TemporaryDirectory() as folder:
+        for (label, model, commands), _ in itertools.product(runs, range(repeats)):
+            path = Path(folder) / f"{model}.toml"
+            path.write_text(
+                f'[pilot]\nmodel = "{model}"\nremnant = 0.002\ntask = "pitch-hold"\nwings_level = true\n'
+            )
+            session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
+            config = SimConfig(
+                aircraft="navion", rate_hz=500, mode="realtime", duration_s=14.0, pilot=str(path),
+                cueing="classical", cueing_parameters=motion_benefit.TASK_WASHOUT, seed=3,
+                run="bench-redesign",
+            )  # fmt: skip
+            events: list[messages.Event] = []
+            subscriber = session.declare_subscriber(
+                bus.key(config.run, "events"),
+                lambda sample, got=events: got.append(
+                    messages.decode(sample.payload.to_bytes(), messages.Event)
+                ),
+            )
+            node = SimNode(config, session)
+            summary = []
+            thread = threading.Thread(target=lambda n=node, out=summary: out.append(n.run(threading.Event())))
+            thread.start()
+            sent = []
+            for at_tick, name, request in (
+                (2000, "turbulence", messages.TurbulenceRequest("severe")),
+                (4000, "cueing", messages.CueingRequest("neutral")),
+            ):
+                while commands and node.control.tick < at_tick:
+                    time.sleep(0.005)
+                if commands:
+                    bus.send_command(session, config.run, name, request)
+                    sent.append(node.control.tick * 0.002)
+            thread.join()
+            node.close()
+            subscriber.undeclare()
+            session.close()
+            made = [e.t_ns * 1e-9 for e in events if e.kind == "pilot_design" and " made in " in e.text]
+            after = ", ".join(f"{t - max(c for c in sent if c <= t):.1f}" for t in made)
+            print(f"{label:34s} {summary[0].overruns:8d} {summary[0].slips:5d}  {after or '-'}")
+
+
 def step_costs(steps: int) -> None:
     element = elements.double_integrator(motion_benefit.DEFAULT_ELEMENT_GAIN, DT)
     pilot = multimodal.multimodal_model(element, multimodal.one_to_one, np.radians(0.2))
@@ -252,6 +314,7 @@ def main() -> None:
     in_the_loop()
     library_aircraft()
     in_turbulence()
+    redesigns_in_real_time()
     step_costs(args.steps)
 
 
