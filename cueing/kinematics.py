@@ -7,6 +7,8 @@ neutral (see :mod:`cueing.platform`); R = Rz(yaw) Ry(pitch) Rx(roll), moving→b
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -17,9 +19,9 @@ Array = NDArray[np.float64]
 
 def rotation_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> Array:
     """ZYX Euler rotation matrix, moving (body) frame → base frame."""
-    cr, sr = np.cos(roll_rad), np.sin(roll_rad)
-    cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
-    cy, sy = np.cos(yaw_rad), np.sin(yaw_rad)
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    cy, sy = math.cos(yaw_rad), math.sin(yaw_rad)
     return np.array(
         [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -32,16 +34,39 @@ def rotation_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> Array:
 def euler_rate_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> Array:
     """E with ω_base = E · [roll_rate, pitch_rate, yaw_rate] for ZYX Euler angles."""
     del roll_rad
-    cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
-    cy, sy = np.cos(yaw_rad), np.sin(yaw_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    cy, sy = math.cos(yaw_rad), math.sin(yaw_rad)
     return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
+
+
+def cross(a: ArrayLike, b: ArrayLike) -> Array:
+    """a × b over the last axis, for (3,) vectors or (N, 3) rows: ``np.cross`` without its general
+    machinery, which costs ≈ 15 µs on one vector, most of the cueing stage's head-force and Jacobian time."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape == b.shape == (3,):  # one vector: in floats
+        (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+        return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
+def _arms_and_legs(geometry: PlatformGeometry, q: Array) -> tuple[Array, Array]:
+    """The platform joints about the platform's centre, R b_i, and the leg vectors l_i, both (6, 3) in the
+    base frame (m), of pose ``q``."""
+    arms = geometry.platform_joints_m @ rotation_matrix(q[3], q[4], q[5]).T
+    return arms, q[:3] + arms - geometry.base_joints_m
+
+
+def _jacobian(q: Array, arms: Array, legs: Array, lengths: Array) -> Array:
+    """``jacobian`` from the pose's arms, legs and leg lengths."""
+    units = legs / lengths[:, None]
+    return np.hstack([units, cross(arms, units) @ euler_rate_matrix(q[3], q[4], q[5])])
 
 
 def leg_vectors(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
     """The six leg vectors l_i (6, 3), m, base joint → platform joint, in the base frame."""
-    q = np.asarray(pose, dtype=float)
-    R = rotation_matrix(q[3], q[4], q[5])
-    return q[:3] + geometry.platform_joints_m @ R.T - geometry.base_joints_m
+    return _arms_and_legs(geometry, np.asarray(pose, dtype=float))[1]
 
 
 def inverse_kinematics(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
@@ -52,21 +77,16 @@ def inverse_kinematics(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
 def jacobian(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
     """∂(leg lengths)/∂(pose) (6, 6): leg speeds = J · pose rates (m/s and Euler rates in rad/s)."""
     q = np.asarray(pose, dtype=float)
-    R = rotation_matrix(q[3], q[4], q[5])
-    legs = leg_vectors(geometry, q)
-    units = legs / np.linalg.norm(legs, axis=1)[:, None]
-    arms = geometry.platform_joints_m @ R.T
-    angular = np.cross(arms, units) @ euler_rate_matrix(q[3], q[4], q[5])
-    return np.hstack([units, angular])
+    arms, legs = _arms_and_legs(geometry, q)
+    return _jacobian(q, arms, legs, np.linalg.norm(legs, axis=1))
 
 
 def twist_jacobian(geometry: PlatformGeometry, pose: ArrayLike) -> Array:
     """∂(leg lengths) per (linear velocity, angular velocity in the base frame) (6, 6)."""
     q = np.asarray(pose, dtype=float)
-    R = rotation_matrix(q[3], q[4], q[5])
-    legs = leg_vectors(geometry, q)
+    arms, legs = _arms_and_legs(geometry, q)
     units = legs / np.linalg.norm(legs, axis=1)[:, None]
-    return np.hstack([units, np.cross(geometry.platform_joints_m @ R.T, units)])
+    return np.hstack([units, cross(arms, units)])
 
 
 def condition_number(geometry: PlatformGeometry, pose: ArrayLike) -> float:
@@ -100,11 +120,13 @@ def forward_kinematics(
     target = np.asarray(leg_lengths_m, dtype=float)
     q = np.zeros(6) if initial_pose is None else np.array(initial_pose, dtype=float)
     for _ in range(max_iterations):
-        residual = inverse_kinematics(geometry, q) - target
+        arms, legs = _arms_and_legs(geometry, q)  # one evaluation for the residual and the Jacobian
+        lengths = np.linalg.norm(legs, axis=1)
+        residual = lengths - target
         if np.max(np.abs(residual)) <= tolerance_m:
             return q
         try:
-            q = q - np.linalg.solve(jacobian(geometry, q), residual)
+            q = q - np.linalg.solve(_jacobian(q, arms, legs, lengths), residual)
         except np.linalg.LinAlgError:
             raise ValueError(
                 f"forward kinematics of {geometry.name!r}: singular Jacobian at {np.round(q, 4).tolist()}"

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from cueing.kinematics import cross
 from cueing.platform import GRAVITY_MPS2
 
 Array = NDArray[np.float64]
@@ -94,7 +95,7 @@ def head_specific_force(
     w = np.asarray(omega_body_radps, dtype=float)
     wd = np.asarray(omega_dot_body_radps2, dtype=float)
     r = np.broadcast_to(np.asarray(head_from_cg_body_m, dtype=float), f.shape)
-    return f + np.cross(wd, r) + np.cross(w, np.cross(w, r))
+    return f + cross(wd, r) + cross(w, cross(w, r))
 
 
 def check_inputs(specific_force: ArrayLike, omega: ArrayLike, dt_s: float) -> tuple[Array, Array]:

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from cueing.kinematics import (
     condition_number,
+    cross,
     forward_kinematics,
     inverse_kinematics,
     jacobian,
@@ -113,3 +114,13 @@ def test_bad_geometry_and_unknown_preset_are_named() -> None:
         )
     with pytest.raises(ValueError, match="moog_6dof2000e"):
         load_platform("stewart_9000")
+
+
+@settings(max_examples=100, deadline=None)
+@given(values=st.lists(st.floats(-1e3, 1e3), min_size=30, max_size=30))
+def test_cross_is_numpys_cross_on_vectors_rows_and_a_vector_against_rows(values: list) -> None:
+    """The kinematics' fast cross product is np.cross's, exactly, for the shapes the cueing code uses."""
+    v = np.array(values)
+    a, b, rows_a, rows_b = v[:3], v[3:6], v[6:18].reshape(4, 3), v[18:30].reshape(4, 3)
+    for x, y in ((a, b), (rows_a, rows_b), (a, rows_b), (rows_a, b)):
+        np.testing.assert_array_equal(cross(x, y), np.cross(x, y))
