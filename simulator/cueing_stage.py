@@ -88,7 +88,8 @@ class _Running:
 
 
 def _vec(values: np.ndarray) -> tuple[float, ...]:
-    return tuple(float(v) for v in values)
+    """A vector as a message's tuple of floats."""
+    return tuple(np.asarray(values, dtype=float).tolist())
 
 
 class CueingStage:
