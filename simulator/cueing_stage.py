@@ -136,7 +136,7 @@ class CueingStage:
         self._poses = [np.zeros(6)] * 3
         self.platform_omega_radps = (0.0, 0.0, 0.0)
         """The platform's angular rate at the last cueing step, platform axes, rad/s (a pilot feels it)."""
-        self.switched_to: str | None = None
+        self._switched_to: str | None = None
         """The algorithm a live switch has put in since the sim last took it (:meth:`take_switched`)."""
         self._seq = 0
         self._stop_reason = ""
@@ -172,12 +172,12 @@ class CueingStage:
         self.safety.reset(self.safety_state)
         how = "from neutral after a fault" if faulted else f"cross-faded over {SWITCH_BLEND_S:g} s"
         self._event(tick, "cueing_switched", f"cueing algorithm now {pending.algorithm.name}, {how}")
-        self.switched_to = pending.algorithm.name
+        self._switched_to = pending.algorithm.name
 
     def take_switched(self) -> tuple[str, dict[str, Any]] | None:
         """The algorithm (name, the parameters it flies: the run's for its own algorithm, otherwise none)
         a live switch has put in since the last call, None if none: what a multimodal pilot relearns."""
-        name, self.switched_to = self.switched_to, None
+        name, self._switched_to = self._switched_to, None
         return None if name is None else (name, self.parameters.get(name, {}))
 
     def on_tick(self, tick: int, state: State) -> None:

@@ -46,11 +46,11 @@ from simulator.turbulence_command import TurbulenceSwitch
 @dataclass(frozen=True)
 class _DesignJob:
     """Designs being made in the background: for ``pilots`` in the air ``turbulence``, the motion
-    relearnt first or not."""
+    relearnt first when a cueing switch is pending (``ScriptedPilotSource._relearn``: a change of air or
+    cueing cancels the job, so the two always agree)."""
 
     pilots: tuple[SyntheticPilot, ...]
     turbulence: TurbulenceConfig | None
-    relearnt: bool
     job: BackgroundJob
 
 
@@ -151,13 +151,13 @@ class ScriptedPilotSource:
             return ""
         args = (tuple(pilot.designer for pilot in pilots), turbulence, relearn)
         if background:
-            self._job = _DesignJob(pilots, turbulence, relearn is not None, BackgroundJob(design_all, *args))
+            self._job = _DesignJob(pilots, turbulence, BackgroundJob(design_all, *args))
             return ""
         try:
             made = design_all(*args)
         except Exception as error:  # a design that fails must not stop the sim: as a failed job
             return self._failed(pilots, turbulence, f"{type(error).__name__}: {error}")
-        self._take(pilots, turbulence, relearn is not None, made)
+        self._take(pilots, turbulence, made)
         return ""
 
     def _failed(
@@ -169,16 +169,16 @@ class ScriptedPilotSource:
         return f"{what} failed ({why}): {_pilots(pilots)} flown in the design before"
 
     def _take(
-        self, pilots: tuple[SyntheticPilot, ...], turbulence: TurbulenceConfig | None, relearnt: bool,
+        self, pilots: tuple[SyntheticPilot, ...], turbulence: TurbulenceConfig | None,
         made: list[tuple[MultimodalDesigner, MultimodalPilot, float]],
     ) -> None:  # fmt: skip
-        """Give each of ``pilots`` what :func:`design_all` made for it in the air ``turbulence``."""
+        """Give each of ``pilots`` what :func:`design_all` made for it in the air ``turbulence`` (with the
+        motion relearnt, if a cueing switch was pending)."""
         for pilot, (designer, design, crossover) in zip(pilots, made, strict=True):
-            if relearnt:
+            if self._relearn is not None:
                 pilot.learn(designer)
             pilot.take_design(turbulence, design, crossover)
-        if relearnt:
-            self._relearn = None
+        self._relearn = None
 
     def designs_made(self) -> str:
         """Take in what the background job made, if it has finished, and have its pilots fly it (the
@@ -187,13 +187,13 @@ class ScriptedPilotSource:
         if self._job is None or not self._job.job.done():
             return ""
         done, self._job = self._job, None
+        what = _what(done.turbulence, self._relearn is not None)
         try:
             made = done.job.result()
         except BackgroundJobError as error:
             return self._failed(done.pilots, done.turbulence, str(error))
-        self._take(done.pilots, done.turbulence, done.relearnt, made)
+        self._take(done.pilots, done.turbulence, made)
         notes = [note for pilot in done.pilots if (note := pilot.fly_in(done.turbulence))]
-        what = _what(done.turbulence, done.relearnt)
         return f"{what} made in {done.job.elapsed_s:.1f} s: " + "; ".join(notes or ["nothing changed"])
 
     def close(self) -> None:

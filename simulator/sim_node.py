@@ -578,15 +578,23 @@ class SimNode:
     def _switch_turbulence(self, tick: int) -> None:
         """Swap in a requested turbulence generator at ``tick`` (seeded from the run's seed and the tick),
         and have the pilot script's synthetic pilots fly on in the new air; a design for air they have
-        none for is made at once in a fast run, in the background in real time (Event ``pilot_design``
-        when it is in, :meth:`simulator.pilot_source.ScriptedPilotSource.fly_in`)."""
-        source = self.pilot_source
+        none for is made at once in a fast run, in the background in real time
+        (:meth:`simulator.pilot_source.ScriptedPilotSource.fly_in`, :meth:`_take_pilot_designs`)."""
         if (switched := self.turbulence.apply(tick)) is not None:
-            background = self.config.mode != "fast"
-            if source is not None and (note := source.fly_in(self.turbulence.config, background)):
+            source = self.pilot_source
+            if source is not None and (note := source.fly_in(self.turbulence.config, self._background)):
                 switched += f"; {note}"
             self._event(tick, "turbulence", switched)
-        if source is not None and (made := source.designs_made()):
+
+    @property
+    def _background(self) -> bool:
+        """Whether a pilot's design is made in a child process (real time) rather than in the loop."""
+        return self.config.mode != "fast"
+
+    def _take_pilot_designs(self, tick: int) -> None:
+        """Have the pilots fly what a background design job has made, once it is in (Event
+        ``pilot_design``); asks without blocking, every tick."""
+        if self.pilot_source is not None and (made := self.pilot_source.designs_made()):
             self._event(tick, "pilot_design", made)
 
     def _cueing_switched(self, tick: int) -> None:
@@ -598,8 +606,7 @@ class SimNode:
         algorithm, parameters = switched
         period_s = self.cueing.period_ns * 1e-9
         cueing = (algorithm, self.config.platform, period_s, parameters)
-        background = self.config.mode != "fast"
-        if note := self.pilot_source.feel(cueing, self.turbulence.config, background):
+        if note := self.pilot_source.feel(cueing, self.turbulence.config, self._background):
             self._event(tick, "pilot_design", note)
 
     def _publish_loop_stats(self, pacer: Pacer, tick: int) -> None:
@@ -686,6 +693,7 @@ class SimNode:
                 self._wait_paused(stop, pacer, tick, stats_every)
                 continue
             self._switch_turbulence(tick)
+            self._take_pilot_designs(tick)
             pacer.begin(tick)
             pilot_input = self.control_delay.delayed(self._pilot_input(tick, state, tas_mps))
             flap_rad = flight.flap_position(None if pilot_input is None else pilot_input.flaps_deg)

@@ -322,7 +322,6 @@ def test_in_real_time_the_loop_flies_on_while_the_pilot_is_designed_for_commande
     stop = threading.Event()
     thread = threading.Thread(target=node.run, args=(stop,), daemon=True)
     thread.start()
-    designed = [e for e in events if e.kind == "pilot_design"]
     try:
         assert wait_until(lambda: node.control.tick > 200, timeout_s=30)
         assert bus.send_command(session, config.run, "turbulence", TurbulenceRequest("severe")).ok
@@ -336,9 +335,12 @@ def test_in_real_time_the_loop_flies_on_while_the_pilot_is_designed_for_commande
         subscriber.undeclare()
     (switched,) = [e for e in events if e.kind == "turbulence"]
     (cueing,) = [e for e in events if e.kind == "cueing_switched"]
-    made, relearning, relearnt = designed = _designs(events)
+    made, relearning, relearnt = _designs(events)
     print(
-        *(f"{e.t_ns * 1e-9:.3f} s {e.kind}: {e.text}" for e in (switched, made, cueing, *designed[1:])),
+        *(
+            f"{e.t_ns * 1e-9:.3f} s {e.kind}: {e.text}"
+            for e in (switched, made, cueing, relearning, relearnt)
+        ),
         sep="\n",
     )
     assert "the bank-hold pilot keeps its design until one for this air is made" in switched.text
