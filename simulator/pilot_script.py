@@ -63,8 +63,8 @@ PILOT_GAIN_RANGE = (0.05, 20.0)
 FLARE_HEIGHT_RANGE_M = (0.5, 30.0)
 """Range of a glide-slope task's ``flare_height_m`` (wheel height above the runway, m)."""
 PILOT_KEYS = {
-    "model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "noise", "gain",
-    "flare_height_m",
+    "model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "hold_altitude", "noise",
+    "gain", "flare_height_m",
 }  # fmt: skip
 
 
@@ -83,12 +83,16 @@ class PilotTask:
     attitude loop).
     ``wings_level``: the pilot also holds the trim bank angle with a second loop of the same model on
     φ → stick_roll (for the pitch and altitude tasks, so that turbulence does not roll the aircraft away).
+    ``hold_altitude``: the pilot also holds the trim altitude with a second loop of the same model, the
+    altitude over the pitch attitude (for the bank task: a pilot holding a bank holds its height, as the
+    heading task's level turn does; without it the phugoid is left free, and the Navion in a 20° bank
+    lost 45 m in 60 s).
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
     ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own
-    attitude loop (the glide-slope task's two); the second loops (``wings_level``, the heading task's
-    altitude) fly at the rule's. Above 1, a high-gain pilot, as a handling-qualities evaluation uses one
-    to expose a PIO tendency.
+    attitude loop (the glide-slope task's two); the second loops (``wings_level``, ``hold_altitude``, the
+    heading task's altitude) fly at the rule's. Above 1, a high-gain pilot, as a handling-qualities
+    evaluation uses one to expose a PIO tendency.
     ``flare_height_m`` (glide-slope only; None: no flare): the height of the lowest wheel above the runway
     (m) at which the pilot leaves the glide slope for the flare, lands and holds the aircraft on the
     runway (:mod:`simulator.synthetic_pilot`).
@@ -100,6 +104,7 @@ class PilotTask:
     at_s: float = 0.0
     remnant: float = 0.0
     wings_level: bool = False
+    hold_altitude: bool = False
     noise: bool = False
     gain: float = 1.0
     flare_height_m: float | None = None
@@ -317,11 +322,13 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     if at_s < 0 or remnant < 0:
         key = "at_s" if at_s < 0 else "remnant"
         raise reader.fail(key, f"must be ≥ 0, not {reader.data[key]!r}")
-    wings_level = reader.data.get("wings_level", False)
-    if not isinstance(wings_level, bool):
-        raise reader.fail("wings_level", f"must be true or false, not {wings_level!r}")
+    wings_level = reader.flag("wings_level", False)
     if wings_level and task in ("bank-hold", "heading-hold", "glide-slope"):
         raise reader.fail("wings_level", f"the {task} task already flies the roll axis")
+    hold_altitude = reader.flag("hold_altitude", False)
+    if hold_altitude and task != "bank-hold":
+        flown = "holds the altitude already" if task == "heading-hold" else "already flies the pitch axis"
+        raise reader.fail("hold_altitude", f"the {task} task {flown} (hold_altitude is for bank-hold)")
     noise = reader.flag("noise", False)
     if model == "ocm" and "remnant" in reader.data:
         raise reader.fail("remnant", "the OCM's remnant is its own noise: give noise = true instead")
@@ -331,7 +338,7 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     if "flare_height_m" in reader.data and task != "glide-slope":
         raise reader.fail("flare_height_m", f"only the glide-slope task flares, not {task!r}")
     flare = reader.number("flare_height_m", None, low=FLARE_HEIGHT_RANGE_M[0], high=FLARE_HEIGHT_RANGE_M[1])
-    return PilotTask(model, task, target, at_s, remnant, wings_level, noise, gain, flare)
+    return PilotTask(model, task, target, at_s, remnant, wings_level, hold_altitude, noise, gain, flare)
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

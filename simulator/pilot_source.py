@@ -79,8 +79,10 @@ class ScriptedPilotSource:
             tasks.append(
                 replace(plan.task, task="bank-hold", target=0.0, at_s=0.0, wings_level=False, gain=1.0)
             )
-        if plan.task is not None and plan.task.task == "heading-hold":  # a level turn: altitude held too
-            tasks.append(replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0, gain=1.0))
+        if plan.task is not None and (plan.task.task == "heading-hold" or plan.task.hold_altitude):
+            tasks.append(  # a level turn, or a bank held level: the altitude held too
+                replace(plan.task, task="altitude-hold", target=0.0, at_s=0.0, gain=1.0, hold_altitude=False)
+            )
         if plan.task is not None and plan.task.task == "glide-slope":  # an ILS: the localiser on roll
             tasks.append(replace(plan.task, task="localiser"))
         disturbances = tuple(i for i in plan.script.inputs if i.disturbance)

@@ -3,7 +3,8 @@
 Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.PilotTask`):
 
 * ``pitch-hold``: displayed error θ_target − θ (rad) → stick_pitch.
-* ``bank-hold``: φ_target − φ (rad) → stick_roll.
+* ``bank-hold``: φ_target − φ (rad) → stick_roll; with the script's ``hold_altitude`` a second loop of
+  the same model holds the trim altitude (``altitude-hold``, target 0), as for ``heading-hold``.
 * ``altitude-hold``: an outer altitude loop over the pitch-hold loop: θ_target = θ_trim +
   K_h·(h_target − h), limited to ±``PITCH_COMMAND_LIMIT_RAD``. The outer loop follows McRuer's
   multi-loop rule (outer crossover well below the inner one): h/θ ≈ V/s near its crossover, so the pure

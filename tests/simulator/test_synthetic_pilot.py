@@ -134,6 +134,27 @@ def test_crossover_pilot_holds_bank_angle(tmp_path: Path, session: zenoh.Session
     assert settling < 5.0 and abs(mean) < 0.5
 
 
+def test_a_bank_held_with_hold_altitude_is_a_level_turn(tmp_path: Path, session: zenoh.Session) -> None:
+    """``hold_altitude``: a second loop of the same model holds the trim altitude on the pitch axis while
+    the bank loop holds 20°. Measured (Navion, 60 s, calm air): within 1.7 m of the trim altitude, the
+    bank's settling and mean error as without it; without it the phugoid is left free and the Navion
+    loses 45 m by 55 s (the lift's vertical share, cos 20° = 0.94, no longer holds the weight)."""
+    base = f'[pilot]\nmodel = "crossover"\ntask = "bank-hold"\ntarget_deg = 20.0\nat_s = {STEP_AT_S}\n'
+    for hold, lost_m in ((True, (0.0, 3.0)), (False, (30.0, 80.0))):
+        script = base + f"hold_altitude = {str(hold).lower()}\n"
+        states = fly_script(tmp_path, session, "navion", script, 60.0)
+        t = np.array([s.t_ns for s in states]) * 1e-9
+        phi = np.degrees([s.euler_rad[0] for s in states])
+        settling, mean, _ = figures(t, phi - 20.0, 1.0)
+        h = np.array([s.h_msl_m for s in states])
+        print(
+            f"hold_altitude {hold}: bank settling {settling:.2f} s, mean error {mean:+.3f} deg, "
+            f"altitude lost at worst {h[0] - h.min():.1f} m"
+        )
+        assert settling < 5.0 and abs(mean) < 0.5
+        assert lost_m[0] <= h[0] - h.min() <= lost_m[1]
+
+
 def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: zenoh.Session) -> None:
     """Throttle fixed, the climb's energy comes out of the airspeed (ΔV ≈ g Δh / V = 5.5 m/s), which the
     Navion (thrust independent of speed, navion.toml) regains only at its slow speed-mode rate; the pitch
