@@ -1,8 +1,9 @@
 """Benchmark: how the hand-flown ILS lands the C172 (``c172-landing`` flown by ``ils-landing``).
 
 Run from the repo root: ``.venv/bin/python bench/bench_landing.py [--seeds 11-20] [--rate 200]
-[--duration 90]``. Flies the scenario fast, in process, on a loopback Zenoh session: in still air, in
-its light turbulence once per seed, and in still air with 10 kt of crosswind from the right (and 6 kt
+[--duration 90] [--pilot ils-landing]`` (``--pilot``: another script, e.g. a variant of the landing's
+power). Flies the scenario fast, in process, on a loopback Zenoh session: in still air, in its light
+turbulence once per seed, and in still air with 10 kt of crosswind from the right (and 6 kt
 of headwind, at 20 ft). Prints every touchdown Event (sink, where on the runway, attitude, the nose's
 angle to the runway), the first touchdowns' sink range and median, how many landings bounced, any
 crash, and where the aircraft stopped. A landing bounced when a wheel touched down twice (it left the
@@ -55,6 +56,7 @@ def main() -> None:
     parser.add_argument("--seeds", default="11-20", help="turbulence seeds, e.g. 11-20 or 3,5,8")
     parser.add_argument("--rate", type=float, default=200.0, help="loop rate, Hz (the scenario: 500)")
     parser.add_argument("--duration", type=float, default=90.0, help="sim time per run, s")
+    parser.add_argument("--pilot", default="ils-landing", help="pilot script (path or shipped name)")
     args = parser.parse_args()
     if "-" in args.seeds:
         first, last = (int(v) for v in args.seeds.split("-"))
@@ -62,7 +64,7 @@ def main() -> None:
     else:
         seeds = [int(v) for v in args.seeds.split(",")]
     base = replace(
-        load_scenario("c172-landing").config, run="bench-landing", mode="fast", pilot="ils-landing",
+        load_scenario("c172-landing").config, run="bench-landing", mode="fast", pilot=args.pilot,
         duration_s=args.duration, rate_hz=args.rate,
     )  # fmt: skip
     session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")

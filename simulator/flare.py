@@ -38,30 +38,39 @@ position_body_m`, struts extended): what a pilot judges looking at the runway, n
   ``STEERING_YAW_RATE_GAIN_S``, ``STEERING_INTEGRAL_TIME_S``, ``STEERING_CENTRE_LINE_RAD_PER_M``). The
   brakes are the script's (``brake`` inputs, e.g. ``on_event = "touchdown"``).
 
-The throttle is the script's too (an idle ``throttle`` input and the autothrottle's disengagement at a
-``height_below_m`` trigger, as ``simulator/data/scripts/ils-landing.toml`` does).
+The throttle is the script's too: ``simulator/data/scripts/ils-landing.toml`` disengages the autothrottle
+at a ``height_below_m`` trigger, takes the power back to 0.16 there (about 40 % of the approach's) and
+closes it at touchdown (``on_event``): a power-on flare, the technique for turbulent air (more control of
+the sink in gusts and downdraughts, little float; the FAA's Airplane Flying Handbook [recalled]). With the
+throttle closed at 7 m instead, the flare at idle bled the speed in gusts and dropped the C172 in from the
+float: light turbulence, seeds 11-20, first touchdowns 0.20-1.60 m/s, median 0.94, one bounced, and
+seeds 21-30 0.43-1.54, median 1.08, none bounced; with the power-on flare 0.39-1.08, median 0.69, none
+bounced, and 0.33-1.33, median 0.82, one bounced (seed 30: 0.34 m/s, then 1.23 m/s 1.3 s later); still
+air 0.33 m/s against 0.49. Other power settings at 7 m, seeds 11-20: 0.11, 0.47-1.33 m/s, median 0.67,
+none bounced; 0.21, 0.20-0.86, median 0.63, two bounced; a ramp from the trim to idle over 6 s,
+0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``).
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
-leaves. In light turbulence (``bench/bench_landing.py``, seeds 11-20; since the C172 has JSBSim's products of
-inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's drag, its propeller's torque,
-P-factor and gyroscopic moment with the CG off the centre line, the pedals' yaw-rate damping, and the
-yaw gust that turns with the lateral gust in the scenario's headwind) one of ten bounces, a wheel
-touching down twice: seed 17 at 27.7 m/s TAS skips on its left main (0.24 m/s, then 0.15 m/s 0.28 s
-later); seed 15 at 29.7 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose wheel
-1.0 s after its right main (pitch 5.0° to 1.9°); first touchdowns 0.20-1.60 m/s, median 0.94, pitch
-4.1-6.1°, banked 4.9° at most, the nose within 2.7° of the runway heading (before that yaw gust, which
-had kept its sign while the headwind turned the lateral gust, 0.13-1.62 m/s, median 0.93, banked up to
-8.0°: seed 13 rocked from its right main wheel onto the left and back; before the yaw-rate damping
-0.16-1.64 m/s, median 0.97, the nose up to 11.3° off; with the propeller's out: 0.19-1.63 m/s,
-median 0.96, the same three; the elevator's drag bleeds the speed in the flare:
-before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four touched down again, the three fastest, 28.6-30.0
-m/s, and one rocking; at that pitch, at or below the 3.5° of all three wheels on the runway, the wing at 29
-m/s still lifts about the weight, and a pilot lowering the nose gained nothing: tried, no change; with the
-pitch pilot of the law's gain, before it kept its gain margin, the four fastest skipped 0.1-0.2 m). JSBSim's
-c172p struts are overdamped, ζ ≈ 2: lift, not the gear, lifts it off. Tried and not kept: a hold-off (no
-descent below 0.1-0.3 m while faster than 1.15-1.25 Vs) stops the skips but lands at 1.0-1.7 m/s (median 1.33;
-still air 1.03 against 0.39): at idle near the stall the attitude loop arrests the sink too slowly; holding
-the flare's last attitude or the stick after touchdown instead of the attitude then: 5 and 5-6 of 10 skipped.
+leaves. With the throttle closed at 7 m, in light turbulence (``bench/bench_landing.py``, seeds 11-20; since
+the C172 has JSBSim's products of inertia, its CYp, CYr and Clr tables in α, its elevator's and sideslip's
+drag, its propeller's torque, P-factor and gyroscopic moment with the CG off the centre line, the pedals'
+yaw-rate damping, and the yaw gust that turns with the lateral gust in the scenario's headwind) one of ten
+bounces, a wheel touching down twice: seed 17 at 27.7 m/s TAS skips on its left main (0.24 m/s, then 0.15 m/s
+0.28 s later); seed 15 at 29.7 m/s (1.4 Vs, Vs 21.2 m/s with the flaps at 30°) comes down on its nose wheel
+1.0 s after its right main (pitch 5.0° to 1.9°); first touchdowns 0.20-1.60 m/s, median 0.94, pitch 4.1-6.1°,
+banked 4.9° at most, the nose within 2.7° of the runway heading (before that yaw gust, which had kept its
+sign while the headwind turned the lateral gust, 0.13-1.62 m/s, median 0.93, banked up to 8.0°: seed 13
+rocked from its right main wheel onto the left and back; before the yaw-rate damping 0.16-1.64 m/s, median
+0.97, the nose up to 11.3° off; with the propeller's out: 0.19-1.63 m/s, median 0.96, the same three; the
+elevator's drag bleeds the speed in the flare: before it, 0.28-1.43 m/s, median 0.62, at 3.3-4.2°, and four
+touched down again, the three fastest, 28.6-30.0 m/s, and one rocking; at that pitch, at or below the 3.5° of
+all three wheels on the runway, the wing at 29 m/s still lifts about the weight, and a pilot lowering the
+nose gained nothing: tried, no change; with the pitch pilot of the law's gain, before it kept its gain
+margin, the four fastest skipped 0.1-0.2 m). JSBSim's c172p struts are overdamped, ζ ≈ 2: lift, not the gear,
+lifts it off. Tried and not kept: a hold-off (no descent below 0.1-0.3 m while faster than 1.15-1.25 Vs)
+stops the skips but lands at 1.0-1.7 m/s (median 1.33; still air 1.03 against 0.39): at idle near the stall
+the attitude loop arrests the sink too slowly; holding the flare's last attitude or the stick after touchdown
+instead of the attitude then: 5 and 5-6 of 10 skipped.
 """
 
 from __future__ import annotations
