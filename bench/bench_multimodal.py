@@ -23,8 +23,10 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
 6. In moderate turbulence (Dryden, 150 s, seeds 3-5): the Navion's wings held level (a pitch-hold
    script with ``wings_level``) by the multimodal pilot on the task washout (it designs its threshold
    against the turbulence), by the multimodal pilot without a platform, and by the crossover pilot;
-   and the first with the pitch left free (a bank-hold script: the airspeed wanders by ±20 %): the
-   roll rate's RMS and largest value and the bank's RMS over 10-150 s.
+   and the first with the pitch left free (a bank-hold script: the airspeed wanders by ±20 %) and with
+   the altitude held instead (a bank-hold script with ``hold_altitude``), at the trim throttle and with
+   the autothrottle holding the trim's airspeed: the roll rate's RMS and largest value, the bank's RMS
+   and the altitude's range over 10-150 s.
 7. In real time: overruns of the multimodal pilot's run while it is designed again in a child process
    for turbulence commanded on the bus and relearns the motion after a live cueing switch, beside the
    crossover pilot's run with the same commands (nothing to design) and the run with no command, and
@@ -192,8 +194,11 @@ def in_turbulence() -> None:
     from tests.helpers import fly_and_collect, free_port
 
     print("\nwings level on the Navion in moderate turbulence (150 s, 500 Hz; over 10-150 s)")
-    print(f"{'pilot':36s} {'seed':>4s} {'p RMS °/s':>9s} {'max |p|':>8s} {'bank RMS °':>10s}")
+    heads = f"{'p RMS °/s':>9s} {'max |p|':>8s} {'bank RMS °':>10s} {'h range m':>9s}"
+    print(f"{'pilot':40s} {'seed':>4s} {heads}")
     level = 'task = "pitch-hold"\nwings_level = true'
+    bank_level = 'task = "bank-hold"\nhold_altitude = true'
+    autothrottle = '\n[[autopilot]]\nengage = ["cas_hold"]'  # the trim's airspeed held by the throttle
     switched = '\n[[turbulence]]\nseverity = "moderate"\nat_s = 5.0'  # the run starts in calm air
     pilots = (
         ("multimodal, task washout", "multimodal", "classical", level),
@@ -201,6 +206,8 @@ def in_turbulence() -> None:
         ("multimodal, no platform", "multimodal", "none", level),
         ("crossover", "crossover", "none", level),
         ("multimodal, task washout, pitch free", "multimodal", "classical", 'task = "bank-hold"'),
+        ("multimodal, task washout, altitude held", "multimodal", "classical", bank_level),
+        ("  ... and the autothrottle on", "multimodal", "classical", bank_level + autothrottle),
     )
     session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
     try:
@@ -218,9 +225,10 @@ def in_turbulence() -> None:
                 late = [s for s in states if s.t_ns > 10e9]
                 p = np.degrees([s.omega_body_radps[0] for s in late])
                 bank = np.degrees([s.euler_rad[0] for s in late])
+                h = [s.h_msl_m for s in late]
                 print(
-                    f"{label:36s} {seed:4d} {np.sqrt(np.mean(p**2)):9.2f} {np.max(np.abs(p)):8.1f} "
-                    f"{np.sqrt(np.mean(bank**2)):10.2f}"
+                    f"{label:40s} {seed:4d} {np.sqrt(np.mean(p**2)):9.2f} {np.max(np.abs(p)):8.1f} "
+                    f"{np.sqrt(np.mean(bank**2)):10.2f} {max(h) - min(h):9.0f}"
                 )
     finally:
         session.close()

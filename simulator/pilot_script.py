@@ -86,7 +86,11 @@ class PilotTask:
     ``hold_altitude``: the pilot also holds the trim altitude with a second loop of the same model, the
     altitude over the pitch attitude (for the bank task: a pilot holding a bank holds its height, as the
     heading task's level turn does; without it the phugoid is left free, and the Navion in a 20° bank
-    lost 45 m in 60 s).
+    lost 45 m in 60 s). At a fixed throttle the altitude held in vertical gusts is traded for airspeed:
+    in moderate turbulence (the multimodal pilot on the task washout, seed 4, ``bench/bench_multimodal.
+    py``) the Navion reached 74 m/s against its trim's 54 and the loops, designed at the trim, broke into
+    a roll and pitch oscillation (p up to 83°/s); with the autothrottle holding the trim's airspeed (an
+    ``[[autopilot]]`` engaging ``cas_hold``) 45-65 m/s (TAS, the gusts in it) and p up to 22°/s.
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
     ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own
