@@ -30,6 +30,9 @@ LAG_S = 1.5
 stream's 20.03 s) in a whole-suite run on 2 cores, the page rendered in software; a page that stopped
 following lags by the test's 2.5 s wait or more."""
 
+GIZMO_PX = 70
+"""Width (px) of the left strip the viewer's axes gizmo sits in, left out of the colour counts."""
+
 
 def test_viewer_follows_live_stream(
     viewer_process: ViewerProcess, state_stream: StateStream, page: object
@@ -68,10 +71,16 @@ def test_viewer_follows_live_stream(
 
     changed = np.any(np.abs(shot2 - shot1) > 24, axis=2).mean()
     assert changed > 0.01, f"the 3D view barely changed while the aircraft flew ({changed:.2%} of pixels)"
-    # The aeroplane's colours (white fuselage aside) are on screen: blue wing and red fin.
-    blue = (shot2[..., 2] > 140) & (shot2[..., 0] < 80) & (shot2[..., 1] < 120)
-    red = (shot2[..., 0] > 150) & (shot2[..., 1] < 80) & (shot2[..., 2] < 80)
-    assert blue.sum() > 200 and red.sum() > 20, "aeroplane not visible in the chase view"
+    # The aeroplane's colours (white fuselage aside) are on screen: blue wing and red fin, the axes'
+    # gizmo in the bottom-left corner left out (87 blue and 95 red pixels of its own, which were all the
+    # red an earlier count found: the shaded fin is about (238, 86, 86), the orange trail (223, 160, 73)).
+    # How much wing shows depends on the bank the stream's turn has at the shot: 107-139 pixels seen, the
+    # fin 140-146 (a bound of 200 blue with the gizmo in failed once, the wing nearly edge-on).
+    scene = shot2[:, GIZMO_PX:]
+    r, g, b = scene[..., 0], scene[..., 1], scene[..., 2]
+    blue = (b > 140) & (r < 80) & (g < 120)
+    red = (r > 150) & (r - g > 110) & (r - b > 110)
+    assert blue.sum() > 40 and red.sum() > 40, "aeroplane not visible in the chase view"
 
     # Free camera: the camera stays put and the aircraft flies on across the view.
     choose_camera(page, "free")
