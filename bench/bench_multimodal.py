@@ -24,9 +24,10 @@ Run from the repo root: ``.venv/bin/python bench/bench_multimodal.py [--algorith
    script with ``wings_level``) by the multimodal pilot on the task washout (it designs its threshold
    against the turbulence), by the multimodal pilot without a platform, and by the crossover pilot;
    and the first with the pitch left free (a bank-hold script: the airspeed wanders by ±20 %) and with
-   the altitude held instead (a bank-hold script with ``hold_altitude``), at the trim throttle and with
-   the autothrottle holding the trim's airspeed: the roll rate's RMS and largest value, the bank's RMS
-   and the altitude's range over 10-150 s.
+   the altitude held instead (a bank-hold script with ``hold_altitude``), at the trim throttle (the gain
+   adapted to the speed, and at the trim's: ``adapt_to_speed = false``) and with the autothrottle holding
+   the trim's airspeed: the roll rate's RMS and largest value, the bank's RMS and the altitude's range
+   over 10-150 s.
 7. In real time: overruns of the multimodal pilot's run while it is designed again in a child process
    for turbulence commanded on the bus and relearns the motion after a live cueing switch, beside the
    crossover pilot's run with the same commands (nothing to design) and the run with no command, and
@@ -207,6 +208,7 @@ def in_turbulence() -> None:
         ("crossover", "crossover", "none", level),
         ("multimodal, task washout, pitch free", "multimodal", "classical", 'task = "bank-hold"'),
         ("multimodal, task washout, altitude held", "multimodal", "classical", bank_level),
+        ("  ... at the trim's gain", "multimodal", "classical", bank_level + "\nadapt_to_speed = false"),
         ("  ... and the autothrottle on", "multimodal", "classical", bank_level + autothrottle),
     )
     session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")

@@ -64,7 +64,7 @@ FLARE_HEIGHT_RANGE_M = (0.5, 30.0)
 """Range of a glide-slope task's ``flare_height_m`` (wheel height above the runway, m)."""
 PILOT_KEYS = {
     "model", "task", "target_deg", "target_m", "at_s", "remnant", "wings_level", "hold_altitude", "noise",
-    "gain", "flare_height_m",
+    "gain", "flare_height_m", "adapt_to_speed",
 }  # fmt: skip
 
 
@@ -88,9 +88,13 @@ class PilotTask:
     heading task's level turn does; without it the phugoid is left free, and the Navion in a 20° bank
     lost 45 m in 60 s). At a fixed throttle the altitude held in vertical gusts is traded for airspeed:
     in moderate turbulence (the multimodal pilot on the task washout, seed 4, ``bench/bench_multimodal.
-    py``) the Navion reached 74 m/s against its trim's 54 and the loops, designed at the trim, broke into
-    a roll and pitch oscillation (p up to 83°/s); with the autothrottle holding the trim's airspeed (an
-    ``[[autopilot]]`` engaging ``cas_hold``) 45-65 m/s (TAS, the gusts in it) and p up to 22°/s.
+    py``) the Navion's speed wandered over 44-76 m/s against its trim's 54; at the trim's gain
+    (``adapt_to_speed = false``) its loops broke into a roll and pitch oscillation there (p up to 83°/s),
+    adapted to the speed p stays within 20°/s. With the autothrottle holding the trim's airspeed (an
+    ``[[autopilot]]`` engaging ``cas_hold``) the speed stays within 45-65 m/s (TAS, the gusts in it).
+    ``adapt_to_speed`` (default true): the pilot keeps its loops' crossover as the speed moves off the
+    trim's, its stick scaled by the attitude element's gain at the trim over its gain at the dynamic
+    pressure now (:mod:`simulator.speed_schedule`); false: the trim's gain at every speed.
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
     ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own
@@ -112,6 +116,7 @@ class PilotTask:
     noise: bool = False
     gain: float = 1.0
     flare_height_m: float | None = None
+    adapt_to_speed: bool = True
 
 
 @dataclass(frozen=True)
@@ -342,7 +347,10 @@ def _pilot_task(reader: _Reader) -> PilotTask:
     if "flare_height_m" in reader.data and task != "glide-slope":
         raise reader.fail("flare_height_m", f"only the glide-slope task flares, not {task!r}")
     flare = reader.number("flare_height_m", None, low=FLARE_HEIGHT_RANGE_M[0], high=FLARE_HEIGHT_RANGE_M[1])
-    return PilotTask(model, task, target, at_s, remnant, wings_level, hold_altitude, noise, gain, flare)
+    adapt = reader.flag("adapt_to_speed", True)
+    return PilotTask(
+        model, task, target, at_s, remnant, wings_level, hold_altitude, noise, gain, flare, adapt
+    )
 
 
 def load_pilot_script(name_or_path: str) -> PilotPlan:

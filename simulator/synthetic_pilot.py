@@ -66,7 +66,13 @@ power (:func:`simulator.airframe.control_dynamic_pressure_ratio`), so the stick 
 trim over the ratio now: the crossover law's gain stays where the element was linearised. (Without it
 the hand-flown ILS on the C172 in moderate turbulence strays 16.9 m from the glide slope, RMS 6.3 m,
 against 8.9 m and 3.7 m with it, and the test's bounds of 15 m and 5 m; in the first prototype, at full
-power, it rang at 4.6 rad/s, a pilot-induced oscillation.)
+power, it rang at 4.6 rad/s, a pilot-induced oscillation.) And every pilot adapts its gain to the
+speed: its stick is scaled by the element's gain at the design crossover at the trim over its gain at the
+dynamic pressure now, from trims at 0.7-1.6 times the trim's speed (:mod:`simulator.speed_schedule`; the
+pitch pilot's slipstream ratio is then the schedule's at that speed over the ratio now), so the loop keeps
+its crossover away from the trim: flown and identified on the Navion's bank at 1.23 times its trim's
+speed, 4.00 rad/s as at the trim, against 4.81 at the trim's gain; on the F-16's at 0.80 times, 4.05 as
+at the trim, against 3.15 (``tests/simulator/test_speed_schedule.py``).
 
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
 feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
@@ -103,8 +109,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
+import msgspec
 import numpy as np
 from scipy import linalg
 
@@ -130,6 +138,7 @@ from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_conjugate, quat_multiply, quat_to_euler
 from simulator.runway import Runway
+from simulator.speed_schedule import ADAPTATION_TIME_S, SPEED_FACTORS, speed_schedule
 from simulator.trim import TrimResult
 from simulator.turbulence import TurbulenceConfig
 from simulator.turbulence_disturbance import equivalent_stick_disturbance
@@ -436,6 +445,28 @@ def ground_track_rad(state: State) -> float:
     return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
 
 
+def element_gain_at(
+    model: AircraftModel, run_trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float,
+    omega_rad_s: float, at: TrimResult,
+) -> float:  # fmt: skip
+    """The gain of the attitude element (:func:`attitude_element`: Euler angle ``angle`` over the stick
+    ``axis``) linearised at the trim ``at``, at ``omega_rad_s`` (rad/s); ``controls_for`` maps the stick
+    about the run's trim, so its controls are moved to ``at``'s."""
+    run, there = run_trim.controls, at.controls
+    shift = {
+        name: getattr(there, name) - getattr(run, name)
+        for name in ("elevator_rad", "aileron_rad", "rudder_rad")
+    }
+
+    def about_at(pilot: PilotInput) -> Controls:
+        controls = controls_for(pilot)
+        moved = {name: getattr(controls, name) + change for name, change in shift.items()}
+        return msgspec.structs.replace(controls, throttle=there.throttle, **moved)
+
+    element = attitude_element(linearised_motion(model, at, about_at, axis, angle, dt_s), axis)
+    return float(abs(element.frequency_response(np.array([omega_rad_s]))[0]))
+
+
 def inner_crossover(model: Pilot, element: ControlledElement, felt: MotionResponse = no_motion) -> float:
     """The crossover (rad/s) of the attitude loop ``model`` closes on ``element``, feeling ``felt``."""
     loop = attitude_open_loop(model, element, felt)
@@ -549,9 +580,9 @@ class SyntheticPilot:
         self.speed_mps = speed_mps
         self._fly_with(pilot, crossover)
         self.aircraft = model
-        self.trim_control_pressure_ratio = airframe.control_dynamic_pressure_ratio(
-            model, airframe.outputs(model, trim.state, trim.controls)
-        )
+        gain_at = partial(element_gain_at, model, trim, controls_for, self.axis, self.angle, dt_s, crossover)
+        adapts = task.adapt_to_speed and speed_mps > 1.0
+        self.speed_schedule = speed_schedule(model, trim, gain_at, SPEED_FACTORS if adapts else (1.0,))
         self.flare = None
         if task.flare_height_m is not None:
             if model.gear is None:
@@ -621,6 +652,7 @@ class SyntheticPilot:
         (the air's: a reset does not change the air)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
+        self.adapted_qbar_pa = self.speed_schedule.trim_qbar_pa
         self.heading_offset_rad: float | None = None
         self.altitude_trim_rad = 0.0
         if self.flare is not None:
@@ -727,9 +759,14 @@ class SyntheticPilot:
         else:
             stick = self.model.step(self.state, error, self.dt_s)
         stick *= self.task.gain
-        if state is not None and self.axis == "stick_pitch":  # the slipstream's share of its effect
-            stick *= self.trim_control_pressure_ratio / airframe.control_dynamic_pressure_ratio(
-                self.aircraft, state
-            )
+        if state is not None:  # the gain adapted to the speed (speed_schedule's module doc)
+            if self.flare is None or not self.flare.landed:
+                self.adapted_qbar_pa += (state.qbar_pa - self.adapted_qbar_pa) * self.dt_s / ADAPTATION_TIME_S
+            schedule, qbar = self.speed_schedule, self.adapted_qbar_pa
+            stick *= schedule.stick_scale(qbar)
+            if self.axis == "stick_pitch":  # the slipstream's share of its effect
+                stick *= schedule.trim_pressure_ratio(qbar) / airframe.control_dynamic_pressure_ratio(
+                    self.aircraft, state
+                )
         self.trim_stick += stick * self.dt_s / TRIM_TIME_S
         return max(-1.0, min(1.0, stick + self.trim_stick))

@@ -5,7 +5,11 @@ pilot holding the F-16's pitch at its rule's gain and at three times it (a high-
 diverges into a rate-limited, full-deflection oscillation), its roll at four times it, its pitch with
 0.15 s of added control delay, and holding the Navion's pitch in severe turbulence (the oscillation a
 disturbance leaves, which only the loop test tells from a PIO) and with its short period's damping cut
-to 0.3.
+to 0.3. The pilot's gain is held at the trim's (``adapt_to_speed = false``), as an evaluation sets it:
+adapted to the speed, the delayed run's oscillation bled the speed from 172 to 92 m/s over 30 s (to
+137 at the fixed gain) and the pilot's gain rose with it (the F-16's pitch element has 0.46 times its
+trim's gain at 0.7 times its speed): its category I PIO grew into a rate-limited category II (θ ±21.5°,
+α 27° from its trim).
 """
 
 from __future__ import annotations
@@ -32,12 +36,13 @@ def _fly(
     duration_s: float = 30.0,
     extra: tuple[str, ...] = (),
 ) -> Path:
-    """The crossover pilot at ``gain`` times its rule's flying ``task`` (a 3° step at 2 s), recorded."""
+    """The crossover pilot at ``gain`` times its rule's gain at the trim flying ``task`` (a 3° step at 2 s),
+    recorded."""
     script, log = directory / f"{name}.toml", directory / f"{name}.mcap"
     wings_level = "wings_level = true\n" if task == "pitch-hold" else ""
     script.write_text(
         f'[pilot]\nmodel = "crossover"\ntask = "{task}"\ntarget_deg = 3.0\nat_s = 2.0\n{wings_level}'
-        f"gain = {gain}\n"
+        f"gain = {gain}\nadapt_to_speed = false\n"
     )
     command = [
         *FLIGHTLOOP, "fly", "--headless", "--fast", "--aircraft", aircraft, "--rate", "100", "--duration",

@@ -70,6 +70,8 @@ GOOD_INPUT = 'axis = "stick_pitch"\nshape = "doublet"\namplitude = 0.1\n'
          "line 4: [pilot] hold_altitude: the heading-hold task holds the altitude already"),
         ('[pilot]\nmodel = "crossover"\ntask = "bank-hold"\nhold_altitude = 1\n',
          "line 4: [pilot] hold_altitude: must be true or false, not 1"),
+        ('[pilot]\nmodel = "crossover"\ntask = "bank-hold"\nadapt_to_speed = "no"\n',
+         "line 4: [pilot] adapt_to_speed: must be true or false, not 'no'"),
         ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\ngain = 0\n',
          "line 4: [pilot] gain: 0 is outside 0.05..20"),
         ('[pilot]\nmodel = "crossover"\ntask = "pitch-hold"\nflare_height_m = 5\n',

@@ -1,0 +1,144 @@
+"""The synthetic pilot's gain adapted to the airspeed (simulator/speed_schedule.py): the schedule's trims,
+its interpolation, and the crossover it keeps, linear and flown (identified in the loop)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zenoh
+
+from pilot_models import forcing, identification
+from simulator import airframe
+from simulator.aircraft import load_aircraft
+from simulator.flight import Flight
+from simulator.sim_node import SimConfig, controls_from_pilot
+from simulator.speed_schedule import SPEED_FACTORS, schedule_trims, speed_schedule
+from simulator.synthetic_pilot import (
+    LOOP_GRID_RAD_S,
+    attitude_element,
+    element_gain_at,
+    inner_crossover,
+    linearised_motion,
+    pilot_model,
+)
+from simulator.trim import FlightCondition, TrimError, trim
+from tests.simulator.test_synthetic_pilot import IDENTIFICATION_RATE_HZ, fly_script
+
+AXES = {"stick_roll": 0, "stick_pitch": 1}
+
+
+def _design(aircraft: str, axis: str):
+    """The run's flight, its stick mapping, the crossover pilot designed at its trim and that loop's
+    crossover (rad/s)."""
+    flight = Flight(SimConfig(aircraft=aircraft, rate_hz=100, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    linear = linearised_motion(flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s)
+    element = attitude_element(linear, axis)
+    pilot = pilot_model("crossover", element, 0.0)
+    return flight, controls_for, pilot, inner_crossover(pilot, element)
+
+
+def test_speeds_the_engine_cannot_hold_level_are_trimmed_in_a_descent() -> None:
+    """The Navion's schedule spans 0.7-1.6 times its trim's 53.6 m/s: level up to 1.25, and at 1.4 and 1.6
+    (75 and 86 m/s, beyond its full-throttle level speed of about 72) in a 3° descent, the throttle
+    within its travel; in ascending dynamic pressure, the run's trim among them."""
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=100, mode="fast"))
+    trims = schedule_trims(flight.model, flight.trim)
+    speeds = [math.hypot(*t.state[3:6]) for t in trims]
+    assert speeds == pytest.approx([f * 53.6 for f in SPEED_FACTORS], rel=1e-3)
+    assert flight.trim in trims
+    gammas = [t.condition.gamma_rad for t in trims]
+    assert gammas[:6] == [0.0] * 6
+    assert gammas[6:] == pytest.approx([math.radians(-3.0)] * 2)
+    assert all(0.0 <= t.controls.throttle <= 1.0 for t in trims)
+    with pytest.raises(TrimError, match="throttle would exceed 1"):  # why the descent
+        trim(flight.model, FlightCondition(1000.0, speeds[6]))
+
+
+@pytest.mark.parametrize(("aircraft", "axis"), [("navion", "stick_roll"), ("f16", "stick_pitch")])
+def test_between_its_trims_the_schedule_keeps_the_design_crossover(aircraft: str, axis: str) -> None:
+    """At 1.17 times the trim's speed, between the schedule's trims at 1.1 and 1.25, the crossover pilot
+    designed at the trim closes a loop on the element linearised there: with its stick scaled by the
+    schedule, within 2 % of the design's crossover; at its trim's gain, 15 % (Navion's bank) and 22 %
+    (F-16's pitch) above it (measured: design 4.00 rad/s, adapted 3.99 and 3.98, fixed 4.59 and 4.88)."""
+    flight, controls_for, pilot, design_wc = _design(aircraft, axis)
+    gain_at = partial(element_gain_at, flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s)
+    schedule = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc))
+    condition = flight.trim.condition
+    faster = trim(flight.model, dataclasses.replace(condition, tas_mps=1.17 * condition.tas_mps))
+    there = partial(controls_from_pilot, flight.model, faster.controls)
+    element = attitude_element(
+        linearised_motion(flight.model, faster, there, axis, AXES[axis], flight.dt_s), axis
+    )
+    loop = pilot.frequency_response(LOOP_GRID_RAD_S) * element.frequency_response(LOOP_GRID_RAD_S)
+    scale = schedule.stick_scale(airframe.outputs(flight.model, faster.state, faster.controls).qbar_pa)
+    adapted, fixed = (
+        identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, k * loop)).omega_c_rad_s
+        for k in (scale, 1.0)
+    )
+    print(f"{aircraft} {axis}: design {design_wc:.2f}, adapted {adapted:.2f}, fixed {fixed:.2f} rad/s")
+    assert adapted == pytest.approx(design_wc, rel=0.02)
+    assert fixed > 1.08 * design_wc
+
+
+def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
+    flight, controls_for, _, design_wc = _design("navion", "stick_roll")
+    gain_at = partial(element_gain_at, flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s)
+    schedule = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc))
+    assert schedule.stick_scale(schedule.trim_qbar_pa) == pytest.approx(1.0, rel=1e-12)
+    low, high = (math.exp(x) for x in (schedule.log_qbar[0], schedule.log_qbar[-1]))
+    assert schedule.stick_scale(0.0) == schedule.stick_scale(low) > 1.0
+    assert schedule.stick_scale(10 * high) == schedule.stick_scale(high) < 1.0
+    fixed = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc), (1.0,))
+    assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
+
+
+@pytest.mark.parametrize(("aircraft", "cas_mps"), [("navion", 63.0), ("f16", 120.0)])
+def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
+    tmp_path: Path, session: zenoh.Session, aircraft: str, cas_mps: float
+) -> None:
+    """The crossover pilot holds the bank (and the altitude) while the autothrottle takes the aircraft to
+    ``cas_mps`` (Navion 66 m/s TAS, 1.23 times its trim's; F-16 139 m/s, 0.80 times), then a sum-of-sines
+    disturbance on the roll stick (0.03 std) is flown from 50 s: the bank loop identified over one
+    measurement time after a 5 s run-in. Adapted to the speed, its crossover stays within 5 % of the one
+    it has flown at the trim's speed; at the trim's gain it moves by more than 15 % (measured: Navion
+    4.00 at the trim, 4.00 adapted, 4.81 fixed, PM 21°, 25° and 13°; F-16 4.05, 4.05, 3.15)."""
+    fd = forcing.disturbance_forcing(seed=1, std=0.03)
+    omegas, amplitudes, phases = (
+        [float(x) for x in values] for values in (fd.omega_rad_s, fd.amplitudes, fd.phases_rad)
+    )
+
+    def crossover(adapt: bool, cas: float | None) -> float:
+        at_s = 0.0 if cas is None else 50.0
+        autothrottle = f'[[autopilot]]\nengage = ["cas_hold"]\ntargets = {{ cas_mps = {cas} }}\n'
+        script = (
+            f'[[input]]\naxis = "stick_roll"\nshape = "sum-of-sines"\namplitude = 1.0\nat_s = {at_s}\n'
+            f"duration_s = 100.0\nomegas_rad_s = {omegas}\namplitudes = {amplitudes}\n"
+            f"phases_rad = {phases}\n\n"
+            f'[pilot]\nmodel = "crossover"\ntask = "bank-hold"\nhold_altitude = true\n'
+            f"adapt_to_speed = {'true' if adapt else 'false'}\n\n{autothrottle if cas else ''}"
+        )
+        run_in_s = at_s + 5.0
+        states = fly_script(
+            tmp_path, session, aircraft, script, duration_s=run_in_s + fd.measurement_time_s,
+            rate_hz=IDENTIFICATION_RATE_HZ,
+        )  # fmt: skip
+        window = states[round(run_in_s * IDENTIFICATION_RATE_HZ) :]
+        if cas is not None:
+            assert window[0].cas_mps == pytest.approx(cas, abs=0.5)
+        t = np.array([s.t_ns for s in window]) * 1e-9 - at_s
+        phi = np.array([s.euler_rad[0] for s in window])
+        aileron = np.array([s.controls.aileron_rad for s in window])
+        stick = (states[0].controls.aileron_rad - aileron) / load_aircraft(aircraft).aileron_max_rad
+        ident = identification.identify_compensatory(-phi, stick - fd(t), stick, phi, disturbance=fd)
+        return identification.crossover(ident.open_loop).omega_c_rad_s
+
+    at_trim, adapted, fixed = crossover(True, None), crossover(True, cas_mps), crossover(False, cas_mps)
+    print(f"{aircraft}: ωc at the trim {at_trim:.2f}, adapted {adapted:.2f}, fixed {fixed:.2f} rad/s")
+    assert adapted == pytest.approx(at_trim, rel=0.05)
+    assert abs(fixed / at_trim - 1.0) > 0.15
