@@ -48,7 +48,10 @@ seeds 21-30 0.43-1.54, median 1.08, none bounced; with the power-on flare 0.39-1
 bounced, and 0.33-1.33, median 0.82, one bounced (seed 30: 0.34 m/s, then 1.23 m/s 1.3 s later); still
 air 0.33 m/s against 0.49. Other power settings at 7 m, seeds 11-20: 0.11, 0.47-1.33 m/s, median 0.67,
 none bounced; 0.21, 0.20-0.86, median 0.63, two bounced; a ramp from the trim to idle over 6 s,
-0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``).
+0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``). Those figures are the
+pilot's at its trim's gain; with its gain adapted to the speed (:mod:`simulator.speed_schedule`) the
+power-on flare lands seeds 11-20 at 0.46-0.97 m/s, median 0.71, one bounced (seed 15: 0.70 m/s, then
+0.35 m/s 0.7 s later), seeds 21-30 at 0.22-1.37, median 0.89, none bounced, still air at 0.31 m/s.
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. With the throttle closed at 7 m, in light turbulence (``bench/bench_landing.py``, seeds 11-20; since
