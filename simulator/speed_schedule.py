@@ -28,12 +28,11 @@ the schedule's trim over the ratio now.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-
-import numpy as np
 
 from simulator import airframe
 from simulator.aircraft import AircraftModel
@@ -66,8 +65,16 @@ class SpeedSchedule:
     trim_qbar_pa: float
 
     def _at(self, values: tuple[float, ...], qbar_pa: float) -> float:
-        """``values`` interpolated at ``qbar_pa`` (Pa) in log q̄, held beyond the schedule's ends."""
-        return float(np.interp(math.log(max(qbar_pa, 1e-9)), self.log_qbar, values))
+        """``values`` interpolated at ``qbar_pa`` (Pa) in log q̄, held beyond the schedule's ends (floats
+        and a bisection: it runs in the loop's tick)."""
+        x, xs = math.log(max(qbar_pa, 1e-9)), self.log_qbar
+        if x <= xs[0]:
+            return values[0]
+        if x >= xs[-1]:
+            return values[-1]
+        i = bisect.bisect_right(xs, x)
+        share = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
+        return values[i - 1] + share * (values[i] - values[i - 1])
 
     def stick_scale(self, qbar_pa: float) -> float:
         """The factor on the pilot's stick at dynamic pressure ``qbar_pa`` (Pa): the trim's gain over the

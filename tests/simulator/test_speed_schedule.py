@@ -94,6 +94,9 @@ def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     low, high = (math.exp(x) for x in (schedule.log_qbar[0], schedule.log_qbar[-1]))
     assert schedule.stick_scale(0.0) == schedule.stick_scale(low) > 1.0
     assert schedule.stick_scale(10 * high) == schedule.stick_scale(high) < 1.0
+    for qbar in np.geomspace(low, high, 17):  # piecewise linear in log q̄ between the trims
+        expected = np.interp(math.log(qbar), schedule.log_qbar, schedule.gain_ratio)
+        assert 1.0 / schedule.stick_scale(qbar) == pytest.approx(expected, rel=1e-12)
     fixed = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc), (1.0,))
     assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
 

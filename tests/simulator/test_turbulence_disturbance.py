@@ -54,7 +54,7 @@ def test_the_equivalent_disturbance_predicts_the_attitude_a_pilot_leaves_in_turb
 ) -> None:
     """A crossover-model pilot holding the trim attitude in moderate turbulence (Dryden, 1000 m, 60 s
     after the run-in): the attitude's RMS its loop leaves against the equivalent disturbance, against the
-    flown (measured: the Navion's bank 1.34° predicted, 1.48° flown; the C172's pitch 0.75° and 0.72°).
+    flown (measured: the Navion's bank 1.34° predicted, 1.45° flown; the C172's pitch 0.75° and 0.72°).
     Without the pilot the same disturbance moves the attitude 5-6 times as much: the pilot's loop is
     what the prediction has to get right. Denser lines change the prediction by under 1 %."""
     script = tmp_path / "hold.toml"
