@@ -94,7 +94,8 @@ class PilotTask:
     ``[[autopilot]]`` engaging ``cas_hold``) the speed stays within 45-65 m/s (TAS, the gusts in it).
     ``adapt_to_speed`` (default true): the pilot keeps its loops' crossover as the speed moves off the
     trim's, its stick scaled by the attitude element's gain at the trim over its gain at the dynamic
-    pressure now (:mod:`simulator.speed_schedule`); false: the trim's gain at every speed.
+    pressure now (:mod:`simulator.speed_schedule`), and its outer loops' gains follow the airspeed;
+    false: the trim's gains at every speed.
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
     ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own

@@ -23,7 +23,9 @@ held at the ends of the schedule), q̄ low-passed over ``ADAPTATION_TIME_S`` (a 
 not to each gust's q̄). Where the element's gain also depends on the power (a tail in the slipstream),
 the schedule carries each trim's control dynamic pressure ratio
 (:func:`simulator.airframe.control_dynamic_pressure_ratio`), so the pilot scales its stick by that ratio at
-the schedule's trim over the ratio now.
+the schedule's trim over the ratio now. The outer loops' gains (altitude, heading, localiser) follow the
+true airspeed, low-passed the same way, as the multi-loop rule sets them for a crossover kept
+(:meth:`simulator.synthetic_pilot.SyntheticPilot._set_outer_gains`).
 """
 
 from __future__ import annotations

@@ -72,7 +72,8 @@ dynamic pressure now, from trims at 0.7-1.6 times the trim's speed (:mod:`simula
 pitch pilot's slipstream ratio is then the schedule's at that speed over the ratio now), so the loop keeps
 its crossover away from the trim: flown and identified on the Navion's bank at 1.23 times its trim's
 speed, 4.00 rad/s as at the trim, against 4.81 at the trim's gain; on the F-16's at 0.80 times, 4.05 as
-at the trim, against 3.15 (``tests/simulator/test_speed_schedule.py``).
+at the trim, against 3.15 (``tests/simulator/test_speed_schedule.py``). The outer loops' gains below
+take V as the true airspeed the pilot has adapted to (low-passed the same way), not the trim's.
 
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
 feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
@@ -577,12 +578,13 @@ class SyntheticPilot:
         u, _, w = trim.state[3:6]
         self.trim_gamma_rad = trim_euler_rad[1] - math.atan2(w, u)  # wings level: γ = θ − α
         speed_mps = math.hypot(*trim.state[3:6])
-        self.speed_mps = speed_mps
+        self.speed_mps = self.adapted_speed_mps = speed_mps
         self._fly_with(pilot, crossover)
         self.aircraft = model
         gain_at = partial(element_gain_at, model, trim, controls_for, self.axis, self.angle, dt_s, crossover)
-        adapts = task.adapt_to_speed and speed_mps > 1.0
-        self.speed_schedule = speed_schedule(model, trim, gain_at, SPEED_FACTORS if adapts else (1.0,))
+        self.adapts = task.adapt_to_speed and speed_mps > 1.0
+        factors = SPEED_FACTORS if self.adapts else (1.0,)
+        self.speed_schedule = speed_schedule(model, trim, gain_at, factors)
         self.flare = None
         if task.flare_height_m is not None:
             if model.gear is None:
@@ -600,11 +602,20 @@ class SyntheticPilot:
         (rad/s) of the loop it closes."""
         self.model = model
         self.inner_crossover_rad_s = inner_crossover_rad_s
-        omega_outer = self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
-        self.altitude_gain_rad_per_m = omega_outer / self.speed_mps
-        self.altitude_trim_rate = omega_outer / ALTITUDE_TRIM_SEPARATION  # 1/s
-        self.heading_gain = omega_outer * self.speed_mps / G0_MPS2
-        self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * self.speed_mps)
+        self.altitude_trim_rate = self._omega_outer() / ALTITUDE_TRIM_SEPARATION  # 1/s
+        self._set_outer_gains(self.adapted_speed_mps)
+
+    def _omega_outer(self) -> float:
+        """The outer loops' crossover (rad/s), the multi-loop rule's below the attitude loop's."""
+        return self.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
+
+    def _set_outer_gains(self, speed_mps: float) -> None:
+        """The outer loops' gains for the true airspeed ``speed_mps`` (m/s): h/θ ≈ V/s, ψ/φ ≈ g/(V s),
+        y/χ ≈ V/s (module doc), so each keeps its crossover at that speed."""
+        omega_outer = self._omega_outer()
+        self.altitude_gain_rad_per_m = omega_outer / speed_mps
+        self.heading_gain = omega_outer * speed_mps / G0_MPS2
+        self.localiser_gain_rad_per_m = omega_outer / (OUTER_LOOP_SEPARATION * speed_mps)
 
     def needs_design(self, turbulence: TurbulenceConfig | None) -> bool:
         """Whether this is a multimodal pilot with no design for the air ``turbulence`` (None: calm)."""
@@ -653,6 +664,8 @@ class SyntheticPilot:
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
         self.adapted_qbar_pa = self.speed_schedule.trim_qbar_pa
+        self.adapted_speed_mps = self.speed_mps
+        self._set_outer_gains(self.speed_mps)
         self.heading_offset_rad: float | None = None
         self.altitude_trim_rad = 0.0
         if self.flare is not None:
@@ -749,6 +762,11 @@ class SyntheticPilot:
     ) -> float:
         """The pilot's stick on its axis for this tick (normalised, −1..1), from the last State seen and
         (the multimodal pilot) the platform's last angular rate, platform axes, rad/s (None: no platform)."""
+        if state is not None and self.adapts and (self.flare is None or not self.flare.landed):
+            share = self.dt_s / ADAPTATION_TIME_S  # the speed adapted to (speed_schedule's module doc)
+            self.adapted_qbar_pa += (state.qbar_pa - self.adapted_qbar_pa) * share
+            self.adapted_speed_mps += (state.tas_mps - self.adapted_speed_mps) * share
+            self._set_outer_gains(self.adapted_speed_mps)
         angle = self.trim_angle_rad if state is None else state.euler_rad[self.angle]
         error = self.target_angle_rad(t_s, state) - angle
         if self.angle == 0:
@@ -759,9 +777,7 @@ class SyntheticPilot:
         else:
             stick = self.model.step(self.state, error, self.dt_s)
         stick *= self.task.gain
-        if state is not None:  # the gain adapted to the speed (speed_schedule's module doc)
-            if self.flare is None or not self.flare.landed:
-                self.adapted_qbar_pa += (state.qbar_pa - self.adapted_qbar_pa) * self.dt_s / ADAPTATION_TIME_S
+        if state is not None:  # the gain adapted to the speed
             schedule, qbar = self.speed_schedule, self.adapted_qbar_pa
             stick *= schedule.stick_scale(qbar)
             if self.axis == "stick_pitch":  # the slipstream's share of its effect

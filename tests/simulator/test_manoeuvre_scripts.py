@@ -114,7 +114,7 @@ def ils_deviations(states: list[State], runway: Runway) -> tuple[np.ndarray, np.
 def test_a_crossover_pilot_flies_the_ils_by_hand_in_moderate_turbulence(session: zenoh.Session) -> None:
     """Glide slope over pitch, localiser over bank (simulator/synthetic_pilot.py), autothrottle; the
     scenario's moderate Dryden turbulence, log shear and 3 m/s up-gust at 30 s. Bounds those of the
-    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 10.9 m and 4.5 m on the slope,
+    autopilot's ILS above (max 15 m, RMS 5 m on the slope); measured 11.0 m and 4.6 m on the slope,
     1.5 m at most off the centre line (it flies the ground track, so the turbulence's sideslip does not
     move it off; 1.1 m before the yaw gust turned with the lateral gust in the headwind). (8.9 m and
     3.7 m while the pitch pilot flew the law's gain, with 1.2 dB of gain margin on the C172's pitch
@@ -308,7 +308,7 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
     nose within 3° of the runway heading, the wings banked into the wind (measured: 0.34 m/s, nose 0.5°
-    left, bank 2.0°; before the pedals damped the yaw rate, nose 2.4° left, bank 0.3°). The bank builds
+    left, bank 1.9°; before the pedals damped the yaw rate, nose 2.4° left, bank 0.3°). The bank builds
     slower than the crab goes, so the aircraft drifts downwind in the flare (3.3 m left at touchdown);
     the rollout steers back to the line."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")

@@ -16,10 +16,14 @@ from pilot_models import forcing, identification
 from simulator import airframe
 from simulator.aircraft import load_aircraft
 from simulator.flight import Flight
-from simulator.sim_node import SimConfig, controls_from_pilot
-from simulator.speed_schedule import SPEED_FACTORS, schedule_trims, speed_schedule
+from simulator.pilot_script import PilotTask
+from simulator.rigid_body import G0_MPS2
+from simulator.sim_node import SimConfig, controls_from_pilot, state_message
+from simulator.speed_schedule import ADAPTATION_TIME_S, SPEED_FACTORS, schedule_trims, speed_schedule
 from simulator.synthetic_pilot import (
     LOOP_GRID_RAD_S,
+    OUTER_LOOP_SEPARATION,
+    SyntheticPilot,
     attitude_element,
     element_gain_at,
     inner_crossover,
@@ -145,3 +149,28 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
     print(f"{aircraft}: ωc at the trim {at_trim:.2f}, adapted {adapted:.2f}, fixed {fixed:.2f} rad/s")
     assert adapted == pytest.approx(at_trim, rel=0.05)
     assert abs(fixed / at_trim - 1.0) > 0.15
+
+
+@pytest.mark.parametrize("adapts", [True, False])
+def test_the_outer_loops_gains_follow_the_airspeed(adapts: bool) -> None:
+    """A heading-hold pilot fed the State of a level trim at 1.25 times its trim's speed for 30 s (ten
+    times ``ADAPTATION_TIME_S``): its heading gain becomes ω_outer·V/g and its altitude gain ω_outer/V at
+    that speed (within 0.01 %, what the low-pass leaves after ten time constants), as the multi-loop rule
+    asks of a loop that keeps its crossover (ψ/φ ≈ g/(V s), h/θ ≈ V/s); its stick scale the schedule's
+    there. At the trim's gain (``adapt_to_speed = false``) both stay the trim's. A reset takes them back."""
+    flight = Flight(SimConfig(aircraft="navion", rate_hz=100, mode="fast"))
+    controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
+    task = PilotTask(model="crossover", task="heading-hold", target=0.0, at_s=0.0, adapt_to_speed=adapts)
+    pilot = SyntheticPilot(task, flight.model, flight.trim, controls_for, flight.dt_s, seed=0)
+    trim_speed, omega_outer = pilot.speed_mps, pilot.inner_crossover_rad_s / OUTER_LOOP_SEPARATION
+    faster = schedule_trims(flight.model, flight.trim)[SPEED_FACTORS.index(1.25)]
+    state = state_message(flight.model, faster.state, faster.controls, 0, flight.dt_ns)
+    for tick in range(round(10 * ADAPTATION_TIME_S / flight.dt_s)):
+        pilot.stick(tick * flight.dt_s, state)
+    speed = state.tas_mps if adapts else trim_speed
+    assert pilot.heading_gain == pytest.approx(omega_outer * speed / G0_MPS2, rel=1e-4)
+    assert pilot.altitude_gain_rad_per_m == pytest.approx(omega_outer / speed, rel=1e-4)
+    qbar = state.qbar_pa if adapts else pilot.speed_schedule.trim_qbar_pa
+    assert pilot.adapted_qbar_pa == pytest.approx(qbar, rel=1e-4)
+    pilot.reset()
+    assert pilot.heading_gain == pytest.approx(omega_outer * trim_speed / G0_MPS2, rel=1e-12)

@@ -161,7 +161,7 @@ def test_altitude_over_pitch_climbs_30_m_and_holds_it(tmp_path: Path, session: z
     attitude level flight needs meanwhile is not the trim's. Without the altitude loop's retrim
     (``synthetic_pilot.ALTITUDE_TRIM_SEPARATION``) the last 10 % of the height came at ~0.02 m/s (27.0 m
     at 15 s, 27.7 m at 30 s, 28.6 m at 80 s; within 3 m 13.0 s after the step); with it within 3 m
-    5.2 s after the step, mean error −0.19 m over 15–30 s."""
+    5.1 s after the step, mean error −0.17 m over 15–30 s."""
     script = f'[pilot]\nmodel = "crossover"\ntask = "altitude-hold"\ntarget_m = 30.0\nat_s = {STEP_AT_S}\n'
     states = fly_script(tmp_path, session, "navion", script)
     t = np.array([s.t_ns for s in states]) * 1e-9
@@ -210,9 +210,9 @@ def test_the_heading_loop_turns_and_holds_without_chasing_gusts_or_the_dutch_rol
     """The heading loop closes on the track with the heading's offset from it low-passed
     (``synthetic_pilot._held_heading_rad``): after a 30° turn the roll rate over 20-40 s stays that of
     the bank loop in the same air, where the loop closed on ψ + β drove the roll (measured with this
-    test on the code before): 18.3°/s RMS on the Navion in moderate turbulence (now 7.3), and on the
+    test on the code before): 18.3°/s RMS on the Navion in moderate turbulence (now 7.2), and on the
     F-16 (precision model) a 111°/s RMS roll oscillation in calm air and 116 in moderate turbulence (now
-    0.4 and 11.6); the bank-hold task alone in moderate turbulence, with a remnant of 0.002, 6.6°/s
+    0.4 and 11.5); the bank-hold task alone in moderate turbulence, with a remnant of 0.002, 6.6°/s
     (Navion) and 9.9°/s (F-16). The heading is held: mean error within 1° over 20-40 s (measured
     −0.64°, −0.55°, −0.66°: the offset filter's lag after the turn)."""
     script = f'[pilot]\nmodel = "{model}"\ntask = "heading-hold"\ntarget_deg = 30.0\nat_s = 2.0\n'
