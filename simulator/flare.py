@@ -50,8 +50,8 @@ air 0.33 m/s against 0.49. Other power settings at 7 m, seeds 11-20: 0.11, 0.47-
 none bounced; 0.21, 0.20-0.86, median 0.63, two bounced; a ramp from the trim to idle over 6 s,
 0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``). Those figures are the
 pilot's at its trim's gain; with its gain adapted to the speed (:mod:`simulator.speed_schedule`) the
-power-on flare lands seeds 11-20 at 0.46-0.97 m/s, median 0.71, one bounced (seed 15: 0.70 m/s, then
-0.35 m/s 0.7 s later), seeds 21-30 at 0.22-1.37, median 0.89, none bounced, still air at 0.31 m/s.
+power-on flare lands seeds 11-20 at 0.45-0.96 m/s, median 0.73, one bounced (seed 15: 0.69 m/s, then
+0.34 m/s 0.7 s later), seeds 21-30 at 0.24-1.38, median 0.89, none bounced, still air at 0.31 m/s.
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. With the throttle closed at 7 m, in light turbulence (``bench/bench_landing.py``, seeds 11-20; since

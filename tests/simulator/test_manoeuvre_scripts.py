@@ -217,8 +217,8 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
     firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.49 m/s on the left
-    main, pitch 6.2°; in bench/bench_landing.py seeds 11-20: 0.46-0.97 m/s, median 0.71, one bounced, a
-    wheel touching down twice (seed 15: 0.70 m/s, then 0.35 m/s 0.7 s later); seeds 21-30: 0.22-1.37 m/s,
+    main, pitch 6.2°; in bench/bench_landing.py seeds 11-20: 0.45-0.96 m/s, median 0.73, one bounced, a
+    wheel touching down twice (seed 15: 0.69 m/s, then 0.34 m/s 0.7 s later); seeds 21-30: 0.24-1.38 m/s,
     median 0.89, none bounced. Before the pilot's gain adapted to the speed: 0.39-1.08, median 0.69, none
     bounced; 0.33-1.33, median 0.82, one. With the throttle closed at 7 m, not at touchdown, and that
     fixed gain: 0.20-1.60 m/s, median 0.94, one bounced; 0.43-1.54, median 1.08).
