@@ -90,7 +90,7 @@ class PilotTask:
     in moderate turbulence (the multimodal pilot on the task washout, seed 4, ``bench/bench_multimodal.
     py``) the Navion's speed wandered over 44-76 m/s against its trim's 54; at the trim's gain
     (``adapt_to_speed = false``) its loops broke into a roll and pitch oscillation there (p up to 83°/s),
-    adapted to the speed p stays within 20°/s. With the autothrottle holding the trim's airspeed (an
+    adapted to the speed p reached 20.3°/s at most. With the autothrottle holding the trim's airspeed (an
     ``[[autopilot]]`` engaging ``cas_hold``) the speed stays within 45-65 m/s (TAS, the gusts in it).
     ``adapt_to_speed`` (default true): the pilot keeps its loops' crossover as the speed moves off the
     trim's, its stick scaled by the attitude element's gain at the trim over its gain at the dynamic

@@ -8,7 +8,7 @@ times its speed and 0.74 times at 0.8; on the F-16's bank 2.17 times at 1.4 time
 (``tests/simulator/test_speed_schedule.py``). Unadapted, the loop's crossover and margins move with it:
 the Navion's bank-and-altitude hold at the trim throttle in moderate turbulence (the multimodal pilot,
 seed 4, ``bench/bench_multimodal.py``) wandered over 44-76 m/s against its trim's 54, and its loops broke
-into a roll and pitch oscillation (roll rate 15.4°/s RMS, up to 83°/s); adapted, 5.7°/s RMS, up to 20.
+into a roll and pitch oscillation (roll rate 15.4°/s RMS, up to 83°/s); adapted, 5.7°/s RMS, up to 20.3.
 Only the gain adapts, not the lead: the loop's phase at crossover still moves with the speed (the
 Navion's bank margin 21° at the trim, 25° at 1.23 times its speed). On the C172's pitch, whose gain
 slope near crossover is about 0.5 (so ωc moves by twice the gain's error), the schedule over-corrects a

@@ -26,9 +26,10 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   lateral gust and, on the F-16, the sideslip of its rolls at once (fed ψ + β, 18-30°/s RMS roll rate
   with the crossover, precision and multimodal pilots on the Navion and the C172 in moderate
   turbulence, and on the F-16 a 100-115°/s roll oscillation with the precision and multimodal pilots,
-  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.8-14.9°/s in
-  moderate turbulence (the bank-hold task's own 5.5-13.2 in the same air), under 1.4°/s in calm air
-  (``tests/simulator/test_synthetic_pilot.py``, ``bench/bench_pilot_tasks.py``). A second
+  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.7-16.1°/s in
+  moderate turbulence (the bank-hold task's own 5.4-10.8 in the same air), under 1.3°/s in calm air
+  (``tests/simulator/test_synthetic_pilot.py``, ``bench/bench_pilot_tasks.py``; with the speed adaptation;
+  earlier runs of the bench gave 6.8-14.9, 5.5-13.2 and 1.4). A second
   loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
   pilot flies a level turn (without it the Navion lost 125 m in 40 s).
 * ``glide-slope``: the run's runway's ILS flown by hand, the glide slope over the pitch-attitude loop and
@@ -161,9 +162,9 @@ ALTITUDE_TRIM_SEPARATION = 5.0
 """The altitude loop's crossover over the zero of its retrim (ours, as ``TRIM_TIME_S``): the pitch attitude
 it asks for moves at K_h·Δh·ω_outer/ALTITUDE_TRIM_SEPARATION, so a standing altitude error (the
 attitude level flight needs changes with the speed a climb bleeds) is flown out. The Navion's 30 m climb:
-mean error over 20-40 s +0.12 m, within 3 m 5.2 s after the step (without: −2.31 m, 13.0 s); a fixed
-10 s time constant integrating the whole error left the C172's slower loop overshooting by 2.4 m
-(``bench/bench_pilot_tasks.py``)."""
+mean error over 20-40 s +0.09 m, within 3 m 5.1 s after the step (an earlier run: +0.12 m, 5.2 s;
+without the retrim: −2.31 m, 13.0 s); a fixed 10 s time constant integrating the whole error left the
+C172's slower loop overshooting by 2.4 m (``bench/bench_pilot_tasks.py``)."""
 
 HEADING_OFFSET_TIME_S = 10.0
 """Time constant (s) of the heading's offset from the track the heading loop adds to the track (module
