@@ -200,6 +200,7 @@ def in_turbulence() -> None:
     level = 'task = "pitch-hold"\nwings_level = true'
     bank_level = 'task = "bank-hold"\nhold_altitude = true'
     autothrottle = '\n[[autopilot]]\nengage = ["cas_hold"]'  # the trim's airspeed held by the throttle
+    fixed_gains = "\nadapt_to_speed = false"  # the pilot's gains the trim's at every speed
     switched = '\n[[turbulence]]\nseverity = "moderate"\nat_s = 5.0'  # the run starts in calm air
     pilots = (
         ("multimodal, task washout", "multimodal", "classical", level),
@@ -208,8 +209,8 @@ def in_turbulence() -> None:
         ("crossover", "crossover", "none", level),
         ("multimodal, task washout, pitch free", "multimodal", "classical", 'task = "bank-hold"'),
         ("multimodal, task washout, altitude held", "multimodal", "classical", bank_level),
-        ("  ... at the trim's gain", "multimodal", "classical", bank_level + "\nadapt_to_speed = false"),
         ("  ... and the autothrottle on", "multimodal", "classical", bank_level + autothrottle),
+        ("  ... no autothrottle, the trim's gains", "multimodal", "classical", bank_level + fixed_gains),
     )
     session = bus.open_session(f"tcp/127.0.0.1:{free_port()}")
     try:
