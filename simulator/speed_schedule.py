@@ -50,8 +50,10 @@ DESCENT_LIMIT_RAD = math.radians(15.0)
 of ``DESCENT_STEP_RAD`` down to ``DESCENT_LIMIT_RAD`` below the run's flight-path angle."""
 
 ADAPTATION_TIME_S = 3.0
-"""Time constant (s) of the low-pass on the dynamic pressure the pilot's gain follows (ours: a few
-seconds, slower than the turbulence's q̄ and faster than a manoeuvre's change of speed)."""
+"""Time constant (s) of the low-pass on the dynamic pressure and airspeed the pilot's gains follow (ours:
+a few seconds, as a pilot re-adapts; it passes the slow part of the turbulence's q̄, which does move the
+element's gain, the longitudinal gust's spectrum breaking at V/L_u, 0.1 rad/s on the Navion at 1000 m,
+and cuts its quick part)."""
 
 
 @dataclass(frozen=True)
@@ -104,7 +106,7 @@ def schedule_trims(
             try:
                 trims.append(trim(model, condition))
                 break
-            except TrimError as error:
+            except TrimError as error:  # only a lack of thrust is helped by descending
                 if factor < 1.0 or "throttle would exceed 1" not in str(error):
                     break
                 gamma -= DESCENT_STEP_RAD
