@@ -6,6 +6,7 @@ tests/artifacts/.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -13,6 +14,7 @@ from viewer_harness import ARTIFACTS, BusWatch, shown, shown_now, start_fly, sta
 
 from pilot_models.input_mapping import AxisMapping, shape_axis
 from simulator import bus
+from simulator.sim_node import HUMAN_INPUT_TIMEOUT_S
 from tests.helpers import free_port, wait_until
 
 pytestmark = pytest.mark.browser
@@ -62,8 +64,13 @@ def test_the_cockpit_shows_the_sim_and_flies_it_by_keyboard_and_gamepad(
         assert wait_until(lambda: watch.inputs[-1][0] - watch.inputs[0][0] > 2.0)  # 2 s of keyboard frames
         arrivals = [t for t, _ in watch.inputs]
         rate_hz = (len(arrivals) - 1) / (arrivals[-1] - arrivals[0])
+        longest_gap_s = max(b - a for a, b in itertools.pairwise(arrivals))
+        print(f"view {view}: keyboard frames at {rate_hz:.1f} Hz, longest gap {longest_gap_s:.3f} s")
         if view == "off":  # with the 3D view, software WebGL (no GPU here) starves the page's timers
-            assert rate_hz >= 30.0  # the page sends at 50 Hz; >= 30 Hz leaves room for a busy host
+            # The page sends at 50 Hz while a control is held (30 Hz and more in earlier runs, 19.8 in one
+            # fresh-clone CI run on 2 busy cores). What the sim needs is a frame well within its timeout,
+            # or it flies without the human: a steady stream, not a rate.
+            assert rate_hz >= 10.0 and longest_gap_s < HUMAN_INPUT_TIMEOUT_S / 2
         assert all(i.source == "browser-keyboard" for _, i in watch.inputs)
 
         # Gamepad plugged in, left stick to the right: rolls right (negative aileron at the sim).
