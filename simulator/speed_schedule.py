@@ -14,6 +14,17 @@ Navion's bank margin 21° at the trim, 25° at 1.23 times its speed). On the C17
 slope near crossover is about 0.5 (so ωc moves by twice the gain's error), the schedule over-corrects a
 little: flown at 1.17 times its trim's speed, the pitch loop crossed over at 2.45 rad/s adapted and 2.79
 at the trim's gain, against 2.58 at the trim (ad hoc, a pitch-hold with the autothrottle at 56 m/s CAS).
+Where the element's gain has a feature near the pilot's crossover, its gain at one frequency does not
+keep the crossover: the F-16's bank response carries its dutch roll at 2-3.5 rad/s, which moves with the
+speed (at 0.8 times the trim's speed its gain over the trim's is 0.54 at 2.5 rad/s, 0.77 at 3 and 0.84
+at 3.5), and the OCM's and the multimodal pilot's loops cross over there, and flat (the multimodal's
+|L| 0.8-1.1 from 3 to 5 rad/s). Flown at 0.80 times the speed, the OCM adapted crossed over at 3.35
+rad/s against 2.72 at the trim (1.94 at the trim's gain), the multimodal pilot (no platform) at 2.52
+against 3.49 (1.90); at 1.14 times the multimodal pilot at 3.03 (4.52). On the Navion, and the OCM on
+the F-16 at 1.14 times, both keep it (``tests/simulator/test_speed_schedule.py``). The element's gain
+averaged over an octave either side of the crossover (tried) kept the loop's gain over that band better
+but moved the crossover where the one frequency keeps it: the crossover model's on the F-16's bank at
+0.8 times the speed to 4.31 rad/s from 4.00, on the Navion's at 1.17 times to 4.08 (linear).
 
 :func:`speed_schedule` trims the aircraft as the run's trim was (its flight condition, at other true
 airspeeds: ``SPEED_FACTORS`` times the trim's; beyond what the engine holds there, in a descent at up to

@@ -105,29 +105,43 @@ def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
 
 
-@pytest.mark.parametrize(("aircraft", "cas_mps"), [("navion", 63.0), ("f16", 120.0)])
+@pytest.mark.parametrize(
+    ("model", "aircraft", "cas_mps"),
+    [
+        ("crossover", "navion", 63.0),
+        ("crossover", "f16", 120.0),
+        ("ocm", "navion", 63.0),
+        ("ocm", "f16", 170.0),
+        ("multimodal", "navion", 63.0),
+    ],
+)
 def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
-    tmp_path: Path, session: zenoh.Session, aircraft: str, cas_mps: float
+    tmp_path: Path, session: zenoh.Session, model: str, aircraft: str, cas_mps: float
 ) -> None:
-    """The crossover pilot holds the bank (and the altitude) while the autothrottle takes the aircraft to
-    ``cas_mps`` (Navion 66 m/s TAS, 1.23 times its trim's; F-16 139 m/s, 0.80 times), then a sum-of-sines
-    disturbance on the roll stick (0.03 std) is flown from 50 s: the bank loop identified over one
-    measurement time after a 5 s run-in. Adapted to the speed, its crossover stays within 5 % of the one
-    it has flown at the trim's speed; at the trim's gain it moves by more than 15 % (measured: Navion
-    4.00 at the trim, 4.00 adapted, 4.81 fixed, PM 21°, 25° and 13°; F-16 4.05, 4.05, 3.15)."""
+    """The pilot ``model`` holds the bank (and the altitude) while the autothrottle takes the aircraft to
+    ``cas_mps`` (Navion 66 m/s TAS, 1.23 times its trim's; F-16 139 m/s, 0.80 times, and 196 m/s, 1.14
+    times), then a sum-of-sines disturbance on the roll stick (0.03 std) is flown from 50 s: the bank loop
+    identified over one measurement time after a 5 s run-in. Adapted to the speed, its crossover stays
+    within 5 % of the one it has flown at the trim's speed; at the trim's gain it moves by more than 15 %.
+    Measured, ωc (rad/s) at the trim, adapted and fixed: the crossover model on the Navion 4.00, 4.00,
+    4.81 (PM 21°, 25° and 13°) and on the F-16 4.05, 4.05, 3.15; the OCM on the Navion 4.04, 4.04, 5.64
+    (PM 20°, 25°, 11°) and on the F-16 2.72, 2.75, 3.52 (PM 19°, 23°, 7°); the multimodal pilot (no
+    platform: its visual path) on the Navion 4.04, 4.03, 5.41 (PM 20°, 24°, 0.5°). Not kept, and not
+    in this test: the OCM and the multimodal pilot on the F-16's bank at 0.80 times its speed, and the
+    multimodal pilot at 1.14 times (:mod:`simulator.speed_schedule` says why)."""
     fd = forcing.disturbance_forcing(seed=1, std=0.03)
     omegas, amplitudes, phases = (
         [float(x) for x in values] for values in (fd.omega_rad_s, fd.amplitudes, fd.phases_rad)
     )
 
-    def crossover(adapt: bool, cas: float | None) -> float:
+    def open_loop(adapt: bool, cas: float | None) -> identification.FrequencyResponse:
         at_s = 0.0 if cas is None else 50.0
         autothrottle = f'[[autopilot]]\nengage = ["cas_hold"]\ntargets = {{ cas_mps = {cas} }}\n'
         script = (
             f'[[input]]\naxis = "stick_roll"\nshape = "sum-of-sines"\namplitude = 1.0\nat_s = {at_s}\n'
             f"duration_s = 100.0\nomegas_rad_s = {omegas}\namplitudes = {amplitudes}\n"
             f"phases_rad = {phases}\n\n"
-            f'[pilot]\nmodel = "crossover"\ntask = "bank-hold"\nhold_altitude = true\n'
+            f'[pilot]\nmodel = "{model}"\ntask = "bank-hold"\nhold_altitude = true\n'
             f"adapt_to_speed = {'true' if adapt else 'false'}\n\n{autothrottle if cas else ''}"
         )
         run_in_s = at_s + 5.0
@@ -142,11 +156,14 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
         phi = np.array([s.euler_rad[0] for s in window])
         aileron = np.array([s.controls.aileron_rad for s in window])
         stick = (states[0].controls.aileron_rad - aileron) / load_aircraft(aircraft).aileron_max_rad
-        ident = identification.identify_compensatory(-phi, stick - fd(t), stick, phi, disturbance=fd)
-        return identification.crossover(ident.open_loop).omega_c_rad_s
+        return identification.identify_compensatory(-phi, stick - fd(t), stick, phi, disturbance=fd).open_loop
 
-    at_trim, adapted, fixed = crossover(True, None), crossover(True, cas_mps), crossover(False, cas_mps)
-    print(f"{aircraft}: ωc at the trim {at_trim:.2f}, adapted {adapted:.2f}, fixed {fixed:.2f} rad/s")
+    loops = {"at the trim": open_loop(True, None), "adapted": open_loop(True, cas_mps)}
+    loops["fixed"] = open_loop(False, cas_mps)
+    figures = {name: identification.crossover(loop) for name, loop in loops.items()}
+    for name, f in figures.items():
+        print(f"{model}, {aircraft}, {name}: ωc {f.omega_c_rad_s:.2f} rad/s, PM {f.phase_margin_deg:.1f}°")
+    at_trim, adapted, fixed = (figures[name].omega_c_rad_s for name in ("at the trim", "adapted", "fixed"))
     assert adapted == pytest.approx(at_trim, rel=0.05)
     assert abs(fixed / at_trim - 1.0) > 0.15
 
