@@ -94,8 +94,12 @@ def identify_compensatory(
     return Identification(FrequencyResponse(omega[order], hp), FrequencyResponse(omega[order], hol))
 
 
-def crossover(open_loop: FrequencyResponse) -> CrossoverFigures:
-    """ωc, phase margin and τe of an identified open loop; ValueError if |Hol| never passes 1."""
+def crossover(open_loop: FrequencyResponse, near_rad_s: float | None = None) -> CrossoverFigures:
+    """ωc, phase margin and τe of an identified open loop at its first gain crossover (|Hol| passing 1
+    going down), or with ``near_rad_s`` (rad/s) at the one nearest that frequency in log: an aircraft's
+    pitch attitude loop, flat between its phugoid and its short period, may pass 1 there too, below the
+    crossover the pilot closes (the F-16's at 0.73 rad/s, flown, where the pilot's is at 3.9); ValueError
+    if |Hol| never passes 1."""
     w, h = open_loop.omega_rad_s, open_loop.values
     mag = np.log(np.abs(h))
     phase = np.unwrap(np.angle(h))
@@ -107,10 +111,12 @@ def crossover(open_loop: FrequencyResponse) -> CrossoverFigures:
             f"open loop gain does not pass 1 between {w[0]:.3g} and {w[-1]:.3g} rad/s "
             f"(|Hol| from {np.exp(mag[0]):.3g} to {np.exp(mag[-1]):.3g})"
         )
-    i = down[0]
     lw = np.log(w)
-    frac = mag[i] / (mag[i] - mag[i + 1])
-    omega_c = float(np.exp(lw[i] + frac * (lw[i + 1] - lw[i])))
+    fractions = mag[down] / (mag[down] - mag[down + 1])
+    crossings = lw[down] + fractions * (lw[down + 1] - lw[down])
+    k = 0 if near_rad_s is None else int(np.argmin(np.abs(crossings - np.log(near_rad_s))))
+    i, frac = down[k], fractions[k]
+    omega_c = float(np.exp(crossings[k]))
     phase_c = phase[i] + frac * (phase[i + 1] - phase[i])
     band = (w >= omega_c / 2) & (w <= 2 * omega_c)
     if band.sum() < 2:

@@ -25,6 +25,9 @@ the F-16 at 1.14 times, both keep it (``tests/simulator/test_speed_schedule.py``
 averaged over an octave either side of the crossover (tried) kept the loop's gain over that band better
 but moved the crossover where the one frequency keeps it: the crossover model's on the F-16's bank at
 0.8 times the speed to 4.31 rad/s from 4.00, on the Navion's at 1.17 times to 4.08 (linear).
+The gain keeps the crossover, not the margin: flown at 0.80 times its speed the F-16's pitch loop kept
+its crossover (4.06 rad/s against 4.05, the OCM's 2.79 against 2.78) and lost 8° and 17° of phase
+margin (14° and 15° left).
 
 :func:`speed_schedule` trims the aircraft as the run's trim was (its flight condition, at other true
 airspeeds: ``SPEED_FACTORS`` times the trim's; beyond what the engine holds there, in a descent at up to

@@ -63,6 +63,19 @@ def test_crossover_of_an_analytic_open_loop() -> None:
     assert figures.phase_margin_deg == pytest.approx(90 - np.degrees(3.0 * 0.25), abs=0.2)
 
 
+def test_a_loop_passing_1_twice_crosses_over_at_the_first_or_the_nearest() -> None:
+    """3 e^(−0.25 s)/s times a dip to 0.15 of it at 0.7 rad/s (0.1 wide in ln ω) that takes |Hol| below 1
+    there, as an aircraft's flat pitch attitude may: the first crossover is in the dip, the one near 3
+    rad/s the pilot's."""
+    w = np.geomspace(0.2, 10, 400)
+    dip = 1.0 - 0.85 * np.exp(-(((np.log(w) - np.log(0.7)) / 0.1) ** 2))
+    hol = identification.FrequencyResponse(w, dip * 3.0 * np.exp(-1j * w * 0.25) / (1j * w))
+    first, near = identification.crossover(hol), identification.crossover(hol, near_rad_s=2.0)
+    assert 0.5 < first.omega_c_rad_s < 0.7
+    assert near.omega_c_rad_s == pytest.approx(3.0, rel=1e-3)
+    assert near.phase_margin_deg == pytest.approx(90 - np.degrees(3.0 * 0.25), abs=0.05)
+
+
 # ωc (rad/s) and τe (s) ranges of REFERENCES.md by element (K, K/s, K/s²); τe "≈ 0.3" for K read ±0.05.
 RANGES = {0: ((4.0, 6.0), (0.25, 0.35)), 1: ((3.5, 5.0), (0.20, 0.35)), 2: ((2.0, 3.5), (0.40, 0.50))}
 ELEMENTS = [elements.gain(2.0, DT), elements.integrator(1.5, DT), elements.double_integrator(3.0, DT)]

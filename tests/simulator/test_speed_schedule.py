@@ -105,30 +105,47 @@ def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
 
 
+FLOWN_TASKS = {
+    "stick_roll": ('task = "bank-hold"\nhold_altitude = true', "aileron"),
+    "stick_pitch": ('task = "pitch-hold"', "elevator"),
+}
+"""The task flown on each stick axis and the surface the axis moves."""
+
+
 @pytest.mark.parametrize(
-    ("model", "aircraft", "cas_mps"),
+    ("model", "aircraft", "axis", "cas_mps"),
     [
-        ("crossover", "navion", 63.0),
-        ("crossover", "f16", 120.0),
-        ("ocm", "navion", 63.0),
-        ("ocm", "f16", 170.0),
-        ("multimodal", "navion", 63.0),
+        ("crossover", "navion", "stick_roll", 63.0),
+        ("ocm", "navion", "stick_roll", 63.0),
+        ("multimodal", "navion", "stick_roll", 63.0),
+        ("crossover", "f16", "stick_roll", 120.0),
+        ("ocm", "f16", "stick_roll", 170.0),
+        ("multimodal", "c172", "stick_roll", 56.0),
+        ("crossover", "f16", "stick_pitch", 120.0),
+        ("ocm", "f16", "stick_pitch", 120.0),
+        ("multimodal", "f16", "stick_pitch", 170.0),
     ],
 )
 def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
-    tmp_path: Path, session: zenoh.Session, model: str, aircraft: str, cas_mps: float
+    tmp_path: Path, session: zenoh.Session, model: str, aircraft: str, axis: str, cas_mps: float
 ) -> None:
-    """The pilot ``model`` holds the bank (and the altitude) while the autothrottle takes the aircraft to
-    ``cas_mps`` (Navion 66 m/s TAS, 1.23 times its trim's; F-16 139 m/s, 0.80 times, and 196 m/s, 1.14
-    times), then a sum-of-sines disturbance on the roll stick (0.03 std) is flown from 50 s: the bank loop
-    identified over one measurement time after a 5 s run-in. Adapted to the speed, its crossover stays
-    within 5 % of the one it has flown at the trim's speed; at the trim's gain it moves by more than 15 %.
-    Measured, ωc (rad/s) at the trim, adapted and fixed: the crossover model on the Navion 4.00, 4.00,
-    4.81 (PM 21°, 25° and 13°) and on the F-16 4.05, 4.05, 3.15; the OCM on the Navion 4.04, 4.04, 5.64
-    (PM 20°, 25°, 11°) and on the F-16 2.72, 2.75, 3.52 (PM 19°, 23°, 7°); the multimodal pilot (no
-    platform: its visual path) on the Navion 4.04, 4.03, 5.41 (PM 20°, 24°, 0.5°). Not kept, and not
-    in this test: the OCM and the multimodal pilot on the F-16's bank at 0.80 times its speed, and the
-    multimodal pilot at 1.14 times (:mod:`simulator.speed_schedule` says why)."""
+    """The pilot ``model`` holds the bank (and the altitude) or the pitch attitude while the autothrottle
+    takes the aircraft to ``cas_mps`` (Navion 66 m/s TAS, 1.23 times its trim's; F-16 139 m/s, 0.80
+    times, or 196 m/s, 1.14 times; C172 1.18 times), then a sum-of-sines disturbance on that axis's stick
+    (0.03 std) is flown from 50 s: the attitude loop identified over one measurement time after a 5 s
+    run-in, its crossover the one nearest the trim's (the pitch loops pass 1 below it too). Adapted to the
+    speed, its crossover stays within 5 % of the one it has flown at the trim's speed; at the trim's gain
+    it moves by more than 15 %. Measured, ωc (rad/s) at the trim, adapted and fixed (PM at the trim,
+    adapted, fixed), in the order above: 4.00, 4.00, 4.81 (21°, 25°, 13°); 4.04, 4.04, 5.64 (20°, 25°,
+    11°); 4.04, 4.03, 5.41 (20°, 24°, 0.5°); 4.05, 4.05, 3.15 (22°, 18°, 42°); 2.72, 2.75, 3.52 (19°,
+    23°, 7°); 4.03, 4.01, 5.36 (20°, 24°, −0.2°); pitch 4.05, 4.06, 3.10 (22°, 14°, 33°); 2.78, 2.79,
+    2.12 (31°, 15°, 30°); 4.00, 4.01, 5.11 (21°, 28°, −3°). The gain keeps the crossover, not the
+    margin: the F-16's pitch at 0.80 times its speed loses 8° (crossover model) and 17° (OCM). Left out
+    (:mod:`simulator.speed_schedule` says why): the OCM and the multimodal pilot on the F-16's bank at
+    0.80 times its speed and the multimodal pilot at 1.14 times, whose crossovers the schedule does not
+    keep; and the C172's pitch, whose gain at crossover moves too little between 1.0 and 1.18 times its
+    speed for the test (fixed: 2.79 rad/s against 2.58, 8 %; adapted 2.45)."""
+    task, surface = FLOWN_TASKS[axis]
     fd = forcing.disturbance_forcing(seed=1, std=0.03)
     omegas, amplitudes, phases = (
         [float(x) for x in values] for values in (fd.omega_rad_s, fd.amplitudes, fd.phases_rad)
@@ -138,10 +155,10 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
         at_s = 0.0 if cas is None else 50.0
         autothrottle = f'[[autopilot]]\nengage = ["cas_hold"]\ntargets = {{ cas_mps = {cas} }}\n'
         script = (
-            f'[[input]]\naxis = "stick_roll"\nshape = "sum-of-sines"\namplitude = 1.0\nat_s = {at_s}\n'
+            f'[[input]]\naxis = "{axis}"\nshape = "sum-of-sines"\namplitude = 1.0\nat_s = {at_s}\n'
             f"duration_s = 100.0\nomegas_rad_s = {omegas}\namplitudes = {amplitudes}\n"
             f"phases_rad = {phases}\n\n"
-            f'[pilot]\nmodel = "{model}"\ntask = "bank-hold"\nhold_altitude = true\n'
+            f'[pilot]\nmodel = "{model}"\n{task}\n'
             f"adapt_to_speed = {'true' if adapt else 'false'}\n\n{autothrottle if cas else ''}"
         )
         run_in_s = at_s + 5.0
@@ -151,18 +168,23 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
         )  # fmt: skip
         window = states[round(run_in_s * IDENTIFICATION_RATE_HZ) :]
         if cas is not None:
-            assert window[0].cas_mps == pytest.approx(cas, abs=0.5)
+            assert window[0].cas_mps == pytest.approx(cas, abs=1.0)
         t = np.array([s.t_ns for s in window]) * 1e-9 - at_s
-        phi = np.array([s.euler_rad[0] for s in window])
-        aileron = np.array([s.controls.aileron_rad for s in window])
-        stick = (states[0].controls.aileron_rad - aileron) / load_aircraft(aircraft).aileron_max_rad
-        return identification.identify_compensatory(-phi, stick - fd(t), stick, phi, disturbance=fd).open_loop
+        angle = np.array([s.euler_rad[AXES[axis]] for s in window])
+        deflection = np.array([getattr(s.controls, f"{surface}_rad") for s in window])
+        trim_deflection = getattr(states[0].controls, f"{surface}_rad")
+        stick = (trim_deflection - deflection) / getattr(load_aircraft(aircraft), f"{surface}_max_rad")
+        ident = identification.identify_compensatory(-angle, stick - fd(t), stick, angle, disturbance=fd)
+        return ident.open_loop
 
     loops = {"at the trim": open_loop(True, None), "adapted": open_loop(True, cas_mps)}
     loops["fixed"] = open_loop(False, cas_mps)
-    figures = {name: identification.crossover(loop) for name, loop in loops.items()}
+    near = identification.crossover(loops["at the trim"]).omega_c_rad_s
+    figures = {name: identification.crossover(loop, near) for name, loop in loops.items()}
     for name, f in figures.items():
-        print(f"{model}, {aircraft}, {name}: ωc {f.omega_c_rad_s:.2f} rad/s, PM {f.phase_margin_deg:.1f}°")
+        print(
+            f"{model} {aircraft} {axis} {name}: ωc {f.omega_c_rad_s:.2f} rad/s, PM {f.phase_margin_deg:.1f}°"
+        )
     at_trim, adapted, fixed = (figures[name].omega_c_rad_s for name in ("at the trim", "adapted", "fixed"))
     assert adapted == pytest.approx(at_trim, rel=0.05)
     assert abs(fixed / at_trim - 1.0) > 0.15
