@@ -49,9 +49,11 @@ bounced, and 0.33-1.33, median 0.82, one bounced (seed 30: 0.34 m/s, then 1.23 m
 air 0.33 m/s against 0.49. Other power settings at 7 m, seeds 11-20: 0.11, 0.47-1.33 m/s, median 0.67,
 none bounced; 0.21, 0.20-0.86, median 0.63, two bounced; a ramp from the trim to idle over 6 s,
 0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``). Those figures are the
-pilot's at its trim's gain; with its gain adapted to the speed (:mod:`simulator.speed_schedule`) the
-power-on flare lands seeds 11-20 at 0.45-0.96 m/s, median 0.73, one bounced (seed 15: 0.69 m/s, then
-0.34 m/s 0.7 s later), seeds 21-30 at 0.24-1.38, median 0.89, none bounced, still air at 0.31 m/s.
+pilot's at its trim's gain; with its gain and lead adapted to the speed (:mod:`simulator.speed_schedule`)
+the power-on flare lands seeds 11-20 at 0.34-0.96 m/s, median 0.67, one bounced (seed 17: 0.60 m/s, then
+0.12 m/s 0.6 s later), seeds 21-30 at 0.26-1.30, median 0.87, one bounced (seed 30: 0.33 m/s, then 1.21
+m/s 1.3 s later), still air at 0.34 m/s (its gain alone adapted: 0.45-0.96, median 0.73, one bounced;
+0.24-1.38, median 0.89, none; 0.31 m/s).
 
 The touchdown speed is not the flare's: the flare ends where the height does, at whatever airspeed a gust
 leaves. With the throttle closed at 7 m, in light turbulence (``bench/bench_landing.py``, seeds 11-20; since

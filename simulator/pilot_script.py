@@ -90,12 +90,13 @@ class PilotTask:
     in moderate turbulence (the multimodal pilot on the task washout, seed 4, ``bench/bench_multimodal.
     py``) the Navion's speed wandered over 44-76 m/s against its trim's 54; at the trim's gain
     (``adapt_to_speed = false``) its loops broke into a roll and pitch oscillation there (p up to 83°/s),
-    adapted to the speed p reached 20.3°/s at most. With the autothrottle holding the trim's airspeed (an
+    adapted to the speed p reached 19.9°/s at most. With the autothrottle holding the trim's airspeed (an
     ``[[autopilot]]`` engaging ``cas_hold``) the speed stays within 45-65 m/s (TAS, the gusts in it).
-    ``adapt_to_speed`` (default true): the pilot keeps its loops' crossover as the speed moves off the
-    trim's, its stick scaled by the attitude element's gain at the trim over its gain at the dynamic
-    pressure now (:mod:`simulator.speed_schedule`), and its outer loops' gains follow the airspeed;
-    false: the trim's gains at every speed.
+    ``adapt_to_speed`` (default true): the pilot keeps its loops' crossover and margin as the speed moves
+    off the trim's, its stick through a lead or lag for the phase the attitude element has lost and scaled
+    by the element's gain at the trim over its gain at the dynamic pressure now
+    (:mod:`simulator.speed_schedule`), and its outer loops' gains follow the airspeed; false: the trim's
+    gains at every speed.
     ``noise``: the OCM's remnant, its own observation and motor noise, on (seeded); the OCM takes no
     ``remnant``, the other models no ``noise``.
     ``gain``: the pilot's gain over the one its model's rule sets (its stick scaled), on the task's own

@@ -26,10 +26,11 @@ Tasks (a ``[pilot]`` table of a pilot script, :class:`simulator.pilot_script.Pil
   lateral gust and, on the F-16, the sideslip of its rolls at once (fed ψ + β, 18-30°/s RMS roll rate
   with the crossover, precision and multimodal pilots on the Navion and the C172 in moderate
   turbulence, and on the F-16 a 100-115°/s roll oscillation with the precision and multimodal pilots,
-  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.7-16.1°/s in
-  moderate turbulence (the bank-hold task's own 5.4-10.8 in the same air), under 1.3°/s in calm air
-  (``tests/simulator/test_synthetic_pilot.py``, ``bench/bench_pilot_tasks.py``; with the speed adaptation;
-  earlier runs of the bench gave 6.8-14.9, 5.5-13.2 and 1.4). A second
+  in calm air too; 40 s runs, a 30° turn, remnant 0.002, seed 4). With the track: 6.3-15.9°/s in
+  moderate turbulence (the bank-hold task's own 5.5-11.0 in the same air), under 1.3°/s in calm air
+  (``tests/simulator/test_synthetic_pilot.py``, ``bench/bench_pilot_tasks.py``; with the speed adaptation,
+  gain and lead; with the gain alone 6.7-16.1 and 5.4-10.8, and earlier runs of the bench gave 6.8-14.9,
+  5.5-13.2 and 1.4). A second
   loop of the same model holds the trim altitude on the pitch axis (``altitude-hold``, target 0), as a
   pilot flies a level turn (without it the Navion lost 125 m in 40 s).
 * ``glide-slope``: the run's runway's ILS flown by hand, the glide slope over the pitch-attitude loop and
@@ -67,14 +68,16 @@ power (:func:`simulator.airframe.control_dynamic_pressure_ratio`), so the stick 
 trim over the ratio now: the crossover law's gain stays where the element was linearised. (Without it
 the hand-flown ILS on the C172 in moderate turbulence strays 16.9 m from the glide slope, RMS 6.3 m,
 against 8.9 m and 3.7 m with it, and the test's bounds of 15 m and 5 m; in the first prototype, at full
-power, it rang at 4.6 rad/s, a pilot-induced oscillation.) And every pilot adapts its gain to the
-speed: its stick is scaled by the element's gain at the design crossover at the trim over its gain at the
+power, it rang at 4.6 rad/s, a pilot-induced oscillation.) And every pilot adapts its gain and its lead
+to the speed: its stick goes through a lead or lag for the phase the element has lost at the design
+crossover against the trim and is scaled by the element's gain there at the trim over its gain at the
 dynamic pressure now, from trims at 0.7-1.6 times the trim's speed (:mod:`simulator.speed_schedule`; the
 pitch pilot's slipstream ratio is then the schedule's at that speed over the ratio now), so the loop keeps
-its crossover away from the trim: flown and identified on the Navion's bank at 1.23 times its trim's
-speed, 4.00 rad/s as at the trim, against 4.81 at the trim's gain; on the F-16's at 0.80 times, 4.05 as
-at the trim, against 3.15 (``tests/simulator/test_speed_schedule.py``). The outer loops' gains below
-take V as the true airspeed the pilot has adapted to (low-passed the same way), not the trim's.
+its crossover and margin away from the trim: flown and identified on the Navion's bank at 1.23 times its
+trim's speed, 3.99 rad/s and 21.2° against 4.00 and 21.1° at the trim, and 4.81 rad/s and 13.3° at the
+trim's gain; on the F-16's at 0.80 times, 4.06 and 21.9° against 4.05 and 21.6°, and 3.15 and 42.0°
+(``tests/simulator/test_speed_schedule.py``). The outer loops' gains below take V as the true airspeed
+the pilot has adapted to (low-passed the same way), not the trim's.
 
 The ``multimodal`` model (:mod:`pilot_models.multimodal`, any task: its loop is the attitude loop) also
 feels the motion platform: the angular rate the run's cueing stage last gave about the task's axis
@@ -140,7 +143,7 @@ from simulator.messages import Controls, PilotInput, State
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2, quat_conjugate, quat_multiply, quat_to_euler
 from simulator.runway import Runway
-from simulator.speed_schedule import ADAPTATION_TIME_S, SPEED_FACTORS, speed_schedule
+from simulator.speed_schedule import ADAPTATION_TIME_S, SPEED_FACTORS, PhaseCorrector, speed_schedule
 from simulator.trim import TrimResult
 from simulator.turbulence import TurbulenceConfig
 from simulator.turbulence_disturbance import equivalent_stick_disturbance
@@ -447,13 +450,13 @@ def ground_track_rad(state: State) -> float:
     return math.atan2(state.v_ned_mps[1], state.v_ned_mps[0])
 
 
-def element_gain_at(
+def element_response_at(
     model: AircraftModel, run_trim: TrimResult, controls_for: ControlsFor, axis: str, angle: int, dt_s: float,
     omega_rad_s: float, at: TrimResult,
-) -> float:  # fmt: skip
-    """The gain of the attitude element (:func:`attitude_element`: Euler angle ``angle`` over the stick
-    ``axis``) linearised at the trim ``at``, at ``omega_rad_s`` (rad/s); ``controls_for`` maps the stick
-    about the run's trim, so its controls are moved to ``at``'s."""
+) -> complex:  # fmt: skip
+    """The response (rad per unit stick, complex) of the attitude element (:func:`attitude_element`: Euler
+    angle ``angle`` over the stick ``axis``) linearised at the trim ``at``, at ``omega_rad_s`` (rad/s);
+    ``controls_for`` maps the stick about the run's trim, so its controls are moved to ``at``'s."""
     run, there = run_trim.controls, at.controls
     shift = {
         name: getattr(there, name) - getattr(run, name)
@@ -466,7 +469,7 @@ def element_gain_at(
         return msgspec.structs.replace(controls, throttle=there.throttle, **moved)
 
     element = attitude_element(linearised_motion(model, at, about_at, axis, angle, dt_s), axis)
-    return float(abs(element.frequency_response(np.array([omega_rad_s]))[0]))
+    return complex(element.frequency_response(np.array([omega_rad_s]))[0])
 
 
 def inner_crossover(model: Pilot, element: ControlledElement, felt: MotionResponse = no_motion) -> float:
@@ -582,10 +585,10 @@ class SyntheticPilot:
         self.speed_mps = self.adapted_speed_mps = speed_mps
         self._fly_with(pilot, crossover)
         self.aircraft = model
-        gain_at = partial(element_gain_at, model, trim, controls_for, self.axis, self.angle, dt_s, crossover)
+        response_at = partial(element_response_at, model, trim, controls_for, self.axis, self.angle, dt_s)
         self.adapts = task.adapt_to_speed and speed_mps > 1.0
         factors = SPEED_FACTORS if self.adapts else (1.0,)
-        self.speed_schedule = speed_schedule(model, trim, gain_at, factors)
+        self.speed_schedule = speed_schedule(model, trim, response_at, crossover, factors)
         self.flare = None
         if task.flare_height_m is not None:
             if model.gear is None:
@@ -664,6 +667,7 @@ class SyntheticPilot:
         (the air's: a reset does not change the air)."""
         self.state = self.model.initial_state(self.dt_s, self.seed)
         self.trim_stick = 0.0
+        self.phase_corrector = PhaseCorrector()
         self.adapted_qbar_pa = self.speed_schedule.trim_qbar_pa
         self.adapted_speed_mps = self.speed_mps
         self._set_outer_gains(self.speed_mps)
@@ -778,8 +782,10 @@ class SyntheticPilot:
         else:
             stick = self.model.step(self.state, error, self.dt_s)
         stick *= self.task.gain
-        if state is not None:  # the gain adapted to the speed
+        if state is not None:  # the lead or lag and the gain adapted to the speed
             schedule, qbar = self.speed_schedule, self.adapted_qbar_pa
+            phase = schedule.phase_correction_rad(qbar)
+            stick = self.phase_corrector.step(stick, phase, schedule.crossover_rad_s, self.dt_s)
             stick *= schedule.stick_scale(qbar)
             if self.axis == "stick_pitch":  # the slipstream's share of its effect
                 stick *= schedule.trim_pressure_ratio(qbar) / airframe.control_dynamic_pressure_ratio(

@@ -143,9 +143,9 @@ def test_the_hand_flown_ils_captures_from_above_and_right_of_the_path(session: z
     than the 30° intercept and bank the loops may ask (plus the bank loop's overshoot: 33° at 1 s, rolling
     out past wings level to +7.5°), converging with
     the localiser loop's ≈ 16 s time constant (K_y = ω_outer/(8 V), a sixty-fourth of the bank loop's
-    crossover). Measured: on the slope within 2.0 m from 10 to 30 s (1.3 m with the faster glide-slope
+    crossover). Measured: on the slope within 1.6 m from 10 to 30 s (1.3 m with the faster glide-slope
     loop of the pitch pilot at the law's gain, ``test_a_crossover_pilot_flies_the_ils_by_hand_...``);
-    35 m off the centre line by 30 s, 7.4 m by 60 s, within 1 m from 100 s; bank peak 35.2°."""
+    37 m off the centre line by 30 s, 7.9 m by 60 s, within 1 m from 100 s; bank peak 34.8°."""
     config = flown("c172-turbulent-approach", "ils-hand-flown", 150.0, 100.0)
     start = config.start
     assert start is not None
@@ -188,8 +188,8 @@ def _landing(session: zenoh.Session, turbulence: str) -> tuple[list, list]:
 
 def test_a_crossover_pilot_lands_the_c172_from_the_ils_in_still_air(session: zenoh.Session) -> None:
     """Flaps 30 at 65 KIAS: glide slope to 6 m of wheel height, the flare, the touchdown and a braked
-    rollout on the centre line. Measured: 0.31 m/s (the flare asks 0.3) on the left main at 27.2 m/s
-    TAS, pitch 5.0°, 350 m past the threshold, stopped at 521 m (with the throttle closed at 7 m rather
+    rollout on the centre line. Measured: 0.34 m/s (the flare asks 0.3) on the left main at 27.3 m/s
+    TAS, pitch 4.8°, 347 m past the threshold, stopped at 520 m (with the throttle closed at 7 m rather
     than at touchdown: 0.49 m/s at 26.4 m/s, pitch 5.7°, 321 m, stopped at 478 m). Before the flare knew
     the angle of attack of no lift (the flaps' lift at α = 0) it put the nosewheel down first, pitch 3.2°,
     0.80 m/s."""
@@ -217,10 +217,11 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
 ) -> None:
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
     firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.49 m/s on the left
-    main, pitch 6.2°; in bench/bench_landing.py seeds 11-20: 0.45-0.96 m/s, median 0.73, one bounced, a
-    wheel touching down twice (seed 15: 0.69 m/s, then 0.34 m/s 0.7 s later); seeds 21-30: 0.24-1.38 m/s,
-    median 0.89, none bounced. Before the pilot's gain adapted to the speed: 0.39-1.08, median 0.69, none
-    bounced; 0.33-1.33, median 0.82, one. With the throttle closed at 7 m, not at touchdown, and that
+    main, pitch 6.1°; in bench/bench_landing.py seeds 11-20: 0.34-0.96 m/s, median 0.67, one bounced, a
+    wheel touching down twice (seed 17: 0.60 m/s, then 0.12 m/s 0.6 s later); seeds 21-30: 0.26-1.30 m/s,
+    median 0.87, one bounced (seed 30). With the pilot's gain alone adapted to the speed: 0.45-0.96,
+    median 0.73, one bounced; 0.24-1.38, median 0.89, none. Before it adapted: 0.39-1.08, median 0.69,
+    none bounced; 0.33-1.33, median 0.82, one. With the throttle closed at 7 m, not at touchdown, and that
     fixed gain: 0.20-1.60 m/s, median 0.94, one bounced; 0.43-1.54, median 1.08).
     With the flaps down and the roll element taken by rounding its gain slope (1.55: K/s², a 0.70 s
     pure delay) the bank loop limit-cycled, ailerons on their stops, and 5 of 10 struck a wingtip."""
@@ -240,7 +241,7 @@ def test_in_gusts_the_pedals_keep_the_nose_on_the_runway_and_damp_the_yaw(sessio
     """Light turbulence, seed 18, the worst of bench/bench_landing.py's seeds 11-20 before the pedals
     damped the yaw rate (flare.STEERING_YAW_RATE_GAIN_S): then its nose swung ±11° in the flare, 11.3°
     right of the runway at touchdown (r 10.3°/s RMS over the last 4 s, 4.8°/s on the rollout). Now:
-    nose within 4° (measured 1.6°), r under 6°/s RMS before touchdown (2.8) and 1.5°/s on the rollout
+    nose within 4° (measured 1.7°), r under 6°/s RMS before touchdown (2.8) and 1.5°/s on the rollout
     (0.3)."""
     config = replace(flown("c172-landing", "ils-landing", 90.0, 200.0), turbulence="light", seed=18)
     states, events = fly_config(session, config)
@@ -307,8 +308,8 @@ def test_in_a_crosswind_the_pilot_takes_the_crab_out_and_lands_upwind_wheel_firs
     """c172-landing with 10 kt of crosswind from the right (and 6 kt of headwind, at 20 ft) in still air:
     on the glide slope the aircraft crabs into the wind (nose right), in the flare the pedals take
     the crab out and the localiser's bank loop lowers the right wing: the right main touches first, the
-    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.34 m/s, nose 0.5°
-    left, bank 1.9°; before the pedals damped the yaw rate, nose 2.4° left, bank 0.3°). The bank builds
+    nose within 3° of the runway heading, the wings banked into the wind (measured: 0.36 m/s, nose 0.5°
+    left, bank 1.8°; before the pedals damped the yaw rate, nose 2.4° left, bank 0.3°). The bank builds
     slower than the crab goes, so the aircraft drifts downwind in the flare (3.3 m left at touchdown);
     the rollout steers back to the line."""
     text = (REPO / "simulator" / "data" / "scenarios" / "c172-landing.toml").read_text(encoding="utf-8")

@@ -19,13 +19,19 @@ from simulator.flight import Flight
 from simulator.pilot_script import PilotTask
 from simulator.rigid_body import G0_MPS2
 from simulator.sim_node import SimConfig, controls_from_pilot, state_message
-from simulator.speed_schedule import ADAPTATION_TIME_S, SPEED_FACTORS, schedule_trims, speed_schedule
+from simulator.speed_schedule import (
+    ADAPTATION_TIME_S,
+    SPEED_FACTORS,
+    PhaseCorrector,
+    schedule_trims,
+    speed_schedule,
+)
 from simulator.synthetic_pilot import (
     LOOP_GRID_RAD_S,
     OUTER_LOOP_SEPARATION,
     SyntheticPilot,
     attitude_element,
-    element_gain_at,
+    element_response_at,
     inner_crossover,
     linearised_motion,
     pilot_model,
@@ -65,14 +71,24 @@ def test_speeds_the_engine_cannot_hold_level_are_trimmed_in_a_descent() -> None:
 
 
 @pytest.mark.parametrize(("aircraft", "axis"), [("navion", "stick_roll"), ("f16", "stick_pitch")])
-def test_between_its_trims_the_schedule_keeps_the_design_crossover(aircraft: str, axis: str) -> None:
+def test_between_its_trims_the_schedule_keeps_the_design_crossover_and_margin(
+    aircraft: str, axis: str
+) -> None:
     """At 1.17 times the trim's speed, between the schedule's trims at 1.1 and 1.25, the crossover pilot
-    designed at the trim closes a loop on the element linearised there: with its stick scaled by the
-    schedule, within 2 % of the design's crossover; at its trim's gain, 15 % (Navion's bank) and 22 %
-    (F-16's pitch) above it (measured: design 4.00 rad/s, adapted 3.99 and 3.98, fixed 4.59 and 4.88)."""
+    designed at the trim closes a loop on the element linearised there: with its stick through the
+    schedule's lead or lag and scaled by its gain, within 2 % of the design's crossover and 1° of its
+    phase margin; at its trim's gain, 15 % (Navion's bank) and 22 % (F-16's pitch) above it (measured:
+    design 4.00 rad/s and 28.1°, adapted 3.99 rad/s and 28.3°, 3.99 and 28.2°, fixed 4.59 and 22.8°,
+    4.88 and 19.5°)."""
     flight, controls_for, pilot, design_wc = _design(aircraft, axis)
-    gain_at = partial(element_gain_at, flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s)
-    schedule = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc))
+    trim_element = attitude_element(
+        linearised_motion(flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s), axis
+    )
+    design_loop = pilot.frequency_response(LOOP_GRID_RAD_S) * trim_element.frequency_response(LOOP_GRID_RAD_S)
+    response_at = partial(
+        element_response_at, flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s
+    )
+    schedule = speed_schedule(flight.model, flight.trim, response_at, design_wc)
     condition = flight.trim.condition
     faster = trim(flight.model, dataclasses.replace(condition, tas_mps=1.17 * condition.tas_mps))
     there = partial(controls_from_pilot, flight.model, faster.controls)
@@ -80,20 +96,25 @@ def test_between_its_trims_the_schedule_keeps_the_design_crossover(aircraft: str
         linearised_motion(flight.model, faster, there, axis, AXES[axis], flight.dt_s), axis
     )
     loop = pilot.frequency_response(LOOP_GRID_RAD_S) * element.frequency_response(LOOP_GRID_RAD_S)
-    scale = schedule.stick_scale(airframe.outputs(flight.model, faster.state, faster.controls).qbar_pa)
-    adapted, fixed = (
-        identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, k * loop)).omega_c_rad_s
-        for k in (scale, 1.0)
+    qbar = airframe.outputs(flight.model, faster.state, faster.controls).qbar_pa
+    lead = PhaseCorrector.frequency_response(schedule.phase_correction_rad(qbar), design_wc, LOOP_GRID_RAD_S)
+    design, adapted, fixed = (
+        identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop_there))
+        for loop_there in (design_loop, schedule.stick_scale(qbar) * lead * loop, loop)
     )
-    print(f"{aircraft} {axis}: design {design_wc:.2f}, adapted {adapted:.2f}, fixed {fixed:.2f} rad/s")
-    assert adapted == pytest.approx(design_wc, rel=0.02)
-    assert fixed > 1.08 * design_wc
+    for name, f in {"design": design, "adapted": adapted, "fixed": fixed}.items():
+        print(f"{aircraft} {axis} {name}: ωc {f.omega_c_rad_s:.2f} rad/s, PM {f.phase_margin_deg:.1f}°")
+    assert adapted.omega_c_rad_s == pytest.approx(design_wc, rel=0.02)
+    assert adapted.phase_margin_deg == pytest.approx(design.phase_margin_deg, abs=1.0)
+    assert fixed.omega_c_rad_s > 1.08 * design_wc
 
 
 def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     flight, controls_for, _, design_wc = _design("navion", "stick_roll")
-    gain_at = partial(element_gain_at, flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s)
-    schedule = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc))
+    response_at = partial(
+        element_response_at, flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s
+    )
+    schedule = speed_schedule(flight.model, flight.trim, response_at, design_wc)
     assert schedule.stick_scale(schedule.trim_qbar_pa) == pytest.approx(1.0, rel=1e-12)
     low, high = (math.exp(x) for x in (schedule.log_qbar[0], schedule.log_qbar[-1]))
     assert schedule.stick_scale(0.0) == schedule.stick_scale(low) > 1.0
@@ -101,7 +122,7 @@ def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     for qbar in np.geomspace(low, high, 17):  # piecewise linear in log q̄ between the trims
         expected = np.interp(math.log(qbar), schedule.log_qbar, schedule.gain_ratio)
         assert 1.0 / schedule.stick_scale(qbar) == pytest.approx(expected, rel=1e-12)
-    fixed = speed_schedule(flight.model, flight.trim, partial(gain_at, design_wc), (1.0,))
+    fixed = speed_schedule(flight.model, flight.trim, response_at, design_wc, (1.0,))
     assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
 
 
@@ -126,7 +147,7 @@ FLOWN_TASKS = {
         ("multimodal", "f16", "stick_pitch", 170.0),
     ],
 )
-def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
+def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover_and_margin(
     tmp_path: Path, session: zenoh.Session, model: str, aircraft: str, axis: str, cas_mps: float
 ) -> None:
     """The pilot ``model`` holds the bank (and the altitude) or the pitch attitude while the autothrottle
@@ -134,13 +155,14 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
     times, or 196 m/s, 1.14 times; C172 1.18 times), then a sum-of-sines disturbance on that axis's stick
     (0.03 std) is flown from 50 s: the attitude loop identified over one measurement time after a 5 s
     run-in, its crossover the one nearest the trim's (the pitch loops pass 1 below it too). Adapted to the
-    speed, its crossover stays within 5 % of the one it has flown at the trim's speed; at the trim's gain
-    it moves by more than 15 %. Measured, ωc (rad/s) at the trim, adapted and fixed (PM at the trim,
-    adapted, fixed), in the order above: 4.00, 4.00, 4.81 (21°, 25°, 13°); 4.04, 4.04, 5.64 (20°, 25°,
-    11°); 4.04, 4.03, 5.41 (20°, 24°, 0.5°); 4.05, 4.05, 3.15 (22°, 18°, 42°); 2.72, 2.75, 3.52 (19°,
-    23°, 7°); 4.03, 4.01, 5.36 (20°, 24°, −0.2°); pitch 4.05, 4.06, 3.10 (22°, 14°, 33°); 2.78, 2.79,
-    2.12 (31°, 15°, 30°); 4.00, 4.01, 5.11 (21°, 28°, −3°). The gain keeps the crossover, not the
-    margin: the F-16's pitch at 0.80 times its speed loses 8° (crossover model) and 17° (OCM). Left out
+    speed (gain and lead), its crossover stays within 5 % and its phase margin within 3° of those it has
+    flown at the trim's speed; at the trim's gain the crossover moves by more than 15 %. Measured, ωc
+    (rad/s) at the trim, adapted and fixed (PM at the trim, adapted, fixed), in the order above: 4.00,
+    3.99, 4.81 (21.1°, 21.2°, 13.3°); 4.04, 4.03, 5.64 (20.3°, 20.4°, 11.1°); 4.04, 4.02, 5.41 (19.5°,
+    19.9°, 0.5°); 4.05, 4.06, 3.15 (21.6°, 21.9°, 42.0°); 2.72, 2.74, 3.52 (18.7°, 18.4°, 6.9°); 4.03,
+    4.00, 5.36 (19.6°, 20.2°, −0.2°); pitch 4.05, 4.09, 3.10 (21.9°, 22.3°, 32.5°); 2.78, 2.81, 2.12
+    (31.5°, 33.6°, 30.2°); 4.00, 3.99, 5.11 (21.5°, 21.2°, −3.1°). With the gain alone adapted the
+    F-16's pitch at 0.80 times its speed lost 8° (13.6° adapted) and the OCM's 17° (14.5°). Left out
     (:mod:`simulator.speed_schedule` says why): the OCM and the multimodal pilot on the F-16's bank at
     0.80 times its speed and the multimodal pilot at 1.14 times, whose crossovers the schedule does not
     keep; and the C172's pitch, whose gain at crossover moves too little between 1.0 and 1.18 times its
@@ -188,6 +210,32 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover(
     at_trim, adapted, fixed = (figures[name].omega_c_rad_s for name in ("at the trim", "adapted", "fixed"))
     assert adapted == pytest.approx(at_trim, rel=0.05)
     assert abs(fixed / at_trim - 1.0) > 0.15
+    margins = [figures[name].phase_margin_deg for name in ("at the trim", "adapted")]
+    assert margins[1] == pytest.approx(margins[0], abs=3.0)
+
+
+@pytest.mark.parametrize("phase_deg", [-20.0, 0.0, 25.0])
+def test_the_phase_corrector_steps_its_lead_or_lag_with_unit_gain_at_the_crossover(phase_deg: float) -> None:
+    """Driven by a sine at the crossover (4 rad/s, 500 Hz), the stepped corrector's output has the phase
+    asked for and unit gain (within 0.01° and 0.01 %), as its continuous
+    response has exactly; at 0° it is the identity."""
+    omega, dt, phase = 4.0, 0.002, math.radians(phase_deg)
+    corrector = PhaseCorrector()
+    t = np.arange(round(30.0 / dt)) * dt
+    u = np.sin(omega * t)
+    y = np.array([corrector.step(x, phase, omega, dt) for x in u])
+    late = t >= 10.0  # the low-pass's transient long gone (its time constant under 0.4 s)
+    sine, cosine = np.linalg.lstsq(
+        np.column_stack([np.sin(omega * t[late]), np.cos(omega * t[late])]), y[late], rcond=None
+    )[0]
+    response = complex(sine, cosine)  # y = |C| sin(ωt + φ) = |C| (cos φ sin ωt + sin φ cos ωt)
+    assert abs(response) == pytest.approx(1.0, rel=1e-4)
+    assert math.degrees(np.angle(response)) == pytest.approx(phase_deg, abs=0.01)
+    continuous = PhaseCorrector.frequency_response(phase, omega, np.array([omega]))[0]
+    assert abs(continuous) == pytest.approx(1.0, rel=1e-12)
+    assert np.angle(continuous) == pytest.approx(phase, abs=1e-12)
+    if phase_deg == 0.0:
+        np.testing.assert_array_equal(y, u)
 
 
 @pytest.mark.parametrize("adapts", [True, False])

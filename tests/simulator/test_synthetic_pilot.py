@@ -210,11 +210,11 @@ def test_the_heading_loop_turns_and_holds_without_chasing_gusts_or_the_dutch_rol
     """The heading loop closes on the track with the heading's offset from it low-passed
     (``synthetic_pilot._held_heading_rad``): after a 30° turn the roll rate over 20-40 s stays that of
     the bank loop in the same air, where the loop closed on ψ + β drove the roll (measured with this
-    test on the code before): 18.3°/s RMS on the Navion in moderate turbulence (now 7.2), and on the
+    test on the code before): 18.3°/s RMS on the Navion in moderate turbulence (now 6.9), and on the
     F-16 (precision model) a 111°/s RMS roll oscillation in calm air and 116 in moderate turbulence (now
     0.4 and 11.5); the bank-hold task alone in moderate turbulence, with a remnant of 0.002, 6.6°/s
     (Navion) and 9.9°/s (F-16). The heading is held: mean error within 1° over 20-40 s (measured
-    −0.64°, −0.55°, −0.66°: the offset filter's lag after the turn)."""
+    −0.65°, −0.55°, −0.66°: the offset filter's lag after the turn)."""
     script = f'[pilot]\nmodel = "{model}"\ntask = "heading-hold"\ntarget_deg = 30.0\nat_s = 2.0\n'
     states = fly_script(tmp_path, session, aircraft, script, 40.0, turbulence=turbulence, seed=4)
     t = np.array([s.t_ns for s in states]) * 1e-9
@@ -255,7 +255,7 @@ def test_in_the_loop_pilot_meets_the_crossover_law_by_identification(
     (ωc 3.5-5 rad/s, τe 0.2-0.35 s), except the OCM's on the F-16: it knows the element, not its class,
     and on the F-16's θ/stick (a gain slope of 1.69 over 2-5 rad/s, through its short period) it crosses
     over between the K/s² and K/s ranges. Measured: Navion 3.99 and 3.91 rad/s, PM 22.0° and 21.6°,
-    τe 0.281 and 0.272 s; F-16 4.05 and 2.78 rad/s, PM 21.8° and 31.3°, τe 0.275 and 0.358 s.
+    τe 0.281 and 0.272 s; F-16 4.05 and 2.78 rad/s, PM 21.9° and 31.5°, τe 0.275 and 0.357 s.
 
     (When a wrapped phase took the F-16's as K/s², the rule's lead, a zero at 0.275 rad/s, flattened its
     loop so that |Yp·Yc| touched 1 only near 2.8 rad/s: no crossover to identify.)"""

@@ -4,11 +4,12 @@ moderate turbulence with its own noise on. Also the precision model on the Navio
 
 Bounds as for the crossover model (test_synthetic_pilot): ±1 deg is the "holds" band of attitude tasks
 (±1.5 deg on the F-16 in calm air, ±3 m for altitude), the same RMS and mean-error bounds in turbulence.
-Measured (500 Hz, seed 7): settling after the 5 deg step 1.07 s (Navion, ±1 deg), 1.26 s (F-16,
-±1.5 deg); in moderate turbulence with noise pitch RMS 0.40 deg (Navion), 0.58 deg (F-16), bank RMS 1.5
-and 3.6 deg; bank 20 deg on the Navion 2.21 s; altitude +30 m on the Navion 5.6 s, mean error −0.23 m
-(the altitude loop's retrim; without it 8.1 s and −2.6 m: the airspeed it climbs with comes back slowly,
-see the crossover model's test). The noise is sized by the attitude error of the loop it designs it from
+Measured (500 Hz, seed 7): settling after the 5 deg step 1.07 s (Navion, ±1 deg), 1.26 s (F-16, ±1.5
+deg); in moderate turbulence with noise pitch RMS 0.33 deg (Navion), 0.50 deg (F-16), bank RMS 1.45 and
+3.9 deg (0.38, 0.55, 1.5 and 3.9 with the gain alone adapted to the speed); bank 20 deg on the Navion
+2.21 s; altitude +30 m on the Navion 5.6 s, mean error −0.23 m (the altitude loop's retrim; without it
+8.1 s and −2.6 m: the airspeed it climbs with comes back slowly, see the crossover model's test). The
+noise is sized by the attitude error of the loop it designs it from
 (``synthetic_pilot.OCM_ERROR_RMS_RAD``); sized by a stick disturbance, the F-16's pitch RMS was 0.80 deg.
 """
 
