@@ -51,7 +51,7 @@ none bounced; 0.21, 0.20-0.86, median 0.63, two bounced; a ramp from the trim to
 0.13-1.50, median 0.87, two bounced (``bench/bench_landing.py --pilot SCRIPT``). Those figures are the
 pilot's at its trim's gain; with its gain and lead adapted to the speed (:mod:`simulator.speed_schedule`)
 the power-on flare lands seeds 11-20 at 0.34-0.96 m/s, median 0.67, one bounced (seed 17: 0.60 m/s, then
-0.12 m/s 0.6 s later), seeds 21-30 at 0.26-1.30, median 0.87, one bounced (seed 30: 0.33 m/s, then 1.21
+0.11 m/s 0.6 s later), seeds 21-30 at 0.26-1.30, median 0.87, one bounced (seed 30: 0.33 m/s, then 1.21
 m/s 1.3 s later), still air at 0.34 m/s (its gain alone adapted: 0.45-0.96, median 0.73, one bounced;
 0.24-1.38, median 0.89, none; 0.31 m/s).
 

@@ -74,8 +74,8 @@ crossover against the trim and is scaled by the element's gain there at the trim
 dynamic pressure now, from trims at 0.7-1.6 times the trim's speed (:mod:`simulator.speed_schedule`; the
 pitch pilot's slipstream ratio is then the schedule's at that speed over the ratio now), so the loop keeps
 its crossover and margin away from the trim: flown and identified on the Navion's bank at 1.23 times its
-trim's speed, 3.99 rad/s and 21.2° against 4.00 and 21.1° at the trim, and 4.81 rad/s and 13.3° at the
-trim's gain; on the F-16's at 0.80 times, 4.06 and 21.9° against 4.05 and 21.6°, and 3.15 and 42.0°
+trim's speed, 4.00 rad/s and 21.2° against 4.00 and 21.1° at the trim, and 4.81 rad/s and 13.3° at the
+trim's gain; on the F-16's at 0.80 times, 4.05 and 21.8° against 4.05 and 21.6°, and 3.15 and 42.0°
 (``tests/simulator/test_speed_schedule.py``). The outer loops' gains below take V as the true airspeed
 the pilot has adapted to (low-passed the same way), not the trim's.
 

@@ -218,7 +218,7 @@ def test_the_hand_flown_landing_in_light_turbulence_touches_down_without_a_crash
     """The scenario's light turbulence (σw 0.77 m/s near the ground, MIL-F-8785C low altitude): touchdowns
     firmer and sometimes bounced, none a crash, the rollout on the runway (seed 11: 0.49 m/s on the left
     main, pitch 6.1°; in bench/bench_landing.py seeds 11-20: 0.34-0.96 m/s, median 0.67, one bounced, a
-    wheel touching down twice (seed 17: 0.60 m/s, then 0.12 m/s 0.6 s later); seeds 21-30: 0.26-1.30 m/s,
+    wheel touching down twice (seed 17: 0.60 m/s, then 0.11 m/s 0.6 s later); seeds 21-30: 0.26-1.30 m/s,
     median 0.87, one bounced (seed 30). With the pilot's gain alone adapted to the speed: 0.45-0.96,
     median 0.73, one bounced; 0.24-1.38, median 0.89, none. Before it adapted: 0.39-1.08, median 0.69,
     none bounced; 0.33-1.33, median 0.82, one. With the throttle closed at 7 m, not at touchdown, and that

@@ -158,10 +158,10 @@ def test_flown_away_from_its_trim_speed_the_pilot_keeps_its_crossover_and_margin
     speed (gain and lead), its crossover stays within 5 % and its phase margin within 3° of those it has
     flown at the trim's speed; at the trim's gain the crossover moves by more than 15 %. Measured, ωc
     (rad/s) at the trim, adapted and fixed (PM at the trim, adapted, fixed), in the order above: 4.00,
-    3.99, 4.81 (21.1°, 21.2°, 13.3°); 4.04, 4.03, 5.64 (20.3°, 20.4°, 11.1°); 4.04, 4.02, 5.41 (19.5°,
-    19.9°, 0.5°); 4.05, 4.06, 3.15 (21.6°, 21.9°, 42.0°); 2.72, 2.74, 3.52 (18.7°, 18.4°, 6.9°); 4.03,
-    4.00, 5.36 (19.6°, 20.2°, −0.2°); pitch 4.05, 4.09, 3.10 (21.9°, 22.3°, 32.5°); 2.78, 2.81, 2.12
-    (31.5°, 33.6°, 30.2°); 4.00, 3.99, 5.11 (21.5°, 21.2°, −3.1°). With the gain alone adapted the
+    4.00, 4.81 (21.1°, 21.2°, 13.3°); 4.04, 4.04, 5.64 (20.3°, 20.5°, 11.1°); 4.04, 4.03, 5.41 (19.5°,
+    19.8°, 0.5°); 4.05, 4.05, 3.15 (21.6°, 21.8°, 42.0°); 2.72, 2.75, 3.52 (18.7°, 18.5°, 6.9°); 4.03,
+    4.00, 5.36 (19.6°, 20.2°, −0.2°); pitch 4.05, 4.08, 3.10 (21.9°, 22.3°, 32.5°); 2.78, 2.80, 2.12
+    (31.5°, 33.6°, 30.2°); 4.00, 4.00, 5.11 (21.5°, 21.1°, −3.1°). With the gain alone adapted the
     F-16's pitch at 0.80 times its speed lost 8° (13.6° adapted) and the OCM's 17° (14.5°). Left out
     (:mod:`simulator.speed_schedule` says why): the OCM and the multimodal pilot on the F-16's bank at
     0.80 times its speed and the multimodal pilot at 1.14 times, whose crossovers the schedule does not
