@@ -146,9 +146,15 @@ class PhaseCorrector:
         self.x = 0.0
 
     @staticmethod
+    def ratio(phase_rad: float) -> float:
+        """a = T1/T2 for the phase ``phase_rad`` (rad, |φ| < π/2) at the peak: (1 + sin φ)/(1 − sin φ)."""
+        sine = math.sin(phase_rad)
+        return (1.0 + sine) / (1.0 - sine)
+
+    @staticmethod
     def frequency_response(phase_rad: float, crossover_rad_s: float, omega_rad_s: np.ndarray) -> np.ndarray:
         """C(jω) of the continuous corrector for ``phase_rad`` (rad) at ``crossover_rad_s`` (rad/s)."""
-        a = (1.0 + math.sin(phase_rad)) / (1.0 - math.sin(phase_rad))
+        a = PhaseCorrector.ratio(phase_rad)
         t2 = 1.0 / (crossover_rad_s * math.sqrt(a))
         s = 1j * np.asarray(omega_rad_s, dtype=float)
         return (a * t2 * s + 1.0) / (math.sqrt(a) * (t2 * s + 1.0))
@@ -156,8 +162,7 @@ class PhaseCorrector:
     def step(self, u: float, phase_rad: float, crossover_rad_s: float, dt_s: float) -> float:
         """The corrected ``u`` for this tick; ``phase_rad`` (rad, |φ| < π/2) at ``crossover_rad_s``
         (rad/s), time step ``dt_s`` (s)."""
-        sine = math.sin(phase_rad)
-        a = (1.0 + sine) / (1.0 - sine)
+        a = self.ratio(phase_rad)
         root = math.sqrt(a)
         before = self.x
         self.x += (1.0 - math.exp(-dt_s * crossover_rad_s * root)) * (u - before)
