@@ -31,6 +31,7 @@ from simulator.synthetic_pilot import (
     OUTER_LOOP_SEPARATION,
     SyntheticPilot,
     attitude_element,
+    attitude_open_loop,
     element_response_at,
     inner_crossover,
     linearised_motion,
@@ -43,14 +44,24 @@ AXES = {"stick_roll": 0, "stick_pitch": 1}
 
 
 def _design(aircraft: str, axis: str):
-    """The run's flight, its stick mapping, the crossover pilot designed at its trim and that loop's
-    crossover (rad/s)."""
+    """The run's flight, the crossover pilot designed at its trim, the element it was designed on, that
+    loop's crossover (rad/s) and ``speed_schedule`` at that crossover, to be called with the factors."""
     flight = Flight(SimConfig(aircraft=aircraft, rate_hz=100, mode="fast"))
     controls_for = partial(controls_from_pilot, flight.model, flight.trim.controls)
     linear = linearised_motion(flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s)
     element = attitude_element(linear, axis)
     pilot = pilot_model("crossover", element, 0.0)
-    return flight, controls_for, pilot, inner_crossover(pilot, element)
+    design_wc = inner_crossover(pilot, element)
+    response_at = partial(
+        element_response_at, flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s
+    )
+    return (
+        flight,
+        pilot,
+        element,
+        design_wc,
+        partial(speed_schedule, flight.model, flight.trim, response_at, design_wc),
+    )
 
 
 def test_speeds_the_engine_cannot_hold_level_are_trimmed_in_a_descent() -> None:
@@ -80,27 +91,24 @@ def test_between_its_trims_the_schedule_keeps_the_design_crossover_and_margin(
     phase margin; at its trim's gain, 15 % (Navion's bank) and 22 % (F-16's pitch) above it (measured:
     design 4.00 rad/s and 28.1°, adapted 3.99 rad/s and 28.3°, 3.99 and 28.2°, fixed 4.59 and 22.8°,
     4.88 and 19.5°)."""
-    flight, controls_for, pilot, design_wc = _design(aircraft, axis)
-    trim_element = attitude_element(
-        linearised_motion(flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s), axis
-    )
-    design_loop = pilot.frequency_response(LOOP_GRID_RAD_S) * trim_element.frequency_response(LOOP_GRID_RAD_S)
-    response_at = partial(
-        element_response_at, flight.model, flight.trim, controls_for, axis, AXES[axis], flight.dt_s
-    )
-    schedule = speed_schedule(flight.model, flight.trim, response_at, design_wc)
+    flight, pilot, trim_element, design_wc, schedule_over = _design(aircraft, axis)
+    schedule = schedule_over()
     condition = flight.trim.condition
     faster = trim(flight.model, dataclasses.replace(condition, tas_mps=1.17 * condition.tas_mps))
     there = partial(controls_from_pilot, flight.model, faster.controls)
     element = attitude_element(
         linearised_motion(flight.model, faster, there, axis, AXES[axis], flight.dt_s), axis
     )
-    loop = pilot.frequency_response(LOOP_GRID_RAD_S) * element.frequency_response(LOOP_GRID_RAD_S)
+    loop = attitude_open_loop(pilot, element)
     qbar = airframe.outputs(flight.model, faster.state, faster.controls).qbar_pa
     lead = PhaseCorrector.frequency_response(schedule.phase_correction_rad(qbar), design_wc, LOOP_GRID_RAD_S)
     design, adapted, fixed = (
         identification.crossover(identification.FrequencyResponse(LOOP_GRID_RAD_S, loop_there))
-        for loop_there in (design_loop, schedule.stick_scale(qbar) * lead * loop, loop)
+        for loop_there in (
+            attitude_open_loop(pilot, trim_element),
+            schedule.stick_scale(qbar) * lead * loop,
+            loop,
+        )
     )
     for name, f in {"design": design, "adapted": adapted, "fixed": fixed}.items():
         print(f"{aircraft} {axis} {name}: ωc {f.omega_c_rad_s:.2f} rad/s, PM {f.phase_margin_deg:.1f}°")
@@ -110,11 +118,8 @@ def test_between_its_trims_the_schedule_keeps_the_design_crossover_and_margin(
 
 
 def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
-    flight, controls_for, _, design_wc = _design("navion", "stick_roll")
-    response_at = partial(
-        element_response_at, flight.model, flight.trim, controls_for, "stick_roll", 0, flight.dt_s
-    )
-    schedule = speed_schedule(flight.model, flight.trim, response_at, design_wc)
+    _, _, _, _, schedule_over = _design("navion", "stick_roll")
+    schedule = schedule_over()
     assert schedule.stick_scale(schedule.trim_qbar_pa) == pytest.approx(1.0, rel=1e-12)
     low, high = (math.exp(x) for x in (schedule.log_qbar[0], schedule.log_qbar[-1]))
     assert schedule.stick_scale(0.0) == schedule.stick_scale(low) > 1.0
@@ -122,7 +127,7 @@ def test_the_schedule_is_one_at_the_trim_and_held_beyond_its_ends() -> None:
     for qbar in np.geomspace(low, high, 17):  # piecewise linear in log q̄ between the trims
         expected = np.interp(math.log(qbar), schedule.log_qbar, schedule.gain_ratio)
         assert 1.0 / schedule.stick_scale(qbar) == pytest.approx(expected, rel=1e-12)
-    fixed = speed_schedule(flight.model, flight.trim, response_at, design_wc, (1.0,))
+    fixed = schedule_over((1.0,))
     assert {fixed.stick_scale(q) for q in (0.0, low, schedule.trim_qbar_pa, high)} == {1.0}
 
 
